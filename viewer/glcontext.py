@@ -1,0 +1,102 @@
+"""Headless OpenGL 3.3+ contexts for moderngl: EGL first, OSMesa as the fallback.
+
+``create_context("auto")`` tries EGL, then OSMesa, and raises GLUnavailable (naming the Debian
+packages to install) when neither works.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import ctypes.util
+
+import moderngl
+
+GL_BACKENDS = ("auto", "egl", "osmesa")
+INSTALL_HINT = ("install the system GL libraries (Debian: 'apt-get install libegl1 libgl1' "
+                "for EGL, 'libosmesa6' for OSMesa) or use --backend numpy")
+
+# OSMesaCreateContextAttribs keys and values (GL/osmesa.h)
+OSMESA_FORMAT, OSMESA_RGBA = 0x22, 0x1908
+OSMESA_DEPTH_BITS, OSMESA_STENCIL_BITS = 0x30, 0x31
+OSMESA_PROFILE, OSMESA_CORE_PROFILE = 0x33, 0x34
+OSMESA_CONTEXT_MAJOR_VERSION, OSMESA_CONTEXT_MINOR_VERSION = 0x36, 0x37
+GL_UNSIGNED_BYTE = 0x1401
+
+
+class GLUnavailable(RuntimeError):
+    """No usable OpenGL 3.3 context could be made."""
+
+
+class _OSMesaLoader:
+    """An OSMesa core-profile context, current on a 1×1 buffer kept alive by this object.
+
+    moderngl calls ``load_opengl_function`` for every GL entry point it needs.
+    """
+
+    def __init__(self):
+        path = ctypes.util.find_library("OSMesa") or "libOSMesa.so.8"
+        self.lib = ctypes.CDLL(path)
+        self.lib.OSMesaCreateContextAttribs.restype = ctypes.c_void_p
+        self.lib.OSMesaCreateContextAttribs.argtypes = [ctypes.POINTER(ctypes.c_int),
+                                                        ctypes.c_void_p]
+        self.lib.OSMesaMakeCurrent.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_int,
+                                               ctypes.c_int, ctypes.c_int]
+        self.lib.OSMesaGetProcAddress.restype = ctypes.c_void_p
+        self.lib.OSMesaGetProcAddress.argtypes = [ctypes.c_char_p]
+        self.lib.OSMesaDestroyContext.argtypes = [ctypes.c_void_p]
+        attributes = (ctypes.c_int * 13)(
+            OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 24, OSMESA_STENCIL_BITS, 8,
+            OSMESA_PROFILE, OSMESA_CORE_PROFILE, OSMESA_CONTEXT_MAJOR_VERSION, 3,
+            OSMESA_CONTEXT_MINOR_VERSION, 3, 0)
+        self.handle = self.lib.OSMesaCreateContextAttribs(attributes, None)
+        if not self.handle:
+            raise OSError("OSMesaCreateContextAttribs failed")
+        self.buffer = ctypes.create_string_buffer(4)
+        if not self.lib.OSMesaMakeCurrent(self.handle, self.buffer, GL_UNSIGNED_BYTE, 1, 1):
+            raise OSError("OSMesaMakeCurrent failed")
+
+    def load_opengl_function(self, name: str) -> int:
+        return self.lib.OSMesaGetProcAddress(name.encode()) or 0
+
+    def release(self):
+        if self.handle:
+            self.lib.OSMesaDestroyContext(self.handle)
+            self.handle = None
+
+
+def _egl() -> moderngl.Context:
+    return moderngl.create_standalone_context(backend="egl", require=330)
+
+
+def _osmesa() -> moderngl.Context:
+    loader = _OSMesaLoader()
+    ctx = moderngl.create_context(standalone=True, require=330, context=loader)
+    ctx.extra = {"osmesa": loader}  # keep the context and its buffer alive with ctx
+    return ctx
+
+
+_FACTORIES = {"egl": _egl, "osmesa": _osmesa}
+
+
+def create_context(gl: str = "auto") -> tuple[moderngl.Context, str]:
+    """A standalone moderngl context and the name of the backend that made it.
+
+    Raises GLUnavailable with the reasons of every backend tried.
+    """
+    if gl not in GL_BACKENDS:
+        raise ValueError(f"unknown GL backend {gl!r}")
+    failures = []
+    for name in ("egl", "osmesa") if gl == "auto" else (gl,):
+        try:
+            return _FACTORIES[name](), name
+        except Exception as error:  # each library fails in its own way
+            failures.append(f"{name}: {str(error).strip().splitlines()[0] if str(error) else type(error).__name__}")
+    raise GLUnavailable(f"no usable OpenGL ({'; '.join(failures)}): {INSTALL_HINT}")
+
+
+def describe(ctx: moderngl.Context) -> dict:
+    """Renderer, vendor and version strings of a context."""
+    info = ctx.info
+    return {"renderer": info["GL_RENDERER"], "vendor": info["GL_VENDOR"],
+            "version": info["GL_VERSION"],
+            "glsl": info.get("GL_SHADING_LANGUAGE_VERSION", "")}

@@ -1,0 +1,175 @@
+"""The numpy twin of shaders/gabor.glsl: the same impulse stream, evaluated in float64.
+
+Each function here mirrors the GLSL function of the same name (``gaborMorton`` ↔ ``morton``
+and so on). The integer parts (Morton code, seed, LCG, Poisson count) are bit-identical to the
+shader; the kernel sums run in float64. Vectorised across cells and pixels, never a Python loop
+per pixel. No OpenGL here: this backend works on any machine.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .params import CELL_PERIOD, GaborParams, Scene
+
+LCG_MULTIPLIER = np.uint64(3039177861)
+UINT32_MASK = np.uint64(0xFFFFFFFF)
+POISSON_CHUNK = np.float32(64.0)  # Poisson means above this are split (SPEC §2 step 4)
+INV_2_32 = np.float32(1.0 / 4294967296.0)  # exact in float32
+
+
+def spread_bits(v: np.ndarray) -> np.ndarray:
+    """The 16 low bits of `v` moved to the even bit positions (bit k → bit 2k), uint32."""
+    v = np.asarray(v, dtype=np.uint32) & np.uint32(0xFFFF)
+    v = (v | (v << np.uint32(8))) & np.uint32(0x00FF00FF)
+    v = (v | (v << np.uint32(4))) & np.uint32(0x0F0F0F0F)
+    v = (v | (v << np.uint32(2))) & np.uint32(0x33333333)
+    v = (v | (v << np.uint32(1))) & np.uint32(0x55555555)
+    return v
+
+
+def morton(i: np.ndarray, j: np.ndarray) -> np.ndarray:
+    """Morton code of cell (i mod 2**16, j mod 2**16): bit k of i → 2k, of j → 2k+1."""
+    i = np.asarray(i, dtype=np.int64) % CELL_PERIOD
+    j = np.asarray(j, dtype=np.int64) % CELL_PERIOD
+    return spread_bits(i) | (spread_bits(j) << np.uint32(1))
+
+
+def cell_seed(i: np.ndarray, j: np.ndarray, offset: int) -> np.ndarray:
+    """Seed of cell (i, j): morton + offset (mod 2**32), with 0 replaced by 1. uint32."""
+    s = (morton(i, j).astype(np.uint64) + np.uint64(offset)) & UINT32_MASK
+    return np.where(s == 0, np.uint64(1), s).astype(np.uint32)
+
+
+class Lcg:
+    """One multiplicative LCG per cell, x ← x · 3039177861 (mod 2**32), advanced in lockstep.
+
+    ``uniform(active)`` advances only the generators selected by the boolean mask `active`,
+    so each cell consumes its own stream exactly as the shader's per-cell loop does.
+    """
+
+    def __init__(self, seeds: np.ndarray):
+        self.state = np.asarray(seeds, dtype=np.uint32).copy()
+
+    def next(self, active: np.ndarray | None = None) -> np.ndarray:
+        stepped = ((self.state.astype(np.uint64) * LCG_MULTIPLIER) & UINT32_MASK).astype(np.uint32)
+        self.state = stepped if active is None else np.where(active, stepped, self.state)
+        return self.state
+
+    def uniform(self, active: np.ndarray | None = None) -> np.ndarray:
+        """u = float32(next()) / 2**32, float32 in [0, 1]."""
+        return self.next(active).astype(np.float32) * INV_2_32
+
+
+def poisson(lcg: Lcg, mean: float) -> np.ndarray:
+    """Poisson counts of the given mean, one per generator, by Knuth's product in float32.
+
+    Means above 64 are split into c = ceil(m/64) variates of mean m/c drawn one after the
+    other from the same stream and added. Returns int64 counts, shape of `lcg.state`.
+    """
+    m = np.float32(mean)
+    chunks = int(np.ceil(m / POISSON_CHUNK))
+    threshold = np.exp(-(m / np.float32(chunks)), dtype=np.float32)  # g = exp(−m/c)
+    count = np.zeros(lcg.state.shape, dtype=np.int64)
+    for _ in range(chunks):
+        t = lcg.uniform()
+        active = t > threshold
+        while active.any():  # while (t > g) { k++; t *= u(); }
+            count += active
+            t = np.where(active, t * lcg.uniform(active), t)
+            active = t > threshold
+    return count
+
+
+def cell_impulses(params: GaborParams, i: np.ndarray, j: np.ndarray) -> dict:
+    """The impulses of cells (i, j), shape (C,), as padded arrays of shape (C, n_max).
+
+    Draw order per impulse (SPEC §2 step 5): ξx, ξy, w = −1 + 2u, ωi = 2πu. Returns a dict
+    with ``x, y`` (position inside the cell, cell units, float64), ``w`` (weight), ``omega``
+    (orientation used: omega0 or ωi, radians) and ``valid`` (bool mask of real impulses).
+    """
+    lcg = Lcg(cell_seed(i, j, params.seed))
+    count = poisson(lcg, params.impulses)
+    n_max = int(count.max(initial=0))
+    draws = np.zeros((4, len(count), n_max), dtype=np.float32)
+    for k in range(n_max):
+        active = k < count
+        for d in range(4):
+            draws[d, :, k] = lcg.uniform(active)
+    xi, yi, uw, uo = draws.astype(np.float64)
+    omega = 2.0 * np.pi * uo if params.isotropic else np.full_like(uo, params.omega0)
+    valid = np.arange(n_max) < count[:, None]
+    return {"x": xi, "y": yi, "w": -1.0 + 2.0 * uw, "omega": omega, "valid": valid}
+
+
+def kernel(params: GaborParams, x: np.ndarray, y: np.ndarray, omega) -> np.ndarray:
+    """Gabor kernel, report eq. 1: g = K exp(−π a² (x² + y²)) cos(2π F0 (x cos ω + y sin ω)).
+
+    x, y in px (any broadcastable shapes); omega in radians. Returns float64.
+    """
+    envelope = params.K * np.exp(-np.pi * params.a**2 * (x * x + y * y))
+    carrier = np.cos(2.0 * np.pi * params.F0 * (x * np.cos(omega) + y * np.sin(omega)))
+    return envelope * carrier
+
+
+def noise(params: GaborParams, qx: np.ndarray, qy: np.ndarray, cell=(0, 0)) -> np.ndarray:
+    """Gabor noise N at cell-local points (SPEC §2 steps 1–6).
+
+    Parameters
+    ----------
+    qx, qy : ndarray of float64, same shape
+        Positions in cell units (px / r) relative to the integer cell `cell`.
+    cell : (int, int)
+        The anchor cell; only its value modulo 2**16 matters.
+
+    Returns
+    -------
+    ndarray of float64, shape of `qx`: the sum over the 3×3 cells around each point of
+    w · g(d · r; ω) for every impulse with |d| < 1 (d in cell units).
+    """
+    qx, qy = np.broadcast_arrays(np.asarray(qx, np.float64), np.asarray(qy, np.float64))
+    shape = qx.shape
+    qx, qy = qx.ravel(), qy.ravel()
+    own_i, own_j = np.floor(qx).astype(np.int64), np.floor(qy).astype(np.int64)
+    cells, owner = np.unique(np.stack([own_i, own_j], axis=1), axis=0, return_inverse=True)
+    owner = owner.ravel()
+    around = np.array([(di, dj) for dj in (-1, 0, 1) for di in (-1, 0, 1)])
+    needed = np.unique((cells[:, None, :] + around[None]).reshape(-1, 2), axis=0)
+    impulses = cell_impulses(params, needed[:, 0] + cell[0], needed[:, 1] + cell[1])
+    index = {tuple(c): n for n, c in enumerate(needed)}
+    out = np.zeros(qx.shape, dtype=np.float64)
+    order = np.argsort(owner, kind="stable")
+    bounds = np.searchsorted(owner[order], np.arange(len(cells) + 1))
+    for c, (ci, cj) in enumerate(cells):
+        members = order[bounds[c]:bounds[c + 1]]
+        rows = [index[(ci + di, cj + dj)] for di, dj in around]
+        out[members] = _sum_cells(params, qx[members], qy[members], needed[rows], impulses, rows)
+    return out.reshape(shape)
+
+
+def _sum_cells(params, qx, qy, cells, impulses, rows) -> np.ndarray:
+    """Σ w g(d r; ω) over the impulses of `cells` (rows of `impulses`) at points (qx, qy)."""
+    ix = (cells[:, 0:1] + impulses["x"][rows]).ravel()  # impulse positions, cell units
+    iy = (cells[:, 1:2] + impulses["y"][rows]).ravel()
+    keep = impulses["valid"][rows].ravel()
+    ix, iy = ix[keep], iy[keep]
+    w, omega = impulses["w"][rows].ravel()[keep], impulses["omega"][rows].ravel()[keep]
+    dx, dy = qx[:, None] - ix[None], qy[:, None] - iy[None]
+    point, impulse = np.nonzero(dx * dx + dy * dy < 1.0)  # truncation test |d|² < 1
+    r = params.radius
+    g = kernel(params, dx[point, impulse] * r, dy[point, impulse] * r, omega[impulse])
+    return np.bincount(point, weights=w[impulse] * g, minlength=len(qx))
+
+
+def render(scene: Scene) -> np.ndarray:
+    """The scene's raw values (N for ``noise``, g for ``kernel``), float32, H×W, row 0 = top."""
+    px, py = scene.pixel_offsets()
+    if scene.view == "kernel":
+        x, y = np.meshgrid(px / scene.zoom, py / scene.zoom)
+        return kernel(scene.params, x, y, scene.params.omega0).astype(np.float32)
+    if scene.view != "noise":
+        raise NotImplementedError(f"view {scene.view!r} is not yet supported")
+    anchor = scene.anchor()
+    qx, qy = np.meshgrid(anchor.frac[0] + px * anchor.cells_per_pixel,
+                         anchor.frac[1] + py * anchor.cells_per_pixel)
+    return noise(scene.params, qx, qy, anchor.cell).astype(np.float32)

@@ -1,0 +1,94 @@
+"""The OpenGL backend: draws a scene in tiles into an RGBA32F framebuffer and reads it back.
+
+Tiles only choose which pixels a draw covers; every pixel's value depends on its global
+position alone, so the image is bit-identical whatever the tile size. Each tile is further
+split into horizontal bands so that no draw call runs much longer than DRAW_BUDGET.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .glcontext import create_context, describe
+from .params import Scene
+from .shaders import program, shader_dir
+
+VIEW_CODES = {"noise": 0, "kernel": 1}
+MODE_CODES = {"anisotropic": 0, "isotropic": 1}
+DEFAULT_TILE = 1024
+# Kernel evaluations per draw call: about a second of llvmpipe on 2 cores.
+DRAW_BUDGET = 60e6
+
+
+class GLRenderer:
+    """A GL context with the previewer's program, reusable across renders."""
+
+    def __init__(self, gl: str = "auto"):
+        self.ctx, self.backend = create_context(gl)
+        shaders = shader_dir()
+        self.program = program(self.ctx, shaders / "fullscreen.vert", shaders / "render.frag")
+        self.vao = self.ctx.vertex_array(self.program, [])
+        self.info = describe(self.ctx)
+
+    def render(self, scene: Scene, tile: int = DEFAULT_TILE, progress=None) -> np.ndarray:
+        """Raw values of `scene` (N or g), float32, shape (H, W), row 0 = top.
+
+        `progress`, if given, is called with the fraction done after every draw.
+        """
+        if scene.view not in VIEW_CODES:
+            raise NotImplementedError(f"view {scene.view!r} is not yet supported")
+        self._set_uniforms(scene)
+        width, height = scene.size
+        tile_w, tile_h = min(tile, width), min(tile, height)
+        out = np.empty((height, width), dtype=np.float32)
+        texture = self.ctx.texture((tile_w, tile_h), 4, dtype="f4")
+        fbo = self.ctx.framebuffer(color_attachments=[texture])
+        try:
+            fbo.use()
+            band = _band_height(scene, tile_w)
+            done = 0
+            for top in range(0, height, tile_h):
+                for left in range(0, width, tile_w):
+                    w, h = min(tile_w, width - left), min(tile_h, height - top)
+                    # tile corner minus image centre, in output pixels, y up
+                    self.program["u_pixelOrigin"] = (left - width / 2, height - top - h - height / 2)
+                    for y in range(0, h, band):
+                        fbo.viewport = (0, y, w, min(band, h - y))
+                        self.vao.render(vertices=3)
+                        self.ctx.finish()
+                        done += w * min(band, h - y)
+                        if progress:
+                            progress(done / (width * height))
+                    block = np.frombuffer(fbo.read((0, 0, w, h), components=4, dtype="f4"),
+                                          dtype=np.float32).reshape(h, w, 4)
+                    out[top:top + h, left:left + w] = block[::-1, :, 0]
+        finally:
+            fbo.release()
+            texture.release()
+        return out
+
+    def _set_uniforms(self, scene: Scene):
+        p, anchor = scene.params, scene.anchor()
+        values = {
+            "u_K": p.K, "u_a": p.a, "u_F0": p.F0, "u_omega0": p.omega0,
+            "u_impulses": p.impulses, "u_radius": p.radius, "u_mode": MODE_CODES[p.mode],
+            "u_offset": p.seed, "u_view": VIEW_CODES[scene.view], "u_cell": anchor.cell,
+            "u_frac": anchor.frac, "u_cellsPerPixel": anchor.cells_per_pixel,
+            "u_pxPerPixel": 1.0 / scene.zoom,
+        }
+        for name, value in values.items():
+            if name in self.program:
+                self.program[name] = value
+
+    def release(self):
+        self.vao.release()
+        self.program.release()
+        self.ctx.release()
+
+
+def _band_height(scene: Scene, width: int) -> int:
+    """Rows per draw so that one draw evaluates about DRAW_BUDGET kernel candidates."""
+    per_pixel = 9 * (scene.params.impulses + 1) if scene.view == "noise" else 1
+    return max(1, math.floor(DRAW_BUDGET / (per_pixel * width)))

@@ -1,0 +1,110 @@
+"""Shader sources: where they live, ``#include`` resolution, and compile errors mapped to files.
+
+Includes are expanded with ``#line LINE FILE_INDEX`` markers, so the driver's messages
+(``FILE_INDEX:LINE(COL): error: …``) can be rewritten as ``path:LINE: error: …``.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+import moderngl
+
+INCLUDE = re.compile(r'^\s*#\s*include\s+[<"]([^">]+)[>"]\s*$')
+DRIVER_LOCATION = re.compile(r"\b(\d+):(\d+)(?:\((\d+)\))?")
+
+
+def shader_dir() -> Path:
+    """The folder holding gabor.glsl: inside the installed package, else the checkout's."""
+    here = Path(__file__).resolve().parent
+    for candidate in (here / "shaders", here.parent / "shaders"):
+        if (candidate / "gabor.glsl").is_file():
+            return candidate
+    raise FileNotFoundError(f"shaders/gabor.glsl not found next to {here}")
+
+
+class ShaderError(RuntimeError):
+    """A shader failed to load or compile; the message names file and line."""
+
+
+@dataclass
+class Source:
+    """Expanded GLSL text and the files its ``#line`` indices refer to."""
+
+    text: str
+    files: list[Path]
+
+    def locate(self, message: str) -> str:
+        """The driver's message with ``INDEX:LINE(COL)`` rewritten as ``file:LINE``."""
+        def rewrite(match: re.Match) -> str:
+            index, line = int(match.group(1)), match.group(2)
+            if index >= len(self.files):
+                return match.group(0)
+            return f"{self.files[index].name}:{line}"
+        return DRIVER_LOCATION.sub(rewrite, message)
+
+
+def expand(path: Path, search: list[Path] | None = None) -> Source:
+    """`path` with every ``#include "name"`` replaced by that file, recursively.
+
+    Names resolve against the including file's folder, then `search` (default: shader_dir()).
+    """
+    search = list(search) if search is not None else [shader_dir()]
+    files: list[Path] = []
+    text = _expand(Path(path), search, files, stack=())
+    return Source(text=text, files=files)
+
+
+def _expand(path: Path, search, files, stack) -> str:
+    if path.resolve() in stack:
+        raise ShaderError(f"{path.name}: #include cycle")
+    try:
+        lines = path.read_text().splitlines()
+    except OSError as error:
+        raise ShaderError(f"{path}: cannot read ({error.strerror})") from None
+    index = len(files)
+    files.append(path)
+    out = []
+    for number, line in enumerate(lines, start=1):
+        match = INCLUDE.match(line)
+        if not match:
+            out.append(line)
+            continue
+        target = _find(match.group(1), [path.parent, *search])
+        if target is None:
+            raise ShaderError(f"{path.name}:{number}: #include \"{match.group(1)}\" not found")
+        out.append(_expand(target, search, files, stack + (path.resolve(),)))
+        out.append(f"#line {number + 1} {index}")
+    if lines and lines[0].lstrip().startswith("#version"):
+        out.insert(1, f"#line 2 {index}")
+    else:
+        out.insert(0, f"#line 1 {index}")
+    return "\n".join(out)
+
+
+def _find(name: str, folders) -> Path | None:
+    for folder in folders:
+        if (folder / name).is_file():
+            return folder / name
+    return None
+
+
+def program(ctx: moderngl.Context, vertex: Path, fragment: Path, defines: dict | None = None):
+    """A linked moderngl program from two files; ShaderError with file:line on failure."""
+    vs, fs = expand(vertex), expand(fragment)
+    try:
+        return ctx.program(vertex_shader=vs.text, fragment_shader=_define(fs.text, defines))
+    except moderngl.Error as error:
+        mapped = fs.locate(vs.locate(str(error)))
+        raise ShaderError(mapped.strip()) from None
+
+
+def _define(text: str, defines: dict | None) -> str:
+    """Insert ``#define NAME VALUE`` lines right after the ``#version`` line."""
+    if not defines:
+        return text
+    head, _, rest = text.partition("\n")
+    block = "\n".join(f"#define {k} {v}" for k, v in defines.items())
+    return f"{head}\n{block}\n{rest}"
