@@ -1,6 +1,7 @@
 """Headless OpenGL 3.3+ contexts for moderngl: EGL first, OSMesa as the fallback.
 
-``create_context("auto")`` tries EGL, then OSMesa, and raises GLUnavailable (naming the Debian
+``create_context("auto")`` tries EGL, then OSMesa (``GABOR_LIBOSMESA`` overrides the library
+path, as ``GLCONTEXT_LINUX_LIBEGL`` does for EGL), and raises GLUnavailable (naming the Debian
 packages to install) when neither works.
 """
 
@@ -8,6 +9,7 @@ from __future__ import annotations
 
 import ctypes
 import ctypes.util
+import os
 
 import moderngl
 
@@ -34,7 +36,8 @@ class _OSMesaLoader:
     """
 
     def __init__(self):
-        path = ctypes.util.find_library("OSMesa") or "libOSMesa.so.8"
+        path = (os.environ.get("GABOR_LIBOSMESA") or ctypes.util.find_library("OSMesa")
+                or "libOSMesa.so.8")
         self.lib = ctypes.CDLL(path)
         self.lib.OSMesaCreateContextAttribs.restype = ctypes.c_void_p
         self.lib.OSMesaCreateContextAttribs.argtypes = [ctypes.POINTER(ctypes.c_int),
@@ -98,5 +101,4 @@ def describe(ctx: moderngl.Context) -> dict:
     """Renderer, vendor and version strings of a context."""
     info = ctx.info
     return {"renderer": info["GL_RENDERER"], "vendor": info["GL_VENDOR"],
-            "version": info["GL_VERSION"],
-            "glsl": info.get("GL_SHADING_LANGUAGE_VERSION", "")}
+            "version": info["GL_VERSION"]}

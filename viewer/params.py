@@ -45,7 +45,8 @@ def _in_range(flag: str, value, low: float, high: float, *, open_low=False) -> f
     too_low = number <= low if open_low else number < low
     if too_low or number > high:
         bracket = "(" if open_low else "["
-        raise ParamError(flag, f"must be in {bracket}{low:g}, {high:g}], got {value!r}")
+        valid = f"> {low:g}" if math.isinf(high) else f"in {bracket}{low:g}, {high:g}]"
+        raise ParamError(flag, f"must be {valid}, got {value!r}")
     return number
 
 

@@ -18,8 +18,8 @@ from .shaders import program, shader_dir
 VIEW_CODES = {"noise": 0, "kernel": 1}
 MODE_CODES = {"anisotropic": 0, "isotropic": 1}
 DEFAULT_TILE = 1024
-# Kernel evaluations per draw call: about a second of llvmpipe on 2 cores.
-DRAW_BUDGET = 60e6
+# Kernel evaluations per draw call: about half a second of llvmpipe on 2 cores (measured ~480e6/s).
+DRAW_BUDGET = 250e6
 
 
 class GLRenderer:

@@ -1,0 +1,130 @@
+"""Image files through OpenImageIO: PNG (8/16-bit grey), EXR and TIFF (float32).
+
+Every file carries its scene as the JSON string attribute ``gabor:params`` so that
+``read_scene`` reproduces it. Writes are atomic: a temporary file in the target folder is
+renamed over the target only once complete, so a failed or interrupted write leaves nothing
+behind and never clobbers an existing file.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import OpenImageIO as oiio
+
+from . import __version__
+from .params import ParamError, Scene
+
+INTEGER_FORMATS = {".png": "png"}
+FLOAT_FORMATS = {".exr": "exr", ".tif": "tiff", ".tiff": "tiff"}
+BIT_DEPTHS = {8: "uint8", 16: "uint16"}
+METADATA_KEY = "gabor:params"
+SOFTWARE = f"gabor-viewer {__version__}"
+
+
+@dataclass(frozen=True)
+class Output:
+    """Where and how a scene is written: the file, raw or display values, PNG bit depth."""
+
+    path: Path
+    raw: bool = False
+    bit_depth: int = 8
+
+    def __post_init__(self):
+        object.__setattr__(self, "path", Path(self.path))
+        suffix = self.path.suffix.lower()
+        if suffix not in INTEGER_FORMATS and suffix not in FLOAT_FORMATS:
+            raise ParamError("out", f"unknown file extension {self.path.suffix!r}: "
+                                    "use .png, .exr, .tif or .tiff")
+        if self.bit_depth not in BIT_DEPTHS:
+            raise ParamError("bit-depth", f"must be 8 or 16, got {self.bit_depth!r}")
+        if self.raw and suffix in INTEGER_FORMATS:
+            raise ParamError("raw", "raw values need a float format: use .exr, .tif or .tiff")
+
+    @property
+    def is_float(self) -> bool:
+        return self.path.suffix.lower() in FLOAT_FORMATS
+
+    def check_writable(self):
+        """ParamError unless the target folder exists and is writable (call before rendering)."""
+        folder = self.path.parent
+        if not folder.is_dir():
+            raise ParamError("out", f"folder {str(folder)!r} does not exist")
+        if not os.access(folder, os.W_OK | os.X_OK):
+            raise ParamError("out", f"folder {str(folder)!r} is not writable")
+        if self.path.is_dir():
+            raise ParamError("out", f"{str(self.path)!r} is a folder")
+
+
+def metadata(scene: Scene, output: Output) -> str:
+    """The ``gabor:params`` JSON: scene, value kind, bit depth and program version."""
+    return json.dumps({"version": __version__, "scene": scene.to_dict(),
+                       "raw": output.raw, "bit_depth": output.bit_depth}, sort_keys=True)
+
+
+def write(output: Output, pixels: np.ndarray, scene: Scene):
+    """Write `pixels` (float32, H×W, row 0 = top; display values unless raw) atomically."""
+    output.check_writable()
+    pixel_type = "float" if output.is_float else BIT_DEPTHS[output.bit_depth]
+    height, width = pixels.shape
+    spec = oiio.ImageSpec(width, height, 1, pixel_type)
+    spec.attribute(METADATA_KEY, metadata(scene, output))
+    spec.attribute("Software", SOFTWARE)
+    fd, temporary = tempfile.mkstemp(prefix=f".{output.path.name}.", suffix=f".tmp{output.path.suffix}",
+                                     dir=output.path.parent)
+    os.close(fd)
+    try:
+        os.chmod(temporary, 0o666 & ~_umask())  # mkstemp makes 0600; give the usual mode
+        _write_oiio(Path(temporary), spec, pixels.astype(np.float32)[:, :, None])  # H×W×C
+        os.replace(temporary, output.path)
+    except BaseException:
+        Path(temporary).unlink(missing_ok=True)
+        raise
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def _write_oiio(path: Path, spec, pixels: np.ndarray):
+    image = oiio.ImageOutput.create(str(path))
+    if image is None or not image.open(str(path), spec):
+        raise OSError(f"cannot write {path.name}: {oiio.geterror()}")
+    try:
+        if not image.write_image(pixels):
+            raise OSError(f"cannot write {path.name}: {image.geterror()}")
+    finally:
+        image.close()
+
+
+def read(path: Path) -> tuple[np.ndarray, dict | None]:
+    """Pixels (float32, H×W×C) and the parsed ``gabor:params`` of an image (None if absent)."""
+    image = oiio.ImageInput.open(str(path))
+    if image is None:
+        raise OSError(f"cannot read {path}: {oiio.geterror()}")
+    try:
+        pixels = image.read_image(format="float")
+        text = image.spec().get_string_attribute(METADATA_KEY)
+    finally:
+        image.close()
+    return pixels, (json.loads(text) if text else None)
+
+
+def read_metadata(path: Path) -> dict:
+    """The ``gabor:params`` record of an image written by this program, or ParamError."""
+    if not Path(path).is_file():
+        raise ParamError("params-from", f"no such file {str(path)!r}")
+    try:
+        _, record = read(Path(path))
+    except (OSError, ValueError) as error:
+        raise ParamError("params-from", f"cannot read {str(path)!r}: {error}") from None
+    if not record or "scene" not in record:
+        raise ParamError("params-from", f"{str(path)!r} carries no gabor:params metadata")
+    return record
