@@ -97,8 +97,18 @@ def program(ctx: moderngl.Context, vertex: Path, fragment: Path, defines: dict |
     try:
         return ctx.program(vertex_shader=vs.text, fragment_shader=_define(fs.text, defines))
     except moderngl.Error as error:
-        mapped = fs.locate(vs.locate(str(error)))
-        raise ShaderError(mapped.strip()) from None
+        raise ShaderError(_compile_message(str(error), {"vertex_shader": vs,
+                                                        "fragment_shader": fs})) from None
+
+
+def _compile_message(message: str, sources: dict[str, Source]) -> str:
+    """The driver's error lines, each as ``file:LINE: error: …`` for the stage that failed."""
+    source = next((src for stage, src in sources.items() if stage in message), None)
+    lines = [line for line in message.splitlines() if re.search(r"error|warning", line, re.I)
+             and "Compiler failed" not in line]
+    if source is None or not lines:
+        return message.strip()
+    return "\n".join(source.locate(line) for line in lines)
 
 
 def _define(text: str, defines: dict | None) -> str:

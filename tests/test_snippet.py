@@ -1,0 +1,84 @@
+"""shaders/gabor.glsl as other engines see it: compiles alone, under GLSL 330 and ES 300,
+its include guard holds, and its derived quantities match viewer/params.py."""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+
+import numpy as np
+import pytest
+
+from viewer.params import GaborParams
+from viewer.shaders import shader_dir
+
+HEADERS = {"glsl330": "#version 330 core\n",
+           "gles300": "#version 300 es\nprecision highp float;\nprecision highp int;\n"}
+MAIN = """
+out vec4 fragColor;
+void main() {
+    GaborParams g = gaborParams(1.0, 0.05, 0.0625, 0.785398, 64.0, GABOR_ISOTROPIC, 7u);
+    fragColor = vec4(gaborNoise(gl_FragCoord.xy, g), gaborRadius(g.a), gaborVariance(g), 1.0);
+}
+"""
+
+
+def standalone(target: str, twice: bool = False) -> str:
+    snippet = (shader_dir() / "gabor.glsl").read_text()
+    return HEADERS[target] + snippet + (snippet if twice else "") + MAIN
+
+
+def test_snippet_has_no_version_no_uniforms_and_a_guard():
+    text = (shader_dir() / "gabor.glsl").read_text()
+    assert "#version" not in text and "uniform " not in text
+    assert "#ifndef FNC_GABORNOISE" in text and text.rstrip().endswith("#endif")
+
+
+@pytest.mark.parametrize("target", HEADERS)
+def test_snippet_compiles_standalone_in_moderngl(gl, target):
+    """Included twice: the guard keeps the second copy out."""
+    vertex = (shader_dir() / "fullscreen.vert").read_text()
+    if target == "gles300":
+        vertex = vertex.replace("#version 330 core", "#version 300 es")
+    prog = gl.ctx.program(vertex_shader=vertex, fragment_shader=standalone(target, twice=True))
+    texture = gl.ctx.texture((4, 4), 4, dtype="f4")
+    fbo = gl.ctx.framebuffer([texture])
+    fbo.use()
+    gl.ctx.vertex_array(prog, []).render(vertices=3)
+    out = np.frombuffer(fbo.read(components=4, dtype="f4"), np.float32).reshape(4, 4, 4)
+    p = GaborParams(mode="isotropic", seed=7)
+    assert out[0, 0, 1] == pytest.approx(p.radius, rel=1e-6)
+    assert out[0, 0, 2] == pytest.approx(p.variance, rel=1e-5)
+    assert np.all(np.isfinite(out[..., 0])) and np.ptp(out[..., 0]) > 0
+
+
+@pytest.mark.skipif(shutil.which("glslangValidator") is None,
+                    reason="glslangValidator missing (apt-get install glslang-tools)")
+@pytest.mark.parametrize("target", HEADERS)
+def test_snippet_validates_with_glslang(tmp_path, target):
+    source = tmp_path / "noise.frag"
+    source.write_text(standalone(target))
+    result = subprocess.run(["glslangValidator", str(source)], capture_output=True, text=True)
+    assert result.returncode == 0, result.stdout
+
+
+def test_compile_errors_name_the_included_file_and_line(gl, tmp_path):
+    from viewer.shaders import ShaderError, program
+
+    (tmp_path / "lib.glsl").write_text("float ok() { return 1.0; }\nfloat bad() {\n"
+                                       "    return undefined_thing;\n}\n")
+    (tmp_path / "main.frag").write_text('#version 330 core\n// a comment\n#include "lib.glsl"\n'
+                                        "out vec4 c;\nvoid main() { c = vec4(ok()); oops; }\n")
+    with pytest.raises(ShaderError) as caught:
+        program(gl.ctx, shader_dir() / "fullscreen.vert", tmp_path / "main.frag")
+    message = str(caught.value)
+    assert "lib.glsl:3:" in message and "undefined_thing" in message
+    assert "main.frag:5:" in message and "oops" in message
+
+
+def test_missing_include_is_reported(tmp_path):
+    from viewer.shaders import ShaderError, expand
+
+    (tmp_path / "main.frag").write_text('#version 330 core\n#include "nowhere.glsl"\n')
+    with pytest.raises(ShaderError, match=r'main.frag:2: #include "nowhere.glsl" not found'):
+        expand(tmp_path / "main.frag")
