@@ -17,6 +17,10 @@ use:
           q in cell units (px / g.radius) relative to the integer cell `cell`: keep q small
           and carry the large part of a world position in `cell` (exact at any distance)
     - <float> gaborKernel(<vec2> x, <float> K, <float> a, <float> F0, <float> omega)
+    - <float> gaborKernelSpectrum(<vec2> f, <float> K, <float> a, <float> F0, <float> omega)
+          f in cycles/px
+    - <float> gaborNoiseSpectrum(<vec2> f, <ivec2> cell, <int> M, <GaborParams> g)
+          power spectrum estimate from the impulses of the (2M+1)^2 cells around `cell`
     - <float> gaborRadius(<float> a), gaborVariance(<GaborParams> g)
 options:
     - GABOR_CUTOFF: envelope value at the truncation radius (default 0.05)
@@ -114,21 +118,30 @@ float gaborKernel(vec2 x, float K, float a, float F0, float omega) {
     return envelope * carrier;
 }
 
+// one impulse, in the stream's order: position (x, y) in the cell, weight w, orientation
+void gaborImpulse(inout uint x, out vec2 xi, out float w, out float omega) {
+    xi.x = gaborUniform(x);
+    xi.y = gaborUniform(x);
+    w = -1.0 + 2.0 * gaborUniform(x);
+    omega = GABOR_TAU * gaborUniform(x);
+}
+
+// orientation of an impulse's kernel: its own in isotropic mode, else omega0
+float gaborOrientation(float omega, GaborParams g) {
+    return g.mode == GABOR_ISOTROPIC ? omega : g.omega0;
+}
+
 // sum of the kernels of one cell at d0 = point - cell corner (cell units)
 float gaborCell(vec2 d0, uint seed, GaborParams g) {
     uint x = seed;
     int n = gaborPoisson(x, g.impulses);
     float sum = 0.0;
     for (int k = 0; k < n; k++) {
-        float xi = gaborUniform(x);                  // draw order: x, y, w, omega
-        float yi = gaborUniform(x);
-        float w = -1.0 + 2.0 * gaborUniform(x);
-        float omega = GABOR_TAU * gaborUniform(x);
-        vec2 d = d0 - vec2(xi, yi);
-        if (dot(d, d) < 1.0) {                       // truncated at the radius
-            float om = g.mode == GABOR_ISOTROPIC ? omega : g.omega0;
-            sum += w * gaborKernel(d * g.radius, g.K, g.a, g.F0, om);
-        }
+        vec2 xi; float w, omega;
+        gaborImpulse(x, xi, w, omega);
+        vec2 d = d0 - xi;
+        if (dot(d, d) < 1.0)                         // truncated at the radius
+            sum += w * gaborKernel(d * g.radius, g.K, g.a, g.F0, gaborOrientation(omega, g));
     }
     return sum;
 }
@@ -151,5 +164,38 @@ float gaborNoise(vec2 q, ivec2 cell, GaborParams g) {
 float gaborNoise(vec2 p, GaborParams g) {
     return gaborNoise(p / g.radius, ivec2(0), g);
 }
+
+// kernel spectrum, report eq. 2: G(f) = K/(2a^2) [exp(-pi|f-F|^2/a^2) + exp(-pi|f+F|^2/a^2)]
+float gaborKernelSpectrum(vec2 f, float K, float a, float F0, float omega) {
+    vec2 F = F0 * vec2(cos(omega), sin(omega));
+    float s = GABOR_PI / (a * a);
+    return K / (2.0 * a * a) * (exp(-s * dot(f - F, f - F)) + exp(-s * dot(f + F, f + F)));
+}
+
+// spectral Gabor sum of one cell: sum of w^2 |G(f; omega_i)|^2 over its impulses
+float gaborCellSpectrum(vec2 f, uint seed, GaborParams g) {
+    uint x = seed;
+    int n = gaborPoisson(x, g.impulses);
+    float sum = 0.0;
+    for (int k = 0; k < n; k++) {
+        vec2 xi; float w, omega;
+        gaborImpulse(x, xi, w, omega);
+        float G = gaborKernelSpectrum(f, g.K, g.a, g.F0, gaborOrientation(omega, g));
+        sum += w * w * G * G;
+    }
+    return sum;
+}
+
+// noise power spectrum by spectral Gabor sums over the (2M+1)^2 cells around `cell`:
+// P(f) = 1/A sum_i w_i^2 |G(f; omega_i)|^2, A = (2M+1)^2 r^2; E[P] = lambda E[w^2] E|G|^2
+float gaborNoiseSpectrum(vec2 f, ivec2 cell, int M, GaborParams g) {
+    float sum = 0.0;
+    for (int dj = -M; dj <= M; dj++)
+    for (int di = -M; di <= M; di++)
+        sum += gaborCellSpectrum(f, gaborCellSeed(cell + ivec2(di, dj), g.offset), g);
+    float side = float(2 * M + 1) * g.radius;
+    return sum / (side * side);
+}
+
 
 #endif

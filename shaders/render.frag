@@ -4,6 +4,8 @@
 
 #define VIEW_NOISE 0
 #define VIEW_KERNEL 1
+#define VIEW_KERNEL_SPECTRUM 2
+#define VIEW_NOISE_SPECTRUM 3
 
 uniform float u_K, u_a, u_F0, u_omega0, u_impulses, u_radius;
 uniform int u_mode;
@@ -14,14 +16,20 @@ uniform vec2 u_frac;             // view centre minus anchor cell, cell units
 uniform float u_cellsPerPixel;   // 1 / (zoom * radius)
 uniform float u_pxPerPixel;      // 1 / zoom
 uniform vec2 u_pixelOrigin;      // tile corner minus image centre, output pixels, y up
+uniform vec2 u_freqOrigin;       // tile corner minus the DC pixel, whole pixels, y up
+uniform vec2 u_freqPerPixel;     // 2 fmax / (W, H), cycles/px per pixel
+uniform int u_window;            // spectral sums over (2M+1)^2 cells
 
 out vec4 fragColor;
 
 void main() {
     vec2 pixel = gl_FragCoord.xy + u_pixelOrigin;  // offset from the view centre, exact
     GaborParams g = GaborParams(u_K, u_a, u_F0, u_omega0, u_impulses, u_mode, u_offset, u_radius);
-    float value = u_view == VIEW_KERNEL
-        ? gaborKernel(pixel * u_pxPerPixel, u_K, u_a, u_F0, u_omega0)
-        : gaborNoise(u_frac + pixel * u_cellsPerPixel, u_cell, g);
+    vec2 f = (floor(gl_FragCoord.xy) + u_freqOrigin) * u_freqPerPixel;  // SPEC §1 grid
+    float value;
+    if (u_view == VIEW_KERNEL) value = gaborKernel(pixel * u_pxPerPixel, u_K, u_a, u_F0, u_omega0);
+    else if (u_view == VIEW_KERNEL_SPECTRUM) value = gaborKernelSpectrum(f, u_K, u_a, u_F0, u_omega0);
+    else if (u_view == VIEW_NOISE_SPECTRUM) value = gaborNoiseSpectrum(f, u_cell, u_window, g);
+    else value = gaborNoise(u_frac + pixel * u_cellsPerPixel, u_cell, g);
     fragColor = vec4(value, 0.0, 0.0, 1.0);
 }

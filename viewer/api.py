@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
 from . import reference
 from .display import display_value
 from .image_io import Output, write
-from .params import GaborParams, Scene
+from .params import PANEL_LAYOUT, GaborParams, Scene
+from .spectrum import periodogram
 
 BACKENDS = ("gl", "numpy")
 _renderers: dict = {}
@@ -23,7 +26,19 @@ def gl_renderer(gl: str = "auto"):
 
 def render_scene(scene: Scene, backend: str = "gl", gl: str = "auto", tile: int | None = None,
                  progress=None) -> np.ndarray:
-    """Raw values of `scene`: float32, shape (H, W), row 0 = top."""
+    """Raw values of `scene`: float32, shape (H, W) — (2H, 2W) for ``panels`` — row 0 = top.
+
+    ``periodogram`` renders the noise at zoom 2·fmax, so that its FFT bins are exactly the
+    spectrum grid of SPEC §1, and returns |DFT(N − mean)|²/(W·H). ``panels`` is the report's
+    figure: kernel | noise over kernel spectrum | noise spectrum, each panel W×H.
+    """
+    if scene.view == "periodogram":
+        spatial = dataclasses.replace(scene, view="noise", zoom=2.0 * scene.fmax)
+        return periodogram(render_scene(spatial, backend, gl, tile, progress)).astype(np.float32)
+    if scene.view == "panels":
+        return np.vstack([np.hstack([render_scene(dataclasses.replace(scene, view=view),
+                                                  backend, gl, tile) for view in row])
+                          for row in PANEL_LAYOUT])
     if backend == "numpy":
         return reference.render(scene)
     if backend != "gl":
@@ -46,13 +61,15 @@ def render(params: GaborParams, size=512, center=(0.0, 0.0), zoom: float = 1.0,
     zoom : float
         Output pixels per noise-space unit.
     view : str
-        ``noise`` or ``kernel``.
+        One of SPEC §4: ``noise``, ``kernel``, ``kernel-spectrum``, ``noise-spectrum``,
+        ``periodogram``, ``panels`` (2H×2W).
     backend : str
         ``gl`` (OpenGL, headless) or ``numpy`` (float64 reference, no OpenGL).
 
     Returns
     -------
-    ndarray of float32, shape (H, W), row 0 = top: raw values (N, or the kernel g).
+    ndarray of float32, shape (H, W), row 0 = top: raw values (N, the kernel g, G(f), the
+    spectral-sum estimate P(f) in px², or the periodogram).
     """
     width, height = (size, size) if np.isscalar(size) else size
     scene = Scene(params=params, width=width, height=height, center=tuple(center), zoom=zoom,

@@ -22,8 +22,7 @@ from .params import PRESETS, SEED_MAX, VIEWS, GaborParams, ParamError, Scene, pr
 EXIT_BAD_INPUT, EXIT_NO_GL, EXIT_OTHER = 2, 3, 1
 NUMBERISH = re.compile(r"^-(\d|\.\d|inf|nan)", re.IGNORECASE)  # a negative value, not a flag
 PARAM_FLAGS = ("K", "a", "F0", "omega0", "impulses", "mode", "seed")
-SCENE_KEYS = ("size", "center", "zoom", "view")
-SUPPORTED_VIEWS = ("noise", "kernel")
+SCENE_KEYS = ("size", "center", "zoom", "view", "fmax", "spectrum_window", "spectrum_scale")
 
 
 class UsageError(Exception):
@@ -51,6 +50,10 @@ def add_scene_flags(parser: argparse.ArgumentParser):
     parser.add_argument("--center", metavar="X,Y", help="view centre in px, y up (default 0,0)")
     parser.add_argument("--zoom", help="output pixels per noise px, > 0 (default 1)")
     parser.add_argument("--view", help=f"one of: {', '.join(VIEWS)}")
+    parser.add_argument("--fmax", help="spectrum views reach ±fmax cycles/px, > 0 (default 0.5)")
+    parser.add_argument("--spectrum-window", metavar="M",
+                        help="spectral sums over (2M+1)² cells, M = 0 … 16 (default 1)")
+    parser.add_argument("--spectrum-scale", help="linear or log display of spectra")
     parser.add_argument("--backend", choices=("gl", "numpy"), default="gl")
     parser.add_argument("--gl", choices=("auto", "egl", "osmesa"), default="auto")
 
@@ -159,7 +162,7 @@ def scene_from_args(args) -> tuple[Scene, dict]:
         record = read_metadata(args.params_from)
         scene = record["scene"]
         layers.append({**scene["params"], "size": (scene["width"], scene["height"]),
-                       "center": scene["center"], "zoom": scene["zoom"], "view": scene["view"]})
+                       **{k: v for k, v in scene.items() if k in SCENE_KEYS}})
         stored = {"raw": record.get("raw", False), "bit_depth": record.get("bit_depth", 8)}
     flags = {k: getattr(args, k) for k in (*PARAM_FLAGS, *SCENE_KEYS) if getattr(args, k) is not None}
     layers.append(flags)
@@ -167,8 +170,11 @@ def scene_from_args(args) -> tuple[Scene, dict]:
 
 
 def _merge(layers: list[dict]) -> Scene:
-    params, frame = GaborParams().to_dict(), {"size": (512, 512), "center": (0.0, 0.0),
-                                               "zoom": 1.0, "view": "noise"}
+    defaults = Scene()
+    params = defaults.params.to_dict()
+    frame = {"size": defaults.size, "center": defaults.center, "zoom": defaults.zoom,
+             "view": defaults.view, "fmax": defaults.fmax,
+             "spectrum_window": defaults.spectrum_window, "spectrum_scale": defaults.spectrum_scale}
     for layer in layers:
         if "preset" in layer:
             params = preset(layer["preset"]).to_dict()
@@ -183,7 +189,8 @@ def _merge(layers: list[dict]) -> Scene:
     size = parse_size(frame["size"]) if isinstance(frame["size"], str) else _pair("size", frame["size"])
     return Scene(params=GaborParams(**params), width=size[0], height=size[1],
                  center=parse_center(frame["center"]), zoom=_float("zoom", frame["zoom"]),
-                 view=frame["view"])
+                 view=frame["view"], fmax=_float("fmax", frame["fmax"]),
+                 spectrum_window=frame["spectrum_window"], spectrum_scale=frame["spectrum_scale"])
 
 
 def _float(flag: str, value) -> float:
@@ -217,9 +224,6 @@ def command_render(args) -> int:
     from .image_io import FLOAT_FORMATS, Output, write
 
     scene, stored = scene_from_args(args)
-    if scene.view not in SUPPORTED_VIEWS:
-        raise ParamError("view", f"{scene.view!r} is not yet supported "
-                                 f"(supported: {', '.join(SUPPORTED_VIEWS)})")
     # --params-from restores raw and bit depth too, so the same command reproduces the file
     raw = args.raw or (stored.get("raw", False) and Path(args.out).suffix.lower() in FLOAT_FORMATS)
     output = Output(args.out, raw=raw, bit_depth=args.bit_depth or stored.get("bit_depth", 8))
@@ -231,7 +235,8 @@ def command_render(args) -> int:
     values = render_scene(scene, backend=args.backend, gl=args.gl, tile=tile)
     write(output, values if output.raw else display_value(values, scene), scene)
     elapsed = time.perf_counter() - start
-    print(f"gabor: wrote {output.path} ({scene.width}×{scene.height} {scene.view}, "
+    height, width = values.shape
+    print(f"gabor: wrote {output.path} ({width}×{height} {scene.view}, "
           f"{args.backend}, {elapsed:.2f} s)")
     return 0
 

@@ -1,17 +1,49 @@
-"""Display mapping: raw values of a view → grey levels in [0, 1] (SPEC §2, §4)."""
+"""Display mapping: raw values of a view → grey levels in [0, 1] (SPEC §2, §3, §4)."""
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
-from .params import Scene
+from .params import PANEL_LAYOUT, Scene
+
+LOG_DECADES = 3.0  # the log scale shows three decades of magnitude (60 dB)
 
 
 def display_value(raw: np.ndarray, scene: Scene) -> np.ndarray:
     """Grey level of each raw value, float32 in [0, 1], same shape as `raw`.
 
-    noise: v = clamp(0.5 + 0.5 · N / (3σ), 0, 1); kernel: v = clamp(0.5 + 0.5 · g / K, 0, 1).
+    noise: v = clamp(0.5 + 0.5 · N / (3σ), 0, 1); kernel: v = clamp(0.5 + 0.5 · g / K, 0, 1);
+    spectra: magnitude (|G|, or the square root of a power spectrum) over the panel maximum,
+    linear, or on a log scale 1 + log10(m / max) / 3 (three decades); panels: each panel its own.
     """
-    p = scene.params
-    scale = 3.0 * p.sigma if scene.view == "noise" else p.K
-    return np.clip(0.5 + 0.5 * raw.astype(np.float64) / scale, 0.0, 1.0).astype(np.float32)
+    if scene.view == "panels":
+        return _panels(raw, scene)
+    values = raw.astype(np.float64)
+    if scene.view == "noise":
+        return _clamp(0.5 + 0.5 * values / (3.0 * scene.params.sigma))
+    if scene.view == "kernel":
+        return _clamp(0.5 + 0.5 * values / scene.params.K)
+    magnitude = np.abs(values) if scene.view == "kernel-spectrum" else np.sqrt(np.abs(values))
+    peak = magnitude.max(initial=0.0)
+    if peak <= 0.0:
+        return np.zeros(raw.shape, dtype=np.float32)
+    if scene.spectrum_scale == "linear":
+        return _clamp(magnitude / peak)
+    with np.errstate(divide="ignore"):
+        return _clamp(1.0 + np.log10(magnitude / peak) / LOG_DECADES)
+
+
+def _clamp(values: np.ndarray) -> np.ndarray:
+    return np.clip(values, 0.0, 1.0).astype(np.float32)
+
+
+def _panels(raw: np.ndarray, scene: Scene) -> np.ndarray:
+    out = np.empty(raw.shape, dtype=np.float32)
+    h, w = scene.height, scene.width
+    for r, row in enumerate(PANEL_LAYOUT):
+        for c, view in enumerate(row):
+            panel = (slice(r * h, (r + 1) * h), slice(c * w, (c + 1) * w))
+            out[panel] = display_value(raw[panel], dataclasses.replace(scene, view=view))
+    return out

@@ -13,9 +13,13 @@ from dataclasses import dataclass
 
 MODES = ("anisotropic", "isotropic")
 VIEWS = ("noise", "kernel", "kernel-spectrum", "noise-spectrum", "periodogram", "panels")
+SPECTRAL_VIEWS = ("kernel-spectrum", "noise-spectrum", "periodogram")
+PANEL_LAYOUT = (("kernel", "noise"), ("kernel-spectrum", "noise-spectrum"))  # the report's figure
 ENVELOPE_CUTOFF = 0.05  # the kernel is truncated where its envelope has fallen to 5 %
 SEED_MAX = 2**32 - 1
 SIZE_MAX = 65536
+SPECTRUM_SCALES = ("linear", "log")
+WINDOW_MAX = 16  # spectral sums over at most 33×33 cells
 CELL_PERIOD = 65536  # cell coordinates enter the seed modulo 2**16 (SPEC §2 step 2)
 
 
@@ -191,6 +195,9 @@ class Scene:
     center: tuple[float, float] = (0.0, 0.0)
     zoom: float = 1.0
     view: str = "noise"
+    fmax: float = 0.5
+    spectrum_window: int = 1
+    spectrum_scale: str = "linear"
 
     def __post_init__(self):
         if not isinstance(self.params, GaborParams):
@@ -203,6 +210,11 @@ class Scene:
         object.__setattr__(self, "center", center)
         object.__setattr__(self, "zoom", _in_range("zoom", self.zoom, 0.0, 1e6, open_low=True))
         object.__setattr__(self, "view", _choice("view", self.view, VIEWS))
+        object.__setattr__(self, "fmax", _in_range("fmax", self.fmax, 0.0, 1e3, open_low=True))
+        object.__setattr__(self, "spectrum_window",
+                           _integer("spectrum-window", self.spectrum_window, 0, WINDOW_MAX))
+        object.__setattr__(self, "spectrum_scale",
+                           _choice("spectrum-scale", self.spectrum_scale, SPECTRUM_SCALES))
 
     @property
     def size(self) -> tuple[int, int]:
@@ -220,6 +232,20 @@ class Scene:
         py = (self.height - 1 - np.arange(self.height, dtype=np.float64)) + 0.5 - self.height / 2
         return px, py
 
+    def frequencies(self) -> tuple:
+        """The spectrum grid of SPEC §1, cycles per noise px.
+
+        Returns ``(fx, fy)``: fx shape (W,) left to right, fy shape (H,) top to bottom:
+        ``fx = (col − W/2)/W · 2 fmax``, ``fy = ((H − 1 − row) − H/2)/H · 2 fmax``; DC sits at
+        column W/2, row H/2 − 1, and with fmax = 0.5 each pixel is one bin of an fftshifted FFT.
+        """
+        import numpy as np
+
+        fx = (np.arange(self.width) - self.width // 2) / self.width * 2 * self.fmax
+        fy = ((self.height - 1 - np.arange(self.height)) - self.height // 2) / self.height \
+            * 2 * self.fmax
+        return fx, fy
+
     def anchor(self) -> CellAnchor:
         """The view centre in cell units, split into integer cell (mod 2**16) and fraction."""
         r = self.params.radius
@@ -231,13 +257,15 @@ class Scene:
 
     def to_dict(self) -> dict:
         return {"params": self.params.to_dict(), "width": self.width, "height": self.height,
-                "center": list(self.center), "zoom": self.zoom, "view": self.view}
+                "center": list(self.center), "zoom": self.zoom, "view": self.view,
+                "fmax": self.fmax, "spectrum_window": self.spectrum_window,
+                "spectrum_scale": self.spectrum_scale}
 
     @classmethod
     def from_dict(cls, values: dict) -> Scene:
         values = dict(values)
         params = GaborParams.from_dict(values.pop("params", {}))
-        unknown = set(values) - {"width", "height", "center", "zoom", "view"}
+        unknown = set(values) - {f.name for f in dataclasses.fields(cls)}
         if unknown:
             raise ParamError(sorted(unknown)[0], "unknown setting")
         if "center" in values:

@@ -161,8 +161,53 @@ def _sum_cells(params, qx, qy, cells, impulses, rows) -> np.ndarray:
     return np.bincount(point, weights=w[impulse] * g, minlength=len(qx))
 
 
+def kernel_spectrum(params: GaborParams, fx: np.ndarray, fy: np.ndarray, omega) -> np.ndarray:
+    """Kernel spectrum, report eq. 2: G(f) = K/(2a²) [exp(−π|f − F|²/a²) + exp(−π|f + F|²/a²)].
+
+    fx, fy in cycles/px (broadcastable); F = F0 (cos ω, sin ω). Returns float64 (G is real).
+    """
+    Fx, Fy = params.F0 * np.cos(omega), params.F0 * np.sin(omega)
+    s = np.pi / params.a**2
+    minus = np.exp(-s * ((fx - Fx) ** 2 + (fy - Fy) ** 2))
+    plus = np.exp(-s * ((fx + Fx) ** 2 + (fy + Fy) ** 2))
+    return params.K / (2.0 * params.a**2) * (minus + plus)
+
+
+def noise_spectrum(params: GaborParams, fx: np.ndarray, fy: np.ndarray, cell=(0, 0),
+                   window: int = 1) -> np.ndarray:
+    """Noise power spectrum by spectral Gabor sums (SPEC §3), float64, shape of fx·fy.
+
+    P(f) = (1/A) Σᵢ wᵢ² |G(f; ωᵢ)|² over every impulse of the (2M+1)² cells around `cell`
+    (M = `window`), A = (2M+1)² r². Its expectation is λ E[w²] E_ω |G(f; ω)|², px².
+    """
+    span = np.arange(-window, window + 1)
+    dj, di = np.meshgrid(span, span, indexing="ij")
+    impulses = cell_impulses(params, di.ravel() + cell[0], dj.ravel() + cell[1])
+    valid = impulses["valid"]
+    w, omega = impulses["w"][valid], impulses["omega"][valid]
+    fx, fy = np.broadcast_arrays(fx, fy)
+    total = np.zeros(fx.shape)
+    orientations = [params.omega0] if not params.isotropic else omega
+    weights = [np.sum(w * w)] if not params.isotropic else w * w
+    for weight, om in zip(weights, orientations):  # anisotropic: one shared |G|²
+        total += weight * kernel_spectrum(params, fx, fy, om) ** 2
+    return total / ((2 * window + 1) * params.radius) ** 2
+
+
 def render(scene: Scene) -> np.ndarray:
-    """The scene's raw values (N for ``noise``, g for ``kernel``), float32, H×W, row 0 = top."""
+    """The scene's raw values, float32, H×W, row 0 = top.
+
+    N for ``noise``, g for ``kernel``, G(f) for ``kernel-spectrum``, P(f) for
+    ``noise-spectrum`` (the composite views are built in viewer.api).
+    """
+    if scene.view in ("kernel-spectrum", "noise-spectrum"):
+        fx, fy = np.meshgrid(*scene.frequencies())
+        if scene.view == "kernel-spectrum":
+            spectrum = kernel_spectrum(scene.params, fx, fy, scene.params.omega0)
+        else:
+            spectrum = noise_spectrum(scene.params, fx, fy, scene.anchor().cell,
+                                      scene.spectrum_window)
+        return spectrum.astype(np.float32)
     px, py = scene.pixel_offsets()
     if scene.view == "kernel":
         x, y = np.meshgrid(px / scene.zoom, py / scene.zoom)

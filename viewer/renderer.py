@@ -15,7 +15,7 @@ from .glcontext import create_context, describe
 from .params import Scene
 from .shaders import program, shader_dir
 
-VIEW_CODES = {"noise": 0, "kernel": 1}
+VIEW_CODES = {"noise": 0, "kernel": 1, "kernel-spectrum": 2, "noise-spectrum": 3}
 MODE_CODES = {"anisotropic": 0, "isotropic": 1}
 DEFAULT_TILE = 1024
 # Kernel evaluations per draw call: about half a second of llvmpipe on 2 cores (measured ~480e6/s).
@@ -54,6 +54,7 @@ class GLRenderer:
                     w, h = min(tile_w, width - left), min(tile_h, height - top)
                     # tile corner minus image centre, in output pixels, y up
                     self.program["u_pixelOrigin"] = (left - width / 2, height - top - h - height / 2)
+                    self.program["u_freqOrigin"] = (left - width // 2, height - top - h - height // 2)
                     for y in range(0, h, band):
                         fbo.viewport = (0, y, w, min(band, h - y))
                         self.vao.render(vertices=3)
@@ -76,7 +77,8 @@ class GLRenderer:
             "u_impulses": p.impulses, "u_radius": p.radius, "u_mode": MODE_CODES[p.mode],
             "u_offset": p.seed, "u_view": VIEW_CODES[scene.view], "u_cell": anchor.cell,
             "u_frac": anchor.frac, "u_cellsPerPixel": anchor.cells_per_pixel,
-            "u_pxPerPixel": 1.0 / scene.zoom,
+            "u_pxPerPixel": 1.0 / scene.zoom, "u_window": scene.spectrum_window,
+            "u_freqPerPixel": (2 * scene.fmax / scene.width, 2 * scene.fmax / scene.height),
         }
         for name, value in values.items():
             if name in self.program:
@@ -90,5 +92,6 @@ class GLRenderer:
 
 def _band_height(scene: Scene, width: int) -> int:
     """Rows per draw so that one draw evaluates about DRAW_BUDGET kernel candidates."""
-    per_pixel = 9 * (scene.params.impulses + 1) if scene.view == "noise" else 1
+    cells = {"noise": 9, "noise-spectrum": (2 * scene.spectrum_window + 1) ** 2}
+    per_pixel = cells[scene.view] * (scene.params.impulses + 1) if scene.view in cells else 1
     return max(1, math.floor(DRAW_BUDGET / (per_pixel * width)))

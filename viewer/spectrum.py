@@ -1,0 +1,131 @@
+"""Spectral analysis (SPEC §3): the periodogram, radial and angular profiles, and the
+closed-form power spectra of anisotropic and isotropic Gabor noise. numpy only, no OpenGL.
+
+All spectra live on the SPEC §1 grid (``Scene.frequencies``): row 0 = highest fy (y up),
+DC at column W//2, row H − 1 − H//2; frequencies in cycles per noise px.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .params import GaborParams, Scene
+from .reference import kernel, kernel_spectrum
+
+WEIGHT_ENERGY = 1.0 / 3.0  # E[w²] for weights uniform on [−1, 1]
+
+
+def periodogram(image: np.ndarray) -> np.ndarray:
+    """|DFT(N − mean)|² / (W·H) of an image (H×W, row 0 = top), on the SPEC §1 grid.
+
+    Its mean over all bins equals the image's sample variance (Parseval). With the image
+    sampled every Δ noise px, it estimates the power spectral density S(f) / Δ².
+    """
+    values = np.asarray(image, dtype=np.float64)[::-1]  # row index = y up
+    power = np.abs(np.fft.fft2(values - values.mean())) ** 2 / values.size
+    return np.fft.fftshift(power)[::-1]  # back to row 0 = top = highest fy
+
+
+def expected_spectrum(params: GaborParams, fx: np.ndarray, fy: np.ndarray) -> np.ndarray:
+    """Closed-form power spectral density of the noise, px² (paper eqs. 10–13).
+
+    anisotropic: S(f) = λ E[w²] |G(f)|²;
+    isotropic:   S(ρ) = λ E[w²] K²/(2a⁴) exp(−2π(ρ² + F0²)/a²) [1 + I0(4π F0 ρ / a²)],
+    evaluated in log space (the Bessel factor overflows float64 for large F0 ρ / a²).
+    """
+    scale = params.density * WEIGHT_ENERGY
+    if not params.isotropic:
+        return scale * kernel_spectrum(params, fx, fy, params.omega0) ** 2
+    rho2 = np.asarray(fx, np.float64) ** 2 + np.asarray(fy, np.float64) ** 2
+    a2 = params.a**2
+    log_s = (np.log(scale * params.K**2 / (2.0 * a2 * a2)) - 2.0 * np.pi * (rho2 + params.F0**2) / a2
+             + np.logaddexp(0.0, log_i0(4.0 * np.pi * params.F0 * np.sqrt(rho2) / a2)))
+    return np.exp(log_s)
+
+
+def log_i0(z: np.ndarray) -> np.ndarray:
+    """log I0(z) for z ≥ 0 without overflow.
+
+    Below 700 numpy's i0 is exact enough; above, the asymptotic series
+    I0(z) ≈ e^z / sqrt(2π z) · (1 + 1/(8z) + 9/(128 z²) + 225/(3072 z³)), error < 1e-12.
+    """
+    z = np.asarray(z, dtype=np.float64)
+    small = np.minimum(z, 700.0)
+    large = np.maximum(z, 700.0)
+    series = 1.0 + 1.0 / (8 * large) + 9.0 / (128 * large**2) + 225.0 / (3072 * large**3)
+    asymptotic = large - 0.5 * np.log(2.0 * np.pi * large) + np.log(series)
+    return np.where(z < 700.0, np.log(np.i0(small)), asymptotic)
+
+
+def expected_on_grid(scene: Scene) -> np.ndarray:
+    """The closed-form spectrum on the scene's spectrum grid, H×W, px²."""
+    fx, fy = np.meshgrid(*scene.frequencies())
+    return expected_spectrum(scene.params, fx, fy)
+
+
+def expected_periodogram(scene: Scene, orientations: int = 64) -> np.ndarray:
+    """The exact expectation of ``periodogram`` for noise rendered as the scene's periodogram
+    view (W×H samples Δ = 1/(2 fmax) px apart), H×W on the spectrum grid.
+
+    Two effects separate it from ``expected_spectrum`` / Δ²: the kernels are truncated at the
+    radius r (their spectrum is G convolved with a disk's), and the finite window multiplies
+    the autocovariance C(τ) by the triangle (1 − |τx|/W)(1 − |τy|/H). Both are computed
+    here: |DFT of the sampled, truncated kernel|² (averaged over `orientations` angles for
+    isotropic noise) gives λ E[w²] |G_t|²; its inverse DFT is C(τ), which is tapered and
+    transformed back. At 10 % of the peak the truncation and the window each add ~10–30 %.
+    """
+    p, width, height = scene.params, scene.width, scene.height
+    step = 1.0 / (2.0 * scene.fmax)
+    x = (np.arange(width) - width // 2) * step
+    y = (np.arange(height) - height // 2) * step
+    X, Y = np.meshgrid(x, y)
+    inside = X * X + Y * Y < p.radius**2
+    angles = (2 * np.pi * (np.arange(orientations) + 0.5) / orientations if p.isotropic
+              else [p.omega0])
+    power = np.zeros((height, width))
+    for omega in angles:
+        sampled = np.where(inside, kernel(p, X, Y, omega), 0.0)
+        power += np.abs(np.fft.fft2(np.fft.ifftshift(sampled))) ** 2
+    power *= p.density * WEIGHT_ENERGY * step**2 / len(angles)  # λ E[w²] |G_t|² / Δ²
+    autocovariance = np.fft.ifft2(power).real
+    lag_x, lag_y = np.fft.fftfreq(width) * width, np.fft.fftfreq(height) * height
+    triangle = np.outer(1 - np.abs(lag_y) / height, 1 - np.abs(lag_x) / width)
+    return np.fft.fftshift(np.fft.fft2(autocovariance * triangle).real)[::-1]
+
+
+def polar_grid(scene: Scene) -> tuple[np.ndarray, np.ndarray]:
+    """Radius ρ (cycles/px) and angle θ (rad, counter-clockwise from +fx) of every bin, H×W."""
+    fx, fy = np.meshgrid(*scene.frequencies())
+    return np.hypot(fx, fy), np.arctan2(fy, fx)
+
+
+def radial_profile(spectrum: np.ndarray, scene: Scene, bins: int = 64) -> tuple:
+    """Mean of `spectrum` in `bins` rings out to fmax.
+
+    Returns ``(radius, mean)``: ring centres (cycles/px), shape (bins,), and the mean value
+    of the bins in each ring (NaN for an empty ring).
+    """
+    rho, _ = polar_grid(scene)
+    edges = np.linspace(0.0, scene.fmax, bins + 1)
+    ring = np.digitize(rho.ravel(), edges) - 1
+    inside = ring < bins
+    total = np.bincount(ring[inside], weights=spectrum.ravel()[inside], minlength=bins)
+    count = np.bincount(ring[inside], minlength=bins)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return 0.5 * (edges[1:] + edges[:-1]), total / count
+
+
+def sector_energy(spectrum: np.ndarray, scene: Scene, sectors: int = 8) -> np.ndarray:
+    """Sum of `spectrum` in `sectors` equal angular sectors of the half plane, shape (sectors,).
+
+    Power spectra of real images are even (S(f) = S(−f)), so angles are taken modulo π.
+    """
+    _, theta = polar_grid(scene)
+    index = np.floor((theta % np.pi) / np.pi * sectors).astype(int) % sectors
+    return np.bincount(index.ravel(), weights=spectrum.ravel(), minlength=sectors)
+
+
+def mean_radius(spectrum: np.ndarray, scene: Scene) -> float:
+    """Power-weighted mean radius Σ ρ S / Σ S, cycles/px."""
+    rho, _ = polar_grid(scene)
+    return float(np.sum(rho * spectrum) / np.sum(spectrum))
