@@ -25,8 +25,10 @@ DRAW_BUDGET = 250e6
 class GLRenderer:
     """A GL context with the previewer's program, reusable across renders."""
 
-    def __init__(self, gl: str = "auto"):
-        self.ctx, self.backend = create_context(gl)
+    def __init__(self, gl: str = "auto", ctx=None):
+        """A headless context of backend `gl`, or the caller's moderngl context `ctx`."""
+        self.ctx, self.backend = (ctx, "window") if ctx is not None else create_context(gl)
+        self.owns_context = ctx is None
         shaders = shader_dir()
         self.program = program(self.ctx, shaders / "fullscreen.vert", shaders / "render.frag")
         self.vao = self.ctx.vertex_array(self.program, [])
@@ -87,7 +89,8 @@ class GLRenderer:
     def release(self):
         self.vao.release()
         self.program.release()
-        self.ctx.release()
+        if self.owns_context:
+            self.ctx.release()
 
 
 def _band_height(scene: Scene, width: int) -> int:
