@@ -138,7 +138,8 @@ void main() {
     ivec2 cell = u_cellBase + ivec2(gl_FragCoord.xy);
     uint seed = gaborCellSeed(cell, u_offset);
     uint x = seed;
-    int n = gaborPoisson(x, u_impulses);
+    GaborParams g = gaborParams(1.0, 0.05, 0.0, 0.0, u_impulses, GABOR_ANISOTROPIC, u_offset);
+    int n = gaborPoisson(x, g.parts, g.threshold);
     float xi = gaborUniform(x);
     fragColor = vec4(uintBitsToFloat(seed), float(n), xi, uintBitsToFloat(x));
 }

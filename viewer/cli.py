@@ -131,12 +131,14 @@ def load_params_file(path: str) -> dict:
     if suffix not in (".toml", ".json"):
         raise ParamError("params", f"expected a .toml or .json file, got {path!r}")
     try:
-        text = file.read_text()
+        text = file.read_text(encoding="utf-8")
     except OSError as error:
         raise ParamError("params", f"cannot read {path!r}: {error.strerror}") from None
+    except UnicodeDecodeError:
+        raise ParamError("params", f"{path!r} is not UTF-8 text") from None
     try:
         values = tomllib.loads(text) if suffix == ".toml" else json.loads(text)
-    except (tomllib.TOMLDecodeError, json.JSONDecodeError, UnicodeDecodeError) as error:
+    except (tomllib.TOMLDecodeError, json.JSONDecodeError) as error:
         raise ParamError("params", f"cannot parse {path!r}: {error}") from None
     if not isinstance(values, dict):
         raise ParamError("params", f"{path!r} must hold a table of parameters")
@@ -146,10 +148,17 @@ def load_params_file(path: str) -> dict:
     return values
 
 
+def scene_layer(scene: Scene) -> dict:
+    """A scene as one flat layer of settings (the keys of a params file)."""
+    return {**scene.params.to_dict(), "size": scene.size,
+            **{key: getattr(scene, key) for key in SCENE_KEYS if key != "size"}}
+
+
 def scene_from_args(args) -> tuple[Scene, dict]:
     """The scene of a command line: defaults < preset < --params < --params-from < flags.
 
-    Returns the scene and the output settings (raw, bit_depth) taken from --params-from.
+    Returns the scene and the output settings taken from --params-from (raw, bit_depth),
+    plus ``random_seed`` when the seed was drawn ('random', from a flag or a params file).
     """
     layers = []
     if args.preset:
@@ -159,22 +168,16 @@ def scene_from_args(args) -> tuple[Scene, dict]:
     stored = {}
     if args.params_from:
         from .image_io import read_metadata  # image I/O only when needed
-        record = read_metadata(args.params_from)
-        scene = record["scene"]
-        layers.append({**scene["params"], "size": (scene["width"], scene["height"]),
-                       **{k: v for k, v in scene.items() if k in SCENE_KEYS}})
-        stored = {"raw": record.get("raw", False), "bit_depth": record.get("bit_depth", 8)}
+        scene, stored = read_metadata(args.params_from)
+        layers.append(scene_layer(scene))
     flags = {k: getattr(args, k) for k in (*PARAM_FLAGS, *SCENE_KEYS) if getattr(args, k) is not None}
     layers.append(flags)
-    return _merge(layers), stored
+    return _merge(layers, stored)
 
 
-def _merge(layers: list[dict]) -> Scene:
-    defaults = Scene()
-    params = defaults.params.to_dict()
-    frame = {"size": defaults.size, "center": defaults.center, "zoom": defaults.zoom,
-             "view": defaults.view, "fmax": defaults.fmax,
-             "spectrum_window": defaults.spectrum_window, "spectrum_scale": defaults.spectrum_scale}
+def _merge(layers: list[dict], stored: dict) -> tuple[Scene, dict]:
+    frame = scene_layer(Scene())
+    params = {key: frame.pop(key) for key in PARAM_FLAGS}
     for layer in layers:
         if "preset" in layer:
             params = preset(layer["preset"]).to_dict()
@@ -183,14 +186,17 @@ def _merge(layers: list[dict]) -> Scene:
                 frame[key] = value
             elif key in params:
                 params[key] = value
-    params["seed"] = parse_seed(params["seed"]) if isinstance(params["seed"], str) else params["seed"]
+    if isinstance(params["seed"], str):
+        stored = {**stored, "random_seed": params["seed"].strip().lower() == "random"}
+        params["seed"] = parse_seed(params["seed"])
     for key in ("K", "a", "F0", "omega0", "impulses"):
         params[key] = _float(key, params[key])
     size = parse_size(frame["size"]) if isinstance(frame["size"], str) else _pair("size", frame["size"])
-    return Scene(params=GaborParams(**params), width=size[0], height=size[1],
-                 center=parse_center(frame["center"]), zoom=_float("zoom", frame["zoom"]),
-                 view=frame["view"], fmax=_float("fmax", frame["fmax"]),
-                 spectrum_window=frame["spectrum_window"], spectrum_scale=frame["spectrum_scale"])
+    scene = Scene(params=GaborParams(**params), width=size[0], height=size[1],
+                  center=parse_center(frame["center"]), zoom=_float("zoom", frame["zoom"]),
+                  view=frame["view"], fmax=_float("fmax", frame["fmax"]),
+                  spectrum_window=frame["spectrum_window"], spectrum_scale=frame["spectrum_scale"])
+    return scene, stored
 
 
 def _float(flag: str, value) -> float:
@@ -229,7 +235,7 @@ def command_render(args) -> int:
     output = Output(args.out, raw=raw, bit_depth=args.bit_depth or stored.get("bit_depth", 8))
     output.check_writable()
     tile = parse_tile(args.tile)
-    if args.seed is not None and args.seed.strip().lower() == "random":
+    if stored.get("random_seed"):
         print(f"gabor: seed {scene.params.seed}")
     start = time.perf_counter()
     values = render_scene(scene, backend=args.backend, gl=args.gl, tile=tile)

@@ -73,8 +73,12 @@ def write(output: Output, pixels: np.ndarray, scene: Scene):
     pixel_type = "float" if output.is_float else BIT_DEPTHS[output.bit_depth]
     height, width = pixels.shape
     spec = oiio.ImageSpec(width, height, 1, pixel_type)
-    spec.attribute(METADATA_KEY, metadata(scene, output))
+    record = metadata(scene, output)
+    spec.attribute(METADATA_KEY, record)
+    if output.path.suffix.lower() in (".tif", ".tiff"):
+        spec.attribute("ImageDescription", record)  # TIFF keeps no custom attributes
     spec.attribute("Software", SOFTWARE)
+    spec.attribute("DateTime", "")  # no timestamp: the same render gives the same bytes
     fd, temporary = tempfile.mkstemp(prefix=f".{output.path.name}.", suffix=f".tmp{output.path.suffix}",
                                      dir=output.path.parent)
     os.close(fd)
@@ -111,20 +115,36 @@ def read(path: Path) -> tuple[np.ndarray, dict | None]:
         raise OSError(f"cannot read {path}: {oiio.geterror()}")
     try:
         pixels = image.read_image(format="float")
-        text = image.spec().get_string_attribute(METADATA_KEY)
+        spec = image.spec()
+        text = spec.get_string_attribute(METADATA_KEY) or _json_description(spec)
     finally:
         image.close()
     return pixels, (json.loads(text) if text else None)
 
 
-def read_metadata(path: Path) -> dict:
-    """The ``gabor:params`` record of an image written by this program, or ParamError."""
+def _json_description(spec) -> str:
+    """A TIFF's ImageDescription if it holds our JSON record, else ''."""
+    text = spec.get_string_attribute("ImageDescription")
+    return text if text.startswith("{") and '"scene"' in text else ""
+
+
+def read_metadata(path: Path) -> tuple[Scene, dict]:
+    """The scene and output settings (raw, bit_depth) stored in an image, or ParamError."""
     if not Path(path).is_file():
         raise ParamError("params-from", f"no such file {str(path)!r}")
     try:
         _, record = read(Path(path))
     except (OSError, ValueError) as error:
         raise ParamError("params-from", f"cannot read {str(path)!r}: {error}") from None
-    if not record or "scene" not in record:
+    if not record:
         raise ParamError("params-from", f"{str(path)!r} carries no gabor:params metadata")
-    return record
+    try:
+        missing = {"params", "width", "height", "center", "zoom", "view"} - set(record["scene"])
+        if missing:
+            raise KeyError(", ".join(sorted(missing)))
+        scene = Scene.from_dict(record["scene"])
+        stored = {"raw": bool(record.get("raw", False)),
+                  "bit_depth": int(record.get("bit_depth", 8))}
+    except (ParamError, KeyError, TypeError, ValueError, AttributeError) as error:
+        raise ParamError("params-from", f"malformed gabor:params in {str(path)!r} ({error})") from None
+    return scene, stored

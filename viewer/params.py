@@ -31,25 +31,26 @@ class ParamError(ValueError):
         self.flag = flag
 
 
-def _number(flag: str, value) -> float:
-    """`value` as a finite float, or ParamError naming `flag`."""
+def _number(flag: str, value, valid: str = "") -> float:
+    """`value` as a finite float, or ParamError naming `flag` and the `valid` range."""
+    expected = f"a finite number{' ' + valid if valid else ''}"
     if isinstance(value, bool):
-        raise ParamError(flag, f"expected a number, got {value!r}")
+        raise ParamError(flag, f"expected {expected}, got {value!r}")
     try:
         number = float(value)
     except (TypeError, ValueError):
-        raise ParamError(flag, f"expected a number, got {value!r}") from None
+        raise ParamError(flag, f"expected {expected}, got {value!r}") from None
     if not math.isfinite(number):
-        raise ParamError(flag, f"must be finite, got {value!r}")
+        raise ParamError(flag, f"must be {expected}, got {value!r}")
     return number
 
 
 def _in_range(flag: str, value, low: float, high: float, *, open_low=False) -> float:
-    number = _number(flag, value)
+    bracket = "(" if open_low else "["
+    valid = f"> {low:g}" if math.isinf(high) else f"in {bracket}{low:g}, {high:g}]"
+    number = _number(flag, value, valid)
     too_low = number <= low if open_low else number < low
     if too_low or number > high:
-        bracket = "(" if open_low else "["
-        valid = f"> {low:g}" if math.isinf(high) else f"in {bracket}{low:g}, {high:g}]"
         raise ParamError(flag, f"must be {valid}, got {value!r}")
     return number
 

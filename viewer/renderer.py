@@ -2,12 +2,16 @@
 
 Tiles only choose which pixels a draw covers; every pixel's value depends on its global
 position alone, so the image is bit-identical whatever the tile size. Each tile is further
-split into horizontal bands so that no draw call runs much longer than DRAW_BUDGET.
+split into horizontal strips so that no draw call runs much longer than DRAW_BUDGET. Images
+come out as bands (one row of tiles at a time), so an export of any size can be streamed to
+disk in bounded memory.
 """
 
 from __future__ import annotations
 
 import math
+from pathlib import Path
+from typing import Iterator
 
 import numpy as np
 
@@ -18,73 +22,96 @@ from .shaders import program, shader_dir
 VIEW_CODES = {"noise": 0, "kernel": 1, "kernel-spectrum": 2, "noise-spectrum": 3}
 MODE_CODES = {"anisotropic": 0, "isotropic": 1}
 DEFAULT_TILE = 1024
-# Kernel evaluations per draw call: about half a second of llvmpipe on 2 cores (measured ~480e6/s).
+# Kernel candidates (impulses tested) per draw call: about half a second of llvmpipe on 2 cores.
 DRAW_BUDGET = 250e6
 
 
 class GLRenderer:
-    """A GL context with the previewer's program, reusable across renders."""
+    """A GL context with the previewer's program, reusable across renders.
 
-    def __init__(self, gl: str = "auto", ctx=None):
-        """A headless context of backend `gl`, or the caller's moderngl context `ctx`."""
+    `fragment` and `defines` select another fragment program with the same uniforms (the
+    benchmark's ideal shader and kernel counter use them).
+    """
+
+    def __init__(self, gl: str = "auto", ctx=None, fragment: Path | None = None,
+                 defines: dict | None = None):
         self.ctx, self.backend = (ctx, "window") if ctx is not None else create_context(gl)
         self.owns_context = ctx is None
         shaders = shader_dir()
-        self.program = program(self.ctx, shaders / "fullscreen.vert", shaders / "render.frag")
+        self.program = program(self.ctx, shaders / "fullscreen.vert",
+                               fragment or shaders / "render.frag", defines)
         self.vao = self.ctx.vertex_array(self.program, [])
         self.info = describe(self.ctx)
 
-    def render(self, scene: Scene, tile: int = DEFAULT_TILE, progress=None) -> np.ndarray:
-        """Raw values of `scene` (N or g), float32, shape (H, W), row 0 = top.
+    def render(self, scene: Scene, tile: int = DEFAULT_TILE, progress=None,
+               channel: int = 0) -> np.ndarray:
+        """Raw values of `scene`, float32, shape (H, W), row 0 = top.
 
-        `progress`, if given, is called with the fraction done after every draw.
+        `progress`, if given, is called with the fraction done after every draw call.
         """
+        out = np.empty((scene.height, scene.width), dtype=np.float32)
+        for top, rows in self.bands(scene, tile, progress, channel):
+            out[top:top + len(rows)] = rows
+        return out
+
+    def bands(self, scene: Scene, tile: int = DEFAULT_TILE, progress=None,
+              channel: int = 0) -> Iterator[tuple[int, np.ndarray]]:
+        """Yield ``(top, rows)`` per row of tiles, top to bottom; rows: float32 (h, W)."""
         if scene.view not in VIEW_CODES:
-            raise NotImplementedError(f"view {scene.view!r} is not yet supported")
+            raise NotImplementedError(f"view {scene.view!r} has no GL program")
         self._set_uniforms(scene)
         width, height = scene.size
         tile_w, tile_h = min(tile, width), min(tile, height)
-        out = np.empty((height, width), dtype=np.float32)
         texture = self.ctx.texture((tile_w, tile_h), 4, dtype="f4")
         fbo = self.ctx.framebuffer(color_attachments=[texture])
+        strip = _strip_height(scene, tile_w)
+        done = 0
         try:
-            fbo.use()
-            band = _band_height(scene, tile_w)
-            done = 0
             for top in range(0, height, tile_h):
+                h = min(tile_h, height - top)
+                rows = np.empty((h, width), dtype=np.float32)
                 for left in range(0, width, tile_w):
-                    w, h = min(tile_w, width - left), min(tile_h, height - top)
-                    # tile corner minus image centre, in output pixels, y up
-                    self.program["u_pixelOrigin"] = (left - width / 2, height - top - h - height / 2)
-                    self.program["u_freqOrigin"] = (left - width // 2, height - top - h - height // 2)
-                    for y in range(0, h, band):
-                        fbo.viewport = (0, y, w, min(band, h - y))
+                    w = min(tile_w, width - left)
+                    fbo.use()
+                    self._set_tile(scene, left, top, h)
+                    for y in range(0, h, strip):
+                        fbo.viewport = (0, y, w, min(strip, h - y))
                         self.vao.render(vertices=3)
-                        self.ctx.finish()
-                        done += w * min(band, h - y)
+                        self.ctx.finish()  # one bounded draw at a time: Ctrl-C stays prompt
+                        done += w * min(strip, h - y)
                         if progress:
                             progress(done / (width * height))
                     block = np.frombuffer(fbo.read((0, 0, w, h), components=4, dtype="f4"),
                                           dtype=np.float32).reshape(h, w, 4)
-                    out[top:top + h, left:left + w] = block[::-1, :, 0]
+                    rows[:, left:left + w] = block[::-1, :, channel]
+                yield top, rows
         finally:
             fbo.release()
             texture.release()
-        return out
+
+    def _set_tile(self, scene: Scene, left: int, top: int, h: int):
+        """Uniforms locating the tile: its corner relative to the image centre and DC, y up."""
+        width, height = scene.size
+        bottom = height - top - h
+        self._set("u_pixelOrigin", (left - width / 2, bottom - height / 2))
+        self._set("u_freqOrigin", (left - width // 2, bottom - height // 2))
 
     def _set_uniforms(self, scene: Scene):
         p, anchor = scene.params, scene.anchor()
         values = {
             "u_K": p.K, "u_a": p.a, "u_F0": p.F0, "u_omega0": p.omega0,
-            "u_impulses": p.impulses, "u_radius": p.radius, "u_mode": MODE_CODES[p.mode],
-            "u_offset": p.seed, "u_view": VIEW_CODES[scene.view], "u_cell": anchor.cell,
-            "u_frac": anchor.frac, "u_cellsPerPixel": anchor.cells_per_pixel,
-            "u_pxPerPixel": 1.0 / scene.zoom, "u_window": scene.spectrum_window,
+            "u_impulses": p.impulses, "u_mode": MODE_CODES[p.mode], "u_offset": p.seed,
+            "u_view": VIEW_CODES[scene.view], "u_cell": anchor.cell, "u_frac": anchor.frac,
+            "u_cellsPerPixel": anchor.cells_per_pixel, "u_pxPerPixel": 1.0 / scene.zoom,
+            "u_window": scene.spectrum_window,
             "u_freqPerPixel": (2 * scene.fmax / scene.width, 2 * scene.fmax / scene.height),
         }
         for name, value in values.items():
-            if name in self.program:
-                self.program[name] = value
+            self._set(name, value)
+
+    def _set(self, name: str, value):
+        if name in self.program:  # the compiler drops uniforms a program does not use
+            self.program[name] = value
 
     def release(self):
         self.vao.release()
@@ -93,8 +120,8 @@ class GLRenderer:
             self.ctx.release()
 
 
-def _band_height(scene: Scene, width: int) -> int:
-    """Rows per draw so that one draw evaluates about DRAW_BUDGET kernel candidates."""
+def _strip_height(scene: Scene, width: int) -> int:
+    """Rows per draw call so that one draw tests about DRAW_BUDGET impulses."""
     cells = {"noise": 9, "noise-spectrum": (2 * scene.spectrum_window + 1) ** 2}
     per_pixel = cells[scene.view] * (scene.params.impulses + 1) if scene.view in cells else 1
     return max(1, math.floor(DRAW_BUDGET / (per_pixel * width)))
