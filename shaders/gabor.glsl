@@ -43,6 +43,11 @@ license: MIT
 #define GABOR_PI 3.14159265358979
 #define GABOR_TAU 6.28318530717959
 #define GABOR_INV_2_32 2.3283064365386963e-10
+#define GABOR_LCG 3039177861u
+#define GABOR_LCG_2 1362754841u          // 3039177861^j mod 2^32: j draws in one multiply
+#define GABOR_LCG_3 1767295485u
+#define GABOR_LCG_4 2170317937u
+#define GABOR_LOG2_CUTOFF -4.321928094887363  // log2(0.05): pi a^2 r^2 |d|^2 = -ln(0.05) |d|^2
 
 struct GaborParams {
     float K;         // envelope magnitude
@@ -53,6 +58,10 @@ struct GaborParams {
     int mode;        // GABOR_ANISOTROPIC or GABOR_ISOTROPIC
     uint offset;     // global seed offset
     float radius;    // kernel radius = cell width, px
+    vec2 direction;  // (cos omega0, sin omega0)
+    float phase;     // 2 pi F0 r: carrier phase per cell unit
+    float parts;     // the Poisson count is drawn in c = ceil(impulses / 64) parts ...
+    float threshold; // ... each by Knuth's product down to exp(-impulses / c)
 };
 
 // kernel radius: the envelope falls to GABOR_CUTOFF at r = sqrt(-ln cutoff / pi) / a
@@ -62,7 +71,10 @@ float gaborRadius(float a) {
 
 GaborParams gaborParams(float K, float a, float F0, float omega0, float impulses, int mode,
                         uint offset) {
-    return GaborParams(K, a, F0, omega0, impulses, mode, offset, gaborRadius(a));
+    float r = gaborRadius(a);
+    float c = ceil(impulses / GABOR_POISSON_CHUNK);
+    return GaborParams(K, a, F0, omega0, impulses, mode, offset, r,
+                       vec2(cos(omega0), sin(omega0)), GABOR_TAU * F0 * r, c, exp(-(impulses / c)));
 }
 
 // sigma^2 = lambda * E[w^2] * K^2/(4a^2) * (1 + exp(-2 pi F0^2 / a^2)), E[w^2] = 1/3
@@ -95,18 +107,27 @@ uint gaborCellSeed(ivec2 c, uint offset) {
 
 // LCG x <- x * 3039177861 (mod 2^32); u = float(x) / 2^32
 float gaborUniform(inout uint x) {
-    x *= 3039177861u;
+    x *= GABOR_LCG;
     return float(x) * GABOR_INV_2_32;
 }
 
-// Poisson count of mean m by Knuth's product, split in ceil(m/64) parts of mean m/c
-int gaborPoisson(inout uint x, float m) {
-    float c = ceil(m / GABOR_POISSON_CHUNK);
-    float g = exp(-(m / c));
+// Poisson count by Knuth's product, in `parts` parts: t = u(); while (t > g) { k++; t *= u(); }
+// (g = exp(-m/c) for mean m in c parts, see gaborParams). Four draws per trip of the loop,
+// then the count and the generator are set back to where the one-draw loop would stop.
+int gaborPoisson(inout uint x, float parts, float g) {
     int k = 0;
-    for (float part = 0.0; part < c; part += 1.0) {
+    for (float part = 0.0; part < parts; part += 1.0) {
         float t = gaborUniform(x);
-        while (t > g) { k++; t *= gaborUniform(x); }
+        while (t > g) {
+            uint x1 = x * GABOR_LCG, x2 = x * GABOR_LCG_2, x3 = x * GABOR_LCG_3, x4 = x * GABOR_LCG_4;
+            float t1 = t * (float(x1) * GABOR_INV_2_32);
+            float t2 = t1 * (float(x2) * GABOR_INV_2_32);
+            float t3 = t2 * (float(x3) * GABOR_INV_2_32);
+            t = t3 * (float(x4) * GABOR_INV_2_32);
+            int above = int(t1 > g) + int(t2 > g) + int(t3 > g);  // products only fall
+            k += above + 1;
+            x = above == 0 ? x1 : above == 1 ? x2 : above == 2 ? x3 : x4;
+        }
     }
     return k;
 }
@@ -131,19 +152,52 @@ float gaborOrientation(float omega, GaborParams g) {
     return g.mode == GABOR_ISOTROPIC ? omega : g.omega0;
 }
 
-// sum of the kernels of one cell at d0 = point - cell corner (cell units)
-float gaborCell(vec2 d0, uint seed, GaborParams g) {
+// carrier direction (cos, sin) of an impulse's kernel; GABOR_MODE compiles the mode in, so
+// that anisotropic noise computes no per-impulse sin/cos even where both sides of a select run
+vec2 gaborDirection(float omega, GaborParams g) {
+#if defined(GABOR_MODE) && GABOR_MODE == GABOR_ANISOTROPIC
+    return g.direction;
+#elif defined(GABOR_MODE) && GABOR_MODE == GABOR_ISOTROPIC
+    return vec2(cos(omega), sin(omega));
+#else
+    return g.mode == GABOR_ISOTROPIC ? vec2(cos(omega), sin(omega)) : g.direction;
+#endif
+}
+
+// the kernel in cell units, d = x / r with |d| < 1: eq. 1 with pi a^2 r^2 = -ln(cutoff) folded
+// into exp2, and the carrier's 2 pi F0 r into g.phase
+float gaborKernelCell(vec2 d, float d2, vec2 direction, GaborParams g) {
+    return g.K * exp2(GABOR_LOG2_CUTOFF * d2) * cos(g.phase * dot(d, direction));
+}
+
+#ifdef GABOR_COUNT_KERNELS
+float gaborKernelCount = 0.0;  // benchmarks: kernels evaluated by this fragment
+#endif
+
+// sum of the kernels of one cell at d0 = point - cell corner (cell units); parts = 0 skips it
+float gaborCell(vec2 d0, uint seed, GaborParams g, float parts) {
     uint x = seed;
-    int n = gaborPoisson(x, g.impulses);
+    int n = gaborPoisson(x, parts, g.threshold);
     float sum = 0.0;
     for (int k = 0; k < n; k++) {
         vec2 xi; float w, omega;
         gaborImpulse(x, xi, w, omega);
         vec2 d = d0 - xi;
-        if (dot(d, d) < 1.0)                         // truncated at the radius
-            sum += w * gaborKernel(d * g.radius, g.K, g.a, g.F0, gaborOrientation(omega, g));
+        float d2 = dot(d, d);
+        if (d2 < 1.0) {                              // truncated at the radius
+            sum += w * gaborKernelCell(d, d2, gaborDirection(omega, g), g);
+#ifdef GABOR_COUNT_KERNELS
+            gaborKernelCount += 1.0;
+#endif
+        }
     }
     return sum;
+}
+
+// squared distance from f (in [0,1)^2) to the nearest point of the cell at offset o
+float gaborCellDistance2(vec2 f, vec2 o) {
+    vec2 gap = max(max(o - f, f - o - 1.0), 0.0);
+    return dot(gap, gap);
 }
 
 // noise at q (cell units) relative to integer cell `cell`: sum over the 3x3 cells around q
@@ -154,8 +208,10 @@ float gaborNoise(vec2 q, ivec2 cell, GaborParams g) {
     float sum = 0.0;
     for (int dj = -1; dj <= 1; dj++)
     for (int di = -1; di <= 1; di++) {
-        ivec2 c = base + ivec2(di, dj);
-        sum += gaborCell(f - vec2(di, dj), gaborCellSeed(c, g.offset), g);
+        vec2 o = vec2(di, dj);
+        // a cell none of whose points reaches f draws nothing (zero parts skip its loops)
+        float parts = gaborCellDistance2(f, o) < 1.0 ? g.parts : 0.0;
+        sum += gaborCell(f - o, gaborCellSeed(base + ivec2(di, dj), g.offset), g, parts);
     }
     return sum;
 }
@@ -175,7 +231,7 @@ float gaborKernelSpectrum(vec2 f, float K, float a, float F0, float omega) {
 // spectral Gabor sum of one cell: sum of w^2 |G(f; omega_i)|^2 over its impulses
 float gaborCellSpectrum(vec2 f, uint seed, GaborParams g) {
     uint x = seed;
-    int n = gaborPoisson(x, g.impulses);
+    int n = gaborPoisson(x, g.parts, g.threshold);
     float sum = 0.0;
     for (int k = 0; k < n; k++) {
         vec2 xi; float w, omega;

@@ -7,7 +7,7 @@
 #define VIEW_KERNEL_SPECTRUM 2
 #define VIEW_NOISE_SPECTRUM 3
 
-uniform float u_K, u_a, u_F0, u_omega0, u_impulses, u_radius;
+uniform float u_K, u_a, u_F0, u_omega0, u_impulses;
 uniform int u_mode;
 uniform uint u_offset;
 uniform int u_view;
@@ -24,7 +24,7 @@ out vec4 fragColor;
 
 void main() {
     vec2 pixel = gl_FragCoord.xy + u_pixelOrigin;  // offset from the view centre, exact
-    GaborParams g = GaborParams(u_K, u_a, u_F0, u_omega0, u_impulses, u_mode, u_offset, u_radius);
+    GaborParams g = gaborParams(u_K, u_a, u_F0, u_omega0, u_impulses, u_mode, u_offset);
     vec2 f = (floor(gl_FragCoord.xy) + u_freqOrigin) * u_freqPerPixel;  // SPEC §1 grid
     float value;
     if (u_view == VIEW_KERNEL) value = gaborKernel(pixel * u_pxPerPixel, u_K, u_a, u_F0, u_omega0);

@@ -13,11 +13,17 @@ REPO = Path(__file__).resolve().parent.parent
 
 
 @pytest.fixture(scope="session")
-def gl():
-    """The EGL renderer, shared by all tests."""
+def gl_session():
     from viewer.api import gl_renderer
 
     return gl_renderer("egl")
+
+
+@pytest.fixture
+def gl(gl_session):
+    """The EGL renderer, shared by all tests, its context current (OSMesa may have been)."""
+    with gl_session.ctx:
+        yield gl_session
 
 
 def osmesa_available() -> bool:

@@ -2,13 +2,16 @@
 
 from __future__ import annotations
 
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 
 import viewer
 from viewer import renderer
 from viewer.params import GaborParams, Scene
-from conftest import osmesa_available
+from conftest import REPO, osmesa_available
 
 SCENE = Scene(params=GaborParams(mode="isotropic", seed=77), width=1100, height=260,
               center=(-3.0, 5e5), zoom=0.9)
@@ -20,28 +23,37 @@ def test_tile_size_does_not_change_a_bit(gl):
     assert images[0].std() > 0
 
 
-def test_band_splitting_does_not_change_a_bit(gl, monkeypatch):
+def test_strip_splitting_does_not_change_a_bit(gl, monkeypatch):
     whole = gl.render(SCENE)
     monkeypatch.setattr(renderer, "DRAW_BUDGET", 1e5)  # a few rows per draw call
-    assert renderer._band_height(SCENE, 1024) < 20
+    assert renderer._strip_height(SCENE, 1024) < 20
     assert np.array_equal(gl.render(SCENE), whole)
 
 
-def test_band_height_bounds_each_draw():
+def test_strip_height_bounds_each_draw():
     heavy = Scene(params=GaborParams(impulses=1024), width=1024, height=1024)
-    rows = renderer._band_height(heavy, 1024)
+    rows = renderer._strip_height(heavy, 1024)
     assert rows * 1024 * 9 * 1025 <= renderer.DRAW_BUDGET and rows >= 1
-    assert renderer._band_height(Scene(view="kernel"), 1024) >= 1024
+    assert renderer._strip_height(Scene(view="kernel"), 1024) >= 1024
+
+
+OSMESA_RENDER = """
+import sys, numpy as np
+from viewer.api import gl_renderer
+from viewer.params import GaborParams, Scene
+renderer = gl_renderer("osmesa")
+assert renderer.backend == "osmesa" and "llvmpipe" in renderer.info["renderer"]
+np.save(sys.argv[1], renderer.render(Scene(params=GaborParams(seed=3), width=200, height=150)))
+"""
 
 
 @pytest.mark.skipif(not osmesa_available(), reason="libOSMesa not installed (apt-get install libosmesa6)")
-def test_egl_and_osmesa_render_identical_floats(gl):
-    from viewer.api import gl_renderer
-
-    osmesa = gl_renderer("osmesa")
-    assert osmesa.backend == "osmesa" and "llvmpipe" in osmesa.info["renderer"]
+def test_egl_and_osmesa_render_identical_floats(gl, tmp_path):
+    """OSMesa in its own process: Mesa's EGL and OSMesa share one GL dispatch per process."""
+    subprocess.run([sys.executable, "-c", OSMESA_RENDER, str(tmp_path / "osmesa.npy")],
+                   check=True, timeout=120, cwd=REPO)
     scene = Scene(params=GaborParams(seed=3), width=200, height=150)
-    assert np.array_equal(osmesa.render(scene), gl.render(scene))
+    assert np.array_equal(np.load(tmp_path / "osmesa.npy"), gl.render(scene))
 
 
 def test_api_render_returns_top_row_first_float32():

@@ -58,6 +58,14 @@ class _OSMesaLoader:
         if not self.lib.OSMesaMakeCurrent(self.handle, self.buffer, GL_UNSIGNED_BYTE, 1, 1):
             raise OSError("OSMesaMakeCurrent failed")
 
+    def __enter__(self):  # moderngl's ``with ctx:`` makes this context current
+        if not self.lib.OSMesaMakeCurrent(self.handle, self.buffer, GL_UNSIGNED_BYTE, 1, 1):
+            raise OSError("OSMesaMakeCurrent failed")
+        return self
+
+    def __exit__(self, *exc):  # stays current, as a standalone context does after creation
+        return False
+
     def load_opengl_function(self, name: str) -> int:
         return self.lib.OSMesaGetProcAddress(name.encode()) or 0
 

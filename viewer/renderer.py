@@ -29,19 +29,31 @@ DRAW_BUDGET = 250e6
 class GLRenderer:
     """A GL context with the previewer's program, reusable across renders.
 
-    `fragment` and `defines` select another fragment program with the same uniforms (the
-    benchmark's ideal shader and kernel counter use them).
+    One program is compiled per noise mode, with the mode as the snippet's GABOR_MODE option:
+    SIMD renderers (llvmpipe) execute both sides of a run-time select, so a compiled-in
+    anisotropic mode saves a sin and a cos per impulse. `fragment` and `defines` select another
+    fragment program with the same uniforms (the benchmark's ideal shader and kernel counter).
     """
 
     def __init__(self, gl: str = "auto", ctx=None, fragment: Path | None = None,
                  defines: dict | None = None):
         self.ctx, self.backend = (ctx, "window") if ctx is not None else create_context(gl)
         self.owns_context = ctx is None
-        shaders = shader_dir()
-        self.program = program(self.ctx, shaders / "fullscreen.vert",
-                               fragment or shaders / "render.frag", defines)
-        self.vao = self.ctx.vertex_array(self.program, [])
-        self.info = describe(self.ctx)
+        self.fragment = fragment or shader_dir() / "render.frag"
+        self.defines = dict(defines or {})
+        self.programs: dict[str, tuple] = {}
+        self._compiled("anisotropic")  # compile errors surface here
+        with self.ctx:
+            self.info = describe(self.ctx)
+
+    def _compiled(self, mode: str) -> tuple:
+        """The (program, vertex array) of a noise mode, compiled on first use."""
+        if mode not in self.programs:
+            defines = {"GABOR_MODE": f"GABOR_{mode.upper()}", **self.defines}
+            with self.ctx:  # another context (OSMesa, a window) may be current
+                prog = program(self.ctx, shader_dir() / "fullscreen.vert", self.fragment, defines)
+                self.programs[mode] = (prog, self.ctx.vertex_array(prog, []))
+        return self.programs[mode]
 
     def render(self, scene: Scene, tile: int = DEFAULT_TILE, progress=None,
                channel: int = 0) -> np.ndarray:
@@ -59,12 +71,13 @@ class GLRenderer:
         """Yield ``(top, rows)`` per row of tiles, top to bottom; rows: float32 (h, W)."""
         if scene.view not in VIEW_CODES:
             raise NotImplementedError(f"view {scene.view!r} has no GL program")
-        self._set_uniforms(scene)
+        compiled = self._compiled(scene.params.mode)
         width, height = scene.size
         tile_w, tile_h = min(tile, width), min(tile, height)
-        texture = self.ctx.texture((tile_w, tile_h), 4, dtype="f4")
-        fbo = self.ctx.framebuffer(color_attachments=[texture])
         strip = _strip_height(scene, tile_w)
+        with self.ctx:
+            texture = self.ctx.texture((tile_w, tile_h), 4, dtype="f4")
+            fbo = self.ctx.framebuffer(color_attachments=[texture])
         done = 0
         try:
             for top in range(0, height, tile_h):
@@ -72,50 +85,38 @@ class GLRenderer:
                 rows = np.empty((h, width), dtype=np.float32)
                 for left in range(0, width, tile_w):
                     w = min(tile_w, width - left)
-                    fbo.use()
-                    self._set_tile(scene, left, top, h)
-                    for y in range(0, h, strip):
-                        fbo.viewport = (0, y, w, min(strip, h - y))
-                        self.vao.render(vertices=3)
-                        self.ctx.finish()  # one bounded draw at a time: Ctrl-C stays prompt
-                        done += w * min(strip, h - y)
-                        if progress:
-                            progress(done / (width * height))
-                    block = np.frombuffer(fbo.read((0, 0, w, h), components=4, dtype="f4"),
-                                          dtype=np.float32).reshape(h, w, 4)
+                    with self.ctx:  # current again at every tile: the caller may switch between
+                        block = self._draw_tile(compiled, scene, fbo, (left, top, w, h), strip,
+                                                progress, done)
+                    done += w * h
                     rows[:, left:left + w] = block[::-1, :, channel]
                 yield top, rows
         finally:
-            fbo.release()
-            texture.release()
+            with self.ctx:
+                fbo.release()
+                texture.release()
 
-    def _set_tile(self, scene: Scene, left: int, top: int, h: int):
-        """Uniforms locating the tile: its corner relative to the image centre and DC, y up."""
-        width, height = scene.size
-        bottom = height - top - h
-        self._set("u_pixelOrigin", (left - width / 2, bottom - height / 2))
-        self._set("u_freqOrigin", (left - width // 2, bottom - height // 2))
-
-    def _set_uniforms(self, scene: Scene):
-        p, anchor = scene.params, scene.anchor()
-        values = {
-            "u_K": p.K, "u_a": p.a, "u_F0": p.F0, "u_omega0": p.omega0,
-            "u_impulses": p.impulses, "u_mode": MODE_CODES[p.mode], "u_offset": p.seed,
-            "u_view": VIEW_CODES[scene.view], "u_cell": anchor.cell, "u_frac": anchor.frac,
-            "u_cellsPerPixel": anchor.cells_per_pixel, "u_pxPerPixel": 1.0 / scene.zoom,
-            "u_window": scene.spectrum_window,
-            "u_freqPerPixel": (2 * scene.fmax / scene.width, 2 * scene.fmax / scene.height),
-        }
-        for name, value in values.items():
-            self._set(name, value)
-
-    def _set(self, name: str, value):
-        if name in self.program:  # the compiler drops uniforms a program does not use
-            self.program[name] = value
+    def _draw_tile(self, compiled, scene, fbo, rect, strip, progress, done) -> np.ndarray:
+        """Draw one tile in strips of `strip` rows; its RGBA32F pixels, bottom row first."""
+        prog, vao = compiled
+        left, top, w, h = rect
+        fbo.use()
+        _set_uniforms(prog, scene)
+        _set_tile(prog, scene, left, top, h)
+        for y in range(0, h, strip):
+            fbo.viewport = (0, y, w, min(strip, h - y))
+            vao.render(vertices=3)
+            self.ctx.finish()  # one bounded draw at a time: Ctrl-C stays prompt
+            if progress:
+                progress((done + w * min(y + strip, h)) / (scene.width * scene.height))
+        data = fbo.read((0, 0, w, h), components=4, dtype="f4")
+        return np.frombuffer(data, dtype=np.float32).reshape(h, w, 4)
 
     def release(self):
-        self.vao.release()
-        self.program.release()
+        with self.ctx:
+            for prog, vao in self.programs.values():
+                vao.release()
+                prog.release()
         if self.owns_context:
             self.ctx.release()
 
@@ -125,3 +126,31 @@ def _strip_height(scene: Scene, width: int) -> int:
     cells = {"noise": 9, "noise-spectrum": (2 * scene.spectrum_window + 1) ** 2}
     per_pixel = cells[scene.view] * (scene.params.impulses + 1) if scene.view in cells else 1
     return max(1, math.floor(DRAW_BUDGET / (per_pixel * width)))
+
+
+def _set_tile(prog, scene: Scene, left: int, top: int, h: int):
+    """Uniforms locating the tile: its corner relative to the image centre and DC, y up."""
+    width, height = scene.size
+    bottom = height - top - h
+    _set(prog, "u_pixelOrigin", (left - width / 2, bottom - height / 2))
+    _set(prog, "u_freqOrigin", (left - width // 2, bottom - height // 2))
+
+
+def _set_uniforms(prog, scene: Scene):
+    p, anchor = scene.params, scene.anchor()
+    values = {
+        "u_K": p.K, "u_a": p.a, "u_F0": p.F0, "u_omega0": p.omega0,
+        "u_impulses": p.impulses, "u_mode": MODE_CODES[p.mode], "u_offset": p.seed,
+        "u_view": VIEW_CODES[scene.view], "u_cell": anchor.cell, "u_frac": anchor.frac,
+        "u_cellsPerPixel": anchor.cells_per_pixel, "u_pxPerPixel": 1.0 / scene.zoom,
+        "u_window": scene.spectrum_window,
+        "u_freqPerPixel": (2 * scene.fmax / scene.width, 2 * scene.fmax / scene.height),
+    }
+    for name, value in values.items():
+        _set(prog, name, value)
+
+
+def _set(prog, name: str, value):
+    if name in prog:  # the compiler drops uniforms a program does not use
+        prog[name] = value
+
