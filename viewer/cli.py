@@ -18,6 +18,7 @@ from pathlib import Path
 
 from . import __version__
 from .params import PRESETS, SEED_MAX, VIEWS, GaborParams, ParamError, Scene, preset
+from .snippet import TARGETS
 
 EXIT_BAD_INPUT, EXIT_NO_GL, EXIT_OTHER = 2, 3, 1
 NUMBERISH = re.compile(r"^-(\d|\.\d|inf|nan)", re.IGNORECASE)  # a negative value, not a flag
@@ -71,6 +72,16 @@ def build_parser() -> Parser:
     bench.add_argument("--json", action="store_true", help="print JSON instead of a table")
     bench.add_argument("--gl", choices=("auto", "egl", "osmesa"), default="auto")
     commands.add_parser("info", help="OpenGL backends found, renderer, versions")
+    snippet = commands.add_parser(
+        "snippet", allow_abbrev=False, help="the noise shader for another engine",
+        description="Print (or with --out write) shaders/gabor.glsl as a complete program for "
+                    "another engine, with an example entry point evaluating the default "
+                    "parameters. hlsl and msl need glslangValidator and spirv-cross (Debian "
+                    "packages glslang-tools, spirv-cross); without them: exit 2.")
+    snippet.add_argument("--target", required=True, choices=TARGETS,
+                         help="glsl330 (OpenGL 3.3), gles300 (WebGL2), vulkan (GLSL 450), "
+                              "shadertoy (an Image tab), hlsl (SM 5.0), msl (Metal 2.0)")
+    snippet.add_argument("--out", metavar="PATH", help="write here (atomically), not to stdout")
     return parser
 
 
@@ -263,7 +274,20 @@ def command_bench(args) -> int:
     return run_bench(json_output=args.json, gl=args.gl)
 
 
-COMMANDS = {"render": command_render, "info": command_info, "bench": command_bench}
+def command_snippet(args) -> int:
+    from .snippet import generate, write_atomic
+
+    text = generate(args.target)
+    if args.out is None:
+        sys.stdout.write(text)
+        return 0
+    write_atomic(args.out, text)
+    print(f"gabor: wrote {args.out} ({args.target})")
+    return 0
+
+
+COMMANDS = {"render": command_render, "info": command_info, "bench": command_bench,
+            "snippet": command_snippet}
 
 
 def main(argv: list[str] | None = None) -> int:

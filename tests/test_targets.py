@@ -1,0 +1,260 @@
+"""`gabor snippet`: every target is accepted by the tools engines use, and the programs that can
+run here (glsl330 standalone, shadertoy, vulkan and HLSL through SPIR-V) draw the noise of
+`gabor render` by value."""
+
+from __future__ import annotations
+
+import shutil
+import struct
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from conftest import REPO, run_gabor
+from viewer import snippet
+from viewer.display import display_value
+from viewer.params import PRESETS, GaborParams, Scene
+from viewer.shaders import shader_dir
+
+TOOLS = pytest.mark.skipif(
+    shutil.which("glslangValidator") is None or shutil.which("spirv-cross") is None
+    or shutil.which("spirv-val") is None,
+    reason="shader tools missing (apt-get install glslang-tools spirv-cross)")
+ISO = GaborParams(**{**PRESETS["report-iso-1"].to_dict(), "seed": 2024})
+FAR = Scene(params=PRESETS["report-aniso-2"], width=96, height=64, center=(1e9, -1e9))
+TIMEOUT = 60
+
+
+def tool(*command, stdin: str | None = None) -> subprocess.CompletedProcess:
+    return subprocess.run(command, input=stdin, capture_output=True, text=True, timeout=TIMEOUT)
+
+
+def to_spirv(tmp_path: Path, source: str, name: str, *flags) -> Path:
+    """`source` compiled to SPIR-V by glslangValidator (flags pick the language), validated."""
+    path, binary = tmp_path / name, tmp_path / f"{name}.spv"
+    path.write_text(source)
+    compiled = tool("glslangValidator", *flags, str(path), "-o", str(binary))
+    assert compiled.returncode == 0, compiled.stdout
+    checked = tool("spirv-val", str(binary))
+    assert checked.returncode == 0, checked.stdout + checked.stderr
+    return binary
+
+
+def draw(gl, fragment: str, scene: Scene, uniforms: dict, block: bytes | None = None,
+         flip: bool = True) -> np.ndarray:
+    """The red channel of `fragment` drawn over scene.size in RGBA32F, row 0 = top.
+
+    `flip`: the program's y goes up with GL's gl_FragCoord (False for programs written for a
+    top-left origin, whose first row is already the top of the image).
+    """
+    vertex = (shader_dir() / "fullscreen.vert").read_text()
+    if fragment.startswith("#version 300 es"):
+        vertex = vertex.replace("#version 330 core", "#version 300 es")
+    ctx = gl.ctx
+    program = ctx.program(vertex_shader=vertex, fragment_shader=fragment)
+    for name, value in uniforms.items():
+        program[name] = value
+    buffer = ctx.buffer(block) if block else None
+    if buffer:
+        buffer.bind_to_uniform_block(0)
+    texture = ctx.texture(scene.size, 4, dtype="f4")
+    fbo = ctx.framebuffer([texture])
+    try:
+        fbo.use()
+        ctx.vertex_array(program, []).render(vertices=3)
+        rgba = np.frombuffer(fbo.read(components=4, dtype="f4"), np.float32)
+    finally:
+        for thing in (fbo, texture, program, buffer):
+            if thing:
+                thing.release()
+    red = rgba.reshape(scene.height, scene.width, 4)[..., 0]
+    return red[::-1] if flip else red
+
+
+def sigma_errors(got: np.ndarray, scene: Scene, gl) -> np.ndarray:
+    """|ΔN| / σ between display values `got` and `gabor render`'s (v = 0.5 + N/(6σ))."""
+    want = display_value(gl.render(scene), scene)
+    assert np.std(want) > 0.05  # a real noise image
+    return 6.0 * np.abs(got.astype(np.float64) - want)
+
+
+def assert_agrees(errors: np.ndarray):
+    """SPEC §2's tolerance: ≤ 1e-3·σ on ≥ 99.9 % of pixels."""
+    assert np.mean(errors <= 1e-3) >= 0.999, (errors.max(), np.mean(errors <= 1e-3))
+
+
+def view_block(scene: Scene) -> bytes:
+    """The vulkan target's GaborView block, std140: resolution, centerFrac, centerCell."""
+    anchor = scene.anchor()
+    return struct.pack("<2f2f2i8x", *scene.size, *anchor.frac, *anchor.cell)
+
+
+# ---- text: generated from the one snippet file ----
+
+@pytest.mark.parametrize("target", ["glsl330", "gles300", "vulkan", "shadertoy"])
+def test_glsl_targets_hold_the_snippet_verbatim(target):
+    text = snippet.generate(target)
+    assert snippet.snippet_source().rstrip("\n") in text
+    assert text.count("#version") == (0 if target == "shadertoy" else 1)
+    assert text.startswith("#version") or target == "shadertoy"
+    assert "void main()" in text or "void mainImage(" in text
+
+
+def test_parameters_follow_the_given_values():
+    text = snippet.generate("shadertoy", ISO)
+    for line in ("#define GABOR_K 4.0", "#define GABOR_A 0.05", "#define GABOR_F0 0.2",
+                 "#define GABOR_OMEGA0 0.8", "#define GABOR_IMPULSES 64.0",
+                 "#define GABOR_MODE GABOR_ISOTROPIC", "#define GABOR_SEED 2024u"):
+        assert line in text
+    assert f"radius {ISO.radius:.6g} px, sigma {ISO.sigma:.6g}" in text
+    vulkan = snippet.generate("vulkan", ISO)
+    assert "layout(constant_id = 6) const uint GABOR_SEED = 2024u;" in vulkan
+
+
+def test_unknown_target_is_a_param_error():
+    with pytest.raises(snippet.ParamError, match="--target: must be one of glsl330"):
+        snippet.generate("wgsl")
+
+
+# ---- the tools engines use accept every target ----
+
+@TOOLS
+@pytest.mark.parametrize("target", ["glsl330", "gles300"])
+def test_glslang_accepts_gl_targets(target):
+    result = tool("glslangValidator", "--stdin", "-S", "frag", stdin=snippet.generate(target))
+    assert result.returncode == 0, result.stdout
+
+
+@TOOLS
+def test_glslang_accepts_shadertoy_in_its_prelude():
+    wrapped = snippet.shadertoy_harness(snippet.generate("shadertoy"))
+    result = tool("glslangValidator", "--stdin", "-S", "frag", stdin=wrapped)
+    assert result.returncode == 0, result.stdout
+    # and the check is real: the tab alone, without Shadertoy's uniforms, is rejected
+    alone = tool("glslangValidator", "--stdin", "-S", "frag",
+                 stdin="#version 300 es\nprecision highp float;\nprecision highp int;\n"
+                       + snippet.generate("shadertoy"))
+    assert alone.returncode != 0 and "iResolution" in alone.stdout
+
+
+@TOOLS
+def test_vulkan_target_compiles_to_valid_spirv(tmp_path):
+    binary = to_spirv(tmp_path, snippet.generate("vulkan"), "gabor.frag", "-V")
+    assert binary.read_bytes()[:4] == struct.pack("<I", 0x07230203)  # SPIR-V magic
+
+
+@TOOLS
+def test_hlsl_is_produced_and_reparses(tmp_path):
+    text = snippet.generate("hlsl")
+    assert "cbuffer GaborView" in text and "SV_Target0" in text and "SV_Position" in text
+    assert "float gaborNoise(float2 q, int2 cell, GaborParams g)" in text
+    assert "#define SPIRV_CROSS_CONSTANT_ID_0 1.0f" in text  # K, overridable
+    # glslang's HLSL front end re-parses it to SPIR-V that spirv-val accepts
+    to_spirv(tmp_path, text, "gabor.hlsl", "-D", "-V", "-S", "frag", "-e", "main")
+
+
+@TOOLS
+def test_msl_is_produced():
+    text = snippet.generate("msl")
+    assert "#include <metal_stdlib>" in text
+    assert "fragment main0_out main0(constant GaborView& view [[buffer(0)]]" in text
+    assert "[[position]]" in text and "[[function_constant(6)]]" in text
+    assert "float gaborNoise(thread const float2& q, thread const int2& cell" in text
+
+
+# ---- by value: the programs draw the noise of `gabor render` ----
+
+def test_standalone_moderngl_program_matches_by_value(gl, tmp_path):
+    """The glsl330 target in a moderngl program that cannot import the project."""
+    scene = Scene(width=160, height=120)
+    frag, out = tmp_path / "gabor330.frag", tmp_path / "v.npy"
+    assert run_gabor("snippet", "--target", "glsl330", "--out", frag).returncode == 0
+    script = REPO / "examples" / "moderngl" / "standalone.py"
+    no_project = ("import runpy, sys; sys.modules['viewer'] = None; "  # `import viewer` fails
+                  "sys.argv = sys.argv[1:]; runpy.run_path(sys.argv[0], run_name='__main__')")
+    result = subprocess.run([sys.executable, "-I", "-c", no_project, str(script), str(frag),
+                             "160x120", str(out)], capture_output=True, text=True,
+                            timeout=TIMEOUT, cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert_agrees(sigma_errors(np.load(out), scene, gl))
+
+
+def test_shadertoy_program_matches_by_value(gl):
+    """Pasted into Shadertoy's prelude, with other parameters: the same noise."""
+    scene = Scene(params=ISO, width=96, height=64)
+    fragment = snippet.shadertoy_harness(snippet.generate("shadertoy", ISO))
+    got = draw(gl, fragment, scene, {"iResolution": (96.0, 64.0, 1.0)})
+    assert_agrees(sigma_errors(got, scene, gl))
+
+
+def test_gl_target_far_from_the_origin_matches_by_value(gl):
+    scene = Scene(params=ISO, width=96, height=64, center=(-3.5e9, 2.25e8))
+    anchor = scene.anchor()
+    got = draw(gl, snippet.generate("glsl330", ISO), scene,
+               {"viewResolution": scene.size, "viewCenterCell": anchor.cell,
+                "viewCenterFrac": anchor.frac})
+    assert_agrees(sigma_errors(got, scene, gl))
+
+
+@TOOLS
+def test_vulkan_spirv_matches_by_value(gl, tmp_path):
+    """vulkan → SPIR-V → GLSL 330 (spirv-cross) in GL; the block carries a far-away view."""
+    binary = to_spirv(tmp_path, snippet.generate("vulkan", FAR.params), "gabor.frag", "-V")
+    glsl = tool("spirv-cross", str(binary), "--version", "330")
+    assert glsl.returncode == 0, glsl.stderr
+    got = draw(gl, glsl.stdout, FAR, {}, block=view_block(FAR), flip=False)
+    assert_agrees(sigma_errors(got, FAR, gl))
+
+
+@TOOLS
+def test_hlsl_matches_by_value(gl, tmp_path):
+    """The HLSL target, compiled back by glslang's HLSL front end, draws the same noise."""
+    binary = to_spirv(tmp_path, snippet.generate("hlsl", FAR.params), "gabor.hlsl",
+                      "-D", "-V", "-S", "frag", "-e", "main")
+    glsl = tool("spirv-cross", str(binary), "--version", "330")
+    assert glsl.returncode == 0, glsl.stderr
+    got = draw(gl, glsl.stdout, FAR, {}, block=view_block(FAR), flip=False)
+    assert_agrees(sigma_errors(got, FAR, gl))
+
+
+# ---- the command ----
+
+def test_command_prints_the_target():
+    result = run_gabor("snippet", "--target", "gles300")
+    assert result.returncode == 0 and result.stderr == ""
+    assert result.stdout == snippet.generate("gles300")
+
+
+def test_command_writes_atomically(tmp_path):
+    out = tmp_path / "noise.glsl"
+    out.write_text("old")
+    result = run_gabor("snippet", "--target", "shadertoy", "--out", out)
+    assert result.returncode == 0, result.stderr
+    assert out.read_text() == snippet.generate("shadertoy")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["noise.glsl"]  # no temporary left
+    assert out.stat().st_mode & 0o644 == 0o644
+
+
+def test_command_without_tools_names_the_packages_and_keeps_the_old_file(tmp_path):
+    out = tmp_path / "noise.hlsl"
+    out.write_text("old")
+    result = run_gabor("snippet", "--target", "hlsl", "--out", out,
+                       env={"PATH": str(tmp_path / "empty")})
+    assert result.returncode == 2
+    assert result.stderr.strip().splitlines() == [result.stderr.strip()]  # one line
+    assert "glslangValidator" in result.stderr and "apt-get install glslang-tools spirv-cross" \
+        in result.stderr
+    assert out.read_text() == "old" and len(list(tmp_path.iterdir())) == 1
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--target", "wgsl"], "invalid choice: 'wgsl'"),
+    (["--target", "glsl330", "--out", "/nonexistent/folder/x.frag"], "--out: folder"),
+    ([], "--target"),
+])
+def test_command_bad_input_exits_2(args, message):
+    result = run_gabor("snippet", *args)
+    assert result.returncode == 2 and message in result.stderr and result.stdout == ""

@@ -1,0 +1,277 @@
+"""``gabor snippet``: shaders/gabor.glsl packaged for other engines (SPEC §5).
+
+Every GLSL target is generated at run time from the one snippet file: a version header, the
+snippet verbatim, and a minimal example entry point that evaluates the noise with the given
+parameters (the defaults of ``gabor render`` unless told otherwise) over a view centred on a
+point split into an integer cell and a fraction (SPEC §2, Precision). HLSL and MSL are the
+vulkan target compiled to SPIR-V with glslangValidator and translated with spirv-cross.
+
+Pure functions: they return text or raise (ParamError for bad input, ToolMissing when a
+compiler is not installed, SnippetError when one fails); nothing here prints or exits.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import tempfile
+from pathlib import Path
+
+from . import __version__
+from .params import GaborParams, ParamError
+
+TARGETS = ("glsl330", "gles300", "vulkan", "shadertoy", "hlsl", "msl")
+TOOL_PACKAGES = {"glslangValidator": "glslang-tools", "spirv-cross": "spirv-cross"}
+TOOL_TIMEOUT = 60  # seconds for one compiler run
+
+DESCRIPTIONS = {
+    "glsl330": "a desktop OpenGL 3.3 fragment shader",
+    "gles300": "an OpenGL ES 3.0 / WebGL2 fragment shader",
+    "vulkan": "a Vulkan GLSL 450 fragment shader (uniform block, explicit locations, "
+              "the parameters as specialization constants)",
+    "shadertoy": "a Shadertoy Image tab, the parameters as #defines",
+    "hlsl": "HLSL shader model 5.0 (vulkan → SPIR-V → spirv-cross)",
+    "msl": "Metal Shading Language 2.0 (vulkan → SPIR-V → spirv-cross)",
+}
+VERSION_LINES = {
+    "glsl330": "#version 330 core\n",
+    "gles300": "#version 300 es\nprecision highp float;\nprecision highp int;\n",
+    "vulkan": "#version 450\n",
+    "shadertoy": "",  # Shadertoy supplies its own prelude
+}
+
+# One row per parameter: the name used in every target, its GLSL type, the GaborParams
+# attribute and the specialization-constant id of the vulkan target (kept in this order).
+PARAMETERS = (
+    ("GABOR_K", "float", "K"),
+    ("GABOR_A", "float", "a"),
+    ("GABOR_F0", "float", "F0"),
+    ("GABOR_OMEGA0", "float", "omega0"),
+    ("GABOR_IMPULSES", "float", "impulses"),
+    ("GABOR_MODE", "int", "mode"),
+    ("GABOR_SEED", "uint", "seed"),
+)
+
+EVALUATE = """\
+    GaborParams g = gaborParams(GABOR_K, GABOR_A, GABOR_F0, GABOR_OMEGA0, GABOR_IMPULSES,
+                                GABOR_MODE, GABOR_SEED);
+    float N = gaborNoise({q}, {cell}, g);
+    float v = clamp(0.5 + 0.5 * N / (3.0 * sqrt(gaborVariance(g))), 0.0, 1.0);"""
+
+GL_ENTRY = """\
+uniform vec2 viewResolution;   // viewport size, px
+uniform ivec2 viewCenterCell;  // view centre: integer cell floor(centre / radius) mod 65536,
+uniform vec2 viewCenterFrac;   // and centre / radius - viewCenterCell in [0, 1), in float64
+out vec4 fragColor;
+
+void main() {{
+    vec2 pixel = gl_FragCoord.xy - 0.5 * viewResolution;  // px from the view centre, y up
+{evaluate}
+    fragColor = vec4(v, v, v, 1.0);
+}}
+"""
+
+VULKAN_ENTRY = """\
+layout(std140, set = 0, binding = 0) uniform GaborView {{
+    vec2 resolution;   // viewport size, px
+    vec2 centerFrac;   // view centre / radius - centerCell, in [0, 1), split in float64
+    ivec2 centerCell;  // view centre: integer cell floor(centre / radius) mod 65536
+}} view;
+layout(location = 0) out vec4 fragColor;
+
+void main() {{
+    // Vulkan, Direct3D and Metal put the fragment origin at the top left: flip to y up
+    vec2 pixel = vec2(gl_FragCoord.x - 0.5 * view.resolution.x,
+                      0.5 * view.resolution.y - gl_FragCoord.y);  // px from the centre
+{evaluate}
+    fragColor = vec4(v, v, v, 1.0);
+}}
+"""
+
+SHADERTOY_ENTRY = """\
+void mainImage(out vec4 fragColor, in vec2 fragCoord) {{
+    vec2 pixel = fragCoord - 0.5 * iResolution.xy;  // px from the view centre, y up
+{evaluate}
+    fragColor = vec4(v, v, v, 1.0);
+}}
+"""
+
+# Per GLSL target: the entry point, and where it evaluates (q in cell units, integer cell).
+ENTRIES = {
+    "glsl330": (GL_ENTRY, "viewCenterFrac + pixel / g.radius", "viewCenterCell"),
+    "gles300": (GL_ENTRY, "viewCenterFrac + pixel / g.radius", "viewCenterCell"),
+    "vulkan": (VULKAN_ENTRY, "view.centerFrac + pixel / g.radius", "view.centerCell"),
+    "shadertoy": (SHADERTOY_ENTRY, "pixel / g.radius", "ivec2(0)"),
+}
+
+# What Shadertoy wraps around an Image tab (WebGL2): for checking the program as it runs there.
+SHADERTOY_PRELUDE = """\
+#version 300 es
+#ifdef GL_ES
+precision highp float;
+precision highp int;
+precision mediump sampler3D;
+#endif
+#define HW_PERFORMANCE 1
+uniform vec3 iResolution;
+uniform float iTime;
+uniform float iTimeDelta;
+uniform float iFrameRate;
+uniform int iFrame;
+uniform float iChannelTime[4];
+uniform vec3 iChannelResolution[4];
+uniform vec4 iMouse;
+uniform vec4 iDate;
+uniform float iSampleRate;
+uniform sampler2D iChannel0;
+uniform sampler2D iChannel1;
+uniform sampler2D iChannel2;
+uniform sampler2D iChannel3;
+"""
+SHADERTOY_EPILOGUE = """
+out vec4 shadertoyColor;
+void main() {
+    vec4 color = vec4(0.0, 0.0, 0.0, 1.0);
+    mainImage(color, gl_FragCoord.xy);
+    shadertoyColor = vec4(color.rgb, 1.0);
+}
+"""
+
+
+class ToolMissing(ParamError):
+    """A shader compiler this target needs is not installed; names the Debian package."""
+
+    def __init__(self, target: str, tool: str):
+        packages = " ".join(dict.fromkeys(TOOL_PACKAGES.values()))
+        super().__init__("target", f"{target} needs {tool}, which is not installed "
+                                   f"(Debian: apt-get install {packages})")
+        self.tool = tool
+
+
+class SnippetError(RuntimeError):
+    """A compiler rejected generated code (a bug here, or a tool too old)."""
+
+
+def snippet_source() -> str:
+    """shaders/gabor.glsl as shipped with this program."""
+    from .shaders import shader_dir  # the one snippet file, found at run time
+
+    return (shader_dir() / "gabor.glsl").read_text()
+
+
+def check_target(target: str) -> str:
+    if target not in TARGETS:
+        raise ParamError("target", f"must be one of {', '.join(TARGETS)}, got {target!r}")
+    return target
+
+
+def generate(target: str, params: GaborParams = GaborParams()) -> str:
+    """The complete program of `target` with an example entry point evaluating `params`."""
+    check_target(target)
+    if target in ("hlsl", "msl"):
+        return translate(generate("vulkan", params), target)
+    entry, q, cell = ENTRIES[target]
+    return "".join([
+        VERSION_LINES[target], banner(target, "//"), "\n",
+        snippet_source().rstrip("\n"), "\n\n",
+        "// ---- example entry point: the noise view of `gabor render` at zoom 1 ----\n",
+        parameter_block(params, specialization=target == "vulkan"), "\n",
+        entry.format(evaluate=EVALUATE.format(q=q, cell=cell)),
+    ])
+
+
+def banner(target: str, comment: str) -> str:
+    """The header comment naming where the text came from."""
+    lines = [f"Gabor noise for {DESCRIPTIONS[target]}.",
+             f"Generated by `gabor snippet --target {target}` (gabor-viewer {__version__}) "
+             "from shaders/gabor.glsl;",
+             "the example entry point at the end shows v = clamp(0.5 + 0.5 N / (3 sigma), 0, 1).",
+             "Usage, parameters and precision notes: docs/snippet.md."]
+    return "".join(f"{comment} {line}\n" for line in lines)
+
+
+def parameter_block(params: GaborParams, specialization: bool = False) -> str:
+    """The parameters as #defines, or as Vulkan specialization constants, with their units."""
+    p = params
+    lines = [f"// K {p.K:g} (envelope magnitude), a {p.a:g} /px (envelope width), "
+             f"F0 {p.F0:g} cycles/px, omega0 {p.omega0:g} rad,",
+             f"// {p.impulses:g} impulses per cell, {p.mode}, seed offset {p.seed}; derived "
+             f"(viewer/params.py): radius {p.radius:.6g} px, sigma {p.sigma:.6g}"]
+    for index, (name, kind, attribute) in enumerate(PARAMETERS):
+        value = literal(kind, getattr(p, attribute))
+        if specialization:
+            lines.append(f"layout(constant_id = {index}) const {kind} {name} = {value};")
+        else:
+            lines.append(f"#define {name} {value}")
+    return "\n".join(lines) + "\n"
+
+
+def literal(kind: str, value) -> str:
+    """`value` as a GLSL literal of type `kind` (float, int mode, uint seed)."""
+    if kind == "uint":
+        return f"{int(value)}u"
+    if kind == "int":
+        return "GABOR_ISOTROPIC" if value == "isotropic" else "GABOR_ANISOTROPIC"
+    text = repr(float(value))
+    return text if any(c in text for c in ".e") else text + ".0"
+
+
+def shadertoy_harness(program: str) -> str:
+    """An Image tab program as Shadertoy compiles it: its prelude, the tab, its main()."""
+    return SHADERTOY_PRELUDE + program + SHADERTOY_EPILOGUE
+
+
+def tool(name: str, target: str) -> str:
+    """The path of compiler `name`, or ToolMissing naming its Debian package."""
+    path = shutil.which(name)
+    if path is None:
+        raise ToolMissing(target, name)
+    return path
+
+
+def run_tool(command: list[str], what: str) -> str:
+    """Run a compiler; its stdout, or SnippetError with what it said."""
+    try:
+        result = subprocess.run(command, capture_output=True, text=True, timeout=TOOL_TIMEOUT)
+    except subprocess.TimeoutExpired:
+        raise SnippetError(f"{what}: no answer after {TOOL_TIMEOUT} s") from None
+    if result.returncode != 0:
+        said = (result.stdout + result.stderr).strip()
+        raise SnippetError(f"{what} failed (exit {result.returncode}): {said}")
+    return result.stdout
+
+
+def translate(vulkan_source: str, target: str) -> str:
+    """HLSL (shader model 5.0) or MSL (2.0) from vulkan GLSL via SPIR-V."""
+    glslang, cross = tool("glslangValidator", target), tool("spirv-cross", target)
+    flags = {"hlsl": ["--hlsl", "--shader-model", "50"],
+             "msl": ["--msl", "--msl-version", "20000"]}[target]
+    with tempfile.TemporaryDirectory(prefix="gabor-snippet-") as folder:
+        source, binary = Path(folder) / "gabor.frag", Path(folder) / "gabor.spv"
+        source.write_text(vulkan_source)
+        run_tool([glslang, "-V", str(source), "-o", str(binary)], "glslangValidator -V")
+        text = run_tool([cross, str(binary), *flags], f"spirv-cross --{target}")
+    if not text.strip():
+        raise SnippetError(f"spirv-cross --{target} produced no output")
+    return banner(target, "//") + "\n" + text
+
+
+def write_atomic(path, text: str):
+    """Write `text` to `path` through a temporary file in the same folder and a rename."""
+    path = Path(path)
+    if not path.parent.is_dir():
+        raise ParamError("out", f"folder {str(path.parent)!r} does not exist")
+    if path.is_dir():
+        raise ParamError("out", f"{str(path)!r} is a folder")
+    fd, temporary = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w") as file:
+            file.write(text)
+        mask = os.umask(0)
+        os.umask(mask)
+        os.chmod(temporary, 0o666 & ~mask)  # mkstemp makes 0600; give the usual mode
+        os.replace(temporary, path)
+    except BaseException:
+        Path(temporary).unlink(missing_ok=True)
+        raise
