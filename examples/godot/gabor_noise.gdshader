@@ -1,0 +1,26 @@
+// Gabor noise on a CanvasItem (ColorRect, Sprite2D, TextureRect), Godot 4 (checked: 4.6).
+// Needs res://gabor.gdshaderinc: shaders/gabor.glsl with one line changed, because Godot
+// converts no int to float implicitly (docs/snippet.md, Godot):
+//   sed 's/ - vec2(di, dj)/ - vec2(float(di), float(dj))/' gabor.glsl > gabor.gdshaderinc
+shader_type canvas_item;
+
+#include "res://gabor.gdshaderinc"
+
+uniform float K : hint_range(0.01, 10.0) = 1.0;          // envelope magnitude
+uniform float a : hint_range(0.001, 1.0) = 0.05;          // envelope width, 1/px
+uniform float F0 : hint_range(0.0, 1.0) = 0.0625;         // carrier frequency, cycles/px
+uniform float omega0 : hint_range(-3.1416, 3.1416) = 0.7853982;  // orientation, rad
+uniform float impulses : hint_range(1.0, 256.0) = 64.0;   // mean impulses per cell
+uniform int mode : hint_enum("anisotropic", "isotropic") = 0;
+uniform int seed = 0;                         // global seed offset (taken as uint)
+uniform vec2 size_px = vec2(512.0, 512.0);    // noise px across the rect
+uniform ivec2 center_cell = ivec2(0, 0);      // view centre: integer cell (mod 65536) and
+uniform vec2 center_frac = vec2(0.0, 0.0);    // fraction, split in float64 by the script
+
+void fragment() {
+    GaborParams g = gaborParams(K, a, F0, omega0, impulses, mode, uint(seed));
+    vec2 pixel = (UV - 0.5) * size_px * vec2(1.0, -1.0);  // 2-D UV has y down: flip to y up
+    float N = gaborNoise(center_frac + pixel / g.radius, center_cell, g);
+    float v = clamp(0.5 + 0.5 * N / (3.0 * sqrt(gaborVariance(g))), 0.0, 1.0);
+    COLOR = vec4(vec3(v), 1.0);
+}
