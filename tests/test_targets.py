@@ -4,6 +4,7 @@ run here (glsl330 standalone, shadertoy, vulkan and HLSL through SPIR-V) draw th
 
 from __future__ import annotations
 
+import re
 import shutil
 import struct
 import subprocess
@@ -150,7 +151,12 @@ def test_vulkan_target_compiles_to_valid_spirv(tmp_path):
 def test_hlsl_is_produced_and_reparses(tmp_path):
     text = snippet.generate("hlsl")
     assert "cbuffer GaborView" in text and "SV_Target0" in text and "SV_Position" in text
-    assert "float gaborNoise(float2 q, int2 cell, GaborParams g)" in text
+    for signature in ("float gaborNoise(float2 q, int2 cell, GaborParams g)",
+                      "GaborParams gaborParams(float K, float a, float F0, float omega0, "
+                      "float impulses, int mode, uint offset)",
+                      "float gaborKernel(float2 x, float K, float a, float F0, float omega)",
+                      "float gaborRadius(float a)", "float gaborVariance(GaborParams g)"):
+        assert signature in text  # the API of docs/snippet.md, as Unity sees it
     assert "#define SPIRV_CROSS_CONSTANT_ID_0 1.0f" in text  # K, overridable
     # glslang's HLSL front end re-parses it to SPIR-V that spirv-val accepts
     to_spirv(tmp_path, text, "gabor.hlsl", "-D", "-V", "-S", "frag", "-e", "main")
@@ -218,6 +224,29 @@ def test_hlsl_matches_by_value(gl, tmp_path):
     assert glsl.returncode == 0, glsl.stderr
     got = draw(gl, glsl.stdout, FAR, {}, block=view_block(FAR), flip=False)
     assert_agrees(sigma_errors(got, FAR, gl))
+
+
+@TOOLS
+def test_docs_unity_example_compiles_and_matches_by_value(gl, tmp_path):
+    """docs/snippet.md's HLSL for Unity, with a Direct3D entry point, draws the same noise."""
+    docs = (REPO / "docs" / "snippet.md").read_text()
+    example = re.search(r"```hlsl\n(.*?)```", docs, re.S).group(1)
+    (tmp_path / "gabor.hlsl").write_text(snippet.generate("hlsl"))
+    scene, p = Scene(params=ISO, width=80, height=60), ISO
+    arguments = ", ".join(repr(float(x)) for x in (p.K, p.a, p.F0, p.omega0, p.impulses,
+                                                   p.isotropic, p.seed))
+    entry = (f"float4 frag(float4 position : SV_Position) : SV_Target {{\n"
+             f"    float n, v;  // D3D: origin top left, y down\n"
+             f"    float2 pixel = float2(position.x - 0.5 * {scene.width}.0, "
+             f"0.5 * {scene.height}.0 - position.y);\n"
+             f"    GaborNoise_float(pixel, {arguments}, n, v);\n"
+             f"    return float4(v, v, v, 1.0);\n}}\n")
+    binary = to_spirv(tmp_path, example + entry, "unity.hlsl", "-D", "-V", "-S", "frag",
+                      "-e", "frag", f"-I{tmp_path}")
+    glsl = tool("spirv-cross", str(binary), "--version", "330")
+    assert glsl.returncode == 0, glsl.stderr
+    got = draw(gl, glsl.stdout, scene, {}, flip=False)
+    assert_agrees(sigma_errors(got, scene, gl))
 
 
 # ---- the command ----
