@@ -63,12 +63,13 @@ def draw(gl, fragment: str, scene: Scene, uniforms: dict, block: bytes | None = 
         buffer.bind_to_uniform_block(0)
     texture = ctx.texture(scene.size, 4, dtype="f4")
     fbo = ctx.framebuffer([texture])
+    vao = ctx.vertex_array(program, [])
     try:
         fbo.use()
-        ctx.vertex_array(program, []).render(vertices=3)
+        vao.render(vertices=3)
         rgba = np.frombuffer(fbo.read(components=4, dtype="f4"), np.float32)
     finally:
-        for thing in (fbo, texture, program, buffer):
+        for thing in (vao, fbo, texture, program, buffer):
             if thing:
                 thing.release()
     red = rgba.reshape(scene.height, scene.width, 4)[..., 0]
@@ -169,6 +170,23 @@ def test_msl_is_produced():
     assert "fragment main0_out main0(constant GaborView& view [[buffer(0)]]" in text
     assert "[[position]]" in text and "[[function_constant(6)]]" in text
     assert "float gaborNoise(thread const float2& q, thread const int2& cell" in text
+
+
+@TOOLS
+@pytest.mark.parametrize("target", ["glsl330", "gles300", "shadertoy", "vulkan"])
+def test_extreme_parameters_make_valid_literals(tmp_path, target):
+    """Exponents, negative angles and the largest seed still give literals glslang accepts."""
+    params = GaborParams(K=1e-05, a=0.001, F0=1.0, omega0=-2.5e-7, impulses=1024,
+                         mode="isotropic", seed=2**32 - 1)
+    text = snippet.generate(target, params)
+    assert "4294967295u" in text and "1e-05" in text
+    if target == "vulkan":
+        to_spirv(tmp_path, text, "noise.frag", "-V")
+        return
+    if target == "shadertoy":
+        text = snippet.shadertoy_harness(text)
+    result = tool("glslangValidator", "--stdin", "-S", "frag", stdin=text)
+    assert result.returncode == 0, result.stdout
 
 
 # ---- by value: the programs draw the noise of `gabor render` ----

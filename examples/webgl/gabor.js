@@ -68,7 +68,9 @@ function render(fragment) {
   gl.useProgram(program);
 
   // the radius r = sqrt(-ln cutoff / pi) / a, with a as the snippet's example #defines it
-  const a = Number(/#define GABOR_A (\S+)/.exec(fragment)[1]);
+  const defined = /#define GABOR_A (\S+)/.exec(fragment);
+  if (!defined) throw new Error("no #define GABOR_A: make the shader with gabor snippet --target gles300");
+  const a = Number(defined[1]);
   const view = anchor(center, Math.sqrt(-Math.log(CUTOFF) / Math.PI) / a);
   gl.uniform2f(gl.getUniformLocation(program, "viewResolution"), width, height);
   gl.uniform2i(gl.getUniformLocation(program, "viewCenterCell"), ...view.cell);
