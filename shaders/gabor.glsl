@@ -26,6 +26,9 @@ options:
     - GABOR_CUTOFF: envelope value at the truncation radius (default 0.05)
     - GABOR_POISSON_CHUNK: Poisson means above this are split into equal parts (default 64.0)
     - GABOR_ANISOTROPIC, GABOR_ISOTROPIC: values of the mode argument (0, 1)
+    - GABOR_MODE: one of those two to compile the mode in (g.mode is then ignored); default -1
+          reads g.mode at run time. Compiled in, anisotropic noise skips a sin and a cos per
+          impulse on hardware that evaluates both sides of a select (llvmpipe does)
 license: MIT
 */
 
@@ -40,6 +43,9 @@ license: MIT
 #endif
 #define GABOR_ANISOTROPIC 0
 #define GABOR_ISOTROPIC 1
+#ifndef GABOR_MODE
+#define GABOR_MODE -1
+#endif
 #define GABOR_PI 3.14159265358979
 #define GABOR_TAU 6.28318530717959
 #define GABOR_INV_2_32 2.3283064365386963e-10
@@ -155,9 +161,9 @@ float gaborOrientation(float omega, GaborParams g) {
 // carrier direction (cos, sin) of an impulse's kernel; GABOR_MODE compiles the mode in, so
 // that anisotropic noise computes no per-impulse sin/cos even where both sides of a select run
 vec2 gaborDirection(float omega, GaborParams g) {
-#if defined(GABOR_MODE) && GABOR_MODE == GABOR_ANISOTROPIC
+#if GABOR_MODE == GABOR_ANISOTROPIC
     return g.direction;
-#elif defined(GABOR_MODE) && GABOR_MODE == GABOR_ISOTROPIC
+#elif GABOR_MODE == GABOR_ISOTROPIC
     return vec2(cos(omega), sin(omega));
 #else
     return g.mode == GABOR_ISOTROPIC ? vec2(cos(omega), sin(omega)) : g.direction;
@@ -208,7 +214,7 @@ float gaborNoise(vec2 q, ivec2 cell, GaborParams g) {
     float sum = 0.0;
     for (int dj = -1; dj <= 1; dj++)
     for (int di = -1; di <= 1; di++) {
-        vec2 o = vec2(di, dj);
+        vec2 o = vec2(float(di), float(dj));
         // a cell none of whose points reaches f draws nothing (zero parts skip its loops)
         float parts = gaborCellDistance2(f, o) < 1.0 ? g.parts : 0.0;
         sum += gaborCell(f - o, gaborCellSeed(base + ivec2(di, dj), g.offset), g, parts);

@@ -109,7 +109,7 @@ def test_parameters_follow_the_given_values():
     text = snippet.generate("shadertoy", ISO)
     for line in ("#define GABOR_K 4.0", "#define GABOR_A 0.05", "#define GABOR_F0 0.2",
                  "#define GABOR_OMEGA0 0.8", "#define GABOR_IMPULSES 64.0",
-                 "#define GABOR_MODE GABOR_ISOTROPIC", "#define GABOR_SEED 2024u"):
+                 "#define GABOR_NOISE_MODE GABOR_ISOTROPIC", "#define GABOR_SEED 2024u"):
         assert line in text
     assert f"radius {ISO.radius:.6g} px, sigma {ISO.sigma:.6g}" in text
     vulkan = snippet.generate("vulkan", ISO)
@@ -155,7 +155,7 @@ def test_hlsl_is_produced_and_reparses(tmp_path):
     for signature in ("float gaborNoise(float2 q, int2 cell, GaborParams g)",
                       "GaborParams gaborParams(float K, float a, float F0, float omega0, "
                       "float impulses, int mode, uint offset)",
-                      "float gaborKernel(float2 x, float K, float a, float F0, float omega)",
+                      "float gaborKernelCell(float2 d, float d2, float2 direction, GaborParams g)",
                       "float gaborRadius(float a)", "float gaborVariance(GaborParams g)"):
         assert signature in text  # the API of docs/snippet.md, as Unity sees it
     assert "#define SPIRV_CROSS_CONSTANT_ID_0 1.0f" in text  # K, overridable

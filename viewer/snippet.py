@@ -49,13 +49,13 @@ PARAMETERS = (
     ("GABOR_F0", "float", "F0"),
     ("GABOR_OMEGA0", "float", "omega0"),
     ("GABOR_IMPULSES", "float", "impulses"),
-    ("GABOR_MODE", "int", "mode"),
+    ("GABOR_NOISE_MODE", "int", "mode"),
     ("GABOR_SEED", "uint", "seed"),
 )
 
 EVALUATE = """\
     GaborParams g = gaborParams(GABOR_K, GABOR_A, GABOR_F0, GABOR_OMEGA0, GABOR_IMPULSES,
-                                GABOR_MODE, GABOR_SEED);
+                                GABOR_NOISE_MODE, GABOR_SEED);
     float N = gaborNoise({q}, {cell}, g);
     float v = clamp(0.5 + 0.5 * N / (3.0 * sqrt(gaborVariance(g))), 0.0, 1.0);"""
 
