@@ -31,5 +31,9 @@ void main() {
     else if (u_view == VIEW_KERNEL_SPECTRUM) value = gaborKernelSpectrum(f, u_K, u_a, u_F0, u_omega0);
     else if (u_view == VIEW_NOISE_SPECTRUM) value = gaborNoiseSpectrum(f, u_cell, u_window, g);
     else value = gaborNoise(u_frac + pixel * u_cellsPerPixel, u_cell, g);
+#ifdef GABOR_COUNT_KERNELS
+    fragColor = vec4(value, gaborKernelCount, 0.0, 1.0);  // gabor bench: kernels summed
+#else
     fragColor = vec4(value, 0.0, 0.0, 1.0);
+#endif
 }

@@ -7,8 +7,8 @@ import dataclasses
 import numpy as np
 
 from . import reference
-from .display import display_value
-from .image_io import Output, write
+from .display import display_value, is_pointwise
+from .image_io import Output, write, write_bands
 from .params import PANEL_LAYOUT, GaborParams, Scene
 from .spectrum import periodogram
 
@@ -45,6 +45,32 @@ def render_scene(scene: Scene, backend: str = "gl", gl: str = "auto", tile: int 
         raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
     renderer = gl_renderer(gl)
     return renderer.render(scene, **({"tile": tile} if tile else {}), progress=progress)
+
+
+STREAMED_VIEWS = ("noise", "kernel", "kernel-spectrum", "noise-spectrum")
+NUMPY_BAND = 64  # rows per band of the numpy backend
+
+
+def render_bands(scene: Scene, backend: str = "gl", gl: str = "auto", tile: int | None = None,
+                 progress=None):
+    """Yield ``(top, rows)`` bands of the raw values, top to bottom (rows: float32 (h, W)).
+
+    Only the views of STREAMED_VIEWS come in bands; an image of any size then needs memory
+    for one band, not for the whole image.
+    """
+    if scene.view not in STREAMED_VIEWS:
+        raise ValueError(f"view {scene.view!r} needs the whole image; use render_scene")
+    if backend == "gl":
+        yield from gl_renderer(gl).bands(scene, **({"tile": tile} if tile else {}),
+                                         progress=progress)
+        return
+    if backend != "numpy":
+        raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
+    for top in range(0, scene.height, NUMPY_BAND):
+        count = min(NUMPY_BAND, scene.height - top)
+        yield top, reference.render(scene, rows=(top, count))
+        if progress:
+            progress((top + count) / scene.height)
 
 
 def render(params: GaborParams, size=512, center=(0.0, 0.0), zoom: float = 1.0,
@@ -88,3 +114,22 @@ def save(path, array: np.ndarray, params: GaborParams | Scene, raw: bool = False
         params=params, width=array.shape[1], height=array.shape[0])
     output = Output(path, raw=raw, bit_depth=bit_depth)
     write(output, array if raw else display_value(array, scene), scene)
+
+
+def export(scene: Scene, output: Output, backend: str = "gl", gl: str = "auto",
+           tile: int | None = None, progress=None) -> tuple[int, int]:
+    """Render `scene` and write it to `output` atomically; returns the image's (H, W).
+
+    Views whose values can be written band by band (raw values, or a pointwise display
+    mapping) are streamed, so exports of any size need memory for one band only.
+    """
+    output.check_writable()
+    if scene.view in STREAMED_VIEWS and (output.raw or is_pointwise(scene)):
+        bands = render_bands(scene, backend, gl, tile, progress)
+        if not output.raw:
+            bands = ((top, display_value(rows, scene)) for top, rows in bands)
+        write_bands(output, scene, (scene.height, scene.width), bands)
+        return scene.height, scene.width
+    values = render_scene(scene, backend, gl, tile, progress)
+    write(output, values if output.raw else display_value(values, scene), scene)
+    return values.shape

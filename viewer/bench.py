@@ -1,50 +1,117 @@
-"""``gabor bench``: median render times of the GL and numpy backends."""
+"""``gabor bench``: the project's benchmark.
+
+Per case: the median of several renders in ms, megapixels per second, and kernel evaluations
+per second (in-radius impulses actually summed, counted by the shader itself). Each GL case is
+measured against the **ideal** shader (shaders/bench_ideal.frag): exactly π·impulses kernel
+evaluations per pixel and nothing else, the arithmetic floor of the algorithm on this
+renderer; efficiency = ideal time / real time.
+"""
 
 from __future__ import annotations
 
 import json
+import platform
 import statistics
 import time
+from pathlib import Path
 
+from . import __version__
 from .api import gl_renderer, render_scene
 from .params import GaborParams, Scene
+from .renderer import GLRenderer
+from .shaders import shader_dir
 
-CASES = [  # (size, impulses per cell, mode, backend, runs)
-    (512, 8, "anisotropic", "gl", 5),
-    (512, 20, "anisotropic", "gl", 5),
-    (512, 64, "anisotropic", "gl", 5),
-    (512, 64, "isotropic", "gl", 5),
-    (1024, 64, "anisotropic", "gl", 3),
-    (256, 64, "anisotropic", "numpy", 1),
-]
+SIZES = (256, 512, 1024, 2048)
+IMPULSES = (8, 20, 64, 256)
+MODES = ("anisotropic", "isotropic")
+NUMPY_SIZES = (256, 512)  # the float64 twin takes seconds per image beyond these
+QUICK = {"sizes": (512,), "impulses": (8, 64), "numpy_sizes": (512,)}
 
 
-def time_case(size: int, impulses: float, mode: str, backend: str, runs: int, gl: str) -> dict:
-    """Median wall time of `runs` renders (after one warm-up for GL), ms and Mpixel/s."""
-    scene = Scene(params=GaborParams(impulses=impulses, mode=mode), width=size, height=size)
-    if backend == "gl":
-        render_scene(scene, backend, gl)
+def median_ms(render, runs: int) -> float:
+    """Median wall time of `runs` calls of `render()` after one warm-up call, ms."""
+    render()
     times = []
     for _ in range(runs):
         start = time.perf_counter()
-        render_scene(scene, backend, gl)
+        render()
         times.append(time.perf_counter() - start)
-    median = statistics.median(times)
-    return {"size": size, "impulses": impulses, "mode": mode, "backend": backend,
-            "runs": runs, "median_ms": round(median * 1e3, 2),
-            "mpixel_per_s": round(size * size / median / 1e6, 3)}
+    return 1e3 * statistics.median(times)
 
 
-def run_bench(json_output: bool = False, gl: str = "auto") -> int:
-    renderer = gl_renderer(gl)
-    results = {"renderer": renderer.info["renderer"], "gl_backend": renderer.backend,
-               "cases": [time_case(*case, gl=gl) for case in CASES]}
-    if json_output:
-        print(json.dumps(results, indent=2))
-        return 0
-    print(f"renderer: {results['renderer']} ({results['gl_backend']})")
-    print(f"{'size':>6} {'impulses':>8} {'mode':>12} {'backend':>7} {'median ms':>10} {'Mpx/s':>8}")
+def runs_for(size: int, impulses: float) -> int:
+    """Fewer repetitions for the slow cases: about 5 s of rendering per case at most."""
+    work = size * size * impulses / (512 * 512 * 64)
+    return 5 if work <= 1 else 3 if work <= 8 else 1
+
+
+class Bench:
+    """The three GL programs of the benchmark, sharing one context."""
+
+    def __init__(self, gl: str = "auto"):
+        self.real = gl_renderer(gl)
+        self.ideal = GLRenderer(ctx=self.real.ctx, fragment=shader_dir() / "bench_ideal.frag")
+        self.counter = GLRenderer(ctx=self.real.ctx, defines={"GABOR_COUNT_KERNELS": 1})
+
+    def gl_case(self, size: int, impulses: float, mode: str) -> dict:
+        scene = Scene(params=GaborParams(impulses=impulses, mode=mode), width=size, height=size)
+        runs = runs_for(size, impulses)
+        real = median_ms(lambda: self.real.render(scene), runs)
+        ideal = median_ms(lambda: self.ideal.render(scene), runs)
+        kernels = float(self.counter.render(scene, channel=1).sum(dtype="float64"))
+        return {**case_fields(scene, "gl", real, runs), "ideal_ms": round(ideal, 2),
+                "efficiency": round(ideal / real, 3), "kernels": int(kernels),
+                "kernels_per_s": round(kernels / (real / 1e3), 1)}
+
+
+def case_fields(scene: Scene, backend: str, ms: float, runs: int) -> dict:
+    return {"size": scene.width, "impulses": scene.params.impulses, "mode": scene.params.mode,
+            "backend": backend, "runs": runs, "median_ms": round(ms, 2),
+            "mpixel_per_s": round(scene.width * scene.height / (ms / 1e3) / 1e6, 3)}
+
+
+def numpy_case(size: int, impulses: float, mode: str) -> dict:
+    scene = Scene(params=GaborParams(impulses=impulses, mode=mode), width=size, height=size)
+    start = time.perf_counter()
+    render_scene(scene, "numpy")
+    return case_fields(scene, "numpy", 1e3 * (time.perf_counter() - start), 1)
+
+
+def run(gl: str = "auto", quick: bool = False, progress=None) -> dict:
+    """All cases; returns the results record written to bench/results.json."""
+    sizes = QUICK["sizes"] if quick else SIZES
+    impulses = QUICK["impulses"] if quick else IMPULSES
+    numpy_sizes = QUICK["numpy_sizes"] if quick else NUMPY_SIZES
+    bench = Bench(gl)
+    plan = [("gl", s, m, mode) for s in sizes for m in impulses for mode in MODES]
+    plan += [("numpy", s, m, mode) for s in numpy_sizes for m in impulses if m <= 64
+             for mode in MODES]
+    cases = []
+    for backend, size, m, mode in plan:
+        if progress:
+            progress(f"{backend} {size}² {m} impulses {mode}")
+        cases.append(bench.gl_case(size, m, mode) if backend == "gl" else numpy_case(size, m, mode))
+    return {"version": __version__, "renderer": bench.real.info["renderer"],
+            "gl_version": bench.real.info["version"], "gl_backend": bench.real.backend,
+            "machine": f"{platform.machine()}, {platform.processor() or 'cpu'}",
+            "date": time.strftime("%Y-%m-%d"), "cases": cases}
+
+
+def table(results: dict) -> str:
+    """The results as a Markdown table."""
+    lines = [f"renderer: {results['renderer']} ({results['gl_backend']}), {results['date']}", "",
+             "| size | impulses | mode | backend | median ms | Mpx/s | kernels/s | ideal ms "
+             "| efficiency |", "|---:|---:|---|---|---:|---:|---:|---:|---:|"]
     for c in results["cases"]:
-        print(f"{c['size']:>6} {c['impulses']:>8} {c['mode']:>12} {c['backend']:>7} "
-              f"{c['median_ms']:>10.1f} {c['mpixel_per_s']:>8.2f}")
-    return 0
+        gl = c["backend"] == "gl"
+        cells = [f"{c['size']}²", f"{c['impulses']:g}", c["mode"], c["backend"],
+                 f"{c['median_ms']:.1f}", f"{c['mpixel_per_s']:.3g}",
+                 f"{c['kernels_per_s'] / 1e6:.0f} M" if gl else "",
+                 f"{c['ideal_ms']:.1f}" if gl else "", f"{c['efficiency']:.2f}" if gl else ""]
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def save(results: dict, path: Path):
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(results, indent=1) + "\n")

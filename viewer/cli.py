@@ -71,8 +71,11 @@ def build_parser() -> Parser:
     render.add_argument("--bit-depth", type=int, choices=(8, 16), default=None)
     render.add_argument("--tile", help="tile size in pixels, 16 … 16384 (default 1024)")
     render.add_argument("--out", required=True, metavar="PATH")
+    render.add_argument("--quiet", action="store_true", help="no progress bar, no summary line")
     bench = commands.add_parser("bench", help="time the renderers", allow_abbrev=False)
     bench.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    bench.add_argument("--quick", action="store_true", help="a few cases at 512² only")
+    bench.add_argument("--out", metavar="FILE.json", help="also write the results there")
     bench.add_argument("--gl", choices=("auto", "egl", "osmesa"), default="auto")
     commands.add_parser("info", help="OpenGL backends found, renderer, versions")
     snippet = commands.add_parser(
@@ -235,10 +238,33 @@ def parse_tile(text) -> int | None:
     return int(text)
 
 
+class ProgressBar:
+    """A one-line progress bar with an ETA on stderr, drawn at most ten times a second."""
+
+    def __init__(self, stream=sys.stderr, width: int = 30):
+        self.stream, self.width = stream, width
+        self.start = self.drawn = time.perf_counter()
+
+    def __call__(self, fraction: float):
+        now = time.perf_counter()
+        if now - self.drawn < 0.1 and fraction < 1.0:
+            return
+        self.drawn = now
+        elapsed = now - self.start
+        left = elapsed * (1.0 - fraction) / fraction if fraction > 0 else float("inf")
+        filled = int(self.width * fraction)
+        self.stream.write(f"\rgabor: [{'#' * filled}{'.' * (self.width - filled)}] "
+                          f"{100 * fraction:5.1f} %  {elapsed:6.1f} s, {left:6.1f} s left ")
+        self.stream.flush()
+
+    def close(self):
+        self.stream.write("\n")
+        self.stream.flush()
+
+
 def command_render(args) -> int:
-    from .api import render_scene
-    from .display import display_value
-    from .image_io import FLOAT_FORMATS, Output, write
+    from .api import export
+    from .image_io import FLOAT_FORMATS, Output
 
     scene, stored = scene_from_args(args)
     # --params-from restores raw and bit depth too, so the same command reproduces the file
@@ -249,12 +275,16 @@ def command_render(args) -> int:
     if stored.get("random_seed"):
         print(f"gabor: seed {scene.params.seed}")
     start = time.perf_counter()
-    values = render_scene(scene, backend=args.backend, gl=args.gl, tile=tile)
-    write(output, values if output.raw else display_value(values, scene), scene)
+    bar = ProgressBar() if sys.stderr.isatty() and not args.quiet else None
+    try:
+        height, width = export(scene, output, args.backend, args.gl, tile, progress=bar)
+    finally:
+        if bar:
+            bar.close()
     elapsed = time.perf_counter() - start
-    height, width = values.shape
-    print(f"gabor: wrote {output.path} ({width}×{height} {scene.view}, "
-          f"{args.backend}, {elapsed:.2f} s)")
+    if not args.quiet:
+        print(f"gabor: wrote {output.path} ({width}×{height} {scene.view}, "
+              f"{args.backend}, {elapsed:.2f} s)")
     return 0
 
 
@@ -280,9 +310,14 @@ def command_info(args) -> int:
 
 
 def command_bench(args) -> int:
-    from .bench import run_bench
+    from . import bench
 
-    return run_bench(json_output=args.json, gl=args.gl)
+    note = (lambda text: print(f"gabor: bench {text}", file=sys.stderr)) if sys.stderr.isatty() else None
+    results = bench.run(gl=args.gl, quick=args.quick, progress=note)
+    print(json.dumps(results, indent=1) if args.json else bench.table(results))
+    if args.out:
+        bench.save(results, Path(args.out))
+    return 0
 
 
 def command_snippet(args) -> int:

@@ -35,6 +35,11 @@ def display_value(raw: np.ndarray, scene: Scene) -> np.ndarray:
         return _clamp(1.0 + np.log10(magnitude / peak) / LOG_DECADES)
 
 
+def is_pointwise(scene: Scene) -> bool:
+    """Whether each display value depends on its raw value alone (spectra need the maximum)."""
+    return scene.view in ("noise", "kernel")
+
+
 def _clamp(values: np.ndarray) -> np.ndarray:
     return np.clip(values, 0.0, 1.0).astype(np.float32)
 

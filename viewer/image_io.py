@@ -69,9 +69,32 @@ def metadata(scene: Scene, output: Output) -> str:
 
 def write(output: Output, pixels: np.ndarray, scene: Scene):
     """Write `pixels` (float32, H×W, row 0 = top; display values unless raw) atomically."""
+    write_bands(output, scene, pixels.shape, [(0, pixels)])
+
+
+def write_bands(output: Output, scene: Scene, shape: tuple[int, int], bands):
+    """Write an image band by band, atomically: memory for one band, whatever the size.
+
+    `shape` is the whole image's (H, W); `bands` yields ``(top, rows)`` in order from the
+    top, rows float32 of shape (h, W) (display values unless raw).
+    """
     output.check_writable()
+    height, width = shape
+    spec = _spec(output, scene, width, height)
+    fd, temporary = tempfile.mkstemp(prefix=f".{output.path.name}.",
+                                     suffix=f".tmp{output.path.suffix}", dir=output.path.parent)
+    os.close(fd)
+    try:
+        os.chmod(temporary, 0o666 & ~_umask())  # mkstemp makes 0600; give the usual mode
+        _write_oiio(Path(temporary), spec, bands)
+        os.replace(temporary, output.path)
+    except BaseException:  # Ctrl-C too: no partial file, the old one untouched
+        Path(temporary).unlink(missing_ok=True)
+        raise
+
+
+def _spec(output: Output, scene: Scene, width: int, height: int):
     pixel_type = "float" if output.is_float else BIT_DEPTHS[output.bit_depth]
-    height, width = pixels.shape
     spec = oiio.ImageSpec(width, height, 1, pixel_type)
     record = metadata(scene, output)
     spec.attribute(METADATA_KEY, record)
@@ -79,16 +102,7 @@ def write(output: Output, pixels: np.ndarray, scene: Scene):
         spec.attribute("ImageDescription", record)  # TIFF keeps no custom attributes
     spec.attribute("Software", SOFTWARE)
     spec.attribute("DateTime", "")  # no timestamp: the same render gives the same bytes
-    fd, temporary = tempfile.mkstemp(prefix=f".{output.path.name}.", suffix=f".tmp{output.path.suffix}",
-                                     dir=output.path.parent)
-    os.close(fd)
-    try:
-        os.chmod(temporary, 0o666 & ~_umask())  # mkstemp makes 0600; give the usual mode
-        _write_oiio(Path(temporary), spec, pixels.astype(np.float32)[:, :, None])  # H×W×C
-        os.replace(temporary, output.path)
-    except BaseException:
-        Path(temporary).unlink(missing_ok=True)
-        raise
+    return spec
 
 
 def _umask() -> int:
@@ -97,13 +111,15 @@ def _umask() -> int:
     return mask
 
 
-def _write_oiio(path: Path, spec, pixels: np.ndarray):
+def _write_oiio(path: Path, spec, bands):
     image = oiio.ImageOutput.create(str(path))
     if image is None or not image.open(str(path), spec):
         raise OSError(f"cannot write {path.name}: {oiio.geterror()}")
     try:
-        if not image.write_image(pixels):
-            raise OSError(f"cannot write {path.name}: {image.geterror()}")
+        for top, rows in bands:  # OpenImageIO wants H×W×C: a 2-D array is written as garbage
+            pixels = np.ascontiguousarray(rows, dtype=np.float32)[:, :, None]
+            if not image.write_scanlines(top, top + len(rows), 0, pixels):
+                raise OSError(f"cannot write {path.name}: {image.geterror()}")
     finally:
         image.close()
 

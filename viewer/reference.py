@@ -194,14 +194,16 @@ def noise_spectrum(params: GaborParams, fx: np.ndarray, fy: np.ndarray, cell=(0,
     return total / ((2 * window + 1) * params.radius) ** 2
 
 
-def render(scene: Scene) -> np.ndarray:
-    """The scene's raw values, float32, H×W, row 0 = top.
+def render(scene: Scene, rows: tuple[int, int] | None = None) -> np.ndarray:
+    """The scene's raw values, float32, H×W, row 0 = top; `rows` = (top, count) for a band.
 
     N for ``noise``, g for ``kernel``, G(f) for ``kernel-spectrum``, P(f) for
     ``noise-spectrum`` (the composite views are built in viewer.api).
     """
+    band = slice(None) if rows is None else slice(rows[0], rows[0] + rows[1])
     if scene.view in ("kernel-spectrum", "noise-spectrum"):
-        fx, fy = np.meshgrid(*scene.frequencies())
+        fx, fy = scene.frequencies()
+        fx, fy = np.meshgrid(fx, fy[band])
         if scene.view == "kernel-spectrum":
             spectrum = kernel_spectrum(scene.params, fx, fy, scene.params.omega0)
         else:
@@ -209,6 +211,7 @@ def render(scene: Scene) -> np.ndarray:
                                       scene.spectrum_window)
         return spectrum.astype(np.float32)
     px, py = scene.pixel_offsets()
+    py = py[band]
     if scene.view == "kernel":
         x, y = np.meshgrid(px / scene.zoom, py / scene.zoom)
         return kernel(scene.params, x, y, scene.params.omega0).astype(np.float32)
