@@ -60,12 +60,14 @@ def render_bands(scene: Scene, backend: str = "gl", gl: str = "auto", tile: int 
     """
     if scene.view not in STREAMED_VIEWS:
         raise ValueError(f"view {scene.view!r} needs the whole image; use render_scene")
-    if backend == "gl":
-        yield from gl_renderer(gl).bands(scene, **({"tile": tile} if tile else {}),
-                                         progress=progress)
-        return
+    if backend == "gl":  # the context is made here, before anything is written
+        return gl_renderer(gl).bands(scene, **({"tile": tile} if tile else {}), progress=progress)
     if backend != "numpy":
         raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
+    return _numpy_bands(scene, progress)
+
+
+def _numpy_bands(scene: Scene, progress):
     for top in range(0, scene.height, NUMPY_BAND):
         count = min(NUMPY_BAND, scene.height - top)
         yield top, reference.render(scene, rows=(top, count))
