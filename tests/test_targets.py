@@ -223,25 +223,27 @@ def test_gl_target_far_from_the_origin_matches_by_value(gl):
     assert_agrees(sigma_errors(got, scene, gl))
 
 
-@TOOLS
-def test_vulkan_spirv_matches_by_value(gl, tmp_path):
-    """vulkan → SPIR-V → GLSL 330 (spirv-cross) in GL; the block carries a far-away view."""
-    binary = to_spirv(tmp_path, snippet.generate("vulkan", FAR.params), "gabor.frag", "-V")
+def assert_spirv_draws_far_view(gl, binary):
+    """SPIR-V translated back to GLSL 330 by spirv-cross draws FAR's noise in GL."""
     glsl = tool("spirv-cross", str(binary), "--version", "330")
     assert glsl.returncode == 0, glsl.stderr
     got = draw(gl, glsl.stdout, FAR, {}, block=view_block(FAR), flip=False)
     assert_agrees(sigma_errors(got, FAR, gl))
+
+
+@TOOLS
+def test_vulkan_spirv_matches_by_value(gl, tmp_path):
+    """vulkan → SPIR-V → GLSL 330 (spirv-cross) in GL; the block carries a far-away view."""
+    assert_spirv_draws_far_view(
+        gl, to_spirv(tmp_path, snippet.generate("vulkan", FAR.params), "gabor.frag", "-V"))
 
 
 @TOOLS
 def test_hlsl_matches_by_value(gl, tmp_path):
     """The HLSL target, compiled back by glslang's HLSL front end, draws the same noise."""
-    binary = to_spirv(tmp_path, snippet.generate("hlsl", FAR.params), "gabor.hlsl",
-                      "-D", "-V", "-S", "frag", "-e", "main")
-    glsl = tool("spirv-cross", str(binary), "--version", "330")
-    assert glsl.returncode == 0, glsl.stderr
-    got = draw(gl, glsl.stdout, FAR, {}, block=view_block(FAR), flip=False)
-    assert_agrees(sigma_errors(got, FAR, gl))
+    assert_spirv_draws_far_view(
+        gl, to_spirv(tmp_path, snippet.generate("hlsl", FAR.params), "gabor.hlsl",
+                     "-D", "-V", "-S", "frag", "-e", "main"))
 
 
 @TOOLS
