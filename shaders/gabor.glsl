@@ -16,6 +16,8 @@ use:
     - <float> gaborNoise(<vec2> q, <ivec2> cell, <GaborParams> g)
           q in cell units (px / g.radius) relative to the integer cell `cell`: keep q small
           and carry the large part of a world position in `cell` (exact at any distance)
+    - <vec4> gaborNoise4(<vec2> q, <vec2> s, <ivec2> cell, <GaborParams> g)
+          the same at q, q + (s.x, 0), q + (0, s.y), q + s: a 2x2 pixel quad in one pass
     - <float> gaborKernel(<vec2> x, <float> K, <float> a, <float> F0, <float> omega)
     - <float> gaborKernelSpectrum(<vec2> f, <float> K, <float> a, <float> F0, <float> omega)
           f in cycles/px
@@ -218,6 +220,49 @@ float gaborNoise(vec2 q, ivec2 cell, GaborParams g) {
         // a cell none of whose points reaches f draws nothing (zero parts skip its loops)
         float parts = gaborCellDistance2(f, o) < 1.0 ? g.parts : 0.0;
         sum += gaborCell(f - o, gaborCellSeed(base + ivec2(di, dj), g.offset), g, parts);
+    }
+    return sum;
+}
+
+// gaborCell at four points at once: dx, dy = points - cell corner (cell units); one pass of
+// the generator serves all four
+vec4 gaborCell4(vec4 dx, vec4 dy, uint seed, GaborParams g, float parts) {
+    uint x = seed;
+    int n = gaborPoisson(x, parts, g.threshold);
+    vec4 sum = vec4(0.0);
+    for (int k = 0; k < n; k++) {
+        vec2 xi; float w, omega;
+        gaborImpulse(x, xi, w, omega);
+        vec2 direction = gaborDirection(omega, g);
+        for (int i = 0; i < 4; i++) {
+            vec2 d = vec2(dx[i], dy[i]) - xi;
+            float d2 = dot(d, d);
+            if (d2 < 1.0) sum[i] += w * gaborKernelCell(d, d2, direction, g);  // truncated
+        }
+    }
+    return sum;
+}
+
+// noise at the four corners q, q + (s.x, 0), q + (0, s.y), q + s of a pixel quad (cell units,
+// relative to `cell`). Regenerating each cell's impulses once for four points instead of
+// four times makes a 2x2 block of pixels about twice as fast as four gaborNoise calls.
+vec4 gaborNoise4(vec2 q, vec2 s, ivec2 cell, GaborParams g) {
+    vec2 low = min(q, q + s);
+    vec2 own = floor(low);
+    vec4 dx = vec4(q.x, q.x + s.x, q.x, q.x + s.x) - own.x;
+    vec4 dy = vec4(q.y, q.y, q.y + s.y, q.y + s.y) - own.y;
+    ivec2 reach = ivec2(floor(max(q, q + s) - own)) + 1;   // the quad may span several cells
+    ivec2 base = cell + ivec2(own);
+    vec2 lo = vec2(min(dx.x, dx.y), min(dy.x, dy.z));      // the quad's bounding box
+    vec2 hi = vec2(max(dx.x, dx.y), max(dy.x, dy.z));
+    vec4 sum = vec4(0.0);
+    for (int dj = -1; dj <= reach.y; dj++)
+    for (int di = -1; di <= reach.x; di++) {
+        vec2 o = vec2(float(di), float(dj));
+        vec2 gap = max(max(o - hi, lo - o - 1.0), 0.0);   // box to cell distance
+        float parts = dot(gap, gap) < 1.0 ? g.parts : 0.0;
+        sum += gaborCell4(dx - o.x, dy - o.y, gaborCellSeed(base + ivec2(di, dj), g.offset), g,
+                          parts);
     }
     return sum;
 }

@@ -2,38 +2,59 @@
 // The previewer's offscreen program: one view of SPEC §4 per draw, raw values in .r.
 #include "gabor.glsl"
 
+// RENDER_VIEW (set by the renderer) compiles one view in: SIMD renderers such as llvmpipe
+// would otherwise pay for the straight-line parts of every view in every pixel.
 #define VIEW_NOISE 0
 #define VIEW_KERNEL 1
 #define VIEW_KERNEL_SPECTRUM 2
 #define VIEW_NOISE_SPECTRUM 3
+#define VIEW_NOISE_QUADS 4
+#ifndef RENDER_VIEW
+#define RENDER_VIEW VIEW_NOISE
+#endif
 
 uniform float u_K, u_a, u_F0, u_omega0, u_impulses;
 uniform int u_mode;
 uniform uint u_offset;
-uniform int u_view;
 uniform ivec2 u_cell;            // anchor cell of the view centre (mod 2^16)
 uniform vec2 u_frac;             // view centre minus anchor cell, cell units
 uniform float u_cellsPerPixel;   // 1 / (zoom * radius)
 uniform float u_pxPerPixel;      // 1 / zoom
-uniform vec2 u_pixelOrigin;      // tile corner minus image centre, output pixels, y up
+uniform vec2 u_pixelOrigin;      // tile's first pixel centre minus image centre, px, y up
 uniform vec2 u_freqOrigin;       // tile corner minus the DC pixel, whole pixels, y up
 uniform vec2 u_freqPerPixel;     // 2 fmax / (W, H), cycles/px per pixel
 uniform int u_window;            // spectral sums over (2M+1)^2 cells
 
 out vec4 fragColor;
 
+#if RENDER_VIEW == VIEW_NOISE_QUADS
+// the noise, 2x2 pixels per fragment: the quad's top-left pixel is at
+// 2 floor(gl_FragCoord.xy) + u_pixelOrigin from the view centre (y up), its second row one
+// pixel below; .rgba = top-left, top-right, bottom-left, bottom-right
 void main() {
-    vec2 pixel = gl_FragCoord.xy + u_pixelOrigin;  // offset from the view centre, exact
+    vec2 pixel = 2.0 * floor(gl_FragCoord.xy) + u_pixelOrigin;
     GaborParams g = gaborParams(u_K, u_a, u_F0, u_omega0, u_impulses, u_mode, u_offset);
+    vec2 step = vec2(u_cellsPerPixel, -u_cellsPerPixel);
+    fragColor = gaborNoise4(u_frac + pixel * u_cellsPerPixel, step, u_cell, g);
+}
+#else
+void main() {
+    vec2 pixel = floor(gl_FragCoord.xy) + u_pixelOrigin;  // offset from the view centre, exact
     vec2 f = (floor(gl_FragCoord.xy) + u_freqOrigin) * u_freqPerPixel;  // SPEC §1 grid
-    float value;
-    if (u_view == VIEW_KERNEL) value = gaborKernel(pixel * u_pxPerPixel, u_K, u_a, u_F0, u_omega0);
-    else if (u_view == VIEW_KERNEL_SPECTRUM) value = gaborKernelSpectrum(f, u_K, u_a, u_F0, u_omega0);
-    else if (u_view == VIEW_NOISE_SPECTRUM) value = gaborNoiseSpectrum(f, u_cell, u_window, g);
-    else value = gaborNoise(u_frac + pixel * u_cellsPerPixel, u_cell, g);
+    GaborParams g = gaborParams(u_K, u_a, u_F0, u_omega0, u_impulses, u_mode, u_offset);
+#if RENDER_VIEW == VIEW_KERNEL
+    float value = gaborKernel(pixel * u_pxPerPixel, u_K, u_a, u_F0, u_omega0);
+#elif RENDER_VIEW == VIEW_KERNEL_SPECTRUM
+    float value = gaborKernelSpectrum(f, u_K, u_a, u_F0, u_omega0);
+#elif RENDER_VIEW == VIEW_NOISE_SPECTRUM
+    float value = gaborNoiseSpectrum(f, u_cell, u_window, g);
+#else
+    float value = gaborNoise(u_frac + pixel * u_cellsPerPixel, u_cell, g);
+#endif
 #ifdef GABOR_COUNT_KERNELS
     fragColor = vec4(value, gaborKernelCount, 0.0, 1.0);  // gabor bench: kernels summed
 #else
     fragColor = vec4(value, 0.0, 0.0, 1.0);
 #endif
 }
+#endif

@@ -148,6 +148,7 @@ def _cases() -> list[Case]:
         Case("raw-png", ("--raw",), (r"--raw\b", r"\.exr")),
         Case("bit-depth=12", ("--bit-depth", "12"), (r"--bit-depth\b", r"\b8\b", r"\b16\b")),
         Case("tile=3", ("--tile", "3"), (r"--tile\b", r"\b16\b", "16384")),
+        Case("tile=odd", ("--tile", "101"), (r"--tile\b", "even")),
         Case("view=bogus", ("--view", "bogus"), (r"--view\b", r"\bnoise\b")),
     ]
     for name in MALFORMED_METADATA:

@@ -50,8 +50,10 @@ class Bench:
 
     def __init__(self, gl: str = "auto"):
         self.real = gl_renderer(gl)
-        self.ideal = GLRenderer(ctx=self.real.ctx, fragment=shader_dir() / "bench_ideal.frag")
-        self.counter = GLRenderer(ctx=self.real.ctx, defines={"GABOR_COUNT_KERNELS": 1})
+        self.ideal = GLRenderer(ctx=self.real.ctx, fragment=shader_dir() / "bench_ideal.frag",
+                                quads=False)
+        self.counter = GLRenderer(ctx=self.real.ctx, defines={"GABOR_COUNT_KERNELS": 1},
+                                  quads=False)
 
     def gl_case(self, size: int, impulses: float, mode: str) -> dict:
         scene = Scene(params=GaborParams(impulses=impulses, mode=mode), width=size, height=size)

@@ -69,7 +69,7 @@ def build_parser() -> Parser:
     add_scene_flags(render)
     render.add_argument("--raw", action="store_true", help="raw values (float formats only)")
     render.add_argument("--bit-depth", type=int, choices=(8, 16), default=None)
-    render.add_argument("--tile", help="tile size in pixels, 16 … 16384 (default 1024)")
+    render.add_argument("--tile", help="tile size in pixels, even, 16 … 16384 (default 1024)")
     render.add_argument("--out", required=True, metavar="PATH")
     render.add_argument("--quiet", action="store_true", help="no progress bar, no summary line")
     bench = commands.add_parser("bench", help="time the renderers", allow_abbrev=False)
@@ -233,8 +233,8 @@ def _pair(flag: str, value) -> tuple[int, int]:
 def parse_tile(text) -> int | None:
     if text is None:
         return None
-    if not re.fullmatch(r"\d+", str(text)) or not 16 <= int(text) <= 16384:
-        raise ParamError("tile", f"expected an integer 16 … 16384, got {text!r}")
+    if not re.fullmatch(r"\d+", str(text)) or not 16 <= int(text) <= 16384 or int(text) % 2:
+        raise ParamError("tile", f"expected an even integer 16 … 16384, got {text!r}")
     return int(text)
 
 

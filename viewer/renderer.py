@@ -1,15 +1,20 @@
 """The OpenGL backend: draws a scene in tiles into an RGBA32F framebuffer and reads it back.
 
 Tiles only choose which pixels a draw covers; every pixel's value depends on its global
-position alone, so the image is bit-identical whatever the tile size. Each tile is further
-split into horizontal strips so that no draw call runs much longer than DRAW_BUDGET. Images
-come out as bands (one row of tiles at a time), so an export of any size can be streamed to
-disk in bounded memory.
+position alone, so the image is bit-identical whatever the (even) tile size. Each tile is
+further split into horizontal strips so that no draw call runs much longer than DRAW_BUDGET.
+Images come out as bands (one row of tiles at a time), so an export of any size can be
+streamed to disk in bounded memory.
+
+The noise view is drawn in quads: each fragment evaluates a 2×2 block of pixels with one
+pass of the impulse generator (``gaborNoise4``); the blocks sit on a fixed grid from the
+image's top-left pixel, which is why tiles have even sizes.
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterator
 
@@ -20,40 +25,58 @@ from .params import Scene
 from .shaders import program, shader_dir
 
 VIEW_CODES = {"noise": 0, "kernel": 1, "kernel-spectrum": 2, "noise-spectrum": 3}
+QUAD_VIEW = 4  # VIEW_NOISE_QUADS in render.frag
 MODE_CODES = {"anisotropic": 0, "isotropic": 1}
 DEFAULT_TILE = 1024
-# Kernel candidates (impulses tested) per draw call: about half a second of llvmpipe on 2 cores.
+# Impulses tested per draw call: about half a second of llvmpipe on 2 cores.
 DRAW_BUDGET = 250e6
 
 
-class GLRenderer:
-    """A GL context with the previewer's program, reusable across renders.
+@dataclass(frozen=True)
+class Layout:
+    """How a view maps fragments to pixels: `block`×`block` pixels per fragment."""
 
-    One program is compiled per noise mode, with the mode as the snippet's GABOR_MODE option:
-    SIMD renderers (llvmpipe) execute both sides of a run-time select, so a compiled-in
-    anisotropic mode saves a sin and a cos per impulse. `fragment` and `defines` select another
-    fragment program with the same uniforms (the benchmark's ideal shader and kernel counter).
+    block: int
+    view_code: int
+
+
+class GLRenderer:
+    """A GL context with the previewer's programs, reusable across renders.
+
+    One program is compiled per (noise mode, view), with the mode as the snippet's GABOR_MODE
+    option and the view as RENDER_VIEW: SIMD renderers (llvmpipe) execute both sides of every
+    branch, so what is compiled in costs nothing elsewhere. `fragment` and `defines` select
+    another fragment program with the same uniforms (the benchmark's ideal shader and kernel
+    counter use them, with ``quads=False``: one pixel per fragment).
     """
 
     def __init__(self, gl: str = "auto", ctx=None, fragment: Path | None = None,
-                 defines: dict | None = None):
+                 defines: dict | None = None, quads: bool = True):
         self.ctx, self.backend = (ctx, "window") if ctx is not None else create_context(gl)
         self.owns_context = ctx is None
         self.fragment = fragment or shader_dir() / "render.frag"
         self.defines = dict(defines or {})
-        self.programs: dict[str, tuple] = {}
-        self._compiled("anisotropic")  # compile errors surface here
+        self.quads = quads
+        self.programs: dict[tuple, tuple] = {}
+        self._compiled("anisotropic", self.layout("noise"))  # compile errors surface here
         with self.ctx:
             self.info = describe(self.ctx)
 
-    def _compiled(self, mode: str) -> tuple:
-        """The (program, vertex array) of a noise mode, compiled on first use."""
-        if mode not in self.programs:
-            defines = {"GABOR_MODE": f"GABOR_{mode.upper()}", **self.defines}
+    def layout(self, view: str) -> Layout:
+        if view == "noise" and self.quads:
+            return Layout(block=2, view_code=QUAD_VIEW)
+        return Layout(block=1, view_code=VIEW_CODES[view])
+
+    def _compiled(self, mode: str, layout: Layout) -> tuple:
+        """The (program, vertex array) of a noise mode and view, compiled on first use."""
+        key = (mode, layout.view_code)
+        if key not in self.programs:
+            defines = {"GABOR_MODE": f"GABOR_{mode.upper()}", "RENDER_VIEW": layout.view_code,
+                       **self.defines}
             with self.ctx:  # another context (OSMesa, a window) may be current
                 prog = program(self.ctx, shader_dir() / "fullscreen.vert", self.fragment, defines)
-                self.programs[mode] = (prog, self.ctx.vertex_array(prog, []))
-        return self.programs[mode]
+                self.programs[key] = (prog, self.ctx.vertex_array(prog, []))
+        return self.programs[key]
 
     def render(self, scene: Scene, tile: int = DEFAULT_TILE, progress=None,
                channel: int = 0) -> np.ndarray:
@@ -71,12 +94,16 @@ class GLRenderer:
         """Yield ``(top, rows)`` per row of tiles, top to bottom; rows: float32 (h, W)."""
         if scene.view not in VIEW_CODES:
             raise NotImplementedError(f"view {scene.view!r} has no GL program")
-        compiled = self._compiled(scene.params.mode)
+        if tile % 2:
+            raise ValueError(f"tile size must be even, got {tile}")
+        layout = self.layout(scene.view)
+        compiled = self._compiled(scene.params.mode, layout)
         width, height = scene.size
-        tile_w, tile_h = min(tile, width), min(tile, height)
-        strip = _strip_height(scene, tile_w)
+        tile_w, tile_h = min(tile, _even(width)), min(tile, _even(height))
+        fbo_size = (tile_w // layout.block, tile_h // layout.block)
+        strip = _strip_height(scene, fbo_size[0], layout.block)
         with self.ctx:
-            texture = self.ctx.texture((tile_w, tile_h), 4, dtype="f4")
+            texture = self.ctx.texture(fbo_size, 4, dtype="f4")
             fbo = self.ctx.framebuffer(color_attachments=[texture])
         done = 0
         try:
@@ -86,31 +113,33 @@ class GLRenderer:
                 for left in range(0, width, tile_w):
                     w = min(tile_w, width - left)
                     with self.ctx:  # current again at every tile: the caller may switch between
-                        block = self._draw_tile(compiled, scene, fbo, (left, top, w, h), strip,
-                                                progress, done)
+                        block = self._draw_tile(compiled, layout, scene, fbo, (left, top, w, h),
+                                                strip, progress, done)
                     done += w * h
-                    rows[:, left:left + w] = block[::-1, :, channel]
+                    rows[:, left:left + w] = _pixels(block, layout, channel)[:h, :w]
                 yield top, rows
         finally:
             with self.ctx:
                 fbo.release()
                 texture.release()
 
-    def _draw_tile(self, compiled, scene, fbo, rect, strip, progress, done) -> np.ndarray:
-        """Draw one tile in strips of `strip` rows; its RGBA32F pixels, bottom row first."""
+    def _draw_tile(self, compiled, layout, scene, fbo, rect, strip, progress, done) -> np.ndarray:
+        """Draw one tile in strips of `strip` fragment rows; its RGBA32F fragments, top first."""
         prog, vao = compiled
         left, top, w, h = rect
+        cols, rows = -(-w // layout.block), -(-h // layout.block)  # fragments, rounded up
         fbo.use()
         _set_uniforms(prog, scene)
-        _set_tile(prog, scene, left, top, h)
-        for y in range(0, h, strip):
-            fbo.viewport = (0, y, w, min(strip, h - y))
+        _set_tile(prog, scene, left, top, rows * layout.block, layout.block)
+        for y in range(0, rows, strip):
+            fbo.viewport = (0, y, cols, min(strip, rows - y))
             vao.render(vertices=3)
             self.ctx.finish()  # one bounded draw at a time: Ctrl-C stays prompt
             if progress:
-                progress((done + w * min(y + strip, h)) / (scene.width * scene.height))
-        data = fbo.read((0, 0, w, h), components=4, dtype="f4")
-        return np.frombuffer(data, dtype=np.float32).reshape(h, w, 4)
+                drawn = w * min(h, layout.block * min(y + strip, rows))
+                progress((done + drawn) / (scene.width * scene.height))
+        data = fbo.read((0, 0, cols, rows), components=4, dtype="f4")
+        return np.frombuffer(data, dtype=np.float32).reshape(rows, cols, 4)[::-1]
 
     def release(self):
         with self.ctx:
@@ -121,18 +150,38 @@ class GLRenderer:
             self.ctx.release()
 
 
-def _strip_height(scene: Scene, width: int) -> int:
-    """Rows per draw call so that one draw tests about DRAW_BUDGET impulses."""
-    cells = {"noise": 9, "noise-spectrum": (2 * scene.spectrum_window + 1) ** 2}
-    per_pixel = cells[scene.view] * (scene.params.impulses + 1) if scene.view in cells else 1
-    return max(1, math.floor(DRAW_BUDGET / (per_pixel * width)))
+def _even(n: int) -> int:
+    return n + n % 2
 
 
-def _set_tile(prog, scene: Scene, left: int, top: int, h: int):
-    """Uniforms locating the tile: its corner relative to the image centre and DC, y up."""
+def _pixels(fragments: np.ndarray, layout: Layout, channel: int) -> np.ndarray:
+    """Pixels of a tile from its fragments (rows top first): one channel, or 2×2 quads."""
+    if layout.block == 1:
+        return fragments[:, :, channel]
+    rows, cols, _ = fragments.shape
+    out = np.empty((2 * rows, 2 * cols), dtype=np.float32)
+    out[0::2, 0::2], out[0::2, 1::2] = fragments[:, :, 0], fragments[:, :, 1]  # upper pair
+    out[1::2, 0::2], out[1::2, 1::2] = fragments[:, :, 2], fragments[:, :, 3]  # lower pair
+    return out
+
+
+def _strip_height(scene: Scene, width: int, block: int = 1) -> int:
+    """Fragment rows per draw call so that one draw tests about DRAW_BUDGET impulses.
+
+    A fragment of a 2×2 quad tests every impulse of up to 4×4 cells at four points.
+    """
+    cells = {"noise": 9 if block == 1 else 16 * 4, "noise-spectrum": (2 * scene.spectrum_window + 1) ** 2}
+    per_fragment = cells[scene.view] * (scene.params.impulses + 1) if scene.view in cells else 1
+    return max(1, math.floor(DRAW_BUDGET / (per_fragment * width)))
+
+
+def _set_tile(prog, scene: Scene, left: int, top: int, h: int, block: int):
+    """Uniforms locating a tile of `h` pixel rows (whole blocks): the centre of the top-left
+    pixel of its bottom-left block relative to the image centre, and its bottom-left pixel
+    relative to the DC pixel, y up."""
     width, height = scene.size
     bottom = height - top - h
-    _set(prog, "u_pixelOrigin", (left - width / 2, bottom - height / 2))
+    _set(prog, "u_pixelOrigin", (left + 0.5 - width / 2, bottom + block - 0.5 - height / 2))
     _set(prog, "u_freqOrigin", (left - width // 2, bottom - height // 2))
 
 
@@ -141,7 +190,7 @@ def _set_uniforms(prog, scene: Scene):
     values = {
         "u_K": p.K, "u_a": p.a, "u_F0": p.F0, "u_omega0": p.omega0,
         "u_impulses": p.impulses, "u_mode": MODE_CODES[p.mode], "u_offset": p.seed,
-        "u_view": VIEW_CODES[scene.view], "u_cell": anchor.cell, "u_frac": anchor.frac,
+        "u_cell": anchor.cell, "u_frac": anchor.frac,
         "u_cellsPerPixel": anchor.cells_per_pixel, "u_pxPerPixel": 1.0 / scene.zoom,
         "u_window": scene.spectrum_window,
         "u_freqPerPixel": (2 * scene.fmax / scene.width, 2 * scene.fmax / scene.height),
@@ -153,4 +202,3 @@ def _set_uniforms(prog, scene: Scene):
 def _set(prog, name: str, value):
     if name in prog:  # the compiler drops uniforms a program does not use
         prog[name] = value
-
