@@ -49,6 +49,7 @@ def render_scene(scene: Scene, backend: str = "gl", gl: str = "auto", tile: int 
 
 STREAMED_VIEWS = ("noise", "kernel", "kernel-spectrum", "noise-spectrum")
 NUMPY_BAND = 64  # rows per band of the numpy backend
+WRITE_CHUNK = 128  # rows display-mapped and written at a time: bounds the temporaries
 
 
 def render_bands(scene: Scene, backend: str = "gl", gl: str = "auto", tile: int | None = None,
@@ -127,10 +128,12 @@ def export(scene: Scene, output: Output, backend: str = "gl", gl: str = "auto",
     """
     output.check_writable()
     if scene.view in STREAMED_VIEWS and (output.raw or is_pointwise(scene)):
-        bands = render_bands(scene, backend, gl, tile, progress)
+        chunks = ((top + i, rows[i:i + WRITE_CHUNK])
+                  for top, rows in render_bands(scene, backend, gl, tile, progress)
+                  for i in range(0, len(rows), WRITE_CHUNK))
         if not output.raw:
-            bands = ((top, display_value(rows, scene)) for top, rows in bands)
-        write_bands(output, scene, (scene.height, scene.width), bands)
+            chunks = ((top, display_value(rows, scene)) for top, rows in chunks)
+        write_bands(output, scene, (scene.height, scene.width), chunks)
         return scene.height, scene.width
     values = render_scene(scene, backend, gl, tile, progress)
     write(output, values if output.raw else display_value(values, scene), scene)
