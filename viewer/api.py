@@ -24,11 +24,12 @@ def gl_renderer(gl: str = "auto"):
     return _renderers[gl]
 
 
-def render_scene(scene: Scene, backend: str = "gl", gl: str = "auto", tile: int | None = None,
+def render_scene(scene: Scene, backend: str = "gl", gl="auto", tile: int | None = None,
                  progress=None) -> np.ndarray:
     """Raw values of `scene`: float32, shape (H, W) — (2H, 2W) for ``panels`` — row 0 = top.
 
-    ``periodogram`` renders the noise at zoom 2·fmax, so that its FFT bins are exactly the
+    `gl` names a headless GL backend (``auto``, ``egl``, ``osmesa``) or is a GLRenderer to
+    draw with (the preview window passes the one in its own context). ``periodogram`` renders the noise at zoom 2·fmax, so that its FFT bins are exactly the
     spectrum grid of SPEC §1, and returns |DFT(N − mean)|²/(W·H). ``panels`` is the report's
     figure: kernel | noise over kernel spectrum | noise spectrum, each panel W×H.
     """
@@ -43,8 +44,22 @@ def render_scene(scene: Scene, backend: str = "gl", gl: str = "auto", tile: int 
         return reference.render(scene)
     if backend != "gl":
         raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
-    renderer = gl_renderer(gl)
+    renderer = gl_renderer(gl) if isinstance(gl, str) else gl
     return renderer.render(scene, **({"tile": tile} if tile else {}), progress=progress)
+
+
+def export(output: Output, scene: Scene, backend: str = "gl", gl="auto",
+           tile: int | None = None) -> np.ndarray:
+    """Render `scene` and write it to `output`: the path of ``gabor render`` and of the
+    preview window's Export button. Returns the raw values.
+
+    The file holds display values (SPEC §2, §3) unless ``output.raw``, and the scene as
+    metadata. Checks the target folder before rendering.
+    """
+    output.check_writable()
+    values = render_scene(scene, backend, gl, tile)
+    write(output, values if output.raw else display_value(values, scene), scene)
+    return values
 
 
 def render(params: GaborParams, size=512, center=(0.0, 0.0), zoom: float = 1.0,

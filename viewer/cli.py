@@ -219,9 +219,8 @@ def parse_tile(text) -> int | None:
 
 
 def command_render(args) -> int:
-    from .api import render_scene
-    from .display import display_value
-    from .image_io import FLOAT_FORMATS, Output, write
+    from .api import export
+    from .image_io import FLOAT_FORMATS, Output
 
     scene, stored = scene_from_args(args)
     # --params-from restores raw and bit depth too, so the same command reproduces the file
@@ -232,8 +231,7 @@ def command_render(args) -> int:
     if args.seed is not None and args.seed.strip().lower() == "random":
         print(f"gabor: seed {scene.params.seed}")
     start = time.perf_counter()
-    values = render_scene(scene, backend=args.backend, gl=args.gl, tile=tile)
-    write(output, values if output.raw else display_value(values, scene), scene)
+    values = export(output, scene, backend=args.backend, gl=args.gl, tile=tile)
     elapsed = time.perf_counter() - start
     height, width = values.shape
     print(f"gabor: wrote {output.path} ({width}×{height} {scene.view}, "

@@ -50,15 +50,18 @@ class Output:
     def is_float(self) -> bool:
         return self.path.suffix.lower() in FLOAT_FORMATS
 
-    def check_writable(self):
-        """ParamError unless the target folder exists and is writable (call before rendering)."""
+    def check_writable(self, flag: str = "out"):
+        """ParamError (naming `flag`) unless the target folder exists and is writable.
+
+        Call before rendering.
+        """
         folder = self.path.parent
         if not folder.is_dir():
-            raise ParamError("out", f"folder {str(folder)!r} does not exist")
+            raise ParamError(flag, f"folder {str(folder)!r} does not exist")
         if not os.access(folder, os.W_OK | os.X_OK):
-            raise ParamError("out", f"folder {str(folder)!r} is not writable")
+            raise ParamError(flag, f"folder {str(folder)!r} is not writable")
         if self.path.is_dir():
-            raise ParamError("out", f"{str(self.path)!r} is a folder")
+            raise ParamError(flag, f"{str(self.path)!r} is a folder")
 
 
 def metadata(scene: Scene, output: Output) -> str:
@@ -74,14 +77,32 @@ def write(output: Output, pixels: np.ndarray, scene: Scene):
     height, width = pixels.shape
     spec = oiio.ImageSpec(width, height, 1, pixel_type)
     spec.attribute(METADATA_KEY, metadata(scene, output))
+    _write_atomic(output.path, spec, pixels.astype(np.float32)[:, :, None])  # H×W×C
+
+
+def write_picture(path: Path, pixels: np.ndarray):
+    """Write an 8-bit RGB picture (H×W×3 uint8, row 0 = top) atomically: a window screenshot.
+
+    It carries no scene, only the ``Software`` attribute.
+    """
+    path = Path(path)
+    if path.suffix.lower() != ".png":
+        raise ParamError("screenshot", f"expected a .png file, got {str(path)!r}")
+    Output(path).check_writable("screenshot")
+    height, width, channels = pixels.shape
+    _write_atomic(path, oiio.ImageSpec(width, height, channels, "uint8"), pixels)
+
+
+def _write_atomic(path: Path, spec, pixels: np.ndarray):
+    """Write H×W×C pixels through a temporary file in the target folder, then rename."""
     spec.attribute("Software", SOFTWARE)
-    fd, temporary = tempfile.mkstemp(prefix=f".{output.path.name}.", suffix=f".tmp{output.path.suffix}",
-                                     dir=output.path.parent)
+    fd, temporary = tempfile.mkstemp(prefix=f".{path.name}.", suffix=f".tmp{path.suffix}",
+                                     dir=path.parent)
     os.close(fd)
     try:
         os.chmod(temporary, 0o666 & ~_umask())  # mkstemp makes 0600; give the usual mode
-        _write_oiio(Path(temporary), spec, pixels.astype(np.float32)[:, :, None])  # H×W×C
-        os.replace(temporary, output.path)
+        _write_oiio(Path(temporary), spec, pixels)
+        os.replace(temporary, path)
     except BaseException:
         Path(temporary).unlink(missing_ok=True)
         raise

@@ -94,8 +94,13 @@ def _find(name: str, folders) -> Path | None:
 def program(ctx: moderngl.Context, vertex: Path, fragment: Path, defines: dict | None = None):
     """A linked moderngl program from two files; ShaderError with file:line on failure."""
     vs, fs = expand(vertex), expand(fragment)
+    return link(ctx, vs, Source(_define(fs.text, defines), fs.files))
+
+
+def link(ctx: moderngl.Context, vs: Source, fs: Source):
+    """A linked moderngl program from expanded sources; ShaderError with file:line on failure."""
     try:
-        return ctx.program(vertex_shader=vs.text, fragment_shader=_define(fs.text, defines))
+        return ctx.program(vertex_shader=vs.text, fragment_shader=fs.text)
     except moderngl.Error as error:
         raise ShaderError(_compile_message(str(error), {"vertex_shader": vs,
                                                         "fragment_shader": fs})) from None
