@@ -1,0 +1,17 @@
+// Before a user shader run by `gabor preview --shader FILE.frag`. The previewer declares its
+// uniforms first (viewer/usershader.py: Shadertoy's iResolution, iTime, iTimeDelta, iFrame,
+// iMouse; glslViewer's u_resolution, u_time, u_mouse; the window's Gabor parameters and view
+// u_K, u_a, u_F0, u_omega0, u_impulses, u_mode, u_offset, u_radius, u_sigma, u_cell, u_frac,
+// u_cellsPerPixel, u_pxPerPixel), each unless the shader declares it itself. The helpers are
+// defined after the shader (user_helpers.glsl), where every uniform is declared.
+#include "gabor.glsl"
+
+// the Gabor parameters set by the window's sliders
+GaborParams gaborUniformParams();
+// the noise N at a fragment coordinate (pixels, origin bottom left), following the window's
+// pan and zoom exactly as the noise panel does (cell-local, exact at any distance)
+float gaborNoiseAt(vec2 fragCoord);
+// N / sigma: unit standard deviation (sigma from the closed form)
+float gaborNormalizedAt(vec2 fragCoord);
+// the previewer's grey level v = clamp(0.5 + 0.5 N / (3 sigma), 0, 1)
+float gaborValueAt(vec2 fragCoord);
