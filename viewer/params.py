@@ -166,6 +166,18 @@ PRESETS: dict[str, GaborParams] = {
 }
 
 
+# The preview window's sliders: name → (low, high, logarithmic). Where SPEC §2 bounds a
+# parameter the slider spans its whole valid range; K (> 0) and omega0 (finite) get a useful
+# span, the window's typed entry reaches every valid value.
+SLIDER_RANGES: dict[str, tuple[float, float, bool]] = {
+    "K": (0.01, 100.0, True),
+    "a": (0.001, 1.0, True),
+    "F0": (0.0, 1.0, False),
+    "omega0": (0.0, 2 * math.pi, False),
+    "impulses": (0.1, 1024.0, True),
+}
+
+
 def preset(name: str) -> GaborParams:
     """The named preset of SPEC §5, or ParamError listing the valid names."""
     return PRESETS[_choice("preset", name, tuple(PRESETS))]

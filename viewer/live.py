@@ -1,0 +1,296 @@
+"""Live images for the preview window: they follow the controls at reduced resolution while
+the user interacts, and refine to full resolution, a few rows per frame, once they stop.
+
+Every frame the window calls ``Live.step(scene, interacting)``. Panels whose image depends on
+something that changed are drawn whole at the coarsest resolution divisor k that fits
+PREVIEW_BUDGET (W/k × H/k pixels covering the same frame). Otherwise — unless a control is
+still held and moved within SETTLE seconds — the next rows of the full-resolution images are
+drawn within REFINE_BUDGET, over the preview scaled up. A cost model (kernel evaluations per
+pixel, as the renderer counts them, times each panel's measured seconds per evaluation) sizes
+both. No UI and no GL context here: panels draw through their sources.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import statistics
+import time
+from collections import deque
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .params import Scene
+from .renderer import work_per_pixel
+from .usershader import Inputs
+
+PREVIEW_BUDGET = 0.022  # seconds of drawing per frame while the scene changes
+REFINE_BUDGET = 0.022  # seconds of drawing per frame while refining
+TARGET_FRAME = 0.040  # the window aims at 25 frames per second, UI and drawing together
+BUDGET_RANGE = (0.006, 0.030)  # drawing budgets frame_budget may give
+SETTLE = 0.15  # seconds a held control must rest before refinement starts
+MAX_FACTOR = 16  # previews are at least 1/16 of the full resolution
+DEFAULT_RATE = 2.5e-9  # seconds per kernel evaluation before the first measurement
+DRAW_OVERHEAD = 3e-4  # seconds per draw besides the evaluations (set-up, read-back)
+RATE_HISTORY = 5  # the cost model uses the median of this many measurements
+
+
+def frame_budget(overheads, target: float = TARGET_FRAME) -> float:
+    """Seconds of drawing for the next frame so that a frame takes about `target` in all.
+
+    `overheads` are recent frames' seconds outside drawing (UI, present, other processes);
+    their median is taken off the target, within BUDGET_RANGE.
+    """
+    overhead = statistics.median(overheads) if overheads else target - PREVIEW_BUDGET
+    return min(BUDGET_RANGE[1], max(BUDGET_RANGE[0], target - overhead))
+
+
+def view_key(scene: Scene, view: str) -> tuple:
+    """What the image of `view` depends on: scenes with equal keys give equal images.
+
+    The kernel ignores the seed, mode, impulses and centre; the kernel spectrum also the zoom;
+    the noise spectrum sums the impulses of the cells around the centre's cell, so panning
+    within a cell leaves it alone; spectrum_scale only changes the display.
+    """
+    p = scene.params
+    kernel = (p.K, p.a, p.F0, p.omega0)
+    if view == "kernel":
+        return (view, scene.size, kernel, scene.zoom)
+    if view == "kernel-spectrum":
+        return (view, scene.size, kernel, scene.fmax)
+    noise = dataclasses.astuple(p)
+    if view == "noise-spectrum":
+        return (view, scene.size, noise, scene.anchor().cell, scene.spectrum_window, scene.fmax)
+    return (view, scene.size, noise, scene.center, scene.zoom)
+
+
+def preview_scene(scene: Scene, factor: int) -> Scene:
+    """The frame of `scene` at 1/`factor` of its resolution: same centre, extent and fmax."""
+    if factor == 1:
+        return scene
+    return dataclasses.replace(scene, width=math.ceil(scene.width / factor),
+                               height=math.ceil(scene.height / factor),
+                               zoom=scene.zoom / factor)
+
+
+def preview_factors(costs: list[float], budget: float) -> list[int]:
+    """The resolution divisor of each panel so that their previews cost about `budget`.
+
+    Panels whose full-resolution image costs at most budget/(2n) are drawn whole; the others
+    share the smallest k with Σ cost/k² ≤ the budget left, capped at MAX_FACTOR.
+    """
+    cheap = [cost <= budget / (2 * len(costs)) for cost in costs]
+    left = budget - sum(cost for cost, c in zip(costs, cheap) if c)
+    heavy = sum(cost for cost, c in zip(costs, cheap) if not c)
+    k = min(MAX_FACTOR, max(1, math.ceil(math.sqrt(heavy / left)))) if heavy else 1
+    return [1 if c else k for c in cheap]
+
+
+def upscale(preview: np.ndarray, width: int, height: int, factor: int) -> np.ndarray:
+    """A preview image scaled by `factor` (nearest pixel) and cropped to height × width."""
+    def index(n: int, full: int) -> np.ndarray:
+        return np.clip((np.arange(full) + (n * factor - full) // 2) // factor, 0, n - 1)
+    return preview[index(preview.shape[0], height)][:, index(preview.shape[1], width)]
+
+
+class ViewSource:
+    """A panel drawing one view of SPEC §4 with the programs' current GLRenderer.
+
+    `enabled` false takes it off the schedule (the window hides the noise behind a shader).
+    """
+
+    def __init__(self, view: str, programs):
+        self.name, self.view, self.programs = view, view, programs
+        self.enabled = True
+
+    def available(self) -> bool:
+        return self.enabled
+
+    def frame(self, scene: Scene) -> Scene:
+        return dataclasses.replace(scene, view=self.view)
+
+    def key(self, scene: Scene) -> tuple:
+        return (self.programs.generations["previewer"], *view_key(scene, self.view))
+
+    def work(self, scene: Scene) -> float:
+        return work_per_pixel(scene)
+
+    def draw(self, scene: Scene, first: int, stop: int) -> np.ndarray:
+        return self.programs.renderer.render_rows(scene, first, stop)
+
+
+class ShaderSource:
+    """A panel drawing the user shader over the noise's frame (RGB rows).
+
+    The window sets `time`, `delta`, `frame` and `pointer` (Shadertoy's iMouse as fractions
+    of the panel, origin bottom left) before each step; a shader that reads no time uniform
+    is not redrawn when only the time moves, and `paused` stops the clock's effect.
+    """
+
+    name = "user"
+
+    def __init__(self, programs):
+        self.programs = programs
+        self.time, self.delta, self.frame_number = 0.0, 0.0, 0
+        self.pointer = (0.0, 0.0, 0.0, 0.0)
+        self.paused, self.enabled = False, True
+
+    def available(self) -> bool:
+        return self.enabled and self.programs.user is not None
+
+    def frame(self, scene: Scene) -> Scene:
+        return dataclasses.replace(scene, view="noise")
+
+    def key(self, scene: Scene) -> tuple:
+        moving = self.programs.user.animated and not self.paused
+        clock = (self.time, self.frame_number) if moving else ()
+        return (self.programs.generations["user"], *view_key(scene, "noise"), self.pointer,
+                *clock)
+
+    def work(self, scene: Scene) -> float:
+        return work_per_pixel(scene)
+
+    def draw(self, scene: Scene, first: int, stop: int) -> np.ndarray:
+        u, v, cu, cv = self.pointer
+        mouse = (u * scene.width, v * scene.height, cu * scene.width, cv * scene.height)
+        inputs = Inputs(time=self.time, delta=self.delta, frame=self.frame_number, mouse=mouse)
+        return self.programs.user.render_rows(scene, first, stop, inputs)
+
+
+@dataclass
+class Panel:
+    """The live image of one source.
+
+    `scene` is the panel's full-resolution scene; `preview` the latest reduced image (of
+    `preview_scene`); `image` the full-resolution image, final in rows ``0 … rows − 1`` and
+    the preview scaled up below. `version` grows with every change of what `current` gives.
+    """
+
+    source: object
+    key: tuple | None = None
+    scene: Scene | None = None
+    preview: np.ndarray | None = None
+    preview_scene: Scene | None = None
+    factor: int = 1
+    image: np.ndarray | None = None
+    rows: int = 0
+    version: int = 0
+    rates: deque = field(default_factory=lambda: deque([DEFAULT_RATE], maxlen=RATE_HISTORY))
+
+    @property
+    def complete(self) -> bool:
+        return self.scene is not None and self.rows >= self.scene.height
+
+    def current(self) -> tuple[np.ndarray, Scene] | None:
+        """The best image so far and the scene it samples, or None before the first draw."""
+        if self.image is not None:
+            return self.image, self.scene
+        if self.preview is not None:
+            return self.preview, self.preview_scene
+        return None
+
+    def rate(self) -> float:
+        return statistics.median(self.rates)
+
+
+class Live:
+    """The scheduler: which panels to draw each frame, at which resolution.
+
+    Parameters
+    ----------
+    sources : list
+        Panel sources (ViewSource, ShaderSource), in refinement order.
+    preview_budget, refine_budget : float
+        Seconds of drawing per frame while the scene changes / while refining.
+    settle : float
+        Seconds a held control must rest before refinement starts.
+    clock : callable
+        Seconds, monotonic (tests pass a fake one).
+    """
+
+    def __init__(self, sources, preview_budget: float = PREVIEW_BUDGET,
+                 refine_budget: float = REFINE_BUDGET, settle: float = SETTLE,
+                 clock=time.perf_counter):
+        self.panels = {source.name: Panel(source) for source in sources}
+        self.preview_budget, self.refine_budget, self.settle = preview_budget, refine_budget, settle
+        self.clock = clock
+        self.last_change = -math.inf
+        self.factor = 1  # of the latest preview
+        self.drawing = 0.0  # seconds spent drawing in the latest step
+
+    def step(self, scene: Scene, interacting: bool = False) -> str:
+        """Draw this frame's share. Returns ``preview``, ``hold``, ``refine`` or ``idle``."""
+        start = self.clock()
+        stale = [p for p in self.panels.values()
+                 if p.source.available() and p.source.key(scene) != p.key]
+        if stale:
+            self.last_change = start
+            self._preview(stale, scene)
+            action = "preview"
+        elif interacting and start - self.last_change < self.settle:
+            action = "hold"
+        else:
+            action = "refine" if self._refine(start) else "idle"
+        self.drawing = self.clock() - start
+        return action
+
+    def _cost(self, panel: Panel, scene: Scene, rows: int | None = None) -> float:
+        """Predicted seconds to draw `rows` rows (default all) of `scene` for `panel`."""
+        pixels = scene.width * (scene.height if rows is None else rows)
+        return DRAW_OVERHEAD + pixels * panel.source.work(scene) * panel.rate()
+
+    def _draw(self, panel: Panel, scene: Scene, first: int, stop: int) -> np.ndarray:
+        start = self.clock()
+        values = panel.source.draw(scene, first, stop)
+        work = scene.width * (stop - first) * panel.source.work(scene)
+        seconds = self.clock() - start - DRAW_OVERHEAD
+        panel.rates.append(max(seconds / work, DEFAULT_RATE / 10))
+        return values
+
+    def _preview(self, stale: list[Panel], scene: Scene):
+        frames = [p.source.frame(scene) for p in stale]
+        factors = preview_factors([self._cost(p, f) for p, f in zip(stale, frames)],
+                                  self.preview_budget)
+        self.factor = max(factors)
+        for panel, frame, factor in zip(stale, frames, factors):
+            small = preview_scene(frame, factor)
+            panel.preview = self._draw(panel, small, 0, small.height)
+            panel.key, panel.scene, panel.preview_scene, panel.factor = (
+                panel.source.key(scene), frame, small, factor)
+            panel.image, panel.rows = (panel.preview, frame.height) if factor == 1 else (None, 0)
+            panel.version += 1
+
+    def _refine(self, start: float) -> bool:
+        """Draw full-resolution rows until the budget is spent; False if all are complete."""
+        worked = False
+        for panel in self.panels.values():
+            while panel.scene is not None and not panel.complete:
+                left = self.refine_budget - (self.clock() - start)
+                if left <= 0:
+                    return True
+                self._refine_rows(panel, left)
+                worked = True
+        return worked
+
+    def _refine_rows(self, panel: Panel, seconds: float):
+        scene = panel.scene
+        if panel.image is None:
+            panel.image = upscale(panel.preview, scene.width, scene.height, panel.factor).copy()
+        per_row = self._cost(panel, scene, 1) - DRAW_OVERHEAD
+        rows = max(1, min(scene.height - panel.rows,
+                          math.floor((seconds - DRAW_OVERHEAD) / per_row)))
+        block = self._draw(panel, scene, panel.rows, panel.rows + rows)
+        panel.image[panel.rows:panel.rows + rows] = block
+        panel.rows += rows
+        panel.version += 1
+
+    def progress(self) -> float:
+        """Fraction of the full-resolution pixels drawn, over all panels with an image."""
+        panels = [p for p in self.panels.values() if p.scene is not None]
+        total = sum(p.scene.width * p.scene.height for p in panels)
+        done = sum(p.scene.width * min(p.rows, p.scene.height) for p in panels)
+        return done / total if total else 1.0
+
+    def complete(self) -> bool:
+        return all(p.complete for p in self.panels.values() if p.source.available())

@@ -1,0 +1,163 @@
+"""Hot reload for the preview window: watch the shader files, rebuild the programs they make
+when they change, and keep the last good programs while a change does not compile."""
+
+from __future__ import annotations
+
+import time
+import zlib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from .renderer import GLRenderer
+from .shaders import ShaderError, shader_dir
+from .usershader import UserShader
+
+POLL_INTERVAL = 0.2  # seconds between looks at the files
+SHADER_SUFFIXES = (".glsl", ".frag", ".vert")
+
+
+def _stamp(path: Path) -> int | None:
+    """A checksum of the file's contents, or None while it is missing or unreadable."""
+    try:
+        return zlib.crc32(path.read_bytes())
+    except OSError:
+        return None
+
+
+class Watcher:
+    """Notices changed contents of a set of files, looking at most every `interval` seconds.
+
+    Contents rather than modification times: a save within the file system's time resolution
+    is still seen, and touching a file without changing it does not trigger a rebuild.
+    """
+
+    def __init__(self, paths=(), interval: float = POLL_INTERVAL, clock=time.monotonic):
+        self.interval, self.clock = interval, clock
+        self.stamps: dict[Path, int | None] = {}
+        self.next_poll = 0.0
+        self.watch(paths)
+
+    def watch(self, paths):
+        """Watch exactly `paths` from now on; files already watched keep their last stamp."""
+        paths = [Path(p) for p in paths]
+        self.stamps = {p: self.stamps[p] if p in self.stamps else _stamp(p) for p in paths}
+
+    def poll(self) -> list[Path]:
+        """The files whose contents changed since the last look (none before `interval`)."""
+        now = self.clock()
+        if now < self.next_poll:
+            return []
+        self.next_poll = now + self.interval
+        changed = []
+        for path, old in self.stamps.items():
+            new = _stamp(path)
+            if new != old:
+                self.stamps[path] = new
+                changed.append(path)
+        return changed
+
+
+@dataclass
+class Reload:
+    """What one rebuild did.
+
+    Attributes
+    ----------
+    changed : list of Path
+        The files whose change triggered it.
+    rebuilt : list of str
+        The programs that now run the new code (``previewer``, ``user``).
+    errors : dict
+        Program name → compile error (file:line) for those still on their last good build.
+    seconds : float
+        Time from the newest change on disk to the end of the rebuild.
+    """
+
+    changed: list
+    rebuilt: list = field(default_factory=list)
+    errors: dict = field(default_factory=dict)
+    seconds: float = 0.0
+
+    @property
+    def ok(self) -> bool:
+        return not self.errors
+
+
+class Programs:
+    """The window's programs: the previewer's GLRenderer and, optionally, a user shader.
+
+    `generations` counts the successful builds of each (``previewer``, ``user``), so that
+    images made by an older build can be told apart. `errors` holds the current compile error of each program still on its last good
+    build (or, for a user shader that never compiled, on none: `user` is then None).
+    """
+
+    def __init__(self, ctx, user_path: Path | None = None, interval: float = POLL_INTERVAL):
+        self.ctx = ctx
+        self.user_path = Path(user_path) if user_path else None
+        self.renderer = GLRenderer(ctx=ctx)  # the installed shaders must compile at start
+        self.user, self.errors = None, {}
+        self.generations = {"previewer": 0, "user": 0}
+        if self.user_path:
+            self._build_user()
+        self.watcher = Watcher(self._watched(), interval)
+
+    def _builtin_files(self) -> list[Path]:
+        return sorted(p for p in shader_dir().iterdir() if p.suffix in SHADER_SUFFIXES)
+
+    def _user_files(self) -> list[Path]:
+        if not self.user_path:
+            return []
+        return [self.user_path, *(self.user.files if self.user else [])]
+
+    def _watched(self) -> list[Path]:
+        return list(dict.fromkeys([*self._builtin_files(), *self._user_files()]))
+
+    def poll(self) -> Reload | None:
+        """Rebuild what the files changed since the last poll affect; None if nothing changed."""
+        changed = self.watcher.poll()
+        if not changed:
+            return None
+        reload = Reload(changed=changed)
+        if set(changed) & set(self._builtin_files()):
+            self._rebuild(reload, "previewer", self._build_renderer)
+        if self.user_path and set(changed) & {*self._user_files(), *self._builtin_files()}:
+            self._rebuild(reload, "user", self._build_user)
+        self.watcher.watch(self._watched())  # a user shader may include other files now
+        newest = max((p.stat().st_mtime for p in changed if p.exists()), default=time.time())
+        reload.seconds = max(0.0, time.time() - newest)
+        return reload
+
+    def _rebuild(self, reload: Reload, name: str, build):
+        if build():
+            reload.rebuilt.append(name)
+            self.generations[name] += 1
+        if name in self.errors:
+            reload.errors[name] = self.errors[name]
+
+    def _build_renderer(self) -> bool:
+        try:
+            renderer = GLRenderer(ctx=self.ctx)
+        except ShaderError as error:
+            self.errors["previewer"] = str(error)
+            return False
+        self.renderer.release()
+        self.renderer = renderer
+        self.errors.pop("previewer", None)
+        return True
+
+    def _build_user(self) -> bool:
+        try:
+            user = UserShader(self.ctx, self.user_path)
+        except ShaderError as error:
+            self.errors["user"] = str(error)
+            return False
+        if self.user:
+            self.user.release()
+        self.user = user
+        self.errors.pop("user", None)
+        return True
+
+    def release(self):
+        self.renderer.release()
+        if self.user:
+            self.user.release()
