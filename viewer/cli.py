@@ -70,9 +70,17 @@ def build_parser() -> Parser:
     render.add_argument("--bit-depth", type=int, choices=(8, 16), default=None)
     render.add_argument("--tile", help="tile size in pixels, 16 … 16384 (default 1024)")
     render.add_argument("--out", required=True, metavar="PATH")
+    preview = commands.add_parser("preview", help="the live preview window", allow_abbrev=False)
+    add_scene_flags(preview)
+    preview.add_argument("--shader", metavar="FILE.frag", help="a user fragment shader to run")
+    preview.add_argument("--screenshot", metavar="PNG", help="save the window on exit")
+    preview.add_argument("--frames", help="exit after N frames")
+    preview.add_argument("--trace", metavar="FILE", help="append JSON lines of events")
     bench = commands.add_parser("bench", help="time the renderers", allow_abbrev=False)
     bench.add_argument("--json", action="store_true", help="print JSON instead of a table")
     bench.add_argument("--gl", choices=("auto", "egl", "osmesa"), default="auto")
+    bench.add_argument("--window", action="store_true",
+                       help="UI frame rate of the preview window (needs an X display)")
     commands.add_parser("info", help="OpenGL backends found, renderer, versions")
     return parser
 
@@ -239,6 +247,34 @@ def command_render(args) -> int:
     return 0
 
 
+def command_preview(args) -> int:
+    scene, _ = scene_from_args(args)
+    if args.backend != "gl":
+        raise ParamError("backend", "the preview window draws with OpenGL: use --backend gl")
+    shader = Path(args.shader) if args.shader else None
+    if shader and not shader.is_file():
+        raise ParamError("shader", f"no such file {args.shader!r}")
+    frames = None if args.frames is None else parse_frames(args.frames)
+    if args.screenshot and frames is None:
+        raise ParamError("screenshot", "needs --frames N: the frame to save")
+    from .window import PreviewOptions, run_preview  # imgui only when asked for
+
+    run_preview(PreviewOptions(
+        scene=scene, shader=shader, frames=frames,
+        screenshot=Path(args.screenshot) if args.screenshot else None,
+        trace=Path(args.trace) if args.trace else None, idling=frames is None,
+        export_view=scene.view if args.view else "panels"))
+    if args.screenshot:
+        print(f"gabor: wrote {args.screenshot}")
+    return 0
+
+
+def parse_frames(text) -> int:
+    if not re.fullmatch(r"\s*\d+\s*", str(text)) or int(text) < 1:
+        raise ParamError("frames", f"expected an integer ≥ 1, got {text!r}")
+    return int(text)
+
+
 def command_info(args) -> int:
     from .glcontext import create_context, describe
 
@@ -261,12 +297,15 @@ def command_info(args) -> int:
 
 
 def command_bench(args) -> int:
-    from .bench import run_bench
+    from .bench import run_bench, run_window_bench
 
+    if args.window:
+        return run_window_bench(json_output=args.json)
     return run_bench(json_output=args.json, gl=args.gl)
 
 
-COMMANDS = {"render": command_render, "info": command_info, "bench": command_bench}
+COMMANDS = {"render": command_render, "info": command_info, "bench": command_bench,
+            "preview": command_preview}
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -27,8 +27,9 @@ from .usershader import Inputs
 
 PREVIEW_BUDGET = 0.022  # seconds of drawing per frame while the scene changes
 REFINE_BUDGET = 0.022  # seconds of drawing per frame while refining
-TARGET_FRAME = 0.040  # the window aims at 25 frames per second, UI and drawing together
-BUDGET_RANGE = (0.006, 0.030)  # drawing budgets frame_budget may give
+TARGET_FRAME = 0.040  # while the scene changes the window aims at 25 frames per second
+REFINE_TARGET = 0.050  # and at 20 while it refines
+BUDGET_RANGE = (0.006, 0.035)  # drawing budgets frame_budget may give
 SETTLE = 0.15  # seconds a held control must rest before refinement starts
 MAX_FACTOR = 16  # previews are at least 1/16 of the full resolution
 DEFAULT_RATE = 2.5e-9  # seconds per kernel evaluation before the first measurement

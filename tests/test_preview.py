@@ -1,0 +1,390 @@
+"""The preview window's logic without a window: rows and previews, the live scheduler, user
+shaders, hot reload, readouts, Export and the command line's checks (EGL, no display)."""
+
+from __future__ import annotations
+
+import dataclasses
+import shutil
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from viewer import live, readouts, renderer, shaders, usershader, watch
+from viewer.api import export, render_scene
+from viewer.image_io import Output, read, write_picture
+from viewer.live import Live, ShaderSource, ViewSource
+from viewer.params import PRESETS, SLIDER_RANGES, GaborParams, Scene
+from viewer.shaders import ShaderError
+from viewer.usershader import Inputs, UserShader, wrap
+from viewer.window import pan, pixels_of, zoom_about
+from conftest import REPO, run_gabor
+
+EXAMPLES = REPO / "examples"
+SMALL = Scene(params=GaborParams(impulses=16, seed=5), width=96, height=80,
+              center=(123.25, -40.5), zoom=1.3)
+
+
+# --- rows, previews, keys ------------------------------------------------------------------
+
+@pytest.mark.parametrize("view", ["noise", "noise-spectrum", "kernel"])
+def test_rows_are_bit_identical_to_the_whole_image(gl, view):
+    scene = dataclasses.replace(SMALL, view=view)
+    whole = gl.render(scene)
+    parts = np.vstack([gl.render_rows(scene, a, b) for a, b in ((0, 7), (7, 50), (50, 80))])
+    assert np.array_equal(parts, whole)
+
+
+def test_preview_scene_keeps_the_frame():
+    small = live.preview_scene(SMALL, 6)
+    assert small.size == (16, 14) and small.zoom == pytest.approx(SMALL.zoom / 6)
+    assert small.center == SMALL.center and small.fmax == SMALL.fmax
+    assert live.preview_scene(SMALL, 1) is SMALL
+
+
+def test_upscale_is_nearest_and_cropped():
+    preview = np.arange(12.0).reshape(3, 4)
+    big = live.upscale(preview, 11, 9, 3)
+    assert big.shape == (9, 11)
+    assert np.array_equal(big[:3, :3], np.zeros((3, 3))) and big[-1, -1] == 11
+
+
+def test_preview_factors_fit_the_budget():
+    costs = [1.0, 1.0, 1e-4, 2e-4]  # two heavy panels, two cheap ones
+    factors = live.preview_factors(costs, 0.02)
+    assert factors[2:] == [1, 1] and factors[0] == factors[1] > 1
+    assert sum(c / k**2 for c, k in zip(costs, factors)) <= 0.02
+    assert live.preview_factors([1e-4, 1e-4], 0.02) == [1, 1]
+    assert live.preview_factors([1e6], 0.02) == [live.MAX_FACTOR]
+
+
+def test_frame_budget_leaves_the_target_to_the_ui():
+    assert live.frame_budget([0.015, 0.016, 0.5]) == pytest.approx(live.TARGET_FRAME - 0.016)
+    assert live.frame_budget([1.0]) == live.BUDGET_RANGE[0]
+    assert live.frame_budget([0.0]) == live.BUDGET_RANGE[1]
+
+
+CHANGES = {"K": 2.0, "a": 0.04, "F0": 0.1, "omega0": 1.0, "impulses": 20.0,
+           "mode": "isotropic", "seed": 9}
+FRAMES = {"center": (140.0, -40.5), "zoom": 2.0, "fmax": 0.4, "spectrum_scale": "log"}
+
+
+@pytest.mark.parametrize("view", ["kernel", "noise", "kernel-spectrum", "noise-spectrum"])
+def test_equal_keys_mean_equal_images(gl, view):
+    """The scheduler skips a panel whose key did not change: its image must not change."""
+    base = dataclasses.replace(SMALL, view=view)
+    image = gl.render(base)
+    variants = [dataclasses.replace(base, params=dataclasses.replace(base.params, **{k: v}))
+                for k, v in CHANGES.items()]
+    variants += [dataclasses.replace(base, **{k: v}) for k, v in FRAMES.items()]
+    for variant in variants:
+        same_key = live.view_key(variant, view) == live.view_key(base, view)
+        assert same_key == np.array_equal(gl.render(variant), image), variant
+
+
+# --- the scheduler, with a fake source and a fake clock ------------------------------------
+
+class FakeClock:
+    def __init__(self):
+        self.now = 0.0
+
+    def __call__(self):
+        return self.now
+
+
+class FakeSource:
+    """Draws each pixel's global position; every draw costs 1 µs per pixel."""
+
+    name = "fake"
+
+    def __init__(self, clock):
+        self.clock, self.draws = clock, []
+
+    def available(self):
+        return True
+
+    def frame(self, scene):
+        return scene
+
+    def key(self, scene):
+        return live.view_key(scene, "noise")
+
+    def work(self, scene):
+        return 1.0
+
+    def draw(self, scene, first, stop):
+        self.draws.append((scene.size, first, stop))
+        self.clock.now += 1e-6 * scene.width * (stop - first)
+        rows = np.arange(first, stop)[:, None] * 1000.0 / scene.zoom
+        return (rows + np.arange(scene.width)[None, :] / scene.zoom).astype(np.float32)
+
+
+def test_live_previews_holds_then_refines_to_the_full_image():
+    clock = FakeClock()
+    source = FakeSource(clock)
+    scheduler = Live([source], preview_budget=0.002, refine_budget=0.01, settle=0.15,
+                     clock=clock)
+    panel = scheduler.panels["fake"]
+    panel.rates.extend([1e-6] * live.RATE_HISTORY)  # the fake's true cost
+    scene = Scene(width=200, height=100)
+    assert scheduler.step(scene, interacting=True) == "preview"
+    assert panel.factor == 4 and panel.preview.shape == (25, 50)  # 1/9 would cost 2.3 ms
+    assert panel.current()[1].size == (50, 25) and not panel.complete
+    clock.now += 0.05
+    assert scheduler.step(scene, interacting=True) == "hold"  # held, moved 50 ms ago
+    clock.now += 0.2
+    assert scheduler.step(scene, interacting=True) == "refine" and 0 < panel.rows < 100
+    while not scheduler.complete():
+        assert scheduler.step(scene) == "refine"
+    assert scheduler.step(scene) == "idle"
+    assert np.array_equal(panel.image, source.draw(scene, 0, 100))
+    assert scheduler.progress() == 1.0
+    assert all(stop - first <= 50 for _, first, stop in source.draws[1:-1])  # ≤ 10 ms each
+
+
+def test_live_redraws_only_what_changed(gl):
+    programs = type("Programs", (), {"renderer": gl, "generations": {"previewer": 0}})()
+    sources = [ViewSource(view, programs) for view in ("noise", "kernel")]
+    scheduler = Live(sources, preview_budget=1.0)
+    scheduler.step(SMALL)
+    versions = {name: p.version for name, p in scheduler.panels.items()}
+    scheduler.step(dataclasses.replace(SMALL, params=dataclasses.replace(SMALL.params, seed=6)))
+    assert scheduler.panels["noise"].version > versions["noise"]
+    assert scheduler.panels["kernel"].version == versions["kernel"]
+
+
+def test_live_gl_refinement_matches_render_scene(gl):
+    programs = type("Programs", (), {"renderer": gl, "generations": {"previewer": 0}})()
+    views = ("noise", "noise-spectrum", "kernel", "kernel-spectrum")
+    scheduler = Live([ViewSource(v, programs) for v in views], preview_budget=0.002,
+                     refine_budget=0.01)
+    scene = dataclasses.replace(SMALL, width=160, height=120)
+    scheduler.step(scene, interacting=True)
+    assert scheduler.factor > 1
+    for _ in range(500):
+        if scheduler.step(scene) == "idle":
+            break
+    for view in views:
+        expected = render_scene(dataclasses.replace(scene, view=view), "gl", gl)
+        assert np.array_equal(scheduler.panels[view].image, expected), view
+
+
+# --- user shaders ----------------------------------------------------------------------------
+
+def write(path: Path, text: str) -> Path:
+    path.write_text(text)
+    return path
+
+
+def test_wrap_adds_a_main_for_main_image_and_declares_the_uniforms(tmp_path):
+    shader = write(tmp_path / "toy.frag", '#include "gabor.glsl"\nvoid mainImage(out vec4 c, '
+                   "in vec2 p) { c = vec4(iTime); }\n")
+    source = wrap(shader)
+    assert source.text.startswith("#version 330 core") and source.animated
+    assert "mainImage(color, gl_FragCoord.xy)" in source.text
+    assert "uniform vec3 iResolution;" in source.text and "uniform float u_K;" in source.text
+
+
+def test_wrap_leaves_declared_uniforms_and_main_alone(tmp_path):
+    shader = write(tmp_path / "gv.frag", "#version 330 core\nuniform vec2 u_resolution;\n"
+                   "uniform float u_time, u_K; // glslViewer style\nout vec4 c;\n"
+                   "void main() { c = vec4(u_resolution, u_time, u_K); }\n")
+    source = wrap(shader)
+    assert source.text.count("uniform vec2 u_resolution") == 1
+    assert "uniform float u_K;" not in source.text and "mainImage" not in source.text
+    assert usershader.declared_uniforms("uniform vec2 a, b[2]; /* uniform int c; */") == {"a", "b"}
+
+
+def test_wrap_needs_an_entry_point(tmp_path):
+    with pytest.raises(ShaderError, match="neither main"):
+        wrap(write(tmp_path / "none.frag", "float f() { return 1.0; }\n"))
+
+
+def test_user_shader_errors_name_the_users_file_and_line(gl, tmp_path):
+    shader = write(tmp_path / "bad.frag", '#include "gabor.glsl"\n// two\n'
+                   "void mainImage(out vec4 c, in vec2 p) {\n    c = vec4(nope);\n}\n")
+    with pytest.raises(ShaderError, match=r"bad\.frag:4: .*nope"):
+        UserShader(gl.ctx, shader)
+
+
+def test_gabor_value_at_matches_the_noise_panel(gl, tmp_path):
+    """The helpers follow pan and zoom exactly as the noise panel does."""
+    shader = write(tmp_path / "grey.frag", '#include "gabor.glsl"\nvoid mainImage(out vec4 c, '
+                   "in vec2 p) { c = vec4(vec3(gaborValueAt(p)), 1.0); }\n")
+    user = UserShader(gl.ctx, shader)
+    rgb = user.render_rows(SMALL, 0, SMALL.height, Inputs())
+    grey = pixels_of(gl.render(SMALL), SMALL)
+    assert rgb.shape == (80, 96, 3)
+    assert np.mean(np.abs(rgb[..., 0].astype(int) - grey) <= 1) > 0.995  # float32 radius
+    parts = np.vstack([user.render_rows(SMALL, 0, 33, Inputs()),
+                       user.render_rows(SMALL, 33, 80, Inputs())])
+    assert np.array_equal(parts, rgb)
+
+
+def test_previewer_uniforms_reach_the_shader(gl, tmp_path):
+    shader = write(tmp_path / "uniforms.frag", '#include "gabor.glsl"\nvoid mainImage(out vec4 c,'
+                   " in vec2 p) { c = vec4(iResolution.x / 255.0, iTime / 255.0, iMouse.z / 255.0,"
+                   " 1.0); if (u_mouse != iMouse.xy || u_resolution != iResolution.xy) c = vec4(0);"
+                   " }\n")
+    user = UserShader(gl.ctx, shader)
+    pixel = user.render_rows(Scene(width=40, height=2), 0, 1, Inputs(time=7.0, mouse=(3, 4, 5, 6)))
+    assert tuple(pixel[0, 0]) == (40, 7, 5)
+
+
+@pytest.mark.parametrize("example", ["marble.frag", "wood.frag"])
+def test_examples_render_in_colour(gl, example):
+    user = UserShader(gl.ctx, EXAMPLES / example)
+    scene = Scene(params=PRESETS["paper"], width=96, height=96)
+    rgb = user.render_rows(scene, 0, 96, Inputs(mouse=(40.0, 40.0, 40.0, 40.0))).astype(float)
+    assert rgb.std(axis=(0, 1)).min() > 8  # not flat
+    assert not user.animated
+    if example == "wood.frag":
+        assert (rgb[..., 0] - rgb[..., 2]).mean() > 50  # brown, not grey
+
+
+# --- hot reload --------------------------------------------------------------------------------
+
+def test_watcher_sees_contents_not_touches(tmp_path):
+    clock = FakeClock()
+    path = write(tmp_path / "a.glsl", "one")
+    watcher = watch.Watcher([path], interval=0.2, clock=clock)
+    assert watcher.poll() == []
+    write(path, "two")
+    assert watcher.poll() == []  # within the interval
+    clock.now += 0.2
+    assert watcher.poll() == [path]
+    path.touch()
+    clock.now += 0.2
+    assert watcher.poll() == []
+    path.unlink()
+    clock.now += 0.2
+    assert watcher.poll() == [path]
+
+
+BROKEN_LINE = "    c = vec4(undefined_colour);\n"
+
+
+def test_user_shader_hot_reload_keeps_the_last_good_build(gl, tmp_path):
+    good = '#include "gabor.glsl"\nvoid mainImage(out vec4 c, in vec2 p) {\n' \
+           "    c = vec4(gaborValueAt(p));\n}\n"
+    shader = write(tmp_path / "live.frag", good)
+    programs = watch.Programs(gl.ctx, shader, interval=0.05)
+    first = programs.user
+    assert programs.errors == {} and first is not None
+    write(shader, good.replace("    c = vec4(gaborValueAt(p));\n", BROKEN_LINE))
+    start = time.perf_counter()
+    reload = _poll_until(programs)
+    assert time.perf_counter() - start < 1.0 and not reload.ok and reload.seconds < 1.0
+    assert "live.frag:3:" in reload.errors["user"] and "undefined_colour" in reload.errors["user"]
+    assert programs.user is first and programs.generations["user"] == 0
+    write(shader, good)
+    reload = _poll_until(programs)
+    assert reload.ok and reload.rebuilt == ["user"] and programs.generations["user"] == 1
+    assert programs.user is not first and programs.errors == {}
+    programs.release()
+
+
+def test_builtin_shader_hot_reload(gl, tmp_path, monkeypatch):
+    """A broken gabor.glsl is reported with its line; the previous renderer keeps drawing."""
+    folder = tmp_path / "shaders"
+    shutil.copytree(shaders.shader_dir(), folder)
+    for module in (shaders, watch, usershader, renderer):
+        monkeypatch.setattr(module, "shader_dir", lambda: folder)
+    programs = watch.Programs(gl.ctx, interval=0.05)
+    old = programs.renderer
+    source = (folder / "gabor.glsl").read_text()
+    head, guard_end = source.rstrip().rsplit("\n", 1)  # the include guard's #endif
+    write(folder / "gabor.glsl", f"{head}\nfloat broken() {{ return vec2(1.0); }}\n"
+                                 f"{guard_end}\n")
+    reload = _poll_until(programs)
+    line = head.count("\n") + 2
+    assert f"gabor.glsl:{line}:" in reload.errors["previewer"], reload.errors
+    assert programs.renderer is old and old.render(SMALL).std() > 0
+    write(folder / "gabor.glsl", source)
+    assert _poll_until(programs).rebuilt == ["previewer"] and programs.renderer is not old
+    programs.release()
+
+
+def _poll_until(programs, timeout: float = 5.0):
+    deadline = time.perf_counter() + timeout
+    while time.perf_counter() < deadline:
+        reload = programs.poll()
+        if reload:
+            return reload
+        time.sleep(0.01)
+    raise AssertionError("no reload")
+
+
+def test_shader_source_redraws_on_pointer_and_time_only_when_animated(gl, tmp_path):
+    static = write(tmp_path / "s.frag", "void mainImage(out vec4 c, in vec2 p) { c = vec4(1); }")
+    programs = watch.Programs(gl.ctx, static)
+    source = ShaderSource(programs)
+    key = source.key(SMALL)
+    source.time = 3.0
+    assert source.key(SMALL) == key
+    source.pointer = (0.5, 0.5, 0.5, 0.5)
+    assert source.key(SMALL) != key
+    programs.release()
+
+
+# --- readouts, view maths, files ---------------------------------------------------------------
+
+def test_histogram_is_a_density_and_the_normal_matches():
+    params = GaborParams()
+    values = np.random.default_rng(1).normal(0.0, params.sigma, 200_000)
+    hist = readouts.histogram(values, params)
+    width = hist.centres[1] - hist.centres[0]
+    assert hist.density.sum() * width == pytest.approx(1.0, abs=1e-3)
+    assert np.abs(hist.density - hist.normal).max() < 0.05 * hist.normal.max()  # sampling
+
+
+def test_spectrum_profile_follows_the_closed_form(gl):
+    scene = Scene(params=PRESETS["report-iso-1"], width=256, height=256)
+    profile = readouts.spectrum_profile(gl.render(scene), scene)
+    peak = profile.expected > 0.3 * profile.expected.max()
+    ratio = profile.measured[peak].sum() / profile.expected[peak].sum()
+    assert 0.7 < ratio < 1.4
+    assert profile.radius[np.argmax(profile.expected)] == pytest.approx(0.2, abs=0.02)
+    assert readouts.spectrum_profile(np.zeros((4, 4)), dataclasses.replace(scene, zoom=1e5)) is None
+
+
+def test_zoom_keeps_the_point_under_the_pointer_and_pan_follows_the_drag():
+    scene = Scene(center=(10.0, -5.0), zoom=2.0)
+    offset = (100.0, -40.0)
+    before = [c + o / scene.zoom for c, o in zip(scene.center, offset)]
+    zoomed = zoom_about(scene, offset, 3)
+    after = [c + o / zoomed.zoom for c, o in zip(zoomed.center, offset)]
+    assert zoomed.zoom == pytest.approx(2.0 * 1.15**3) and after == pytest.approx(before)
+    assert pan(scene, (20.0, 10.0)).center == (0.0, 0.0)  # right and down: the image follows
+
+
+def test_slider_ranges_are_valid_parameters():
+    for name, (low, high, _) in SLIDER_RANGES.items():
+        assert GaborParams(**{name: low}) and GaborParams(**{name: high}) and low < high
+
+
+def test_export_writes_what_gabor_render_writes(gl, tmp_path):
+    scene = dataclasses.replace(SMALL, view="panels")
+    export(Output(tmp_path / "window.png"), scene, gl=gl)
+    result = run_gabor("render", "--params-from", tmp_path / "window.png", "--out",
+                       tmp_path / "cli.png")
+    assert result.returncode == 0, result.stderr
+    (ours, record), (theirs, _) = read(tmp_path / "window.png"), read(tmp_path / "cli.png")
+    assert np.array_equal(ours, theirs) and record["scene"]["view"] == "panels"
+
+
+def test_screenshot_writer(tmp_path):
+    pixels = np.random.default_rng(0).integers(0, 256, (20, 30, 3), dtype=np.uint8)
+    write_picture(tmp_path / "shot.png", pixels)
+    back, record = read(tmp_path / "shot.png")
+    assert record is None and np.array_equal(np.round(back * 255).astype(np.uint8), pixels)
+
+
+@pytest.mark.parametrize("args, flag", [
+    (["--frames", "0"], "--frames"), (["--screenshot", "x.png"], "--screenshot"),
+    (["--shader", "missing.frag"], "--shader"), (["--backend", "numpy"], "--backend"),
+    (["--K", "-1"], "--K")])
+def test_preview_rejects_bad_input_before_opening_a_window(args, flag, tmp_path):
+    result = run_gabor("preview", *args, cwd=tmp_path, env={"DISPLAY": ""}, timeout=60)
+    assert result.returncode == 2 and result.stderr.startswith(f"gabor: error: {flag}")
