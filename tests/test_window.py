@@ -1,0 +1,238 @@
+"""The preview window under Xvfb: it opens, shows four panels and the controls, real X input
+(xdotool) drives it, shaders hot-reload, and the examples render. Every window runs in a
+subprocess with a timeout, on a display of its own; the window's --trace file tells the test
+what happened (widget rectangles, images completed, reloads)."""
+
+from __future__ import annotations
+
+import json
+import os
+import select
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from viewer.image_io import read
+from viewer.window import BACKGROUND, ERROR_COLOUR
+from conftest import REPO
+
+TIMEOUT = 60  # seconds for any one wait on a window
+pytestmark = pytest.mark.skipif(shutil.which("Xvfb") is None,
+                                reason="Xvfb missing (apt-get install xvfb; .ci/run does)")
+
+
+@pytest.fixture(scope="module")
+def display():
+    """A fresh Xvfb on a display number it picks itself (-displayfd); killed afterwards."""
+    read_end, write_end = os.pipe()
+    server = subprocess.Popen(["Xvfb", "-displayfd", str(write_end), "-screen", "0",
+                               "1600x1000x24", "-nolisten", "tcp"], pass_fds=(write_end,),
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    os.close(write_end)
+    try:
+        ready, _, _ = select.select([read_end], [], [], 20)
+        if not ready:
+            raise RuntimeError("Xvfb did not start within 20 s")
+        number = os.read(read_end, 32).decode().strip()
+        yield f":{number}"
+    finally:
+        os.close(read_end)
+        server.terminate()
+        try:
+            server.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            server.kill()
+
+
+class Window:
+    """A `gabor preview` subprocess and its trace of events."""
+
+    def __init__(self, display: str, folder: Path, *args):
+        self.trace, self.screenshot = folder / "trace.jsonl", folder / "window.png"
+        self.display, self.seen = display, 0
+        self.process = subprocess.Popen(
+            [sys.executable, "-m", "viewer.cli", "preview", "--trace", str(self.trace),
+             "--screenshot", str(self.screenshot), *map(str, args)],
+            env={**os.environ, "DISPLAY": display}, cwd=folder,
+            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+    def wait_for(self, event: str, check=lambda e: True, timeout: float = TIMEOUT) -> dict:
+        """The next `event` (after those already returned) for which `check` holds."""
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            lines = self.trace.read_text().splitlines() if self.trace.exists() else []
+            for index in range(self.seen, len(lines)):
+                record = json.loads(lines[index])
+                if record["event"] == event and check(record):
+                    self.seen = index + 1
+                    return record
+            if self.process.poll() is not None:
+                raise AssertionError(f"the window exited ({self.process.returncode}) "
+                                     f"before {event}: {self.process.stderr.read()}")
+            time.sleep(0.05)
+        raise AssertionError(f"no {event} within {timeout} s")
+
+    def stop(self) -> int:
+        """SIGTERM: the window finishes its frame, saves the screenshot and exits."""
+        self.process.send_signal(signal.SIGTERM)
+        return self.wait()
+
+    def wait(self) -> int:
+        try:
+            self.process.wait(timeout=TIMEOUT)
+        except subprocess.TimeoutExpired:
+            self.process.kill()
+            raise
+        return self.process.returncode
+
+    def kill(self):
+        if self.process.poll() is None:
+            self.process.kill()
+            self.process.wait(timeout=10)
+
+    def xdotool(self, *args):
+        subprocess.run(["xdotool", *map(str, args)], env={**os.environ, "DISPLAY": self.display},
+                       check=True, timeout=10, capture_output=True)
+
+    def click(self, rect, fraction: float = 0.5):
+        x, y = rect[0] + fraction * (rect[2] - rect[0]), (rect[1] + rect[3]) / 2
+        self.xdotool("mousemove", int(x), int(y))
+        time.sleep(0.15)  # a few frames: imgui sees the pointer arrive, then the click
+        self.xdotool("click", 1)
+
+    def drag(self, rect, start: float, stop: float, steps: int = 8):
+        y = int((rect[1] + rect[3]) / 2)
+        xs = np.linspace(rect[0] + start * (rect[2] - rect[0]), rect[0] + stop * (rect[2] - rect[0]),
+                         steps)
+        self.xdotool("mousemove", int(xs[0]), y)
+        time.sleep(0.15)
+        self.xdotool("mousedown", 1)
+        for x in xs[1:]:
+            time.sleep(0.05)
+            self.xdotool("mousemove", int(x), y)
+        time.sleep(0.1)
+        self.xdotool("mouseup", 1)
+
+
+def crop(image: np.ndarray, rect) -> np.ndarray:
+    x0, y0, x1, y1 = (int(round(v)) for v in rect)
+    return image[y0 + 1:y1 - 1, x0 + 1:x1 - 1]
+
+
+def screenshot(window: Window) -> np.ndarray:
+    pixels, _ = read(window.screenshot)
+    assert pixels.shape == (1000, 1600, 3)
+    return pixels * 255.0
+
+
+def error_pixels(image: np.ndarray) -> int:
+    """Pixels of the error text's colour in the controls column: window.ERROR_COLOUR
+    blended (anti-aliasing) over window.BACKGROUND, and bright."""
+    text, background = (np.array(c[:3]) * 255 for c in (ERROR_COLOUR, BACKGROUND))
+    left = image[:, :400] - background
+    t = left[..., 0] / (text[0] - background[0])
+    off = np.abs(left - t[..., None] * (text - background)).max(axis=-1)
+    return int(np.sum((t > 0.6) & (off < 14)))
+
+
+@pytest.mark.skipif(shutil.which("xdotool") is None, reason="xdotool missing (apt-get install "
+                    "xdotool; .ci/run does)")
+def test_window_shows_four_panels_and_real_input_drives_it(display, tmp_path):
+    window = Window(display, tmp_path, "--size", 160, "--impulses", 16, "--frames", 100000)
+    try:
+        layout = window.wait_for("ready")["layout"]
+        first = window.wait_for("complete")
+        assert {"K", "generate", "kernel", "noise", "kernel-spectrum", "noise-spectrum"} <= set(layout)
+        window.click(layout["generate"])  # Generate: a new random offset, as in the report
+        seeded = window.wait_for("complete", lambda e: e["scene"]["params"]["seed"] != 0)
+        assert seeded["panels"]["noise"]["crc32"] != first["panels"]["noise"]["crc32"]
+        assert seeded["panels"]["kernel"]["crc32"] == first["panels"]["kernel"]["crc32"]
+        window.drag(layout["K"], 0.2, 0.7)  # the K slider, by hand
+        dragged = window.wait_for("complete", lambda e: e["scene"]["params"]["K"] > 2.0)
+        assert dragged["panels"]["kernel"]["crc32"] != first["panels"]["kernel"]["crc32"]
+        assert dragged["std"] == pytest.approx(dragged["sigma"], rel=0.25)
+        window.click(layout["a-typed"])  # typed entry
+        window.xdotool("key", "ctrl+a", "type", "0.03")
+        window.xdotool("key", "Return")
+        window.wait_for("complete", lambda e: e["scene"]["params"]["a"] == 0.03)
+        window.drag(layout["noise"], 0.3, 0.6)  # pan: the image follows the pointer
+        panned = window.wait_for("complete", lambda e: e["scene"]["center"][0] < 0)
+        assert panned["scene"]["center"][1] == 0.0 and panned["scene"]["zoom"] == 1.0
+        window.click(layout["noise"])
+        window.xdotool("click", 4)  # the wheel zooms in
+        zoomed = window.wait_for("complete", lambda e: e["scene"]["zoom"] > 1.1)
+        window.click(layout["export"])
+        exported = window.wait_for("export")
+        assert window.stop() == 0
+    finally:
+        window.kill()
+    _, record = read(Path(exported["path"]))
+    assert record["scene"] == {**zoomed["scene"], "view": "panels"}
+    image = screenshot(window)
+    panels = [crop(image, layout[name])
+              for name in ("kernel", "noise", "kernel-spectrum", "noise-spectrum")]
+    assert all(panel.std() > 3 for panel in panels)  # four non-constant panels
+    assert not np.allclose(panels[1], panels[3])
+    controls = crop(image, [0, 0, layout["K"][2], layout["generate"][3]])
+    assert controls.std() > 10 and error_pixels(image) == 0
+
+
+def break_line(text: str, marker: str) -> tuple[str, int]:
+    """`text` with an undeclared name on the line holding `marker`, and that line's number."""
+    lines = text.splitlines(keepends=True)
+    number = next(i for i, line in enumerate(lines) if marker in line)
+    lines[number] = lines[number].replace("1.6 * n", "1.6 * undefined_n")
+    return "".join(lines), number + 1
+
+
+def test_hot_reload_broken_then_fixed_shader(display, tmp_path):
+    shader = tmp_path / "marble.frag"
+    good = (REPO / "examples" / "marble.frag").read_text()
+    broken, line = break_line(good, "float vein")
+    shader.write_text(good)
+    window = Window(display, tmp_path, "--shader", shader, "--size", 160, "--impulses", 16,
+                    "--frames", 100000)
+    try:
+        window.wait_for("ready")
+        before = window.wait_for("complete")["panels"]["user"]
+        shader.write_text(broken)
+        failed = window.wait_for("reload", timeout=10)
+        assert not failed["ok"] and failed["seconds"] < 1.0
+        assert f"marble.frag:{line}:" in failed["errors"]["user"]
+        assert "undefined_n" in failed["errors"]["user"]
+        shader.write_text(good)
+        fixed = window.wait_for("reload", timeout=10)
+        assert fixed["ok"] and fixed["rebuilt"] == ["user"] and fixed["seconds"] < 1.0
+        back = window.wait_for("complete")["panels"]["user"]
+        assert back["crc32"] == before["crc32"]  # the same image again
+        shader.write_text(broken)
+        assert not window.wait_for("reload", timeout=10)["ok"]
+        time.sleep(0.5)  # a few frames with the error on screen
+        assert window.stop() == 0
+    finally:
+        window.kill()
+    lines = window.trace.read_text().splitlines()
+    layout = next(json.loads(x) for x in lines if '"ready"' in x)["layout"]
+    image = screenshot(window)
+    assert crop(image, layout["user"]).std() > 10  # the last good image stays
+    assert error_pixels(image) > 50  # the error, in red, in the window
+
+
+def test_example_shader_renders_and_exits_after_its_frames(display, tmp_path):
+    window = Window(display, tmp_path, "--shader", REPO / "examples" / "wood.frag",
+                    "--size", 128, "--frames", 40)
+    try:
+        assert window.wait() == 0, window.process.stderr.read()
+    finally:
+        window.kill()
+    events = [json.loads(x) for x in window.trace.read_text().splitlines()]
+    assert events[-1]["event"] == "exit" and events[-1]["frames"] == 40
+    layout = next(e for e in events if e["event"] == "ready")["layout"]
+    wood = crop(screenshot(window), layout["user"])
+    assert wood.std() > 5 and (wood[..., 0] - wood[..., 2]).mean() > 40  # brown grain
