@@ -52,11 +52,14 @@ def test_upscale_is_nearest_and_cropped():
 
 def test_preview_factors_fit_the_budget():
     costs = [1.0, 1.0, 1e-4, 2e-4]  # two heavy panels, two cheap ones
-    factors = live.preview_factors(costs, 0.02)
+    factors = live.preview_factors(costs, 0.02, overhead=0.001)
     assert factors[2:] == [1, 1] and factors[0] == factors[1] > 1
-    assert sum(c / k**2 for c, k in zip(costs, factors)) <= 0.02
+    assert sum(0.001 + c / k**2 for c, k in zip(costs, factors)) <= 0.02
+    finer = [k - 1 if k > 1 else 1 for k in factors]
+    assert sum(0.001 + c / k**2 for c, k in zip(costs, finer)) > 0.02  # the finest that fits
     assert live.preview_factors([1e-4, 1e-4], 0.02) == [1, 1]
     assert live.preview_factors([1e6], 0.02) == [live.MAX_FACTOR]
+    assert live.preview_factors([1.0], 0.02, overhead=0.03) == [live.MAX_FACTOR]
 
 
 def test_frame_budget_leaves_the_target_to_the_ui():

@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 
 from viewer.image_io import read
-from viewer.window import BACKGROUND, ERROR_COLOUR
+from viewer.window import BACKGROUND, ERROR_COLOUR, WINDOW_SIZE
 from conftest import REPO
 
 TIMEOUT = 60  # seconds for any one wait on a window
@@ -127,7 +127,7 @@ def crop(image: np.ndarray, rect) -> np.ndarray:
 
 def screenshot(window: Window) -> np.ndarray:
     pixels, _ = read(window.screenshot)
-    assert pixels.shape == (1000, 1600, 3)
+    assert pixels.shape == (WINDOW_SIZE[1], WINDOW_SIZE[0], 3)
     return pixels * 255.0
 
 

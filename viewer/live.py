@@ -34,6 +34,7 @@ SETTLE = 0.15  # seconds a held control must rest before refinement starts
 MAX_FACTOR = 16  # previews are at least 1/16 of the full resolution
 DEFAULT_RATE = 2.5e-9  # seconds per kernel evaluation before the first measurement
 DRAW_OVERHEAD = 3e-4  # seconds per draw besides the evaluations (set-up, read-back)
+MEASURABLE = 1e-3  # draws at least this long update the cost model
 RATE_HISTORY = 5  # the cost model uses the median of this many measurements
 
 
@@ -75,16 +76,22 @@ def preview_scene(scene: Scene, factor: int) -> Scene:
                                zoom=scene.zoom / factor)
 
 
-def preview_factors(costs: list[float], budget: float) -> list[int]:
+def preview_factors(costs: list[float], budget: float,
+                    overhead: float = DRAW_OVERHEAD) -> list[int]:
     """The resolution divisor of each panel so that their previews cost about `budget`.
 
-    Panels whose full-resolution image costs at most budget/(2n) are drawn whole; the others
-    share the smallest k with Σ cost/k² ≤ the budget left, capped at MAX_FACTOR.
+    `costs` are the seconds of evaluation of each full-resolution image; every draw also
+    costs `overhead`. Panels whose whole image costs at most budget/(2n) are drawn whole;
+    the others share the smallest k with Σ (overhead + cost/k²) within the budget left,
+    capped at MAX_FACTOR.
     """
-    cheap = [cost <= budget / (2 * len(costs)) for cost in costs]
-    left = budget - sum(cost for cost, c in zip(costs, cheap) if c)
+    cheap = [overhead + cost <= budget / (2 * len(costs)) for cost in costs]
     heavy = sum(cost for cost, c in zip(costs, cheap) if not c)
-    k = min(MAX_FACTOR, max(1, math.ceil(math.sqrt(heavy / left)))) if heavy else 1
+    left = budget - sum(overhead + cost for cost, c in zip(costs, cheap) if c) \
+        - overhead * cheap.count(False)
+    if not heavy:
+        return [1] * len(costs)
+    k = MAX_FACTOR if left <= 0 else min(MAX_FACTOR, max(1, math.ceil(math.sqrt(heavy / left))))
     return [1 if c else k for c in cheap]
 
 
@@ -237,16 +244,20 @@ class Live:
         return action
 
     def _cost(self, panel: Panel, scene: Scene, rows: int | None = None) -> float:
-        """Predicted seconds to draw `rows` rows (default all) of `scene` for `panel`."""
+        """Predicted seconds of evaluation for `rows` rows (default all) of `scene` for
+        `panel`; each draw costs DRAW_OVERHEAD on top."""
         pixels = scene.width * (scene.height if rows is None else rows)
-        return DRAW_OVERHEAD + pixels * panel.source.work(scene) * panel.rate()
+        return pixels * panel.source.work(scene) * panel.rate()
 
     def _draw(self, panel: Panel, scene: Scene, first: int, stop: int) -> np.ndarray:
+        """Draw rows and learn the panel's seconds per unit of work from draws long enough
+        to tell (shorter ones are mostly DRAW_OVERHEAD)."""
         start = self.clock()
         values = panel.source.draw(scene, first, stop)
-        work = scene.width * (stop - first) * panel.source.work(scene)
-        seconds = self.clock() - start - DRAW_OVERHEAD
-        panel.rates.append(max(seconds / work, DEFAULT_RATE / 10))
+        seconds = self.clock() - start
+        if seconds >= MEASURABLE:
+            work = scene.width * (stop - first) * panel.source.work(scene)
+            panel.rates.append((seconds - DRAW_OVERHEAD) / work)
         return values
 
     def _preview(self, stale: list[Panel], scene: Scene):
@@ -278,7 +289,7 @@ class Live:
         scene = panel.scene
         if panel.image is None:
             panel.image = upscale(panel.preview, scene.width, scene.height, panel.factor).copy()
-        per_row = self._cost(panel, scene, 1) - DRAW_OVERHEAD
+        per_row = self._cost(panel, scene, 1)
         rows = max(1, min(scene.height - panel.rows,
                           math.floor((seconds - DRAW_OVERHEAD) / per_row)))
         block = self._draw(panel, scene, panel.rows, panel.rows + rows)

@@ -98,7 +98,7 @@ class Programs:
         self.user, self.errors = None, {}
         self.generations = {"previewer": 0, "user": 0}
         if self.user_path:
-            self._build_user()
+            self._build("user")
         self.watcher = Watcher(self._watched(), interval)
 
     def _builtin_files(self) -> list[Path]:
@@ -119,42 +119,34 @@ class Programs:
             return None
         reload = Reload(changed=changed)
         if set(changed) & set(self._builtin_files()):
-            self._rebuild(reload, "previewer", self._build_renderer)
+            self._rebuild(reload, "previewer")
         if self.user_path and set(changed) & {*self._user_files(), *self._builtin_files()}:
-            self._rebuild(reload, "user", self._build_user)
+            self._rebuild(reload, "user")
         self.watcher.watch(self._watched())  # a user shader may include other files now
         newest = max((p.stat().st_mtime for p in changed if p.exists()), default=time.time())
         reload.seconds = max(0.0, time.time() - newest)
         return reload
 
-    def _rebuild(self, reload: Reload, name: str, build):
-        if build():
+    def _rebuild(self, reload: Reload, name: str):
+        if self._build(name):
             reload.rebuilt.append(name)
             self.generations[name] += 1
         if name in self.errors:
             reload.errors[name] = self.errors[name]
 
-    def _build_renderer(self) -> bool:
+    def _build(self, name: str) -> bool:
+        """Replace program `name` by a fresh build, or keep it and record the error."""
+        attribute, make = {"previewer": ("renderer", lambda: GLRenderer(ctx=self.ctx)),
+                           "user": ("user", lambda: UserShader(self.ctx, self.user_path))}[name]
         try:
-            renderer = GLRenderer(ctx=self.ctx)
+            program = make()
         except ShaderError as error:
-            self.errors["previewer"] = str(error)
+            self.errors[name] = str(error)
             return False
-        self.renderer.release()
-        self.renderer = renderer
-        self.errors.pop("previewer", None)
-        return True
-
-    def _build_user(self) -> bool:
-        try:
-            user = UserShader(self.ctx, self.user_path)
-        except ShaderError as error:
-            self.errors["user"] = str(error)
-            return False
-        if self.user:
-            self.user.release()
-        self.user = user
-        self.errors.pop("user", None)
+        if getattr(self, attribute) is not None:
+            getattr(self, attribute).release()
+        setattr(self, attribute, program)
+        self.errors.pop(name, None)
         return True
 
     def release(self):

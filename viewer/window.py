@@ -36,7 +36,7 @@ from .params import (PANEL_LAYOUT, PRESETS, SEED_MAX, SLIDER_RANGES, VIEWS, Para
 from .readouts import histogram, spectrum_profile
 
 TITLE = "gabor preview"
-WINDOW_SIZE = (1600, 1000)
+WINDOW_SIZE = (1400, 1000)  # two 512² panels side by side fit at ~470 px
 CONTROLS_WIDTH = 410
 ZOOM_STEP = 1.15  # zoom factor per wheel notch
 ERROR_COLOUR = (1.0, 0.42, 0.36, 1.0)
