@@ -1,8 +1,9 @@
 // Wood from Gabor noise, glslViewer style (declares its own uniforms, writes its own output):
 // `gabor preview --shader examples/wood.frag`. The noise is magnified, far more along y than
 // along x, so its contour bands become long growth rings; a second, finer look-up adds the
-// fibres. Hold the mouse button on the panel to darken the wood around the pointer
-// (u_mouse, pixels of the panel). The noise follows the window's sliders, pan and zoom.
+// fibres. Click or drag on the panel to darken the wood around that point (u_mouse, pixels
+// of the panel, where the button last went down or moved). The noise follows the window's
+// sliders, pan and zoom.
 #version 330 core
 #include "gabor.glsl"
 

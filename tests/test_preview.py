@@ -66,6 +66,7 @@ def test_frame_budget_leaves_the_target_to_the_ui():
     assert live.frame_budget([0.015, 0.016, 0.5]) == pytest.approx(live.TARGET_FRAME - 0.016)
     assert live.frame_budget([1.0]) == live.BUDGET_RANGE[0]
     assert live.frame_budget([0.0]) == live.BUDGET_RANGE[1]
+    assert live.frame_budget([0.05], 0.05, share=0.5) == pytest.approx(0.025)  # a loaded machine
 
 
 CHANGES = {"K": 2.0, "a": 0.04, "F0": 0.1, "omega0": 1.0, "impulses": 20.0,

@@ -108,8 +108,8 @@ class Window:
 
     def drag(self, rect, start: float, stop: float, steps: int = 8):
         y = int((rect[1] + rect[3]) / 2)
-        xs = np.linspace(rect[0] + start * (rect[2] - rect[0]), rect[0] + stop * (rect[2] - rect[0]),
-                         steps)
+        width = rect[2] - rect[0]
+        xs = np.linspace(rect[0] + start * width, rect[0] + stop * width, steps)
         self.xdotool("mousemove", int(xs[0]), y)
         time.sleep(0.15)
         self.xdotool("mousedown", 1)
@@ -148,7 +148,8 @@ def test_window_shows_four_panels_and_real_input_drives_it(display, tmp_path):
     try:
         layout = window.wait_for("ready")["layout"]
         first = window.wait_for("complete")
-        assert {"K", "generate", "kernel", "noise", "kernel-spectrum", "noise-spectrum"} <= set(layout)
+        assert {"K", "generate", "kernel", "noise", "kernel-spectrum",
+                "noise-spectrum"} <= set(layout)
         window.click(layout["generate"])  # Generate: a new random offset, as in the report
         seeded = window.wait_for("complete", lambda e: e["scene"]["params"]["seed"] != 0)
         assert seeded["panels"]["noise"]["crc32"] != first["panels"]["noise"]["crc32"]

@@ -29,7 +29,9 @@ def render_scene(scene: Scene, backend: str = "gl", gl="auto", tile: int | None 
     """Raw values of `scene`: float32, shape (H, W) — (2H, 2W) for ``panels`` — row 0 = top.
 
     `gl` names a headless GL backend (``auto``, ``egl``, ``osmesa``) or is a GLRenderer to
-    draw with (the preview window passes the one in its own context). ``periodogram`` renders the noise at zoom 2·fmax, so that its FFT bins are exactly the
+    draw with (the preview window passes the one in its own context).
+
+    ``periodogram`` renders the noise at zoom 2·fmax, so that its FFT bins are exactly the
     spectrum grid of SPEC §1, and returns |DFT(N − mean)|²/(W·H). ``panels`` is the report's
     figure: kernel | noise over kernel spectrum | noise spectrum, each panel W×H.
     """

@@ -28,7 +28,8 @@ from .usershader import Inputs
 PREVIEW_BUDGET = 0.022  # seconds of drawing per frame while the scene changes
 REFINE_BUDGET = 0.022  # seconds of drawing per frame while refining
 TARGET_FRAME = 0.040  # while the scene changes the window aims at 25 frames per second
-REFINE_TARGET = 0.050  # and at 20 while it refines
+REFINE_TARGET = 0.050  # and at 20 while it refines,
+REFINE_SHARE = 0.5  # giving refinement at least half the time the rest of a frame takes
 BUDGET_RANGE = (0.006, 0.035)  # drawing budgets frame_budget may give
 SETTLE = 0.15  # seconds a held control must rest before refinement starts
 MAX_FACTOR = 16  # previews are at least 1/16 of the full resolution
@@ -38,14 +39,15 @@ MEASURABLE = 1e-3  # draws at least this long update the cost model
 RATE_HISTORY = 5  # the cost model uses the median of this many measurements
 
 
-def frame_budget(overheads, target: float = TARGET_FRAME) -> float:
+def frame_budget(overheads, target: float = TARGET_FRAME, share: float = 0.0) -> float:
     """Seconds of drawing for the next frame so that a frame takes about `target` in all.
 
     `overheads` are recent frames' seconds outside drawing (UI, present, other processes);
-    their median is taken off the target, within BUDGET_RANGE.
+    their median is taken off the target, but the drawing gets at least `share` of the
+    overhead (on a loaded machine refinement would otherwise crawl), within BUDGET_RANGE.
     """
     overhead = statistics.median(overheads) if overheads else target - PREVIEW_BUDGET
-    return min(BUDGET_RANGE[1], max(BUDGET_RANGE[0], target - overhead))
+    return min(BUDGET_RANGE[1], max(BUDGET_RANGE[0], target - overhead, share * overhead))
 
 
 def view_key(scene: Scene, view: str) -> tuple:

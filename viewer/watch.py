@@ -87,8 +87,9 @@ class Programs:
     """The window's programs: the previewer's GLRenderer and, optionally, a user shader.
 
     `generations` counts the successful builds of each (``previewer``, ``user``), so that
-    images made by an older build can be told apart. `errors` holds the current compile error of each program still on its last good
-    build (or, for a user shader that never compiled, on none: `user` is then None).
+    images made by an older build can be told apart. `errors` holds the current compile
+    error of each program still on its last good build (or, for a user shader that never
+    compiled, on none: `user` is then None).
     """
 
     def __init__(self, ctx, user_path: Path | None = None, interval: float = POLL_INTERVAL):

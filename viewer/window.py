@@ -30,7 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from .display import display_value
-from .live import REFINE_TARGET, Live, ShaderSource, ViewSource, frame_budget
+from .live import REFINE_SHARE, REFINE_TARGET, Live, ShaderSource, ViewSource, frame_budget
 from .params import (PANEL_LAYOUT, PRESETS, SEED_MAX, SLIDER_RANGES, VIEWS, ParamError,
                      Scene)
 from .readouts import histogram, spectrum_profile
@@ -260,7 +260,7 @@ class App:
         self.last_frame = now
         self.frame += 1
         self.live.preview_budget = frame_budget(self.overheads)
-        self.live.refine_budget = frame_budget(self.overheads, REFINE_TARGET)
+        self.live.refine_budget = frame_budget(self.overheads, REFINE_TARGET, REFINE_SHARE)
 
     def fps(self) -> float:
         return len(self.frame_times) / sum(self.frame_times) if self.frame_times else 0.0
