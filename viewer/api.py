@@ -17,16 +17,32 @@ _renderers: dict = {}
 
 
 def gl_renderer(gl: str = "auto"):
-    """The cached GLRenderer of the given GL backend (contexts are slow to make)."""
+    """The process's GLRenderer of the given GL backend (contexts are slow to make).
+
+    One context per process: ``auto`` reuses whichever backend was made first, so that two
+    contexts never compete for the GL dispatch (Mesa's EGL and OSMesa share it).
+    """
+    if gl == "auto" and _renderers:
+        return next(iter(_renderers.values()))
     if gl not in _renderers:
         from .renderer import GLRenderer  # OpenGL only when asked for
-        _renderers[gl] = GLRenderer(gl)
+        renderer = GLRenderer(gl)
+        _renderers[renderer.backend] = renderer  # "auto" is filed under what it made
+        return renderer
     return _renderers[gl]
 
 
-def render_scene(scene: Scene, backend: str = "gl", gl: str = "auto", tile: int | None = None,
+def renderer_for(gl):
+    """`gl` names a headless GL backend (``auto``, ``egl``, ``osmesa``) or is a GLRenderer to
+    draw with (the preview window passes the one in its own context)."""
+    return gl_renderer(gl) if isinstance(gl, str) else gl
+
+
+def render_scene(scene: Scene, backend: str = "gl", gl="auto", tile: int | None = None,
                  progress=None) -> np.ndarray:
     """Raw values of `scene`: float32, shape (H, W) — (2H, 2W) for ``panels`` — row 0 = top.
+
+    `gl`: a backend name or a GLRenderer (see ``renderer_for``).
 
     ``periodogram`` renders the noise at zoom 2·fmax, so that its FFT bins are exactly the
     spectrum grid of SPEC §1, and returns |DFT(N − mean)|²/(W·H). ``panels`` is the report's
@@ -43,8 +59,7 @@ def render_scene(scene: Scene, backend: str = "gl", gl: str = "auto", tile: int 
         return reference.render(scene)
     if backend != "gl":
         raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
-    renderer = gl_renderer(gl)
-    return renderer.render(scene, **({"tile": tile} if tile else {}), progress=progress)
+    return renderer_for(gl).render(scene, **({"tile": tile} if tile else {}), progress=progress)
 
 
 STREAMED_VIEWS = ("noise", "kernel", "kernel-spectrum", "noise-spectrum")
@@ -52,7 +67,7 @@ NUMPY_BAND = 64  # rows per band of the numpy backend
 WRITE_CHUNK = 128  # rows display-mapped and written at a time: bounds the temporaries
 
 
-def render_bands(scene: Scene, backend: str = "gl", gl: str = "auto", tile: int | None = None,
+def render_bands(scene: Scene, backend: str = "gl", gl="auto", tile: int | None = None,
                  progress=None):
     """Yield ``(top, rows)`` bands of the raw values, top to bottom (rows: float32 (h, W)).
 
@@ -62,7 +77,7 @@ def render_bands(scene: Scene, backend: str = "gl", gl: str = "auto", tile: int 
     if scene.view not in STREAMED_VIEWS:
         raise ValueError(f"view {scene.view!r} needs the whole image; use render_scene")
     if backend == "gl":  # the context is made here, before anything is written
-        return gl_renderer(gl).bands(scene, **({"tile": tile} if tile else {}), progress=progress)
+        return renderer_for(gl).bands(scene, **({"tile": tile} if tile else {}), progress=progress)
     if backend != "numpy":
         raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
     return _numpy_bands(scene, progress)
@@ -119,9 +134,11 @@ def save(path, array: np.ndarray, params: GaborParams | Scene, raw: bool = False
     write(output, array if raw else display_value(array, scene), scene)
 
 
-def export(scene: Scene, output: Output, backend: str = "gl", gl: str = "auto",
+def export(scene: Scene, output: Output, backend: str = "gl", gl="auto",
            tile: int | None = None, progress=None) -> tuple[int, int]:
     """Render `scene` and write it to `output` atomically; returns the image's (H, W).
+
+    The one path of ``gabor render`` and of the preview window's Export button.
 
     Views whose values can be written band by band (raw values, or a pointwise display
     mapping) are streamed, so exports of any size need memory for one band only.

@@ -72,11 +72,19 @@ def build_parser() -> Parser:
     render.add_argument("--tile", help="tile size in pixels, even, 16 … 16384 (default 1024)")
     render.add_argument("--out", required=True, metavar="PATH")
     render.add_argument("--quiet", action="store_true", help="no progress bar, no summary line")
+    preview = commands.add_parser("preview", help="the live preview window", allow_abbrev=False)
+    add_scene_flags(preview)
+    preview.add_argument("--shader", metavar="FILE.frag", help="a user fragment shader to run")
+    preview.add_argument("--screenshot", metavar="PNG", help="save the last frame (with --frames)")
+    preview.add_argument("--frames", metavar="N", help="draw N frames, then exit")
+    preview.add_argument("--trace", metavar="FILE", help="append JSON lines of events")
     bench = commands.add_parser("bench", help="time the renderers", allow_abbrev=False)
     bench.add_argument("--json", action="store_true", help="print JSON instead of a table")
     bench.add_argument("--quick", action="store_true", help="a few cases at 512² only")
     bench.add_argument("--out", metavar="FILE.json", help="also write the results there")
     bench.add_argument("--gl", choices=("auto", "egl", "osmesa"), default="auto")
+    bench.add_argument("--window", action="store_true",
+                       help="UI frame rate of the preview window (needs an X display)")
     commands.add_parser("info", help="OpenGL backends found, renderer, versions")
     snippet = commands.add_parser(
         "snippet", allow_abbrev=False, help="the noise shader for another engine",
@@ -288,6 +296,34 @@ def command_render(args) -> int:
     return 0
 
 
+def command_preview(args) -> int:
+    scene, _ = scene_from_args(args)
+    if args.backend != "gl":
+        raise ParamError("backend", "the preview window draws with OpenGL: use --backend gl")
+    shader = Path(args.shader) if args.shader else None
+    if shader and not shader.is_file():
+        raise ParamError("shader", f"no such file {args.shader!r}")
+    frames = None if args.frames is None else parse_frames(args.frames)
+    if args.screenshot and frames is None:
+        raise ParamError("screenshot", "needs --frames N: the frame to save")
+    from .window import PreviewOptions, run_preview  # imgui only when asked for
+
+    run_preview(PreviewOptions(
+        scene=scene, shader=shader, frames=frames,
+        screenshot=Path(args.screenshot) if args.screenshot else None,
+        trace=Path(args.trace) if args.trace else None, idling=frames is None,
+        export_view=scene.view if args.view else "panels"))
+    if args.screenshot:
+        print(f"gabor: wrote {args.screenshot}")
+    return 0
+
+
+def parse_frames(text) -> int:
+    if not re.fullmatch(r"\s*\d+\s*", str(text)) or int(text) < 1:
+        raise ParamError("frames", f"expected an integer ≥ 1, got {text!r}")
+    return int(text)
+
+
 def command_info(args) -> int:
     from .glcontext import create_context, describe
 
@@ -312,6 +348,8 @@ def command_info(args) -> int:
 def command_bench(args) -> int:
     from . import bench
 
+    if args.window:
+        return bench.run_window_bench(json_output=args.json)
     note = (lambda text: print(f"gabor: bench {text}", file=sys.stderr)) if sys.stderr.isatty() else None
     results = bench.run(gl=args.gl, quick=args.quick, progress=note)
     print(json.dumps(results, indent=1) if args.json else bench.table(results))
@@ -333,7 +371,7 @@ def command_snippet(args) -> int:
 
 
 COMMANDS = {"render": command_render, "info": command_info, "bench": command_bench,
-            "snippet": command_snippet}
+            "snippet": command_snippet, "preview": command_preview}
 
 
 def main(argv: list[str] | None = None) -> int:

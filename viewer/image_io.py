@@ -50,15 +50,18 @@ class Output:
     def is_float(self) -> bool:
         return self.path.suffix.lower() in FLOAT_FORMATS
 
-    def check_writable(self):
-        """ParamError unless the target folder exists and is writable (call before rendering)."""
+    def check_writable(self, flag: str = "out"):
+        """ParamError (naming `flag`) unless the target folder exists and is writable.
+
+        Call before rendering.
+        """
         folder = self.path.parent
         if not folder.is_dir():
-            raise ParamError("out", f"folder {str(folder)!r} does not exist")
+            raise ParamError(flag, f"folder {str(folder)!r} does not exist")
         if not os.access(folder, os.W_OK | os.X_OK):
-            raise ParamError("out", f"folder {str(folder)!r} is not writable")
+            raise ParamError(flag, f"folder {str(folder)!r} is not writable")
         if self.path.is_dir():
-            raise ParamError("out", f"{str(self.path)!r} is a folder")
+            raise ParamError(flag, f"{str(self.path)!r} is a folder")
 
 
 def metadata(scene: Scene, output: Output) -> str:
@@ -80,14 +83,33 @@ def write_bands(output: Output, scene: Scene, shape: tuple[int, int], bands):
     """
     output.check_writable()
     height, width = shape
-    spec = _spec(output, scene, width, height)
-    fd, temporary = tempfile.mkstemp(prefix=f".{output.path.name}.",
-                                     suffix=f".tmp{output.path.suffix}", dir=output.path.parent)
+    _write_atomic(output.path, _spec(output, scene, width, height), bands)
+
+
+def write_picture(path: Path, pixels: np.ndarray):
+    """Write an 8-bit RGB picture (H×W×3 uint8, row 0 = top) atomically: a window screenshot.
+
+    It carries no scene, only the ``Software`` attribute.
+    """
+    path = Path(path)
+    if path.suffix.lower() != ".png":
+        raise ParamError("screenshot", f"expected a .png file, got {str(path)!r}")
+    Output(path).check_writable("screenshot")
+    height, width, channels = pixels.shape
+    spec = oiio.ImageSpec(width, height, channels, "uint8")
+    spec.attribute("Software", SOFTWARE)
+    _write_atomic(path, spec, [(0, pixels)])
+
+
+def _write_atomic(path: Path, spec, bands):
+    """Write bands of pixels through a temporary file in the target folder, then rename."""
+    fd, temporary = tempfile.mkstemp(prefix=f".{path.name}.", suffix=f".tmp{path.suffix}",
+                                     dir=path.parent)
     os.close(fd)
     try:
         os.chmod(temporary, 0o666 & ~_umask())  # mkstemp makes 0600; give the usual mode
         _write_oiio(Path(temporary), spec, bands)
-        os.replace(temporary, output.path)
+        os.replace(temporary, path)
     except BaseException:  # Ctrl-C too: no partial file, the old one untouched
         Path(temporary).unlink(missing_ok=True)
         raise
@@ -117,7 +139,7 @@ def _write_oiio(path: Path, spec, bands):
         raise OSError(f"cannot write {path.name}: {oiio.geterror()}")
     try:
         for top, rows in bands:  # OpenImageIO wants H×W×C: a 2-D array is written as garbage
-            pixels = np.ascontiguousarray(rows, dtype=np.float32)[:, :, None]
+            pixels = np.ascontiguousarray(rows if rows.ndim == 3 else rows[:, :, None])
             if not image.write_scanlines(top, top + len(rows), 0, pixels):
                 raise OSError(f"cannot write {path.name}: {image.geterror()}")
     finally:

@@ -48,6 +48,10 @@ class GLRenderer:
     branch, so what is compiled in costs nothing elsewhere. `fragment` and `defines` select
     another fragment program with the same uniforms (the benchmark's ideal shader and kernel
     counter use them, with ``quads=False``: one pixel per fragment).
+
+    The context must be current when the renderer is used: a standalone context is from its
+    creation; Mesa's EGL and OSMesa share one GL dispatch per process, so use one of them per
+    process (moderngl's nested ``with ctx:`` leaves no context current, so it is not used).
     """
 
     def __init__(self, gl: str = "auto", ctx=None, fragment: Path | None = None,
@@ -59,8 +63,7 @@ class GLRenderer:
         self.quads = quads
         self.programs: dict[tuple, tuple] = {}
         self._compiled("anisotropic", self.layout("noise"))  # compile errors surface here
-        with self.ctx:
-            self.info = describe(self.ctx)
+        self.info = describe(self.ctx)
 
     def layout(self, view: str) -> Layout:
         if view == "noise" and self.quads:
@@ -73,9 +76,8 @@ class GLRenderer:
         if key not in self.programs:
             defines = {"GABOR_MODE": f"GABOR_{mode.upper()}", "RENDER_VIEW": layout.view_code,
                        **self.defines}
-            with self.ctx:  # another context (OSMesa, a window) may be current
-                prog = program(self.ctx, shader_dir() / "fullscreen.vert", self.fragment, defines)
-                self.programs[key] = (prog, self.ctx.vertex_array(prog, []))
+            prog = program(self.ctx, shader_dir() / "fullscreen.vert", self.fragment, defines)
+            self.programs[key] = (prog, self.ctx.vertex_array(prog, []))
         return self.programs[key]
 
     def render(self, scene: Scene, tile: int = DEFAULT_TILE, progress=None,
@@ -89,42 +91,62 @@ class GLRenderer:
             out[top:top + len(rows)] = rows
         return out
 
-    def bands(self, scene: Scene, tile: int = DEFAULT_TILE, progress=None,
-              channel: int = 0) -> Iterator[tuple[int, np.ndarray]]:
-        """Yield ``(top, rows)`` per row of tiles, top to bottom; rows: float32 (h, W)."""
+    def render_rows(self, scene: Scene, first: int, stop: int, tile: int = DEFAULT_TILE,
+                    progress=None) -> np.ndarray:
+        """Rows ``first … stop − 1`` of the image of `scene`, float32, shape (stop − first, W).
+
+        Bit-identical to the same rows of ``render(scene)``: the rows are widened to whole
+        quads, which sit on a fixed grid. The live preview refines an image this way.
+        """
+        if not 0 <= first < stop <= scene.height:
+            raise ValueError(f"rows {first} … {stop - 1} outside 0 … {scene.height - 1}")
+        start, end = first - first % 2, _even(stop)  # a last odd row: its quad's phantom twin
+        out = np.vstack([rows for _, rows in self.bands(scene, tile, progress, rows=(start, end))])
+        return out[first - start:stop - start]
+
+    def bands(self, scene: Scene, tile: int = DEFAULT_TILE, progress=None, channel: int = 0,
+              rows: tuple[int, int] | None = None) -> Iterator[tuple[int, np.ndarray]]:
+        """Yield ``(top, rows)`` per row of tiles, top to bottom; rows: float32 (h, W).
+
+        `rows` = (first, stop) limits them to image rows first … stop − 1 (first even).
+        """
         if scene.view not in VIEW_CODES:
             raise NotImplementedError(f"view {scene.view!r} has no GL program")
         if tile % 2:
             raise ValueError(f"tile size must be even, got {tile}")
+        first, stop = rows or (0, scene.height)
+        if first % 2:
+            raise ValueError(f"the first row must be even, got {first}")
         layout = self.layout(scene.view)
         compiled = self._compiled(scene.params.mode, layout)
         width, height = scene.size
-        tile_w, tile_h = min(tile, _even(width)), min(tile, _even(height))
+        tile_w, tile_h = min(tile, _even(width)), min(tile, _even(stop - first))
         fbo_size = (tile_w // layout.block, tile_h // layout.block)
         strip = _strip_height(scene, fbo_size[0], layout.block)
-        with self.ctx:
-            texture = self.ctx.texture(fbo_size, 4, dtype="f4")
-            fbo = self.ctx.framebuffer(color_attachments=[texture])
-        done = 0
+        texture = self.ctx.texture(fbo_size, 4, dtype="f4")
+        fbo = self.ctx.framebuffer(color_attachments=[texture])
+        done, total = 0, width * (stop - first)
         try:
-            for top in range(0, height, tile_h):
-                h = min(tile_h, height - top)
-                rows = np.empty((h, width), dtype=np.float32)
+            for top in range(first, stop, tile_h):
+                h = min(tile_h, stop - top)
+                band = np.empty((h, width), dtype=np.float32)
                 for left in range(0, width, tile_w):
                     w = min(tile_w, width - left)
-                    with self.ctx:  # current again at every tile: the caller may switch between
-                        block = self._draw_tile(compiled, layout, scene, fbo, (left, top, w, h),
-                                                strip, progress, done)
+                    report = (lambda n, base=done: progress((base + n) / total)) if progress else None
+                    block = self._draw_tile(compiled, layout, scene, fbo, (left, top, w, h),
+                                            strip, report)
                     done += w * h
-                    rows[:, left:left + w] = _pixels(block, layout, channel)[:h, :w]
-                yield top, rows
+                    band[:, left:left + w] = _pixels(block, layout, channel)[:h, :w]
+                yield top, band
         finally:
-            with self.ctx:
-                fbo.release()
-                texture.release()
+            fbo.release()
+            texture.release()
 
-    def _draw_tile(self, compiled, layout, scene, fbo, rect, strip, progress, done) -> np.ndarray:
-        """Draw one tile in strips of `strip` fragment rows; its RGBA32F fragments, top first."""
+    def _draw_tile(self, compiled, layout, scene, fbo, rect, strip, drawn) -> np.ndarray:
+        """Draw one tile in strips of `strip` fragment rows; its RGBA32F fragments, top first.
+
+        `drawn`, if given, is called with the number of the tile's pixels done after each draw.
+        """
         prog, vao = compiled
         left, top, w, h = rect
         cols, rows = -(-w // layout.block), -(-h // layout.block)  # fragments, rounded up
@@ -135,17 +157,15 @@ class GLRenderer:
             fbo.viewport = (0, y, cols, min(strip, rows - y))
             vao.render(vertices=3)
             self.ctx.finish()  # one bounded draw at a time: Ctrl-C stays prompt
-            if progress:
-                drawn = w * min(h, layout.block * min(y + strip, rows))
-                progress((done + drawn) / (scene.width * scene.height))
+            if drawn:
+                drawn(w * min(h, layout.block * min(y + strip, rows)))
         data = fbo.read((0, 0, cols, rows), components=4, dtype="f4")
         return np.frombuffer(data, dtype=np.float32).reshape(rows, cols, 4)[::-1]
 
     def release(self):
-        with self.ctx:
-            for prog, vao in self.programs.values():
-                vao.release()
-                prog.release()
+        for prog, vao in self.programs.values():
+            vao.release()
+            prog.release()
         if self.owns_context:
             self.ctx.release()
 
@@ -165,13 +185,18 @@ def _pixels(fragments: np.ndarray, layout: Layout, channel: int) -> np.ndarray:
     return out
 
 
+def work_per_pixel(scene: Scene) -> float:
+    """Impulses a pixel of the scene's view tests (1 for the closed-form views)."""
+    cells = {"noise": 9, "noise-spectrum": (2 * scene.spectrum_window + 1) ** 2}
+    return cells[scene.view] * (scene.params.impulses + 1) if scene.view in cells else 1
+
+
 def _strip_height(scene: Scene, width: int, block: int = 1) -> int:
     """Fragment rows per draw call so that one draw tests about DRAW_BUDGET impulses.
 
-    A fragment of a 2×2 quad tests every impulse of up to 4×4 cells at four points.
+    A fragment of a 2×2 quad tests the impulses of up to 4×4 cells (not 3×3) at four points.
     """
-    cells = {"noise": 9 if block == 1 else 16 * 4, "noise-spectrum": (2 * scene.spectrum_window + 1) ** 2}
-    per_fragment = cells[scene.view] * (scene.params.impulses + 1) if scene.view in cells else 1
+    per_fragment = work_per_pixel(scene) * (1 if block == 1 else 4 * 16 / 9)
     return max(1, math.floor(DRAW_BUDGET / (per_fragment * width)))
 
 
@@ -185,9 +210,13 @@ def _set_tile(prog, scene: Scene, left: int, top: int, h: int, block: int):
     _set(prog, "u_freqOrigin", (left - width // 2, bottom - height // 2))
 
 
-def _set_uniforms(prog, scene: Scene):
+def scene_uniforms(scene: Scene) -> dict:
+    """The uniforms of render.frag that describe `scene` (parameters, frame, spectrum grid).
+
+    User shaders in the preview window get the same ones.
+    """
     p, anchor = scene.params, scene.anchor()
-    values = {
+    return {
         "u_K": p.K, "u_a": p.a, "u_F0": p.F0, "u_omega0": p.omega0,
         "u_impulses": p.impulses, "u_mode": MODE_CODES[p.mode], "u_offset": p.seed,
         "u_cell": anchor.cell, "u_frac": anchor.frac,
@@ -195,10 +224,18 @@ def _set_uniforms(prog, scene: Scene):
         "u_window": scene.spectrum_window,
         "u_freqPerPixel": (2 * scene.fmax / scene.width, 2 * scene.fmax / scene.height),
     }
+
+
+def _set_uniforms(prog, scene: Scene):
+    set_uniforms(prog, scene_uniforms(scene))
+
+
+def set_uniforms(prog, values: dict):
+    """Set those of `values` that `prog` uses (the driver drops unused uniforms)."""
     for name, value in values.items():
         _set(prog, name, value)
 
 
 def _set(prog, name: str, value):
-    if name in prog:  # the compiler drops uniforms a program does not use
+    if name in prog:
         prog[name] = value
