@@ -392,3 +392,13 @@ def test_screenshot_writer(tmp_path):
 def test_preview_rejects_bad_input_before_opening_a_window(args, flag, tmp_path):
     result = run_gabor("preview", *args, cwd=tmp_path, env={"DISPLAY": ""}, timeout=60)
     assert result.returncode == 2 and result.stderr.startswith(f"gabor: error: {flag}")
+
+
+def test_gabor_uniforms_reach_the_shader(gl, tmp_path):
+    """u_radius and u_sigma carry the derived quantities of viewer/params.py."""
+    shader = write(tmp_path / "derived.frag", '#include "gabor.glsl"\nvoid mainImage(out vec4 c,'
+                   " in vec2 p) { c = vec4(u_radius / 100.0, u_sigma / 10.0, u_K / 10.0, 1.0); }\n")
+    scene = Scene(width=4, height=2)
+    pixel = UserShader(gl.ctx, shader).render_rows(scene, 0, 1, Inputs())
+    p = scene.params
+    assert tuple(pixel[0, 0]) == tuple(round(v * 255) for v in (p.radius / 100, p.sigma / 10, 0.1))

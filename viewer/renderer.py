@@ -219,6 +219,7 @@ def scene_uniforms(scene: Scene) -> dict:
     return {
         "u_K": p.K, "u_a": p.a, "u_F0": p.F0, "u_omega0": p.omega0,
         "u_impulses": p.impulses, "u_mode": MODE_CODES[p.mode], "u_offset": p.seed,
+        "u_radius": p.radius,
         "u_cell": anchor.cell, "u_frac": anchor.frac,
         "u_cellsPerPixel": anchor.cells_per_pixel, "u_pxPerPixel": 1.0 / scene.zoom,
         "u_window": scene.spectrum_window,
