@@ -12,9 +12,15 @@ description: |
 use:
     - GaborParams gaborParams(<float> K, <float> a, <float> F0, <float> omega0,
           <float> impulses, <int> mode, <uint> offset)
+    - GaborParams gaborBandLimits(<GaborParams> g, <float> F0min, <float> F0max,
+          <float> omegaMin, <float> omegaMax)
+          the ranges band-limited noise draws each kernel's frequency and orientation from
+    - GaborParams gaborPeriodic(<GaborParams> g, <ivec2> period, <vec2> cell)
+          tileable noise: period.x by period.y cells of cell.x by cell.y px (each >= radius),
+          repeating every period * cell px; q is then in these cells' units
     - <float> gaborNoise(<vec2> p, <GaborParams> g)           p in px, for |p| < ~1e5
     - <float> gaborNoise(<vec2> q, <ivec2> cell, <GaborParams> g)
-          q in cell units (px / g.radius) relative to the integer cell `cell`: keep q small
+          q in cell units (px / g.cell) relative to the integer cell `cell`: keep q small
           and carry the large part of a world position in `cell` (exact at any distance)
     - <float> gaborKernel(<vec2> x, <float> K, <float> a, <float> F0, <float> omega)
     - <float> gaborKernelSpectrum(<vec2> f, <float> K, <float> a, <float> F0, <float> omega)
@@ -25,10 +31,16 @@ use:
 options:
     - GABOR_CUTOFF: envelope value at the truncation radius (default 0.05)
     - GABOR_POISSON_CHUNK: Poisson means above this are split into equal parts (default 64.0)
-    - GABOR_ANISOTROPIC, GABOR_ISOTROPIC: values of the mode argument (0, 1)
-    - GABOR_MODE: one of those two to compile the mode in (g.mode is then ignored); default -1
+    - GABOR_ANISOTROPIC, GABOR_ISOTROPIC, GABOR_BAND_LIMITED: values of the mode argument
+          (0, 1, 2). Band-limited kernels (the 2009 paper's section 3.2) draw their orientation
+          uniformly on [omegaMin, omegaMax] from the 4th draw and their frequency uniformly on
+          [F0min, F0max] from a 5th, drawn in that mode only
+    - GABOR_MODE: one of those to compile the mode in (g.mode is then ignored); default -1
           reads g.mode at run time. Compiled in, anisotropic noise skips a sin and a cos per
           impulse on hardware that evaluates both sides of a select (llvmpipe does)
+    - GABOR_PERIODIC: 0 compiles the Morton grid of square cells in (gaborPeriodic then
+          returns g unchanged), 1 the periodic grid; default -1 follows g.period at run time.
+          Compiled in, non-periodic noise pays nothing for the tileable option
 license: MIT
 */
 
@@ -43,8 +55,12 @@ license: MIT
 #endif
 #define GABOR_ANISOTROPIC 0
 #define GABOR_ISOTROPIC 1
+#define GABOR_BAND_LIMITED 2
 #ifndef GABOR_MODE
 #define GABOR_MODE -1
+#endif
+#ifndef GABOR_PERIODIC
+#define GABOR_PERIODIC -1
 #endif
 #define GABOR_PI 3.14159265358979
 #define GABOR_TAU 6.28318530717959
@@ -68,6 +84,13 @@ struct GaborParams {
     float phase;     // 2 pi F0 r: carrier phase per cell unit
     float parts;     // the Poisson count is drawn in c = ceil(impulses / 64) parts ...
     float threshold; // ... each by Knuth's product down to exp(-impulses / c)
+    float F0min;     // band-limited: frequency F0min + F0span u (5th draw), cycles/px
+    float F0span;
+    float omegaMin;  // band-limited: orientation omegaMin + omegaScale omega_i, where
+    float omegaScale;//   omega_i = 2 pi u is the isotropic angle: omegaScale = span / 2 pi
+    vec2 cell;       // cell size, px: (radius, radius), or a tileable grid's
+    vec2 reach;      // cell / radius: cell units to radius units
+    ivec2 period;    // tileable: seeds repeat every period cells (paper eq. 16); 0: Morton
 };
 
 // kernel radius: the envelope falls to GABOR_CUTOFF at r = sqrt(-ln cutoff / pi) / a
@@ -80,14 +103,74 @@ GaborParams gaborParams(float K, float a, float F0, float omega0, float impulses
     float r = gaborRadius(a);
     float c = ceil(impulses / GABOR_POISSON_CHUNK);
     return GaborParams(K, a, F0, omega0, impulses, mode, offset, r,
-                       vec2(cos(omega0), sin(omega0)), GABOR_TAU * F0 * r, c, exp(-(impulses / c)));
+                       vec2(cos(omega0), sin(omega0)), GABOR_TAU * F0 * r, c, exp(-(impulses / c)),
+                       F0, 0.0, omega0, 0.0, vec2(r), vec2(1.0), ivec2(0));
 }
 
-// sigma^2 = lambda * E[w^2] * K^2/(4a^2) * (1 + exp(-2 pi F0^2 / a^2)), E[w^2] = 1/3
+// the ranges of band-limited noise (other modes ignore them): F uniformly on [F0min, F0max],
+// the orientation uniformly on [omegaMin, omegaMax]
+GaborParams gaborBandLimits(GaborParams g, float F0min, float F0max, float omegaMin,
+                            float omegaMax) {
+    g.F0min = F0min;
+    g.F0span = F0max - F0min;
+    g.omegaMin = omegaMin;
+    g.omegaScale = (omegaMax - omegaMin) / GABOR_TAU;
+    return g;
+}
+
+// tileable noise (paper eq. 16): a grid of period.x by period.y cells of size `cell` px, each
+// side >= g.radius, whose seeds repeat with the period; each cell holds lambda * area
+// impulses on average, so the noise keeps its density. A zero period leaves g as it is.
+GaborParams gaborPeriodic(GaborParams g, ivec2 period, vec2 cell) {
+#if GABOR_PERIODIC == 0
+    return g;
+#endif
+    if (period.x <= 0 || period.y <= 0) return g;
+    float mean = g.impulses * (cell.x * cell.y) / (g.radius * g.radius);
+    g.parts = ceil(mean / GABOR_POISSON_CHUNK);
+    g.threshold = exp(-(mean / g.parts));
+    g.cell = cell;
+    g.reach = cell / g.radius;
+    g.period = period;
+    return g;
+}
+
+// the noise mode: GABOR_MODE where compiled in, else g.mode
+int gaborModeOf(GaborParams g) {
+    return GABOR_MODE == -1 ? g.mode : GABOR_MODE;
+}
+
+bool gaborIsBandLimited(GaborParams g) {
+    return gaborModeOf(g) == GABOR_BAND_LIMITED;
+}
+
+// erfc(x) for x >= 0, Abramowitz & Stegun 7.1.26 (absolute error < 1.5e-7)
+float gaborErfc(float x) {
+    float t = 1.0 / (1.0 + 0.3275911 * x);
+    float poly = t * (0.254829592 + t * (-0.284496736 + t * (1.421413741
+               + t * (-1.453152027 + t * 1.061405429))));
+    return poly * exp(-x * x);
+}
+
+// E[exp(-2 pi F^2 / a^2)] for F uniformly distributed on [F0min, F0min + F0span] (band-limited variance)
+float gaborBandCarrier(GaborParams g) {
+    float root = sqrt(GABOR_TAU) / g.a;
+    float width = g.F0span * root;
+    if (width < 1e-2) {  // a narrow band: its midpoint (erfc's error would dominate)
+        float mid = root * (g.F0min + 0.5 * g.F0span);
+        return exp(-mid * mid);
+    }
+    return 0.5 * sqrt(GABOR_PI) * (gaborErfc(root * g.F0min) - gaborErfc(root * (g.F0min + g.F0span)))
+         / width;
+}
+
+// sigma^2 = lambda * E[w^2] * K^2/(4a^2) * (1 + exp(-2 pi F0^2 / a^2)), E[w^2] = 1/3;
+// band-limited: the exp averaged over F
 float gaborVariance(GaborParams g) {
     float lambda = g.impulses / (g.radius * g.radius);
-    return lambda / 3.0 * g.K * g.K / (4.0 * g.a * g.a)
-         * (1.0 + exp(-2.0 * GABOR_PI * g.F0 * g.F0 / (g.a * g.a)));
+    float carrier = gaborIsBandLimited(g) ? gaborBandCarrier(g)
+                                          : exp(-2.0 * GABOR_PI * g.F0 * g.F0 / (g.a * g.a));
+    return lambda / 3.0 * g.K * g.K / (4.0 * g.a * g.a) * (1.0 + carrier);
 }
 
 // 16 low bits of v to the even bit positions
@@ -109,6 +192,41 @@ uint gaborMorton(uvec2 c) {
 uint gaborCellSeed(ivec2 c, uint offset) {
     uint s = gaborMorton(uvec2(c)) + offset;
     return s == 0u ? 1u : s;
+}
+
+// floor modulo i mod n, n > 0, with non-negative operands only (GLSL leaves % of negatives
+// undefined)
+int gaborFloorMod(int i, int n) {
+    return i >= 0 ? i % n : n - 1 - (-i - 1) % n;
+}
+
+// periodic cell seed, paper eq. 16: the row-major index of c modulo the period, plus the
+// offset (mod 2^32), never 0
+uint gaborPeriodicSeed(ivec2 c, ivec2 period, uint offset) {
+    uint index = uint(gaborFloorMod(c.y, period.y)) * uint(period.x)
+               + uint(gaborFloorMod(c.x, period.x));
+    uint s = index + offset;
+    return s == 0u ? 1u : s;
+}
+
+// the seed of cell c under g's grid: periodic where g has a period, else Morton
+uint gaborSeed(ivec2 c, GaborParams g) {
+#if GABOR_PERIODIC == 0
+    return gaborCellSeed(c, g.offset);
+#elif GABOR_PERIODIC == 1
+    return gaborPeriodicSeed(c, g.period, g.offset);
+#else
+    return g.period.x > 0 ? gaborPeriodicSeed(c, g.period, g.offset) : gaborCellSeed(c, g.offset);
+#endif
+}
+
+// cell units to radius units: the identity for the Morton grid's square cells of width r
+vec2 gaborToRadius(vec2 d, GaborParams g) {
+#if GABOR_PERIODIC == 0
+    return d;
+#else
+    return d * g.reach;
+#endif
 }
 
 // LCG x <- x * 3039177861 (mod 2^32); u = float(x) / 2^32
@@ -153,9 +271,12 @@ void gaborImpulse(inout uint x, out vec2 xi, out float w, out float omega) {
     omega = GABOR_TAU * gaborUniform(x);
 }
 
-// orientation of an impulse's kernel: its own in isotropic mode, else omega0
+// orientation of an impulse's kernel from its isotropic angle omega = 2 pi u: omega itself
+// (isotropic), omegaMin + omegaScale omega (band-limited), else omega0
 float gaborOrientation(float omega, GaborParams g) {
-    return g.mode == GABOR_ISOTROPIC ? omega : g.omega0;
+    int mode = gaborModeOf(g);
+    return mode == GABOR_ISOTROPIC ? omega
+         : mode == GABOR_BAND_LIMITED ? g.omegaMin + g.omegaScale * omega : g.omega0;
 }
 
 // carrier direction (cos, sin) of an impulse's kernel; GABOR_MODE compiles the mode in, so
@@ -165,15 +286,37 @@ vec2 gaborDirection(float omega, GaborParams g) {
     return g.direction;
 #elif GABOR_MODE == GABOR_ISOTROPIC
     return vec2(cos(omega), sin(omega));
+#elif GABOR_MODE == GABOR_BAND_LIMITED
+    float angle = gaborOrientation(omega, g);
+    return vec2(cos(angle), sin(angle));
 #else
-    return g.mode == GABOR_ISOTROPIC ? vec2(cos(omega), sin(omega)) : g.direction;
+    float angle = gaborOrientation(omega, g);
+    return g.mode == GABOR_ANISOTROPIC ? g.direction : vec2(cos(angle), sin(angle));
 #endif
 }
 
-// the kernel in cell units, d = x / r with |d| < 1: eq. 1 with pi a^2 r^2 = -ln(cutoff) folded
-// into exp2, and the carrier's 2 pi F0 r into g.phase
+// carrier frequency of the next impulse's kernel: F0, or in band-limited mode
+// F0min + F0span u from the impulse's 5th draw (taken in that mode only)
+float gaborFrequency(inout uint x, GaborParams g) {
+    if (!gaborIsBandLimited(g)) return g.F0;
+    return g.F0min + g.F0span * gaborUniform(x);
+}
+
+// the carrier phase per radius unit of the next impulse's kernel, 2 pi F r: g.phase, or in
+// band-limited mode from the impulse's 5th draw
+float gaborPhase(inout uint x, GaborParams g) {
+    if (!gaborIsBandLimited(g)) return g.phase;
+    return GABOR_TAU * g.radius * gaborFrequency(x, g);
+}
+
+// the kernel in radius units, d = x / r with |d| < 1: eq. 1 with pi a^2 r^2 = -ln(cutoff)
+// folded into exp2, and the carrier's 2 pi F r into `phase`
+float gaborKernelCell(vec2 d, float d2, vec2 direction, float phase, GaborParams g) {
+    return g.K * exp2(GABOR_LOG2_CUTOFF * d2) * cos(phase * dot(d, direction));
+}
+
 float gaborKernelCell(vec2 d, float d2, vec2 direction, GaborParams g) {
-    return g.K * exp2(GABOR_LOG2_CUTOFF * d2) * cos(g.phase * dot(d, direction));
+    return gaborKernelCell(d, d2, direction, g.phase, g);
 }
 
 #ifdef GABOR_COUNT_KERNELS
@@ -188,10 +331,13 @@ float gaborCell(vec2 d0, uint seed, GaborParams g, float parts) {
     for (int k = 0; k < n; k++) {
         vec2 xi; float w, omega;
         gaborImpulse(x, xi, w, omega);
-        vec2 d = d0 - xi;
+        float phase = gaborPhase(x, g);              // band-limited: the 5th draw
+        vec2 d = gaborToRadius(d0 - xi, g);
         float d2 = dot(d, d);
         if (d2 < 1.0) {                              // truncated at the radius
-            sum += w * gaborKernelCell(d, d2, gaborDirection(omega, g), g);
+            vec2 direction = gaborDirection(omega, g);
+            if (gaborIsBandLimited(g)) sum += w * gaborKernelCell(d, d2, direction, phase, g);
+            else sum += w * gaborKernelCell(d, d2, direction, g);
 #ifdef GABOR_COUNT_KERNELS
             gaborKernelCount += 1.0;
 #endif
@@ -206,6 +352,12 @@ float gaborCellDistance2(vec2 f, vec2 o) {
     return dot(gap, gap);
 }
 
+// the same in radius units
+float gaborCellDistance2(vec2 f, vec2 o, GaborParams g) {
+    vec2 gap = gaborToRadius(max(max(o - f, f - o - 1.0), 0.0), g);
+    return dot(gap, gap);
+}
+
 // noise at q (cell units) relative to integer cell `cell`: sum over the 3x3 cells around q
 float gaborNoise(vec2 q, ivec2 cell, GaborParams g) {
     vec2 own = floor(q);
@@ -216,15 +368,15 @@ float gaborNoise(vec2 q, ivec2 cell, GaborParams g) {
     for (int di = -1; di <= 1; di++) {
         vec2 o = vec2(float(di), float(dj));
         // a cell none of whose points reaches f draws nothing (zero parts skip its loops)
-        float parts = gaborCellDistance2(f, o) < 1.0 ? g.parts : 0.0;
-        sum += gaborCell(f - o, gaborCellSeed(base + ivec2(di, dj), g.offset), g, parts);
+        float parts = gaborCellDistance2(f, o, g) < 1.0 ? g.parts : 0.0;
+        sum += gaborCell(f - o, gaborSeed(base + ivec2(di, dj), g), g, parts);
     }
     return sum;
 }
 
 // noise at p in px (absolute; loses precision far from the origin, see the cell-local form)
 float gaborNoise(vec2 p, GaborParams g) {
-    return gaborNoise(p / g.radius, ivec2(0), g);
+    return gaborNoise(p / g.cell, ivec2(0), g);
 }
 
 // kernel spectrum, report eq. 2: G(f) = K/(2a^2) [exp(-pi|f-F|^2/a^2) + exp(-pi|f+F|^2/a^2)]
@@ -242,21 +394,22 @@ float gaborCellSpectrum(vec2 f, uint seed, GaborParams g) {
     for (int k = 0; k < n; k++) {
         vec2 xi; float w, omega;
         gaborImpulse(x, xi, w, omega);
-        float G = gaborKernelSpectrum(f, g.K, g.a, g.F0, gaborOrientation(omega, g));
+        float F = gaborFrequency(x, g);              // band-limited: the 5th draw
+        float G = gaborKernelSpectrum(f, g.K, g.a, F, gaborOrientation(omega, g));
         sum += w * w * G * G;
     }
     return sum;
 }
 
 // noise power spectrum by spectral Gabor sums over the (2M+1)^2 cells around `cell`:
-// P(f) = 1/A sum_i w_i^2 |G(f; omega_i)|^2, A = (2M+1)^2 r^2; E[P] = lambda E[w^2] E|G|^2
+// P(f) = 1/A sum_i w_i^2 |G(f; omega_i)|^2, A = (2M+1)^2 cell area; E[P] = lambda E[w^2] E|G|^2
 float gaborNoiseSpectrum(vec2 f, ivec2 cell, int M, GaborParams g) {
     float sum = 0.0;
     for (int dj = -M; dj <= M; dj++)
     for (int di = -M; di <= M; di++)
-        sum += gaborCellSpectrum(f, gaborCellSeed(cell + ivec2(di, dj), g.offset), g);
-    float side = float(2 * M + 1) * g.radius;
-    return sum / (side * side);
+        sum += gaborCellSpectrum(f, gaborSeed(cell + ivec2(di, dj), g), g);
+    vec2 side = float(2 * M + 1) * g.cell;
+    return sum / (side.x * side.y);
 }
 
 

@@ -38,3 +38,30 @@ def run_gabor(*args, env=None, timeout=120, cwd=None) -> subprocess.CompletedPro
     return subprocess.run([sys.executable, "-m", "viewer.cli", *map(str, args)],
                           capture_output=True, text=True, env=full_env, timeout=timeout,
                           cwd=cwd)
+
+
+def run_probe(gl, tmp_path, source: str, size: tuple[int, int], **uniforms):
+    """Draw a probe fragment program (may #include the snippets) over `size` = (W, H) pixels.
+
+    Returns its RGBA32F output, shape (H, W, 4), row 0 = the bottom row (gl_FragCoord.y 0.5).
+    """
+    import numpy as np
+    from viewer.shaders import program, shader_dir
+
+    frag = tmp_path / "probe.frag"
+    frag.write_text(source)
+    prog = program(gl.ctx, shader_dir() / "fullscreen.vert", frag)
+    for name, value in uniforms.items():
+        prog[name] = value
+    texture = gl.ctx.texture(size, 4, dtype="f4")
+    fbo = gl.ctx.framebuffer([texture])
+    try:
+        fbo.use()
+        fbo.viewport = (0, 0, *size)
+        gl.ctx.vertex_array(prog, []).render(vertices=3)
+        data = fbo.read(components=4, dtype="f4")
+    finally:
+        fbo.release()
+        texture.release()
+        prog.release()
+    return np.frombuffer(data, np.float32).reshape(size[1], size[0], 4)

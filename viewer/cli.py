@@ -7,6 +7,7 @@ Everything below this face raises; only this module prints and exits.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import os
 import re
@@ -17,13 +18,20 @@ import tomllib
 from pathlib import Path
 
 from . import __version__
-from .params import PRESETS, SEED_MAX, VIEWS, GaborParams, ParamError, Scene, preset
+from .params import (COLORMAPS, LAYERS_MAX, PRESETS, SEED_MAX, VIEWS, GaborParams, Layer,
+                     ParamError, Scene, preset)
 from .snippet import TARGETS
 
 EXIT_BAD_INPUT, EXIT_NO_GL, EXIT_OTHER = 2, 3, 1
 NUMBERISH = re.compile(r"^-(\d|\.\d|inf|nan)", re.IGNORECASE)  # a negative value, not a flag
-PARAM_FLAGS = ("K", "a", "F0", "omega0", "impulses", "mode", "seed")
-SCENE_KEYS = ("size", "center", "zoom", "view", "fmax", "spectrum_window", "spectrum_scale")
+PARAM_FLAGS = ("K", "a", "F0", "omega0", "impulses", "mode", "seed",
+               "F0_min", "F0_max", "omega_min", "omega_max")
+SCENE_KEYS = ("size", "center", "zoom", "view", "fmax", "spectrum_window", "spectrum_scale",
+              "tileable", "colormap")
+FLOAT_PARAMS = ("K", "a", "F0", "omega0", "impulses", "F0_min", "F0_max", "omega_min",
+                "omega_max")
+LAYER_KEY = "layer"  # a params file's [[layer]] tables: the noises of a layered design
+LAYER_SEED_STEP = 0x9E3779B9  # default layer seeds: seed + index · step (mod 2**32), far apart
 
 
 class UsageError(Exception):
@@ -45,8 +53,19 @@ def add_scene_flags(parser: argparse.ArgumentParser):
     parser.add_argument("--F0", help="carrier frequency, cycles/px, 0 … 1 (default 0.0625)")
     parser.add_argument("--omega0", help="carrier orientation, rad (default π/4)")
     parser.add_argument("--impulses", help="mean impulses per cell, (0, 1024] (default 64)")
-    parser.add_argument("--mode", help="anisotropic or isotropic")
+    parser.add_argument("--mode", help="anisotropic, isotropic or band-limited")
     parser.add_argument("--seed", help="global seed offset, 0 … 4294967295, or 'random'")
+    parser.add_argument("--F0-min", help="band-limited: lowest kernel frequency, 0 … F0-max "
+                                         "(default 0.05)")
+    parser.add_argument("--F0-max", help="band-limited: highest kernel frequency, F0-min … 1 "
+                                         "(default 0.1)")
+    parser.add_argument("--omega-min", help="band-limited: lowest orientation, rad (default 0)")
+    parser.add_argument("--omega-max", help="band-limited: highest orientation, rad, ≥ "
+                                            "omega-min (default π)")
+    parser.add_argument("--tileable", action="store_true", default=None,
+                        help="periodic over the output size (W×H output pixels): seamless tiles")
+    parser.add_argument("--colormap", help=f"one of: {', '.join(COLORMAPS)} (default grey); a "
+                                           "params file may give a list of stops instead")
     parser.add_argument("--size", help="N or WxH pixels, 1 … 65536 (default 512)")
     parser.add_argument("--center", metavar="X,Y", help="view centre in px, y up (default 0,0)")
     parser.add_argument("--zoom", help="output pixels per noise px, > 0 (default 1)")
@@ -156,16 +175,35 @@ def load_params_file(path: str) -> dict:
         raise ParamError("params", f"cannot parse {path!r}: {error}") from None
     if not isinstance(values, dict):
         raise ParamError("params", f"{path!r} must hold a table of parameters")
-    unknown = set(values) - set(PARAM_FLAGS) - set(SCENE_KEYS) - {"preset"}
+    unknown = set(values) - set(PARAM_FLAGS) - set(SCENE_KEYS) - {"preset", LAYER_KEY}
     if unknown:
         raise ParamError("params", f"unknown key {sorted(unknown)[0]!r} in {path!r}")
+    if LAYER_KEY in values:
+        check_layer_tables(values[LAYER_KEY], path)
     return values
+
+
+def check_layer_tables(tables, path: str):
+    """ParamError unless `tables` is a list of 1 … LAYERS_MAX tables of parameter keys."""
+    if not isinstance(tables, list) or not 1 <= len(tables) <= LAYERS_MAX:
+        raise ParamError("params", f"{LAYER_KEY!r} in {path!r} must be 1 … {LAYERS_MAX} "
+                                   f"[[{LAYER_KEY}]] tables")
+    for index, table in enumerate(tables, start=1):
+        if not isinstance(table, dict):
+            raise ParamError("params", f"layer {index} in {path!r} must be a table")
+        unknown = set(table) - set(PARAM_FLAGS) - {"weight"}
+        if unknown:
+            raise ParamError("params", f"unknown key {sorted(unknown)[0]!r} in layer {index} "
+                                       f"of {path!r}")
 
 
 def scene_layer(scene: Scene) -> dict:
     """A scene as one flat layer of settings (the keys of a params file)."""
-    return {**scene.params.to_dict(), "size": scene.size,
-            **{key: getattr(scene, key) for key in SCENE_KEYS if key != "size"}}
+    values = {**dataclasses.asdict(scene.params), "size": scene.size,
+              **{key: getattr(scene, key) for key in SCENE_KEYS if key != "size"}}
+    if scene.layers:
+        values[LAYER_KEY] = [layer.to_dict() for layer in scene.layers]
+    return values
 
 
 def scene_from_args(args) -> tuple[Scene, dict]:
@@ -192,9 +230,13 @@ def scene_from_args(args) -> tuple[Scene, dict]:
 def _merge(layers: list[dict], stored: dict) -> tuple[Scene, dict]:
     frame = scene_layer(Scene())
     params = {key: frame.pop(key) for key in PARAM_FLAGS}
-    for layer in layers:
+    tables, base = None, params
+    for index, layer in enumerate(layers):
+        if index == len(layers) - 1:  # the explicit flags: over the noise layers too
+            base = dict(params)
         if "preset" in layer:
-            params = preset(layer["preset"]).to_dict()
+            params = dataclasses.asdict(preset(layer["preset"]))
+        tables = layer.get(LAYER_KEY, tables)
         for key, value in layer.items():
             if key in frame:
                 frame[key] = value
@@ -203,14 +245,34 @@ def _merge(layers: list[dict], stored: dict) -> tuple[Scene, dict]:
     if isinstance(params["seed"], str):
         stored = {**stored, "random_seed": params["seed"].strip().lower() == "random"}
         params["seed"] = parse_seed(params["seed"])
-    for key in ("K", "a", "F0", "omega0", "impulses"):
+    for key in FLOAT_PARAMS:
         params[key] = _float(key, params[key])
+    noise_layers = _noise_layers(tables, base, layers[-1], params["seed"]) if tables else ()
     size = parse_size(frame["size"]) if isinstance(frame["size"], str) else _pair("size", frame["size"])
     scene = Scene(params=GaborParams(**params), width=size[0], height=size[1],
                   center=parse_center(frame["center"]), zoom=_float("zoom", frame["zoom"]),
                   view=frame["view"], fmax=_float("fmax", frame["fmax"]),
-                  spectrum_window=frame["spectrum_window"], spectrum_scale=frame["spectrum_scale"])
+                  spectrum_window=frame["spectrum_window"], spectrum_scale=frame["spectrum_scale"],
+                  layers=noise_layers, tileable=frame["tileable"], colormap=frame["colormap"])
     return scene, stored
+
+
+def _noise_layers(tables: list[dict], base: dict, flags: dict, seed: int) -> tuple[Layer, ...]:
+    """The layers of a layered design: each table's keys over the top-level parameters
+    `base`, the explicit `flags` over both. A layer without a seed, and every layer when
+    --seed is given, gets ``(seed + index · LAYER_SEED_STEP) mod 2**32``: independent noises."""
+    out = []
+    for index, table in enumerate(tables):
+        values = {**base, **table, **{k: v for k, v in flags.items() if k in PARAM_FLAGS}}
+        if "seed" in flags or "seed" not in table:
+            values["seed"] = (seed + index * LAYER_SEED_STEP) % (SEED_MAX + 1)
+        weight = values.pop("weight", 1.0)
+        try:
+            floats = {key: _float(key, values[key]) for key in FLOAT_PARAMS}
+            out.append(Layer(GaborParams(**{**values, **floats}), weight=weight))
+        except ParamError as error:
+            raise ParamError(error.flag, f"{error.detail} (layer {index + 1})") from None
+    return tuple(out)
 
 
 def _float(flag: str, value) -> float:

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .params import CELL_PERIOD, GaborParams, Scene
+from .params import CELL_PERIOD, CellGrid, GaborParams, Scene
 
 LCG_MULTIPLIER = np.uint64(3039177861)
 UINT32_MASK = np.uint64(0xFFFFFFFF)
@@ -35,9 +35,23 @@ def morton(i: np.ndarray, j: np.ndarray) -> np.ndarray:
     return spread_bits(i) | (spread_bits(j) << np.uint32(1))
 
 
-def cell_seed(i: np.ndarray, j: np.ndarray, offset: int) -> np.ndarray:
-    """Seed of cell (i, j): morton + offset (mod 2**32), with 0 replaced by 1. uint32."""
-    s = (morton(i, j).astype(np.uint64) + np.uint64(offset)) & UINT32_MASK
+def periodic_index(i: np.ndarray, j: np.ndarray, period: tuple[int, int]) -> np.ndarray:
+    """Row-major index (j mod Py) · Px + (i mod Px) of cell (i, j), floor modulo (eq. 16)."""
+    px, py = period
+    i = np.asarray(i, dtype=np.int64) % px
+    j = np.asarray(j, dtype=np.int64) % py
+    return (j * px + i).astype(np.uint64)
+
+
+def cell_seed(i: np.ndarray, j: np.ndarray, offset: int,
+              period: tuple[int, int] | None = None) -> np.ndarray:
+    """Seed of cell (i, j): morton + offset (mod 2**32), with 0 replaced by 1. uint32.
+
+    With a `period` (tileable noise) the paper's eq. 16 replaces the Morton code: the
+    row-major cell index modulo the period (``periodic_index``).
+    """
+    code = morton(i, j).astype(np.uint64) if period is None else periodic_index(i, j, period)
+    s = (code + np.uint64(offset)) & UINT32_MASK
     return np.where(s == 0, np.uint64(1), s).astype(np.uint32)
 
 
@@ -81,46 +95,67 @@ def poisson(lcg: Lcg, mean: float) -> np.ndarray:
     return count
 
 
-def cell_impulses(params: GaborParams, i: np.ndarray, j: np.ndarray) -> dict:
+def cell_impulses(params: GaborParams, i: np.ndarray, j: np.ndarray,
+                  grid: CellGrid | None = None) -> dict:
     """The impulses of cells (i, j), shape (C,), as padded arrays of shape (C, n_max).
 
-    Draw order per impulse (SPEC §2 step 5): ξx, ξy, w = −1 + 2u, ωi = 2πu. Returns a dict
-    with ``x, y`` (position inside the cell, cell units, float64), ``w`` (weight), ``omega``
-    (orientation used: omega0 or ωi, radians) and ``valid`` (bool mask of real impulses).
+    Draw order per impulse (SPEC §2 step 5): ξx, ξy, w = −1 + 2u, ωi = 2πu, and in
+    band-limited mode a fifth, F = F0_min + (F0_max − F0_min) u, with the orientation
+    omega_min + (omega_max − omega_min) u from the fourth. Returns a dict with ``x, y``
+    (position inside the cell, cell units, float64), ``w`` (weight), ``omega`` (orientation
+    used, radians), ``F`` (frequency used, cycles/px) and ``valid`` (bool mask of real
+    impulses). `grid` (default: the params' own) sets the seeds and the mean count per cell.
     """
-    lcg = Lcg(cell_seed(i, j, params.seed))
-    count = poisson(lcg, params.impulses)
+    grid = grid or params.grid
+    lcg = Lcg(cell_seed(i, j, params.seed, grid.period))
+    count = poisson(lcg, grid.impulses)
     n_max = int(count.max(initial=0))
-    draws = np.zeros((4, len(count), n_max), dtype=np.float32)
+    draws = np.zeros((5 if params.band_limited else 4, len(count), n_max), dtype=np.float32)
     for k in range(n_max):
         active = k < count
-        for d in range(4):
+        for d in range(len(draws)):
             draws[d, :, k] = lcg.uniform(active)
-    xi, yi, uw, uo = draws.astype(np.float64)
-    omega = 2.0 * np.pi * uo if params.isotropic else np.full_like(uo, params.omega0)
+    xi, yi, uw, uo = draws[:4].astype(np.float64)
+    omega, F = _carriers(params, uo, draws[4].astype(np.float64) if params.band_limited else None)
     valid = np.arange(n_max) < count[:, None]
-    return {"x": xi, "y": yi, "w": -1.0 + 2.0 * uw, "omega": omega, "valid": valid}
+    return {"x": xi, "y": yi, "w": -1.0 + 2.0 * uw, "omega": omega, "F": F, "valid": valid}
 
 
-def kernel(params: GaborParams, x: np.ndarray, y: np.ndarray, omega) -> np.ndarray:
+def _carriers(params: GaborParams, uo: np.ndarray, uf: np.ndarray | None) -> tuple:
+    """Orientation and frequency of each impulse's kernel from its 4th (and 5th) draws."""
+    if params.band_limited:
+        omega = params.omega_min + (params.omega_max - params.omega_min) * uo
+        return omega, params.F0_min + (params.F0_max - params.F0_min) * uf
+    omega = 2.0 * np.pi * uo if params.isotropic else np.full_like(uo, params.omega0)
+    return omega, np.full_like(uo, params.F0)
+
+
+def kernel(params: GaborParams, x: np.ndarray, y: np.ndarray, omega,
+           frequency=None) -> np.ndarray:
     """Gabor kernel, report eq. 1: g = K exp(−π a² (x² + y²)) cos(2π F0 (x cos ω + y sin ω)).
 
-    x, y in px (any broadcastable shapes); omega in radians. Returns float64.
+    x, y in px (any broadcastable shapes); omega in radians; `frequency` replaces F0
+    (band-limited kernels each have their own). Returns float64.
     """
+    F = params.F0 if frequency is None else frequency
     envelope = params.K * np.exp(-np.pi * params.a**2 * (x * x + y * y))
-    carrier = np.cos(2.0 * np.pi * params.F0 * (x * np.cos(omega) + y * np.sin(omega)))
+    carrier = np.cos(2.0 * np.pi * F * (x * np.cos(omega) + y * np.sin(omega)))
     return envelope * carrier
 
 
-def noise(params: GaborParams, qx: np.ndarray, qy: np.ndarray, cell=(0, 0)) -> np.ndarray:
+def noise(params: GaborParams, qx: np.ndarray, qy: np.ndarray, cell=(0, 0),
+          grid: CellGrid | None = None) -> np.ndarray:
     """Gabor noise N at cell-local points (SPEC §2 steps 1–6).
 
     Parameters
     ----------
     qx, qy : ndarray of float64, same shape
-        Positions in cell units (px / r) relative to the integer cell `cell`.
+        Positions in cell units (px / cell size) relative to the integer cell `cell`.
     cell : (int, int)
-        The anchor cell; only its value modulo 2**16 matters.
+        The anchor cell; only its value modulo 2**16 (or the grid's period) matters.
+    grid : CellGrid, optional
+        The cells, their seeds and mean counts; default the params' own (SPEC §2), or a
+        tileable grid (GaborParams.periodic_grid).
 
     Returns
     -------
@@ -135,7 +170,8 @@ def noise(params: GaborParams, qx: np.ndarray, qy: np.ndarray, cell=(0, 0)) -> n
     owner = owner.ravel()
     around = np.array([(di, dj) for dj in (-1, 0, 1) for di in (-1, 0, 1)])
     needed = np.unique((cells[:, None, :] + around[None]).reshape(-1, 2), axis=0)
-    impulses = cell_impulses(params, needed[:, 0] + cell[0], needed[:, 1] + cell[1])
+    grid = grid or params.grid
+    impulses = cell_impulses(params, needed[:, 0] + cell[0], needed[:, 1] + cell[1], grid)
     index = {tuple(c): n for n, c in enumerate(needed)}
     out = np.zeros(qx.shape, dtype=np.float64)
     order = np.argsort(owner, kind="stable")
@@ -143,30 +179,36 @@ def noise(params: GaborParams, qx: np.ndarray, qy: np.ndarray, cell=(0, 0)) -> n
     for c, (ci, cj) in enumerate(cells):
         members = order[bounds[c]:bounds[c + 1]]
         rows = [index[(ci + di, cj + dj)] for di, dj in around]
-        out[members] = _sum_cells(params, qx[members], qy[members], needed[rows], impulses, rows)
+        out[members] = _sum_cells(params, qx[members], qy[members], needed[rows], impulses, rows,
+                                  grid.reach)
     return out.reshape(shape)
 
 
-def _sum_cells(params, qx, qy, cells, impulses, rows) -> np.ndarray:
+def _sum_cells(params, qx, qy, cells, impulses, rows, reach) -> np.ndarray:
     """Σ w g(d r; ω) over the impulses of `cells` (rows of `impulses`) at points (qx, qy)."""
     ix = (cells[:, 0:1] + impulses["x"][rows]).ravel()  # impulse positions, cell units
     iy = (cells[:, 1:2] + impulses["y"][rows]).ravel()
     keep = impulses["valid"][rows].ravel()
     ix, iy = ix[keep], iy[keep]
     w, omega = impulses["w"][rows].ravel()[keep], impulses["omega"][rows].ravel()[keep]
-    dx, dy = qx[:, None] - ix[None], qy[:, None] - iy[None]
+    F = impulses["F"][rows].ravel()[keep]
+    dx = (qx[:, None] - ix[None]) * reach[0]  # radius units
+    dy = (qy[:, None] - iy[None]) * reach[1]
     point, impulse = np.nonzero(dx * dx + dy * dy < 1.0)  # truncation test |d|² < 1
     r = params.radius
-    g = kernel(params, dx[point, impulse] * r, dy[point, impulse] * r, omega[impulse])
+    g = kernel(params, dx[point, impulse] * r, dy[point, impulse] * r, omega[impulse], F[impulse])
     return np.bincount(point, weights=w[impulse] * g, minlength=len(qx))
 
 
-def kernel_spectrum(params: GaborParams, fx: np.ndarray, fy: np.ndarray, omega) -> np.ndarray:
+def kernel_spectrum(params: GaborParams, fx: np.ndarray, fy: np.ndarray, omega,
+                    frequency=None) -> np.ndarray:
     """Kernel spectrum, report eq. 2: G(f) = K/(2a²) [exp(−π|f − F|²/a²) + exp(−π|f + F|²/a²)].
 
-    fx, fy in cycles/px (broadcastable); F = F0 (cos ω, sin ω). Returns float64 (G is real).
+    fx, fy in cycles/px (broadcastable); F = F0 (cos ω, sin ω), `frequency` replacing F0.
+    Returns float64 (G is real).
     """
-    Fx, Fy = params.F0 * np.cos(omega), params.F0 * np.sin(omega)
+    F0 = params.F0 if frequency is None else frequency
+    Fx, Fy = F0 * np.cos(omega), F0 * np.sin(omega)
     s = np.pi / params.a**2
     minus = np.exp(-s * ((fx - Fx) ** 2 + (fy - Fy) ** 2))
     plus = np.exp(-s * ((fx + Fx) ** 2 + (fy + Fy) ** 2))
@@ -174,24 +216,27 @@ def kernel_spectrum(params: GaborParams, fx: np.ndarray, fy: np.ndarray, omega) 
 
 
 def noise_spectrum(params: GaborParams, fx: np.ndarray, fy: np.ndarray, cell=(0, 0),
-                   window: int = 1) -> np.ndarray:
+                   window: int = 1, grid: CellGrid | None = None) -> np.ndarray:
     """Noise power spectrum by spectral Gabor sums (SPEC §3), float64, shape of fx·fy.
 
     P(f) = (1/A) Σᵢ wᵢ² |G(f; ωᵢ)|² over every impulse of the (2M+1)² cells around `cell`
-    (M = `window`), A = (2M+1)² r². Its expectation is λ E[w²] E_ω |G(f; ω)|², px².
+    (M = `window`), A = (2M+1)² · cell area. Its expectation is λ E[w²] E |G(f; ω, F)|², px².
     """
+    grid = grid or params.grid
     span = np.arange(-window, window + 1)
     dj, di = np.meshgrid(span, span, indexing="ij")
-    impulses = cell_impulses(params, di.ravel() + cell[0], dj.ravel() + cell[1])
+    impulses = cell_impulses(params, di.ravel() + cell[0], dj.ravel() + cell[1], grid)
     valid = impulses["valid"]
-    w, omega = impulses["w"][valid], impulses["omega"][valid]
+    w, omega, F = impulses["w"][valid], impulses["omega"][valid], impulses["F"][valid]
     fx, fy = np.broadcast_arrays(fx, fy)
     total = np.zeros(fx.shape)
-    orientations = [params.omega0] if not params.isotropic else omega
-    weights = [np.sum(w * w)] if not params.isotropic else w * w
-    for weight, om in zip(weights, orientations):  # anisotropic: one shared |G|²
-        total += weight * kernel_spectrum(params, fx, fy, om) ** 2
-    return total / ((2 * window + 1) * params.radius) ** 2
+    shared = params.mode == "anisotropic"
+    carriers = [(params.omega0, params.F0)] if shared else zip(omega, F)
+    weights = [np.sum(w * w)] if shared else w * w
+    for weight, (om, f0) in zip(weights, carriers):  # anisotropic: one shared |G|²
+        total += weight * kernel_spectrum(params, fx, fy, om, f0) ** 2
+    side = (2 * window + 1) * np.array(grid.size)
+    return total / (side[0] * side[1])
 
 
 def render(scene: Scene, rows: tuple[int, int] | None = None) -> np.ndarray:
@@ -204,20 +249,22 @@ def render(scene: Scene, rows: tuple[int, int] | None = None) -> np.ndarray:
     if scene.view in ("kernel-spectrum", "noise-spectrum"):
         fx, fy = scene.frequencies()
         fx, fy = np.meshgrid(fx, fy[band])
+        F0, omega0 = scene.params.carrier
         if scene.view == "kernel-spectrum":
-            spectrum = kernel_spectrum(scene.params, fx, fy, scene.params.omega0)
+            spectrum = kernel_spectrum(scene.params, fx, fy, omega0, F0)
         else:
             spectrum = noise_spectrum(scene.params, fx, fy, scene.anchor().cell,
-                                      scene.spectrum_window)
+                                      scene.spectrum_window, scene.grid())
         return spectrum.astype(np.float32)
     px, py = scene.pixel_offsets()
     py = py[band]
     if scene.view == "kernel":
         x, y = np.meshgrid(px / scene.zoom, py / scene.zoom)
-        return kernel(scene.params, x, y, scene.params.omega0).astype(np.float32)
+        F0, omega0 = scene.params.carrier
+        return kernel(scene.params, x, y, omega0, F0).astype(np.float32)
     if scene.view != "noise":
         raise NotImplementedError(f"view {scene.view!r} is not yet supported")
     anchor = scene.anchor()
-    qx, qy = np.meshgrid(anchor.frac[0] + px * anchor.cells_per_pixel,
-                         anchor.frac[1] + py * anchor.cells_per_pixel)
-    return noise(scene.params, qx, qy, anchor.cell).astype(np.float32)
+    step_x, step_y = anchor.steps
+    qx, qy = np.meshgrid(anchor.frac[0] + px * step_x, anchor.frac[1] + py * step_y)
+    return noise(scene.params, qx, qy, anchor.cell, scene.grid()).astype(np.float32)

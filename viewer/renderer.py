@@ -20,7 +20,7 @@ from .params import Scene
 from .shaders import program, shader_dir
 
 VIEW_CODES = {"noise": 0, "kernel": 1, "kernel-spectrum": 2, "noise-spectrum": 3}
-MODE_CODES = {"anisotropic": 0, "isotropic": 1}
+MODE_CODES = {"anisotropic": 0, "isotropic": 1, "band-limited": 2}
 DEFAULT_TILE = 1024
 # Kernel candidates (impulses tested) per draw call: about half a second of llvmpipe on 2 cores.
 DRAW_BUDGET = 250e6
@@ -31,7 +31,8 @@ class GLRenderer:
 
     One program is compiled per noise mode, with the mode as the snippet's GABOR_MODE option:
     SIMD renderers (llvmpipe) execute both sides of a run-time select, so a compiled-in
-    anisotropic mode saves a sin and a cos per impulse. `fragment` and `defines` select another
+    anisotropic mode saves a sin and a cos per impulse. Tileable scenes get programs of their
+    own (GABOR_PERIODIC 1), so that the others pay nothing for the periodic grid. `fragment` and `defines` select another
     fragment program with the same uniforms (the benchmark's ideal shader and kernel counter).
     """
 
@@ -41,19 +42,21 @@ class GLRenderer:
         self.owns_context = ctx is None
         self.fragment = fragment or shader_dir() / "render.frag"
         self.defines = dict(defines or {})
-        self.programs: dict[str, tuple] = {}
+        self.programs: dict[tuple, tuple] = {}
         self._compiled("anisotropic")  # compile errors surface here
         with self.ctx:
             self.info = describe(self.ctx)
 
-    def _compiled(self, mode: str) -> tuple:
-        """The (program, vertex array) of a noise mode, compiled on first use."""
-        if mode not in self.programs:
-            defines = {"GABOR_MODE": f"GABOR_{mode.upper()}", **self.defines}
+    def _compiled(self, mode: str, periodic: bool = False) -> tuple:
+        """The (program, vertex array) of a noise mode and grid, compiled on first use."""
+        key = (mode, periodic)
+        if key not in self.programs:
+            defines = {"GABOR_MODE": f"GABOR_{mode.upper().replace('-', '_')}",
+                       "GABOR_PERIODIC": int(periodic), **self.defines}
             with self.ctx:  # another context (OSMesa, a window) may be current
                 prog = program(self.ctx, shader_dir() / "fullscreen.vert", self.fragment, defines)
-                self.programs[mode] = (prog, self.ctx.vertex_array(prog, []))
-        return self.programs[mode]
+                self.programs[key] = (prog, self.ctx.vertex_array(prog, []))
+        return self.programs[key]
 
     def render(self, scene: Scene, tile: int = DEFAULT_TILE, progress=None,
                channel: int = 0) -> np.ndarray:
@@ -71,7 +74,7 @@ class GLRenderer:
         """Yield ``(top, rows)`` per row of tiles, top to bottom; rows: float32 (h, W)."""
         if scene.view not in VIEW_CODES:
             raise NotImplementedError(f"view {scene.view!r} has no GL program")
-        compiled = self._compiled(scene.params.mode)
+        compiled = self._compiled(scene.params.mode, scene.tileable)
         width, height = scene.size
         tile_w, tile_h = min(tile, width), min(tile, height)
         strip = _strip_height(scene, tile_w)
@@ -124,7 +127,7 @@ class GLRenderer:
 def _strip_height(scene: Scene, width: int) -> int:
     """Rows per draw call so that one draw tests about DRAW_BUDGET impulses."""
     cells = {"noise": 9, "noise-spectrum": (2 * scene.spectrum_window + 1) ** 2}
-    per_pixel = cells[scene.view] * (scene.params.impulses + 1) if scene.view in cells else 1
+    per_pixel = cells[scene.view] * (scene.grid().impulses + 1) if scene.view in cells else 1
     return max(1, math.floor(DRAW_BUDGET / (per_pixel * width)))
 
 
@@ -137,14 +140,18 @@ def _set_tile(prog, scene: Scene, left: int, top: int, h: int):
 
 
 def _set_uniforms(prog, scene: Scene):
-    p, anchor = scene.params, scene.anchor()
+    p, anchor, grid = scene.params, scene.anchor(), scene.grid()
+    F0, omega0 = p.carrier  # band-limited: the kernel views show the ranges' middle
     values = {
-        "u_K": p.K, "u_a": p.a, "u_F0": p.F0, "u_omega0": p.omega0,
+        "u_K": p.K, "u_a": p.a, "u_F0": F0, "u_omega0": omega0,
         "u_impulses": p.impulses, "u_mode": MODE_CODES[p.mode], "u_offset": p.seed,
         "u_view": VIEW_CODES[scene.view], "u_cell": anchor.cell, "u_frac": anchor.frac,
         "u_cellsPerPixel": anchor.cells_per_pixel, "u_pxPerPixel": 1.0 / scene.zoom,
         "u_window": scene.spectrum_window,
         "u_freqPerPixel": (2 * scene.fmax / scene.width, 2 * scene.fmax / scene.height),
+        "u_F0min": p.F0_min, "u_F0max": p.F0_max, "u_omegaMin": p.omega_min,
+        "u_omegaMax": p.omega_max, "u_period": grid.period or (0, 0), "u_cellSize": grid.size,
+        "u_cellStep": anchor.steps,
     }
     for name, value in values.items():
         _set(prog, name, value)

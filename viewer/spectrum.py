@@ -1,5 +1,7 @@
 """Spectral analysis (SPEC §3): the periodogram, radial and angular profiles, and the
-closed-form power spectra of anisotropic and isotropic Gabor noise. numpy only, no OpenGL.
+expected power spectra of Gabor noise: closed forms for anisotropic and isotropic noise, a
+numerical average over the frequency and orientation ranges for band-limited noise, and
+Σ weight² Sᵢ for layered designs. numpy only, no OpenGL.
 
 All spectra live on the SPEC §1 grid (``Scene.frequencies``): row 0 = highest fy (y up),
 DC at column W//2, row H − 1 − H//2; frequencies in cycles per noise px.
@@ -9,10 +11,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from .params import GaborParams, Scene
+from .params import GaborParams, Scene, mean_carrier_energy
 from .reference import kernel, kernel_spectrum
 
 WEIGHT_ENERGY = 1.0 / 3.0  # E[w²] for weights uniform on [−1, 1]
+BAND_SPACING = 1.0 / 8.0  # band-limited averages: carrier samples a/8 cycles/px apart at most
+BAND_SAMPLES_MAX = 512  # … and at most this many per range
 
 
 def periodogram(image: np.ndarray) -> np.ndarray:
@@ -34,6 +38,8 @@ def expected_spectrum(params: GaborParams, fx: np.ndarray, fy: np.ndarray) -> np
     evaluated in log space (the Bessel factor overflows float64 for large F0 ρ / a²).
     """
     scale = params.density * WEIGHT_ENERGY
+    if params.band_limited:
+        return scale * band_kernel_power(params, fx, fy)
     if not params.isotropic:
         return scale * kernel_spectrum(params, fx, fy, params.omega0) ** 2
     rho2 = np.asarray(fx, np.float64) ** 2 + np.asarray(fy, np.float64) ** 2
@@ -41,6 +47,49 @@ def expected_spectrum(params: GaborParams, fx: np.ndarray, fy: np.ndarray) -> np
     log_s = (np.log(scale * params.K**2 / (2.0 * a2 * a2)) - 2.0 * np.pi * (rho2 + params.F0**2) / a2
              + np.logaddexp(0.0, log_i0(4.0 * np.pi * params.F0 * np.sqrt(rho2) / a2)))
     return np.exp(log_s)
+
+
+def band_samples(params: GaborParams, spacing: float = BAND_SPACING) -> tuple:
+    """Midpoint samples of the band-limited carrier: F uniform on [F0_min, F0_max], ω on
+    [omega_min, omega_max], at most `spacing`·a cycles/px apart (in F, and along the arc at
+    F0_max), at most BAND_SAMPLES_MAX per range.
+
+    Returns ``(F, omega)``, flat float64 arrays of equal length; each sample has weight 1/n.
+    """
+    step = spacing * params.a
+    spans = (params.F0_max - params.F0_min,
+             (params.omega_max - params.omega_min) * params.F0_max)
+    counts = [min(BAND_SAMPLES_MAX, max(1, int(np.ceil(span / step)))) for span in spans]
+    F = params.F0_min + (params.F0_max - params.F0_min) * (np.arange(counts[0]) + 0.5) / counts[0]
+    omega = params.omega_min + (params.omega_max - params.omega_min) \
+        * (np.arange(counts[1]) + 0.5) / counts[1]
+    F, omega = np.meshgrid(F, omega)
+    return F.ravel(), omega.ravel()
+
+
+def band_kernel_power(params: GaborParams, fx: np.ndarray, fy: np.ndarray) -> np.ndarray:
+    """E |G(f; F, ω)|² over the band-limited carrier, px⁴, shape of the broadcast fx, fy.
+
+    |G|² = K²/(4a⁴) [e(f − F) + e(f + F) + 2 exp(−2π(|f|² + F²)/a²)], e(v) = exp(−2π|v|²/a²):
+    the cross term does not depend on ω, and its mean over F is closed (mean_carrier_energy).
+    The two Gaussians are averaged over ``band_samples``; each is separable in fx and fy, so
+    the average over n samples on a grid of X × Y distinct frequencies is two (n × X), (n × Y)
+    tables and one matrix product.
+    """
+    fx, fy = np.broadcast_arrays(np.asarray(fx, np.float64), np.asarray(fy, np.float64))
+    ux, ix = np.unique(fx, return_inverse=True)
+    uy, iy = np.unique(fy, return_inverse=True)
+    F, omega = band_samples(params)
+    c = 2.0 * np.pi / params.a**2
+    table = np.zeros((len(uy), len(ux)))
+    for sign in (1.0, -1.0):
+        ex = np.exp(-c * (ux[None] - sign * F[:, None] * np.cos(omega)[:, None]) ** 2)
+        ey = np.exp(-c * (uy[None] - sign * F[:, None] * np.sin(omega)[:, None]) ** 2)
+        table += ey.T @ ex / len(F)
+    shifted = table[iy.reshape(fx.shape), ix.reshape(fx.shape)]
+    cross = 2.0 * np.exp(-c * (fx * fx + fy * fy)) \
+        * mean_carrier_energy(params.F0_min, params.F0_max, params.a)
+    return params.K**2 / (4.0 * params.a**4) * (shifted + cross)
 
 
 def log_i0(z: np.ndarray) -> np.ndarray:
@@ -58,9 +107,9 @@ def log_i0(z: np.ndarray) -> np.ndarray:
 
 
 def expected_on_grid(scene: Scene) -> np.ndarray:
-    """The closed-form spectrum on the scene's spectrum grid, H×W, px²."""
+    """The expected spectrum on the scene's spectrum grid, H×W, px²; Σ weight² Sᵢ for layers."""
     fx, fy = np.meshgrid(*scene.frequencies())
-    return expected_spectrum(scene.params, fx, fy)
+    return sum(w * w * expected_spectrum(p, fx, fy) for w, p in scene.noises)
 
 
 def expected_periodogram(scene: Scene, orientations: int = 64) -> np.ndarray:
@@ -71,26 +120,44 @@ def expected_periodogram(scene: Scene, orientations: int = 64) -> np.ndarray:
     radius r (their spectrum is G convolved with a disk's), and the finite window multiplies
     the autocovariance C(τ) by the triangle (1 − |τx|/W)(1 − |τy|/H). Both are computed
     here: |DFT of the sampled, truncated kernel|² (averaged over `orientations` angles for
-    isotropic noise) gives λ E[w²] |G_t|²; its inverse DFT is C(τ), which is tapered and
-    transformed back. At 10 % of the peak the truncation and the window each add ~10–30 %.
+    isotropic noise, over ``band_samples`` for band-limited noise) gives λ E[w²] |G_t|²; its
+    inverse DFT is C(τ), which is tapered and transformed back. At 10 % of the peak the
+    truncation and the window each add ~10–30 %. Tileable noise is periodic over the window:
+    its periodogram sees the wrapped C(τ) untapered, so there is no window effect. Layered
+    scenes sum weight² times their layers' expectations.
     """
-    p, width, height = scene.params, scene.width, scene.height
+    return sum(w * w * _expected_periodogram(scene, p, orientations) for w, p in scene.noises)
+
+
+def _expected_periodogram(scene: Scene, p: GaborParams, orientations: int) -> np.ndarray:
+    width, height = scene.width, scene.height
     step = 1.0 / (2.0 * scene.fmax)
     x = (np.arange(width) - width // 2) * step
     y = (np.arange(height) - height // 2) * step
     X, Y = np.meshgrid(x, y)
     inside = X * X + Y * Y < p.radius**2
-    angles = (2 * np.pi * (np.arange(orientations) + 0.5) / orientations if p.isotropic
-              else [p.omega0])
+    frequencies, angles = _carrier_samples(p, orientations)
     power = np.zeros((height, width))
-    for omega in angles:
-        sampled = np.where(inside, kernel(p, X, Y, omega), 0.0)
+    for F, omega in zip(frequencies, angles):
+        sampled = np.where(inside, kernel(p, X, Y, omega, F), 0.0)
         power += np.abs(np.fft.fft2(np.fft.ifftshift(sampled))) ** 2
     power *= p.density * WEIGHT_ENERGY * step**2 / len(angles)  # λ E[w²] |G_t|² / Δ²
+    if scene.tileable:
+        return np.fft.fftshift(power)[::-1]
     autocovariance = np.fft.ifft2(power).real
     lag_x, lag_y = np.fft.fftfreq(width) * width, np.fft.fftfreq(height) * height
     triangle = np.outer(1 - np.abs(lag_y) / height, 1 - np.abs(lag_x) / width)
     return np.fft.fftshift(np.fft.fft2(autocovariance * triangle).real)[::-1]
+
+
+def _carrier_samples(p: GaborParams, orientations: int) -> tuple:
+    """(F, ω) samples the expected periodogram averages over, equal weights."""
+    if p.band_limited:
+        return band_samples(p)
+    if p.isotropic:
+        angles = 2 * np.pi * (np.arange(orientations) + 0.5) / orientations
+        return np.full(orientations, p.F0), angles
+    return np.array([p.F0]), np.array([p.omega0])
 
 
 def polar_grid(scene: Scene) -> tuple[np.ndarray, np.ndarray]:
