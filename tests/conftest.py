@@ -65,3 +65,22 @@ def run_probe(gl, tmp_path, source: str, size: tuple[int, int], **uniforms):
         texture.release()
         prog.release()
     return np.frombuffer(data, np.float32).reshape(size[1], size[0], 4)
+
+
+def level_ratios(measured, levels, closed=None) -> tuple[float, list[float]]:
+    """Spectrum checks: Σ measured / Σ closed over the region above 10 % of the peak of
+    `closed` (default `levels`), and Σ measured / Σ levels in four groups of that region of
+    equal bin count, ordered by `closed` from the lowest (the region's edges) up.
+
+    A single periodogram bin has a standard deviation equal to its mean, so pooled estimates
+    are compared over regions, never bin by bin.
+    """
+    import numpy as np
+
+    closed = levels if closed is None else closed
+    region = closed > 0.1 * closed.max()
+    groups = np.digitize(closed, np.quantile(closed[region], [0.25, 0.5, 0.75]))
+    parts = [region & (groups == group) for group in range(4)]
+    assert min(part.sum() for part in parts) >= 80
+    total = measured[region].sum() / closed[region].sum()
+    return total, [measured[part].sum() / levels[part].sum() for part in parts]

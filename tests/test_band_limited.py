@@ -10,7 +10,7 @@ import math
 import numpy as np
 import pytest
 
-from conftest import run_gabor, run_probe
+from conftest import level_ratios, run_gabor, run_probe
 from test_cli import assert_one_error_line
 from test_stream import python_poisson, python_uniforms
 from viewer import reference, spectrum
@@ -129,14 +129,9 @@ def test_levels_match_the_numerical_spectrum(view):
     scene = Scene(params=BAND, width=256, height=256, view=view)
     measured = pooled(scene)
     closed = spectrum.expected_on_grid(scene)
-    region = closed > 0.1 * closed.max()
-    assert 0.9 <= measured[region].sum() / closed[region].sum() <= 1.1
     levels = spectrum.expected_periodogram(scene) if view == "periodogram" else closed
-    groups = np.digitize(closed, np.quantile(closed[region], [0.25, 0.5, 0.75]))
-    for group in range(4):
-        inside = region & (groups == group)
-        assert inside.sum() >= 80
-        assert 0.9 <= measured[inside].sum() / levels[inside].sum() <= 1.1
+    total, groups = level_ratios(measured, levels, closed)
+    assert 0.9 <= total <= 1.1 and all(0.9 <= ratio <= 1.1 for ratio in groups)
 
 
 # ---- GLSL = numpy ----

@@ -13,7 +13,7 @@ import math
 import numpy as np
 import pytest
 
-from conftest import run_gabor, run_probe
+from conftest import level_ratios, run_gabor, run_probe
 from test_cli import assert_one_error_line
 from viewer import reference, spectrum
 from viewer.params import GaborParams, Scene
@@ -163,12 +163,8 @@ def test_periodogram_is_the_noise_spectrum_without_leakage(gl):
     expected_periodogram of a tileable scene leaves out the triangle taper."""
     scene = dataclasses.replace(tileable(ISO, width=256, height=256), view="periodogram")
     measured = np.mean([spectrum.periodogram(image) for image in pooled_images(gl, ISO)], axis=0)
-    expected = spectrum.expected_periodogram(scene)
-    region = expected > 0.1 * expected.max()
-    groups = np.digitize(expected, np.quantile(expected[region], [0.25, 0.5, 0.75]))
-    for group in range(4):
-        inside = region & (groups == group)
-        assert 0.9 <= measured[inside].sum() / expected[inside].sum() <= 1.1
+    total, groups = level_ratios(measured, spectrum.expected_periodogram(scene))
+    assert 0.9 <= total <= 1.1 and all(0.9 <= ratio <= 1.1 for ratio in groups)
 
 
 # ---- GLSL = numpy ----

@@ -6,14 +6,15 @@ import dataclasses
 
 import numpy as np
 
-from . import reference
+from . import colormap, layers, reference
 from .display import display_value, is_pointwise
 from .image_io import Output, write, write_bands
-from .params import PANEL_LAYOUT, GaborParams, Scene
+from .params import PANEL_LAYOUT, GaborParams, Layer, ParamError, Scene
 from .spectrum import periodogram
 
 BACKENDS = ("gl", "numpy")
 _renderers: dict = {}
+_colormaps: dict = {}
 
 
 def gl_renderer(gl: str = "auto"):
@@ -24,13 +25,22 @@ def gl_renderer(gl: str = "auto"):
     return _renderers[gl]
 
 
+def gl_colormap(gl: str = "auto"):
+    """The cached colour-map pass, in the context of the GL backend's renderer."""
+    if gl not in _colormaps:
+        from .colorpass import GLColormap
+        _colormaps[gl] = GLColormap(gl_renderer(gl).ctx)
+    return _colormaps[gl]
+
+
 def render_scene(scene: Scene, backend: str = "gl", gl: str = "auto", tile: int | None = None,
                  progress=None) -> np.ndarray:
     """Raw values of `scene`: float32, shape (H, W) — (2H, 2W) for ``panels`` — row 0 = top.
 
     ``periodogram`` renders the noise at zoom 2·fmax, so that its FFT bins are exactly the
     spectrum grid of SPEC §1, and returns |DFT(N − mean)|²/(W·H). ``panels`` is the report's
-    figure: kernel | noise over kernel spectrum | noise spectrum, each panel W×H.
+    figure: kernel | noise over kernel spectrum | noise spectrum, each panel W×H. A layered
+    scene sums its layers' views (viewer.layers).
     """
     if scene.view == "periodogram":
         spatial = dataclasses.replace(scene, view="noise", zoom=2.0 * scene.fmax)
@@ -39,6 +49,9 @@ def render_scene(scene: Scene, backend: str = "gl", gl: str = "auto", tile: int 
         return np.vstack([np.hstack([render_scene(dataclasses.replace(scene, view=view),
                                                   backend, gl, tile) for view in row])
                           for row in PANEL_LAYOUT])
+    if scene.layers:
+        return layers.combine(scene, lambda part, report: render_scene(part, backend, gl, tile,
+                                                                       report), progress)
     if backend == "numpy":
         return reference.render(scene)
     if backend != "gl":
@@ -60,6 +73,10 @@ def render_bands(scene: Scene, backend: str = "gl", gl: str = "auto", tile: int 
     """
     if scene.view not in STREAMED_VIEWS:
         raise ValueError(f"view {scene.view!r} needs the whole image; use render_scene")
+    if scene.layers:
+        return layers.combine_bands(scene, lambda part, report: render_bands(part, backend, gl,
+                                                                             tile, report),
+                                    progress)
     if backend == "gl":  # the context is made here, before anything is written
         return gl_renderer(gl).bands(scene, **({"tile": tile} if tile else {}), progress=progress)
     if backend != "numpy":
@@ -75,13 +92,14 @@ def _numpy_bands(scene: Scene, progress):
             progress((top + count) / scene.height)
 
 
-def render(params: GaborParams, size=512, center=(0.0, 0.0), zoom: float = 1.0,
-           view: str = "noise", backend: str = "gl") -> np.ndarray:
+def render(params: GaborParams | list[Layer], size=512, center=(0.0, 0.0), zoom: float = 1.0,
+           view: str = "noise", backend: str = "gl", tileable: bool = False) -> np.ndarray:
     """Render one view of SPEC §4.
 
     Parameters
     ----------
-    params : GaborParams
+    params : GaborParams, or a list of Layer
+        One noise, or the layers of a layered design (their weighted sum).
     size : int or (int, int)
         N for N×N, or (W, H), pixels.
     center : (float, float)
@@ -93,6 +111,8 @@ def render(params: GaborParams, size=512, center=(0.0, 0.0), zoom: float = 1.0,
         ``periodogram``, ``panels`` (2H×2W).
     backend : str
         ``gl`` (OpenGL, headless) or ``numpy`` (float64 reference, no OpenGL).
+    tileable : bool
+        Periodic over the output (W × H output pixels): the image tiles without a seam.
 
     Returns
     -------
@@ -100,9 +120,27 @@ def render(params: GaborParams, size=512, center=(0.0, 0.0), zoom: float = 1.0,
     spectral-sum estimate P(f) in px², or the periodogram).
     """
     width, height = (size, size) if np.isscalar(size) else size
-    scene = Scene(params=params, width=width, height=height, center=tuple(center), zoom=zoom,
-                  view=view)
+    noise = {"params": params} if isinstance(params, GaborParams) else {"layers": tuple(params)}
+    scene = Scene(**noise, width=width, height=height, center=tuple(center), zoom=zoom,
+                  view=view, tileable=tileable)
     return render_scene(scene, backend)
+
+
+def picture(raw: np.ndarray, scene: Scene, backend: str = "gl", gl: str = "auto") -> np.ndarray:
+    """What a file shows of raw values: display values (float32, H×W), or with a colour map
+    other than grey their colours (H×W×3), looked up after the display mapping by the GL
+    pass (shaders/colormap.frag) or, for the numpy backend, its twin colormap.apply."""
+    shown = display_value(raw, scene)
+    if colormap.is_grey(scene.colormap):
+        return shown
+    if backend == "gl":
+        return gl_colormap(gl).apply(shown, scene.colormap)
+    return colormap.apply(shown, scene.colormap)
+
+
+def _check_colours(scene: Scene, output: Output):
+    if output.raw and not colormap.is_grey(scene.colormap):
+        raise ParamError("colormap", "raw values have no colours: drop --raw, or use grey")
 
 
 def save(path, array: np.ndarray, params: GaborParams | Scene, raw: bool = False,
@@ -110,12 +148,14 @@ def save(path, array: np.ndarray, params: GaborParams | Scene, raw: bool = False
     """Write a rendered array (raw values, H×W) to PNG/EXR/TIFF with its metadata.
 
     `params` is the scene it was rendered from, or bare GaborParams for a default-frame
-    noise view of the array's size. Display values are written unless `raw`.
+    noise view of the array's size. Display values are written unless `raw`; a scene's
+    colour map makes them RGB (looked up on the host, colormap.apply).
     """
     scene = params if isinstance(params, Scene) else Scene(
         params=params, width=array.shape[1], height=array.shape[0])
     output = Output(path, raw=raw, bit_depth=bit_depth)
-    write(output, array if raw else display_value(array, scene), scene)
+    _check_colours(scene, output)
+    write(output, array if raw else picture(array, scene, "numpy"), scene)
 
 
 def export(scene: Scene, output: Output, backend: str = "gl", gl: str = "auto",
@@ -126,12 +166,15 @@ def export(scene: Scene, output: Output, backend: str = "gl", gl: str = "auto",
     mapping) are streamed, so exports of any size need memory for one band only.
     """
     output.check_writable()
+    _check_colours(scene, output)
     if scene.view in STREAMED_VIEWS and (output.raw or is_pointwise(scene)):
         bands = render_bands(scene, backend, gl, tile, progress)
+        shape = (scene.height, scene.width)
         if not output.raw:
-            bands = ((top, display_value(rows, scene)) for top, rows in bands)
-        write_bands(output, scene, (scene.height, scene.width), bands)
+            bands = ((top, picture(rows, scene, backend, gl)) for top, rows in bands)
+            shape += () if colormap.is_grey(scene.colormap) else (3,)
+        write_bands(output, scene, shape, bands)
         return scene.height, scene.width
     values = render_scene(scene, backend, gl, tile, progress)
-    write(output, values if output.raw else display_value(values, scene), scene)
+    write(output, values if output.raw else picture(values, scene, backend, gl), scene)
     return values.shape

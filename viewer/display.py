@@ -14,7 +14,8 @@ LOG_DECADES = 3.0  # the log scale shows three decades of magnitude (60 dB)
 def display_value(raw: np.ndarray, scene: Scene) -> np.ndarray:
     """Grey level of each raw value, float32 in [0, 1], same shape as `raw`.
 
-    noise: v = clamp(0.5 + 0.5 · N / (3σ), 0, 1); kernel: v = clamp(0.5 + 0.5 · g / K, 0, 1);
+    noise: v = clamp(0.5 + 0.5 · N / (3σ), 0, 1); kernel: v = clamp(0.5 + 0.5 · g / K, 0, 1)
+    (a layered scene: σ of the sum and Σ weight · K, Scene.sigma and Scene.kernel_peak);
     spectra: magnitude (|G|, or the square root of a power spectrum) over the panel maximum,
     linear, or on a log scale 1 + log10(m / max) / 3 (three decades); panels: each panel its own.
     """
@@ -22,9 +23,9 @@ def display_value(raw: np.ndarray, scene: Scene) -> np.ndarray:
         return _panels(raw, scene)
     values = raw.astype(np.float64)
     if scene.view == "noise":
-        return _clamp(0.5 + 0.5 * values / (3.0 * scene.params.sigma))
+        return _clamp(0.5 + 0.5 * values / (3.0 * scene.sigma))  # layers: the summed σ
     if scene.view == "kernel":
-        return _clamp(0.5 + 0.5 * values / scene.params.K)
+        return _clamp(0.5 + 0.5 * values / scene.kernel_peak)
     magnitude = np.abs(values) if scene.view == "kernel-spectrum" else np.sqrt(np.abs(values))
     peak = magnitude.max(initial=0.0)
     if peak <= 0.0:

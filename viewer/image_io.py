@@ -1,4 +1,4 @@
-"""Image files through OpenImageIO: PNG (8/16-bit grey), EXR and TIFF (float32).
+"""Image files through OpenImageIO: PNG (8/16-bit grey or RGB), EXR and TIFF (float32).
 
 Every file carries its scene as the JSON string attribute ``gabor:params`` so that
 ``read_scene`` reproduces it. Writes are atomic: a temporary file in the target folder is
@@ -68,19 +68,21 @@ def metadata(scene: Scene, output: Output) -> str:
 
 
 def write(output: Output, pixels: np.ndarray, scene: Scene):
-    """Write `pixels` (float32, H×W, row 0 = top; display values unless raw) atomically."""
+    """Write `pixels` (float32, H×W or H×W×3 RGB, row 0 = top; display values unless raw)
+    atomically."""
     write_bands(output, scene, pixels.shape, [(0, pixels)])
 
 
-def write_bands(output: Output, scene: Scene, shape: tuple[int, int], bands):
+def write_bands(output: Output, scene: Scene, shape: tuple, bands):
     """Write an image band by band, atomically: memory for one band, whatever the size.
 
-    `shape` is the whole image's (H, W); `bands` yields ``(top, rows)`` in order from the
-    top, rows float32 of shape (h, W) (display values unless raw).
+    `shape` is the whole image's (H, W), or (H, W, 3) for RGB; `bands` yields ``(top, rows)``
+    in order from the top, rows float32 of shape (h, W) or (h, W, 3) (display values unless
+    raw).
     """
     output.check_writable()
-    height, width = shape
-    spec = _spec(output, scene, width, height)
+    height, width = shape[:2]
+    spec = _spec(output, scene, width, height, shape[2] if len(shape) == 3 else 1)
     fd, temporary = tempfile.mkstemp(prefix=f".{output.path.name}.",
                                      suffix=f".tmp{output.path.suffix}", dir=output.path.parent)
     os.close(fd)
@@ -93,9 +95,9 @@ def write_bands(output: Output, scene: Scene, shape: tuple[int, int], bands):
         raise
 
 
-def _spec(output: Output, scene: Scene, width: int, height: int):
+def _spec(output: Output, scene: Scene, width: int, height: int, channels: int = 1):
     pixel_type = "float" if output.is_float else BIT_DEPTHS[output.bit_depth]
-    spec = oiio.ImageSpec(width, height, 1, pixel_type)
+    spec = oiio.ImageSpec(width, height, channels, pixel_type)
     record = metadata(scene, output)
     spec.attribute(METADATA_KEY, record)
     if output.path.suffix.lower() in (".tif", ".tiff"):
@@ -117,7 +119,8 @@ def _write_oiio(path: Path, spec, bands):
         raise OSError(f"cannot write {path.name}: {oiio.geterror()}")
     try:
         for top, rows in bands:  # OpenImageIO wants H×W×C: a 2-D array is written as garbage
-            pixels = np.ascontiguousarray(rows, dtype=np.float32)[:, :, None]
+            pixels = np.ascontiguousarray(rows, dtype=np.float32)
+            pixels = pixels[:, :, None] if pixels.ndim == 2 else pixels
             if not image.write_scanlines(top, top + len(rows), 0, pixels):
                 raise OSError(f"cannot write {path.name}: {image.geterror()}")
     finally:

@@ -1,0 +1,73 @@
+"""The colour-map pass on the GPU: display values in, RGB out (shaders/colormap.frag).
+
+The display mapping happens first (viewer/display.py, on the host: spectra need their
+maximum); this pass then looks every pixel up in the colour map's stops, the shader twin of
+``colormap.apply``. Images are processed in blocks of at most BLOCK × BLOCK pixels, so any
+width fits the renderer's texture limits.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import colormap as colormaps
+from .params import GRADIENT_STOPS_MAX
+from .shaders import program, shader_dir
+
+BLOCK = 2048
+
+
+class GLColormap:
+    """The colour-map program in a GL context (e.g. a GLRenderer's), reusable."""
+
+    def __init__(self, ctx):
+        self.ctx = ctx
+        with self.ctx:
+            self.program = program(ctx, shader_dir() / "fullscreen.vert",
+                                   shader_dir() / "colormap.frag")
+            self.vao = ctx.vertex_array(self.program, [])
+
+    def apply(self, values: np.ndarray, colormap) -> np.ndarray:
+        """RGB of display values (H×W) through `colormap`: float32, H×W×3."""
+        values = np.ascontiguousarray(values, dtype=np.float32)
+        out = np.empty(values.shape + (3,), dtype=np.float32)
+        with self.ctx:
+            self._set_stops(colormap)
+            for top in range(0, values.shape[0], BLOCK):
+                for left in range(0, values.shape[1], BLOCK):
+                    block = values[top:top + BLOCK, left:left + BLOCK]
+                    out[top:top + block.shape[0], left:left + block.shape[1]] = self._draw(block)
+        return out
+
+    def _set_stops(self, colormap):
+        stop_values, colors = colormaps.stops(colormap)
+        padded_values = np.zeros(GRADIENT_STOPS_MAX, dtype=np.float32)
+        padded_colors = np.zeros((GRADIENT_STOPS_MAX, 3), dtype=np.float32)
+        padded_values[:len(stop_values)], padded_colors[:len(colors)] = stop_values, colors
+        self.program["u_stopValues"].write(padded_values.tobytes())
+        self.program["u_stopColors"].write(padded_colors.tobytes())
+        self.program["u_stopCount"] = len(stop_values)
+        self.program["u_values"] = 0
+
+    def _draw(self, block: np.ndarray) -> np.ndarray:
+        """One block: rows stay in order (texel row y is framebuffer row y)."""
+        height, width = block.shape
+        texture = self.ctx.texture((width, height), 1, block.tobytes(), dtype="f4")
+        target = self.ctx.texture((width, height), 4, dtype="f4")
+        fbo = self.ctx.framebuffer(color_attachments=[target])
+        try:
+            texture.use(0)
+            fbo.use()
+            fbo.viewport = (0, 0, width, height)
+            self.vao.render(vertices=3)
+            data = fbo.read((0, 0, width, height), components=4, dtype="f4")
+        finally:
+            fbo.release()
+            target.release()
+            texture.release()
+        return np.frombuffer(data, dtype=np.float32).reshape(height, width, 4)[:, :, :3]
+
+    def release(self):
+        with self.ctx:
+            self.vao.release()
+            self.program.release()
