@@ -18,3 +18,21 @@ test: $(BIN)/gabor  ## the whole test suite
 
 bench: $(BIN)/gabor
 	$(BIN)/gabor bench
+
+# The README's gallery (docs/images/), rendered by the tool itself.
+GALLERY := docs/images
+COLORMAP_NAMES := viridis magma inferno plasma cividis
+.PHONY: gallery
+gallery: $(BIN)/gabor
+	$(BIN)/gabor render --quiet --params examples/layers-granite.toml --size 256 --out $(GALLERY)/layers-granite.png
+	$(BIN)/gabor render --quiet --params examples/layers-woven.toml --size 256 --out $(GALLERY)/layers-woven.png
+	$(BIN)/gabor render --quiet --params examples/layers-woven.toml --size 128 --view panels --spectrum-scale log --out $(GALLERY)/layers-woven-panels.png
+	$(BIN)/gabor render --quiet --mode band-limited --a 0.04 --F0-min 0.06 --F0-max 0.14 --omega-min 0.2 --omega-max 1.4 --impulses 32 --size 192 --view panels --fmax 0.2 --spectrum-window 4 --out $(GALLERY)/panels-band-limited.png
+	for name in $(COLORMAP_NAMES); do \
+	    $(BIN)/gabor render --quiet --mode isotropic --a 0.03 --F0 0.04 --impulses 32 --seed 7 --size 160 --colormap $$name --out $(GALLERY)/colormap-$$name.png || exit 1; \
+	done
+	$(BIN)/gabor render --quiet --preset report-aniso-2 --a 0.03 --F0 0.06 --size 192 --tileable --colormap magma --out $(GALLERY)/tile.png
+	$(BIN)/gabor render --quiet --preset report-aniso-2 --a 0.03 --F0 0.06 --size 192 --colormap magma --out $(GALLERY)/plain.png
+	$(BIN)/oiiotool $(GALLERY)/tile.png --dup --dup --dup --mosaic 2x2 -o $(GALLERY)/tileable-2x2.png
+	$(BIN)/oiiotool $(GALLERY)/plain.png --dup --dup --dup --mosaic 2x2 -o $(GALLERY)/plain-2x2.png
+	rm $(GALLERY)/tile.png $(GALLERY)/plain.png
