@@ -68,9 +68,11 @@ def run_probe(gl, tmp_path, source: str, size: tuple[int, int], **uniforms):
 
 
 def level_ratios(measured, levels, closed=None) -> tuple[float, list[float]]:
-    """Spectrum checks: Σ measured / Σ closed over the region above 10 % of the peak of
-    `closed` (default `levels`), and Σ measured / Σ levels in four groups of that region of
-    equal bin count, ordered by `closed` from the lowest (the region's edges) up.
+    """Spectrum checks: Σ measured / Σ levels over the region above 10 % of the peak of
+    `closed` (default `levels`), and in four groups of that region of equal bin count,
+    ordered by `closed` from the lowest (the region's edges) up. `levels` is what the
+    measurement expects (for a periodogram: spectrum.expected_periodogram, which models the
+    truncated kernels and the finite window), `closed` the untruncated spectrum.
 
     A single periodogram bin has a standard deviation equal to its mean, so pooled estimates
     are compared over regions, never bin by bin.
@@ -82,5 +84,5 @@ def level_ratios(measured, levels, closed=None) -> tuple[float, list[float]]:
     groups = np.digitize(closed, np.quantile(closed[region], [0.25, 0.5, 0.75]))
     parts = [region & (groups == group) for group in range(4)]
     assert min(part.sum() for part in parts) >= 80
-    total = measured[region].sum() / closed[region].sum()
+    total = measured[region].sum() / levels[region].sum()
     return total, [measured[part].sum() / levels[part].sum() for part in parts]

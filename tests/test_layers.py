@@ -27,9 +27,10 @@ SEEDS = [3001 * k + 1 for k in range(8)]
 
 
 def design(seed: int = 0, **frame) -> Scene:
-    layers = (Layer(dataclasses.replace(LOW, seed=seed), 1.0),
-              Layer(dataclasses.replace(HIGH, seed=seed + 1), 0.6),
-              Layer(dataclasses.replace(BAND, seed=seed + 2), 0.8))
+    seeds = [(seed + k * LAYER_SEED_STEP) % 2**32 for k in range(3)]  # as the CLI's defaults
+    layers = (Layer(dataclasses.replace(LOW, seed=seeds[0]), 1.0),
+              Layer(dataclasses.replace(HIGH, seed=seeds[1]), 0.6),
+              Layer(dataclasses.replace(BAND, seed=seeds[2]), 0.8))
     return Scene(layers=layers, **{"width": 256, "height": 256, **frame})
 
 
@@ -57,11 +58,12 @@ def test_sigma_and_display_use_the_summed_variance(gl):
 @pytest.mark.parametrize("view", ["periodogram", "noise-spectrum"])
 def test_spectral_views_show_the_summed_spectrum(view):
     """Pooled over 8 seeds: measured / Σ weight² Sᵢ over the region above 10 % of the peak in
-    0.9 … 1.1, in total and in four level groups (periodogram groups against Σ weight² of
-    the layers' expected periodograms)."""
-    scene = dataclasses.replace(design(), view=view)
-    measured = np.mean([render_scene(dataclasses.replace(design(seed=s), view=view), "gl", "egl")
-                        for s in SEEDS], axis=0)
+    0.9 … 1.1, in total and in four level groups (the periodogram against Σ weight² of the
+    layers' expected periodograms). The spectral sums run over 5×5 cells: over 3×3, the
+    weights' and counts' noise alone is ~4 % for 8 seeds."""
+    frame = {"view": view, "spectrum_window": 2}
+    scene = design(**frame)
+    measured = np.mean([render_scene(design(seed=s, **frame), "gl", "egl") for s in SEEDS], axis=0)
     closed = spectrum.expected_on_grid(scene)
     single = [w * w * spectrum.expected_spectrum(p, *np.meshgrid(*scene.frequencies()))
               for w, p in scene.noises]

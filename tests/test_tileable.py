@@ -114,18 +114,23 @@ def neighbour_steps(images: list[np.ndarray], axis: int) -> np.ndarray:
                      for image in images])
 
 
+# Seeds far apart: offsets closer than the Px·Py cells of a period give shifted copies of one
+# tile (eq. 16 adds the offset to the cell index), which are not independent samples.
+SEAM_SEEDS = [104729 * k + 3 for k in range(16)]
 SMOOTH = {"aniso": GaborParams(a=0.1, F0=0.15, omega0=0.6, impulses=16),
           "iso": GaborParams(mode="isotropic", a=0.1, F0=0.15, impulses=16)}
 
 
 @pytest.mark.parametrize("name", SMOOTH)
 def test_two_by_two_tiling_shows_no_seam(gl, name):
-    """Pooled over 16 seeds, 384² images: the neighbour differences across the seams have the
-    statistics of those inside (mean within 0.1 of the inside's spread, spread within 10 %),
-    and the seam's spread lies within the range of the 383 neighbour columns' (rows') inside.
-    Without --tileable the seam's spread is 1.6 times the inside's or more, beyond them all."""
+    """Pooled over 16 seeds, 384² images tiled 2×2: the neighbour differences across a seam
+    have the statistics of those inside: mean within 0.1 of the inside's spread, spread within
+    5 % of it and between the 1st and 99th percentile of the 383 inside lines' (one line's
+    spread varies by about ±4 % from line to line, its pixels being correlated over a
+    kernel's width). Without --tileable the seam's spread is 1.4 times the inside's or more,
+    beyond every inside line's."""
     params = SMOOTH[name]
-    images = [gl.render(tileable(params, seed=s, width=384, height=384)) for s in range(1, 17)]
+    images = [gl.render(tileable(params, seed=s, width=384, height=384)) for s in SEAM_SEEDS]
     plain = [gl.render(dataclasses.replace(tileable(params, seed=s, width=384, height=384),
                                            tileable=False)) for s in (1, 2)]
     for axis in (1, 0):  # the vertical seam (left | right), then the horizontal one
@@ -136,8 +141,9 @@ def test_two_by_two_tiling_shows_no_seam(gl, name):
             spread = inside.std(axis=1)
             if seamless:
                 assert abs(seam.mean()) <= 0.1 * inside.std()
-                assert 0.9 <= seam.std() / inside.std() <= 1.1
-                assert spread.min() <= seam.std() <= spread.max()
+                assert 0.95 <= seam.std() / inside.std() <= 1.05
+                low, high = np.quantile(spread, [0.01, 0.99])
+                assert low <= seam.std() <= high
             else:
                 assert seam.std() > max(1.4 * inside.std(), spread.max())
 
