@@ -204,3 +204,10 @@ def test_bad_ranges_exit_2_naming_the_flag(tmp_path, args, patterns):
     proc = run_gabor("render", "--mode", "band-limited", *args, "--size", "8", "--out", out)
     assert_one_error_line(proc, 2, patterns)
     assert not out.exists()
+
+
+def test_snippet_targets_refuse_band_limited_parameters():
+    from viewer import snippet
+
+    with pytest.raises(snippet.ParamError, match="--mode: .*gaborBandLimits"):
+        snippet.generate("glsl330", BAND)

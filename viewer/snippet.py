@@ -169,6 +169,10 @@ def check_target(target: str) -> str:
 def generate(target: str, params: GaborParams = GaborParams()) -> str:
     """The complete program of `target` with an example entry point evaluating `params`."""
     check_target(target)
+    if params.band_limited:  # the entry point passes the seven parameters of SPEC §2 only
+        raise ParamError("mode", "the example entry points draw anisotropic or isotropic "
+                                 "noise; for band-limited noise call gaborBandLimits "
+                                 "(docs/snippet.md)")
     if target in ("hlsl", "msl"):
         return translate(generate("vulkan", params), target)
     entry, q, cell = ENTRIES[target]
