@@ -17,6 +17,8 @@ from .reference import kernel, kernel_spectrum
 WEIGHT_ENERGY = 1.0 / 3.0  # E[w²] for weights uniform on [−1, 1]
 BAND_SPACING = 1.0 / 8.0  # band-limited averages: carrier samples a/8 cycles/px apart at most
 BAND_SAMPLES_MAX = 512  # … and at most this many per range
+BAND_SAMPLES_TOTAL = 16384  # expected_spectrum: at most this many samples (ranges of many a)
+PERIODOGRAM_KERNELS_MAX = 1024  # expected_periodogram: one FFT per sample, at most this many
 
 
 def periodogram(image: np.ndarray) -> np.ndarray:
@@ -49,10 +51,12 @@ def expected_spectrum(params: GaborParams, fx: np.ndarray, fy: np.ndarray) -> np
     return np.exp(log_s)
 
 
-def band_samples(params: GaborParams, spacing: float = BAND_SPACING) -> tuple:
+def band_samples(params: GaborParams, spacing: float = BAND_SPACING,
+                 limit: int | None = None) -> tuple:
     """Midpoint samples of the band-limited carrier: F uniform on [F0_min, F0_max], ω on
     [omega_min, omega_max], at most `spacing`·a cycles/px apart (in F, and along the arc at
-    F0_max), at most BAND_SAMPLES_MAX per range.
+    F0_max), at most BAND_SAMPLES_MAX per range and, given a `limit`, that many in all (the
+    spacing then grows).
 
     Returns ``(F, omega)``, flat float64 arrays of equal length; each sample has weight 1/n.
     """
@@ -60,6 +64,9 @@ def band_samples(params: GaborParams, spacing: float = BAND_SPACING) -> tuple:
     spans = (params.F0_max - params.F0_min,
              (params.omega_max - params.omega_min) * params.F0_max)
     counts = [min(BAND_SAMPLES_MAX, max(1, int(np.ceil(span / step)))) for span in spans]
+    if limit is not None and counts[0] * counts[1] > limit:
+        shrink = np.sqrt(limit / (counts[0] * counts[1]))
+        counts = [max(1, int(count * shrink)) for count in counts]
     F = params.F0_min + (params.F0_max - params.F0_min) * (np.arange(counts[0]) + 0.5) / counts[0]
     omega = params.omega_min + (params.omega_max - params.omega_min) \
         * (np.arange(counts[1]) + 0.5) / counts[1]
@@ -72,14 +79,15 @@ def band_kernel_power(params: GaborParams, fx: np.ndarray, fy: np.ndarray) -> np
 
     |G|² = K²/(4a⁴) [e(f − F) + e(f + F) + 2 exp(−2π(|f|² + F²)/a²)], e(v) = exp(−2π|v|²/a²):
     the cross term does not depend on ω, and its mean over F is closed (mean_carrier_energy).
-    The two Gaussians are averaged over ``band_samples``; each is separable in fx and fy, so
-    the average over n samples on a grid of X × Y distinct frequencies is two (n × X), (n × Y)
-    tables and one matrix product.
+    The two Gaussians are averaged over ``band_samples`` (exact to ~0.5 % with samples a/8
+    apart; ranges spanning more than ~128 × a/8 per axis get coarser samples); each is
+    separable in fx and fy, so the average over n samples on a grid of X × Y distinct
+    frequencies is two (n × X), (n × Y) tables and one matrix product.
     """
     fx, fy = np.broadcast_arrays(np.asarray(fx, np.float64), np.asarray(fy, np.float64))
     ux, ix = np.unique(fx, return_inverse=True)
     uy, iy = np.unique(fy, return_inverse=True)
-    F, omega = band_samples(params)
+    F, omega = band_samples(params, limit=BAND_SAMPLES_TOTAL)
     c = 2.0 * np.pi / params.a**2
     table = np.zeros((len(uy), len(ux)))
     for sign in (1.0, -1.0):
@@ -153,7 +161,7 @@ def _expected_periodogram(scene: Scene, p: GaborParams, orientations: int) -> np
 def _carrier_samples(p: GaborParams, orientations: int) -> tuple:
     """(F, ω) samples the expected periodogram averages over, equal weights."""
     if p.band_limited:
-        return band_samples(p)
+        return band_samples(p, limit=PERIODOGRAM_KERNELS_MAX)
     if p.isotropic:
         angles = 2 * np.pi * (np.arange(orientations) + 0.5) / orientations
         return np.full(orientations, p.F0), angles
