@@ -18,14 +18,24 @@ uniform int u_mode;
 uniform uint u_offset;
 uniform ivec2 u_cell;            // anchor cell of the view centre (mod 2^16)
 uniform vec2 u_frac;             // view centre minus anchor cell, cell units
-uniform float u_cellsPerPixel;   // 1 / (zoom * radius)
 uniform float u_pxPerPixel;      // 1 / zoom
 uniform vec2 u_pixelOrigin;      // tile's first pixel centre minus image centre, px, y up
 uniform vec2 u_freqOrigin;       // tile corner minus the DC pixel, whole pixels, y up
 uniform vec2 u_freqPerPixel;     // 2 fmax / (W, H), cycles/px per pixel
 uniform int u_window;            // spectral sums over (2M+1)^2 cells
+uniform float u_F0min, u_F0max, u_omegaMin, u_omegaMax;  // band-limited ranges
+uniform ivec2 u_period;          // tileable: period in cells; (0, 0) otherwise
+uniform vec2 u_cellSize;         // tileable: cell size, px
+uniform vec2 u_cellStep;         // cells per output pixel in x and y (1 / (zoom * cell size))
 
 out vec4 fragColor;
+
+// the parameters of the sliders, with band limits and the tileable grid where set
+GaborParams sceneParams() {
+    GaborParams g = gaborParams(u_K, u_a, u_F0, u_omega0, u_impulses, u_mode, u_offset);
+    return gaborPeriodic(gaborBandLimits(g, u_F0min, u_F0max, u_omegaMin, u_omegaMax),
+                         u_period, u_cellSize);
+}
 
 #if RENDER_VIEW == VIEW_NOISE_QUADS
 // the noise, 2x2 pixels per fragment: the quad's top-left pixel is at
@@ -33,15 +43,14 @@ out vec4 fragColor;
 // pixel below; .rgba = top-left, top-right, bottom-left, bottom-right
 void main() {
     vec2 pixel = 2.0 * floor(gl_FragCoord.xy) + u_pixelOrigin;
-    GaborParams g = gaborParams(u_K, u_a, u_F0, u_omega0, u_impulses, u_mode, u_offset);
-    vec2 step = vec2(u_cellsPerPixel, -u_cellsPerPixel);
-    fragColor = gaborNoise4(u_frac + pixel * u_cellsPerPixel, step, u_cell, g);
+    vec2 step = vec2(u_cellStep.x, -u_cellStep.y);
+    fragColor = gaborNoise4(u_frac + pixel * u_cellStep, step, u_cell, sceneParams());
 }
 #else
 void main() {
     vec2 pixel = floor(gl_FragCoord.xy) + u_pixelOrigin;  // offset from the view centre, exact
     vec2 f = (floor(gl_FragCoord.xy) + u_freqOrigin) * u_freqPerPixel;  // SPEC §1 grid
-    GaborParams g = gaborParams(u_K, u_a, u_F0, u_omega0, u_impulses, u_mode, u_offset);
+    GaborParams g = sceneParams();
 #if RENDER_VIEW == VIEW_KERNEL
     float value = gaborKernel(pixel * u_pxPerPixel, u_K, u_a, u_F0, u_omega0);
 #elif RENDER_VIEW == VIEW_KERNEL_SPECTRUM
@@ -49,7 +58,7 @@ void main() {
 #elif RENDER_VIEW == VIEW_NOISE_SPECTRUM
     float value = gaborNoiseSpectrum(f, u_cell, u_window, g);
 #else
-    float value = gaborNoise(u_frac + pixel * u_cellsPerPixel, u_cell, g);
+    float value = gaborNoise(u_frac + pixel * u_cellStep, u_cell, g);
 #endif
 #ifdef GABOR_COUNT_KERNELS
     fragColor = vec4(value, gaborKernelCount, 0.0, 1.0);  // gabor bench: kernels summed

@@ -32,3 +32,51 @@ def run_gabor(*args, env=None, timeout=120, cwd=None) -> subprocess.CompletedPro
     return subprocess.run([sys.executable, "-m", "viewer.cli", *map(str, args)],
                           capture_output=True, text=True, env=full_env, timeout=timeout,
                           cwd=cwd)
+
+
+def run_probe(gl, tmp_path, source: str, size: tuple[int, int], **uniforms):
+    """Draw a probe fragment program (may #include the snippets) over `size` = (W, H) pixels.
+
+    Returns its RGBA32F output, shape (H, W, 4), row 0 = the bottom row (gl_FragCoord.y 0.5).
+    """
+    import numpy as np
+    from viewer.shaders import program, shader_dir
+
+    frag = tmp_path / "probe.frag"
+    frag.write_text(source)
+    prog = program(gl.ctx, shader_dir() / "fullscreen.vert", frag)
+    for name, value in uniforms.items():
+        prog[name] = value
+    texture = gl.ctx.texture(size, 4, dtype="f4")
+    fbo = gl.ctx.framebuffer([texture])
+    try:
+        fbo.use()
+        fbo.viewport = (0, 0, *size)
+        gl.ctx.vertex_array(prog, []).render(vertices=3)
+        data = fbo.read(components=4, dtype="f4")
+    finally:
+        fbo.release()
+        texture.release()
+        prog.release()
+    return np.frombuffer(data, np.float32).reshape(size[1], size[0], 4)
+
+
+def level_ratios(measured, levels, closed=None) -> tuple[float, list[float]]:
+    """Spectrum checks: Σ measured / Σ levels over the region above 10 % of the peak of
+    `closed` (default `levels`), and in four groups of that region of equal bin count,
+    ordered by `closed` from the lowest (the region's edges) up. `levels` is what the
+    measurement expects (for a periodogram: spectrum.expected_periodogram, which models the
+    truncated kernels and the finite window), `closed` the untruncated spectrum.
+
+    A single periodogram bin has a standard deviation equal to its mean, so pooled estimates
+    are compared over regions, never bin by bin.
+    """
+    import numpy as np
+
+    closed = levels if closed is None else closed
+    region = closed > 0.1 * closed.max()
+    groups = np.digitize(closed, np.quantile(closed[region], [0.25, 0.5, 0.75]))
+    parts = [region & (groups == group) for group in range(4)]
+    assert min(part.sum() for part in parts) >= 80
+    total = measured[region].sum() / levels[region].sum()
+    return total, [measured[part].sum() / levels[part].sum() for part in parts]

@@ -1,4 +1,4 @@
-"""Image files through OpenImageIO: PNG (8/16-bit grey), EXR and TIFF (float32).
+"""Image files through OpenImageIO: PNG (8/16-bit grey or RGB), EXR and TIFF (float32).
 
 Every file carries its scene as the JSON string attribute ``gabor:params`` so that
 ``read_scene`` reproduces it. Writes are atomic: a temporary file in the target folder is
@@ -71,19 +71,22 @@ def metadata(scene: Scene, output: Output) -> str:
 
 
 def write(output: Output, pixels: np.ndarray, scene: Scene):
-    """Write `pixels` (float32, H×W, row 0 = top; display values unless raw) atomically."""
+    """Write `pixels` (float32, H×W or H×W×3 RGB, row 0 = top; display values unless raw)
+    atomically."""
     write_bands(output, scene, pixels.shape, [(0, pixels)])
 
 
-def write_bands(output: Output, scene: Scene, shape: tuple[int, int], bands):
+def write_bands(output: Output, scene: Scene, shape: tuple, bands):
     """Write an image band by band, atomically: memory for one band, whatever the size.
 
-    `shape` is the whole image's (H, W); `bands` yields ``(top, rows)`` in order from the
-    top, rows float32 of shape (h, W) (display values unless raw).
+    `shape` is the whole image's (H, W), or (H, W, 3) for RGB; `bands` yields ``(top, rows)``
+    in order from the top, rows float32 of shape (h, W) or (h, W, 3) (display values unless
+    raw).
     """
     output.check_writable()
-    height, width = shape
-    _write_atomic(output.path, _spec(output, scene, width, height), bands)
+    height, width = shape[:2]
+    spec = _spec(output, scene, width, height, shape[2] if len(shape) == 3 else 1)
+    _write_atomic(output.path, spec, bands)
 
 
 def write_picture(path: Path, pixels: np.ndarray):
@@ -115,9 +118,9 @@ def _write_atomic(path: Path, spec, bands):
         raise
 
 
-def _spec(output: Output, scene: Scene, width: int, height: int):
+def _spec(output: Output, scene: Scene, width: int, height: int, channels: int = 1):
     pixel_type = "float" if output.is_float else BIT_DEPTHS[output.bit_depth]
-    spec = oiio.ImageSpec(width, height, 1, pixel_type)
+    spec = oiio.ImageSpec(width, height, channels, pixel_type)
     record = metadata(scene, output)
     spec.attribute(METADATA_KEY, record)
     if output.path.suffix.lower() in (".tif", ".tiff"):

@@ -26,7 +26,7 @@ from .shaders import program, shader_dir
 
 VIEW_CODES = {"noise": 0, "kernel": 1, "kernel-spectrum": 2, "noise-spectrum": 3}
 QUAD_VIEW = 4  # VIEW_NOISE_QUADS in render.frag
-MODE_CODES = {"anisotropic": 0, "isotropic": 1}
+MODE_CODES = {"anisotropic": 0, "isotropic": 1, "band-limited": 2}
 DEFAULT_TILE = 1024
 # Impulses tested per draw call: about half a second of llvmpipe on 2 cores.
 DRAW_BUDGET = 250e6
@@ -43,9 +43,10 @@ class Layout:
 class GLRenderer:
     """A GL context with the previewer's programs, reusable across renders.
 
-    One program is compiled per (noise mode, view), with the mode as the snippet's GABOR_MODE
-    option and the view as RENDER_VIEW: SIMD renderers (llvmpipe) execute both sides of every
-    branch, so what is compiled in costs nothing elsewhere. `fragment` and `defines` select
+    One program is compiled per (noise mode, view, grid), with the mode as the snippet's
+    GABOR_MODE option, the view as RENDER_VIEW and the tileable grid as GABOR_PERIODIC: SIMD
+    renderers (llvmpipe) execute both sides of every branch, so what is compiled in costs
+    nothing elsewhere. `fragment` and `defines` select
     another fragment program with the same uniforms (the benchmark's ideal shader and kernel
     counter use them, with ``quads=False``: one pixel per fragment).
 
@@ -62,7 +63,7 @@ class GLRenderer:
         self.defines = dict(defines or {})
         self.quads = quads
         self.programs: dict[tuple, tuple] = {}
-        self._compiled("anisotropic", self.layout("noise"))  # compile errors surface here
+        self._compiled("anisotropic", self.layout("noise"), False)  # compile errors show here
         self.info = describe(self.ctx)
 
     def layout(self, view: str) -> Layout:
@@ -70,11 +71,12 @@ class GLRenderer:
             return Layout(block=2, view_code=QUAD_VIEW)
         return Layout(block=1, view_code=VIEW_CODES[view])
 
-    def _compiled(self, mode: str, layout: Layout) -> tuple:
-        """The (program, vertex array) of a noise mode and view, compiled on first use."""
-        key = (mode, layout.view_code)
+    def _compiled(self, mode: str, layout: Layout, periodic: bool) -> tuple:
+        """The (program, vertex array) of a noise mode, view and grid, compiled on first use."""
+        key = (mode, layout.view_code, periodic)
         if key not in self.programs:
-            defines = {"GABOR_MODE": f"GABOR_{mode.upper()}", "RENDER_VIEW": layout.view_code,
+            defines = {"GABOR_MODE": f"GABOR_{mode.upper().replace('-', '_')}",
+                       "RENDER_VIEW": layout.view_code, "GABOR_PERIODIC": int(periodic),
                        **self.defines}
             prog = program(self.ctx, shader_dir() / "fullscreen.vert", self.fragment, defines)
             self.programs[key] = (prog, self.ctx.vertex_array(prog, []))
@@ -118,7 +120,7 @@ class GLRenderer:
         if first % 2:
             raise ValueError(f"the first row must be even, got {first}")
         layout = self.layout(scene.view)
-        compiled = self._compiled(scene.params.mode, layout)
+        compiled = self._compiled(scene.params.mode, layout, scene.tileable)
         width, height = scene.size
         tile_w, tile_h = min(tile, _even(width)), min(tile, _even(stop - first))
         fbo_size = (tile_w // layout.block, tile_h // layout.block)
@@ -215,15 +217,19 @@ def scene_uniforms(scene: Scene) -> dict:
 
     User shaders in the preview window get the same ones.
     """
-    p, anchor = scene.params, scene.anchor()
+    p, anchor, grid = scene.params, scene.anchor(), scene.grid()
+    F0, omega0 = p.carrier  # band-limited: the kernel views show the ranges' middle
     return {
-        "u_K": p.K, "u_a": p.a, "u_F0": p.F0, "u_omega0": p.omega0,
+        "u_K": p.K, "u_a": p.a, "u_F0": F0, "u_omega0": omega0,
         "u_impulses": p.impulses, "u_mode": MODE_CODES[p.mode], "u_offset": p.seed,
         "u_radius": p.radius,
         "u_cell": anchor.cell, "u_frac": anchor.frac,
         "u_cellsPerPixel": anchor.cells_per_pixel, "u_pxPerPixel": 1.0 / scene.zoom,
         "u_window": scene.spectrum_window,
         "u_freqPerPixel": (2 * scene.fmax / scene.width, 2 * scene.fmax / scene.height),
+        "u_F0min": p.F0_min, "u_F0max": p.F0_max, "u_omegaMin": p.omega_min,
+        "u_omegaMax": p.omega_max, "u_period": grid.period or (0, 0), "u_cellSize": grid.size,
+        "u_cellStep": anchor.steps,
     }
 
 
