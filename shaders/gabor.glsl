@@ -348,13 +348,8 @@ float gaborCell(vec2 d0, uint seed, GaborParams g, float parts) {
     return sum;
 }
 
-// squared distance from f (in [0,1)^2) to the nearest point of the cell at offset o
-float gaborCellDistance2(vec2 f, vec2 o) {
-    vec2 gap = max(max(o - f, f - o - 1.0), 0.0);
-    return dot(gap, gap);
-}
-
-// the same in radius units
+// squared distance from f (in [0,1)^2) to the nearest point of the cell at offset o, in
+// radius units
 float gaborCellDistance2(vec2 f, vec2 o, GaborParams g) {
     vec2 gap = gaborToRadius(max(max(o - f, f - o - 1.0), 0.0), g);
     return dot(gap, gap);
