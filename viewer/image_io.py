@@ -9,8 +9,6 @@ behind and never clobbers an existing file.
 from __future__ import annotations
 
 import json
-import os
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -18,6 +16,7 @@ import numpy as np
 import OpenImageIO as oiio
 
 from . import __version__
+from .atomic import check_target, write_atomically
 from .params import ParamError, Scene
 
 INTEGER_FORMATS = {".png": "png"}
@@ -55,13 +54,7 @@ class Output:
 
         Call before rendering.
         """
-        folder = self.path.parent
-        if not folder.is_dir():
-            raise ParamError(flag, f"folder {str(folder)!r} does not exist")
-        if not os.access(folder, os.W_OK | os.X_OK):
-            raise ParamError(flag, f"folder {str(folder)!r} is not writable")
-        if self.path.is_dir():
-            raise ParamError(flag, f"{str(self.path)!r} is a folder")
+        check_target(self.path, flag)
 
 
 def metadata(scene: Scene, output: Output) -> str:
@@ -106,16 +99,7 @@ def write_picture(path: Path, pixels: np.ndarray):
 
 def _write_atomic(path: Path, spec, bands):
     """Write bands of pixels through a temporary file in the target folder, then rename."""
-    fd, temporary = tempfile.mkstemp(prefix=f".{path.name}.", suffix=f".tmp{path.suffix}",
-                                     dir=path.parent)
-    os.close(fd)
-    try:
-        os.chmod(temporary, 0o666 & ~_umask())  # mkstemp makes 0600; give the usual mode
-        _write_oiio(Path(temporary), spec, bands)
-        os.replace(temporary, path)
-    except BaseException:  # Ctrl-C too: no partial file, the old one untouched
-        Path(temporary).unlink(missing_ok=True)
-        raise
+    write_atomically(path, lambda temporary: _write_oiio(temporary, spec, bands))
 
 
 def _spec(output: Output, scene: Scene, width: int, height: int, channels: int = 1):
@@ -128,12 +112,6 @@ def _spec(output: Output, scene: Scene, width: int, height: int, channels: int =
     spec.attribute("Software", SOFTWARE)
     spec.attribute("DateTime", "")  # no timestamp: the same render gives the same bytes
     return spec
-
-
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
 
 
 def _write_oiio(path: Path, spec, bands):

@@ -12,13 +12,13 @@ compiler is not installed, SnippetError when one fails); nothing here prints or 
 
 from __future__ import annotations
 
-import os
 import shutil
 import subprocess
 import tempfile
 from pathlib import Path
 
 from . import __version__
+from .atomic import check_target as check_out_path, write_atomically
 from .params import GaborParams, ParamError
 
 TARGETS = ("glsl330", "gles300", "vulkan", "shadertoy", "hlsl", "msl")
@@ -263,21 +263,5 @@ def translate(vulkan_source: str, target: str) -> str:
 
 def write_atomic(path, text: str):
     """Write `text` to `path` through a temporary file in the same folder and a rename."""
-    path = Path(path)
-    if not path.parent.is_dir():
-        raise ParamError("out", f"folder {str(path.parent)!r} does not exist")
-    if not os.access(path.parent, os.W_OK | os.X_OK):
-        raise ParamError("out", f"folder {str(path.parent)!r} is not writable")
-    if path.is_dir():
-        raise ParamError("out", f"{str(path)!r} is a folder")
-    fd, temporary = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w") as file:
-            file.write(text)
-        mask = os.umask(0)
-        os.umask(mask)
-        os.chmod(temporary, 0o666 & ~mask)  # mkstemp makes 0600; give the usual mode
-        os.replace(temporary, path)
-    except BaseException:
-        Path(temporary).unlink(missing_ok=True)
-        raise
+    check_out_path(Path(path))
+    write_atomically(Path(path), lambda temporary: temporary.write_text(text))
