@@ -6,10 +6,7 @@
 // cos of each kernel's own orientation. Same uniforms as render.frag.
 #include "gabor.glsl"
 
-uniform float u_K, u_a, u_F0, u_omega0, u_impulses;
-uniform int u_mode;
-uniform uint u_offset;
-uniform vec2 u_pixelOrigin;
+#include "previewer_uniforms.glsl"
 out vec4 fragColor;
 
 void main() {

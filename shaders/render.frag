@@ -13,20 +13,8 @@
 #define RENDER_VIEW VIEW_NOISE
 #endif
 
-uniform float u_K, u_a, u_F0, u_omega0, u_impulses;
-uniform int u_mode;
-uniform uint u_offset;
-uniform ivec2 u_cell;            // anchor cell of the view centre (mod 2^16)
-uniform vec2 u_frac;             // view centre minus anchor cell, cell units
-uniform float u_pxPerPixel;      // 1 / zoom
-uniform vec2 u_pixelOrigin;      // tile's first pixel centre minus image centre, px, y up
-uniform vec2 u_freqOrigin;       // tile corner minus the DC pixel, whole pixels, y up
-uniform vec2 u_freqPerPixel;     // 2 fmax / (W, H), cycles/px per pixel
-uniform int u_window;            // spectral sums over (2M+1)^2 cells
-uniform float u_F0min, u_F0max, u_omegaMin, u_omegaMax;  // band-limited ranges
-uniform ivec2 u_period;          // tileable: period in cells; (0, 0) otherwise
-uniform vec2 u_cellSize;         // tileable: cell size, px
-uniform vec2 u_cellStep;         // cells per output pixel in x and y (1 / (zoom * cell size))
+// the uniforms, generated from the table in viewer/gl/uniforms.py (docs/uniforms.md)
+#include "previewer_uniforms.glsl"
 
 out vec4 fragColor;
 

@@ -15,15 +15,15 @@ REPO = Path(__file__).resolve().parent.parent
 @pytest.fixture(scope="session")
 def gl():
     """The EGL renderer, shared by all tests (OSMesa runs in subprocesses only)."""
-    from viewer.api import gl_renderer
+    from viewer.gl.backend import headless
 
-    return gl_renderer("egl")
+    return headless("egl").renderer
 
 
 def osmesa_available() -> bool:
-    import ctypes.util
+    from viewer.gl.context import availability
 
-    return ctypes.util.find_library("OSMesa") is not None
+    return availability("osmesa").available
 
 
 def run_gabor(*args, env=None, timeout=120, cwd=None) -> subprocess.CompletedProcess:
@@ -40,7 +40,7 @@ def run_probe(gl, tmp_path, source: str, size: tuple[int, int], **uniforms):
     Returns its RGBA32F output, shape (H, W, 4), row 0 = the bottom row (gl_FragCoord.y 0.5).
     """
     import numpy as np
-    from viewer.shaders import program, shader_dir
+    from viewer.gl.shaders import program, shader_dir
 
     frag = tmp_path / "probe.frag"
     frag.write_text(source)

@@ -5,8 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from viewer import reference
-from viewer.params import PRESETS, GaborParams, Scene
+from viewer.core import reference
+from viewer.core.presets import PRESETS
+from viewer.core import GaborParams, Scene
 
 CASES = {
     "default": (GaborParams(), {}),

@@ -13,9 +13,9 @@ import pytest
 from conftest import level_ratios, run_gabor, run_probe
 from test_cli import assert_one_error_line
 from test_stream import python_poisson, python_uniforms
-from viewer import reference, spectrum
+from viewer.core import reference, spectrum
 from viewer.api import render_scene
-from viewer.params import GaborParams, Scene
+from viewer.core import GaborParams, Scene
 
 BAND = GaborParams(mode="band-limited", K=1.0, a=0.04, F0_min=0.08, F0_max=0.16,
                    omega_min=0.3, omega_max=1.6, impulses=32)
@@ -207,7 +207,7 @@ def test_bad_ranges_exit_2_naming_the_flag(tmp_path, args, patterns):
 
 
 def test_snippet_targets_refuse_band_limited_parameters():
-    from viewer import snippet
+    from viewer.gl import snippet
 
     with pytest.raises(snippet.ParamError, match="--mode: .*gaborBandLimits"):
         snippet.generate("glsl330", BAND)

@@ -20,9 +20,9 @@ import OpenImageIO as oiio
 import pytest
 
 from conftest import REPO, osmesa_available, run_gabor
-from viewer.display import display_value
-from viewer.image_io import read
-from viewer.params import Scene
+from viewer.core.display import display_value
+from viewer.io.images import read
+from viewer.core import Scene
 
 NO_GL_ENV = {
     "GLCONTEXT_LINUX_LIBEGL": "/nonexistent/libEGL_nope.so.1",

@@ -11,11 +11,13 @@ import pytest
 
 from conftest import run_gabor
 from test_cli import assert_ok, assert_one_error_line
-from viewer import colormap
-from viewer.api import gl_colormap, picture, render_scene
-from viewer.display import display_value
-from viewer.image_io import read
-from viewer.params import COLORMAPS, GaborParams, Scene
+from viewer.core import colormap
+from viewer.api import picture, render_scene
+from viewer.gl.backend import headless
+from viewer.core.display import display_value
+from viewer.io.images import read
+from viewer.core.colormap import COLORMAPS
+from viewer.core import GaborParams, Scene
 
 NAMED = [name for name in COLORMAPS if name != "grey"]
 EDGY = ((0.1, (0.0, 0.0, 0.0)), (0.5, (1.0, 0.0, 0.0)), (0.5, (0.0, 1.0, 0.0)),
@@ -79,14 +81,14 @@ def test_shader_pass_matches_numpy(gl, cmap):
     exact = np.repeat(stops_values, 2).reshape(1, -1)  # on the stops themselves
     noise = display_value(render_scene(Scene(width=120, height=90), "gl", "egl"), Scene())
     for values in (ramp, exact, noise):
-        got = gl_colormap("egl").apply(values, cmap)
+        got = headless("egl").colourize(values, cmap)
         assert got.shape == values.shape + (3,)
         assert np.abs(got - colormap.apply(values, cmap)).max() <= 1e-6
 
 
 def test_wide_images_go_through_in_blocks(gl):
     values = np.random.default_rng(3).random((3, 5000)).astype(np.float32)
-    assert np.abs(gl_colormap("egl").apply(values, "magma")
+    assert np.abs(headless("egl").colourize(values, "magma")
                   - colormap.apply(values, "magma")).max() <= 1e-6
 
 

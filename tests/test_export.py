@@ -7,9 +7,9 @@ import tracemalloc
 import numpy as np
 
 from viewer.api import export, render_bands, render_scene
-from viewer.display import display_value
-from viewer.image_io import Output, read
-from viewer.params import GaborParams, Scene
+from viewer.core.display import display_value
+from viewer.io.images import Output, read
+from viewer.core import GaborParams, Scene
 
 
 def test_streamed_png_equals_whole_render(gl, tmp_path):

@@ -12,12 +12,12 @@ import pytest
 
 from conftest import REPO, level_ratios, run_gabor
 from test_cli import assert_ok, assert_one_error_line
-from viewer import spectrum
+from viewer.core import spectrum
 from viewer.api import render_scene
-from viewer.cli import LAYER_SEED_STEP
-from viewer.display import display_value
-from viewer.image_io import read
-from viewer.params import GaborParams, Layer, Scene
+from viewer.io.paramsfile import LAYER_SEED_STEP
+from viewer.core.display import display_value
+from viewer.io.images import read
+from viewer.core import GaborParams, Layer, Scene
 
 LOW = GaborParams(mode="isotropic", K=1.0, a=0.03, F0=0.04, impulses=16)
 HIGH = GaborParams(K=0.7, a=0.05, F0=0.18, omega0=2.0, impulses=16)

@@ -11,14 +11,19 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from viewer import live, readouts, renderer, shaders, usershader, watch
+from viewer.preview import live, watch
+from viewer.core import readouts
+from viewer.gl import shaders, usershader
+from viewer.gl.backend import GLBackend
 from viewer.api import export, render_scene
-from viewer.image_io import Output, read, write_picture
-from viewer.live import Live, ShaderSource, ViewSource
-from viewer.params import PRESETS, SLIDER_RANGES, GaborParams, Scene
-from viewer.shaders import ShaderError
-from viewer.usershader import Inputs, UserShader, wrap
-from viewer.window import pan, pixels_of, zoom_about
+from viewer.io.images import Output, read, write_picture
+from viewer.preview.live import Live, ShaderSource, ViewSource
+from viewer.core.presets import PRESETS
+from viewer.preview.app import SLIDER_RANGES
+from viewer.core import GaborParams, Scene
+from viewer.gl.shaders import ShaderError
+from viewer.gl.usershader import Inputs, UserShader, wrap
+from viewer.preview.app import pan, pixels_of, zoom_about
 from conftest import REPO, run_gabor
 
 EXAMPLES = REPO / "examples"
@@ -170,7 +175,7 @@ def test_live_gl_refinement_matches_render_scene(gl):
         if scheduler.step(scene) == "idle":
             break
     for view in views:
-        expected = render_scene(dataclasses.replace(scene, view=view), "gl", gl)
+        expected = render_scene(dataclasses.replace(scene, view=view), GLBackend(gl))
         assert np.array_equal(scheduler.panels[view].image, expected), view
 
 
@@ -293,8 +298,7 @@ def test_builtin_shader_hot_reload(gl, tmp_path, monkeypatch):
     """A broken gabor.glsl is reported with its line; the previous renderer keeps drawing."""
     folder = tmp_path / "shaders"
     shutil.copytree(shaders.shader_dir(), folder)
-    for module in (shaders, watch, usershader, renderer):
-        monkeypatch.setattr(module, "shader_dir", lambda: folder)
+    monkeypatch.setattr(shaders, "shader_dir", lambda: folder)  # the one place that knows
     programs = watch.Programs(gl.ctx, interval=0.05)
     old = programs.renderer
     source = (folder / "gabor.glsl").read_text()
@@ -370,7 +374,7 @@ def test_slider_ranges_are_valid_parameters():
 
 def test_export_writes_what_gabor_render_writes(gl, tmp_path):
     scene = dataclasses.replace(SMALL, view="panels")
-    export(scene, Output(tmp_path / "window.png"), gl=gl)
+    export(scene, Output(tmp_path / "window.png"), GLBackend(gl))
     result = run_gabor("render", "--params-from", tmp_path / "window.png", "--out",
                        tmp_path / "cli.png")
     assert result.returncode == 0, result.stderr

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 import viewer
-from viewer import renderer
-from viewer.params import GaborParams, Scene
+from viewer.gl import renderer
+from viewer.core import GaborParams, Scene
 from conftest import REPO, osmesa_available
 
 SCENE = Scene(params=GaborParams(mode="isotropic", seed=77), width=1100, height=260,
@@ -39,9 +39,9 @@ def test_strip_height_bounds_each_draw():
 
 OSMESA_RENDER = """
 import sys, numpy as np
-from viewer.api import gl_renderer
-from viewer.params import GaborParams, Scene
-renderer = gl_renderer("osmesa")
+from viewer.gl.backend import headless
+from viewer.core import GaborParams, Scene
+renderer = headless("osmesa").renderer
 assert renderer.backend == "osmesa" and "llvmpipe" in renderer.info["renderer"]
 np.save(sys.argv[1], renderer.render(Scene(params=GaborParams(seed=3), width=200, height=150)))
 """

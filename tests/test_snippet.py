@@ -9,8 +9,8 @@ import subprocess
 import numpy as np
 import pytest
 
-from viewer.params import GaborParams
-from viewer.shaders import shader_dir
+from viewer.core import GaborParams
+from viewer.gl.shaders import shader_dir
 
 HEADERS = {"glsl330": "#version 330 core\n",
            "gles300": "#version 300 es\nprecision highp float;\nprecision highp int;\n"}
@@ -63,7 +63,7 @@ def test_snippet_validates_with_glslang(tmp_path, target):
 
 
 def test_compile_errors_name_the_included_file_and_line(gl, tmp_path):
-    from viewer.shaders import ShaderError, program
+    from viewer.gl.shaders import ShaderError, program
 
     (tmp_path / "lib.glsl").write_text("float ok() { return 1.0; }\nfloat bad() {\n"
                                        "    return undefined_thing;\n}\n")
@@ -77,7 +77,7 @@ def test_compile_errors_name_the_included_file_and_line(gl, tmp_path):
 
 
 def test_missing_include_is_reported(tmp_path):
-    from viewer.shaders import ShaderError, expand
+    from viewer.gl.shaders import ShaderError, expand
 
     (tmp_path / "main.frag").write_text('#version 330 core\n#include "nowhere.glsl"\n')
     with pytest.raises(ShaderError, match=r'main.frag:2: #include "nowhere.glsl" not found'):

@@ -8,9 +8,10 @@ import dataclasses
 import numpy as np
 import pytest
 
-from viewer import reference, spectrum
+from viewer.core import reference, spectrum
 from viewer.api import render_scene
-from viewer.params import PRESETS, GaborParams, Scene
+from viewer.core.presets import PRESETS
+from viewer.core import GaborParams, Scene
 
 SEEDS = [7919 * k + 3 for k in range(8)]
 

@@ -9,9 +9,9 @@ import struct
 import numpy as np
 import pytest
 
-from viewer import reference
-from viewer.params import GaborParams, Scene
-from viewer.shaders import program, shader_dir
+from viewer.core import reference
+from viewer.core import GaborParams, Scene
+from viewer.gl.shaders import program, shader_dir
 
 
 def f32(x: float) -> float:

@@ -15,10 +15,11 @@ import numpy as np
 import pytest
 
 from conftest import REPO, run_gabor
-from viewer import snippet
-from viewer.display import display_value
-from viewer.params import PRESETS, GaborParams, Scene
-from viewer.shaders import shader_dir
+from viewer.gl import snippet
+from viewer.core.display import display_value
+from viewer.core.presets import PRESETS
+from viewer.core import GaborParams, Scene
+from viewer.gl.shaders import shader_dir
 
 TOOLS = pytest.mark.skipif(
     shutil.which("glslangValidator") is None or shutil.which("spirv-cross") is None

@@ -15,8 +15,8 @@ import pytest
 
 from conftest import level_ratios, run_gabor, run_probe
 from test_cli import assert_one_error_line
-from viewer import reference, spectrum
-from viewer.params import GaborParams, Scene
+from viewer.core import reference, spectrum
+from viewer.core import GaborParams, Scene
 
 SEEDS = [7727 * k + 5 for k in range(8)]
 ANISO = GaborParams(K=1.0, a=0.05, F0=0.08, omega0=0.6, impulses=32)

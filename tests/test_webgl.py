@@ -19,11 +19,12 @@ import numpy as np
 import pytest
 
 from conftest import REPO, run_gabor
-from viewer import snippet
-from viewer.image_io import read
-from viewer.cli import parse_center
-from viewer.display import display_value
-from viewer.params import PRESETS, GaborParams, Scene
+from viewer.gl import snippet
+from viewer.io.images import read
+from viewer.io.paramsfile import parse_center
+from viewer.core.display import display_value
+from viewer.core.presets import PRESETS
+from viewer.core import GaborParams, Scene
 
 CHROMIUM = shutil.which("chromium")
 pytestmark = pytest.mark.skipif(CHROMIUM is None,

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from conftest import REPO
-from viewer.image_io import read
+from viewer.io.images import read
 
 
 def _env() -> dict:
@@ -66,8 +66,8 @@ def test_installed_wheel_renders_outside_the_checkout(tmp_path):
     assert image.shape == (64, 64, 1) and np.std(image) > 0
     assert record["scene"]["width"] == record["scene"]["height"] == 64
 
-    probe = _run([python, "-c", "import viewer, viewer.shaders; print(viewer.__file__); "
-                                "print(viewer.shaders.shader_dir())"], timeout=60, cwd=work)
+    probe = _run([python, "-c", "import viewer, viewer.gl.shaders; print(viewer.__file__); "
+                                "print(viewer.gl.shaders.shader_dir())"], timeout=60, cwd=work)
     package, shaders = (Path(line) for line in probe.stdout.split("\n")[:2])
     assert _inside(package, venv) and not _inside(package, REPO), package
     assert _inside(shaders, venv) and not _inside(shaders, REPO), shaders

@@ -18,8 +18,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from viewer.image_io import read
-from viewer.window import BACKGROUND, ERROR_COLOUR, WINDOW_SIZE
+from viewer.io.images import read
+from viewer.preview.app import BACKGROUND, ERROR_COLOUR, WINDOW_SIZE
 from conftest import REPO
 
 TIMEOUT = 60  # seconds for any one wait on a window

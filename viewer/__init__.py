@@ -1,9 +1,33 @@
-"""Gabor noise previewer: GLSL shader, headless moderngl renderer and numpy twin."""
+"""Gabor noise previewer: GLSL shader, headless moderngl renderer and numpy twin.
+
+The package's face. Its public names load on first use (PEP 562), so ``import viewer`` costs
+nothing and a command imports only the layers it needs:
+
+- ``GaborParams``, ``Layer``, ``Scene``, ``ParamError`` — from viewer.core (numpy only);
+- ``render``, ``render_scene``, ``save`` — from viewer.api.
+
+The layers: viewer.core (numbers), viewer.gl (OpenGL), viewer.io (files), viewer.preview
+(the window); viewer.api, viewer.cli and viewer.bench on top (docs/spec.md §6).
+"""
 
 __version__ = "0.1.0"
 
-from .params import GaborParams, Layer, ParamError, Scene  # noqa: E402
-from .api import render, render_scene, save  # noqa: E402
+_PUBLIC = {"GaborParams": "viewer.core", "Layer": "viewer.core", "Scene": "viewer.core",
+           "ParamError": "viewer.core", "render": "viewer.api", "render_scene": "viewer.api",
+           "save": "viewer.api"}
 
-__all__ = ["GaborParams", "Layer", "Scene", "ParamError", "render", "render_scene", "save",
-           "__version__"]
+__all__ = [*_PUBLIC, "__version__"]
+
+
+def __getattr__(name: str):
+    if name not in _PUBLIC:
+        raise AttributeError(f"module 'viewer' has no attribute {name!r}")
+    import importlib
+
+    value = getattr(importlib.import_module(_PUBLIC[name]), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(__all__)

@@ -19,10 +19,12 @@ import time
 from pathlib import Path
 
 from . import __version__
-from .api import gl_renderer, render_scene
-from .params import GaborParams, Scene
-from .renderer import GLRenderer
-from .shaders import shader_dir
+from .api import render_scene
+from .core.params import GaborParams
+from .core.scene import Scene
+from .gl import shaders
+from .gl.backend import headless
+from .gl.renderer import GLRenderer
 
 SIZES = (256, 512, 1024, 2048)
 IMPULSES = (8, 20, 64, 256)
@@ -52,8 +54,9 @@ class Bench:
     """The three GL programs of the benchmark, sharing one context."""
 
     def __init__(self, gl: str = "auto"):
-        self.real = gl_renderer(gl)
-        self.ideal = GLRenderer(ctx=self.real.ctx, fragment=shader_dir() / "bench_ideal.frag",
+        self.real = headless(gl).renderer
+        self.ideal = GLRenderer(ctx=self.real.ctx,
+                                fragment=shaders.shader_dir() / "bench_ideal.frag",
                                 quads=False)
         self.counter = GLRenderer(ctx=self.real.ctx, defines={"GABOR_COUNT_KERNELS": 1},
                                   quads=False)
@@ -176,7 +179,7 @@ class SliderDrive:
 def window_case(size: int = 512) -> dict:
     """The preview window at the default parameters with size × size panels, driven by
     SliderDrive (needs an X display: under Xvfb, set DISPLAY)."""
-    from .window import PreviewOptions, run_preview
+    from .preview import PreviewOptions, run_preview
 
     drive = SliderDrive()
     app = run_preview(PreviewOptions(scene=dataclasses.replace(Scene(), width=size, height=size),

@@ -7,31 +7,23 @@ Everything below this face raises; only this module prints and exits.
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import json
 import os
 import re
-import secrets
 import sys
 import time
-import tomllib
 from pathlib import Path
 
 from . import __version__
-from .params import (COLORMAPS, LAYERS_MAX, PRESETS, SEED_MAX, VIEWS, GaborParams, Layer,
-                     ParamError, Scene, preset)
-from .snippet import TARGETS
+from .core.checks import ParamError
+from .core.colormap import COLORMAPS
+from .core.presets import PRESETS
+from .core.scene import VIEWS, Scene
+from .gl.snippet import TARGETS
+from .io.paramsfile import PARAM_FLAGS, SCENE_KEYS, resolve
 
 EXIT_BAD_INPUT, EXIT_NO_GL, EXIT_OTHER = 2, 3, 1
 NUMBERISH = re.compile(r"^-(\d|\.\d|inf|nan)", re.IGNORECASE)  # a negative value, not a flag
-PARAM_FLAGS = ("K", "a", "F0", "omega0", "impulses", "mode", "seed",
-               "F0_min", "F0_max", "omega_min", "omega_max")
-SCENE_KEYS = ("size", "center", "zoom", "view", "fmax", "spectrum_window", "spectrum_scale",
-              "tileable", "colormap")
-FLOAT_PARAMS = ("K", "a", "F0", "omega0", "impulses", "F0_min", "F0_max", "omega_min",
-                "omega_max")
-LAYER_KEY = "layer"  # a params file's [[layer]] tables: the noises of a layered design
-LAYER_SEED_STEP = 0x9E3779B9  # default layer seeds: seed + index · step (mod 2**32), far apart
 
 
 class UsageError(Exception):
@@ -133,171 +125,10 @@ def join_negative_values(argv: list[str]) -> list[str]:
     return out
 
 
-def parse_size(text: str) -> tuple[int, int]:
-    match = re.fullmatch(r"\s*(\d+)\s*(?:[x×]\s*(\d+)\s*)?", str(text))
-    if not match:
-        raise ParamError("size", f"expected N or WxH with 1 ≤ N ≤ 65536, got {text!r}")
-    width = int(match.group(1))
-    return width, int(match.group(2) or width)
-
-
-def parse_center(text) -> tuple[float, float]:
-    if isinstance(text, (list, tuple)):
-        parts = list(text)
-    else:
-        parts = str(text).split(",")
-    if len(parts) != 2:
-        raise ParamError("center", f"expected X,Y (two finite numbers), got {text!r}")
-    values = []
-    for part in parts:
-        try:
-            values.append(float(part))
-        except (TypeError, ValueError):
-            raise ParamError("center", f"expected X,Y (two finite numbers), got {text!r}") from None
-    return tuple(values)
-
-
-def parse_seed(text) -> int:
-    if str(text).strip().lower() == "random":
-        return secrets.randbelow(SEED_MAX + 1)
-    if not re.fullmatch(r"\s*\d+\s*", str(text)):
-        raise ParamError("seed", f"expected an integer 0 … {SEED_MAX} or 'random', got {text!r}")
-    return int(text)
-
-
-def load_params_file(path: str) -> dict:
-    """A flat dict of parameters and settings from a TOML or JSON file."""
-    file = Path(path)
-    suffix = file.suffix.lower()
-    if suffix not in (".toml", ".json"):
-        raise ParamError("params", f"expected a .toml or .json file, got {path!r}")
-    try:
-        text = file.read_text(encoding="utf-8")
-    except OSError as error:
-        raise ParamError("params", f"cannot read {path!r}: {error.strerror}") from None
-    except UnicodeDecodeError:
-        raise ParamError("params", f"{path!r} is not UTF-8 text") from None
-    try:
-        values = tomllib.loads(text) if suffix == ".toml" else json.loads(text)
-    except (tomllib.TOMLDecodeError, json.JSONDecodeError) as error:
-        raise ParamError("params", f"cannot parse {path!r}: {error}") from None
-    if not isinstance(values, dict):
-        raise ParamError("params", f"{path!r} must hold a table of parameters")
-    unknown = set(values) - set(PARAM_FLAGS) - set(SCENE_KEYS) - {"preset", LAYER_KEY}
-    if unknown:
-        raise ParamError("params", f"unknown key {sorted(unknown)[0]!r} in {path!r}")
-    if LAYER_KEY in values:
-        check_layer_tables(values[LAYER_KEY], path)
-    return values
-
-
-def check_layer_tables(tables, path: str):
-    """ParamError unless `tables` is a list of 1 … LAYERS_MAX tables of parameter keys."""
-    if not isinstance(tables, list) or not 1 <= len(tables) <= LAYERS_MAX:
-        raise ParamError("params", f"{LAYER_KEY!r} in {path!r} must be 1 … {LAYERS_MAX} "
-                                   f"[[{LAYER_KEY}]] tables")
-    for index, table in enumerate(tables, start=1):
-        if not isinstance(table, dict):
-            raise ParamError("params", f"layer {index} in {path!r} must be a table")
-        unknown = set(table) - set(PARAM_FLAGS) - {"weight"}
-        if unknown:
-            raise ParamError("params", f"unknown key {sorted(unknown)[0]!r} in layer {index} "
-                                       f"of {path!r}")
-
-
-def scene_layer(scene: Scene) -> dict:
-    """A scene as one flat layer of settings (the keys of a params file)."""
-    values = {**dataclasses.asdict(scene.params), "size": scene.size,
-              **{key: getattr(scene, key) for key in SCENE_KEYS if key != "size"}}
-    if scene.layers:
-        values[LAYER_KEY] = [layer.to_dict() for layer in scene.layers]
-    return values
-
-
 def scene_from_args(args) -> tuple[Scene, dict]:
-    """The scene of a command line: defaults < preset < --params < --params-from < flags.
-
-    Returns the scene and the output settings taken from --params-from (raw, bit_depth),
-    plus ``random_seed`` when the seed was drawn ('random', from a flag or a params file).
-    """
-    layers = []
-    if args.preset:
-        layers.append({"preset": args.preset})
-    if args.params:
-        layers.append(load_params_file(args.params))
-    stored = {}
-    if args.params_from:
-        from .image_io import read_metadata  # image I/O only when needed
-        scene, stored = read_metadata(args.params_from)
-        layers.append(scene_layer(scene))
-    flags = {k: getattr(args, k) for k in (*PARAM_FLAGS, *SCENE_KEYS) if getattr(args, k) is not None}
-    layers.append(flags)
-    return _merge(layers, stored)
-
-
-def _merge(layers: list[dict], stored: dict) -> tuple[Scene, dict]:
-    frame = scene_layer(Scene())
-    params = {key: frame.pop(key) for key in PARAM_FLAGS}
-    tables, base = None, params
-    for index, layer in enumerate(layers):
-        if index == len(layers) - 1:  # the explicit flags: over the noise layers too
-            base = dict(params)
-        if "preset" in layer:
-            params = dataclasses.asdict(preset(layer["preset"]))
-        tables = layer.get(LAYER_KEY, tables)
-        for key, value in layer.items():
-            if key in frame:
-                frame[key] = value
-            elif key in params:
-                params[key] = value
-    if isinstance(params["seed"], str):
-        stored = {**stored, "random_seed": params["seed"].strip().lower() == "random"}
-        params["seed"] = parse_seed(params["seed"])
-    for key in FLOAT_PARAMS:
-        params[key] = _float(key, params[key])
-    noise_layers = _noise_layers(tables, base, layers[-1], params["seed"]) if tables else ()
-    size = parse_size(frame["size"]) if isinstance(frame["size"], str) else _pair("size", frame["size"])
-    scene = Scene(params=GaborParams(**params), width=size[0], height=size[1],
-                  center=parse_center(frame["center"]), zoom=_float("zoom", frame["zoom"]),
-                  view=frame["view"], fmax=_float("fmax", frame["fmax"]),
-                  spectrum_window=frame["spectrum_window"], spectrum_scale=frame["spectrum_scale"],
-                  layers=noise_layers, tileable=frame["tileable"], colormap=frame["colormap"])
-    return scene, stored
-
-
-def _noise_layers(tables: list[dict], base: dict, flags: dict, seed: int) -> tuple[Layer, ...]:
-    """The layers of a layered design: each table's keys over the top-level parameters
-    `base`, the explicit `flags` over both. A layer without a seed, and every layer when
-    --seed is given, gets ``(seed + index · LAYER_SEED_STEP) mod 2**32``: independent noises."""
-    out = []
-    for index, table in enumerate(tables):
-        values = {**base, **table, **{k: v for k, v in flags.items() if k in PARAM_FLAGS}}
-        if "seed" in flags or "seed" not in table:
-            values["seed"] = (seed + index * LAYER_SEED_STEP) % (SEED_MAX + 1)
-        weight = values.pop("weight", 1.0)
-        try:
-            floats = {key: _float(key, values[key]) for key in FLOAT_PARAMS}
-            out.append(Layer(GaborParams(**{**values, **floats}), weight=weight))
-        except ParamError as error:
-            raise ParamError(error.flag, f"{error.detail} (layer {index + 1})") from None
-    return tuple(out)
-
-
-def _float(flag: str, value) -> float:
-    if isinstance(value, str):
-        try:
-            return float(value)
-        except ValueError:
-            raise ParamError(flag, f"expected a number, got {value!r}") from None
-    return value
-
-
-def _pair(flag: str, value) -> tuple[int, int]:
-    if isinstance(value, int) and not isinstance(value, bool):
-        return value, value
-    if isinstance(value, (list, tuple)) and len(value) == 2:
-        return tuple(value)
-    raise ParamError(flag, f"expected N or WxH with 1 ≤ N ≤ 65536, got {value!r}")
+    """The scene of a parsed command line (viewer.io.paramsfile.resolve has the rules)."""
+    flags = {key: getattr(args, key) for key in (*PARAM_FLAGS, *SCENE_KEYS)}
+    return resolve(flags, args.preset, args.params, args.params_from)
 
 
 def parse_tile(text) -> int | None:
@@ -334,13 +165,12 @@ class ProgressBar:
 
 def command_render(args) -> int:
     from .api import export
-    from .image_io import FLOAT_FORMATS, Output
+    from .io.images import FLOAT_FORMATS, Output
 
     scene, stored = scene_from_args(args)
     # --params-from restores raw and bit depth too, so the same command reproduces the file
     raw = args.raw or (stored.get("raw", False) and Path(args.out).suffix.lower() in FLOAT_FORMATS)
     output = Output(args.out, raw=raw, bit_depth=args.bit_depth or stored.get("bit_depth", 8))
-    output.check_writable()
     tile = parse_tile(args.tile)
     if stored.get("random_seed"):
         print(f"gabor: seed {scene.params.seed}")
@@ -368,7 +198,7 @@ def command_preview(args) -> int:
     frames = None if args.frames is None else parse_frames(args.frames)
     if args.screenshot and frames is None:
         raise ParamError("screenshot", "needs --frames N: the frame to save")
-    from .window import PreviewOptions, run_preview  # imgui only when asked for
+    from .preview import PreviewOptions, run_preview  # imgui only when asked for
 
     run_preview(PreviewOptions(
         scene=scene, shader=shader, frames=frames,
@@ -387,10 +217,14 @@ def parse_frames(text) -> int:
 
 
 def command_info(args) -> int:
-    from .glcontext import create_context, describe
+    from .gl.context import availability, create_context, describe
 
     print(f"gabor {__version__}")
     for name in ("egl", "osmesa"):
+        state = availability(name)
+        if not state.available:
+            print(f"{name}: unavailable ({state.why_not})")
+            continue
         try:
             ctx, _ = create_context(name)
         except Exception as error:
@@ -421,13 +255,14 @@ def command_bench(args) -> int:
 
 
 def command_snippet(args) -> int:
-    from .snippet import generate, write_atomic
+    from .gl.snippet import generate
+    from .io.atomic import write_text
 
     text = generate(args.target)
     if args.out is None:
         sys.stdout.write(text)
         return 0
-    write_atomic(args.out, text)
+    write_text(args.out, text)
     print(f"gabor: wrote {args.out} ({args.target})")
     return 0
 
@@ -438,7 +273,7 @@ COMMANDS = {"render": command_render, "info": command_info, "bench": command_ben
 
 def main(argv: list[str] | None = None) -> int:
     argv = join_negative_values(list(sys.argv[1:] if argv is None else argv))
-    from .glcontext import GLUnavailable
+    from .gl.context import GLUnavailable
 
     try:
         args = build_parser().parse_args(argv)

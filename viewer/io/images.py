@@ -15,9 +15,10 @@ from pathlib import Path
 import numpy as np
 import OpenImageIO as oiio
 
-from . import __version__
+from .. import __version__
+from ..core.checks import ParamError
+from ..core.scene import Scene
 from .atomic import check_target, write_atomically
-from .params import ParamError, Scene
 
 INTEGER_FORMATS = {".png": "png"}
 FLOAT_FORMATS = {".exr": "exr", ".tif": "tiff", ".tiff": "tiff"}
@@ -74,9 +75,8 @@ def write_bands(output: Output, scene: Scene, shape: tuple, bands):
 
     `shape` is the whole image's (H, W), or (H, W, 3) for RGB; `bands` yields ``(top, rows)``
     in order from the top, rows float32 of shape (h, W) or (h, W, 3) (display values unless
-    raw).
+    raw). The caller checks the target first (Output.check_writable), before rendering.
     """
-    output.check_writable()
     height, width = shape[:2]
     spec = _spec(output, scene, width, height, shape[2] if len(shape) == 3 else 1)
     _write_atomic(output.path, spec, bands)

@@ -1,6 +1,7 @@
 """Writing files safely: check the target first, then write a temporary file in the target's
 folder and rename it over the target. A failed or interrupted write (Ctrl-C too) leaves
-nothing behind and never clobbers an existing file. Imports nothing of the project but params.
+nothing behind and never clobbers an existing file. Imports nothing of the project but the
+core's ParamError.
 """
 
 from __future__ import annotations
@@ -9,7 +10,7 @@ import os
 import tempfile
 from pathlib import Path
 
-from .params import ParamError
+from ..core.checks import ParamError
 
 
 def check_target(path: Path, flag: str = "out"):
@@ -47,3 +48,9 @@ def _umask() -> int:
     mask = os.umask(0)
     os.umask(mask)
     return mask
+
+
+def write_text(path, text: str, flag: str = "out"):
+    """Write `text` to `path` atomically, after checking the target (ParamError naming `flag`)."""
+    check_target(Path(path), flag)
+    write_atomically(Path(path), lambda temporary: temporary.write_text(text))

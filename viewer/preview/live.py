@@ -21,9 +21,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .params import Scene
-from .renderer import work_per_pixel
-from .usershader import Inputs
+from ..core.scene import Scene, work_per_pixel
+from ..gl.uniforms import Inputs
 
 PREVIEW_BUDGET = 0.022  # seconds of drawing per frame while the scene changes
 REFINE_BUDGET = 0.022  # seconds of drawing per frame while refining

@@ -20,13 +20,14 @@ from typing import Iterator
 
 import numpy as np
 
-from .glcontext import create_context, describe
-from .params import Scene
-from .shaders import program, shader_dir
+from ..core.scene import Scene, work_per_pixel
+from . import shaders
+from .context import create_context, describe
+from .quad import FullscreenPass
+from .uniforms import scene_uniforms
 
 VIEW_CODES = {"noise": 0, "kernel": 1, "kernel-spectrum": 2, "noise-spectrum": 3}
 QUAD_VIEW = 4  # VIEW_NOISE_QUADS in render.frag
-MODE_CODES = {"anisotropic": 0, "isotropic": 1, "band-limited": 2}
 DEFAULT_TILE = 1024
 # Impulses tested per draw call: about half a second of llvmpipe on 2 cores.
 DRAW_BUDGET = 250e6
@@ -59,10 +60,10 @@ class GLRenderer:
                  defines: dict | None = None, quads: bool = True):
         self.ctx, self.backend = (ctx, "window") if ctx is not None else create_context(gl)
         self.owns_context = ctx is None
-        self.fragment = fragment or shader_dir() / "render.frag"
+        self.fragment = fragment or shaders.shader_dir() / "render.frag"
         self.defines = dict(defines or {})
         self.quads = quads
-        self.programs: dict[tuple, tuple] = {}
+        self.programs: dict[tuple, FullscreenPass] = {}
         self._compiled("anisotropic", self.layout("noise"), False)  # compile errors show here
         self.info = describe(self.ctx)
 
@@ -71,15 +72,14 @@ class GLRenderer:
             return Layout(block=2, view_code=QUAD_VIEW)
         return Layout(block=1, view_code=VIEW_CODES[view])
 
-    def _compiled(self, mode: str, layout: Layout, periodic: bool) -> tuple:
-        """The (program, vertex array) of a noise mode, view and grid, compiled on first use."""
+    def _compiled(self, mode: str, layout: Layout, periodic: bool) -> FullscreenPass:
+        """The pass of a noise mode, view and grid, compiled on first use."""
         key = (mode, layout.view_code, periodic)
         if key not in self.programs:
             defines = {"GABOR_MODE": f"GABOR_{mode.upper().replace('-', '_')}",
                        "RENDER_VIEW": layout.view_code, "GABOR_PERIODIC": int(periodic),
                        **self.defines}
-            prog = program(self.ctx, shader_dir() / "fullscreen.vert", self.fragment, defines)
-            self.programs[key] = (prog, self.ctx.vertex_array(prog, []))
+            self.programs[key] = FullscreenPass(self.ctx, self.fragment, defines)
         return self.programs[key]
 
     def render(self, scene: Scene, tile: int = DEFAULT_TILE, progress=None,
@@ -149,15 +149,12 @@ class GLRenderer:
 
         `drawn`, if given, is called with the number of the tile's pixels done after each draw.
         """
-        prog, vao = compiled
         left, top, w, h = rect
         cols, rows = -(-w // layout.block), -(-h // layout.block)  # fragments, rounded up
-        fbo.use()
-        _set_uniforms(prog, scene)
-        _set_tile(prog, scene, left, top, rows * layout.block, layout.block)
+        compiled.set(scene_uniforms(scene))
+        compiled.set(tile_uniforms(scene, left, top, rows * layout.block, layout.block))
         for y in range(0, rows, strip):
-            fbo.viewport = (0, y, cols, min(strip, rows - y))
-            vao.render(vertices=3)
+            compiled.draw((0, y, cols, min(strip, rows - y)), fbo)
             self.ctx.finish()  # one bounded draw at a time: Ctrl-C stays prompt
             if drawn:
                 drawn(w * min(h, layout.block * min(y + strip, rows)))
@@ -165,9 +162,8 @@ class GLRenderer:
         return np.frombuffer(data, dtype=np.float32).reshape(rows, cols, 4)[::-1]
 
     def release(self):
-        for prog, vao in self.programs.values():
-            vao.release()
-            prog.release()
+        for compiled in self.programs.values():
+            compiled.release()
         if self.owns_context:
             self.ctx.release()
 
@@ -187,12 +183,6 @@ def _pixels(fragments: np.ndarray, layout: Layout, channel: int) -> np.ndarray:
     return out
 
 
-def work_per_pixel(scene: Scene) -> float:
-    """Impulses a pixel of the scene's view tests (1 for the closed-form views)."""
-    cells = {"noise": 9, "noise-spectrum": (2 * scene.spectrum_window + 1) ** 2}
-    return cells[scene.view] * (scene.params.impulses + 1) if scene.view in cells else 1
-
-
 def _strip_height(scene: Scene, width: int, block: int = 1) -> int:
     """Fragment rows per draw call so that one draw tests about DRAW_BUDGET impulses.
 
@@ -202,47 +192,11 @@ def _strip_height(scene: Scene, width: int, block: int = 1) -> int:
     return max(1, math.floor(DRAW_BUDGET / (per_fragment * width)))
 
 
-def _set_tile(prog, scene: Scene, left: int, top: int, h: int, block: int):
-    """Uniforms locating a tile of `h` pixel rows (whole blocks): the centre of the top-left
-    pixel of its bottom-left block relative to the image centre, and its bottom-left pixel
-    relative to the DC pixel, y up."""
+def tile_uniforms(scene: Scene, left: int, top: int, h: int, block: int) -> dict:
+    """The tile-fed uniforms locating a tile of `h` pixel rows (whole blocks): the centre of
+    the top-left pixel of its bottom-left block relative to the image centre, and its
+    bottom-left pixel relative to the DC pixel, y up."""
     width, height = scene.size
     bottom = height - top - h
-    _set(prog, "u_pixelOrigin", (left + 0.5 - width / 2, bottom + block - 0.5 - height / 2))
-    _set(prog, "u_freqOrigin", (left - width // 2, bottom - height // 2))
-
-
-def scene_uniforms(scene: Scene) -> dict:
-    """The uniforms of render.frag that describe `scene` (parameters, frame, spectrum grid).
-
-    User shaders in the preview window get the same ones.
-    """
-    p, anchor, grid = scene.params, scene.anchor(), scene.grid()
-    F0, omega0 = p.carrier  # band-limited: the kernel views show the ranges' middle
-    return {
-        "u_K": p.K, "u_a": p.a, "u_F0": F0, "u_omega0": omega0,
-        "u_impulses": p.impulses, "u_mode": MODE_CODES[p.mode], "u_offset": p.seed,
-        "u_radius": p.radius,
-        "u_cell": anchor.cell, "u_frac": anchor.frac,
-        "u_cellsPerPixel": anchor.cells_per_pixel, "u_pxPerPixel": 1.0 / scene.zoom,
-        "u_window": scene.spectrum_window,
-        "u_freqPerPixel": (2 * scene.fmax / scene.width, 2 * scene.fmax / scene.height),
-        "u_F0min": p.F0_min, "u_F0max": p.F0_max, "u_omegaMin": p.omega_min,
-        "u_omegaMax": p.omega_max, "u_period": grid.period or (0, 0), "u_cellSize": grid.size,
-        "u_cellStep": anchor.steps,
-    }
-
-
-def _set_uniforms(prog, scene: Scene):
-    set_uniforms(prog, scene_uniforms(scene))
-
-
-def set_uniforms(prog, values: dict):
-    """Set those of `values` that `prog` uses (the driver drops unused uniforms)."""
-    for name, value in values.items():
-        _set(prog, name, value)
-
-
-def _set(prog, name: str, value):
-    if name in prog:
-        prog[name] = value
+    return {"u_pixelOrigin": (left + 0.5 - width / 2, bottom + block - 0.5 - height / 2),
+            "u_freqOrigin": (left - width // 2, bottom - height // 2)}

@@ -10,7 +10,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .params import CELL_PERIOD, CellGrid, GaborParams, Scene
+from .grid import CELL_PERIOD, CellGrid
+from .params import GaborParams
+from .scene import Scene
 
 LCG_MULTIPLIER = np.uint64(3039177861)
 UINT32_MASK = np.uint64(0xFFFFFFFF)

@@ -8,9 +8,11 @@ import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .renderer import GLRenderer
-from .shaders import ShaderError, shader_dir
-from .usershader import UserShader
+from ..gl import shaders
+from ..gl.backend import GLBackend
+from ..gl.renderer import GLRenderer
+from ..gl.shaders import ShaderError
+from ..gl.usershader import UserShader
 
 POLL_INTERVAL = 0.2  # seconds between looks at the files
 SHADER_SUFFIXES = (".glsl", ".frag", ".vert")
@@ -96,14 +98,28 @@ class Programs:
         self.ctx = ctx
         self.user_path = Path(user_path) if user_path else None
         self.renderer = GLRenderer(ctx=ctx)  # the installed shaders must compile at start
+        self._backend = None
         self.user, self.errors = None, {}
         self.generations = {"previewer": 0, "user": 0}
         if self.user_path:
             self._build("user")
         self.watcher = Watcher(self._watched(), interval)
 
+    @property
+    def backend(self) -> GLBackend:
+        """The current renderer as a backend for viewer.api (its colour pass kept per build)."""
+        if self._backend is None or self._backend.renderer is not self.renderer:
+            self._release_backend()
+            self._backend = GLBackend(self.renderer)
+        return self._backend
+
+    def _release_backend(self):
+        if self._backend is not None:
+            self._backend.release()
+            self._backend = None
+
     def _builtin_files(self) -> list[Path]:
-        return sorted(p for p in shader_dir().iterdir() if p.suffix in SHADER_SUFFIXES)
+        return sorted(p for p in shaders.shader_dir().iterdir() if p.suffix in SHADER_SUFFIXES)
 
     def _user_files(self) -> list[Path]:
         if not self.user_path:
@@ -151,6 +167,7 @@ class Programs:
         return True
 
     def release(self):
+        self._release_backend()
         self.renderer.release()
         if self.user:
             self.user.release()

@@ -13,7 +13,7 @@ import dataclasses
 
 import numpy as np
 
-from .params import Scene
+from .scene import Scene
 
 POWER_VIEWS = ("noise-spectrum",)
 

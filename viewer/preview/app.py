@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 import os
 import secrets
 import signal
@@ -29,11 +30,13 @@ from pathlib import Path
 
 import numpy as np
 
-from .display import display_value
+from ..core.checks import ParamError
+from ..core.display import display_value
+from ..core.params import SEED_MAX
+from ..core.presets import PRESETS
+from ..core.readouts import histogram, spectrum_profile
+from ..core.scene import PANEL_LAYOUT, VIEWS, Scene
 from .live import REFINE_SHARE, REFINE_TARGET, Live, ShaderSource, ViewSource, frame_budget
-from .params import (PANEL_LAYOUT, PRESETS, SEED_MAX, SLIDER_RANGES, VIEWS, ParamError,
-                     Scene)
-from .readouts import histogram, spectrum_profile
 
 TITLE = "gabor preview"
 WINDOW_SIZE = (1400, 1000)  # two 512² panels side by side fit at ~470 px
@@ -48,6 +51,16 @@ PARAMETERS = ("K", "a", "F0", "omega0", "impulses")
 LABELS = {"kernel": "kernel", "noise": "noise", "kernel-spectrum": "kernel spectrum",
           "noise-spectrum": "noise spectrum (spectral sums)"}
 REFINE_ORDER = ("noise", "user", "noise-spectrum", "kernel", "kernel-spectrum")
+# The sliders: name → (low, high, logarithmic). Where SPEC §2 bounds a
+# parameter the slider spans its whole valid range; K (> 0) and omega0 (finite) get a useful
+# span, the window's typed entry reaches every valid value.
+SLIDER_RANGES: dict[str, tuple[float, float, bool]] = {
+    "K": (0.01, 100.0, True),
+    "a": (0.001, 1.0, True),
+    "F0": (0.0, 1.0, False),
+    "omega0": (0.0, 2 * math.pi, False),
+    "impulses": (0.1, 1024.0, True),
+}
 
 
 @dataclass
@@ -462,14 +475,14 @@ class App:
 
     def export(self):
         """Write the current view with its metadata, as ``gabor render`` would."""
-        from .api import export
-        from .image_io import Output
+        from ..api import export
+        from ..io.images import Output
 
         start = time.perf_counter()
         scene = dataclasses.replace(self.scene, view=self.export_view)
         try:
             output = Output(Path(self.export_path).expanduser(), raw=self.export_raw)
-            height, width = export(scene, output, gl=self.programs.renderer)
+            height, width = export(scene, output, self.programs.backend)
         except (ParamError, OSError) as error:
             self._say(f"export: {error}", error=True)
             return
@@ -710,7 +723,7 @@ def run_preview(options: PreviewOptions) -> App:
         for sig, handler in previous.items():
             signal.signal(sig, handler)
     if options.screenshot:
-        from .image_io import write_picture
+        from ..io.images import write_picture
 
         write_picture(options.screenshot, hello_imgui.final_app_window_screenshot())
     return app

@@ -11,7 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .params import GaborParams, Scene, mean_carrier_energy
+from .params import GaborParams, mean_carrier_energy
+from .scene import Scene
 from .reference import kernel, kernel_spectrum
 
 WEIGHT_ENERGY = 1.0 / 3.0  # E[w²] for weights uniform on [−1, 1]

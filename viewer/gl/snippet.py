@@ -17,9 +17,10 @@ import subprocess
 import tempfile
 from pathlib import Path
 
-from . import __version__
-from .atomic import check_target as check_out_path, write_atomically
-from .params import GaborParams, ParamError
+from .. import __version__
+from ..core.checks import ParamError
+from ..core.params import GaborParams
+from . import shaders
 
 TARGETS = ("glsl330", "gles300", "vulkan", "shadertoy", "hlsl", "msl")
 TOOL_PACKAGES = {"glslangValidator": "glslang-tools", "spirv-cross": "spirv-cross"}
@@ -155,9 +156,7 @@ class SnippetError(RuntimeError):
 
 def snippet_source() -> str:
     """shaders/gabor.glsl as shipped with this program."""
-    from .shaders import shader_dir  # the one snippet file, found at run time
-
-    return (shader_dir() / "gabor.glsl").read_text()
+    return (shaders.shader_dir() / "gabor.glsl").read_text()
 
 
 def check_target(target: str) -> str:
@@ -201,7 +200,7 @@ def parameter_block(params: GaborParams, specialization: bool = False) -> str:
     lines = [f"// K {p.K:g} (envelope magnitude), a {p.a:g} /px (envelope width), "
              f"F0 {p.F0:g} cycles/px, omega0 {p.omega0:g} rad,",
              f"// {p.impulses:g} impulses per cell, {p.mode}, seed offset {p.seed}; derived "
-             f"(viewer/params.py): radius {p.radius:.6g} px, sigma {p.sigma:.6g}"]
+             f"(viewer/core/params.py): radius {p.radius:.6g} px, sigma {p.sigma:.6g}"]
     for index, (name, kind, attribute) in enumerate(PARAMETERS):
         value = literal(kind, getattr(p, attribute))
         if specialization:
@@ -259,9 +258,3 @@ def translate(vulkan_source: str, target: str) -> str:
     if not text.strip():
         raise SnippetError(f"spirv-cross --{target} produced no output")
     return banner(target) + "\n" + text
-
-
-def write_atomic(path, text: str):
-    """Write `text` to `path` through a temporary file in the same folder and a rename."""
-    check_out_path(Path(path))
-    write_atomically(Path(path), lambda temporary: temporary.write_text(text))

@@ -13,7 +13,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from .params import COLORMAPS, GRADIENT_STOPS_MAX
+from .checks import ParamError, choice, in_range
+
+COLORMAPS = ("grey", "viridis", "magma", "inferno", "plasma", "cividis")
+GRADIENT_STOPS_MAX = 32  # a colour map has 2 … 32 stops (the shader's uniform arrays)
 
 LUTS = {
     "grey": ((0.0, "#000000"), (1.0, "#ffffff")),
@@ -109,3 +112,54 @@ def apply(values: np.ndarray, colormap) -> np.ndarray:
 def is_grey(colormap) -> bool:
     """Whether `colormap` leaves the image one grey channel (the default ``grey``)."""
     return isinstance(colormap, str) and colormap == "grey"
+
+
+def _color(value) -> tuple[float, float, float]:
+    """An RGB colour from ``"#rrggbb"`` or three numbers in [0, 1]."""
+    if isinstance(value, str):
+        text = value.strip()
+        if len(text) == 7 and text[0] == "#":
+            try:
+                return tuple(int(text[k:k + 2], 16) / 255.0 for k in (1, 3, 5))
+            except ValueError:
+                pass
+    elif isinstance(value, (list, tuple)) and len(value) == 3:
+        return tuple(in_range("colormap", c, 0.0, 1.0) for c in value)
+    raise ParamError("colormap", f"a colour must be \"#rrggbb\" or [r, g, b] in [0, 1], "
+                                 f"got {value!r}")
+
+
+def _gradient(stops) -> tuple:
+    """User colour stops ``[{value, color}, …]`` as ``((value, (r, g, b)), …)``."""
+    if not isinstance(stops, (list, tuple)) or not 2 <= len(stops) <= GRADIENT_STOPS_MAX:
+        raise ParamError("colormap", f"expected a name ({', '.join(COLORMAPS)}) or a list of "
+                                     f"2 … {GRADIENT_STOPS_MAX} stops {{value, color}}, "
+                                     f"got {stops!r}")
+    out = []
+    for stop in stops:
+        if isinstance(stop, dict) and set(stop) == {"value", "color"}:
+            value, color = stop["value"], stop["color"]
+        elif isinstance(stop, (list, tuple)) and len(stop) == 2:
+            value, color = stop
+        else:
+            raise ParamError("colormap", f"a stop must be {{value, color}}, got {stop!r}")
+        out.append((in_range("colormap", value, 0.0, 1.0), _color(color)))
+    values = [value for value, _ in out]
+    if values != sorted(values):
+        raise ParamError("colormap", f"stop values must not decrease, got {values}")
+    return tuple(out)
+
+
+def parse_colormap(value):
+    """A colour map name of COLORMAPS, or a user gradient (see _gradient)."""
+    if isinstance(value, str):
+        return choice("colormap", value, COLORMAPS)
+    return _gradient(value)
+
+
+def colormap_to_json(colormap):
+    """A scene's colour map as the params-file form: a name, or ``[{value, color}, …]``."""
+    if isinstance(colormap, str):
+        return colormap
+    return [{"value": value, "color": list(color)} for value, color in colormap]
+

@@ -6,7 +6,7 @@ import dataclasses
 
 import numpy as np
 
-from .params import PANEL_LAYOUT, Scene
+from .scene import PANEL_LAYOUT, Scene
 
 LOG_DECADES = 3.0  # the log scale shows three decades of magnitude (60 dB)
 

@@ -9,7 +9,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .params import GaborParams, ParamError, Scene
+from .checks import ParamError
+from .params import GaborParams
+from .scene import Scene
 from .spectrum import expected_on_grid, periodogram, radial_profile
 
 HISTOGRAM_BINS = 61

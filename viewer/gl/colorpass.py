@@ -1,8 +1,8 @@
 """The colour-map pass on the GPU: display values in, RGB out (shaders/colormap.frag).
 
-The display mapping happens first (viewer/display.py, on the host: spectra need their
+The display mapping happens first (viewer/core/display.py, on the host: spectra need their
 maximum); this pass then looks every pixel up in the colour map's stops, the shader twin of
-``colormap.apply``. Images are processed in blocks of at most BLOCK × BLOCK pixels, so any
+``viewer.core.colormap.apply``. Images are processed in blocks of at most BLOCK × BLOCK pixels, so any
 width fits the renderer's texture limits.
 """
 
@@ -10,9 +10,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import colormap as colormaps
-from .params import GRADIENT_STOPS_MAX
-from .shaders import program, shader_dir
+from ..core import colormap as colormaps
+from ..core.colormap import GRADIENT_STOPS_MAX
+from . import shaders
+from .quad import FullscreenPass
 
 BLOCK = 2048
 
@@ -22,9 +23,8 @@ class GLColormap:
 
     def __init__(self, ctx):
         self.ctx = ctx
-        self.program = program(ctx, shader_dir() / "fullscreen.vert",
-                               shader_dir() / "colormap.frag")
-        self.vao = ctx.vertex_array(self.program, [])
+        self.quad = FullscreenPass(ctx, shaders.shader_dir() / "colormap.frag")
+        self.program = self.quad.program
 
     def apply(self, values: np.ndarray, colormap) -> np.ndarray:
         """RGB of display values (H×W) through `colormap`: float32, H×W×3."""
@@ -55,9 +55,7 @@ class GLColormap:
         fbo = self.ctx.framebuffer(color_attachments=[target])
         try:
             texture.use(0)
-            fbo.use()
-            fbo.viewport = (0, 0, width, height)
-            self.vao.render(vertices=3)
+            self.quad.draw((0, 0, width, height), fbo)
             data = fbo.read((0, 0, width, height), components=4, dtype="f4")
         finally:
             fbo.release()
@@ -66,5 +64,4 @@ class GLColormap:
         return np.frombuffer(data, dtype=np.float32).reshape(height, width, 4)[:, :, :3]
 
     def release(self):
-        self.vao.release()
-        self.program.release()
+        self.quad.release()

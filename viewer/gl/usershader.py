@@ -5,8 +5,8 @@ shaders folder) and either defines ``main()`` writing its own ``out vec4``, or S
 ``void mainImage(out vec4 fragColor, in vec2 fragCoord)``, for which a ``main()`` is added.
 The previewer declares the uniforms of Shadertoy (``iResolution``, ``iTime``, ``iTimeDelta``,
 ``iFrame``, ``iMouse``), of glslViewer (``u_resolution``, ``u_time``, ``u_mouse``) and of the
-Gabor parameters and view (``u_K`` … ``u_pxPerPixel``, as in render.frag), each unless the
-shader declares it itself, and helpers such as ``gaborNoiseAt(fragCoord)``
+Gabor parameters and view (docs/uniforms.md, from the table in viewer/gl/uniforms.py), each
+unless the shader declares it itself, and helpers such as ``gaborNoiseAt(fragCoord)``
 (``shaders/user_prelude.glsl``). Compile errors name the user's file and line.
 """
 
@@ -18,21 +18,15 @@ from pathlib import Path
 
 import numpy as np
 
-from .params import Scene
-from .renderer import scene_uniforms, set_uniforms
-from .shaders import ShaderError, Source, expand, link, shader_dir
+from ..core.scene import Scene
+from . import shaders
+from .quad import FullscreenPass
+from .shaders import ShaderError, Source, expand
+from .uniforms import Inputs, declarations, frame_uniforms, scene_uniforms
 
 DEFAULT_VERSION = "#version 330 core"
 PRELUDE, HELPERS = "user_prelude.glsl", "user_helpers.glsl"
 GLES_PRECISION = "#ifdef GL_ES\nprecision highp float;\nprecision highp int;\n#endif"
-PREVIEWER_UNIFORMS = (  # (type, name), declared for the shader unless it declares them
-    ("vec3", "iResolution"), ("float", "iTime"), ("float", "iTimeDelta"), ("int", "iFrame"),
-    ("vec4", "iMouse"), ("vec2", "u_resolution"), ("float", "u_time"), ("vec2", "u_mouse"),
-    ("float", "u_K"), ("float", "u_a"), ("float", "u_F0"), ("float", "u_omega0"),
-    ("float", "u_impulses"), ("int", "u_mode"), ("uint", "u_offset"), ("float", "u_radius"),
-    ("float", "u_sigma"), ("ivec2", "u_cell"), ("vec2", "u_frac"),
-    ("float", "u_cellsPerPixel"), ("float", "u_pxPerPixel"),
-)
 MAIN_IMAGE_ADAPTER = """out vec4 gaborFragColor;
 void main() {
     vec4 color = vec4(0.0, 0.0, 0.0, 1.0);
@@ -44,29 +38,6 @@ LINE_MARKER = re.compile(r"^#line (\d+) (\d+)$", re.MULTILINE)
 UNIFORM = re.compile(r"\buniform\b([^;{]*);")
 DECLARED_NAME = re.compile(r"(\w+)\s*(?:\[[^\]]*\])?\s*(?:,|$)")
 TIME_NAMES = re.compile(r"\b(iTime|u_time|iTimeDelta|iFrame)\b")
-
-
-@dataclass(frozen=True)
-class Inputs:
-    """The previewer's per-frame inputs to a user shader.
-
-    Attributes
-    ----------
-    time : float
-        Seconds since the shader was loaded (``iTime``, ``u_time``).
-    delta : float
-        Seconds since the previous frame (``iTimeDelta``).
-    frame : int
-        Frames since the shader was loaded (``iFrame``).
-    mouse : (float, float, float, float)
-        Shadertoy's ``iMouse`` in pixels of the render, origin bottom left: xy the pointer
-        while a button is down, zw where it went down (negative once released).
-    """
-
-    time: float = 0.0
-    delta: float = 0.0
-    frame: int = 0
-    mouse: tuple = (0.0, 0.0, 0.0, 0.0)
 
 
 def declared_uniforms(text: str) -> set[str]:
@@ -106,14 +77,13 @@ def wrap(path: Path) -> UserSource:
     version = VERSION.search(user.text)
     body = VERSION.sub("", user.text, count=1) if version else user.text
     declared = declared_uniforms(body)
-    uniforms = "\n".join(f"uniform {kind} {name};" for kind, name in PREVIEWER_UNIFORMS
-                         if name not in declared)
+    uniforms = declarations(user=True, skip=declared)
     # The user's file keeps index 0: Mesa reports undeclared identifiers as source 0,
     # whichever #line index is in force, so they land on the file most likely at fault.
     files = list(user.files)
     texts = [_append(files, Source(f"#line 1 0\n{uniforms}", [Path("<previewer uniforms>")])),
-             _append(files, expand(shader_dir() / PRELUDE)), body,
-             _append(files, expand(shader_dir() / HELPERS))]
+             _append(files, expand(shaders.shader_dir() / PRELUDE)), body,
+             _append(files, expand(shaders.shader_dir() / HELPERS))]
     if not has_main:
         texts.append(_append(files, Source(f"#line 1 0\n{MAIN_IMAGE_ADAPTER}",
                                            [Path("<mainImage adapter>")])))
@@ -143,8 +113,8 @@ class UserShader:
     def __init__(self, ctx, path: Path):
         self.ctx, self.path = ctx, Path(path)
         self.source = wrap(self.path)
-        self.program = link(ctx, expand(shader_dir() / "fullscreen.vert"), self.source)
-        self.vao = ctx.vertex_array(self.program, [])
+        self.quad = FullscreenPass(ctx, self.source)
+        self.program = self.quad.program
         self.animated = self.source.animated
         self._target = None
 
@@ -162,21 +132,13 @@ class UserShader:
         width, height = scene.size
         self._set_uniforms(scene, inputs)
         fbo = self._framebuffer(width, height)
-        fbo.use()
         bottom = height - stop  # GL rows count from the bottom
-        fbo.viewport = (0, bottom, width, stop - first)
-        self.vao.render(vertices=3)
+        self.quad.draw((0, bottom, width, stop - first), fbo)
         data = fbo.read(viewport=(0, bottom, width, stop - first), components=3, alignment=1)
         return np.frombuffer(data, np.uint8).reshape(stop - first, width, 3)[::-1]
 
     def _set_uniforms(self, scene: Scene, inputs: Inputs):
-        width, height = scene.size
-        set_uniforms(self.program, {
-            **scene_uniforms(scene), "u_sigma": scene.params.sigma,
-            "iResolution": (width, height, 1.0), "u_resolution": (width, height),
-            "iTime": inputs.time, "u_time": inputs.time, "iTimeDelta": inputs.delta,
-            "iFrame": inputs.frame, "iMouse": inputs.mouse, "u_mouse": inputs.mouse[:2],
-        })
+        self.quad.set({**scene_uniforms(scene), **frame_uniforms(scene, inputs)})
 
     def _framebuffer(self, width: int, height: int):
         if self._target is None or self._target[0].size != (width, height):
@@ -193,5 +155,4 @@ class UserShader:
 
     def release(self):
         self._release_target()
-        self.vao.release()
-        self.program.release()
+        self.quad.release()

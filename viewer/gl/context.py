@@ -1,17 +1,19 @@
 """Headless OpenGL 3.3+ contexts for moderngl: EGL first, OSMesa as the fallback.
 
-``create_context("auto")`` tries EGL, then OSMesa (``GABOR_LIBOSMESA`` overrides the library
-path, as ``GLCONTEXT_LINUX_LIBEGL`` does for EGL), and raises GLUnavailable (naming the Debian
-packages to install) when neither works.
+Each backend states once whether it can work here and why not (``availability``): its
+libraries must load. ``create_context("auto")`` tries the available ones, EGL first, and
+raises GLUnavailable (naming the Debian packages to install) when none gives a context;
+``gabor info`` and the tests' skips read the same statement. ``GABOR_LIBOSMESA`` overrides
+OSMesa's library path, as ``GLCONTEXT_LINUX_LIBEGL`` / ``GLCONTEXT_LINUX_LIBGL`` do for EGL.
 """
 
 from __future__ import annotations
 
 import ctypes
 import ctypes.util
+import functools
 import os
-
-import moderngl
+from dataclasses import dataclass
 
 GL_BACKENDS = ("auto", "egl", "osmesa")
 INSTALL_HINT = ("install the system GL libraries (Debian: 'apt-get install libegl1 libgl1' "
@@ -75,11 +77,15 @@ class _OSMesaLoader:
             self.handle = None
 
 
-def _egl() -> moderngl.Context:
+def _egl():
+    import moderngl
+
     return moderngl.create_standalone_context(backend="egl", require=330)
 
 
-def _osmesa() -> moderngl.Context:
+def _osmesa():
+    import moderngl
+
     loader = _OSMesaLoader()
     ctx = moderngl.create_context(standalone=True, require=330, context=loader)
     ctx.extra = {"osmesa": loader}  # keep the context and its buffer alive with ctx
@@ -87,9 +93,44 @@ def _osmesa() -> moderngl.Context:
 
 
 _FACTORIES = {"egl": _egl, "osmesa": _osmesa}
+LIBRARIES = {  # backend → (environment variable overriding the path, default library names)
+    "egl": (("GLCONTEXT_LINUX_LIBEGL", ("libEGL.so.1", "libEGL.so")),
+            ("GLCONTEXT_LINUX_LIBGL", ("libGL.so.1", "libGL.so"))),
+    "osmesa": (("GABOR_LIBOSMESA", (ctypes.util.find_library("OSMesa") or "libOSMesa.so.8",)),),
+}
 
 
-def create_context(gl: str = "auto") -> tuple[moderngl.Context, str]:
+@dataclass(frozen=True)
+class Availability:
+    """Whether a GL backend can work on this machine, and if not, why (one line)."""
+
+    name: str
+    available: bool
+    why_not: str | None = None
+
+
+@functools.cache
+def availability(name: str) -> Availability:
+    """Whether backend `name` (``egl``, ``osmesa``) has its libraries; stated once per process."""
+    for variable, defaults in LIBRARIES[name]:
+        paths = (os.environ[variable],) if os.environ.get(variable) else defaults
+        errors = []
+        for path in paths:
+            try:
+                ctypes.CDLL(path)
+                break
+            except OSError as error:
+                errors.append(str(error).splitlines()[0])
+        else:
+            return Availability(name, False, f"{errors[0]} ({INSTALL_HINTS[name]})")
+    return Availability(name, True)
+
+
+INSTALL_HINTS = {"egl": "Debian: apt-get install libegl1 libgl1",
+                 "osmesa": "Debian: apt-get install libosmesa6"}
+
+
+def create_context(gl: str = "auto") -> tuple:
     """A standalone moderngl context and the name of the backend that made it.
 
     Raises GLUnavailable with the reasons of every backend tried.
@@ -98,14 +139,22 @@ def create_context(gl: str = "auto") -> tuple[moderngl.Context, str]:
         raise ValueError(f"unknown GL backend {gl!r}")
     failures = []
     for name in ("egl", "osmesa") if gl == "auto" else (gl,):
+        state = availability(name)
+        if not state.available:
+            failures.append(f"{name}: {state.why_not}")
+            continue
         try:
             return _FACTORIES[name](), name
         except Exception as error:  # each library fails in its own way
-            failures.append(f"{name}: {str(error).strip().splitlines()[0] if str(error) else type(error).__name__}")
+            failures.append(f"{name}: {_first_line(error)}")
     raise GLUnavailable(f"no usable OpenGL ({'; '.join(failures)}): {INSTALL_HINT}")
 
 
-def describe(ctx: moderngl.Context) -> dict:
+def _first_line(error: Exception) -> str:
+    return str(error).strip().splitlines()[0] if str(error).strip() else type(error).__name__
+
+
+def describe(ctx) -> dict:
     """Renderer, vendor and version strings of a context."""
     info = ctx.info
     return {"renderer": info["GL_RENDERER"], "vendor": info["GL_VENDOR"],

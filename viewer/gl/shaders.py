@@ -8,21 +8,32 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass
+from importlib import resources
 from pathlib import Path
-
-import moderngl
 
 INCLUDE = re.compile(r'^\s*#\s*include\s+[<"]([^">]+)[>"]\s*$')
 DRIVER_LOCATION = re.compile(r"\b(\d+):(\d+)(?:\((\d+)\))?")
 
 
 def shader_dir() -> Path:
-    """The folder holding gabor.glsl: inside the installed package, else the checkout's."""
-    here = Path(__file__).resolve().parent
-    for candidate in (here / "shaders", here.parent / "shaders"):
+    """The folder of the shader sources — the only place that knows where they live.
+
+    Installed from a wheel they are package data, ``viewer/shaders`` (pyproject.toml
+    force-includes the top-level folder there); in a checkout or an editable install they
+    are the top-level ``shaders/`` beside the package.
+    """
+    packaged = Path(str(resources.files("viewer"))) / "shaders"
+    for candidate in (packaged, packaged.parent.parent / "shaders"):
         if (candidate / "gabor.glsl").is_file():
             return candidate
-    raise FileNotFoundError(f"shaders/gabor.glsl not found next to {here}")
+    raise FileNotFoundError(f"shaders/gabor.glsl not found in {packaged} or beside the package")
+
+
+def generated() -> dict[str, str]:
+    """Include files made from tables rather than stored: name → GLSL text."""
+    from .uniforms import DECLARATIONS_FILE, declarations
+
+    return {DECLARATIONS_FILE: declarations()}
 
 
 class ShaderError(RuntimeError):
@@ -72,7 +83,13 @@ def _expand(path: Path, search, files, stack) -> str:
         if not match:
             out.append(line)
             continue
-        target = _find(match.group(1), [path.parent, *search])
+        name = match.group(1)
+        made = generated().get(name)
+        if made is not None:
+            out.append(_virtual(name, made, files))
+            out.append(f"#line {number + 1} {index}")
+            continue
+        target = _find(name, [path.parent, *search])
         if target is None:
             raise ShaderError(f"{path.name}:{number}: #include \"{match.group(1)}\" not found")
         out.append(_expand(target, search, files, stack + (path.resolve(),)))
@@ -84,6 +101,12 @@ def _expand(path: Path, search, files, stack) -> str:
     return "\n".join(out)
 
 
+def _virtual(name: str, text: str, files: list[Path]) -> str:
+    """A generated include as expanded text, with a file index of its own."""
+    files.append(Path(f"<{name}>"))
+    return f"#line 1 {len(files) - 1}\n{text}"
+
+
 def _find(name: str, folders) -> Path | None:
     for folder in folders:
         if (folder / name).is_file():
@@ -91,14 +114,20 @@ def _find(name: str, folders) -> Path | None:
     return None
 
 
-def program(ctx: moderngl.Context, vertex: Path, fragment: Path, defines: dict | None = None):
+def program(ctx, vertex: Path, fragment: Path, defines: dict | None = None):
     """A linked moderngl program from two files; ShaderError with file:line on failure."""
-    vs, fs = expand(vertex), expand(fragment)
-    return link(ctx, vs, Source(_define(fs.text, defines), fs.files))
+    return link(ctx, expand(vertex), with_defines(expand(fragment), defines))
 
 
-def link(ctx: moderngl.Context, vs: Source, fs: Source):
+def with_defines(source: Source, defines: dict | None) -> Source:
+    """`source` with ``#define NAME VALUE`` lines after its ``#version`` line."""
+    return Source(_define(source.text, defines), source.files)
+
+
+def link(ctx, vs: Source, fs: Source):
     """A linked moderngl program from expanded sources; ShaderError with file:line on failure."""
+    import moderngl  # only where a program is made: the snippet generator needs no GL
+
     try:
         return ctx.program(vertex_shader=vs.text, fragment_shader=fs.text)
     except moderngl.Error as error:

@@ -1,0 +1,27 @@
+"""The core: Gabor noise as numbers, numpy only (never moderngl, OpenImageIO or imgui).
+
+Public names
+------------
+ParamError
+    A value outside its valid range; ``flag`` names the command-line flag.
+GaborParams, Layer
+    The parameters of one noise (SPEC §2) and one weighted noise of a layered design.
+Scene
+    What to render: noises, frame (SPEC §1), view (SPEC §4), colour map, tileable grid.
+CellGrid, CellAnchor
+    The impulses' grid, and where a view sits on it.
+PRESETS, preset
+    The named parameter sets of SPEC §5.
+
+Modules: ``checks``, ``params``, ``grid``, ``scene``, ``presets``, ``colormap``, ``reference``
+(the numpy twin), ``spectrum``, ``layers``, ``display``, ``readouts``.
+"""
+
+from .checks import ParamError
+from .grid import CellAnchor, CellGrid
+from .params import GaborParams, Layer
+from .presets import PRESETS, preset
+from .scene import Scene
+
+__all__ = ["ParamError", "GaborParams", "Layer", "Scene", "CellGrid", "CellAnchor", "PRESETS",
+           "preset"]

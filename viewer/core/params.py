@@ -1,0 +1,206 @@
+"""Gabor noise parameters, their valid ranges, and every quantity derived from them.
+
+This module is the one source of truth for the derived quantities of SPEC §2 (kernel radius,
+impulse density, variance, the cell grid). Everything is float64. numpy-free.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+from .checks import ParamError, choice, in_range, finite, integer, ordered
+from .grid import PERIOD_MAX, CellGrid
+
+MODES = ("anisotropic", "isotropic", "band-limited")
+ENVELOPE_CUTOFF = 0.05  # the kernel is truncated where its envelope has fallen to 5 %
+SEED_MAX = 2**32 - 1
+WEIGHT_MAX = 1e6
+BAND_RANGES = ("F0_min", "F0_max", "omega_min", "omega_max")  # band-limited mode only
+
+
+def mean_carrier_energy(F_min: float, F_max: float, a: float) -> float:
+    """E[exp(−2π F²/a²)] for a frequency F uniform on [F_min, F_max], float64.
+
+    The carrier's share of a kernel's energy (SPEC §2 variance). Closed form through erfc,
+    which keeps its precision where both ends are far out in the tail; a range narrower
+    than 1e-6 of the Gaussian's width is taken as its midpoint.
+    """
+    root = math.sqrt(2.0 * math.pi) / a  # exp(−2π F²/a²) = exp(−(root F)²)
+    width = (F_max - F_min) * root
+    if width < 1e-6:
+        return math.exp(-(root * 0.5 * (F_min + F_max)) ** 2)
+    return 0.5 * math.sqrt(math.pi) * (math.erfc(root * F_min) - math.erfc(root * F_max)) / width
+
+
+
+@dataclass(frozen=True)
+class GaborParams:
+    """The seven parameters of Gabor noise (SPEC §2), validated on construction.
+
+    Attributes
+    ----------
+    K : float
+        Magnitude of the Gaussian envelope, > 0.
+    a : float
+        Width of the envelope and bandwidth, 1/px, in [0.001, 1].
+    F0 : float
+        Carrier frequency magnitude, cycles/px, in [0, 1].
+    omega0 : float
+        Carrier orientation, radians counter-clockwise from +x.
+    impulses : float
+        Mean number of impulses per grid cell, in (0, 1024].
+    mode : str
+        ``"anisotropic"`` (every kernel uses omega0), ``"isotropic"`` (each kernel its own
+        random orientation) or ``"band-limited"`` (each kernel its own frequency and
+        orientation, uniform on the ranges below; the 2009 paper's §3.2).
+    seed : int
+        Global offset added to every cell seed, 0 … 2**32 − 1.
+    F0_min, F0_max : float
+        Band-limited mode: the range of kernel frequencies, cycles/px, 0 ≤ F0_min ≤ F0_max ≤ 1.
+    omega_min, omega_max : float
+        Band-limited mode: the range of kernel orientations, rad, finite, omega_min ≤ omega_max.
+    """
+
+    K: float = 1.0
+    a: float = 0.05
+    F0: float = 0.0625
+    omega0: float = math.pi / 4
+    impulses: float = 64.0
+    mode: str = "anisotropic"
+    seed: int = 0
+    F0_min: float = 0.05
+    F0_max: float = 0.1
+    omega_min: float = 0.0
+    omega_max: float = math.pi
+
+    def __post_init__(self):
+        checked = {
+            "K": in_range("K", self.K, 0.0, math.inf, open_low=True),
+            "a": in_range("a", self.a, 0.001, 1.0),
+            "F0": in_range("F0", self.F0, 0.0, 1.0),
+            "omega0": finite("omega0", self.omega0),
+            "impulses": in_range("impulses", self.impulses, 0.0, 1024.0, open_low=True),
+            "mode": choice("mode", self.mode, MODES),
+            "seed": integer("seed", self.seed, 0, SEED_MAX),
+            "F0_min": in_range("F0-min", self.F0_min, 0.0, 1.0),
+            "F0_max": in_range("F0-max", self.F0_max, 0.0, 1.0),
+            "omega_min": finite("omega-min", self.omega_min),
+            "omega_max": finite("omega-max", self.omega_max),
+        }
+        ordered("F0", checked["F0_min"], checked["F0_max"], "in [0, 1]")
+        ordered("omega", checked["omega_min"], checked["omega_max"], "finite")
+        for name, value in checked.items():
+            object.__setattr__(self, name, value)
+
+    @property
+    def radius(self) -> float:
+        """Kernel radius and grid cell size, px: r = sqrt(−ln 0.05 / π) / a."""
+        return math.sqrt(-math.log(ENVELOPE_CUTOFF) / math.pi) / self.a
+
+    @property
+    def density(self) -> float:
+        """Impulse density λ = impulses / r², impulses per px²."""
+        return self.impulses / self.radius**2
+
+    @property
+    def variance(self) -> float:
+        """Variance of the noise, px-free: σ² = λ · E[w²] · K²/(4a²) · (1 + exp(−2π F0²/a²)).
+
+        E[w²] = 1/3 for weights uniform on [−1, 1] (SPEC §2). Band-limited noise averages
+        the carrier term over F uniform on [F0_min, F0_max]; the orientation does not enter.
+        """
+        envelope_energy = self.K**2 / (4.0 * self.a**2)
+        if self.band_limited:
+            carrier = 1.0 + mean_carrier_energy(self.F0_min, self.F0_max, self.a)
+        else:
+            carrier = 1.0 + math.exp(-2.0 * math.pi * self.F0**2 / self.a**2)
+        return self.density * (1.0 / 3.0) * envelope_energy * carrier
+
+    @property
+    def sigma(self) -> float:
+        """Standard deviation σ of the noise."""
+        return math.sqrt(self.variance)
+
+    @property
+    def isotropic(self) -> bool:
+        return self.mode == "isotropic"
+
+    @property
+    def band_limited(self) -> bool:
+        return self.mode == "band-limited"
+
+    @property
+    def carrier(self) -> tuple[float, float]:
+        """(F, ω) of the kernel the kernel views show: F0 and omega0, or in band-limited mode
+        the middle of the two ranges."""
+        if self.band_limited:
+            return 0.5 * (self.F0_min + self.F0_max), 0.5 * (self.omega_min + self.omega_max)
+        return self.F0, self.omega0
+
+    @property
+    def grid(self) -> CellGrid:
+        """The grid of SPEC §2: square cells of width r, `impulses` per cell, Morton seeds."""
+        r = self.radius
+        return CellGrid(size=(r, r), radius=r, impulses=self.impulses)
+
+    def periodic_grid(self, width: float, height: float) -> CellGrid:
+        """The grid of tileable noise of period `width` × `height` px (the paper's eq. 16).
+
+        P = floor(W / r) cells of width W / P ≥ r per side (likewise for H), each holding
+        λ · (cell area) impulses on average, so the density and every statistic stay those of
+        the non-periodic noise. ParamError (--tileable) unless 1 ≤ P ≤ PERIOD_MAX per side.
+        """
+        r = self.radius
+        period = (math.floor(width / r), math.floor(height / r))
+        if min(period) < 1:
+            raise ParamError("tileable", f"the period {width:g}×{height:g} px must be at least "
+                                         f"the kernel radius {r:.4g} px on each side "
+                                         "(raise --size or --a, or lower --zoom)")
+        if max(period) > PERIOD_MAX:
+            raise ParamError("tileable", f"at most {PERIOD_MAX} cells per side, got "
+                                         f"{period[0]}×{period[1]} (raise --zoom)")
+        size = (width / period[0], height / period[1])
+        return CellGrid(size=size, radius=r, impulses=self.density * size[0] * size[1],
+                        period=period)
+
+    def to_dict(self) -> dict:
+        """The parameters as a dict; the band ranges only in the mode that uses them."""
+        values = dataclasses.asdict(self)
+        if not self.band_limited:
+            for name in BAND_RANGES:
+                del values[name]
+        return values
+
+    @classmethod
+    def from_dict(cls, values: dict, base: GaborParams | None = None) -> GaborParams:
+        """Parameters from `values` (keys as the attributes), missing ones taken from `base`."""
+        unknown = set(values) - {f.name for f in dataclasses.fields(cls)}
+        if unknown:
+            raise ParamError(sorted(unknown)[0], "unknown parameter")
+        return dataclasses.replace(base or cls(), **values)
+
+
+
+@dataclass(frozen=True)
+class Layer:
+    """One noise of a layered design (the 2009 paper's §3.3): its parameters and weight."""
+
+    params: GaborParams
+    weight: float = 1.0
+
+    def __post_init__(self):
+        if not isinstance(self.params, GaborParams):
+            raise TypeError("Layer.params must be a GaborParams")
+        object.__setattr__(self, "weight",
+                           in_range("weight", self.weight, 0.0, WEIGHT_MAX, open_low=True))
+
+    def to_dict(self) -> dict:
+        return {**self.params.to_dict(), "weight": self.weight}
+
+    @classmethod
+    def from_dict(cls, values: dict, base: GaborParams | None = None) -> Layer:
+        values = dict(values)
+        weight = values.pop("weight", 1.0)
+        return cls(params=GaborParams.from_dict(values, base), weight=weight)

@@ -1,0 +1,185 @@
+"""What to render: the scene (noise parameters, frame of SPEC §1, view of SPEC §4) and its
+frame maths (pixel offsets, spectrum grid, the cell anchor). numpy only.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+from .checks import ParamError, choice, in_range, finite, integer
+from .colormap import colormap_to_json, parse_colormap
+from .grid import CELL_PERIOD, CellAnchor, CellGrid
+from .params import GaborParams, Layer
+
+VIEWS = ("noise", "kernel", "kernel-spectrum", "noise-spectrum", "periodogram", "panels")
+SPECTRAL_VIEWS = ("kernel-spectrum", "noise-spectrum", "periodogram")
+PANEL_LAYOUT = (("kernel", "noise"), ("kernel-spectrum", "noise-spectrum"))  # the report's figure
+SIZE_MAX = 65536
+SPECTRUM_SCALES = ("linear", "log")
+WINDOW_MAX = 16  # spectral sums over at most 33×33 cells
+LAYERS_MAX = 16  # a layered design sums at most this many noises
+
+
+@dataclass(frozen=True)
+class Scene:
+    """What to render: noise parameters plus the frame of SPEC §1 and the view of SPEC §4.
+
+    `layers` makes the image the weighted sum of several independent noises (then `params`
+    is the first layer's); `tileable` makes the noise periodic over the output, W × H output
+    pixels whatever the zoom and centre (``grid``); `colormap` maps display values to colours
+    (``"grey"``: one grey channel, as without it).
+    """
+
+    params: GaborParams = GaborParams()
+    width: int = 512
+    height: int = 512
+    center: tuple[float, float] = (0.0, 0.0)
+    zoom: float = 1.0
+    view: str = "noise"
+    fmax: float = 0.5
+    spectrum_window: int = 1
+    spectrum_scale: str = "linear"
+    layers: tuple[Layer, ...] = ()
+    tileable: bool = False
+    colormap: str | tuple = "grey"
+
+    def __post_init__(self):
+        layers = tuple(self.layers)
+        if not all(isinstance(layer, Layer) for layer in layers):
+            raise TypeError("Scene.layers must hold Layer objects")
+        if len(layers) > LAYERS_MAX:
+            raise ParamError("params", f"at most {LAYERS_MAX} layers, got {len(layers)}")
+        object.__setattr__(self, "layers", layers)
+        if layers:
+            object.__setattr__(self, "params", layers[0].params)
+        if not isinstance(self.params, GaborParams):
+            raise TypeError("Scene.params must be a GaborParams")
+        if not isinstance(self.tileable, bool):
+            raise ParamError("tileable", f"expected true or false, got {self.tileable!r}")
+        object.__setattr__(self, "colormap", parse_colormap(self.colormap))
+        object.__setattr__(self, "width", integer("size", self.width, 1, SIZE_MAX))
+        object.__setattr__(self, "height", integer("size", self.height, 1, SIZE_MAX))
+        if not isinstance(self.center, (tuple, list)) or len(self.center) != 2:
+            raise ParamError("center", f"expected X,Y, got {self.center!r}")
+        center = tuple(finite("center", c) for c in self.center)
+        object.__setattr__(self, "center", center)
+        object.__setattr__(self, "zoom", in_range("zoom", self.zoom, 0.0, 1e6, open_low=True))
+        object.__setattr__(self, "view", choice("view", self.view, VIEWS))
+        object.__setattr__(self, "fmax", in_range("fmax", self.fmax, 0.0, 1e3, open_low=True))
+        object.__setattr__(self, "spectrum_window",
+                           integer("spectrum-window", self.spectrum_window, 0, WINDOW_MAX))
+        object.__setattr__(self, "spectrum_scale",
+                           choice("spectrum-scale", self.spectrum_scale, SPECTRUM_SCALES))
+        for _, params in self.noises:
+            self.grid(params)  # a tileable frame too small for a kernel fails here
+
+    @property
+    def size(self) -> tuple[int, int]:
+        return (self.width, self.height)
+
+    @property
+    def noises(self) -> list[tuple[float, GaborParams]]:
+        """(weight, parameters) of every noise the image sums: the layers, or params alone."""
+        if not self.layers:
+            return [(1.0, self.params)]
+        return [(layer.weight, layer.params) for layer in self.layers]
+
+    @property
+    def sigma(self) -> float:
+        """Standard deviation of the image's noise: sqrt(Σ weight² σᵢ²) over independent layers."""
+        if not self.layers:
+            return self.params.sigma
+        return math.sqrt(sum(w * w * p.variance for w, p in self.noises))
+
+    @property
+    def kernel_peak(self) -> float:
+        """Peak of the kernel view, Σ weight · K (K without layers): its display scale."""
+        if not self.layers:
+            return self.params.K
+        return sum(w * p.K for w, p in self.noises)
+
+    def grid(self, params: GaborParams | None = None) -> CellGrid:
+        """The cell grid of `params` (default: the scene's) in this frame.
+
+        Tileable: periodic over the output, W/zoom × H/zoom noise px (GaborParams.periodic_grid).
+        """
+        params = params or self.params
+        if not self.tileable:
+            return params.grid
+        return params.periodic_grid(self.width / self.zoom, self.height / self.zoom)
+
+    def pixel_offsets(self) -> tuple:
+        """Offsets of pixel centres from the view centre, in output pixels (SPEC §1).
+
+        Returns ``(px, py)``: px has shape (W,) for columns left to right, py shape (H,) for
+        rows top to bottom, y up: ``px = col + 0.5 − W/2``, ``py = (H − 1 − row) + 0.5 − H/2``.
+        """
+        import numpy as np
+
+        px = np.arange(self.width, dtype=np.float64) + 0.5 - self.width / 2
+        py = (self.height - 1 - np.arange(self.height, dtype=np.float64)) + 0.5 - self.height / 2
+        return px, py
+
+    def frequencies(self) -> tuple:
+        """The spectrum grid of SPEC §1, cycles per noise px.
+
+        Returns ``(fx, fy)``: fx shape (W,) left to right, fy shape (H,) top to bottom:
+        ``fx = (col − W/2)/W · 2 fmax``, ``fy = ((H − 1 − row) − H/2)/H · 2 fmax``; DC sits at
+        column W/2, row H/2 − 1, and with fmax = 0.5 each pixel is one bin of an fftshifted FFT.
+        """
+        import numpy as np
+
+        fx = (np.arange(self.width) - self.width // 2) / self.width * 2 * self.fmax
+        fy = ((self.height - 1 - np.arange(self.height)) - self.height // 2) / self.height \
+            * 2 * self.fmax
+        return fx, fy
+
+    def anchor(self) -> CellAnchor:
+        """The view centre in cell units, split into integer cell (mod 2**16) and fraction."""
+        if self.tileable:
+            return self._periodic_anchor()
+        r = self.params.radius
+        cells = [c / r for c in self.center]
+        whole = [math.floor(c) for c in cells]
+        frac = tuple(c - w for c, w in zip(cells, whole))
+        cell = tuple(w % CELL_PERIOD for w in whole)
+        return CellAnchor(cell=cell, frac=frac, cells_per_pixel=1.0 / (self.zoom * r))
+
+    def _periodic_anchor(self) -> CellAnchor:
+        """Tileable: the centre's cell modulo the period; P cells per W output pixels exactly."""
+        grid = self.grid()
+        cells = [c / s for c, s in zip(self.center, grid.size)]
+        whole = [math.floor(c) for c in cells]
+        frac = tuple(c - w for c, w in zip(cells, whole))
+        cell = tuple(w % p for w, p in zip(whole, grid.period))
+        return CellAnchor(cell=cell, frac=frac, cells_per_pixel=grid.period[0] / self.width,
+                          cells_per_pixel_y=grid.period[1] / self.height)
+
+    def to_dict(self) -> dict:
+        return {"params": self.params.to_dict(), "width": self.width, "height": self.height,
+                "center": list(self.center), "zoom": self.zoom, "view": self.view,
+                "fmax": self.fmax, "spectrum_window": self.spectrum_window,
+                "spectrum_scale": self.spectrum_scale,
+                "layers": [layer.to_dict() for layer in self.layers],
+                "tileable": self.tileable, "colormap": colormap_to_json(self.colormap)}
+
+    @classmethod
+    def from_dict(cls, values: dict) -> Scene:
+        values = dict(values)
+        params = GaborParams.from_dict(values.pop("params", {}))
+        unknown = set(values) - {f.name for f in dataclasses.fields(cls)}
+        if unknown:
+            raise ParamError(sorted(unknown)[0], "unknown setting")
+        if "center" in values:
+            values["center"] = tuple(values["center"])
+        if "layers" in values:
+            values["layers"] = tuple(Layer.from_dict(layer) for layer in values["layers"])
+        return cls(params=params, **values)
+
+
+def work_per_pixel(scene: Scene) -> float:
+    """Impulses a pixel of the scene's view tests (1 for the closed-form views)."""
+    cells = {"noise": 9, "noise-spectrum": (2 * scene.spectrum_window + 1) ** 2}
+    return cells[scene.view] * (scene.params.impulses + 1) if scene.view in cells else 1

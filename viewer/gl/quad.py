@@ -1,0 +1,52 @@
+"""The fullscreen pass: a fragment program drawn over the viewport by one triangle.
+
+Every GL pass of the previewer — the renderer's views, the colour map, user shaders, the
+benchmark's ideal shader — is one of these: shaders/fullscreen.vert makes the triangle from
+gl_VertexID, so no vertex buffer is needed.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from . import shaders
+
+
+class FullscreenPass:
+    """A linked program over fullscreen.vert and its vertex array.
+
+    Parameters
+    ----------
+    ctx : moderngl.Context
+    fragment : Path or shaders.Source
+        The fragment shader file (``#include`` expanded, `defines` inserted after its
+        ``#version``), or an already expanded source (user shaders).
+    defines : dict, optional
+        ``#define NAME VALUE`` lines for a fragment file.
+
+    Raises ShaderError (file:line) when the program does not compile.
+    """
+
+    def __init__(self, ctx, fragment, defines: dict | None = None):
+        self.ctx = ctx
+        vertex = shaders.expand(shaders.shader_dir() / "fullscreen.vert")
+        if isinstance(fragment, (str, Path)):
+            fragment = shaders.with_defines(shaders.expand(Path(fragment)), defines)
+        self.program = shaders.link(ctx, vertex, fragment)
+        self.vao = ctx.vertex_array(self.program, [])
+
+    def set(self, values: dict):
+        """Set those of `values` that the program uses (the driver drops unused uniforms)."""
+        for name, value in values.items():
+            if name in self.program:
+                self.program[name] = value
+
+    def draw(self, viewport: tuple[int, int, int, int], target):
+        """Draw into framebuffer `target` over `viewport` (x, y, width, height)."""
+        target.use()
+        target.viewport = viewport
+        self.vao.render(vertices=3)
+
+    def release(self):
+        self.vao.release()
+        self.program.release()

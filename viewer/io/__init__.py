@@ -1,0 +1,6 @@
+"""Files: atomic writes, images with their metadata (OpenImageIO), params files and the
+precedence of parameter sources. Imports only viewer.core — never viewer.gl, so a numpy
+render writes files on a machine without OpenGL.
+
+Modules: ``atomic``, ``images``, ``paramsfile``. Importing the package loads none of them.
+"""
