@@ -1,5 +1,5 @@
 #version 330 core
-// The previewer's offscreen program: one view of SPEC §4 per draw, raw values in .r.
+// The previewer's offscreen program: one view of docs/spec.md §4 per draw, raw values in .r.
 #include "gabor.glsl"
 
 // RENDER_VIEW (set by the renderer) compiles one view in: SIMD renderers such as llvmpipe
@@ -37,7 +37,7 @@ void main() {
 #else
 void main() {
     vec2 pixel = floor(gl_FragCoord.xy) + u_pixelOrigin;  // offset from the view centre, exact
-    vec2 f = (floor(gl_FragCoord.xy) + u_freqOrigin) * u_freqPerPixel;  // SPEC §1 grid
+    vec2 f = (floor(gl_FragCoord.xy) + u_freqOrigin) * u_freqPerPixel;  // docs/spec.md §1 grid
     GaborParams g = sceneParams();
 #if RENDER_VIEW == VIEW_KERNEL
     float value = gaborKernel(pixel * u_pxPerPixel, u_K, u_a, u_F0, u_omega0);

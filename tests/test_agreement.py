@@ -1,4 +1,4 @@
-"""GLSL and numpy backends agree (SPEC §2): |gl − numpy| ≤ 1e-3·σ on ≥ 99.9 % of pixels."""
+"""GLSL and numpy backends agree (docs/spec.md §2): |gl − numpy| ≤ 1e-3·σ on ≥ 99.9 % of pixels."""
 
 from __future__ import annotations
 

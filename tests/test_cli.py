@@ -1,4 +1,4 @@
-"""The `gabor` command (SPEC §4, §5): exit codes, one-line errors, metadata, atomic writes.
+"""The `gabor` command (docs/spec.md §4, §5): exit codes, one-line errors, metadata, atomic writes.
 
 Every test runs the real command in a subprocess (`python -m viewer.cli`) at small sizes.
 """
@@ -213,8 +213,8 @@ RANGES = {"K": (r">\s*0",), "a": (r"0\.001", r"\b1\b"), "F0": (r"\b0\b", r"\b1\b
 @pytest.mark.parametrize("value", ["nan", "inf"])
 @pytest.mark.parametrize("flag", sorted(RANGES))
 def test_non_finite_value_error_names_the_valid_range(flag, value, tmp_path):
-    # SPEC §5: a bad-input line names the flag *and the valid range*; for these four the range
-    # is more than "finite" (SPEC §2 table: finite, > 0; finite, 0.001 ≤ a ≤ 1; …).
+    # docs/spec.md §5: a bad-input line names the flag *and the valid range*; for these four the range
+    # is more than "finite" (docs/spec.md §2 table: finite, > 0; finite, 0.001 ≤ a ≤ 1; …).
     proc = render("--size", "64", f"--{flag}", value, "--out", tmp_path / "x.png")
     assert_one_error_line(proc, 2, (rf"--{flag}\b", *RANGES[flag]))
     assert not (tmp_path / "x.png").exists()
@@ -270,7 +270,7 @@ def test_no_opengl_numpy_backend_still_renders(tmp_path):
                      env=NO_GL_ENV))
     record = metadata(numpy_png)
     assert record["scene"]["width"] == 64 and record["scene"]["params"]["seed"] == 9
-    # and it is the same noise as the GL backend's (SPEC §2: ≤ 1e-3 σ on ≥ 99.9 % of pixels,
+    # and it is the same noise as the GL backend's (docs/spec.md §2: ≤ 1e-3 σ on ≥ 99.9 % of pixels,
     # i.e. 8-bit codes a level apart at most, bar the rare threshold pixel)
     assert_ok(render("--size", "64", "--seed", "9", "--out", gl_png))
     a, b = np.round(pixels(numpy_png) * 255), np.round(pixels(gl_png) * 255)

@@ -67,7 +67,7 @@ def test_api_render_returns_top_row_first_float32():
 
 
 def test_y_axis_points_up(gl):
-    """Row 0 of a 64-row image centred at the origin samples y = +31.5 (SPEC §1: y up)."""
+    """Row 0 of a 64-row image centred at the origin samples y = +31.5 (docs/spec.md §1: y up)."""
     p = GaborParams(seed=21)
     column = gl.render(Scene(params=p, width=1, height=64))[:, 0]
     top = gl.render(Scene(params=p, width=1, height=1, center=(0.0, 31.5)))[0, 0]

@@ -1,4 +1,4 @@
-"""The spectral domain (SPEC §3): peaks, rings and levels against the closed forms, pooled
+"""The spectral domain (docs/spec.md §3): peaks, rings and levels against the closed forms, pooled
 over seeds; GLSL and numpy agree on every spectral view."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Statistics of rendered noise against the closed forms of SPEC §2, pooled over seeds."""
+"""Statistics of rendered noise against the closed forms of docs/spec.md §2, pooled over seeds."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The impulse stream of SPEC §2 against hand-computed values, and the GLSL integer parts
+"""The impulse stream of docs/spec.md §2 against hand-computed values, and the GLSL integer parts
 bit-exact against the numpy twin."""
 
 from __future__ import annotations

@@ -85,7 +85,7 @@ def sigma_errors(got: np.ndarray, scene: Scene, gl) -> np.ndarray:
 
 
 def assert_agrees(errors: np.ndarray):
-    """SPEC §2's tolerance: ≤ 1e-3·σ on ≥ 99.9 % of pixels."""
+    """docs/spec.md §2's tolerance: ≤ 1e-3·σ on ≥ 99.9 % of pixels."""
     assert np.mean(errors <= 1e-3) >= 0.999, (errors.max(), np.mean(errors <= 1e-3))
 
 

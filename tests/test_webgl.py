@@ -85,7 +85,7 @@ def png_levels(path) -> np.ndarray:
 
 
 # width, height, shader, view centre, `gabor render` flags, and the by-value tolerance in σ
-# met by 99.9 % of pixels: SPEC §2's 1e-3 for anisotropic noise; isotropic noise needs 1e-2,
+# met by 99.9 % of pixels: docs/spec.md §2's 1e-3 for anisotropic noise; isotropic noise needs 1e-2,
 # because SwiftShader's sin/cos are much coarser than llvmpipe's (1.9e-4 absolute measured; Vulkan
 # allows 2^-11) and each impulse's own orientation goes through them.
 CASES = {

@@ -1,4 +1,4 @@
-"""The wheel carries the shaders, and an installed `gabor` works outside the checkout (SPEC §6).
+"""The wheel carries the shaders, and an installed `gabor` works outside the checkout (docs/spec.md §6).
 
 Builds the wheel from the checkout, installs it into a fresh virtual environment (its
 dependencies come from the package registry through pip's cache) and renders from a folder

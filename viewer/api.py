@@ -1,4 +1,4 @@
-"""The Python API (SPEC §5): render a view to an array, save an array with its metadata,
+"""The Python API (docs/spec.md §5): render a view to an array, save an array with its metadata,
 export a scene to a file. The entry points resolve the backend once (viewer.gl.backend) and
 pass the object down.
 """
@@ -26,7 +26,7 @@ def render_scene(scene: Scene, backend="gl", gl: str = "auto", tile: int | None 
     or a viewer.gl.backend.Backend (the preview window passes the one of its own context).
 
     ``periodogram`` renders the noise at zoom 2·fmax, so that its FFT bins are exactly the
-    spectrum grid of SPEC §1, and returns |DFT(N − mean)|²/(W·H). ``panels`` is the report's
+    spectrum grid of docs/spec.md §1, and returns |DFT(N − mean)|²/(W·H). ``panels`` is the report's
     figure: kernel | noise over kernel spectrum | noise spectrum, each panel W×H. A layered
     scene sums its layers' views (viewer.core.layers).
     """
@@ -45,7 +45,7 @@ def render_bands(scene: Scene, backend="gl", gl: str = "auto", tile: int | None 
 
 def render(params: GaborParams | list[Layer], size=512, center=(0.0, 0.0), zoom: float = 1.0,
            view: str = "noise", backend: str = "gl", tileable: bool = False) -> np.ndarray:
-    """Render one view of SPEC §4.
+    """Render one view of docs/spec.md §4.
 
     Parameters
     ----------
@@ -58,7 +58,7 @@ def render(params: GaborParams | list[Layer], size=512, center=(0.0, 0.0), zoom:
     zoom : float
         Output pixels per noise-space unit.
     view : str
-        One of SPEC §4: ``noise``, ``kernel``, ``kernel-spectrum``, ``noise-spectrum``,
+        One of docs/spec.md §4: ``noise``, ``kernel``, ``kernel-spectrum``, ``noise-spectrum``,
         ``periodogram``, ``panels`` (2H×2W).
     backend : str
         ``gl`` (OpenGL, headless) or ``numpy`` (float64 reference, no OpenGL).

@@ -1,4 +1,4 @@
-"""The ``gabor`` command (SPEC §5): argument parsing, precedence, messages and exit codes.
+"""The ``gabor`` command (docs/spec.md §5): argument parsing, precedence, messages and exit codes.
 
 Exit codes: 0 done; 2 bad input (one ``gabor: error: …`` line); 3 no usable OpenGL; 1 other.
 Everything below this face raises; only this module prints and exits.

@@ -31,7 +31,7 @@ function compile(gl, type, source) {
   return shader;
 }
 
-// The host's half of the precision contract (SPEC §2): split the view centre, in float64
+// The host's half of the precision contract (docs/spec.md §2): split the view centre, in float64
 // (every JavaScript number is one), into an integer cell and a fraction in cell units.
 function anchor(center, radius) {
   const cells = center.map((c) => c / radius);

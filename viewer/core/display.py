@@ -1,4 +1,4 @@
-"""Display mapping: raw values of a view → grey levels in [0, 1] (SPEC §2, §3, §4)."""
+"""Display mapping: raw values of a view → grey levels in [0, 1] (docs/spec.md §2, §3, §4)."""
 
 from __future__ import annotations
 

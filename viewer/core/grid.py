@@ -1,4 +1,4 @@
-"""The grid of cells the impulses are scattered over, and where a view sits on it (SPEC §2
+"""The grid of cells the impulses are scattered over, and where a view sits on it (docs/spec.md §2
 steps 1–2, Precision). Imports nothing of the project.
 """
 
@@ -6,13 +6,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-CELL_PERIOD = 65536  # cell coordinates enter the seed modulo 2**16 (SPEC §2 step 2)
+CELL_PERIOD = 65536  # cell coordinates enter the seed modulo 2**16 (docs/spec.md §2 step 2)
 PERIOD_MAX = 65536  # tileable noise: at most this many cells per side
 
 
 @dataclass(frozen=True)
 class CellGrid:
-    """The grid of cells the impulses are scattered over (SPEC §2 steps 1–2).
+    """The grid of cells the impulses are scattered over (docs/spec.md §2 steps 1–2).
 
     Attributes
     ----------
@@ -25,7 +25,7 @@ class CellGrid:
         Mean number of impulses per cell (the density λ times the cell area).
     period : (int, int) or None
         Tileable noise: the cells' seeds repeat every ``period`` cells (the 2009 paper's
-        eq. 16, row-major cell index modulo the period). None: the Morton seeds of SPEC §2.
+        eq. 16, row-major cell index modulo the period). None: the Morton seeds of docs/spec.md §2.
     """
 
     size: tuple[float, float]

@@ -1,6 +1,6 @@
 """Gabor noise parameters, their valid ranges, and every quantity derived from them.
 
-This module is the one source of truth for the derived quantities of SPEC §2 (kernel radius,
+This module is the one source of truth for the derived quantities of docs/spec.md §2 (kernel radius,
 impulse density, variance, the cell grid). Everything is float64. numpy-free.
 """
 
@@ -23,7 +23,7 @@ BAND_RANGES = ("F0_min", "F0_max", "omega_min", "omega_max")  # band-limited mod
 def mean_carrier_energy(F_min: float, F_max: float, a: float) -> float:
     """E[exp(−2π F²/a²)] for a frequency F uniform on [F_min, F_max], float64.
 
-    The carrier's share of a kernel's energy (SPEC §2 variance). Closed form through erfc,
+    The carrier's share of a kernel's energy (docs/spec.md §2 variance). Closed form through erfc,
     which keeps its precision where both ends are far out in the tail; a range narrower
     than 1e-6 of the Gaussian's width is taken as its midpoint.
     """
@@ -37,7 +37,7 @@ def mean_carrier_energy(F_min: float, F_max: float, a: float) -> float:
 
 @dataclass(frozen=True)
 class GaborParams:
-    """The seven parameters of Gabor noise (SPEC §2), validated on construction.
+    """The seven parameters of Gabor noise (docs/spec.md §2), validated on construction.
 
     Attributes
     ----------
@@ -108,7 +108,7 @@ class GaborParams:
     def variance(self) -> float:
         """Variance of the noise, px-free: σ² = λ · E[w²] · K²/(4a²) · (1 + exp(−2π F0²/a²)).
 
-        E[w²] = 1/3 for weights uniform on [−1, 1] (SPEC §2). Band-limited noise averages
+        E[w²] = 1/3 for weights uniform on [−1, 1] (docs/spec.md §2). Band-limited noise averages
         the carrier term over F uniform on [F0_min, F0_max]; the orientation does not enter.
         """
         envelope_energy = self.K**2 / (4.0 * self.a**2)
@@ -141,7 +141,7 @@ class GaborParams:
 
     @property
     def grid(self) -> CellGrid:
-        """The grid of SPEC §2: square cells of width r, `impulses` per cell, Morton seeds."""
+        """The grid of docs/spec.md §2: square cells of width r, `impulses` per cell, Morton seeds."""
         r = self.radius
         return CellGrid(size=(r, r), radius=r, impulses=self.impulses)
 

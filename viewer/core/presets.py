@@ -1,4 +1,4 @@
-"""The named presets of SPEC §5: the 2009 paper's example and the report's four figures."""
+"""The named presets of docs/spec.md §5: the 2009 paper's example and the report's four figures."""
 
 from __future__ import annotations
 
@@ -19,6 +19,6 @@ PRESETS: dict[str, GaborParams] = {
 
 
 def preset(name: str) -> GaborParams:
-    """The named preset of SPEC §5, or ParamError listing the valid names."""
+    """The named preset of docs/spec.md §5, or ParamError listing the valid names."""
     return PRESETS[choice("preset", name, tuple(PRESETS))]
 

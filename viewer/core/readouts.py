@@ -1,5 +1,5 @@
 """Readouts of the preview window: a noise image's statistics and spectrum against the closed
-forms of SPEC §2 and §3. numpy only, no OpenGL."""
+forms of docs/spec.md §2 and §3. numpy only, no OpenGL."""
 
 from __future__ import annotations
 
@@ -59,7 +59,7 @@ def normal_density(x: np.ndarray, sigma: float) -> np.ndarray:
 
 
 def histogram(noise: np.ndarray, params: GaborParams, bins: int = HISTOGRAM_BINS) -> Histogram:
-    """The density of the noise values over ±4σ, σ from the closed form (SPEC §2)."""
+    """The density of the noise values over ±4σ, σ from the closed form (docs/spec.md §2)."""
     span = HISTOGRAM_SPAN * params.sigma
     counts, edges = np.histogram(np.asarray(noise, np.float64), bins=bins, range=(-span, span))
     width = edges[1] - edges[0]
@@ -68,7 +68,7 @@ def histogram(noise: np.ndarray, params: GaborParams, bins: int = HISTOGRAM_BINS
 
 
 def spectrum_profile(noise: np.ndarray, scene: Scene, bins: int = PROFILE_BINS) -> Profile | None:
-    """Radial profiles of a noise image of `scene` and of its closed form (SPEC §3).
+    """Radial profiles of a noise image of `scene` and of its closed form (docs/spec.md §3).
 
     The image samples noise space every 1/zoom px, so its periodogram lives on the spectrum
     grid of fmax = zoom/2 (the periodogram view's grid). None where that grid is not a valid

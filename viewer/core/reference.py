@@ -16,7 +16,7 @@ from .scene import Scene
 
 LCG_MULTIPLIER = np.uint64(3039177861)
 UINT32_MASK = np.uint64(0xFFFFFFFF)
-POISSON_CHUNK = np.float32(64.0)  # Poisson means above this are split (SPEC §2 step 4)
+POISSON_CHUNK = np.float32(64.0)  # Poisson means above this are split (docs/spec.md §2 step 4)
 INV_2_32 = np.float32(1.0 / 4294967296.0)  # exact in float32
 
 
@@ -101,7 +101,7 @@ def cell_impulses(params: GaborParams, i: np.ndarray, j: np.ndarray,
                   grid: CellGrid | None = None) -> dict:
     """The impulses of cells (i, j), shape (C,), as padded arrays of shape (C, n_max).
 
-    Draw order per impulse (SPEC §2 step 5): ξx, ξy, w = −1 + 2u, ωi = 2πu, and in
+    Draw order per impulse (docs/spec.md §2 step 5): ξx, ξy, w = −1 + 2u, ωi = 2πu, and in
     band-limited mode a fifth, F = F0_min + (F0_max − F0_min) u, with the orientation
     omega_min + (omega_max − omega_min) u from the fourth. Returns a dict with ``x, y``
     (position inside the cell, cell units, float64), ``w`` (weight), ``omega`` (orientation
@@ -147,7 +147,7 @@ def kernel(params: GaborParams, x: np.ndarray, y: np.ndarray, omega,
 
 def noise(params: GaborParams, qx: np.ndarray, qy: np.ndarray, cell=(0, 0),
           grid: CellGrid | None = None) -> np.ndarray:
-    """Gabor noise N at cell-local points (SPEC §2 steps 1–6).
+    """Gabor noise N at cell-local points (docs/spec.md §2 steps 1–6).
 
     Parameters
     ----------
@@ -156,7 +156,7 @@ def noise(params: GaborParams, qx: np.ndarray, qy: np.ndarray, cell=(0, 0),
     cell : (int, int)
         The anchor cell; only its value modulo 2**16 (or the grid's period) matters.
     grid : CellGrid, optional
-        The cells, their seeds and mean counts; default the params' own (SPEC §2), or a
+        The cells, their seeds and mean counts; default the params' own (docs/spec.md §2), or a
         tileable grid (GaborParams.periodic_grid).
 
     Returns
@@ -219,7 +219,7 @@ def kernel_spectrum(params: GaborParams, fx: np.ndarray, fy: np.ndarray, omega,
 
 def noise_spectrum(params: GaborParams, fx: np.ndarray, fy: np.ndarray, cell=(0, 0),
                    window: int = 1, grid: CellGrid | None = None) -> np.ndarray:
-    """Noise power spectrum by spectral Gabor sums (SPEC §3), float64, shape of fx·fy.
+    """Noise power spectrum by spectral Gabor sums (docs/spec.md §3), float64, shape of fx·fy.
 
     P(f) = (1/A) Σᵢ wᵢ² |G(f; ωᵢ)|² over every impulse of the (2M+1)² cells around `cell`
     (M = `window`), A = (2M+1)² · cell area. Its expectation is λ E[w²] E |G(f; ω, F)|², px².

@@ -1,4 +1,4 @@
-"""What to render: the scene (noise parameters, frame of SPEC §1, view of SPEC §4) and its
+"""What to render: the scene (noise parameters, frame of docs/spec.md §1, view of docs/spec.md §4) and its
 frame maths (pixel offsets, spectrum grid, the cell anchor). numpy only.
 """
 
@@ -24,7 +24,7 @@ LAYERS_MAX = 16  # a layered design sums at most this many noises
 
 @dataclass(frozen=True)
 class Scene:
-    """What to render: noise parameters plus the frame of SPEC §1 and the view of SPEC §4.
+    """What to render: noise parameters plus the frame of docs/spec.md §1 and the view of docs/spec.md §4.
 
     `layers` makes the image the weighted sum of several independent noises (then `params`
     is the first layer's); `tileable` makes the noise periodic over the output, W × H output
@@ -111,7 +111,7 @@ class Scene:
         return params.periodic_grid(self.width / self.zoom, self.height / self.zoom)
 
     def pixel_offsets(self) -> tuple:
-        """Offsets of pixel centres from the view centre, in output pixels (SPEC §1).
+        """Offsets of pixel centres from the view centre, in output pixels (docs/spec.md §1).
 
         Returns ``(px, py)``: px has shape (W,) for columns left to right, py shape (H,) for
         rows top to bottom, y up: ``px = col + 0.5 − W/2``, ``py = (H − 1 − row) + 0.5 − H/2``.
@@ -123,7 +123,7 @@ class Scene:
         return px, py
 
     def frequencies(self) -> tuple:
-        """The spectrum grid of SPEC §1, cycles per noise px.
+        """The spectrum grid of docs/spec.md §1, cycles per noise px.
 
         Returns ``(fx, fy)``: fx shape (W,) left to right, fy shape (H,) top to bottom:
         ``fx = (col − W/2)/W · 2 fmax``, ``fy = ((H − 1 − row) − H/2)/H · 2 fmax``; DC sits at

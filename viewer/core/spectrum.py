@@ -1,9 +1,9 @@
-"""Spectral analysis (SPEC §3): the periodogram, radial and angular profiles, and the
+"""Spectral analysis (docs/spec.md §3): the periodogram, radial and angular profiles, and the
 expected power spectra of Gabor noise: closed forms for anisotropic and isotropic noise, a
 numerical average over the frequency and orientation ranges for band-limited noise, and
 Σ weight² Sᵢ for layered designs. numpy only, no OpenGL.
 
-All spectra live on the SPEC §1 grid (``Scene.frequencies``): row 0 = highest fy (y up),
+All spectra live on the docs/spec.md §1 grid (``Scene.frequencies``): row 0 = highest fy (y up),
 DC at column W//2, row H − 1 − H//2; frequencies in cycles per noise px.
 """
 
@@ -23,7 +23,7 @@ PERIODOGRAM_KERNELS_MAX = 1024  # expected_periodogram: one FFT per sample, at m
 
 
 def periodogram(image: np.ndarray) -> np.ndarray:
-    """|DFT(N − mean)|² / (W·H) of an image (H×W, row 0 = top), on the SPEC §1 grid.
+    """|DFT(N − mean)|² / (W·H) of an image (H×W, row 0 = top), on the docs/spec.md §1 grid.
 
     Its mean over all bins equals the image's sample variance (Parseval). With the image
     sampled every Δ noise px, it estimates the power spectral density S(f) / Δ².

@@ -3,7 +3,7 @@ colours display values. Two implementations — the numpy twin (no OpenGL) and t
 — are chosen once, at the public entry points (viewer.api), and passed down as objects.
 
 The composite views are built here, the same way for both: ``periodogram`` from the noise
-rendered at zoom 2·fmax (so its FFT bins are the spectrum grid of SPEC §1), ``panels`` from
+rendered at zoom 2·fmax (so its FFT bins are the spectrum grid of docs/spec.md §1), ``panels`` from
 the four views of the report's figure, a layered scene from its layers (viewer.core.layers).
 Only the single-noise views reach an implementation's ``_draw`` and ``_draw_bands``.
 """

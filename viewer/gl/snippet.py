@@ -1,9 +1,9 @@
-"""``gabor snippet``: shaders/gabor.glsl packaged for other engines (SPEC §5).
+"""``gabor snippet``: shaders/gabor.glsl packaged for other engines (docs/spec.md §5).
 
 Every GLSL target is generated at run time from the one snippet file: a version header, the
 snippet verbatim, and a minimal example entry point that evaluates the noise with the given
 parameters (the defaults of ``gabor render`` unless told otherwise) over a view centred on a
-point split into an integer cell and a fraction (SPEC §2, Precision). HLSL and MSL are the
+point split into an integer cell and a fraction (docs/spec.md §2, Precision). HLSL and MSL are the
 vulkan target compiled to SPIR-V with glslangValidator and translated with spirv-cross.
 
 Pure functions: they return text or raise (ParamError for bad input, ToolMissing when a
@@ -168,7 +168,7 @@ def check_target(target: str) -> str:
 def generate(target: str, params: GaborParams = GaborParams()) -> str:
     """The complete program of `target` with an example entry point evaluating `params`."""
     check_target(target)
-    if params.band_limited:  # the entry point passes the seven parameters of SPEC §2 only
+    if params.band_limited:  # the entry point passes the seven parameters of docs/spec.md §2 only
         raise ParamError("mode", "the example entry points draw anisotropic or isotropic "
                                  "noise; for band-limited noise call gaborBandLimits "
                                  "(docs/snippet.md)")

@@ -90,7 +90,7 @@ UNIFORMS = (
             lambda s, i: i.time, True),
     Uniform("u_mouse", "vec2", "frame", "glslViewer: the pointer, px from the bottom left",
             lambda s, i: i.mouse[:2], True),
-    # the Gabor parameters (SPEC §2)
+    # the Gabor parameters (docs/spec.md §2)
     Uniform("u_K", "float", "scene", "envelope magnitude K", lambda d: d.scene.params.K, True),
     Uniform("u_a", "float", "scene", "envelope width a, 1/px", lambda d: d.scene.params.a, True),
     Uniform("u_F0", "float", "scene", "carrier frequency F0, cycles/px (band-limited: the "
@@ -115,7 +115,7 @@ UNIFORMS = (
             lambda d: d.scene.params.omega_min),
     Uniform("u_omegaMax", "float", "scene", "band-limited: highest orientation, rad",
             lambda d: d.scene.params.omega_max),
-    # the frame (SPEC §1, Precision)
+    # the frame (docs/spec.md §1, Precision)
     Uniform("u_cell", "ivec2", "scene", "the view centre's integer cell (mod 2^16, tileable: "
             "mod the period)", lambda d: d.anchor.cell, True),
     Uniform("u_frac", "vec2", "scene", "view centre minus u_cell, cell units",

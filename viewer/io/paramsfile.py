@@ -1,4 +1,4 @@
-"""Parameter sources and their precedence (SPEC §5): params files (TOML, JSON), the
+"""Parameter sources and their precedence (docs/spec.md §5): params files (TOML, JSON), the
 parameters stored in an image, presets and explicit values, merged into one Scene.
 
 The rules live here, not in the command line: defaults < preset < params file < image

@@ -1,4 +1,4 @@
-"""The preview window (``gabor preview``, SPEC §5): Dear ImGui through imgui-bundle's
+"""The preview window (``gabor preview``, docs/spec.md §5): Dear ImGui through imgui-bundle's
 hello_imgui runner, moderngl drawing into textures that ``imgui.image`` shows.
 
 Left, the report's controls — the mode checkbox, sliders with typed entry for K, a, F0,
@@ -51,7 +51,7 @@ PARAMETERS = ("K", "a", "F0", "omega0", "impulses")
 LABELS = {"kernel": "kernel", "noise": "noise", "kernel-spectrum": "kernel spectrum",
           "noise-spectrum": "noise spectrum (spectral sums)"}
 REFINE_ORDER = ("noise", "user", "noise-spectrum", "kernel", "kernel-spectrum")
-# The sliders: name → (low, high, logarithmic). Where SPEC §2 bounds a
+# The sliders: name → (low, high, logarithmic). Where docs/spec.md §2 bounds a
 # parameter the slider spans its whole valid range; K (> 0) and omega0 (finite) get a useful
 # span, the window's typed entry reaches every valid value.
 SLIDER_RANGES: dict[str, tuple[float, float, bool]] = {
@@ -116,7 +116,7 @@ class Trace:
 
 
 def pixels_of(values: np.ndarray, scene: Scene) -> np.ndarray:
-    """uint8 pixels of a panel: display values of raw data (SPEC §2–4), RGB as it is."""
+    """uint8 pixels of a panel: display values of raw data (docs/spec.md §2–4), RGB as it is."""
     if values.dtype == np.uint8:
         return values
     return (display_value(values, scene) * 255.0 + 0.5).astype(np.uint8)

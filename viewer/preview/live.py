@@ -104,7 +104,7 @@ def upscale(preview: np.ndarray, width: int, height: int, factor: int) -> np.nda
 
 
 class ViewSource:
-    """A panel drawing one view of SPEC §4 with the programs' current GLRenderer.
+    """A panel drawing one view of docs/spec.md §4 with the programs' current GLRenderer.
 
     `enabled` false takes it off the schedule (the window hides the noise behind a shader).
     """
