@@ -8,7 +8,7 @@ description: |
     Each cell's impulses are regenerated from its Morton code plus a global offset, so the
     noise needs no storage; it repeats after 65536 cells in each direction.
     The stream (seed, LCG, Poisson count, draw order) is bit-exact with the numpy twin
-    viewer/reference.py and with the 2009 paper's example code.
+    viewer/core/reference.py and with the 2009 paper's example code.
 use:
     - GaborParams gaborParams(<float> K, <float> a, <float> F0, <float> omega0,
           <float> impulses, <int> mode, <uint> offset)

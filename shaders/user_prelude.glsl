@@ -1,9 +1,8 @@
 // Before a user shader run by `gabor preview --shader FILE.frag`. The previewer declares its
-// uniforms first (viewer/usershader.py: Shadertoy's iResolution, iTime, iTimeDelta, iFrame,
-// iMouse; glslViewer's u_resolution, u_time, u_mouse; the window's Gabor parameters and view
-// u_K, u_a, u_F0, u_omega0, u_impulses, u_mode, u_offset, u_radius, u_sigma, u_cell, u_frac,
-// u_cellsPerPixel, u_pxPerPixel), each unless the shader declares it itself. The helpers are
-// defined after the shader (user_helpers.glsl), where every uniform is declared.
+// uniforms first — Shadertoy's, glslViewer's and the window's Gabor parameters and view, as
+// listed in docs/uniforms.md (generated from the table in viewer/gl/uniforms.py) — each unless
+// the shader declares it itself. The helpers are defined after the shader
+// (user_helpers.glsl), where every uniform is declared.
 #include "gabor.glsl"
 
 // the Gabor parameters set by the window's sliders

@@ -80,3 +80,23 @@ def level_ratios(measured, levels, closed=None) -> tuple[float, list[float]]:
     assert min(part.sum() for part in parts) >= 80
     total = measured[region].sum() / levels[region].sum()
     return total, [measured[part].sum() / levels[part].sum() for part in parts]
+
+
+@pytest.fixture(autouse=True)
+def no_gl_errors(request):
+    """Every test leaves the process's GL context without an error pending, and starts so.
+
+    Covers the tests that draw through the `gl` fixture or through viewer.api's headless
+    backend (one context per process, viewer.gl.backend.headless).
+    """
+    def errors() -> list[str]:
+        from viewer.gl import backend
+
+        return [f"{name}: {b.renderer.ctx.error}" for name, b in backend._headless.items()
+                if b.renderer.ctx.error != "GL_NO_ERROR"]
+
+    if "gl" in request.fixturenames:
+        request.getfixturevalue("gl")
+    assert not errors(), f"GL error pending before the test: {errors()}"
+    yield
+    assert not errors(), f"GL error left by the test: {errors()}"

@@ -399,7 +399,7 @@ def test_preview_rejects_bad_input_before_opening_a_window(args, flag, tmp_path)
 
 
 def test_gabor_uniforms_reach_the_shader(gl, tmp_path):
-    """u_radius and u_sigma carry the derived quantities of viewer/params.py."""
+    """u_radius and u_sigma carry the derived quantities of viewer/core/params.py."""
     shader = write(tmp_path / "derived.frag", '#include "gabor.glsl"\nvoid mainImage(out vec4 c,'
                    " in vec2 p) { c = vec4(u_radius / 100.0, u_sigma / 10.0, u_K / 10.0, 1.0); }\n")
     scene = Scene(width=4, height=2)

@@ -1,5 +1,5 @@
 """shaders/gabor.glsl as other engines see it: compiles alone, under GLSL 330 and ES 300,
-its include guard holds, and its derived quantities match viewer/params.py."""
+its include guard holds, and its derived quantities match viewer/core/params.py."""
 
 from __future__ import annotations
 

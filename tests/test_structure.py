@@ -1,0 +1,164 @@
+"""The layers (docs/spec.md §6): what each may import, checked on the source and by running
+imports with the heavy libraries blocked."""
+
+from __future__ import annotations
+
+import ast
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parent.parent
+PACKAGE = REPO / "viewer"
+# layer → the layers it may import (besides itself and the package face's __version__)
+ALLOWED = {"core": set(), "gl": {"core"}, "io": {"core"}, "preview": {"core", "gl", "io", "api"},
+           "api": {"core", "gl", "io"}, "cli": {"core", "gl", "io", "api", "preview", "bench"},
+           "bench": {"core", "gl", "io", "api", "preview"}}
+BLOCKER = """
+import sys
+class Blocked:
+    def find_spec(self, name, path=None, target=None):
+        if name.split('.')[0] in {blocked!r}:
+            raise ImportError(f'{{name}} is blocked in this test')
+sys.meta_path.insert(0, Blocked())
+"""
+
+
+def modules() -> dict[str, Path]:
+    """Dotted module name → file, for every module of the package."""
+    out = {}
+    for path in PACKAGE.rglob("*.py"):
+        parts = path.relative_to(REPO).with_suffix("").parts
+        out[".".join(parts[:-1] if parts[-1] == "__init__" else parts)] = path
+    return out
+
+
+def imported(name: str, path: Path) -> set[str]:
+    """The project modules that module `name` imports (anywhere in it, lazily too)."""
+    package = name if path.name == "__init__.py" else name.rsplit(".", 1)[0]
+    found = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.ImportFrom):
+            base = package
+            for _ in range(node.level - 1):
+                base = base.rsplit(".", 1)[0]
+            target = (f"{base}.{node.module}" if node.module else base) if node.level \
+                else node.module
+            found.add(target)
+            found.update(f"{target}.{a.name}" for a in node.names)
+        elif isinstance(node, ast.Import):
+            found.update(a.name for a in node.names)
+    known = modules()
+    return {m for m in found if m in known and m != name}
+
+
+def layer(name: str) -> str:
+    parts = name.split(".")
+    return parts[1] if len(parts) > 1 else "face"
+
+
+def test_imports_run_one_way():
+    wrong = []
+    for name, path in modules().items():
+        if layer(name) == "face":
+            continue
+        for target in imported(name, path):
+            if layer(target) not in ALLOWED[layer(name)] | {layer(name), "face"}:
+                wrong.append(f"{name} imports {target}")
+            if layer(target) == "face" and layer(name) != "face" and target != "viewer":
+                wrong.append(f"{name} imports {target}")
+    assert not wrong, wrong
+
+
+def test_no_import_cycle():
+    graph = {name: imported(name, path) for name, path in modules().items()}
+    graph = {n: {t for t in targets if t != "viewer"} for n, targets in graph.items()}
+    state: dict[str, int] = {}
+
+    def visit(node, stack):
+        state[node] = 1
+        for target in graph.get(node, ()):
+            if state.get(target) == 1:
+                raise AssertionError(f"import cycle: {' → '.join(stack + [node, target])}")
+            if target not in state:
+                visit(target, stack + [node])
+        state[node] = 2
+
+    for node in graph:
+        if node not in state:
+            visit(node, [])
+
+
+def run_blocked(blocked: set[str], code: str) -> subprocess.CompletedProcess:
+    program = BLOCKER.format(blocked=sorted(blocked)) + code
+    return subprocess.run([sys.executable, "-c", program], capture_output=True, text=True,
+                          timeout=120, cwd=REPO)
+
+
+def test_core_imports_without_gl_images_or_imgui():
+    code = """
+import pkgutil, importlib, viewer.core as core
+for info in pkgutil.iter_modules(core.__path__):
+    importlib.import_module(f"viewer.core.{info.name}")
+from viewer.core import GaborParams, Scene, reference
+assert reference.render(Scene(params=GaborParams(impulses=4), width=8, height=8)).std() > 0
+import sys
+assert not {"moderngl", "OpenImageIO", "imgui_bundle"} & set(sys.modules)
+print("ok")
+"""
+    proc = run_blocked({"moderngl", "OpenImageIO", "imgui_bundle", "glcontext"}, code)
+    assert proc.returncode == 0 and proc.stdout.strip() == "ok", proc.stderr
+
+
+def test_io_and_a_numpy_export_work_without_gl(tmp_path):
+    code = f"""
+import pkgutil, importlib, viewer.io as io
+for info in pkgutil.iter_modules(io.__path__):
+    importlib.import_module(f"viewer.io.{{info.name}}")
+from viewer.api import export
+from viewer.core import Scene
+from viewer.io.images import Output, read
+export(Scene(width=16, height=8), Output({str(tmp_path / 'n.png')!r}), backend="numpy")
+pixels, record = read({str(tmp_path / 'n.png')!r})
+assert pixels.shape == (8, 16, 1) and record["scene"]["width"] == 16
+import sys
+assert not {{"moderngl", "glcontext"}} & set(sys.modules)
+print("ok")
+"""
+    proc = run_blocked({"moderngl", "glcontext", "imgui_bundle"}, code)
+    assert proc.returncode == 0 and proc.stdout.strip() == "ok", proc.stderr
+
+
+@pytest.mark.parametrize("statement, absent", [
+    ("import viewer", {"numpy", "moderngl", "OpenImageIO"}),
+    ("import viewer.cli", {"moderngl", "OpenImageIO", "imgui_bundle"}),
+    ("import viewer.preview", {"imgui_bundle", "moderngl"}),
+])
+def test_faces_import_lazily(statement, absent):
+    code = f"import sys\n{statement}\nprint(sorted(set({sorted(absent)!r}) & set(sys.modules)))"
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=60, cwd=REPO)
+    assert proc.returncode == 0 and proc.stdout.strip() == "[]", proc.stdout + proc.stderr
+
+
+def test_uniform_reference_page_is_current():
+    from viewer.gl.uniforms import reference_page
+
+    assert (REPO / "docs" / "uniforms.md").read_text() == reference_page()
+
+
+def test_uniform_declarations_come_from_the_table(gl):
+    """render.frag and user shaders declare exactly the table's uniforms; the scene's values
+    set every scene-fed uniform the program uses."""
+    from viewer.core import Scene
+    from viewer.gl import shaders
+    from viewer.gl.uniforms import UNIFORMS, declarations, scene_uniforms
+
+    text = shaders.expand(shaders.shader_dir() / "render.frag").text
+    assert "uniform float u_K;" in text and text.count("uniform float u_K") == 1
+    assert set(scene_uniforms(Scene())) == {u.name for u in UNIFORMS if u.feed == "scene"}
+    user = declarations(user=True, skip={"iTime"})
+    assert "float iTime;" not in user and "uniform vec3 iResolution;" in user
+    assert "u_pixelOrigin" not in user and "u_pixelOrigin" in declarations()
