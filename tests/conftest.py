@@ -40,24 +40,20 @@ def run_probe(gl, tmp_path, source: str, size: tuple[int, int], **uniforms):
     Returns its RGBA32F output, shape (H, W, 4), row 0 = the bottom row (gl_FragCoord.y 0.5).
     """
     import numpy as np
-    from viewer.gl.shaders import program, shader_dir
+    from viewer.gl.quad import FullscreenPass, Target
 
     frag = tmp_path / "probe.frag"
     frag.write_text(source)
-    prog = program(gl.ctx, shader_dir() / "fullscreen.vert", frag)
+    probe = FullscreenPass(gl.ctx, frag)
     for name, value in uniforms.items():
-        prog[name] = value
-    texture = gl.ctx.texture(size, 4, dtype="f4")
-    fbo = gl.ctx.framebuffer([texture])
+        probe.program[name] = value
+    target = Target(gl.ctx, size)
     try:
-        fbo.use()
-        fbo.viewport = (0, 0, *size)
-        gl.ctx.vertex_array(prog, []).render(vertices=3)
-        data = fbo.read(components=4, dtype="f4")
+        probe.draw((0, 0, *size), target.framebuffer)
+        data = target.read((0, 0, *size))
     finally:
-        fbo.release()
-        texture.release()
-        prog.release()
+        target.release()
+        probe.release()
     return np.frombuffer(data, np.float32).reshape(size[1], size[0], 4)
 
 
@@ -89,14 +85,16 @@ def no_gl_errors(request):
     Covers the tests that draw through the `gl` fixture or through viewer.api's headless
     backend (one context per process, viewer.gl.backend.headless).
     """
-    def errors() -> list[str]:
+    def errors() -> list[str]:  # reading ctx.error clears it: read each context once
         from viewer.gl import backend
 
-        return [f"{name}: {b.renderer.ctx.error}" for name, b in backend._headless.items()
-                if b.renderer.ctx.error != "GL_NO_ERROR"]
+        found = [(name, b.renderer.ctx.error) for name, b in backend._headless.items()]
+        return [f"{name}: {error}" for name, error in found if error != "GL_NO_ERROR"]
 
     if "gl" in request.fixturenames:
         request.getfixturevalue("gl")
-    assert not errors(), f"GL error pending before the test: {errors()}"
+    before = errors()
+    assert not before, f"GL error pending before the test: {before}"
     yield
-    assert not errors(), f"GL error left by the test: {errors()}"
+    after = errors()
+    assert not after, f"GL error left by the test: {after}"

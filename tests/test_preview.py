@@ -19,11 +19,11 @@ from viewer.api import export, render_scene
 from viewer.io.images import Output, read, write_picture
 from viewer.preview.live import Live, ShaderSource, ViewSource
 from viewer.core.presets import PRESETS
-from viewer.preview.app import SLIDER_RANGES
+from viewer.preview.controls import SLIDER_RANGES
 from viewer.core import GaborParams, Scene
 from viewer.gl.shaders import ShaderError
 from viewer.gl.usershader import Inputs, UserShader, wrap
-from viewer.preview.app import pan, pixels_of, zoom_about
+from viewer.preview.panels import pan, pixels_of, zoom_about
 from conftest import REPO, run_gabor
 
 EXAMPLES = REPO / "examples"

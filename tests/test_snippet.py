@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from viewer.core import GaborParams
+from viewer.gl.quad import Target
 from viewer.gl.shaders import shader_dir
 
 HEADERS = {"glsl330": "#version 330 core\n",
@@ -41,11 +42,11 @@ def test_snippet_compiles_standalone_in_moderngl(gl, target):
     if target == "gles300":
         vertex = vertex.replace("#version 330 core", "#version 300 es")
     prog = gl.ctx.program(vertex_shader=vertex, fragment_shader=standalone(target, twice=True))
-    texture = gl.ctx.texture((4, 4), 4, dtype="f4")
-    fbo = gl.ctx.framebuffer([texture])
-    fbo.use()
+    target = Target(gl.ctx, (4, 4))
+    target.framebuffer.use()
     gl.ctx.vertex_array(prog, []).render(vertices=3)
-    out = np.frombuffer(fbo.read(components=4, dtype="f4"), np.float32).reshape(4, 4, 4)
+    out = np.frombuffer(target.read((0, 0, 4, 4)), np.float32).reshape(4, 4, 4)
+    target.release()
     p = GaborParams(mode="isotropic", seed=7)
     assert out[0, 0, 1] == pytest.approx(p.radius, rel=1e-6)
     assert out[0, 0, 2] == pytest.approx(p.variance, rel=1e-5)

@@ -11,6 +11,7 @@ import pytest
 
 from viewer.core import reference
 from viewer.core import GaborParams, Scene
+from viewer.gl.quad import Target
 from viewer.gl.shaders import program, shader_dir
 
 
@@ -155,11 +156,11 @@ def test_glsl_integer_stream_is_bit_exact(gl, tmp_path, impulses, offset, base):
     frag.write_text(PROBE)
     prog = program(gl.ctx, shader_dir() / "fullscreen.vert", frag)
     prog["u_cellBase"], prog["u_impulses"], prog["u_offset"] = base, impulses, offset
-    texture = gl.ctx.texture((64, 64), 4, dtype="f4")
-    fbo = gl.ctx.framebuffer([texture])
-    fbo.use()
+    target = Target(gl.ctx, (64, 64))
+    target.framebuffer.use()
     gl.ctx.vertex_array(prog, []).render(vertices=3)
-    out = np.frombuffer(fbo.read(components=4, dtype="f4"), np.float32).reshape(64, 64, 4)
+    out = np.frombuffer(target.read((0, 0, 64, 64)), np.float32).reshape(64, 64, 4)
+    target.release()
     j, i = np.mgrid[0:64, 0:64]
     seeds = reference.cell_seed(i.ravel() + base[0], j.ravel() + base[1], offset)
     lcg = reference.Lcg(seeds)
@@ -169,5 +170,3 @@ def test_glsl_integer_stream_is_bit_exact(gl, tmp_path, impulses, offset, base):
     assert np.array_equal(out[..., 1].ravel(), counts.astype(np.float32))
     assert np.array_equal(out[..., 2].ravel(), xi)
     assert np.array_equal(out[..., 3].view(np.uint32).ravel(), lcg.state)
-    fbo.release()
-    texture.release()

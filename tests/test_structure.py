@@ -13,7 +13,7 @@ import pytest
 REPO = Path(__file__).resolve().parent.parent
 PACKAGE = REPO / "viewer"
 # layer → the layers it may import (besides itself and the package face's __version__)
-ALLOWED = {"core": set(), "gl": {"core"}, "io": {"core"}, "preview": {"core", "gl", "io", "api"},
+ALLOWED = {"core": set(), "gl": {"core"}, "io": {"core"}, "preview": {"core", "gl", "io"},
            "api": {"core", "gl", "io"}, "cli": {"core", "gl", "io", "api", "preview", "bench"},
            "bench": {"core", "gl", "io", "api", "preview"}}
 BLOCKER = """

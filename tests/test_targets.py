@@ -19,6 +19,7 @@ from viewer.gl import snippet
 from viewer.core.display import display_value
 from viewer.core.presets import PRESETS
 from viewer.core import GaborParams, Scene
+from viewer.gl.quad import Target
 from viewer.gl.shaders import shader_dir
 
 TOOLS = pytest.mark.skipif(
@@ -62,15 +63,15 @@ def draw(gl, fragment: str, scene: Scene, uniforms: dict, block: bytes | None = 
     buffer = ctx.buffer(block) if block else None
     if buffer:
         buffer.bind_to_uniform_block(0)
-    texture = ctx.texture(scene.size, 4, dtype="f4")
-    fbo = ctx.framebuffer([texture])
+    target = Target(ctx, scene.size)
     vao = ctx.vertex_array(program, [])
     try:
-        fbo.use()
+        target.framebuffer.use()
         vao.render(vertices=3)
-        rgba = np.frombuffer(fbo.read(components=4, dtype="f4"), np.float32)
+        rgba = np.frombuffer(target.read((0, 0, *scene.size)), np.float32)
     finally:
-        for thing in (vao, fbo, texture, program, buffer):
+        target.release()
+        for thing in (vao, program, buffer):
             if thing:
                 thing.release()
     red = rgba.reshape(scene.height, scene.width, 4)[..., 0]

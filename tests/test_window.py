@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 
 from viewer.io.images import read
-from viewer.preview.app import BACKGROUND, ERROR_COLOUR, WINDOW_SIZE
+from viewer.preview.style import BACKGROUND, ERROR_COLOUR, WINDOW_SIZE
 from conftest import REPO
 
 TIMEOUT = 60  # seconds for any one wait on a window

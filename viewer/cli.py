@@ -198,10 +198,11 @@ def command_preview(args) -> int:
     frames = None if args.frames is None else parse_frames(args.frames)
     if args.screenshot and frames is None:
         raise ParamError("screenshot", "needs --frames N: the frame to save")
+    from .api import export
     from .preview import PreviewOptions, run_preview  # imgui only when asked for
 
     run_preview(PreviewOptions(
-        scene=scene, shader=shader, frames=frames,
+        scene=scene, shader=shader, frames=frames, exporter=export,
         screenshot=Path(args.screenshot) if args.screenshot else None,
         trace=Path(args.trace) if args.trace else None, idling=frames is None,
         export_view=scene.view if args.view else "panels"))

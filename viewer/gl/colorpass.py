@@ -13,7 +13,7 @@ import numpy as np
 from ..core import colormap as colormaps
 from ..core.colormap import GRADIENT_STOPS_MAX
 from . import shaders
-from .quad import FullscreenPass
+from .quad import FullscreenPass, Target
 
 BLOCK = 2048
 
@@ -51,14 +51,12 @@ class GLColormap:
         """One block: rows stay in order (texel row y is framebuffer row y)."""
         height, width = block.shape
         texture = self.ctx.texture((width, height), 1, block.tobytes(), dtype="f4")
-        target = self.ctx.texture((width, height), 4, dtype="f4")
-        fbo = self.ctx.framebuffer(color_attachments=[target])
+        target = Target(self.ctx, (width, height))
         try:
             texture.use(0)
-            self.quad.draw((0, 0, width, height), fbo)
-            data = fbo.read((0, 0, width, height), components=4, dtype="f4")
+            self.quad.draw((0, 0, width, height), target.framebuffer)
+            data = target.read((0, 0, width, height))
         finally:
-            fbo.release()
             target.release()
             texture.release()
         return np.frombuffer(data, dtype=np.float32).reshape(height, width, 4)[:, :, :3]

@@ -50,3 +50,39 @@ class FullscreenPass:
     def release(self):
         self.vao.release()
         self.program.release()
+
+
+class Target:
+    """A colour texture with its framebuffer, drawn into by passes and read back.
+
+    moderngl restores the framebuffer that was bound before it makes a new one; if that one
+    was released meanwhile, the bind fails (GL_INVALID_OPERATION). A Target therefore binds
+    the context's resting framebuffer (what was bound when the first Target was made: the
+    window's screen, or framebuffer 0 of a headless context) before it is released.
+
+    Parameters
+    ----------
+    ctx : moderngl.Context
+    size : (int, int)
+        Width and height, pixels.
+    components : int
+        Colour channels.
+    dtype : str
+        ``"f4"`` (RGBA32F read-back, exact) or ``"f1"`` (8-bit).
+    """
+
+    def __init__(self, ctx, size: tuple[int, int], components: int = 4, dtype: str = "f4"):
+        self.ctx, self.size = ctx, tuple(size)
+        self.texture = ctx.texture(self.size, components, dtype=dtype)
+        self.framebuffer = ctx.framebuffer(color_attachments=[self.texture])
+        if not hasattr(ctx, "gabor_resting"):
+            ctx.gabor_resting = ctx.detect_framebuffer(0)
+
+    def read(self, viewport, components: int = 4, dtype: str = "f4", alignment: int = 1):
+        return self.framebuffer.read(viewport=viewport, components=components, dtype=dtype,
+                                     alignment=alignment)
+
+    def release(self):
+        self.ctx.gabor_resting.use()
+        self.framebuffer.release()
+        self.texture.release()

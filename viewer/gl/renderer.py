@@ -23,7 +23,7 @@ import numpy as np
 from ..core.scene import Scene, work_per_pixel
 from . import shaders
 from .context import create_context, describe
-from .quad import FullscreenPass
+from .quad import FullscreenPass, Target
 from .uniforms import scene_uniforms
 
 VIEW_CODES = {"noise": 0, "kernel": 1, "kernel-spectrum": 2, "noise-spectrum": 3}
@@ -125,8 +125,7 @@ class GLRenderer:
         tile_w, tile_h = min(tile, _even(width)), min(tile, _even(stop - first))
         fbo_size = (tile_w // layout.block, tile_h // layout.block)
         strip = _strip_height(scene, fbo_size[0], layout.block)
-        texture = self.ctx.texture(fbo_size, 4, dtype="f4")
-        fbo = self.ctx.framebuffer(color_attachments=[texture])
+        target = Target(self.ctx, fbo_size)
         done, total = 0, width * (stop - first)
         try:
             for top in range(first, stop, tile_h):
@@ -135,16 +134,15 @@ class GLRenderer:
                 for left in range(0, width, tile_w):
                     w = min(tile_w, width - left)
                     report = (lambda n, base=done: progress((base + n) / total)) if progress else None
-                    block = self._draw_tile(compiled, layout, scene, fbo, (left, top, w, h),
+                    block = self._draw_tile(compiled, layout, scene, target, (left, top, w, h),
                                             strip, report)
                     done += w * h
                     band[:, left:left + w] = _pixels(block, layout, channel)[:h, :w]
                 yield top, band
         finally:
-            fbo.release()
-            texture.release()
+            target.release()
 
-    def _draw_tile(self, compiled, layout, scene, fbo, rect, strip, drawn) -> np.ndarray:
+    def _draw_tile(self, compiled, layout, scene, target, rect, strip, drawn) -> np.ndarray:
         """Draw one tile in strips of `strip` fragment rows; its RGBA32F fragments, top first.
 
         `drawn`, if given, is called with the number of the tile's pixels done after each draw.
@@ -154,11 +152,11 @@ class GLRenderer:
         compiled.set(scene_uniforms(scene))
         compiled.set(tile_uniforms(scene, left, top, rows * layout.block, layout.block))
         for y in range(0, rows, strip):
-            compiled.draw((0, y, cols, min(strip, rows - y)), fbo)
+            compiled.draw((0, y, cols, min(strip, rows - y)), target.framebuffer)
             self.ctx.finish()  # one bounded draw at a time: Ctrl-C stays prompt
             if drawn:
                 drawn(w * min(h, layout.block * min(y + strip, rows)))
-        data = fbo.read((0, 0, cols, rows), components=4, dtype="f4")
+        data = target.read((0, 0, cols, rows))
         return np.frombuffer(data, dtype=np.float32).reshape(rows, cols, 4)[::-1]
 
     def release(self):

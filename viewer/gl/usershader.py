@@ -20,7 +20,7 @@ import numpy as np
 
 from ..core.scene import Scene
 from . import shaders
-from .quad import FullscreenPass
+from .quad import FullscreenPass, Target
 from .shaders import ShaderError, Source, expand
 from .uniforms import Inputs, declarations, frame_uniforms, scene_uniforms
 
@@ -131,26 +131,24 @@ class UserShader:
         """
         width, height = scene.size
         self._set_uniforms(scene, inputs)
-        fbo = self._framebuffer(width, height)
+        target = self._target_of(width, height)
         bottom = height - stop  # GL rows count from the bottom
-        self.quad.draw((0, bottom, width, stop - first), fbo)
-        data = fbo.read(viewport=(0, bottom, width, stop - first), components=3, alignment=1)
+        self.quad.draw((0, bottom, width, stop - first), target.framebuffer)
+        data = target.read((0, bottom, width, stop - first), components=3, dtype="f1")
         return np.frombuffer(data, np.uint8).reshape(stop - first, width, 3)[::-1]
 
     def _set_uniforms(self, scene: Scene, inputs: Inputs):
         self.quad.set({**scene_uniforms(scene), **frame_uniforms(scene, inputs)})
 
-    def _framebuffer(self, width: int, height: int):
-        if self._target is None or self._target[0].size != (width, height):
+    def _target_of(self, width: int, height: int) -> Target:
+        if self._target is None or self._target.size != (width, height):
             self._release_target()
-            texture = self.ctx.texture((width, height), 4)
-            self._target = (texture, self.ctx.framebuffer(color_attachments=[texture]))
-        return self._target[1]
+            self._target = Target(self.ctx, (width, height), dtype="f1")
+        return self._target
 
     def _release_target(self):
         if self._target is not None:
-            self._target[1].release()
-            self._target[0].release()
+            self._target.release()
             self._target = None
 
     def release(self):

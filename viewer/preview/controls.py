@@ -1,0 +1,191 @@
+"""The preview window's controls, the top of its left column: the presets, the mode
+checkbox, sliders with typed entry for K, a, F0, omega0 and impulses, the seed with
+Generate, the view controls (linear/log spectra, noise or user shader, centre and zoom),
+Export, and the message line.
+
+Each function reads and writes the App (viewer.preview.app) it is given: its scene, its
+text fields, its message. Imported by viewer.preview.app only, when a window opens: it
+imports imgui; it must not import viewer.preview.app (the App comes as an argument).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import secrets
+import time
+from pathlib import Path
+
+from imgui_bundle import imgui
+
+from ..core.checks import ParamError
+from ..core.params import SEED_MAX
+from ..core.presets import PRESETS
+from ..core.scene import VIEWS
+from ..io.images import Output
+from .style import CONTROLS_WIDTH, DIM_COLOUR, ERROR_COLOUR
+
+PARAMETERS = ("K", "a", "F0", "omega0", "impulses")
+# The sliders: name → (low, high, logarithmic). Where docs/spec.md §2 bounds a
+# parameter the slider spans its whole valid range; K (> 0) and omega0 (finite) get a useful
+# span, the window's typed entry reaches every valid value.
+SLIDER_RANGES: dict[str, tuple[float, float, bool]] = {
+    "K": (0.01, 100.0, True),
+    "a": (0.001, 1.0, True),
+    "F0": (0.0, 1.0, False),
+    "omega0": (0.0, 2 * math.pi, False),
+    "impulses": (0.1, 1024.0, True),
+}
+
+
+def random_seed() -> int:
+    """A new global offset for Generate, as the report's button draws."""
+    return secrets.randbelow(SEED_MAX + 1)
+
+
+def draw(app):
+    """The controls, top to bottom; changes go into `app.scene` (or `app.message`)."""
+    imgui.text("Gabor noise")
+    imgui.same_line()
+    imgui.text_colored(imgui.ImVec4(*DIM_COLOUR), app.renderer_name)
+    _presets(app)
+    _mode(app)
+    for name in PARAMETERS:
+        _parameter(app, name)
+    _seed(app)
+    _view_controls(app)
+    _export_row(app)
+    _message(app)
+
+
+def _presets(app):
+    current = next((name for name, p in PRESETS.items() if p == app.scene.params),
+                   "(custom)")
+    imgui.set_next_item_width(200)
+    if imgui.begin_combo("preset", current):
+        for name, params in PRESETS.items():
+            if imgui.selectable(name, name == current)[0]:
+                app.scene = dataclasses.replace(app.scene, params=params)
+                app.seed_text = str(params.seed)
+        imgui.end_combo()
+    app.remember("preset")
+
+
+def _mode(app):
+    isotropic = app.scene.params.isotropic
+    changed, isotropic = imgui.checkbox("isotropic (each kernel its own orientation)",
+                                        isotropic)
+    app.remember("isotropic")
+    if changed:
+        app.set_params(mode="isotropic" if isotropic else "anisotropic")
+
+
+def _parameter(app, name: str):
+    """A slider and, beside it, typed entry (applied on Enter) for one parameter."""
+    low, high, logarithmic = SLIDER_RANGES[name]
+    value = getattr(app.scene.params, name)
+    flags = imgui.SliderFlags_.logarithmic if logarithmic else 0
+    imgui.set_next_item_width(230)
+    moved, slid = imgui.slider_float(f"##{name}", value, low, high, "%.4g", flags)
+    app.remember(name)
+    imgui.same_line()
+    imgui.set_next_item_width(90)
+    typed, entered = imgui.input_double(f"{name}##typed", value, 0.0, 0.0, "%.6g",
+                                       imgui.InputTextFlags_.enter_returns_true)
+    app.remember(f"{name}-typed")
+    if moved:
+        app.set_params(**{name: slid})
+    elif typed:
+        app.set_params(**{name: entered})
+
+
+def _seed(app):
+    imgui.set_next_item_width(230)
+    flags = imgui.InputTextFlags_.chars_decimal | imgui.InputTextFlags_.enter_returns_true
+    entered, app.seed_text = imgui.input_text("##seed", app.seed_text, flags)
+    if entered:
+        _apply_seed(app, app.seed_text)
+    imgui.same_line()
+    if imgui.button("Generate"):
+        app.set_params(seed=random_seed())
+    app.remember("generate")
+    imgui.same_line()
+    imgui.text("seed")
+
+
+def _apply_seed(app, text: str):
+    if not text.strip().isdigit():
+        app.say(f"--seed: expected an integer 0 … {SEED_MAX}, got {text!r}", error=True)
+        return
+    app.set_params(seed=int(text))
+
+
+def _view_controls(app):
+    log = app.scene.spectrum_scale == "log"
+    changed, log = imgui.checkbox("log spectra (3 decades)", log)
+    app.remember("log")
+    if changed:
+        app.scene = dataclasses.replace(app.scene, spectrum_scale="log" if log else "linear")
+    if app.options.shader:
+        _shader_toggles(app)
+    cx, cy = app.scene.center
+    imgui.text(f"centre {cx:.6g}, {cy:.6g} px   zoom {app.scene.zoom:.4g}")
+    imgui.same_line()
+    if imgui.small_button("reset view"):
+        app.scene = dataclasses.replace(app.scene, center=(0.0, 0.0), zoom=1.0)
+    imgui.text_colored(imgui.ImVec4(*DIM_COLOUR), "drag the noise to pan, wheel to zoom")
+
+
+def _shader_toggles(app):
+    """With a user shader: show the noise in its place; pause an animated one."""
+    _, app.show_noise = imgui.checkbox("show the noise instead of the shader", app.show_noise)
+    if app.programs.user and app.programs.user.animated:
+        imgui.same_line()
+        _, app.shader_source.paused = imgui.checkbox("pause", app.shader_source.paused)
+
+
+def _export_row(app):
+    imgui.set_next_item_width(170)
+    _, app.export_path = imgui.input_text("##export", app.export_path)
+    imgui.same_line()
+    imgui.set_next_item_width(110)
+    if imgui.begin_combo("##exportview", app.export_view):
+        for view in VIEWS:
+            if imgui.selectable(view, view == app.export_view)[0]:
+                app.export_view = view
+        imgui.end_combo()
+    imgui.same_line()
+    _, app.export_raw = imgui.checkbox("raw", app.export_raw)
+    imgui.same_line()
+    if imgui.button("Export"):
+        export(app)
+    app.remember("export")
+
+
+def export(app):
+    """Write the current view with its metadata, as ``gabor render`` would."""
+    if app.options.exporter is None:
+        app.say("export: this window was opened without an exporter", error=True)
+        return
+    start = time.perf_counter()
+    scene = dataclasses.replace(app.scene, view=app.export_view)
+    try:
+        output = Output(Path(app.export_path).expanduser(), raw=app.export_raw)
+        height, width = app.options.exporter(scene, output, app.programs.backend)
+    except (ParamError, OSError) as error:
+        app.say(f"export: {error}", error=True)
+        return
+    finally:
+        app.screen.use()
+    app.say(f"wrote {output.path} ({width}×{height} {scene.view}, "
+            f"{time.perf_counter() - start:.2f} s)")
+    app.trace("export", path=str(output.path.resolve()), view=scene.view)
+
+
+def _message(app):
+    """The last message: a reload, an export, an invalid value (in the error colour)."""
+    if app.message:
+        colour = ERROR_COLOUR if app.message_is_error else DIM_COLOUR
+        imgui.push_text_wrap_pos(CONTROLS_WIDTH - 10)
+        imgui.text_colored(imgui.ImVec4(*colour), app.message)
+        imgui.pop_text_wrap_pos()

@@ -1,0 +1,172 @@
+"""The preview window's right side: the four panels of the report's figure (a user shader
+takes the noise's place), each labelled with its resolution, shown from moderngl textures;
+drag the noise panel to pan, turn the wheel over it to zoom; the user shader's pointer
+(iMouse) follows the mouse over it.
+
+The drawing functions read and write the App (viewer.preview.app) they are given: its
+scene, its textures, its live panels. Imported by viewer.preview.app, when a window opens,
+and by the tests for ``pixels_of``, ``zoom_about`` and ``pan``: it imports imgui; it must
+not import viewer.preview.app (the App comes as an argument).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+from imgui_bundle import imgui
+
+from ..core.display import display_value
+from ..core.scene import PANEL_LAYOUT, Scene
+
+ZOOM_STEP = 1.15  # zoom factor per wheel notch
+LABELS = {"kernel": "kernel", "noise": "noise", "kernel-spectrum": "kernel spectrum",
+          "noise-spectrum": "noise spectrum (spectral sums)"}
+
+
+def pixels_of(values: np.ndarray, scene: Scene) -> np.ndarray:
+    """uint8 pixels of a panel: display values of raw data (docs/spec.md §2–4), RGB as it is."""
+    if values.dtype == np.uint8:
+        return values
+    return (display_value(values, scene) * 255.0 + 0.5).astype(np.uint8)
+
+
+class Textures:
+    """One moderngl texture per panel, rewritten from uint8 pixels (row 0 = top)."""
+
+    def __init__(self, ctx):
+        self.ctx, self.textures = ctx, {}
+
+    def update(self, name: str, pixels: np.ndarray):
+        height, width = pixels.shape[:2]
+        channels = 1 if pixels.ndim == 2 else pixels.shape[2]
+        texture = self.textures.get(name)
+        if texture is None or texture.size != (width, height) or texture.components != channels:
+            if texture is not None:
+                texture.release()
+            texture = self.ctx.texture((width, height), channels, alignment=1)
+            texture.swizzle = "RRR1" if channels == 1 else "RGB1"
+            self.textures[name] = texture
+        texture.write(np.ascontiguousarray(pixels).tobytes())
+
+    def ref(self, name: str):
+        return imgui.ImTextureRef(self.textures[name].glo)
+
+    def release(self):
+        for texture in self.textures.values():
+            texture.release()
+        self.textures.clear()
+
+
+def zoom_about(scene: Scene, offset: tuple[float, float], notches: float) -> Scene:
+    """`scene` zoomed by ZOOM_STEP per wheel notch, keeping the point at `offset` in place.
+
+    `offset` is the pointer's position from the panel centre in output pixels, y up.
+    """
+    zoom = min(1e6, max(1e-6, scene.zoom * ZOOM_STEP**notches))
+    point = [c + o / scene.zoom for c, o in zip(scene.center, offset)]
+    return dataclasses.replace(scene, zoom=zoom,
+                               center=tuple(p - o / zoom for p, o in zip(point, offset)))
+
+
+def pan(scene: Scene, drag: tuple[float, float]) -> Scene:
+    """`scene` moved so that its image follows a drag of (dx, dy) output pixels, y down."""
+    cx, cy = scene.center
+    return dataclasses.replace(scene, center=(cx - drag[0] / scene.zoom,
+                                              cy + drag[1] / scene.zoom))
+
+
+def draw(app):
+    """The panels in two rows, as large as the space left of the controls allows."""
+    avail = imgui.get_content_region_avail()
+    spacing = imgui.get_style().item_spacing
+    label = imgui.get_text_line_height_with_spacing()
+    width, height = app.scene.size
+    scale = min((avail.x - spacing.x) / (2 * width),
+                (avail.y - 2 * (label + spacing.y)) / (2 * height))
+    size = imgui.ImVec2(max(1.0, width * scale), max(1.0, height * scale))
+    for row in _slots(app):
+        imgui.begin_group()
+        for column, name in enumerate(row):
+            if column:
+                imgui.same_line()
+            imgui.begin_group()
+            _panel(app, name, size)
+            imgui.end_group()
+        imgui.end_group()
+
+
+def _slots(app) -> list[list[str]]:
+    top_right = "noise" if app.show_noise else "user"
+    return [[top_right if view == "noise" else view for view in row] for row in PANEL_LAYOUT]
+
+
+def _panel(app, name: str, size):
+    panel = app.live.panels.get(name)
+    imgui.text(_label(app, name, panel))
+    _refresh_texture(app, name, panel)
+    corner = imgui.get_cursor_screen_pos()
+    if name in app.textures.textures:
+        imgui.image(app.textures.ref(name), size)
+    else:
+        imgui.dummy(size)
+    app.remember(name)
+    if name in ("noise", "user"):
+        imgui.set_cursor_screen_pos(corner)
+        imgui.invisible_button(f"##drag-{name}", size)
+        _pan_and_zoom(app, corner, size)
+
+
+def _label(app, name: str, panel) -> str:
+    text = LABELS.get(name) or f"shader: {app.options.shader.name}"
+    if panel is None or panel.scene is None:
+        return text
+    if panel.complete:
+        return f"{text} — {panel.scene.width}×{panel.scene.height}"
+    if panel.rows:
+        return f"{text} — refining {100 * panel.rows // panel.scene.height} %"
+    return f"{text} — preview 1/{panel.factor}"
+
+
+def _refresh_texture(app, name: str, panel):
+    """Rewrite the panel's texture when its image or the spectrum scale has changed."""
+    if panel is None or panel.current() is None:
+        return
+    key = (panel.version, app.scene.spectrum_scale)
+    if app.shown.get(name) == key:
+        return
+    values, scene = panel.current()
+    app.textures.update(name, pixels_of(values, dataclasses.replace(
+        scene, spectrum_scale=app.scene.spectrum_scale)))
+    app.shown[name] = key
+
+
+def _pan_and_zoom(app, corner, size):
+    """Drag pans, the wheel zooms about the pointer; iMouse follows the pointer."""
+    io = imgui.get_io()
+    per_display = app.scene.width / size.x  # output pixels per display pixel
+    dragging = imgui.is_item_active() and not imgui.is_item_activated()  # not the jump in
+    if dragging and (io.mouse_delta.x or io.mouse_delta.y):
+        app.scene = pan(app.scene, (io.mouse_delta.x * per_display,
+                                    io.mouse_delta.y * per_display))
+    u = (io.mouse_pos.x - corner.x) / size.x
+    v = 1.0 - (io.mouse_pos.y - corner.y) / size.y
+    if imgui.is_item_hovered() and io.mouse_wheel:
+        offset = ((u - 0.5) * app.scene.width, (v - 0.5) * app.scene.height)
+        app.scene = zoom_about(app.scene, offset, io.mouse_wheel)
+    _pointer(app, u, v)
+
+
+def _pointer(app, u: float, v: float):
+    """The user shader's iMouse (panel units): where the button is held, and where it went
+    down, positive while held and negated once released."""
+    source = app.shader_source if app.options.shader else None
+    if source is None:
+        return
+    _, _, cu, cv = source.pointer
+    if imgui.is_item_activated():
+        cu, cv = u, v
+    if imgui.is_item_active():
+        source.pointer = (u, v, abs(cu), abs(cv))
+    elif cu > 0:
+        source.pointer = (*source.pointer[:2], -abs(cu), -abs(cv))

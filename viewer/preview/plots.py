@@ -1,0 +1,116 @@
+"""The preview window's readouts, the bottom of its left column: σ from the closed form
+next to the measured standard deviation, the frame time, the resolution status, the value
+histogram against N(0, σ²), the periodogram's radial profile against the closed form, and
+the shaders' compile errors.
+
+The functions read the App (viewer.preview.app) they are given and keep its readouts
+(``stats``, ``profile``) up to date with the noise panel. Imported by viewer.preview.app
+only, when a window opens: it imports imgui and implot; it must not import
+viewer.preview.app (the App comes as an argument).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from imgui_bundle import imgui, implot
+
+from ..core.readouts import histogram, spectrum_profile
+from .style import CONTROLS_WIDTH, DIM_COLOUR, ERROR_COLOUR
+
+ERROR_LINES = 12  # compile errors shown in the window (the rest cascade from them)
+PLOT_HEIGHT = 210
+
+
+def draw(app):
+    """The readouts, below a separator, measured from the noise panel's latest image."""
+    imgui.separator()
+    update(app)
+    _sigma_line(app)
+    _frame_line(app)
+    imgui.text_colored(imgui.ImVec4(*DIM_COLOUR), resolution_status(app.live))
+    _histogram_plot(app)
+    _profile_plot(app)
+    _errors(app)
+
+
+def update(app):
+    """Measure the noise panel's image once per new version, when whole at some divisor:
+    the std, the size measured and the histogram; the radial profile at full resolution."""
+    panel = app.live.panels["noise"]
+    if not app.noise_source.enabled or panel.version == app.readout_version:
+        return
+    if not (panel.complete or panel.rows == 0) or panel.current() is None:
+        return
+    app.readout_version = panel.version
+    values, scene = panel.current()
+    app.stats = (float(values.std()), f"{scene.width}×{scene.height}",
+                 histogram(values, scene.params))
+    app.profile = spectrum_profile(panel.image, panel.scene) if panel.complete else None
+
+
+def _sigma_line(app):
+    sigma = app.scene.params.sigma
+    measured = "…" if app.stats is None else f"{app.stats[0]:.5g} ({app.stats[1]})"
+    imgui.text(f"σ closed form {sigma:.5g}   measured std {measured}")
+    if not app.noise_source.enabled:
+        imgui.text_colored(imgui.ImVec4(*DIM_COLOUR),
+                           "the noise is hidden behind the shader: tick 'show the noise'\n"
+                           "for its measured readouts")
+
+
+def _frame_line(app):
+    fps = app.fps()
+    frame_ms = 1e3 / fps if fps else 0.0
+    imgui.text(f"frame {frame_ms:.1f} ms ({fps:.1f} fps)   drawing "
+               f"{app.live.drawing * 1e3:.1f} of {app.live.preview_budget * 1e3:.0f} ms")
+
+
+def resolution_status(live) -> str:
+    if live.complete():
+        return "full resolution"
+    if live.progress() == 0.0:
+        return f"preview at 1/{live.factor} resolution"
+    return f"refining: {100 * live.progress():.0f} %"
+
+
+def _histogram_plot(app):
+    if app.stats is None or not app.noise_source.enabled:
+        return
+    hist = app.stats[2]
+    if implot.begin_plot("values against N(0, σ²)", imgui.ImVec2(-1, PLOT_HEIGHT)):
+        implot.setup_axes("N", "density", implot.AxisFlags_.auto_fit,
+                          implot.AxisFlags_.auto_fit)
+        width = float(hist.centres[1] - hist.centres[0])
+        implot.plot_bars("measured", hist.centres, hist.density, width)
+        implot.plot_line("N(0, σ²)", hist.centres, hist.normal)
+        implot.end_plot()
+
+
+def _profile_plot(app):
+    if not app.noise_source.enabled:
+        return
+    if implot.begin_plot("radial profile of the periodogram", imgui.ImVec2(-1, PLOT_HEIGHT)):
+        implot.setup_axes("cycles/px", "power", implot.AxisFlags_.auto_fit,
+                          implot.AxisFlags_.auto_fit)
+        if app.scene.spectrum_scale == "log":
+            implot.setup_axis_scale(implot.ImAxis_.y1, implot.Scale_.log10)
+        if app.profile is not None:
+            keep = np.isfinite(app.profile.measured) & (app.profile.measured > 0)
+            r = app.profile.radius[keep]
+            implot.plot_line("periodogram", r, app.profile.measured[keep],
+                             implot.Spec(marker=implot.Marker_.circle, marker_size=2.5))
+            implot.plot_line("closed form", r, app.profile.expected[keep])
+        implot.end_plot()
+
+
+def _errors(app):
+    """Each shader that does not compile: its first ERROR_LINES lines of errors."""
+    for name, error in app.programs.errors.items():
+        kept = "the last good image stays" if name != "user" or app.programs.user \
+            else "nothing to show yet"
+        lines = error.splitlines()
+        shown = "\n".join(lines[:ERROR_LINES] + ["…"] * (len(lines) > ERROR_LINES))
+        imgui.push_text_wrap_pos(CONTROLS_WIDTH - 10)
+        imgui.text_colored(imgui.ImVec4(*ERROR_COLOUR),
+                           f"{name} shader does not compile ({kept}):\n{shown}")
+        imgui.pop_text_wrap_pos()
