@@ -109,8 +109,8 @@ class Case:
 
 def _cases() -> list[Case]:
     cases = [
-        Case("K=0", ("--K", "0"), (r"--K\b", r">\s*0")),
-        Case("K=-1", ("--K", "-1"), (r"--K\b", r">\s*0")),
+        Case("K=0", ("--K", "0"), (r"--K\b", r"1e-10")),
+        Case("K=-1", ("--K", "-1"), (r"--K\b", r"1e-10")),
         Case("a=0.0009", ("--a", "0.0009"), (r"--a\b", r"0\.001", r"\b1\b")),
         Case("a=1.5", ("--a", "1.5"), (r"--a\b", r"0\.001", r"\b1\b")),
         Case("F0=-0.01", ("--F0", "-0.01"), (r"--F0\b", r"\b0\b", r"\b1\b")),
@@ -206,7 +206,7 @@ def test_bad_input_leaves_existing_file_untouched(case, inputs, tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == [case.out]
 
 
-RANGES = {"K": (r">\s*0",), "a": (r"0\.001", r"\b1\b"), "F0": (r"\b0\b", r"\b1\b"),
+RANGES = {"K": (r"1e-10", r"1e\+10"), "a": (r"0\.001", r"\b1\b"), "F0": (r"\b0\b", r"\b1\b"),
           "impulses": (r"\b0\b", r"1024")}
 
 

@@ -8,12 +8,14 @@ from __future__ import annotations
 import numpy as np
 
 from .core import colormap
-from .core.checks import ParamError
+from .core.checks import ParamError, quoted
 from .core.display import display_value, is_pointwise
 from .core.params import GaborParams, Layer
 from .core.scene import Scene
 from .gl.backend import STREAMED_VIEWS, Backend, NumpyBackend, choose
+from .io.atomic import Reservation
 from .io.images import Output, write, write_bands
+from .io.paramsfile import parse_center, size_of
 
 WRITE_CHUNK = 128  # rows display-mapped and written at a time: bounds the temporaries
 
@@ -70,11 +72,20 @@ def render(params: GaborParams | list[Layer], size=512, center=(0.0, 0.0), zoom:
     ndarray of float32, shape (H, W), row 0 = top: raw values (N, the kernel g, G(f), the
     spectral-sum estimate P(f) in px², or the periodogram).
     """
-    width, height = (size, size) if np.isscalar(size) else size
-    noise = {"params": params} if isinstance(params, GaborParams) else {"layers": tuple(params)}
-    scene = Scene(**noise, width=width, height=height, center=tuple(center), zoom=zoom,
-                  view=view, tileable=tileable)
+    width, height = size_of(size)
+    scene = Scene(**_noise(params), width=width, height=height, center=parse_center(center),
+                  zoom=zoom, view=view, tileable=tileable)
     return render_scene(scene, backend)
+
+
+def _noise(params) -> dict:
+    """Scene keywords of render()'s `params`, or ParamError (--params)."""
+    if isinstance(params, GaborParams):
+        return {"params": params}
+    if isinstance(params, (list, tuple)) and params and all(isinstance(p, Layer) for p in params):
+        return {"layers": tuple(params)}
+    raise ParamError("params", "expected GaborParams or a non-empty list of Layer, got "
+                               f"{quoted(params)}")
 
 
 def picture(raw: np.ndarray, scene: Scene, backend="gl", gl: str = "auto") -> np.ndarray:
@@ -105,6 +116,8 @@ def save(path, array: np.ndarray, params: GaborParams | Scene, raw: bool = False
     output = Output(path, raw=raw, bit_depth=bit_depth)
     _check_colours(scene, output)
     output.check_writable()
+    if np.ndim(array) != 2:
+        raise ParamError("array", f"expected raw values of shape (H, W), got shape {np.shape(array)}")
     write(output, array if raw else picture(array, scene, NumpyBackend()), scene)
 
 
@@ -118,18 +131,19 @@ def export(scene: Scene, output: Output, backend="gl", gl: str = "auto",
     Views whose values can be written band by band (raw values, or a pointwise display
     mapping) are streamed, so exports of any size need memory for one band only.
     """
-    output.check_writable()
     _check_colours(scene, output)
-    chosen = choose(backend, gl)  # the GL context is made here, before anything is written
-    if scene.view in STREAMED_VIEWS and (output.raw or is_pointwise(scene)):
-        _export_bands(scene, output, chosen, tile, progress)
-        return scene.height, scene.width
-    values = chosen.render_scene(scene, tile, progress)
-    write(output, values if output.raw else picture(values, scene, chosen), scene)
+    with Reservation(output.path) as reservation:  # the temporary file exists before rendering
+        chosen = choose(backend, gl)  # the GL context is made here, before anything is written
+        if scene.view in STREAMED_VIEWS and (output.raw or is_pointwise(scene)):
+            _export_bands(scene, output, chosen, tile, progress, reservation)
+            return scene.height, scene.width
+        values = chosen.render_scene(scene, tile, progress)
+        shown = values if output.raw else picture(values, scene, chosen)
+        write_bands(output, scene, shown.shape, [(0, shown)], reservation)
     return values.shape
 
 
-def _export_bands(scene: Scene, output: Output, backend: Backend, tile, progress):
+def _export_bands(scene: Scene, output: Output, backend: Backend, tile, progress, reservation):
     chunks = ((top + i, rows[i:i + WRITE_CHUNK])
               for top, rows in backend.render_bands(scene, tile, progress)
               for i in range(0, len(rows), WRITE_CHUNK))
@@ -137,4 +151,4 @@ def _export_bands(scene: Scene, output: Output, backend: Backend, tile, progress
     if not output.raw:
         chunks = ((top, picture(rows, scene, backend)) for top, rows in chunks)
         shape += () if colormap.is_grey(scene.colormap) else (3,)
-    write_bands(output, scene, shape, chunks)
+    write_bands(output, scene, shape, chunks, reservation)

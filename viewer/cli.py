@@ -7,15 +7,17 @@ Everything below this face raises; only this module prints and exits.
 from __future__ import annotations
 
 import argparse
+import difflib
 import json
 import os
 import re
+import signal
 import sys
 import time
 from pathlib import Path
 
 from . import __version__
-from .core.checks import ParamError
+from .core.checks import ParamError, choice, quoted
 from .core.colormap import COLORMAPS
 from .core.presets import PRESETS
 from .core.scene import VIEWS, Scene
@@ -23,6 +25,7 @@ from .gl.snippet import TARGETS
 from .io.paramsfile import PARAM_FLAGS, SCENE_KEYS, resolve
 
 EXIT_BAD_INPUT, EXIT_NO_GL, EXIT_OTHER = 2, 3, 1
+SIGNALS = (signal.SIGTERM, signal.SIGHUP)  # end like Ctrl-C: exit 128 + signal, nothing left
 NUMBERISH = re.compile(r"^-(\d|\.\d|inf|nan)", re.IGNORECASE)  # a negative value, not a flag
 
 
@@ -30,9 +33,59 @@ class UsageError(Exception):
     """A malformed command line; the message is the whole line to print."""
 
 
+class Terminated(BaseException):
+    """SIGTERM or SIGHUP arrived: unwinds like KeyboardInterrupt, so temporary files go."""
+
+    def __init__(self, signum: int):
+        super().__init__(signal.Signals(signum).name)
+        self.signum = signum
+
+
+def _terminate(signum, frame):
+    raise Terminated(signum)
+
+
+ARGPARSE_MESSAGES = (  # argparse's wording → the README's ``--FLAG: …`` form
+    (r"argument (--[\w-]+): invalid choice: (.*) \(choose from (.*)\)",
+     lambda m: f"{m[1]}: must be one of {m[3].replace(chr(39), '')}, got {_cut(m[2])}"),
+    (r"argument (--[\w-]+): invalid (\w+) value: (.*)",
+     lambda m: f"{m[1]}: expected {'an integer' if m[2] == 'int' else 'a number'}, "
+               f"got {_cut(m[3])}"),
+    (r"argument (--[\w-]+): expected one argument", lambda m: f"{m[1]}: expected a value"),
+    (r"argument (--[\w-]+): ignored explicit argument (.*)",
+     lambda m: f"{m[1]}: takes no value, got {_cut(m[2])}"),
+    (r"argument command: invalid choice: (.*) \(choose from (.*)\)",
+     lambda m: f"unknown command {_cut(m[1])}: use one of {m[2].replace(chr(39), '')}"),
+    (r"the following arguments are required: (--[\w-]+).*",
+     lambda m: f"{m[1]}: required (give {m[1]} VALUE)"),
+)
+
+
+def _cut(text: str, most: int = 80) -> str:
+    return text if len(text) <= most else text[:most - 1] + "…"
+
+
 class Parser(argparse.ArgumentParser):
-    def error(self, message):  # one line, no usage block
-        raise UsageError(message)
+    flags: tuple = ()  # every flag of every command, for suggestions
+
+    def error(self, message):  # one line in the --FLAG form, no usage block
+        raise UsageError(usage_message(message, self.flags))
+
+
+def usage_message(message: str, flags) -> str:
+    """argparse's `message` in the ``--FLAG: …`` form; an unknown flag gets the closest
+    known one suggested (``--sizee`` → ``--size``)."""
+    unknown = re.fullmatch(r"unrecognized arguments: (\S+).*", message, re.DOTALL)
+    if unknown:
+        flag = unknown[1].split("=", 1)[0]
+        close = difflib.get_close_matches(flag, flags, n=1, cutoff=0.6)
+        hint = f" (did you mean {close[0]}?)" if close else ""
+        return f"{_cut(flag)}: unknown flag{hint}"
+    for pattern, rewrite in ARGPARSE_MESSAGES:
+        match = re.fullmatch(pattern, message, re.DOTALL)
+        if match:
+            return rewrite(match)
+    return _cut(message)
 
 
 def add_scene_flags(parser: argparse.ArgumentParser):
@@ -79,7 +132,7 @@ def build_parser() -> Parser:
                                  allow_abbrev=False)
     add_scene_flags(render)
     render.add_argument("--raw", action="store_true", help="raw values (float formats only)")
-    render.add_argument("--bit-depth", type=int, choices=(8, 16), default=None)
+    render.add_argument("--bit-depth", help="PNG bits per channel, 8 or 16 (default 8)")
     render.add_argument("--tile", help="tile size in pixels, even, 16 … 16384 (default 1024)")
     render.add_argument("--out", required=True, metavar="PATH")
     render.add_argument("--quiet", action="store_true", help="no progress bar, no summary line")
@@ -107,6 +160,8 @@ def build_parser() -> Parser:
                          help="glsl330 (OpenGL 3.3), gles300 (WebGL2), vulkan (GLSL 450), "
                               "shadertoy (an Image tab), hlsl (SM 5.0), msl (Metal 2.0)")
     snippet.add_argument("--out", metavar="PATH", help="write here (atomically), not to stdout")
+    Parser.flags = tuple(sorted({flag for sub in (parser, render, preview, bench, snippet)
+                                 for action in sub._actions for flag in action.option_strings}))
     return parser
 
 
@@ -135,7 +190,7 @@ def parse_tile(text) -> int | None:
     if text is None:
         return None
     if not re.fullmatch(r"\d+", str(text)) or not 16 <= int(text) <= 16384 or int(text) % 2:
-        raise ParamError("tile", f"expected an even integer 16 … 16384, got {text!r}")
+        raise ParamError("tile", f"expected an even integer 16 … 16384, got {quoted(text)}")
     return int(text)
 
 
@@ -170,7 +225,9 @@ def command_render(args) -> int:
     scene, stored = scene_from_args(args)
     # --params-from restores raw and bit depth too, so the same command reproduces the file
     raw = args.raw or (stored.get("raw", False) and Path(args.out).suffix.lower() in FLOAT_FORMATS)
-    output = Output(args.out, raw=raw, bit_depth=args.bit_depth or stored.get("bit_depth", 8))
+    depth = int(choice("bit-depth", args.bit_depth.strip(), ("8", "16"))) if args.bit_depth \
+        else stored.get("bit_depth", 8)
+    output = Output(args.out, raw=raw, bit_depth=depth)
     tile = parse_tile(args.tile)
     if stored.get("random_seed"):
         print(f"gabor: seed {scene.params.seed}")
@@ -194,7 +251,7 @@ def command_preview(args) -> int:
         raise ParamError("backend", "the preview window draws with OpenGL: use --backend gl")
     shader = Path(args.shader) if args.shader else None
     if shader and not shader.is_file():
-        raise ParamError("shader", f"no such file {args.shader!r}")
+        raise ParamError("shader", f"no such file {quoted(args.shader)}")
     frames = None if args.frames is None else parse_frames(args.frames)
     if args.screenshot and frames is None:
         raise ParamError("screenshot", "needs --frames N: the frame to save")
@@ -213,7 +270,7 @@ def command_preview(args) -> int:
 
 def parse_frames(text) -> int:
     if not re.fullmatch(r"\s*\d+\s*", str(text)) or int(text) < 1:
-        raise ParamError("frames", f"expected an integer ≥ 1, got {text!r}")
+        raise ParamError("frames", f"expected an integer ≥ 1, got {quoted(text)}")
     return int(text)
 
 
@@ -275,7 +332,9 @@ COMMANDS = {"render": command_render, "info": command_info, "bench": command_ben
 def main(argv: list[str] | None = None) -> int:
     argv = join_negative_values(list(sys.argv[1:] if argv is None else argv))
     from .gl.context import GLUnavailable
+    from .io.atomic import WriteError
 
+    previous = {sig: signal.signal(sig, _terminate) for sig in SIGNALS}
     try:
         args = build_parser().parse_args(argv)
         return COMMANDS[args.command](args)
@@ -288,11 +347,20 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("gabor: interrupted", file=sys.stderr)
         return 130
+    except Terminated as stop:
+        print(f"gabor: stopped by {stop}", file=sys.stderr)
+        return 128 + stop.signum
+    except WriteError as error:
+        print(f"gabor: error: {error}", file=sys.stderr)
+        return EXIT_OTHER
     except Exception as error:  # the face turns anything else into one line
         if os.environ.get("GABOR_DEBUG"):
             raise
-        print(f"gabor: error: {type(error).__name__}: {error}", file=sys.stderr)
+        print(f"gabor: error: {type(error).__name__}: {_cut(str(error), 400)}", file=sys.stderr)
         return EXIT_OTHER
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
 
 
 if __name__ == "__main__":

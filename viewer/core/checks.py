@@ -4,7 +4,32 @@ ParamError naming the command-line flag and the valid range. Imports nothing of 
 
 from __future__ import annotations
 
+import json
 import math
+
+QUOTE_MAX = 80  # characters of a bad value an error line quotes
+INT_DIGITS_MAX = 4000  # longer integers in JSON are read as floats (±inf): Python's limit is 4300
+
+
+def quoted(value) -> str:
+    """``repr(value)`` cut to at most QUOTE_MAX characters: error lines stay short whatever
+    was given (a huge integer is described by its length: Python will not print it)."""
+    if isinstance(value, int) and value.bit_length() > 256:
+        return f"an integer of about {int(value.bit_length() * 0.30103) + 1} digits"
+    text = " ".join(repr(value[:QUOTE_MAX + 1] if isinstance(value, str) else value).split())
+    return text if len(text) <= QUOTE_MAX else text[:QUOTE_MAX - 1] + "…"
+
+
+def parse_json(text: str):
+    """``json.loads(text)``, but an integer of more than INT_DIGITS_MAX digits becomes a
+    float (±inf), so that the range checks name its key, and nesting too deep for the
+    parser is a ValueError (not a RecursionError)."""
+    try:
+        return json.loads(text, parse_int=lambda s: int(s) if len(s) <= INT_DIGITS_MAX
+                          else float(s))
+    except RecursionError:
+        raise ValueError("nested too deeply") from None
+
 
 class ParamError(ValueError):
     """A parameter outside its valid range; `flag` names the command-line flag."""
@@ -19,13 +44,15 @@ def finite(flag: str, value, valid: str = "") -> float:
     """`value` as a finite float, or ParamError naming `flag` and the `valid` range."""
     expected = f"a finite number{' ' + valid if valid else ''}"
     if isinstance(value, bool):
-        raise ParamError(flag, f"expected {expected}, got {value!r}")
+        raise ParamError(flag, f"expected {expected}, got {quoted(value)}")
     try:
         number = float(value)
     except (TypeError, ValueError):
-        raise ParamError(flag, f"expected {expected}, got {value!r}") from None
+        raise ParamError(flag, f"expected {expected}, got {quoted(value)}") from None
+    except OverflowError:  # an integer beyond float64
+        raise ParamError(flag, f"must be {expected}, got {quoted(value)}") from None
     if not math.isfinite(number):
-        raise ParamError(flag, f"must be {expected}, got {value!r}")
+        raise ParamError(flag, f"must be {expected}, got {quoted(value)}")
     return number
 
 
@@ -35,25 +62,25 @@ def in_range(flag: str, value, low: float, high: float, *, open_low=False) -> fl
     x = finite(flag, value, valid)
     too_low = x <= low if open_low else x < low
     if too_low or x > high:
-        raise ParamError(flag, f"must be {valid}, got {value!r}")
+        raise ParamError(flag, f"must be {valid}, got {quoted(value)}")
     return x
 
 
 def integer(flag: str, value, low: int, high: int) -> int:
     if isinstance(value, bool) or not isinstance(value, (int, float, str)):
-        raise ParamError(flag, f"expected an integer {low} … {high}, got {value!r}")
+        raise ParamError(flag, f"expected an integer {low} … {high}, got {quoted(value)}")
     try:
         number = int(value) if not isinstance(value, float) else value
     except ValueError:
-        raise ParamError(flag, f"expected an integer {low} … {high}, got {value!r}") from None
+        raise ParamError(flag, f"expected an integer {low} … {high}, got {quoted(value)}") from None
     if isinstance(number, float) and not number.is_integer() or not low <= number <= high:
-        raise ParamError(flag, f"expected an integer {low} … {high}, got {value!r}")
+        raise ParamError(flag, f"expected an integer {low} … {high}, got {quoted(value)}")
     return int(number)
 
 
 def choice(flag: str, value, choices: tuple[str, ...]) -> str:
     if value not in choices:
-        raise ParamError(flag, f"must be one of {', '.join(choices)}, got {value!r}")
+        raise ParamError(flag, f"must be one of {', '.join(choices)}, got {quoted(value)}")
     return value
 
 

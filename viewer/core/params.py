@@ -17,7 +17,15 @@ MODES = ("anisotropic", "isotropic", "band-limited")
 ENVELOPE_CUTOFF = 0.05  # the kernel is truncated where its envelope has fallen to 5 %
 SEED_MAX = 2**32 - 1
 WEIGHT_MAX = 1e6
+K_RANGE = (1e-10, 1e10)  # K² of the spectra stays well inside float32 either way
+TWO_PI = 2.0 * math.pi
 BAND_RANGES = ("F0_min", "F0_max", "omega_min", "omega_max")  # band-limited mode only
+
+
+def reduced_angle(omega: float) -> float:
+    """An angle the GPU can take in float32: ω itself where |ω| ≤ 2π, else fmod(ω, 2π) in
+    float64 (the renderers' orientation; the stored value stays the one given)."""
+    return omega if abs(omega) <= TWO_PI else math.fmod(omega, TWO_PI)
 
 
 def mean_carrier_energy(F_min: float, F_max: float, a: float) -> float:
@@ -42,7 +50,7 @@ class GaborParams:
     Attributes
     ----------
     K : float
-        Magnitude of the Gaussian envelope, > 0.
+        Magnitude of the Gaussian envelope, in [1e-10, 1e10].
     a : float
         Width of the envelope and bandwidth, 1/px, in [0.001, 1].
     F0 : float
@@ -77,7 +85,7 @@ class GaborParams:
 
     def __post_init__(self):
         checked = {
-            "K": in_range("K", self.K, 0.0, math.inf, open_low=True),
+            "K": in_range("K", self.K, *K_RANGE),
             "a": in_range("a", self.a, 0.001, 1.0),
             "F0": in_range("F0", self.F0, 0.0, 1.0),
             "omega0": finite("omega0", self.omega0),
@@ -91,6 +99,10 @@ class GaborParams:
         }
         ordered("F0", checked["F0_min"], checked["F0_max"], "in [0, 1]")
         ordered("omega", checked["omega_min"], checked["omega_max"], "finite")
+        if checked["omega_max"] - checked["omega_min"] > TWO_PI:
+            raise ParamError("omega-max", f"must be ≤ --omega-min + 2π (a full turn holds every "
+                                          f"orientation), got a range of "
+                                          f"{checked['omega_max'] - checked['omega_min']:.6g} rad")
         for name, value in checked.items():
             object.__setattr__(self, name, value)
 
@@ -111,17 +123,24 @@ class GaborParams:
         E[w²] = 1/3 for weights uniform on [−1, 1] (docs/spec.md §2). Band-limited noise averages
         the carrier term over F uniform on [F0_min, F0_max]; the orientation does not enter.
         """
-        envelope_energy = self.K**2 / (4.0 * self.a**2)
+        return self.sigma**2
+
+    @property
+    def sigma(self) -> float:
+        """Standard deviation σ = K · sqrt(λ/3 · (1 + carrier)/(4a²)): K is a pure scale, never
+        squared."""
         if self.band_limited:
             carrier = 1.0 + mean_carrier_energy(self.F0_min, self.F0_max, self.a)
         else:
             carrier = 1.0 + math.exp(-2.0 * math.pi * self.F0**2 / self.a**2)
-        return self.density * (1.0 / 3.0) * envelope_energy * carrier
+        return self.K * math.sqrt(self.density / 3.0 * carrier / (4.0 * self.a**2))
 
     @property
-    def sigma(self) -> float:
-        """Standard deviation σ of the noise."""
-        return math.sqrt(self.variance)
+    def angles(self) -> tuple[float, float, float]:
+        """(ω0, ω_min, ω_max) as the renderers use them: ω0 and ω_min reduced_angle, ω_max =
+        reduced ω_min + (ω_max − ω_min), the span kept."""
+        low = reduced_angle(self.omega_min)
+        return reduced_angle(self.omega0), low, low + (self.omega_max - self.omega_min)
 
     @property
     def isotropic(self) -> bool:
@@ -135,9 +154,10 @@ class GaborParams:
     def carrier(self) -> tuple[float, float]:
         """(F, ω) of the kernel the kernel views show: F0 and omega0, or in band-limited mode
         the middle of the two ranges."""
+        omega0, low, high = self.angles
         if self.band_limited:
-            return 0.5 * (self.F0_min + self.F0_max), 0.5 * (self.omega_min + self.omega_max)
-        return self.F0, self.omega0
+            return 0.5 * (self.F0_min + self.F0_max), 0.5 * (low + high)
+        return self.F0, omega0
 
     @property
     def grid(self) -> CellGrid:

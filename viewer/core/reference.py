@@ -126,9 +126,10 @@ def cell_impulses(params: GaborParams, i: np.ndarray, j: np.ndarray,
 def _carriers(params: GaborParams, uo: np.ndarray, uf: np.ndarray | None) -> tuple:
     """Orientation and frequency of each impulse's kernel from its 4th (and 5th) draws."""
     if params.band_limited:
-        omega = params.omega_min + (params.omega_max - params.omega_min) * uo
+        _, low, high = params.angles
+        omega = low + (high - low) * uo
         return omega, params.F0_min + (params.F0_max - params.F0_min) * uf
-    omega = 2.0 * np.pi * uo if params.isotropic else np.full_like(uo, params.omega0)
+    omega = 2.0 * np.pi * uo if params.isotropic else np.full_like(uo, params.angles[0])
     return omega, np.full_like(uo, params.F0)
 
 
@@ -233,7 +234,7 @@ def noise_spectrum(params: GaborParams, fx: np.ndarray, fy: np.ndarray, cell=(0,
     fx, fy = np.broadcast_arrays(fx, fy)
     total = np.zeros(fx.shape)
     shared = params.mode == "anisotropic"
-    carriers = [(params.omega0, params.F0)] if shared else zip(omega, F)
+    carriers = [(params.angles[0], params.F0)] if shared else zip(omega, F)
     weights = [np.sum(w * w)] if shared else w * w
     for weight, (om, f0) in zip(weights, carriers):  # anisotropic: one shared |G|²
         total += weight * kernel_spectrum(params, fx, fy, om, f0) ** 2

@@ -72,9 +72,14 @@ def _expand(path: Path, search, files, stack) -> str:
     if path.resolve() in stack:
         raise ShaderError(f"{path.name}: #include cycle")
     try:
-        lines = path.read_text().splitlines()
+        data = path.read_bytes()
+        lines = data.decode("utf-8").splitlines()
     except OSError as error:
         raise ShaderError(f"{path}: cannot read ({error.strerror})") from None
+    except UnicodeDecodeError as error:  # e.g. a Latin-1 é in a comment: shown like a compile error
+        line = data.count(b"\n", 0, error.start) + 1
+        raise ShaderError(f"{path.name}:{line}: not UTF-8 text (byte 0x{data[error.start]:02x}); "
+                          "save the file as UTF-8") from None
     index = len(files)
     files.append(path)
     out = []

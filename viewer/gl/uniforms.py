@@ -112,9 +112,9 @@ UNIFORMS = (
     Uniform("u_F0max", "float", "scene", "band-limited: highest frequency, cycles/px",
             lambda d: d.scene.params.F0_max),
     Uniform("u_omegaMin", "float", "scene", "band-limited: lowest orientation, rad",
-            lambda d: d.scene.params.omega_min),
+            lambda d: d.scene.params.angles[1]),
     Uniform("u_omegaMax", "float", "scene", "band-limited: highest orientation, rad",
-            lambda d: d.scene.params.omega_max),
+            lambda d: d.scene.params.angles[2]),
     # the frame (docs/spec.md §1, Precision)
     Uniform("u_cell", "ivec2", "scene", "the view centre's integer cell (mod 2^16, tileable: "
             "mod the period)", lambda d: d.anchor.cell, True),

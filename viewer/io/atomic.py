@@ -1,56 +1,175 @@
-"""Writing files safely: check the target first, then write a temporary file in the target's
-folder and rename it over the target. A failed or interrupted write (Ctrl-C too) leaves
-nothing behind and never clobbers an existing file. Imports nothing of the project but the
-core's ParamError.
+"""Writing files safely: check the target, reserve a temporary file in the target's folder
+before the work starts, write it, fsync it, rename it over the target and fsync the folder.
+A failed or interrupted write (Ctrl-C, SIGTERM, SIGHUP, a full disk) leaves nothing behind
+and never clobbers an existing file. Imports nothing of the project but the core's checks.
+
+Temporary files are named ``.gabor-HOST-PID-N.EXT``: HOST is 8 hex digits of a hash of the
+host name, PID the writing process, N a counter, EXT the target's extension (OpenImageIO picks
+the format by it). A new reservation in a folder removes the temporary files of this host
+whose process is gone (what a SIGKILL left); another host's files are never touched.
 """
 
 from __future__ import annotations
 
+import errno
+import fcntl
+import hashlib
+import itertools
 import os
-import tempfile
+import re
+import socket
+import struct
 from pathlib import Path
 
-from ..core.checks import ParamError
+from ..core.checks import ParamError, quoted
+
+HOST = hashlib.sha1(socket.gethostname().encode()).hexdigest()[:8]
+TEMPORARY = re.compile(r"\.gabor-([0-9a-f]{8})-(\d+)-\d+(\.\w{1,8})?")
+NAME_MAX = 255  # bytes of one file name on Linux file systems
+FS_IOC_GETFLAGS = 0x80086601
+FS_IMMUTABLE_FL, FS_APPEND_FL = 0x10, 0x20
+_counter = itertools.count()
+
+
+class WriteError(OSError):
+    """A write that failed after the target was checked; the message is the whole line."""
+
+    def __str__(self) -> str:
+        return self.strerror or super().__str__()
+
+
+def reason(error: OSError) -> str:
+    """An OSError's cause in lower case, e.g. 'no space left on device'."""
+    text = error.strerror or str(error)
+    return text[:1].lower() + text[1:]
 
 
 def check_target(path: Path, flag: str = "out"):
-    """ParamError (naming `flag`) unless `path`'s folder exists and is writable and `path`
-    is not a folder. Call before the work that produces the file."""
-    folder = Path(path).parent
-    if not folder.is_dir():
-        raise ParamError(flag, f"folder {str(folder)!r} does not exist")
-    if not os.access(folder, os.W_OK | os.X_OK):
-        raise ParamError(flag, f"folder {str(folder)!r} is not writable")
-    if Path(path).is_dir():
-        raise ParamError(flag, f"{str(path)!r} is a folder")
-
-
-def write_atomically(path: Path, write):
-    """Call ``write(temporary_path)``, then rename the temporary file to `path`.
-
-    The temporary file keeps `path`'s suffix (OpenImageIO picks the format by it) and gets
-    the usual mode (0666 less the umask) rather than mkstemp's 0600.
-    """
+    """ParamError (naming `flag`) unless `path` can be replaced: its folder exists and is
+    writable, `path` is no folder, its name fits the file system, and it is not immutable or
+    append-only (chattr +i / +a). Call before the work that produces the file."""
     path = Path(path)
-    fd, temporary = tempfile.mkstemp(prefix=f".{path.name}.", suffix=f".tmp{path.suffix}",
-                                     dir=path.parent)
-    os.close(fd)
+    folder = path.parent
+    if len(os.fsencode(path.name)) > NAME_MAX:
+        raise ParamError(flag, f"file name too long ({len(os.fsencode(path.name))} bytes, "
+                               f"at most {NAME_MAX})")
+    if not folder.is_dir():
+        raise ParamError(flag, f"folder {quoted(str(folder))} does not exist")
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise ParamError(flag, f"folder {quoted(str(folder))} is not writable")
+    if path.is_dir():
+        raise ParamError(flag, f"{quoted(str(path))} is a folder")
+    for checked, what in ((folder, "folder"), (path, "file")):
+        if _inode_flags(checked) & (FS_IMMUTABLE_FL | FS_APPEND_FL):
+            raise ParamError(flag, f"the {what} {quoted(str(checked))} is immutable or "
+                                   "append-only (lsattr shows i or a): it cannot be replaced")
+
+
+def _inode_flags(path: Path) -> int:
+    """The inode flags of `path` (FS_IOC_GETFLAGS), 0 where the file system has none."""
     try:
-        os.chmod(temporary, 0o666 & ~_umask())
-        write(Path(temporary))
-        os.replace(temporary, path)
-    except BaseException:
-        Path(temporary).unlink(missing_ok=True)
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | os.O_NOFOLLOW)
+    except OSError:
+        return 0
+    try:
+        return struct.unpack("i", fcntl.ioctl(fd, FS_IOC_GETFLAGS, b"\0" * 4))[0]
+    except OSError:
+        return 0
+    finally:
+        os.close(fd)
+
+
+def remove_stale(folder: Path):
+    """Remove this host's temporary files in `folder` whose writing process is gone."""
+    try:
+        names = os.listdir(folder)
+    except OSError:
+        return
+    for name in names:
+        match = TEMPORARY.fullmatch(name)
+        if match and match.group(1) == HOST and not _alive(int(match.group(2))):
+            Path(folder, name).unlink(missing_ok=True)
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except (PermissionError, OverflowError):
+        return True
+    return True
+
+
+class Reservation:
+    """A temporary file in the target's folder, made before the work: ``commit`` renames it
+    over the target, leaving the context without a commit removes it.
+
+    ParamError (naming `flag`) where the target cannot be replaced or the file cannot be made.
+    """
+
+    def __init__(self, path: Path, flag: str = "out"):
+        self.path = Path(path)
+        check_target(self.path, flag)
+        remove_stale(self.path.parent)
+        name = f".gabor-{HOST}-{os.getpid()}-{next(_counter)}{self.path.suffix}"
+        self.temporary = self.path.parent / name
+        try:
+            os.close(os.open(self.temporary, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666))
+        except OSError as error:
+            raise ParamError(flag, f"cannot create a file in {quoted(str(self.path.parent))}: "
+                                   f"{reason(error)}") from None
+        self.committed = False
+
+    def __enter__(self) -> Reservation:
+        return self
+
+    def __exit__(self, *exc):
+        if not self.committed:
+            self.temporary.unlink(missing_ok=True)
+        return False
+
+    def commit(self):
+        """fsync the temporary file, rename it over the target, fsync the folder."""
+        try:
+            _fsync(self.temporary, os.O_RDONLY)
+            os.replace(self.temporary, self.path)
+            self.committed = True
+            _fsync(self.path.parent, os.O_RDONLY | os.O_DIRECTORY)
+        except OSError as error:
+            raise WriteError(error.errno, f"cannot write {quoted(str(self.path))}: "
+                                          f"{reason(error)}") from None
+
+
+def _fsync(path: Path, mode: int):
+    fd = os.open(path, mode)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+def write_atomically(path: Path, write, flag: str = "out"):
+    """Call ``write(temporary_path)`` on a fresh Reservation of `path`, then commit it.
+
+    `write` raises OSError on failure; its cause becomes a WriteError naming `path`.
+    """
+    with Reservation(path, flag) as reservation:
+        write_into(reservation, write)
+
+
+def write_into(reservation: Reservation, write):
+    """Call ``write(reservation.temporary)``, then commit (WriteError on any failure)."""
+    try:
+        write(reservation.temporary)
+    except WriteError:
         raise
-
-
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
+    except OSError as error:
+        raise WriteError(error.errno or errno.EIO, f"cannot write "
+                         f"{quoted(str(reservation.path))}: {reason(error)}") from None
+    reservation.commit()
 
 
 def write_text(path, text: str, flag: str = "out"):
     """Write `text` to `path` atomically, after checking the target (ParamError naming `flag`)."""
-    check_target(Path(path), flag)
-    write_atomically(Path(path), lambda temporary: temporary.write_text(text))
+    write_atomically(Path(path), lambda temporary: temporary.write_text(text), flag)

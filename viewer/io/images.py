@@ -3,12 +3,17 @@
 Every file carries its scene as the JSON string attribute ``gabor:params`` so that
 ``read_scene`` reproduces it. Writes are atomic: a temporary file in the target folder is
 renamed over the target only once complete, so a failed or interrupted write leaves nothing
-behind and never clobbers an existing file.
+behind and never clobbers an existing file. OpenImageIO's PNG writer reports a failed write
+only through ``geterror()`` (its calls still return True): every call is checked there, and
+the cause is found by writing to the file directly (e.g. 'no space left on device').
 """
 
 from __future__ import annotations
 
+import contextlib
 import json
+import os
+import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -16,14 +21,16 @@ import numpy as np
 import OpenImageIO as oiio
 
 from .. import __version__
-from ..core.checks import ParamError
+from ..core.checks import ParamError, integer, quoted, parse_json
 from ..core.scene import Scene
-from .atomic import check_target, write_atomically
+from .atomic import Reservation, check_target, reason, write_atomically, write_into
 
 INTEGER_FORMATS = {".png": "png"}
 FLOAT_FORMATS = {".exr": "exr", ".tif": "tiff", ".tiff": "tiff"}
 BIT_DEPTHS = {8: "uint8", 16: "uint16"}
 METADATA_KEY = "gabor:params"
+REPORTED_BY_GETERROR = ("png",)  # writers whose calls return True even when a write failed
+PNG_END = b"\0\0\0\0IEND\xaeB`\x82"  # the empty IEND chunk and its CRC close every PNG
 SOFTWARE = f"gabor-viewer {__version__}"
 
 
@@ -70,16 +77,21 @@ def write(output: Output, pixels: np.ndarray, scene: Scene):
     write_bands(output, scene, pixels.shape, [(0, pixels)])
 
 
-def write_bands(output: Output, scene: Scene, shape: tuple, bands):
+def write_bands(output: Output, scene: Scene, shape: tuple, bands,
+                reservation: Reservation | None = None):
     """Write an image band by band, atomically: memory for one band, whatever the size.
 
     `shape` is the whole image's (H, W), or (H, W, 3) for RGB; `bands` yields ``(top, rows)``
     in order from the top, rows float32 of shape (h, W) or (h, W, 3) (display values unless
-    raw). The caller checks the target first (Output.check_writable), before rendering.
+    raw). The caller reserves the target first (a Reservation of output.path, made before
+    rendering), or checks it (Output.check_writable).
     """
     height, width = shape[:2]
     spec = _spec(output, scene, width, height, shape[2] if len(shape) == 3 else 1)
-    _write_atomic(output.path, spec, bands)
+    if reservation is None:
+        _write_atomic(output.path, spec, bands)
+    else:
+        write_into(reservation, lambda temporary: _write_oiio(temporary, spec, bands))
 
 
 def write_picture(path: Path, pixels: np.ndarray):
@@ -115,30 +127,105 @@ def _spec(output: Output, scene: Scene, width: int, height: int, channels: int =
 
 
 def _write_oiio(path: Path, spec, bands):
-    image = oiio.ImageOutput.create(str(path))
-    if image is None or not image.open(str(path), spec):
-        raise OSError(f"cannot write {path.name}: {oiio.geterror()}")
+    """Write through OpenImageIO; OSError with the cause unless every call succeeded and
+    the file is complete (see _check_room)."""
+    with quiet_stderr():
+        image = oiio.ImageOutput.create(str(path))
+        if image is None or not image.open(str(path), spec):
+            raise _failure(path, oiio.geterror())
+        try:
+            for top, rows in bands:  # OpenImageIO wants H×W×C: a 2-D array is written as garbage
+                pixels = np.ascontiguousarray(rows if rows.ndim == 3 else rows[:, :, None])
+                if not image.write_scanlines(top, top + len(rows), 0, pixels) or _failed(image):
+                    raise _failure(path, image.geterror())
+        finally:
+            closed = image.close()
+        if not closed or _failed(image):
+            raise _failure(path, image.geterror())
+    if path.suffix.lower() == ".png" and not _complete_png(path):
+        raise _failure(path, "the PNG file came out incomplete")
+    _check_room(path)
+
+
+def _failed(image) -> bool:
+    """Whether a writer that reports only through geterror() (PNG) holds an error. (The TIFF
+    writer records a harmless Exif complaint there, and reports real failures by value.)"""
+    return image.format_name() in REPORTED_BY_GETERROR and image.has_error
+
+
+def _complete_png(path: Path) -> bool:
+    """Whether the file ends with PNG's IEND chunk: the PNG writer loses a failed final
+    flush (a full disk) without a word, leaving a short or empty file."""
+    with open(path, "rb") as file:
+        file.seek(0, os.SEEK_END)
+        if file.tell() < len(PNG_END):
+            return False
+        file.seek(-len(PNG_END), os.SEEK_END)
+        return file.read() == PNG_END
+
+
+def _check_room(path: Path):
+    """OSError unless one more byte fits at the end of the file (then taken back).
+
+    The image libraries may drop a failed last write (libtiff, OpenEXR at close): where the
+    file system refuses even one more byte (no space left, the file size limit), the
+    library's last bytes may have been refused too, so the file is not trusted.
+    """
+    fd = os.open(path, os.O_WRONLY)
     try:
-        for top, rows in bands:  # OpenImageIO wants H×W×C: a 2-D array is written as garbage
-            pixels = np.ascontiguousarray(rows if rows.ndim == 3 else rows[:, :, None])
-            if not image.write_scanlines(top, top + len(rows), 0, pixels):
-                raise OSError(f"cannot write {path.name}: {image.geterror()}")
+        end = os.lseek(fd, 0, os.SEEK_END)
+        os.write(fd, b"\0")
+        os.ftruncate(fd, end)
     finally:
-        image.close()
+        os.close(fd)
+
+
+def _failure(path: Path, message: str) -> OSError:
+    """The OSError of a failed write: the file system's own cause where one more byte does
+    not fit (no space, file too large), else OpenImageIO's `message`."""
+    try:
+        _check_room(path)
+    except OSError as error:
+        return OSError(error.errno, error.strerror)
+    return OSError(" ".join(message.split())[:300] or "the image library reported an error")
+
+
+@contextlib.contextmanager
+def quiet_stderr():
+    """Keep libpng's own warning lines (printed to file descriptor 2) off the terminal: the
+    errors reach the caller through OpenImageIO instead."""
+    try:
+        saved = os.dup(2)
+    except OSError:
+        yield
+        return
+    with tempfile.TemporaryFile() as sink:
+        os.dup2(sink.fileno(), 2)
+        try:
+            yield
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
 
 
 def read(path: Path) -> tuple[np.ndarray, dict | None]:
     """Pixels (float32, H×W×C) and the parsed ``gabor:params`` of an image (None if absent)."""
-    image = oiio.ImageInput.open(str(path))
-    if image is None:
-        raise OSError(f"cannot read {path}: {oiio.geterror()}")
+    with quiet_stderr():
+        image = oiio.ImageInput.open(str(path))
+        if image is None:
+            raise OSError(f"cannot read {path}: {oiio.geterror()}")
+        try:
+            pixels = image.read_image(format="float")
+            spec = image.spec()
+            text = spec.get_string_attribute(METADATA_KEY) or _json_description(spec)
+        finally:
+            image.close()
+    if pixels is None:
+        raise OSError(f"cannot read {path}: {oiio.geterror() or 'truncated or damaged'}")
     try:
-        pixels = image.read_image(format="float")
-        spec = image.spec()
-        text = spec.get_string_attribute(METADATA_KEY) or _json_description(spec)
-    finally:
-        image.close()
-    return pixels, (json.loads(text) if text else None)
+        return pixels, (parse_json(text) if text else None)
+    except RecursionError:
+        raise ValueError("gabor:params is nested too deeply") from None
 
 
 def _json_description(spec) -> str:
@@ -149,21 +236,32 @@ def _json_description(spec) -> str:
 
 def read_metadata(path: Path) -> tuple[Scene, dict]:
     """The scene and output settings (raw, bit_depth) stored in an image, or ParamError."""
+    name = quoted(str(path))
+    if not Path(path).exists():
+        raise ParamError("params-from", f"no such file {name}")
     if not Path(path).is_file():
-        raise ParamError("params-from", f"no such file {str(path)!r}")
+        raise ParamError("params-from", f"{name} is not a regular file (an image made by gabor)")
     try:
         _, record = read(Path(path))
     except (OSError, ValueError) as error:
-        raise ParamError("params-from", f"cannot read {str(path)!r}: {error}") from None
-    if not record:
-        raise ParamError("params-from", f"{str(path)!r} carries no gabor:params metadata")
+        raise ParamError("params-from", f"cannot read {name}: {_short(error)}") from None
+    if not isinstance(record, dict) or not record:
+        raise ParamError("params-from", f"{name} carries no gabor:params metadata")
     try:
         missing = {"params", "width", "height", "center", "zoom", "view"} - set(record["scene"])
         if missing:
             raise KeyError(", ".join(sorted(missing)))
         scene = Scene.from_dict(record["scene"])
         stored = {"raw": bool(record.get("raw", False)),
-                  "bit_depth": int(record.get("bit_depth", 8))}
-    except (ParamError, KeyError, TypeError, ValueError, AttributeError) as error:
-        raise ParamError("params-from", f"malformed gabor:params in {str(path)!r} ({error})") from None
+                  "bit_depth": integer("bit_depth", record.get("bit_depth", 8), 8, 16)}
+    except (ParamError, KeyError, TypeError, ValueError, AttributeError, OverflowError,
+            RecursionError) as error:
+        raise ParamError("params-from", f"malformed gabor:params in {name} "
+                                        f"({_short(error)})") from None
     return scene, stored
+
+
+def _short(error: Exception) -> str:
+    """An error's message on one line, at most a few hundred characters."""
+    text = " ".join(str(error).split())
+    return text if len(text) <= 300 else text[:299] + "…"

@@ -12,12 +12,15 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
+import numbers
 import re
 import secrets
+import stat
 import tomllib
 from pathlib import Path
 
-from ..core.checks import ParamError
+from ..core.checks import ParamError, parse_json, quoted
 from ..core.params import SEED_MAX, GaborParams, Layer
 from ..core.presets import preset as named_preset
 from ..core.scene import LAYERS_MAX, Scene
@@ -30,30 +33,32 @@ FLOAT_PARAMS = ("K", "a", "F0", "omega0", "impulses", "F0_min", "F0_max", "omega
                 "omega_max")
 LAYER_KEY = "layer"  # a params file's [[layer]] tables: the noises of a layered design
 LAYER_SEED_STEP = 0x9E3779B9  # default layer seeds: seed + index · step (mod 2**32), far apart
+PARAMS_FILE_MAX = 1 << 20  # bytes of a params file read at most (/dev/zero must not fill memory)
 
 
 
 def parse_size(text: str) -> tuple[int, int]:
-    match = re.fullmatch(r"\s*(\d+)\s*(?:[x×]\s*(\d+)\s*)?", str(text))
+    match = re.fullmatch(r"\s*(\d{1,12})\s*(?:[x×]\s*(\d{1,12})\s*)?", str(text))
     if not match:
-        raise ParamError("size", f"expected N or WxH with 1 ≤ N ≤ 65536, got {text!r}")
+        raise ParamError("size", f"expected N or WxH with 1 ≤ N ≤ 65536, got {quoted(text)}")
     width = int(match.group(1))
     return width, int(match.group(2) or width)
 
 
 def parse_center(text) -> tuple[float, float]:
-    if isinstance(text, (list, tuple)):
+    if not isinstance(text, (str, bytes)) and hasattr(text, "__len__"):  # a pair, an array
         parts = list(text)
     else:
         parts = str(text).split(",")
     if len(parts) != 2:
-        raise ParamError("center", f"expected X,Y (two finite numbers), got {text!r}")
+        raise ParamError("center", f"expected X,Y (two finite numbers), got {quoted(text)}")
     values = []
     for part in parts:
         try:
             values.append(float(part))
-        except (TypeError, ValueError):
-            raise ParamError("center", f"expected X,Y (two finite numbers), got {text!r}") from None
+        except (TypeError, ValueError, OverflowError):
+            raise ParamError("center", f"expected X,Y (two finite numbers), "
+                                       f"got {quoted(text)}") from None
     return tuple(values)
 
 
@@ -61,7 +66,8 @@ def parse_seed(text) -> int:
     if str(text).strip().lower() == "random":
         return secrets.randbelow(SEED_MAX + 1)
     if not re.fullmatch(r"\s*\d+\s*", str(text)):
-        raise ParamError("seed", f"expected an integer 0 … {SEED_MAX} or 'random', got {text!r}")
+        raise ParamError("seed", f"expected an integer 0 … {SEED_MAX} or 'random', "
+                                f"got {quoted(text)}")
     return int(text)
 
 
@@ -69,40 +75,77 @@ def load_params_file(path: str) -> dict:
     """A flat dict of parameters and settings from a TOML or JSON file."""
     file = Path(path)
     suffix = file.suffix.lower()
-    if suffix not in (".toml", ".json"):
-        raise ParamError("params", f"expected a .toml or .json file, got {path!r}")
+    name = quoted(path)
+    if suffix not in (".toml", ".json") and not _is_pipe(file):
+        raise ParamError("params", f"expected a .toml or .json file, got {name}")
+    text = _read_params_text(file, name)
     try:
-        text = file.read_text(encoding="utf-8")
-    except OSError as error:
-        raise ParamError("params", f"cannot read {path!r}: {error.strerror}") from None
-    except UnicodeDecodeError:
-        raise ParamError("params", f"{path!r} is not UTF-8 text") from None
-    try:
-        values = tomllib.loads(text) if suffix == ".toml" else json.loads(text)
-    except (tomllib.TOMLDecodeError, json.JSONDecodeError) as error:
-        raise ParamError("params", f"cannot parse {path!r}: {error}") from None
+        values = _parse_toml(text) if suffix == ".toml" or (
+            suffix != ".json" and not text.lstrip().startswith("{")) else parse_json(text)
+    except ValueError as error:  # TOMLDecodeError, JSONDecodeError, limits, nesting
+        raise ParamError("params", f"cannot parse {name}: {str(error)[:200]}") from None
     if not isinstance(values, dict):
-        raise ParamError("params", f"{path!r} must hold a table of parameters")
+        raise ParamError("params", f"{name} must hold a table of parameters")
     unknown = set(values) - set(PARAM_FLAGS) - set(SCENE_KEYS) - {"preset", LAYER_KEY}
     if unknown:
-        raise ParamError("params", f"unknown key {sorted(unknown)[0]!r} in {path!r}")
+        raise ParamError("params", f"unknown key {quoted(sorted(unknown)[0])} in {name}")
     if LAYER_KEY in values:
         check_layer_tables(values[LAYER_KEY], path)
     return values
 
 
+def _is_pipe(file: Path) -> bool:
+    """A FIFO or a process substitution (``--params <(…)``): read whatever its name."""
+    try:
+        return stat.S_ISFIFO(file.stat().st_mode)
+    except OSError:
+        return False
+
+
+def _read_params_text(file: Path, name: str) -> str:
+    """At most PARAMS_FILE_MAX bytes of `file` as UTF-8 (ParamError beyond, or unreadable)."""
+    try:
+        if file.is_dir():
+            raise IsADirectoryError(21, "is a folder")
+        with open(file, "rb") as stream:
+            data = stream.read(PARAMS_FILE_MAX + 1)
+    except OSError as error:
+        raise ParamError("params", f"cannot read {name}: {error.strerror}") from None
+    if len(data) > PARAMS_FILE_MAX:
+        raise ParamError("params", f"{name} is larger than {PARAMS_FILE_MAX} bytes (1 MiB), "
+                                   "the most a params file may hold")
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError:
+        raise ParamError("params", f"{name} is not UTF-8 text") from None
+
+
+def _parse_toml(text: str) -> dict:
+    """tomllib.loads; an integer beyond Python's digit limit or nesting beyond its recursion
+    limit is a ValueError that names the key where it can."""
+    try:
+        return tomllib.loads(text)
+    except RecursionError:
+        raise ValueError("nested too deeply") from None
+    except ValueError as error:
+        long_number = re.search(r"([\w-]+)\s*=\s*[-+]?[\d_]{4000}", text)
+        if long_number and not isinstance(error, tomllib.TOMLDecodeError):
+            raise ValueError(f"{long_number.group(1)!r}: an integer of too many digits") from None
+        raise
+
+
 def check_layer_tables(tables, path: str):
     """ParamError unless `tables` is a list of 1 … LAYERS_MAX tables of parameter keys."""
     if not isinstance(tables, list) or not 1 <= len(tables) <= LAYERS_MAX:
-        raise ParamError("params", f"{LAYER_KEY!r} in {path!r} must be 1 … {LAYERS_MAX} "
+        raise ParamError("params", f"{LAYER_KEY!r} in {quoted(path)} must be 1 … {LAYERS_MAX} "
                                    f"[[{LAYER_KEY}]] tables")
     for index, table in enumerate(tables, start=1):
         if not isinstance(table, dict):
-            raise ParamError("params", f"layer {index} in {path!r} must be a table")
+            raise ParamError("params", f"layer {index} in {quoted(path)} must be a table")
         unknown = set(table) - set(PARAM_FLAGS) - {"weight"}
         if unknown:
-            raise ParamError("params", f"unknown key {sorted(unknown)[0]!r} in layer {index} "
-                                       f"of {path!r}")
+            raise ParamError("params", f"unknown key {quoted(sorted(unknown)[0])} in layer {index} "
+                                       f"of {quoted(path)}")
 
 
 def scene_layer(scene: Scene) -> dict:
@@ -158,7 +201,7 @@ def _merge(layers: list[dict], stored: dict) -> tuple[Scene, dict]:
     for key in FLOAT_PARAMS:
         params[key] = _float(key, params[key])
     noise_layers = _noise_layers(tables, base, layers[-1], params["seed"]) if tables else ()
-    size = parse_size(frame["size"]) if isinstance(frame["size"], str) else _pair("size", frame["size"])
+    size = size_of(frame["size"])
     scene = Scene(params=GaborParams(**params), width=size[0], height=size[1],
                   center=parse_center(frame["center"]), zoom=_float("zoom", frame["zoom"]),
                   view=frame["view"], fmax=_float("fmax", frame["fmax"]),
@@ -186,17 +229,23 @@ def _noise_layers(tables: list[dict], base: dict, flags: dict, seed: int) -> tup
 
 
 def _float(flag: str, value) -> float:
+    """A number's text as a float; anything else is left to the range checks (GaborParams,
+    Scene), whose message names the flag and its valid range."""
     if isinstance(value, str):
         try:
-            return float(value)
+            number = float(value)
         except ValueError:
-            raise ParamError(flag, f"expected a number, got {value!r}") from None
+            return value
+        return number if math.isfinite(number) else value  # quoted as given
     return value
 
 
-def _pair(flag: str, value) -> tuple[int, int]:
-    if isinstance(value, int) and not isinstance(value, bool):
-        return value, value
+def size_of(value) -> tuple[int, int]:
+    """(W, H) of a size given as 'N' or 'WxH', N, or (W, H); ParamError (--size) otherwise."""
+    if isinstance(value, str):
+        return parse_size(value)
+    if isinstance(value, numbers.Integral) and not isinstance(value, bool):
+        return int(value), int(value)
     if isinstance(value, (list, tuple)) and len(value) == 2:
         return tuple(value)
-    raise ParamError(flag, f"expected N or WxH with 1 ≤ N ≤ 65536, got {value!r}")
+    raise ParamError("size", f"expected N or WxH with 1 ≤ N ≤ 65536, got {quoted(value)}")
