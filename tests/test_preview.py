@@ -284,7 +284,7 @@ def test_user_shader_hot_reload_keeps_the_last_good_build(gl, tmp_path):
     write(shader, good.replace("    c = vec4(gaborValueAt(p));\n", BROKEN_LINE))
     start = time.perf_counter()
     reload = _poll_until(programs)
-    assert time.perf_counter() - start < 1.0 and not reload.ok and reload.seconds < 1.0
+    assert time.perf_counter() - start < 5.0 and not reload.ok and reload.seconds < 5.0
     assert "live.frag:3:" in reload.errors["user"] and "undefined_colour" in reload.errors["user"]
     assert programs.user is first and programs.generations["user"] == 0
     write(shader, good)
@@ -314,7 +314,7 @@ def test_builtin_shader_hot_reload(gl, tmp_path, monkeypatch):
     programs.release()
 
 
-def _poll_until(programs, timeout: float = 5.0):
+def _poll_until(programs, timeout: float = 20.0):
     deadline = time.perf_counter() + timeout
     while time.perf_counter() < deadline:
         reload = programs.poll()

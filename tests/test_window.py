@@ -203,17 +203,17 @@ def test_hot_reload_broken_then_fixed_shader(display, tmp_path):
         window.wait_for("ready")
         before = window.wait_for("complete")["panels"]["user"]
         shader.write_text(broken)
-        failed = window.wait_for("reload", timeout=10)
-        assert not failed["ok"] and failed["seconds"] < 1.0
+        failed = window.wait_for("reload", timeout=30)
+        assert not failed["ok"] and failed["seconds"] < 5.0
         assert f"marble.frag:{line}:" in failed["errors"]["user"]
         assert "undefined_n" in failed["errors"]["user"]
         shader.write_text(good)
-        fixed = window.wait_for("reload", timeout=10)
-        assert fixed["ok"] and fixed["rebuilt"] == ["user"] and fixed["seconds"] < 1.0
+        fixed = window.wait_for("reload", timeout=30)
+        assert fixed["ok"] and fixed["rebuilt"] == ["user"] and fixed["seconds"] < 5.0
         back = window.wait_for("complete")["panels"]["user"]
         assert back["crc32"] == before["crc32"]  # the same image again
         shader.write_text(broken)
-        assert not window.wait_for("reload", timeout=10)["ok"]
+        assert not window.wait_for("reload", timeout=30)["ok"]
         time.sleep(0.5)  # a few frames with the error on screen
         assert window.stop() == 0
     finally:

@@ -1,5 +1,9 @@
 """Hot reload for the preview window: watch the shader files, rebuild the programs they make
-when they change, and keep the last good programs while a change does not compile."""
+when they change, and keep the last good programs while a change does not compile.
+
+A user shader is first tried in a child process (viewer.gl.trial: memory and wall-time
+limits) and built in the window only once it passed: the window keeps drawing meanwhile, and
+a shader that would stall llvmpipe for minutes never reaches the window's context."""
 
 from __future__ import annotations
 
@@ -12,6 +16,7 @@ from ..gl import shaders
 from ..gl.backend import GLBackend
 from ..gl.renderer import GLRenderer
 from ..gl.shaders import ShaderError
+from ..gl.trial import Trial
 from ..gl.usershader import UserShader
 
 POLL_INTERVAL = 0.2  # seconds between looks at the files
@@ -101,7 +106,8 @@ class Programs:
         self._backend = None
         self.user, self.errors = None, {}
         self.generations = {"previewer": 0, "user": 0}
-        if self.user_path:
+        self.trial: tuple[Trial, Reload, float] | None = None  # a changed user shader on trial
+        if self.user_path and self._passes(Trial(self.user_path).wait()):
             self._build("user")
         self.watcher = Watcher(self._watched(), interval)
 
@@ -130,17 +136,42 @@ class Programs:
         return list(dict.fromkeys([*self._builtin_files(), *self._user_files()]))
 
     def poll(self) -> Reload | None:
-        """Rebuild what the files changed since the last poll affect; None if nothing changed."""
+        """Rebuild what the files changed since the last poll affect; None if nothing changed
+        (or while a changed user shader is still on trial)."""
+        if self.trial:
+            return self._end_trial()
         changed = self.watcher.poll()
         if not changed:
             return None
         reload = Reload(changed=changed)
         if set(changed) & set(self._builtin_files()):
             self._rebuild(reload, "previewer")
-        if self.user_path and set(changed) & {*self._user_files(), *self._builtin_files()}:
-            self._rebuild(reload, "user")
-        self.watcher.watch(self._watched())  # a user shader may include other files now
         newest = max((p.stat().st_mtime for p in changed if p.exists()), default=time.time())
+        if self.user_path and set(changed) & {*self._user_files(), *self._builtin_files()}:
+            self.trial = (Trial(self.user_path), reload, newest)
+            return self._end_trial()
+        return self._finish(reload, newest)
+
+    def _end_trial(self) -> Reload | None:
+        """Once the user shader's trial is over: build it if it passed; the reload, or None."""
+        trial, reload, newest = self.trial
+        verdict = trial.result()
+        if verdict is None:
+            return None
+        self.trial = None
+        if self._passes(verdict):
+            self._rebuild(reload, "user")
+        else:
+            reload.errors["user"] = verdict
+        return self._finish(reload, newest)
+
+    def _passes(self, verdict: str) -> bool:
+        if verdict:
+            self.errors["user"] = verdict
+        return not verdict
+
+    def _finish(self, reload: Reload, newest: float) -> Reload:
+        self.watcher.watch(self._watched())  # a user shader may include other files now
         reload.seconds = max(0.0, time.time() - newest)
         return reload
 
@@ -167,6 +198,9 @@ class Programs:
         return True
 
     def release(self):
+        if self.trial:
+            self.trial[0].stop()
+            self.trial = None
         self._release_backend()
         self.renderer.release()
         if self.user:

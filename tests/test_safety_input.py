@@ -1,0 +1,249 @@
+"""Never crash on input (issue 11): extreme values, hostile params files and metadata, huge
+values in error lines, the Python API's errors, argparse's messages. Bad input → exit 2 with
+one line naming the flag or key; valid extremes render finite images."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import threading
+
+import numpy as np
+import OpenImageIO as oiio
+import pytest
+
+import viewer
+from conftest import REPO, run_gabor
+from viewer.core.checks import ParamError
+from viewer.core.params import K_RANGE, GaborParams
+from viewer.core.scene import VIEWS, Scene
+from viewer.io.images import read
+from viewer.io.paramsfile import PARAMS_FILE_MAX
+
+WAIT = 60
+
+
+def error_line(proc, code: int = 2, *needles) -> str:
+    assert proc.returncode == code, (proc.returncode, proc.stdout, proc.stderr[:500])
+    lines = proc.stderr.splitlines()
+    assert len(lines) == 1 and lines[0].startswith("gabor: error: "), proc.stderr[:500]
+    assert "Traceback" not in proc.stderr
+    for needle in needles:
+        assert needle in lines[0], (needle, lines[0])
+    return lines[0]
+
+
+def render(tmp_path, *args):
+    return run_gabor("render", "--size", "16", *args, "--out", tmp_path / "x.png", timeout=WAIT)
+
+
+# --------------------------------------------------------------------------- 4. extreme values
+
+@pytest.mark.parametrize("value", ["1e200", "1e-308", "1e39", "1e11", "9e-11", "1e308"])
+def test_K_outside_its_range_exits_2_naming_it(value, tmp_path):
+    error_line(render(tmp_path, "--K", value), 2, "--K", "1e-10", "1e+10")
+
+
+@pytest.mark.parametrize("K", K_RANGE)
+@pytest.mark.parametrize("view", [v for v in VIEWS if v != "panels"])
+def test_extreme_K_renders_finite_values_on_both_backends(K, view):
+    """Both ends of K's range in every view: finite, and GL = numpy up to float32 rounding
+    (K only scales: values over K are those of K = 1)."""
+    params = GaborParams(K=K, a=0.02, F0=0.1, impulses=16)
+    scene = Scene(params=params, width=24, height=16, view=view)
+    gl, ref = (viewer.render_scene(scene, backend) for backend in ("gl", "numpy"))
+    unit = viewer.render_scene(Scene(params=GaborParams(a=0.02, F0=0.1, impulses=16), width=24,
+                                     height=16, view=view), "numpy")
+    power = 2 if view in ("noise-spectrum", "periodogram") else 1
+    assert np.isfinite(gl).all() and np.isfinite(ref).all()
+    scale = float(np.abs(unit).max()) * K**power
+    np.testing.assert_allclose(gl, ref, rtol=0, atol=2e-4 * scale)
+    np.testing.assert_allclose(ref / K**power, unit, rtol=1e-5, atol=1e-5 * float(np.abs(unit).max()))
+
+
+@pytest.mark.parametrize("omega", [1e308, -1e300, 1e10, 2 * np.pi + 1e-3])
+def test_huge_orientations_agree_between_gl_and_numpy(omega):
+    """ω0 reduced modulo 2π in float64 on the host: GL sees a small angle, as numpy does."""
+    for params in (GaborParams(omega0=omega, impulses=16),
+                   GaborParams(mode="band-limited", omega_min=omega, omega_max=omega + 1.0,
+                               impulses=16) if abs(omega) < 1e15 else
+                   GaborParams(mode="band-limited", omega_min=omega, omega_max=omega,
+                               impulses=16)):
+        for view in ("noise", "kernel"):
+            scene = Scene(params=params, width=32, height=24, view=view)
+            gl, ref = (viewer.render_scene(scene, b) for b in ("gl", "numpy"))
+            assert np.isfinite(gl).all() and np.isfinite(ref).all()
+            np.testing.assert_allclose(gl, ref, atol=2e-3 * float(np.abs(ref).max()))
+
+
+def test_orientation_span_beyond_a_turn_exits_2(tmp_path):
+    error_line(render(tmp_path, "--mode", "band-limited", "--omega-min", "-1e308",
+                      "--omega-max", "1e308"), 2, "--omega-max", "2π")
+
+
+def test_angles_in_range_reach_the_renderers_unchanged():
+    """Values in [−2π, 2π] are not touched: normal renders keep their bytes."""
+    p = GaborParams(omega0=-2.5, mode="band-limited", omega_min=-6.0, omega_max=0.2)
+    assert p.angles == (-2.5, -6.0, -6.0 + 6.2)
+    assert GaborParams(omega0=1e10).angles[0] == pytest.approx(np.fmod(1e10, 2 * np.pi), abs=0)
+
+
+# --------------------------------------------------------------------------- 6. numbers, nesting
+
+DEEP = 3000
+
+
+def _tamper(path, attribute: str):
+    spec = oiio.ImageSpec(8, 8, 1, "uint8")
+    spec.attribute("gabor:params", attribute)
+    out = oiio.ImageOutput.create(str(path))
+    assert out.open(str(path), spec)
+    out.write_image(np.zeros((8, 8, 1), np.float32))
+    out.close()
+
+
+def _record(**changes) -> str:
+    scene = Scene().to_dict()
+    scene["params"].update(changes.pop("params", {}))
+    return json.dumps({"version": "x", "scene": scene, "raw": False, "bit_depth": 8, **changes})
+
+
+PARAMS_FILES = {  # name → (file name, text, words the error line must hold)
+    "toml 400 digits": ("p.toml", "K = " + "9" * 400, ("--K",)),
+    "json 400 digits": ("p.json", '{"zoom": ' + "9" * 400 + "}", ("--zoom",)),
+    "toml 5000 digits": ("p.toml", "K = " + "9" * 5000, ("--params", "'K'", "digits")),
+    "json 5000 digits": ("p.json", '{"K": ' + "9" * 5000 + "}", ("--K",)),
+    "toml deep": ("p.toml", "K = " + "[" * DEEP + "]" * DEEP, ("--params", "nested")),
+    "json deep": ("p.json", "[" * DEEP + "]" * DEEP, ("--params", "nested")),
+    "json 1e999": ("p.json", '{"a": 1e999}', ("--a", "finite")),
+}
+
+
+@pytest.mark.parametrize("case", list(PARAMS_FILES))
+def test_hostile_params_files_exit_2_naming_the_key(case, tmp_path):
+    name, text, needles = PARAMS_FILES[case]
+    (tmp_path / name).write_text(text)
+    error_line(render(tmp_path, "--params", tmp_path / name), 2, *needles)
+
+
+METADATA = {  # name → (gabor:params attribute, words the error line must hold)
+    "400 digits": (_record(params={"K": 10**400}), ("--K",)),
+    "5000 digits": (_record().replace('"K": 1.0', '"K": ' + "9" * 5000), ("--K",)),
+    "deep": ('{"scene": ' + "[" * DEEP + "]" * DEEP + "}", ("--params-from", "nested")),
+    "bit_depth Infinity": (_record().replace('"bit_depth": 8', '"bit_depth": Infinity'),
+                           ("--params-from", "bit_depth")),
+}
+
+
+@pytest.mark.parametrize("case", list(METADATA))
+def test_tampered_metadata_exits_2_naming_the_key(case, tmp_path):
+    attribute, needles = METADATA[case]
+    _tamper(tmp_path / "in.png", attribute)
+    error_line(render(tmp_path, "--params-from", tmp_path / "in.png"), 2, *needles)
+
+
+# --------------------------------------------------------------------------- 9. short lines
+
+def test_error_lines_quote_at_most_80_characters_of_a_value(tmp_path):
+    huge = "9x" * 60000  # 120 kB: near the kernel's limit for one argument
+    for args in (("--size", huge), ("--K", huge), ("--center", huge), ("--bit-depth", huge),
+                 ("--colormap", huge), ("--seed", huge)):
+        line = error_line(render(tmp_path, *args), 2, args[0])
+        assert len(line) < 300, (args[0], len(line))
+    (tmp_path / "p.json").write_text(json.dumps({"view": "x" * 500_000}))
+    assert len(error_line(render(tmp_path, "--params", tmp_path / "p.json"), 2, "--view")) < 300
+
+
+# --------------------------------------------------------------------------- 10. params size
+
+def test_params_file_reads_at_most_1_mib(tmp_path):
+    link = tmp_path / "zero.toml"
+    link.symlink_to("/dev/zero")
+    error_line(render(tmp_path, "--params", link), 2, "--params", str(PARAMS_FILE_MAX))
+    big = tmp_path / "big.toml"
+    big.write_text("# " + "x" * PARAMS_FILE_MAX + "\nK = 2\n")
+    error_line(render(tmp_path, "--params", big), 2, "--params", "1 MiB")
+
+
+def test_params_from_a_fifo_and_a_process_substitution(tmp_path):
+    fifo = tmp_path / "p.toml"
+    os.mkfifo(fifo)
+    writer = threading.Thread(target=lambda: fifo.write_text('K = 2.5\nsize = "8"\n'))
+    writer.start()
+    proc = run_gabor("render", "--params", fifo, "--out", tmp_path / "a.exr", "--raw",
+                     timeout=WAIT)
+    writer.join(timeout=WAIT)
+    assert proc.returncode == 0, proc.stderr
+    assert read(tmp_path / "a.exr")[1]["scene"]["params"]["K"] == 2.5
+    command = (f"{sys.executable} -m viewer.cli render --params <(printf 'K = 3.5\\nsize = \"8\"') "
+               f"--raw --out {tmp_path / 'b.exr'}")
+    proc = subprocess.run(["bash", "-c", command], capture_output=True, text=True, cwd=REPO,
+                          timeout=WAIT)
+    assert proc.returncode == 0, proc.stderr
+    assert read(tmp_path / "b.exr")[1]["scene"]["params"]["K"] == 3.5
+
+
+# --------------------------------------------------------------------------- 11. Python API
+
+API_CASES = {
+    "no layers": (lambda: viewer.render([]), "--params"),
+    "size (8,)": (lambda: viewer.render(GaborParams(), size=(8,)), "--size"),
+    "center 5": (lambda: viewer.render(GaborParams(), center=5), "--center"),
+    "4-D size": (lambda: viewer.render(GaborParams(), size=np.zeros((2, 2, 2, 2))), "--size"),
+    "4-D center": (lambda: viewer.render(GaborParams(), center=np.zeros((2, 2, 2, 2))),
+                   "--center"),
+    "K 1e308": (lambda: GaborParams(K=1e308).sigma, "--K"),
+    "4-D array saved": (lambda: viewer.save("/tmp/never.png", np.zeros((2, 2, 2, 2)),
+                                            GaborParams()), "--array"),
+}
+
+
+@pytest.mark.parametrize("case", list(API_CASES))
+def test_api_bad_arguments_raise_param_error(case):
+    call, flag = API_CASES[case]
+    with pytest.raises(ParamError) as caught:
+        call()
+    assert str(caught.value).startswith(f"{flag}: ") and "\n" not in str(caught.value)
+
+
+@pytest.mark.parametrize("api, cli", [
+    (lambda: viewer.render(GaborParams(), size=(8,)), None),
+    (lambda: viewer.render(GaborParams(), center="5"), ("--center", "5")),
+    (lambda: GaborParams(K=0.0), ("--K", "0")),
+    (lambda: viewer.render(GaborParams(), size="70000"), ("--size", "70000"))])
+def test_api_messages_are_the_command_lines(api, cli, tmp_path):
+    with pytest.raises(ParamError) as caught:
+        api()
+    if cli:
+        assert error_line(render(tmp_path, *cli)) == f"gabor: error: {caught.value}"
+
+
+# --------------------------------------------------------------------------- 12. messages
+
+@pytest.mark.parametrize("args, needles", [
+    (("--bit-depth", "x"), ("--bit-depth:", "8, 16", "'x'")),
+    (("--bit-depth", "12"), ("--bit-depth:", "8, 16")),
+    (("--F0-min", "x", "--mode", "band-limited"), ("--F0-min:", "[0, 1]")),
+    (("--sizee", "5"), ("--sizee", "did you mean --size?")),
+    (("--gl", "vulkan"), ("--gl:", "auto, egl, osmesa")),
+    (("--backend",), ("--backend:", "expected a value")),
+])
+def test_argparse_errors_read_like_the_others(args, needles, tmp_path):
+    error_line(render(tmp_path, *args), 2, *needles)
+
+
+@pytest.mark.parametrize("source, words", [("folder", "not a regular file"),
+                                           ("/dev/null", "not a regular file"),
+                                           ("truncated", "cannot read")])
+def test_params_from_names_what_is_wrong(source, words, tmp_path):
+    if source == "folder":
+        source = tmp_path
+    elif source == "truncated":
+        good = tmp_path / "good.png"
+        assert render(tmp_path, "--quiet").returncode == 0
+        good.write_bytes((tmp_path / "x.png").read_bytes()[:40])  # the header cut short
+        source = good
+    line = error_line(render(tmp_path, "--params-from", source), 2, "--params-from", words)
+    assert "no such file" not in line
