@@ -19,8 +19,8 @@ from viewer.api import export, render_scene
 from viewer.io.images import Output, read, write_picture
 from viewer.preview.live import Live, ShaderSource, ViewSource
 from viewer.core.presets import PRESETS
-from viewer.preview.controls import SLIDER_RANGES
-from viewer.core import GaborParams, Scene
+from viewer.preview.controls import SLIDER_RANGES, range_changes
+from viewer.core import GaborParams, Layer, Scene
 from viewer.gl.shaders import ShaderError
 from viewer.gl.usershader import Inputs, UserShader, wrap
 from viewer.preview.panels import pan, pixels_of, zoom_about
@@ -169,9 +169,14 @@ def test_live_gl_refinement_matches_render_scene(gl):
     scheduler = Live([ViewSource(v, programs) for v in views], preview_budget=0.002,
                      refine_budget=0.01)
     scene = dataclasses.replace(SMALL, width=160, height=120)
+    assert_refines_to_render_scene(gl, scheduler, scene, views)
+
+
+def assert_refines_to_render_scene(gl, scheduler, scene, views):
+    """Preview `scene`, refine it to the end; each view's image is render_scene's."""
     scheduler.step(scene, interacting=True)
     assert scheduler.factor > 1
-    for _ in range(500):
+    for _ in range(2000):
         if scheduler.step(scene) == "idle":
             break
     for view in views:
@@ -368,8 +373,20 @@ def test_zoom_keeps_the_point_under_the_pointer_and_pan_follows_the_drag():
 
 
 def test_slider_ranges_are_valid_parameters():
+    base = GaborParams(mode="band-limited")
     for name, (low, high, _) in SLIDER_RANGES.items():
-        assert GaborParams(**{name: low}) and GaborParams(**{name: high}) and low < high
+        for value in (low, high):
+            assert dataclasses.replace(base, **range_changes(base, name, value))
+        assert low < high
+
+
+def test_band_range_ends_push_each_other():
+    base = GaborParams(mode="band-limited", F0_min=0.1, F0_max=0.2)
+    assert range_changes(base, "F0_min", 0.3) == {"F0_min": 0.3, "F0_max": 0.3}
+    assert range_changes(base, "F0_max", 0.05) == {"F0_max": 0.05, "F0_min": 0.05}
+    assert range_changes(base, "F0_min", 0.15) == {"F0_min": 0.15}
+    assert range_changes(base, "omega_max", -1.0) == {"omega_max": -1.0, "omega_min": -1.0}
+    assert range_changes(base, "K", 3.0) == {"K": 3.0}
 
 
 def test_export_writes_what_gabor_render_writes(gl, tmp_path):
@@ -406,3 +423,80 @@ def test_gabor_uniforms_reach_the_shader(gl, tmp_path):
     pixel = UserShader(gl.ctx, shader).render_rows(scene, 0, 1, Inputs())
     p = scene.params
     assert tuple(pixel[0, 0]) == tuple(round(v * 255) for v in (p.radius / 100, p.sigma / 10, 0.1))
+
+
+# --- the whole design: layers, band limits, tileable, colour maps ---------------------------
+
+LAYERED = dataclasses.replace(
+    SMALL, tileable=True, colormap="magma",
+    layers=(Layer(GaborParams(impulses=16, seed=5, a=0.04)),
+            Layer(GaborParams(impulses=8, seed=77, mode="band-limited", a=0.08,
+                              F0_min=0.1, F0_max=0.2), weight=0.5)))
+
+
+def _second_layer(scene, **changes):
+    first, second = scene.layers
+    return dataclasses.replace(scene, layers=(
+        first, Layer(dataclasses.replace(second.params, **changes), second.weight)))
+
+
+@pytest.mark.parametrize("view", ["kernel", "noise", "kernel-spectrum", "noise-spectrum"])
+def test_equal_keys_mean_equal_images_for_a_layered_design(gl, view):
+    """Every layer, its weight, the band's midpoint and the grid are in the key."""
+    base = dataclasses.replace(LAYERED, view=view)
+    backend = GLBackend(gl)
+    image = render_scene(base, backend)
+    variants = [_second_layer(base, seed=78), _second_layer(base, F0_min=0.12, F0_max=0.22),
+                _second_layer(base, impulses=9.0),
+                dataclasses.replace(base, layers=(base.layers[0], Layer(base.layers[1].params,
+                                                                        weight=0.7))),
+                dataclasses.replace(base, tileable=False),
+                dataclasses.replace(base, period=(40.0, 50.0)),
+                dataclasses.replace(base, colormap="viridis")]
+    for variant in variants:
+        same_key = live.view_key(variant, view) == live.view_key(base, view)
+        assert same_key == np.array_equal(render_scene(variant, backend), image), variant
+
+
+def test_live_draws_the_whole_design_as_render_scene(gl):
+    programs = type("Programs", (), {"renderer": gl, "generations": {"previewer": 0}})()
+    views = ("noise", "noise-spectrum", "kernel", "kernel-spectrum")
+    sources = [ViewSource(v, programs) for v in views] + [live.RepeatSource(programs)]
+    sources[-1].enabled = True
+    scheduler = Live(sources, preview_budget=0.002, refine_budget=0.01)
+    assert_refines_to_render_scene(gl, scheduler, LAYERED, views)
+    tile = scheduler.panels["repeat"].image
+    assert tile.shape == (LAYERED.height // 2, LAYERED.width // 2)
+    # one period: the tile continues across its own edges (eq. 16), as gabor render's does
+    assert np.array_equal(tile, render_scene(live.repeat_scene(LAYERED), GLBackend(gl)))
+
+
+def test_display_colours_as_gabor_render_writes(gl, tmp_path):
+    scene = dataclasses.replace(LAYERED, view="noise")
+    values = render_scene(scene, GLBackend(gl))
+    export(scene, Output(tmp_path / "noise.png"), GLBackend(gl))
+    written, _ = read(tmp_path / "noise.png")
+    shown = pixels_of(values, scene, GLBackend(gl).colourize)
+    assert shown.shape == written.shape
+    assert np.array_equal(shown, np.round(written * 255).astype(np.uint8))
+
+
+def test_zoom_pins_the_tileable_period_and_files_keep_it(gl, tmp_path):
+    scene = dataclasses.replace(LAYERED, view="noise")
+    assert scene.period is None and scene.tile_period == (96 / 1.3, 80 / 1.3)
+    zoomed = zoom_about(scene, (10.0, 5.0), 2)
+    assert zoomed.tile_period == scene.tile_period and zoomed.period is not None
+    assert pan(zoomed, (5.0, 0.0)).tile_period == scene.tile_period
+    assert zoom_about(zoomed, (0.0, 0.0), 0).period == zoomed.period
+    assert dataclasses.replace(scene, period=scene.tile_period).period is None  # one spelling
+    assert Scene.from_dict(zoomed.to_dict()) == zoomed
+    export(zoomed, Output(tmp_path / "zoomed.png"), GLBackend(gl))
+    result = run_gabor("render", "--params-from", tmp_path / "zoomed.png", "--out",
+                       tmp_path / "again.png")
+    assert result.returncode == 0, result.stderr
+    assert np.array_equal(read(tmp_path / "zoomed.png")[0], read(tmp_path / "again.png")[0])
+    # the pinned period: zooming in shows a part of the same periodic pattern
+    whole = render_scene(dataclasses.replace(scene, colormap="grey", layers=()), GLBackend(gl))
+    halfway = dataclasses.replace(scene, colormap="grey", layers=(), width=48, height=40,
+                                  zoom=1.3, period=scene.tile_period, center=(123.25, -40.5))
+    assert np.allclose(render_scene(halfway, GLBackend(gl)), whole[20:60, 24:72], atol=1e-3)

@@ -59,7 +59,7 @@ class Window:
         self.process = subprocess.Popen(
             [sys.executable, "-m", "viewer.cli", "preview", "--trace", str(self.trace),
              "--screenshot", str(self.screenshot), *map(str, args)],
-            env={**os.environ, "DISPLAY": display}, cwd=folder,
+            env={**os.environ, "DISPLAY": display, "PYTHONPATH": str(REPO)}, cwd=folder,
             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 
     def wait_for(self, event: str, check=lambda e: True, timeout: float = TIMEOUT) -> dict:
@@ -233,7 +233,65 @@ def test_example_shader_renders_and_exits_after_its_frames(display, tmp_path):
     finally:
         window.kill()
     events = [json.loads(x) for x in window.trace.read_text().splitlines()]
-    assert events[-1]["event"] == "exit" and events[-1]["frames"] == 40
+    assert events[-1]["event"] == "exit" and events[-1]["frames"] >= 40
+    assert events[-1]["complete"]  # --screenshot-when complete: refined before the shot
     layout = next(e for e in events if e["event"] == "ready")["layout"]
     wood = crop(screenshot(window), layout["user"])
     assert wood.std() > 5 and (wood[..., 0] - wood[..., 2]).mean() > 40  # brown grain
+
+
+def panel_pixels(path: Path) -> np.ndarray:
+    pixels, _ = read(path)
+    return np.round(pixels * 255).astype(np.uint8)
+
+
+def test_noise_panel_draws_what_gabor_render_draws(display, tmp_path):
+    """A layered, colour-mapped (a params file's gradient), tileable design: the noise
+    panel's texture, read back 1:1, equals gabor render's PNG for the same flags."""
+    flags = ["--params", REPO / "examples" / "layers-woven.toml", "--size", 128, "--tileable",
+             "--center", "40,-25"]
+    window = Window(display, tmp_path, *flags, "--frames", 3,
+                    "--panel-screenshot", tmp_path / "panel.png")
+    try:
+        assert window.wait() == 0, window.process.stderr.read()
+    finally:
+        window.kill()
+    events = [json.loads(x) for x in window.trace.read_text().splitlines()]
+    assert events[-1]["event"] == "exit" and events[-1]["complete"]  # waited for full size
+    result = subprocess.run([sys.executable, "-m", "viewer.cli", "render", *map(str, flags),
+                             "--out", str(tmp_path / "render.png")], cwd=REPO,
+                            capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stderr
+    panel, rendered = panel_pixels(tmp_path / "panel.png"), panel_pixels(tmp_path / "render.png")
+    assert panel.shape == rendered.shape == (128, 128, 3)
+    assert np.array_equal(panel, rendered)
+    assert panel[..., 2].mean() > panel[..., 0].mean() + 20  # indigo, not grey
+
+
+@pytest.mark.skipif(shutil.which("xdotool") is None, reason="xdotool missing")
+def test_layer_weight_and_repeat_view_by_hand(display, tmp_path):
+    window = Window(display, tmp_path, "--params", REPO / "examples" / "layers-woven.toml",
+                    "--size", 128, "--tileable", "--frames", 100000,
+                    "--panel-screenshot", tmp_path / "panel.png")
+    try:
+        layout = window.wait_for("ready")["layout"]
+        first = window.wait_for("complete")
+        assert {"layer", "weight", "mode", "colormap", "tileable", "repeat"} <= set(layout)
+        window.drag(layout["weight"], 0.5, 0.8)  # the first layer's weight
+        weighted = window.wait_for("complete",
+                                   lambda e: e["scene"]["layers"][0]["weight"] > 1.5)
+        assert weighted["scene"]["layers"][1] == first["scene"]["layers"][1]
+        assert weighted["panels"]["noise"]["crc32"] != first["panels"]["noise"]["crc32"]
+        window.click(layout["repeat"])
+        window.wait_for("complete", lambda e: "repeat" in e["panels"])
+        assert window.stop() == 0
+    finally:
+        window.kill()
+    tiled = panel_pixels(tmp_path / "panel.png")
+    assert tiled.shape == (128, 128, 3)
+    assert np.array_equal(tiled[:64, :64], tiled[64:, 64:])  # one period, 2×2
+    assert np.array_equal(tiled[:64, :64], tiled[:64, 64:])
+    period = tiled[:64, :64].astype(int)  # seams: the period continues across its edges
+    seam = np.abs(np.diff(tiled.astype(int), axis=1))[:, 63].mean()
+    inside = np.abs(np.diff(period, axis=1)).mean()
+    assert seam < 2 * inside

@@ -87,6 +87,11 @@ def build_parser() -> Parser:
     add_scene_flags(preview)
     preview.add_argument("--shader", metavar="FILE.frag", help="a user fragment shader to run")
     preview.add_argument("--screenshot", metavar="PNG", help="save the last frame (with --frames)")
+    preview.add_argument("--panel-screenshot", metavar="PNG",
+                         help="save the noise panel as drawn, 1:1, unscaled (with --frames)")
+    preview.add_argument("--screenshot-when", choices=("complete", "frames"), default="complete",
+                         help="complete (default): after --frames wait (at most 120 s) until "
+                              "every panel is at full resolution; frames: right after --frames")
     preview.add_argument("--frames", metavar="N", help="draw N frames, then exit")
     preview.add_argument("--trace", metavar="FILE", help="append JSON lines of events")
     bench = commands.add_parser("bench", help="time the renderers", allow_abbrev=False)
@@ -196,14 +201,17 @@ def command_preview(args) -> int:
     if shader and not shader.is_file():
         raise ParamError("shader", f"no such file {args.shader!r}")
     frames = None if args.frames is None else parse_frames(args.frames)
-    if args.screenshot and frames is None:
-        raise ParamError("screenshot", "needs --frames N: the frame to save")
+    for flag in ("screenshot", "panel_screenshot"):
+        if getattr(args, flag) and frames is None:
+            raise ParamError(flag.replace("_", "-"), "needs --frames N: the frame to save")
     from .api import export
     from .preview import PreviewOptions, run_preview  # imgui only when asked for
 
     run_preview(PreviewOptions(
         scene=scene, shader=shader, frames=frames, exporter=export,
         screenshot=Path(args.screenshot) if args.screenshot else None,
+        panel_screenshot=Path(args.panel_screenshot) if args.panel_screenshot else None,
+        screenshot_when=args.screenshot_when,
         trace=Path(args.trace) if args.trace else None, idling=frames is None,
         export_view=scene.view if args.view else "panels"))
     if args.screenshot:

@@ -28,7 +28,9 @@ class Scene:
 
     `layers` makes the image the weighted sum of several independent noises (then `params`
     is the first layer's); `tileable` makes the noise periodic over the output, W × H output
-    pixels whatever the zoom and centre (``grid``); `colormap` maps display values to colours
+    pixels whatever the zoom and centre (``grid``); `period` pins that period instead, in
+    noise px (the preview window keeps it while panning and zooming; None, and any value
+    equal to W/zoom × H/zoom, is the default); `colormap` maps display values to colours
     (``"grey"``: one grey channel, as without it).
     """
 
@@ -44,6 +46,7 @@ class Scene:
     layers: tuple[Layer, ...] = ()
     tileable: bool = False
     colormap: str | tuple = "grey"
+    period: tuple[float, float] | None = None
 
     def __post_init__(self):
         layers = tuple(self.layers)
@@ -72,9 +75,26 @@ class Scene:
                            integer("spectrum-window", self.spectrum_window, 0, WINDOW_MAX))
         object.__setattr__(self, "spectrum_scale",
                            choice("spectrum-scale", self.spectrum_scale, SPECTRUM_SCALES))
+        self._check_period()
         for _, params in self.noises:
             self.grid(params)  # a tileable frame too small for a kernel fails here
 
+    def _check_period(self):
+        """`period`: two finite positive numbers, or None; None when not tileable or when
+        it is the default W/zoom × H/zoom (one spelling per design)."""
+        if self.period is None:
+            return
+        if not isinstance(self.period, (tuple, list)) or len(self.period) != 2:
+            raise ParamError("period", f"expected [X, Y] noise px, got {self.period!r}")
+        period = tuple(in_range("period", p, 0.0, 1e12, open_low=True) for p in self.period)
+        default = (self.width / self.zoom, self.height / self.zoom)
+        object.__setattr__(self, "period",
+                           None if not self.tileable or period == default else period)
+
+    @property
+    def tile_period(self) -> tuple[float, float]:
+        """The tileable period in noise px: `period`, or W/zoom × H/zoom."""
+        return self.period or (self.width / self.zoom, self.height / self.zoom)
     @property
     def size(self) -> tuple[int, int]:
         return (self.width, self.height)
@@ -103,12 +123,13 @@ class Scene:
     def grid(self, params: GaborParams | None = None) -> CellGrid:
         """The cell grid of `params` (default: the scene's) in this frame.
 
-        Tileable: periodic over the output, W/zoom × H/zoom noise px (GaborParams.periodic_grid).
+        Tileable: periodic over `tile_period` noise px, by default W/zoom × H/zoom, the output
+        (GaborParams.periodic_grid).
         """
         params = params or self.params
         if not self.tileable:
             return params.grid
-        return params.periodic_grid(self.width / self.zoom, self.height / self.zoom)
+        return params.periodic_grid(*self.tile_period)
 
     def pixel_offsets(self) -> tuple:
         """Offsets of pixel centres from the view centre, in output pixels (docs/spec.md §1).
@@ -148,14 +169,19 @@ class Scene:
         return CellAnchor(cell=cell, frac=frac, cells_per_pixel=1.0 / (self.zoom * r))
 
     def _periodic_anchor(self) -> CellAnchor:
-        """Tileable: the centre's cell modulo the period; P cells per W output pixels exactly."""
+        """Tileable: the centre's cell modulo the period; P cells per W output pixels exactly
+        (a pinned period: 1 / (zoom · cell size))."""
         grid = self.grid()
         cells = [c / s for c, s in zip(self.center, grid.size)]
         whole = [math.floor(c) for c in cells]
         frac = tuple(c - w for c, w in zip(cells, whole))
         cell = tuple(w % p for w, p in zip(whole, grid.period))
-        return CellAnchor(cell=cell, frac=frac, cells_per_pixel=grid.period[0] / self.width,
-                          cells_per_pixel_y=grid.period[1] / self.height)
+        if self.period is None:
+            per_pixel = (grid.period[0] / self.width, grid.period[1] / self.height)
+        else:
+            per_pixel = tuple(1.0 / (self.zoom * s) for s in grid.size)
+        return CellAnchor(cell=cell, frac=frac, cells_per_pixel=per_pixel[0],
+                          cells_per_pixel_y=per_pixel[1])
 
     def to_dict(self) -> dict:
         return {"params": self.params.to_dict(), "width": self.width, "height": self.height,
@@ -163,7 +189,8 @@ class Scene:
                 "fmax": self.fmax, "spectrum_window": self.spectrum_window,
                 "spectrum_scale": self.spectrum_scale,
                 "layers": [layer.to_dict() for layer in self.layers],
-                "tileable": self.tileable, "colormap": colormap_to_json(self.colormap)}
+                "tileable": self.tileable, "colormap": colormap_to_json(self.colormap),
+                **({"period": list(self.period)} if self.period else {})}
 
     @classmethod
     def from_dict(cls, values: dict) -> Scene:
@@ -172,8 +199,9 @@ class Scene:
         unknown = set(values) - {f.name for f in dataclasses.fields(cls)}
         if unknown:
             raise ParamError(sorted(unknown)[0], "unknown setting")
-        if "center" in values:
-            values["center"] = tuple(values["center"])
+        for key in ("center", "period"):
+            if values.get(key) is not None:
+                values[key] = tuple(values[key])
         if "layers" in values:
             values["layers"] = tuple(Layer.from_dict(layer) for layer in values["layers"])
         return cls(params=params, **values)

@@ -111,6 +111,7 @@ def scene_layer(scene: Scene) -> dict:
               **{key: getattr(scene, key) for key in SCENE_KEYS if key != "size"}}
     if scene.layers:
         values[LAYER_KEY] = [layer.to_dict() for layer in scene.layers]
+    values["period"] = scene.period  # pinned by the preview window; not a flag
     return values
 
 
@@ -163,7 +164,8 @@ def _merge(layers: list[dict], stored: dict) -> tuple[Scene, dict]:
                   center=parse_center(frame["center"]), zoom=_float("zoom", frame["zoom"]),
                   view=frame["view"], fmax=_float("fmax", frame["fmax"]),
                   spectrum_window=frame["spectrum_window"], spectrum_scale=frame["spectrum_scale"],
-                  layers=noise_layers, tileable=frame["tileable"], colormap=frame["colormap"])
+                  layers=noise_layers, tileable=frame["tileable"], colormap=frame["colormap"],
+                  period=frame["period"])
     return scene, stored
 
 

@@ -30,11 +30,13 @@ import moderngl
 from imgui_bundle import hello_imgui, imgui, immapp
 
 from ..core.checks import ParamError
+from ..core.params import Layer
 from ..core.scene import Scene
 from ..io.images import write_picture
 from .controls import draw as draw_controls, export as export_current
-from .live import REFINE_SHARE, REFINE_TARGET, Live, ShaderSource, ViewSource, frame_budget
-from .panels import Textures, draw as draw_panels
+from .live import (REFINE_SHARE, REFINE_TARGET, Live, RepeatSource, ShaderSource, ViewSource,
+                   frame_budget)
+from .panels import Textures, draw as draw_panels, noise_slot
 from .plots import draw as draw_readouts
 from .style import BACKGROUND, CONTROLS_WIDTH, WINDOW_SIZE
 from .trace import Trace, complete_fields
@@ -42,7 +44,8 @@ from .watch import Programs
 
 TITLE = "gabor preview"
 READY_FRAME = 3  # the trace's "ready" event (with the widgets' rectangles) after this frame
-REFINE_ORDER = ("noise", "user", "noise-spectrum", "kernel", "kernel-spectrum")
+COMPLETE_WAIT = 120.0  # seconds --screenshot-when complete waits past --frames at most
+REFINE_ORDER = ("noise", "repeat", "user", "noise-spectrum", "kernel", "kernel-spectrum")
 
 
 @dataclass
@@ -59,6 +62,13 @@ class PreviewOptions:
         Exit after this many frames.
     screenshot : Path, optional
         Save the last frame's window contents here (PNG) on exit.
+    panel_screenshot : Path, optional
+        Save the noise panel's texture here (PNG) on exit: the pixels as drawn, 1:1 (the
+        window shows it scaled), as ``gabor render`` writes them to an 8-bit PNG.
+    screenshot_when : str
+        ``complete``: after `frames`, keep drawing (at most COMPLETE_WAIT seconds, an
+        animated shader held still) until every panel is at full resolution before saving;
+        ``frames``: save after `frames` whatever the state.
     trace : Path, optional
         Append JSON lines of events (ready with the widgets' rectangles, reload, complete,
         exit) here: for tests and automation.
@@ -78,6 +88,8 @@ class PreviewOptions:
     shader: Path | None = None
     frames: int | None = None
     screenshot: Path | None = None
+    panel_screenshot: Path | None = None
+    screenshot_when: str = "complete"
     trace: Path | None = None
     export: Path = Path("gabor-preview.png")
     export_view: str = "panels"
@@ -99,13 +111,18 @@ class App:
         self.message, self.message_is_error = "", False
         self.export_path, self.export_view, self.export_raw = (
             str(options.export), options.export_view, False)
-        self.seed_text = str(self.scene.params.seed)
+        self.layer = 0  # the layer the controls edit (0 without layers)
+        self.repeat = False  # tileable: show one period 2×2 in the noise panel's place
+        self.file_colormap = self.scene.colormap if isinstance(self.scene.colormap, tuple) \
+            else None  # a params file's gradient, kept while another map is picked
+        self.seed_text = str(self.noise_params.seed)
         self.show_noise = options.shader is None
         self.frame_times, self.overheads = deque(maxlen=60), deque(maxlen=15)
         self.last_frame = None
         self.shown, self.readout_version, self.stats, self.profile = {}, None, None, None
         self.layout, self.completed_versions, self.interacting = {}, None, False
         self.started = time.perf_counter()
+        self.waiting_since = None  # past `frames`, waiting for the panels to complete
 
     # --- set-up -----------------------------------------------------------------------
 
@@ -115,7 +132,9 @@ class App:
         self.programs = Programs(self.ctx, self.options.shader)
         self.noise_source = ViewSource("noise", self.programs)
         self.shader_source = ShaderSource(self.programs)
+        self.repeat_source = RepeatSource(self.programs)
         sources = {"noise": self.noise_source, "user": self.shader_source,
+                   "repeat": self.repeat_source,
                    **{v: ViewSource(v, self.programs)
                       for v in ("kernel", "kernel-spectrum", "noise-spectrum")}}
         if not self.options.shader:
@@ -129,7 +148,9 @@ class App:
         return self.programs.renderer.info["renderer"]
 
     def before_exit(self):
-        self.trace("exit", frames=self.frame, fps=self.fps())
+        if self.options.panel_screenshot:
+            write_picture(self.options.panel_screenshot, self.textures.read(noise_slot(self)))
+        self.trace("exit", frames=self.frame, fps=self.fps(), complete=self.live.complete())
         self.trace.close()
         self.textures.release()
         self.programs.release()
@@ -198,9 +219,22 @@ class App:
             self.completed_versions = versions
         animated = self._animated()
         runner.fps_idling.enable_idling = self.options.idling and complete and not animated
-        frames = self.options.frames
-        if self.stop_requested or (frames is not None and self.frame >= frames):
+        if self.stop_requested or self._frames_done(complete):
             runner.app_shall_exit = True
+
+    def _frames_done(self, complete: bool) -> bool:
+        """Whether `options.frames` are drawn — and, for a screenshot taken when complete,
+        the panels at full resolution (or COMPLETE_WAIT passed)."""
+        frames = self.options.frames
+        if frames is None or self.frame < frames:
+            return False
+        saving = self.options.screenshot or self.options.panel_screenshot
+        if complete or not saving or self.options.screenshot_when != "complete":
+            return True
+        self.shader_source.paused = True  # an animated shader holds still to refine
+        if self.waiting_since is None:
+            self.waiting_since = time.perf_counter()
+        return time.perf_counter() - self.waiting_since > COMPLETE_WAIT
 
     def _animated(self) -> bool:
         user = self.programs.user
@@ -210,6 +244,8 @@ class App:
     def _sync_sources(self):
         """Which of noise and user shader is drawn; the user shader's clock."""
         self.noise_source.enabled = self.show_noise or not self.options.shader
+        self.repeat_source.enabled = (self.repeat and self.scene.tileable
+                                      and self.noise_source.enabled)
         if self.options.shader:
             self.shader_source.enabled = not self.show_noise
             source = self.shader_source
@@ -241,15 +277,43 @@ class App:
         low, high = imgui.get_item_rect_min(), imgui.get_item_rect_max()
         self.layout[name] = [low.x, low.y, high.x, high.y]
 
+    @property
+    def noise_params(self):
+        """The parameters the controls edit: the selected layer's, or the scene's."""
+        if self.scene.layers:
+            return self.scene.layers[self.layer].params
+        return self.scene.params
+
     def set_params(self, **changes):
-        """Apply parameter changes, or show why they are invalid (the scene stays)."""
+        """Apply parameter changes to the edited noise, or show why they are invalid (the
+        scene stays)."""
         try:
-            params = replace(self.scene.params, **changes)
+            params = replace(self.noise_params, **changes)
         except ParamError as error:
             self.say(str(error), error=True)
             return
-        self.scene = replace(self.scene, params=params)
-        self.seed_text = str(params.seed)
+        self.set_noise(params)
+
+    def set_noise(self, params, weight: float | None = None):
+        """Replace the edited noise (the selected layer, keeping or setting its weight)."""
+        if self.scene.layers:
+            layers = list(self.scene.layers)
+            old = layers[self.layer]
+            layers[self.layer] = Layer(params, old.weight if weight is None else weight)
+            self.set_scene(layers=tuple(layers))
+        else:
+            self.set_scene(params=params)
+        self.seed_text = str(self.noise_params.seed)
+
+    def set_scene(self, **changes) -> bool:
+        """Apply scene changes, or show why they are invalid (the scene stays)."""
+        try:
+            self.scene = replace(self.scene, **changes)
+        except ParamError as error:
+            self.say(str(error), error=True)
+            return False
+        self.layer = min(self.layer, max(0, len(self.scene.layers) - 1))
+        return True
 
     def export(self):
         """Write the current view with its metadata, as ``gabor render`` would."""

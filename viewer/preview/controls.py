@@ -1,5 +1,6 @@
-"""The preview window's controls, the top of its left column: the presets, the mode
-checkbox, sliders with typed entry for K, a, F0, omega0 and impulses, the seed with
+"""The preview window's controls, the top of its left column: the presets, the design
+(layers, mode, colour map, tileable: viewer.preview.design), sliders with typed entry for K,
+a, F0 and omega0 (band-limited: the F0 and omega ranges) and impulses, the seed with
 Generate, the view controls (linear/log spectra, noise or user shader, centre and zoom),
 Export, and the message line.
 
@@ -23,9 +24,11 @@ from ..core.params import SEED_MAX
 from ..core.presets import PRESETS
 from ..core.scene import VIEWS
 from ..io.images import Output
+from .design import draw as draw_design
 from .style import CONTROLS_WIDTH, DIM_COLOUR, ERROR_COLOUR
 
 PARAMETERS = ("K", "a", "F0", "omega0", "impulses")
+BAND_PARAMETERS = ("K", "a", "F0_min", "F0_max", "omega_min", "omega_max", "impulses")
 # The sliders: name → (low, high, logarithmic). Where docs/spec.md §2 bounds a
 # parameter the slider spans its whole valid range; K (> 0) and omega0 (finite) get a useful
 # span, the window's typed entry reaches every valid value.
@@ -34,6 +37,10 @@ SLIDER_RANGES: dict[str, tuple[float, float, bool]] = {
     "a": (0.001, 1.0, True),
     "F0": (0.0, 1.0, False),
     "omega0": (0.0, 2 * math.pi, False),
+    "F0_min": (0.0, 1.0, False),
+    "F0_max": (0.0, 1.0, False),
+    "omega_min": (-math.pi, 2 * math.pi, False),
+    "omega_max": (-math.pi, 2 * math.pi, False),
     "impulses": (0.1, 1024.0, True),
 }
 
@@ -49,8 +56,8 @@ def draw(app):
     imgui.same_line()
     imgui.text_colored(imgui.ImVec4(*DIM_COLOUR), app.renderer_name)
     _presets(app)
-    _mode(app)
-    for name in PARAMETERS:
+    draw_design(app)
+    for name in BAND_PARAMETERS if app.noise_params.band_limited else PARAMETERS:
         _parameter(app, name)
     _seed(app)
     _view_controls(app)
@@ -59,31 +66,22 @@ def draw(app):
 
 
 def _presets(app):
-    current = next((name for name, p in PRESETS.items() if p == app.scene.params),
+    """A preset replaces the edited noise (the selected layer's parameters)."""
+    current = next((name for name, p in PRESETS.items() if p == app.noise_params),
                    "(custom)")
     imgui.set_next_item_width(200)
     if imgui.begin_combo("preset", current):
         for name, params in PRESETS.items():
             if imgui.selectable(name, name == current)[0]:
-                app.scene = dataclasses.replace(app.scene, params=params)
-                app.seed_text = str(params.seed)
+                app.set_noise(params)
         imgui.end_combo()
     app.remember("preset")
-
-
-def _mode(app):
-    isotropic = app.scene.params.isotropic
-    changed, isotropic = imgui.checkbox("isotropic (each kernel its own orientation)",
-                                        isotropic)
-    app.remember("isotropic")
-    if changed:
-        app.set_params(mode="isotropic" if isotropic else "anisotropic")
 
 
 def _parameter(app, name: str):
     """A slider and, beside it, typed entry (applied on Enter) for one parameter."""
     low, high, logarithmic = SLIDER_RANGES[name]
-    value = getattr(app.scene.params, name)
+    value = getattr(app.noise_params, name)
     flags = imgui.SliderFlags_.logarithmic if logarithmic else 0
     imgui.set_next_item_width(230)
     moved, slid = imgui.slider_float(f"##{name}", value, low, high, "%.4g", flags)
@@ -94,9 +92,22 @@ def _parameter(app, name: str):
                                        imgui.InputTextFlags_.enter_returns_true)
     app.remember(f"{name}-typed")
     if moved:
-        app.set_params(**{name: slid})
+        app.set_params(**range_changes(app.noise_params, name, slid))
     elif typed:
-        app.set_params(**{name: entered})
+        app.set_params(**range_changes(app.noise_params, name, entered))
+
+
+def range_changes(params, name: str, value: float) -> dict:
+    """The change of one parameter; a band-limited range's end moved past the other end
+    pushes that end along (the range stays ordered)."""
+    pairs = {"F0_min": "F0_max", "omega_min": "omega_max"}
+    pairs.update({high: low for low, high in list(pairs.items())})
+    other = pairs.get(name)
+    if other is None:
+        return {name: value}
+    lower = name.endswith("_min")
+    crossed = value > getattr(params, other) if lower else value < getattr(params, other)
+    return {name: value, **({other: value} if crossed else {})}
 
 
 def _seed(app):

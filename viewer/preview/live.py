@@ -21,6 +21,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..core import layers
 from ..core.scene import Scene, work_per_pixel
 from ..gl.uniforms import Inputs
 
@@ -52,20 +53,24 @@ def frame_budget(overheads, target: float = TARGET_FRAME, share: float = 0.0) ->
 def view_key(scene: Scene, view: str) -> tuple:
     """What the image of `view` depends on: scenes with equal keys give equal images.
 
-    The kernel ignores the seed, mode, impulses and centre; the kernel spectrum also the zoom;
-    the noise spectrum sums the impulses of the cells around the centre's cell, so panning
-    within a cell leaves it alone; spectrum_scale only changes the display.
+    Every noise of the scene counts (a layered scene: each layer and its weight). The kernel
+    ignores the seed, mode, impulses and centre but not the carrier it shows (band-limited:
+    the middle of the ranges); the kernel spectrum also ignores the zoom; the noise spectrum
+    sums the impulses of the cells around each layer's centre cell, so panning within a cell
+    leaves it alone; the grid (tileable, its period) changes the noise views;
+    spectrum_scale and the colour map only change the display.
     """
-    p = scene.params
-    kernel = (p.K, p.a, p.F0, p.omega0)
+    kernels = tuple((w, p.K, p.a, *p.carrier) for w, p in scene.noises)
     if view == "kernel":
-        return (view, scene.size, kernel, scene.zoom)
+        return (view, scene.size, kernels, scene.zoom)
     if view == "kernel-spectrum":
-        return (view, scene.size, kernel, scene.fmax)
-    noise = dataclasses.astuple(p)
+        return (view, scene.size, kernels, scene.fmax)
+    noises = tuple((w, dataclasses.astuple(p)) for w, p in scene.noises)
+    grid = (scene.tileable, scene.tile_period if scene.tileable else None)
     if view == "noise-spectrum":
-        return (view, scene.size, noise, scene.anchor().cell, scene.spectrum_window, scene.fmax)
-    return (view, scene.size, noise, scene.center, scene.zoom)
+        cells = tuple(part.anchor().cell for _, part in layers.components(scene))
+        return (view, scene.size, noises, grid, cells, scene.spectrum_window, scene.fmax)
+    return (view, scene.size, noises, grid, scene.center, scene.zoom)
 
 
 def preview_scene(scene: Scene, factor: int) -> Scene:
@@ -74,7 +79,7 @@ def preview_scene(scene: Scene, factor: int) -> Scene:
         return scene
     return dataclasses.replace(scene, width=math.ceil(scene.width / factor),
                                height=math.ceil(scene.height / factor),
-                               zoom=scene.zoom / factor)
+                               zoom=scene.zoom / factor, period=pinned_period(scene))
 
 
 def preview_factors(costs: list[float], budget: float,
@@ -103,8 +108,19 @@ def upscale(preview: np.ndarray, width: int, height: int, factor: int) -> np.nda
     return preview[index(preview.shape[0], height)][:, index(preview.shape[1], width)]
 
 
+def pinned_period(scene: Scene):
+    """The tileable period to keep while the frame changes (None when not tileable)."""
+    return scene.tile_period if scene.tileable else None
+
+
+def scene_work(scene: Scene) -> float:
+    """Impulses a pixel of the scene's view tests, summed over its layers."""
+    return sum(work_per_pixel(part) for _, part in layers.components(scene))
+
+
 class ViewSource:
-    """A panel drawing one view of docs/spec.md §4 with the programs' current GLRenderer.
+    """A panel drawing one view of docs/spec.md §4 with the programs' current GLRenderer:
+    the whole design (every layer, summed as viewer.core.layers does for ``gabor render``).
 
     `enabled` false takes it off the schedule (the window hides the noise behind a shader).
     """
@@ -123,10 +139,35 @@ class ViewSource:
         return (self.programs.generations["previewer"], *view_key(scene, self.view))
 
     def work(self, scene: Scene) -> float:
-        return work_per_pixel(scene)
+        return scene_work(scene)
 
     def draw(self, scene: Scene, first: int, stop: int) -> np.ndarray:
-        return self.programs.renderer.render_rows(scene, first, stop)
+        renderer = self.programs.renderer
+        return layers.combine(scene, lambda part, _: renderer.render_rows(part, first, stop))
+
+
+def repeat_scene(scene: Scene) -> Scene:
+    """One period of a tileable scene at half the panel's size, to be shown 2×2: W/2 × H/2
+    output pixels spanning the period (zoom (W/2) / period), so copies meet at the seams."""
+    px, py = scene.tile_period
+    width, height = max(1, scene.width // 2), max(1, scene.height // 2)
+    return dataclasses.replace(scene, view="noise", width=width, height=height,
+                               zoom=width / px, period=(px, py))
+
+
+class RepeatSource(ViewSource):
+    """The noise panel's 2×2 repeat view of a tileable scene: one period, drawn once (the
+    panel shows it tiled). The window enables it while the repeat box is ticked."""
+
+    def __init__(self, programs):
+        super().__init__("noise", programs)
+        self.name, self.enabled = "repeat", False
+
+    def frame(self, scene: Scene) -> Scene:
+        return repeat_scene(scene)
+
+    def key(self, scene: Scene) -> tuple:
+        return (self.programs.generations["previewer"], *view_key(repeat_scene(scene), "noise"))
 
 
 class ShaderSource:

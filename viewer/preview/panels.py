@@ -16,19 +16,31 @@ import dataclasses
 import numpy as np
 from imgui_bundle import imgui
 
+from ..core import colormap
 from ..core.display import display_value
 from ..core.scene import PANEL_LAYOUT, Scene
+from .live import pinned_period
 
 ZOOM_STEP = 1.15  # zoom factor per wheel notch
 LABELS = {"kernel": "kernel", "noise": "noise", "kernel-spectrum": "kernel spectrum",
-          "noise-spectrum": "noise spectrum (spectral sums)"}
+          "noise-spectrum": "noise spectrum (spectral sums)",
+          "repeat": "noise, one period 2×2"}
+MOVABLE = ("noise", "user", "repeat")  # the panels that pan and zoom
 
 
-def pixels_of(values: np.ndarray, scene: Scene) -> np.ndarray:
-    """uint8 pixels of a panel: display values of raw data (docs/spec.md §2–4), RGB as it is."""
+def pixels_of(values: np.ndarray, scene: Scene, colourize=None) -> np.ndarray:
+    """uint8 pixels of a panel, as ``gabor render`` writes them to an 8-bit PNG: display
+    values of raw data (docs/spec.md §2–4), through the scene's colour map by
+    ``colourize(shown, stops)`` (a backend's) unless grey; a user shader's RGB as it is.
+
+    Quantised as the PNG writer does: round(clip(v) · 255).
+    """
     if values.dtype == np.uint8:
         return values
-    return (display_value(values, scene) * 255.0 + 0.5).astype(np.uint8)
+    shown = display_value(values, scene)
+    if colourize is not None and not colormap.is_grey(scene.colormap):
+        shown = colourize(shown, scene.colormap)
+    return np.rint(np.clip(shown, 0.0, 1.0) * 255.0).astype(np.uint8)
 
 
 class Textures:
@@ -49,6 +61,13 @@ class Textures:
             self.textures[name] = texture
         texture.write(np.ascontiguousarray(pixels).tobytes())
 
+    def read(self, name: str) -> np.ndarray:
+        """A texture's pixels as written: uint8, H×W×C, row 0 = top."""
+        texture = self.textures[name]
+        width, height = texture.size
+        data = np.frombuffer(texture.read(alignment=1), dtype=np.uint8)
+        return data.reshape(height, width, texture.components)
+
     def ref(self, name: str):
         return imgui.ImTextureRef(self.textures[name].glo)
 
@@ -62,10 +81,11 @@ def zoom_about(scene: Scene, offset: tuple[float, float], notches: float) -> Sce
     """`scene` zoomed by ZOOM_STEP per wheel notch, keeping the point at `offset` in place.
 
     `offset` is the pointer's position from the panel centre in output pixels, y up.
+    A tileable scene keeps its period (pinned): zooming moves over one periodic pattern.
     """
     zoom = min(1e6, max(1e-6, scene.zoom * ZOOM_STEP**notches))
     point = [c + o / scene.zoom for c, o in zip(scene.center, offset)]
-    return dataclasses.replace(scene, zoom=zoom,
+    return dataclasses.replace(scene, zoom=zoom, period=pinned_period(scene),
                                center=tuple(p - o / zoom for p, o in zip(point, offset)))
 
 
@@ -91,19 +111,26 @@ def draw(app):
             if column:
                 imgui.same_line()
             imgui.begin_group()
-            _panel(app, name, size)
+            _panel(app, name, size, scale)
             imgui.end_group()
         imgui.end_group()
 
 
+def noise_slot(app) -> str:
+    """The panel in the noise's place: the noise, its 2×2 repeat view, or the user shader."""
+    if not app.show_noise:
+        return "user"
+    return "repeat" if app.repeat_source.enabled else "noise"
+
+
 def _slots(app) -> list[list[str]]:
-    top_right = "noise" if app.show_noise else "user"
+    top_right = noise_slot(app)
     return [[top_right if view == "noise" else view for view in row] for row in PANEL_LAYOUT]
 
 
-def _panel(app, name: str, size):
+def _panel(app, name: str, size, scale: float):
     panel = app.live.panels.get(name)
-    imgui.text(_label(app, name, panel))
+    imgui.text(_label(app, name, panel) + f"   (shown ×{scale:.2f})")
     _refresh_texture(app, name, panel)
     corner = imgui.get_cursor_screen_pos()
     if name in app.textures.textures:
@@ -111,7 +138,7 @@ def _panel(app, name: str, size):
     else:
         imgui.dummy(size)
     app.remember(name)
-    if name in ("noise", "user"):
+    if name in MOVABLE:
         imgui.set_cursor_screen_pos(corner)
         imgui.invisible_button(f"##drag-{name}", size)
         _pan_and_zoom(app, corner, size)
@@ -129,15 +156,20 @@ def _label(app, name: str, panel) -> str:
 
 
 def _refresh_texture(app, name: str, panel):
-    """Rewrite the panel's texture when its image or the spectrum scale has changed."""
+    """Rewrite the panel's texture when its image, the spectrum scale or the colour map has
+    changed; the repeat view shows its period 2×2."""
     if panel is None or panel.current() is None:
         return
-    key = (panel.version, app.scene.spectrum_scale)
+    key = (panel.version, app.scene.spectrum_scale, app.scene.colormap)
     if app.shown.get(name) == key:
         return
     values, scene = panel.current()
-    app.textures.update(name, pixels_of(values, dataclasses.replace(
-        scene, spectrum_scale=app.scene.spectrum_scale)))
+    if name == "repeat":
+        values = np.tile(values, (2, 2))
+    shown = dataclasses.replace(scene, spectrum_scale=app.scene.spectrum_scale,
+                                colormap=app.scene.colormap)
+    app.textures.update(name, pixels_of(values, shown, app.programs.backend.colourize))
+    app.screen.use()  # the colour pass drew into a framebuffer of its own
     app.shown[name] = key
 
 

@@ -44,12 +44,12 @@ def update(app):
     app.readout_version = panel.version
     values, scene = panel.current()
     app.stats = (float(values.std()), f"{scene.width}×{scene.height}",
-                 histogram(values, scene.params))
+                 histogram(values, scene))
     app.profile = spectrum_profile(panel.image, panel.scene) if panel.complete else None
 
 
 def _sigma_line(app):
-    sigma = app.scene.params.sigma
+    sigma = app.scene.sigma
     measured = "…" if app.stats is None else f"{app.stats[0]:.5g} ({app.stats[1]})"
     imgui.text(f"σ closed form {sigma:.5g}   measured std {measured}")
     if not app.noise_source.enabled:
