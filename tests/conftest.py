@@ -28,7 +28,7 @@ def osmesa_available() -> bool:
 
 def run_gabor(*args, env=None, timeout=120, cwd=None) -> subprocess.CompletedProcess:
     """Run `gabor ARGS…` in a subprocess; returns the completed process (text output)."""
-    full_env = {**os.environ, **(env or {})}
+    full_env = {**os.environ, "PYTHONPATH": str(REPO), **(env or {})}
     return subprocess.run([sys.executable, "-m", "viewer.cli", *map(str, args)],
                           capture_output=True, text=True, env=full_env, timeout=timeout,
                           cwd=cwd)

@@ -92,16 +92,33 @@ def _check_colours(scene: Scene, output: Output):
         raise ParamError("colormap", "raw values have no colours: drop --raw, or use grey")
 
 
-def save(path, array: np.ndarray, params: GaborParams | Scene, raw: bool = False,
-         bit_depth: int = 8):
+def expected_shape(scene: Scene) -> tuple[int, int]:
+    """The (H, W) of the raw values of `scene`: (2H, 2W) for ``panels``."""
+    factor = 2 if scene.view == "panels" else 1
+    return factor * scene.height, factor * scene.width
+
+
+def save(path, array: np.ndarray, scene: Scene, raw: bool = False, bit_depth: int = 8):
     """Write a rendered array (raw values, H×W) to PNG/EXR/TIFF with its metadata.
 
-    `params` is the scene it was rendered from, or bare GaborParams for a default-frame
-    noise view of the array's size. Display values are written unless `raw`; a scene's
-    colour map makes them RGB (looked up on the host, viewer.core.colormap.apply).
+    `scene` is the Scene the array was rendered from (``render_scene(scene)``): the file's
+    metadata is that scene, so ``gabor render --params-from`` the file reproduces the array.
+    Display values are written unless `raw`; a scene's colour map makes them RGB (looked up
+    on the host, viewer.core.colormap.apply).
+
+    Raises TypeError for anything but a Scene (bare parameters cannot say the frame the
+    array shows) and ValueError when the array's shape is not the scene's (H, W).
     """
-    scene = params if isinstance(params, Scene) else Scene(
-        params=params, width=array.shape[1], height=array.shape[0])
+    if not isinstance(scene, Scene):
+        raise TypeError("save needs the Scene the array was rendered from, got "
+                        f"{type(scene).__name__}: scene = viewer.Scene(params=p, width=W, "
+                        "height=H, center=…, zoom=…); N = viewer.render_scene(scene); "
+                        "viewer.save(path, N, scene)")
+    shape = np.shape(array)
+    if shape != expected_shape(scene):
+        raise ValueError(f"the array's shape {shape} is not the scene's "
+                         f"{expected_shape(scene)} ({scene.view}, {scene.width}×"
+                         f"{scene.height}): the metadata would not describe the image")
     output = Output(path, raw=raw, bit_depth=bit_depth)
     _check_colours(scene, output)
     output.check_writable()
