@@ -14,7 +14,8 @@ from conftest import REPO, level_ratios, run_gabor
 from test_cli import assert_ok, assert_one_error_line
 from viewer.core import spectrum
 from viewer.api import render_scene
-from viewer.io.paramsfile import LAYER_SEED_STEP
+from viewer.core.checks import ParamError
+from viewer.io.paramsfile import LAYER_SEED_STEP, resolve
 from viewer.core.display import display_value
 from viewer.io.images import read
 from viewer.core import GaborParams, Layer, Scene
@@ -179,3 +180,35 @@ def test_bad_layers_exit_2(tmp_path, text, patterns):
     proc = run_gabor("render", "--params", design_file, "--size", "8", "--out", out)
     assert_one_error_line(proc, 2, patterns)
     assert not out.exists()
+
+
+def test_params_file_keys_are_the_flag_names_either_way(tmp_path):
+    dashed, underscored = tmp_path / "dashed.toml", tmp_path / "underscored.toml"
+    dashed.write_text('mode = "band-limited"\nF0-min = 0.02\nF0-max = 0.3\n'
+                      'spectrum-window = 2\n[[layer]]\nomega-max = 1.0\n')
+    underscored.write_text('mode = "band-limited"\nF0_min = 0.02\nF0_max = 0.3\n'
+                           'spectrum_window = 2\n[[layer]]\nomega_max = 1.0\n')
+    scenes = [resolve({}, params_file=str(path))[0] for path in (dashed, underscored)]
+    assert scenes[0] == scenes[1]
+    assert scenes[0].layers[0].params.F0_min == 0.02 and scenes[0].spectrum_window == 2
+    assert scenes[0].layers[0].params.omega_max == 1.0
+
+
+@pytest.mark.parametrize("text, suggestion", [
+    ("F0-mni = 0.02\n", "'F0_min'"), ("sise = 64\n", "'size'"), ("colourmap = 'magma'\n", "'colormap'"),
+    ("[[layer]]\nwieght = 2\n", "'weight'")])
+def test_unknown_params_file_keys_suggest_the_closest(tmp_path, text, suggestion):
+    path = tmp_path / "typo.toml"
+    path.write_text(text)
+    result = run_gabor("render", "--params", path, "--out", tmp_path / "x.png")
+    assert result.returncode == 2 and result.stderr.count("\n") == 1
+    assert result.stderr.startswith("gabor: error: --params: unknown key")
+    assert f"did you mean {suggestion}?" in result.stderr
+    assert not (tmp_path / "x.png").exists()
+
+
+def test_a_key_given_twice_is_refused(tmp_path):
+    path = tmp_path / "twice.toml"
+    path.write_text("F0-min = 0.02\nF0_min = 0.03\n")
+    with pytest.raises(ParamError, match="twice"):
+        resolve({}, params_file=str(path))

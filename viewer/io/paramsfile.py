@@ -1,6 +1,9 @@
 """Parameter sources and their precedence (docs/spec.md §5): params files (TOML, JSON), the
 parameters stored in an image, presets and explicit values, merged into one Scene.
 
+A params file's keys are the flags' names without the dashes, spelt either way (``F0-min`` or
+``F0_min``); an unknown key names the closest known one.
+
 The rules live here, not in the command line: defaults < preset < params file < image
 (``--params-from``) < explicit flags; a params file's ``[[layer]]`` tables take the file's
 top-level keys as their base and the explicit flags over both; a layer without a seed, and
@@ -11,6 +14,7 @@ Never imports viewer.gl.
 from __future__ import annotations
 
 import dataclasses
+import difflib
 import json
 import re
 import secrets
@@ -83,26 +87,54 @@ def load_params_file(path: str) -> dict:
         raise ParamError("params", f"cannot parse {path!r}: {error}") from None
     if not isinstance(values, dict):
         raise ParamError("params", f"{path!r} must hold a table of parameters")
-    unknown = set(values) - set(PARAM_FLAGS) - set(SCENE_KEYS) - {"preset", LAYER_KEY}
-    if unknown:
-        raise ParamError("params", f"unknown key {sorted(unknown)[0]!r} in {path!r}")
+    values = normalised_keys(values, f"in {path!r}")
+    check_keys(values, (*PARAM_FLAGS, *SCENE_KEYS, "preset", LAYER_KEY), f"in {path!r}")
     if LAYER_KEY in values:
-        check_layer_tables(values[LAYER_KEY], path)
+        values[LAYER_KEY] = check_layer_tables(values[LAYER_KEY], path)
     return values
 
 
-def check_layer_tables(tables, path: str):
-    """ParamError unless `tables` is a list of 1 … LAYERS_MAX tables of parameter keys."""
+def normalised_keys(table: dict, where: str) -> dict:
+    """`table` with every key spelt as the attributes are: a flag's spelling (``F0-min``,
+    ``spectrum-window``) and the attribute's (``F0_min``) are the same key; both at once is
+    a ParamError."""
+    out = {}
+    for key, value in table.items():
+        name = key.replace("-", "_") if isinstance(key, str) else key
+        if name in out:
+            raise ParamError("params", f"key {name!r} given twice {where} (as {key!r} too)")
+        out[name] = value
+    return out
+
+
+def check_keys(table: dict, known, where: str):
+    """ParamError for the first unknown key of `table`, suggesting the closest known one."""
+    unknown = sorted(set(table) - set(known), key=str)
+    if not unknown:
+        return
+    key = unknown[0]
+    spelled = {k.lower(): k for k in known}
+    close = difflib.get_close_matches(str(key).lower(), spelled, n=1, cutoff=0.6)
+    hint = f" (did you mean {spelled[close[0]]!r}?)" if close else \
+        f" (known keys: {', '.join(known)})"
+    raise ParamError("params", f"unknown key {key!r} {where}{hint}")
+
+
+def check_layer_tables(tables, path: str) -> list[dict]:
+    """The layer tables with normalised keys, or ParamError unless `tables` is a list of
+    1 … LAYERS_MAX tables of parameter keys."""
     if not isinstance(tables, list) or not 1 <= len(tables) <= LAYERS_MAX:
         raise ParamError("params", f"{LAYER_KEY!r} in {path!r} must be 1 … {LAYERS_MAX} "
                                    f"[[{LAYER_KEY}]] tables")
+    out = []
     for index, table in enumerate(tables, start=1):
         if not isinstance(table, dict):
             raise ParamError("params", f"layer {index} in {path!r} must be a table")
-        unknown = set(table) - set(PARAM_FLAGS) - {"weight"}
-        if unknown:
-            raise ParamError("params", f"unknown key {sorted(unknown)[0]!r} in layer {index} "
-                                       f"of {path!r}")
+        where = f"in layer {index} of {path!r}"
+        table = normalised_keys(table, where)
+        check_keys(table, (*PARAM_FLAGS, "weight"), where)
+        out.append(table)
+    return out
 
 
 def scene_layer(scene: Scene) -> dict:
