@@ -565,3 +565,46 @@ def test_kernel_view_peaks_at_image_centre(center, tmp_path):
     assert np.allclose(raw, raw[::-1, ::-1], atol=1e-5)  # g(−x, −y) = g(x, y)
     assert raw.min() < -0.5  # the carrier's negative lobes, so it is not a plain Gaussian
     assert pixels(png)[32, 32, 0] == 1.0
+
+
+def test_every_flag_has_a_help_line():
+    from viewer.cli import build_parser
+
+    parser = build_parser()
+    commands = next(a for a in parser._actions if a.dest == "command").choices
+    for name, sub in commands.items():
+        for action in sub._actions:
+            if action.option_strings and action.dest != "help":
+                assert action.help, f"gabor {name} {action.option_strings[0]} has no help"
+
+
+def test_presets_are_listed_with_their_values():
+    from viewer.core.presets import PRESETS
+
+    result = run_gabor("info", "--presets")
+    assert result.returncode == 0, result.stderr
+    lines = result.stdout.splitlines()
+    assert [line.split()[0] for line in lines] == list(PRESETS)
+    for line, params in zip(lines, PRESETS.values()):
+        assert f"K {params.K:.4g}," in line and f"impulses {params.impulses:.4g}," in line
+        assert line.endswith(params.mode)
+    help_text = run_gabor("render", "--help").stdout
+    assert "iso-2: K 4.3, a 0.049" in " ".join(help_text.split())
+
+
+def test_gray_is_grey(tmp_path):
+    assert_ok(run_gabor("render", "--colormap", "gray", "--size", "8", "--backend", "numpy",
+                        "--out", tmp_path / "g.png"))
+    _, record = read(tmp_path / "g.png")
+    assert record["scene"]["colormap"] == "grey"
+
+
+def test_readme_preset_table_is_the_presets():
+    from viewer.core.presets import PRESETS
+
+    rows = re.findall(r"^\s*\| `([\w-]+)` \| ([\d.]+) \| ([\d.]+) \| ([\d.]+) \|",
+                      (REPO / "README.md").read_text(), flags=re.MULTILINE)
+    assert [name for name, *_ in rows] == list(PRESETS)
+    for name, K, a, F0 in rows:
+        assert (float(K), float(a), float(F0)) == (PRESETS[name].K, PRESETS[name].a,
+                                                   PRESETS[name].F0)

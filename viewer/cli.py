@@ -17,7 +17,7 @@ from pathlib import Path
 from . import __version__
 from .core.checks import ParamError
 from .core.colormap import COLORMAPS
-from .core.presets import PRESETS
+from .core.presets import PRESETS, describe, table as presets_table
 from .core.scene import VIEWS, Scene
 from .gl.snippet import TARGETS
 from .io.paramsfile import PARAM_FLAGS, SCENE_KEYS, resolve
@@ -37,7 +37,9 @@ class Parser(argparse.ArgumentParser):
 
 def add_scene_flags(parser: argparse.ArgumentParser):
     """The parameter and frame flags shared by ``render`` and ``preview``."""
-    parser.add_argument("--preset", help=f"one of: {', '.join(PRESETS)}")
+    parser.add_argument("--preset", help="; ".join(f"{name}: {describe(p)}"
+                                                    for name, p in PRESETS.items())
+                        + " (gabor info --presets)")
     parser.add_argument("--params", metavar="FILE", help="parameters from a TOML or JSON file")
     parser.add_argument("--params-from", metavar="IMAGE", help="parameters of an image made by gabor")
     parser.add_argument("--K", help="envelope magnitude, > 0 (default 1)")
@@ -61,13 +63,17 @@ def add_scene_flags(parser: argparse.ArgumentParser):
     parser.add_argument("--size", help="N or WxH pixels, 1 … 65536 (default 512)")
     parser.add_argument("--center", metavar="X,Y", help="view centre in px, y up (default 0,0)")
     parser.add_argument("--zoom", help="output pixels per noise px, > 0 (default 1)")
-    parser.add_argument("--view", help=f"one of: {', '.join(VIEWS)}")
+    parser.add_argument("--view", help=f"one of: {', '.join(VIEWS)} (default noise); panels "
+                                       "writes 2W×2H: the four views, each --size")
     parser.add_argument("--fmax", help="spectrum views reach ±fmax cycles/px, > 0 (default 0.5)")
     parser.add_argument("--spectrum-window", metavar="M",
                         help="spectral sums over (2M+1)² cells, M = 0 … 16 (default 1)")
     parser.add_argument("--spectrum-scale", help="linear or log display of spectra")
-    parser.add_argument("--backend", choices=("gl", "numpy"), default="gl")
-    parser.add_argument("--gl", choices=("auto", "egl", "osmesa"), default="auto")
+    parser.add_argument("--backend", choices=("gl", "numpy"), default="gl",
+                        help="gl: the GLSL renderer, headless (default); numpy: the float64 "
+                             "reference, no OpenGL needed, slower")
+    parser.add_argument("--gl", choices=("auto", "egl", "osmesa"), default="auto",
+                        help="the headless OpenGL context: auto (EGL, else OSMesa), egl, osmesa")
 
 
 def build_parser() -> Parser:
@@ -79,9 +85,11 @@ def build_parser() -> Parser:
                                  allow_abbrev=False)
     add_scene_flags(render)
     render.add_argument("--raw", action="store_true", help="raw values (float formats only)")
-    render.add_argument("--bit-depth", type=int, choices=(8, 16), default=None)
+    render.add_argument("--bit-depth", type=int, choices=(8, 16), default=None,
+                        help="PNG: 8 (default) or 16 bits per channel; EXR and TIFF are float32")
     render.add_argument("--tile", help="tile size in pixels, even, 16 … 16384 (default 1024)")
-    render.add_argument("--out", required=True, metavar="PATH")
+    render.add_argument("--out", required=True, metavar="PATH",
+                        help="the file to write: .png, .exr, .tif or .tiff (written atomically)")
     render.add_argument("--quiet", action="store_true", help="no progress bar, no summary line")
     preview = commands.add_parser("preview", help="the live preview window", allow_abbrev=False)
     add_scene_flags(preview)
@@ -98,10 +106,14 @@ def build_parser() -> Parser:
     bench.add_argument("--json", action="store_true", help="print JSON instead of a table")
     bench.add_argument("--quick", action="store_true", help="a few cases at 512² only")
     bench.add_argument("--out", metavar="FILE.json", help="also write the results there")
-    bench.add_argument("--gl", choices=("auto", "egl", "osmesa"), default="auto")
+    bench.add_argument("--gl", choices=("auto", "egl", "osmesa"), default="auto",
+                       help="the headless OpenGL context: auto (EGL, else OSMesa), egl, osmesa")
     bench.add_argument("--window", action="store_true",
                        help="UI frame rate of the preview window (needs an X display)")
-    commands.add_parser("info", help="OpenGL backends found, renderer, versions")
+    info = commands.add_parser("info", help="OpenGL backends found, renderer, versions",
+                               allow_abbrev=False)
+    info.add_argument("--presets", action="store_true",
+                      help="list the presets and their values instead")
     snippet = commands.add_parser(
         "snippet", allow_abbrev=False, help="the noise shader for another engine",
         description="Print (or with --out write) shaders/gabor.glsl as a complete program for "
@@ -226,6 +238,9 @@ def parse_frames(text) -> int:
 
 
 def command_info(args) -> int:
+    if args.presets:
+        print(presets_table())
+        return 0
     from .gl.context import availability, create_context, describe
 
     print(f"gabor {__version__}")

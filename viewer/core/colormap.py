@@ -16,6 +16,7 @@ import numpy as np
 from .checks import ParamError, choice, in_range
 
 COLORMAPS = ("grey", "viridis", "magma", "inferno", "plasma", "cividis")
+ALIASES = {"gray": "grey"}  # other spellings of a name
 GRADIENT_STOPS_MAX = 32  # a colour map has 2 … 32 stops (the shader's uniform arrays)
 
 LUTS = {
@@ -151,9 +152,9 @@ def _gradient(stops) -> tuple:
 
 
 def parse_colormap(value):
-    """A colour map name of COLORMAPS, or a user gradient (see _gradient)."""
+    """A colour map name of COLORMAPS (or an alias: gray), or a user gradient (see _gradient)."""
     if isinstance(value, str):
-        return choice("colormap", value, COLORMAPS)
+        return choice("colormap", ALIASES.get(value, value), COLORMAPS)
     return _gradient(value)
 
 

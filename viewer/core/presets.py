@@ -18,6 +18,19 @@ PRESETS: dict[str, GaborParams] = {
 
 
 
+def describe(params: GaborParams) -> str:
+    """One line of a preset's values: ``K 4, a 0.05, F0 0.2, omega0 0.8, impulses 64, isotropic``."""
+    values = ", ".join(f"{name} {getattr(params, name):.4g}"
+                       for name in ("K", "a", "F0", "omega0", "impulses"))
+    return f"{values}, {params.mode}"
+
+
+def table() -> str:
+    """Every preset and its values, one a line (``gabor info --presets``)."""
+    width = max(map(len, PRESETS))
+    return "\n".join(f"{name:<{width}}  {describe(p)}" for name, p in PRESETS.items())
+
+
 def preset(name: str) -> GaborParams:
     """The named preset of docs/spec.md §5, or ParamError listing the valid names."""
     return PRESETS[choice("preset", name, tuple(PRESETS))]
