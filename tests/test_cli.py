@@ -608,3 +608,9 @@ def test_readme_preset_table_is_the_presets():
     for name, K, a, F0 in rows:
         assert (float(K), float(a), float(F0)) == (PRESETS[name].K, PRESETS[name].a,
                                                    PRESETS[name].F0)
+
+
+def test_bit_depth_with_a_float_format_is_refused(tmp_path):
+    result = run_gabor("render", "--bit-depth", "16", "--size", "8", "--out", tmp_path / "a.exr")
+    assert result.returncode == 2 and result.stderr.startswith("gabor: error: --bit-depth:")
+    assert "float32" in result.stderr and not (tmp_path / "a.exr").exists()

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import shutil
 import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -12,6 +13,8 @@ import pytest
 from viewer.core import GaborParams
 from viewer.gl.quad import Target
 from viewer.gl.shaders import shader_dir
+from viewer.io.images import read
+from conftest import REPO, run_gabor
 
 HEADERS = {"glsl330": "#version 330 core\n",
            "gles300": "#version 300 es\nprecision highp float;\nprecision highp int;\n"}
@@ -83,3 +86,18 @@ def test_missing_include_is_reported(tmp_path):
     (tmp_path / "main.frag").write_text('#version 330 core\n#include "nowhere.glsl"\n')
     with pytest.raises(ShaderError, match=r'main.frag:2: #include "nowhere.glsl" not found'):
         expand(tmp_path / "main.frag")
+
+
+def test_moderngl_example_writes_a_png_of_the_noise(tmp_path):
+    """examples/moderngl/standalone.py: the glsl330 snippet's PNG is gabor render's (within
+    one 8-bit step: the snippet draws the noise to 1e-3·σ)."""
+    frag = tmp_path / "g.frag"
+    assert run_gabor("snippet", "--target", "glsl330", "--out", frag).returncode == 0
+    example = REPO / "examples" / "moderngl" / "standalone.py"
+    done = subprocess.run([sys.executable, str(example), str(frag), "64x32",
+                           str(tmp_path / "s.png")], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert run_gabor("render", "--size", "64x32", "--out", tmp_path / "r.png").returncode == 0
+    ours, theirs = read(tmp_path / "s.png")[0], read(tmp_path / "r.png")[0]
+    assert ours.shape == theirs.shape == (32, 64, 1)
+    assert np.abs(ours - theirs).max() <= 1.0 / 255 + 1e-6 and ours.std() > 0.05

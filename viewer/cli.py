@@ -186,7 +186,11 @@ def command_render(args) -> int:
 
     scene, stored = scene_from_args(args)
     # --params-from restores raw and bit depth too, so the same command reproduces the file
-    raw = args.raw or (stored.get("raw", False) and Path(args.out).suffix.lower() in FLOAT_FORMATS)
+    is_float = Path(args.out).suffix.lower() in FLOAT_FORMATS
+    if args.bit_depth is not None and is_float:
+        raise ParamError("bit-depth", f"{Path(args.out).suffix} is always float32: 8 or 16 "
+                                      "bits are for .png")
+    raw = args.raw or (stored.get("raw", False) and is_float)
     output = Output(args.out, raw=raw, bit_depth=args.bit_depth or stored.get("bit_depth", 8))
     tile = parse_tile(args.tile)
     if stored.get("random_seed"):

@@ -144,8 +144,19 @@ def _panel(app, name: str, size, scale: float):
         _pan_and_zoom(app, corner, size)
 
 
+def kernel_note(scene: Scene) -> str:
+    """What the kernel panel shows of noises whose kernels vary: one of them."""
+    modes = {p.mode for _, p in scene.noises}
+    if modes == {"anisotropic"}:
+        return ""
+    return " (one kernel: ω0; band-limited: mid-range)" if "band-limited" in modes else \
+        " (one kernel at ω0; each impulse turns its own)"
+
+
 def _label(app, name: str, panel) -> str:
     text = LABELS.get(name) or f"shader: {app.options.shader.name}"
+    if name == "kernel":
+        text += kernel_note(app.scene)
     if panel is None or panel.scene is None:
         return text
     if panel.complete:
