@@ -63,6 +63,17 @@ def test_extreme_K_renders_finite_values_on_both_backends(K, view):
     np.testing.assert_allclose(ref / K**power, unit, rtol=1e-5, atol=1e-5 * float(np.abs(unit).max()))
 
 
+@pytest.mark.parametrize("K", K_RANGE)
+def test_extreme_K_with_the_largest_spectra_stays_finite(K):
+    """a = 0.001 with 1024 impulses gives the largest K²-scaled spectra; a = 1 the smallest."""
+    for a in (0.001, 1.0):
+        params = GaborParams(K=K, a=a, F0=0.0, impulses=1024)
+        for view in [v for v in VIEWS if v != "panels"]:
+            scene = Scene(params=params, width=16, height=16, view=view)
+            for backend in ("gl", "numpy"):
+                assert np.isfinite(viewer.render_scene(scene, backend)).all(), (a, view, backend)
+
+
 @pytest.mark.parametrize("omega", [1e308, -1e300, 1e10, 2 * np.pi + 1e-3])
 def test_huge_orientations_agree_between_gl_and_numpy(omega):
     """ω0 reduced modulo 2π in float64 on the host: GL sees a small angle, as numpy does."""

@@ -302,7 +302,7 @@ def test_command_without_tools_names_the_packages_and_keeps_the_old_file(tmp_pat
 
 
 @pytest.mark.parametrize("args, message", [
-    (["--target", "wgsl"], "invalid choice: 'wgsl'"),
+    (["--target", "wgsl"], "--target: must be one of glsl330, gles300"),
     (["--target", "glsl330", "--out", "/nonexistent/folder/x.frag"], "--out: folder"),
     ([], "--target"),
 ])

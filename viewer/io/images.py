@@ -243,7 +243,9 @@ def read_metadata(path: Path) -> tuple[Scene, dict]:
         raise ParamError("params-from", f"{name} is not a regular file (an image made by gabor)")
     try:
         _, record = read(Path(path))
-    except (OSError, ValueError) as error:
+    except OSError as error:  # its message names the file
+        raise ParamError("params-from", _short(error)) from None
+    except ValueError as error:
         raise ParamError("params-from", f"cannot read {name}: {_short(error)}") from None
     if not isinstance(record, dict) or not record:
         raise ParamError("params-from", f"{name} carries no gabor:params metadata")
