@@ -59,6 +59,13 @@ def test_trial_reports_the_memory_limit(tmp_path):
     assert "0.0625 GiB" in verdict and "memory" in verdict
 
 
+def test_trial_without_headless_gl_lets_the_window_decide(tmp_path, monkeypatch):
+    monkeypatch.setenv("GLCONTEXT_LINUX_LIBEGL", "libEGL_nope.so.1")
+    monkeypatch.setenv("GABOR_LIBOSMESA", "libOSMesa_nope.so")
+    trial = Trial(_write(tmp_path / "good.frag", GOOD))
+    assert trial.wait() == "" and trial.process.returncode == 3
+
+
 def test_non_utf8_shader_is_a_shader_error(tmp_path):
     verdict = Trial(_write(tmp_path / "latin.frag", LATIN1, "latin-1")).wait()
     assert verdict.startswith("latin.frag:1: not UTF-8 text (byte 0xe9)")

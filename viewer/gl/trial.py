@@ -5,7 +5,8 @@ A running llvmpipe compile or draw cannot be interrupted and Python's signal han
 run inside it, so a hostile shader (``float big[1000000];``) would freeze the window for
 minutes and grow to many GB. Only a shader that passes its trial is loaded; the child is
 killed at its deadline. Run as ``python -m viewer.gl.trial FILE.frag`` it is the child: exit
-0 when the shader compiled and drew TRIAL_SIZE pixels, 1 with the compile error on stdout.
+0 when the shader compiled and drew TRIAL_SIZE pixels, 1 with the compile error on stdout,
+NO_HEADLESS_GL where this machine has no headless OpenGL (then the shader is loaded untried).
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ from pathlib import Path
 TRIAL_MEMORY = 4 << 30  # bytes of address space the child may map (llvmpipe itself needs ~1 GiB)
 TRIAL_SECONDS = 10.0    # wall time for starting, compiling and drawing
 TRIAL_SIZE = (64, 64)   # pixels drawn
+NO_HEADLESS_GL = 3      # the child's exit status when it finds neither EGL nor OSMesa
 
 
 class Trial:
@@ -62,7 +64,7 @@ class Trial:
         output = self.process.stdout.read().decode("utf-8", "replace").strip()
         self.process.stdout.close()
         code = self.process.returncode
-        if code == 0:
+        if code in (0, NO_HEADLESS_GL):  # no headless GL here: the window's context decides
             return ""
         if code == 1 and output:
             return output
@@ -91,12 +93,15 @@ def _ending(code: int) -> str:
 
 def _child(path: str) -> int:
     from ..core.scene import Scene
-    from .context import create_context
+    from .context import GLUnavailable, create_context
     from .shaders import ShaderError
     from .uniforms import Inputs
     from .usershader import UserShader
 
-    ctx, _ = create_context("auto")
+    try:
+        ctx, _ = create_context("auto")
+    except GLUnavailable:
+        return NO_HEADLESS_GL
     try:
         shader = UserShader(ctx, Path(path))
     except ShaderError as error:
