@@ -614,3 +614,45 @@ def test_bit_depth_with_a_float_format_is_refused(tmp_path):
     result = run_gabor("render", "--bit-depth", "16", "--size", "8", "--out", tmp_path / "a.exr")
     assert result.returncode == 2 and result.stderr.startswith("gabor: error: --bit-depth:")
     assert "float32" in result.stderr and not (tmp_path / "a.exr").exists()
+
+
+def test_long_renders_announce_their_time(tmp_path, monkeypatch, capsys):
+    """The wiring: with the thresholds at zero every render is timed and announced, on
+    stdout, with no terminal; --quiet says nothing."""
+    from viewer import api, cli
+
+    monkeypatch.setattr(api, "ESTIMATE_WORK", 0)
+    monkeypatch.setattr(cli, "ANNOUNCE_SECONDS", 0.0)
+    out = tmp_path / "a.png"
+    assert cli.main(["render", "--size", "16", "--backend", "numpy", "--impulses", "4",
+                     "--out", str(out)]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert re.fullmatch(r"gabor: this render should take about \d+ s \(.*\)", lines[0])
+    assert lines[1].startswith("gabor: wrote")
+    assert cli.main(["render", "--size", "16", "--backend", "numpy", "--impulses", "4",
+                     "--quiet", "--out", str(tmp_path / "b.png")]) == 0
+    assert capsys.readouterr().out == ""
+
+
+def test_whole_image_views_that_cannot_fit_are_refused_at_once(tmp_path):
+    result = run_gabor("render", "--size", "65536", "--view", "periodogram",
+                       "--out", tmp_path / "p.png", timeout=30)
+    assert result.returncode == 2 and result.stderr.count("\n") == 1
+    assert re.match(r"gabor: error: --size: .*needs about 224\.0 GiB", result.stderr)
+    assert not (tmp_path / "p.png").exists()
+
+
+def test_memory_estimate_counts_what_is_not_streamed():
+    from viewer.api import check_memory, memory_needed
+    from viewer.core.checks import ParamError
+    from viewer.io.images import Output
+
+    png, exr = Output("x.png"), Output("x.exr", raw=True)
+    assert memory_needed(Scene(width=100, height=50), png) == 0  # streamed
+    assert memory_needed(Scene(width=100, height=50, view="periodogram"), exr) == 28 * 5000
+    assert memory_needed(Scene(width=100, height=50, view="panels"), png) == 32 * 4 * 5000
+    assert memory_needed(Scene(width=10, height=10, view="noise-spectrum",
+                               colormap="magma"), png) == 44 * 100
+    with pytest.raises(ParamError, match="needs about"):
+        check_memory(Scene(width=100, height=50, view="panels"), png, available=1000)
+    check_memory(Scene(width=100, height=50, view="panels"), png, available=10**9)

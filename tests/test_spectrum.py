@@ -135,8 +135,19 @@ def test_expected_periodogram_keeps_the_variance():
 def test_parseval_periodogram_mean_is_sample_variance():
     noise = render_scene(dataclasses.replace(ANISO, width=200, height=120), "gl", "egl")
     power = spectrum.periodogram(noise)
-    assert power.mean() == pytest.approx(noise.astype(np.float64).var(), rel=1e-9)
+    assert power.dtype == np.float32  # float32 throughout: rounding ~1e-7 of the variance
+    assert power.mean(dtype=np.float64) == pytest.approx(noise.astype(np.float64).var(),
+                                                         rel=1e-6)
     assert power[120 - 1 - 60, 100] == pytest.approx(0.0, abs=1e-9)  # DC of N − mean
+
+
+@pytest.mark.parametrize("shape", [(8, 8), (7, 9), (6, 5), (33, 64)])
+def test_periodogram_is_the_complex_fft_of_the_whole_image(shape):
+    """The real FFT and Hermitian symmetry give every bin of |fft2|² (float64, independent)."""
+    image = np.random.default_rng(sum(shape)).normal(size=shape).astype(np.float32)
+    values = image[::-1].astype(np.float64)
+    truth = np.fft.fftshift(np.abs(np.fft.fft2(values - values.mean())) ** 2 / values.size)[::-1]
+    assert np.abs(spectrum.periodogram(image) - truth).max() <= 1e-6 * truth.max()
 
 
 def test_closed_forms_integrate_to_the_variance():

@@ -5,17 +5,23 @@ pass the object down.
 
 from __future__ import annotations
 
+import dataclasses
+import time
+
 import numpy as np
 
-from .core import colormap
+from .core import colormap, layers
 from .core.checks import ParamError
 from .core.display import display_value, is_pointwise
 from .core.params import GaborParams, Layer
-from .core.scene import Scene
+from .core.scene import Scene, work_per_pixel
+from .core.spectrum import PERIODOGRAM_BYTES
 from .gl.backend import STREAMED_VIEWS, Backend, NumpyBackend, choose
 from .io.images import Output, write, write_bands
 
 WRITE_CHUNK = 128  # rows display-mapped and written at a time: bounds the temporaries
+CALIBRATION = 128  # px per side of the draw that times a long render
+ESTIMATE_WORK = 5e8  # kernel evaluations above which a render is timed beforehand
 
 
 def render_scene(scene: Scene, backend="gl", gl: str = "auto", tile: int | None = None,
@@ -137,13 +143,82 @@ def export(scene: Scene, output: Output, backend="gl", gl: str = "auto",
     """
     output.check_writable()
     _check_colours(scene, output)
+    check_memory(scene, output)
     chosen = choose(backend, gl)  # the GL context is made here, before anything is written
-    if scene.view in STREAMED_VIEWS and (output.raw or is_pointwise(scene)):
+    if streamed(scene, output):
         _export_bands(scene, output, chosen, tile, progress)
         return scene.height, scene.width
     values = chosen.render_scene(scene, tile, progress)
     write(output, values if output.raw else picture(values, scene, chosen), scene)
     return values.shape
+
+
+def streamed(scene: Scene, output: Output) -> bool:
+    """Whether `export` writes `scene` band by band (memory for one band, any size)."""
+    return scene.view in STREAMED_VIEWS and (output.raw or is_pointwise(scene))
+
+
+def memory_needed(scene: Scene, output: Output) -> int:
+    """Bytes an export of a view that is not streamed needs at its peak (0 when streamed).
+
+    Per output pixel: the raw values (4), their display mapping (a spectrum's: three float64
+    temporaries and the float32 result, 28), a colour map's RGB (12), and for
+    ``periodogram`` the FFT's working set (viewer.core.spectrum.PERIODOGRAM_BYTES);
+    ``panels`` has 4 W·H output pixels.
+    """
+    if streamed(scene, output):
+        return 0
+    per_pixel = 4 + (0 if output.raw else 28)
+    per_pixel += 0 if output.raw or colormap.is_grey(scene.colormap) else 12
+    per_pixel += PERIODOGRAM_BYTES if scene.view == "periodogram" else 0
+    height, width = expected_shape(scene)
+    return per_pixel * height * width
+
+
+def available_memory() -> int | None:
+    """Bytes of memory available now (Linux MemAvailable), or None where unknown."""
+    try:
+        with open("/proc/meminfo") as meminfo:
+            for line in meminfo:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    return None
+
+
+def check_memory(scene: Scene, output: Output, available: int | None = None):
+    """ParamError (--size) with the estimate when a whole-image view cannot fit in memory,
+    before anything is rendered."""
+    needed = memory_needed(scene, output)
+    available = available_memory() if available is None else available
+    if needed and available is not None and needed > available:
+        raise ParamError("size", f"--view {scene.view} at {scene.width}×{scene.height} is not "
+                                 f"streamed and needs about {needed / 2**30:.1f} GiB, "
+                                 f"{available / 2**30:.1f} GiB available: lower --size, or "
+                                 f"use a streamed view ({', '.join(STREAMED_VIEWS)})")
+
+
+def estimated_seconds(scene: Scene, backend="gl", gl: str = "auto") -> float:
+    """Seconds a render of `scene` should take: a CALIBRATION² draw of the same design and
+    view (after a 2×2 draw that compiles its programs), timed and scaled by the pixel count.
+    The calibration frame is not tileable (its period would be too small for a kernel);
+    the cost per pixel is the same."""
+    chosen = choose(backend, gl)
+    small = dataclasses.replace(scene, tileable=False, period=None, width=2, height=2)
+    chosen.render_scene(small)
+    side = (min(scene.width, CALIBRATION), min(scene.height, CALIBRATION))
+    start = time.perf_counter()
+    chosen.render_scene(dataclasses.replace(small, width=side[0], height=side[1]))
+    return (time.perf_counter() - start) * scene.width * scene.height / (side[0] * side[1])
+
+
+def worth_estimating(scene: Scene) -> bool:
+    """Whether a render may take long enough to announce (over ESTIMATE_WORK kernel
+    evaluations): smaller ones skip the calibration draw."""
+    work = sum(work_per_pixel(part) for _, part in layers.components(scene))
+    panels = 4 if scene.view == "panels" else 1
+    return scene.width * scene.height * panels * work > ESTIMATE_WORK
 
 
 def _export_bands(scene: Scene, output: Output, backend: Backend, tile, progress):

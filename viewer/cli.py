@@ -195,6 +195,8 @@ def command_render(args) -> int:
     tile = parse_tile(args.tile)
     if stored.get("random_seed"):
         print(f"gabor: seed {scene.params.seed}")
+    if not args.quiet:
+        announce_duration(scene, output, args.backend, args.gl)
     start = time.perf_counter()
     bar = ProgressBar() if sys.stderr.isatty() and not args.quiet else None
     try:
@@ -207,6 +209,24 @@ def command_render(args) -> int:
         print(f"gabor: wrote {output.path} ({width}×{height} {scene.view}, "
               f"{args.backend}, {elapsed:.2f} s)")
     return 0
+
+
+ANNOUNCE_SECONDS = 60.0  # renders estimated to take longer say so before they start
+
+
+def announce_duration(scene: Scene, output, backend: str, gl: str):
+    """Print the estimated time of a long render (terminal or not), after the checks that
+    fail at once (memory, target) and before the work."""
+    from .api import check_memory, estimated_seconds, worth_estimating
+
+    if not worth_estimating(scene):
+        return
+    output.check_writable()
+    check_memory(scene, output)
+    seconds = estimated_seconds(scene, backend, gl)
+    if seconds > ANNOUNCE_SECONDS:
+        print(f"gabor: this render should take about {seconds:.0f} s "
+              f"({seconds / 60:.1f} min, timed from a small draw)", flush=True)
 
 
 def command_preview(args) -> int:

@@ -22,14 +22,30 @@ BAND_SAMPLES_TOTAL = 16384  # expected_spectrum: at most this many samples (rang
 PERIODOGRAM_KERNELS_MAX = 1024  # expected_periodogram: one FFT per sample, at most this many
 
 
+PERIODOGRAM_BYTES = 24  # peak bytes per pixel of periodogram(): input, half spectrum, power
+
+
 def periodogram(image: np.ndarray) -> np.ndarray:
     """|DFT(N − mean)|² / (W·H) of an image (H×W, row 0 = top), on the docs/spec.md §1 grid.
 
     Its mean over all bins equals the image's sample variance (Parseval). With the image
     sampled every Δ noise px, it estimates the power spectral density S(f) / Δ².
+
+    float32 throughout, through the real FFT: the half spectrum ``rfft2`` gives (columns
+    0 … W/2) completes the rest by Hermitian symmetry, P[k, l] = P[−k mod H, −l mod W];
+    about PERIODOGRAM_BYTES bytes per pixel at the peak (complex128 ``fft2`` took ~60).
     """
-    values = np.asarray(image, dtype=np.float64)[::-1]  # row index = y up
-    power = np.abs(np.fft.fft2(values - values.mean())) ** 2 / values.size
+    values = np.asarray(image, dtype=np.float32)[::-1]  # row index = y up
+    height, width = values.shape
+    centred = values - np.float32(values.mean(dtype=np.float64))
+    half = np.fft.rfft2(centred)
+    del centred
+    power = np.empty((height, width), dtype=np.float32)
+    columns = width // 2 + 1
+    power[:, :columns] = np.abs(half) ** 2 / np.float32(values.size)
+    del half
+    mirrored = np.arange(columns, width)
+    power[:, mirrored] = power[(-np.arange(height)) % height][:, width - mirrored]
     return np.fft.fftshift(power)[::-1]  # back to row 0 = top = highest fy
 
 
