@@ -101,3 +101,29 @@ def test_moderngl_example_writes_a_png_of_the_noise(tmp_path):
     ours, theirs = read(tmp_path / "s.png")[0], read(tmp_path / "r.png")[0]
     assert ours.shape == theirs.shape == (32, 64, 1)
     assert np.abs(ours - theirs).max() <= 1.0 / 255 + 1e-6 and ours.std() > 0.05
+
+
+def test_snippet_takes_the_parameter_flags_and_files(tmp_path):
+    """The entry point evaluates the parameters given: the same text as generate(params)."""
+    from viewer.gl.snippet import generate
+
+    params = GaborParams(K=2.0, a=0.03, F0=0.1, omega0=1.0, impulses=16, mode="isotropic",
+                         seed=9)
+    flags = run_gabor("snippet", "--target", "glsl330", "--K", "2", "--a", "0.03", "--F0",
+                      "0.1", "--omega0", "1", "--impulses", "16", "--mode", "isotropic",
+                      "--seed", "9")
+    assert flags.returncode == 0, flags.stderr
+    assert flags.stdout == generate("glsl330", params) != generate("glsl330")
+    design = tmp_path / "one.toml"
+    design.write_text('K = 2.0\na = 0.03\nF0 = 0.1\nomega0 = 1.0\nimpulses = 16\n'
+                      'mode = "isotropic"\nseed = 9\nsize = 64\n')
+    assert run_gabor("snippet", "--target", "glsl330", "--params", design).stdout == flags.stdout
+
+
+@pytest.mark.parametrize("args, flag", [
+    (["--params", REPO / "examples" / "layers-woven.toml"], "--params"),
+    (["--mode", "band-limited"], "--mode")])
+def test_snippet_refuses_what_its_entry_point_cannot_draw(args, flag):
+    result = run_gabor("snippet", "--target", "glsl330", *args)
+    assert result.returncode == 2 and result.stderr.startswith(f"gabor: error: {flag}:")
+    assert result.stderr.count("\n") == 1 and result.stdout == ""

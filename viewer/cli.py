@@ -37,6 +37,12 @@ class Parser(argparse.ArgumentParser):
 
 def add_scene_flags(parser: argparse.ArgumentParser):
     """The parameter and frame flags shared by ``render`` and ``preview``."""
+    add_param_flags(parser)
+    add_frame_flags(parser)
+
+
+def add_param_flags(parser: argparse.ArgumentParser):
+    """The noise parameter flags and their sources (``render``, ``preview``, ``snippet``)."""
     parser.add_argument("--preset", help="; ".join(f"{name}: {describe(p)}"
                                                     for name, p in PRESETS.items())
                         + " (gabor info --presets)")
@@ -56,6 +62,10 @@ def add_scene_flags(parser: argparse.ArgumentParser):
     parser.add_argument("--omega-min", help="band-limited: lowest orientation, rad (default 0)")
     parser.add_argument("--omega-max", help="band-limited: highest orientation, rad, ≥ "
                                             "omega-min (default π)")
+
+
+def add_frame_flags(parser: argparse.ArgumentParser):
+    """The design and frame flags beyond one noise's parameters (``render``, ``preview``)."""
     parser.add_argument("--tileable", action="store_true", default=None,
                         help="periodic over the output size (W×H output pixels): seamless tiles")
     parser.add_argument("--colormap", help=f"one of: {', '.join(COLORMAPS)} (default grey); a "
@@ -117,13 +127,15 @@ def build_parser() -> Parser:
     snippet = commands.add_parser(
         "snippet", allow_abbrev=False, help="the noise shader for another engine",
         description="Print (or with --out write) shaders/gabor.glsl as a complete program for "
-                    "another engine, with an example entry point evaluating the default "
-                    "parameters. hlsl and msl need glslangValidator and spirv-cross (Debian "
+                    "another engine, with an example entry point evaluating the parameters "
+                    "given (flags, --preset, --params, --params-from; default: the defaults) "
+                    "for one anisotropic or isotropic noise. hlsl and msl need glslangValidator and spirv-cross (Debian "
                     "packages glslang-tools, spirv-cross); without them: exit 2.")
     snippet.add_argument("--target", required=True, choices=TARGETS,
                          help="glsl330 (OpenGL 3.3), gles300 (WebGL2), vulkan (GLSL 450), "
                               "shadertoy (an Image tab), hlsl (SM 5.0), msl (Metal 2.0)")
     snippet.add_argument("--out", metavar="PATH", help="write here (atomically), not to stdout")
+    add_param_flags(snippet)
     return parser
 
 
@@ -144,7 +156,7 @@ def join_negative_values(argv: list[str]) -> list[str]:
 
 def scene_from_args(args) -> tuple[Scene, dict]:
     """The scene of a parsed command line (viewer.io.paramsfile.resolve has the rules)."""
-    flags = {key: getattr(args, key) for key in (*PARAM_FLAGS, *SCENE_KEYS)}
+    flags = {key: getattr(args, key, None) for key in (*PARAM_FLAGS, *SCENE_KEYS)}
     return resolve(flags, args.preset, args.params, args.params_from)
 
 
@@ -302,11 +314,28 @@ def command_bench(args) -> int:
     return 0
 
 
+def check_snippet_scene(scene: Scene):
+    """ParamError for what the snippet's example entry point cannot express: it draws one
+    noise in grey, not periodic (its frame is the host's: viewport and centre uniforms)."""
+    if scene.layers:
+        raise ParamError("params", f"the snippet draws one noise, the design has "
+                                   f"{len(scene.layers)} layers: call gaborNoise once per "
+                                   "layer and sum weight · N (docs/snippet.md)")
+    if scene.tileable:
+        raise ParamError("tileable", "the snippet's entry point draws non-periodic noise: "
+                                     "set one with gaborPeriodic (docs/snippet.md)")
+    if scene.colormap != "grey":
+        raise ParamError("colormap", "the snippet's entry point writes grey: map v through "
+                                     "your own lookup")
+
+
 def command_snippet(args) -> int:
     from .gl.snippet import generate
     from .io.atomic import write_text
 
-    text = generate(args.target)
+    scene, _ = scene_from_args(args)
+    check_snippet_scene(scene)
+    text = generate(args.target, scene.params)
     if args.out is None:
         sys.stdout.write(text)
         return 0
