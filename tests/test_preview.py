@@ -222,17 +222,24 @@ def test_user_shader_errors_name_the_users_file_and_line(gl, tmp_path):
         UserShader(gl.ctx, shader)
 
 
-def test_gabor_value_at_matches_the_noise_panel(gl, tmp_path):
-    """The helpers follow pan and zoom exactly as the noise panel does."""
+BAND_TILE = dataclasses.replace(SMALL, tileable=True, zoom=0.9, params=GaborParams(
+    impulses=16, seed=5, mode="band-limited", a=0.06, F0_min=0.1, F0_max=0.2, omega_min=0.3,
+    omega_max=1.2))
+
+
+@pytest.mark.parametrize("scene", [SMALL, BAND_TILE], ids=["anisotropic", "band-tileable"])
+def test_gabor_value_at_matches_the_noise_panel(gl, tmp_path, scene):
+    """The helpers follow pan and zoom exactly as the noise panel does, band limits and the
+    tileable grid included."""
     shader = write(tmp_path / "grey.frag", '#include "gabor.glsl"\nvoid mainImage(out vec4 c, '
                    "in vec2 p) { c = vec4(vec3(gaborValueAt(p)), 1.0); }\n")
     user = UserShader(gl.ctx, shader)
-    rgb = user.render_rows(SMALL, 0, SMALL.height, Inputs())
-    grey = pixels_of(gl.render(SMALL), SMALL)
+    rgb = user.render_rows(scene, 0, scene.height, Inputs())
+    grey = pixels_of(gl.render(scene), scene)
     assert rgb.shape == (80, 96, 3)
     assert np.mean(np.abs(rgb[..., 0].astype(int) - grey) <= 1) > 0.995  # float32 radius
-    parts = np.vstack([user.render_rows(SMALL, 0, 33, Inputs()),
-                       user.render_rows(SMALL, 33, 80, Inputs())])
+    parts = np.vstack([user.render_rows(scene, 0, 33, Inputs()),
+                       user.render_rows(scene, 33, 80, Inputs())])
     assert np.array_equal(parts, rgb)
 
 
