@@ -222,3 +222,11 @@ def test_godot_compiles_the_example(tmp_path):
     shader = example.replace('#include "res://gabor.gdshaderinc"', include)
     said = "\n".join(godot_compile(shader, tmp_path / "profile"))
     assert "SHADER ERROR" not in said and "compilation failed" not in said, said
+
+
+def test_page_opened_from_a_file_says_to_serve_it(tmp_path):
+    """examples/webgl/ from file://: no blank canvas, but a visible line saying what to run."""
+    page, dom = browse((REPO / "examples" / "webgl" / "index.html").as_uri(), tmp_path / "p")
+    assert not page["ok"] and "python3 -m http.server" in page["error"]
+    status = re.search(r'<p id="status">(.*?)</p>', dom, re.S).group(1)
+    assert "error:" in status and "http.server" in status

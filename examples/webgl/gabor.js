@@ -102,7 +102,12 @@ function render(fragment) {
   return result;
 }
 
-fetch(option("shader", "gabor.frag"))
+const SERVE = "open this page through a web server (browsers refuse to fetch gabor.frag from " +
+  "file://): python3 -m http.server --bind 127.0.0.1 --directory examples/webgl 8000, then " +
+  "http://127.0.0.1:8000/";
+
+(location.protocol === "file:" ? Promise.reject(new Error(SERVE))
+                               : fetch(option("shader", "gabor.frag")))
   .then((response) => {
     if (!response.ok) throw new Error(`${response.url}: ${response.status}; make it with ` +
                                       "gabor snippet --target gles300 --out gabor.frag");
