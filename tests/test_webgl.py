@@ -230,3 +230,49 @@ def test_page_opened_from_a_file_says_to_serve_it(tmp_path):
     assert not page["ok"] and "python3 -m http.server" in page["error"]
     status = re.search(r'<p id="status">(.*?)</p>', dom, re.S).group(1)
     assert "error:" in status and "http.server" in status
+
+
+# ---- three.js: examples/threejs/ (main.js, which docs/snippet.md excerpts) ----
+THREE_MODULE = REPO / "examples" / "threejs" / "node_modules" / "three" / "build" / "three.module.js"
+
+
+@pytest.fixture(scope="module")
+def repository_site():
+    """The repository's root served on 127.0.0.1, as examples/threejs/ says to serve it."""
+    handler = functools.partial(QuietHandler, directory=str(REPO))
+    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), handler)
+    threading.Thread(target=server.serve_forever, daemon=True).start()
+    try:
+        yield f"http://127.0.0.1:{server.server_address[1]}"
+    finally:
+        server.shutdown()
+        server.server_close()
+
+
+@pytest.mark.skipif(not THREE_MODULE.exists(), reason="three.js not installed (npm ci in "
+                    "examples/threejs; .ci/run does)")
+def test_threejs_page_matches_gabor_render(repository_site, tmp_path):
+    width, height, center = 96, 64, "300,-120"
+    url = f"{repository_site}/examples/threejs/index.html?size={width}x{height}" \
+          f"&center={center}&readback=1"
+    page, dom = browse(url, tmp_path / "profile")
+    assert page["ok"], page
+    shown = published(dom, "pixels", np.uint8, width, height).astype(np.int64)
+    made = run_gabor("render", "--size", f"{width}x{height}", "--center", center,
+                     "--out", tmp_path / "cli.png")
+    assert made.returncode == 0, made.stderr
+    levels = png_levels(tmp_path / "cli.png")
+    assert np.abs(shown - levels).max() <= 1 and np.mean(shown == levels) > 0.99
+    assert shown.std() > 20
+
+
+def test_docs_threejs_block_is_an_excerpt_of_the_example():
+    """docs/snippet.md's three.js code: lines of examples/threejs/main.js, in order."""
+    docs = (REPO / "docs" / "snippet.md").read_text()
+    block = re.search(r"## three\.js.*?```js\n(.*?)```", docs, re.S).group(1)
+    example = [line.strip() for line in
+               (REPO / "examples" / "threejs" / "main.js").read_text().splitlines()]
+    position = 0
+    for line in (line.strip() for line in block.splitlines() if line.strip()):
+        assert line in example[position:], f"docs line not in main.js (in order): {line}"
+        position = example.index(line, position) + 1
