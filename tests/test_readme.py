@@ -1,9 +1,16 @@
-"""The README's Python examples run as pasted, and what they save round-trips through
-``gabor render --params-from``; viewer.save refuses what would store wrong metadata."""
+"""The README's examples run as pasted: its Python blocks (and what they save round-trips
+through ``gabor render --params-from``), its shell blocks (those that open a window in
+reduced form, --frames 3, as their marker says); viewer.save refuses what would store wrong
+metadata."""
 
 from __future__ import annotations
 
+import os
 import re
+import shlex
+import shutil
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -11,6 +18,7 @@ import pytest
 import viewer
 from viewer.io.images import read
 from conftest import REPO, run_gabor
+from test_window import display  # noqa: F401 (the fixture: an Xvfb of the tests' own)
 
 
 def python_blocks() -> list[str]:
@@ -54,3 +62,54 @@ def test_save_refuses_parameters_and_mismatched_arrays(tmp_path):
         viewer.save(tmp_path / "a.exr", values, panels, raw=True)
     viewer.save(tmp_path / "p.exr", viewer.render_scene(panels, "numpy"), panels, raw=True)
     assert not (tmp_path / "a.exr").exists() and (tmp_path / "p.exr").exists()
+
+
+SHELL_BLOCK = re.compile(r"(?:<!-- readme-test: (\w+)[^>]*-->\n)?```sh\n(.*?)```", re.DOTALL)
+
+
+def shell_blocks() -> list[tuple[str, list[str]]]:
+    """The README's ```sh blocks: (marker, command lines without comments); unmarked: run."""
+    text = (REPO / "README.md").read_text()
+    return [(marker or "run", [line.split("  #")[0].strip() for line in body.splitlines()
+                               if line.strip() and not line.startswith("#")])
+            for marker, body in SHELL_BLOCK.findall(text)]
+
+
+def gabor_command(line: str, frames: int | None = None) -> list[str]:
+    """A README line `gabor …` as the worktree's python -m viewer.cli, in reduced form
+    (--frames N) for a window."""
+    words = shlex.split(line)
+    assert words[0] == "gabor", line
+    if frames is not None:
+        if "--frames" in words:
+            words[words.index("--frames") + 1] = str(frames)
+        else:
+            words += ["--frames", str(frames)]
+    return [sys.executable, "-m", "viewer.cli", *words[1:]]
+
+
+def test_every_readme_shell_block_is_marked_or_runs(tmp_path):
+    blocks = shell_blocks()
+    assert {marker for marker, _ in blocks} <= {"run", "skip", "window"}
+    for marker, lines in blocks:
+        if marker != "run":
+            continue
+        for line in lines:
+            done = subprocess.run(gabor_command(line), cwd=REPO, capture_output=True,
+                                  text=True, timeout=300,
+                                  env={**os.environ, "PYTHONPATH": str(REPO)})
+            assert done.returncode == 0, (line, done.stderr)
+
+
+@pytest.mark.skipif(shutil.which("Xvfb") is None, reason="Xvfb missing")
+def test_readme_window_commands_run_reduced(display, tmp_path):
+    lines = [line for marker, block in shell_blocks() if marker == "window" for line in block]
+    assert len(lines) >= 4
+    for line in lines:
+        command = gabor_command(line, frames=3)
+        command = [str(REPO / c) if c.startswith("examples/") else c for c in command]
+        done = subprocess.run(command, cwd=tmp_path, capture_output=True, text=True,
+                              timeout=300, env={**os.environ, "DISPLAY": display,
+                                                "PYTHONPATH": str(REPO)})
+        assert done.returncode == 0, (line, done.stderr)
+    assert (tmp_path / "shot.png").exists()  # the screenshot line saved the window
