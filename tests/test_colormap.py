@@ -104,10 +104,11 @@ def test_picture_is_the_display_value_through_the_map():
 # ---- files ----
 
 @pytest.mark.parametrize("suffix, depth, dtype", [(".png", 8, 255), (".png", 16, 65535),
-                                                  (".exr", 8, None)])
+                                                  (".exr", None, None)])
 def test_colour_files_are_rgb_and_reproduce(tmp_path, suffix, depth, dtype):
     first, second = tmp_path / f"a{suffix}", tmp_path / f"b{suffix}"
-    args = ("--size", "48x32", "--seed", "5", "--colormap", "viridis", "--bit-depth", str(depth))
+    args = ("--size", "48x32", "--seed", "5", "--colormap", "viridis",
+            *(("--bit-depth", str(depth)) if depth else ()))  # EXR: float32, no bit depth
     assert_ok(run_gabor("render", *args, "--out", first))
     assert_ok(run_gabor("render", "--params-from", first, "--out", second))
     assert first.read_bytes() == second.read_bytes()

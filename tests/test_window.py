@@ -284,9 +284,13 @@ def test_layer_weight_and_repeat_view_by_hand(display, tmp_path):
         assert weighted["panels"]["noise"]["crc32"] != first["panels"]["noise"]["crc32"]
         window.click(layout["repeat"])
         window.wait_for("complete", lambda e: "repeat" in e["panels"])
+        window.click(layout["export"])  # Export writes the design on screen
+        exported = window.wait_for("export")
         assert window.stop() == 0
     finally:
         window.kill()
+    _, record = read(Path(exported["path"]))
+    assert record["scene"] == {**weighted["scene"], "view": "panels"}
     tiled = panel_pixels(tmp_path / "panel.png")
     assert tiled.shape == (128, 128, 3)
     assert np.array_equal(tiled[:64, :64], tiled[64:, 64:])  # one period, 2×2
