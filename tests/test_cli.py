@@ -656,3 +656,14 @@ def test_memory_estimate_counts_what_is_not_streamed():
     with pytest.raises(ParamError, match="needs about"):
         check_memory(Scene(width=100, height=50, view="panels"), png, available=1000)
     check_memory(Scene(width=100, height=50, view="panels"), png, available=10**9)
+
+
+def test_taper_is_stored_and_reproduced(tmp_path):
+    first, second = tmp_path / "a.exr", tmp_path / "b.exr"
+    assert_ok(run_gabor("render", "--size", "64", "--view", "periodogram", "--taper", "hann",
+                        "--raw", "--out", first))
+    assert_ok(run_gabor("render", "--params-from", first, "--out", second))
+    (ours, record), (theirs, _) = read(first), read(second)
+    assert record["scene"]["taper"] == "hann" and np.array_equal(ours, theirs)
+    bad = run_gabor("render", "--taper", "hamming", "--out", tmp_path / "c.png")
+    assert bad.returncode == 2 and bad.stderr.startswith("gabor: error: --taper:")

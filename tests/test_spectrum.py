@@ -194,3 +194,26 @@ def test_spectral_sum_uses_the_window_cells():
     assert one[0, 0] == pytest.approx(direct / params.radius**2, rel=1e-12)
     three = reference.noise_spectrum(params, *f, cell=(40, 2), window=1)
     assert three[0, 0] != pytest.approx(one[0, 0])
+
+
+def test_hann_taper_removes_the_edge_leakage_and_keeps_the_variance():
+    """The '+' through DC (the image's edges: excess power on the fy = 0 row, 1/f²) falls
+    with the Hann taper, pooled over seeds; the mean power still estimates the variance."""
+    excess, means = {"none": [], "hann": []}, []
+    for seed in (0, 1, 2):
+        scene = Scene(params=GaborParams(impulses=16, seed=seed), width=256, height=256,
+                      view="periodogram")
+        noise = render_scene(dataclasses.replace(scene, view="noise", zoom=2 * scene.fmax), "gl")
+        fx, fy = scene.frequencies()
+        # 0.12 < |fx| < 0.2: far from the carrier (F0 = 0.0625, a = 0.05)
+        row, band, off = int(np.argmin(np.abs(fy))), (np.abs(fx) > 0.12) & (np.abs(fx) < 0.2), \
+            np.abs(fy) > 0.3
+        for taper in excess:
+            power = spectrum.periodogram(noise, taper)
+            excess[taper].append(power[row, band].mean() / power[np.ix_(off, band)].mean() - 1)
+        means.append((power.mean(dtype=np.float64), noise.astype(np.float64).var()))
+        if seed == 0:
+            assert np.array_equal(render_scene(dataclasses.replace(scene, taper="hann"), "gl"),
+                                  power)
+    assert np.mean(excess["hann"]) < 0.5 * np.mean(excess["none"])
+    assert all(m == pytest.approx(v, rel=0.2) for m, v in means)

@@ -79,6 +79,8 @@ def add_frame_flags(parser: argparse.ArgumentParser):
     parser.add_argument("--spectrum-window", metavar="M",
                         help="spectral sums over (2M+1)² cells, M = 0 … 16 (default 1)")
     parser.add_argument("--spectrum-scale", help="linear or log display of spectra")
+    parser.add_argument("--taper", help="periodogram data window: none (default) or hann "
+                                        "(less '+'-shaped leakage from the image's edges)")
     parser.add_argument("--backend", choices=("gl", "numpy"), default="gl",
                         help="gl: the GLSL renderer, headless (default); numpy: the float64 "
                              "reference, no OpenGL needed, slower")

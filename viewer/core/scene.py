@@ -13,6 +13,7 @@ from .colormap import colormap_to_json, parse_colormap
 from .grid import CELL_PERIOD, CellAnchor, CellGrid
 from .params import GaborParams, Layer
 
+TAPERS = ("none", "hann")  # the periodogram's data window (viewer.core.spectrum)
 VIEWS = ("noise", "kernel", "kernel-spectrum", "noise-spectrum", "periodogram", "panels")
 SPECTRAL_VIEWS = ("kernel-spectrum", "noise-spectrum", "periodogram")
 PANEL_LAYOUT = (("kernel", "noise"), ("kernel-spectrum", "noise-spectrum"))  # the report's figure
@@ -30,8 +31,9 @@ class Scene:
     is the first layer's); `tileable` makes the noise periodic over the output, W × H output
     pixels whatever the zoom and centre (``grid``); `period` pins that period instead, in
     noise px (the preview window keeps it while panning and zooming; None, and any value
-    equal to W/zoom × H/zoom, is the default); `colormap` maps display values to colours
-    (``"grey"``: one grey channel, as without it).
+    equal to W/zoom × H/zoom, is the default); `taper` is the periodogram view's data
+    window (``none`` or ``hann``, viewer.core.spectrum.periodogram); `colormap` maps display
+    values to colours (``"grey"``: one grey channel, as without it).
     """
 
     params: GaborParams = GaborParams()
@@ -47,6 +49,7 @@ class Scene:
     tileable: bool = False
     colormap: str | tuple = "grey"
     period: tuple[float, float] | None = None
+    taper: str = "none"
 
     def __post_init__(self):
         layers = tuple(self.layers)
@@ -75,6 +78,7 @@ class Scene:
                            integer("spectrum-window", self.spectrum_window, 0, WINDOW_MAX))
         object.__setattr__(self, "spectrum_scale",
                            choice("spectrum-scale", self.spectrum_scale, SPECTRUM_SCALES))
+        object.__setattr__(self, "taper", choice("taper", self.taper, TAPERS))
         self._check_period()
         for _, params in self.noises:
             self.grid(params)  # a tileable frame too small for a kernel fails here
@@ -190,7 +194,8 @@ class Scene:
                 "spectrum_scale": self.spectrum_scale,
                 "layers": [layer.to_dict() for layer in self.layers],
                 "tileable": self.tileable, "colormap": colormap_to_json(self.colormap),
-                **({"period": list(self.period)} if self.period else {})}
+                **({"period": list(self.period)} if self.period else {}),
+                **({"taper": self.taper} if self.taper != "none" else {})}
 
     @classmethod
     def from_dict(cls, values: dict) -> Scene:

@@ -25,7 +25,14 @@ PERIODOGRAM_KERNELS_MAX = 1024  # expected_periodogram: one FFT per sample, at m
 PERIODOGRAM_BYTES = 24  # peak bytes per pixel of periodogram(): input, half spectrum, power
 
 
-def periodogram(image: np.ndarray) -> np.ndarray:
+
+
+def hann(n: int) -> np.ndarray:
+    """The Hann taper at pixel centres: w_k = sin²(π (k + 0.5) / n), float32, shape (n,)."""
+    return (np.sin(np.pi * (np.arange(n) + 0.5) / n) ** 2).astype(np.float32)
+
+
+def periodogram(image: np.ndarray, taper: str = "none") -> np.ndarray:
     """|DFT(N − mean)|² / (W·H) of an image (H×W, row 0 = top), on the docs/spec.md §1 grid.
 
     Its mean over all bins equals the image's sample variance (Parseval). With the image
@@ -34,15 +41,25 @@ def periodogram(image: np.ndarray) -> np.ndarray:
     float32 throughout, through the real FFT: the half spectrum ``rfft2`` gives (columns
     0 … W/2) completes the rest by Hermitian symmetry, P[k, l] = P[−k mod H, −l mod W];
     about PERIODOGRAM_BYTES bytes per pixel at the peak (complex128 ``fft2`` took ~60).
+
+    `taper` ``hann`` multiplies N − mean by hann(H) ⊗ hann(W) and divides the power by the
+    taper's mean square (9/64), so its mean still estimates the variance: the leakage of
+    the image's edges (the "+" through DC) falls from 1/f² to 1/f⁶.
     """
     values = np.asarray(image, dtype=np.float32)[::-1]  # row index = y up
     height, width = values.shape
     centred = values - np.float32(values.mean(dtype=np.float64))
+    scale = np.float32(values.size)
+    if taper == "hann":
+        window = hann(height)[:, None] * hann(width)[None, :]
+        centred *= window
+        scale *= np.float32(np.mean(window.astype(np.float64) ** 2))
+        del window
     half = np.fft.rfft2(centred)
     del centred
     power = np.empty((height, width), dtype=np.float32)
     columns = width // 2 + 1
-    power[:, :columns] = np.abs(half) ** 2 / np.float32(values.size)
+    power[:, :columns] = np.abs(half) ** 2 / scale
     del half
     mirrored = np.arange(columns, width)
     power[:, mirrored] = power[(-np.arange(height)) % height][:, width - mirrored]

@@ -34,7 +34,8 @@ class Backend:
         """Raw values of `scene`: float32, shape (H, W) — (2H, 2W) for ``panels``, row 0 = top."""
         if scene.view == "periodogram":
             spatial = dataclasses.replace(scene, view="noise", zoom=2.0 * scene.fmax)
-            return periodogram(self.render_scene(spatial, tile, progress)).astype(np.float32)
+            return periodogram(self.render_scene(spatial, tile, progress),
+                               scene.taper).astype(np.float32)
         if scene.view == "panels":
             return np.vstack([np.hstack([self.render_scene(dataclasses.replace(scene, view=v),
                                                            tile) for v in row])

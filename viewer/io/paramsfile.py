@@ -29,7 +29,7 @@ from ..core.scene import LAYERS_MAX, Scene
 PARAM_FLAGS = ("K", "a", "F0", "omega0", "impulses", "mode", "seed",
                "F0_min", "F0_max", "omega_min", "omega_max")
 SCENE_KEYS = ("size", "center", "zoom", "view", "fmax", "spectrum_window", "spectrum_scale",
-              "tileable", "colormap")
+              "tileable", "colormap", "taper")
 FLOAT_PARAMS = ("K", "a", "F0", "omega0", "impulses", "F0_min", "F0_max", "omega_min",
                 "omega_max")
 LAYER_KEY = "layer"  # a params file's [[layer]] tables: the noises of a layered design
@@ -197,7 +197,7 @@ def _merge(layers: list[dict], stored: dict) -> tuple[Scene, dict]:
                   view=frame["view"], fmax=_float("fmax", frame["fmax"]),
                   spectrum_window=frame["spectrum_window"], spectrum_scale=frame["spectrum_scale"],
                   layers=noise_layers, tileable=frame["tileable"], colormap=frame["colormap"],
-                  period=frame["period"])
+                  period=frame["period"], taper=frame["taper"])
     return scene, stored
 
 
