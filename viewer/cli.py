@@ -90,6 +90,12 @@ def usage_message(message: str, flags) -> str:
 
 def add_scene_flags(parser: argparse.ArgumentParser):
     """The parameter and frame flags shared by ``render`` and ``preview``."""
+    add_param_flags(parser)
+    add_frame_flags(parser)
+
+
+def add_param_flags(parser: argparse.ArgumentParser):
+    """The noise parameter flags and their sources (``render``, ``preview``, ``snippet``)."""
     parser.add_argument("--preset", help="; ".join(f"{name}: {describe(p)}"
                                                     for name, p in PRESETS.items())
                         + " (gabor info --presets)")
@@ -109,6 +115,10 @@ def add_scene_flags(parser: argparse.ArgumentParser):
     parser.add_argument("--omega-min", help="band-limited: lowest orientation, rad (default 0)")
     parser.add_argument("--omega-max", help="band-limited: highest orientation, rad, ≥ "
                                             "omega-min (default π)")
+
+
+def add_frame_flags(parser: argparse.ArgumentParser):
+    """The design and frame flags beyond one noise's parameters (``render``, ``preview``)."""
     parser.add_argument("--tileable", action="store_true", default=None,
                         help="periodic over the output size (W×H output pixels): seamless tiles")
     parser.add_argument("--colormap", help=f"one of: {', '.join(COLORMAPS)} (default grey); a "
@@ -122,6 +132,8 @@ def add_scene_flags(parser: argparse.ArgumentParser):
     parser.add_argument("--spectrum-window", metavar="M",
                         help="spectral sums over (2M+1)² cells, M = 0 … 16 (default 1)")
     parser.add_argument("--spectrum-scale", help="linear or log display of spectra")
+    parser.add_argument("--taper", help="periodogram data window: none (default) or hann "
+                                        "(less '+'-shaped leakage from the image's edges)")
     parser.add_argument("--backend", choices=("gl", "numpy"), default="gl",
                         help="gl: the GLSL renderer, headless (default); numpy: the float64 "
                              "reference, no OpenGL needed, slower")
@@ -170,13 +182,15 @@ def build_parser() -> Parser:
     snippet = commands.add_parser(
         "snippet", allow_abbrev=False, help="the noise shader for another engine",
         description="Print (or with --out write) shaders/gabor.glsl as a complete program for "
-                    "another engine, with an example entry point evaluating the default "
-                    "parameters. hlsl and msl need glslangValidator and spirv-cross (Debian "
+                    "another engine, with an example entry point evaluating the parameters "
+                    "given (flags, --preset, --params, --params-from; default: the defaults) "
+                    "for one anisotropic or isotropic noise. hlsl and msl need glslangValidator and spirv-cross (Debian "
                     "packages glslang-tools, spirv-cross); without them: exit 2.")
     snippet.add_argument("--target", required=True, choices=TARGETS,
                          help="glsl330 (OpenGL 3.3), gles300 (WebGL2), vulkan (GLSL 450), "
                               "shadertoy (an Image tab), hlsl (SM 5.0), msl (Metal 2.0)")
     snippet.add_argument("--out", metavar="PATH", help="write here (atomically), not to stdout")
+    add_param_flags(snippet)
     Parser.flags = tuple(sorted({flag for sub in (parser, render, preview, bench, snippet)
                                  for action in sub._actions for flag in action.option_strings}))
     return parser
@@ -199,7 +213,7 @@ def join_negative_values(argv: list[str]) -> list[str]:
 
 def scene_from_args(args) -> tuple[Scene, dict]:
     """The scene of a parsed command line (viewer.io.paramsfile.resolve has the rules)."""
-    flags = {key: getattr(args, key) for key in (*PARAM_FLAGS, *SCENE_KEYS)}
+    flags = {key: getattr(args, key, None) for key in (*PARAM_FLAGS, *SCENE_KEYS)}
     return resolve(flags, args.preset, args.params, args.params_from)
 
 
@@ -252,6 +266,8 @@ def command_render(args) -> int:
     tile = parse_tile(args.tile)
     if stored.get("random_seed"):
         print(f"gabor: seed {scene.params.seed}")
+    if not args.quiet:
+        announce_duration(scene, output, args.backend, args.gl)
     start = time.perf_counter()
     bar = ProgressBar() if sys.stderr.isatty() and not args.quiet else None
     try:
@@ -264,6 +280,24 @@ def command_render(args) -> int:
         print(f"gabor: wrote {output.path} ({width}×{height} {scene.view}, "
               f"{args.backend}, {elapsed:.2f} s)")
     return 0
+
+
+ANNOUNCE_SECONDS = 60.0  # renders estimated to take longer say so before they start
+
+
+def announce_duration(scene: Scene, output, backend: str, gl: str):
+    """Print the estimated time of a long render (terminal or not), after the checks that
+    fail at once (memory, target) and before the work."""
+    from .api import check_memory, estimated_seconds, worth_estimating
+
+    if not worth_estimating(scene):
+        return
+    output.check_writable()
+    check_memory(scene, output)
+    seconds = estimated_seconds(scene, backend, gl)
+    if seconds > ANNOUNCE_SECONDS:
+        print(f"gabor: this render should take about {seconds:.0f} s "
+              f"({seconds / 60:.1f} min, timed from a small draw)", flush=True)
 
 
 def command_preview(args) -> int:
@@ -339,11 +373,28 @@ def command_bench(args) -> int:
     return 0
 
 
+def check_snippet_scene(scene: Scene):
+    """ParamError for what the snippet's example entry point cannot express: it draws one
+    noise in grey, not periodic (its frame is the host's: viewport and centre uniforms)."""
+    if scene.layers:
+        raise ParamError("params", f"the snippet draws one noise, the design has "
+                                   f"{len(scene.layers)} layers: call gaborNoise once per "
+                                   "layer and sum weight · N (docs/snippet.md)")
+    if scene.tileable:
+        raise ParamError("tileable", "the snippet's entry point draws non-periodic noise: "
+                                     "set one with gaborPeriodic (docs/snippet.md)")
+    if scene.colormap != "grey":
+        raise ParamError("colormap", "the snippet's entry point writes grey: map v through "
+                                     "your own lookup")
+
+
 def command_snippet(args) -> int:
     from .gl.snippet import generate
     from .io.atomic import write_text
 
-    text = generate(args.target)
+    scene, _ = scene_from_args(args)
+    check_snippet_scene(scene)
+    text = generate(args.target, scene.params)
     if args.out is None:
         sys.stdout.write(text)
         return 0

@@ -23,7 +23,7 @@ import OpenImageIO as oiio
 from .. import __version__
 from ..core.checks import ParamError, integer, quoted, parse_json
 from ..core.scene import Scene
-from .atomic import Reservation, check_target, reason, write_atomically, write_into
+from .atomic import Reservation, check_target, write_atomically, write_into
 
 INTEGER_FORMATS = {".png": "png"}
 FLOAT_FORMATS = {".exr": "exr", ".tif": "tiff", ".tiff": "tiff"}
