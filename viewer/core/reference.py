@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import filtering
 from .grid import CELL_PERIOD, CellGrid
 from .params import GaborParams
 from .scene import Scene
@@ -200,6 +201,92 @@ def _sum_cells(params, qx, qy, cells, impulses, rows, reach) -> np.ndarray:
     r = params.radius
     g = kernel(params, dx[point, impulse] * r, dy[point, impulse] * r, omega[impulse], F[impulse])
     return np.bincount(point, weights=w[impulse] * g, minlength=len(qx))
+
+
+def noise_filtered(params: GaborParams, qx: np.ndarray, qy: np.ndarray, S, cell=(0, 0),
+                   grid: CellGrid | None = None) -> np.ndarray:
+    """Gabor noise averaged over a Gaussian pixel footprint (gaborNoiseFootprint), float64.
+
+    Parameters
+    ----------
+    qx, qy : ndarray of float64, same shape
+        Positions in cell units relative to the integer cell `cell` (as ``noise``).
+    S : array (2, 2) or qx.shape + (2, 2)
+        Footprint covariance, noise px² (viewer.core.filtering.footprint).
+
+    Each kernel becomes its filtered kernel (viewer.core.filtering), truncated where
+    dᵀ B⁻¹ d = 1 (d in radius units); a point sums the cells up to ``Filter.cells`` each side
+    of its own whose nearest point lies within ``reach``; where the filtered σ is certainly
+    below FILTER_FLOOR · σ the value is the mean, 0.
+    """
+    qx, qy = np.broadcast_arrays(np.asarray(qx, np.float64), np.asarray(qy, np.float64))
+    shape = qx.shape
+    S = np.broadcast_to(np.asarray(S, np.float64), shape + (2, 2)).reshape(-1, 2, 2)
+    qx, qy = qx.ravel(), qy.ravel()
+    h = filtering.Filter.of(S, params)
+    live = filtering.share_bound(h, params) >= filtering.FILTER_FLOOR ** 2
+    out = np.zeros(qx.shape, dtype=np.float64)
+    if not live.any():
+        return out.reshape(shape)
+    reach = int(h.cells[live].max())
+    own_i, own_j = np.floor(qx).astype(np.int64), np.floor(qy).astype(np.int64)
+    cells, owner = np.unique(np.stack([own_i, own_j], axis=1)[live], axis=0, return_inverse=True)
+    owner = owner.ravel()
+    span = range(-reach, reach + 1)
+    around = np.array([(di, dj) for dj in span for di in span])
+    needed = np.unique((cells[:, None, :] + around[None]).reshape(-1, 2), axis=0)
+    grid = grid or params.grid
+    impulses = cell_impulses(params, needed[:, 0] + cell[0], needed[:, 1] + cell[1], grid)
+    index = {tuple(c): n for n, c in enumerate(needed)}
+    points = np.flatnonzero(live)
+    order = np.argsort(owner, kind="stable")
+    bounds = np.searchsorted(owner[order], np.arange(len(cells) + 1))
+    for c, (ci, cj) in enumerate(cells):
+        members = points[order[bounds[c]:bounds[c + 1]]]
+        rows = [index[(ci + di, cj + dj)] for di, dj in around]
+        visit = _visited(qx[members] - ci, qy[members] - cj, around, h, members, grid.reach)
+        out[members] = _sum_filtered(params, qx[members], qy[members], needed[rows], impulses,
+                                     rows, visit, h, members, grid.reach)
+    return out.reshape(shape)
+
+
+def _visited(fx, fy, around, h, members, reach) -> np.ndarray:
+    """(points, cells) mask of the cells a point visits: within its ``cells`` each side and
+    nearer than its ``reach`` (gaborCellDistance2, radius units)."""
+    ox, oy = around[None, :, 0], around[None, :, 1]
+    gx = np.maximum(np.maximum(ox - fx[:, None], fx[:, None] - ox - 1.0), 0.0) * reach[0]
+    gy = np.maximum(np.maximum(oy - fy[:, None], fy[:, None] - oy - 1.0), 0.0) * reach[1]
+    limit = h.cells[members][:, None]
+    inside = (np.abs(ox) <= limit) & (np.abs(oy) <= limit)
+    return inside & (gx * gx + gy * gy < h.reach[members][:, None] ** 2)
+
+
+def _sum_filtered(params, qx, qy, cells, impulses, rows, visit, h, members, reach):
+    """Σ w · g_f(d r) over the impulses of the visited `cells` at points (qx, qy)."""
+    n = impulses["valid"].shape[1]
+    ix = (cells[:, 0:1] + impulses["x"][rows]).ravel()
+    iy = (cells[:, 1:2] + impulses["y"][rows]).ravel()
+    keep = impulses["valid"][rows].ravel()
+    visit = np.repeat(visit, n, axis=1)[:, keep]  # cells → their impulses
+    ix, iy = ix[keep], iy[keep]
+    w, omega = impulses["w"][rows].ravel()[keep], impulses["omega"][rows].ravel()[keep]
+    F = impulses["F"][rows].ravel()[keep]
+    dx = (qx[:, None] - ix[None]) * reach[0]  # radius units
+    dy = (qy[:, None] - iy[None]) * reach[1]
+    binv, M = h.binv[members], h.M[members]
+    b00, b01, b11 = binv[:, 0, 0, None], binv[:, 0, 1, None], binv[:, 1, 1, None]
+    d2 = b00 * dx * dx + 2.0 * b01 * dx * dy + b11 * dy * dy
+    point, impulse = np.nonzero(visit & (d2 < 1.0))  # truncated where dᵀB⁻¹d = 1
+    ux, uy = np.cos(omega[impulse]), np.sin(omega[impulse])
+    Fi = F[impulse]
+    weight = h.scale[members][point] * filtering.filtered_weight(Fi, ux, uy, M[point])
+    r = params.radius
+    x, y = dx[point, impulse] * r, dy[point, impulse] * r
+    fx = Fi * (binv[point, 0, 0] * ux + binv[point, 0, 1] * uy)  # B⁻¹ f, cycles/px
+    fy = Fi * (binv[point, 1, 0] * ux + binv[point, 1, 1] * uy)
+    g = params.K * np.exp(-np.pi * params.a**2 * r * r * d2[point, impulse]) \
+        * np.cos(2.0 * np.pi * (fx * x + fy * y))
+    return np.bincount(point, weights=w[impulse] * weight * g, minlength=len(qx))
 
 
 def kernel_spectrum(params: GaborParams, fx: np.ndarray, fy: np.ndarray, omega,
