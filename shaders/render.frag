@@ -9,8 +9,12 @@
 #define VIEW_KERNEL_SPECTRUM 2
 #define VIEW_NOISE_SPECTRUM 3
 #define VIEW_NOISE_QUADS 4
+#define VIEW_NOISE_FILTERED 5
 #ifndef RENDER_VIEW
 #define RENDER_VIEW VIEW_NOISE
+#endif
+#ifndef RENDER_FILTER
+#define RENDER_FILTER 0  // 1: the spectral views times the pixel filter's transfer
 #endif
 
 // the uniforms, generated from the table in viewer/gl/uniforms.py (docs/uniforms.md)
@@ -45,8 +49,15 @@ void main() {
     float value = gaborKernelSpectrum(f, u_K, u_a, u_F0, u_omega0);
 #elif RENDER_VIEW == VIEW_NOISE_SPECTRUM
     float value = gaborNoiseSpectrum(f, u_cell, u_window, g);
+#elif RENDER_VIEW == VIEW_NOISE_FILTERED
+    float value = gaborNoiseFootprint(u_frac + pixel * u_cellStep, u_cell, u_footprint, g);
 #else
     float value = gaborNoise(u_frac + pixel * u_cellStep, u_cell, g);
+#endif
+#if RENDER_FILTER && (RENDER_VIEW == VIEW_KERNEL_SPECTRUM || RENDER_VIEW == VIEW_NOISE_SPECTRUM)
+    // |H(f)|^2 = exp(-4 pi^2 f^T S f) for the power spectrum, H for the kernel's G
+    float power = RENDER_VIEW == VIEW_NOISE_SPECTRUM ? 1.0 : 0.5;
+    value *= exp(-4.0 * GABOR_PI * GABOR_PI * dot(f, u_footprint * f) * power);
 #endif
 #ifdef GABOR_COUNT_KERNELS
     fragColor = vec4(value, gaborKernelCount, 0.0, 1.0);  // gabor bench: kernels summed

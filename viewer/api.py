@@ -44,7 +44,8 @@ def render_bands(scene: Scene, backend="gl", gl: str = "auto", tile: int | None 
 
 
 def render(params: GaborParams | list[Layer], size=512, center=(0.0, 0.0), zoom: float = 1.0,
-           view: str = "noise", backend: str = "gl", tileable: bool = False) -> np.ndarray:
+           view: str = "noise", backend: str = "gl", tileable: bool = False,
+           filter: bool = False, filter_width: float = 0.5) -> np.ndarray:
     """Render one view of docs/spec.md §4.
 
     Parameters
@@ -64,6 +65,9 @@ def render(params: GaborParams | list[Layer], size=512, center=(0.0, 0.0), zoom:
         ``gl`` (OpenGL, headless) or ``numpy`` (float64 reference, no OpenGL).
     tileable : bool
         Periodic over the output (W × H output pixels): the image tiles without a seam.
+    filter : bool
+        Anti-aliased: each pixel the noise's average over a Gaussian pixel of `filter_width`
+        output px (docs/spec.md §2, Anti-aliasing); spectra times the filter's transfer.
 
     Returns
     -------
@@ -73,7 +77,7 @@ def render(params: GaborParams | list[Layer], size=512, center=(0.0, 0.0), zoom:
     width, height = (size, size) if np.isscalar(size) else size
     noise = {"params": params} if isinstance(params, GaborParams) else {"layers": tuple(params)}
     scene = Scene(**noise, width=width, height=height, center=tuple(center), zoom=zoom,
-                  view=view, tileable=tileable)
+                  view=view, tileable=tileable, filter=filter, filter_width=filter_width)
     return render_scene(scene, backend)
 
 

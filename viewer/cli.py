@@ -58,6 +58,10 @@ def add_scene_flags(parser: argparse.ArgumentParser):
                         help="periodic over the output size (W×H output pixels): seamless tiles")
     parser.add_argument("--colormap", help=f"one of: {', '.join(COLORMAPS)} (default grey); a "
                                            "params file may give a list of stops instead")
+    parser.add_argument("--filter", action="store_true", default=None,
+                        help="anti-aliased: each pixel the noise's average over a Gaussian pixel")
+    parser.add_argument("--filter-width", metavar="S",
+                        help="the pixel filter's standard deviation, output px, > 0 (default 0.5)")
     parser.add_argument("--size", help="N or WxH pixels, 1 … 65536 (default 512)")
     parser.add_argument("--center", metavar="X,Y", help="view centre in px, y up (default 0,0)")
     parser.add_argument("--zoom", help="output pixels per noise px, > 0 (default 1)")

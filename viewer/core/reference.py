@@ -339,11 +339,15 @@ def render(scene: Scene, rows: tuple[int, int] | None = None) -> np.ndarray:
         fx, fy = scene.frequencies()
         fx, fy = np.meshgrid(fx, fy[band])
         F0, omega0 = scene.params.carrier
-        if scene.view == "kernel-spectrum":
+        if scene.view == "kernel-spectrum":  # the filtered kernel's: G H, H = |H|^(1/2)
             spectrum = kernel_spectrum(scene.params, fx, fy, omega0, F0)
+            power = 0.5
         else:
             spectrum = noise_spectrum(scene.params, fx, fy, scene.anchor().cell,
                                       scene.spectrum_window, scene.grid())
+            power = 1.0
+        if scene.filter:
+            spectrum = spectrum * filtering.transfer(fx, fy, scene.footprint) ** power
         return spectrum.astype(np.float32)
     px, py = scene.pixel_offsets()
     py = py[band]
@@ -356,4 +360,7 @@ def render(scene: Scene, rows: tuple[int, int] | None = None) -> np.ndarray:
     anchor = scene.anchor()
     step_x, step_y = anchor.steps
     qx, qy = np.meshgrid(anchor.frac[0] + px * step_x, anchor.frac[1] + py * step_y)
+    if scene.filter:
+        return noise_filtered(scene.params, qx, qy, scene.footprint, anchor.cell,
+                              scene.grid()).astype(np.float32)
     return noise(scene.params, qx, qy, anchor.cell, scene.grid()).astype(np.float32)

@@ -20,6 +20,7 @@ SIZE_MAX = 65536
 SPECTRUM_SCALES = ("linear", "log")
 WINDOW_MAX = 16  # spectral sums over at most 33×33 cells
 LAYERS_MAX = 16  # a layered design sums at most this many noises
+FILTER_WIDTH_MAX = 1e3  # output px
 
 
 @dataclass(frozen=True)
@@ -29,7 +30,8 @@ class Scene:
     `layers` makes the image the weighted sum of several independent noises (then `params`
     is the first layer's); `tileable` makes the noise periodic over the output, W × H output
     pixels whatever the zoom and centre (``grid``); `colormap` maps display values to colours
-    (``"grey"``: one grey channel, as without it).
+    (``"grey"``: one grey channel, as without it); `filter` averages every view of the noise
+    over a Gaussian pixel of `filter_width` output px (docs/spec.md §2, Anti-aliasing).
     """
 
     params: GaborParams = GaborParams()
@@ -44,6 +46,8 @@ class Scene:
     layers: tuple[Layer, ...] = ()
     tileable: bool = False
     colormap: str | tuple = "grey"
+    filter: bool = False
+    filter_width: float = 0.5
 
     def __post_init__(self):
         layers = tuple(self.layers)
@@ -59,6 +63,10 @@ class Scene:
         if not isinstance(self.tileable, bool):
             raise ParamError("tileable", f"expected true or false, got {self.tileable!r}")
         object.__setattr__(self, "colormap", parse_colormap(self.colormap))
+        if not isinstance(self.filter, bool):
+            raise ParamError("filter", f"expected true or false, got {self.filter!r}")
+        object.__setattr__(self, "filter_width", in_range(
+            "filter-width", self.filter_width, 0.0, FILTER_WIDTH_MAX, open_low=True))
         object.__setattr__(self, "width", integer("size", self.width, 1, SIZE_MAX))
         object.__setattr__(self, "height", integer("size", self.height, 1, SIZE_MAX))
         if not isinstance(self.center, (tuple, list)) or len(self.center) != 2:
@@ -163,7 +171,31 @@ class Scene:
                 "fmax": self.fmax, "spectrum_window": self.spectrum_window,
                 "spectrum_scale": self.spectrum_scale,
                 "layers": [layer.to_dict() for layer in self.layers],
-                "tileable": self.tileable, "colormap": colormap_to_json(self.colormap)}
+                "tileable": self.tileable, "colormap": colormap_to_json(self.colormap),
+                **self._filter_dict()}
+
+    def _filter_dict(self) -> dict:
+        """The filter settings, stored only when on (unfiltered metadata stays as it was)."""
+        return {"filter": True, "filter_width": self.filter_width} if self.filter else {}
+
+    @property
+    def footprint(self):
+        """The pixel footprint S = s² J Jᵀ (noise px², (2, 2)) of the flat views, J = I/zoom;
+        all zeros without the filter."""
+        import numpy as np
+
+        from .filtering import footprint, zoom_jacobian
+
+        if not self.filter:
+            return np.zeros((2, 2))
+        return footprint(zoom_jacobian(self.zoom), self.filter_width)
+
+    @property
+    def filtered_sigma(self) -> float:
+        """σ of the image's noise after the pixel filter (closed form; σ without the filter)."""
+        from .filtering import variance
+
+        return math.sqrt(sum(w * w * float(variance(p, self.footprint)) for w, p in self.noises))
 
     @classmethod
     def from_dict(cls, values: dict) -> Scene:
@@ -181,5 +213,14 @@ class Scene:
 
 def work_per_pixel(scene: Scene) -> float:
     """Impulses a pixel of the scene's view tests (1 for the closed-form views)."""
-    cells = {"noise": 9, "noise-spectrum": (2 * scene.spectrum_window + 1) ** 2}
+    cells = {"noise": 9 if not scene.filter else _filtered_cells(scene),
+             "noise-spectrum": (2 * scene.spectrum_window + 1) ** 2}
     return cells[scene.view] * (scene.params.impulses + 1) if scene.view in cells else 1
+
+
+def _filtered_cells(scene: Scene) -> int:
+    """Cells a filtered noise pixel visits at most: (2c + 1)², c of viewer.core.filtering."""
+    from .filtering import Filter
+
+    c = int(Filter.of(scene.footprint, scene.params).cells)
+    return (2 * c + 1) ** 2

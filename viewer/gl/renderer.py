@@ -28,6 +28,7 @@ from .uniforms import scene_uniforms
 
 VIEW_CODES = {"noise": 0, "kernel": 1, "kernel-spectrum": 2, "noise-spectrum": 3}
 QUAD_VIEW = 4  # VIEW_NOISE_QUADS in render.frag
+FILTERED_VIEW = 5  # VIEW_NOISE_FILTERED: one pixel per fragment
 DEFAULT_TILE = 1024
 # Impulses tested per draw call: about half a second of llvmpipe on 2 cores.
 DRAW_BUDGET = 250e6
@@ -67,18 +68,21 @@ class GLRenderer:
         self._compiled("anisotropic", self.layout("noise"), False)  # compile errors show here
         self.info = describe(self.ctx)
 
-    def layout(self, view: str) -> Layout:
+    def layout(self, view: str, filtered: bool = False) -> Layout:
+        if view == "noise" and filtered:
+            return Layout(block=1, view_code=FILTERED_VIEW)
         if view == "noise" and self.quads:
             return Layout(block=2, view_code=QUAD_VIEW)
         return Layout(block=1, view_code=VIEW_CODES[view])
 
-    def _compiled(self, mode: str, layout: Layout, periodic: bool) -> FullscreenPass:
-        """The pass of a noise mode, view and grid, compiled on first use."""
-        key = (mode, layout.view_code, periodic)
+    def _compiled(self, mode: str, layout: Layout, periodic: bool,
+                  filtered: bool = False) -> FullscreenPass:
+        """The pass of a noise mode, view, grid and filter, compiled on first use."""
+        key = (mode, layout.view_code, periodic, filtered)
         if key not in self.programs:
             defines = {"GABOR_MODE": f"GABOR_{mode.upper().replace('-', '_')}",
                        "RENDER_VIEW": layout.view_code, "GABOR_PERIODIC": int(periodic),
-                       **self.defines}
+                       **({"RENDER_FILTER": 1} if filtered else {}), **self.defines}
             self.programs[key] = FullscreenPass(self.ctx, self.fragment, defines)
         return self.programs[key]
 
@@ -119,8 +123,8 @@ class GLRenderer:
         first, stop = rows or (0, scene.height)
         if first % 2:
             raise ValueError(f"the first row must be even, got {first}")
-        layout = self.layout(scene.view)
-        compiled = self._compiled(scene.params.mode, layout, scene.tileable)
+        layout = self.layout(scene.view, scene.filter)
+        compiled = self._compiled(scene.params.mode, layout, scene.tileable, scene.filter)
         width, height = scene.size
         tile_w, tile_h = min(tile, _even(width)), min(tile, _even(stop - first))
         fbo_size = (tile_w // layout.block, tile_h // layout.block)

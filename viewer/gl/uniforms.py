@@ -135,6 +135,14 @@ UNIFORMS = (
     Uniform("u_freqPerPixel", "vec2", "scene", "spectrum grid step 2 fmax / (W, H), "
             "cycles/px per pixel", lambda d: (2 * d.scene.fmax / d.scene.width,
                                               2 * d.scene.fmax / d.scene.height)),
+    # anti-aliasing (docs/spec.md §2, Anti-aliasing)
+    Uniform("u_filter", "int", "scene", "1: the views show the noise averaged over a "
+            "Gaussian pixel (--filter); 0: point samples", lambda d: int(d.scene.filter), True),
+    Uniform("u_filterWidth", "float", "scene", "the pixel filter's standard deviation s, "
+            "output px", lambda d: d.scene.filter_width, True),
+    Uniform("u_footprint", "mat2", "scene", "pixel footprint S = s² J Jᵀ of the flat views, "
+            "noise px² (zero without the filter)",
+            lambda d: tuple(float(v) for v in d.scene.footprint.T.ravel()), True),
     # where a tile sits, set by the renderer per tile
     Uniform("u_pixelOrigin", "vec2", "tile", "the tile's first pixel centre minus the image "
             "centre, output px, y up"),

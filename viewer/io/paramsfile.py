@@ -25,7 +25,7 @@ from ..core.scene import LAYERS_MAX, Scene
 PARAM_FLAGS = ("K", "a", "F0", "omega0", "impulses", "mode", "seed",
                "F0_min", "F0_max", "omega_min", "omega_max")
 SCENE_KEYS = ("size", "center", "zoom", "view", "fmax", "spectrum_window", "spectrum_scale",
-              "tileable", "colormap")
+              "tileable", "colormap", "filter", "filter_width")
 FLOAT_PARAMS = ("K", "a", "F0", "omega0", "impulses", "F0_min", "F0_max", "omega_min",
                 "omega_max")
 LAYER_KEY = "layer"  # a params file's [[layer]] tables: the noises of a layered design
@@ -163,7 +163,8 @@ def _merge(layers: list[dict], stored: dict) -> tuple[Scene, dict]:
                   center=parse_center(frame["center"]), zoom=_float("zoom", frame["zoom"]),
                   view=frame["view"], fmax=_float("fmax", frame["fmax"]),
                   spectrum_window=frame["spectrum_window"], spectrum_scale=frame["spectrum_scale"],
-                  layers=noise_layers, tileable=frame["tileable"], colormap=frame["colormap"])
+                  layers=noise_layers, tileable=frame["tileable"], colormap=frame["colormap"],
+                  filter=frame["filter"], filter_width=_float("filter-width", frame["filter_width"]))
     return scene, stored
 
 

@@ -1,0 +1,124 @@
+"""--filter through the renderer, the command line and the API (docs/spec.md §2, Anti-aliasing):
+GLSL = numpy, tiles bit-identical, spectra times |H|², the measured filtered variance, the
+metadata, bad input."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from conftest import run_gabor
+from viewer import api
+from viewer.core import GaborParams, Scene, filtering, reference
+
+CASES = {
+    "anisotropic-quarter": (GaborParams(F0=0.2, omega0=-2.0), {"zoom": 0.25}),
+    "anisotropic-one": (GaborParams(seed=7), {"zoom": 1.0, "center": (1e9, -3e8)}),
+    "isotropic-half": (GaborParams(F0=0.05, mode="isotropic", seed=4), {"zoom": 0.5}),
+    "band-limited-eighth": (GaborParams(mode="band-limited", F0_min=0.05, F0_max=0.2, seed=9),
+                            {"zoom": 0.125}),
+    "tileable-half": (GaborParams(F0=0.1), {"zoom": 0.5, "tileable": True}),
+    "dc-far-out": (GaborParams(F0=0.0, seed=1), {"zoom": 1 / 32, "width": 64, "height": 64}),
+    "wide-filter": (GaborParams(F0=0.1, seed=2), {"zoom": 1.0, "filter_width": 3.0}),
+}
+
+
+@pytest.mark.parametrize("name", CASES)
+def test_filtered_glsl_matches_numpy(gl, name):
+    params, frame = CASES[name]
+    scene = Scene(params=params, filter=True, **{"width": 96, "height": 96, **frame})
+    got, want = gl.render(scene), reference.render(scene)
+    assert np.std(want) > 0.01 * params.sigma  # not the mean
+    # far out each pixel sums ~1600 widened kernels: float32 positions put a few more of them
+    # on the other side of the truncation boundary (measured 99.85 % at 1/32)
+    share = 0.998 if name == "dc-far-out" else 0.999
+    assert np.mean(np.abs(got.astype(np.float64) - want) <= 1e-3 * params.sigma) >= share
+
+
+@pytest.mark.parametrize("view", ["kernel-spectrum", "noise-spectrum"])
+def test_spectra_are_multiplied_by_the_transfer(gl, view):
+    """P(f)·|H(f)|² (G(f)·H(f) for the kernel's), H(f) = exp(−2π² fᵀ S f), GLSL = numpy."""
+    base = Scene(params=GaborParams(F0=0.1), width=64, height=64, zoom=0.25, view=view)
+    scene = dataclasses.replace(base, filter=True)
+    fx, fy = np.meshgrid(*scene.frequencies())
+    transfer = filtering.transfer(fx, fy, scene.footprint) ** (1.0 if view == "noise-spectrum"
+                                                               else 0.5)
+    want = reference.render(scene)
+    assert np.allclose(want, reference.render(base) * transfer, rtol=1e-6, atol=1e-9 * want.max())
+    got = gl.render(scene)
+    assert np.mean(np.abs(got - want) <= 1e-3 * np.abs(want).max()) >= 0.999
+
+
+def test_filtered_tiles_and_rows_are_bit_identical(gl):
+    scene = Scene(params=GaborParams(F0=0.15, mode="isotropic"), width=150, height=94,
+                  zoom=0.3, filter=True)
+    whole = gl.render(scene, tile=1024)
+    for tile in (16, 64):
+        assert np.array_equal(gl.render(scene, tile=tile), whole)
+    assert np.array_equal(gl.render_rows(scene, 31, 77, tile=32), whole[31:77])
+
+
+@pytest.mark.parametrize("zoom", [0.5, 0.25])
+@pytest.mark.parametrize("mode", ["anisotropic", "isotropic"])
+def test_measured_filtered_variance_matches_the_closed_form(gl, mode, zoom):
+    p = GaborParams(a=0.05, F0=0.05, mode=mode)
+    values = []
+    for seed in range(4):
+        scene = Scene(params=dataclasses.replace(p, seed=seed * 7919), width=512, height=512,
+                      zoom=zoom, filter=True, center=(seed * 1e5, 0.0))
+        values.append(gl.render(scene).astype(np.float64).ravel())
+    measured = np.mean(np.concatenate(values) ** 2)  # the mean is 0
+    assert measured == pytest.approx(scene.filtered_sigma**2, rel=0.05)
+    assert scene.filtered_sigma < 0.95 * p.sigma  # the filter took something away
+
+
+def test_unfiltered_scene_keeps_its_metadata_and_pixels(gl):
+    """Without --filter nothing changes: no new metadata keys, the quad program as before."""
+    scene = Scene(params=GaborParams(seed=3), width=64, height=64, zoom=0.5)
+    assert "filter" not in scene.to_dict() and not scene.footprint.any()
+    assert scene.filtered_sigma == pytest.approx(scene.sigma, rel=1e-12)
+    assert np.array_equal(gl.render(scene), gl.render(dataclasses.replace(scene,
+                                                                          filter_width=2.0)))
+
+
+def test_metadata_round_trip(tmp_path):
+    out, again = tmp_path / "f.exr", tmp_path / "g.exr"
+    common = ("--size", "48", "--zoom", "0.25", "--F0", "0.2", "--quiet")
+    assert run_gabor("render", *common, "--filter", "--filter-width", "0.8", "--raw",
+                     "--out", out).returncode == 0
+    assert run_gabor("render", "--params-from", out, "--quiet", "--out", again).returncode == 0
+    assert again.read_bytes() == out.read_bytes()
+    from viewer.io.images import read_metadata
+
+    scene, _ = read_metadata(str(out))
+    assert scene.filter and scene.filter_width == 0.8
+
+
+def test_api_render_filters():
+    p = GaborParams(F0=0.2)
+    filtered = api.render(p, size=32, zoom=0.25, backend="numpy", filter=True)
+    plain = api.render(p, size=32, zoom=0.25, backend="numpy")
+    assert np.std(filtered) < 0.2 * np.std(plain)
+
+
+@pytest.mark.parametrize("value", ["0", "-1", "nan", "inf", "-inf", "abc"])
+def test_bad_filter_width_exits_2(tmp_path, value):
+    proc = run_gabor("render", "--filter", "--filter-width", value, "--size", "16",
+                     "--out", tmp_path / "x.png")
+    assert proc.returncode == 2
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("gabor: error: --filter-width:")
+    assert "(0, 1000]" in lines[0] or "number" in lines[0]
+    assert not list(tmp_path.iterdir())
+
+
+def test_filtered_sigma_of_layers_adds_variances():
+    a, b = GaborParams(F0=0.05), GaborParams(F0=0.2, seed=5)
+    from viewer.core import Layer
+
+    scene = Scene(layers=(Layer(a, 2.0), Layer(b, 1.0)), zoom=0.25, filter=True)
+    parts = [Scene(params=p, zoom=0.25, filter=True).filtered_sigma for p in (a, b)]
+    assert scene.filtered_sigma == pytest.approx(math.hypot(2 * parts[0], parts[1]), rel=1e-12)
