@@ -31,6 +31,9 @@ IMPULSES = (8, 20, 64, 256)
 MODES = ("anisotropic", "isotropic")
 NUMPY_SIZES = (256, 512)  # the float64 twin takes seconds per image beyond these
 QUICK = {"sizes": (512,), "impulses": (8, 64), "numpy_sizes": (512,)}
+FILTER_ZOOMS = (1.0, 0.25, 1 / 32)  # filtered against unfiltered (docs/spec.md §2 Anti-aliasing)
+FILTER_F0 = (0.0, 0.2)
+FILTER_SIZE = 512
 
 
 def median_ms(render, runs: int) -> float:
@@ -72,6 +75,17 @@ class Bench:
                 "kernels_per_s": round(kernels / (real / 1e3), 1)}
 
 
+    def filter_case(self, zoom: float, F0: float, size: int = FILTER_SIZE) -> dict:
+        """The default noise at `zoom` and `F0`, unfiltered and with --filter: ms and ratio."""
+        scene = Scene(params=GaborParams(F0=F0), width=size, height=size, zoom=zoom)
+        filtered = dataclasses.replace(scene, filter=True)
+        plain_ms = median_ms(lambda: self.real.render(scene), 3)
+        filtered_ms = median_ms(lambda: self.real.render(filtered), 3)
+        return {"size": size, "zoom": zoom, "F0": F0, "unfiltered_ms": round(plain_ms, 2),
+                "filtered_ms": round(filtered_ms, 2), "ratio": round(filtered_ms / plain_ms, 2),
+                "filtered_sigma": round(filtered.filtered_sigma / scene.sigma, 4)}
+
+
 def case_fields(scene: Scene, backend: str, ms: float, runs: int) -> dict:
     return {"size": scene.width, "impulses": scene.params.impulses, "mode": scene.params.mode,
             "backend": backend, "runs": runs, "median_ms": round(ms, 2),
@@ -99,10 +113,16 @@ def run(gl: str = "auto", quick: bool = False, progress=None) -> dict:
         if progress:
             progress(f"{backend} {size}² {m} impulses {mode}")
         cases.append(bench.gl_case(size, m, mode) if backend == "gl" else numpy_case(size, m, mode))
+    filter_cases = []
+    for zoom in FILTER_ZOOMS:
+        for F0 in FILTER_F0:
+            if progress:
+                progress(f"filter zoom {zoom:g} F0 {F0:g}")
+            filter_cases.append(bench.filter_case(zoom, F0, 256 if quick else FILTER_SIZE))
     return {"version": __version__, "renderer": bench.real.info["renderer"],
             "gl_version": bench.real.info["version"], "gl_backend": bench.real.backend,
             "machine": f"{platform.machine()}, {platform.processor() or 'cpu'}",
-            "date": time.strftime("%Y-%m-%d"), "cases": cases}
+            "date": time.strftime("%Y-%m-%d"), "cases": cases, "filter_cases": filter_cases}
 
 
 def table(results: dict) -> str:
@@ -117,7 +137,19 @@ def table(results: dict) -> str:
                  f"{c['kernels_per_s'] / 1e6:.0f} M" if gl else "",
                  f"{c['ideal_ms']:.1f}" if gl else "", f"{c['efficiency']:.2f}" if gl else ""]
         lines.append("| " + " | ".join(cells) + " |")
-    return "\n".join(lines)
+    return "\n".join(lines + filter_table(results.get("filter_cases", [])))
+
+
+def filter_table(cases: list[dict]) -> list[str]:
+    """The filtered-against-unfiltered cases as Markdown table lines (none: no lines)."""
+    if not cases:
+        return []
+    lines = ["", "| size | zoom | F0 | unfiltered ms | filtered ms | filtered / unfiltered "
+             "| σ_f / σ |", "|---:|---:|---:|---:|---:|---:|---:|"]
+    for c in cases:
+        lines.append(f"| {c['size']}² | {c['zoom']:g} | {c['F0']:g} | {c['unfiltered_ms']:.1f} "
+                     f"| {c['filtered_ms']:.1f} | {c['ratio']:.2f} | {c['filtered_sigma']:.3g} |")
+    return lines
 
 
 def save(results: dict, path: Path):
