@@ -122,3 +122,23 @@ def test_filtered_sigma_of_layers_adds_variances():
     scene = Scene(layers=(Layer(a, 2.0), Layer(b, 1.0)), zoom=0.25, filter=True)
     parts = [Scene(params=p, zoom=0.25, filter=True).filtered_sigma for p in (a, b)]
     assert scene.filtered_sigma == pytest.approx(math.hypot(2 * parts[0], parts[1]), rel=1e-12)
+
+
+def test_periodogram_of_filtered_noise_follows_the_filtered_spectrum():
+    """The filtered noise's periodogram, pooled over the region, against S(f)·|H(f)|²
+    (expected_on_grid of the filtered scene), sampled at zoom 2·fmax = 0.5."""
+    from viewer.core.spectrum import expected_on_grid, periodogram
+
+    p = GaborParams(a=0.05, F0=0.1)
+    grid = Scene(params=p, width=128, height=128, fmax=0.25, zoom=0.5, filter=True,
+                 view="periodogram")
+    spatial = dataclasses.replace(grid, view="noise")
+    measured = np.mean([periodogram(reference.render(dataclasses.replace(
+        spatial, params=dataclasses.replace(p, seed=s), center=(s * 9e3, 0.0))))
+        for s in range(3)], axis=0)
+    expected = expected_on_grid(grid) * grid.zoom**2  # per Δ² = (1/zoom)²
+    plain = expected_on_grid(dataclasses.replace(grid, filter=False)) * grid.zoom**2
+    region = expected > 0.1 * expected.max()
+    ratio = measured[region].sum() / expected[region].sum()
+    assert 0.75 < ratio < 1.25  # truncation and window effects are ~10–30 % (§3)
+    assert plain[region].sum() / expected[region].sum() > 1.3  # |H|² ≈ 0.67 at F0: real

@@ -59,7 +59,7 @@ class Window:
         self.process = subprocess.Popen(
             [sys.executable, "-m", "viewer.cli", "preview", "--trace", str(self.trace),
              "--screenshot", str(self.screenshot), *map(str, args)],
-            env={**os.environ, "DISPLAY": display}, cwd=folder,
+            env={**os.environ, "DISPLAY": display, "PYTHONPATH": str(REPO)}, cwd=folder,
             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 
     def wait_for(self, event: str, check=lambda e: True, timeout: float = TIMEOUT) -> dict:
@@ -237,3 +237,27 @@ def test_example_shader_renders_and_exits_after_its_frames(display, tmp_path):
     layout = next(e for e in events if e["event"] == "ready")["layout"]
     wood = crop(screenshot(window), layout["user"])
     assert wood.std() > 5 and (wood[..., 0] - wood[..., 2]).mean() > 40  # brown grain
+
+
+@pytest.mark.skipif(shutil.which("xdotool") is None, reason="xdotool missing")
+def test_window_filters_by_default_and_the_toggle_reaches_the_export(display, tmp_path):
+    """Zoomed out at F0 = 0.2 the filtered noise panel is nearly the mean grey; unticking
+    'filter' brings the moiré back; Export stores the setting either way."""
+    window = Window(display, tmp_path, "--size", 128, "--zoom", 0.25, "--F0", 0.2,
+                    "--frames", 100000)
+    try:
+        layout = window.wait_for("ready")["layout"]
+        filtered = window.wait_for("complete", lambda e: e["scene"].get("filter") is True)
+        window.click(layout["export"])
+        first = window.wait_for("export")
+        window.click(layout["filter"])
+        plain = window.wait_for("complete", lambda e: "filter" not in e["scene"])
+        window.click(layout["export"])
+        second = window.wait_for("export", lambda e: e["path"] == first["path"])
+        assert window.stop() == 0
+    finally:
+        window.kill()
+    assert filtered["std"] < 0.1 * filtered["sigma"] < plain["std"]
+    _, record = read(Path(second["path"]))
+    assert "filter" not in record["scene"]
+    assert filtered["scene"]["filter_width"] == 0.5

@@ -58,8 +58,9 @@ def add_scene_flags(parser: argparse.ArgumentParser):
                         help="periodic over the output size (W×H output pixels): seamless tiles")
     parser.add_argument("--colormap", help=f"one of: {', '.join(COLORMAPS)} (default grey); a "
                                            "params file may give a list of stops instead")
-    parser.add_argument("--filter", action="store_true", default=None,
-                        help="anti-aliased: each pixel the noise's average over a Gaussian pixel")
+    parser.add_argument("--filter", action=argparse.BooleanOptionalAction, default=None,
+                        help="anti-aliased: each pixel the noise's average over a Gaussian "
+                             "pixel (render: off by default; preview: on, --no-filter)")
     parser.add_argument("--filter-width", metavar="S",
                         help="the pixel filter's standard deviation, output px, > 0 (default 0.5)")
     parser.add_argument("--size", help="N or WxH pixels, 1 … 65536 (default 512)")
@@ -193,6 +194,8 @@ def command_render(args) -> int:
 
 
 def command_preview(args) -> int:
+    if args.filter is None:  # the window filters by default
+        args.filter = True
     scene, _ = scene_from_args(args)
     if args.backend != "gl":
         raise ParamError("backend", "the preview window draws with OpenGL: use --backend gl")

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .filtering import transfer
 from .params import GaborParams, mean_carrier_energy
 from .scene import Scene
 from .reference import kernel, kernel_spectrum
@@ -116,9 +117,12 @@ def log_i0(z: np.ndarray) -> np.ndarray:
 
 
 def expected_on_grid(scene: Scene) -> np.ndarray:
-    """The expected spectrum on the scene's spectrum grid, H×W, px²; Σ weight² Sᵢ for layers."""
+    """The expected spectrum on the scene's spectrum grid, H×W, px²; Σ weight² Sᵢ for layers;
+    a filtered scene's times the pixel filter's |H(f)|² at the scene's zoom (a periodogram's
+    noise is drawn at zoom 2·fmax: pass that scene)."""
     fx, fy = np.meshgrid(*scene.frequencies())
-    return sum(w * w * expected_spectrum(p, fx, fy) for w, p in scene.noises)
+    expected = sum(w * w * expected_spectrum(p, fx, fy) for w, p in scene.noises)
+    return expected * transfer(fx, fy, scene.footprint) if scene.filter else expected
 
 
 def expected_periodogram(scene: Scene, orientations: int = 64) -> np.ndarray:

@@ -126,6 +126,10 @@ def _view_controls(app):
     app.remember("log")
     if changed:
         app.scene = dataclasses.replace(app.scene, spectrum_scale="log" if log else "linear")
+    changed, filtered = imgui.checkbox("filter (anti-aliased pixels)", app.scene.filter)
+    app.remember("filter")
+    if changed:
+        app.scene = dataclasses.replace(app.scene, filter=filtered)
     if app.options.shader:
         _shader_toggles(app)
     cx, cy = app.scene.center

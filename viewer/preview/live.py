@@ -54,8 +54,13 @@ def view_key(scene: Scene, view: str) -> tuple:
 
     The kernel ignores the seed, mode, impulses and centre; the kernel spectrum also the zoom;
     the noise spectrum sums the impulses of the cells around the centre's cell, so panning
-    within a cell leaves it alone; spectrum_scale only changes the display.
+    within a cell leaves it alone; spectrum_scale only changes the display. A filtered scene's
+    images also depend on the filter and, through its footprint, on the zoom.
     """
+    return (*_view_key(scene, view), *((scene.filter_width, scene.zoom) if scene.filter else ()))
+
+
+def _view_key(scene: Scene, view: str) -> tuple:
     p = scene.params
     kernel = (p.K, p.a, p.F0, p.omega0)
     if view == "kernel":

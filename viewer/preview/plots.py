@@ -51,7 +51,8 @@ def update(app):
 def _sigma_line(app):
     sigma = app.scene.params.sigma
     measured = "…" if app.stats is None else f"{app.stats[0]:.5g} ({app.stats[1]})"
-    imgui.text(f"σ closed form {sigma:.5g}   measured std {measured}")
+    filtered = f"   filtered σ_f {app.scene.filtered_sigma:.5g}" if app.scene.filter else ""
+    imgui.text(f"σ closed form {sigma:.5g}{filtered}   measured std {measured}")
     if not app.noise_source.enabled:
         imgui.text_colored(imgui.ImVec4(*DIM_COLOUR),
                            "the noise is hidden behind the shader: tick 'show the noise'\n"
