@@ -36,3 +36,7 @@ gallery: $(BIN)/gabor
 	$(BIN)/oiiotool $(GALLERY)/tile.png --dup --dup --dup --mosaic 2x2 -o $(GALLERY)/tileable-2x2.png
 	$(BIN)/oiiotool $(GALLERY)/plain.png --dup --dup --dup --mosaic 2x2 -o $(GALLERY)/plain-2x2.png
 	rm $(GALLERY)/tile.png $(GALLERY)/plain.png
+	$(BIN)/gabor render --quiet --view plane --F0 0.1 --size 512x320 --pitch 12 --camera-height 80 --out $(GALLERY)/plane-unfiltered.png
+	$(BIN)/gabor render --quiet --view plane --F0 0.1 --size 512x320 --pitch 12 --camera-height 80 --filter --out $(GALLERY)/plane-filtered.png
+	$(BIN)/gabor render --quiet --F0 0.2 --zoom 0.25 --size 256 --out $(GALLERY)/zoom-out-unfiltered.png
+	$(BIN)/gabor render --quiet --F0 0.2 --zoom 0.25 --size 256 --filter --out $(GALLERY)/zoom-out-filtered.png

@@ -10,6 +10,7 @@
 #define VIEW_NOISE_SPECTRUM 3
 #define VIEW_NOISE_QUADS 4
 #define VIEW_NOISE_FILTERED 5
+#define VIEW_PLANE 6
 #ifndef RENDER_VIEW
 #define RENDER_VIEW VIEW_NOISE
 #endif
@@ -28,6 +29,25 @@ GaborParams sceneParams() {
     return gaborPeriodic(gaborBandLimits(g, u_F0min, u_F0max, u_omegaMin, u_omegaMax),
                          u_period, u_cellSize);
 }
+
+#if RENDER_VIEW == VIEW_PLANE
+// the plane view (viewer/core/plane.py): the pixel's ray d = forward + (u right + v up) / f
+// meets z = 0 at -h d.xy / d.z from the centre; J = d(offset)/d(pixel) analytically
+float planeNoise(vec2 pixel, GaborParams g) {
+    vec3 d = u_planeForward + (pixel.x * u_planeRight + pixel.y * u_planeUp) / u_planeFocal;
+    if (d.z >= -1e-3) return 0.0;                    // the sky: the mean
+    vec2 offset = -u_cameraHeight * d.xy / d.z;
+    vec2 q = u_frac + offset / g.cell;
+#if RENDER_FILTER
+    mat2 J = mat2(-u_cameraHeight * u_planeRight.xy / (u_planeFocal * d.z),
+                  -u_cameraHeight * (u_planeUp.xy * d.z - d.xy * u_planeUp.z)
+                      / (u_planeFocal * d.z * d.z));
+    return gaborNoiseFiltered(q, u_cell, J, u_filterWidth, g);
+#else
+    return gaborNoise(q, u_cell, g);
+#endif
+}
+#endif
 
 #if RENDER_VIEW == VIEW_NOISE_QUADS
 // the noise, 2x2 pixels per fragment: the quad's top-left pixel is at
@@ -49,6 +69,8 @@ void main() {
     float value = gaborKernelSpectrum(f, u_K, u_a, u_F0, u_omega0);
 #elif RENDER_VIEW == VIEW_NOISE_SPECTRUM
     float value = gaborNoiseSpectrum(f, u_cell, u_window, g);
+#elif RENDER_VIEW == VIEW_PLANE
+    float value = planeNoise(pixel, g);
 #elif RENDER_VIEW == VIEW_NOISE_FILTERED
     float value = gaborNoiseFootprint(u_frac + pixel * u_cellStep, u_cell, u_footprint, g);
 #else

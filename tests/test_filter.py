@@ -143,3 +143,53 @@ def test_low_frequency_noise_keeps_its_dc_share():
     b = 1 + 2 * math.pi * p.a**2 * FILTER**2 / zoom**2
     S = filtering.footprint(filtering.zoom_jacobian(zoom))
     assert math.sqrt(filtering.variance(p, S)) == pytest.approx(p.sigma / math.sqrt(b), rel=1e-9)
+
+
+def plane_band(scene, rows, cols, margin: int = 3, supersample: int = 11):
+    """Filtered, unfiltered and supersampled-truth values of the plane view over the output
+    pixels rows × cols (ranges): the truth projects every fine pixel (supersample² per output
+    pixel) to the ground and blurs in output px, so it includes the perspective's curvature
+    that the per-pixel Jacobian leaves out. Near the horizon 7 samples per pixel alias
+    themselves (the truth's own std there was 0.034 σ, the filtered noise's ~0): 11 do not."""
+    from viewer.core import plane
+
+    p, anchor, r = scene.params, scene.anchor(), scene.params.radius
+
+    def at(u, v, filtered):
+        hit, ox, oy, J = plane.ground(scene, u, v)
+        assert hit.all()  # the band sees only the ground
+        qx, qy = anchor.frac[0] + ox / r, anchor.frac[1] + oy / r
+        if filtered:
+            return reference.noise_filtered(p, qx, qy, filtering.footprint(J, FILTER),
+                                            anchor.cell)
+        return reference.noise(p, qx, qy, anchor.cell)
+
+    u0 = np.arange(cols.start, cols.stop) + 0.5 - scene.width / 2
+    v0 = (scene.height - 1 - np.arange(rows.start, rows.stop)) + 0.5 - scene.height / 2
+    u, v = np.meshgrid(u0, v0)
+    fine = (np.arange(-margin * supersample, (len(u0) + margin) * supersample)
+            - supersample // 2) / supersample
+    fine_v = (np.arange(-margin * supersample, (len(v0) + margin) * supersample)
+              - supersample // 2) / supersample
+    fu, fv = np.meshgrid(u0[0] + fine, v0[0] - fine_v)
+    values = blur(at(fu, fv, False), FILTER * supersample)
+    cu = margin * supersample + supersample // 2 + np.arange(len(u0)) * supersample
+    cv = margin * supersample + supersample // 2 + np.arange(len(v0)) * supersample
+    return at(u, v, True), at(u, v, False), values[np.ix_(cv, cu)]
+
+
+@pytest.mark.parametrize("band", ["horizon", "camera"])
+def test_plane_view_is_the_pixel_average(band):
+    """Rows 5–9 px below the horizon (each pixel's footprint spans many cells) and at the
+    bottom of the image (near the camera): RMS(filtered − truth) ≤ 0.03 σ."""
+    from viewer.core import Scene
+
+    scene = Scene(params=GaborParams(F0=0.1, seed=2), width=96, height=64, view="plane",
+                  pitch=15.0, camera_height=60.0)
+    rows = range(22, 27) if band == "horizon" else range(56, 61)
+    filtered, unfiltered, truth = plane_band(scene, rows, range(36, 60))
+    sigma = scene.params.sigma
+    rms = np.sqrt(np.mean((filtered - truth) ** 2)) / sigma
+    aliased = np.sqrt(np.mean((unfiltered - truth) ** 2)) / sigma
+    assert rms <= TRUTH_RMS, f"filtered {rms:.4f} σ from the truth (unfiltered {aliased:.4f} σ)"
+    assert rms < aliased

@@ -142,3 +142,43 @@ def test_periodogram_of_filtered_noise_follows_the_filtered_spectrum():
     ratio = measured[region].sum() / expected[region].sum()
     assert 0.75 < ratio < 1.25  # truncation and window effects are ~10–30 % (§3)
     assert plain[region].sum() / expected[region].sum() > 1.3  # |H|² ≈ 0.67 at F0: real
+
+
+@pytest.mark.parametrize("filtered", [True, False])
+def test_plane_view_glsl_matches_numpy(gl, filtered):
+    """Filtered: every row; unfiltered: the rows more than 8 px below the horizon (nearer it
+    float32 positions far from the camera legitimately differ, and the image is moiré)."""
+    scene = Scene(params=GaborParams(F0=0.1, seed=2), width=96, height=64, view="plane",
+                  pitch=15.0, camera_height=60.0, yaw=30.0, filter=filtered)
+    got, want = gl.render(scene).astype(np.float64), reference.render(scene)
+    rows = slice(None) if filtered else slice(26, None)
+    close = np.abs(got - want)[rows] <= 1e-3 * scene.params.sigma
+    assert np.mean(close) >= 0.999
+    assert not want[:10].any()  # the sky is the mean
+    assert np.std(want[40:]) > 0.3 * scene.params.sigma
+
+
+def test_plane_jacobian_is_the_derivative_of_the_projection():
+    from viewer.core import plane
+
+    scene = Scene(view="plane", pitch=25.0, yaw=-40.0, camera_height=30.0, width=80, height=60)
+    u, v = np.array([3.5, -20.5, 11.0]), np.array([-10.5, -25.5, -2.0])
+    _, ox, oy, J = plane.ground(scene, u, v)
+    h = 1e-5
+    for column, (du, dv) in enumerate(((h, 0.0), (0.0, h))):
+        _, px, py, _ = plane.ground(scene, u + du, v + dv)
+        _, mx, my, _ = plane.ground(scene, u - du, v - dv)
+        numeric = np.stack([(px - mx) / (2 * h), (py - my) / (2 * h)], axis=-1)
+        assert np.allclose(J[:, :, column], numeric, rtol=1e-6)
+
+
+@pytest.mark.parametrize("flag, value", [("--pitch", "0"), ("--pitch", "91"), ("--fov", "0.5"),
+                                         ("--fov", "nan"), ("--camera-height", "-1"),
+                                         ("--yaw", "inf")])
+def test_bad_camera_exits_2(tmp_path, flag, value):
+    proc = run_gabor("render", "--view", "plane", flag, value, "--size", "16",
+                     "--out", tmp_path / "x.png")
+    lines = proc.stderr.strip().splitlines()
+    assert proc.returncode == 2 and len(lines) == 1
+    assert lines[0].startswith(f"gabor: error: {flag}:")
+    assert not list(tmp_path.iterdir())

@@ -63,6 +63,13 @@ def add_scene_flags(parser: argparse.ArgumentParser):
                              "pixel (render: off by default; preview: on, --no-filter)")
     parser.add_argument("--filter-width", metavar="S",
                         help="the pixel filter's standard deviation, output px, > 0 (default 0.5)")
+    parser.add_argument("--camera-height", metavar="H",
+                        help="plane view: camera height, noise px, (0, 1e6] (default 100)")
+    parser.add_argument("--pitch", metavar="DEG",
+                        help="plane view: degrees below the horizon, (0, 90] (default 20)")
+    parser.add_argument("--fov", metavar="DEG",
+                        help="plane view: vertical field of view, degrees, 1 … 150 (default 60)")
+    parser.add_argument("--yaw", metavar="DEG", help="plane view: heading, degrees (default 0)")
     parser.add_argument("--size", help="N or WxH pixels, 1 … 65536 (default 512)")
     parser.add_argument("--center", metavar="X,Y", help="view centre in px, y up (default 0,0)")
     parser.add_argument("--zoom", help="output pixels per noise px, > 0 (default 1)")

@@ -22,7 +22,7 @@ def display_value(raw: np.ndarray, scene: Scene) -> np.ndarray:
     if scene.view == "panels":
         return _panels(raw, scene)
     values = raw.astype(np.float64)
-    if scene.view == "noise":
+    if scene.view in ("noise", "plane"):
         return _clamp(0.5 + 0.5 * values / (3.0 * scene.sigma))  # layers: the summed σ
     if scene.view == "kernel":
         return _clamp(0.5 + 0.5 * values / scene.kernel_peak)
@@ -38,7 +38,7 @@ def display_value(raw: np.ndarray, scene: Scene) -> np.ndarray:
 
 def is_pointwise(scene: Scene) -> bool:
     """Whether each display value depends on its raw value alone (spectra need the maximum)."""
-    return scene.view in ("noise", "kernel")
+    return scene.view in ("noise", "kernel", "plane")
 
 
 def _clamp(values: np.ndarray) -> np.ndarray:

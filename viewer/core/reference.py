@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import filtering
+from . import filtering, plane
 from .grid import CELL_PERIOD, CellGrid
 from .params import GaborParams
 from .scene import Scene
@@ -355,6 +355,8 @@ def render(scene: Scene, rows: tuple[int, int] | None = None) -> np.ndarray:
         x, y = np.meshgrid(px / scene.zoom, py / scene.zoom)
         F0, omega0 = scene.params.carrier
         return kernel(scene.params, x, y, omega0, F0).astype(np.float32)
+    if scene.view == "plane":
+        return _plane(scene, *np.meshgrid(px, py))
     if scene.view != "noise":
         raise NotImplementedError(f"view {scene.view!r} is not yet supported")
     anchor = scene.anchor()
@@ -364,3 +366,20 @@ def render(scene: Scene, rows: tuple[int, int] | None = None) -> np.ndarray:
         return noise_filtered(scene.params, qx, qy, scene.footprint, anchor.cell,
                               scene.grid()).astype(np.float32)
     return noise(scene.params, qx, qy, anchor.cell, scene.grid()).astype(np.float32)
+
+
+def _plane(scene: Scene, u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """The plane view (viewer.core.plane) at output px offsets (u, v): the noise where the
+    pixel sees the ground, filtered with its own footprint s² J Jᵀ where the scene filters;
+    the mean 0 in the sky."""
+    hit, ox, oy, J = plane.ground(scene, u, v)
+    anchor, r = scene.anchor(), scene.params.radius
+    qx, qy = anchor.frac[0] + ox / r, anchor.frac[1] + oy / r
+    if scene.filter:
+        S = filtering.footprint(J, scene.filter_width)
+        values = noise_filtered(scene.params, qx[hit], qy[hit], S[hit], anchor.cell)
+    else:
+        values = noise(scene.params, qx[hit], qy[hit], anchor.cell)
+    out = np.zeros(u.shape)
+    out[hit] = values
+    return out.astype(np.float32)

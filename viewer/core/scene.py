@@ -13,7 +13,7 @@ from .colormap import colormap_to_json, parse_colormap
 from .grid import CELL_PERIOD, CellAnchor, CellGrid
 from .params import GaborParams, Layer
 
-VIEWS = ("noise", "kernel", "kernel-spectrum", "noise-spectrum", "periodogram", "panels")
+VIEWS = ("noise", "kernel", "kernel-spectrum", "noise-spectrum", "periodogram", "panels", "plane")
 SPECTRAL_VIEWS = ("kernel-spectrum", "noise-spectrum", "periodogram")
 PANEL_LAYOUT = (("kernel", "noise"), ("kernel-spectrum", "noise-spectrum"))  # the report's figure
 SIZE_MAX = 65536
@@ -21,6 +21,7 @@ SPECTRUM_SCALES = ("linear", "log")
 WINDOW_MAX = 16  # spectral sums over at most 33×33 cells
 LAYERS_MAX = 16  # a layered design sums at most this many noises
 FILTER_WIDTH_MAX = 1e3  # output px
+CAMERA_KEYS = ("camera_height", "pitch", "fov", "yaw")  # the plane view's camera
 
 
 @dataclass(frozen=True)
@@ -48,6 +49,10 @@ class Scene:
     colormap: str | tuple = "grey"
     filter: bool = False
     filter_width: float = 0.5
+    camera_height: float = 100.0
+    pitch: float = 20.0
+    fov: float = 60.0
+    yaw: float = 0.0
 
     def __post_init__(self):
         layers = tuple(self.layers)
@@ -67,6 +72,7 @@ class Scene:
             raise ParamError("filter", f"expected true or false, got {self.filter!r}")
         object.__setattr__(self, "filter_width", in_range(
             "filter-width", self.filter_width, 0.0, FILTER_WIDTH_MAX, open_low=True))
+        self._check_camera()
         object.__setattr__(self, "width", integer("size", self.width, 1, SIZE_MAX))
         object.__setattr__(self, "height", integer("size", self.height, 1, SIZE_MAX))
         if not isinstance(self.center, (tuple, list)) or len(self.center) != 2:
@@ -174,9 +180,24 @@ class Scene:
                 "tileable": self.tileable, "colormap": colormap_to_json(self.colormap),
                 **self._filter_dict()}
 
+    def _check_camera(self):
+        """The plane view's camera: height (0, 1e6] px, pitch (0, 90] and fov [1, 150] deg,
+        yaw finite; the plane is not tileable."""
+        checks = {"camera_height": ("camera-height", 0.0, 1e6, True),
+                  "pitch": ("pitch", 0.0, 90.0, True), "fov": ("fov", 1.0, 150.0, False)}
+        for key, (flag, low, high, open_low) in checks.items():
+            object.__setattr__(self, key, in_range(flag, getattr(self, key), low, high,
+                                                   open_low=open_low))
+        object.__setattr__(self, "yaw", finite("yaw", self.yaw))
+        if self.view == "plane" and self.tileable:
+            raise ParamError("tileable", "the plane view is not tileable")
+
     def _filter_dict(self) -> dict:
         """The filter settings, stored only when on (unfiltered metadata stays as it was)."""
-        return {"filter": True, "filter_width": self.filter_width} if self.filter else {}
+        values = {"filter": True, "filter_width": self.filter_width} if self.filter else {}
+        if self.view == "plane":  # the camera: stored with the view that uses it
+            values.update({key: getattr(self, key) for key in CAMERA_KEYS})
+        return values
 
     @property
     def footprint(self):
@@ -214,6 +235,7 @@ class Scene:
 def work_per_pixel(scene: Scene) -> float:
     """Impulses a pixel of the scene's view tests (1 for the closed-form views)."""
     cells = {"noise": 9 if not scene.filter else _filtered_cells(scene),
+             "plane": 9 if not scene.filter else 25,
              "noise-spectrum": (2 * scene.spectrum_window + 1) ** 2}
     return cells[scene.view] * (scene.params.impulses + 1) if scene.view in cells else 1
 

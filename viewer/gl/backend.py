@@ -21,7 +21,7 @@ from ..core.scene import PANEL_LAYOUT, Scene
 from ..core.spectrum import periodogram
 
 BACKENDS = ("gl", "numpy")
-STREAMED_VIEWS = ("noise", "kernel", "kernel-spectrum", "noise-spectrum")
+STREAMED_VIEWS = ("noise", "kernel", "kernel-spectrum", "noise-spectrum", "plane")
 NUMPY_BAND = 64  # rows per band of the numpy backend
 
 

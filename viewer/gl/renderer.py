@@ -26,7 +26,7 @@ from .context import create_context, describe
 from .quad import FullscreenPass, Target
 from .uniforms import scene_uniforms
 
-VIEW_CODES = {"noise": 0, "kernel": 1, "kernel-spectrum": 2, "noise-spectrum": 3}
+VIEW_CODES = {"noise": 0, "kernel": 1, "kernel-spectrum": 2, "noise-spectrum": 3, "plane": 6}
 QUAD_VIEW = 4  # VIEW_NOISE_QUADS in render.frag
 FILTERED_VIEW = 5  # VIEW_NOISE_FILTERED: one pixel per fragment
 DEFAULT_TILE = 1024

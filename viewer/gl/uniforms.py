@@ -15,6 +15,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Callable
 
+from ..core.plane import camera
 from ..core.scene import Scene
 
 DECLARATIONS_FILE = "previewer_uniforms.glsl"  # the generated include
@@ -52,10 +53,11 @@ class Derived:
     anchor: object
     grid: object
     carrier: tuple
+    camera: dict
 
     @classmethod
     def of(cls, scene: Scene) -> Derived:
-        return cls(scene, scene.anchor(), scene.grid(), scene.params.carrier)
+        return cls(scene, scene.anchor(), scene.grid(), scene.params.carrier, camera(scene))
 
 
 @dataclass(frozen=True)
@@ -143,6 +145,17 @@ UNIFORMS = (
     Uniform("u_footprint", "mat2", "scene", "pixel footprint S = s² J Jᵀ of the flat views, "
             "noise px² (zero without the filter)",
             lambda d: tuple(float(v) for v in d.scene.footprint.T.ravel()), True),
+    # the plane view's camera (viewer/core/plane.py)
+    Uniform("u_planeForward", "vec3", "scene", "plane view: the camera's forward axis",
+            lambda d: d.camera["forward"]),
+    Uniform("u_planeRight", "vec3", "scene", "plane view: the camera's right axis",
+            lambda d: d.camera["right"]),
+    Uniform("u_planeUp", "vec3", "scene", "plane view: the camera's up axis",
+            lambda d: d.camera["up"]),
+    Uniform("u_planeFocal", "float", "scene", "plane view: focal length, output px",
+            lambda d: d.camera["focal"]),
+    Uniform("u_cameraHeight", "float", "scene", "plane view: camera height, noise px",
+            lambda d: d.scene.camera_height),
     # where a tile sits, set by the renderer per tile
     Uniform("u_pixelOrigin", "vec2", "tile", "the tile's first pixel centre minus the image "
             "centre, output px, y up"),

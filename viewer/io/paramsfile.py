@@ -20,12 +20,13 @@ from pathlib import Path
 from ..core.checks import ParamError
 from ..core.params import SEED_MAX, GaborParams, Layer
 from ..core.presets import preset as named_preset
-from ..core.scene import LAYERS_MAX, Scene
+from ..core.scene import CAMERA_KEYS, LAYERS_MAX, Scene
 
 PARAM_FLAGS = ("K", "a", "F0", "omega0", "impulses", "mode", "seed",
                "F0_min", "F0_max", "omega_min", "omega_max")
 SCENE_KEYS = ("size", "center", "zoom", "view", "fmax", "spectrum_window", "spectrum_scale",
-              "tileable", "colormap", "filter", "filter_width")
+              "tileable", "colormap", "filter", "filter_width", "camera_height", "pitch", "fov",
+              "yaw")
 FLOAT_PARAMS = ("K", "a", "F0", "omega0", "impulses", "F0_min", "F0_max", "omega_min",
                 "omega_max")
 LAYER_KEY = "layer"  # a params file's [[layer]] tables: the noises of a layered design
@@ -164,7 +165,8 @@ def _merge(layers: list[dict], stored: dict) -> tuple[Scene, dict]:
                   view=frame["view"], fmax=_float("fmax", frame["fmax"]),
                   spectrum_window=frame["spectrum_window"], spectrum_scale=frame["spectrum_scale"],
                   layers=noise_layers, tileable=frame["tileable"], colormap=frame["colormap"],
-                  filter=frame["filter"], filter_width=_float("filter-width", frame["filter_width"]))
+                  filter=frame["filter"], filter_width=_float("filter-width", frame["filter_width"]),
+                  **{key: _float(key.replace("_", "-"), frame[key]) for key in CAMERA_KEYS})
     return scene, stored
 
 
