@@ -14,3 +14,9 @@ float gaborNoiseAt(vec2 fragCoord);
 float gaborNormalizedAt(vec2 fragCoord);
 // the previewer's grey level v = clamp(0.5 + 0.5 N / (3 sigma), 0, 1)
 float gaborValueAt(vec2 fragCoord);
+// anti-aliased: the same, averaged over the view's Gaussian pixel (docs/spec.md §2)
+float gaborFilteredAt(vec2 fragCoord);
+float gaborFilteredNormalizedAt(vec2 fragCoord);  // over the unfiltered sigma
+float gaborFilteredValueAt(vec2 fragCoord);
+// sigma_f^2 / sigma^2 of the view's pixel filter: 1 - this is the variance the pixel lost
+float gaborFilteredShare();

@@ -182,3 +182,26 @@ def test_bad_camera_exits_2(tmp_path, flag, value):
     assert proc.returncode == 2 and len(lines) == 1
     assert lines[0].startswith(f"gabor: error: {flag}:")
     assert not list(tmp_path.iterdir())
+
+
+def test_user_shader_filtered_helpers_match_the_filtered_noise(gl, tmp_path):
+    """gaborFilteredValueAt = the --filter noise panel's grey levels; gaborFilteredShare =
+    σ_f²/σ² of the closed form (the user pipeline renders 8-bit colour)."""
+    from viewer.core.display import display_value
+    from viewer.gl.usershader import Inputs, UserShader
+
+    shader = tmp_path / "filtered.frag"
+    shader.write_text('#include "gabor.glsl"\nvoid mainImage(out vec4 c, in vec2 p) {\n'
+                      "    c = vec4(gaborFilteredValueAt(p), gaborFilteredShare(), 0.0, 1.0); }\n")
+    scene = Scene(params=GaborParams(F0=0.1, seed=3), width=96, height=80, zoom=0.25)
+    user = UserShader(gl.ctx, shader)
+    try:
+        rgb = user.render_rows(scene, 0, scene.height, Inputs()).astype(int)
+    finally:
+        user.release()
+    filtered = dataclasses.replace(scene, filter=True)
+    grey = np.round(display_value(reference.render(filtered), filtered) * 255)
+    assert np.mean(np.abs(rgb[..., 0] - grey) <= 1) > 0.995
+    share = (filtered.filtered_sigma / scene.sigma) ** 2
+    assert np.abs(rgb[..., 1] - share * 255).max() <= 1
+    assert 0.05 < share < 0.95  # a real fade at zoom 1/4
