@@ -8,6 +8,11 @@ description: |
 use:
     - <vec3> colormapStops(<float> v, <float[]> values, <vec3[]> colors, <int> count)
           values non-decreasing, 2 <= count <= COLORMAP_STOPS_MAX
+    - <vec3> colormapBlurred(<float> v, <float[]> values, <vec3[]> colors, <int> count,
+          <float> width)
+          E[map(v + e)], e ~ N(0, width^2), width > 0: the map blurred in closed form (each
+          segment's ramp x Phi(x/w) + w phi(x/w), each hard edge's jump Phi(x/w)); filtered
+          noise looked up with the variance its pixel lost (numpy: apply_blurred)
 options:
     - COLORMAP_STOPS_MAX: size of the stop arrays (default 32)
 license: MIT
@@ -29,6 +34,32 @@ vec3 colormapStops(float v, float values[COLORMAP_STOPS_MAX], vec3 colors[COLORM
         if (v >= values[k]) low = k;
     float t = (v - values[low]) / (values[low + 1] - values[low]);
     return colors[low] + (colors[low + 1] - colors[low]) * t;
+}
+
+// Phi(x), Abramowitz & Stegun 7.1.26 (absolute error < 1e-7)
+float colormapNormalCdf(float x) {
+    float z = abs(x) * 0.7071067811865476;
+    float t = 1.0 / (1.0 + 0.3275911 * z);
+    float erfc = t * (0.254829592 + t * (-0.284496736 + t * (1.421413741 + t * (-1.453152027
+               + t * 1.061405429)))) * exp(-z * z);
+    return x >= 0.0 ? 1.0 - 0.5 * erfc : 0.5 * erfc;
+}
+
+// E[relu(x + e)], e ~ N(0, w^2)
+float colormapRamp(float x, float w) {
+    return x * colormapNormalCdf(x / w) + w * exp(-0.5 * (x / w) * (x / w)) * 0.3989422804014327;
+}
+
+vec3 colormapBlurred(float v, float values[COLORMAP_STOPS_MAX], vec3 colors[COLORMAP_STOPS_MAX],
+                     int count, float width) {
+    vec3 out_ = colors[0];
+    for (int k = 0; k < count - 1; k++) {
+        float a = values[k], b = values[k + 1];
+        vec3 jump = colors[k + 1] - colors[k];
+        if (b > a) out_ += jump / (b - a) * (colormapRamp(v - a, width) - colormapRamp(v - b, width));
+        else out_ += jump * colormapNormalCdf((v - a) / width);
+    }
+    return out_;
 }
 
 #endif

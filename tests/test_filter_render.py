@@ -205,3 +205,50 @@ def test_user_shader_filtered_helpers_match_the_filtered_noise(gl, tmp_path):
     share = (filtered.filtered_sigma / scene.sigma) ** 2
     assert np.abs(rgb[..., 1] - share * 255).max() <= 1
     assert 0.05 < share < 0.95  # a real fade at zoom 1/4
+
+
+GRADIENT = ((0.0, (0.0, 0.0, 0.0)), (0.3, (1.0, 0.2, 0.0)), (0.3, (0.0, 0.5, 1.0)),
+            (0.8, (1.0, 1.0, 1.0)))  # with a hard edge at 0.3
+
+
+@pytest.mark.parametrize("cmap", ["magma", GRADIENT])
+def test_blurred_colour_map_is_the_expected_colour(cmap):
+    """apply_blurred = ∫ map(v + e) N(e; 0, w²) de by fine quadrature of the plain lookup."""
+    from viewer.core import colormap
+
+    v = np.linspace(-0.1, 1.1, 61)
+    for width in (0.01, 0.08, 0.3):
+        e = np.linspace(-6 * width, 6 * width, 4001)
+        weights = np.exp(-0.5 * (e / width) ** 2)
+        weights /= weights.sum()
+        want = np.einsum("k,ikc->ic", weights, colormap.apply(v[:, None] + e[None], cmap))
+        got = colormap.apply_blurred(v, cmap, width)
+        assert np.abs(got - want).max() < 2e-3
+
+
+@pytest.mark.parametrize("cmap", ["viridis", GRADIENT])
+def test_blurred_colour_pass_glsl_matches_numpy(gl, cmap):
+    from viewer.core import colormap
+    from viewer.gl.backend import headless
+
+    values = np.linspace(-0.2, 1.2, 64 * 48, dtype=np.float32).reshape(48, 64)
+    got = headless("egl").colourize(values, cmap, 0.05)
+    assert np.abs(got - colormap.apply_blurred(values, cmap, 0.05)).max() <= 1e-5
+    assert np.array_equal(headless("egl").colourize(values, cmap, 0.0),
+                          headless("egl").colourize(values, cmap))
+
+
+def test_filtered_colour_map_keeps_the_average_colour():
+    """Zoomed out at F0 = 0.2 the filtered noise is nearly its mean; with the blurred lookup
+    its colour is the unfiltered image's average colour, not map(0.5)."""
+    from viewer.core import colormap
+
+    scene = Scene(params=GaborParams(F0=0.2, a=0.05), width=64, height=64, zoom=0.125,
+                  colormap="magma")
+    plain = api.picture(api.render_scene(scene, "numpy"), scene, "numpy")
+    filtered = dataclasses.replace(scene, filter=True)
+    shown = api.picture(api.render_scene(filtered, "numpy"), filtered, "numpy")
+    average = plain.reshape(-1, 3).mean(axis=0)
+    assert np.abs(shown.reshape(-1, 3).mean(axis=0) - average).max() < 0.015  # measured 0.007
+    assert np.abs(colormap.apply(np.array([0.5]), "magma")[0] - average).max() > 0.035  # 0.043
+    assert shown.reshape(-1, 3).std(axis=0).max() < 0.01  # and no moiré

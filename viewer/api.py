@@ -5,6 +5,8 @@ pass the object down.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .core import colormap
@@ -88,7 +90,17 @@ def picture(raw: np.ndarray, scene: Scene, backend="gl", gl: str = "auto") -> np
     shown = display_value(raw, scene)
     if colormap.is_grey(scene.colormap):
         return shown
-    return choose(backend, gl).colourize(shown, scene.colormap)
+    return choose(backend, gl).colourize(shown, scene.colormap, colour_blur(scene))
+
+
+def colour_blur(scene: Scene) -> float:
+    """The colour map's blur for a filtered flat noise view: the standard deviation of the
+    variance the pixel lost, sqrt(σ² − σ_f²), in display units (1/(6σ) per unit of N); 0
+    otherwise (and for the plane view, whose footprint varies per pixel)."""
+    if not scene.filter or scene.view != "noise":
+        return 0.0
+    lost = scene.sigma**2 - scene.filtered_sigma**2
+    return math.sqrt(max(lost, 0.0)) / (6.0 * scene.sigma)
 
 
 def _check_colours(scene: Scene, output: Output):

@@ -109,6 +109,40 @@ def apply(values: np.ndarray, colormap) -> np.ndarray:
     return np.where((v >= stop_values[-1])[..., None], colors[-1], mixed).astype(np.float32)
 
 
+def normal_cdf(x: np.ndarray) -> np.ndarray:
+    """Φ(x) by Abramowitz & Stegun 7.1.26 (absolute error < 1e-7), as colormap.glsl."""
+    z = np.abs(x) / np.sqrt(2.0)
+    t = 1.0 / (1.0 + 0.3275911 * z)
+    erfc = t * (0.254829592 + t * (-0.284496736 + t * (1.421413741 + t * (-1.453152027
+               + t * 1.061405429)))) * np.exp(-z * z)
+    return np.where(x >= 0.0, 1.0 - 0.5 * erfc, 0.5 * erfc)
+
+
+def apply_blurred(values: np.ndarray, colormap, width: float) -> np.ndarray:
+    """E[map(v + e)], e ~ N(0, width²): the colour map looked up blurred (colormapBlurred).
+
+    The map is c₀ plus, per segment [a, b] of slope s, s (R(v − a) − R(v − b)) with the
+    blurred ramp R(x) = x Φ(x/w) + w φ(x/w), and per hard edge (a = b) its jump times
+    Φ((v − a)/w). Filtered noise keeps the colours of the pixel's lost variance (Heitz et al.
+    2013) instead of fading to map(0.5). `width` > 0, display units. float32, shape + (3,).
+    """
+    stop_values, colors = stops(colormap)
+    v = np.asarray(values, dtype=np.float64)[..., None]
+    out = np.broadcast_to(colors[0], v.shape[:-1] + (3,)).copy()
+
+    def ramp(x):
+        return x * normal_cdf(x / width) + width * np.exp(-0.5 * (x / width) ** 2) \
+            / np.sqrt(2.0 * np.pi)
+
+    for k in range(len(stop_values) - 1):
+        a, b, jump = stop_values[k], stop_values[k + 1], colors[k + 1] - colors[k]
+        if b > a:
+            out += jump / (b - a) * (ramp(v - a) - ramp(v - b))
+        else:
+            out += jump * normal_cdf((v - a) / width)
+    return out.astype(np.float32)
+
+
 def is_grey(colormap) -> bool:
     """Whether `colormap` leaves the image one grey channel (the default ``grey``)."""
     return isinstance(colormap, str) and colormap == "grey"

@@ -58,8 +58,9 @@ class Backend:
                                         progress)
         return self._draw_bands(scene, progress, tile=tile)
 
-    def colourize(self, shown: np.ndarray, stops) -> np.ndarray:
-        """RGB (H×W×3 float32) of display values `shown` (H×W) through a colour map."""
+    def colourize(self, shown: np.ndarray, stops, blur: float = 0.0) -> np.ndarray:
+        """RGB (H×W×3 float32) of display values `shown` (H×W) through a colour map; `blur`
+        > 0 looks it up blurred by that standard deviation (colormap.apply_blurred)."""
         raise NotImplementedError
 
     def _draw(self, scene: Scene, progress=None, tile: int | None = None) -> np.ndarray:
@@ -84,7 +85,9 @@ class NumpyBackend(Backend):
             if progress:
                 progress((top + count) / scene.height)
 
-    def colourize(self, shown, stops):
+    def colourize(self, shown, stops, blur=0.0):
+        if blur > 0.0:
+            return colormap.apply_blurred(shown, stops, blur)
         return colormap.apply(shown, stops)
 
 
@@ -103,12 +106,12 @@ class GLBackend(Backend):
     def _draw_bands(self, scene, progress=None, tile=None):
         return self.renderer.bands(scene, **_tile(tile), progress=progress)
 
-    def colourize(self, shown, stops):
+    def colourize(self, shown, stops, blur=0.0):
         if self._colour_pass is None:
             from .colorpass import GLColormap
 
             self._colour_pass = GLColormap(self.renderer.ctx)
-        return self._colour_pass.apply(shown, stops)
+        return self._colour_pass.apply(shown, stops, blur)
 
     def release(self):
         if self._colour_pass is not None:

@@ -26,11 +26,14 @@ class GLColormap:
         self.quad = FullscreenPass(ctx, shaders.shader_dir() / "colormap.frag")
         self.program = self.quad.program
 
-    def apply(self, values: np.ndarray, colormap) -> np.ndarray:
-        """RGB of display values (H×W) through `colormap`: float32, H×W×3."""
+    def apply(self, values: np.ndarray, colormap, blur: float = 0.0) -> np.ndarray:
+        """RGB of display values (H×W) through `colormap`, blurred by `blur` (display units;
+        0: the plain lookup): float32, H×W×3."""
         values = np.ascontiguousarray(values, dtype=np.float32)
         out = np.empty(values.shape + (3,), dtype=np.float32)
         self._set_stops(colormap)
+        if "u_blur" in self.program:
+            self.program["u_blur"] = float(blur)
         for top in range(0, values.shape[0], BLOCK):
             for left in range(0, values.shape[1], BLOCK):
                 block = values[top:top + BLOCK, left:left + BLOCK]
