@@ -9,8 +9,13 @@
 #define VIEW_KERNEL_SPECTRUM 2
 #define VIEW_NOISE_SPECTRUM 3
 #define VIEW_NOISE_QUADS 4
+#define VIEW_NOISE_FILTERED 5
+#define VIEW_PLANE 6
 #ifndef RENDER_VIEW
 #define RENDER_VIEW VIEW_NOISE
+#endif
+#ifndef RENDER_FILTER
+#define RENDER_FILTER 0  // 1: the spectral views times the pixel filter's transfer
 #endif
 
 // the uniforms, generated from the table in viewer/gl/uniforms.py (docs/uniforms.md)
@@ -24,6 +29,25 @@ GaborParams sceneParams() {
     return gaborPeriodic(gaborBandLimits(g, u_F0min, u_F0max, u_omegaMin, u_omegaMax),
                          u_period, u_cellSize);
 }
+
+#if RENDER_VIEW == VIEW_PLANE
+// the plane view (viewer/core/plane.py): the pixel's ray d = forward + (u right + v up) / f
+// meets z = 0 at -h d.xy / d.z from the centre; J = d(offset)/d(pixel) analytically
+float planeNoise(vec2 pixel, GaborParams g) {
+    vec3 d = u_planeForward + (pixel.x * u_planeRight + pixel.y * u_planeUp) / u_planeFocal;
+    if (d.z >= -1e-3) return 0.0;                    // the sky: the mean
+    vec2 offset = -u_cameraHeight * d.xy / d.z;
+    vec2 q = u_frac + offset / g.cell;
+#if RENDER_FILTER
+    mat2 J = mat2(-u_cameraHeight * u_planeRight.xy / (u_planeFocal * d.z),
+                  -u_cameraHeight * (u_planeUp.xy * d.z - d.xy * u_planeUp.z)
+                      / (u_planeFocal * d.z * d.z));
+    return gaborNoiseFiltered(q, u_cell, J, u_filterWidth, g);
+#else
+    return gaborNoise(q, u_cell, g);
+#endif
+}
+#endif
 
 #if RENDER_VIEW == VIEW_NOISE_QUADS
 // the noise, 2x2 pixels per fragment: the quad's top-left pixel is at
@@ -45,8 +69,17 @@ void main() {
     float value = gaborKernelSpectrum(f, u_K, u_a, u_F0, u_omega0);
 #elif RENDER_VIEW == VIEW_NOISE_SPECTRUM
     float value = gaborNoiseSpectrum(f, u_cell, u_window, g);
+#elif RENDER_VIEW == VIEW_PLANE
+    float value = planeNoise(pixel, g);
+#elif RENDER_VIEW == VIEW_NOISE_FILTERED
+    float value = gaborNoiseFootprint(u_frac + pixel * u_cellStep, u_cell, u_footprint, g);
 #else
     float value = gaborNoise(u_frac + pixel * u_cellStep, u_cell, g);
+#endif
+#if RENDER_FILTER && (RENDER_VIEW == VIEW_KERNEL_SPECTRUM || RENDER_VIEW == VIEW_NOISE_SPECTRUM)
+    // |H(f)|^2 = exp(-4 pi^2 f^T S f) for the power spectrum, H for the kernel's G
+    float power = RENDER_VIEW == VIEW_NOISE_SPECTRUM ? 1.0 : 0.5;
+    value *= exp(-4.0 * GABOR_PI * GABOR_PI * dot(f, u_footprint * f) * power);
 #endif
 #ifdef GABOR_COUNT_KERNELS
     fragColor = vec4(value, gaborKernelCount, 0.0, 1.0);  // gabor bench: kernels summed

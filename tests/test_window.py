@@ -249,7 +249,7 @@ def test_noise_panel_draws_what_gabor_render_draws(display, tmp_path):
     """A layered, colour-mapped (a params file's gradient), tileable design: the noise
     panel's texture, read back 1:1, equals gabor render's PNG for the same flags."""
     flags = ["--params", REPO / "examples" / "layers-woven.toml", "--size", 128, "--tileable",
-             "--center", "40,-25"]
+             "--center", "40,-25", "--filter"]  # the window's default, stated for the render
     window = Window(display, tmp_path, *flags, "--frames", 3,
                     "--panel-screenshot", tmp_path / "panel.png")
     try:
@@ -299,3 +299,27 @@ def test_layer_weight_and_repeat_view_by_hand(display, tmp_path):
     seam = np.abs(np.diff(tiled.astype(int), axis=1))[:, 63].mean()
     inside = np.abs(np.diff(period, axis=1)).mean()
     assert seam < 2 * inside
+
+
+@pytest.mark.skipif(shutil.which("xdotool") is None, reason="xdotool missing")
+def test_window_filters_by_default_and_the_toggle_reaches_the_export(display, tmp_path):
+    """Zoomed out at F0 = 0.2 the filtered noise panel is nearly the mean grey; unticking
+    'filter' brings the moiré back; Export stores the setting either way."""
+    window = Window(display, tmp_path, "--size", 128, "--zoom", 0.25, "--F0", 0.2,
+                    "--frames", 100000)
+    try:
+        layout = window.wait_for("ready")["layout"]
+        filtered = window.wait_for("complete", lambda e: e["scene"].get("filter") is True)
+        window.click(layout["export"])
+        first = window.wait_for("export")
+        window.click(layout["filter"])
+        plain = window.wait_for("complete", lambda e: "filter" not in e["scene"])
+        window.click(layout["export"])
+        second = window.wait_for("export", lambda e: e["path"] == first["path"])
+        assert window.stop() == 0
+    finally:
+        window.kill()
+    assert filtered["std"] < 0.1 * filtered["sigma"] < plain["std"]
+    _, record = read(Path(second["path"]))
+    assert "filter" not in record["scene"]
+    assert filtered["scene"]["filter_width"] == 0.5

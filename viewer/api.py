@@ -12,7 +12,7 @@ import numpy as np
 
 from .core import colormap, layers
 from .core.checks import ParamError, quoted
-from .core.display import display_value, is_pointwise
+from .core.display import colour_blur, display_value, is_pointwise
 from .core.params import GaborParams, Layer
 from .core.scene import Scene, work_per_pixel
 from .core.spectrum import PERIODOGRAM_BYTES
@@ -52,7 +52,8 @@ def render_bands(scene: Scene, backend="gl", gl: str = "auto", tile: int | None 
 
 
 def render(params: GaborParams | list[Layer], size=512, center=(0.0, 0.0), zoom: float = 1.0,
-           view: str = "noise", backend: str = "gl", tileable: bool = False) -> np.ndarray:
+           view: str = "noise", backend: str = "gl", tileable: bool = False,
+           filter: bool = False, filter_width: float = 0.5) -> np.ndarray:
     """Render one view of docs/spec.md §4.
 
     Parameters
@@ -72,6 +73,9 @@ def render(params: GaborParams | list[Layer], size=512, center=(0.0, 0.0), zoom:
         ``gl`` (OpenGL, headless) or ``numpy`` (float64 reference, no OpenGL).
     tileable : bool
         Periodic over the output (W × H output pixels): the image tiles without a seam.
+    filter : bool
+        Anti-aliased: each pixel the noise's average over a Gaussian pixel of `filter_width`
+        output px (docs/spec.md §2, Anti-aliasing); spectra times the filter's transfer.
 
     Returns
     -------
@@ -80,7 +84,8 @@ def render(params: GaborParams | list[Layer], size=512, center=(0.0, 0.0), zoom:
     """
     width, height = size_of(size)
     scene = Scene(**_noise(params), width=width, height=height, center=parse_center(center),
-                  zoom=zoom, view=view, tileable=tileable)
+                  zoom=zoom, view=view, tileable=tileable, filter=filter,
+                  filter_width=filter_width)
     return render_scene(scene, backend)
 
 
@@ -101,7 +106,7 @@ def picture(raw: np.ndarray, scene: Scene, backend="gl", gl: str = "auto") -> np
     shown = display_value(raw, scene)
     if colormap.is_grey(scene.colormap):
         return shown
-    return choose(backend, gl).colourize(shown, scene.colormap)
+    return choose(backend, gl).colourize(shown, scene.colormap, colour_blur(scene))
 
 
 def _check_colours(scene: Scene, output: Output):

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 
 import numpy as np
 
@@ -22,7 +23,7 @@ def display_value(raw: np.ndarray, scene: Scene) -> np.ndarray:
     if scene.view == "panels":
         return _panels(raw, scene)
     values = raw.astype(np.float64)
-    if scene.view == "noise":
+    if scene.view in ("noise", "plane"):
         return _clamp(0.5 + 0.5 * values / (3.0 * scene.sigma))  # layers: the summed σ
     if scene.view == "kernel":
         return _clamp(0.5 + 0.5 * values / scene.kernel_peak)
@@ -38,7 +39,7 @@ def display_value(raw: np.ndarray, scene: Scene) -> np.ndarray:
 
 def is_pointwise(scene: Scene) -> bool:
     """Whether each display value depends on its raw value alone (spectra need the maximum)."""
-    return scene.view in ("noise", "kernel")
+    return scene.view in ("noise", "kernel", "plane")
 
 
 def _clamp(values: np.ndarray) -> np.ndarray:
@@ -53,3 +54,13 @@ def _panels(raw: np.ndarray, scene: Scene) -> np.ndarray:
             panel = (slice(r * h, (r + 1) * h), slice(c * w, (c + 1) * w))
             out[panel] = display_value(raw[panel], dataclasses.replace(scene, view=view))
     return out
+
+
+def colour_blur(scene: Scene) -> float:
+    """The colour map's blur for a filtered flat noise view: the standard deviation of the
+    variance the pixel lost, sqrt(σ² − σ_f²), in display units (1/(6σ) per unit of N); 0
+    otherwise (and for the plane view, whose footprint varies per pixel)."""
+    if not scene.filter or scene.view != "noise":
+        return 0.0
+    lost = scene.sigma**2 - scene.filtered_sigma**2
+    return math.sqrt(max(lost, 0.0)) / (6.0 * scene.sigma)

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import filtering, plane
 from .grid import CELL_PERIOD, CellGrid
 from .params import GaborParams
 from .scene import Scene
@@ -203,6 +204,92 @@ def _sum_cells(params, qx, qy, cells, impulses, rows, reach) -> np.ndarray:
     return np.bincount(point, weights=w[impulse] * g, minlength=len(qx))
 
 
+def noise_filtered(params: GaborParams, qx: np.ndarray, qy: np.ndarray, S, cell=(0, 0),
+                   grid: CellGrid | None = None) -> np.ndarray:
+    """Gabor noise averaged over a Gaussian pixel footprint (gaborNoiseFootprint), float64.
+
+    Parameters
+    ----------
+    qx, qy : ndarray of float64, same shape
+        Positions in cell units relative to the integer cell `cell` (as ``noise``).
+    S : array (2, 2) or qx.shape + (2, 2)
+        Footprint covariance, noise px² (viewer.core.filtering.footprint).
+
+    Each kernel becomes its filtered kernel (viewer.core.filtering), truncated where
+    dᵀ B⁻¹ d = 1 (d in radius units); a point sums the cells up to ``Filter.cells`` each side
+    of its own whose nearest point lies within ``reach``; where the filtered σ is certainly
+    below FILTER_FLOOR · σ the value is the mean, 0.
+    """
+    qx, qy = np.broadcast_arrays(np.asarray(qx, np.float64), np.asarray(qy, np.float64))
+    shape = qx.shape
+    S = np.broadcast_to(np.asarray(S, np.float64), shape + (2, 2)).reshape(-1, 2, 2)
+    qx, qy = qx.ravel(), qy.ravel()
+    h = filtering.Filter.of(S, params)
+    live = filtering.share_bound(h, params) >= filtering.FILTER_FLOOR ** 2
+    out = np.zeros(qx.shape, dtype=np.float64)
+    if not live.any():
+        return out.reshape(shape)
+    reach = int(h.cells[live].max())
+    own_i, own_j = np.floor(qx).astype(np.int64), np.floor(qy).astype(np.int64)
+    cells, owner = np.unique(np.stack([own_i, own_j], axis=1)[live], axis=0, return_inverse=True)
+    owner = owner.ravel()
+    span = range(-reach, reach + 1)
+    around = np.array([(di, dj) for dj in span for di in span])
+    needed = np.unique((cells[:, None, :] + around[None]).reshape(-1, 2), axis=0)
+    grid = grid or params.grid
+    impulses = cell_impulses(params, needed[:, 0] + cell[0], needed[:, 1] + cell[1], grid)
+    index = {tuple(c): n for n, c in enumerate(needed)}
+    points = np.flatnonzero(live)
+    order = np.argsort(owner, kind="stable")
+    bounds = np.searchsorted(owner[order], np.arange(len(cells) + 1))
+    for c, (ci, cj) in enumerate(cells):
+        members = points[order[bounds[c]:bounds[c + 1]]]
+        rows = [index[(ci + di, cj + dj)] for di, dj in around]
+        visit = _visited(qx[members] - ci, qy[members] - cj, around, h, members, grid.reach)
+        out[members] = _sum_filtered(params, qx[members], qy[members], needed[rows], impulses,
+                                     rows, visit, h, members, grid.reach)
+    return out.reshape(shape)
+
+
+def _visited(fx, fy, around, h, members, reach) -> np.ndarray:
+    """(points, cells) mask of the cells a point visits: within its ``cells`` each side and
+    nearer than its ``reach`` (gaborCellDistance2, radius units)."""
+    ox, oy = around[None, :, 0], around[None, :, 1]
+    gx = np.maximum(np.maximum(ox - fx[:, None], fx[:, None] - ox - 1.0), 0.0) * reach[0]
+    gy = np.maximum(np.maximum(oy - fy[:, None], fy[:, None] - oy - 1.0), 0.0) * reach[1]
+    limit = h.cells[members][:, None]
+    inside = (np.abs(ox) <= limit) & (np.abs(oy) <= limit)
+    return inside & (gx * gx + gy * gy < h.reach[members][:, None] ** 2)
+
+
+def _sum_filtered(params, qx, qy, cells, impulses, rows, visit, h, members, reach):
+    """Σ w · g_f(d r) over the impulses of the visited `cells` at points (qx, qy)."""
+    n = impulses["valid"].shape[1]
+    ix = (cells[:, 0:1] + impulses["x"][rows]).ravel()
+    iy = (cells[:, 1:2] + impulses["y"][rows]).ravel()
+    keep = impulses["valid"][rows].ravel()
+    visit = np.repeat(visit, n, axis=1)[:, keep]  # cells → their impulses
+    ix, iy = ix[keep], iy[keep]
+    w, omega = impulses["w"][rows].ravel()[keep], impulses["omega"][rows].ravel()[keep]
+    F = impulses["F"][rows].ravel()[keep]
+    dx = (qx[:, None] - ix[None]) * reach[0]  # radius units
+    dy = (qy[:, None] - iy[None]) * reach[1]
+    binv, M = h.binv[members], h.M[members]
+    b00, b01, b11 = binv[:, 0, 0, None], binv[:, 0, 1, None], binv[:, 1, 1, None]
+    d2 = b00 * dx * dx + 2.0 * b01 * dx * dy + b11 * dy * dy
+    point, impulse = np.nonzero(visit & (d2 < 1.0))  # truncated where dᵀB⁻¹d = 1
+    ux, uy = np.cos(omega[impulse]), np.sin(omega[impulse])
+    Fi = F[impulse]
+    weight = h.scale[members][point] * filtering.filtered_weight(Fi, ux, uy, M[point])
+    r = params.radius
+    x, y = dx[point, impulse] * r, dy[point, impulse] * r
+    fx = Fi * (binv[point, 0, 0] * ux + binv[point, 0, 1] * uy)  # B⁻¹ f, cycles/px
+    fy = Fi * (binv[point, 1, 0] * ux + binv[point, 1, 1] * uy)
+    g = params.K * np.exp(-np.pi * params.a**2 * r * r * d2[point, impulse]) \
+        * np.cos(2.0 * np.pi * (fx * x + fy * y))
+    return np.bincount(point, weights=w[impulse] * weight * g, minlength=len(qx))
+
+
 def kernel_spectrum(params: GaborParams, fx: np.ndarray, fy: np.ndarray, omega,
                     frequency=None) -> np.ndarray:
     """Kernel spectrum, report eq. 2: G(f) = K/(2a²) [exp(−π|f − F|²/a²) + exp(−π|f + F|²/a²)].
@@ -253,11 +340,15 @@ def render(scene: Scene, rows: tuple[int, int] | None = None) -> np.ndarray:
         fx, fy = scene.frequencies()
         fx, fy = np.meshgrid(fx, fy[band])
         F0, omega0 = scene.params.carrier
-        if scene.view == "kernel-spectrum":
+        if scene.view == "kernel-spectrum":  # the filtered kernel's: G H, H = |H|^(1/2)
             spectrum = kernel_spectrum(scene.params, fx, fy, omega0, F0)
+            power = 0.5
         else:
             spectrum = noise_spectrum(scene.params, fx, fy, scene.anchor().cell,
                                       scene.spectrum_window, scene.grid())
+            power = 1.0
+        if scene.filter:
+            spectrum = spectrum * filtering.transfer(fx, fy, scene.footprint) ** power
         return spectrum.astype(np.float32)
     px, py = scene.pixel_offsets()
     py = py[band]
@@ -265,9 +356,31 @@ def render(scene: Scene, rows: tuple[int, int] | None = None) -> np.ndarray:
         x, y = np.meshgrid(px / scene.zoom, py / scene.zoom)
         F0, omega0 = scene.params.carrier
         return kernel(scene.params, x, y, omega0, F0).astype(np.float32)
+    if scene.view == "plane":
+        return _plane(scene, *np.meshgrid(px, py))
     if scene.view != "noise":
         raise NotImplementedError(f"view {scene.view!r} is not yet supported")
     anchor = scene.anchor()
     step_x, step_y = anchor.steps
     qx, qy = np.meshgrid(anchor.frac[0] + px * step_x, anchor.frac[1] + py * step_y)
+    if scene.filter:
+        return noise_filtered(scene.params, qx, qy, scene.footprint, anchor.cell,
+                              scene.grid()).astype(np.float32)
     return noise(scene.params, qx, qy, anchor.cell, scene.grid()).astype(np.float32)
+
+
+def _plane(scene: Scene, u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """The plane view (viewer.core.plane) at output px offsets (u, v): the noise where the
+    pixel sees the ground, filtered with its own footprint s² J Jᵀ where the scene filters;
+    the mean 0 in the sky."""
+    hit, ox, oy, J = plane.ground(scene, u, v)
+    anchor, r = scene.anchor(), scene.params.radius
+    qx, qy = anchor.frac[0] + ox / r, anchor.frac[1] + oy / r
+    if scene.filter:
+        S = filtering.footprint(J, scene.filter_width)
+        values = noise_filtered(scene.params, qx[hit], qy[hit], S[hit], anchor.cell)
+    else:
+        values = noise(scene.params, qx[hit], qy[hit], anchor.cell)
+    out = np.zeros(u.shape)
+    out[hit] = values
+    return out.astype(np.float32)

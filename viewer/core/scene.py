@@ -14,13 +14,15 @@ from .grid import CELL_PERIOD, CellAnchor, CellGrid
 from .params import GaborParams, Layer
 
 TAPERS = ("none", "hann")  # the periodogram's data window (viewer.core.spectrum)
-VIEWS = ("noise", "kernel", "kernel-spectrum", "noise-spectrum", "periodogram", "panels")
+VIEWS = ("noise", "kernel", "kernel-spectrum", "noise-spectrum", "periodogram", "panels", "plane")
 SPECTRAL_VIEWS = ("kernel-spectrum", "noise-spectrum", "periodogram")
 PANEL_LAYOUT = (("kernel", "noise"), ("kernel-spectrum", "noise-spectrum"))  # the report's figure
 SIZE_MAX = 65536
 SPECTRUM_SCALES = ("linear", "log")
 WINDOW_MAX = 16  # spectral sums over at most 33×33 cells
 LAYERS_MAX = 16  # a layered design sums at most this many noises
+FILTER_WIDTH_MAX = 1e3  # output px
+CAMERA_KEYS = ("camera_height", "pitch", "fov", "yaw")  # the plane view's camera
 
 
 @dataclass(frozen=True)
@@ -33,7 +35,8 @@ class Scene:
     noise px (the preview window keeps it while panning and zooming; None, and any value
     equal to W/zoom × H/zoom, is the default); `taper` is the periodogram view's data
     window (``none`` or ``hann``, viewer.core.spectrum.periodogram); `colormap` maps display
-    values to colours (``"grey"``: one grey channel, as without it).
+    values to colours (``"grey"``: one grey channel, as without it); `filter` averages every view of the noise
+    over a Gaussian pixel of `filter_width` output px (docs/spec.md §2, Anti-aliasing).
     """
 
     params: GaborParams = GaborParams()
@@ -50,6 +53,12 @@ class Scene:
     colormap: str | tuple = "grey"
     period: tuple[float, float] | None = None
     taper: str = "none"
+    filter: bool = False
+    filter_width: float = 0.5
+    camera_height: float = 100.0
+    pitch: float = 20.0
+    fov: float = 60.0
+    yaw: float = 0.0
 
     def __post_init__(self):
         layers = tuple(self.layers)
@@ -65,6 +74,11 @@ class Scene:
         if not isinstance(self.tileable, bool):
             raise ParamError("tileable", f"expected true or false, got {self.tileable!r}")
         object.__setattr__(self, "colormap", parse_colormap(self.colormap))
+        if not isinstance(self.filter, bool):
+            raise ParamError("filter", f"expected true or false, got {self.filter!r}")
+        object.__setattr__(self, "filter_width", in_range(
+            "filter-width", self.filter_width, 0.0, FILTER_WIDTH_MAX, open_low=True))
+        self._check_camera()
         object.__setattr__(self, "width", integer("size", self.width, 1, SIZE_MAX))
         object.__setattr__(self, "height", integer("size", self.height, 1, SIZE_MAX))
         if not isinstance(self.center, (tuple, list)) or len(self.center) != 2:
@@ -195,7 +209,46 @@ class Scene:
                 "layers": [layer.to_dict() for layer in self.layers],
                 "tileable": self.tileable, "colormap": colormap_to_json(self.colormap),
                 **({"period": list(self.period)} if self.period else {}),
-                **({"taper": self.taper} if self.taper != "none" else {})}
+                **({"taper": self.taper} if self.taper != "none" else {}),
+                **self._filter_dict()}
+
+    def _check_camera(self):
+        """The plane view's camera: height (0, 1e6] px, pitch (0, 90] and fov [1, 150] deg,
+        yaw finite; the plane is not tileable."""
+        checks = {"camera_height": ("camera-height", 0.0, 1e6, True),
+                  "pitch": ("pitch", 0.0, 90.0, True), "fov": ("fov", 1.0, 150.0, False)}
+        for key, (flag, low, high, open_low) in checks.items():
+            object.__setattr__(self, key, in_range(flag, getattr(self, key), low, high,
+                                                   open_low=open_low))
+        object.__setattr__(self, "yaw", finite("yaw", self.yaw))
+        if self.view == "plane" and self.tileable:
+            raise ParamError("tileable", "the plane view is not tileable")
+
+    def _filter_dict(self) -> dict:
+        """The filter settings, stored only when on (unfiltered metadata stays as it was)."""
+        values = {"filter": True, "filter_width": self.filter_width} if self.filter else {}
+        if self.view == "plane":  # the camera: stored with the view that uses it
+            values.update({key: getattr(self, key) for key in CAMERA_KEYS})
+        return values
+
+    @property
+    def footprint(self):
+        """The pixel footprint S = s² J Jᵀ (noise px², (2, 2)) of the flat views, J = I/zoom;
+        all zeros without the filter."""
+        import numpy as np
+
+        from .filtering import footprint, zoom_jacobian
+
+        if not self.filter:
+            return np.zeros((2, 2))
+        return footprint(zoom_jacobian(self.zoom), self.filter_width)
+
+    @property
+    def filtered_sigma(self) -> float:
+        """σ of the image's noise after the pixel filter (closed form; σ without the filter)."""
+        from .filtering import variance
+
+        return math.sqrt(sum(w * w * float(variance(p, self.footprint)) for w, p in self.noises))
 
     @classmethod
     def from_dict(cls, values: dict) -> Scene:
@@ -214,5 +267,15 @@ class Scene:
 
 def work_per_pixel(scene: Scene) -> float:
     """Impulses a pixel of the scene's view tests (1 for the closed-form views)."""
-    cells = {"noise": 9, "noise-spectrum": (2 * scene.spectrum_window + 1) ** 2}
+    cells = {"noise": 9 if not scene.filter else _filtered_cells(scene),
+             "plane": 9 if not scene.filter else 25,
+             "noise-spectrum": (2 * scene.spectrum_window + 1) ** 2}
     return cells[scene.view] * (scene.params.impulses + 1) if scene.view in cells else 1
+
+
+def _filtered_cells(scene: Scene) -> int:
+    """Cells a filtered noise pixel visits at most: (2c + 1)², c of viewer.core.filtering."""
+    from .filtering import Filter
+
+    c = int(Filter.of(scene.footprint, scene.params).cells)
+    return (2 * c + 1) ** 2

@@ -59,7 +59,13 @@ def view_key(scene: Scene, view: str) -> tuple:
     sums the impulses of the cells around each layer's centre cell, so panning within a cell
     leaves it alone; the grid (tileable, its period) changes the noise views;
     spectrum_scale and the colour map only change the display.
+    A filtered scene's images also depend on the filter and, through its footprint, on
+    the zoom.
     """
+    return (*_view_key(scene, view), *((scene.filter_width, scene.zoom) if scene.filter else ()))
+
+
+def _view_key(scene: Scene, view: str) -> tuple:
     kernels = tuple((w, p.K, p.a, *p.carrier) for w, p in scene.noises)
     if view == "kernel":
         return (view, scene.size, kernels, scene.zoom)

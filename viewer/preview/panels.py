@@ -17,7 +17,7 @@ import numpy as np
 from imgui_bundle import imgui
 
 from ..core import colormap
-from ..core.display import display_value
+from ..core.display import colour_blur, display_value
 from ..core.scene import PANEL_LAYOUT, Scene
 from .live import pinned_period
 
@@ -31,7 +31,8 @@ MOVABLE = ("noise", "user", "repeat")  # the panels that pan and zoom
 def pixels_of(values: np.ndarray, scene: Scene, colourize=None) -> np.ndarray:
     """uint8 pixels of a panel, as ``gabor render`` writes them to an 8-bit PNG: display
     values of raw data (docs/spec.md §2–4), through the scene's colour map by
-    ``colourize(shown, stops)`` (a backend's) unless grey; a user shader's RGB as it is.
+    ``colourize(shown, stops, blur)`` (a backend's) unless grey, blurred as a file's
+    (display.colour_blur); a user shader's RGB as it is.
 
     Quantised as the PNG writer does: round(clip(v) · 255).
     """
@@ -39,7 +40,7 @@ def pixels_of(values: np.ndarray, scene: Scene, colourize=None) -> np.ndarray:
         return values
     shown = display_value(values, scene)
     if colourize is not None and not colormap.is_grey(scene.colormap):
-        shown = colourize(shown, scene.colormap)
+        shown = colourize(shown, scene.colormap, colour_blur(scene))
     return np.rint(np.clip(shown, 0.0, 1.0) * 255.0).astype(np.uint8)
 
 
