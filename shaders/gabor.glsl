@@ -37,6 +37,13 @@ options:
           (0, 1, 2). Band-limited kernels (the 2009 paper's section 3.2) draw their orientation
           uniformly on [omegaMin, omegaMax] from the 4th draw and their frequency uniformly on
           [F0min, F0max] from a 5th, drawn in that mode only
+    - GABOR_SPECTRUM_TABLE: the mode value 3. Each kernel's frequency vector is an atom of a
+          table, drawn by weight from a 5th draw (inverse CDF, a binary search); needs the table
+    - GABOR_TABLE_SIZE: rows of the table, a power of two (default 0: no table, mode 3 off).
+          The includer declares `vec4 GABOR_TABLE[GABOR_TABLE_SIZE]` (as a block member, say)
+          before the #include: row j = (Fx, Fy, c_j, 0), F in cycles/px, c_j the cumulative
+          probability of atoms 0 … j, rising, with the last atom's and the padding's c = 2
+    - GABOR_TABLE: the name of that array (default gaborTable)
     - GABOR_MODE: one of those to compile the mode in (g.mode is then ignored); default -1
           reads g.mode at run time. Compiled in, anisotropic noise skips a sin and a cos per
           impulse on hardware that evaluates both sides of a select (llvmpipe does)
@@ -58,6 +65,13 @@ license: MIT
 #define GABOR_ANISOTROPIC 0
 #define GABOR_ISOTROPIC 1
 #define GABOR_BAND_LIMITED 2
+#define GABOR_SPECTRUM_TABLE 3
+#ifndef GABOR_TABLE_SIZE
+#define GABOR_TABLE_SIZE 0
+#endif
+#ifndef GABOR_TABLE
+#define GABOR_TABLE gaborTable
+#endif
 #ifndef GABOR_MODE
 #define GABOR_MODE -1
 #endif
@@ -79,7 +93,7 @@ struct GaborParams {
     float F0;        // carrier frequency, cycles/px
     float omega0;    // carrier orientation, rad
     float impulses;  // mean impulses per cell
-    int mode;        // GABOR_ANISOTROPIC or GABOR_ISOTROPIC
+    int mode;        // GABOR_ANISOTROPIC, GABOR_ISOTROPIC, GABOR_BAND_LIMITED, GABOR_SPECTRUM_TABLE
     uint offset;     // global seed offset
     float radius;    // kernel radius = cell width, px
     vec2 direction;  // (cos omega0, sin omega0)
@@ -146,6 +160,37 @@ bool gaborIsBandLimited(GaborParams g) {
     return gaborModeOf(g) == GABOR_BAND_LIMITED;
 }
 
+bool gaborIsTable(GaborParams g) {
+    return GABOR_TABLE_SIZE > 0 && gaborModeOf(g) == GABOR_SPECTRUM_TABLE;
+}
+
+#if GABOR_TABLE_SIZE > 0
+// the row a draw u picks: the first j with u < c_j, by binary search over the whole table
+int gaborTableIndex(float u) {
+    int low = 0, high = GABOR_TABLE_SIZE - 1;
+    for (int span = GABOR_TABLE_SIZE; span > 1; span /= 2) {
+        int mid = (low + high) / 2;
+        bool below = u < GABOR_TABLE[mid].z;
+        high = below ? mid : high;
+        low = below ? low : mid + 1;
+    }
+    return low;
+}
+
+// E[exp(-2 pi |F|^2 / a^2)] over the atoms by weight, p_j = min(c_j, 1) - min(c_(j-1), 1)
+float gaborTableCarrier(GaborParams g) {
+    float sum = 0.0, below = 0.0;
+    for (int j = 0; j < GABOR_TABLE_SIZE; j++) {
+        float c = min(GABOR_TABLE[j].z, 1.0);
+        vec2 F = GABOR_TABLE[j].xy;
+        sum += (c - below) * exp(-2.0 * GABOR_PI * dot(F, F) / (g.a * g.a));
+        below = c;
+    }
+    return sum;
+}
+#endif
+
+
 // erfc(x) for x >= 0, Abramowitz & Stegun 7.1.26 (absolute error < 1.5e-7)
 float gaborErfc(float x) {
     float t = 1.0 / (1.0 + 0.3275911 * x);
@@ -167,11 +212,14 @@ float gaborBandCarrier(GaborParams g) {
 }
 
 // sigma^2 = lambda * E[w^2] * K^2/(4a^2) * (1 + exp(-2 pi F0^2 / a^2)), E[w^2] = 1/3;
-// band-limited: the exp averaged over F
+// band-limited: the exp averaged over F; spectrum-table: over the atoms
 float gaborVariance(GaborParams g) {
     float lambda = g.impulses / (g.radius * g.radius);
     float carrier = gaborIsBandLimited(g) ? gaborBandCarrier(g)
                                           : exp(-2.0 * GABOR_PI * g.F0 * g.F0 / (g.a * g.a));
+#if GABOR_TABLE_SIZE > 0
+    if (gaborIsTable(g)) carrier = gaborTableCarrier(g);  // spectrum-table: over the atoms
+#endif
     return lambda / 3.0 * g.K * g.K / (4.0 * g.a * g.a) * (1.0 + carrier);
 }
 
@@ -237,6 +285,15 @@ float gaborUniform(inout uint x) {
     return float(x) * GABOR_INV_2_32;
 }
 
+// the frequency vector of the next impulse's kernel in spectrum-table mode, cycles/px: the
+// atom its 5th draw picks (drawn in that mode only; other modes get (0, 0) and draw nothing)
+vec2 gaborAtom(inout uint x, GaborParams g) {
+#if GABOR_TABLE_SIZE > 0
+    if (gaborIsTable(g)) return GABOR_TABLE[gaborTableIndex(gaborUniform(x))].xy;
+#endif
+    return vec2(0.0);
+}
+
 // Poisson count by Knuth's product, in `parts` parts: t = u(); while (t > g) { k++; t *= u(); }
 // (g = exp(-m/c) for mean m in c parts, see gaborParams). Four draws per trip of the loop,
 // then the count and the generator are set back to where the one-draw loop would stop.
@@ -291,6 +348,8 @@ vec2 gaborDirection(float omega, GaborParams g) {
 #elif GABOR_MODE == GABOR_BAND_LIMITED
     float angle = gaborOrientation(omega, g);
     return vec2(cos(angle), sin(angle));
+#elif GABOR_MODE == GABOR_SPECTRUM_TABLE
+    return g.direction;                              // unused: the atom gives the direction
 #else
     float angle = gaborOrientation(omega, g);
     return g.mode == GABOR_ANISOTROPIC ? g.direction : vec2(cos(angle), sin(angle));
@@ -334,11 +393,13 @@ float gaborCell(vec2 d0, uint seed, GaborParams g, float parts) {
         vec2 xi; float w, omega;
         gaborImpulse(x, xi, w, omega);
         float phase = gaborPhase(x, g);              // band-limited: the 5th draw
+        vec2 atom = gaborAtom(x, g);                 // spectrum-table: the 5th draw
         vec2 d = gaborToRadius(d0 - xi, g);
         float d2 = dot(d, d);
         if (d2 < 1.0) {                              // truncated at the radius
             vec2 direction = gaborDirection(omega, g);
-            if (gaborIsBandLimited(g)) sum += w * gaborKernelCell(d, d2, direction, phase, g);
+            if (gaborIsTable(g)) sum += w * gaborKernelCell(d, d2, atom, GABOR_TAU * g.radius, g);
+            else if (gaborIsBandLimited(g)) sum += w * gaborKernelCell(d, d2, direction, phase, g);
             else sum += w * gaborKernelCell(d, d2, direction, g);
 #ifdef GABOR_COUNT_KERNELS
             gaborKernelCount += 1.0;
@@ -382,6 +443,10 @@ vec4 gaborCell4(vec4 dx, vec4 dy, uint seed, GaborParams g, float parts) {
         gaborImpulse(x, xi, w, omega);
         float phase = gaborPhase(x, g);              // band-limited: the 5th draw
         vec2 direction = gaborDirection(omega, g);
+        if (gaborIsTable(g)) {                       // spectrum-table: the 5th draw
+            direction = gaborAtom(x, g);
+            phase = GABOR_TAU * g.radius;
+        }
         for (int i = 0; i < 4; i++) {
             vec2 d = gaborToRadius(vec2(dx[i], dy[i]) - xi, g);
             float d2 = dot(d, d);
@@ -420,10 +485,14 @@ float gaborNoise(vec2 p, GaborParams g) {
 }
 
 // kernel spectrum, report eq. 2: G(f) = K/(2a^2) [exp(-pi|f-F|^2/a^2) + exp(-pi|f+F|^2/a^2)]
-float gaborKernelSpectrum(vec2 f, float K, float a, float F0, float omega) {
-    vec2 F = F0 * vec2(cos(omega), sin(omega));
+// for the carrier's frequency vector F, cycles/px
+float gaborKernelSpectrum(vec2 f, float K, float a, vec2 F) {
     float s = GABOR_PI / (a * a);
     return K / (2.0 * a * a) * (exp(-s * dot(f - F, f - F)) + exp(-s * dot(f + F, f + F)));
+}
+
+float gaborKernelSpectrum(vec2 f, float K, float a, float F0, float omega) {
+    return gaborKernelSpectrum(f, K, a, F0 * vec2(cos(omega), sin(omega)));
 }
 
 // spectral Gabor sum of one cell: sum of w^2 |G(f; omega_i)|^2 over its impulses
@@ -435,7 +504,9 @@ float gaborCellSpectrum(vec2 f, uint seed, GaborParams g) {
         vec2 xi; float w, omega;
         gaborImpulse(x, xi, w, omega);
         float F = gaborFrequency(x, g);              // band-limited: the 5th draw
-        float G = gaborKernelSpectrum(f, g.K, g.a, F, gaborOrientation(omega, g));
+        vec2 atom = gaborAtom(x, g);                 // spectrum-table: the 5th draw
+        float G = gaborIsTable(g) ? gaborKernelSpectrum(f, g.K, g.a, atom)
+                                  : gaborKernelSpectrum(f, g.K, g.a, F, gaborOrientation(omega, g));
         sum += w * w * G * G;
     }
     return sum;

@@ -1,5 +1,10 @@
 #version 330 core
 // The previewer's offscreen program: one view of docs/spec.md §4 per draw, raw values in .r.
+
+// the uniforms, generated from the table in viewer/gl/uniforms.py (docs/uniforms.md); first,
+// so that the snippet reads the spectrum table u_table (GABOR_TABLE_SIZE: set by the renderer)
+#include "previewer_uniforms.glsl"
+#define GABOR_TABLE u_table
 #include "gabor.glsl"
 
 // RENDER_VIEW (set by the renderer) compiles one view in: SIMD renderers such as llvmpipe
@@ -12,9 +17,6 @@
 #ifndef RENDER_VIEW
 #define RENDER_VIEW VIEW_NOISE
 #endif
-
-// the uniforms, generated from the table in viewer/gl/uniforms.py (docs/uniforms.md)
-#include "previewer_uniforms.glsl"
 
 out vec4 fragColor;
 

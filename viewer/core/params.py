@@ -13,11 +13,12 @@ from dataclasses import dataclass
 from .checks import ParamError, choice, in_range, finite, integer, ordered
 from .grid import PERIOD_MAX, CellGrid
 
-MODES = ("anisotropic", "isotropic", "band-limited")
+MODES = ("anisotropic", "isotropic", "band-limited", "spectrum-table")
 ENVELOPE_CUTOFF = 0.05  # the kernel is truncated where its envelope has fallen to 5 %
 SEED_MAX = 2**32 - 1
 WEIGHT_MAX = 1e6
 BAND_RANGES = ("F0_min", "F0_max", "omega_min", "omega_max")  # band-limited mode only
+TABLE_MAX = 128  # atoms per spectrum table (viewer/core/table.py says why)
 
 
 def mean_carrier_energy(F_min: float, F_max: float, a: float) -> float:
@@ -33,6 +34,24 @@ def mean_carrier_energy(F_min: float, F_max: float, a: float) -> float:
         return math.exp(-(root * 0.5 * (F_min + F_max)) ** 2)
     return 0.5 * math.sqrt(math.pi) * (math.erfc(root * F_min) - math.erfc(root * F_max)) / width
 
+
+def check_atoms(atoms, required: bool) -> tuple:
+    """The atoms as a tuple of float triples (Fx, Fy, weight), or ParamError (--atoms).
+
+    `required` (spectrum-table mode): 1 … TABLE_MAX atoms; else any valid table (also none).
+    """
+    valid = f"1 … {TABLE_MAX} atoms [Fx, Fy, weight], |F| ≤ 1 cycles/px, weight > 0"
+    try:
+        rows = tuple(tuple(float(v) for v in atom) for atom in atoms)
+    except (TypeError, ValueError):
+        raise ParamError("atoms", f"expected {valid}, got {atoms!r}") from None
+    if (required and not rows) or len(rows) > TABLE_MAX:
+        raise ParamError("atoms", f"expected {valid}, got {len(rows)} atoms")
+    for fx, fy, w, *rest in (row + (math.nan,) * (3 - len(row)) for row in rows):
+        if rest or not all(math.isfinite(v) for v in (fx, fy, w)) or w <= 0 \
+                or math.hypot(fx, fy) > 1.0:
+            raise ParamError("atoms", f"expected {valid}, got {[fx, fy, w, *rest]!r}")
+    return rows
 
 
 @dataclass(frozen=True)
@@ -61,6 +80,10 @@ class GaborParams:
         Band-limited mode: the range of kernel frequencies, cycles/px, 0 ≤ F0_min ≤ F0_max ≤ 1.
     omega_min, omega_max : float
         Band-limited mode: the range of kernel orientations, rad, finite, omega_min ≤ omega_max.
+    atoms : tuple of (Fx, Fy, weight)
+        Spectrum-table mode: 1 … TABLE_MAX atoms, frequency vectors in cycles/px with
+        |F| ≤ 1 and weights > 0; each kernel draws its frequency vector from them by weight
+        (F0 and omega0 are then unused).
     """
 
     K: float = 1.0
@@ -74,6 +97,7 @@ class GaborParams:
     F0_max: float = 0.1
     omega_min: float = 0.0
     omega_max: float = math.pi
+    atoms: tuple = ()
 
     def __post_init__(self):
         checked = {
@@ -91,6 +115,7 @@ class GaborParams:
         }
         ordered("F0", checked["F0_min"], checked["F0_max"], "in [0, 1]")
         ordered("omega", checked["omega_min"], checked["omega_max"], "finite")
+        checked["atoms"] = check_atoms(self.atoms, self.mode == "spectrum-table")
         for name, value in checked.items():
             object.__setattr__(self, name, value)
 
@@ -110,10 +135,15 @@ class GaborParams:
 
         E[w²] = 1/3 for weights uniform on [−1, 1] (docs/spec.md §2). Band-limited noise averages
         the carrier term over F uniform on [F0_min, F0_max]; the orientation does not enter.
+        Spectrum-table noise averages it over the atoms by weight: Σ p_j exp(−2π|F_j|²/a²).
         """
         envelope_energy = self.K**2 / (4.0 * self.a**2)
         if self.band_limited:
             carrier = 1.0 + mean_carrier_energy(self.F0_min, self.F0_max, self.a)
+        elif self.spectrum_table:
+            total = sum(w for _, _, w in self.atoms)
+            carrier = 1.0 + sum(w * math.exp(-2.0 * math.pi * (fx * fx + fy * fy) / self.a**2)
+                                for fx, fy, w in self.atoms) / total
         else:
             carrier = 1.0 + math.exp(-2.0 * math.pi * self.F0**2 / self.a**2)
         return self.density * (1.0 / 3.0) * envelope_energy * carrier
@@ -132,9 +162,16 @@ class GaborParams:
         return self.mode == "band-limited"
 
     @property
+    def spectrum_table(self) -> bool:
+        return self.mode == "spectrum-table"
+
+    @property
     def carrier(self) -> tuple[float, float]:
-        """(F, ω) of the kernel the kernel views show: F0 and omega0, or in band-limited mode
-        the middle of the two ranges."""
+        """(F, ω) of the kernel the kernel views show: F0 and omega0, in band-limited mode
+        the middle of the two ranges, in spectrum-table mode the heaviest atom."""
+        if self.spectrum_table:
+            fx, fy, _ = max(self.atoms, key=lambda atom: atom[2])
+            return math.hypot(fx, fy), math.atan2(fy, fx)
         if self.band_limited:
             return 0.5 * (self.F0_min + self.F0_max), 0.5 * (self.omega_min + self.omega_max)
         return self.F0, self.omega0
@@ -166,11 +203,15 @@ class GaborParams:
                         period=period)
 
     def to_dict(self) -> dict:
-        """The parameters as a dict; the band ranges only in the mode that uses them."""
+        """The parameters as a dict; the band ranges and the atoms only in the modes that use
+        them (atoms as lists [Fx, Fy, weight])."""
         values = dataclasses.asdict(self)
         if not self.band_limited:
             for name in BAND_RANGES:
                 del values[name]
+        values["atoms"] = [list(atom) for atom in self.atoms]
+        if not self.spectrum_table:
+            del values["atoms"]
         return values
 
     @classmethod

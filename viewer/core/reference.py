@@ -13,6 +13,7 @@ import numpy as np
 from .grid import CELL_PERIOD, CellGrid
 from .params import GaborParams
 from .scene import Scene
+from .table import pick, table_rows
 
 LCG_MULTIPLIER = np.uint64(3039177861)
 UINT32_MASK = np.uint64(0xFFFFFFFF)
@@ -103,7 +104,8 @@ def cell_impulses(params: GaborParams, i: np.ndarray, j: np.ndarray,
 
     Draw order per impulse (docs/spec.md §2 step 5): ξx, ξy, w = −1 + 2u, ωi = 2πu, and in
     band-limited mode a fifth, F = F0_min + (F0_max − F0_min) u, with the orientation
-    omega_min + (omega_max − omega_min) u from the fourth. Returns a dict with ``x, y``
+    omega_min + (omega_max − omega_min) u from the fourth; in spectrum-table mode a fifth
+    picks the atom (viewer/core/table.py) whose F⃗ = |F| (cos ω, sin ω) the kernel uses. Returns a dict with ``x, y``
     (position inside the cell, cell units, float64), ``w`` (weight), ``omega`` (orientation
     used, radians), ``F`` (frequency used, cycles/px) and ``valid`` (bool mask of real
     impulses). `grid` (default: the params' own) sets the seeds and the mean count per cell.
@@ -112,19 +114,25 @@ def cell_impulses(params: GaborParams, i: np.ndarray, j: np.ndarray,
     lcg = Lcg(cell_seed(i, j, params.seed, grid.period))
     count = poisson(lcg, grid.impulses)
     n_max = int(count.max(initial=0))
-    draws = np.zeros((5 if params.band_limited else 4, len(count), n_max), dtype=np.float32)
+    fifth = params.band_limited or params.spectrum_table
+    draws = np.zeros((5 if fifth else 4, len(count), n_max), dtype=np.float32)
     for k in range(n_max):
         active = k < count
         for d in range(len(draws)):
             draws[d, :, k] = lcg.uniform(active)
     xi, yi, uw, uo = draws[:4].astype(np.float64)
-    omega, F = _carriers(params, uo, draws[4].astype(np.float64) if params.band_limited else None)
+    omega, F = _carriers(params, uo, draws[4] if fifth else None)
     valid = np.arange(n_max) < count[:, None]
     return {"x": xi, "y": yi, "w": -1.0 + 2.0 * uw, "omega": omega, "F": F, "valid": valid}
 
 
 def _carriers(params: GaborParams, uo: np.ndarray, uf: np.ndarray | None) -> tuple:
     """Orientation and frequency of each impulse's kernel from its 4th (and 5th) draws."""
+    if params.spectrum_table:  # the 5th draw picks an atom, float32 u against float32 c
+        rows = table_rows(params.atoms)
+        atom = rows[pick(rows, uf)].astype(np.float64)
+        return np.arctan2(atom[..., 1], atom[..., 0]), np.hypot(atom[..., 0], atom[..., 1])
+    uf = None if uf is None else uf.astype(np.float64)
     if params.band_limited:
         omega = params.omega_min + (params.omega_max - params.omega_min) * uo
         return omega, params.F0_min + (params.F0_max - params.F0_min) * uf

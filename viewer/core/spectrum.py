@@ -14,6 +14,7 @@ import numpy as np
 from .params import GaborParams, mean_carrier_energy
 from .scene import Scene
 from .reference import kernel, kernel_spectrum
+from .table import probabilities
 
 WEIGHT_ENERGY = 1.0 / 3.0  # E[w²] for weights uniform on [−1, 1]
 BAND_SPACING = 1.0 / 8.0  # band-limited averages: carrier samples a/8 cycles/px apart at most
@@ -38,9 +39,12 @@ def expected_spectrum(params: GaborParams, fx: np.ndarray, fy: np.ndarray) -> np
 
     anisotropic: S(f) = λ E[w²] |G(f)|²;
     isotropic:   S(ρ) = λ E[w²] K²/(2a⁴) exp(−2π(ρ² + F0²)/a²) [1 + I0(4π F0 ρ / a²)],
-    evaluated in log space (the Bessel factor overflows float64 for large F0 ρ / a²).
+    evaluated in log space (the Bessel factor overflows float64 for large F0 ρ / a²);
+    spectrum-table: S(f) = λ E[w²] Σ_j p_j |G(f; F⃗_j)|², p_j = w_j / Σ w (table_power).
     """
     scale = params.density * WEIGHT_ENERGY
+    if params.spectrum_table:
+        return scale * table_power(params, fx, fy)
     if params.band_limited:
         return scale * band_kernel_power(params, fx, fy)
     if not params.isotropic:
@@ -50,6 +54,14 @@ def expected_spectrum(params: GaborParams, fx: np.ndarray, fy: np.ndarray) -> np
     log_s = (np.log(scale * params.K**2 / (2.0 * a2 * a2)) - 2.0 * np.pi * (rho2 + params.F0**2) / a2
              + np.logaddexp(0.0, log_i0(4.0 * np.pi * params.F0 * np.sqrt(rho2) / a2)))
     return np.exp(log_s)
+
+
+def table_power(params: GaborParams, fx: np.ndarray, fy: np.ndarray) -> np.ndarray:
+    """Σ_j p_j |G(f; F⃗_j)|² over a spectrum table's atoms, px⁴, shape of the broadcast fx, fy."""
+    total = np.zeros(np.broadcast(fx, fy).shape)
+    for (Fx, Fy, _), p in zip(params.atoms, probabilities(params.atoms)):
+        total += p * kernel_spectrum(params, fx, fy, np.arctan2(Fy, Fx), np.hypot(Fx, Fy)) ** 2
+    return total
 
 
 def band_samples(params: GaborParams, spacing: float = BAND_SPACING,
@@ -145,12 +157,12 @@ def _expected_periodogram(scene: Scene, p: GaborParams, orientations: int) -> np
     y = (np.arange(height) - height // 2) * step
     X, Y = np.meshgrid(x, y)
     inside = X * X + Y * Y < p.radius**2
-    frequencies, angles = _carrier_samples(p, orientations)
+    frequencies, angles, shares = _carrier_samples(p, orientations)
     power = np.zeros((height, width))
-    for F, omega in zip(frequencies, angles):
+    for F, omega, share in zip(frequencies, angles, shares):
         sampled = np.where(inside, kernel(p, X, Y, omega, F), 0.0)
-        power += np.abs(np.fft.fft2(np.fft.ifftshift(sampled))) ** 2
-    power *= p.density * WEIGHT_ENERGY * step**2 / len(angles)  # λ E[w²] |G_t|² / Δ²
+        power += share * np.abs(np.fft.fft2(np.fft.ifftshift(sampled))) ** 2
+    power *= p.density * WEIGHT_ENERGY * step**2  # λ E[w²] |G_t|² / Δ²
     if scene.tileable:
         return np.fft.fftshift(power)[::-1]
     autocovariance = np.fft.ifft2(power).real
@@ -160,13 +172,19 @@ def _expected_periodogram(scene: Scene, p: GaborParams, orientations: int) -> np
 
 
 def _carrier_samples(p: GaborParams, orientations: int) -> tuple:
-    """(F, ω) samples the expected periodogram averages over, equal weights."""
+    """(F, ω, share) samples the expected periodogram averages over, the shares summing to 1:
+    equal, or a spectrum table's atom probabilities."""
+    if p.spectrum_table:
+        F = np.array(p.atoms)
+        return np.hypot(F[:, 0], F[:, 1]), np.arctan2(F[:, 1], F[:, 0]), probabilities(p.atoms)
     if p.band_limited:
-        return band_samples(p, limit=PERIODOGRAM_KERNELS_MAX)
-    if p.isotropic:
-        angles = 2 * np.pi * (np.arange(orientations) + 0.5) / orientations
-        return np.full(orientations, p.F0), angles
-    return np.array([p.F0]), np.array([p.omega0])
+        F, omega = band_samples(p, limit=PERIODOGRAM_KERNELS_MAX)
+    elif p.isotropic:
+        omega = 2 * np.pi * (np.arange(orientations) + 0.5) / orientations
+        F = np.full(orientations, p.F0)
+    else:
+        F, omega = np.array([p.F0]), np.array([p.omega0])
+    return F, omega, np.full(len(F), 1.0 / len(F))
 
 
 def polar_grid(scene: Scene) -> tuple[np.ndarray, np.ndarray]:

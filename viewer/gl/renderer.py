@@ -20,6 +20,7 @@ from typing import Iterator
 
 import numpy as np
 
+from ..core.params import TABLE_MAX
 from ..core.scene import Scene, work_per_pixel
 from . import shaders
 from .context import create_context, describe
@@ -78,6 +79,7 @@ class GLRenderer:
         if key not in self.programs:
             defines = {"GABOR_MODE": f"GABOR_{mode.upper().replace('-', '_')}",
                        "RENDER_VIEW": layout.view_code, "GABOR_PERIODIC": int(periodic),
+                       "GABOR_TABLE_SIZE": TABLE_MAX if mode == "spectrum-table" else 0,
                        **self.defines}
             self.programs[key] = FullscreenPass(self.ctx, self.fragment, defines)
         return self.programs[key]

@@ -15,10 +15,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Callable
 
+from ..core.params import TABLE_MAX
 from ..core.scene import Scene
+from ..core.table import table_rows
 
 DECLARATIONS_FILE = "previewer_uniforms.glsl"  # the generated include
-MODE_CODES = {"anisotropic": 0, "isotropic": 1, "band-limited": 2}
+MODE_CODES = {"anisotropic": 0, "isotropic": 1, "band-limited": 2, "spectrum-table": 3}
 
 
 @dataclass(frozen=True)
@@ -61,7 +63,8 @@ class Derived:
 @dataclass(frozen=True)
 class Uniform:
     """One uniform: `value` maps Derived (scene feed) or (Scene, Inputs) (frame feed) to its
-    value; tile uniforms are set by the renderer itself. `user`: declared for user shaders."""
+    value; tile uniforms are set by the renderer itself. `user`: declared for user shaders.
+    `count`: an array of that many elements (its value a list of them)."""
 
     name: str
     glsl: str
@@ -69,6 +72,12 @@ class Uniform:
     doc: str
     value: Callable | None = None
     user: bool = False
+    count: int = 0
+
+    @property
+    def declared(self) -> str:
+        """The name as declared: with ``[count]`` for an array."""
+        return f"{self.name}[{self.count}]" if self.count else self.name
 
 
 UNIFORMS = (
@@ -115,6 +124,10 @@ UNIFORMS = (
             lambda d: d.scene.params.omega_min),
     Uniform("u_omegaMax", "float", "scene", "band-limited: highest orientation, rad",
             lambda d: d.scene.params.omega_max),
+    Uniform("u_table", "vec4", "scene", "spectrum-table: the atoms (Fx, Fy, c, 0), F in "
+            "cycles/px, c the cumulative probability (the last atom's and the padding's 2)",
+            lambda d: [tuple(row) for row in table_rows(d.scene.params.atoms).tolist()],
+            count=TABLE_MAX),
     # the frame (docs/spec.md §1, Precision)
     Uniform("u_cell", "ivec2", "scene", "the view centre's integer cell (mod 2^16, tileable: "
             "mod the period)", lambda d: d.anchor.cell, True),
@@ -159,12 +172,12 @@ def declarations(user: bool = False, skip=frozenset()) -> str:
     offered to user shaders; names in `skip` (declared by the shader itself) left out."""
     chosen = [u for u in UNIFORMS if (u.user if user else u.feed != "frame")
               and u.name not in skip]
-    return "\n".join(f"uniform {u.glsl} {u.name};  // {u.doc}" for u in chosen)
+    return "\n".join(f"uniform {u.glsl} {u.declared};  // {u.doc}" for u in chosen)
 
 
 def reference_page() -> str:
     """docs/uniforms.md: every uniform with its type, feed and meaning."""
-    rows = [f"| `{u.name}` | `{u.glsl}` | {u.feed} | {'yes' if u.user else ''} | {u.doc} |"
+    rows = [f"| `{u.declared}` | `{u.glsl}` | {u.feed} | {'yes' if u.user else ''} | {u.doc} |"
             for u in UNIFORMS]
     return "\n".join([
         "# The previewer's uniforms",

@@ -24,6 +24,7 @@ from ..core.scene import LAYERS_MAX, Scene
 
 PARAM_FLAGS = ("K", "a", "F0", "omega0", "impulses", "mode", "seed",
                "F0_min", "F0_max", "omega_min", "omega_max")
+NOISE_KEYS = (*PARAM_FLAGS, "atoms")  # a file's noise keys: the flags' and the spectrum table
 SCENE_KEYS = ("size", "center", "zoom", "view", "fmax", "spectrum_window", "spectrum_scale",
               "tileable", "colormap")
 FLOAT_PARAMS = ("K", "a", "F0", "omega0", "impulses", "F0_min", "F0_max", "omega_min",
@@ -83,7 +84,7 @@ def load_params_file(path: str) -> dict:
         raise ParamError("params", f"cannot parse {path!r}: {error}") from None
     if not isinstance(values, dict):
         raise ParamError("params", f"{path!r} must hold a table of parameters")
-    unknown = set(values) - set(PARAM_FLAGS) - set(SCENE_KEYS) - {"preset", LAYER_KEY}
+    unknown = set(values) - set(NOISE_KEYS) - set(SCENE_KEYS) - {"preset", LAYER_KEY}
     if unknown:
         raise ParamError("params", f"unknown key {sorted(unknown)[0]!r} in {path!r}")
     if LAYER_KEY in values:
@@ -99,7 +100,7 @@ def check_layer_tables(tables, path: str):
     for index, table in enumerate(tables, start=1):
         if not isinstance(table, dict):
             raise ParamError("params", f"layer {index} in {path!r} must be a table")
-        unknown = set(table) - set(PARAM_FLAGS) - {"weight"}
+        unknown = set(table) - set(NOISE_KEYS) - {"weight"}
         if unknown:
             raise ParamError("params", f"unknown key {sorted(unknown)[0]!r} in layer {index} "
                                        f"of {path!r}")
@@ -139,7 +140,7 @@ def resolve(flags: dict, preset: str | None = None, params_file: str | None = No
 
 def _merge(layers: list[dict], stored: dict) -> tuple[Scene, dict]:
     frame = scene_layer(Scene())
-    params = {key: frame.pop(key) for key in PARAM_FLAGS}
+    params = {key: frame.pop(key) for key in NOISE_KEYS}
     tables, base = None, params
     for index, layer in enumerate(layers):
         if index == len(layers) - 1:  # the explicit flags: over the noise layers too
