@@ -5,6 +5,9 @@ pass the object down.
 
 from __future__ import annotations
 
+import dataclasses
+from pathlib import Path
+
 import numpy as np
 
 from .core import colormap
@@ -138,3 +141,24 @@ def _export_bands(scene: Scene, output: Output, backend: Backend, tile, progress
         chunks = ((top, picture(rows, scene, backend)) for top, rows in chunks)
         shape += () if colormap.is_grey(scene.colormap) else (3,)
     write_bands(output, scene, shape, chunks)
+
+
+def fit_exemplar(exemplar, options=None):
+    """Fit a spectrum-table design to an exemplar (a path of any image OpenImageIO reads, or
+    an H×W / H×W×3 array in the file's units): a viewer.core.fit.Fit (docs/spec.md §7)."""
+    from .core.fit import FitOptions, fit
+    from .io.images import read_exemplar
+
+    pixels = read_exemplar(exemplar) if isinstance(exemplar, (str, Path)) else exemplar
+    return fit(pixels, options or FitOptions())
+
+
+def synthesis(scene: Scene, seed: int | None = None, backend="gl", gl: str = "auto") -> np.ndarray:
+    """The grey levels of a design's noise view (its display key applied), float32 H×W; with
+    `seed`, every layer re-seeded as ``--seed`` does (docs/spec.md §5)."""
+    if seed is not None:
+        from .io.paramsfile import reseeded
+
+        scene = reseeded(scene, seed)
+    noise = dataclasses.replace(scene, view="noise", colormap="grey")
+    return display_value(render_scene(noise, backend, gl), noise)

@@ -97,6 +97,7 @@ def build_parser() -> Parser:
     bench.add_argument("--window", action="store_true",
                        help="UI frame rate of the preview window (needs an X display)")
     commands.add_parser("info", help="OpenGL backends found, renderer, versions")
+    add_fit_command(commands)
     snippet = commands.add_parser(
         "snippet", allow_abbrev=False, help="the noise shader for another engine",
         description="Print (or with --out write) shaders/gabor.glsl as a complete program for "
@@ -108,6 +109,29 @@ def build_parser() -> Parser:
                               "shadertoy (an Image tab), hlsl (SM 5.0), msl (Metal 2.0)")
     snippet.add_argument("--out", metavar="PATH", help="write here (atomically), not to stdout")
     return parser
+
+
+def add_fit_command(commands):
+    fit = commands.add_parser(
+        "fit", allow_abbrev=False, help="fit a spectrum-table noise to an exemplar texture",
+        description="Gabor noise by example (Galerne et al. 2012): estimate the exemplar's "
+                    "power spectrum, decompose it into Gabor atoms, write the design as a params "
+                    "file for gabor render --params.")
+    fit.add_argument("exemplar", metavar="EXEMPLAR", help="any image OpenImageIO reads, ≥ 32²")
+    fit.add_argument("--out", required=True, metavar="DESIGN.toml")
+    fit.add_argument("--max-atoms", metavar="N", help="atoms per layer, 1 … 128 (default 128)")
+    fit.add_argument("--bandwidths", metavar="A,A,…",
+                     help="the layers' bandwidths a, 1/px, each 0.001 … 1 (default: octaves)")
+    fit.add_argument("--view", choices=("panels",), help="panels: exemplar | synthesis over "
+                                                          "their log spectra, to --panels-out")
+    fit.add_argument("--panels-out", metavar="P.png")
+    fit.add_argument("--baseline", choices=("rpn",), help="rpn: also write the random-phase "
+                                                          "noise of the exemplar")
+    fit.add_argument("--baseline-out", metavar="B.png", help="where (default OUT-rpn.png)")
+    fit.add_argument("--seed", help="the synthesis of the panels: its seed (default 0)")
+    fit.add_argument("--backend", choices=("gl", "numpy"), default="gl")
+    fit.add_argument("--gl", choices=("auto", "egl", "osmesa"), default="auto")
+    fit.add_argument("--quiet", action="store_true", help="no summary line")
 
 
 def join_negative_values(argv: list[str]) -> list[str]:
@@ -268,7 +292,79 @@ def command_snippet(args) -> int:
     return 0
 
 
-COMMANDS = {"render": command_render, "info": command_info, "bench": command_bench,
+def parse_fit_options(args):
+    """FitOptions of the command line, or ParamError naming the flag."""
+    from .core.checks import in_range, integer
+    from .core.fit import FitOptions
+    from .core.params import TABLE_MAX
+
+    values = {}
+    if args.max_atoms is not None:
+        values["max_atoms"] = integer("max-atoms", args.max_atoms, 1, TABLE_MAX)
+    if args.bandwidths is not None:
+        parts = [part for part in str(args.bandwidths).split(",") if part.strip()]
+        if not 1 <= len(parts) <= 16:
+            raise ParamError("bandwidths", f"expected 1 … 16 values a, 0.001 … 1, got "
+                                           f"{args.bandwidths!r}")
+        values["bandwidths"] = tuple(sorted(in_range("bandwidths", p, 0.001, 1.0) for p in parts))
+    return FitOptions(**values)
+
+
+def fit_targets(args) -> dict:
+    """The files `gabor fit` writes, each checked before any work: name → path."""
+    from .io.atomic import check_target
+
+    targets = {"out": Path(args.out)}
+    if args.view == "panels":
+        if not args.panels_out:
+            raise ParamError("panels-out", "--view panels needs --panels-out P.png")
+        targets["panels-out"] = Path(args.panels_out)
+    if args.baseline:
+        out = Path(args.out)
+        targets["baseline-out"] = Path(args.baseline_out or out.with_name(out.stem + "-rpn.png"))
+    for flag, path in targets.items():
+        suffix = ".toml" if flag == "out" else ".png"
+        if path.suffix.lower() != suffix:
+            raise ParamError(flag, f"expected a {suffix} file, got {str(path)!r}")
+        check_target(path, flag)
+    return targets
+
+
+def command_fit(args) -> int:
+    import numpy as np
+
+    from .api import fit_exemplar, synthesis
+    from .core import exemplar as texture
+    from .io.designfile import write_design
+    from .io.images import read_exemplar, write_picture
+    from .io.paramsfile import parse_seed
+
+    options = parse_fit_options(args)
+    targets = fit_targets(args)
+    seed = parse_seed(args.seed) if args.seed is not None else 0
+    pixels = texture.check_exemplar(read_exemplar(args.exemplar))
+    start = time.perf_counter()
+    result = fit_exemplar(pixels, options)
+    elapsed = time.perf_counter() - start
+    grey = texture.luminance(pixels)
+    pictures = {}
+    if "panels-out" in targets:
+        made = synthesis(result.scene, seed, args.backend, args.gl)
+        pictures["panels-out"] = texture.comparison_panels(grey, made)
+    if "baseline-out" in targets:
+        pictures["baseline-out"] = texture.random_phase_noise(grey, seed)
+    write_design(targets["out"], result.scene, Path(args.exemplar).name)
+    for flag, picture in pictures.items():
+        rgb = np.repeat((np.clip(picture, 0, 1) * 255 + 0.5).astype(np.uint8)[:, :, None], 3, 2)
+        write_picture(targets[flag], rgb, flag)
+    if not args.quiet:
+        atoms = sum(len(layer.params.atoms) for layer in result.scene.layers)
+        print(f"gabor: wrote {args.out} ({len(result.scene.layers)} layers, {atoms} atoms, "
+              f"relative gap {result.gap:.1e}, fit {elapsed:.2f} s)")
+    return 0
+
+
+COMMANDS = {"fit": command_fit, "render": command_render, "info": command_info, "bench": command_bench,
             "snippet": command_snippet, "preview": command_preview}
 
 

@@ -14,7 +14,8 @@ LOG_DECADES = 3.0  # the log scale shows three decades of magnitude (60 dB)
 def display_value(raw: np.ndarray, scene: Scene) -> np.ndarray:
     """Grey level of each raw value, float32 in [0, 1], same shape as `raw`.
 
-    noise: v = clamp(0.5 + 0.5 · N / (3σ), 0, 1); kernel: v = clamp(0.5 + 0.5 · g / K, 0, 1)
+    noise: v = clamp(0.5 + 0.5 · N / (3σ), 0, 1), or with the scene's display key (mean m,
+    contrast c) v = clamp(m + c · N / σ, 0, 1); kernel: v = clamp(0.5 + 0.5 · g / K, 0, 1)
     (a layered scene: σ of the sum and Σ weight · K, Scene.sigma and Scene.kernel_peak);
     spectra: magnitude (|G|, or the square root of a power spectrum) over the panel maximum,
     linear, or on a log scale 1 + log10(m / max) / 3 (three decades); panels: each panel its own.
@@ -22,6 +23,9 @@ def display_value(raw: np.ndarray, scene: Scene) -> np.ndarray:
     if scene.view == "panels":
         return _panels(raw, scene)
     values = raw.astype(np.float64)
+    if scene.view == "noise" and scene.display:  # a design's own mean and contrast
+        mean, contrast = scene.display
+        return _clamp(mean + contrast * values / scene.sigma)
     if scene.view == "noise":
         return _clamp(0.5 + 0.5 * values / (3.0 * scene.sigma))  # layers: the summed σ
     if scene.view == "kernel":

@@ -20,6 +20,7 @@ SIZE_MAX = 65536
 SPECTRUM_SCALES = ("linear", "log")
 WINDOW_MAX = 16  # spectral sums over at most 33×33 cells
 LAYERS_MAX = 16  # a layered design sums at most this many noises
+DISPLAY_KEYS = ("mean", "contrast")  # a design's display key (Scene.display)
 
 
 @dataclass(frozen=True)
@@ -29,7 +30,9 @@ class Scene:
     `layers` makes the image the weighted sum of several independent noises (then `params`
     is the first layer's); `tileable` makes the noise periodic over the output, W × H output
     pixels whatever the zoom and centre (``grid``); `colormap` maps display values to colours
-    (``"grey"``: one grey channel, as without it).
+    (``"grey"``: one grey channel, as without it); `display` = (mean, contrast) replaces the
+    noise's display mapping 0.5 + 0.5 N/(3σ) by mean + contrast · N/σ (a fitted design shows
+    its exemplar's grey levels), None keeps it.
     """
 
     params: GaborParams = GaborParams()
@@ -44,6 +47,7 @@ class Scene:
     layers: tuple[Layer, ...] = ()
     tileable: bool = False
     colormap: str | tuple = "grey"
+    display: tuple | None = None
 
     def __post_init__(self):
         layers = tuple(self.layers)
@@ -59,6 +63,7 @@ class Scene:
         if not isinstance(self.tileable, bool):
             raise ParamError("tileable", f"expected true or false, got {self.tileable!r}")
         object.__setattr__(self, "colormap", parse_colormap(self.colormap))
+        object.__setattr__(self, "display", parse_display(self.display))
         object.__setattr__(self, "width", integer("size", self.width, 1, SIZE_MAX))
         object.__setattr__(self, "height", integer("size", self.height, 1, SIZE_MAX))
         if not isinstance(self.center, (tuple, list)) or len(self.center) != 2:
@@ -163,7 +168,8 @@ class Scene:
                 "fmax": self.fmax, "spectrum_window": self.spectrum_window,
                 "spectrum_scale": self.spectrum_scale,
                 "layers": [layer.to_dict() for layer in self.layers],
-                "tileable": self.tileable, "colormap": colormap_to_json(self.colormap)}
+                "tileable": self.tileable, "colormap": colormap_to_json(self.colormap),
+                **({"display": dict(zip(DISPLAY_KEYS, self.display))} if self.display else {})}
 
     @classmethod
     def from_dict(cls, values: dict) -> Scene:
@@ -177,6 +183,21 @@ class Scene:
         if "layers" in values:
             values["layers"] = tuple(Layer.from_dict(layer) for layer in values["layers"])
         return cls(params=params, **values)
+
+
+def parse_display(value) -> tuple | None:
+    """A design's display key: None, or {mean, contrast} / (mean, contrast) → (mean, contrast),
+    mean finite, contrast in (0, 1e6]; else ParamError (--display)."""
+    if value is None:
+        return None
+    if isinstance(value, dict):
+        if set(value) != set(DISPLAY_KEYS):
+            raise ParamError("display", f"expected a table {{mean, contrast}}, got {value!r}")
+        value = tuple(value[key] for key in DISPLAY_KEYS)
+    if not isinstance(value, (tuple, list)) or len(value) != 2:
+        raise ParamError("display", f"expected a table {{mean, contrast}}, got {value!r}")
+    return (finite("display", value[0]),
+            in_range("display", value[1], 0.0, 1e6, open_low=True))
 
 
 def work_per_pixel(scene: Scene) -> float:

@@ -82,15 +82,15 @@ def write_bands(output: Output, scene: Scene, shape: tuple, bands):
     _write_atomic(output.path, spec, bands)
 
 
-def write_picture(path: Path, pixels: np.ndarray):
-    """Write an 8-bit RGB picture (H×W×3 uint8, row 0 = top) atomically: a window screenshot.
-
-    It carries no scene, only the ``Software`` attribute.
+def write_picture(path: Path, pixels: np.ndarray, flag: str = "screenshot"):
+    """Write an 8-bit RGB picture (H×W×3 uint8, row 0 = top) atomically: a window screenshot
+    (or a fit's panels, its baseline). It carries no scene, only the ``Software`` attribute.
+    `flag` names the option in errors.
     """
     path = Path(path)
     if path.suffix.lower() != ".png":
-        raise ParamError("screenshot", f"expected a .png file, got {str(path)!r}")
-    Output(path).check_writable("screenshot")
+        raise ParamError(flag, f"expected a .png file, got {str(path)!r}")
+    Output(path).check_writable(flag)
     height, width, channels = pixels.shape
     spec = oiio.ImageSpec(width, height, channels, "uint8")
     spec.attribute("Software", SOFTWARE)
@@ -167,3 +167,15 @@ def read_metadata(path: Path) -> tuple[Scene, dict]:
     except (ParamError, KeyError, TypeError, ValueError, AttributeError) as error:
         raise ParamError("params-from", f"malformed gabor:params in {str(path)!r} ({error})") from None
     return scene, stored
+
+
+def read_exemplar(path) -> np.ndarray:
+    """The pixels of any image OpenImageIO reads, float32 H×W×C in the file's units (8- and
+    16-bit files in [0, 1]); ParamError (--exemplar) if it is missing or not an image."""
+    if not Path(path).is_file():
+        raise ParamError("exemplar", f"no such file {str(path)!r}")
+    try:
+        pixels, _ = read(Path(path))
+    except (OSError, ValueError, RuntimeError) as error:
+        raise ParamError("exemplar", f"cannot read {str(path)!r} as an image ({error})") from None
+    return pixels

@@ -29,6 +29,7 @@ SCENE_KEYS = ("size", "center", "zoom", "view", "fmax", "spectrum_window", "spec
               "tileable", "colormap")
 FLOAT_PARAMS = ("K", "a", "F0", "omega0", "impulses", "F0_min", "F0_max", "omega_min",
                 "omega_max")
+DESIGN_KEYS = ("display",)  # params-file scene keys that have no flag (a fitted design's)
 LAYER_KEY = "layer"  # a params file's [[layer]] tables: the noises of a layered design
 LAYER_SEED_STEP = 0x9E3779B9  # default layer seeds: seed + index · step (mod 2**32), far apart
 
@@ -84,7 +85,8 @@ def load_params_file(path: str) -> dict:
         raise ParamError("params", f"cannot parse {path!r}: {error}") from None
     if not isinstance(values, dict):
         raise ParamError("params", f"{path!r} must hold a table of parameters")
-    unknown = set(values) - set(NOISE_KEYS) - set(SCENE_KEYS) - {"preset", LAYER_KEY}
+    unknown = (set(values) - set(NOISE_KEYS) - set(SCENE_KEYS) - set(DESIGN_KEYS)
+               - {"preset", LAYER_KEY})
     if unknown:
         raise ParamError("params", f"unknown key {sorted(unknown)[0]!r} in {path!r}")
     if LAYER_KEY in values:
@@ -109,7 +111,7 @@ def check_layer_tables(tables, path: str):
 def scene_layer(scene: Scene) -> dict:
     """A scene as one flat layer of settings (the keys of a params file)."""
     values = {**dataclasses.asdict(scene.params), "size": scene.size,
-              **{key: getattr(scene, key) for key in SCENE_KEYS if key != "size"}}
+              **{key: getattr(scene, key) for key in (*SCENE_KEYS, *DESIGN_KEYS) if key != "size"}}
     if scene.layers:
         values[LAYER_KEY] = [layer.to_dict() for layer in scene.layers]
     return values
@@ -164,7 +166,8 @@ def _merge(layers: list[dict], stored: dict) -> tuple[Scene, dict]:
                   center=parse_center(frame["center"]), zoom=_float("zoom", frame["zoom"]),
                   view=frame["view"], fmax=_float("fmax", frame["fmax"]),
                   spectrum_window=frame["spectrum_window"], spectrum_scale=frame["spectrum_scale"],
-                  layers=noise_layers, tileable=frame["tileable"], colormap=frame["colormap"])
+                  layers=noise_layers, tileable=frame["tileable"], colormap=frame["colormap"],
+                  display=frame["display"])
     return scene, stored
 
 
@@ -176,7 +179,7 @@ def _noise_layers(tables: list[dict], base: dict, flags: dict, seed: int) -> tup
     for index, table in enumerate(tables):
         values = {**base, **table, **{k: v for k, v in flags.items() if k in PARAM_FLAGS}}
         if "seed" in flags or "seed" not in table:
-            values["seed"] = (seed + index * LAYER_SEED_STEP) % (SEED_MAX + 1)
+            values["seed"] = layer_seed(seed, index)
         weight = values.pop("weight", 1.0)
         try:
             floats = {key: _float(key, values[key]) for key in FLOAT_PARAMS}
@@ -184,6 +187,20 @@ def _noise_layers(tables: list[dict], base: dict, flags: dict, seed: int) -> tup
         except ParamError as error:
             raise ParamError(error.flag, f"{error.detail} (layer {index + 1})") from None
     return tuple(out)
+
+
+def layer_seed(seed: int, index: int) -> int:
+    """The seed of layer `index` of a design seeded `seed`: far apart, mod 2**32."""
+    return (seed + index * LAYER_SEED_STEP) % (SEED_MAX + 1)
+
+
+def reseeded(scene: Scene, seed: int) -> Scene:
+    """`scene` with every layer seeded ``seed + index · LAYER_SEED_STEP``, as ``--seed`` does."""
+    if not scene.layers:
+        return dataclasses.replace(scene, params=dataclasses.replace(scene.params, seed=seed))
+    layers = tuple(Layer(dataclasses.replace(layer.params, seed=layer_seed(seed, i)),
+                         layer.weight) for i, layer in enumerate(scene.layers))
+    return dataclasses.replace(scene, layers=layers)
 
 
 def _float(flag: str, value) -> float:

@@ -1,0 +1,121 @@
+"""`gabor fit` (docs/spec.md §5, §7) through the command line: a design that `gabor render
+--params` draws at the exemplar's size with its contrast and grey levels, the panels and the
+RPN baseline, colour exemplars, and bad input (exit 2, one line, nothing written)."""
+
+from __future__ import annotations
+
+import numpy as np
+import OpenImageIO as oiio
+import pytest
+
+from conftest import run_gabor
+from test_cli import assert_one_error_line
+from viewer.core import GaborParams, Scene
+from viewer.api import render_scene
+from viewer.io.images import read
+from viewer.io.paramsfile import load_params_file
+
+
+def write_image(path, pixels: np.ndarray, kind: str = "uint8"):
+    pixels = pixels if pixels.ndim == 3 else pixels[:, :, None]
+    out = oiio.ImageOutput.create(str(path))
+    out.open(str(path), oiio.ImageSpec(pixels.shape[1], pixels.shape[0], pixels.shape[2], kind))
+    out.write_image(pixels)
+    out.close()
+
+
+@pytest.fixture(scope="module")
+def exemplar(tmp_path_factory):
+    """A 192×160 anisotropic noise as an 8-bit PNG, grey 0.4, contrast 0.1."""
+    p = GaborParams(a=0.06, F0=0.1, omega0=0.5, impulses=32, seed=9)
+    raw = render_scene(Scene(params=p, width=192, height=160), "gl", "egl")
+    pixels = np.clip(0.4 + 0.1 * raw / p.sigma, 0, 1)
+    path = tmp_path_factory.mktemp("fit") / "exemplar.png"
+    write_image(path, (pixels * 255 + 0.5).astype(np.uint8))
+    return path
+
+
+def test_fit_writes_a_design_that_renders_like_the_exemplar(exemplar, tmp_path):
+    design, panels = tmp_path / "design.toml", tmp_path / "panels.png"
+    proc = run_gabor("fit", exemplar, "--out", design, "--view", "panels", "--panels-out",
+                     panels, "--baseline", "rpn", timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    assert "layers" in proc.stdout and (tmp_path / "design-rpn.png").is_file()
+    values = load_params_file(str(design))
+    assert values["size"] == "192x160" and all(t["mode"] == "spectrum-table"
+                                               for t in values["layer"])
+    pixels, _ = read(exemplar)
+    mean, std = pixels.mean(), pixels.std()
+    assert values["display"]["mean"] == pytest.approx(mean, rel=1e-6)
+    assert values["display"]["contrast"] == pytest.approx(std, rel=1e-6)
+    raw = tmp_path / "raw.exr"
+    assert run_gabor("render", "--params", design, "--raw", "--seed", "77", "--out", raw,
+                     "--quiet").returncode == 0
+    synthesis, _ = read(raw)
+    assert synthesis.shape[:2] == (160, 192)
+    assert synthesis.std() == pytest.approx(std, rel=0.15)  # a small exemplar: few kernels
+    png = tmp_path / "grey.png"
+    assert run_gabor("render", "--params", design, "--out", png, "--quiet").returncode == 0
+    grey, _ = read(png)
+    assert grey.mean() == pytest.approx(mean, abs=0.02)  # the display key: the grey levels
+    shown, _ = read(panels)
+    assert shown.shape == (320, 384, 3)
+
+
+def test_colour_exemplar_gets_a_quantile_colour_map(exemplar, tmp_path):
+    pixels, _ = read(exemplar)
+    grey = pixels[:, :, 0]
+    rgb = np.stack([grey, grey ** 2, 1 - grey], axis=2)  # blue in the dark, red in the light
+    path, design = tmp_path / "colour.png", tmp_path / "colour.toml"
+    write_image(path, (rgb * 255 + 0.5).astype(np.uint8))
+    assert run_gabor("fit", path, "--out", design, "--quiet", timeout=300).returncode == 0
+    stops = load_params_file(str(design))["colormap"]
+    assert len(stops) == 32
+    values = [s["value"] for s in stops]
+    assert values == sorted(values)
+    assert stops[0]["color"][2] > stops[-1]["color"][2] and stops[-1]["color"][0] > 0.5
+    out = tmp_path / "colour-render.png"
+    assert run_gabor("render", "--params", design, "--out", out, "--quiet").returncode == 0
+    made, _ = read(out)
+    assert made.shape[2] == 3
+    assert made.mean(axis=(0, 1)) == pytest.approx(rgb.mean(axis=(0, 1)), abs=0.04)
+
+
+@pytest.mark.parametrize("case", ["text", "small", "constant", "nan", "missing"])
+def test_bad_exemplars_exit_2_and_write_nothing(case, tmp_path):
+    path = tmp_path / ("in.exr" if case == "nan" else "in.png")
+    if case == "text":
+        path.write_text("not an image")
+    elif case == "small":
+        write_image(path, np.full((31, 40), 100, np.uint8) + np.eye(31, 40, dtype=np.uint8))
+    elif case == "constant":
+        write_image(path, np.full((64, 64), 100, np.uint8))
+    elif case == "nan":
+        values = np.random.default_rng(0).random((64, 64)).astype(np.float32)
+        values[5, 7] = np.nan
+        write_image(path, values, "float")
+    out = tmp_path / "design.toml"
+    proc = run_gabor("fit", path, "--out", out, "--view", "panels", "--panels-out",
+                     tmp_path / "p.png", "--baseline", "rpn")
+    why = {"text": "cannot read", "small": "at least 32×32", "constant": "constant",
+           "nan": "NaN or inf", "missing": "no such file"}[case]
+    assert_one_error_line(proc, 2, ["--exemplar", why])
+    assert sorted(p.name for p in tmp_path.iterdir()) == (["in.exr"] if case == "nan" else
+                                                          [] if case == "missing" else ["in.png"])
+
+
+@pytest.mark.parametrize("flags, pattern", [
+    (["--max-atoms", "0"], "--max-atoms: expected an integer 1 … 128"),
+    (["--max-atoms", "129"], "--max-atoms"), (["--bandwidths", "0.0001"], "--bandwidths"),
+    (["--bandwidths", "x"], "--bandwidths"), (["--view", "panels"], "--panels-out"),
+    (["--panels-out", "p.jpg", "--view", "panels"], "--panels-out: expected a .png"),
+])
+def test_bad_flags_exit_2_and_write_nothing(exemplar, tmp_path, flags, pattern):
+    proc = run_gabor("fit", exemplar, "--out", tmp_path / "d.toml", *flags)
+    assert_one_error_line(proc, 2, [pattern])
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_out_must_be_toml(exemplar, tmp_path):
+    assert_one_error_line(run_gabor("fit", exemplar, "--out", tmp_path / "d.json"), 2,
+                          ["--out: expected a .toml"])
