@@ -119,3 +119,26 @@ def test_bad_flags_exit_2_and_write_nothing(exemplar, tmp_path, flags, pattern):
 def test_out_must_be_toml(exemplar, tmp_path):
     assert_one_error_line(run_gabor("fit", exemplar, "--out", tmp_path / "d.json"), 2,
                           ["--out: expected a .toml"])
+
+
+def test_preview_panels_sum_a_designs_layers(gl, exemplar, tmp_path):
+    """The window's panels draw a fitted (layered) design as gabor render does."""
+    from viewer.io.paramsfile import resolve
+    from viewer.preview.live import ViewSource
+
+    design = tmp_path / "design.toml"
+    assert run_gabor("fit", exemplar, "--out", design, "--quiet", timeout=300).returncode == 0
+    scene, _ = resolve({}, params_file=str(design))
+    assert len(scene.layers) >= 2
+    programs = type("Programs", (), {"renderer": gl, "generations": {"previewer": 0}})()
+    for view in ("noise", "noise-spectrum"):
+        source = ViewSource(view, programs)
+        framed = source.frame(scene)
+        rows = source.draw(framed, 10, 30)
+        assert np.array_equal(rows, render_scene(framed, gl_backend(gl))[10:30])
+
+
+def gl_backend(gl):
+    from viewer.gl.backend import GLBackend
+
+    return GLBackend(gl)

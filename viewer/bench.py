@@ -200,3 +200,31 @@ def run_window_bench(json_output: bool = False) -> int:
     print(f"preview while dragging at 1/{result['drag_preview_factor']} resolution; "
           f"full resolution {result['refine_s']} s after letting go")
     return 0
+
+
+def fit_case(size: int = 512, runs: int = 3) -> dict:
+    """Seconds for `gabor fit` of a size² exemplar (median of `runs`, after a warm-up):
+    scikit-image's brick where installed (512², cropped), else this project's anisotropic
+    noise. numpy only: no GL in the fit itself."""
+    from .api import fit_exemplar
+
+    try:
+        from skimage.data import brick
+
+        pixels, name = brick()[:size, :size] / 255.0, "skimage brick"
+    except ImportError:
+        p = GaborParams(seed=3)
+        raw = render_scene(Scene(params=p, width=size, height=size), "numpy")
+        pixels, name = 0.5 + 0.12 * raw / p.sigma, "anisotropic noise"
+    seconds = median_ms(lambda: fit_exemplar(pixels), runs) / 1e3
+    return {"exemplar": name, "size": size, "fit_s_median": round(seconds, 2), "runs": runs}
+
+
+def run_fit_bench(json_output: bool = False) -> int:
+    result = fit_case()
+    if json_output:
+        print(json.dumps(result, indent=2))
+    else:
+        print(f"gabor fit of {result['exemplar']} {result['size']}²: "
+              f"{result['fit_s_median']} s (median of {result['runs']})")
+    return 0

@@ -96,6 +96,7 @@ def build_parser() -> Parser:
     bench.add_argument("--gl", choices=("auto", "egl", "osmesa"), default="auto")
     bench.add_argument("--window", action="store_true",
                        help="UI frame rate of the preview window (needs an X display)")
+    bench.add_argument("--fit", action="store_true", help="time gabor fit of a 512² exemplar")
     commands.add_parser("info", help="OpenGL backends found, renderer, versions")
     add_fit_command(commands)
     snippet = commands.add_parser(
@@ -271,6 +272,8 @@ def command_bench(args) -> int:
 
     if args.window:
         return bench.run_window_bench(json_output=args.json)
+    if args.fit:
+        return bench.run_fit_bench(json_output=args.json)
     note = (lambda text: print(f"gabor: bench {text}", file=sys.stderr)) if sys.stderr.isatty() else None
     results = bench.run(gl=args.gl, quick=args.quick, progress=note)
     print(json.dumps(results, indent=1) if args.json else bench.table(results))

@@ -21,6 +21,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..core.layers import combine, components
 from ..core.scene import Scene, work_per_pixel
 from ..gl.uniforms import Inputs
 
@@ -123,10 +124,12 @@ class ViewSource:
         return (self.programs.generations["previewer"], *view_key(scene, self.view))
 
     def work(self, scene: Scene) -> float:
-        return work_per_pixel(scene)
+        return sum(work_per_pixel(part) for _, part in components(scene))
 
     def draw(self, scene: Scene, first: int, stop: int) -> np.ndarray:
-        return self.programs.renderer.render_rows(scene, first, stop)
+        """Rows of the view; a layered scene's summed over its layers (viewer.core.layers)."""
+        renderer = self.programs.renderer
+        return combine(scene, lambda part, _: renderer.render_rows(part, first, stop))
 
 
 class ShaderSource:

@@ -49,7 +49,7 @@ def update(app):
 
 
 def _sigma_line(app):
-    sigma = app.scene.params.sigma
+    sigma = app.scene.sigma  # layered designs: of the sum
     measured = "…" if app.stats is None else f"{app.stats[0]:.5g} ({app.stats[1]})"
     imgui.text(f"σ closed form {sigma:.5g}   measured std {measured}")
     if not app.noise_source.enabled:
