@@ -6,6 +6,8 @@ GLSL against numpy; bad tables refused."""
 from __future__ import annotations
 
 import dataclasses
+import shutil
+import subprocess
 
 import numpy as np
 import pytest
@@ -15,6 +17,7 @@ from test_stream import python_uniforms
 from viewer.core import GaborParams, ParamError, Scene, reference, spectrum
 from viewer.core.params import TABLE_MAX
 from viewer.core.table import pick, probabilities, table_rows
+from viewer.gl.shaders import shader_dir
 
 ATOMS = ((0.08, 0.02, 1.0), (-0.03, 0.1, 0.5), (0.0, 0.0, 0.2), (0.15, -0.05, 2.0))
 TABLE = GaborParams(mode="spectrum-table", atoms=ATOMS, a=0.04, impulses=32, seed=5)
@@ -142,3 +145,58 @@ def test_periodogram_matches_its_expectation(gl):
     expected = spectrum.expected_periodogram(scene)
     region = expected > 0.1 * expected.max()
     assert np.sum(measured[region]) == pytest.approx(np.sum(expected[region]), rel=0.06)
+
+
+GLES_TABLE = """#version 300 es
+precision highp float;
+precision highp int;
+#define GABOR_TABLE_SIZE 128
+#define GABOR_MODE GABOR_SPECTRUM_TABLE
+layout(std140) uniform Atoms { vec4 gaborTable[GABOR_TABLE_SIZE]; };
+{snippet}
+out vec4 colour;
+void main() {
+    GaborParams g = gaborParams(1.0, 0.05, 0.1, 0.0, 16.0, GABOR_SPECTRUM_TABLE, 0u);
+    colour = vec4(gaborNoise(gl_FragCoord.xy, g), gaborVariance(g),
+                  gaborNoiseSpectrum(vec2(0.1), ivec2(0), 1, g), 1.0);
+}
+"""
+
+
+@pytest.mark.skipif(shutil.which("glslangValidator") is None, reason="needs glslang-tools")
+def test_table_mode_compiles_for_webgl2():
+    """GLSL ES 3.00 (WebGL2) with the table in a uniform block: 128 vec4 = 128 of the 224
+    vectors WebGL2 guarantees a fragment shader."""
+    snippet = (shader_dir() / "gabor.glsl").read_text()
+    source = GLES_TABLE.replace("{snippet}", snippet)
+    result = subprocess.run(["glslangValidator", "--stdin", "-S", "frag"], input=source,
+                            capture_output=True, text=True)
+    assert result.returncode == 0, result.stdout
+
+
+GLSL_TABLE_VARIANCE = """#version 330 core
+#define GABOR_TABLE_SIZE 128
+uniform vec4 gaborTable[GABOR_TABLE_SIZE];
+#include "gabor.glsl"
+uniform float u_a;
+out vec4 colour;
+void main() {
+    GaborParams g = gaborParams(1.0, u_a, 0.0, 0.0, 32.0, GABOR_SPECTRUM_TABLE, 0u);
+    colour = vec4(gaborVariance(g), 0.0, 0.0, 1.0);
+}
+"""
+
+
+def test_glsl_variance_over_the_table_matches_the_closed_form(gl, tmp_path):
+    """The snippet's gaborVariance, reading the rows the previewer feeds as u_table (its
+    probabilities from the cumulative c), equals GaborParams.variance."""
+    from conftest import run_probe
+    from viewer.gl.uniforms import scene_uniforms
+
+    p = dataclasses.replace(TABLE, impulses=32.0)
+    rows = scene_uniforms(Scene(params=p, width=8, height=8))["u_table"]
+    assert np.array_equal(np.array(rows, np.float32), table_rows(ATOMS))
+    out = run_probe(gl, tmp_path, GLSL_TABLE_VARIANCE.replace(
+        '#include "gabor.glsl"', (shader_dir() / "gabor.glsl").read_text()), (1, 1),
+        gaborTable=rows, u_a=p.a)
+    assert out[0, 0, 0] == pytest.approx(p.variance, rel=1e-5)

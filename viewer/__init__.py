@@ -4,7 +4,7 @@ The package's face. Its public names load on first use (PEP 562), so ``import vi
 nothing and a command imports only the layers it needs:
 
 - ``GaborParams``, ``Layer``, ``Scene``, ``ParamError`` — from viewer.core (numpy only);
-- ``render``, ``render_scene``, ``save`` — from viewer.api.
+- ``render``, ``render_scene``, ``save``, ``fit_exemplar`` — from viewer.api.
 
 The layers: viewer.core (numbers), viewer.gl (OpenGL), viewer.io (files), viewer.preview
 (the window); viewer.api, viewer.cli and viewer.bench on top (docs/spec.md §6).
@@ -14,7 +14,7 @@ __version__ = "0.1.0"
 
 _PUBLIC = {"GaborParams": "viewer.core", "Layer": "viewer.core", "Scene": "viewer.core",
            "ParamError": "viewer.core", "render": "viewer.api", "render_scene": "viewer.api",
-           "save": "viewer.api"}
+           "save": "viewer.api", "fit_exemplar": "viewer.api"}
 
 __all__ = [*_PUBLIC, "__version__"]
 

@@ -58,8 +58,10 @@ def normal_density(x: np.ndarray, sigma: float) -> np.ndarray:
     return np.exp(-0.5 * (np.asarray(x) / sigma) ** 2) / (sigma * math.sqrt(2.0 * math.pi))
 
 
-def histogram(noise: np.ndarray, params: GaborParams, bins: int = HISTOGRAM_BINS) -> Histogram:
-    """The density of the noise values over ±4σ, σ from the closed form (docs/spec.md §2)."""
+def histogram(noise: np.ndarray, params: GaborParams | Scene,
+              bins: int = HISTOGRAM_BINS) -> Histogram:
+    """The density of the noise values over ±4σ, σ from the closed form (docs/spec.md §2):
+    of `params`, or of a scene (a layered design: of the sum)."""
     span = HISTOGRAM_SPAN * params.sigma
     counts, edges = np.histogram(np.asarray(noise, np.float64), bins=bins, range=(-span, span))
     width = edges[1] - edges[0]

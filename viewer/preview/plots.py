@@ -44,7 +44,7 @@ def update(app):
     app.readout_version = panel.version
     values, scene = panel.current()
     app.stats = (float(values.std()), f"{scene.width}×{scene.height}",
-                 histogram(values, scene.params))
+                 histogram(values, scene))
     app.profile = spectrum_profile(panel.image, panel.scene) if panel.complete else None
 
 

@@ -40,4 +40,4 @@ def complete_fields(frame: int, scene: Scene, live_panels: dict, stats) -> dict:
             panels[name] = {"mean": float(image.mean()), "std": float(image.std()),
                             "crc32": zlib.crc32(np.ascontiguousarray(image).tobytes())}
     return {"frame": frame, "scene": scene.to_dict(), "panels": panels,
-            "sigma": scene.params.sigma, "std": stats[0] if stats else None}
+            "sigma": scene.sigma, "std": stats[0] if stats else None}
