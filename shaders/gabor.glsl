@@ -39,7 +39,8 @@ options:
           [F0min, F0max] from a 5th, drawn in that mode only
     - GABOR_SPECTRUM_TABLE: the mode value 3. Each kernel's frequency vector is an atom of a
           table, drawn by weight from a 5th draw (inverse CDF, a binary search); needs the table
-    - GABOR_TABLE_SIZE: rows of the table, a power of two (default 0: no table, mode 3 off).
+    - GABOR_TABLE_SIZE: rows of the table, a power of two up to 256 (default 0: no table,
+          mode 3 off).
           The includer declares `vec4 GABOR_TABLE[GABOR_TABLE_SIZE]` (as a block member, say)
           before the #include: row j = (Fx, Fy, c_j, 0), F in cycles/px, c_j the cumulative
           probability of atoms 0 … j, rising, with the last atom's and the padding's c = 2
@@ -165,15 +166,14 @@ bool gaborIsTable(GaborParams g) {
 }
 
 #if GABOR_TABLE_SIZE > 0
-// the row a draw u picks: the first j with u < c_j, by binary search over the whole table
+// the row a draw u picks: the first j with u < c_j, i.e. the number of rows with c_j <= u
+// (c rises), by a binary search unrolled into one step per bit: no loop, so that llvmpipe's
+// cap on a loop's iterations never cuts a spectral sum over many impulses short
+#define GABOR_TABLE_STEP(s) if (GABOR_TABLE_SIZE >= 2 * s) low += u >= GABOR_TABLE[low + s - 1].z ? s : 0
 int gaborTableIndex(float u) {
-    int low = 0, high = GABOR_TABLE_SIZE - 1;
-    for (int span = GABOR_TABLE_SIZE; span > 1; span /= 2) {
-        int mid = (low + high) / 2;
-        bool below = u < GABOR_TABLE[mid].z;
-        high = below ? mid : high;
-        low = below ? low : mid + 1;
-    }
+    int low = 0;
+    GABOR_TABLE_STEP(128); GABOR_TABLE_STEP(64); GABOR_TABLE_STEP(32); GABOR_TABLE_STEP(16);
+    GABOR_TABLE_STEP(8); GABOR_TABLE_STEP(4); GABOR_TABLE_STEP(2); GABOR_TABLE_STEP(1);
     return low;
 }
 

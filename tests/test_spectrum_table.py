@@ -81,7 +81,8 @@ def test_variance_and_spectrum_closed_forms():
 
 
 def test_measured_variance_and_spectral_sums(gl):
-    """The image's variance and the spectral sums over many cells match the closed forms."""
+    """The image's variance and the spectral sums over many cells match the closed forms
+    (a looped binary search once made llvmpipe cut the 17² cells' sums short by a quarter)."""
     p = TABLE
     values = [gl.render(Scene(params=dataclasses.replace(p, seed=s), width=512, height=512))
               for s in (1, 2)]
@@ -98,7 +99,9 @@ def test_measured_variance_and_spectral_sums(gl):
 
 
 @pytest.mark.parametrize("frame", [{}, {"center": (1e9, -3e8)}, {"tileable": True, "zoom": 0.5},
-                                   {"view": "noise-spectrum", "fmax": 0.2}])
+                                   {"view": "noise-spectrum", "fmax": 0.2},
+                                   {"view": "noise-spectrum", "spectrum_window": 8,
+                                    "width": 48, "height": 48}])
 def test_glsl_matches_numpy(gl, frame):
     scene = Scene(params=TABLE, **{"width": 128, "height": 128, **frame})
     got, want = gl.render(scene), reference.render(scene)

@@ -37,19 +37,16 @@ def table_rows(atoms) -> np.ndarray:
 
 
 def pick(rows: np.ndarray, u: np.ndarray) -> np.ndarray:
-    """Index of the atom a uniform `u` (float32) draws: the first row with u < c.
-
-    The shader's binary search over TABLE_MAX rows (gaborTableIndex), vectorised: int64.
+    """Index of the atom a uniform `u` (float32) draws: the first row with u < c, i.e. the
+    number of rows with c ≤ u. The shader's unrolled binary search (gaborTableIndex): one
+    step per bit, low += s where u ≥ c[low + s − 1]. Vectorised, int64.
     """
     low = np.zeros(np.shape(u), dtype=np.int64)
-    high = np.full(np.shape(u), TABLE_MAX - 1, dtype=np.int64)
     cdf = rows[:, 2]
     u = np.asarray(u, dtype=np.float32)
-    for _ in range(TABLE_BITS):
-        mid = (low + high) // 2
-        below = u < cdf[mid]
-        high = np.where(below, mid, high)
-        low = np.where(below, low, mid + 1)
+    for bit in reversed(range(TABLE_BITS)):
+        step = 1 << bit
+        low += np.where(u >= cdf[low + step - 1], step, 0)
     return low
 
 
