@@ -23,6 +23,7 @@ WINDOW_MAX = 16  # spectral sums over at most 33×33 cells
 LAYERS_MAX = 16  # a layered design sums at most this many noises
 FILTER_WIDTH_MAX = 1e3  # output px
 CAMERA_KEYS = ("camera_height", "pitch", "fov", "yaw")  # the plane view's camera
+DISPLAY_KEYS = ("mean", "contrast")  # a design's display key (Scene.display)
 
 
 @dataclass(frozen=True)
@@ -35,8 +36,11 @@ class Scene:
     noise px (the preview window keeps it while panning and zooming; None, and any value
     equal to W/zoom × H/zoom, is the default); `taper` is the periodogram view's data
     window (``none`` or ``hann``, viewer.core.spectrum.periodogram); `colormap` maps display
-    values to colours (``"grey"``: one grey channel, as without it); `filter` averages every view of the noise
-    over a Gaussian pixel of `filter_width` output px (docs/spec.md §2, Anti-aliasing).
+    values to colours (``"grey"``: one grey channel, as without it); `filter` averages every
+    view of the noise over a Gaussian pixel of `filter_width` output px (docs/spec.md §2,
+    Anti-aliasing); `display` = (mean, contrast) replaces the noise's display mapping
+    0.5 + 0.5 N/(3σ) by mean + contrast · N/σ (a fitted design shows its exemplar's grey
+    levels), None keeps it.
     """
 
     params: GaborParams = GaborParams()
@@ -59,6 +63,7 @@ class Scene:
     pitch: float = 20.0
     fov: float = 60.0
     yaw: float = 0.0
+    display: tuple | None = None
 
     def __post_init__(self):
         layers = tuple(self.layers)
@@ -79,6 +84,7 @@ class Scene:
         object.__setattr__(self, "filter_width", in_range(
             "filter-width", self.filter_width, 0.0, FILTER_WIDTH_MAX, open_low=True))
         self._check_camera()
+        object.__setattr__(self, "display", parse_display(self.display))
         object.__setattr__(self, "width", integer("size", self.width, 1, SIZE_MAX))
         object.__setattr__(self, "height", integer("size", self.height, 1, SIZE_MAX))
         if not isinstance(self.center, (tuple, list)) or len(self.center) != 2:
@@ -210,7 +216,8 @@ class Scene:
                 "tileable": self.tileable, "colormap": colormap_to_json(self.colormap),
                 **({"period": list(self.period)} if self.period else {}),
                 **({"taper": self.taper} if self.taper != "none" else {}),
-                **self._filter_dict()}
+                **self._filter_dict(),
+                **({"display": dict(zip(DISPLAY_KEYS, self.display))} if self.display else {})}
 
     def _check_camera(self):
         """The plane view's camera: height (0, 1e6] px, pitch (0, 90] and fov [1, 150] deg,
@@ -263,6 +270,21 @@ class Scene:
         if "layers" in values:
             values["layers"] = tuple(Layer.from_dict(layer) for layer in values["layers"])
         return cls(params=params, **values)
+
+
+def parse_display(value) -> tuple | None:
+    """A design's display key: None, or {mean, contrast} / (mean, contrast) → (mean, contrast),
+    mean finite, contrast in (0, 1e6]; else ParamError (--display)."""
+    if value is None:
+        return None
+    if isinstance(value, dict):
+        if set(value) != set(DISPLAY_KEYS):
+            raise ParamError("display", f"expected a table {{mean, contrast}}, got {value!r}")
+        value = tuple(value[key] for key in DISPLAY_KEYS)
+    if not isinstance(value, (tuple, list)) or len(value) != 2:
+        raise ParamError("display", f"expected a table {{mean, contrast}}, got {value!r}")
+    return (finite("display", value[0]),
+            in_range("display", value[1], 0.0, 1e6, open_low=True))
 
 
 def work_per_pixel(scene: Scene) -> float:

@@ -30,11 +30,13 @@ from ..core.scene import CAMERA_KEYS, LAYERS_MAX, Scene
 
 PARAM_FLAGS = ("K", "a", "F0", "omega0", "impulses", "mode", "seed",
                "F0_min", "F0_max", "omega_min", "omega_max")
+NOISE_KEYS = (*PARAM_FLAGS, "atoms")  # a file's noise keys: the flags' and the spectrum table
 SCENE_KEYS = ("size", "center", "zoom", "view", "fmax", "spectrum_window", "spectrum_scale",
               "tileable", "colormap", "taper", "filter", "filter_width", "camera_height", "pitch",
               "fov", "yaw")
 FLOAT_PARAMS = ("K", "a", "F0", "omega0", "impulses", "F0_min", "F0_max", "omega_min",
                 "omega_max")
+DESIGN_KEYS = ("display",)  # params-file scene keys that have no flag (a fitted design's)
 LAYER_KEY = "layer"  # a params file's [[layer]] tables: the noises of a layered design
 LAYER_SEED_STEP = 0x9E3779B9  # default layer seeds: seed + index · step (mod 2**32), far apart
 PARAMS_FILE_MAX = 1 << 20  # bytes of a params file read at most (/dev/zero must not fill memory)
@@ -91,7 +93,8 @@ def load_params_file(path: str) -> dict:
     if not isinstance(values, dict):
         raise ParamError("params", f"{name} must hold a table of parameters")
     values = normalised_keys(values, f"in {name}")
-    check_keys(values, (*PARAM_FLAGS, *SCENE_KEYS, "preset", LAYER_KEY), f"in {name}")
+    check_keys(values, (*NOISE_KEYS, *SCENE_KEYS, *DESIGN_KEYS, "preset", LAYER_KEY),
+               f"in {name}")
     if LAYER_KEY in values:
         values[LAYER_KEY] = check_layer_tables(values[LAYER_KEY], path)
     return values
@@ -175,7 +178,7 @@ def check_layer_tables(tables, path: str) -> list[dict]:
             raise ParamError("params", f"layer {index} in {quoted(path)} must be a table")
         where = f"in layer {index} of {quoted(path)}"
         table = normalised_keys(table, where)
-        check_keys(table, (*PARAM_FLAGS, "weight"), where)
+        check_keys(table, (*NOISE_KEYS, "weight"), where)
         out.append(table)
     return out
 
@@ -183,7 +186,7 @@ def check_layer_tables(tables, path: str) -> list[dict]:
 def scene_layer(scene: Scene) -> dict:
     """A scene as one flat layer of settings (the keys of a params file)."""
     values = {**dataclasses.asdict(scene.params), "size": scene.size,
-              **{key: getattr(scene, key) for key in SCENE_KEYS if key != "size"}}
+              **{key: getattr(scene, key) for key in (*SCENE_KEYS, *DESIGN_KEYS) if key != "size"}}
     if scene.layers:
         values[LAYER_KEY] = [layer.to_dict() for layer in scene.layers]
     values["period"] = scene.period  # pinned by the preview window; not a flag
@@ -215,7 +218,7 @@ def resolve(flags: dict, preset: str | None = None, params_file: str | None = No
 
 def _merge(layers: list[dict], stored: dict) -> tuple[Scene, dict]:
     frame = scene_layer(Scene())
-    params = {key: frame.pop(key) for key in PARAM_FLAGS}
+    params = {key: frame.pop(key) for key in NOISE_KEYS}
     tables, base = None, params
     for index, layer in enumerate(layers):
         if index == len(layers) - 1:  # the explicit flags: over the noise layers too
@@ -242,7 +245,8 @@ def _merge(layers: list[dict], stored: dict) -> tuple[Scene, dict]:
                   layers=noise_layers, tileable=frame["tileable"], colormap=frame["colormap"],
                   period=frame["period"], taper=frame["taper"],
                   filter=frame["filter"], filter_width=_float("filter-width", frame["filter_width"]),
-                  **{key: _float(key.replace("_", "-"), frame[key]) for key in CAMERA_KEYS})
+                  **{key: _float(key.replace("_", "-"), frame[key]) for key in CAMERA_KEYS},
+                  display=frame["display"])
     return scene, stored
 
 
@@ -254,7 +258,7 @@ def _noise_layers(tables: list[dict], base: dict, flags: dict, seed: int) -> tup
     for index, table in enumerate(tables):
         values = {**base, **table, **{k: v for k, v in flags.items() if k in PARAM_FLAGS}}
         if "seed" in flags or "seed" not in table:
-            values["seed"] = (seed + index * LAYER_SEED_STEP) % (SEED_MAX + 1)
+            values["seed"] = layer_seed(seed, index)
         weight = values.pop("weight", 1.0)
         try:
             floats = {key: _float(key, values[key]) for key in FLOAT_PARAMS}
@@ -262,6 +266,20 @@ def _noise_layers(tables: list[dict], base: dict, flags: dict, seed: int) -> tup
         except ParamError as error:
             raise ParamError(error.flag, f"{error.detail} (layer {index + 1})") from None
     return tuple(out)
+
+
+def layer_seed(seed: int, index: int) -> int:
+    """The seed of layer `index` of a design seeded `seed`: far apart, mod 2**32."""
+    return (seed + index * LAYER_SEED_STEP) % (SEED_MAX + 1)
+
+
+def reseeded(scene: Scene, seed: int) -> Scene:
+    """`scene` with every layer seeded ``seed + index · LAYER_SEED_STEP``, as ``--seed`` does."""
+    if not scene.layers:
+        return dataclasses.replace(scene, params=dataclasses.replace(scene.params, seed=seed))
+    layers = tuple(Layer(dataclasses.replace(layer.params, seed=layer_seed(seed, i)),
+                         layer.weight) for i, layer in enumerate(scene.layers))
+    return dataclasses.replace(scene, layers=layers)
 
 
 def _float(flag: str, value) -> float:
