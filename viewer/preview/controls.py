@@ -140,7 +140,10 @@ def _view_controls(app):
     changed, filtered = imgui.checkbox("filter (anti-aliased pixels)", app.scene.filter)
     app.remember("filter")
     if changed:
-        app.scene = dataclasses.replace(app.scene, filter=filtered)
+        try:
+            app.scene = dataclasses.replace(app.scene, filter=filtered)
+        except ParamError as error:  # a spectrum-table design has no filtered form yet
+            app.say(str(error), error=True)
     if app.options.shader:
         _shader_toggles(app)
     cx, cy = app.scene.center
