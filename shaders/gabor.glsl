@@ -623,7 +623,7 @@ float gaborVarianceFiltered(mat2 J, GaborParams g) {
 // an upper bound of the filtered variance over sigma^2, one exp: every kernel's lobes are at
 // least as damped as along M's smallest eigenvalue at the lowest frequency
 float gaborFilteredShare(GaborFilter h, GaborParams g) {
-    float F = gaborIsBandLimited(g) ? g.F0min : g.F0;
+    float F = gaborIsBandLimited(g) ? g.F0min : gaborIsTable(g) ? 0.0 : g.F0;  // table: F = 0 bounds every atom
     float m2 = h.M[0][0] + h.M[1][1] - gaborMaxEigen(h.M);
     float cross = gaborIsBandLimited(g) ? gaborBandCarrier(g)
                                         : exp(-2.0 * GABOR_PI * g.F0 * g.F0 / (g.a * g.a));
@@ -639,6 +639,7 @@ float gaborCellFiltered(vec2 d0, uint seed, GaborFilter h, GaborParams g, float 
         vec2 xi; float w, omega;
         gaborImpulse(x, xi, w, omega);
         float phase = gaborPhase(x, g);              // band-limited: the 5th draw
+        vec2 atom = gaborAtom(x, g);                 // spectrum-table: the 5th draw
         vec2 d = gaborToRadius(d0 - xi, g);
         float d2 = dot(d, h.Binv * d);
         if (d2 < 1.0) {                              // truncated where the envelope is cutoff
@@ -647,6 +648,11 @@ float gaborCellFiltered(vec2 d0, uint seed, GaborFilter h, GaborParams g, float 
             } else {
                 vec2 direction = gaborDirection(omega, g);
                 float F = phase / (GABOR_TAU * g.radius);
+                if (gaborIsTable(g)) {               // the atom's frequency vector f = F u
+                    F = length(atom);
+                    direction = F > 0.0 ? atom / F : vec2(1.0, 0.0);
+                    phase = GABOR_TAU * g.radius * F;
+                }
                 float weight = h.scale * gaborFilteredWeight(F, direction, h.M);
                 sum += w * weight * gaborKernelCell(d, d2, h.Binv * direction, phase, g);
             }

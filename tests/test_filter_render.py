@@ -14,6 +14,7 @@ from conftest import run_gabor
 from viewer import api
 from viewer.core import GaborParams, Scene, filtering, reference
 
+TABLE_ATOMS = ((0.08, 0.02, 1.0), (-0.03, 0.1, 0.5), (0.0, 0.0, 0.2), (0.15, -0.05, 2.0))
 CASES = {
     "anisotropic-quarter": (GaborParams(F0=0.2, omega0=-2.0), {"zoom": 0.25}),
     "anisotropic-one": (GaborParams(seed=7), {"zoom": 1.0, "center": (1e9, -3e8)}),
@@ -23,6 +24,8 @@ CASES = {
     "tileable-half": (GaborParams(F0=0.1), {"zoom": 0.5, "tileable": True}),
     "dc-far-out": (GaborParams(F0=0.0, seed=1), {"zoom": 1 / 32, "width": 64, "height": 64}),
     "wide-filter": (GaborParams(F0=0.1, seed=2), {"zoom": 1.0, "filter_width": 3.0}),
+    "spectrum-table-quarter": (GaborParams(mode="spectrum-table", atoms=TABLE_ATOMS, a=0.04,
+                                           impulses=32, seed=5), {"zoom": 0.25}),
 }
 
 
@@ -73,6 +76,21 @@ def test_measured_filtered_variance_matches_the_closed_form(gl, mode, zoom):
     measured = np.mean(np.concatenate(values) ** 2)  # the mean is 0
     assert measured == pytest.approx(scene.filtered_sigma**2, rel=0.05)
     assert scene.filtered_sigma < 0.95 * p.sigma  # the filter took something away
+
+
+@pytest.mark.parametrize("zoom", [0.5, 0.25])
+def test_filtered_spectrum_table_variance_matches_the_closed_form(gl, zoom):
+    """A fitted design's kernels filter with their atoms' frequency vectors: measured
+    variance against σ_f² averaged over the atoms by weight."""
+    p = GaborParams(mode="spectrum-table", atoms=TABLE_ATOMS, a=0.04, impulses=32)
+    values = []
+    for seed in range(4):
+        scene = Scene(params=dataclasses.replace(p, seed=seed * 7919), width=512, height=512,
+                      zoom=zoom, filter=True, center=(seed * 1e5, 0.0))
+        values.append(gl.render(scene).astype(np.float64).ravel())
+    assert np.mean(np.concatenate(values) ** 2) == pytest.approx(scene.filtered_sigma**2,
+                                                                 rel=0.05)
+    assert scene.filtered_sigma < 0.9 * p.sigma
 
 
 def test_unfiltered_scene_keeps_its_metadata_and_pixels(gl):

@@ -142,23 +142,3 @@ def gl_backend(gl):
     from viewer.gl.backend import GLBackend
 
     return GLBackend(gl)
-
-
-def test_spectrum_table_designs_refuse_the_filter_and_the_window_draws_them_plain(exemplar,
-                                                                                   tmp_path):
-    """The filtered kernel loop has no spectrum-table branch yet: --filter exits 2 naming
-    the flag instead of drawing a wrong stream; the window's default filter steps aside."""
-    import argparse
-
-    from viewer.cli import build_parser, preview_scene_from_args
-
-    design = tmp_path / "d.toml"
-    assert run_gabor("fit", exemplar, "--out", design, "--quiet").returncode == 0
-    refused = run_gabor("render", "--params", design, "--filter", "--size", 32,
-                        "--out", tmp_path / "f.png")
-    assert refused.returncode == 2 and refused.stderr.startswith("gabor: error: --filter:")
-    assert not (tmp_path / "f.png").exists()
-    args = build_parser().parse_args(["preview", "--params", str(design)])
-    assert isinstance(args, argparse.Namespace) and not preview_scene_from_args(args).filter
-    plain = build_parser().parse_args(["preview", "--size", "32"])
-    assert preview_scene_from_args(plain).filter

@@ -340,23 +340,10 @@ def announce_duration(scene: Scene, output, backend: str, gl: str):
               f"({seconds / 60:.1f} min, timed from a small draw)", flush=True)
 
 
-def preview_scene_from_args(args) -> Scene:
-    """The window's scene: filtered unless --no-filter, or unless the design cannot be
-    filtered (spectrum-table layers, whose Scene refuses the filter)."""
-    if args.filter is not None:
-        return scene_from_args(args)[0]
-    args.filter = True
-    try:
-        return scene_from_args(args)[0]
-    except ParamError as error:
-        if error.flag != "filter":
-            raise
-    args.filter = False
-    return scene_from_args(args)[0]
-
-
 def command_preview(args) -> int:
-    scene = preview_scene_from_args(args)
+    if args.filter is None:  # the window filters by default
+        args.filter = True
+    scene, _ = scene_from_args(args)
     if args.backend != "gl":
         raise ParamError("backend", "the preview window draws with OpenGL: use --backend gl")
     shader = Path(args.shader) if args.shader else None

@@ -97,6 +97,13 @@ def _lobes(h: Filter, params: GaborParams) -> np.ndarray:
     Anisotropic: the one f; isotropic: exp(−c m₂) I0e(c (m₁ − m₂)/2), c = 4π² F0², m₁ ≥ m₂
     the eigenvalues of M; band-limited: QUADRATURE² midpoints over (F, ω).
     """
+    if params.spectrum_table:  # by weight over the atoms, each its own frequency vector
+        fx, fy, p = (np.array(column, dtype=np.float64) for column in zip(*params.atoms))
+        F = np.hypot(fx, fy)
+        safe = np.where(F > 0, F, 1.0)
+        ux, uy = np.where(F > 0, fx / safe, 1.0), fy / safe  # an atom at DC: any direction
+        lobes = filtered_weight(F, ux, uy, h.M[..., None, :, :]) ** 2
+        return np.sum(lobes * p / p.sum(), axis=-1)
     if params.band_limited:
         n = QUADRATURE
         mid = (np.arange(n) + 0.5) / n
@@ -120,6 +127,10 @@ def _cross(params: GaborParams) -> float:
 
     if params.band_limited:
         return mean_carrier_energy(params.F0_min, params.F0_max, params.a)
+    if params.spectrum_table:
+        total = sum(p for _, _, p in params.atoms)
+        return sum(p * math.exp(-2.0 * math.pi * (fx * fx + fy * fy) / params.a**2)
+                   for fx, fy, p in params.atoms) / total
     return math.exp(-2.0 * math.pi * params.F0**2 / params.a**2)
 
 
@@ -137,7 +148,7 @@ def variance(params: GaborParams, S) -> np.ndarray:
 def share_bound(h: Filter, params: GaborParams) -> np.ndarray:
     """An upper bound of σ_f² / σ² (gaborFilteredShare): the lobes damped as along M's
     smallest eigenvalue at the lowest frequency. Below FILTER_FLOOR² the noise is its mean."""
-    F = params.F0_min if params.band_limited else params.F0
+    F = params.F0_min if params.band_limited else 0.0 if params.spectrum_table else params.F0
     m2 = h.M[..., 0, 0] + h.M[..., 1, 1] - max_eigen(h.M)
     cross = _cross(params)
     return h.scale * (np.exp(-4.0 * math.pi**2 * F * F * m2) + cross) / (1.0 + cross)

@@ -84,9 +84,6 @@ class Scene:
         object.__setattr__(self, "filter_width", in_range(
             "filter-width", self.filter_width, 0.0, FILTER_WIDTH_MAX, open_low=True))
         self._check_camera()
-        if self.filter and any(p.spectrum_table for _, p in self.noises):
-            raise ParamError("filter", "spectrum-table designs (gabor fit) have no filtered "
-                                       "form yet: render them without --filter")
         object.__setattr__(self, "display", parse_display(self.display))
         object.__setattr__(self, "width", integer("size", self.width, 1, SIZE_MAX))
         object.__setattr__(self, "height", integer("size", self.height, 1, SIZE_MAX))
