@@ -96,6 +96,13 @@ class Window:
             self.process.kill()
             self.process.wait(timeout=10)
 
+    def export_and_stop(self, layout) -> tuple[dict, dict]:
+        """Click Export, wait for its event, stop the window: the event, the file's metadata."""
+        self.click(layout["export"])
+        event = self.wait_for("export")
+        assert self.stop() == 0
+        return event, read(Path(event["path"]))[1]
+
     def xdotool(self, *args):
         subprocess.run(["xdotool", *map(str, args)], env={**os.environ, "DISPLAY": self.display},
                        check=True, timeout=10, capture_output=True)
@@ -168,12 +175,9 @@ def test_window_shows_four_panels_and_real_input_drives_it(display, tmp_path):
         window.click(layout["noise"])
         window.xdotool("click", 4)  # the wheel zooms in
         zoomed = window.wait_for("complete", lambda e: e["scene"]["zoom"] > 1.1)
-        window.click(layout["export"])
-        exported = window.wait_for("export")
-        assert window.stop() == 0
+        _, record = window.export_and_stop(layout)
     finally:
         window.kill()
-    _, record = read(Path(exported["path"]))
     assert record["scene"] == {**zoomed["scene"], "view": "panels"}
     image = screenshot(window)
     panels = [crop(image, layout[name])
@@ -323,3 +327,29 @@ def test_window_filters_by_default_and_the_toggle_reaches_the_export(display, tm
     _, record = read(Path(second["path"]))
     assert "filter" not in record["scene"]
     assert filtered["scene"]["filter_width"] == 0.5
+
+
+@pytest.mark.skipif(shutil.which("xdotool") is None, reason="xdotool missing")
+def test_plane_panel_turns_with_the_drag_and_export_stores_the_camera(display, tmp_path):
+    """--view plane opens the window with the plane panel in the noise's place, filtered;
+    a drag on it turns the camera (yaw), the wheel lowers it; Export (view plane) writes the
+    camera and the picture the panel shows."""
+    window = Window(display, tmp_path, "--size", 128, "--impulses", 8, "--view", "plane",
+                    "--frames", 100000, "--panel-screenshot", tmp_path / "panel.png")
+    try:
+        layout = window.wait_for("ready")["layout"]
+        assert {"plane", "plane-box", "camera_height", "pitch", "fov", "yaw"} <= set(layout)
+        first = window.wait_for("complete")
+        assert first["scene"]["view"] == "plane" and first["scene"]["filter"] is True
+        window.drag(layout["plane"], 0.3, 0.7)  # right: the camera turns right (yaw down)
+        turned = window.wait_for("complete", lambda e: e["scene"]["yaw"] < -5)
+        assert turned["scene"]["pitch"] == first["scene"]["pitch"]
+        assert turned["panels"]["plane"]["crc32"] != first["panels"]["plane"]["crc32"]
+        window.xdotool("click", 4)  # the wheel (the pointer is still over the panel)
+        lowered = window.wait_for("complete", lambda e: e["scene"]["camera_height"] < 100)
+        exported, record = window.export_and_stop(layout)
+    finally:
+        window.kill()
+    assert exported["view"] == "plane" and record["scene"] == lowered["scene"]
+    panel = panel_pixels(tmp_path / "panel.png")
+    assert np.array_equal(panel, panel_pixels(exported["path"])) and panel.std() > 10

@@ -21,14 +21,15 @@ PROFILE_BINS = 48
 
 @dataclass(frozen=True)
 class Histogram:
-    """Value density of an image against N(0, σ²), both per unit of N.
+    """Value density of an image against N(0, σ²) (σ_f² for a filtered scene), both per
+    unit of N.
 
     Attributes
     ----------
     centres, density : ndarray
         Bin centres and the measured density (integrates to the fraction inside ±4σ).
     normal : ndarray
-        The normal density N(0, σ²) at the bin centres.
+        The normal density N(0, σ²) at the bin centres (σ_f for a filtered scene).
     """
 
     centres: np.ndarray
@@ -60,13 +61,15 @@ def normal_density(x: np.ndarray, sigma: float) -> np.ndarray:
 
 def histogram(noise: np.ndarray, params: GaborParams | Scene,
               bins: int = HISTOGRAM_BINS) -> Histogram:
-    """The density of the noise values over ±4σ, σ from the closed form (docs/spec.md §2):
-    the parameters', or a Scene's (a layered design: σ of the weighted sum)."""
-    span = HISTOGRAM_SPAN * params.sigma
+    """The density of the noise values over ±4σ against N(0, σ²), σ from the closed form
+    (docs/spec.md §2): the parameters', or a Scene's (a layered design: σ of the weighted
+    sum; a filtered scene: σ_f, Scene.filtered_sigma, of the image it filters)."""
+    sigma = params.filtered_sigma if isinstance(params, Scene) else params.sigma
+    span = HISTOGRAM_SPAN * sigma
     counts, edges = np.histogram(np.asarray(noise, np.float64), bins=bins, range=(-span, span))
     width = edges[1] - edges[0]
     centres = 0.5 * (edges[1:] + edges[:-1])
-    return Histogram(centres, counts / (noise.size * width), normal_density(centres, params.sigma))
+    return Histogram(centres, counts / (noise.size * width), normal_density(centres, sigma))
 
 
 def spectrum_profile(noise: np.ndarray, scene: Scene, bins: int = PROFILE_BINS) -> Profile | None:

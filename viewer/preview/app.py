@@ -34,8 +34,8 @@ from ..core.params import Layer
 from ..core.scene import Scene
 from ..io.images import write_picture
 from .controls import draw as draw_controls, export as export_current
-from .live import (REFINE_SHARE, REFINE_TARGET, Live, RepeatSource, ShaderSource, ViewSource,
-                   frame_budget)
+from .live import (REFINE_SHARE, REFINE_TARGET, Live, PlaneSource, RepeatSource, ShaderSource,
+                   ViewSource, frame_budget)
 from .panels import Textures, draw as draw_panels, noise_slot
 from .plots import draw as draw_readouts
 from .style import BACKGROUND, CONTROLS_WIDTH, WINDOW_SIZE
@@ -46,7 +46,7 @@ from .xprobe import x_server_answers
 TITLE = "gabor preview"
 READY_FRAME = 3  # the trace's "ready" event (with the widgets' rectangles) after this frame
 COMPLETE_WAIT = 120.0  # seconds --screenshot-when complete waits past --frames at most
-REFINE_ORDER = ("noise", "repeat", "user", "noise-spectrum", "kernel", "kernel-spectrum")
+REFINE_ORDER = ("noise", "repeat", "plane", "user", "noise-spectrum", "kernel", "kernel-spectrum")
 
 
 @dataclass
@@ -114,6 +114,7 @@ class App:
             str(options.export), options.export_view, False)
         self.layer = 0  # the layer the controls edit (0 without layers)
         self.repeat = False  # tileable: show one period 2×2 in the noise panel's place
+        self.plane = self.scene.view == "plane"  # the perspective view in the noise's place
         self.file_colormap = self.scene.colormap if isinstance(self.scene.colormap, tuple) \
             else None  # a params file's gradient, kept while another map is picked
         self.seed_text = str(self.noise_params.seed)
@@ -134,8 +135,9 @@ class App:
         self.noise_source = ViewSource("noise", self.programs)
         self.shader_source = ShaderSource(self.programs)
         self.repeat_source = RepeatSource(self.programs)
+        self.plane_source = PlaneSource(self.programs)
         sources = {"noise": self.noise_source, "user": self.shader_source,
-                   "repeat": self.repeat_source,
+                   "repeat": self.repeat_source, "plane": self.plane_source,
                    **{v: ViewSource(v, self.programs)
                       for v in ("kernel", "kernel-spectrum", "noise-spectrum")}}
         if not self.options.shader:
@@ -215,7 +217,7 @@ class App:
         complete = self.live.complete()
         versions = tuple(p.version for p in self.live.panels.values())
         if complete and self.frame >= READY_FRAME and versions != self.completed_versions:
-            self.trace("complete", **complete_fields(self.frame, self.scene,
+            self.trace("complete", **complete_fields(self.frame, self.shown_scene(),
                                                      self.live.panels, self.stats))
             self.completed_versions = versions
         animated = self._animated()
@@ -242,9 +244,17 @@ class App:
         return bool(user and user.animated and not self.shader_source.paused
                     and not self.show_noise)
 
+    def shown_scene(self) -> Scene:
+        """The scene as the noise panel shows it: the plane view (with its camera) while
+        the plane panel is on, else the window's scene."""
+        return replace(self.scene, view="plane") if self.plane_source.enabled else self.scene
+
     def _sync_sources(self):
-        """Which of noise and user shader is drawn; the user shader's clock."""
-        self.noise_source.enabled = self.show_noise or not self.options.shader
+        """Which of noise, its repeat view, the plane view and the user shader is drawn;
+        the user shader's clock."""
+        shown = self.show_noise or not self.options.shader
+        self.plane_source.enabled = shown and self.plane and not self.scene.tileable
+        self.noise_source.enabled = shown and not self.plane_source.enabled
         self.repeat_source.enabled = (self.repeat and self.scene.tileable
                                       and self.noise_source.enabled)
         if self.options.shader:

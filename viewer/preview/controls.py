@@ -25,6 +25,7 @@ from ..core.presets import PRESETS
 from ..core.scene import VIEWS
 from ..io.images import Output
 from .design import draw as draw_design
+from .panels import PITCH_MIN
 from .style import CONTROLS_WIDTH, DIM_COLOUR, ERROR_COLOUR
 
 PARAMETERS = ("K", "a", "F0", "omega0", "impulses")
@@ -42,6 +43,14 @@ SLIDER_RANGES: dict[str, tuple[float, float, bool]] = {
     "omega_min": (-math.pi, 2 * math.pi, False),
     "omega_max": (-math.pi, 2 * math.pi, False),
     "impulses": (0.1, 1024.0, True),
+}
+# The plane view's camera sliders: name → (label, low, high, logarithmic); typed --flags
+# reach the rest of docs/spec.md §5's ranges.
+CAMERA_SLIDERS = {
+    "camera_height": ("height px", 1.0, 1e4, True),
+    "pitch": ("pitch °", PITCH_MIN, 90.0, False),
+    "fov": ("fov °", 1.0, 150.0, False),
+    "yaw": ("yaw °", -180.0, 180.0, False),
 }
 
 
@@ -143,12 +152,33 @@ def _view_controls(app):
         app.scene = dataclasses.replace(app.scene, filter=filtered)
     if app.options.shader:
         _shader_toggles(app)
+    _plane_controls(app)
     cx, cy = app.scene.center
     imgui.text(f"centre {cx:.6g}, {cy:.6g} px   zoom {app.scene.zoom:.4g}")
     imgui.same_line()
     if imgui.small_button("reset view"):
         app.scene = dataclasses.replace(app.scene, center=(0.0, 0.0), zoom=1.0)
     imgui.text_colored(imgui.ImVec4(*DIM_COLOUR), "drag the noise to pan, wheel to zoom")
+
+
+def _plane_controls(app):
+    """The plane box (the perspective view in the noise panel's place; not for tileable
+    noise) and, while it is ticked, the camera's sliders."""
+    label = "plane (perspective)" + (" — not tileable" if app.scene.tileable else "")
+    _, app.plane = imgui.checkbox(label, app.plane)
+    app.remember("plane-box")
+    if not app.plane:
+        return
+    for name, (text, low, high, logarithmic) in CAMERA_SLIDERS.items():
+        flags = imgui.SliderFlags_.logarithmic if logarithmic else 0
+        imgui.set_next_item_width(230)
+        moved, value = imgui.slider_float(f"{text}##{name}", getattr(app.scene, name),
+                                          low, high, "%.4g", flags)
+        app.remember(name)
+        if moved:
+            app.set_scene(**{name: value})
+    imgui.text_colored(imgui.ImVec4(*DIM_COLOUR),
+                       "drag the plane to turn the camera, wheel to lift it")
 
 
 def _shader_toggles(app):

@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..core import layers
-from ..core.scene import Scene, work_per_pixel
+from ..core.scene import CAMERA_KEYS, Scene, work_per_pixel
 from ..gl.uniforms import Inputs
 
 PREVIEW_BUDGET = 0.022  # seconds of drawing per frame while the scene changes
@@ -58,7 +58,8 @@ def view_key(scene: Scene, view: str) -> tuple:
     the middle of the ranges); the kernel spectrum also ignores the zoom; the noise spectrum
     sums the impulses of the cells around each layer's centre cell, so panning within a cell
     leaves it alone; the grid (tileable, its period) changes the noise views;
-    spectrum_scale and the colour map only change the display.
+    spectrum_scale and the colour map only change the display. The plane view also depends
+    on the camera (viewer.core.scene.CAMERA_KEYS), not on the zoom.
     A filtered scene's images also depend on the filter and, through its footprint, on
     the zoom.
     """
@@ -76,7 +77,14 @@ def _view_key(scene: Scene, view: str) -> tuple:
     if view == "noise-spectrum":
         cells = tuple(part.anchor().cell for _, part in layers.components(scene))
         return (view, scene.size, noises, grid, cells, scene.spectrum_window, scene.fmax)
+    if view == "plane":
+        return (view, scene.size, noises, scene.center, camera_of(scene))
     return (view, scene.size, noises, grid, scene.center, scene.zoom)
+
+
+def camera_of(scene: Scene) -> tuple:
+    """The plane view's camera: height (noise px), pitch, fov and yaw (degrees)."""
+    return tuple(getattr(scene, key) for key in CAMERA_KEYS)
 
 
 def preview_scene(scene: Scene, factor: int) -> Scene:
@@ -174,6 +182,16 @@ class RepeatSource(ViewSource):
 
     def key(self, scene: Scene) -> tuple:
         return (self.programs.generations["previewer"], *view_key(repeat_scene(scene), "noise"))
+
+
+class PlaneSource(ViewSource):
+    """The noise panel's perspective view (the ``plane`` view of docs/spec.md §4, the
+    scene's camera). The window enables it while its plane box is ticked; the plane is
+    not tileable, so a tileable scene keeps the flat noise."""
+
+    def __init__(self, programs):
+        super().__init__("plane", programs)
+        self.enabled = False
 
 
 class ShaderSource:

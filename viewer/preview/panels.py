@@ -24,8 +24,10 @@ from .live import pinned_period
 ZOOM_STEP = 1.15  # zoom factor per wheel notch
 LABELS = {"kernel": "kernel", "noise": "noise", "kernel-spectrum": "kernel spectrum",
           "noise-spectrum": "noise spectrum (spectral sums)",
-          "repeat": "noise, one period 2×2"}
+          "repeat": "noise, one period 2×2", "plane": "plane (perspective)"}
 MOVABLE = ("noise", "user", "repeat")  # the panels that pan and zoom
+ORBIT_STEP = 0.25  # degrees of yaw or pitch per display pixel dragged on the plane panel
+PITCH_MIN = 0.5  # degrees below the horizon the drag and the slider go down to
 
 
 def pixels_of(values: np.ndarray, scene: Scene, colourize=None) -> np.ndarray:
@@ -97,6 +99,24 @@ def pan(scene: Scene, drag: tuple[float, float]) -> Scene:
                                               cy + drag[1] / scene.zoom))
 
 
+def orbit(scene: Scene, drag: tuple[float, float]) -> Scene:
+    """The plane view's camera turned by a drag of (dx, dy) display pixels, y down:
+    ORBIT_STEP degrees of yaw per pixel right (the view turns with the pointer, yaw within
+    [−180, 180)) and of pitch per pixel down (pitch within [PITCH_MIN, 90])."""
+    yaw = (scene.yaw - ORBIT_STEP * drag[0] + 180.0) % 360.0 - 180.0
+    pitch = min(90.0, max(PITCH_MIN, scene.pitch + ORBIT_STEP * drag[1]))
+    return dataclasses.replace(scene, yaw=yaw, pitch=pitch)
+
+
+def lift(scene: Scene, notches: float) -> Scene:
+    """The plane view's camera lowered by ZOOM_STEP per wheel notch up (closer to the
+    ground, the pattern looks larger), raised per notch down, within [1e-3, 1e6] px (at
+    most 100 notches at once)."""
+    factor = ZOOM_STEP ** min(100.0, max(-100.0, -notches))
+    height = min(1e6, max(1e-3, scene.camera_height * factor))
+    return dataclasses.replace(scene, camera_height=height)
+
+
 def draw(app):
     """The panels in two rows, as large as the space left of the controls allows."""
     avail = imgui.get_content_region_avail()
@@ -118,9 +138,12 @@ def draw(app):
 
 
 def noise_slot(app) -> str:
-    """The panel in the noise's place: the noise, its 2×2 repeat view, or the user shader."""
+    """The panel in the noise's place: the noise, its 2×2 repeat view, the plane view or
+    the user shader."""
     if not app.show_noise:
         return "user"
+    if app.plane_source.enabled:
+        return "plane"
     return "repeat" if app.repeat_source.enabled else "noise"
 
 
@@ -139,10 +162,10 @@ def _panel(app, name: str, size, scale: float):
     else:
         imgui.dummy(size)
     app.remember(name)
-    if name in MOVABLE:
+    if name in MOVABLE or name == "plane":
         imgui.set_cursor_screen_pos(corner)
         imgui.invisible_button(f"##drag-{name}", size)
-        _pan_and_zoom(app, corner, size)
+        (_orbit if name == "plane" else _pan_and_zoom)(app, corner, size)
 
 
 def kernel_note(scene: Scene) -> str:
@@ -199,6 +222,16 @@ def _pan_and_zoom(app, corner, size):
         offset = ((u - 0.5) * app.scene.width, (v - 0.5) * app.scene.height)
         app.scene = zoom_about(app.scene, offset, io.mouse_wheel)
     _pointer(app, u, v)
+
+
+def _orbit(app, corner, size):
+    """On the plane panel drag turns the camera (yaw, pitch), the wheel lifts it."""
+    io = imgui.get_io()
+    dragging = imgui.is_item_active() and not imgui.is_item_activated()
+    if dragging and (io.mouse_delta.x or io.mouse_delta.y):
+        app.scene = orbit(app.scene, (io.mouse_delta.x, io.mouse_delta.y))
+    if imgui.is_item_hovered() and io.mouse_wheel:
+        app.scene = lift(app.scene, io.mouse_wheel)
 
 
 def _pointer(app, u: float, v: float):

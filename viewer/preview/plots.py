@@ -1,6 +1,6 @@
 """The preview window's readouts, the bottom of its left column: σ from the closed form
 next to the measured standard deviation, the frame time, the resolution status, the value
-histogram against N(0, σ²), the periodogram's radial profile against the closed form, and
+histogram against N(0, σ²) (filtered: N(0, σ_f²)), the periodogram's radial profile against the closed form, and
 the shaders' compile errors.
 
 The functions read the App (viewer.preview.app) they are given and keep its readouts
@@ -53,7 +53,11 @@ def _sigma_line(app):
     measured = "…" if app.stats is None else f"{app.stats[0]:.5g} ({app.stats[1]})"
     filtered = f"   filtered σ_f {app.scene.filtered_sigma:.5g}" if app.scene.filter else ""
     imgui.text(f"σ closed form {sigma:.5g}{filtered}   measured std {measured}")
-    if not app.noise_source.enabled:
+    if app.plane_source.enabled:
+        imgui.text_colored(imgui.ImVec4(*DIM_COLOUR),
+                           "the plane view replaces the noise: untick 'plane'\n"
+                           "for the flat noise's measured readouts")
+    elif not app.noise_source.enabled:
         imgui.text_colored(imgui.ImVec4(*DIM_COLOUR),
                            "the noise is hidden behind the shader: tick 'show the noise'\n"
                            "for its measured readouts")
@@ -78,12 +82,14 @@ def _histogram_plot(app):
     if app.stats is None or not app.noise_source.enabled:
         return
     hist = app.stats[2]
-    if implot.begin_plot("values against N(0, σ²)", imgui.ImVec2(-1, PLOT_HEIGHT)):
+    reference = "N(0, σ_f²)" if app.scene.filter else "N(0, σ²)"
+    if implot.begin_plot(f"values against {reference}###histogram",
+                         imgui.ImVec2(-1, PLOT_HEIGHT)):
         implot.setup_axes("N", "density", implot.AxisFlags_.auto_fit,
                           implot.AxisFlags_.auto_fit)
         width = float(hist.centres[1] - hist.centres[0])
         implot.plot_bars("measured", hist.centres, hist.density, width)
-        implot.plot_line("N(0, σ²)", hist.centres, hist.normal)
+        implot.plot_line(reference, hist.centres, hist.normal)
         implot.end_plot()
 
 
