@@ -113,16 +113,19 @@ class Window:
         time.sleep(0.15)  # a few frames: imgui sees the pointer arrive, then the click
         self.xdotool("click", 1)
 
-    def drag(self, rect, start: float, stop: float, steps: int = 8):
-        y = int((rect[1] + rect[3]) / 2)
-        width = rect[2] - rect[0]
-        xs = np.linspace(rect[0] + start * width, rect[0] + stop * width, steps)
-        self.xdotool("mousemove", int(xs[0]), y)
+    def drag(self, rect, start: float, stop: float, steps: int = 8, vertical: bool = False):
+        """Press, move from `start` to `stop` (fractions of the width, or of the height
+        when `vertical`) across the middle of `rect`, release."""
+        low, high = (rect[1], rect[3]) if vertical else (rect[0], rect[2])
+        middle = int((rect[0] + rect[2]) / 2 if vertical else (rect[1] + rect[3]) / 2)
+        path = np.linspace(low + start * (high - low), low + stop * (high - low), steps)
+        points = [(middle, int(p)) if vertical else (int(p), middle) for p in path]
+        self.xdotool("mousemove", *points[0])
         time.sleep(0.15)
         self.xdotool("mousedown", 1)
-        for x in xs[1:]:
+        for point in points[1:]:
             time.sleep(0.05)
-            self.xdotool("mousemove", int(x), y)
+            self.xdotool("mousemove", *point)
         time.sleep(0.1)
         self.xdotool("mouseup", 1)
 
@@ -345,6 +348,9 @@ def test_plane_panel_turns_with_the_drag_and_export_stores_the_camera(display, t
         turned = window.wait_for("complete", lambda e: e["scene"]["yaw"] < -5)
         assert turned["scene"]["pitch"] == first["scene"]["pitch"]
         assert turned["panels"]["plane"]["crc32"] != first["panels"]["plane"]["crc32"]
+        window.drag(layout["plane"], 0.3, 0.6, vertical=True)  # down: the camera looks down
+        tilted = window.wait_for("complete", lambda e: e["scene"]["pitch"] > 25)
+        assert tilted["scene"]["yaw"] == turned["scene"]["yaw"]
         window.xdotool("click", 4)  # the wheel (the pointer is still over the panel)
         lowered = window.wait_for("complete", lambda e: e["scene"]["camera_height"] < 100)
         exported, record = window.export_and_stop(layout)

@@ -50,7 +50,8 @@ def update(app):
 
 def _sigma_line(app):
     sigma = app.scene.sigma  # layered designs: of the sum
-    measured = "…" if app.stats is None else f"{app.stats[0]:.5g} ({app.stats[1]})"
+    measured = "—" if app.plane_source.enabled else \
+        "…" if app.stats is None else f"{app.stats[0]:.5g} ({app.stats[1]})"
     filtered = f"   filtered σ_f {app.scene.filtered_sigma:.5g}" if app.scene.filter else ""
     imgui.text(f"σ closed form {sigma:.5g}{filtered}   measured std {measured}")
     if app.plane_source.enabled:
