@@ -164,6 +164,7 @@ def export(scene: Scene, output: Output, backend="gl", gl: str = "auto",
     check_memory(scene, output)
     with Reservation(output.path) as reservation:  # the temporary file exists before rendering
         chosen = choose(backend, gl)  # the GL context is made here, before anything is written
+        output = dataclasses.replace(output, backend=chosen.name)  # recorded in the metadata
         if streamed(scene, output):
             _export_bands(scene, output, chosen, tile, progress, reservation)
             return scene.height, scene.width

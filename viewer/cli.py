@@ -146,9 +146,10 @@ def add_frame_flags(parser: argparse.ArgumentParser):
     parser.add_argument("--spectrum-scale", help="linear or log display of spectra")
     parser.add_argument("--taper", help="periodogram data window: none (default) or hann "
                                         "(less '+'-shaped leakage from the image's edges)")
-    parser.add_argument("--backend", choices=("gl", "numpy"), default="gl",
-                        help="gl: the GLSL renderer, headless (default); numpy: the float64 "
-                             "reference, no OpenGL needed, slower")
+    parser.add_argument("--backend", choices=("gl", "numpy"), default=None,
+                        help="gl: the GLSL renderer, headless (default, or the one stored in a "
+                             "--params-from image); numpy: the float64 reference, no OpenGL "
+                             "needed, slower")
     parser.add_argument("--gl", choices=("auto", "egl", "osmesa"), default="auto",
                         help="the headless OpenGL context: auto (EGL, else OSMesa), egl, osmesa")
 
@@ -294,7 +295,7 @@ def command_render(args) -> int:
     from .io.images import FLOAT_FORMATS, Output
 
     scene, stored = scene_from_args(args)
-    # --params-from restores raw and bit depth too, so the same command reproduces the file
+    # --params-from restores raw, bit depth and backend too: the same command reproduces the file
     is_float = Path(args.out).suffix.lower() in FLOAT_FORMATS
     if is_float and args.bit_depth and args.bit_depth.strip() == "16":  # 8: the default, moot
         raise ParamError("bit-depth", f"{quoted(Path(args.out).suffix)} is always float32: 16 "
@@ -303,22 +304,23 @@ def command_render(args) -> int:
     depth = int(choice("bit-depth", args.bit_depth.strip(), ("8", "16"))) if args.bit_depth \
         else stored.get("bit_depth", 8)
     output = Output(args.out, raw=raw, bit_depth=depth)
+    backend = args.backend or stored.get("backend") or "gl"  # an explicit flag wins
     tile = parse_tile(args.tile)
     if stored.get("random_seed"):
         print(f"gabor: seed {scene.params.seed}")
     if not args.quiet:
-        announce_duration(scene, output, args.backend, args.gl)
+        announce_duration(scene, output, backend, args.gl)
     start = time.perf_counter()
     bar = ProgressBar() if sys.stderr.isatty() and not args.quiet else None
     try:
-        height, width = export(scene, output, args.backend, args.gl, tile, progress=bar)
+        height, width = export(scene, output, backend, args.gl, tile, progress=bar)
     finally:
         if bar:
             bar.close()
     elapsed = time.perf_counter() - start
     if not args.quiet:
         print(f"gabor: wrote {output.path} ({width}×{height} {scene.view}, "
-              f"{args.backend}, {elapsed:.2f} s)")
+              f"{backend}, {elapsed:.2f} s)")
     return 0
 
 
@@ -344,7 +346,7 @@ def command_preview(args) -> int:
     if args.filter is None:  # the window filters by default
         args.filter = True
     scene, _ = scene_from_args(args)
-    if args.backend != "gl":
+    if args.backend not in (None, "gl"):
         raise ParamError("backend", "the preview window draws with OpenGL: use --backend gl")
     shader = Path(args.shader) if args.shader else None
     if shader and not shader.is_file():

@@ -36,11 +36,13 @@ SOFTWARE = f"gabor-viewer {__version__}"
 
 @dataclass(frozen=True)
 class Output:
-    """Where and how a scene is written: the file, raw or display values, PNG bit depth."""
+    """Where and how a scene is written: the file, raw or display values, PNG bit depth, and
+    the backend that rendered it (``"gl"``, ``"numpy"``; None = unknown, e.g. viewer.save)."""
 
     path: Path
     raw: bool = False
     bit_depth: int = 8
+    backend: str | None = None
 
     def __post_init__(self):
         object.__setattr__(self, "path", Path(self.path))
@@ -66,9 +68,10 @@ class Output:
 
 
 def metadata(scene: Scene, output: Output) -> str:
-    """The ``gabor:params`` JSON: scene, value kind, bit depth and program version."""
-    return json.dumps({"version": __version__, "scene": scene.to_dict(),
-                       "raw": output.raw, "bit_depth": output.bit_depth}, sort_keys=True)
+    """The ``gabor:params`` JSON: scene, value kind, bit depth, backend and program version."""
+    return json.dumps({"version": __version__, "scene": scene.to_dict(), "raw": output.raw,
+                       "bit_depth": output.bit_depth, "backend": output.backend},
+                      sort_keys=True)
 
 
 def write(output: Output, pixels: np.ndarray, scene: Scene):
@@ -235,7 +238,8 @@ def _json_description(spec) -> str:
 
 
 def read_metadata(path: Path) -> tuple[Scene, dict]:
-    """The scene and output settings (raw, bit_depth) stored in an image, or ParamError."""
+    """The scene and output settings (raw, bit_depth, backend: None where the file does not
+    say) stored in an image, or ParamError."""
     name = quoted(str(path))
     if not Path(path).exists():
         raise ParamError("params-from", f"no such file {name}")
@@ -255,12 +259,20 @@ def read_metadata(path: Path) -> tuple[Scene, dict]:
             raise KeyError(", ".join(sorted(missing)))
         scene = Scene.from_dict(record["scene"])
         stored = {"raw": bool(record.get("raw", False)),
-                  "bit_depth": integer("bit_depth", record.get("bit_depth", 8), 8, 16)}
+                  "bit_depth": integer("bit_depth", record.get("bit_depth", 8), 8, 16),
+                  "backend": _stored_backend(record.get("backend"))}
     except (ParamError, KeyError, TypeError, ValueError, AttributeError, OverflowError,
             RecursionError) as error:
         raise ParamError("params-from", f"malformed gabor:params in {name} "
                                         f"({_short(error)})") from None
     return scene, stored
+
+
+def _stored_backend(name) -> str | None:
+    """A record's backend: ``"gl"``, ``"numpy"`` or None (not stored: files before it was)."""
+    if name not in (None, "gl", "numpy"):
+        raise ValueError(f"backend {name!r} is not gl or numpy")
+    return name
 
 
 def _short(error: Exception) -> str:
