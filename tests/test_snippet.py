@@ -120,9 +120,30 @@ def test_snippet_takes_the_parameter_flags_and_files(tmp_path):
     assert run_gabor("snippet", "--target", "glsl330", "--params", design).stdout == flags.stdout
 
 
+def test_snippet_flags_draw_band_limited_and_tileable_noise():
+    """--mode band-limited goes through gaborBandLimits, --tileable through gaborPeriodic over
+    the grid of --size (docs/spec.md §7), as render's scene has it."""
+    from viewer.core import Scene
+    from viewer.gl.snippet import generate
+
+    band = ("--mode", "band-limited", "--F0-min", "0.1", "--F0-max", "0.3", "--omega-min",
+            "-1", "--omega-max", "1")
+    result = run_gabor("snippet", "--target", "glsl330", *band, "--tileable", "--size", "96x64")
+    assert result.returncode == 0, result.stderr
+    params = GaborParams(mode="band-limited", F0_min=0.1, F0_max=0.3, omega_min=-1.0,
+                         omega_max=1.0)
+    grid = Scene(params=params, width=96, height=64, tileable=True).grid()
+    assert result.stdout == generate("glsl330", params, grid)
+    assert "#define GABOR_F0_MIN 0.1" in result.stdout
+    assert f"#define GABOR_PERIOD_X {grid.period[0]}" in result.stdout
+    assert "g = gaborPeriodic(g, ivec2(GABOR_PERIOD_X" in result.stdout
+    plain = run_gabor("snippet", "--target", "glsl330").stdout
+    assert "gaborBandLimits(g," not in plain and "gaborPeriodic(g," not in plain
+
+
 @pytest.mark.parametrize("args, flag", [
     (["--params", REPO / "examples" / "layers-woven.toml"], "--params"),
-    (["--mode", "band-limited"], "--mode")])
+    (["--colormap", "viridis"], "--colormap")])
 def test_snippet_refuses_what_its_entry_point_cannot_draw(args, flag):
     result = run_gabor("snippet", "--target", "glsl330", *args)
     assert result.returncode == 2 and result.stderr.startswith(f"gabor: error: {flag}:")

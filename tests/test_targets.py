@@ -4,6 +4,7 @@ run here (glsl330 standalone, shadertoy, vulkan and HLSL through SPIR-V) draw th
 
 from __future__ import annotations
 
+import dataclasses
 import re
 import shutil
 import struct
@@ -28,6 +29,13 @@ TOOLS = pytest.mark.skipif(
     reason="shader tools missing (apt-get install glslang-tools spirv-cross)")
 ISO = GaborParams(**{**PRESETS["report-iso-1"].to_dict(), "seed": 2024})
 FAR = Scene(params=PRESETS["report-aniso-2"], width=96, height=64, center=(1e9, -1e9))
+BAND = GaborParams(**{**ISO.to_dict(), "mode": "band-limited", "F0_min": 0.08, "F0_max": 0.25,
+                      "omega_min": -0.4, "omega_max": 1.1})
+DESIGNS = {  # band-limited, tileable, both: far from the origin, periodic across the edges
+    "band-limited": Scene(params=BAND, width=96, height=64, center=(-3.5e9, 2.25e8)),
+    "tileable": Scene(params=ISO, width=96, height=64, center=(1234.5, -777.0), tileable=True),
+    "both": Scene(params=BAND, width=80, height=72, center=(5e8, 3e8), tileable=True),
+}
 TIMEOUT = 60
 
 
@@ -116,6 +124,12 @@ def test_parameters_follow_the_given_values():
     assert f"radius {ISO.radius:.6g} px, sigma {ISO.sigma:.6g}" in text
     vulkan = snippet.generate("vulkan", ISO)
     assert "layout(constant_id = 6) const uint GABOR_SEED = 2024u;" in vulkan
+
+
+def test_spectrum_table_is_a_param_error():
+    table = GaborParams(mode="spectrum-table", atoms=((0.1, 0.0, 1.0),))
+    with pytest.raises(snippet.ParamError, match="--mode: .*spectrum table"):
+        snippet.generate("glsl330", table)
 
 
 def test_unknown_target_is_a_param_error():
@@ -225,12 +239,73 @@ def test_gl_target_far_from_the_origin_matches_by_value(gl):
     assert_agrees(sigma_errors(got, scene, gl))
 
 
-def assert_spirv_draws_far_view(gl, binary):
-    """SPIR-V translated back to GLSL 330 by spirv-cross draws FAR's noise in GL."""
+def assert_spirv_draws_far_view(gl, binary, scene: Scene = FAR):
+    """SPIR-V translated back to GLSL 330 by spirv-cross draws `scene`'s noise in GL."""
     glsl = tool("spirv-cross", str(binary), "--version", "330")
     assert glsl.returncode == 0, glsl.stderr
-    got = draw(gl, glsl.stdout, FAR, {}, block=view_block(FAR), flip=False)
-    assert_agrees(sigma_errors(got, FAR, gl))
+    got = draw(gl, glsl.stdout, scene, {}, block=view_block(scene), flip=False)
+    assert_agrees(sigma_errors(got, scene, gl))
+    return got
+
+
+def generate(target: str, scene: Scene) -> str:
+    """`gabor snippet`'s program for `scene`'s noise (tileable over its grid)."""
+    return snippet.generate(target, scene.params, scene.grid() if scene.tileable else None)
+
+
+def assert_tiles(got: np.ndarray, scene: Scene, gl):
+    """Tileable: the drawn image is one period, so it continues across its own edges as the
+    render of the scene shifted by a whole period does (and it differs from a shifted
+    non-tileable render)."""
+    if scene.tileable:
+        width, height = scene.tile_period
+        shifted = dataclasses.replace(scene, center=(scene.center[0] + width,
+                                                     scene.center[1] - 2 * height))
+        assert_agrees(sigma_errors(got, shifted, gl))
+
+
+@pytest.mark.parametrize("design", sorted(DESIGNS))
+def test_gl_target_draws_band_limited_and_tileable_noise(gl, design):
+    scene = DESIGNS[design]
+    anchor = scene.anchor()
+    got = draw(gl, generate("glsl330", scene), scene,
+               {"viewResolution": scene.size, "viewCenterCell": anchor.cell,
+                "viewCenterFrac": anchor.frac})
+    assert_agrees(sigma_errors(got, scene, gl))
+    assert_tiles(got, scene, gl)
+
+
+@pytest.mark.parametrize("design", sorted(DESIGNS))
+def test_shadertoy_draws_band_limited_and_tileable_noise(gl, design):
+    scene = dataclasses.replace(DESIGNS[design], center=(0.0, 0.0))  # Shadertoy: centred at 0
+    fragment = snippet.shadertoy_harness(generate("shadertoy", scene))
+    got = draw(gl, fragment, scene, {"iResolution": (*map(float, scene.size), 1.0)})
+    assert_agrees(sigma_errors(got, scene, gl))
+
+
+@TOOLS
+@pytest.mark.parametrize("design", sorted(DESIGNS))
+@pytest.mark.parametrize("target", ["vulkan", "hlsl"])
+def test_spirv_targets_draw_band_limited_and_tileable_noise(gl, tmp_path, target, design):
+    """gaborBandLimits and gaborPeriodic survive into SPIR-V and HLSL and draw by value."""
+    scene = DESIGNS[design]
+    text = generate(target, scene)
+    if target == "hlsl":
+        for name in ("gaborBandLimits", "gaborPeriodic"):
+            assert (f"{name}(" in text) == (name == "gaborPeriodic" and scene.tileable
+                                      or name == "gaborBandLimits" and scene.params.band_limited)
+        flags = ("-D", "-V", "-S", "frag", "-e", "main")
+    else:
+        flags = ("-V",)
+    binary = to_spirv(tmp_path, text, f"gabor.{'hlsl' if target == 'hlsl' else 'frag'}", *flags)
+    assert_tiles(assert_spirv_draws_far_view(gl, binary, scene), scene, gl)
+
+
+@TOOLS
+def test_msl_keeps_band_limited_and_tileable_functions():
+    text = generate("msl", DESIGNS["both"])
+    assert "gaborBandLimits(" in text and "gaborPeriodic(" in text
+    assert "[[function_constant(7)]]" in text and "[[function_constant(14)]]" in text
 
 
 @TOOLS

@@ -199,13 +199,18 @@ def build_parser() -> Parser:
         description="Print (or with --out write) shaders/gabor.glsl as a complete program for "
                     "another engine, with an example entry point evaluating the parameters "
                     "given (flags, --preset, --params, --params-from; default: the defaults) "
-                    "for one anisotropic or isotropic noise. hlsl and msl need glslangValidator and spirv-cross (Debian "
+                    "for one anisotropic, isotropic or band-limited noise, tileable with "
+                    "--tileable. hlsl and msl need glslangValidator and spirv-cross (Debian "
                     "packages glslang-tools, spirv-cross); without them: exit 2.")
     snippet.add_argument("--target", required=True, choices=TARGETS,
                          help="glsl330 (OpenGL 3.3), gles300 (WebGL2), vulkan (GLSL 450), "
                               "shadertoy (an Image tab), hlsl (SM 5.0), msl (Metal 2.0)")
     snippet.add_argument("--out", metavar="PATH", help="write here (atomically), not to stdout")
     add_param_flags(snippet)
+    snippet.add_argument("--tileable", action="store_true", default=None,
+                         help="the entry point draws tileable noise through gaborPeriodic, "
+                              "periodic over --size pixels")
+    snippet.add_argument("--size", help="tileable: the period, N or WxH px (default 512)")
     Parser.flags = tuple(sorted({flag for sub in (parser, render, preview, bench, snippet)
                                  for action in sub._actions for flag in action.option_strings}))
     return parser
@@ -421,14 +426,11 @@ def command_bench(args) -> int:
 
 def check_snippet_scene(scene: Scene):
     """ParamError for what the snippet's example entry point cannot express: it draws one
-    noise in grey, not periodic (its frame is the host's: viewport and centre uniforms)."""
+    noise in grey (band-limited and tileable included: docs/snippet.md)."""
     if scene.layers:
         raise ParamError("params", f"the snippet draws one noise, the design has "
                                    f"{len(scene.layers)} layers: call gaborNoise once per "
                                    "layer and sum weight · N (docs/snippet.md)")
-    if scene.tileable:
-        raise ParamError("tileable", "the snippet's entry point draws non-periodic noise: "
-                                     "set one with gaborPeriodic (docs/snippet.md)")
     if scene.colormap != "grey":
         raise ParamError("colormap", "the snippet's entry point writes grey: map v through "
                                      "your own lookup")
@@ -440,7 +442,7 @@ def command_snippet(args) -> int:
 
     scene, _ = scene_from_args(args)
     check_snippet_scene(scene)
-    text = generate(args.target, scene.params)
+    text = generate(args.target, scene.params, scene.grid() if scene.tileable else None)
     if args.out is None:
         sys.stdout.write(text)
         return 0

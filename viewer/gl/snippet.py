@@ -19,6 +19,7 @@ from pathlib import Path
 
 from .. import __version__
 from ..core.checks import ParamError
+from ..core.grid import CellGrid
 from ..core.params import GaborParams
 from . import shaders
 
@@ -43,7 +44,9 @@ VERSION_LINES = {
 }
 
 # One row per parameter: the name used in every target, its GLSL type, the GaborParams
-# attribute and the specialization-constant id of the vulkan target (kept in this order).
+# attribute (or CellGrid field and axis) and, by its place, the specialization-constant id of
+# the vulkan target (kept in this order: band ranges 7 … 10, the tileable grid 11 … 14, present
+# only where the parameters ask for them).
 PARAMETERS = (
     ("GABOR_K", "float", "K"),
     ("GABOR_A", "float", "a"),
@@ -53,11 +56,27 @@ PARAMETERS = (
     ("GABOR_NOISE_MODE", "int", "mode"),
     ("GABOR_SEED", "uint", "seed"),
 )
+BAND_PARAMETERS = (
+    ("GABOR_F0_MIN", "float", "F0_min"),
+    ("GABOR_F0_MAX", "float", "F0_max"),
+    ("GABOR_OMEGA_MIN", "float", "omega_min"),
+    ("GABOR_OMEGA_MAX", "float", "omega_max"),
+)
+PERIODIC_PARAMETERS = (  # the grid of viewer.core.params.GaborParams.periodic_grid
+    ("GABOR_PERIOD_X", "int", ("period", 0)),
+    ("GABOR_PERIOD_Y", "int", ("period", 1)),
+    ("GABOR_CELL_X", "float", ("size", 0)),
+    ("GABOR_CELL_Y", "float", ("size", 1)),
+)
+BAND_LIMITS = ("    g = gaborBandLimits(g, GABOR_F0_MIN, GABOR_F0_MAX, GABOR_OMEGA_MIN, "
+               "GABOR_OMEGA_MAX);\n")
+PERIODIC = ("    g = gaborPeriodic(g, ivec2(GABOR_PERIOD_X, GABOR_PERIOD_Y), "
+            "vec2(GABOR_CELL_X, GABOR_CELL_Y));\n")
 
 EVALUATE = """\
     GaborParams g = gaborParams(GABOR_K, GABOR_A, GABOR_F0, GABOR_OMEGA0, GABOR_IMPULSES,
                                 GABOR_NOISE_MODE, GABOR_SEED);
-    float N = gaborNoise({q}, {cell}, g);
+{options}    float N = gaborNoise({q}, {cell}, g);
     float v = clamp(0.5 + 0.5 * N / (3.0 * sqrt(gaborVariance(g))), 0.0, 1.0);"""
 
 GL_ENTRY = """\
@@ -98,12 +117,13 @@ void mainImage(out vec4 fragColor, in vec2 fragCoord) {{
 }}
 """
 
-# Per GLSL target: the entry point, and where it evaluates (q in cell units, integer cell).
+# Per GLSL target: the entry point, and where it evaluates (q in cell units, integer cell;
+# g.cell is vec2(radius) but for tileable noise, whose cells are those of its grid).
 ENTRIES = {
-    "glsl330": (GL_ENTRY, "viewCenterFrac + pixel / g.radius", "viewCenterCell"),
-    "gles300": (GL_ENTRY, "viewCenterFrac + pixel / g.radius", "viewCenterCell"),
-    "vulkan": (VULKAN_ENTRY, "view.centerFrac + pixel / g.radius", "view.centerCell"),
-    "shadertoy": (SHADERTOY_ENTRY, "pixel / g.radius", "ivec2(0)"),
+    "glsl330": (GL_ENTRY, "viewCenterFrac + pixel / g.cell", "viewCenterCell"),
+    "gles300": (GL_ENTRY, "viewCenterFrac + pixel / g.cell", "viewCenterCell"),
+    "vulkan": (VULKAN_ENTRY, "view.centerFrac + pixel / g.cell", "view.centerCell"),
+    "shadertoy": (SHADERTOY_ENTRY, "pixel / g.cell", "ivec2(0)"),
 }
 
 # What Shadertoy wraps around an Image tab (WebGL2): for checking the program as it runs there.
@@ -165,22 +185,26 @@ def check_target(target: str) -> str:
     return target
 
 
-def generate(target: str, params: GaborParams = GaborParams()) -> str:
-    """The complete program of `target` with an example entry point evaluating `params`."""
+def generate(target: str, params: GaborParams = GaborParams(),
+             grid: CellGrid | None = None) -> str:
+    """The complete program of `target` with an example entry point evaluating `params`:
+    band-limited through gaborBandLimits when `params` are, tileable through gaborPeriodic
+    over `grid` (Scene.grid() of a tileable scene: period in cells, cell size in px) if given."""
     check_target(target)
-    if params.band_limited:  # the entry point passes the seven parameters of docs/spec.md §2 only
-        raise ParamError("mode", "the example entry points draw anisotropic or isotropic "
-                                 "noise; for band-limited noise call gaborBandLimits "
-                                 "(docs/snippet.md)")
+    if params.mode == "spectrum-table":  # its atoms are a uniform array the host declares
+        raise ParamError("mode", "the example entry points draw anisotropic, isotropic or "
+                                 "band-limited noise; for a spectrum table declare "
+                                 "GABOR_TABLE (docs/snippet.md)")
     if target in ("hlsl", "msl"):
-        return translate(generate("vulkan", params), target)
+        return translate(generate("vulkan", params, grid), target)
     entry, q, cell = ENTRIES[target]
+    options = (BAND_LIMITS if params.band_limited else "") + (PERIODIC if grid else "")
     return "".join([
         VERSION_LINES[target], banner(target), "\n",
         snippet_source().rstrip("\n"), "\n\n",
         "// ---- example entry point: the noise view of `gabor render` at zoom 1 ----\n",
-        parameter_block(params, specialization=target == "vulkan"), "\n",
-        entry.format(evaluate=EVALUATE.format(q=q, cell=cell)),
+        parameter_block(params, grid, specialization=target == "vulkan"), "\n",
+        entry.format(evaluate=EVALUATE.format(q=q, cell=cell, options=options)),
     ])
 
 
@@ -194,15 +218,28 @@ def banner(target: str) -> str:
     return "".join(f"// {line}\n" for line in lines)
 
 
-def parameter_block(params: GaborParams, specialization: bool = False) -> str:
+def parameter_block(params: GaborParams, grid: CellGrid | None = None,
+                    specialization: bool = False) -> str:
     """The parameters as #defines, or as Vulkan specialization constants, with their units."""
     p = params
     lines = [f"// K {p.K:g} (envelope magnitude), a {p.a:g} /px (envelope width), "
              f"F0 {p.F0:g} cycles/px, omega0 {p.omega0:g} rad,",
              f"// {p.impulses:g} impulses per cell, {p.mode}, seed offset {p.seed}; derived "
              f"(viewer/core/params.py): radius {p.radius:.6g} px, sigma {p.sigma:.6g}"]
-    for index, (name, kind, attribute) in enumerate(PARAMETERS):
-        value = literal(kind, getattr(p, attribute))
+    rows = [(i, name, kind, getattr(p, key)) for i, (name, kind, key) in enumerate(PARAMETERS)]
+    if p.band_limited:
+        lines.append("// band-limited: F0 in [F0_MIN, F0_MAX] cycles/px, orientation in "
+                     "[OMEGA_MIN, OMEGA_MAX] rad")
+        rows += [(7 + i, name, kind, getattr(p, key))
+                 for i, (name, kind, key) in enumerate(BAND_PARAMETERS)]
+    if grid:
+        lines.append(f"// tileable: {grid.period[0]}×{grid.period[1]} cells of CELL px, "
+                     f"period {grid.period[0] * grid.size[0]:.6g}×"
+                     f"{grid.period[1] * grid.size[1]:.6g} px")
+        rows += [(11 + i, name, kind, getattr(grid, field)[axis])
+                 for i, (name, kind, (field, axis)) in enumerate(PERIODIC_PARAMETERS)]
+    for index, name, kind, value in rows:
+        value = literal(kind, value)
         if specialization:
             lines.append(f"layout(constant_id = {index}) const {kind} {name} = {value};")
         else:
@@ -211,11 +248,13 @@ def parameter_block(params: GaborParams, specialization: bool = False) -> str:
 
 
 def literal(kind: str, value) -> str:
-    """`value` as a GLSL literal of type `kind` (float, int mode, uint seed)."""
+    """`value` as a GLSL literal of type `kind` (float, int: a count or a mode's name, uint
+    seed)."""
     if kind == "uint":
         return f"{int(value)}u"
     if kind == "int":
-        return "GABOR_ISOTROPIC" if value == "isotropic" else "GABOR_ANISOTROPIC"
+        return f"GABOR_{value.upper().replace('-', '_')}" if isinstance(value, str) \
+            else str(int(value))
     text = repr(float(value))
     return text if any(c in text for c in ".e") else text + ".0"
 
