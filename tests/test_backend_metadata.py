@@ -31,14 +31,16 @@ def render(*args):
     return result
 
 
-@pytest.mark.parametrize("name, extra", [("a.png", ()), ("a.exr", ("--raw",))],
-                         ids=["png", "exr-raw"])
+@pytest.mark.parametrize("name, extra", [("a.png", ("--bit-depth", "16")),
+                                         ("a.exr", ("--raw",))], ids=["png16", "exr-raw"])
 def test_numpy_image_reproduces_byte_for_byte(name, extra, tmp_path):
-    first, second = tmp_path / name, tmp_path / ("b" + name[1:])
+    first, second, gl = (tmp_path / (prefix + name[1:]) for prefix in "abg")
     render(*SCENE, *extra, "--backend", "numpy", "--out", first)
     render("--params-from", first, "--out", second)
+    render(*SCENE, *extra, "--out", gl)
     assert read(first)[1]["backend"] == "numpy"
     assert first.read_bytes() == second.read_bytes()
+    assert not np.array_equal(read(first)[0], read(gl)[0])  # GL would not reproduce it
 
 
 def test_explicit_backend_overrides_the_stored_one(tmp_path):

@@ -206,8 +206,13 @@ def test_bad_ranges_exit_2_naming_the_flag(tmp_path, args, patterns):
     assert not out.exists()
 
 
-def test_snippet_targets_refuse_band_limited_parameters():
+def test_snippet_entry_point_passes_the_band_ranges():
+    """Band-limited parameters reach gaborBandLimits (drawn by value: tests/test_targets.py)."""
     from viewer.gl import snippet
 
-    with pytest.raises(snippet.ParamError, match="--mode: .*gaborBandLimits"):
-        snippet.generate("glsl330", BAND)
+    text = snippet.generate("glsl330", BAND)
+    assert "g = gaborBandLimits(g, GABOR_F0_MIN, GABOR_F0_MAX, GABOR_OMEGA_MIN" in text
+    for name, value in (("F0_MIN", BAND.F0_min), ("F0_MAX", BAND.F0_max),
+                        ("OMEGA_MIN", BAND.omega_min), ("OMEGA_MAX", BAND.omega_max)):
+        assert f"#define GABOR_{name} {snippet.literal('float', value)}\n" in text
+    assert "#define GABOR_NOISE_MODE GABOR_BAND_LIMITED" in text

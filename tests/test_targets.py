@@ -254,9 +254,8 @@ def generate(target: str, scene: Scene) -> str:
 
 
 def assert_tiles(got: np.ndarray, scene: Scene, gl):
-    """Tileable: the drawn image is one period, so it continues across its own edges as the
-    render of the scene shifted by a whole period does (and it differs from a shifted
-    non-tileable render)."""
+    """Tileable: the drawn image is one period: it equals the render of the scene shifted by
+    whole periods (a centre whose anchor differs, the same cells modulo the period)."""
     if scene.tileable:
         width, height = scene.tile_period
         shifted = dataclasses.replace(scene, center=(scene.center[0] + width,
