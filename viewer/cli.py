@@ -146,9 +146,10 @@ def add_frame_flags(parser: argparse.ArgumentParser):
     parser.add_argument("--spectrum-scale", help="linear or log display of spectra")
     parser.add_argument("--taper", help="periodogram data window: none (default) or hann "
                                         "(less '+'-shaped leakage from the image's edges)")
-    parser.add_argument("--backend", choices=("gl", "numpy"), default="gl",
-                        help="gl: the GLSL renderer, headless (default); numpy: the float64 "
-                             "reference, no OpenGL needed, slower")
+    parser.add_argument("--backend", choices=("gl", "numpy"), default=None,
+                        help="gl: the GLSL renderer, headless (default, or the one stored in a "
+                             "--params-from image); numpy: the float64 reference, no OpenGL "
+                             "needed, slower")
     parser.add_argument("--gl", choices=("auto", "egl", "osmesa"), default="auto",
                         help="the headless OpenGL context: auto (EGL, else OSMesa), egl, osmesa")
 
@@ -198,13 +199,18 @@ def build_parser() -> Parser:
         description="Print (or with --out write) shaders/gabor.glsl as a complete program for "
                     "another engine, with an example entry point evaluating the parameters "
                     "given (flags, --preset, --params, --params-from; default: the defaults) "
-                    "for one anisotropic or isotropic noise. hlsl and msl need glslangValidator and spirv-cross (Debian "
+                    "for one anisotropic, isotropic or band-limited noise, tileable with "
+                    "--tileable. hlsl and msl need glslangValidator and spirv-cross (Debian "
                     "packages glslang-tools, spirv-cross); without them: exit 2.")
     snippet.add_argument("--target", required=True, choices=TARGETS,
                          help="glsl330 (OpenGL 3.3), gles300 (WebGL2), vulkan (GLSL 450), "
                               "shadertoy (an Image tab), hlsl (SM 5.0), msl (Metal 2.0)")
     snippet.add_argument("--out", metavar="PATH", help="write here (atomically), not to stdout")
     add_param_flags(snippet)
+    snippet.add_argument("--tileable", action="store_true", default=None,
+                         help="the entry point draws tileable noise through gaborPeriodic, "
+                              "periodic over --size pixels")
+    snippet.add_argument("--size", help="tileable: the period, N or WxH px (default 512)")
     Parser.flags = tuple(sorted({flag for sub in (parser, render, preview, bench, snippet)
                                  for action in sub._actions for flag in action.option_strings}))
     return parser
@@ -294,7 +300,7 @@ def command_render(args) -> int:
     from .io.images import FLOAT_FORMATS, Output
 
     scene, stored = scene_from_args(args)
-    # --params-from restores raw and bit depth too, so the same command reproduces the file
+    # --params-from restores raw, bit depth and backend too: the same command reproduces the file
     is_float = Path(args.out).suffix.lower() in FLOAT_FORMATS
     if is_float and args.bit_depth and args.bit_depth.strip() == "16":  # 8: the default, moot
         raise ParamError("bit-depth", f"{quoted(Path(args.out).suffix)} is always float32: 16 "
@@ -303,22 +309,23 @@ def command_render(args) -> int:
     depth = int(choice("bit-depth", args.bit_depth.strip(), ("8", "16"))) if args.bit_depth \
         else stored.get("bit_depth", 8)
     output = Output(args.out, raw=raw, bit_depth=depth)
+    backend = args.backend or stored.get("backend") or "gl"  # an explicit flag wins
     tile = parse_tile(args.tile)
     if stored.get("random_seed"):
         print(f"gabor: seed {scene.params.seed}")
     if not args.quiet:
-        announce_duration(scene, output, args.backend, args.gl)
+        announce_duration(scene, output, backend, args.gl)
     start = time.perf_counter()
     bar = ProgressBar() if sys.stderr.isatty() and not args.quiet else None
     try:
-        height, width = export(scene, output, args.backend, args.gl, tile, progress=bar)
+        height, width = export(scene, output, backend, args.gl, tile, progress=bar)
     finally:
         if bar:
             bar.close()
     elapsed = time.perf_counter() - start
     if not args.quiet:
         print(f"gabor: wrote {output.path} ({width}×{height} {scene.view}, "
-              f"{args.backend}, {elapsed:.2f} s)")
+              f"{backend}, {elapsed:.2f} s)")
     return 0
 
 
@@ -344,7 +351,7 @@ def command_preview(args) -> int:
     if args.filter is None:  # the window filters by default
         args.filter = True
     scene, _ = scene_from_args(args)
-    if args.backend != "gl":
+    if args.backend not in (None, "gl"):
         raise ParamError("backend", "the preview window draws with OpenGL: use --backend gl")
     shader = Path(args.shader) if args.shader else None
     if shader and not shader.is_file():
@@ -419,14 +426,11 @@ def command_bench(args) -> int:
 
 def check_snippet_scene(scene: Scene):
     """ParamError for what the snippet's example entry point cannot express: it draws one
-    noise in grey, not periodic (its frame is the host's: viewport and centre uniforms)."""
+    noise in grey (band-limited and tileable included: docs/snippet.md)."""
     if scene.layers:
         raise ParamError("params", f"the snippet draws one noise, the design has "
                                    f"{len(scene.layers)} layers: call gaborNoise once per "
                                    "layer and sum weight · N (docs/snippet.md)")
-    if scene.tileable:
-        raise ParamError("tileable", "the snippet's entry point draws non-periodic noise: "
-                                     "set one with gaborPeriodic (docs/snippet.md)")
     if scene.colormap != "grey":
         raise ParamError("colormap", "the snippet's entry point writes grey: map v through "
                                      "your own lookup")
@@ -438,7 +442,7 @@ def command_snippet(args) -> int:
 
     scene, _ = scene_from_args(args)
     check_snippet_scene(scene)
-    text = generate(args.target, scene.params)
+    text = generate(args.target, scene.params, scene.grid() if scene.tileable else None)
     if args.out is None:
         sys.stdout.write(text)
         return 0
