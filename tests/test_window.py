@@ -78,6 +78,18 @@ class Window:
             time.sleep(0.05)
         raise AssertionError(f"no {event} within {timeout} s")
 
+    def settle(self, event: str, seconds: float = 1.5) -> dict | None:
+        """The last `event` after waiting `seconds` (a drag's last moves complete in their
+        own time); later waits start after it."""
+        time.sleep(seconds)
+        lines = self.trace.read_text().splitlines()
+        found = [(i, json.loads(line)) for i, line in enumerate(lines) if i >= self.seen
+                 and json.loads(line)["event"] == event]
+        if not found:
+            return None
+        self.seen = found[-1][0] + 1
+        return found[-1][1]
+
     def stop(self) -> int:
         """SIGTERM: the window finishes its frame, saves the screenshot and exits."""
         self.process.send_signal(signal.SIGTERM)
@@ -346,6 +358,7 @@ def test_plane_panel_turns_with_the_drag_and_export_stores_the_camera(display, t
         assert first["scene"]["view"] == "plane" and first["scene"]["filter"] is True
         window.drag(layout["plane"], 0.3, 0.7)  # right: the camera turns right (yaw down)
         turned = window.wait_for("complete", lambda e: e["scene"]["yaw"] < -5)
+        turned = window.settle("complete") or turned  # the image of the drag's end
         assert turned["scene"]["pitch"] == first["scene"]["pitch"]
         assert turned["panels"]["plane"]["crc32"] != first["panels"]["plane"]["crc32"]
         window.drag(layout["plane"], 0.3, 0.6, vertical=True)  # down: the camera looks down
