@@ -14,7 +14,8 @@ REPO = Path(__file__).resolve().parent.parent
 PACKAGE = REPO / "viewer"
 # layer → the layers it may import (besides itself and the package face's __version__)
 ALLOWED = {"core": set(), "gl": {"core"}, "io": {"core"}, "preview": {"core", "gl", "io"},
-           "api": {"core", "gl", "io"}, "cli": {"core", "gl", "io", "api", "preview", "bench"},
+           "api": {"core", "gl", "io"}, "cli": {"core", "gl", "io", "api", "preview", "bench", "cliflags"},
+           "cliflags": {"core", "gl"},
            "bench": {"core", "gl", "io", "api", "preview"}}
 BLOCKER = """
 import sys

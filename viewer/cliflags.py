@@ -1,0 +1,235 @@
+"""The ``gabor`` command's flags (docs/spec.md §5): the argparse tree and its messages.
+
+Every flag of every command is declared here, each group in its own ``add_…_flags``; argparse's
+wording is rewritten into the one-line ``--FLAG: …`` form. Nothing here validates values: the
+core's checks do, when the scene is built.
+"""
+
+from __future__ import annotations
+
+import argparse
+import difflib
+import re
+
+from . import __version__
+from .core.colormap import COLORMAPS
+from .core.presets import PRESETS, describe
+from .core.scene import VIEWS
+from .gl.snippet import TARGETS
+
+NUMBERISH = re.compile(r"^-(\d|\.\d|inf|nan)", re.IGNORECASE)  # a negative value, not a flag
+
+class UsageError(Exception):
+    """A malformed command line; the message is the whole line to print."""
+
+
+ARGPARSE_MESSAGES = (  # argparse's wording → the README's ``--FLAG: …`` form
+    (r"argument (--[\w-]+): invalid choice: (.*) \(choose from (.*)\)",
+     lambda m: f"{m[1]}: must be one of {m[3].replace(chr(39), '')}, got {clip_text(m[2])}"),
+    (r"argument (--[\w-]+): invalid (\w+) value: (.*)",
+     lambda m: f"{m[1]}: expected {'an integer' if m[2] == 'int' else 'a number'}, "
+               f"got {clip_text(m[3])}"),
+    (r"argument (--[\w-]+): expected one argument", lambda m: f"{m[1]}: expected a value"),
+    (r"argument (--[\w-]+): ignored explicit argument (.*)",
+     lambda m: f"{m[1]}: takes no value, got {clip_text(m[2])}"),
+    (r"argument command: invalid choice: (.*) \(choose from (.*)\)",
+     lambda m: f"unknown command {clip_text(m[1])}: use one of {m[2].replace(chr(39), '')}"),
+    (r"the following arguments are required: (--[\w-]+).*",
+     lambda m: f"{m[1]}: required (give {m[1]} VALUE)"),
+)
+
+
+def clip_text(text: str, most: int = 80) -> str:
+    return text if len(text) <= most else text[:most - 1] + "…"
+
+
+class Parser(argparse.ArgumentParser):
+    flags: tuple = ()  # every flag of every command, for suggestions
+
+    def error(self, message):  # one line in the --FLAG form, no usage block
+        raise UsageError(usage_message(message, self.flags))
+
+
+def usage_message(message: str, flags) -> str:
+    """argparse's `message` in the ``--FLAG: …`` form; an unknown flag gets the closest
+    known one suggested (``--sizee`` → ``--size``)."""
+    unknown = re.fullmatch(r"unrecognized arguments: (\S+).*", message, re.DOTALL)
+    if unknown:
+        flag = unknown[1].split("=", 1)[0]
+        close = difflib.get_close_matches(flag, flags, n=1, cutoff=0.6)
+        hint = f" (did you mean {close[0]}?)" if close else ""
+        return f"{clip_text(flag)}: unknown flag{hint}"
+    for pattern, rewrite in ARGPARSE_MESSAGES:
+        match = re.fullmatch(pattern, message, re.DOTALL)
+        if match:
+            return rewrite(match)
+    return clip_text(message)
+
+
+def add_scene_flags(parser: argparse.ArgumentParser):
+    """The parameter and frame flags shared by ``render`` and ``preview``."""
+    add_param_flags(parser)
+    add_frame_flags(parser)
+
+
+def add_param_flags(parser: argparse.ArgumentParser):
+    """The noise parameter flags and their sources (``render``, ``preview``, ``snippet``)."""
+    parser.add_argument("--preset", help="; ".join(f"{name}: {describe(p)}"
+                                                    for name, p in PRESETS.items())
+                        + " (gabor info --presets)")
+    parser.add_argument("--params", metavar="FILE", help="parameters from a TOML or JSON file")
+    parser.add_argument("--params-from", metavar="IMAGE", help="parameters of an image made by gabor")
+    parser.add_argument("--K", help="envelope magnitude, > 0 (default 1)")
+    parser.add_argument("--a", help="envelope width, 1/px, 0.001 … 1 (default 0.05)")
+    parser.add_argument("--F0", help="carrier frequency, cycles/px, 0 … 1 (default 0.0625)")
+    parser.add_argument("--omega0", help="carrier orientation, rad (default π/4)")
+    parser.add_argument("--impulses", help="mean impulses per cell, (0, 1024] (default 64)")
+    parser.add_argument("--mode", help="anisotropic, isotropic, band-limited or spectrum-table (its atoms in a params file)")
+    parser.add_argument("--seed", help="global seed offset, 0 … 4294967295, or 'random'")
+    parser.add_argument("--F0-min", help="band-limited: lowest kernel frequency, 0 … F0-max "
+                                         "(default 0.05)")
+    parser.add_argument("--F0-max", help="band-limited: highest kernel frequency, F0-min … 1 "
+                                         "(default 0.1)")
+    parser.add_argument("--omega-min", help="band-limited: lowest orientation, rad (default 0)")
+    parser.add_argument("--omega-max", help="band-limited: highest orientation, rad, ≥ "
+                                            "omega-min (default π)")
+
+
+def add_frame_flags(parser: argparse.ArgumentParser):
+    """The design and frame flags beyond one noise's parameters (``render``, ``preview``)."""
+    parser.add_argument("--tileable", action="store_true", default=None,
+                        help="periodic over the output size (W×H output pixels): seamless tiles")
+    parser.add_argument("--colormap", help=f"one of: {', '.join(COLORMAPS)} (default grey); a "
+                                           "params file may give a list of stops instead")
+    parser.add_argument("--filter", action=argparse.BooleanOptionalAction, default=None,
+                        help="anti-aliased: each pixel the noise's average over a Gaussian "
+                             "pixel (render: off by default; preview: on, --no-filter)")
+    parser.add_argument("--filter-width", metavar="S",
+                        help="the pixel filter's standard deviation, output px, > 0 (default 0.5)")
+    parser.add_argument("--camera-height", metavar="H",
+                        help="plane view: camera height, noise px, (0, 1e6] (default 100)")
+    parser.add_argument("--pitch", metavar="DEG",
+                        help="plane view: degrees below the horizon, (0, 90] (default 20)")
+    parser.add_argument("--fov", metavar="DEG",
+                        help="plane view: vertical field of view, degrees, 1 … 150 (default 60)")
+    parser.add_argument("--yaw", metavar="DEG", help="plane view: heading, degrees (default 0)")
+    parser.add_argument("--size", help="N or WxH pixels, 1 … 65536 (default 512)")
+    parser.add_argument("--center", metavar="X,Y", help="view centre in px, y up (default 0,0)")
+    parser.add_argument("--zoom", help="output pixels per noise px, > 0 (default 1)")
+    parser.add_argument("--view", help=f"one of: {', '.join(VIEWS)} (default noise); panels "
+                                       "writes 2W×2H: the four views, each --size")
+    parser.add_argument("--fmax", help="spectrum views reach ±fmax cycles/px, > 0 (default 0.5)")
+    parser.add_argument("--spectrum-window", metavar="M",
+                        help="spectral sums over (2M+1)² cells, M = 0 … 16 (default 1)")
+    parser.add_argument("--spectrum-scale", help="linear or log display of spectra")
+    parser.add_argument("--taper", help="periodogram data window: none (default) or hann "
+                                        "(less '+'-shaped leakage from the image's edges)")
+    parser.add_argument("--backend", choices=("gl", "numpy"), default=None,
+                        help="gl: the GLSL renderer, headless (default, or the one stored in a "
+                             "--params-from image); numpy: the float64 reference, no OpenGL "
+                             "needed, slower")
+    parser.add_argument("--gl", choices=("auto", "egl", "osmesa"), default="auto",
+                        help="the headless OpenGL context: auto (EGL, else OSMesa), egl, osmesa")
+
+
+def build_parser() -> Parser:
+    parser = Parser(prog="gabor", description="Gabor noise previewer and exporter.",
+                    allow_abbrev=False)
+    parser.add_argument("--version", action="version", version=f"gabor {__version__}")
+    commands = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
+    render = commands.add_parser("render", help="render a view to PNG/EXR/TIFF",
+                                 allow_abbrev=False)
+    add_scene_flags(render)
+    render.add_argument("--raw", action="store_true", help="raw values (float formats only)")
+    render.add_argument("--bit-depth", help="PNG: 8 (default) or 16 bits per channel; EXR and "
+                                            "TIFF are float32")
+    render.add_argument("--tile", help="tile size in pixels, even, 16 … 16384 (default 1024)")
+    render.add_argument("--out", required=True, metavar="PATH",
+                        help="the file to write: .png, .exr, .tif or .tiff (written atomically)")
+    render.add_argument("--quiet", action="store_true", help="no progress bar, no summary line")
+    preview = commands.add_parser("preview", help="the live preview window", allow_abbrev=False)
+    add_scene_flags(preview)
+    preview.add_argument("--shader", metavar="FILE.frag", help="a user fragment shader to run")
+    preview.add_argument("--screenshot", metavar="PNG", help="save the last frame (with --frames)")
+    preview.add_argument("--panel-screenshot", metavar="PNG",
+                         help="save the noise panel as drawn, 1:1, unscaled (with --frames)")
+    preview.add_argument("--screenshot-when", choices=("complete", "frames"), default="complete",
+                         help="complete (default): after --frames wait (at most 120 s) until "
+                              "every panel is at full resolution; frames: right after --frames")
+    preview.add_argument("--frames", metavar="N", help="draw N frames, then exit")
+    preview.add_argument("--trace", metavar="FILE", help="append JSON lines of events")
+    bench = commands.add_parser("bench", help="time the renderers", allow_abbrev=False)
+    bench.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    bench.add_argument("--quick", action="store_true", help="a few cases at 512² only")
+    bench.add_argument("--out", metavar="FILE.json", help="also write the results there")
+    bench.add_argument("--gl", choices=("auto", "egl", "osmesa"), default="auto",
+                       help="the headless OpenGL context: auto (EGL, else OSMesa), egl, osmesa")
+    bench.add_argument("--window", action="store_true",
+                       help="UI frame rate of the preview window (needs an X display)")
+    bench.add_argument("--fit", action="store_true", help="time gabor fit of a 512² exemplar")
+    info = commands.add_parser("info", help="OpenGL backends found, renderer, versions",
+                               allow_abbrev=False)
+    info.add_argument("--presets", action="store_true",
+                      help="list the presets and their values instead")
+    add_fit_command(commands)
+    snippet = commands.add_parser(
+        "snippet", allow_abbrev=False, help="the noise shader for another engine",
+        description="Print (or with --out write) shaders/gabor.glsl as a complete program for "
+                    "another engine, with an example entry point evaluating the parameters "
+                    "given (flags, --preset, --params, --params-from; default: the defaults) "
+                    "for one anisotropic, isotropic or band-limited noise, tileable with "
+                    "--tileable. hlsl and msl need glslangValidator and spirv-cross (Debian "
+                    "packages glslang-tools, spirv-cross); without them: exit 2.")
+    snippet.add_argument("--target", required=True, choices=TARGETS,
+                         help="glsl330 (OpenGL 3.3), gles300 (WebGL2), vulkan (GLSL 450), "
+                              "shadertoy (an Image tab), hlsl (SM 5.0), msl (Metal 2.0)")
+    snippet.add_argument("--out", metavar="PATH", help="write here (atomically), not to stdout")
+    add_param_flags(snippet)
+    snippet.add_argument("--tileable", action="store_true", default=None,
+                         help="the entry point draws tileable noise through gaborPeriodic, "
+                              "periodic over --size pixels")
+    snippet.add_argument("--size", help="tileable: the period, N or WxH px (default 512)")
+    Parser.flags = tuple(sorted({flag for sub in (parser, render, preview, bench, snippet)
+                                 for action in sub._actions for flag in action.option_strings}))
+    return parser
+
+
+def add_fit_command(commands):
+    fit = commands.add_parser(
+        "fit", allow_abbrev=False, help="fit a spectrum-table noise to an exemplar texture",
+        description="Gabor noise by example (Galerne et al. 2012): estimate the exemplar's "
+                    "power spectrum, decompose it into Gabor atoms, write the design as a params "
+                    "file for gabor render --params.")
+    fit.add_argument("exemplar", metavar="EXEMPLAR", help="any image OpenImageIO reads, ≥ 32²")
+    fit.add_argument("--out", required=True, metavar="DESIGN.toml",
+                     help="the params file to write (TOML, atomically)")
+    fit.add_argument("--max-atoms", metavar="N", help="atoms per layer, 1 … 128 (default 128)")
+    fit.add_argument("--bandwidths", metavar="A,A,…",
+                     help="the layers' bandwidths a, 1/px, each 0.001 … 1 (default: octaves)")
+    fit.add_argument("--view", choices=("panels",), help="panels: exemplar | synthesis over "
+                                                          "their log spectra, to --panels-out")
+    fit.add_argument("--panels-out", metavar="P.png", help="where --view panels goes (PNG)")
+    fit.add_argument("--baseline", choices=("rpn",), help="rpn: also write the random-phase "
+                                                          "noise of the exemplar")
+    fit.add_argument("--baseline-out", metavar="B.png", help="where (default OUT-rpn.png)")
+    fit.add_argument("--seed", help="the synthesis of the panels: its seed (default 0)")
+    fit.add_argument("--backend", choices=("gl", "numpy"), default="gl",
+                     help="what draws the panels' synthesis: gl (default) or numpy")
+    fit.add_argument("--gl", choices=("auto", "egl", "osmesa"), default="auto",
+                     help="the headless GL library: auto (EGL, then OSMesa), egl, osmesa")
+    fit.add_argument("--quiet", action="store_true", help="no summary line")
+
+
+def join_negative_values(argv: list[str]) -> list[str]:
+    """``--center -1e6,2.5`` → ``--center=-1e6,2.5``, so argparse does not see a flag."""
+    out, i = [], 0
+    while i < len(argv):
+        token = argv[i]
+        if (token.startswith("--") and "=" not in token and i + 1 < len(argv)
+                and NUMBERISH.match(argv[i + 1])):
+            out.append(f"{token}={argv[i + 1]}")
+            i += 2
+            continue
+        out.append(token)
+        i += 1
+    return out
