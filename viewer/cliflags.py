@@ -14,7 +14,7 @@ import re
 from . import __version__
 from .core.colormap import COLORMAPS
 from .core.presets import PRESETS, describe
-from .core.scene import VIEWS
+from .core.scene import PROFILES, SIGNALS, VIEWS
 from .gl.snippet import TARGETS
 
 NUMBERISH = re.compile(r"^-(\d|\.\d|inf|nan)", re.IGNORECASE)  # a negative value, not a flag
@@ -70,6 +70,7 @@ def add_scene_flags(parser: argparse.ArgumentParser):
     """The parameter and frame flags shared by ``render`` and ``preview``."""
     add_param_flags(parser)
     add_frame_flags(parser)
+    add_signal_flags(parser)
 
 
 def add_param_flags(parser: argparse.ArgumentParser):
@@ -93,6 +94,17 @@ def add_param_flags(parser: argparse.ArgumentParser):
     parser.add_argument("--omega-min", help="band-limited: lowest orientation, rad (default 0)")
     parser.add_argument("--omega-max", help="band-limited: highest orientation, rad, ≥ "
                                             "omega-min (default π)")
+
+
+def add_signal_flags(parser: argparse.ArgumentParser):
+    """What a pixel shows of the complex sum (docs/spec.md §10; ``render``, ``preview``,
+    ``snippet``). Values are checked by the scene."""
+    parser.add_argument("--signal", help=f"one of: {', '.join(SIGNALS)} (default value: the "
+                                         "real part, today's noise)")
+    parser.add_argument("--profile", help=f"phasor: the phase's periodic profile, one of: "
+                                          f"{', '.join(PROFILES)} (default sine)")
+    parser.add_argument("--duty", metavar="D", help="phasor square: fraction of a period at 1, "
+                                                    "(0, 1) (default 0.5)")
 
 
 def add_frame_flags(parser: argparse.ArgumentParser):
@@ -185,6 +197,7 @@ def build_parser() -> Parser:
                               "shadertoy (an Image tab), hlsl (SM 5.0), msl (Metal 2.0)")
     snippet.add_argument("--out", metavar="PATH", help="write here (atomically), not to stdout")
     add_param_flags(snippet)
+    add_signal_flags(snippet)
     snippet.add_argument("--tileable", action="store_true", default=None,
                          help="the entry point draws tileable noise through gaborPeriodic, "
                               "periodic over --size pixels")

@@ -8,7 +8,7 @@ import dataclasses
 import math
 from dataclasses import dataclass
 
-from .checks import ParamError, choice, in_range, finite, integer
+from .checks import ParamError, choice, in_range, finite, integer, quoted
 from .colormap import colormap_to_json, parse_colormap
 from .grid import CELL_PERIOD, CellAnchor, CellGrid
 from .params import GaborParams, Layer
@@ -24,6 +24,9 @@ LAYERS_MAX = 16  # a layered design sums at most this many noises
 FILTER_WIDTH_MAX = 1e3  # output px
 CAMERA_KEYS = ("camera_height", "pitch", "fov", "yaw")  # the plane view's camera
 DISPLAY_KEYS = ("mean", "contrast")  # a design's display key (Scene.display)
+SIGNALS = ("value", "imag", "phase", "intensity", "phasor")  # what a pixel shows (docs/spec.md §10)
+PROFILES = ("sine", "sawtooth", "square")  # phasor noise's periodic profile of the phase
+SIGNAL_KEYS = ("signal", "profile", "duty")  # stored in metadata only when not the default
 
 
 @dataclass(frozen=True)
@@ -64,6 +67,9 @@ class Scene:
     fov: float = 60.0
     yaw: float = 0.0
     display: tuple | None = None
+    signal: str = "value"
+    profile: str = "sine"
+    duty: float = 0.5
 
     def __post_init__(self):
         layers = tuple(self.layers)
@@ -85,6 +91,7 @@ class Scene:
             "filter-width", self.filter_width, 0.0, FILTER_WIDTH_MAX, open_low=True))
         self._check_camera()
         object.__setattr__(self, "display", parse_display(self.display))
+        self._check_signal()
         object.__setattr__(self, "width", integer("size", self.width, 1, SIZE_MAX))
         object.__setattr__(self, "height", integer("size", self.height, 1, SIZE_MAX))
         if not isinstance(self.center, (tuple, list)) or len(self.center) != 2:
@@ -217,7 +224,25 @@ class Scene:
                 **({"period": list(self.period)} if self.period else {}),
                 **({"taper": self.taper} if self.taper != "none" else {}),
                 **self._filter_dict(),
-                **({"display": dict(zip(DISPLAY_KEYS, self.display))} if self.display else {})}
+                **({"display": dict(zip(DISPLAY_KEYS, self.display))} if self.display else {}),
+                **self._signal_dict()}
+
+    def _check_signal(self):
+        """`signal` one of SIGNALS, `profile` one of PROFILES, `duty` in (0, 1) (the square
+        profile's fraction of a period at 1). The generator decides what each signal means."""
+        object.__setattr__(self, "signal", choice("signal", self.signal, SIGNALS))
+        object.__setattr__(self, "profile", choice("profile", self.profile, PROFILES))
+        duty = finite("duty", self.duty, "in (0, 1)")
+        if not 0.0 < duty < 1.0:
+            raise ParamError("duty", f"must be in (0, 1), got {quoted(self.duty)}")
+        object.__setattr__(self, "duty", duty)
+
+    def _signal_dict(self) -> dict:
+        """signal, profile, duty: each stored only when not its default (files made without
+        them stay byte-identical)."""
+        defaults = {f.name: f.default for f in dataclasses.fields(self)}
+        return {key: getattr(self, key) for key in SIGNAL_KEYS
+                if getattr(self, key) != defaults[key]}
 
     def _check_camera(self):
         """The plane view's camera: height (0, 1e6] px, pitch (0, 90] and fov [1, 150] deg,
