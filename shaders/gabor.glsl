@@ -38,6 +38,12 @@ use:
           fragment shaders: the same with J = mat2(dFdx(p), dFdy(p)), p in px
     - <float> gaborNoiseFootprint(<vec2> q, <ivec2> cell, <mat2> S, <GaborParams> g)
           the same for a footprint covariance S = s^2 J J^T (px^2, gaborFootprint(J, s))
+    - <vec2> gaborComplex(<vec2> q, <ivec2> cell, <GaborParams> g), gaborComplex(<vec2> p, g)
+          the complex sum S = (Re, Im), cos and sin of each carrier (docs/spec.md §10):
+          Re is gaborNoise; gabor_signal.glsl turns S into phase, intensity, phasor noise
+    - <vec2> gaborComplexFootprint(<vec2> q, <ivec2> cell, <mat2> S, <GaborParams> g),
+      <vec2> gaborComplexFiltered(<vec2> q, <ivec2> cell, <mat2> J, <float> s, <GaborParams> g)
+          the same filtered (the filtered kernel is complex too)
     - <float> gaborVarianceFiltered(<mat2> J, [<float> s,] <GaborParams> g)
           variance of the filtered noise, closed form: exact for anisotropic noise and for
           isotropic noise under any J (a Bessel I0 term over the orientations); band-limited
@@ -397,11 +403,36 @@ float gaborFrequency(inout uint x, GaborParams g) {
     return g.F0min + g.F0span * gaborUniform(x);
 }
 
-// the carrier phase per radius unit of the next impulse's kernel, 2 pi F r: g.phase, or in
-// band-limited mode from the impulse's 5th draw
-float gaborPhase(inout uint x, GaborParams g) {
-    if (!gaborIsBandLimited(g)) return g.phase;
-    return GABOR_TAU * g.radius * gaborFrequency(x, g);
+// one impulse's draws, in the stream's order (docs/spec.md §2 step 5): position in the cell,
+// weight, isotropic angle omega = 2 pi u, and the 5th draw of band-limited mode (frequency F,
+// carrier phase per radius unit 2 pi F r; else F0 and g.phase) or spectrum-table mode (atom)
+struct GaborImpulse {
+    vec2 xi;
+    float w;
+    float omega;
+    float F;
+    float phase;
+    vec2 atom;
+};
+
+GaborImpulse gaborDraw(inout uint x, GaborParams g) {
+    GaborImpulse i;
+    gaborImpulse(x, i.xi, i.w, i.omega);
+    i.F = gaborFrequency(x, g);                      // band-limited: the 5th draw
+    i.phase = gaborIsBandLimited(g) ? GABOR_TAU * g.radius * i.F : g.phase;
+    i.atom = gaborAtom(x, g);                        // spectrum-table: the 5th draw
+    return i;
+}
+
+// the carrier of an impulse's kernel: its direction (the atom's frequency vector in
+// spectrum-table mode, with phase 2 pi r) and its phase per radius unit
+void gaborCarrier(GaborImpulse i, GaborParams g, out vec2 direction, out float phase) {
+    direction = gaborDirection(i.omega, g);
+    phase = i.phase;
+    if (gaborIsTable(g)) {
+        direction = i.atom;
+        phase = GABOR_TAU * g.radius;
+    }
 }
 
 // the kernel in radius units, d = x / r with |d| < 1: eq. 1 with pi a^2 r^2 = -ln(cutoff)
@@ -410,37 +441,42 @@ float gaborKernelCell(vec2 d, float d2, vec2 direction, float phase, GaborParams
     return g.K * exp2(GABOR_LOG2_CUTOFF * d2) * cos(phase * dot(d, direction));
 }
 
-float gaborKernelCell(vec2 d, float d2, vec2 direction, GaborParams g) {
-    return gaborKernelCell(d, d2, direction, g.phase, g);
+// the complex kernel in radius units (docs/spec.md §10): gaborKernelCell's envelope times
+// (cos, sin) of its carrier; .x is gaborKernelCell
+vec2 gaborKernelCellComplex(vec2 d, float d2, vec2 direction, float phase, GaborParams g) {
+    float t = phase * dot(d, direction);
+    return g.K * exp2(GABOR_LOG2_CUTOFF * d2) * vec2(cos(t), sin(t));
 }
 
 #ifdef GABOR_COUNT_KERNELS
 float gaborKernelCount = 0.0;  // benchmarks: kernels evaluated by this fragment
 #endif
 
-// sum of the kernels of one cell at d0 = point - cell corner (cell units); parts = 0 skips it
-float gaborCell(vec2 d0, uint seed, GaborParams g, float parts) {
+// the kernels of one cell at d0 = point - cell corner (cell units), summed as (Re, Im) where
+// `imag` (a constant: the real sum compiles without the sines), else (Re, 0); parts = 0 skips it
+vec2 gaborCellSum(vec2 d0, uint seed, GaborParams g, float parts, bool imag) {
     uint x = seed;
     int n = gaborPoisson(x, parts, g.threshold);
-    float sum = 0.0;
+    vec2 sum = vec2(0.0);
     for (int k = 0; k < n; k++) {
-        vec2 xi; float w, omega;
-        gaborImpulse(x, xi, w, omega);
-        float phase = gaborPhase(x, g);              // band-limited: the 5th draw
-        vec2 atom = gaborAtom(x, g);                 // spectrum-table: the 5th draw
-        vec2 d = gaborToRadius(d0 - xi, g);
+        GaborImpulse i = gaborDraw(x, g);
+        vec2 d = gaborToRadius(d0 - i.xi, g);
         float d2 = dot(d, d);
         if (d2 < 1.0) {                              // truncated at the radius
-            vec2 direction = gaborDirection(omega, g);
-            if (gaborIsTable(g)) sum += w * gaborKernelCell(d, d2, atom, GABOR_TAU * g.radius, g);
-            else if (gaborIsBandLimited(g)) sum += w * gaborKernelCell(d, d2, direction, phase, g);
-            else sum += w * gaborKernelCell(d, d2, direction, g);
+            vec2 direction; float phase;
+            gaborCarrier(i, g, direction, phase);
+            sum += i.w * (imag ? gaborKernelCellComplex(d, d2, direction, phase, g)
+                               : vec2(gaborKernelCell(d, d2, direction, phase, g), 0.0));
 #ifdef GABOR_COUNT_KERNELS
             gaborKernelCount += 1.0;
 #endif
         }
     }
     return sum;
+}
+
+float gaborCell(vec2 d0, uint seed, GaborParams g, float parts) {
+    return gaborCellSum(d0, seed, g, parts, false).x;
 }
 
 // squared distance from f (in [0,1)^2) to the nearest point of the cell at offset o, in
@@ -450,20 +486,35 @@ float gaborCellDistance2(vec2 f, vec2 o, GaborParams g) {
     return dot(gap, gap);
 }
 
-// noise at q (cell units) relative to integer cell `cell`: sum over the 3x3 cells around q
-float gaborNoise(vec2 q, ivec2 cell, GaborParams g) {
+// noise at q (cell units) relative to integer cell `cell`: sum over the 3x3 cells around q,
+// (Re, Im) where `imag`, else (Re, 0)
+vec2 gaborNoiseSum(vec2 q, ivec2 cell, GaborParams g, bool imag) {
     vec2 own = floor(q);
     vec2 f = q - own;
     ivec2 base = cell + ivec2(own);
-    float sum = 0.0;
+    vec2 sum = vec2(0.0);
     for (int dj = -1; dj <= 1; dj++)
     for (int di = -1; di <= 1; di++) {
         vec2 o = vec2(float(di), float(dj));
         // a cell none of whose points reaches f draws nothing (zero parts skip its loops)
         float parts = gaborCellDistance2(f, o, g) < 1.0 ? g.parts : 0.0;
-        sum += gaborCell(f - o, gaborSeed(base + ivec2(di, dj), g), g, parts);
+        sum += gaborCellSum(f - o, gaborSeed(base + ivec2(di, dj), g), g, parts, imag);
     }
     return sum;
+}
+
+float gaborNoise(vec2 q, ivec2 cell, GaborParams g) {
+    return gaborNoiseSum(q, cell, g, false).x;
+}
+
+// the complex sum S at q (cell units) relative to `cell` (docs/spec.md §10): gaborNoise is
+// its real part
+vec2 gaborComplex(vec2 q, ivec2 cell, GaborParams g) {
+    return gaborNoiseSum(q, cell, g, true);
+}
+
+vec2 gaborComplex(vec2 p, GaborParams g) {
+    return gaborComplex(p / g.cell, ivec2(0), g);
 }
 
 // gaborCell at four points at once: dx, dy = points - cell corner (cell units); one pass of
@@ -473,18 +524,13 @@ vec4 gaborCell4(vec4 dx, vec4 dy, uint seed, GaborParams g, float parts) {
     int n = gaborPoisson(x, parts, g.threshold);
     vec4 sum = vec4(0.0);
     for (int k = 0; k < n; k++) {
-        vec2 xi; float w, omega;
-        gaborImpulse(x, xi, w, omega);
-        float phase = gaborPhase(x, g);              // band-limited: the 5th draw
-        vec2 direction = gaborDirection(omega, g);
-        if (gaborIsTable(g)) {                       // spectrum-table: the 5th draw
-            direction = gaborAtom(x, g);
-            phase = GABOR_TAU * g.radius;
-        }
-        for (int i = 0; i < 4; i++) {
-            vec2 d = gaborToRadius(vec2(dx[i], dy[i]) - xi, g);
+        GaborImpulse i = gaborDraw(x, g);
+        vec2 direction; float phase;
+        gaborCarrier(i, g, direction, phase);
+        for (int p = 0; p < 4; p++) {
+            vec2 d = gaborToRadius(vec2(dx[p], dy[p]) - i.xi, g);
             float d2 = dot(d, d);
-            if (d2 < 1.0) sum[i] += w * gaborKernelCell(d, d2, direction, phase, g);  // truncated
+            if (d2 < 1.0) sum[p] += i.w * gaborKernelCell(d, d2, direction, phase, g);  // truncated
         }
     }
     return sum;
@@ -630,55 +676,79 @@ float gaborFilteredShare(GaborFilter h, GaborParams g) {
     return h.scale * (exp(-2.0 * GABOR_TAU * GABOR_PI * F * F * m2) + cross) / (1.0 + cross);
 }
 
-// the filtered kernels of one cell at d0 = point - cell corner (cell units)
-float gaborCellFiltered(vec2 d0, uint seed, GaborFilter h, GaborParams g, float parts) {
+// an impulse's filtered kernel: its weight factor det(B)^-1/2 exp(-2 pi^2 f^T M f), carrier
+// direction B^-1 u and phase per radius unit (anisotropic: the filter's shared ones)
+float gaborFilteredCarrier(GaborImpulse i, GaborFilter h, GaborParams g, out vec2 direction,
+                           out float phase) {
+    phase = i.phase;
+    if (gaborModeOf(g) == GABOR_ANISOTROPIC) {
+        direction = h.direction0;
+        return h.weight0;
+    }
+    direction = gaborDirection(i.omega, g);
+    float F = phase / (GABOR_TAU * g.radius);
+    if (gaborIsTable(g)) {                           // the atom's frequency vector f = F u
+        F = length(i.atom);
+        direction = F > 0.0 ? i.atom / F : vec2(1.0, 0.0);
+        phase = GABOR_TAU * g.radius * F;
+    }
+    float weight = h.scale * gaborFilteredWeight(F, direction, h.M);
+    direction = h.Binv * direction;
+    return weight;
+}
+
+// the filtered kernels of one cell at d0 = point - cell corner (cell units): (Re, Im) where
+// `imag` (the filtered kernel is complex too), else (Re, 0)
+vec2 gaborCellFilteredSum(vec2 d0, uint seed, GaborFilter h, GaborParams g, float parts,
+                          bool imag) {
     uint x = seed;
     int n = gaborPoisson(x, parts, g.threshold);
-    float sum = 0.0;
+    vec2 sum = vec2(0.0);
     for (int k = 0; k < n; k++) {
-        vec2 xi; float w, omega;
-        gaborImpulse(x, xi, w, omega);
-        float phase = gaborPhase(x, g);              // band-limited: the 5th draw
-        vec2 atom = gaborAtom(x, g);                 // spectrum-table: the 5th draw
-        vec2 d = gaborToRadius(d0 - xi, g);
+        GaborImpulse i = gaborDraw(x, g);
+        vec2 d = gaborToRadius(d0 - i.xi, g);
         float d2 = dot(d, h.Binv * d);
         if (d2 < 1.0) {                              // truncated where the envelope is cutoff
-            if (gaborModeOf(g) == GABOR_ANISOTROPIC) {
-                sum += w * h.weight0 * gaborKernelCell(d, d2, h.direction0, phase, g);
-            } else {
-                vec2 direction = gaborDirection(omega, g);
-                float F = phase / (GABOR_TAU * g.radius);
-                if (gaborIsTable(g)) {               // the atom's frequency vector f = F u
-                    F = length(atom);
-                    direction = F > 0.0 ? atom / F : vec2(1.0, 0.0);
-                    phase = GABOR_TAU * g.radius * F;
-                }
-                float weight = h.scale * gaborFilteredWeight(F, direction, h.M);
-                sum += w * weight * gaborKernelCell(d, d2, h.Binv * direction, phase, g);
-            }
+            vec2 direction; float phase;
+            float weight = gaborFilteredCarrier(i, h, g, direction, phase);
+            sum += i.w * weight * (imag ? gaborKernelCellComplex(d, d2, direction, phase, g)
+                                        : vec2(gaborKernelCell(d, d2, direction, phase, g), 0.0));
         }
     }
     return sum;
 }
 
-// filtered noise at q (cell units, relative to `cell`) under the footprint covariance S
+// the filtered sum at q (cell units, relative to `cell`) under the footprint covariance S
 // (px^2): the cells within the widened support, at most GABOR_FILTER_CELLS each side; the
-// mean 0 where the filtered sigma is below GABOR_FILTER_FLOOR sigma
-float gaborNoiseFootprint(vec2 q, ivec2 cell, mat2 S, GaborParams g) {
+// mean 0 where the filtered sigma is below GABOR_FILTER_FLOOR sigma. (Re, Im) where `imag`
+vec2 gaborFootprintSum(vec2 q, ivec2 cell, mat2 S, GaborParams g, bool imag) {
     GaborFilter h = gaborFilter(S, g);
-    if (gaborFilteredShare(h, g) < GABOR_FILTER_FLOOR * GABOR_FILTER_FLOOR) return 0.0;
+    if (gaborFilteredShare(h, g) < GABOR_FILTER_FLOOR * GABOR_FILTER_FLOOR) return vec2(0.0);
     vec2 own = floor(q);
     vec2 f = q - own;
     ivec2 base = cell + ivec2(own);
     float reach2 = h.reach * h.reach;
-    float sum = 0.0;
+    vec2 sum = vec2(0.0);
     for (int dj = -h.cells; dj <= h.cells; dj++)
     for (int di = -h.cells; di <= h.cells; di++) {
         vec2 o = vec2(float(di), float(dj));
         float parts = gaborCellDistance2(f, o, g) < reach2 ? g.parts : 0.0;
-        sum += gaborCellFiltered(f - o, gaborSeed(base + ivec2(di, dj), g), h, g, parts);
+        sum += gaborCellFilteredSum(f - o, gaborSeed(base + ivec2(di, dj), g), h, g, parts, imag);
     }
     return sum;
+}
+
+float gaborNoiseFootprint(vec2 q, ivec2 cell, mat2 S, GaborParams g) {
+    return gaborFootprintSum(q, cell, S, g, false).x;
+}
+
+// the filtered complex sum S_f: gaborNoiseFootprint is its real part
+vec2 gaborComplexFootprint(vec2 q, ivec2 cell, mat2 S, GaborParams g) {
+    return gaborFootprintSum(q, cell, S, g, true);
+}
+
+vec2 gaborComplexFiltered(vec2 q, ivec2 cell, mat2 J, float s, GaborParams g) {
+    return gaborComplexFootprint(q, cell, gaborFootprint(J, s), g);
 }
 
 // the noise averaged over a Gaussian pixel of s output px, J = d(noise px)/d(output px)
@@ -713,8 +783,8 @@ float gaborCellSpectrum(vec2 f, uint seed, GaborParams g) {
     uint x = seed;
     int n = gaborPoisson(x, g.parts, g.threshold);
     float sum = 0.0;
-    for (int k = 0; k < n; k++) {
-        vec2 xi; float w, omega;
+    for (int k = 0; k < n; k++) {  // gaborDraw's stream; drawn through gaborDraw, llvmpipe
+        vec2 xi; float w, omega;     // rounds the sum differently (1 ulp on ~4 % of pixels)
         gaborImpulse(x, xi, w, omega);
         float F = gaborFrequency(x, g);              // band-limited: the 5th draw
         vec2 atom = gaborAtom(x, g);                 // spectrum-table: the 5th draw

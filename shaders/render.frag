@@ -22,6 +22,18 @@
 #ifndef RENDER_FILTER
 #define RENDER_FILTER 0  // 1: the spectral views times the pixel filter's transfer
 #endif
+#ifndef RENDER_COMPLEX
+#define RENDER_COMPLEX 0  // 1: the noise views write the complex sum S = (Re, Im) to .rg
+#endif
+#if RENDER_COMPLEX
+#define RENDER_SUM vec2
+#define RENDER_NOISE(q, cell, g) gaborComplex(q, cell, g)
+#define RENDER_FOOTPRINT(q, cell, S, g) gaborComplexFootprint(q, cell, S, g)
+#else
+#define RENDER_SUM float
+#define RENDER_NOISE(q, cell, g) gaborNoise(q, cell, g)
+#define RENDER_FOOTPRINT(q, cell, S, g) gaborNoiseFootprint(q, cell, S, g)
+#endif
 
 out vec4 fragColor;
 
@@ -35,18 +47,18 @@ GaborParams sceneParams() {
 #if RENDER_VIEW == VIEW_PLANE
 // the plane view (viewer/core/plane.py): the pixel's ray d = forward + (u right + v up) / f
 // meets z = 0 at -h d.xy / d.z from the centre; J = d(offset)/d(pixel) analytically
-float planeNoise(vec2 pixel, GaborParams g) {
+RENDER_SUM planeNoise(vec2 pixel, GaborParams g) {
     vec3 d = u_planeForward + (pixel.x * u_planeRight + pixel.y * u_planeUp) / u_planeFocal;
-    if (d.z >= -1e-3) return 0.0;                    // the sky: the mean
+    if (d.z >= -1e-3) return RENDER_SUM(0.0);        // the sky: the mean
     vec2 offset = -u_cameraHeight * d.xy / d.z;
     vec2 q = u_frac + offset / g.cell;
 #if RENDER_FILTER
     mat2 J = mat2(-u_cameraHeight * u_planeRight.xy / (u_planeFocal * d.z),
                   -u_cameraHeight * (u_planeUp.xy * d.z - d.xy * u_planeUp.z)
                       / (u_planeFocal * d.z * d.z));
-    return gaborNoiseFiltered(q, u_cell, J, u_filterWidth, g);
+    return RENDER_FOOTPRINT(q, u_cell, gaborFootprint(J, u_filterWidth), g);
 #else
-    return gaborNoise(q, u_cell, g);
+    return RENDER_NOISE(q, u_cell, g);
 #endif
 }
 #endif
@@ -72,18 +84,20 @@ void main() {
 #elif RENDER_VIEW == VIEW_NOISE_SPECTRUM
     float value = gaborNoiseSpectrum(f, u_cell, u_window, g);
 #elif RENDER_VIEW == VIEW_PLANE
-    float value = planeNoise(pixel, g);
+    RENDER_SUM value = planeNoise(pixel, g);
 #elif RENDER_VIEW == VIEW_NOISE_FILTERED
-    float value = gaborNoiseFootprint(u_frac + pixel * u_cellStep, u_cell, u_footprint, g);
+    RENDER_SUM value = RENDER_FOOTPRINT(u_frac + pixel * u_cellStep, u_cell, u_footprint, g);
 #else
-    float value = gaborNoise(u_frac + pixel * u_cellStep, u_cell, g);
+    RENDER_SUM value = RENDER_NOISE(u_frac + pixel * u_cellStep, u_cell, g);
 #endif
 #if RENDER_FILTER && (RENDER_VIEW == VIEW_KERNEL_SPECTRUM || RENDER_VIEW == VIEW_NOISE_SPECTRUM)
     // |H(f)|^2 = exp(-4 pi^2 f^T S f) for the power spectrum, H for the kernel's G
     float power = RENDER_VIEW == VIEW_NOISE_SPECTRUM ? 1.0 : 0.5;
     value *= exp(-4.0 * GABOR_PI * GABOR_PI * dot(f, u_footprint * f) * power);
 #endif
-#ifdef GABOR_COUNT_KERNELS
+#if RENDER_COMPLEX
+    fragColor = vec4(value, 0.0, 1.0);                // (Re, Im)
+#elif defined(GABOR_COUNT_KERNELS)
     fragColor = vec4(value, gaborKernelCount, 0.0, 1.0);  // gabor bench: kernels summed
 #else
     fragColor = vec4(value, 0.0, 0.0, 1.0);

@@ -7,7 +7,8 @@ import math
 
 import numpy as np
 
-from .scene import PANEL_LAYOUT, Scene
+from . import signals
+from .scene import PANEL_LAYOUT, Scene, is_complex
 
 LOG_DECADES = 3.0  # the log scale shows three decades of magnitude (60 dB)
 
@@ -20,10 +21,13 @@ def display_value(raw: np.ndarray, scene: Scene) -> np.ndarray:
     (a layered scene: σ of the sum and Σ weight · K, Scene.sigma and Scene.kernel_peak);
     spectra: magnitude (|G|, or the square root of a power spectrum) over the panel maximum,
     linear, or on a log scale 1 + log10(m / max) / 3 (three decades); panels: each panel its own.
+    The other signals of the noise and plane views: viewer.core.signals.display.
     """
     if scene.view == "panels":
         return _panels(raw, scene)
     values = raw.astype(np.float64)
+    if is_complex(scene):  # another signal than the value: its own mapping (§10)
+        return _clamp(signals.display(values, scene))
     if scene.view == "noise" and scene.display:  # a design's own mean and contrast
         mean, contrast = scene.display
         return _clamp(mean + contrast * values / scene.sigma)
@@ -64,7 +68,7 @@ def colour_blur(scene: Scene) -> float:
     """The colour map's blur for a filtered flat noise view: the standard deviation of the
     variance the pixel lost, sqrt(σ² − σ_f²), in display units (1/(6σ) per unit of N); 0
     otherwise (and for the plane view, whose footprint varies per pixel)."""
-    if not scene.filter or scene.view != "noise":
+    if not scene.filter or scene.view != "noise" or scene.signal != "value":
         return 0.0
     lost = scene.sigma**2 - scene.filtered_sigma**2
     return math.sqrt(max(lost, 0.0)) / (6.0 * scene.sigma)

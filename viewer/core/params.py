@@ -153,16 +153,36 @@ class GaborParams:
 
     @property
     def sigma(self) -> float:
-        """Standard deviation σ = K · sqrt(λ/3 · (1 + carrier)/(4a²)): K is a pure scale, never
-        squared."""
+        """Standard deviation σ = K · sqrt(λ/3 · (1 + C)/(4a²)), C = ``carrier_term``: K is a
+        pure scale, never squared."""
+        return self._part_sigma(1.0 + self.carrier_term)
+
+    @property
+    def carrier_term(self) -> float:
+        """C = E[exp(−2π |F|²/a²)] over the kernels' frequencies (docs/spec.md §2): F0's, the
+        band's (closed form), or the atoms' by weight. Also the complex sum's non-circularity
+        E[S²]/E|S|² (docs/spec.md §10)."""
         if self.band_limited:
-            carrier = 1.0 + mean_carrier_energy(self.F0_min, self.F0_max, self.a)
-        elif self.spectrum_table:
+            return mean_carrier_energy(self.F0_min, self.F0_max, self.a)
+        if self.spectrum_table:
             total = sum(w for _, _, w in self.atoms)
-            carrier = 1.0 + sum(w * math.exp(-2.0 * math.pi * (fx * fx + fy * fy) / self.a**2)
-                                for fx, fy, w in self.atoms) / total
-        else:
-            carrier = 1.0 + math.exp(-2.0 * math.pi * self.F0**2 / self.a**2)
+            return sum(w * math.exp(-2.0 * math.pi * (fx * fx + fy * fy) / self.a**2)
+                       for fx, fy, w in self.atoms) / total
+        return math.exp(-2.0 * math.pi * self.F0**2 / self.a**2)
+
+    @property
+    def imag_sigma(self) -> float:
+        """σ of the complex sum's imaginary part, K · sqrt(λ/3 · (1 − C)/(4a²)) (docs/spec.md §10);
+        0 where C = 1 (F0 = 0: Im ≡ 0)."""
+        return self._part_sigma(max(1.0 - self.carrier_term, 0.0))
+
+    @property
+    def intensity_scale(self) -> float:
+        """σ_I = sqrt(E|S|²) = K · sqrt(λ/3 · 2/(4a²)) of the complex sum, whatever C (the
+        intensity's display scale, docs/spec.md §10)."""
+        return self._part_sigma(2.0)
+
+    def _part_sigma(self, carrier: float) -> float:
         return self.K * math.sqrt(self.density / 3.0 * carrier / (4.0 * self.a**2))
 
     @property

@@ -13,7 +13,7 @@ import numpy as np
 from . import filtering, plane
 from .grid import CELL_PERIOD, CellGrid
 from .params import GaborParams
-from .scene import Scene
+from .scene import Scene, is_complex
 from .table import pick, table_rows
 
 LCG_MULTIPLIER = np.uint64(3039177861)
@@ -143,20 +143,33 @@ def _carriers(params: GaborParams, uo: np.ndarray, uf: np.ndarray | None) -> tup
 
 
 def kernel(params: GaborParams, x: np.ndarray, y: np.ndarray, omega,
-           frequency=None) -> np.ndarray:
+           frequency=None, imag: bool = False) -> np.ndarray:
     """Gabor kernel, report eq. 1: g = K exp(−π a² (x² + y²)) cos(2π F0 (x cos ω + y sin ω)).
 
     x, y in px (any broadcastable shapes); omega in radians; `frequency` replaces F0
-    (band-limited kernels each have their own). Returns float64.
+    (band-limited kernels each have their own). Returns float64; with `imag` the complex
+    kernel K exp(−π a² |x|²) exp(i 2π F0 x·ω) (complex128, docs/spec.md §10).
     """
     F = params.F0 if frequency is None else frequency
     envelope = params.K * np.exp(-np.pi * params.a**2 * (x * x + y * y))
-    carrier = np.cos(2.0 * np.pi * F * (x * np.cos(omega) + y * np.sin(omega)))
-    return envelope * carrier
+    return envelope * carrier(2.0 * np.pi * F * (x * np.cos(omega) + y * np.sin(omega)), imag)
+
+
+def carrier(argument: np.ndarray, imag: bool) -> np.ndarray:
+    """cos(argument), or with `imag` exp(i · argument) (cos and sin: the complex sum)."""
+    return np.cos(argument) + (1j * np.sin(argument) if imag else 0.0)
+
+
+def summed(point: np.ndarray, values: np.ndarray, count: int) -> np.ndarray:
+    """Σ values per point (np.bincount), complex values part by part."""
+    if not np.iscomplexobj(values):
+        return np.bincount(point, weights=values, minlength=count)
+    return (np.bincount(point, weights=values.real, minlength=count)
+            + 1j * np.bincount(point, weights=values.imag, minlength=count))
 
 
 def noise(params: GaborParams, qx: np.ndarray, qy: np.ndarray, cell=(0, 0),
-          grid: CellGrid | None = None) -> np.ndarray:
+          grid: CellGrid | None = None, imag: bool = False) -> np.ndarray:
     """Gabor noise N at cell-local points (docs/spec.md §2 steps 1–6).
 
     Parameters
@@ -168,6 +181,9 @@ def noise(params: GaborParams, qx: np.ndarray, qy: np.ndarray, cell=(0, 0),
     grid : CellGrid, optional
         The cells, their seeds and mean counts; default the params' own (docs/spec.md §2), or a
         tileable grid (GaborParams.periodic_grid).
+
+    imag : bool
+        The complex sum S (cos and sin of each carrier; complex128, Re S = N), gaborComplex.
 
     Returns
     -------
@@ -185,18 +201,18 @@ def noise(params: GaborParams, qx: np.ndarray, qy: np.ndarray, cell=(0, 0),
     grid = grid or params.grid
     impulses = cell_impulses(params, needed[:, 0] + cell[0], needed[:, 1] + cell[1], grid)
     index = {tuple(c): n for n, c in enumerate(needed)}
-    out = np.zeros(qx.shape, dtype=np.float64)
+    out = np.zeros(qx.shape, dtype=np.complex128 if imag else np.float64)
     order = np.argsort(owner, kind="stable")
     bounds = np.searchsorted(owner[order], np.arange(len(cells) + 1))
     for c, (ci, cj) in enumerate(cells):
         members = order[bounds[c]:bounds[c + 1]]
         rows = [index[(ci + di, cj + dj)] for di, dj in around]
         out[members] = _sum_cells(params, qx[members], qy[members], needed[rows], impulses, rows,
-                                  grid.reach)
+                                  grid.reach, imag)
     return out.reshape(shape)
 
 
-def _sum_cells(params, qx, qy, cells, impulses, rows, reach) -> np.ndarray:
+def _sum_cells(params, qx, qy, cells, impulses, rows, reach, imag=False) -> np.ndarray:
     """Σ w g(d r; ω) over the impulses of `cells` (rows of `impulses`) at points (qx, qy)."""
     ix = (cells[:, 0:1] + impulses["x"][rows]).ravel()  # impulse positions, cell units
     iy = (cells[:, 1:2] + impulses["y"][rows]).ravel()
@@ -208,12 +224,13 @@ def _sum_cells(params, qx, qy, cells, impulses, rows, reach) -> np.ndarray:
     dy = (qy[:, None] - iy[None]) * reach[1]
     point, impulse = np.nonzero(dx * dx + dy * dy < 1.0)  # truncation test |d|² < 1
     r = params.radius
-    g = kernel(params, dx[point, impulse] * r, dy[point, impulse] * r, omega[impulse], F[impulse])
-    return np.bincount(point, weights=w[impulse] * g, minlength=len(qx))
+    g = kernel(params, dx[point, impulse] * r, dy[point, impulse] * r, omega[impulse], F[impulse],
+               imag)
+    return summed(point, w[impulse] * g, len(qx))
 
 
 def noise_filtered(params: GaborParams, qx: np.ndarray, qy: np.ndarray, S, cell=(0, 0),
-                   grid: CellGrid | None = None) -> np.ndarray:
+                   grid: CellGrid | None = None, imag: bool = False) -> np.ndarray:
     """Gabor noise averaged over a Gaussian pixel footprint (gaborNoiseFootprint), float64.
 
     Parameters
@@ -226,7 +243,8 @@ def noise_filtered(params: GaborParams, qx: np.ndarray, qy: np.ndarray, S, cell=
     Each kernel becomes its filtered kernel (viewer.core.filtering), truncated where
     dᵀ B⁻¹ d = 1 (d in radius units); a point sums the cells up to ``Filter.cells`` each side
     of its own whose nearest point lies within ``reach``; where the filtered σ is certainly
-    below FILTER_FLOOR · σ the value is the mean, 0.
+    below FILTER_FLOOR · σ the value is the mean, 0. `imag`: the filtered complex sum
+    (gaborComplexFootprint; complex128).
     """
     qx, qy = np.broadcast_arrays(np.asarray(qx, np.float64), np.asarray(qy, np.float64))
     shape = qx.shape
@@ -234,7 +252,7 @@ def noise_filtered(params: GaborParams, qx: np.ndarray, qy: np.ndarray, S, cell=
     qx, qy = qx.ravel(), qy.ravel()
     h = filtering.Filter.of(S, params)
     live = filtering.share_bound(h, params) >= filtering.FILTER_FLOOR ** 2
-    out = np.zeros(qx.shape, dtype=np.float64)
+    out = np.zeros(qx.shape, dtype=np.complex128 if imag else np.float64)
     if not live.any():
         return out.reshape(shape)
     reach = int(h.cells[live].max())
@@ -255,7 +273,7 @@ def noise_filtered(params: GaborParams, qx: np.ndarray, qy: np.ndarray, S, cell=
         rows = [index[(ci + di, cj + dj)] for di, dj in around]
         visit = _visited(qx[members] - ci, qy[members] - cj, around, h, members, grid.reach)
         out[members] = _sum_filtered(params, qx[members], qy[members], needed[rows], impulses,
-                                     rows, visit, h, members, grid.reach)
+                                     rows, visit, h, members, grid.reach, imag)
     return out.reshape(shape)
 
 
@@ -270,7 +288,7 @@ def _visited(fx, fy, around, h, members, reach) -> np.ndarray:
     return inside & (gx * gx + gy * gy < h.reach[members][:, None] ** 2)
 
 
-def _sum_filtered(params, qx, qy, cells, impulses, rows, visit, h, members, reach):
+def _sum_filtered(params, qx, qy, cells, impulses, rows, visit, h, members, reach, imag=False):
     """Σ w · g_f(d r) over the impulses of the visited `cells` at points (qx, qy)."""
     n = impulses["valid"].shape[1]
     ix = (cells[:, 0:1] + impulses["x"][rows]).ravel()
@@ -294,8 +312,8 @@ def _sum_filtered(params, qx, qy, cells, impulses, rows, visit, h, members, reac
     fx = Fi * (binv[point, 0, 0] * ux + binv[point, 0, 1] * uy)  # B⁻¹ f, cycles/px
     fy = Fi * (binv[point, 1, 0] * ux + binv[point, 1, 1] * uy)
     g = params.K * np.exp(-np.pi * params.a**2 * r * r * d2[point, impulse]) \
-        * np.cos(2.0 * np.pi * (fx * x + fy * y))
-    return np.bincount(point, weights=w[impulse] * weight * g, minlength=len(qx))
+        * carrier(2.0 * np.pi * (fx * x + fy * y), imag)
+    return summed(point, w[impulse] * weight * g, len(qx))
 
 
 def kernel_spectrum(params: GaborParams, fx: np.ndarray, fy: np.ndarray, omega,
@@ -371,10 +389,21 @@ def render(scene: Scene, rows: tuple[int, int] | None = None) -> np.ndarray:
     anchor = scene.anchor()
     step_x, step_y = anchor.steps
     qx, qy = np.meshgrid(anchor.frac[0] + px * step_x, anchor.frac[1] + py * step_y)
+    imag = is_complex(scene)
     if scene.filter:
-        return noise_filtered(scene.params, qx, qy, scene.footprint, anchor.cell,
-                              scene.grid()).astype(np.float32)
-    return noise(scene.params, qx, qy, anchor.cell, scene.grid()).astype(np.float32)
+        values = noise_filtered(scene.params, qx, qy, scene.footprint, anchor.cell,
+                                scene.grid(), imag)
+    else:
+        values = noise(scene.params, qx, qy, anchor.cell, scene.grid(), imag)
+    return parts(values)
+
+
+def parts(values: np.ndarray) -> np.ndarray:
+    """Raw values as float32: real as they are (H×W), complex as (Re, Im) (H×W×2, the GL
+    renderer's two channels)."""
+    if not np.iscomplexobj(values):
+        return values.astype(np.float32)
+    return np.stack([values.real, values.imag], axis=-1).astype(np.float32)
 
 
 def _plane(scene: Scene, u: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -384,11 +413,12 @@ def _plane(scene: Scene, u: np.ndarray, v: np.ndarray) -> np.ndarray:
     hit, ox, oy, J = plane.ground(scene, u, v)
     anchor, r = scene.anchor(), scene.params.radius
     qx, qy = anchor.frac[0] + ox / r, anchor.frac[1] + oy / r
+    imag = is_complex(scene)
     if scene.filter:
         S = filtering.footprint(J, scene.filter_width)
-        values = noise_filtered(scene.params, qx[hit], qy[hit], S[hit], anchor.cell)
+        values = noise_filtered(scene.params, qx[hit], qy[hit], S[hit], anchor.cell, imag=imag)
     else:
-        values = noise(scene.params, qx[hit], qy[hit], anchor.cell)
-    out = np.zeros(u.shape)
+        values = noise(scene.params, qx[hit], qy[hit], anchor.cell, imag=imag)
+    out = np.zeros(u.shape, dtype=values.dtype)
     out[hit] = values
-    return out.astype(np.float32)
+    return parts(out)

@@ -27,6 +27,7 @@ DISPLAY_KEYS = ("mean", "contrast")  # a design's display key (Scene.display)
 SIGNALS = ("value", "imag", "phase", "intensity", "phasor")  # what a pixel shows (docs/spec.md §10)
 PROFILES = ("sine", "sawtooth", "square")  # phasor noise's periodic profile of the phase
 SIGNAL_KEYS = ("signal", "profile", "duty")  # stored in metadata only when not the default
+SIGNAL_VIEWS = ("noise", "plane")  # the views that show the signal; the others ignore it
 
 
 @dataclass(frozen=True)
@@ -144,6 +145,12 @@ class Scene:
             return self.params.sigma
         return math.sqrt(sum(w * w * p.variance for w, p in self.noises))
 
+    def part_sigma(self, name: str) -> float:
+        """A closed-form scale of the image's noise summed over independent layers,
+        sqrt(Σ weight² sᵢ²): `name` = ``sigma``, ``imag_sigma`` or ``intensity_scale``
+        (GaborParams; docs/spec.md §10)."""
+        return math.sqrt(sum(w * w * getattr(p, name) ** 2 for w, p in self.noises))
+
     @property
     def kernel_peak(self) -> float:
         """Peak of the kernel view, Σ weight · K (K without layers): its display scale."""
@@ -236,6 +243,11 @@ class Scene:
         if not 0.0 < duty < 1.0:
             raise ParamError("duty", f"must be in (0, 1), got {quoted(self.duty)}")
         object.__setattr__(self, "duty", duty)
+        if self.signal == "phasor" and self.filter and (
+                self.layers or self.params.mode != "anisotropic"):
+            raise ParamError("signal", "--filter blurs phasor noise's profile at the one local "
+                                       "frequency F0·ω0 of anisotropic noise: drop --filter, or "
+                                       "use one anisotropic noise (docs/spec.md §10)")
 
     def _signal_dict(self) -> dict:
         """signal, profile, duty: each stored only when not its default (files made without
@@ -310,6 +322,12 @@ def parse_display(value) -> tuple | None:
         raise ParamError("display", f"expected a table {{mean, contrast}}, got {value!r}")
     return (finite("display", value[0]),
             in_range("display", value[1], 0.0, 1e6, open_low=True))
+
+
+def is_complex(scene: Scene) -> bool:
+    """Whether the scene's view needs the complex sum: a signal other than value in a view
+    that shows it (docs/spec.md §10)."""
+    return scene.signal != "value" and scene.view in SIGNAL_VIEWS
 
 
 def work_per_pixel(scene: Scene) -> float:

@@ -16,7 +16,7 @@ from typing import Iterator
 
 import numpy as np
 
-from ..core import colormap, layers, reference
+from ..core import colormap, layers, reference, signals
 from ..core.scene import PANEL_LAYOUT, Scene
 from ..core.spectrum import periodogram
 
@@ -41,8 +41,10 @@ class Backend:
                                                            tile) for v in row])
                               for row in PANEL_LAYOUT])
         if scene.layers:
-            return layers.combine(scene, functools.partial(self._draw, tile=tile), progress)
-        return self._draw(scene, progress, tile=tile)
+            raw = layers.combine(scene, functools.partial(self._draw, tile=tile), progress)
+        else:
+            raw = self._draw(scene, progress, tile=tile)
+        return signals.apply(raw, scene)  # the complex sum's signal (docs/spec.md §10)
 
     def render_bands(self, scene: Scene, tile: int | None = None,
                      progress=None) -> Iterator[tuple[int, np.ndarray]]:
@@ -55,9 +57,11 @@ class Backend:
         if scene.view not in STREAMED_VIEWS:
             raise ValueError(f"view {scene.view!r} needs the whole image; use render_scene")
         if scene.layers:
-            return layers.combine_bands(scene, functools.partial(self._draw_bands, tile=tile),
-                                        progress)
-        return self._draw_bands(scene, progress, tile=tile)
+            bands = layers.combine_bands(scene, functools.partial(self._draw_bands, tile=tile),
+                                         progress)
+        else:
+            bands = self._draw_bands(scene, progress, tile=tile)
+        return ((top, signals.apply(rows, scene, top)) for top, rows in bands)
 
     def colourize(self, shown: np.ndarray, stops, blur: float = 0.0) -> np.ndarray:
         """RGB (H×W×3 float32) of display values `shown` (H×W) through a colour map; `blur`

@@ -21,7 +21,7 @@ from typing import Iterator
 import numpy as np
 
 from ..core.params import TABLE_MAX
-from ..core.scene import Scene, work_per_pixel
+from ..core.scene import Scene, is_complex, work_per_pixel
 from . import shaders
 from .context import create_context, describe
 from .quad import FullscreenPass, Target
@@ -41,6 +41,7 @@ class Layout:
 
     block: int
     view_code: int
+    complex: bool = False  # the complex sum S = (Re, Im): two channels per pixel
 
 
 class GLRenderer:
@@ -69,33 +70,39 @@ class GLRenderer:
         self._compiled("anisotropic", self.layout("noise"), False)  # compile errors show here
         self.info = describe(self.ctx)
 
-    def layout(self, view: str, filtered: bool = False) -> Layout:
+    def layout(self, view: str, filtered: bool = False, complex: bool = False) -> Layout:
+        """How `view` is drawn; `complex`: the complex sum (docs/spec.md §10), one pixel per
+        fragment."""
         if view == "noise" and filtered:
-            return Layout(block=1, view_code=FILTERED_VIEW)
-        if view == "noise" and self.quads:
+            return Layout(block=1, view_code=FILTERED_VIEW, complex=complex)
+        if view == "noise" and self.quads and not complex:
             return Layout(block=2, view_code=QUAD_VIEW)
-        return Layout(block=1, view_code=VIEW_CODES[view])
+        return Layout(block=1, view_code=VIEW_CODES[view], complex=complex)
 
     def _compiled(self, mode: str, layout: Layout, periodic: bool,
                   filtered: bool = False) -> FullscreenPass:
         """The pass of a noise mode, view, grid and filter, compiled on first use."""
-        key = (mode, layout.view_code, periodic, filtered)
+        key = (mode, layout.view_code, periodic, filtered, layout.complex)
         if key not in self.programs:
             defines = {"GABOR_MODE": f"GABOR_{mode.upper().replace('-', '_')}",
                        "RENDER_VIEW": layout.view_code, "GABOR_PERIODIC": int(periodic),
                        "GABOR_TABLE_SIZE": TABLE_MAX if mode == "spectrum-table" else 0,
-                       **({"RENDER_FILTER": 1} if filtered else {}), **self.defines}
+                       **({"RENDER_FILTER": 1} if filtered else {}),
+                       **({"RENDER_COMPLEX": 1} if layout.complex else {}), **self.defines}
             self.programs[key] = FullscreenPass(self.ctx, self.fragment, defines)
         return self.programs[key]
 
     def render(self, scene: Scene, tile: int = DEFAULT_TILE, progress=None,
                channel: int = 0) -> np.ndarray:
-        """Raw values of `scene`, float32, shape (H, W), row 0 = top.
+        """Raw values of `scene`, float32, shape (H, W), row 0 = top; (H, W, 2) = (Re, Im)
+        where the scene shows another signal than the value (viewer.core.signals).
 
         `progress`, if given, is called with the fraction done after every draw call.
         """
-        out = np.empty((scene.height, scene.width), dtype=np.float32)
+        out = None
         for top, rows in self.bands(scene, tile, progress, channel):
+            if out is None:
+                out = np.empty((scene.height, *rows.shape[1:]), dtype=np.float32)
             out[top:top + len(rows)] = rows
         return out
 
@@ -125,7 +132,7 @@ class GLRenderer:
         first, stop = rows or (0, scene.height)
         if first % 2:
             raise ValueError(f"the first row must be even, got {first}")
-        layout = self.layout(scene.view, scene.filter)
+        layout = self.layout(scene.view, scene.filter, is_complex(scene))
         compiled = self._compiled(scene.params.mode, layout, scene.tileable, scene.filter)
         width, height = scene.size
         tile_w, tile_h = min(tile, _even(width)), min(tile, _even(stop - first))
@@ -136,7 +143,7 @@ class GLRenderer:
         try:
             for top in range(first, stop, tile_h):
                 h = min(tile_h, stop - top)
-                band = np.empty((h, width), dtype=np.float32)
+                band = np.empty((h, width, 2) if layout.complex else (h, width), np.float32)
                 for left in range(0, width, tile_w):
                     w = min(tile_w, width - left)
                     report = (lambda n, base=done: progress((base + n) / total)) if progress else None
@@ -177,7 +184,10 @@ def _even(n: int) -> int:
 
 
 def _pixels(fragments: np.ndarray, layout: Layout, channel: int) -> np.ndarray:
-    """Pixels of a tile from its fragments (rows top first): one channel, or 2×2 quads."""
+    """Pixels of a tile from its fragments (rows top first): one channel, (Re, Im), or 2×2
+    quads."""
+    if layout.complex:
+        return fragments[:, :, 0:2]
     if layout.block == 1:
         return fragments[:, :, channel]
     rows, cols, _ = fragments.shape

@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..core import layers
+from ..core import layers, signals
 from ..core.scene import CAMERA_KEYS, Scene, work_per_pixel
 from ..gl.uniforms import Inputs
 
@@ -157,7 +157,8 @@ class ViewSource:
 
     def draw(self, scene: Scene, first: int, stop: int) -> np.ndarray:
         renderer = self.programs.renderer
-        return layers.combine(scene, lambda part, _: renderer.render_rows(part, first, stop))
+        raw = layers.combine(scene, lambda part, _: renderer.render_rows(part, first, stop))
+        return signals.apply(raw, scene, first)  # the scene's signal (docs/spec.md §10)
 
 
 def repeat_scene(scene: Scene) -> Scene:
