@@ -251,16 +251,21 @@ float gaborBandCarrier(GaborParams g) {
          / width;
 }
 
-// sigma^2 = lambda * E[w^2] * K^2/(4a^2) * (1 + exp(-2 pi F0^2 / a^2)), E[w^2] = 1/3;
-// band-limited: the exp averaged over F; spectrum-table: over the atoms
-float gaborVariance(GaborParams g) {
+// sigma0^2 = lambda E[w^2] K^2/(4 a^2), E[w^2] = 1/3: the variance without its carrier term
+float gaborBaseVariance(GaborParams g) {
     float lambda = g.impulses / (g.radius * g.radius);
+    return lambda / 3.0 * g.K * g.K / (4.0 * g.a * g.a);
+}
+
+// sigma^2 = sigma0^2 (1 + exp(-2 pi F0^2 / a^2)); band-limited: the exp averaged over F;
+// spectrum-table: over the atoms
+float gaborVariance(GaborParams g) {
     float carrier = gaborIsBandLimited(g) ? gaborBandCarrier(g)
                                           : exp(-2.0 * GABOR_PI * g.F0 * g.F0 / (g.a * g.a));
 #if GABOR_TABLE_SIZE > 0
     if (gaborIsTable(g)) carrier = gaborTableCarrier(g);  // spectrum-table: over the atoms
 #endif
-    return lambda / 3.0 * g.K * g.K / (4.0 * g.a * g.a) * (1.0 + carrier);
+    return gaborBaseVariance(g) * (1.0 + carrier);
 }
 
 // 16 low bits of v to the even bit positions

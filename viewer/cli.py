@@ -222,7 +222,8 @@ def command_snippet(args) -> int:
 
     scene, _ = scene_from_args(args)
     check_snippet_scene(scene)
-    text = generate(args.target, scene.params, scene.grid() if scene.tileable else None)
+    text = generate(args.target, scene.params, scene.grid() if scene.tileable else None,
+                    (scene.signal, scene.profile, scene.duty))
     if args.out is None:
         sys.stdout.write(text)
         return 0
