@@ -54,7 +54,8 @@ def render_bands(scene: Scene, backend="gl", gl: str = "auto", tile: int | None 
 
 def render(params: GaborParams | list[Layer], size=512, center=(0.0, 0.0), zoom: float = 1.0,
            view: str = "noise", backend: str = "gl", tileable: bool = False,
-           filter: bool = False, filter_width: float = 0.5) -> np.ndarray:
+           filter: bool = False, filter_width: float = 0.5, signal: str = "value",
+           profile: str = "sine", duty: float = 0.5) -> np.ndarray:
     """Render one view of docs/spec.md §4.
 
     Parameters
@@ -77,16 +78,20 @@ def render(params: GaborParams | list[Layer], size=512, center=(0.0, 0.0), zoom:
     filter : bool
         Anti-aliased: each pixel the noise's average over a Gaussian pixel of `filter_width`
         output px (docs/spec.md §2, Anti-aliasing); spectra times the filter's transfer.
+    signal, profile, duty : str, str, float
+        What the noise view shows of the complex sum (docs/spec.md §10): ``value`` (N),
+        ``imag``, ``phase``, ``intensity`` or ``phasor`` (the `profile` ``sine``,
+        ``sawtooth`` or ``square`` of the phase, the square's `duty` in (0, 1)).
 
     Returns
     -------
-    ndarray of float32, shape (H, W), row 0 = top: raw values (N, the kernel g, G(f), the
-    spectral-sum estimate P(f) in px², or the periodogram).
+    ndarray of float32, shape (H, W), row 0 = top: raw values (N or the signal, the kernel
+    g, G(f), the spectral-sum estimate P(f) in px², or the periodogram).
     """
     width, height = size_of(size)
     scene = Scene(**_noise(params), width=width, height=height, center=parse_center(center),
                   zoom=zoom, view=view, tileable=tileable, filter=filter,
-                  filter_width=filter_width)
+                  filter_width=filter_width, signal=signal, profile=profile, duty=duty)
     return render_scene(scene, backend)
 
 

@@ -1,7 +1,7 @@
 """The preview window's controls, the top of its left column: the presets, the design
 (layers, mode, colour map, tileable: viewer.preview.design), sliders with typed entry for K,
 a, F0 and omega0 (band-limited: the F0 and omega ranges) and impulses, the seed with
-Generate, the view controls (linear/log spectra, noise or user shader, centre and zoom),
+Generate, the signal (viewer.preview.signalcontrols), the view controls (linear/log spectra, noise or user shader, centre and zoom),
 Export, and the message line.
 
 Each function reads and writes the App (viewer.preview.app) it is given: its scene, its
@@ -26,6 +26,7 @@ from ..core.scene import VIEWS
 from ..io.images import Output
 from .design import draw as draw_design
 from .panels import PITCH_MIN
+from .signalcontrols import draw as draw_signal
 from .style import CONTROLS_WIDTH, DIM_COLOUR, ERROR_COLOUR
 
 PARAMETERS = ("K", "a", "F0", "omega0", "impulses")
@@ -69,6 +70,7 @@ def draw(app):
     for name in BAND_PARAMETERS if app.noise_params.band_limited else PARAMETERS:
         _parameter(app, name)
     _seed(app)
+    draw_signal(app)
     _view_controls(app)
     _export_row(app)
     _message(app)

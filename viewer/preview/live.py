@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..core import layers, signals
-from ..core.scene import CAMERA_KEYS, Scene, work_per_pixel
+from ..core.scene import CAMERA_KEYS, SIGNAL_VIEWS, Scene, work_per_pixel
 from ..gl.uniforms import Inputs
 
 PREVIEW_BUDGET = 0.022  # seconds of drawing per frame while the scene changes
@@ -61,9 +61,11 @@ def view_key(scene: Scene, view: str) -> tuple:
     spectrum_scale and the colour map only change the display. The plane view also depends
     on the camera (viewer.core.scene.CAMERA_KEYS), not on the zoom.
     A filtered scene's images also depend on the filter and, through its footprint, on
-    the zoom.
+    the zoom; the noise and plane views on the signal (docs/spec.md §10).
     """
-    return (*_view_key(scene, view), *((scene.filter_width, scene.zoom) if scene.filter else ()))
+    signal = (scene.signal, scene.profile, scene.duty) if view in SIGNAL_VIEWS else ()
+    return (*_view_key(scene, view), *((scene.filter_width, scene.zoom) if scene.filter else ()),
+            *signal)
 
 
 def _view_key(scene: Scene, view: str) -> tuple:

@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 from imgui_bundle import imgui, implot
 
-from ..core.readouts import histogram, spectrum_profile
+from ..core.readouts import histogram, signal_law, spectrum_profile
 from .style import CONTROLS_WIDTH, DIM_COLOUR, ERROR_COLOUR
 
 ERROR_LINES = 12  # compile errors shown in the window (the rest cascade from them)
@@ -49,6 +49,9 @@ def update(app):
 
 
 def _sigma_line(app):
+    if app.scene.signal != "value":
+        _signal_line(app)
+        return
     sigma = app.scene.sigma  # layered designs: of the sum
     measured = "—" if app.plane_source.enabled else \
         "…" if app.stats is None else f"{app.stats[0]:.5g} ({app.stats[1]})"
@@ -62,6 +65,13 @@ def _sigma_line(app):
         imgui.text_colored(imgui.ImVec4(*DIM_COLOUR),
                            "the noise is hidden behind the shader: tick 'show the noise'\n"
                            "for its measured readouts")
+
+
+def _signal_line(app):
+    """A signal's std against its law's (docs/spec.md §10), unfiltered and circular."""
+    label, _, _, std = signal_law(app.scene)
+    measured = "…" if app.stats is None or app.plane_source.enabled else f"{app.stats[0]:.4g}"
+    imgui.text(f"{app.scene.signal}: std {measured}, {label} {std:.4g}")
 
 
 def _frame_line(app):
@@ -83,10 +93,11 @@ def _histogram_plot(app):
     if app.stats is None or not app.noise_source.enabled:
         return
     hist = app.stats[2]
-    reference = "N(0, σ_f²)" if app.scene.filter else "N(0, σ²)"
+    reference = hist.label
     if implot.begin_plot(f"values against {reference}###histogram",
                          imgui.ImVec2(-1, PLOT_HEIGHT)):
-        implot.setup_axes("N", "density", implot.AxisFlags_.auto_fit,
+        axis = "N" if app.scene.signal == "value" else app.scene.signal
+        implot.setup_axes(axis, "density", implot.AxisFlags_.auto_fit,
                           implot.AxisFlags_.auto_fit)
         width = float(hist.centres[1] - hist.centres[0])
         implot.plot_bars("measured", hist.centres, hist.density, width)
@@ -107,7 +118,8 @@ def _profile_plot(app):
             r = app.profile.radius[keep]
             implot.plot_line("periodogram", r, app.profile.measured[keep],
                              implot.Spec(marker=implot.Marker_.circle, marker_size=2.5))
-            implot.plot_line("closed form", r, app.profile.expected[keep])
+            if np.isfinite(app.profile.expected).any():
+                implot.plot_line("closed form", r, app.profile.expected[keep])
         implot.end_plot()
 
 

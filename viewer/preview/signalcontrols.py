@@ -1,0 +1,37 @@
+"""The preview window's signal controls (docs/spec.md §8, §10): what the noise panel shows of
+the complex sum — value, imag, phase, intensity or phasor noise — and phasor noise's profile
+and duty. Drawn by viewer.preview.controls; reads and writes the App it is given (imgui).
+"""
+
+from __future__ import annotations
+
+from imgui_bundle import imgui
+
+from ..core.scene import PROFILES, SIGNALS
+
+
+def draw(app):
+    """A signal selector; for phasor noise its profile, and the square profile's duty."""
+    scene = app.scene
+    _combo(app, "signal", scene.signal, SIGNALS)
+    if scene.signal != "phasor":
+        return
+    imgui.same_line()
+    _combo(app, "profile", scene.profile, PROFILES)
+    if scene.profile == "square":
+        imgui.set_next_item_width(230)
+        moved, duty = imgui.slider_float("duty", scene.duty, 0.01, 0.99, "%.3f")
+        app.remember("duty")
+        if moved:
+            app.set_scene(duty=duty)
+
+
+def _combo(app, name: str, current: str, choices: tuple[str, ...]):
+    """One of `choices` for the scene field `name` (a refused one leaves a message)."""
+    imgui.set_next_item_width(120)
+    if imgui.begin_combo(name, current):
+        for choice in choices:
+            if imgui.selectable(choice, choice == current)[0] and choice != current:
+                app.set_scene(**{name: choice})
+        imgui.end_combo()
+    app.remember(name)
