@@ -446,6 +446,10 @@ float gaborKernelCell(vec2 d, float d2, vec2 direction, float phase, GaborParams
     return g.K * exp2(GABOR_LOG2_CUTOFF * d2) * cos(phase * dot(d, direction));
 }
 
+float gaborKernelCell(vec2 d, float d2, vec2 direction, GaborParams g) {
+    return gaborKernelCell(d, d2, direction, g.phase, g);
+}
+
 // the complex kernel in radius units (docs/spec.md §10): gaborKernelCell's envelope times
 // (cos, sin) of its carrier; .x is gaborKernelCell
 vec2 gaborKernelCellComplex(vec2 d, float d2, vec2 direction, float phase, GaborParams g) {

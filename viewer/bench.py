@@ -34,6 +34,7 @@ QUICK = {"sizes": (512,), "impulses": (8, 64), "numpy_sizes": (512,)}
 FILTER_ZOOMS = (1.0, 0.25, 1 / 32)  # filtered against unfiltered (docs/spec.md §2 Anti-aliasing)
 FILTER_F0 = (0.0, 0.2)
 FILTER_SIZE = 512
+SIGNAL_CASES = (("anisotropic", 8), ("anisotropic", 64), ("isotropic", 64))  # docs/spec.md §10
 
 
 def median_ms(render, runs: int) -> float:
@@ -63,6 +64,7 @@ class Bench:
                                 quads=False)
         self.counter = GLRenderer(ctx=self.real.ctx, defines={"GABOR_COUNT_KERNELS": 1},
                                   quads=False)
+        self.single = GLRenderer(ctx=self.real.ctx, quads=False)  # the real sum, 1 px/fragment
 
     def gl_case(self, size: int, impulses: float, mode: str) -> dict:
         scene = Scene(params=GaborParams(impulses=impulses, mode=mode), width=size, height=size)
@@ -84,6 +86,26 @@ class Bench:
         return {"size": size, "zoom": zoom, "F0": F0, "unfiltered_ms": round(plain_ms, 2),
                 "filtered_ms": round(filtered_ms, 2), "ratio": round(filtered_ms / plain_ms, 2),
                 "filtered_sigma": round(filtered.filtered_sigma / scene.sigma, 4)}
+
+
+    def signal_case(self, mode: str, impulses: float, size: int = 512) -> dict:
+        """The complex sum (``--signal phase``: cos and sin, one pixel per fragment) against
+        the real one, in 2×2 quads (``value``, the default) and one pixel per fragment: ms
+        and ratios, A/B in one process; the host's phase from (Re, Im) is timed apart."""
+        from .api import render_scene
+        from .gl.backend import GLBackend
+
+        scene = Scene(params=GaborParams(impulses=impulses, mode=mode), width=size, height=size)
+        phase = dataclasses.replace(scene, signal="phase")
+        runs = runs_for(size, impulses)
+        quads = median_ms(lambda: self.real.render(scene), runs)
+        single = median_ms(lambda: self.single.render(scene), runs)
+        complex_sum = median_ms(lambda: self.real.render(phase), runs)
+        signal = median_ms(lambda: render_scene(phase, GLBackend(self.real)), runs)
+        return {"size": size, "mode": mode, "impulses": impulses, "value_quads_ms": round(quads, 2),
+                "value_single_ms": round(single, 2), "complex_ms": round(complex_sum, 2),
+                "phase_ms": round(signal, 2), "complex_over_single": round(complex_sum / single, 2),
+                "complex_over_value": round(complex_sum / quads, 2)}
 
 
 def case_fields(scene: Scene, backend: str, ms: float, runs: int) -> dict:
@@ -119,10 +141,16 @@ def run(gl: str = "auto", quick: bool = False, progress=None) -> dict:
             if progress:
                 progress(f"filter zoom {zoom:g} F0 {F0:g}")
             filter_cases.append(bench.filter_case(zoom, F0, 256 if quick else FILTER_SIZE))
+    signal_cases = []
+    for mode, m in SIGNAL_CASES:
+        if progress:
+            progress(f"complex sum {mode} {m} impulses")
+        signal_cases.append(bench.signal_case(mode, m, 256 if quick else 512))
     return {"version": __version__, "renderer": bench.real.info["renderer"],
             "gl_version": bench.real.info["version"], "gl_backend": bench.real.backend,
             "machine": f"{platform.machine()}, {platform.processor() or 'cpu'}",
-            "date": time.strftime("%Y-%m-%d"), "cases": cases, "filter_cases": filter_cases}
+            "date": time.strftime("%Y-%m-%d"), "cases": cases, "filter_cases": filter_cases,
+            "signal_cases": signal_cases}
 
 
 def table(results: dict) -> str:
@@ -137,7 +165,8 @@ def table(results: dict) -> str:
                  f"{c['kernels_per_s'] / 1e6:.0f} M" if gl else "",
                  f"{c['ideal_ms']:.1f}" if gl else "", f"{c['efficiency']:.2f}" if gl else ""]
         lines.append("| " + " | ".join(cells) + " |")
-    return "\n".join(lines + filter_table(results.get("filter_cases", [])))
+    return "\n".join(lines + filter_table(results.get("filter_cases", []))
+                     + signal_table(results.get("signal_cases", [])))
 
 
 def filter_table(cases: list[dict]) -> list[str]:
@@ -149,6 +178,21 @@ def filter_table(cases: list[dict]) -> list[str]:
     for c in cases:
         lines.append(f"| {c['size']}² | {c['zoom']:g} | {c['F0']:g} | {c['unfiltered_ms']:.1f} "
                      f"| {c['filtered_ms']:.1f} | {c['ratio']:.2f} | {c['filtered_sigma']:.3g} |")
+    return lines
+
+
+def signal_table(cases: list[dict]) -> list[str]:
+    """The complex-sum cases as Markdown table lines (none: no lines)."""
+    if not cases:
+        return []
+    lines = ["", "| size | mode | impulses | value ms (quads) | value ms (1 px) | complex ms "
+             "| phase ms (+ host) | complex / value 1 px | complex / value |",
+             "|---:|---|---:|---:|---:|---:|---:|---:|---:|"]
+    for c in cases:
+        lines.append(f"| {c['size']}² | {c['mode']} | {c['impulses']:g} | "
+                     f"{c['value_quads_ms']:.1f} | {c['value_single_ms']:.1f} | "
+                     f"{c['complex_ms']:.1f} | {c['phase_ms']:.1f} | "
+                     f"{c['complex_over_single']:.2f} | {c['complex_over_value']:.2f} |")
     return lines
 
 
