@@ -40,3 +40,9 @@ gallery: $(BIN)/gabor
 	$(BIN)/gabor render --quiet --view plane --F0 0.1 --size 512x320 --pitch 12 --camera-height 80 --filter --out $(GALLERY)/plane-filtered.png
 	$(BIN)/gabor render --quiet --F0 0.2 --zoom 0.25 --size 256 --out $(GALLERY)/zoom-out-unfiltered.png
 	$(BIN)/gabor render --quiet --F0 0.2 --zoom 0.25 --size 256 --filter --out $(GALLERY)/zoom-out-filtered.png
+	for signal in value phase intensity; do \
+	    $(BIN)/gabor render --quiet --omega0 0.5 --a 0.03 --F0 0.06 --impulses 8 --seed 5 --size 192 --signal $$signal --out $(GALLERY)/signal-$$signal.png || exit 1; \
+	done
+	for profile in sine sawtooth square; do \
+	    $(BIN)/gabor render --quiet --omega0 0.5 --a 0.03 --F0 0.06 --impulses 8 --seed 5 --size 192 --signal phasor --profile $$profile --duty 0.3 --out $(GALLERY)/signal-phasor-$$profile.png || exit 1; \
+	done
