@@ -8,7 +8,7 @@ $(BIN)/gabor: pyproject.toml
 	$(BIN)/python -m pip install -q --disable-pip-version-check -e '.[test,window]'
 	touch $@
 
-.PHONY: render test bench
+.PHONY: render test bench blender-venv
 render: $(BIN)/gabor  ## render the default noise to out/noise.png
 	mkdir -p out
 	$(BIN)/gabor render --out out/noise.png
@@ -18,6 +18,17 @@ test: $(BIN)/gabor  ## the whole test suite
 
 bench: $(BIN)/gabor
 	$(BIN)/gabor bench
+
+# Blender as a module, in its own venv (bpy pins numpy 1.26; OpenImageIO needs numpy 2): the
+# truth for `--generator blender` (docs/spec.md §11), run only as a subprocess. bpy 5.0 needs
+# Python 3.11. Idempotent: a second run finds the stamp and does nothing.
+BLENDER_VENV ?= .venv-blender
+blender-venv: $(BLENDER_VENV)/.bpy-installed
+$(BLENDER_VENV)/.bpy-installed:
+	test -x $(BLENDER_VENV)/bin/python || $(PYTHON) -m venv $(BLENDER_VENV)
+	$(BLENDER_VENV)/bin/python -m pip install -q --disable-pip-version-check 'bpy>=4.3,<5.1'
+	$(BLENDER_VENV)/bin/python -c 'import bpy' >/dev/null 2>&1
+	touch $@
 
 # The README's gallery (docs/images/), rendered by the tool itself.
 GALLERY := docs/images

@@ -1,0 +1,184 @@
+"""Render Blender's Gabor Texture node headless with bpy and write a float EXR.
+
+Role: the independent truth for `--generator blender` (docs/spec.md §11) and the Blender side
+of the benchmarks (§14). Runs ONLY under the Blender venv (`make blender-venv`, then
+`.venv-blender/bin/python bench/blender_node.py …`): bpy pins numpy 1.26, so it never shares a
+process with the viewer. Imports nothing from `viewer`.
+
+The scene (/work/shared/NOTES.md, "Blender as a module"): a plane in z = 0 whose object
+coordinates span the region X0,Y0 … X1,Y1 exactly, under an orthographic camera looking down
+-z; the node's Vector is the Object coordinate (plus (0, 0, Z) for a 3-D slice at z = Z) into
+an Emission shader of strength 1; black world, 0 bounces, 1 sample, box pixel filter of width
+0.01 px (each pixel samples its centre), Cycles on the CPU, view transform 'Raw', EXR float32.
+
+Pixel (i, j) of the W×H image (row 0 = top, as image files store it) holds the node at
+    x = X0 + (i + ½)·(X1 − X0)/W,   y = Y1 − (j + ½)·(Y1 − Y0)/H.
+The region's aspect must equal W/H (square pixels).
+
+Channels: `--output all` (default) writes R = Value, G = Phase, B = Intensity in one render;
+`--output Value|Phase|Intensity` writes that socket to R, G and B.
+
+Prints, as the LAST line of stdout (Blender logs before it), one JSON object: {"render_s": …, "total_s": …, "out": …, "blender": …}
+(render_s = bpy.ops.render.render alone; total_s = from the script's start, bpy import
+included). The caller measures the whole process (interpreter start-up included) itself.
+"""
+
+from __future__ import annotations
+
+import time
+
+T_START = time.perf_counter()
+
+import argparse  # noqa: E402
+import json  # noqa: E402
+import math  # noqa: E402
+import sys  # noqa: E402
+
+OUTPUTS = ("Value", "Phase", "Intensity")
+
+
+def parse_args(argv: list[str]) -> argparse.Namespace:
+    """The harness's flags; every node parameter has the node's own default."""
+    p = argparse.ArgumentParser(prog="blender_node.py", description=__doc__.splitlines()[0])
+    p.add_argument("--out", required=True, help="the EXR file to write")
+    p.add_argument("--dim", type=int, choices=(2, 3), default=2, help="gabor_type 2D or 3D")
+    p.add_argument("--scale", type=float, default=5.0, help="the node's Scale")
+    p.add_argument("--frequency", type=float, default=2.0, help="the node's Frequency")
+    p.add_argument("--anisotropy", type=float, default=1.0, help="the node's Anisotropy")
+    p.add_argument("--orientation", type=float, default=math.pi / 4,
+                   help="Orientation 2D, radians (2-D node)")
+    p.add_argument("--direction", default="1,0,0",
+                   help="Orientation 3D as X,Y,Z (3-D node)")
+    p.add_argument("--z", type=float, default=0.0, help="the slice z = Z of the 3-D node")
+    p.add_argument("--output", choices=(*OUTPUTS, "all"), default="all")
+    p.add_argument("--size", default="256", help="W or WxH pixels")
+    p.add_argument("--region", default="0,0,1,1", help="X0,Y0,X1,Y1 in object space")
+    p.add_argument("--threads", type=int, default=0, help="render threads (0 = all cores)")
+    args = p.parse_args(argv)
+    w, _, h = args.size.partition("x")
+    args.width, args.height = int(w), int(h or w)
+    args.region = tuple(float(v) for v in args.region.split(","))
+    args.direction = tuple(float(v) for v in args.direction.split(","))
+    if len(args.region) != 4 or len(args.direction) != 3:
+        p.error("--region needs 4 numbers, --direction 3")
+    x0, y0, x1, y1 = args.region
+    if abs((x1 - x0) * args.height - (y1 - y0) * args.width) > 1e-9 * max(x1 - x0, y1 - y0):
+        p.error("--region: its aspect must equal the image's W/H")
+    return args
+
+
+def reset_scene(bpy):
+    """An empty scene (the factory start-up has a cube, a light and a camera)."""
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    return bpy.context.scene
+
+
+def add_plane(bpy, scene, region):
+    """A quad whose local (object) coordinates are the region, in z = 0."""
+    x0, y0, x1, y1 = region
+    mesh = bpy.data.meshes.new("region")
+    mesh.from_pydata([(x0, y0, 0), (x1, y0, 0), (x1, y1, 0), (x0, y1, 0)], [], [(0, 1, 2, 3)])
+    obj = bpy.data.objects.new("region", mesh)
+    scene.collection.objects.link(obj)
+    return obj
+
+
+def add_camera(bpy, scene, region):
+    """An orthographic camera over the region's centre whose frame is exactly the region."""
+    x0, y0, x1, y1 = region
+    cam = bpy.data.cameras.new("ortho")
+    cam.type = "ORTHO"
+    cam.ortho_scale = max(x1 - x0, y1 - y0)
+    cam.sensor_fit = "AUTO"
+    cam.clip_start, cam.clip_end = 0.01, 100.0
+    obj = bpy.data.objects.new("ortho", cam)
+    obj.location = ((x0 + x1) / 2, (y0 + y1) / 2, 10.0)
+    scene.collection.objects.link(obj)
+    scene.camera = obj
+
+
+def gabor_material(bpy, args):
+    """Object coordinate (+ (0, 0, z)) → Gabor Texture → Emission (strength 1)."""
+    mat = bpy.data.materials.new("gabor")
+    mat.use_nodes = True
+    nodes, links = mat.node_tree.nodes, mat.node_tree.links
+    nodes.clear()
+    coords = nodes.new("ShaderNodeTexCoord")
+    offset = nodes.new("ShaderNodeVectorMath")
+    offset.operation = "ADD"
+    offset.inputs[1].default_value = (0.0, 0.0, args.z)
+    gabor = nodes.new("ShaderNodeTexGabor")
+    gabor.gabor_type = f"{args.dim}D"
+    gabor.inputs["Scale"].default_value = args.scale
+    gabor.inputs["Frequency"].default_value = args.frequency
+    gabor.inputs["Anisotropy"].default_value = args.anisotropy
+    by_id = {socket.identifier: socket for socket in gabor.inputs}  # both named "Orientation"
+    by_id["Orientation 2D"].default_value = args.orientation
+    by_id["Orientation 3D"].default_value = args.direction
+    emission = nodes.new("ShaderNodeEmission")
+    emission.inputs["Strength"].default_value = 1.0
+    output = nodes.new("ShaderNodeOutputMaterial")
+    links.new(coords.outputs["Object"], offset.inputs[0])
+    links.new(offset.outputs["Vector"], gabor.inputs["Vector"])
+    if args.output == "all":
+        combine = nodes.new("ShaderNodeCombineColor")
+        for channel, name in zip(("Red", "Green", "Blue"), OUTPUTS):
+            links.new(gabor.outputs[name], combine.inputs[channel])
+        links.new(combine.outputs["Color"], emission.inputs["Color"])
+    else:
+        links.new(gabor.outputs[args.output], emission.inputs["Color"])
+    links.new(emission.outputs["Emission"], output.inputs["Surface"])
+    return mat
+
+
+def configure(bpy, scene, args):
+    """Cycles on the CPU, one sample at each pixel centre, no light transport, float EXR."""
+    scene.render.engine = "CYCLES"
+    cy = scene.cycles
+    cy.device = "CPU"
+    cy.samples = 1
+    cy.use_adaptive_sampling = False
+    cy.use_denoising = False
+    cy.max_bounces = 0
+    cy.pixel_filter_type = "BOX"
+    cy.filter_width = 0.01
+    world = bpy.data.worlds.new("black")
+    world.use_nodes = True
+    world.node_tree.nodes["Background"].inputs["Color"].default_value = (0, 0, 0, 1)
+    scene.world = world
+    scene.view_settings.view_transform = "Raw"
+    r = scene.render
+    r.resolution_x, r.resolution_y, r.resolution_percentage = args.width, args.height, 100
+    r.pixel_aspect_x = r.pixel_aspect_y = 1.0
+    r.film_transparent = False
+    if args.threads > 0:
+        r.threads_mode, r.threads = "FIXED", args.threads
+    fmt = r.image_settings
+    fmt.file_format = "OPEN_EXR"
+    fmt.color_mode = "RGB"
+    fmt.color_depth = "32"
+    fmt.exr_codec = "ZIP"
+    r.filepath = args.out
+    r.use_file_extension = False
+
+
+def main(argv: list[str]) -> int:
+    args = parse_args(argv)
+    import bpy
+
+    scene = reset_scene(bpy)
+    plane = add_plane(bpy, scene, args.region)
+    plane.data.materials.append(gabor_material(bpy, args))
+    add_camera(bpy, scene, args.region)
+    configure(bpy, scene, args)
+    t0 = time.perf_counter()
+    bpy.ops.render.render(write_still=True)
+    render_s = time.perf_counter() - t0
+    print(json.dumps({"render_s": round(render_s, 4),
+                      "total_s": round(time.perf_counter() - T_START, 4),
+                      "out": args.out, "blender": bpy.app.version_string}))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else sys.argv[1:]))
