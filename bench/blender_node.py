@@ -47,7 +47,7 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     p.add_argument("--anisotropy", type=float, default=1.0, help="the node's Anisotropy")
     p.add_argument("--orientation", type=float, default=math.pi / 4,
                    help="Orientation 2D, radians (2-D node)")
-    p.add_argument("--direction", default="1,0,0",
+    p.add_argument("--direction", default="1.4142135,1.4142135,0",
                    help="Orientation 3D as X,Y,Z (3-D node)")
     p.add_argument("--z", type=float, default=0.0, help="the slice z = Z of the 3-D node")
     p.add_argument("--output", choices=(*OUTPUTS, "all"), default="all")

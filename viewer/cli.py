@@ -19,7 +19,7 @@ from .cliflags import UsageError, clip_text, build_parser, join_negative_values
 from .core.checks import ParamError, choice, quoted
 from .core.presets import table as presets_table
 from .core.scene import Scene
-from .io.paramsfile import PARAM_FLAGS, SCENE_KEYS, resolve
+from .io.paramsfile import BLENDER_KEYS, PARAM_FLAGS, SCENE_KEYS, resolve
 
 EXIT_BAD_INPUT, EXIT_NO_GL, EXIT_OTHER = 2, 3, 1
 SIGNALS = (signal.SIGTERM, signal.SIGHUP)  # end like Ctrl-C: exit 128 + signal, nothing left
@@ -39,7 +39,7 @@ def _terminate(signum, frame):
 
 def scene_from_args(args) -> tuple[Scene, dict]:
     """The scene of a parsed command line (viewer.io.paramsfile.resolve has the rules)."""
-    flags = {key: getattr(args, key, None) for key in (*PARAM_FLAGS, *SCENE_KEYS)}
+    flags = {key: getattr(args, key, None) for key in (*PARAM_FLAGS, *SCENE_KEYS, *BLENDER_KEYS)}
     return resolve(flags, args.preset, args.params, args.params_from)
 
 
@@ -128,8 +128,8 @@ def announce_duration(scene: Scene, output, backend: str, gl: str):
 
 
 def command_preview(args) -> int:
-    if args.filter is None:  # the window filters by default
-        args.filter = True
+    if args.filter is None:  # the window filters by default (Blender's node has no filter)
+        args.filter = args.generator != "blender"
     scene, _ = scene_from_args(args)
     if args.backend not in (None, "gl"):
         raise ParamError("backend", "the preview window draws with OpenGL: use --backend gl")

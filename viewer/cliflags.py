@@ -71,6 +71,7 @@ def add_scene_flags(parser: argparse.ArgumentParser):
     add_param_flags(parser)
     add_frame_flags(parser)
     add_signal_flags(parser)
+    add_blender_flags(parser)
 
 
 def add_param_flags(parser: argparse.ArgumentParser):
@@ -105,6 +106,20 @@ def add_signal_flags(parser: argparse.ArgumentParser):
                                           f"{', '.join(PROFILES)} (default sine)")
     parser.add_argument("--duty", metavar="D", help="phasor square: fraction of a period at 1, "
                                                     "(0, 1) (default 0.5)")
+
+
+def add_blender_flags(parser: argparse.ArgumentParser):
+    """The generator and Blender's Gabor node inputs (docs/spec.md §11; ``render``,
+    ``preview``, ``snippet``). Values are checked by viewer.core.blender.BlenderParams."""
+    parser.add_argument("--generator", help="l09 (default: Lagae et al. 2009, docs/spec.md §2) "
+                                            "or blender (Blender's Gabor Texture node; noise "
+                                            "space = its Vector input; --omega0 its orientation)")
+    parser.add_argument("--blender-scale", metavar="S",
+                        help="blender: the node's Scale, [-1e6, 1e6] (default 5)")
+    parser.add_argument("--blender-frequency", metavar="F",
+                        help="blender: the node's Frequency, [0, 1e4] (default 2)")
+    parser.add_argument("--blender-anisotropy", metavar="A",
+                        help="blender: the node's Anisotropy, 0 … 1 (default 1)")
 
 
 def add_frame_flags(parser: argparse.ArgumentParser):
@@ -198,6 +213,7 @@ def build_parser() -> Parser:
     snippet.add_argument("--out", metavar="PATH", help="write here (atomically), not to stdout")
     add_param_flags(snippet)
     add_signal_flags(snippet)
+    add_blender_flags(snippet)
     snippet.add_argument("--tileable", action="store_true", default=None,
                          help="the entry point draws tileable noise through gaborPeriodic, "
                               "periodic over --size pixels")

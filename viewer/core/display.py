@@ -20,9 +20,12 @@ def display_value(raw: np.ndarray, scene: Scene) -> np.ndarray:
     (a layered scene: σ of the sum and Σ weight · K, Scene.sigma and Scene.kernel_peak);
     spectra: magnitude (|G|, or the square root of a power spectrum) over the panel maximum,
     linear, or on a log scale 1 + log10(m / max) / 3 (three decades); panels: each panel its own.
+    The blender generator's outputs (Value, Phase, Intensity) are shown as they are, clamped.
     """
     if scene.view == "panels":
         return _panels(raw, scene)
+    if scene.generator == "blender":  # the node's outputs are display values (§11)
+        return _clamp(raw)
     values = raw.astype(np.float64)
     if scene.view == "noise" and scene.display:  # a design's own mean and contrast
         mean, contrast = scene.display

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 from .checks import ParamError, choice, in_range, finite, integer, quoted
 from .colormap import colormap_to_json, parse_colormap
 from .grid import CELL_PERIOD, CellAnchor, CellGrid
+from .blender import BlenderParams, check_blender_scene
 from .params import GaborParams, Layer
 
 TAPERS = ("none", "hann")  # the periodogram's data window (viewer.core.spectrum)
@@ -27,6 +28,7 @@ DISPLAY_KEYS = ("mean", "contrast")  # a design's display key (Scene.display)
 SIGNALS = ("value", "imag", "phase", "intensity", "phasor")  # what a pixel shows (docs/spec.md §10)
 PROFILES = ("sine", "sawtooth", "square")  # phasor noise's periodic profile of the phase
 SIGNAL_KEYS = ("signal", "profile", "duty")  # stored in metadata only when not the default
+GENERATORS = ("l09", "blender")  # l09: docs/spec.md §2; blender: Blender's Gabor node (§11)
 
 
 @dataclass(frozen=True)
@@ -70,6 +72,8 @@ class Scene:
     signal: str = "value"
     profile: str = "sine"
     duty: float = 0.5
+    generator: str = "l09"
+    blender: BlenderParams = BlenderParams()
 
     def __post_init__(self):
         layers = tuple(self.layers)
@@ -92,6 +96,11 @@ class Scene:
         self._check_camera()
         object.__setattr__(self, "display", parse_display(self.display))
         self._check_signal()
+        object.__setattr__(self, "generator", choice("generator", self.generator, GENERATORS))
+        if not isinstance(self.blender, BlenderParams):
+            raise TypeError("Scene.blender must be a BlenderParams")
+        if self.generator == "blender":
+            check_blender_scene(self)
         object.__setattr__(self, "width", integer("size", self.width, 1, SIZE_MAX))
         object.__setattr__(self, "height", integer("size", self.height, 1, SIZE_MAX))
         if not isinstance(self.center, (tuple, list)) or len(self.center) != 2:
@@ -225,7 +234,13 @@ class Scene:
                 **({"taper": self.taper} if self.taper != "none" else {}),
                 **self._filter_dict(),
                 **({"display": dict(zip(DISPLAY_KEYS, self.display))} if self.display else {}),
-                **self._signal_dict()}
+                **self._signal_dict(), **self._generator_dict()}
+
+    def _generator_dict(self) -> dict:
+        """generator and the node's inputs: stored only for the blender generator."""
+        if self.generator == "l09":
+            return {}
+        return {"generator": self.generator, "blender": self.blender.to_dict()}
 
     def _check_signal(self):
         """`signal` one of SIGNALS, `profile` one of PROFILES, `duty` in (0, 1) (the square
@@ -294,6 +309,8 @@ class Scene:
                 values[key] = tuple(values[key])
         if "layers" in values:
             values["layers"] = tuple(Layer.from_dict(layer) for layer in values["layers"])
+        if "blender" in values:
+            values["blender"] = BlenderParams.from_dict(values["blender"])
         return cls(params=params, **values)
 
 

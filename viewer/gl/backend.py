@@ -16,7 +16,7 @@ from typing import Iterator
 
 import numpy as np
 
-from ..core import colormap, layers, reference
+from ..core import blender, colormap, layers, reference
 from ..core.scene import PANEL_LAYOUT, Scene
 from ..core.spectrum import periodogram
 
@@ -32,6 +32,8 @@ class Backend:
 
     def render_scene(self, scene: Scene, tile: int | None = None, progress=None) -> np.ndarray:
         """Raw values of `scene`: float32, shape (H, W) — (2H, 2W) for ``panels``, row 0 = top."""
+        if scene.generator == "blender":
+            return np.vstack([rows for _, rows in self._blender_bands(scene, progress)])
         if scene.view == "periodogram":
             spatial = dataclasses.replace(scene, view="noise", zoom=2.0 * scene.fmax)
             return periodogram(self.render_scene(spatial, tile, progress),
@@ -54,6 +56,8 @@ class Backend:
         """
         if scene.view not in STREAMED_VIEWS:
             raise ValueError(f"view {scene.view!r} needs the whole image; use render_scene")
+        if scene.generator == "blender":
+            return self._blender_bands(scene, progress)
         if scene.layers:
             return layers.combine_bands(scene, functools.partial(self._draw_bands, tile=tile),
                                         progress)
@@ -68,6 +72,10 @@ class Backend:
         raise NotImplementedError
 
     def _draw_bands(self, scene: Scene, progress=None, tile: int | None = None):
+        raise NotImplementedError
+
+    def _blender_bands(self, scene: Scene, progress=None):
+        """Bands of the blender generator's output ``scene.signal`` (docs/spec.md §11)."""
         raise NotImplementedError
 
 
@@ -86,6 +94,13 @@ class NumpyBackend(Backend):
             if progress:
                 progress((top + count) / scene.height)
 
+    def _blender_bands(self, scene, progress=None):
+        for top in range(0, scene.height, NUMPY_BAND):
+            count = min(NUMPY_BAND, scene.height - top)
+            yield top, blender.render(scene, rows=(top, count))
+            if progress:
+                progress((top + count) / scene.height)
+
     def colourize(self, shown, stops, blur=0.0):
         if blur > 0.0:
             return colormap.apply_blurred(shown, stops, blur)
@@ -100,12 +115,25 @@ class GLBackend(Backend):
     def __init__(self, renderer):
         self.renderer = renderer
         self._colour_pass = None
+        self._blender_pass = None
 
     def _draw(self, scene, progress=None, tile=None):
         return self.renderer.render(scene, **_tile(tile), progress=progress)
 
     def _draw_bands(self, scene, progress=None, tile=None):
         return self.renderer.bands(scene, **_tile(tile), progress=progress)
+
+    def _blender_bands(self, scene, progress=None):
+        if self._blender_pass is None:
+            from .blendergl import BlenderPass
+
+            self._blender_pass = BlenderPass(self.renderer.ctx)
+        bands = self._blender_pass.bands(scene.blender, scene.size, scene.center, scene.zoom,
+                                         scene.signal)
+        for top, rows in bands:
+            yield top, rows
+            if progress:
+                progress((top + len(rows)) / scene.height)
 
     def colourize(self, shown, stops, blur=0.0):
         if self._colour_pass is None:
@@ -115,6 +143,9 @@ class GLBackend(Backend):
         return self._colour_pass.apply(shown, stops, blur)
 
     def release(self):
+        if self._blender_pass is not None:
+            self._blender_pass.release()
+            self._blender_pass = None
         if self._colour_pass is not None:
             self._colour_pass.release()
             self._colour_pass = None

@@ -23,6 +23,7 @@ import stat
 import tomllib
 from pathlib import Path
 
+from ..core.blender import NOT_APPLICABLE, BlenderParams
 from ..core.checks import ParamError, parse_json, quoted
 from ..core.params import SEED_MAX, GaborParams, Layer
 from ..core.presets import preset as named_preset
@@ -36,6 +37,7 @@ SCENE_KEYS = ("size", "center", "zoom", "view", "fmax", "spectrum_window", "spec
               "fov", "yaw", "signal", "profile", "duty")
 FLOAT_PARAMS = ("K", "a", "F0", "omega0", "impulses", "F0_min", "F0_max", "omega_min",
                 "omega_max")
+BLENDER_KEYS = ("generator", "blender_scale", "blender_frequency", "blender_anisotropy")
 DESIGN_KEYS = ("display",)  # params-file scene keys that have no flag (a fitted design's)
 LAYER_KEY = "layer"  # a params file's [[layer]] tables: the noises of a layered design
 LAYER_SEED_STEP = 0x9E3779B9  # default layer seeds: seed + index · step (mod 2**32), far apart
@@ -93,7 +95,8 @@ def load_params_file(path: str) -> dict:
     if not isinstance(values, dict):
         raise ParamError("params", f"{name} must hold a table of parameters")
     values = normalised_keys(values, f"in {name}")
-    check_keys(values, (*NOISE_KEYS, *SCENE_KEYS, *DESIGN_KEYS, "preset", LAYER_KEY),
+    check_keys(values, (*NOISE_KEYS, *SCENE_KEYS, *BLENDER_KEYS, *DESIGN_KEYS, "preset",
+                        LAYER_KEY),
                f"in {name}")
     if LAYER_KEY in values:
         values[LAYER_KEY] = check_layer_tables(values[LAYER_KEY], path)
@@ -190,6 +193,11 @@ def scene_layer(scene: Scene) -> dict:
     if scene.layers:
         values[LAYER_KEY] = [layer.to_dict() for layer in scene.layers]
     values["period"] = scene.period  # pinned by the preview window; not a flag
+    values["generator"] = scene.generator
+    values.update({f"blender_{key}": getattr(scene.blender, key)
+                   for key in ("scale", "frequency", "anisotropy")})
+    if scene.generator == "blender":  # --omega0 is the node's orientation
+        values["omega0"] = scene.blender.orientation
     return values
 
 
@@ -237,6 +245,7 @@ def _merge(layers: list[dict], stored: dict) -> tuple[Scene, dict]:
     for key in FLOAT_PARAMS:
         params[key] = _float(key, params[key])
     noise_layers = _noise_layers(tables, base, layers[-1], params["seed"]) if tables else ()
+    node = _blender_node(frame, params, layers[-1])
     size = size_of(frame["size"])
     scene = Scene(params=GaborParams(**params), width=size[0], height=size[1],
                   center=parse_center(frame["center"]), zoom=_float("zoom", frame["zoom"]),
@@ -247,8 +256,27 @@ def _merge(layers: list[dict], stored: dict) -> tuple[Scene, dict]:
                   filter=frame["filter"], filter_width=_float("filter-width", frame["filter_width"]),
                   **{key: _float(key.replace("_", "-"), frame[key]) for key in CAMERA_KEYS},
                   display=frame["display"], signal=frame["signal"], profile=frame["profile"],
-                  duty=_float("duty", frame["duty"]))
+                  duty=_float("duty", frame["duty"]), generator=frame["generator"],
+                  blender=node)
     return scene, stored
+
+
+def _blender_node(frame: dict, params: dict, flags: dict) -> BlenderParams:
+    """The node's inputs from the merged settings (docs/spec.md §11): --blender-* and --omega0
+    as its orientation (popped from the l09 parameters, which keep their default). With the
+    blender generator, an explicit l09 flag is an error naming it, even at its default value."""
+    keys = ("scale", "frequency", "anisotropy")
+    inputs = {key: _float(f"blender-{key}", frame.pop(f"blender_{key}")) for key in keys}
+    if frame["generator"] != "blender":
+        return BlenderParams(**inputs)
+    for key, flag in NOT_APPLICABLE.items():
+        if flags.get(key) is not None:
+            raise ParamError(flag, "does not apply to --generator blender (its inputs: "
+                                   "--blender-scale, --blender-frequency, --blender-anisotropy, "
+                                   "--omega0)")
+    orientation = _float("omega0", params["omega0"])
+    params["omega0"] = GaborParams().omega0
+    return BlenderParams(**inputs, orientation=orientation)
 
 
 def _noise_layers(tables: list[dict], base: dict, flags: dict, seed: int) -> tuple[Layer, ...]:

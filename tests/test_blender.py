@@ -1,0 +1,148 @@
+"""--generator blender (docs/spec.md §11): the node against Blender itself (bpy, skipped with
+the reason where the Blender venv is absent), GLSL = numpy, the flags that do not apply."""
+
+from __future__ import annotations
+
+import importlib.util
+import math
+import sys
+
+import numpy as np
+import pytest
+
+from conftest import REPO, run_gabor
+from viewer.core import blender
+from viewer.core.blender import BlenderParams
+from viewer.core.scene import Scene
+
+spec = importlib.util.spec_from_file_location("blender_compare", REPO / "bench" / "blender_compare.py")
+compare = sys.modules["blender_compare"] = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(compare)
+NO_BLENDER = compare.why_no_blender()
+CASES = {case.name: case for case in compare.CASES}
+
+
+@pytest.fixture(scope="module")
+def blender_renders(tmp_path_factory):
+    """Blender's three outputs of every case, rendered once (bench/blender_node.py)."""
+    if NO_BLENDER:
+        pytest.skip(NO_BLENDER)
+    folder = tmp_path_factory.mktemp("bpy")
+    return {name: compare.render_blender(case, folder)[0] for name, case in CASES.items()}
+
+
+@pytest.mark.parametrize("signal", compare.SIGNALS)
+@pytest.mark.parametrize("name", CASES)
+def test_equals_blender(blender_renders, tmp_path, name, signal):
+    """`gabor render --generator blender --size 256 --zoom 256 --center 0.5,0.5 --signal S
+    --raw` = Blender's node over its unit square: within 1e-3 on ≥ 99 % of the pixels
+    (the phase modulo 1, where the intensity is ≥ 1e-3)."""
+    theirs = blender_renders[name]
+    ours = compare.render_gabor(CASES[name], signal, tmp_path)
+    assert ours.shape == (compare.SIZE, compare.SIZE)
+    assert np.std(theirs[signal]) > 0.01  # a real image, not a constant
+    d = compare.differences(ours, theirs[signal], signal, theirs["intensity"])
+    assert d.size > 0.5 * ours.size
+    assert compare.summary(d)[1] >= 99.0
+
+
+GL_CASES = {
+    "2d-a1": (BlenderParams(), (0.5, 0.5), 64.0),
+    "2d-a0.5-far": (BlenderParams(anisotropy=0.5, scale=3.0, orientation=-2.0), (-310.2, 71.5), 20.0),
+    "2d-a0": (BlenderParams(anisotropy=0.0, frequency=0.5), (0.0, 0.0), 100.0),
+    "3d-a0.5": (BlenderParams(dim=3, anisotropy=0.5, z=0.4, direction=(0.2, -0.5, 0.7)),
+                (0.5, 0.5), 48.0),
+    "3d-a0": (BlenderParams(dim=3, anisotropy=0.0, z=-3.0), (2.0, 1.0), 30.0),
+}
+
+
+@pytest.mark.parametrize("name", GL_CASES)
+def test_glsl_matches_numpy(gl, name):
+    """shaders/blender_gabor.glsl = viewer/core/blender.py: every output within 1e-4 (phase
+    modulo 1, where the intensity is ≥ 1e-3) on ≥ 99.9 % of pixels."""
+    from viewer.gl.backend import NumpyBackend, headless
+
+    node, center, zoom = GL_CASES[name]
+    for signal in compare.SIGNALS:
+        scene = Scene(width=40, height=34, center=center, zoom=zoom, generator="blender",
+                      blender=node, signal=signal)
+        got = headless("egl").render_scene(scene)
+        want = NumpyBackend().render_scene(scene)
+        intensity = NumpyBackend().render_scene(Scene(**{**scene_kwargs(scene),
+                                                         "signal": "intensity"}))
+        assert np.std(want) > 1e-3
+        d = compare.differences(got, want, signal, intensity)
+        assert np.mean(d <= 1e-4) >= 0.999, (signal, d.max())
+
+
+def scene_kwargs(scene: Scene) -> dict:
+    return {"width": scene.width, "height": scene.height, "center": scene.center,
+            "zoom": scene.zoom, "generator": "blender", "blender": scene.blender}
+
+
+def test_outputs_closed_forms():
+    """Value = ½ + ½ Im/(6σ), Phase = (atan2(Im, Re) + π)/2π, Intensity = |S|/(6σ) with
+    σ = 1 (2-D) and (1/√2)^½ (3-D): the node's normalisation, frequency-independent."""
+    re, im = np.array([3.0, -1.0, 0.0]), np.array([0.0, 2.0, -6.0])
+    out2, out3 = blender.outputs(re, im, 2), blender.outputs(re, im, 3)
+    np.testing.assert_allclose(out2["value"], 0.5 + 0.5 * im / 6.0)
+    np.testing.assert_allclose(out2["phase"], [0.5, (math.atan2(2, -1) + math.pi) / (2 * math.pi), 0.25])
+    np.testing.assert_allclose(out2["intensity"], np.hypot(re, im) / 6.0)
+    np.testing.assert_allclose(out3["intensity"] * 6 * 2 ** -0.25, np.hypot(re, im))
+
+
+def test_hash_is_lookup3():
+    """hash3 of zero keys: lookup3's final() over 0xdeadbeef + 12 + 13 in all three words
+    (computed here independently, in Python integers)."""
+    def rot(x, k):
+        return ((x << k) | (x >> (32 - k))) & 0xFFFFFFFF
+
+    a = b = c = (0xDEADBEEF + 25) & 0xFFFFFFFF
+    for x, y, k in (("c", "b", 14), ("a", "c", 11), ("b", "a", 25), ("c", "b", 16),
+                    ("a", "c", 4), ("b", "a", 14), ("c", "b", 24)):
+        v = {"a": a, "b": b, "c": c}
+        v[x] = ((v[x] ^ v[y]) - rot(v[y], k)) & 0xFFFFFFFF
+        a, b, c = v["a"], v["b"], v["c"]
+    zero = np.zeros(1, dtype=np.float32)
+    assert int(blender.hash3(zero, zero, zero)[0]) == c
+    assert blender.unit(np.array([0xFFFFFFFF], dtype=np.uint32))[0] == 1.0  # [0, 1] inclusive
+
+
+def test_raw_file_is_deterministic_and_reproducible(tmp_path):
+    """The same command writes a byte-identical EXR; --params-from reproduces it."""
+    args = ["render", "--generator", "blender", "--size", "48", "--zoom", "48", "--center",
+            "0.5,0.5", "--blender-anisotropy", "0.3", "--omega0", "0.2", "--signal", "phase",
+            "--raw", "--quiet"]
+    for name in ("a.exr", "b.exr"):
+        assert run_gabor(*args, "--out", tmp_path / name).returncode == 0
+    again = run_gabor("render", "--params-from", tmp_path / "a.exr", "--quiet",
+                      "--out", tmp_path / "c.exr")
+    assert again.returncode == 0, again.stderr
+    data = [(tmp_path / n).read_bytes() for n in ("a.exr", "b.exr", "c.exr")]
+    assert data[0] == data[1] == data[2]
+
+
+@pytest.mark.parametrize("flags, named", [
+    (["--K", "1"], "--K"), (["--a", "0.05"], "--a"), (["--F0", "0.1"], "--F0"),
+    (["--impulses", "8"], "--impulses"), (["--mode", "isotropic"], "--mode"),
+    (["--seed", "3"], "--seed"), (["--tileable"], "--tileable"), (["--filter"], "--filter"),
+    (["--signal", "imag"], "--signal"), (["--signal", "phasor"], "--signal"),
+    (["--profile", "square"], "--profile"), (["--view", "kernel"], "--view"),
+    (["--blender-anisotropy", "1.5"], "--blender-anisotropy"),
+    (["--blender-frequency", "-1"], "--blender-frequency"),
+    (["--blender-scale", "nan"], "--blender-scale"), (["--generator", "cycles"], "--generator"),
+])
+def test_flags_that_do_not_apply_exit_2(tmp_path, flags, named):
+    out = tmp_path / "x.png"
+    done = run_gabor("render", "--generator", "blender", *flags, "--out", out)
+    assert done.returncode == 2
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"gabor: error: {named}:"), done.stderr
+    assert not out.exists()
+
+
+def test_layers_cannot_mix_generators(tmp_path):
+    design = tmp_path / "d.toml"
+    design.write_text('generator = "blender"\n[[layer]]\nF0 = 0.1\n[[layer]]\nF0 = 0.2\n')
+    done = run_gabor("render", "--params", design, "--out", tmp_path / "x.png")
+    assert done.returncode == 2 and "--generator: layers cannot mix" in done.stderr
