@@ -146,3 +146,69 @@ def test_layers_cannot_mix_generators(tmp_path):
     design.write_text('generator = "blender"\n[[layer]]\nF0 = 0.1\n[[layer]]\nF0 = 0.2\n')
     done = run_gabor("render", "--params", design, "--out", tmp_path / "x.png")
     assert done.returncode == 2 and "--generator: layers cannot mix" in done.stderr
+
+
+def draw_snippet(gl, source: str, size: int, **uniforms) -> np.ndarray:
+    """Draw a generated fragment program over size² px; rows top first (H×W float32)."""
+    from viewer.gl.quad import Target
+    from viewer.gl.shaders import shader_dir
+
+    vertex = (shader_dir() / "fullscreen.vert").read_text()
+    if source.startswith("#version 300 es"):
+        vertex = vertex.replace("#version 330 core", "#version 300 es")
+    program = gl.ctx.program(vertex_shader=vertex, fragment_shader=source)
+    for name, value in uniforms.items():
+        program[name] = value
+    target = Target(gl.ctx, (size, size))
+    target.framebuffer.use()
+    gl.ctx.viewport = (0, 0, size, size)
+    gl.ctx.vertex_array(program, []).render(vertices=3)
+    out = np.frombuffer(target.read((0, 0, size, size)), np.float32).reshape(size, size, 4)
+    target.release()
+    return out[::-1, :, 0]
+
+
+@pytest.mark.parametrize("target, signal, dim", [("glsl330", "value", 2), ("gles300", "phase", 2),
+                                                 ("shadertoy", "intensity", 2),
+                                                 ("glsl330", "value", 3)])
+def test_snippet_draws_the_render(gl, target, signal, dim):
+    """`gabor snippet --generator blender` draws what `gabor render --generator blender`
+    renders (same Vector mapping; Shadertoy: the unit square filling the height)."""
+    from viewer.gl.blendersnippet import generate
+    from viewer.gl.snippet import shadertoy_harness
+
+    node = BlenderParams(anisotropy=0.4, dim=dim, z=0.25)
+    source = generate(target, node, signal)
+    size = 48
+    if target == "shadertoy":
+        got = draw_snippet(gl, shadertoy_harness(source), size, iResolution=(size, size, 1.0))
+    else:
+        got = draw_snippet(gl, source, size, viewResolution=(size, size), viewCenter=(0.5, 0.5),
+                           viewZoom=float(size))
+    scene = Scene(width=size, height=size, center=(0.5, 0.5), zoom=size, generator="blender",
+                  blender=node, signal=signal)
+    want = blender.render(scene)
+    intensity = blender.render(Scene(**{**scene_kwargs(scene), "signal": "intensity"}))
+    d = compare.differences(got, want, signal, intensity)
+    assert np.std(want) > 1e-3 and np.mean(d <= 1e-4) >= 0.999
+
+
+@pytest.mark.parametrize("target", ["vulkan", "hlsl", "msl"])
+def test_snippet_every_target(tmp_path, target):
+    """Every target generates (hlsl/msl through SPIR-V) and names Blender's node."""
+    import shutil
+
+    if target != "vulkan" and not (shutil.which("glslangValidator") and shutil.which("spirv-cross")):
+        pytest.skip("glslangValidator/spirv-cross missing (apt-get install glslang-tools spirv-cross)")
+    done = run_gabor("snippet", "--target", target, "--generator", "blender",
+                     "--blender-scale", "3", "--signal", "phase")
+    assert done.returncode == 0, done.stderr
+    assert "Blender's Gabor Texture node" in done.stdout
+    if target == "vulkan" and shutil.which("glslangValidator"):
+        import subprocess
+
+        source = tmp_path / "b.frag"
+        source.write_text(done.stdout)
+        check = subprocess.run(["glslangValidator", "-V", str(source), "-o", str(tmp_path / "b.spv")],
+                               capture_output=True, text=True)
+        assert check.returncode == 0, check.stdout

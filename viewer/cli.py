@@ -222,7 +222,12 @@ def command_snippet(args) -> int:
 
     scene, _ = scene_from_args(args)
     check_snippet_scene(scene)
-    text = generate(args.target, scene.params, scene.grid() if scene.tileable else None)
+    if scene.generator == "blender":
+        from .gl.blendersnippet import generate as generate_blender
+
+        text = generate_blender(args.target, scene.blender, scene.signal)
+    else:
+        text = generate(args.target, scene.params, scene.grid() if scene.tileable else None)
     if args.out is None:
         sys.stdout.write(text)
         return 0

@@ -123,13 +123,17 @@ class GLBackend(Backend):
     def _draw_bands(self, scene, progress=None, tile=None):
         return self.renderer.bands(scene, **_tile(tile), progress=progress)
 
-    def _blender_bands(self, scene, progress=None):
+    def blender_rows(self, scene: Scene, first: int, stop: int) -> np.ndarray:
+        """Rows first … stop − 1 of the blender generator's image (the preview window's)."""
+        return np.vstack([rows for _, rows in self._blender_bands(scene, rows=(first, stop))])
+
+    def _blender_bands(self, scene, progress=None, rows=None):
         if self._blender_pass is None:
             from .blendergl import BlenderPass
 
             self._blender_pass = BlenderPass(self.renderer.ctx)
         bands = self._blender_pass.bands(scene.blender, scene.size, scene.center, scene.zoom,
-                                         scene.signal)
+                                         scene.signal, rows)
         for top, rows in bands:
             yield top, rows
             if progress:

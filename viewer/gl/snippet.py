@@ -284,8 +284,9 @@ def run_tool(command: list[str], what: str) -> str:
     return result.stdout
 
 
-def translate(vulkan_source: str, target: str) -> str:
-    """HLSL (shader model 5.0) or MSL (2.0) from vulkan GLSL via SPIR-V."""
+def translate(vulkan_source: str, target: str, header: str | None = None) -> str:
+    """HLSL (shader model 5.0) or MSL (2.0) from vulkan GLSL via SPIR-V; `header`: the banner
+    (default: the l09 snippet's)."""
     glslang, cross = tool("glslangValidator", target), tool("spirv-cross", target)
     flags = {"hlsl": ["--hlsl", "--shader-model", "50"],
              "msl": ["--msl", "--msl-version", "20000"]}[target]
@@ -296,4 +297,4 @@ def translate(vulkan_source: str, target: str) -> str:
         text = run_tool([cross, str(binary), *flags], f"spirv-cross --{target}")
     if not text.strip():
         raise SnippetError(f"spirv-cross --{target} produced no output")
-    return banner(target) + "\n" + text
+    return (banner(target) if header is None else header) + "\n" + text

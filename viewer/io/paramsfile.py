@@ -247,6 +247,10 @@ def _merge(layers: list[dict], stored: dict) -> tuple[Scene, dict]:
     noise_layers = _noise_layers(tables, base, layers[-1], params["seed"]) if tables else ()
     node = _blender_node(frame, params, layers[-1])
     size = size_of(frame["size"])
+    if frame["generator"] == "blender":  # the node's default frame: Blender's unit square
+        given = {key for layer in layers for key in layer}
+        frame["zoom"] = frame["zoom"] if "zoom" in given else float(size[1])
+        frame["center"] = frame["center"] if "center" in given else (0.5, 0.5)
     scene = Scene(params=GaborParams(**params), width=size[0], height=size[1],
                   center=parse_center(frame["center"]), zoom=_float("zoom", frame["zoom"]),
                   view=frame["view"], fmax=_float("fmax", frame["fmax"]),

@@ -24,6 +24,7 @@ from ..core.params import SEED_MAX
 from ..core.presets import PRESETS
 from ..core.scene import VIEWS
 from ..io.images import Output
+from .blenderpanel import draw_blender, draw_generator
 from .design import draw as draw_design
 from .panels import PITCH_MIN
 from .style import CONTROLS_WIDTH, DIM_COLOUR, ERROR_COLOUR
@@ -64,11 +65,15 @@ def draw(app):
     imgui.text("Gabor noise")
     imgui.same_line()
     imgui.text_colored(imgui.ImVec4(*DIM_COLOUR), app.renderer_name)
-    _presets(app)
-    draw_design(app)
-    for name in BAND_PARAMETERS if app.noise_params.band_limited else PARAMETERS:
-        _parameter(app, name)
-    _seed(app)
+    draw_generator(app)
+    if app.scene.generator == "blender":
+        draw_blender(app)
+    else:
+        _presets(app)
+        draw_design(app)
+        for name in BAND_PARAMETERS if app.noise_params.band_limited else PARAMETERS:
+            _parameter(app, name)
+        _seed(app)
     _view_controls(app)
     _export_row(app)
     _message(app)
@@ -141,26 +146,30 @@ def _apply_seed(app, text: str):
 
 
 def _view_controls(app):
-    log = app.scene.spectrum_scale == "log"
-    changed, log = imgui.checkbox("log spectra (3 decades)", log)
-    app.remember("log")
-    if changed:
-        app.scene = dataclasses.replace(app.scene, spectrum_scale="log" if log else "linear")
-    changed, filtered = imgui.checkbox("filter (anti-aliased pixels)", app.scene.filter)
-    app.remember("filter")
-    if changed:
-        try:
-            app.scene = dataclasses.replace(app.scene, filter=filtered)
-        except ParamError as error:  # a spectrum-table design has no filtered form yet
-            app.say(str(error), error=True)
+    if app.scene.generator != "blender":  # the node: no spectra, no filter, no plane view
+        log = app.scene.spectrum_scale == "log"
+        changed, log = imgui.checkbox("log spectra (3 decades)", log)
+        app.remember("log")
+        if changed:
+            app.scene = dataclasses.replace(app.scene, spectrum_scale="log" if log else "linear")
+        changed, filtered = imgui.checkbox("filter (anti-aliased pixels)", app.scene.filter)
+        app.remember("filter")
+        if changed:
+            try:
+                app.scene = dataclasses.replace(app.scene, filter=filtered)
+            except ParamError as error:  # a spectrum-table design has no filtered form yet
+                app.say(str(error), error=True)
     if app.options.shader:
         _shader_toggles(app)
-    _plane_controls(app)
+    if app.scene.generator != "blender":
+        _plane_controls(app)
     cx, cy = app.scene.center
     imgui.text(f"centre {cx:.6g}, {cy:.6g} px   zoom {app.scene.zoom:.4g}")
     imgui.same_line()
-    if imgui.small_button("reset view"):
-        app.scene = dataclasses.replace(app.scene, center=(0.0, 0.0), zoom=1.0)
+    if imgui.small_button("reset view"):  # blender: its unit square over the panel's height
+        blender = app.scene.generator == "blender"
+        app.scene = dataclasses.replace(app.scene, center=(0.5, 0.5) if blender else (0.0, 0.0),
+                                        zoom=float(app.scene.height) if blender else 1.0)
     imgui.text_colored(imgui.ImVec4(*DIM_COLOUR), "drag the noise to pan, wheel to zoom")
 
 

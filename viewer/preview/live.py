@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..core import layers
+from ..core.blender import IMPULSES
 from ..core.scene import CAMERA_KEYS, Scene, work_per_pixel
 from ..gl.uniforms import Inputs
 
@@ -50,6 +51,10 @@ def frame_budget(overheads, target: float = TARGET_FRAME, share: float = 0.0) ->
     return min(BUDGET_RANGE[1], max(BUDGET_RANGE[0], target - overhead, share * overhead))
 
 
+# --generator blender (docs/spec.md §11): the panels beside the noise show the node's outputs
+BLENDER_PANELS = {"kernel": "value", "kernel-spectrum": "phase", "noise-spectrum": "intensity"}
+
+
 def view_key(scene: Scene, view: str) -> tuple:
     """What the image of `view` depends on: scenes with equal keys give equal images.
 
@@ -63,6 +68,9 @@ def view_key(scene: Scene, view: str) -> tuple:
     A filtered scene's images also depend on the filter and, through its footprint, on
     the zoom.
     """
+    if scene.generator == "blender":
+        signal = BLENDER_PANELS.get(view, scene.signal)
+        return ("blender", view, scene.size, scene.blender, signal, scene.center, scene.zoom)
     return (*_view_key(scene, view), *((scene.filter_width, scene.zoom) if scene.filter else ()))
 
 
@@ -129,6 +137,8 @@ def pinned_period(scene: Scene):
 
 def scene_work(scene: Scene) -> float:
     """Impulses a pixel of the scene's view tests, summed over its layers."""
+    if scene.generator == "blender":
+        return IMPULSES * 3 ** scene.blender.dim
     return sum(work_per_pixel(part) for _, part in layers.components(scene))
 
 
@@ -147,6 +157,8 @@ class ViewSource:
         return self.enabled
 
     def frame(self, scene: Scene) -> Scene:
+        if scene.generator == "blender" and self.view in BLENDER_PANELS:
+            return dataclasses.replace(scene, view="noise", signal=BLENDER_PANELS[self.view])
         return dataclasses.replace(scene, view=self.view)
 
     def key(self, scene: Scene) -> tuple:
@@ -156,6 +168,8 @@ class ViewSource:
         return scene_work(scene)
 
     def draw(self, scene: Scene, first: int, stop: int) -> np.ndarray:
+        if scene.generator == "blender":
+            return self.programs.backend.blender_rows(scene, first, stop)
         renderer = self.programs.renderer
         return layers.combine(scene, lambda part, _: renderer.render_rows(part, first, stop))
 

@@ -19,7 +19,7 @@ from imgui_bundle import imgui
 from ..core import colormap
 from ..core.display import colour_blur, display_value
 from ..core.scene import PANEL_LAYOUT, Scene
-from .live import pinned_period
+from .live import BLENDER_PANELS, pinned_period
 
 ZOOM_STEP = 1.15  # zoom factor per wheel notch
 LABELS = {"kernel": "kernel", "noise": "noise", "kernel-spectrum": "kernel spectrum",
@@ -179,7 +179,11 @@ def kernel_note(scene: Scene) -> str:
 
 def _label(app, name: str, panel) -> str:
     text = LABELS.get(name) or f"shader: {app.options.shader.name}"
-    if name == "kernel":
+    if app.scene.generator == "blender" and name in BLENDER_PANELS:
+        text = f"Blender node: {BLENDER_PANELS[name].capitalize()}"
+    elif app.scene.generator == "blender" and name == "noise":
+        text = f"Blender node: {app.scene.signal.capitalize()} (output)"
+    elif name == "kernel":
         text += kernel_note(app.scene)
     if panel is None or panel.scene is None:
         return text

@@ -24,6 +24,13 @@ PLOT_HEIGHT = 210
 def draw(app):
     """The readouts, below a separator, measured from the noise panel's latest image."""
     imgui.separator()
+    if app.scene.generator == "blender":  # σ, the Gaussian and the spectrum are l09's
+        imgui.text_colored(imgui.ImVec4(*DIM_COLOUR), "Blender's node: its outputs are in "
+                           "[0, 1] (docs/spec.md §11); the l09 readouts do not apply")
+        _frame_line(app)
+        imgui.text_colored(imgui.ImVec4(*DIM_COLOUR), resolution_status(app.live))
+        _errors(app)
+        return
     update(app)
     _sigma_line(app)
     _frame_line(app)

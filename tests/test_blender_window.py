@@ -1,0 +1,52 @@
+"""The preview window with --generator blender (docs/spec.md §11): the noise panel draws
+what `gabor render` draws, and its Scale slider, moved by real X input, reaches the node."""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from conftest import REPO
+from test_window import Window, display, panel_pixels  # noqa: F401 (display: the fixture)
+
+pytestmark = pytest.mark.skipif(shutil.which("Xvfb") is None,
+                                reason="Xvfb missing (apt-get install xvfb; .ci/run does)")
+FLAGS = ["--generator", "blender", "--blender-anisotropy", 0.3, "--signal", "phase",
+         "--size", 96]
+
+
+def test_noise_panel_is_the_render(display, tmp_path):  # noqa: F811
+    window = Window(display, tmp_path, *FLAGS, "--frames", 3,
+                    "--panel-screenshot", tmp_path / "panel.png")
+    try:
+        assert window.wait() == 0, window.process.stderr.read()
+    finally:
+        window.kill()
+    done = subprocess.run([sys.executable, "-m", "viewer.cli", "render", *map(str, FLAGS),
+                           "--out", str(tmp_path / "render.png")], cwd=REPO,
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    panel, rendered = panel_pixels(tmp_path / "panel.png"), panel_pixels(tmp_path / "render.png")
+    assert panel.shape[:2] == rendered.shape[:2] == (96, 96)
+    assert np.array_equal(panel[..., 0], rendered[..., 0]) and rendered.std() > 20
+
+
+@pytest.mark.skipif(shutil.which("xdotool") is None, reason="xdotool missing")
+def test_scale_slider_drives_the_node(display, tmp_path):  # noqa: F811
+    window = Window(display, tmp_path, *FLAGS, "--frames", 100000)
+    try:
+        layout = window.wait_for("ready")["layout"]
+        assert {"generator", "blender-scale", "blender-output"} <= set(layout)
+        assert "generate" not in layout and "filter" not in layout  # the l09 controls are gone
+        first = window.wait_for("complete")
+        assert first["scene"]["generator"] == "blender"
+        window.drag(layout["blender-scale"], 0.3, 0.8)
+        moved = window.wait_for("complete", lambda e: e["scene"]["blender"]["scale"] > 10)
+        assert moved["panels"]["noise"]["crc32"] != first["panels"]["noise"]["crc32"]
+        assert window.stop() == 0
+    finally:
+        window.kill()

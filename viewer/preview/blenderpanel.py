@@ -1,0 +1,93 @@
+"""The preview window's generator chooser and, for ``blender`` (docs/spec.md §11), the
+node's sliders (Scale, Frequency, Anisotropy, Orientation) and its output (``--signal``):
+Value, Phase or Intensity in the noise panel; the three other panels show Value, Phase and
+Intensity (viewer.preview.live.BLENDER_PANELS).
+
+Reads and writes the App it is given (its scene, its message); imported by
+viewer.preview.controls only. Switching to ``blender`` keeps the l09 scene to switch back to.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+from imgui_bundle import imgui
+
+from ..core.blender import BLENDER_SIGNALS
+from ..core.checks import ParamError
+from ..core.params import GaborParams
+from ..core.scene import GENERATORS
+
+SLIDERS = {  # BlenderParams attribute → (label, low, high, logarithmic)
+    "scale": ("Scale", 0.1, 100.0, True),
+    "frequency": ("Frequency", 0.01, 20.0, True),
+    "anisotropy": ("Anisotropy", 0.0, 1.0, False),
+    "orientation": ("Orientation rad", 0.0, 2 * math.pi, False),
+}
+
+
+def draw_generator(app):
+    """The generator combo: l09 (today's noise) or blender (Blender's Gabor node)."""
+    current = app.scene.generator
+    imgui.set_next_item_width(200)
+    if imgui.begin_combo("generator", current):
+        for name in GENERATORS:
+            if imgui.selectable(name, name == current)[0] and name != current:
+                switch(app, name)
+        imgui.end_combo()
+    app.remember("generator")
+
+
+def switch(app, generator: str):
+    """Change the generator: blender drops what the node cannot do (layers, the l09
+    parameters, tileable, filter, the plane view) and remembers the l09 scene."""
+    scene = app.scene
+    if generator == "blender":
+        app.l09_scene = scene
+        app.plane = app.repeat = False
+        signal = scene.signal if scene.signal in BLENDER_SIGNALS else "value"
+        changes = dict(generator="blender", params=GaborParams(), layers=(), tileable=False,
+                       period=None, filter=False, display=None, view="noise", signal=signal,
+                       profile="sine", duty=0.5, center=(0.5, 0.5), zoom=float(scene.height))
+        app.export_view = "noise"  # its unit square over the panel's height, as gabor render
+    else:
+        saved = getattr(app, "l09_scene", None) or dataclasses.replace(scene, generator="l09")
+        changes = {f.name: getattr(saved, f.name) for f in dataclasses.fields(saved)}
+        changes["generator"] = "l09"
+    app.layer = 0
+    app.set_scene(**changes)
+
+
+def draw_blender(app):
+    """The node's inputs as sliders with typed entry, and the output the noise panel shows."""
+    node = app.scene.blender
+    for name, (label, low, high, logarithmic) in SLIDERS.items():
+        value = getattr(node, name)
+        flags = imgui.SliderFlags_.logarithmic if logarithmic else 0
+        imgui.set_next_item_width(230)
+        moved, slid = imgui.slider_float(f"##blender-{name}", value, low, high, "%.4g", flags)
+        app.remember(f"blender-{name}")
+        imgui.same_line()
+        imgui.set_next_item_width(90)
+        typed, entered = imgui.input_double(f"{label}##typed", value, 0.0, 0.0, "%.6g",
+                                           imgui.InputTextFlags_.enter_returns_true)
+        if moved or typed:
+            set_node(app, **{name: slid if moved else entered})
+    imgui.set_next_item_width(200)
+    if imgui.begin_combo("output", app.scene.signal):
+        for signal in BLENDER_SIGNALS:
+            if imgui.selectable(signal, signal == app.scene.signal)[0]:
+                app.set_scene(signal=signal)
+        imgui.end_combo()
+    app.remember("blender-output")
+
+
+def set_node(app, **changes):
+    """Apply node input changes, or show why they are invalid (the scene stays)."""
+    try:
+        node = dataclasses.replace(app.scene.blender, **changes)
+    except ParamError as error:
+        app.say(str(error), error=True)
+        return
+    app.set_scene(blender=node)
