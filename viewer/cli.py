@@ -227,7 +227,8 @@ def command_snippet(args) -> int:
 
         text = generate_blender(args.target, scene.blender, scene.signal)
     else:
-        text = generate(args.target, scene.params, scene.grid() if scene.tileable else None)
+        text = generate(args.target, scene.params, scene.grid() if scene.tileable else None,
+                        (scene.signal, scene.profile, scene.duty))
     if args.out is None:
         sys.stdout.write(text)
         return 0
