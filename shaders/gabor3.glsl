@@ -1,0 +1,234 @@
+/*
+contributors: gabor-viewer authors
+description: |
+    Solid (3-D) Gabor noise by sparse convolution (Lagae et al. 2009, docs/spec.md §12).
+    Impulses are scattered over cubic cells of width r; each carries a 3-D Gabor kernel
+    K exp(-pi a^2 |x|^2) cos(2 pi F d.x). A cell's impulses are regenerated from a seed made
+    of a 3-D Morton code of the low 10 bits of its coordinates mixed with a hash of the high
+    6 bits, plus a global offset: the noise repeats after 65536 cells along each axis.
+    The LCG and the Poisson draw are gabor.glsl's; the stream (seed, count, draw order) is
+    bit-exact with the numpy twin viewer/core/solid.py.
+use:
+    - Gabor3Params gabor3Params(<float> K, <float> a, <float> F0, <vec3> direction,
+          <float> impulses, <int> mode, <uint> offset)
+          direction: the anisotropic kernels' unit vector
+    - Gabor3Params gabor3BandLimits(<Gabor3Params> g, <float> F0min, <float> F0max,
+          <float> azimuthMin, <float> azimuthMax, <float> elevationMin, <float> elevationMax)
+    - <float> gaborNoise3(<vec3> q, <ivec3> cell, <Gabor3Params> g)
+          q in cell units (px / r) relative to the integer cell `cell` (keep q small)
+    - <float> gaborNoise3(<vec3> p, <Gabor3Params> g)           p in px, for |p| < ~1e5
+    - one cell's impulses, for callers that weigh each kernel themselves (surfaces):
+          uint x = gabor3Seed(cell, g.offset);
+          int n = gabor3Count(x, g);
+          for (int k = 0; k < n; k++) {
+              vec3 xi; float w; vec3 F;
+              gabor3Impulse(x, g, xi, w, F);  // position in the cell (cell units), weight,
+              ...                             // frequency vector F d (cycles/px)
+          }
+    - <float> gabor3Variance(<Gabor3Params> g)    closed form, docs/spec.md §12
+    - <float> gaborNoiseSpectrum3(<vec2> f, <ivec3> cell, <float> fz, <int> M, <Gabor3Params> g)
+          power spectrum of the slice at height fz (cell units in [0, 1)) of cell layer
+          cell.z, by spectral sums over the (2M+1)^2 x 3 cells around `cell`; f in cycles/px
+options:
+    - gabor.glsl's GABOR_MODE (GABOR_ANISOTROPIC, GABOR_ISOTROPIC, GABOR_BAND_LIMITED)
+          compiles the mode in; -1 reads g.mode
+license: MIT
+*/
+
+#ifndef FNC_GABORNOISE3
+#define FNC_GABORNOISE3
+
+#include "gabor.glsl"
+
+struct Gabor3Params {
+    float K;          // envelope magnitude
+    float a;          // envelope width, 1/px
+    float F0;         // carrier frequency, cycles/px
+    float impulses;   // mean impulses per cell
+    int mode;         // GABOR_ANISOTROPIC, GABOR_ISOTROPIC, GABOR_BAND_LIMITED
+    uint offset;      // global seed offset
+    float radius;     // kernel radius = cell width, px
+    vec3 direction;   // anisotropic: the unit vector d
+    float parts;      // the Poisson count in c = ceil(impulses / 64) parts ...
+    float threshold;  // ... each by Knuth's product down to exp(-impulses / c)
+    float F0min;      // band-limited: F = F0min + F0span uF (7th draw), cycles/px
+    float F0span;
+    float azimuthMin; // band-limited: phi = azimuthMin + azimuthSpan u2
+    float azimuthSpan;
+    float zMin;       // band-limited: d.z = zMin + zSpan u1 (sine of the elevation)
+    float zSpan;
+};
+
+Gabor3Params gabor3Params(float K, float a, float F0, vec3 direction, float impulses, int mode,
+                          uint offset) {
+    float c = ceil(impulses / GABOR_POISSON_CHUNK);
+    return Gabor3Params(K, a, F0, impulses, mode, offset, gaborRadius(a), direction, c,
+                        exp(-(impulses / c)), F0, 0.0, 0.0, GABOR_PI, -1.0, 2.0);
+}
+
+// band-limited ranges: F on [F0min, F0max], azimuth on [azimuthMin, azimuthMax], elevation
+// area-uniform on [elevationMin, elevationMax] (rad, within [-pi/2, pi/2])
+Gabor3Params gabor3BandLimits(Gabor3Params g, float F0min, float F0max, float azimuthMin,
+                              float azimuthMax, float elevationMin, float elevationMax) {
+    g.F0min = F0min;
+    g.F0span = F0max - F0min;
+    g.azimuthMin = azimuthMin;
+    g.azimuthSpan = azimuthMax - azimuthMin;
+    g.zMin = sin(elevationMin);
+    g.zSpan = sin(elevationMax) - g.zMin;
+    return g;
+}
+
+int gabor3ModeOf(Gabor3Params g) {
+    return GABOR_MODE == -1 ? g.mode : GABOR_MODE;
+}
+
+// variance, docs/spec.md §12: lambda/3 K^2/2 (2a^2)^(-3/2) (1 + C), lambda = impulses / r^3
+float gabor3Variance(Gabor3Params g) {
+    float lambda = g.impulses / (g.radius * g.radius * g.radius);
+    float carrier = exp(-2.0 * GABOR_PI * g.F0 * g.F0 / (g.a * g.a));
+    if (gabor3ModeOf(g) == GABOR_BAND_LIMITED) {
+        GaborParams h = gaborParams(g.K, g.a, g.F0, 0.0, g.impulses, GABOR_BAND_LIMITED, 0u);
+        carrier = gaborBandCarrier(gaborBandLimits(h, g.F0min, g.F0min + g.F0span, 0.0, 0.0));
+    }
+    float a2 = 2.0 * g.a * g.a;
+    return lambda / 3.0 * g.K * g.K / 2.0 / (a2 * sqrt(a2)) * (1.0 + carrier);
+}
+
+// 10 low bits of v to every third bit position (bit b -> bit 3b)
+uint gabor3SpreadBits(uint v) {
+    v &= 0x3FFu;
+    v = (v | (v << 16u)) & 0x030000FFu;
+    v = (v | (v << 8u)) & 0x0300F00Fu;
+    v = (v | (v << 4u)) & 0x030C30C3u;
+    v = (v | (v << 2u)) & 0x09249249u;
+    return v;
+}
+
+// 3-D Morton code of the low 10 bits: bit b of x -> 3b, of y -> 3b + 1, of z -> 3b + 2
+uint gabor3Morton(uvec3 c) {
+    return gabor3SpreadBits(c.x) | (gabor3SpreadBits(c.y) << 1u) | (gabor3SpreadBits(c.z) << 2u);
+}
+
+// a 32-bit mixer (xor-shift-multiply; a bijection with mix(0) = 0)
+uint gabor3Mix(uint x) {
+    x ^= x >> 16u;
+    x *= 0x7feb352du;
+    x ^= x >> 15u;
+    x *= 0x846ca68bu;
+    x ^= x >> 16u;
+    return x;
+}
+
+// cell seed, docs/spec.md §12 step 2: (morton3(low 10 bits) XOR mix(high 6 bits)) + offset,
+// coordinates mod 2^16 (period 65536 cells per axis), never 0
+uint gabor3Seed(ivec3 c, uint offset) {
+    uvec3 u = uvec3(c) & 0xFFFFu;
+    uvec3 high = u >> 10u;
+    uint s = (gabor3Morton(u) ^ gabor3Mix(high.x | (high.y << 6u) | (high.z << 12u))) + offset;
+    return s == 0u ? 1u : s;
+}
+
+// the cell's impulse count (Poisson, gabor.glsl's draw), advancing the generator x
+int gabor3Count(inout uint x, Gabor3Params g) {
+    return gaborPoisson(x, g.parts, g.threshold);
+}
+
+// the unit vector of an impulse's kernel from its 5th and 6th draws u1, u2
+vec3 gabor3Direction(float u1, float u2, Gabor3Params g) {
+    int mode = gabor3ModeOf(g);
+    if (mode == GABOR_ANISOTROPIC) return g.direction;
+    float z = mode == GABOR_BAND_LIMITED ? g.zMin + g.zSpan * u1 : 2.0 * u1 - 1.0;
+    float phi = mode == GABOR_BAND_LIMITED ? g.azimuthMin + g.azimuthSpan * u2 : GABOR_TAU * u2;
+    float s = sqrt(max(1.0 - z * z, 0.0));
+    return vec3(s * cos(phi), s * sin(phi), z);
+}
+
+// the next impulse, in the stream's order: position xi in the cell (cell units), weight w,
+// then its frequency vector F d (cycles/px); band-limited: F from a 7th draw
+void gabor3Impulse(inout uint x, Gabor3Params g, out vec3 xi, out float w, out vec3 F) {
+    xi.x = gaborUniform(x);
+    xi.y = gaborUniform(x);
+    xi.z = gaborUniform(x);
+    w = -1.0 + 2.0 * gaborUniform(x);
+    float u1 = gaborUniform(x);
+    float u2 = gaborUniform(x);
+    float frequency = g.F0;
+    if (gabor3ModeOf(g) == GABOR_BAND_LIMITED) frequency = g.F0min + g.F0span * gaborUniform(x);
+    F = frequency * gabor3Direction(u1, u2, g);
+}
+
+// the kernel in radius units, d = x / r with |d|^2 = d2 < 1; F in cycles/px
+float gabor3Kernel(vec3 d, float d2, vec3 F, Gabor3Params g) {
+    return g.K * exp2(GABOR_LOG2_CUTOFF * d2) * cos(GABOR_TAU * g.radius * dot(d, F));
+}
+
+// sum of one cell's kernels at d0 = point - cell corner (cell units); parts = 0 skips it
+float gabor3Cell(vec3 d0, uint seed, Gabor3Params g, float parts) {
+    uint x = seed;
+    int n = gaborPoisson(x, parts, g.threshold);
+    float sum = 0.0;
+    for (int k = 0; k < n; k++) {
+        vec3 xi; float w; vec3 F;
+        gabor3Impulse(x, g, xi, w, F);
+        vec3 d = d0 - xi;
+        float d2 = dot(d, d);
+        if (d2 < 1.0) sum += w * gabor3Kernel(d, d2, F, g);  // truncated at the radius
+    }
+    return sum;
+}
+
+// noise at q (cell units) relative to the integer cell `cell`: the 3x3x3 cells around q
+float gaborNoise3(vec3 q, ivec3 cell, Gabor3Params g) {
+    vec3 own = floor(q);
+    vec3 f = q - own;
+    ivec3 base = cell + ivec3(own);
+    float sum = 0.0;
+    for (int dk = -1; dk <= 1; dk++)
+    for (int dj = -1; dj <= 1; dj++)
+    for (int di = -1; di <= 1; di++) {
+        vec3 o = vec3(float(di), float(dj), float(dk));
+        vec3 gap = max(max(o - f, f - o - 1.0), 0.0);  // to the cell's nearest point
+        float parts = dot(gap, gap) < 1.0 ? g.parts : 0.0;
+        sum += gabor3Cell(f - o, gabor3Seed(base + ivec3(di, dj, dk), g.offset), g, parts);
+    }
+    return sum;
+}
+
+// noise at p in px (absolute; loses precision far from the origin)
+float gaborNoise3(vec3 p, Gabor3Params g) {
+    return gaborNoise3(p / g.radius, ivec3(0), g);
+}
+
+// power spectrum of the slice of one kernel at height offset dz (px), docs/spec.md §12:
+// K^2/(4a^4) exp(-2 pi a^2 dz^2) [e^2(f - Fxy) + e^2(f + Fxy) + 2 cos(4 pi Fz dz) e(f - Fxy) e(f + Fxy)]
+float gabor3SlicePower(vec2 f, vec3 F, float dz, Gabor3Params g) {
+    float s = GABOR_PI / (g.a * g.a);
+    vec2 minus = f - F.xy, plus = f + F.xy;
+    float em = exp(-s * dot(minus, minus)), ep = exp(-s * dot(plus, plus));
+    float scale = g.K / (2.0 * g.a * g.a);
+    return scale * scale * exp(-2.0 * GABOR_PI * g.a * g.a * dz * dz)
+         * (em * em + ep * ep + 2.0 * cos(2.0 * GABOR_TAU * F.z * dz) * em * ep);
+}
+
+// spectral sums of the slice at height fz (cell units, in [0, 1)) of cell layer cell.z:
+// (1/A) sum |G_i(f)|^2 over the (2M+1)^2 x 3 cells around `cell`, A = (2M+1)^2 r^2
+float gaborNoiseSpectrum3(vec2 f, ivec3 cell, float fz, int M, Gabor3Params g) {
+    float sum = 0.0;
+    for (int dk = -1; dk <= 1; dk++)
+    for (int dj = -M; dj <= M; dj++)
+    for (int di = -M; di <= M; di++) {
+        uint x = gabor3Seed(cell + ivec3(di, dj, dk), g.offset);
+        int n = gabor3Count(x, g);
+        for (int k = 0; k < n; k++) {
+            vec3 xi; float w; vec3 F;
+            gabor3Impulse(x, g, xi, w, F);
+            float dz = fz - float(dk) - xi.z;       // cell units = radius units
+            if (dz * dz < 1.0) sum += w * w * gabor3SlicePower(f, F, dz * g.radius, g);
+        }
+    }
+    float side = float(2 * M + 1) * g.radius;
+    return sum / (side * side);
+}
+
+#endif

@@ -1,0 +1,257 @@
+"""Solid (3-D) Gabor noise: the 3-D impulse stream and its noise, the numpy twin of
+shaders/gabor3.glsl (docs/spec.md §12).
+
+Each function mirrors the GLSL function named in its docstring; the integer parts (Morton
+code, mixer, seed, LCG, Poisson count, draw order) are bit-identical to the shader, the kernel
+sums run in float64. The LCG and the Poisson draw are the 2-D stream's (viewer.core.reference).
+numpy only.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .checks import ParamError, finite, in_range, ordered
+from .grid import CELL_PERIOD
+from .params import GaborParams, mean_carrier_energy
+from .reference import Lcg, poisson
+
+LOW_BITS = 10  # the Morton code takes the low 10 bits of each coordinate ...
+HIGH_MASK = 0x3F  # ... the mixer the 6 above them: the period is 2**16 cells per axis
+HALF_PI = math.pi / 2
+ELEVATION_RANGE = (-HALF_PI, HALF_PI)  # band-limited elevations, rad (default: all)
+SOLID_MODES = ("anisotropic", "isotropic", "band-limited")
+DRAWS = 6  # ξx, ξy, ξz, w, u1, u2; band-limited adds uF
+
+
+def spread_bits3(v) -> np.ndarray:
+    """gabor3SpreadBits: the 10 low bits of `v` to every third position (bit b → 3b), uint32."""
+    v = np.asarray(v, dtype=np.uint32) & np.uint32(0x3FF)
+    v = (v | (v << np.uint32(16))) & np.uint32(0x030000FF)
+    v = (v | (v << np.uint32(8))) & np.uint32(0x0300F00F)
+    v = (v | (v << np.uint32(4))) & np.uint32(0x030C30C3)
+    v = (v | (v << np.uint32(2))) & np.uint32(0x09249249)
+    return v
+
+
+def morton3(i, j, k) -> np.ndarray:
+    """gabor3Morton: bit b of i → 3b, of j → 3b + 1, of k → 3b + 2 (low 10 bits), uint32."""
+    return spread_bits3(i) | (spread_bits3(j) << np.uint32(1)) | (spread_bits3(k) << np.uint32(2))
+
+
+def mix(x) -> np.ndarray:
+    """gabor3Mix: x ^= x >> 16; x *= 0x7feb352d; x ^= x >> 15; x *= 0x846ca68b; x ^= x >> 16
+    (mod 2**32), uint32; a bijection with mix(0) = 0."""
+    x = np.asarray(x, dtype=np.uint64) & np.uint64(0xFFFFFFFF)
+    x ^= x >> np.uint64(16)
+    x = (x * np.uint64(0x7FEB352D)) & np.uint64(0xFFFFFFFF)
+    x ^= x >> np.uint64(15)
+    x = (x * np.uint64(0x846CA68B)) & np.uint64(0xFFFFFFFF)
+    x ^= x >> np.uint64(16)
+    return x.astype(np.uint32)
+
+
+def cell_seed3(i, j, k, offset: int) -> np.ndarray:
+    """gabor3Seed: (morton3(low bits) XOR mix(high bits)) + offset (mod 2**32), 0 → 1, of
+    cells (i, j, k) taken mod 2**16 (docs/spec.md §12 step 2). uint32."""
+    u = [np.asarray(c, dtype=np.int64) % CELL_PERIOD for c in (i, j, k)]
+    high = [(c >> LOW_BITS) & HIGH_MASK for c in u]
+    packed = high[0] | (high[1] << 6) | (high[2] << 12)
+    code = (morton3(*u) ^ mix(packed)).astype(np.uint64)
+    s = (code + np.uint64(offset)) & np.uint64(0xFFFFFFFF)
+    return np.where(s == 0, np.uint64(1), s).astype(np.uint32)
+
+
+def parse_direction(value) -> tuple | None:
+    """`--direction X,Y,Z`: None, or three finite numbers not all 0 (text "x,y,z" or a
+    sequence), returned normalised; else ParamError (--direction)."""
+    if value is None:
+        return None
+    parts = value.split(",") if isinstance(value, str) else value
+    valid = "three finite numbers X,Y,Z, not all 0"
+    try:
+        parts = list(parts)
+    except TypeError:
+        raise ParamError("direction", f"expected {valid}, got {value!r}") from None
+    if len(parts) != 3:
+        raise ParamError("direction", f"expected {valid}, got {value!r}")
+    xyz = [finite("direction", p, "(X,Y,Z, not all 0)") for p in parts]
+    length = math.sqrt(sum(c * c for c in xyz))
+    if not length > 0 or not math.isfinite(length):
+        raise ParamError("direction", f"expected {valid}, got {value!r}")
+    return tuple(c / length for c in xyz)
+
+
+@dataclass(frozen=True)
+class Solid:
+    """Solid noise: the 2-D parameters (K, a, F0, ω0, impulses, mode, seed, the F and
+    azimuth ranges) plus the 3-D ones of docs/spec.md §12.
+
+    Attributes
+    ----------
+    params : GaborParams
+        anisotropic, isotropic or band-limited (spectrum-table has no 3-D form).
+    direction : (x, y, z) or None
+        The anisotropic kernels' direction, normalised; None: (cos ω0, sin ω0, 0).
+    elevation_min, elevation_max : float
+        Band-limited: elevations (rad, −π/2 ≤ min ≤ max ≤ π/2), area-uniform.
+    """
+
+    params: GaborParams = GaborParams()
+    direction: tuple | None = None
+    elevation_min: float = ELEVATION_RANGE[0]
+    elevation_max: float = ELEVATION_RANGE[1]
+
+    def __post_init__(self):
+        if self.params.mode not in SOLID_MODES:
+            raise ParamError("dim", f"3-D noise needs --mode {', '.join(SOLID_MODES)}, got "
+                                    f"{self.params.mode!r}")
+        object.__setattr__(self, "direction", parse_direction(self.direction))
+        low = in_range("elevation-min", self.elevation_min, *ELEVATION_RANGE)
+        high = in_range("elevation-max", self.elevation_max, *ELEVATION_RANGE)
+        ordered("elevation", low, high, "in [-π/2, π/2]")
+        object.__setattr__(self, "elevation_min", low)
+        object.__setattr__(self, "elevation_max", high)
+
+    @property
+    def unit(self) -> tuple[float, float, float]:
+        """The anisotropic direction d, a unit vector."""
+        if self.direction is not None:
+            return self.direction
+        omega0 = self.params.angles[0]
+        return (math.cos(omega0), math.sin(omega0), 0.0)
+
+    @property
+    def radius(self) -> float:
+        return self.params.radius
+
+    @property
+    def density(self) -> float:
+        """λ₃ = impulses / r³, impulses per px³."""
+        return self.params.impulses / self.radius**3
+
+    @property
+    def carrier_energy(self) -> float:
+        """C: exp(−2π F0²/a²), band-limited its mean over F (docs/spec.md §2)."""
+        p = self.params
+        if p.band_limited:
+            return mean_carrier_energy(p.F0_min, p.F0_max, p.a)
+        return math.exp(-2.0 * math.pi * p.F0**2 / p.a**2)
+
+    @property
+    def variance(self) -> float:
+        """σ² = λ₃/3 · K²/2 · (2a²)^(−3/2) · (1 + C) (docs/spec.md §12)."""
+        p = self.params
+        return self.density / 3.0 * p.K**2 / 2.0 * (2.0 * p.a**2) ** -1.5 \
+            * (1.0 + self.carrier_energy)
+
+    @property
+    def sigma(self) -> float:
+        return math.sqrt(self.variance)
+
+    @property
+    def z_range(self) -> tuple[float, float]:
+        """Band-limited: (sin θmin, sin θmax − sin θmin), the range of d_z (gabor3BandLimits)."""
+        low = math.sin(self.elevation_min)
+        return low, math.sin(self.elevation_max) - low
+
+    @property
+    def carrier(self) -> tuple[float, float, float]:
+        """The kernel views' frequency vector F d, cycles/px: F0 times the direction;
+        band-limited: the middle F, azimuth and elevation of the ranges; isotropic: as
+        anisotropic (one kernel at the direction)."""
+        p = self.params
+        if not p.band_limited:
+            return tuple(p.F0 * c for c in self.unit)
+        F = 0.5 * (p.F0_min + p.F0_max)
+        _, low, high = p.angles
+        phi, theta = 0.5 * (low + high), 0.5 * (self.elevation_min + self.elevation_max)
+        return (F * math.cos(theta) * math.cos(phi), F * math.cos(theta) * math.sin(phi),
+                F * math.sin(theta))
+
+
+def directions(solid: Solid, u1: np.ndarray, u2: np.ndarray) -> np.ndarray:
+    """gabor3Direction: unit vectors (..., 3) from the 5th and 6th draws (float32 u, float64
+    maths): anisotropic the direction; isotropic z = 2u1 − 1, φ = 2π u2; band-limited z and
+    φ mapped onto their ranges."""
+    p = solid.params
+    if p.mode == "anisotropic":
+        return np.broadcast_to(np.array(solid.unit), u1.shape + (3,)).copy()
+    u1, u2 = u1.astype(np.float64), u2.astype(np.float64)
+    if p.band_limited:
+        z_min, z_span = solid.z_range
+        _, low, high = p.angles
+        z, phi = z_min + z_span * u1, low + (high - low) * u2
+    else:
+        z, phi = 2.0 * u1 - 1.0, 2.0 * math.pi * u2
+    s = np.sqrt(np.maximum(1.0 - z * z, 0.0))
+    return np.stack([s * np.cos(phi), s * np.sin(phi), z], axis=-1)
+
+
+def cell_impulses3(solid: Solid, i, j, k) -> dict:
+    """The impulses of cells (i, j, k), shape (C,), as padded arrays of shape (C, n_max):
+    ``xi`` (C, n, 3) positions in the cell (cell units), ``w`` weights, ``F`` (C, n, 3)
+    frequency vectors F d (cycles/px), ``valid`` the real impulses (gabor3Count,
+    gabor3Impulse: draws ξx, ξy, ξz, w, u1, u2 and band-limited uF)."""
+    p = solid.params
+    lcg = Lcg(cell_seed3(i, j, k, p.seed))
+    count = poisson(lcg, p.impulses)
+    n_max = int(count.max(initial=0))
+    draws = np.zeros((DRAWS + int(p.band_limited), len(count), n_max), dtype=np.float32)
+    for n in range(n_max):
+        active = n < count
+        for d in range(len(draws)):
+            draws[d, :, n] = lcg.uniform(active)
+    frequency = p.F0_min + (p.F0_max - p.F0_min) * draws[DRAWS].astype(np.float64) \
+        if p.band_limited else np.full(draws[0].shape, p.F0)
+    F = frequency[..., None] * directions(solid, draws[4], draws[5])
+    return {"xi": np.stack(draws[:3].astype(np.float64), axis=-1),
+            "w": -1.0 + 2.0 * draws[3].astype(np.float64), "F": F,
+            "valid": np.arange(n_max) < count[:, None], "u": draws}
+
+
+AROUND = np.array([(di, dj, dk) for dk in (-1, 0, 1) for dj in (-1, 0, 1) for di in (-1, 0, 1)])
+
+
+def noise3(solid: Solid, qx, qy, qz, cell=(0, 0, 0)) -> np.ndarray:
+    """gaborNoise3: solid noise at cell-local points, float64, shape of the broadcast q.
+
+    q = (qx, qy, qz) in cell units (px / r) relative to the integer cell `cell` (only its
+    value mod 2**16 matters); the sum over the 3×3×3 cells around each point of w g(δ r)
+    for the impulses with |δ|² < 1.
+    """
+    q = np.stack([a.ravel() for a in np.broadcast_arrays(
+        *(np.asarray(c, np.float64) for c in (qx, qy, qz)))], axis=1)
+    shape = np.broadcast_shapes(*(np.shape(c) for c in (qx, qy, qz)))
+    own = np.floor(q).astype(np.int64)
+    cells, owner = np.unique(own, axis=0, return_inverse=True)
+    owner = owner.ravel()
+    needed = np.unique((cells[:, None, :] + AROUND[None]).reshape(-1, 3), axis=0)
+    imp = cell_impulses3(solid, *(needed[:, a] + cell[a] for a in range(3)))
+    index = {tuple(c): n for n, c in enumerate(needed)}
+    out = np.zeros(len(q))
+    order = np.argsort(owner, kind="stable")
+    bounds = np.searchsorted(owner[order], np.arange(len(cells) + 1))
+    for c, base in enumerate(cells):
+        members = order[bounds[c]:bounds[c + 1]]
+        rows = [index[tuple(base + o)] for o in AROUND]
+        out[members] = _sum_cells3(solid, q[members], needed[rows], imp, rows)
+    return out.reshape(shape)
+
+
+def _sum_cells3(solid: Solid, q, cells, imp, rows) -> np.ndarray:
+    """Σ w g(δ r) over the impulses of `cells` (rows of `imp`) at points q (P, 3)."""
+    keep = imp["valid"][rows].ravel()
+    centres = (cells[:, None, :] + imp["xi"][rows]).reshape(-1, 3)[keep]  # cell units
+    w, F = imp["w"][rows].ravel()[keep], imp["F"][rows].reshape(-1, 3)[keep]
+    delta = q[:, None, :] - centres[None]  # (P, I, 3), radius units
+    d2 = np.einsum("pic,pic->pi", delta, delta)
+    point, impulse = np.nonzero(d2 < 1.0)  # truncated at the radius
+    p, r = solid.params, solid.radius
+    x = delta[point, impulse] * r  # px
+    g = p.K * np.exp(-np.pi * p.a**2 * r * r * d2[point, impulse]) \
+        * np.cos(2.0 * np.pi * np.einsum("nc,nc->n", x, F[impulse]))
+    return np.bincount(point, weights=w[impulse] * g, minlength=len(q))
