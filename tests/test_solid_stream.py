@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 
 from viewer.core import GaborParams
-from viewer.core.solid import Solid, cell_impulses3, cell_seed3, directions, mix, morton3
+from viewer.core.solid import cell_impulses3, cell_seed3, directions, mix, morton3
+from viewer.core.solidparams import Solid
 
 from conftest import run_probe
 

@@ -70,6 +70,7 @@ def add_scene_flags(parser: argparse.ArgumentParser):
     """The parameter and frame flags shared by ``render`` and ``preview``."""
     add_param_flags(parser)
     add_frame_flags(parser)
+    add_solid_flags(parser)
 
 
 def add_param_flags(parser: argparse.ArgumentParser):
@@ -130,6 +131,23 @@ def add_frame_flags(parser: argparse.ArgumentParser):
                              "needed, slower")
     parser.add_argument("--gl", choices=("auto", "egl", "osmesa"), default="auto",
                         help="the headless OpenGL context: auto (EGL, else OSMesa), egl, osmesa")
+
+
+def add_solid_flags(parser: argparse.ArgumentParser):
+    """Solid noise (docs/spec.md §12): the dimension, the slice and the 3-D orientation."""
+    parser.add_argument("--dim", help="2 (default): 2-D noise; 3: solid noise, the views show "
+                                      "the slice z = --z")
+    parser.add_argument("--z", metavar="Z", help="dim 3: the slice's height, noise px, finite "
+                                                 "(default 0)")
+    parser.add_argument("--direction", metavar="X,Y,Z",
+                        help="dim 3, anisotropic: the kernels' direction, normalised, not 0 "
+                             "(default cos ω0, sin ω0, 0)")
+    parser.add_argument("--elevation-min", metavar="RAD",
+                        help="dim 3, band-limited: lowest elevation, −π/2 … elevation-max "
+                             "(default −π/2); the azimuth is --omega-min … --omega-max")
+    parser.add_argument("--elevation-max", metavar="RAD",
+                        help="dim 3, band-limited: highest elevation, elevation-min … π/2 "
+                             "(default π/2)")
 
 
 def build_parser() -> Parser:

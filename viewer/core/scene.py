@@ -24,6 +24,7 @@ LAYERS_MAX = 16  # a layered design sums at most this many noises
 FILTER_WIDTH_MAX = 1e3  # output px
 CAMERA_KEYS = ("camera_height", "pitch", "fov", "yaw")  # the plane view's camera
 DISPLAY_KEYS = ("mean", "contrast")  # a design's display key (Scene.display)
+SOLID_KEYS = ("dim", "z", "direction", "elevation_min", "elevation_max")  # docs/spec.md §12
 
 
 @dataclass(frozen=True)
@@ -64,6 +65,11 @@ class Scene:
     fov: float = 60.0
     yaw: float = 0.0
     display: tuple | None = None
+    dim: int = 2
+    z: float = 0.0
+    direction: tuple | None = None
+    elevation_min: float = -math.pi / 2
+    elevation_max: float = math.pi / 2
 
     def __post_init__(self):
         layers = tuple(self.layers)
@@ -100,6 +106,7 @@ class Scene:
                            choice("spectrum-scale", self.spectrum_scale, SPECTRUM_SCALES))
         object.__setattr__(self, "taper", choice("taper", self.taper, TAPERS))
         self._check_period()
+        check_solid(self)
         for _, params in self.noises:
             self.grid(params)  # a tileable frame too small for a kernel fails here
 
@@ -131,8 +138,20 @@ class Scene:
         return [(layer.weight, layer.params) for layer in self.layers]
 
     @property
+    def solid(self):
+        """The 3-D noise of a ``dim`` 3 scene (viewer.core.solid.Solid), else None."""
+        if self.dim != 3:
+            return None
+        from .solidparams import Solid
+
+        return Solid(self.params, self.direction, self.elevation_min, self.elevation_max)
+
+    @property
     def sigma(self) -> float:
-        """Standard deviation of the image's noise: sqrt(Σ weight² σᵢ²) over independent layers."""
+        """Standard deviation of the image's noise: sqrt(Σ weight² σᵢ²) over independent layers
+        (dim 3: the solid noise's, docs/spec.md §12)."""
+        if self.dim == 3:
+            return self.solid.sigma
         if not self.layers:
             return self.params.sigma
         return math.sqrt(sum(w * w * p.variance for w, p in self.noises))
@@ -217,7 +236,8 @@ class Scene:
                 **({"period": list(self.period)} if self.period else {}),
                 **({"taper": self.taper} if self.taper != "none" else {}),
                 **self._filter_dict(),
-                **({"display": dict(zip(DISPLAY_KEYS, self.display))} if self.display else {})}
+                **({"display": dict(zip(DISPLAY_KEYS, self.display))} if self.display else {}),
+                **solid_dict(self)}
 
     def _check_camera(self):
         """The plane view's camera: height (0, 1e6] px, pitch (0, 90] and fov [1, 150] deg,
@@ -270,6 +290,40 @@ class Scene:
         if "layers" in values:
             values["layers"] = tuple(Layer.from_dict(layer) for layer in values["layers"])
         return cls(params=params, **values)
+
+
+def check_solid(scene: Scene):
+    """The 3-D settings (docs/spec.md §12): dim 2 or 3, z finite, the direction and the
+    elevations valid (viewer.core.solid.Solid); at dim 3 no layers, tiles, plane view."""
+    from .solidparams import check_elevations, parse_direction
+
+    object.__setattr__(scene, "dim", integer("dim", scene.dim, 2, 3))
+    object.__setattr__(scene, "z", finite("z", scene.z))
+    object.__setattr__(scene, "direction", parse_direction(scene.direction))
+    low, high = check_elevations(scene.elevation_min, scene.elevation_max)
+    object.__setattr__(scene, "elevation_min", low)
+    object.__setattr__(scene, "elevation_max", high)
+    if scene.dim != 3:
+        return
+    _ = scene.solid  # the mode must have a 3-D form (ParamError --dim)
+    refused = {"layers": bool(scene.layers), "--tileable": scene.tileable,
+               "the plane view": scene.view == "plane"}
+    for what, present in refused.items():
+        if present:
+            raise ParamError("dim", f"3-D noise does not support {what} yet (use --dim 2)")
+
+
+def solid_dict(scene: Scene) -> dict:
+    """The 3-D settings for the metadata: only at dim 3 (2-D files stay as they were); the
+    direction where given, the elevations in band-limited mode."""
+    if scene.dim != 3:
+        return {}
+    values = {"dim": 3, "z": scene.z}
+    if scene.direction is not None:
+        values["direction"] = list(scene.direction)
+    if scene.params.band_limited:
+        values.update(elevation_min=scene.elevation_min, elevation_max=scene.elevation_max)
+    return values
 
 
 def parse_display(value) -> tuple | None:

@@ -3,27 +3,22 @@ shaders/gabor3.glsl (docs/spec.md §12).
 
 Each function mirrors the GLSL function named in its docstring; the integer parts (Morton
 code, mixer, seed, LCG, Poisson count, draw order) are bit-identical to the shader, the kernel
-sums run in float64. The LCG and the Poisson draw are the 2-D stream's (viewer.core.reference).
-numpy only.
+sums run in float64. The LCG and the Poisson draw are the 2-D stream's (viewer.core.reference);
+the parameters are viewer.core.solidparams'. numpy only.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
-from .checks import ParamError, finite, in_range, ordered
 from .grid import CELL_PERIOD
-from .params import GaborParams, mean_carrier_energy
 from .reference import Lcg, poisson
+from .solidparams import Solid
 
 LOW_BITS = 10  # the Morton code takes the low 10 bits of each coordinate ...
 HIGH_MASK = 0x3F  # ... the mixer the 6 above them: the period is 2**16 cells per axis
-HALF_PI = math.pi / 2
-ELEVATION_RANGE = (-HALF_PI, HALF_PI)  # band-limited elevations, rad (default: all)
-SOLID_MODES = ("anisotropic", "isotropic", "band-limited")
 DRAWS = 6  # ξx, ξy, ξz, w, u1, u2; band-limited adds uF
 
 
@@ -63,114 +58,6 @@ def cell_seed3(i, j, k, offset: int) -> np.ndarray:
     code = (morton3(*u) ^ mix(packed)).astype(np.uint64)
     s = (code + np.uint64(offset)) & np.uint64(0xFFFFFFFF)
     return np.where(s == 0, np.uint64(1), s).astype(np.uint32)
-
-
-def parse_direction(value) -> tuple | None:
-    """`--direction X,Y,Z`: None, or three finite numbers not all 0 (text "x,y,z" or a
-    sequence), returned normalised; else ParamError (--direction)."""
-    if value is None:
-        return None
-    parts = value.split(",") if isinstance(value, str) else value
-    valid = "three finite numbers X,Y,Z, not all 0"
-    try:
-        parts = list(parts)
-    except TypeError:
-        raise ParamError("direction", f"expected {valid}, got {value!r}") from None
-    if len(parts) != 3:
-        raise ParamError("direction", f"expected {valid}, got {value!r}")
-    xyz = [finite("direction", p, "(X,Y,Z, not all 0)") for p in parts]
-    length = math.sqrt(sum(c * c for c in xyz))
-    if not length > 0 or not math.isfinite(length):
-        raise ParamError("direction", f"expected {valid}, got {value!r}")
-    return tuple(c / length for c in xyz)
-
-
-@dataclass(frozen=True)
-class Solid:
-    """Solid noise: the 2-D parameters (K, a, F0, ω0, impulses, mode, seed, the F and
-    azimuth ranges) plus the 3-D ones of docs/spec.md §12.
-
-    Attributes
-    ----------
-    params : GaborParams
-        anisotropic, isotropic or band-limited (spectrum-table has no 3-D form).
-    direction : (x, y, z) or None
-        The anisotropic kernels' direction, normalised; None: (cos ω0, sin ω0, 0).
-    elevation_min, elevation_max : float
-        Band-limited: elevations (rad, −π/2 ≤ min ≤ max ≤ π/2), area-uniform.
-    """
-
-    params: GaborParams = GaborParams()
-    direction: tuple | None = None
-    elevation_min: float = ELEVATION_RANGE[0]
-    elevation_max: float = ELEVATION_RANGE[1]
-
-    def __post_init__(self):
-        if self.params.mode not in SOLID_MODES:
-            raise ParamError("dim", f"3-D noise needs --mode {', '.join(SOLID_MODES)}, got "
-                                    f"{self.params.mode!r}")
-        object.__setattr__(self, "direction", parse_direction(self.direction))
-        low = in_range("elevation-min", self.elevation_min, *ELEVATION_RANGE)
-        high = in_range("elevation-max", self.elevation_max, *ELEVATION_RANGE)
-        ordered("elevation", low, high, "in [-π/2, π/2]")
-        object.__setattr__(self, "elevation_min", low)
-        object.__setattr__(self, "elevation_max", high)
-
-    @property
-    def unit(self) -> tuple[float, float, float]:
-        """The anisotropic direction d, a unit vector."""
-        if self.direction is not None:
-            return self.direction
-        omega0 = self.params.angles[0]
-        return (math.cos(omega0), math.sin(omega0), 0.0)
-
-    @property
-    def radius(self) -> float:
-        return self.params.radius
-
-    @property
-    def density(self) -> float:
-        """λ₃ = impulses / r³, impulses per px³."""
-        return self.params.impulses / self.radius**3
-
-    @property
-    def carrier_energy(self) -> float:
-        """C: exp(−2π F0²/a²), band-limited its mean over F (docs/spec.md §2)."""
-        p = self.params
-        if p.band_limited:
-            return mean_carrier_energy(p.F0_min, p.F0_max, p.a)
-        return math.exp(-2.0 * math.pi * p.F0**2 / p.a**2)
-
-    @property
-    def variance(self) -> float:
-        """σ² = λ₃/3 · K²/2 · (2a²)^(−3/2) · (1 + C) (docs/spec.md §12)."""
-        p = self.params
-        return self.density / 3.0 * p.K**2 / 2.0 * (2.0 * p.a**2) ** -1.5 \
-            * (1.0 + self.carrier_energy)
-
-    @property
-    def sigma(self) -> float:
-        return math.sqrt(self.variance)
-
-    @property
-    def z_range(self) -> tuple[float, float]:
-        """Band-limited: (sin θmin, sin θmax − sin θmin), the range of d_z (gabor3BandLimits)."""
-        low = math.sin(self.elevation_min)
-        return low, math.sin(self.elevation_max) - low
-
-    @property
-    def carrier(self) -> tuple[float, float, float]:
-        """The kernel views' frequency vector F d, cycles/px: F0 times the direction;
-        band-limited: the middle F, azimuth and elevation of the ranges; isotropic: as
-        anisotropic (one kernel at the direction)."""
-        p = self.params
-        if not p.band_limited:
-            return tuple(p.F0 * c for c in self.unit)
-        F = 0.5 * (p.F0_min + p.F0_max)
-        _, low, high = p.angles
-        phi, theta = 0.5 * (low + high), 0.5 * (self.elevation_min + self.elevation_max)
-        return (F * math.cos(theta) * math.cos(phi), F * math.cos(theta) * math.sin(phi),
-                F * math.sin(theta))
 
 
 def directions(solid: Solid, u1: np.ndarray, u2: np.ndarray) -> np.ndarray:

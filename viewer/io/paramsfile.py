@@ -26,14 +26,14 @@ from pathlib import Path
 from ..core.checks import ParamError, parse_json, quoted
 from ..core.params import SEED_MAX, GaborParams, Layer
 from ..core.presets import preset as named_preset
-from ..core.scene import CAMERA_KEYS, LAYERS_MAX, Scene
+from ..core.scene import CAMERA_KEYS, LAYERS_MAX, SOLID_KEYS, Scene
 
 PARAM_FLAGS = ("K", "a", "F0", "omega0", "impulses", "mode", "seed",
                "F0_min", "F0_max", "omega_min", "omega_max")
 NOISE_KEYS = (*PARAM_FLAGS, "atoms")  # a file's noise keys: the flags' and the spectrum table
 SCENE_KEYS = ("size", "center", "zoom", "view", "fmax", "spectrum_window", "spectrum_scale",
               "tileable", "colormap", "taper", "filter", "filter_width", "camera_height", "pitch",
-              "fov", "yaw")
+              "fov", "yaw", *SOLID_KEYS)
 FLOAT_PARAMS = ("K", "a", "F0", "omega0", "impulses", "F0_min", "F0_max", "omega_min",
                 "omega_max")
 DESIGN_KEYS = ("display",)  # params-file scene keys that have no flag (a fitted design's)
@@ -246,8 +246,16 @@ def _merge(layers: list[dict], stored: dict) -> tuple[Scene, dict]:
                   period=frame["period"], taper=frame["taper"],
                   filter=frame["filter"], filter_width=_float("filter-width", frame["filter_width"]),
                   **{key: _float(key.replace("_", "-"), frame[key]) for key in CAMERA_KEYS},
-                  display=frame["display"])
+                  display=frame["display"], **_solid_settings(frame))
     return scene, stored
+
+
+def _solid_settings(frame: dict) -> dict:
+    """The 3-D keys (docs/spec.md §12) as the Scene takes them: numbers' text as floats."""
+    values = {key: frame[key] for key in SOLID_KEYS}
+    for key in ("z", "elevation_min", "elevation_max"):
+        values[key] = _float(key.replace("_", "-"), values[key])
+    return values
 
 
 def _noise_layers(tables: list[dict], base: dict, flags: dict, seed: int) -> tuple[Layer, ...]:
