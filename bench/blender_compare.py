@@ -102,8 +102,6 @@ def render_blender(case: Case, folder: Path) -> tuple[dict, dict]:
 
 def render_gabor(case: Case, signal: str, folder: Path, backend: str = "gl") -> np.ndarray:
     """`gabor render --generator blender … --signal SIGNAL --raw` (H×W float32)."""
-    if "dim" in case.flags and not cli_has_dim():
-        return render_api(case, signal, backend)
     out = folder / f"gabor-{case.name}-{signal}-{backend}.exr"
     command = [sys.executable, "-m", "viewer.cli", "render", "--generator", "blender",
                "--size", str(SIZE), "--zoom", str(SIZE), "--center", "0.5,0.5",
@@ -115,30 +113,6 @@ def render_gabor(case: Case, signal: str, folder: Path, backend: str = "gl") -> 
     if done.returncode:
         raise RuntimeError(f"gabor render failed: {done.stderr.strip()[-800:]}")
     return read_exr(out)[..., 0]
-
-
-def cli_has_dim() -> bool:
-    """Whether `gabor render` has the 3-D flags (--dim, --z, --direction: docs/spec.md §12)."""
-    from viewer.cliflags import Parser, build_parser
-
-    build_parser()
-    return "--dim" in Parser.flags
-
-
-def render_api(case: Case, signal: str, backend: str) -> np.ndarray:
-    """The same image through the Python API (the 3-D node before the CLI has --dim)."""
-    from viewer.api import render_scene
-    from viewer.core.blender import BlenderParams
-    from viewer.core.scene import Scene
-
-    keys = {"blender-scale": "scale", "blender-frequency": "frequency",
-            "blender-anisotropy": "anisotropy", "omega0": "orientation"}
-    inputs = {keys.get(k, k): v for k, v in case.flags.items()}
-    if "direction" in inputs:
-        inputs["direction"] = tuple(float(c) for c in inputs["direction"].split(","))
-    scene = Scene(width=SIZE, height=SIZE, center=(0.5, 0.5), zoom=SIZE, signal=signal,
-                  generator="blender", blender=BlenderParams(**inputs))
-    return render_scene(scene, backend)
 
 
 def differences(ours: np.ndarray, theirs: np.ndarray, signal: str,

@@ -65,7 +65,7 @@ def test_glsl_matches_numpy(gl, name):
     node, center, zoom = GL_CASES[name]
     for signal in compare.SIGNALS:
         scene = Scene(width=40, height=34, center=center, zoom=zoom, generator="blender",
-                      blender=node, signal=signal)
+                      blender=node, signal=signal, **solid_of(node))
         got = headless("egl").render_scene(scene)
         want = NumpyBackend().render_scene(scene)
         intensity = NumpyBackend().render_scene(Scene(**{**scene_kwargs(scene),
@@ -77,7 +77,13 @@ def test_glsl_matches_numpy(gl, name):
 
 def scene_kwargs(scene: Scene) -> dict:
     return {"width": scene.width, "height": scene.height, "center": scene.center,
-            "zoom": scene.zoom, "generator": "blender", "blender": scene.blender}
+            "zoom": scene.zoom, "generator": "blender", "blender": scene.blender,
+            **solid_of(scene.blender)}
+
+
+def solid_of(node: BlenderParams) -> dict:
+    """The Scene's dim, z and direction of a node (the scene holds them, docs/spec.md §11)."""
+    return {"dim": node.dim, "z": node.z, "direction": node.direction}
 
 
 def test_outputs_closed_forms():
@@ -141,6 +147,24 @@ def test_flags_that_do_not_apply_exit_2(tmp_path, flags, named):
     assert not out.exists()
 
 
+def test_the_scene_holds_dim_z_and_direction(tmp_path):
+    """The 3-D node's gabor_type, slice and Orientation 3D are the Scene's dim, z, direction;
+    a BlenderParams that says otherwise is refused (--dim), and the z axis needs anisotropy 1."""
+    from viewer.core.checks import ParamError
+
+    scene = Scene(generator="blender", dim=3, z=0.5, direction=(0, 1, 1))
+    assert (scene.blender.dim, scene.blender.z, scene.blender.direction) == (3, 0.5, (0, 1, 1))
+    assert Scene(generator="blender").blender.direction == blender.DEFAULT_DIRECTION
+    with pytest.raises(ParamError, match="--dim"):
+        Scene(generator="blender", blender=BlenderParams(dim=3))
+    with pytest.raises(ParamError, match="--direction"):
+        Scene(generator="blender", dim=3, direction=(0, 0, 1),
+              blender=BlenderParams(anisotropy=0.5))
+    done = run_gabor("render", "--generator", "blender", "--dim", "3", "--direction", "0,0,2",
+                     "--size", "16", "--out", tmp_path / "x.png")
+    assert done.returncode == 0, done.stderr  # anisotropy 1: no azimuth needed
+
+
 def test_layers_cannot_mix_generators(tmp_path):
     design = tmp_path / "d.toml"
     design.write_text('generator = "blender"\n[[layer]]\nF0 = 0.1\n[[layer]]\nF0 = 0.2\n')
@@ -186,11 +210,20 @@ def test_snippet_draws_the_render(gl, target, signal, dim):
         got = draw_snippet(gl, source, size, viewResolution=(size, size), viewCenter=(0.5, 0.5),
                            viewZoom=float(size))
     scene = Scene(width=size, height=size, center=(0.5, 0.5), zoom=size, generator="blender",
-                  blender=node, signal=signal)
+                  blender=node, signal=signal, **solid_of(node))
     want = blender.render(scene)
     intensity = blender.render(Scene(**{**scene_kwargs(scene), "signal": "intensity"}))
     d = compare.differences(got, want, signal, intensity)
     assert np.std(want) > 1e-3 and np.mean(d <= 1e-4) >= 0.999
+
+
+def test_snippet_3d_and_l09_refusal():
+    """--dim 3 reaches the blender snippet (the 3-D node); the l09 snippet refuses it."""
+    done = run_gabor("snippet", "--target", "glsl330", "--generator", "blender", "--dim", "3",
+                     "--z", "0.5", "--direction", "0,1,1")
+    assert done.returncode == 0 and "(3-D)" in done.stdout and "#define BLENDER_Z 0.5" in done.stdout
+    refused = run_gabor("snippet", "--target", "glsl330", "--dim", "3")
+    assert refused.returncode == 2 and refused.stderr.startswith("gabor: error: --dim:")
 
 
 @pytest.mark.parametrize("target", ["vulkan", "hlsl", "msl"])

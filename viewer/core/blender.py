@@ -81,11 +81,9 @@ class BlenderParams:
         return d / np.float32(np.sqrt(np.sum(d * d, dtype=np.float32)))
 
     def to_dict(self) -> dict:
-        values = {"scale": self.scale, "frequency": self.frequency,
-                  "anisotropy": self.anisotropy, "orientation": self.orientation, "dim": self.dim}
-        if self.dim == 3:
-            values.update(direction=list(self.direction), z=self.z)
-        return values
+        """The node's own inputs (a Scene stores dim, z and direction itself, §12)."""
+        return {"scale": self.scale, "frequency": self.frequency,
+                "anisotropy": self.anisotropy, "orientation": self.orientation}
 
     @classmethod
     def from_dict(cls, values: dict) -> BlenderParams:

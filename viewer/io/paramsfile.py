@@ -27,14 +27,14 @@ from ..core.blender import NOT_APPLICABLE, BlenderParams
 from ..core.checks import ParamError, parse_json, quoted
 from ..core.params import SEED_MAX, GaborParams, Layer
 from ..core.presets import preset as named_preset
-from ..core.scene import CAMERA_KEYS, LAYERS_MAX, Scene
+from ..core.scene import CAMERA_KEYS, LAYERS_MAX, SOLID_KEYS, Scene
 
 PARAM_FLAGS = ("K", "a", "F0", "omega0", "impulses", "mode", "seed",
                "F0_min", "F0_max", "omega_min", "omega_max")
 NOISE_KEYS = (*PARAM_FLAGS, "atoms")  # a file's noise keys: the flags' and the spectrum table
 SCENE_KEYS = ("size", "center", "zoom", "view", "fmax", "spectrum_window", "spectrum_scale",
               "tileable", "colormap", "taper", "filter", "filter_width", "camera_height", "pitch",
-              "fov", "yaw", "signal", "profile", "duty")
+              "fov", "yaw", "signal", "profile", "duty", *SOLID_KEYS)
 FLOAT_PARAMS = ("K", "a", "F0", "omega0", "impulses", "F0_min", "F0_max", "omega_min",
                 "omega_max")
 BLENDER_KEYS = ("generator", "blender_scale", "blender_frequency", "blender_anisotropy")
@@ -261,7 +261,7 @@ def _merge(layers: list[dict], stored: dict) -> tuple[Scene, dict]:
                   **{key: _float(key.replace("_", "-"), frame[key]) for key in CAMERA_KEYS},
                   display=frame["display"], signal=frame["signal"], profile=frame["profile"],
                   duty=_float("duty", frame["duty"]), generator=frame["generator"],
-                  blender=node)
+                  blender=node, **_solid_settings(frame))
     return scene, stored
 
 
@@ -281,6 +281,14 @@ def _blender_node(frame: dict, params: dict, flags: dict) -> BlenderParams:
     orientation = _float("omega0", params["omega0"])
     params["omega0"] = GaborParams().omega0
     return BlenderParams(**inputs, orientation=orientation)
+
+
+def _solid_settings(frame: dict) -> dict:
+    """The 3-D keys (docs/spec.md §12) as the Scene takes them: numbers' text as floats."""
+    values = {key: frame[key] for key in SOLID_KEYS}
+    for key in ("z", "elevation_min", "elevation_max"):
+        values[key] = _float(key.replace("_", "-"), values[key])
+    return values
 
 
 def _noise_layers(tables: list[dict], base: dict, flags: dict, seed: int) -> tuple[Layer, ...]:

@@ -63,6 +63,8 @@ def draw_blender(app):
     """The node's inputs as sliders with typed entry, and the output the noise panel shows."""
     node = app.scene.blender
     for name, (label, low, high, logarithmic) in SLIDERS.items():
+        if name == "orientation" and node.dim == 3:  # the 3-D node: the direction below
+            continue
         value = getattr(node, name)
         flags = imgui.SliderFlags_.logarithmic if logarithmic else 0
         imgui.set_next_item_width(230)
@@ -74,6 +76,7 @@ def draw_blender(app):
                                            imgui.InputTextFlags_.enter_returns_true)
         if moved or typed:
             set_node(app, **{name: slid if moved else entered})
+    _solid(app)
     imgui.set_next_item_width(200)
     if imgui.begin_combo("output", app.scene.signal):
         for signal in BLENDER_SIGNALS:
@@ -81,6 +84,27 @@ def draw_blender(app):
                 app.set_scene(signal=signal)
         imgui.end_combo()
     app.remember("blender-output")
+
+
+def _solid(app):
+    """The 3-D node: its box, and the slice z and Orientation 3D (the scene's z, direction)."""
+    changed, solid = imgui.checkbox("3-D node (slice z)", app.scene.dim == 3)
+    app.remember("blender-3d")
+    if changed:
+        app.set_scene(dim=3 if solid else 2)
+    if app.scene.dim != 3:
+        return
+    imgui.set_next_item_width(230)
+    moved, z = imgui.slider_float("z##blender-z", app.scene.z, -2.0, 2.0, "%.4g")
+    app.remember("blender-z")
+    if moved:
+        app.set_scene(z=z)
+    imgui.set_next_item_width(230)
+    direction = list(app.scene.blender.direction)
+    typed, direction = imgui.input_float3("direction##blender", direction, "%.4g",
+                                          imgui.InputTextFlags_.enter_returns_true)
+    if typed:
+        app.set_scene(direction=tuple(direction))
 
 
 def set_node(app, **changes):
