@@ -71,6 +71,8 @@ def add_scene_flags(parser: argparse.ArgumentParser):
     add_param_flags(parser)
     add_frame_flags(parser)
     add_signal_flags(parser)
+    add_blender_flags(parser)
+    add_solid_flags(parser)
 
 
 def add_param_flags(parser: argparse.ArgumentParser):
@@ -105,6 +107,20 @@ def add_signal_flags(parser: argparse.ArgumentParser):
                                           f"{', '.join(PROFILES)} (default sine)")
     parser.add_argument("--duty", metavar="D", help="phasor square: fraction of a period at 1, "
                                                     "(0, 1) (default 0.5)")
+
+
+def add_blender_flags(parser: argparse.ArgumentParser):
+    """The generator and Blender's Gabor node inputs (docs/spec.md §11; ``render``,
+    ``preview``, ``snippet``). Values are checked by viewer.core.blender.BlenderParams."""
+    parser.add_argument("--generator", help="l09 (default: Lagae et al. 2009, docs/spec.md §2) "
+                                            "or blender (Blender's Gabor Texture node; noise "
+                                            "space = its Vector input; --omega0 its orientation)")
+    parser.add_argument("--blender-scale", metavar="S",
+                        help="blender: the node's Scale, [-1e6, 1e6] (default 5)")
+    parser.add_argument("--blender-frequency", metavar="F",
+                        help="blender: the node's Frequency, [0, 1e4] (default 2)")
+    parser.add_argument("--blender-anisotropy", metavar="A",
+                        help="blender: the node's Anisotropy, 0 … 1 (default 1)")
 
 
 def add_frame_flags(parser: argparse.ArgumentParser):
@@ -142,6 +158,23 @@ def add_frame_flags(parser: argparse.ArgumentParser):
                              "needed, slower")
     parser.add_argument("--gl", choices=("auto", "egl", "osmesa"), default="auto",
                         help="the headless OpenGL context: auto (EGL, else OSMesa), egl, osmesa")
+
+
+def add_solid_flags(parser: argparse.ArgumentParser):
+    """Solid noise (docs/spec.md §12): the dimension, the slice and the 3-D orientation."""
+    parser.add_argument("--dim", help="2 (default): 2-D noise; 3: solid noise, the views show "
+                                      "the slice z = --z")
+    parser.add_argument("--z", metavar="Z", help="dim 3: the slice's height, noise px, finite "
+                                                 "(default 0)")
+    parser.add_argument("--direction", metavar="X,Y,Z",
+                        help="dim 3, anisotropic: the kernels' direction, normalised, not 0 "
+                             "(default cos ω0, sin ω0, 0)")
+    parser.add_argument("--elevation-min", metavar="RAD",
+                        help="dim 3, band-limited: lowest elevation, −π/2 … elevation-max "
+                             "(default −π/2); the azimuth is --omega-min … --omega-max")
+    parser.add_argument("--elevation-max", metavar="RAD",
+                        help="dim 3, band-limited: highest elevation, elevation-min … π/2 "
+                             "(default π/2)")
 
 
 def build_parser() -> Parser:
@@ -198,6 +231,8 @@ def build_parser() -> Parser:
     snippet.add_argument("--out", metavar="PATH", help="write here (atomically), not to stdout")
     add_param_flags(snippet)
     add_signal_flags(snippet)
+    add_blender_flags(snippet)
+    add_solid_flags(snippet)  # the 3-D Blender node (the l09 snippet refuses --dim 3)
     snippet.add_argument("--tileable", action="store_true", default=None,
                          help="the entry point draws tileable noise through gaborPeriodic, "
                               "periodic over --size pixels")

@@ -22,9 +22,12 @@ def display_value(raw: np.ndarray, scene: Scene) -> np.ndarray:
     spectra: magnitude (|G|, or the square root of a power spectrum) over the panel maximum,
     linear, or on a log scale 1 + log10(m / max) / 3 (three decades); panels: each panel its own.
     The other signals of the noise and plane views: viewer.core.signals.display.
+    The blender generator's outputs (Value, Phase, Intensity) are shown as they are, clamped.
     """
     if scene.view == "panels":
         return _panels(raw, scene)
+    if scene.generator == "blender":  # the node's outputs are display values (§11)
+        return _clamp(raw)
     values = raw.astype(np.float64)
     if is_complex(scene):  # another signal than the value: its own mapping (§10)
         return _clamp(signals.display(values, scene))

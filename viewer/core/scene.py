@@ -11,6 +11,7 @@ from dataclasses import dataclass
 from .checks import ParamError, choice, in_range, finite, integer, quoted
 from .colormap import colormap_to_json, parse_colormap
 from .grid import CELL_PERIOD, CellAnchor, CellGrid
+from .blender import DEFAULT_DIRECTION, BlenderParams, check_blender_scene
 from .params import GaborParams, Layer
 
 TAPERS = ("none", "hann")  # the periodogram's data window (viewer.core.spectrum)
@@ -28,6 +29,8 @@ SIGNALS = ("value", "imag", "phase", "intensity", "phasor")  # what a pixel show
 PROFILES = ("sine", "sawtooth", "square")  # phasor noise's periodic profile of the phase
 SIGNAL_KEYS = ("signal", "profile", "duty")  # stored in metadata only when not the default
 SIGNAL_VIEWS = ("noise", "plane")  # the views that show the signal; the others ignore it
+GENERATORS = ("l09", "blender")  # l09: docs/spec.md §2; blender: Blender's Gabor node (§11)
+SOLID_KEYS = ("dim", "z", "direction", "elevation_min", "elevation_max")  # docs/spec.md §12
 
 
 @dataclass(frozen=True)
@@ -71,6 +74,13 @@ class Scene:
     signal: str = "value"
     profile: str = "sine"
     duty: float = 0.5
+    generator: str = "l09"
+    blender: BlenderParams = BlenderParams()
+    dim: int = 2
+    z: float = 0.0
+    direction: tuple | None = None
+    elevation_min: float = -math.pi / 2
+    elevation_max: float = math.pi / 2
 
     def __post_init__(self):
         layers = tuple(self.layers)
@@ -93,6 +103,9 @@ class Scene:
         self._check_camera()
         object.__setattr__(self, "display", parse_display(self.display))
         self._check_signal()
+        object.__setattr__(self, "generator", choice("generator", self.generator, GENERATORS))
+        if not isinstance(self.blender, BlenderParams):
+            raise TypeError("Scene.blender must be a BlenderParams")
         object.__setattr__(self, "width", integer("size", self.width, 1, SIZE_MAX))
         object.__setattr__(self, "height", integer("size", self.height, 1, SIZE_MAX))
         if not isinstance(self.center, (tuple, list)) or len(self.center) != 2:
@@ -108,6 +121,10 @@ class Scene:
                            choice("spectrum-scale", self.spectrum_scale, SPECTRUM_SCALES))
         object.__setattr__(self, "taper", choice("taper", self.taper, TAPERS))
         self._check_period()
+        check_solid(self)
+        if self.generator == "blender":
+            self._sync_blender()
+            check_blender_scene(self)
         for _, params in self.noises:
             self.grid(params)  # a tileable frame too small for a kernel fails here
 
@@ -139,8 +156,20 @@ class Scene:
         return [(layer.weight, layer.params) for layer in self.layers]
 
     @property
+    def solid(self):
+        """The 3-D noise of a ``dim`` 3 scene (viewer.core.solid.Solid), else None."""
+        if self.dim != 3:
+            return None
+        from .solidparams import Solid
+
+        return Solid(self.params, self.direction, self.elevation_min, self.elevation_max)
+
+    @property
     def sigma(self) -> float:
-        """Standard deviation of the image's noise: sqrt(Σ weight² σᵢ²) over independent layers."""
+        """Standard deviation of the image's noise: sqrt(Σ weight² σᵢ²) over independent layers
+        (dim 3: the solid noise's, docs/spec.md §12)."""
+        if self.dim == 3:
+            return self.solid.sigma
         if not self.layers:
             return self.params.sigma
         return math.sqrt(sum(w * w * p.variance for w, p in self.noises))
@@ -232,7 +261,25 @@ class Scene:
                 **({"taper": self.taper} if self.taper != "none" else {}),
                 **self._filter_dict(),
                 **({"display": dict(zip(DISPLAY_KEYS, self.display))} if self.display else {}),
-                **self._signal_dict()}
+                **self._signal_dict(), **self._generator_dict(), **solid_dict(self)}
+
+    def _sync_blender(self):
+        """The node's gabor_type, Vector z and Orientation 3D are the scene's dim, z and
+        direction (docs/spec.md §11; direction None: the node's default (√2, √2, 0))."""
+        node = self.blender
+        direction = DEFAULT_DIRECTION if self.direction is None else tuple(self.direction)
+        given = (node.dim, node.z, node.direction)
+        if given != (2, 0.0, DEFAULT_DIRECTION) and given != (self.dim, self.z, direction):
+            raise ParamError("dim", "the node's dimension, slice and direction are the "
+                                    "scene's: Scene(dim=…, z=…, direction=…)")
+        object.__setattr__(self, "blender", dataclasses.replace(
+            node, dim=self.dim, z=self.z, direction=direction))
+
+    def _generator_dict(self) -> dict:
+        """generator and the node's inputs: stored only for the blender generator."""
+        if self.generator == "l09":
+            return {}
+        return {"generator": self.generator, "blender": self.blender.to_dict()}
 
     def _check_signal(self):
         """`signal` one of SIGNALS, `profile` one of PROFILES, `duty` in (0, 1) (the square
@@ -306,7 +353,43 @@ class Scene:
                 values[key] = tuple(values[key])
         if "layers" in values:
             values["layers"] = tuple(Layer.from_dict(layer) for layer in values["layers"])
+        if "blender" in values:
+            values["blender"] = BlenderParams.from_dict(values["blender"])
         return cls(params=params, **values)
+
+
+def check_solid(scene: Scene):
+    """The 3-D settings (docs/spec.md §12): dim 2 or 3, z finite, the direction and the
+    elevations valid (viewer.core.solid.Solid); at dim 3 no layers, tiles, plane view."""
+    from .solidparams import check_elevations, parse_direction
+
+    object.__setattr__(scene, "dim", integer("dim", scene.dim, 2, 3))
+    object.__setattr__(scene, "z", finite("z", scene.z))
+    object.__setattr__(scene, "direction", parse_direction(scene.direction))
+    low, high = check_elevations(scene.elevation_min, scene.elevation_max)
+    object.__setattr__(scene, "elevation_min", low)
+    object.__setattr__(scene, "elevation_max", high)
+    if scene.dim != 3:
+        return
+    _ = scene.solid  # the mode must have a 3-D form (ParamError --dim)
+    refused = {"layers": bool(scene.layers), "--tileable": scene.tileable,
+               "the plane view": scene.view == "plane"}
+    for what, present in refused.items():
+        if present:
+            raise ParamError("dim", f"3-D noise does not support {what} yet (use --dim 2)")
+
+
+def solid_dict(scene: Scene) -> dict:
+    """The 3-D settings for the metadata: only at dim 3 (2-D files stay as they were); the
+    direction where given, the elevations in band-limited mode."""
+    if scene.dim != 3:
+        return {}
+    values = {"dim": 3, "z": scene.z}
+    if scene.direction is not None:
+        values["direction"] = list(scene.direction)
+    if scene.params.band_limited:
+        values.update(elevation_min=scene.elevation_min, elevation_max=scene.elevation_max)
+    return values
 
 
 def parse_display(value) -> tuple | None:
