@@ -26,6 +26,9 @@ use:
               ...                             // frequency vector F d (cycles/px)
           }
     - <float> gabor3Variance(<Gabor3Params> g)    closed form, docs/spec.md §12
+    - <float> gabor3KernelSlice(<vec2> x, <float> dz, <vec3> F, <Gabor3Params> g)
+          the kernel at (x, dz) px of frequency vector F: on a plane at height offset dz a
+          2-D Gabor kernel of weight exp(-pi a^2 dz^2), frequency F.xy, phase 2 pi F.z dz
     - <float> gaborNoiseSpectrum3(<vec2> f, <ivec3> cell, <float> fz, <int> M, <Gabor3Params> g)
           power spectrum of the slice at height fz (cell units in [0, 1)) of cell layer
           cell.z, by spectral sums over the (2M+1)^2 x 3 cells around `cell`; f in cycles/px
@@ -161,6 +164,14 @@ void gabor3Impulse(inout uint x, Gabor3Params g, out vec3 xi, out float w, out v
 // the kernel in radius units, d = x / r with |d|^2 = d2 < 1; F in cycles/px
 float gabor3Kernel(vec3 d, float d2, vec3 F, Gabor3Params g) {
     return g.K * exp2(GABOR_LOG2_CUTOFF * d2) * cos(GABOR_TAU * g.radius * dot(d, F));
+}
+
+// the 3-D kernel at (x, dz) px, frequency vector F (cycles/px), untruncated: the slice of a
+// kernel at height offset dz is a 2-D Gabor kernel of weight exp(-pi a^2 dz^2), frequency
+// F.xy and phase 2 pi F.z dz
+float gabor3KernelSlice(vec2 x, float dz, vec3 F, Gabor3Params g) {
+    float envelope = g.K * exp(-GABOR_PI * g.a * g.a * (dot(x, x) + dz * dz));
+    return envelope * cos(GABOR_TAU * (dot(F.xy, x) + F.z * dz));
 }
 
 // sum of one cell's kernels at d0 = point - cell corner (cell units); parts = 0 skips it

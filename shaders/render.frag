@@ -22,6 +22,12 @@
 #ifndef RENDER_FILTER
 #define RENDER_FILTER 0  // 1: the spectral views times the pixel filter's transfer
 #endif
+#ifndef RENDER_DIM
+#define RENDER_DIM 2  // 3: solid noise, the views show the slice z = const (docs/spec.md §12)
+#endif
+#if RENDER_DIM == 3
+#include "render3.glsl"
+#endif
 
 out vec4 fragColor;
 
@@ -65,7 +71,9 @@ void main() {
     vec2 pixel = floor(gl_FragCoord.xy) + u_pixelOrigin;  // offset from the view centre, exact
     vec2 f = (floor(gl_FragCoord.xy) + u_freqOrigin) * u_freqPerPixel;  // docs/spec.md §1 grid
     GaborParams g = sceneParams();
-#if RENDER_VIEW == VIEW_KERNEL
+#if RENDER_DIM == 3
+    float value = solidView(pixel, f);
+#elif RENDER_VIEW == VIEW_KERNEL
     float value = gaborKernel(pixel * u_pxPerPixel, u_K, u_a, u_F0, u_omega0);
 #elif RENDER_VIEW == VIEW_KERNEL_SPECTRUM
     float value = gaborKernelSpectrum(f, u_K, u_a, u_F0, u_omega0);

@@ -343,6 +343,10 @@ def parse_display(value) -> tuple | None:
 
 def work_per_pixel(scene: Scene) -> float:
     """Impulses a pixel of the scene's view tests (1 for the closed-form views)."""
+    if scene.dim == 3:  # 3×3×3 cells; the spectral sums (2M+1)² × 3 (docs/spec.md §12)
+        cells = {"noise": 27 if not scene.filter else 3 * _filtered_cells(scene),
+                 "noise-spectrum": 3 * (2 * scene.spectrum_window + 1) ** 2}
+        return cells[scene.view] * (scene.params.impulses + 1) if scene.view in cells else 1
     cells = {"noise": 9 if not scene.filter else _filtered_cells(scene),
              "plane": 9 if not scene.filter else 25,
              "noise-spectrum": (2 * scene.spectrum_window + 1) ** 2}

@@ -163,10 +163,16 @@ def log_i0(z: np.ndarray) -> np.ndarray:
 
 def expected_on_grid(scene: Scene) -> np.ndarray:
     """The expected spectrum on the scene's spectrum grid, H×W, px²; Σ weight² Sᵢ for layers;
+    the slice's closed form at dim 3;
     a filtered scene's times the pixel filter's |H(f)|² at the scene's zoom (a periodogram's
     noise is drawn at zoom 2·fmax: pass that scene)."""
     fx, fy = np.meshgrid(*scene.frequencies())
-    expected = sum(w * w * expected_spectrum(p, fx, fy) for w, p in scene.noises)
+    if scene.dim == 3:  # the slice of solid noise (docs/spec.md §12)
+        from .solidspectrum import slice_spectrum
+
+        expected = slice_spectrum(scene.solid, fx, fy)
+    else:
+        expected = sum(w * w * expected_spectrum(p, fx, fy) for w, p in scene.noises)
     return expected * transfer(fx, fy, scene.footprint) if scene.filter else expected
 
 

@@ -16,7 +16,7 @@ from typing import Iterator
 
 import numpy as np
 
-from ..core import colormap, layers, reference
+from ..core import colormap, layers, reference, solidviews
 from ..core.scene import PANEL_LAYOUT, Scene
 from ..core.spectrum import periodogram
 
@@ -77,12 +77,12 @@ class NumpyBackend(Backend):
     name = "numpy"
 
     def _draw(self, scene, progress=None, tile=None):
-        return reference.render(scene)
+        return twin(scene).render(scene)
 
     def _draw_bands(self, scene, progress=None, tile=None):
         for top in range(0, scene.height, NUMPY_BAND):
             count = min(NUMPY_BAND, scene.height - top)
-            yield top, reference.render(scene, rows=(top, count))
+            yield top, twin(scene).render(scene, rows=(top, count))
             if progress:
                 progress((top + count) / scene.height)
 
@@ -90,6 +90,12 @@ class NumpyBackend(Backend):
         if blur > 0.0:
             return colormap.apply_blurred(shown, stops, blur)
         return colormap.apply(shown, stops)
+
+
+def twin(scene: Scene):
+    """The numpy module that renders `scene`: solidviews at dim 3 (docs/spec.md §12), else
+    reference."""
+    return solidviews if scene.dim == 3 else reference
 
 
 class GLBackend(Backend):

@@ -69,7 +69,10 @@ class GLRenderer:
         self._compiled("anisotropic", self.layout("noise"), False)  # compile errors show here
         self.info = describe(self.ctx)
 
-    def layout(self, view: str, filtered: bool = False) -> Layout:
+    def layout(self, view: str, filtered: bool = False, dim: int = 2) -> Layout:
+        """The fragments of `view`: 2×2 quads for the 2-D noise, else one pixel each."""
+        if view == "noise" and (filtered or dim == 3):
+            return Layout(block=1, view_code=FILTERED_VIEW if dim == 2 else VIEW_CODES[view])
         if view == "noise" and filtered:
             return Layout(block=1, view_code=FILTERED_VIEW)
         if view == "noise" and self.quads:
@@ -77,14 +80,15 @@ class GLRenderer:
         return Layout(block=1, view_code=VIEW_CODES[view])
 
     def _compiled(self, mode: str, layout: Layout, periodic: bool,
-                  filtered: bool = False) -> FullscreenPass:
-        """The pass of a noise mode, view, grid and filter, compiled on first use."""
-        key = (mode, layout.view_code, periodic, filtered)
+                  filtered: bool = False, dim: int = 2) -> FullscreenPass:
+        """The pass of a noise mode, view, grid, filter and dimension, compiled on first use."""
+        key = (mode, layout.view_code, periodic, filtered, dim)
         if key not in self.programs:
             defines = {"GABOR_MODE": f"GABOR_{mode.upper().replace('-', '_')}",
                        "RENDER_VIEW": layout.view_code, "GABOR_PERIODIC": int(periodic),
                        "GABOR_TABLE_SIZE": TABLE_MAX if mode == "spectrum-table" else 0,
-                       **({"RENDER_FILTER": 1} if filtered else {}), **self.defines}
+                       **({"RENDER_FILTER": 1} if filtered else {}),
+                       **({"RENDER_DIM": 3} if dim == 3 else {}), **self.defines}
             self.programs[key] = FullscreenPass(self.ctx, self.fragment, defines)
         return self.programs[key]
 
@@ -125,8 +129,9 @@ class GLRenderer:
         first, stop = rows or (0, scene.height)
         if first % 2:
             raise ValueError(f"the first row must be even, got {first}")
-        layout = self.layout(scene.view, scene.filter)
-        compiled = self._compiled(scene.params.mode, layout, scene.tileable, scene.filter)
+        layout = self.layout(scene.view, scene.filter, scene.dim)
+        compiled = self._compiled(scene.params.mode, layout, scene.tileable, scene.filter,
+                                  scene.dim)
         width, height = scene.size
         tile_w, tile_h = min(tile, _even(width)), min(tile, _even(stop - first))
         fbo_size = (tile_w // layout.block, tile_h // layout.block)

@@ -18,6 +18,7 @@ from typing import Callable
 from ..core.plane import camera
 from ..core.params import TABLE_MAX
 from ..core.scene import Scene
+from ..core.solidviews import anchor3
 from ..core.table import table_rows
 
 DECLARATIONS_FILE = "previewer_uniforms.glsl"  # the generated include
@@ -169,12 +170,29 @@ UNIFORMS = (
             lambda d: d.camera["focal"]),
     Uniform("u_cameraHeight", "float", "scene", "plane view: camera height, noise px",
             lambda d: d.scene.camera_height),
+    # solid noise, dim 3 (docs/spec.md §12; unused at dim 2)
+    Uniform("u_cellZ", "int", "scene", "dim 3: the slice's integer cell layer (mod 2^16)",
+            lambda d: _solid(d, lambda s: anchor3(d.scene).cell[2], 0)),
+    Uniform("u_fracZ", "float", "scene", "dim 3: the slice's height minus u_cellZ, cell units",
+            lambda d: _solid(d, lambda s: anchor3(d.scene).frac[2], 0.0)),
+    Uniform("u_direction", "vec3", "scene", "dim 3, anisotropic: the kernels' unit direction",
+            lambda d: _solid(d, lambda s: s.unit, (1.0, 0.0, 0.0))),
+    Uniform("u_carrier3", "vec3", "scene", "dim 3: the kernel views' frequency vector F d, "
+            "cycles/px", lambda d: _solid(d, lambda s: s.carrier, (0.0, 0.0, 0.0))),
+    Uniform("u_elevation", "vec2", "scene", "dim 3, band-limited: lowest and highest "
+            "elevation, rad", lambda d: (d.scene.elevation_min, d.scene.elevation_max)),
     # where a tile sits, set by the renderer per tile
     Uniform("u_pixelOrigin", "vec2", "tile", "the tile's first pixel centre minus the image "
             "centre, output px, y up"),
     Uniform("u_freqOrigin", "vec2", "tile", "the tile's corner minus the DC pixel, whole "
             "pixels, y up"),
 )
+
+
+def _solid(derived: Derived, value: Callable, otherwise):
+    """`value` of the scene's Solid at dim 3, else `otherwise` (the 2-D programs ignore it)."""
+    solid = derived.scene.solid
+    return otherwise if solid is None else value(solid)
 
 
 def scene_uniforms(scene: Scene) -> dict:
