@@ -70,9 +70,12 @@ class GLRenderer:
         self._compiled("anisotropic", self.layout("noise"), False)  # compile errors show here
         self.info = describe(self.ctx)
 
-    def layout(self, view: str, filtered: bool = False, complex: bool = False) -> Layout:
-        """How `view` is drawn; `complex`: the complex sum (docs/spec.md §10), one pixel per
-        fragment."""
+    def layout(self, view: str, filtered: bool = False, complex: bool = False,
+               dim: int = 2) -> Layout:
+        """How `view` is drawn: 2×2 quads for the 2-D noise, else one pixel per fragment;
+        `complex`: the complex sum (docs/spec.md §10); `dim` 3: the slice (§12)."""
+        if view == "noise" and dim == 3:
+            return Layout(block=1, view_code=VIEW_CODES[view])
         if view == "noise" and filtered:
             return Layout(block=1, view_code=FILTERED_VIEW, complex=complex)
         if view == "noise" and self.quads and not complex:
@@ -80,15 +83,16 @@ class GLRenderer:
         return Layout(block=1, view_code=VIEW_CODES[view], complex=complex)
 
     def _compiled(self, mode: str, layout: Layout, periodic: bool,
-                  filtered: bool = False) -> FullscreenPass:
-        """The pass of a noise mode, view, grid and filter, compiled on first use."""
-        key = (mode, layout.view_code, periodic, filtered, layout.complex)
+                  filtered: bool = False, dim: int = 2) -> FullscreenPass:
+        """The pass of a noise mode, view, grid, filter and dimension, compiled on first use."""
+        key = (mode, layout.view_code, periodic, filtered, layout.complex, dim)
         if key not in self.programs:
             defines = {"GABOR_MODE": f"GABOR_{mode.upper().replace('-', '_')}",
                        "RENDER_VIEW": layout.view_code, "GABOR_PERIODIC": int(periodic),
                        "GABOR_TABLE_SIZE": TABLE_MAX if mode == "spectrum-table" else 0,
                        **({"RENDER_FILTER": 1} if filtered else {}),
-                       **({"RENDER_COMPLEX": 1} if layout.complex else {}), **self.defines}
+                       **({"RENDER_COMPLEX": 1} if layout.complex else {}),
+                       **({"RENDER_DIM": 3} if dim == 3 else {}), **self.defines}
             self.programs[key] = FullscreenPass(self.ctx, self.fragment, defines)
         return self.programs[key]
 
@@ -132,8 +136,9 @@ class GLRenderer:
         first, stop = rows or (0, scene.height)
         if first % 2:
             raise ValueError(f"the first row must be even, got {first}")
-        layout = self.layout(scene.view, scene.filter, is_complex(scene))
-        compiled = self._compiled(scene.params.mode, layout, scene.tileable, scene.filter)
+        layout = self.layout(scene.view, scene.filter, is_complex(scene), scene.dim)
+        compiled = self._compiled(scene.params.mode, layout, scene.tileable, scene.filter,
+                                  scene.dim)
         width, height = scene.size
         tile_w, tile_h = min(tile, _even(width)), min(tile, _even(stop - first))
         fbo_size = (tile_w // layout.block, tile_h // layout.block)
