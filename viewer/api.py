@@ -17,14 +17,25 @@ from .core.display import colour_blur, display_value, is_pointwise
 from .core.params import GaborParams, Layer
 from .core.scene import Scene, work_per_pixel
 from .core.spectrum import PERIODOGRAM_BYTES
-from .gl.backend import STREAMED_VIEWS, Backend, NumpyBackend, choose
+from .core.scene import MESH_VIEWS
+from .gl.backend import STREAMED_VIEWS, Backend, GLBackend, NumpyBackend, choose
 from .io.atomic import Reservation
+from .io.mesh import load_mesh
 from .io.images import Output, write, write_bands
 from .io.paramsfile import parse_center, size_of
 
 WRITE_CHUNK = 128  # rows display-mapped and written at a time: bounds the temporaries
 CALIBRATION = 128  # px per side of the draw that times a long render
 ESTIMATE_WORK = 5e8  # kernel evaluations above which a render is timed beforehand
+
+
+def _backend(backend, gl: str) -> Backend:
+    """The backend an entry point names (viewer.gl.backend.choose), reading mesh files
+    through viewer.io.mesh."""
+    chosen = choose(backend, gl)
+    if isinstance(chosen, GLBackend):
+        chosen.meshes = load_mesh
+    return chosen
 
 
 def render_scene(scene: Scene, backend="gl", gl: str = "auto", tile: int | None = None,
@@ -39,7 +50,7 @@ def render_scene(scene: Scene, backend="gl", gl: str = "auto", tile: int | None 
     figure: kernel | noise over kernel spectrum | noise spectrum, each panel W×H. A layered
     scene sums its layers' views (viewer.core.layers).
     """
-    return choose(backend, gl).render_scene(scene, tile, progress)
+    return _backend(backend, gl).render_scene(scene, tile, progress)
 
 
 def render_bands(scene: Scene, backend="gl", gl: str = "auto", tile: int | None = None,
@@ -49,7 +60,7 @@ def render_bands(scene: Scene, backend="gl", gl: str = "auto", tile: int | None 
     Only the views of STREAMED_VIEWS come in bands; an image of any size then needs memory
     for one band, not for the whole image.
     """
-    return choose(backend, gl).render_bands(scene, tile, progress)
+    return _backend(backend, gl).render_bands(scene, tile, progress)
 
 
 def render(params: GaborParams | list[Layer], size=512, center=(0.0, 0.0), zoom: float = 1.0,
@@ -105,9 +116,21 @@ def picture(raw: np.ndarray, scene: Scene, backend="gl", gl: str = "auto") -> np
     other than grey their colours (H×W×3), looked up after the display mapping by the
     backend (the GL pass shaders/colormap.frag, or its numpy twin)."""
     shown = display_value(raw, scene)
-    if colormap.is_grey(scene.colormap):
-        return shown
-    return choose(backend, gl).colourize(shown, scene.colormap, colour_blur(scene))
+    if not colormap.is_grey(scene.colormap):
+        shown = _backend(backend, gl).colourize(shown, scene.colormap, colour_blur(scene))
+    if scene.view == "mesh":
+        shown = shaded(shown, scene, _backend(backend, gl))
+    return shown
+
+
+def shaded(shown: np.ndarray, scene: Scene, backend: Backend) -> np.ndarray:
+    """The mesh view's picture: the noise's display value (or colour) as albedo, times the
+    Lambert shade where ``shading`` is on; black (0) where no mesh is."""
+    if not isinstance(backend, GLBackend):
+        raise ParamError("backend", f"--view {scene.view} draws with OpenGL: use --backend gl")
+    shade, coverage = backend.shading(scene)
+    factor = (shade if scene.shading else np.ones_like(shade)) * coverage
+    return (shown * (factor if shown.ndim == 2 else factor[..., None])).astype(np.float32)
 
 
 def _check_colours(scene: Scene, output: Output):
@@ -163,7 +186,7 @@ def export(scene: Scene, output: Output, backend="gl", gl: str = "auto",
     _check_colours(scene, output)
     check_memory(scene, output)
     with Reservation(output.path) as reservation:  # the temporary file exists before rendering
-        chosen = choose(backend, gl)  # the GL context is made here, before anything is written
+        chosen = _backend(backend, gl)  # the GL context is made here, before anything is written
         output = dataclasses.replace(output, backend=chosen.name)  # recorded in the metadata
         if streamed(scene, output):
             _export_bands(scene, output, chosen, tile, progress, reservation)
@@ -225,7 +248,7 @@ def estimated_seconds(scene: Scene, backend="gl", gl: str = "auto") -> float:
     view (after a 2×2 draw that compiles its programs), timed and scaled by the pixel count.
     The calibration frame is not tileable (its period would be too small for a kernel);
     the cost per pixel is the same."""
-    chosen = choose(backend, gl)
+    chosen = _backend(backend, gl)
     small = dataclasses.replace(scene, tileable=False, period=None, width=2, height=2)
     chosen.render_scene(small)
     side = (min(scene.width, CALIBRATION), min(scene.height, CALIBRATION))

@@ -18,7 +18,7 @@ from . import __version__
 from .cliflags import UsageError, clip_text, build_parser, join_negative_values
 from .core.checks import ParamError, choice, quoted
 from .core.presets import table as presets_table
-from .core.scene import Scene
+from .core.scene import MESH_VIEWS, Scene
 from .io.paramsfile import PARAM_FLAGS, SCENE_KEYS, resolve
 
 EXIT_BAD_INPUT, EXIT_NO_GL, EXIT_OTHER = 2, 3, 1
@@ -75,11 +75,27 @@ class ProgressBar:
         self.stream.flush()
 
 
+def bake_target(args):
+    """``--bake-uv OUT`` is ``--view mesh-uv --out OUT``; one of --out, --bake-uv is needed."""
+    if args.bake_uv is not None:
+        if args.out is not None:
+            raise ParamError("bake-uv", "give --bake-uv OUT or --out PATH, not both")
+        if args.view not in (None, "mesh-uv"):
+            raise ParamError("bake-uv", f"bakes the mesh-uv view, not --view {args.view}")
+        args.out, args.view = args.bake_uv, "mesh-uv"
+    if args.out is None:
+        raise ParamError("out", "required (give --out PATH, or --bake-uv OUT)")
+    return args
+
+
 def command_render(args) -> int:
     from .api import export
     from .io.images import FLOAT_FORMATS, Output
 
+    args = bake_target(args)
     scene, stored = scene_from_args(args)
+    if scene.view in MESH_VIEWS and (args.backend or stored.get("backend")) == "numpy":
+        raise ParamError("backend", f"--view {scene.view} draws with OpenGL: use --backend gl")
     # --params-from restores raw, bit depth and backend too: the same command reproduces the file
     is_float = Path(args.out).suffix.lower() in FLOAT_FORMATS
     if is_float and args.bit_depth and args.bit_depth.strip() == "16":  # 8: the default, moot

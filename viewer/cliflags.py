@@ -70,6 +70,7 @@ def add_scene_flags(parser: argparse.ArgumentParser):
     """The parameter and frame flags shared by ``render`` and ``preview``."""
     add_param_flags(parser)
     add_frame_flags(parser)
+    add_mesh_flags(parser)
 
 
 def add_param_flags(parser: argparse.ArgumentParser):
@@ -132,6 +133,24 @@ def add_frame_flags(parser: argparse.ArgumentParser):
                         help="the headless OpenGL context: auto (EGL, else OSMesa), egl, osmesa")
 
 
+def add_mesh_flags(parser: argparse.ArgumentParser):
+    """The mesh views' flags (docs/spec.md §13; ``render``, ``preview``)."""
+    parser.add_argument("--mesh", metavar="FILE|NAME",
+                        help="--view mesh: an OBJ, PLY, STL, glTF or GLB file, or sphere, torus, "
+                             "plane, knot")
+    parser.add_argument("--surface-noise", metavar="KIND",
+                        help="mesh views: surface (setup-free surface noise, default) or solid "
+                             "(solid noise sliced by the tangent plane)")
+    parser.add_argument("--mesh-scale", metavar="PX",
+                        help="mesh views: noise px per mesh unit, (0, 1e6] (default 100)")
+    parser.add_argument("--distance", metavar="D",
+                        help="mesh view: the camera's distance in bounding radii, (1, 1e4] "
+                             "(default 3); --yaw is its azimuth, --pitch its elevation "
+                             "[-89, 89], --fov its field of view")
+    parser.add_argument("--shading", action=argparse.BooleanOptionalAction, default=None,
+                        help="mesh view: Lambert shading of the noise albedo (default on)")
+
+
 def build_parser() -> Parser:
     parser = Parser(prog="gabor", description="Gabor noise previewer and exporter.",
                     allow_abbrev=False)
@@ -144,9 +163,12 @@ def build_parser() -> Parser:
     render.add_argument("--bit-depth", help="PNG: 8 (default) or 16 bits per channel; EXR and "
                                             "TIFF are float32")
     render.add_argument("--tile", help="tile size in pixels, even, 16 … 16384 (default 1024)")
-    render.add_argument("--out", required=True, metavar="PATH",
+    render.add_argument("--out", metavar="PATH",
                         help="the file to write: .png, .exr, .tif or .tiff (written atomically)")
     render.add_argument("--quiet", action="store_true", help="no progress bar, no summary line")
+    render.add_argument("--bake-uv", metavar="OUT",
+                        help="bake the surface noise of --mesh into its UV texture, --size "
+                             "texels, written to OUT (.png 8/16-bit, .exr): --view mesh-uv")
     preview = commands.add_parser("preview", help="the live preview window", allow_abbrev=False)
     add_scene_flags(preview)
     preview.add_argument("--shader", metavar="FILE.frag", help="a user fragment shader to run")

@@ -27,7 +27,7 @@ def display_value(raw: np.ndarray, scene: Scene) -> np.ndarray:
     if scene.view == "noise" and scene.display:  # a design's own mean and contrast
         mean, contrast = scene.display
         return _clamp(mean + contrast * values / scene.sigma)
-    if scene.view in ("noise", "plane"):
+    if scene.view in ("noise", "plane", "mesh", "mesh-uv"):
         return _clamp(0.5 + 0.5 * values / (3.0 * scene.sigma))  # layers: the summed σ
     if scene.view == "kernel":
         return _clamp(0.5 + 0.5 * values / scene.kernel_peak)

@@ -14,7 +14,10 @@ from .grid import CELL_PERIOD, CellAnchor, CellGrid
 from .params import GaborParams, Layer
 
 TAPERS = ("none", "hann")  # the periodogram's data window (viewer.core.spectrum)
-VIEWS = ("noise", "kernel", "kernel-spectrum", "noise-spectrum", "periodogram", "panels", "plane")
+VIEWS = ("noise", "kernel", "kernel-spectrum", "noise-spectrum", "periodogram", "panels", "plane",
+         "mesh", "mesh-uv")
+MESH_VIEWS = ("mesh", "mesh-uv")  # the noise on a mesh, through the orbit camera / baked into its UVs
+MESH_KEYS = ("mesh", "surface_noise", "mesh_scale", "distance", "shading")  # stored with them
 SPECTRAL_VIEWS = ("kernel-spectrum", "noise-spectrum", "periodogram")
 PANEL_LAYOUT = (("kernel", "noise"), ("kernel-spectrum", "noise-spectrum"))  # the report's figure
 SIZE_MAX = 65536
@@ -64,6 +67,11 @@ class Scene:
     fov: float = 60.0
     yaw: float = 0.0
     display: tuple | None = None
+    mesh: str | None = None
+    surface_noise: str = "surface"
+    mesh_scale: float = 100.0
+    distance: float = 3.0
+    shading: bool = True
 
     def __post_init__(self):
         layers = tuple(self.layers)
@@ -84,6 +92,7 @@ class Scene:
         object.__setattr__(self, "filter_width", in_range(
             "filter-width", self.filter_width, 0.0, FILTER_WIDTH_MAX, open_low=True))
         self._check_camera()
+        self._check_mesh()
         object.__setattr__(self, "display", parse_display(self.display))
         object.__setattr__(self, "width", integer("size", self.width, 1, SIZE_MAX))
         object.__setattr__(self, "height", integer("size", self.height, 1, SIZE_MAX))
@@ -133,6 +142,10 @@ class Scene:
     @property
     def sigma(self) -> float:
         """Standard deviation of the image's noise: sqrt(Σ weight² σᵢ²) over independent layers."""
+        if self.view in MESH_VIEWS:  # the surface noise's own (viewer.core.surface)
+            from .surface import variance
+
+            return math.sqrt(sum(w * w * variance(p, self.surface_noise) for w, p in self.noises))
         if not self.layers:
             return self.params.sigma
         return math.sqrt(sum(w * w * p.variance for w, p in self.noises))
@@ -222,8 +235,10 @@ class Scene:
     def _check_camera(self):
         """The plane view's camera: height (0, 1e6] px, pitch (0, 90] and fov [1, 150] deg,
         yaw finite; the plane is not tileable."""
+        pitch = ("pitch", -89.0, 89.0, False) if self.view in MESH_VIEWS \
+            else ("pitch", 0.0, 90.0, True)  # the orbit camera's elevation; the plane's tilt
         checks = {"camera_height": ("camera-height", 0.0, 1e6, True),
-                  "pitch": ("pitch", 0.0, 90.0, True), "fov": ("fov", 1.0, 150.0, False)}
+                  "pitch": pitch, "fov": ("fov", 1.0, 150.0, False)}
         for key, (flag, low, high, open_low) in checks.items():
             object.__setattr__(self, key, in_range(flag, getattr(self, key), low, high,
                                                    open_low=open_low))
@@ -231,11 +246,39 @@ class Scene:
         if self.view == "plane" and self.tileable:
             raise ParamError("tileable", "the plane view is not tileable")
 
+    def _check_mesh(self):
+        """The mesh views' settings (docs/spec.md §13): a mesh, surface noise ``surface`` or
+        ``solid``, mesh scale (0, 1e6] noise px per mesh unit, distance (1, 1e4] bounding
+        radii, shading a bool; anisotropic or isotropic noise, not tileable."""
+        from .surface import KINDS
+
+        object.__setattr__(self, "surface_noise",
+                           choice("surface-noise", self.surface_noise, KINDS))
+        object.__setattr__(self, "mesh_scale",
+                           in_range("mesh-scale", self.mesh_scale, 0.0, 1e6, open_low=True))
+        object.__setattr__(self, "distance",
+                           in_range("distance", self.distance, 1.0, 1e4, open_low=True))
+        if not isinstance(self.shading, bool):
+            raise ParamError("shading", f"expected true or false, got {self.shading!r}")
+        if self.view not in MESH_VIEWS:
+            return
+        if not isinstance(self.mesh, str) or not self.mesh:
+            raise ParamError("mesh", f"--view {self.view} needs --mesh FILE or one of "
+                                     "sphere, torus, plane, knot")
+        if self.tileable:
+            raise ParamError("tileable", "the mesh views are not tileable")
+        for _, params in self.noises:
+            if params.mode not in ("anisotropic", "isotropic"):
+                raise ParamError("mode", f"the mesh views draw anisotropic or isotropic noise, "
+                                         f"got {params.mode!r}")
+
     def _filter_dict(self) -> dict:
         """The filter settings, stored only when on (unfiltered metadata stays as it was)."""
         values = {"filter": True, "filter_width": self.filter_width} if self.filter else {}
         if self.view == "plane":  # the camera: stored with the view that uses it
             values.update({key: getattr(self, key) for key in CAMERA_KEYS})
+        if self.view in MESH_VIEWS:  # the mesh and its orbit camera, with the mesh views only
+            values.update({key: getattr(self, key) for key in (*MESH_KEYS, "pitch", "fov", "yaw")})
         return values
 
     @property
@@ -291,6 +334,7 @@ def work_per_pixel(scene: Scene) -> float:
     """Impulses a pixel of the scene's view tests (1 for the closed-form views)."""
     cells = {"noise": 9 if not scene.filter else _filtered_cells(scene),
              "plane": 9 if not scene.filter else 25,
+             **dict.fromkeys(MESH_VIEWS, 27 if not scene.filter else 125),
              "noise-spectrum": (2 * scene.spectrum_window + 1) ** 2}
     return cells[scene.view] * (scene.params.impulses + 1) if scene.view in cells else 1
 

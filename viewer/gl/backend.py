@@ -16,8 +16,10 @@ from typing import Iterator
 
 import numpy as np
 
-from ..core import colormap, layers, reference
-from ..core.scene import PANEL_LAYOUT, Scene
+from ..core import bake, colormap, layers, reference
+from ..core.checks import ParamError
+from ..core.mesh import primitive
+from ..core.scene import MESH_VIEWS, PANEL_LAYOUT, Scene
 from ..core.spectrum import periodogram
 
 BACKENDS = ("gl", "numpy")
@@ -77,6 +79,8 @@ class NumpyBackend(Backend):
     name = "numpy"
 
     def _draw(self, scene, progress=None, tile=None):
+        if scene.view in MESH_VIEWS:
+            raise ParamError("backend", f"--view {scene.view} draws with OpenGL: use --backend gl")
         return reference.render(scene)
 
     def _draw_bands(self, scene, progress=None, tile=None):
@@ -96,13 +100,42 @@ class GLBackend(Backend):
     """The OpenGL renderer of one context (a headless one, or the preview window's)."""
 
     name = "gl"
+    # what --mesh names → a viewer.core.mesh.Mesh; the faces above the gl layer (viewer.api,
+    # the window) give the loader of viewer.io.mesh, which reads files too
+    meshes = staticmethod(primitive)
 
     def __init__(self, renderer):
         self.renderer = renderer
         self._colour_pass = None
+        self._mesh_pass = None
 
     def _draw(self, scene, progress=None, tile=None):
+        if scene.view in MESH_VIEWS:
+            return self._draw_mesh(scene, progress)
         return self.renderer.render(scene, **_tile(tile), progress=progress)
+
+    def mesh_pass(self):
+        """The mesh views' passes in this backend's context (viewer.gl.meshpass)."""
+        if self._mesh_pass is None:
+            from .meshpass import MeshPass
+
+            self._mesh_pass = MeshPass(self.renderer.ctx)
+        return self._mesh_pass
+
+    def _draw_mesh(self, scene, progress=None):
+        """The mesh view's noise, or the UV bake's (gutter-dilated, viewer.core.bake)."""
+        mesh = self.meshes(scene.mesh)
+        if scene.view == "mesh":
+            return self.mesh_pass().render(scene, mesh, progress=progress)[0]
+        if mesh.uvs is None:
+            raise ParamError("mesh", f"{scene.mesh} has no texture coordinates: the UV bake "
+                                     "needs them")
+        values, coverage = self.mesh_pass().render(scene, mesh, uv_space=True, progress=progress)
+        return bake.dilate(values, coverage)
+
+    def shading(self, scene):
+        """(shade, coverage) of the mesh view's pixels (MeshPass.shade)."""
+        return self.mesh_pass().shade(scene, self.meshes(scene.mesh))
 
     def _draw_bands(self, scene, progress=None, tile=None):
         return self.renderer.bands(scene, **_tile(tile), progress=progress)
@@ -115,6 +148,9 @@ class GLBackend(Backend):
         return self._colour_pass.apply(shown, stops, blur)
 
     def release(self):
+        if self._mesh_pass is not None:
+            self._mesh_pass.release()
+            self._mesh_pass = None
         if self._colour_pass is not None:
             self._colour_pass.release()
             self._colour_pass = None

@@ -33,7 +33,7 @@ PARAM_FLAGS = ("K", "a", "F0", "omega0", "impulses", "mode", "seed",
 NOISE_KEYS = (*PARAM_FLAGS, "atoms")  # a file's noise keys: the flags' and the spectrum table
 SCENE_KEYS = ("size", "center", "zoom", "view", "fmax", "spectrum_window", "spectrum_scale",
               "tileable", "colormap", "taper", "filter", "filter_width", "camera_height", "pitch",
-              "fov", "yaw")
+              "fov", "yaw", "mesh", "surface_noise", "mesh_scale", "distance", "shading")
 FLOAT_PARAMS = ("K", "a", "F0", "omega0", "impulses", "F0_min", "F0_max", "omega_min",
                 "omega_max")
 DESIGN_KEYS = ("display",)  # params-file scene keys that have no flag (a fitted design's)
@@ -246,7 +246,10 @@ def _merge(layers: list[dict], stored: dict) -> tuple[Scene, dict]:
                   period=frame["period"], taper=frame["taper"],
                   filter=frame["filter"], filter_width=_float("filter-width", frame["filter_width"]),
                   **{key: _float(key.replace("_", "-"), frame[key]) for key in CAMERA_KEYS},
-                  display=frame["display"])
+                  display=frame["display"], mesh=frame["mesh"],
+                  surface_noise=frame["surface_noise"],
+                  mesh_scale=_float("mesh-scale", frame["mesh_scale"]),
+                  distance=_float("distance", frame["distance"]), shading=frame["shading"])
     return scene, stored
 
 

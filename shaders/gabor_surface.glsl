@@ -1,0 +1,124 @@
+// gabor_surface.glsl: Gabor noise on surfaces (docs/spec.md §13), mirrored line for line by
+// viewer/core/surface.py (noise) and viewer/core/surface_stream.py (the 3-D stream).
+// Include after gabor.glsl. Entry point:
+//   float gaborSurfaceNoise(vec3 x, vec3 n, mat2 S, vec3 direction, int kind, GaborParams g)
+//     x: the point, noise px; n: its unit normal; S: the footprint covariance in the tangent
+//     basis (gaborSurfaceFootprint; mat2(0.0): unfiltered); direction: the anisotropic
+//     kernels' unit 3-D direction; kind: GABOR_SURFACE or GABOR_SOLID.
+// Options: GABOR_SURFACE_PARALLEL (1e-3): a projected direction shorter than this falls
+// back to e1. Positions are absolute float32 noise px: meshes within ~1e5 px of the origin.
+#ifndef FNC_GABORSURFACE
+#define FNC_GABORSURFACE
+
+#define GABOR_SURFACE 0
+#define GABOR_SOLID 1
+#ifndef GABOR_SURFACE_PARALLEL
+#define GABOR_SURFACE_PARALLEL 1e-3
+#endif
+
+// ---- the 3-D stream (interim: replaced by docs/spec.md §12's once it lands) ----
+uint gaborSeed3(ivec3 c, uint offset) {
+    uint s = ((uint(c.x) * 0x8DA6B343u) ^ (uint(c.y) * 0xD8163841u) ^ (uint(c.z) * 0xCB1AB31Fu))
+             + offset;
+    return s == 0u ? 1u : s;
+}
+
+// one impulse: position in the cell, weight, and its isotropic direction (z = 2u - 1,
+// phi = 2 pi u', area-uniform), drawn in every mode
+void gaborImpulse3(inout uint x, out vec3 xi, out float w, out vec3 dir) {
+    xi.x = gaborUniform(x);
+    xi.y = gaborUniform(x);
+    xi.z = gaborUniform(x);
+    w = -1.0 + 2.0 * gaborUniform(x);
+    float z = 2.0 * gaborUniform(x) - 1.0;
+    float phi = GABOR_TAU * gaborUniform(x);
+    float rho = sqrt(max(1.0 - z * z, 0.0));
+    dir = vec3(rho * cos(phi), rho * sin(phi), z);
+}
+
+// ---- the tangent plane ----
+// e1 = (a x n)/|a x n|, a = x where |n.x| < 0.9, else y; e2 = n x e1
+void gaborTangentBasis(vec3 n, out vec3 e1, out vec3 e2) {
+    vec3 a = abs(n.x) < 0.9 ? vec3(1.0, 0.0, 0.0) : vec3(0.0, 1.0, 0.0);
+    e1 = normalize(cross(a, n));
+    e2 = cross(n, e1);
+}
+
+// J[i][j] (GLSL: column j, row i) = e_i . d_j: the position's derivatives per output px
+mat2 gaborSurfaceJacobian(vec3 dx, vec3 dy, vec3 e1, vec3 e2) {
+    return mat2(dot(e1, dx), dot(e2, dx), dot(e1, dy), dot(e2, dy));
+}
+
+// the footprint S = s^2 J J^T of a Gaussian pixel of s output px, in the tangent basis of n
+mat2 gaborSurfaceFootprint(vec3 n, vec3 dx, vec3 dy, float s) {
+    vec3 e1, e2;
+    gaborTangentBasis(n, e1, e2);
+    return gaborFootprint(gaborSurfaceJacobian(dx, dy, e1, e2), s);
+}
+
+// squared distance (radius units) from f (in [0,1)^3) to the cell at offset o
+float gaborCellDistance3(vec3 f, vec3 o) {
+    vec3 gap = max(max(o - f, f - o - 1.0), 0.0);
+    return dot(gap, gap);
+}
+
+// the kernels of one cell at f = point - cell corner (cell units)
+float gaborSurfaceCell(vec3 f, vec3 n, vec3 e1, vec3 e2, uint seed, GaborFilter h,
+                       vec3 direction, int kind, GaborParams g, float parts) {
+    uint x = seed;
+    int count = gaborPoisson(x, parts, g.threshold);
+    float sum = 0.0;
+    for (int k = 0; k < count; k++) {
+        vec3 xi, iso; float w;
+        gaborImpulse3(x, xi, w, iso);
+        vec3 dir = gaborModeOf(g) == GABOR_ISOTROPIC ? iso : direction;
+        vec3 d = f - xi;                              // x - x_i, radius units
+        float height = dot(d, n);
+        vec3 t = d - height * n;
+        vec2 tp = vec2(dot(t, e1), dot(t, e2));
+        float d2 = dot(tp, h.Binv * tp);
+        if (d2 + height * height < 1.0) {            // truncated where t B^-1 t + h^2 = r^2
+            vec2 p = vec2(dot(dir, e1), dot(dir, e2));
+            vec2 fr;
+            float phase = 0.0;
+            if (kind == GABOR_SURFACE) {             // the projection, normalised
+                float len = length(p);
+                fr = g.F0 * (len < GABOR_SURFACE_PARALLEL ? vec2(1.0, 0.0) : p / len);
+            } else {                                 // the 3-D kernel restricted to the plane
+                fr = g.F0 * p;
+                w *= exp2(GABOR_LOG2_CUTOFF * height * height);
+                phase = GABOR_TAU * g.F0 * g.radius * dot(dir, n) * height;
+            }
+            float weight = h.scale * exp(-2.0 * GABOR_PI * GABOR_PI * dot(fr, h.M * fr));
+            vec2 bf = h.Binv * fr;                   // B^-1 f, cycles/px
+            sum += w * weight * g.K * exp2(GABOR_LOG2_CUTOFF * d2)
+                   * cos(GABOR_TAU * g.radius * dot(bf, tp) + phase);
+        }
+    }
+    return sum;
+}
+
+float gaborSurfaceNoise(vec3 x, vec3 n, mat2 S, vec3 direction, int kind, GaborParams g) {
+    vec3 e1, e2;
+    gaborTangentBasis(n, e1, e2);
+    GaborFilter h = gaborFilter(S, g);
+    float bound = kind == GABOR_SURFACE ? gaborFilteredShare(h, g) : h.scale;
+    if (bound < GABOR_FILTER_FLOOR * GABOR_FILTER_FLOOR) return 0.0;
+    vec3 q = x / g.radius;
+    vec3 own = floor(q);
+    vec3 f = q - own;
+    ivec3 base = ivec3(own);
+    float reach2 = h.reach * h.reach;
+    float sum = 0.0;
+    for (int dk = -h.cells; dk <= h.cells; dk++)
+    for (int dj = -h.cells; dj <= h.cells; dj++)
+    for (int di = -h.cells; di <= h.cells; di++) {
+        vec3 o = vec3(float(di), float(dj), float(dk));
+        float parts = gaborCellDistance3(f, o) < reach2 ? g.parts : 0.0;
+        sum += gaborSurfaceCell(f - o, n, e1, e2, gaborSeed3(base + ivec3(di, dj, dk), g.offset),
+                                h, direction, kind, g, parts);
+    }
+    return sum;
+}
+
+#endif
