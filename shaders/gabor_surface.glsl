@@ -81,12 +81,12 @@ float gaborSurfaceCell(vec3 f, vec3 n, vec3 e1, vec3 e2, uint seed, GaborFilter 
             vec2 p = vec2(dot(dir, e1), dot(dir, e2));
             vec2 fr;
             float phase = 0.0;
+            w *= exp2(GABOR_LOG2_CUTOFF * height * height);  // the height's envelope
             if (kind == GABOR_SURFACE) {             // the projection, normalised
                 float len = length(p);
                 fr = g.F0 * (len < GABOR_SURFACE_PARALLEL ? vec2(1.0, 0.0) : p / len);
             } else {                                 // the 3-D kernel restricted to the plane
                 fr = g.F0 * p;
-                w *= exp2(GABOR_LOG2_CUTOFF * height * height);
                 phase = GABOR_TAU * g.F0 * g.radius * dot(dir, n) * height;
             }
             float weight = h.scale * exp(-2.0 * GABOR_PI * GABOR_PI * dot(fr, h.M * fr));

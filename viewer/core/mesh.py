@@ -68,10 +68,11 @@ def checked(positions, faces, normals=None, uvs=None, name: str = "mesh") -> Mes
 
 def smooth_normals(positions: np.ndarray, faces: np.ndarray) -> np.ndarray:
     """Area-weighted vertex normals (V, 3) float64, unit, shared by vertices at the same
-    position (so a UV seam's duplicated vertices get one normal); (0, 1, 0) where a vertex
+    position to 1e-9 of the mesh's extent (so a UV seam's duplicated vertices get one normal); (0, 1, 0) where a vertex
     touches only degenerate triangles."""
     positions = np.asarray(positions, dtype=np.float64)
-    _, weld = np.unique(positions, axis=0, return_inverse=True)
+    scale = max(float(np.abs(positions).max()), 1e-30)
+    _, weld = np.unique(np.round(positions / scale, 9), axis=0, return_inverse=True)
     weld = weld.ravel()
     a, b, c = (positions[faces[:, k]] for k in range(3))
     area = np.cross(b - a, c - a)  # length: twice the triangle's area

@@ -6,9 +6,12 @@ the 3-D impulses of the cells (width r) around it. Each impulse xᵢ, d = x − 
 height h = n·d and its tangent part t = d − h n (coordinates in the tangent basis e1, e2),
 becomes a 2-D Gabor kernel in the tangent plane:
 
-- ``surface`` (Lagae et al. 2009, setup-free surface noise): weight w, frequency F0 along the
-  normalised projection of the impulse's 3-D direction (e1 where that is shorter than
-  PARALLEL), no phase: w K exp(−π a² |t|²) cos(2π F0 u·t);
+- ``surface`` (Lagae et al. 2009, setup-free surface noise): the 2-D kernel at t, frequency
+  F0 along the normalised projection of the impulse's 3-D direction (e1 where that is
+  shorter than PARALLEL), no phase, weighted by the height's envelope:
+  w exp(−π a² h²) · K exp(−π a² |t|²) cos(2π F0 u·t) — so that the 3-D truncation |d| < r cuts
+  every kernel where its envelope is 5 %, as in 2-D (an in-plane envelope alone would end
+  the kernels of impulses far off the plane in discs of full amplitude);
 - ``solid`` (Lagae & Drettakis 2011): the 3-D kernel restricted to the plane, weight
   w exp(−π a² h²), frequency the in-plane part of F0·dir, phase 2π F0 (dir·n) h — unfiltered
   this is w K exp(−π a² |d|²) cos(2π F0 dir·d), solid noise at x.
@@ -111,7 +114,7 @@ def _cell(params, f, n, e1, e2, h, imp, visit, kind) -> np.ndarray:
     d2 = b[:, 0, 0, None] * t1 * t1 + 2.0 * b[:, 0, 1, None] * t1 * t2 + b[:, 1, 1, None] * t2 * t2
     keep = imp["valid"] & visit[:, None] & (d2 + height * height < 1.0)
     de1, de2 = (imp["dir"] * e1[:, None, :]).sum(-1), (imp["dir"] * e2[:, None, :]).sum(-1)
-    w = imp["w"]
+    w = imp["w"] * np.exp2(LOG2_CUTOFF * height * height)  # the height's envelope
     if kind == "surface":  # gaborSurfaceDirection: the projection, normalised
         length = np.hypot(de1, de2)
         flat = length < PARALLEL
@@ -121,7 +124,6 @@ def _cell(params, f, n, e1, e2, h, imp, visit, kind) -> np.ndarray:
     else:
         dn = (imp["dir"] * n[:, None, :]).sum(-1)
         fx, fy = params.F0 * de1, params.F0 * de2
-        w = w * np.exp2(LOG2_CUTOFF * height * height)
         phase = 2.0 * math.pi * params.F0 * params.radius * dn * height
     M = h.M
     quad = M[:, 0, 0, None] * fx * fx + 2.0 * M[:, 0, 1, None] * fx * fy + M[:, 1, 1, None] * fy * fy
@@ -133,28 +135,26 @@ def _cell(params, f, n, e1, e2, h, imp, visit, kind) -> np.ndarray:
     return np.where(keep, w * weight * g, 0.0).sum(1)
 
 
-def truncation_share() -> float:
-    """τ = 1 − ∫₀¹ exp(−X² (1 − s²)) ds, X² = −2 ln(cutoff): the share of a slab of height
-    2r that the surface kernels' 3-D truncation keeps (0.9085 at the 5 % cutoff); Gauss–
-    Legendre, 64 nodes."""
-    nodes, weights = np.polynomial.legendre.leggauss(64)
-    s = 0.5 * (nodes + 1.0)
-    X2 = -2.0 * math.log(ENVELOPE_CUTOFF)
-    return 1.0 - 0.5 * float(np.sum(weights * np.exp(-X2 * (1.0 - s * s))))
+def slab() -> float:
+    """∫ exp(−2π a² h²) (1 − exp(−2π a² (r² − h²))) dh over |h| < r, in units of r:
+    erf(X) √π / X − 2 exp(−X²), X² = −2 ln(cutoff) (1.7434 at the 5 % cutoff): the
+    effective thickness of the impulses' layer that reaches a surface point."""
+    X = math.sqrt(-2.0 * math.log(ENVELOPE_CUTOFF))
+    return math.erf(X) * math.sqrt(math.pi) / X - 2.0 * math.exp(-X * X)
 
 
 def variance(params: GaborParams, kind: str) -> float:
-    """σ² of the unfiltered surface noise (px-free: K² units), λ₃ = impulses / r³,
+    """σ² of the unfiltered surface noise (K² units), λ₃ = impulses / r³,
     C = exp(−2π F0²/a²):
 
     solid: λ₃/3 · K²/2 · (2a²)^(−3/2) · (1 + C) (solid noise's, sliced anywhere);
-    surface: λ₃/3 · K²/(4a²) · (1 + C) · 2r τ — the 2-D variance of the impulses of a slab
-    2r thick, the 3-D truncation keeping τ of them (truncation_share; the C term is scaled
-    alike, an approximation where C is not small).
+    surface: λ₃/3 · K²/(4a²) · (1 + C) · r · slab() — the 2-D variance of the impulses of
+    the layer around the plane, each damped by its height's envelope and cut by the 3-D
+    truncation (the C term scaled alike: exact where C is small).
     """
     r, a, K = params.radius, params.a, params.K
     density = params.impulses / r ** 3
     C = math.exp(-2.0 * math.pi * params.F0 ** 2 / a ** 2)
     if kind == "solid":
         return density / 3.0 * K * K / 2.0 * (2.0 * a * a) ** -1.5 * (1.0 + C)
-    return density / 3.0 * K * K / (4.0 * a * a) * (1.0 + C) * 2.0 * r * truncation_share()
+    return density / 3.0 * K * K / (4.0 * a * a) * (1.0 + C) * r * slab()
