@@ -1,12 +1,12 @@
 // gabor_surface.glsl: Gabor noise on surfaces (docs/spec.md §13), mirrored line for line by
-// viewer/core/surface.py (noise) and viewer/core/surface_stream.py (the 3-D stream).
-// Include after gabor.glsl. Entry point:
-//   float gaborSurfaceNoise(vec3 x, vec3 n, mat2 S, vec3 direction, int kind, GaborParams g)
+// viewer/core/surface.py; the impulses are solid noise's (gabor3.glsl, docs/spec.md §12).
+// Entry point:
+//   float gaborSurfaceNoise(vec3 x, vec3 n, mat2 S, int kind, GaborParams g, Gabor3Params g3)
 //     x: the point, noise px; n: its unit normal; S: the footprint covariance in the tangent
-//     basis (gaborSurfaceFootprint; mat2(0.0): unfiltered); direction: the anisotropic
-//     kernels' unit 3-D direction; kind: GABOR_SURFACE or GABOR_SOLID.
-// Options: GABOR_SURFACE_PARALLEL (1e-3): a projected direction shorter than this falls
-// back to e1. Positions are absolute float32 noise px: meshes within ~1e5 px of the origin.
+//     basis (gaborSurfaceFootprint; mat2(0.0): unfiltered); kind: GABOR_SURFACE or
+//     GABOR_SOLID; g: the 2-D parameters (the filter's), g3: the same noise in 3-D.
+// Options: GABOR_SURFACE_PARALLEL (1e-3): a projection of F at most this share of |F|
+// falls back to e1. Positions are absolute float32 noise px: meshes within ~1e5 px of the origin.
 #ifndef FNC_GABORSURFACE
 #define FNC_GABORSURFACE
 
@@ -16,25 +16,7 @@
 #define GABOR_SURFACE_PARALLEL 1e-3
 #endif
 
-// ---- the 3-D stream (interim: replaced by docs/spec.md §12's once it lands) ----
-uint gaborSeed3(ivec3 c, uint offset) {
-    uint s = ((uint(c.x) * 0x8DA6B343u) ^ (uint(c.y) * 0xD8163841u) ^ (uint(c.z) * 0xCB1AB31Fu))
-             + offset;
-    return s == 0u ? 1u : s;
-}
-
-// one impulse: position in the cell, weight, and its isotropic direction (z = 2u - 1,
-// phi = 2 pi u', area-uniform), drawn in every mode
-void gaborImpulse3(inout uint x, out vec3 xi, out float w, out vec3 dir) {
-    xi.x = gaborUniform(x);
-    xi.y = gaborUniform(x);
-    xi.z = gaborUniform(x);
-    w = -1.0 + 2.0 * gaborUniform(x);
-    float z = 2.0 * gaborUniform(x) - 1.0;
-    float phi = GABOR_TAU * gaborUniform(x);
-    float rho = sqrt(max(1.0 - z * z, 0.0));
-    dir = vec3(rho * cos(phi), rho * sin(phi), z);
-}
+#include "gabor3.glsl"
 
 // ---- the tangent plane ----
 // e1 = (a x n)/|a x n|, a = x where |n.x| < 0.9, else y; e2 = n x e1
@@ -64,30 +46,29 @@ float gaborCellDistance3(vec3 f, vec3 o) {
 
 // the kernels of one cell at f = point - cell corner (cell units)
 float gaborSurfaceCell(vec3 f, vec3 n, vec3 e1, vec3 e2, uint seed, GaborFilter h,
-                       vec3 direction, int kind, GaborParams g, float parts) {
+                       int kind, GaborParams g, Gabor3Params g3, float parts) {
     uint x = seed;
-    int count = gaborPoisson(x, parts, g.threshold);
+    int count = gaborPoisson(x, parts, g3.threshold);
     float sum = 0.0;
     for (int k = 0; k < count; k++) {
-        vec3 xi, iso; float w;
-        gaborImpulse3(x, xi, w, iso);
-        vec3 dir = gaborModeOf(g) == GABOR_ISOTROPIC ? iso : direction;
+        vec3 xi, F; float w;
+        gabor3Impulse(x, g3, xi, w, F);
         vec3 d = f - xi;                              // x - x_i, radius units
         float height = dot(d, n);
         vec3 t = d - height * n;
         vec2 tp = vec2(dot(t, e1), dot(t, e2));
         float d2 = dot(tp, h.Binv * tp);
         if (d2 + height * height < 1.0) {            // truncated where t B^-1 t + h^2 = r^2
-            vec2 p = vec2(dot(dir, e1), dot(dir, e2));
+            vec2 p = vec2(dot(F, e1), dot(F, e2));
             vec2 fr;
             float phase = 0.0;
             w *= exp2(GABOR_LOG2_CUTOFF * height * height);  // the height's envelope
-            if (kind == GABOR_SURFACE) {             // the projection, normalised
-                float len = length(p);
-                fr = g.F0 * (len < GABOR_SURFACE_PARALLEL ? vec2(1.0, 0.0) : p / len);
+            if (kind == GABOR_SURFACE) {             // the projection, normalised, at |F|
+                float len = length(p), size = length(F);
+                fr = size * (len <= GABOR_SURFACE_PARALLEL * size ? vec2(1.0, 0.0) : p / len);
             } else {                                 // the 3-D kernel restricted to the plane
-                fr = g.F0 * p;
-                phase = GABOR_TAU * g.F0 * g.radius * dot(dir, n) * height;
+                fr = p;
+                phase = GABOR_TAU * g.radius * dot(F, n) * height;
             }
             float weight = h.scale * exp(-2.0 * GABOR_PI * GABOR_PI * dot(fr, h.M * fr));
             vec2 bf = h.Binv * fr;                   // B^-1 f, cycles/px
@@ -98,7 +79,7 @@ float gaborSurfaceCell(vec3 f, vec3 n, vec3 e1, vec3 e2, uint seed, GaborFilter 
     return sum;
 }
 
-float gaborSurfaceNoise(vec3 x, vec3 n, mat2 S, vec3 direction, int kind, GaborParams g) {
+float gaborSurfaceNoise(vec3 x, vec3 n, mat2 S, int kind, GaborParams g, Gabor3Params g3) {
     vec3 e1, e2;
     gaborTangentBasis(n, e1, e2);
     GaborFilter h = gaborFilter(S, g);
@@ -114,9 +95,9 @@ float gaborSurfaceNoise(vec3 x, vec3 n, mat2 S, vec3 direction, int kind, GaborP
     for (int dj = -h.cells; dj <= h.cells; dj++)
     for (int di = -h.cells; di <= h.cells; di++) {
         vec3 o = vec3(float(di), float(dj), float(dk));
-        float parts = gaborCellDistance3(f, o) < reach2 ? g.parts : 0.0;
-        sum += gaborSurfaceCell(f - o, n, e1, e2, gaborSeed3(base + ivec3(di, dj, dk), g.offset),
-                                h, direction, kind, g, parts);
+        float parts = gaborCellDistance3(f, o) < reach2 ? g3.parts : 0.0;
+        sum += gaborSurfaceCell(f - o, n, e1, e2, gabor3Seed(base + ivec3(di, dj, dk), g3.offset),
+                                h, kind, g, g3, parts);
     }
     return sum;
 }

@@ -26,6 +26,7 @@ void main() {
 #else
     mat2 S = mat2(0.0);
 #endif
-    fragColor = vec4(gaborSurfaceNoise(position.xyz, n, S, u_direction, u_surfaceKind, g),
+    Gabor3Params g3 = gabor3Params(u_K, u_a, u_F0, u_direction, u_impulses, u_mode, u_offset);
+    fragColor = vec4(gaborSurfaceNoise(position.xyz, n, S, u_surfaceKind, g, g3),
                      1.0, 0.0, 1.0);
 }

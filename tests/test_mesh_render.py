@@ -35,7 +35,7 @@ def twin(scene: Scene, buffers: dict) -> tuple[np.ndarray, np.ndarray]:
     x, n = buffers["position"][covered][:, :3], buffers["normal"][covered][:, :3]
     deriv = (buffers["dx"][covered][:, :3], buffers["dy"][covered][:, :3]) if scene.filter \
         else (None, None)
-    return covered, surface.noise(scene.params, x, n, *deriv, kind=scene.surface_noise,
+    return covered, surface.noise(surface.solid_of(scene), x, n, *deriv, kind=scene.surface_noise,
                                   width=scene.filter_width)
 
 
@@ -44,7 +44,8 @@ def twin(scene: Scene, buffers: dict) -> tuple[np.ndarray, np.ndarray]:
 @pytest.mark.parametrize("filtered", [False, True])
 def test_glsl_equals_numpy(backend, kind, mode, filtered):
     scene = mesh_scene(surface_noise=kind, filter=filtered, mesh="torus", distance=2.0,
-                       params=GaborParams(impulses=8, mode=mode, seed=11))
+                       params=GaborParams(impulses=8, mode=mode, seed=11),
+                       direction=(0.3, 1.0, -0.2))
     mesh = backend.meshes(scene.mesh)
     gl_values, coverage = backend.mesh_pass().render(scene, mesh)
     covered, numpy_values = twin(scene, backend.mesh_pass().gbuffer(scene, mesh))

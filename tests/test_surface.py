@@ -13,7 +13,8 @@ from viewer.core.checks import ParamError
 from viewer.core.mesh import checked, primitive, smooth_normals
 from viewer.core.params import GaborParams
 from viewer.core.scene import Scene
-from viewer.core.surface_stream import cell_impulses3
+from viewer.core.solid import noise3
+from viewer.core.solidparams import Solid
 
 
 def plane_points(normal, spacing=7.0, side=90, height=37.0):
@@ -29,7 +30,7 @@ def plane_points(normal, spacing=7.0, side=90, height=37.0):
 @pytest.mark.parametrize("mode", ["anisotropic", "isotropic"])
 def test_plane_variance_is_the_stated_one(kind, mode):
     x, n = plane_points((1.0, 2.0, 3.0))
-    values = np.concatenate([surface.noise(GaborParams(impulses=16, mode=mode, seed=seed), x, n,
+    values = np.concatenate([surface.noise(Solid(GaborParams(impulses=16, mode=mode, seed=seed)), x, n,
                                            kind=kind) for seed in (0, 7777, 99991)])
     expected = surface.variance(GaborParams(impulses=16, mode=mode), kind)
     assert abs(values.var() / expected - 1.0) < 0.05
@@ -47,24 +48,16 @@ def test_slab_closed_form():
 
 @pytest.mark.parametrize("mode", ["anisotropic", "isotropic"])
 def test_solid_unfiltered_is_solid_noise(mode):
-    """Σ w K exp(−π a²|d|²) cos(2π F0 dir·d), |d| < r, over the 27 cells: independent sum."""
+    """Unfiltered, the solid kind equals solid noise at the point (viewer.core.solid.noise3,
+    an independent implementation), whatever the normal."""
     params = GaborParams(impulses=8, mode=mode, seed=5)
     rng = np.random.default_rng(1)
     x = rng.uniform(-300, 300, (200, 3))
     n = rng.normal(size=(200, 3))
     n /= np.linalg.norm(n, axis=1, keepdims=True)
-    got = surface.noise(params, x, n, kind="solid")
+    got = surface.noise(Solid(params, direction=(1.0, -2.0, 0.5)), x, n, kind="solid")
     r = params.radius
-    want = np.zeros(len(x))
-    for p, point in enumerate(x):
-        own = np.floor(point / r).astype(np.int64)
-        cells = own + np.stack(np.meshgrid(*[np.arange(-1, 2)] * 3, indexing="ij"), -1).reshape(-1, 3)
-        imp = cell_impulses3(params, cells)
-        d = point - (cells[:, None, :] + imp["pos"]) * r
-        dist2 = (d * d).sum(-1)
-        g = np.exp(-math.pi * params.a ** 2 * dist2) * np.cos(
-            2 * math.pi * params.F0 * (imp["dir"] * d).sum(-1))
-        want[p] = np.sum(np.where(imp["valid"] & (dist2 < r * r), imp["w"] * g, 0.0))
+    want = noise3(Solid(params, direction=(1.0, -2.0, 0.5)), x[:, 0] / r, x[:, 1] / r, x[:, 2] / r)
     assert np.abs(got - want).max() < 1e-9 * max(1.0, np.abs(want).max())
 
 
@@ -73,7 +66,7 @@ def test_surface_kernel_follows_the_projected_direction():
     periodogram peaks at F0 along ω0."""
     params = GaborParams(impulses=16, omega0=0.6, F0=0.08)
     x, n = plane_points((0.0, 0.0, 1.0), spacing=1.0, side=256, height=0.0)
-    values = surface.noise(params, x, n).reshape(256, 256)
+    values = surface.noise(Solid(params), x, n).reshape(256, 256)
     e1, e2 = surface.tangent_basis(np.array([[0.0, 0.0, 1.0]]))
     power = np.abs(np.fft.fftshift(np.fft.fft2(values))) ** 2
     fv, fu = np.meshgrid((np.arange(256) - 128) / 256, (np.arange(256) - 128) / 256,
@@ -103,7 +96,7 @@ def test_filtered_fades_with_the_footprint():
     params = GaborParams(impulses=16, mode="isotropic")
     x, n = plane_points((0.0, 1.0, 0.0), spacing=9.0, side=60)
     e1, e2 = surface.tangent_basis(n[:1])
-    spread = [np.var(surface.noise(params, x, n, np.broadcast_to(k * e1, x.shape),
+    spread = [np.var(surface.noise(Solid(params), x, n, np.broadcast_to(k * e1, x.shape),
                                    np.broadcast_to(k * e2, x.shape))) for k in (0.01, 4.0, 16.0)]
     assert spread[0] > spread[1] > spread[2]
     assert spread[0] / surface.variance(params, "surface") == pytest.approx(1.0, abs=0.15)

@@ -2,19 +2,19 @@
 the variances of both surface noises. numpy only.
 
 A surface point x (noise px; mesh position × mesh scale) with unit normal n gets the noise of
-the 3-D impulses of the cells (width r) around it. Each impulse xᵢ, d = x − xᵢ split into its
+the 3-D impulses of the cells (width r) around it: the stream of solid noise (§12,
+viewer.core.solid), each impulse with its weight w and frequency vector F (cycles/px). Each impulse xᵢ, d = x − xᵢ split into its
 height h = n·d and its tangent part t = d − h n (coordinates in the tangent basis e1, e2),
 becomes a 2-D Gabor kernel in the tangent plane:
 
 - ``surface`` (Lagae et al. 2009, setup-free surface noise): the 2-D kernel at t, frequency
-  F0 along the normalised projection of the impulse's 3-D direction (e1 where that is
-  shorter than PARALLEL), no phase, weighted by the height's envelope:
+  |F| along the normalised projection of F (e1 where that is at most PARALLEL |F|), no phase, weighted by the height's envelope:
   w exp(−π a² h²) · K exp(−π a² |t|²) cos(2π F0 u·t) — so that the 3-D truncation |d| < r cuts
   every kernel where its envelope is 5 %, as in 2-D (an in-plane envelope alone would end
   the kernels of impulses far off the plane in discs of full amplitude);
 - ``solid`` (Lagae & Drettakis 2011): the 3-D kernel restricted to the plane, weight
-  w exp(−π a² h²), frequency the in-plane part of F0·dir, phase 2π F0 (dir·n) h — unfiltered
-  this is w K exp(−π a² |d|²) cos(2π F0 dir·d), solid noise at x.
+  w exp(−π a² h²), frequency the in-plane part of F, phase 2π (F·n) h — unfiltered
+  this is w K exp(−π a² |d|²) cos(2π F·d), solid noise at x.
 
 Both are filtered in the plane by the footprint S = s² J Jᵀ, J = the derivatives of x per
 output pixel in (e1, e2) (viewer.core.filtering), and truncated where tᵀB⁻¹t + h² = r²
@@ -29,12 +29,20 @@ import numpy as np
 
 from . import filtering
 from .params import ENVELOPE_CUTOFF, GaborParams
-from .surface_stream import cell_impulses3
+from .solid import cell_impulses3
+from .solidparams import Solid
+from .surfaceparams import KINDS, slab, variance  # noqa: F401  (the closed forms, re-exported)
 
-KINDS = ("surface", "solid")
-PARALLEL = 1e-3  # a projected direction shorter than this falls back to e1 (gaborSurfaceDirection)
+PARALLEL = 1e-3  # a projection of F at most this share of |F| falls back to e1
 LOG2_CUTOFF = math.log2(ENVELOPE_CUTOFF)  # exp(−π a² r² d²) = 2^(LOG2_CUTOFF d²)
 CHUNK = 4096  # points evaluated at a time (bounds the temporaries)
+
+
+def solid_of(scene, params: GaborParams | None = None) -> Solid:
+    """The 3-D noise whose impulses a mesh scene's surface noise uses: `params` (default the
+    scene's) with the scene's direction (--direction) and elevations."""
+    return Solid(params or scene.params, scene.direction, scene.elevation_min,
+                 scene.elevation_max)
 
 
 def tangent_basis(n: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -55,13 +63,13 @@ def jacobian(dx: np.ndarray, dy: np.ndarray, e1: np.ndarray, e2: np.ndarray) -> 
     return J
 
 
-def noise(params: GaborParams, x, n, dx=None, dy=None, kind: str = "surface",
-          direction=None, width: float = filtering.FILTER_WIDTH) -> np.ndarray:
+def noise(solid: Solid, x, n, dx=None, dy=None, kind: str = "surface",
+          width: float = filtering.FILTER_WIDTH) -> np.ndarray:
     """Surface noise at points x (P, 3) noise px with unit normals n (P, 3), float64 (P,).
 
+    `solid`: the 3-D noise whose impulses are used (its parameters, anisotropic direction);
     dx, dy (P, 3): ∂x/∂(output x), ∂x/∂(output y) in px per output px — the footprint of a
-    Gaussian pixel of `width` output px; None: unfiltered. `kind`: ``surface`` or ``solid``;
-    `direction`: the anisotropic kernels' 3-D direction (default (cos ω0, sin ω0, 0)).
+    Gaussian pixel of `width` output px; None: unfiltered. `kind`: ``surface`` or ``solid``.
     """
     x, n = np.asarray(x, np.float64).reshape(-1, 3), np.asarray(n, np.float64).reshape(-1, 3)
     out = np.zeros(len(x))
@@ -69,12 +77,13 @@ def noise(params: GaborParams, x, n, dx=None, dy=None, kind: str = "surface",
         part = slice(start, start + CHUNK)
         deriv = None if dx is None else (np.asarray(dx, np.float64).reshape(-1, 3)[part],
                                           np.asarray(dy, np.float64).reshape(-1, 3)[part])
-        out[part] = _chunk(params, x[part], n[part], deriv, kind, direction, width)
+        out[part] = _chunk(solid, x[part], n[part], deriv, kind, width)
     return out
 
 
-def _chunk(params, x, n, deriv, kind, direction, width) -> np.ndarray:
+def _chunk(solid, x, n, deriv, kind, width) -> np.ndarray:
     """gaborSurfaceNoise over one chunk of points."""
+    params = solid.params
     e1, e2 = tangent_basis(n)
     S = np.zeros((len(x), 2, 2)) if deriv is None else \
         filtering.footprint(jacobian(*deriv, e1, e2), width)
@@ -93,7 +102,8 @@ def _chunk(params, x, n, deriv, kind, direction, width) -> np.ndarray:
     cells, index = np.unique((own[:, None, :] + offsets[None]).reshape(-1, 3), axis=0,
                              return_inverse=True)
     index = index.reshape(len(x), len(offsets))
-    impulses = cell_impulses3(params, cells, direction)
+    found = cell_impulses3(solid, cells[:, 0], cells[:, 1], cells[:, 2])
+    impulses = {key: found[key] for key in ("xi", "w", "F", "valid")}
     for o, offset in enumerate(offsets):
         gap = np.maximum(np.maximum(offset - frac, frac - offset - 1.0), 0.0)
         visit = live & (np.abs(offset) <= h.cells[:, None]).all(1) \
@@ -106,25 +116,26 @@ def _chunk(params, x, n, deriv, kind, direction, width) -> np.ndarray:
 
 def _cell(params, f, n, e1, e2, h, imp, visit, kind) -> np.ndarray:
     """Σ over one cell's impulses (gaborSurfaceCell); f = point − cell corner (cell units)."""
-    d = f[:, None, :] - imp["pos"]  # x − xᵢ, radius units
+    d = f[:, None, :] - imp["xi"]  # x − xᵢ, radius units
     height = (d * n[:, None, :]).sum(-1)
     t = d - height[..., None] * n[:, None, :]
     t1, t2 = (t * e1[:, None, :]).sum(-1), (t * e2[:, None, :]).sum(-1)
     b = h.binv
     d2 = b[:, 0, 0, None] * t1 * t1 + 2.0 * b[:, 0, 1, None] * t1 * t2 + b[:, 1, 1, None] * t2 * t2
     keep = imp["valid"] & visit[:, None] & (d2 + height * height < 1.0)
-    de1, de2 = (imp["dir"] * e1[:, None, :]).sum(-1), (imp["dir"] * e2[:, None, :]).sum(-1)
+    F = imp["F"]
+    p1, p2 = (F * e1[:, None, :]).sum(-1), (F * e2[:, None, :]).sum(-1)
     w = imp["w"] * np.exp2(LOG2_CUTOFF * height * height)  # the height's envelope
-    if kind == "surface":  # gaborSurfaceDirection: the projection, normalised
-        length = np.hypot(de1, de2)
-        flat = length < PARALLEL
+    if kind == "surface":  # the projection, normalised, at |F|
+        length, size = np.hypot(p1, p2), np.linalg.norm(F, axis=-1)
+        flat = length <= PARALLEL * size
         safe = np.where(flat, 1.0, length)
-        u1, u2 = np.where(flat, 1.0, de1 / safe), np.where(flat, 0.0, de2 / safe)
-        fx, fy, phase = params.F0 * u1, params.F0 * u2, 0.0
+        fx = size * np.where(flat, 1.0, p1 / safe)
+        fy = size * np.where(flat, 0.0, p2 / safe)
+        phase = 0.0
     else:
-        dn = (imp["dir"] * n[:, None, :]).sum(-1)
-        fx, fy = params.F0 * de1, params.F0 * de2
-        phase = 2.0 * math.pi * params.F0 * params.radius * dn * height
+        fx, fy = p1, p2
+        phase = 2.0 * math.pi * params.radius * (F * n[:, None, :]).sum(-1) * height
     M = h.M
     quad = M[:, 0, 0, None] * fx * fx + 2.0 * M[:, 0, 1, None] * fx * fy + M[:, 1, 1, None] * fy * fy
     weight = h.scale[:, None] * np.exp(-2.0 * math.pi ** 2 * quad)
@@ -133,28 +144,3 @@ def _cell(params, f, n, e1, e2, h, imp, visit, kind) -> np.ndarray:
     g = params.K * np.exp2(LOG2_CUTOFF * d2) \
         * np.cos(2.0 * math.pi * params.radius * (bx * t1 + by * t2) + phase)
     return np.where(keep, w * weight * g, 0.0).sum(1)
-
-
-def slab() -> float:
-    """∫ exp(−2π a² h²) (1 − exp(−2π a² (r² − h²))) dh over |h| < r, in units of r:
-    erf(X) √π / X − 2 exp(−X²), X² = −2 ln(cutoff) (1.7434 at the 5 % cutoff): the
-    effective thickness of the impulses' layer that reaches a surface point."""
-    X = math.sqrt(-2.0 * math.log(ENVELOPE_CUTOFF))
-    return math.erf(X) * math.sqrt(math.pi) / X - 2.0 * math.exp(-X * X)
-
-
-def variance(params: GaborParams, kind: str) -> float:
-    """σ² of the unfiltered surface noise (K² units), λ₃ = impulses / r³,
-    C = exp(−2π F0²/a²):
-
-    solid: λ₃/3 · K²/2 · (2a²)^(−3/2) · (1 + C) (solid noise's, sliced anywhere);
-    surface: λ₃/3 · K²/(4a²) · (1 + C) · r · slab() — the 2-D variance of the impulses of
-    the layer around the plane, each damped by its height's envelope and cut by the 3-D
-    truncation (the C term scaled alike: exact where C is small).
-    """
-    r, a, K = params.radius, params.a, params.K
-    density = params.impulses / r ** 3
-    C = math.exp(-2.0 * math.pi * params.F0 ** 2 / a ** 2)
-    if kind == "solid":
-        return density / 3.0 * K * K / 2.0 * (2.0 * a * a) ** -1.5 * (1.0 + C)
-    return density / 3.0 * K * K / (4.0 * a * a) * (1.0 + C) * r * slab()

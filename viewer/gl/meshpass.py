@@ -18,8 +18,7 @@ import numpy as np
 from ..core import orbit
 from ..core.mesh import Mesh
 from ..core.scene import Scene
-from ..core.surface import KINDS
-from ..core.surface_stream import default_direction
+from ..core.surface import KINDS, solid_of
 from . import shaders
 from .quad import FullscreenPass, Target
 from .uniforms import scene_uniforms
@@ -104,7 +103,7 @@ class MeshPass:
         try:
             evaluator = self._evaluator(scene.filter)
             evaluator.set(scene_uniforms(scene))
-            evaluator.set({"u_direction": default_direction(scene.params),
+            evaluator.set({"u_direction": solid_of(scene).unit,
                            "u_surfaceKind": KINDS.index(scene.surface_noise)})
             for unit, (sampler, texture) in enumerate(zip(SAMPLERS, textures)):
                 texture.use(location=unit)
