@@ -260,3 +260,29 @@ def run_fit_bench(json_output: bool = False) -> int:
         print(f"gabor fit of {result['exemplar']} {result['size']}²: "
               f"{result['fit_s_median']} s (median of {result['runs']})")
     return 0
+
+
+def mesh_case(impulses: float, kind: str, filtered: bool, size: int = 512, gl: str = "auto") -> dict:
+    """The mesh view of the built-in sphere (radius 100 noise px = 5 r), `size`², ms (median
+    of 3), surface or solid noise, filtered or not (docs/spec.md §13)."""
+    scene = Scene(params=GaborParams(impulses=impulses), width=size, height=size, view="mesh",
+                  mesh="sphere", surface_noise=kind, filter=filtered, distance=2.0)
+    ms = median_ms(lambda: render_scene(scene, "gl", gl), 3)
+    return {"size": size, "impulses": impulses, "surface_noise": kind, "filter": filtered,
+            "median_ms": round(ms, 1),
+            "mpixel_per_s": round(size * size / (ms / 1e3) / 1e6, 3)}
+
+
+def run_mesh_bench(json_output: bool = False, gl: str = "auto") -> int:
+    cases = [mesh_case(m, kind, f, gl=gl) for m in (8, 64) for kind in ("surface", "solid")
+             for f in (False, True)]
+    if json_output:
+        print(json.dumps({"renderer": headless(gl).renderer.info["renderer"], "cases": cases},
+                         indent=1))
+        return 0
+    print(f"mesh view, 512² sphere ({headless(gl).renderer.info['renderer']})")
+    print("impulses  noise    filter   median ms   Mpixel/s")
+    for c in cases:
+        print(f"{c['impulses']:>8}  {c['surface_noise']:<7}  {str(c['filter']):<7}  "
+              f"{c['median_ms']:>9}  {c['mpixel_per_s']:>9}")
+    return 0

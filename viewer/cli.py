@@ -212,6 +212,8 @@ def command_bench(args) -> int:
         return bench.run_window_bench(json_output=args.json)
     if args.fit:
         return bench.run_fit_bench(json_output=args.json)
+    if args.mesh:
+        return bench.run_mesh_bench(json_output=args.json, gl=args.gl)
     note = (lambda text: print(f"gabor: bench {text}", file=sys.stderr)) if sys.stderr.isatty() else None
     results = bench.run(gl=args.gl, quick=args.quick, progress=note)
     print(json.dumps(results, indent=1) if args.json else bench.table(results))
