@@ -17,7 +17,7 @@ from .core.display import colour_blur, display_value, is_pointwise
 from .core.params import GaborParams, Layer
 from .core.scene import Scene, work_per_pixel
 from .core.spectrum import PERIODOGRAM_BYTES
-from .core.scene import MESH_VIEWS
+from .core.orbit import lit
 from .gl.backend import STREAMED_VIEWS, Backend, GLBackend, NumpyBackend, choose
 from .io.atomic import Reservation
 from .io.mesh import load_mesh
@@ -128,9 +128,7 @@ def shaded(shown: np.ndarray, scene: Scene, backend: Backend) -> np.ndarray:
     Lambert shade where ``shading`` is on; black (0) where no mesh is."""
     if not isinstance(backend, GLBackend):
         raise ParamError("backend", f"--view {scene.view} draws with OpenGL: use --backend gl")
-    shade, coverage = backend.shading(scene)
-    factor = (shade if scene.shading else np.ones_like(shade)) * coverage
-    return (shown * (factor if shown.ndim == 2 else factor[..., None])).astype(np.float32)
+    return lit(shown, *backend.shading(scene), scene.shading)
 
 
 def _check_colours(scene: Scene, output: Output):

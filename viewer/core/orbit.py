@@ -53,3 +53,10 @@ def shade(normals: np.ndarray, light) -> np.ndarray:
     """Lambert shading of unit normals (..., 3) facing the camera: AMBIENT + (1 − AMBIENT)
     max(n · l, 0)."""
     return AMBIENT + (1.0 - AMBIENT) * np.maximum(normals @ np.asarray(light), 0.0)
+
+
+def lit(shown: np.ndarray, shade: np.ndarray, coverage: np.ndarray, shading: bool = True) -> np.ndarray:
+    """The mesh view's picture from display values or colours `shown` ((H, W) or (H, W, 3)):
+    the albedo times the shade where `shading`, black (0) where `coverage` is 0."""
+    factor = (shade if shading else np.ones_like(shade)) * coverage
+    return (shown * (factor if shown.ndim == 2 else factor[..., None])).astype(np.float32)

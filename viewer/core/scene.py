@@ -254,8 +254,8 @@ class Scene:
     def _check_camera(self):
         """The plane view's camera: height (0, 1e6] px, pitch (0, 90] and fov [1, 150] deg,
         yaw finite; the plane is not tileable."""
-        pitch = ("pitch", -89.0, 89.0, False) if self.view in MESH_VIEWS \
-            else ("pitch", 0.0, 90.0, True)  # the orbit camera's elevation; the plane's tilt
+        pitch = ("pitch", 0.0, 90.0, True) if self.view == "plane" \
+            else ("pitch", -90.0, 90.0, False)  # the plane's tilt; else the orbit's elevation
         checks = {"camera_height": ("camera-height", 0.0, 1e6, True),
                   "pitch": pitch, "fov": ("fov", 1.0, 150.0, False)}
         for key, (flag, low, high, open_low) in checks.items():
@@ -314,9 +314,12 @@ class Scene:
 
     @property
     def filtered_sigma(self) -> float:
-        """σ of the image's noise after the pixel filter (closed form; σ without the filter)."""
+        """σ of the image's noise after the pixel filter (closed form; σ without the filter,
+        and in the mesh views, whose footprint varies per pixel)."""
         from .filtering import variance
 
+        if self.view in MESH_VIEWS:
+            return self.sigma
         return math.sqrt(sum(w * w * float(variance(p, self.footprint)) for w, p in self.noises))
 
     @classmethod

@@ -111,7 +111,7 @@ class GLBackend(Backend):
 
     def _draw(self, scene, progress=None, tile=None):
         if scene.view in MESH_VIEWS:
-            return self._draw_mesh(scene, progress)
+            return self.draw_mesh(scene, progress)
         return self.renderer.render(scene, **_tile(tile), progress=progress)
 
     def mesh_pass(self):
@@ -122,7 +122,7 @@ class GLBackend(Backend):
             self._mesh_pass = MeshPass(self.renderer.ctx)
         return self._mesh_pass
 
-    def _draw_mesh(self, scene, progress=None):
+    def draw_mesh(self, scene, progress=None):
         """The mesh view's noise, or the UV bake's (gutter-dilated, viewer.core.bake)."""
         mesh = self.meshes(scene.mesh)
         if scene.view == "mesh":

@@ -127,6 +127,14 @@ class MeshPass:
         buffers = self.gbuffer(scene, mesh)
         return buffers["normal"][..., 3], buffers["position"][..., 3]
 
+    def check(self):
+        """Compile every program (ShaderError with file:line if one fails), then release."""
+        try:
+            for filtered in (False, True):
+                self._evaluator(filtered)
+        finally:
+            self.release()
+
     def _evaluator(self, filtered: bool) -> FullscreenPass:
         if filtered not in self.evaluators:
             self.evaluators[filtered] = FullscreenPass(

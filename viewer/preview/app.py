@@ -34,8 +34,9 @@ from ..core.params import Layer
 from ..core.scene import Scene
 from ..io.images import write_picture
 from .controls import draw as draw_controls, export as export_current
-from .live import (REFINE_SHARE, REFINE_TARGET, Live, PlaneSource, RepeatSource, ShaderSource,
-                   ViewSource, frame_budget)
+from ..io.mesh import load_mesh
+from .live import (REFINE_SHARE, REFINE_TARGET, Live, MeshSource, PlaneSource, RepeatSource,
+                   ShaderSource, ViewSource, frame_budget)
 from .panels import Textures, draw as draw_panels, noise_slot
 from .plots import draw as draw_readouts
 from .style import BACKGROUND, CONTROLS_WIDTH, WINDOW_SIZE
@@ -46,7 +47,7 @@ from .xprobe import x_server_answers
 TITLE = "gabor preview"
 READY_FRAME = 3  # the trace's "ready" event (with the widgets' rectangles) after this frame
 COMPLETE_WAIT = 120.0  # seconds --screenshot-when complete waits past --frames at most
-REFINE_ORDER = ("noise", "repeat", "plane", "user", "noise-spectrum", "kernel", "kernel-spectrum")
+REFINE_ORDER = ("noise", "repeat", "plane", "mesh", "user", "noise-spectrum", "kernel", "kernel-spectrum")
 
 
 @dataclass
@@ -115,6 +116,7 @@ class App:
         self.layer = 0  # the layer the controls edit (0 without layers)
         self.repeat = False  # tileable: show one period 2×2 in the noise panel's place
         self.plane = self.scene.view == "plane"  # the perspective view in the noise's place
+        self.mesh = self.scene.view == "mesh"  # the 3-D mesh view in the noise's place
         self.file_colormap = self.scene.colormap if isinstance(self.scene.colormap, tuple) \
             else None  # a params file's gradient, kept while another map is picked
         self.seed_text = str(self.noise_params.seed)
@@ -136,8 +138,10 @@ class App:
         self.shader_source = ShaderSource(self.programs)
         self.repeat_source = RepeatSource(self.programs)
         self.plane_source = PlaneSource(self.programs)
+        self.mesh_source = MeshSource(self.programs, load_mesh)
         sources = {"noise": self.noise_source, "user": self.shader_source,
                    "repeat": self.repeat_source, "plane": self.plane_source,
+                   "mesh": self.mesh_source,
                    **{v: ViewSource(v, self.programs)
                       for v in ("kernel", "kernel-spectrum", "noise-spectrum")}}
         if not self.options.shader:
@@ -247,14 +251,19 @@ class App:
     def shown_scene(self) -> Scene:
         """The scene as the noise panel shows it: the plane view (with its camera) while
         the plane panel is on, else the window's scene."""
+        if self.mesh_source.enabled:
+            return replace(self.scene, view="mesh")
         return replace(self.scene, view="plane") if self.plane_source.enabled else self.scene
 
     def _sync_sources(self):
         """Which of noise, its repeat view, the plane view and the user shader is drawn;
         the user shader's clock."""
         shown = self.show_noise or not self.options.shader
-        self.plane_source.enabled = shown and self.plane and not self.scene.tileable
-        self.noise_source.enabled = shown and not self.plane_source.enabled
+        self.mesh_source.enabled = shown and self.mesh and not self.scene.tileable
+        self.plane_source.enabled = (shown and self.plane and not self.scene.tileable
+                                     and not self.mesh_source.enabled)
+        self.noise_source.enabled = (shown and not self.plane_source.enabled
+                                     and not self.mesh_source.enabled)
         self.repeat_source.enabled = (self.repeat and self.scene.tileable
                                       and self.noise_source.enabled)
         if self.options.shader:

@@ -20,6 +20,7 @@ from pathlib import Path
 from imgui_bundle import imgui
 
 from ..core.checks import ParamError
+from ..core.mesh import PRIMITIVES
 from ..core.params import SEED_MAX
 from ..core.presets import PRESETS
 from ..core.scene import VIEWS
@@ -52,6 +53,11 @@ CAMERA_SLIDERS = {
     "fov": ("fov °", 1.0, 150.0, False),
     "yaw": ("yaw °", -180.0, 180.0, False),
 }
+
+
+# The mesh view's sliders: name → (label, low, high), logarithmic
+MESH_SLIDERS = {"mesh_scale": ("mesh scale px/unit", 1.0, 1e4),
+                "distance": ("distance (radii)", 1.05, 50.0)}
 
 
 def random_seed() -> int:
@@ -156,6 +162,7 @@ def _view_controls(app):
     if app.options.shader:
         _shader_toggles(app)
     _plane_controls(app)
+    _mesh_controls(app)
     cx, cy = app.scene.center
     imgui.text(f"centre {cx:.6g}, {cy:.6g} px   zoom {app.scene.zoom:.4g}")
     imgui.same_line()
@@ -182,6 +189,46 @@ def _plane_controls(app):
             app.set_scene(**{name: value})
     imgui.text_colored(imgui.ImVec4(*DIM_COLOUR),
                        "drag the plane to turn the camera, wheel to lift it")
+
+
+def mesh_choices(scene) -> list[str]:
+    """The mesh chooser's entries: the built-ins, and the file the window started with."""
+    return [*PRIMITIVES, *([scene.mesh] if scene.mesh and scene.mesh not in PRIMITIVES else [])]
+
+
+def _mesh_controls(app):
+    """The mesh box (the mesh view of docs/spec.md §13 in the noise panel's place) and,
+    while it is ticked: the mesh chooser, surface/solid, mesh scale, distance, shading."""
+    changed, app.mesh = imgui.checkbox("mesh (3-D)" + (" — not tileable" if app.scene.tileable
+                                                        else ""), app.mesh)
+    app.remember("mesh-box")
+    if changed and app.mesh and not app.scene.mesh:
+        app.set_scene(mesh="sphere")
+    if not app.mesh:
+        return
+    imgui.set_next_item_width(230)
+    if imgui.begin_combo("mesh##meshchooser", app.scene.mesh or "sphere"):
+        for name in mesh_choices(app.options.scene):
+            if imgui.selectable(name, name == app.scene.mesh)[0]:
+                app.set_scene(mesh=name)
+        imgui.end_combo()
+    app.remember("mesh-chooser")
+    for kind in ("surface", "solid"):
+        if imgui.radio_button(f"{kind} noise", app.scene.surface_noise == kind):
+            app.set_scene(surface_noise=kind)
+        app.remember(f"kind-{kind}")
+        imgui.same_line()
+    _, shading = imgui.checkbox("shading", app.scene.shading)
+    if shading != app.scene.shading:
+        app.set_scene(shading=shading)
+    for name, (text, low, high) in MESH_SLIDERS.items():
+        imgui.set_next_item_width(230)
+        moved, value = imgui.slider_float(f"{text}##{name}", getattr(app.scene, name), low, high,
+                                          "%.4g", imgui.SliderFlags_.logarithmic)
+        app.remember(name)
+        if moved:
+            app.set_scene(**{name: value})
+    imgui.text_colored(imgui.ImVec4(*DIM_COLOUR), "drag the mesh to orbit, wheel to approach")
 
 
 def _shader_toggles(app):

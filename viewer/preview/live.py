@@ -21,8 +21,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..core import layers
-from ..core.scene import CAMERA_KEYS, Scene, work_per_pixel
+from ..core import colormap, layers
+from ..core.display import display_value
+from ..core.orbit import lit
+from ..core.scene import CAMERA_KEYS, MESH_KEYS, Scene, work_per_pixel
 from ..gl.uniforms import Inputs
 
 PREVIEW_BUDGET = 0.022  # seconds of drawing per frame while the scene changes
@@ -79,6 +81,9 @@ def _view_key(scene: Scene, view: str) -> tuple:
         return (view, scene.size, noises, grid, cells, scene.spectrum_window, scene.fmax)
     if view == "plane":
         return (view, scene.size, noises, scene.center, camera_of(scene))
+    if view == "mesh":  # its pixels are the shaded colours (MeshSource)
+        return (view, scene.size, noises, tuple(getattr(scene, k) for k in MESH_KEYS),
+                scene.yaw, scene.pitch, scene.fov, scene.direction, scene.colormap)
     return (view, scene.size, noises, grid, scene.center, scene.zoom)
 
 
@@ -192,6 +197,38 @@ class PlaneSource(ViewSource):
     def __init__(self, programs):
         super().__init__("plane", programs)
         self.enabled = False
+
+
+class MeshSource(ViewSource):
+    """The noise panel's 3-D view (the ``mesh`` view of docs/spec.md §13: the scene's mesh
+    through its orbit camera): uint8 pixels as ``gabor render`` writes them to an 8-bit PNG,
+    shaded and colour-mapped. Drawn whole once per key (the mesh passes draw whole images)
+    and cut into the rows the scheduler asks for. `meshes` reads what --mesh names
+    (viewer.io.mesh.load_mesh). The window enables it while its mesh box is ticked."""
+
+    def __init__(self, programs, meshes):
+        super().__init__("mesh", programs)
+        self.enabled, self.meshes, self._drawn = False, meshes, (None, None)
+
+    def work(self, scene: Scene) -> float:
+        return scene_work(self.frame(scene))
+
+    def draw(self, scene: Scene, first: int, stop: int) -> np.ndarray:
+        key = self.key(scene)
+        if self._drawn[0] != key:
+            self._drawn = (key, mesh_pixels(self.programs.backend, scene, self.meshes))
+        return self._drawn[1][first:stop]
+
+
+def mesh_pixels(backend, scene: Scene, meshes) -> np.ndarray:
+    """The mesh view of `scene` as 8-bit pixels (H×W grey or H×W×3), by `backend` (GL)."""
+    backend.meshes = meshes
+    values = backend.render_scene(scene)
+    shown = display_value(values, scene)
+    if not colormap.is_grey(scene.colormap):
+        shown = backend.colourize(shown, scene.colormap, 0.0)
+    shown = lit(shown, *backend.shading(scene), scene.shading)
+    return np.rint(np.clip(shown, 0.0, 1.0) * 255.0).astype(np.uint8)
 
 
 class ShaderSource:

@@ -24,10 +24,12 @@ from .live import pinned_period
 ZOOM_STEP = 1.15  # zoom factor per wheel notch
 LABELS = {"kernel": "kernel", "noise": "noise", "kernel-spectrum": "kernel spectrum",
           "noise-spectrum": "noise spectrum (spectral sums)",
-          "repeat": "noise, one period 2×2", "plane": "plane (perspective)"}
+          "repeat": "noise, one period 2×2", "plane": "plane (perspective)",
+          "mesh": "mesh (3-D)"}
 MOVABLE = ("noise", "user", "repeat")  # the panels that pan and zoom
 ORBIT_STEP = 0.25  # degrees of yaw or pitch per display pixel dragged on the plane panel
 PITCH_MIN = 0.5  # degrees below the horizon the drag and the slider go down to
+DISTANCE_RANGE = (1.05, 1e4)  # the mesh panel's wheel keeps the camera's distance here (radii)
 
 
 def pixels_of(values: np.ndarray, scene: Scene, colourize=None) -> np.ndarray:
@@ -117,6 +119,23 @@ def lift(scene: Scene, notches: float) -> Scene:
     return dataclasses.replace(scene, camera_height=height)
 
 
+def turn(scene: Scene, drag: tuple[float, float]) -> Scene:
+    """The mesh view's orbit camera turned by a drag of (dx, dy) display pixels, y down:
+    ORBIT_STEP degrees of azimuth per pixel (yaw within [−180, 180); dragging right turns
+    the mesh right) and of elevation per pixel down (pitch within [−90, 90])."""
+    yaw = (scene.yaw - ORBIT_STEP * drag[0] + 180.0) % 360.0 - 180.0
+    pitch = min(90.0, max(-90.0, scene.pitch + ORBIT_STEP * drag[1]))
+    return dataclasses.replace(scene, yaw=yaw, pitch=pitch)
+
+
+def approach(scene: Scene, notches: float) -> Scene:
+    """The mesh view's camera ZOOM_STEP times closer per wheel notch up, farther per notch
+    down, within DISTANCE_RANGE bounding radii."""
+    factor = ZOOM_STEP ** min(100.0, max(-100.0, -notches))
+    low, high = DISTANCE_RANGE
+    return dataclasses.replace(scene, distance=min(high, max(low, scene.distance * factor)))
+
+
 def draw(app):
     """The panels in two rows, as large as the space left of the controls allows."""
     avail = imgui.get_content_region_avail()
@@ -144,6 +163,8 @@ def noise_slot(app) -> str:
         return "user"
     if app.plane_source.enabled:
         return "plane"
+    if app.mesh_source.enabled:
+        return "mesh"
     return "repeat" if app.repeat_source.enabled else "noise"
 
 
@@ -162,10 +183,11 @@ def _panel(app, name: str, size, scale: float):
     else:
         imgui.dummy(size)
     app.remember(name)
-    if name in MOVABLE or name == "plane":
+    if name in MOVABLE or name in ("plane", "mesh"):
         imgui.set_cursor_screen_pos(corner)
         imgui.invisible_button(f"##drag-{name}", size)
-        (_orbit if name == "plane" else _pan_and_zoom)(app, corner, size)
+        handler = {"plane": _orbit, "mesh": _orbit_mesh}.get(name, _pan_and_zoom)
+        handler(app, corner, size)
 
 
 def kernel_note(scene: Scene) -> str:
@@ -232,6 +254,16 @@ def _orbit(app, corner, size):
         app.scene = orbit(app.scene, (io.mouse_delta.x, io.mouse_delta.y))
     if imgui.is_item_hovered() and io.mouse_wheel:
         app.scene = lift(app.scene, io.mouse_wheel)
+
+
+def _orbit_mesh(app, corner, size):
+    """On the mesh panel drag orbits the camera (yaw, pitch), the wheel moves it closer."""
+    io = imgui.get_io()
+    dragging = imgui.is_item_active() and not imgui.is_item_activated()
+    if dragging and (io.mouse_delta.x or io.mouse_delta.y):
+        app.scene = turn(app.scene, (io.mouse_delta.x, io.mouse_delta.y))
+    if imgui.is_item_hovered() and io.mouse_wheel:
+        app.scene = approach(app.scene, io.mouse_wheel)
 
 
 def _pointer(app, u: float, v: float):

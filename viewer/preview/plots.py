@@ -50,11 +50,15 @@ def update(app):
 
 def _sigma_line(app):
     sigma = app.scene.sigma  # layered designs: of the sum
-    measured = "—" if app.plane_source.enabled else \
+    measured = "—" if app.plane_source.enabled or app.mesh_source.enabled else \
         "…" if app.stats is None else f"{app.stats[0]:.5g} ({app.stats[1]})"
     filtered = f"   filtered σ_f {app.scene.filtered_sigma:.5g}" if app.scene.filter else ""
     imgui.text(f"σ closed form {sigma:.5g}{filtered}   measured std {measured}")
-    if app.plane_source.enabled:
+    if app.mesh_source.enabled:
+        imgui.text_colored(imgui.ImVec4(*DIM_COLOUR),
+                           "the mesh view replaces the noise: untick 'mesh (3-D)'\n"
+                           "for the flat noise's measured readouts")
+    elif app.plane_source.enabled:
         imgui.text_colored(imgui.ImVec4(*DIM_COLOUR),
                            "the plane view replaces the noise: untick 'plane'\n"
                            "for the flat noise's measured readouts")

@@ -14,6 +14,7 @@ from pathlib import Path
 
 from ..gl import shaders
 from ..gl.backend import GLBackend
+from ..gl.meshpass import MeshPass
 from ..gl.renderer import GLRenderer
 from ..gl.shaders import ShaderError
 from ..gl.trial import Trial
@@ -184,7 +185,7 @@ class Programs:
 
     def _build(self, name: str) -> bool:
         """Replace program `name` by a fresh build, or keep it and record the error."""
-        attribute, make = {"previewer": ("renderer", lambda: GLRenderer(ctx=self.ctx)),
+        attribute, make = {"previewer": ("renderer", self._previewer),
                            "user": ("user", lambda: UserShader(self.ctx, self.user_path))}[name]
         try:
             program = make()
@@ -196,6 +197,17 @@ class Programs:
         setattr(self, attribute, program)
         self.errors.pop(name, None)
         return True
+
+    def _previewer(self) -> GLRenderer:
+        """A fresh previewer renderer, after compiling the mesh passes' shaders too (their
+        passes are made when first drawn): a broken mesh shader keeps the last good build."""
+        renderer = GLRenderer(ctx=self.ctx)
+        try:
+            MeshPass(self.ctx).check()
+        except ShaderError:
+            renderer.release()
+            raise
+        return renderer
 
     def release(self):
         if self.trial:
