@@ -15,7 +15,10 @@ from .blender import DEFAULT_DIRECTION, BlenderParams, check_blender_scene
 from .params import GaborParams, Layer
 
 TAPERS = ("none", "hann")  # the periodogram's data window (viewer.core.spectrum)
-VIEWS = ("noise", "kernel", "kernel-spectrum", "noise-spectrum", "periodogram", "panels", "plane")
+VIEWS = ("noise", "kernel", "kernel-spectrum", "noise-spectrum", "periodogram", "panels", "plane",
+         "mesh", "mesh-uv")
+MESH_VIEWS = ("mesh", "mesh-uv")  # the noise on a mesh, through the orbit camera / baked into its UVs
+MESH_KEYS = ("mesh", "surface_noise", "mesh_scale", "distance", "shading")  # stored with them
 SPECTRAL_VIEWS = ("kernel-spectrum", "noise-spectrum", "periodogram")
 PANEL_LAYOUT = (("kernel", "noise"), ("kernel-spectrum", "noise-spectrum"))  # the report's figure
 SIZE_MAX = 65536
@@ -76,6 +79,11 @@ class Scene:
     duty: float = 0.5
     generator: str = "l09"
     blender: BlenderParams = BlenderParams()
+    mesh: str | None = None
+    surface_noise: str = "surface"
+    mesh_scale: float = 100.0
+    distance: float = 3.0
+    shading: bool = True
     dim: int = 2
     z: float = 0.0
     direction: tuple | None = None
@@ -101,6 +109,7 @@ class Scene:
         object.__setattr__(self, "filter_width", in_range(
             "filter-width", self.filter_width, 0.0, FILTER_WIDTH_MAX, open_low=True))
         self._check_camera()
+        self._check_mesh()
         object.__setattr__(self, "display", parse_display(self.display))
         self._check_signal()
         object.__setattr__(self, "generator", choice("generator", self.generator, GENERATORS))
@@ -166,8 +175,11 @@ class Scene:
 
     @property
     def sigma(self) -> float:
-        """Standard deviation of the image's noise: sqrt(Σ weight² σᵢ²) over independent layers
-        (dim 3: the solid noise's, docs/spec.md §12)."""
+        """Standard deviation of the image's noise: sqrt(Σ weight² σᵢ²) over independent layers."""
+        if self.view in MESH_VIEWS:  # the surface noise's own (viewer.core.surface)
+            from .surfaceparams import variance
+
+            return math.sqrt(sum(w * w * variance(p, self.surface_noise) for w, p in self.noises))
         if self.dim == 3:
             return self.solid.sigma
         if not self.layers:
@@ -306,8 +318,10 @@ class Scene:
     def _check_camera(self):
         """The plane view's camera: height (0, 1e6] px, pitch (0, 90] and fov [1, 150] deg,
         yaw finite; the plane is not tileable."""
+        pitch = ("pitch", 0.0, 90.0, True) if self.view == "plane" \
+            else ("pitch", -90.0, 90.0, False)  # the plane's tilt; else the orbit's elevation
         checks = {"camera_height": ("camera-height", 0.0, 1e6, True),
-                  "pitch": ("pitch", 0.0, 90.0, True), "fov": ("fov", 1.0, 150.0, False)}
+                  "pitch": pitch, "fov": ("fov", 1.0, 150.0, False)}
         for key, (flag, low, high, open_low) in checks.items():
             object.__setattr__(self, key, in_range(flag, getattr(self, key), low, high,
                                                    open_low=open_low))
@@ -315,11 +329,39 @@ class Scene:
         if self.view == "plane" and self.tileable:
             raise ParamError("tileable", "the plane view is not tileable")
 
+    def _check_mesh(self):
+        """The mesh views' settings (docs/spec.md §13): a mesh, surface noise ``surface`` or
+        ``solid``, mesh scale (0, 1e6] noise px per mesh unit, distance (1, 1e4] bounding
+        radii, shading a bool; anisotropic or isotropic noise, not tileable."""
+        from .surfaceparams import KINDS
+
+        object.__setattr__(self, "surface_noise",
+                           choice("surface-noise", self.surface_noise, KINDS))
+        object.__setattr__(self, "mesh_scale",
+                           in_range("mesh-scale", self.mesh_scale, 0.0, 1e6, open_low=True))
+        object.__setattr__(self, "distance",
+                           in_range("distance", self.distance, 1.0, 1e4, open_low=True))
+        if not isinstance(self.shading, bool):
+            raise ParamError("shading", f"expected true or false, got {self.shading!r}")
+        if self.view not in MESH_VIEWS:
+            return
+        if not isinstance(self.mesh, str) or not self.mesh:
+            raise ParamError("mesh", f"--view {self.view} needs --mesh FILE or one of "
+                                     "sphere, torus, plane, knot")
+        if self.tileable:
+            raise ParamError("tileable", "the mesh views are not tileable")
+        for _, params in self.noises:
+            if params.mode not in ("anisotropic", "isotropic"):
+                raise ParamError("mode", f"the mesh views draw anisotropic or isotropic noise, "
+                                         f"got {params.mode!r}")
+
     def _filter_dict(self) -> dict:
         """The filter settings, stored only when on (unfiltered metadata stays as it was)."""
         values = {"filter": True, "filter_width": self.filter_width} if self.filter else {}
         if self.view == "plane":  # the camera: stored with the view that uses it
             values.update({key: getattr(self, key) for key in CAMERA_KEYS})
+        if self.view in MESH_VIEWS:  # the mesh and its orbit camera, with the mesh views only
+            values.update({key: getattr(self, key) for key in (*MESH_KEYS, "pitch", "fov", "yaw")})
         return values
 
     @property
@@ -336,9 +378,12 @@ class Scene:
 
     @property
     def filtered_sigma(self) -> float:
-        """σ of the image's noise after the pixel filter (closed form; σ without the filter)."""
+        """σ of the image's noise after the pixel filter (closed form; σ without the filter,
+        and in the mesh views, whose footprint varies per pixel)."""
         from .filtering import variance
 
+        if self.view in MESH_VIEWS:
+            return self.sigma
         return math.sqrt(sum(w * w * float(variance(p, self.footprint)) for w, p in self.noises))
 
     @classmethod
@@ -422,6 +467,7 @@ def work_per_pixel(scene: Scene) -> float:
         return cells[scene.view] * (scene.params.impulses + 1) if scene.view in cells else 1
     cells = {"noise": 9 if not scene.filter else _filtered_cells(scene),
              "plane": 9 if not scene.filter else 25,
+             **dict.fromkeys(MESH_VIEWS, 27 if not scene.filter else 125),
              "noise-spectrum": (2 * scene.spectrum_window + 1) ** 2}
     return cells[scene.view] * (scene.params.impulses + 1) if scene.view in cells else 1
 

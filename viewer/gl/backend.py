@@ -16,8 +16,10 @@ from typing import Iterator
 
 import numpy as np
 
-from ..core import blender, colormap, layers, reference, signals, solidviews
-from ..core.scene import PANEL_LAYOUT, Scene
+from ..core import bake, blender, colormap, layers, reference, signals, solidviews
+from ..core.checks import ParamError
+from ..core.mesh import primitive
+from ..core.scene import MESH_VIEWS, PANEL_LAYOUT, Scene
 from ..core.spectrum import periodogram
 
 BACKENDS = ("gl", "numpy")
@@ -89,6 +91,8 @@ class NumpyBackend(Backend):
     name = "numpy"
 
     def _draw(self, scene, progress=None, tile=None):
+        if scene.view in MESH_VIEWS:
+            raise ParamError("backend", f"--view {scene.view} draws with OpenGL: use --backend gl")
         return twin(scene).render(scene)
 
     def _draw_bands(self, scene, progress=None, tile=None):
@@ -121,14 +125,43 @@ class GLBackend(Backend):
     """The OpenGL renderer of one context (a headless one, or the preview window's)."""
 
     name = "gl"
+    # what --mesh names → a viewer.core.mesh.Mesh; the faces above the gl layer (viewer.api,
+    # the window) give the loader of viewer.io.mesh, which reads files too
+    meshes = staticmethod(primitive)
 
     def __init__(self, renderer):
         self.renderer = renderer
         self._colour_pass = None
         self._blender_pass = None
+        self._mesh_pass = None
 
     def _draw(self, scene, progress=None, tile=None):
+        if scene.view in MESH_VIEWS:
+            return self.draw_mesh(scene, progress)
         return self.renderer.render(scene, **_tile(tile), progress=progress)
+
+    def mesh_pass(self):
+        """The mesh views' passes in this backend's context (viewer.gl.meshpass)."""
+        if self._mesh_pass is None:
+            from .meshpass import MeshPass
+
+            self._mesh_pass = MeshPass(self.renderer.ctx)
+        return self._mesh_pass
+
+    def draw_mesh(self, scene, progress=None):
+        """The mesh view's noise, or the UV bake's (gutter-dilated, viewer.core.bake)."""
+        mesh = self.meshes(scene.mesh)
+        if scene.view == "mesh":
+            return self.mesh_pass().render(scene, mesh, progress=progress)[0]
+        if mesh.uvs is None:
+            raise ParamError("mesh", f"{scene.mesh} has no texture coordinates: the UV bake "
+                                     "needs them")
+        values, coverage = self.mesh_pass().render(scene, mesh, uv_space=True, progress=progress)
+        return bake.dilate(values, coverage)
+
+    def shading(self, scene):
+        """(shade, coverage) of the mesh view's pixels (MeshPass.shade)."""
+        return self.mesh_pass().shade(scene, self.meshes(scene.mesh))
 
     def _draw_bands(self, scene, progress=None, tile=None):
         return self.renderer.bands(scene, **_tile(tile), progress=progress)
@@ -160,6 +193,9 @@ class GLBackend(Backend):
         if self._blender_pass is not None:
             self._blender_pass.release()
             self._blender_pass = None
+        if self._mesh_pass is not None:
+            self._mesh_pass.release()
+            self._mesh_pass = None
         if self._colour_pass is not None:
             self._colour_pass.release()
             self._colour_pass = None

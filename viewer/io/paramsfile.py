@@ -34,7 +34,8 @@ PARAM_FLAGS = ("K", "a", "F0", "omega0", "impulses", "mode", "seed",
 NOISE_KEYS = (*PARAM_FLAGS, "atoms")  # a file's noise keys: the flags' and the spectrum table
 SCENE_KEYS = ("size", "center", "zoom", "view", "fmax", "spectrum_window", "spectrum_scale",
               "tileable", "colormap", "taper", "filter", "filter_width", "camera_height", "pitch",
-              "fov", "yaw", "signal", "profile", "duty", *SOLID_KEYS)
+              "fov", "yaw", "signal", "profile", "duty", "mesh", "surface_noise", "mesh_scale",
+              "distance", "shading", *SOLID_KEYS)
 FLOAT_PARAMS = ("K", "a", "F0", "omega0", "impulses", "F0_min", "F0_max", "omega_min",
                 "omega_max")
 BLENDER_KEYS = ("generator", "blender_scale", "blender_frequency", "blender_anisotropy")
@@ -261,7 +262,10 @@ def _merge(layers: list[dict], stored: dict) -> tuple[Scene, dict]:
                   **{key: _float(key.replace("_", "-"), frame[key]) for key in CAMERA_KEYS},
                   display=frame["display"], signal=frame["signal"], profile=frame["profile"],
                   duty=_float("duty", frame["duty"]), generator=frame["generator"],
-                  blender=node, **_solid_settings(frame))
+                  blender=node, mesh=frame["mesh"], surface_noise=frame["surface_noise"],
+                  mesh_scale=_float("mesh-scale", frame["mesh_scale"]),
+                  distance=_float("distance", frame["distance"]), shading=frame["shading"],
+                  **_solid_settings(frame))
     return scene, stored
 
 
