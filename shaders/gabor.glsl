@@ -742,7 +742,8 @@ vec2 gaborFootprintSum(vec2 q, ivec2 cell, mat2 S, GaborParams g, bool imag) {
     for (int di = -h.cells; di <= h.cells; di++) {
         vec2 o = vec2(float(di), float(dj));
         float parts = gaborCellDistance2(f, o, g) < reach2 ? g.parts : 0.0;
-        sum += gaborCellFilteredSum(f - o, gaborSeed(base + ivec2(di, dj), g), h, g, parts, imag);
+        uint seed = gaborSeed(base + ivec2(di, dj), g);
+        sum += gaborCellFilteredSum(f - o, seed, h, g, parts, imag);
     }
     return sum;
 }

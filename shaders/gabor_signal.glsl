@@ -66,12 +66,14 @@ float gaborIntensityScale(GaborParams g) {
 
 float gaborSignalDisplay(vec2 S, int signal, int profile, float duty, GaborParams g) {
     float raw = gaborSignal(S, signal, profile, duty);
-    if (signal == GABOR_SIGNAL_VALUE) return clamp(0.5 + 0.5 * raw / (3.0 * sqrt(gaborVariance(g))), 0.0, 1.0);
+    if (signal == GABOR_SIGNAL_VALUE)
+        return clamp(0.5 + 0.5 * raw / (3.0 * sqrt(gaborVariance(g))), 0.0, 1.0);
     if (signal == GABOR_SIGNAL_IMAG) {
         float var = gaborImagVariance(g);
         return var > 0.0 ? clamp(0.5 + 0.5 * raw / (3.0 * sqrt(var)), 0.0, 1.0) : 0.5;
     }
-    if (signal == GABOR_SIGNAL_INTENSITY) return clamp(raw / (3.0 * gaborIntensityScale(g)), 0.0, 1.0);
+    if (signal == GABOR_SIGNAL_INTENSITY)
+        return clamp(raw / (3.0 * gaborIntensityScale(g)), 0.0, 1.0);
     return raw;
 }
 

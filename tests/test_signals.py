@@ -232,3 +232,17 @@ def test_filtered_phasor_refuses_other_modes_and_layers():
         with pytest.raises(ParamError, match="--signal: --filter blurs phasor"):
             Scene(signal="phasor", filter=True, **bad)
     Scene(signal="phase", filter=True, params=NOISES["isotropic"])  # the others filter
+
+
+def test_tiles_and_bands_never_change_a_signal_pixel(gl):
+    """Tile size (GL) and streamed bands (numpy: 64 rows each, the plane view's per-pixel
+    footprint taken from each band's own rows) give the whole image's pixels."""
+    from viewer.api import render_bands
+
+    scene = Scene(params=NOISES["anisotropic"], width=40, height=150, view="plane",
+                  filter=True, signal="phasor", profile="sawtooth", pitch=30)
+    whole = render_scene(scene, "numpy")
+    streamed = np.vstack([rows for _, rows in render_bands(scene, "numpy")])
+    assert np.array_equal(whole, streamed) and np.std(whole) > 0.05
+    flat = dataclasses.replace(scene, view="noise", zoom=0.5, height=70)
+    assert np.array_equal(render_scene(flat, "gl", tile=16), render_scene(flat, "gl"))

@@ -171,7 +171,8 @@ def test_hlsl_is_produced_and_reparses(tmp_path):
     for signature in ("float gaborNoise(float2 q, int2 cell, GaborParams g)",
                       "GaborParams gaborParams(float K, float a, float F0, float omega0, "
                       "float impulses, int mode, uint offset)",
-                      "float gaborKernelCell(float2 d, float d2, float2 direction, GaborParams g)",
+                      "float gaborKernelCell(float2 d, float d2, float2 direction, float phase, "
+                      "GaborParams g)",
                       "float gaborRadius(float a)", "float gaborVariance(GaborParams g)"):
         assert signature in text  # the API of docs/snippet.md, as Unity sees it
     assert "#define SPIRV_CROSS_CONSTANT_ID_0 1.0f" in text  # K, overridable

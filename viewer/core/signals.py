@@ -65,27 +65,39 @@ def profile(phi: np.ndarray, name: str, duty: float, blur=0.0) -> np.ndarray:
 
 
 def _blurred(phi, name: str, duty: float, s) -> np.ndarray:
-    """The sawtooth or square profile convolved with a Gaussian of s radians in ψ:
-    sawtooth φ − Σₙ≥₁ Φ((ψ − 2πn)/s) + Σₙ≤₀ Φ((2πn − ψ)/s) (the blurred floor of ψ/2π);
-    square Σₙ [Φ((ψ − ψ₀ + 2πn)/s) − Φ((ψ − ψ₁ + 2πn)/s)], ψ₀,₁ = π ∓ πD; the mean (1/2, D)
-    where s ≥ BLUR_FLAT."""
-    psi = TAU * phi
-    flat = s >= BLUR_FLAT
-    safe = np.where(flat | (s <= 0.0), 1.0, s)
+    """The sawtooth or square profile convolved with a Gaussian of s radians in ψ; the mean
+    (1/2, D) where s ≥ BLUR_FLAT, the sharp profile where s = 0."""
+    flat, sharp = s >= BLUR_FLAT, s <= 0.0
+    safe = np.where(flat | sharp, 1.0, s)
     images = int(math.ceil(BLUR_FLAT * 6.0 / TAU)) + 1  # ±6 s reaches this many periods
     if name == "sawtooth":
-        out = phi.copy()
-        for n in range(-images + 1, images + 1):
-            out += _gauss_cdf((TAU * n - psi) / safe) if n <= 0 else -_gauss_cdf((psi - TAU * n) / safe)
-        sharp, mean = phi, 0.5
+        out, mean, unblurred = _blurred_sawtooth(phi, safe, images), 0.5, phi
     else:
-        low, high = math.pi * (1.0 - duty), math.pi * (1.0 + duty)
-        out = np.zeros_like(phi)
-        for n in range(-images, images + 1):
-            out += _gauss_cdf((psi - low + TAU * n) / safe) - _gauss_cdf((psi - high + TAU * n) / safe)
-        sharp, mean = (np.abs(phi - 0.5) < 0.5 * duty).astype(np.float64), duty
-    out = np.where(s <= 0.0, sharp, out)
+        out, mean = _blurred_square(phi, duty, safe, images), duty
+        unblurred = (np.abs(phi - 0.5) < 0.5 * duty).astype(np.float64)
+    out = np.where(sharp, unblurred, out)
     return np.clip(np.where(flat, mean, out), 0.0, 1.0)
+
+
+def _blurred_sawtooth(phi, s, images: int) -> np.ndarray:
+    """φ − Σₙ≥₁ Φ((ψ − 2πn)/s) + Σₙ≤₀ Φ((2πn − ψ)/s), ψ = 2πφ: the blurred floor of ψ/2π
+    taken from the ramp."""
+    psi, out = TAU * phi, phi.copy()
+    for n in range(-images + 1, 1):
+        out += _gauss_cdf((TAU * n - psi) / s)
+    for n in range(1, images + 1):
+        out -= _gauss_cdf((psi - TAU * n) / s)
+    return out
+
+
+def _blurred_square(phi, duty: float, s, images: int) -> np.ndarray:
+    """Σₙ [Φ((ψ − ψ₀ + 2πn)/s) − Φ((ψ − ψ₁ + 2πn)/s)], ψ₀,₁ = π ∓ πD: the pulses' images."""
+    psi = TAU * phi
+    low, high = math.pi * (1.0 - duty), math.pi * (1.0 + duty)
+    out = np.zeros_like(phi)
+    for n in range(-images, images + 1):
+        out += _gauss_cdf((psi - low + TAU * n) / s) - _gauss_cdf((psi - high + TAU * n) / s)
+    return out
 
 
 def _gauss_cdf(x: np.ndarray) -> np.ndarray:

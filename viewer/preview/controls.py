@@ -1,8 +1,8 @@
 """The preview window's controls, the top of its left column: the presets, the design
 (layers, mode, colour map, tileable: viewer.preview.design), sliders with typed entry for K,
 a, F0 and omega0 (band-limited: the F0 and omega ranges) and impulses, the seed with
-Generate, the signal (viewer.preview.signalcontrols), the view controls (linear/log spectra, noise or user shader, centre and zoom),
-Export, and the message line.
+Generate, the signal (viewer.preview.signalcontrols), the view controls (linear/log
+spectra, noise or user shader, centre and zoom), Export, and the message line.
 
 Each function reads and writes the App (viewer.preview.app) it is given: its scene, its
 text fields, its message. Imported by viewer.preview.app only, when a window opens: it
