@@ -11,7 +11,6 @@ uniform sampler2D u_gPosition;
 uniform sampler2D u_gNormal;
 uniform sampler2D u_gDx;
 uniform sampler2D u_gDy;
-uniform vec3 u_direction;    // anisotropic kernels' unit 3-D direction
 uniform int u_surfaceKind;   // GABOR_SURFACE or GABOR_SOLID
 out vec4 fragColor;
 void main() {
