@@ -17,6 +17,9 @@ use:
     - <float> gaborNoise3(<vec3> q, <ivec3> cell, <Gabor3Params> g)
           q in cell units (px / r) relative to the integer cell `cell` (keep q small)
     - <float> gaborNoise3(<vec3> p, <Gabor3Params> g)           p in px, for |p| < ~1e5
+    - <float> gaborNoise3Footprint(<vec3> q, <ivec3> cell, <mat2> S, <Gabor3Params> g)
+          the slice z = const through q averaged over an in-plane Gaussian footprint of
+          covariance S (px^2, gaborFootprint(J, s)); the host computes its variance
     - one cell's impulses, for callers that weigh each kernel themselves (surfaces):
           uint x = gabor3Seed(cell, g.offset);
           int n = gabor3Count(x, g);
@@ -209,6 +212,55 @@ float gaborNoise3(vec3 q, ivec3 cell, Gabor3Params g) {
 // noise at p in px (absolute; loses precision far from the origin)
 float gaborNoise3(vec3 p, Gabor3Params g) {
     return gaborNoise3(p / g.radius, ivec3(0), g);
+}
+
+// ---- filtered slices (docs/spec.md §12): the slice of a kernel at height offset dz is a 2-D
+// Gabor kernel of weight exp(-pi a^2 dz^2), frequency F.xy and phase 2 pi F.z dz, filtered by
+// gabor.glsl's GaborFilter of the in-plane footprint S (px^2) ----
+
+// one cell's filtered slice kernels at d0 = point - cell corner (cell units)
+float gabor3CellFiltered(vec3 d0, uint seed, GaborFilter h, Gabor3Params g, float parts) {
+    uint x = seed;
+    int n = gaborPoisson(x, parts, g.threshold);
+    float sum = 0.0;
+    for (int k = 0; k < n; k++) {
+        vec3 xi; float w; vec3 F;
+        gabor3Impulse(x, g, xi, w, F);
+        vec3 d = d0 - xi;                              // radius units
+        float d2 = dot(d.xy, h.Binv * d.xy) + d.z * d.z;
+        if (d2 < 1.0) {                                // truncated where the envelope is cutoff
+            float inplane = length(F.xy);
+            vec2 u = inplane > 0.0 ? F.xy / inplane : vec2(1.0, 0.0);
+            float weight = h.scale * gaborFilteredWeight(inplane, u, h.M);
+            float phase = GABOR_TAU * g.radius * (dot(h.Binv * F.xy, d.xy) + F.z * d.z);
+            sum += w * weight * g.K * exp2(GABOR_LOG2_CUTOFF * d2) * cos(phase);
+        }
+    }
+    return sum;
+}
+
+// the slice through q (cell units, relative to `cell`) averaged over an in-plane Gaussian
+// footprint of covariance S (px^2): the cells within the widened support (at most
+// GABOR_FILTER_CELLS each side in x, y; one layer each side in z); the mean 0 where
+// det(B)^-1/2, a bound of the filtered variance over sigma^2, is below GABOR_FILTER_FLOOR^2
+float gaborNoise3Footprint(vec3 q, ivec3 cell, mat2 S, Gabor3Params g) {
+    GaborParams plane = gaborParams(g.K, g.a, g.F0, 0.0, g.impulses, g.mode, g.offset);
+    GaborFilter h = gaborFilter(S, plane);
+    if (h.scale < GABOR_FILTER_FLOOR * GABOR_FILTER_FLOOR) return 0.0;
+    vec3 own = floor(q);
+    vec3 f = q - own;
+    ivec3 base = cell + ivec3(own);
+    float sum = 0.0;
+    for (int dk = -1; dk <= 1; dk++)
+    for (int dj = -h.cells; dj <= h.cells; dj++)
+    for (int di = -h.cells; di <= h.cells; di++) {
+        vec3 o = vec3(float(di), float(dj), float(dk));
+        vec3 gap = max(max(o - f, f - o - 1.0), 0.0);
+        float parts = dot(gap.xy, gap.xy) / (h.reach * h.reach) + gap.z * gap.z < 1.0 ? g.parts : 0.0;
+        sum += gabor3CellFiltered(f - o, gabor3Seed(base + ivec3(di, dj, dk), g.offset), h, g,
+                                  parts);
+    }
+    return sum;
 }
 
 // power spectrum of the slice of one kernel at height offset dz (px), docs/spec.md §12:

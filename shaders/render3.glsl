@@ -20,6 +20,9 @@ float solidView(vec2 pixel, vec2 f) {
     return gaborKernelSpectrum(f, u_K, u_a, u_carrier3.xy);
 #elif RENDER_VIEW == VIEW_NOISE_SPECTRUM
     return gaborNoiseSpectrum3(f, ivec3(u_cell, u_cellZ), u_fracZ, u_window, g);
+#elif RENDER_FILTER
+    return gaborNoise3Footprint(vec3(u_frac + pixel * u_cellStep, u_fracZ),
+                                ivec3(u_cell, u_cellZ), u_footprint, g);
 #else
     return gaborNoise3(vec3(u_frac + pixel * u_cellStep, u_fracZ), ivec3(u_cell, u_cellZ), g);
 #endif

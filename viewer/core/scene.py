@@ -275,6 +275,10 @@ class Scene:
         """σ of the image's noise after the pixel filter (closed form; σ without the filter)."""
         from .filtering import variance
 
+        if self.dim == 3:  # the filtered slice (docs/spec.md §12)
+            from .solidspectrum import filtered_variance
+
+            return math.sqrt(float(filtered_variance(self.solid, self.footprint)))
         return math.sqrt(sum(w * w * float(variance(p, self.footprint)) for w, p in self.noises))
 
     @classmethod

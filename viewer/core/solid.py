@@ -13,6 +13,7 @@ import math
 
 import numpy as np
 
+from . import filtering
 from .grid import CELL_PERIOD
 from .reference import Lcg, poisson
 from .solidparams import Solid
@@ -142,3 +143,83 @@ def _sum_cells3(solid: Solid, q, cells, imp, rows) -> np.ndarray:
     g = p.K * np.exp(-np.pi * p.a**2 * r * r * d2[point, impulse]) \
         * np.cos(2.0 * np.pi * np.einsum("nc,nc->n", x, F[impulse]))
     return np.bincount(point, weights=w[impulse] * g, minlength=len(q))
+
+
+FILTER_CHUNK = 1024  # points per batch of the filtered sums (memory: batch × impulses)
+
+
+def noise3_filtered(solid: Solid, qx, qy, qz, S, cell=(0, 0, 0)) -> np.ndarray:
+    """gaborNoise3Footprint: the slice through q averaged over an in-plane Gaussian
+    footprint S (px², (2, 2) or q's shape + (2, 2)), float64, shape of q.
+
+    Each kernel's slice at height offset δz is a 2-D Gabor kernel of weight e^(−π a² δz²),
+    frequency F_xy and phase 2π F_z δz; filtered as viewer.core.filtering's, truncated where
+    d_xyᵀ B⁻¹ d_xy + δz² = 1 (radius units). A point visits the cells up to ``Filter.cells``
+    each side in x, y and one in z, with |gap_xy|²/reach² + gap_z² < 1; where det(B)^(−1/2)
+    < FILTER_FLOOR² the value is the mean, 0.
+    """
+    q = np.stack([a.ravel() for a in np.broadcast_arrays(
+        *(np.asarray(c, np.float64) for c in (qx, qy, qz)))], axis=1)
+    shape = np.broadcast_shapes(*(np.shape(c) for c in (qx, qy, qz)))
+    S = np.broadcast_to(np.asarray(S, np.float64), shape + (2, 2)).reshape(-1, 2, 2)
+    h = filtering.Filter.of(S, solid.params)
+    live = h.scale >= filtering.FILTER_FLOOR ** 2
+    out = np.zeros(len(q))
+    if not live.any():
+        return out.reshape(shape)
+    span = range(-int(h.cells[live].max()), int(h.cells[live].max()) + 1)
+    around = np.array([(di, dj, dk) for dk in (-1, 0, 1) for dj in span for di in span])
+    own = np.floor(q).astype(np.int64)
+    points = np.flatnonzero(live)
+    cells, owner = np.unique(own[live], axis=0, return_inverse=True)
+    owner = owner.ravel()
+    needed = np.unique((cells[:, None, :] + around[None]).reshape(-1, 3), axis=0)
+    imp = cell_impulses3(solid, *(needed[:, a] + cell[a] for a in range(3)))
+    index = {tuple(c): n for n, c in enumerate(needed)}
+    order = np.argsort(owner, kind="stable")
+    bounds = np.searchsorted(owner[order], np.arange(len(cells) + 1))
+    for c, base in enumerate(cells):
+        rows = [index[tuple(base + o)] for o in around]
+        members = points[order[bounds[c]:bounds[c + 1]]]
+        for start in range(0, len(members), FILTER_CHUNK):
+            batch = members[start:start + FILTER_CHUNK]
+            visit = _visited3(q[batch] - base, around, h, batch)
+            out[batch] = _sum_filtered3(solid, q[batch], needed[rows], imp, rows, visit, h, batch)
+    return out.reshape(shape)
+
+
+def _visited3(f, around, h, members) -> np.ndarray:
+    """(points, cells) mask: within ``cells`` each side in x, y and nearer than the support
+    (|gap_xy|²/reach² + gap_z² < 1, radius units)."""
+    gap = np.maximum(np.maximum(around[None] - f[:, None], f[:, None] - around[None] - 1.0), 0.0)
+    limit = h.cells[members][:, None]
+    inside = (np.abs(around[None, :, 0]) <= limit) & (np.abs(around[None, :, 1]) <= limit)
+    reach2 = h.reach[members][:, None] ** 2
+    return inside & ((gap[..., 0] ** 2 + gap[..., 1] ** 2) / reach2 + gap[..., 2] ** 2 < 1.0)
+
+
+def _sum_filtered3(solid: Solid, q, cells, imp, rows, visit, h, members) -> np.ndarray:
+    """Σ w · (filtered slice kernel) over the impulses of the visited `cells` at points q."""
+    n = imp["valid"].shape[1]
+    keep = imp["valid"][rows].ravel()
+    visit = np.repeat(visit, n, axis=1)[:, keep]  # cells → their impulses
+    centres = (cells[:, None, :] + imp["xi"][rows]).reshape(-1, 3)[keep]
+    w, F = imp["w"][rows].ravel()[keep], imp["F"][rows].reshape(-1, 3)[keep]
+    d = q[:, None, :] - centres[None]  # radius units
+    binv, M = h.binv[members], h.M[members]
+    b00, b01, b11 = binv[:, 0, 0, None], binv[:, 0, 1, None], binv[:, 1, 1, None]
+    d2 = b00 * d[..., 0] ** 2 + 2.0 * b01 * d[..., 0] * d[..., 1] + b11 * d[..., 1] ** 2 \
+        + d[..., 2] ** 2
+    point, impulse = np.nonzero(visit & (d2 < 1.0))
+    Fi = F[impulse]
+    inplane = np.hypot(Fi[:, 0], Fi[:, 1])
+    safe = np.where(inplane > 0, inplane, 1.0)
+    ux, uy = np.where(inplane > 0, Fi[:, 0] / safe, 1.0), Fi[:, 1] / safe
+    weight = h.scale[members][point] * filtering.filtered_weight(inplane, ux, uy, M[point])
+    fx = binv[point, 0, 0] * Fi[:, 0] + binv[point, 0, 1] * Fi[:, 1]  # B⁻¹ F_xy, cycles/px
+    fy = binv[point, 1, 0] * Fi[:, 0] + binv[point, 1, 1] * Fi[:, 1]
+    x = d[point, impulse] * solid.radius  # px
+    p = solid.params
+    g = p.K * np.exp(-np.pi * p.a**2 * solid.radius**2 * d2[point, impulse]) \
+        * np.cos(2.0 * np.pi * (fx * x[:, 0] + fy * x[:, 1] + Fi[:, 2] * x[:, 2]))
+    return np.bincount(point, weights=w[impulse] * weight * g, minlength=len(q))

@@ -17,7 +17,7 @@ import numpy as np
 from . import filtering, reference
 from .grid import CELL_PERIOD
 from .scene import Scene
-from .solid import cell_impulses3, noise3
+from .solid import cell_impulses3, noise3, noise3_filtered
 from .solidparams import Solid
 
 
@@ -107,4 +107,6 @@ def render(scene: Scene, rows: tuple[int, int] | None = None) -> np.ndarray:
     anchor = anchor3(scene)
     qx, qy = anchor.frac[0] + px * anchor.steps[0], anchor.frac[1] + py * anchor.steps[1]
     qz = np.full(qx.shape, anchor.frac[2])
+    if scene.filter:
+        return noise3_filtered(solid, qx, qy, qz, scene.footprint, anchor.cell).astype(np.float32)
     return noise3(solid, qx, qy, qz, anchor.cell).astype(np.float32)
