@@ -222,7 +222,12 @@ def command_snippet(args) -> int:
 
     scene, _ = scene_from_args(args)
     check_snippet_scene(scene)
-    text = generate(args.target, scene.params, scene.grid() if scene.tileable else None)
+    if scene.dim == 3:  # solid noise: the slice z (docs/spec.md §12)
+        from .gl.snippet3 import generate3
+
+        text = generate3(args.target, scene.solid, scene.z)
+    else:
+        text = generate(args.target, scene.params, scene.grid() if scene.tileable else None)
     if args.out is None:
         sys.stdout.write(text)
         return 0

@@ -207,6 +207,7 @@ def build_parser() -> Parser:
                          help="the entry point draws tileable noise through gaborPeriodic, "
                               "periodic over --size pixels")
     snippet.add_argument("--size", help="tileable: the period, N or WxH px (default 512)")
+    add_solid_flags(snippet)
     Parser.flags = tuple(sorted({flag for sub in (parser, render, preview, bench, snippet)
                                  for action in sub._actions for flag in action.option_strings}))
     return parser
