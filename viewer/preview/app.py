@@ -253,7 +253,8 @@ class App:
         """Which of noise, its repeat view, the plane view and the user shader is drawn;
         the user shader's clock."""
         shown = self.show_noise or not self.options.shader
-        self.plane_source.enabled = shown and self.plane and not self.scene.tileable
+        self.plane_source.enabled = (shown and self.plane and not self.scene.tileable
+                                     and self.scene.dim == 2)
         self.noise_source.enabled = shown and not self.plane_source.enabled
         self.repeat_source.enabled = (self.repeat and self.scene.tileable
                                       and self.noise_source.enabled)

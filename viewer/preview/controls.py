@@ -26,6 +26,7 @@ from ..core.scene import VIEWS
 from ..io.images import Output
 from .design import draw as draw_design
 from .panels import PITCH_MIN
+from .solidcontrols import draw as draw_solid
 from .style import CONTROLS_WIDTH, DIM_COLOUR, ERROR_COLOUR
 
 PARAMETERS = ("K", "a", "F0", "omega0", "impulses")
@@ -69,6 +70,7 @@ def draw(app):
     for name in BAND_PARAMETERS if app.noise_params.band_limited else PARAMETERS:
         _parameter(app, name)
     _seed(app)
+    draw_solid(app)
     _view_controls(app)
     _export_row(app)
     _message(app)

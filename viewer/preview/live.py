@@ -63,7 +63,16 @@ def view_key(scene: Scene, view: str) -> tuple:
     A filtered scene's images also depend on the filter and, through its footprint, on
     the zoom.
     """
-    return (*_view_key(scene, view), *((scene.filter_width, scene.zoom) if scene.filter else ()))
+    return (*_view_key(scene, view), *((scene.filter_width, scene.zoom) if scene.filter else ()),
+            *solid_key(scene))
+
+
+def solid_key(scene: Scene) -> tuple:
+    """What a dim-3 scene's images also depend on (docs/spec.md §12): the slice, the
+    direction and the elevations; nothing at dim 2."""
+    if scene.dim != 3:
+        return ()
+    return (scene.z, scene.direction, scene.elevation_min, scene.elevation_max)
 
 
 def _view_key(scene: Scene, view: str) -> tuple:
