@@ -86,6 +86,35 @@ class Bench:
                 "filtered_sigma": round(filtered.filtered_sigma / scene.sigma, 4)}
 
 
+SOLID_IMPULSES = (8, 64)  # the 3-D slice (docs/spec.md §12) against the 2-D noise, 512²
+
+
+def solid_case(bench: Bench, impulses: float, mode: str, size: int = 512) -> dict:
+    """The slice z = 0 of solid noise (--dim 3) against the 2-D noise of the same parameters,
+    unfiltered and filtered at zoom 1: median ms of 3 renders each."""
+    flat = Scene(params=GaborParams(impulses=impulses, mode=mode), width=size, height=size)
+    solid = dataclasses.replace(flat, dim=3, z=0.0)
+    times = {name: median_ms(lambda s=scene: bench.real.render(s), 3) for name, scene in (
+        ("flat_ms", flat), ("solid_ms", solid),
+        ("solid_filtered_ms", dataclasses.replace(solid, filter=True)))}
+    return {"size": size, "impulses": impulses, "mode": mode,
+            **{k: round(v, 2) for k, v in times.items()},
+            "solid_per_flat": round(times["solid_ms"] / times["flat_ms"], 2)}
+
+
+def solid_table(cases: list[dict]) -> list[str]:
+    """The solid-noise cases as Markdown table lines (none: no lines)."""
+    if not cases:
+        return []
+    lines = ["", "| size | impulses | mode | 2-D ms | 3-D slice ms | slice filtered ms "
+             "| slice / 2-D |", "|---:|---:|---|---:|---:|---:|---:|"]
+    for c in cases:
+        lines.append(f"| {c['size']}² | {c['impulses']:g} | {c['mode']} | {c['flat_ms']:.1f} "
+                     f"| {c['solid_ms']:.1f} | {c['solid_filtered_ms']:.1f} "
+                     f"| {c['solid_per_flat']:.2f} |")
+    return lines
+
+
 def case_fields(scene: Scene, backend: str, ms: float, runs: int) -> dict:
     return {"size": scene.width, "impulses": scene.params.impulses, "mode": scene.params.mode,
             "backend": backend, "runs": runs, "median_ms": round(ms, 2),
@@ -119,10 +148,13 @@ def run(gl: str = "auto", quick: bool = False, progress=None) -> dict:
             if progress:
                 progress(f"filter zoom {zoom:g} F0 {F0:g}")
             filter_cases.append(bench.filter_case(zoom, F0, 256 if quick else FILTER_SIZE))
+    solid_cases = [solid_case(bench, m, mode, 256 if quick else 512)
+                   for m in SOLID_IMPULSES for mode in MODES]
     return {"version": __version__, "renderer": bench.real.info["renderer"],
             "gl_version": bench.real.info["version"], "gl_backend": bench.real.backend,
             "machine": f"{platform.machine()}, {platform.processor() or 'cpu'}",
-            "date": time.strftime("%Y-%m-%d"), "cases": cases, "filter_cases": filter_cases}
+            "date": time.strftime("%Y-%m-%d"), "cases": cases, "filter_cases": filter_cases,
+            "solid_cases": solid_cases}
 
 
 def table(results: dict) -> str:
@@ -137,7 +169,8 @@ def table(results: dict) -> str:
                  f"{c['kernels_per_s'] / 1e6:.0f} M" if gl else "",
                  f"{c['ideal_ms']:.1f}" if gl else "", f"{c['efficiency']:.2f}" if gl else ""]
         lines.append("| " + " | ".join(cells) + " |")
-    return "\n".join(lines + filter_table(results.get("filter_cases", [])))
+    return "\n".join(lines + filter_table(results.get("filter_cases", []))
+                     + solid_table(results.get("solid_cases", [])))
 
 
 def filter_table(cases: list[dict]) -> list[str]:
