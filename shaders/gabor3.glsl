@@ -17,6 +17,9 @@ use:
     - <float> gaborNoise3(<vec3> q, <ivec3> cell, <Gabor3Params> g)
           q in cell units (px / r) relative to the integer cell `cell` (keep q small)
     - <float> gaborNoise3(<vec3> p, <Gabor3Params> g)           p in px, for |p| < ~1e5
+    - <vec4> gaborNoise3Quad(<vec3> q, <vec2> s, <ivec3> cell, <Gabor3Params> g)
+          the same at q, q + (s.x, 0, 0), q + (0, s.y, 0), q + (s, 0): a 2x2 pixel quad of a
+          slice z = const in one pass of each cell's generator
     - <float> gaborNoise3Footprint(<vec3> q, <ivec3> cell, <mat2> S, <Gabor3Params> g)
           the slice z = const through q averaged over an in-plane Gaussian footprint of
           covariance S (px^2, gaborFootprint(J, s)); the host computes its variance
@@ -205,6 +208,51 @@ float gaborNoise3(vec3 q, ivec3 cell, Gabor3Params g) {
         vec3 gap = max(max(o - f, f - o - 1.0), 0.0);  // to the cell's nearest point
         float parts = dot(gap, gap) < 1.0 ? g.parts : 0.0;
         sum += gabor3Cell(f - o, gabor3Seed(base + ivec3(di, dj, dk), g.offset), g, parts);
+    }
+    return sum;
+}
+
+// gabor3Cell at four points of one height at once: dx, dy, dz = points - cell corner (cell
+// units); one pass of the generator serves all four
+vec4 gabor3Cell4(vec4 dx, vec4 dy, float dz, uint seed, Gabor3Params g, float parts) {
+    uint x = seed;
+    int n = gaborPoisson(x, parts, g.threshold);
+    vec4 sum = vec4(0.0);
+    for (int k = 0; k < n; k++) {
+        vec3 xi; float w; vec3 F;
+        gabor3Impulse(x, g, xi, w, F);
+        for (int i = 0; i < 4; i++) {
+            vec3 d = vec3(dx[i], dy[i], dz) - xi;
+            float d2 = dot(d, d);
+            if (d2 < 1.0) sum[i] += w * gabor3Kernel(d, d2, F, g);  // truncated at the radius
+        }
+    }
+    return sum;
+}
+
+// the slice's noise at the four corners q, q + (s.x, 0, 0), q + (0, s.y, 0), q + (s, 0) of a
+// pixel quad (cell units, relative to `cell`): each cell's impulses regenerated once for four
+// points, as gabor.glsl's gaborNoise4
+vec4 gaborNoise3Quad(vec3 q, vec2 s, ivec3 cell, Gabor3Params g) {
+    vec3 low = vec3(min(q.xy, q.xy + s), q.z);
+    vec3 own = floor(low);
+    vec4 dx = vec4(q.x, q.x + s.x, q.x, q.x + s.x) - own.x;
+    vec4 dy = vec4(q.y, q.y, q.y + s.y, q.y + s.y) - own.y;
+    float dz = q.z - own.z;
+    ivec2 reach = ivec2(floor(max(q.xy, q.xy + s) - own.xy)) + 1;  // the quad may span cells
+    ivec3 base = cell + ivec3(own);
+    vec2 lo = vec2(min(dx.x, dx.y), min(dy.x, dy.z));               // the quad's bounding box
+    vec2 hi = vec2(max(dx.x, dx.y), max(dy.x, dy.z));
+    vec4 sum = vec4(0.0);
+    for (int dk = -1; dk <= 1; dk++)
+    for (int dj = -1; dj <= reach.y; dj++)
+    for (int di = -1; di <= reach.x; di++) {
+        vec3 o = vec3(float(di), float(dj), float(dk));
+        vec2 gap = max(max(o.xy - hi, lo - o.xy - 1.0), 0.0);       // box to cell
+        float gz = max(max(o.z - dz, dz - o.z - 1.0), 0.0);
+        float parts = dot(gap, gap) + gz * gz < 1.0 ? g.parts : 0.0;
+        sum += gabor3Cell4(dx - o.x, dy - o.y, dz - o.z,
+                           gabor3Seed(base + ivec3(di, dj, dk), g.offset), g, parts);
     }
     return sum;
 }

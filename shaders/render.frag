@@ -64,7 +64,12 @@ float planeNoise(vec2 pixel, GaborParams g) {
 void main() {
     vec2 pixel = 2.0 * floor(gl_FragCoord.xy) + u_pixelOrigin;
     vec2 step = vec2(u_cellStep.x, -u_cellStep.y);
+#if RENDER_DIM == 3
+    fragColor = gaborNoise3Quad(vec3(u_frac + pixel * u_cellStep, u_fracZ), step,
+                                ivec3(u_cell, u_cellZ), sceneParams3());
+#else
     fragColor = gaborNoise4(u_frac + pixel * u_cellStep, step, u_cell, sceneParams());
+#endif
 }
 #else
 void main() {

@@ -170,3 +170,28 @@ def test_files_are_deterministic_and_reproducible(tmp_path):
     assert run_gabor("render", *flags[:2], "--z", "13", *flags[4:], "--out", d,
                      "--quiet").returncode == 0
     assert d.read_bytes() != a.read_bytes()
+
+
+def test_slice_800_periods_away_equals_the_one_near_the_origin():
+    """2¹⁶ cells per axis is the period: a slice moved by 800 periods (> 10⁹ px) on every axis
+    equals the near one within 1e-4 σ (GL), its cell carried as integers."""
+    near = solid_scene("iso", width=64, height=64, center=(30.0, -20.0), z=12.0)
+    shift = 800 * 65536 * near.params.radius
+    far = dataclasses.replace(near, center=(30.0 + shift, -20.0 - shift), z=12.0 + shift)
+    a, b = render_scene(near, "gl", "egl"), render_scene(far, "gl", "egl")
+    assert np.abs(a - b).max() <= 1e-4 * near.sigma
+    moved = dataclasses.replace(near, center=(30.0 + 1024 * near.params.radius, -20.0))
+    assert np.abs(render_scene(moved, "gl", "egl") - a).max() > 0.5 * near.sigma  # no 1024 tiling
+
+
+@pytest.mark.parametrize("filtered", [False, True])
+@pytest.mark.parametrize("tile", [16, 1024])
+def test_rows_tiles_and_quads_never_change_a_pixel(gl, filtered, tile):
+    """The preview's refinement (render_rows) and any tile size give the whole image's
+    pixels bit for bit: the slice's 2×2 quads sit on the image's fixed grid."""
+    scene = solid_scene("iso", width=90, height=78, center=(123.25, -40.5), zoom=1.3, z=-9.0,
+                        filter=filtered)
+    whole = gl.render(scene)
+    parts = np.vstack([gl.render_rows(scene, a, b) for a, b in ((0, 7), (7, 50), (50, 78))])
+    assert np.array_equal(parts, whole)
+    assert np.array_equal(gl.render(scene, tile=tile), whole)

@@ -70,9 +70,10 @@ class GLRenderer:
         self.info = describe(self.ctx)
 
     def layout(self, view: str, filtered: bool = False, dim: int = 2) -> Layout:
-        """The fragments of `view`: 2×2 quads for the 2-D noise, else one pixel each."""
-        if view == "noise" and (filtered or dim == 3):
-            return Layout(block=1, view_code=FILTERED_VIEW if dim == 2 else VIEW_CODES[view])
+        """The fragments of `view`: 2×2 quads for the unfiltered noise (2-D, or the slice
+        of solid noise), else one pixel each."""
+        if view == "noise" and filtered and dim == 3:  # render3.glsl's filtered slice
+            return Layout(block=1, view_code=VIEW_CODES[view])
         if view == "noise" and filtered:
             return Layout(block=1, view_code=FILTERED_VIEW)
         if view == "noise" and self.quads:

@@ -169,7 +169,11 @@ def _panel(app, name: str, size, scale: float):
 
 
 def kernel_note(scene: Scene) -> str:
-    """What the kernel panel shows of noises whose kernels vary: one of them."""
+    """What the kernel panel shows of noises whose kernels vary: one of them; at dim 3 the
+    3-D kernel through its centre (docs/spec.md §12)."""
+    if scene.dim == 3:
+        return " (the 3-D kernel's slice through its centre, at the direction)" \
+            if scene.params.mode != "band-limited" else " (its slice; mid-range direction)"
     modes = {p.mode for _, p in scene.noises}
     if modes == {"anisotropic"}:
         return ""
