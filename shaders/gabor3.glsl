@@ -17,6 +17,12 @@ use:
     - <float> gaborNoise3(<vec3> q, <ivec3> cell, <Gabor3Params> g)
           q in cell units (px / r) relative to the integer cell `cell` (keep q small)
     - <float> gaborNoise3(<vec3> p, <Gabor3Params> g)           p in px, for |p| < ~1e5
+    - <vec4> gaborNoise3Quad(<vec3> q, <vec2> s, <ivec3> cell, <Gabor3Params> g)
+          the same at q, q + (s.x, 0, 0), q + (0, s.y, 0), q + (s, 0): a 2x2 pixel quad of a
+          slice z = const in one pass of each cell's generator
+    - <float> gaborNoise3Footprint(<vec3> q, <ivec3> cell, <mat2> S, <Gabor3Params> g)
+          the slice z = const through q averaged over an in-plane Gaussian footprint of
+          covariance S (px^2, gaborFootprint(J, s)); the host computes its variance
     - one cell's impulses, for callers that weigh each kernel themselves (surfaces):
           uint x = gabor3Seed(cell, g.offset);
           int n = gabor3Count(x, g);
@@ -206,9 +212,103 @@ float gaborNoise3(vec3 q, ivec3 cell, Gabor3Params g) {
     return sum;
 }
 
+// gabor3Cell at four points of one height at once: dx, dy, dz = points - cell corner (cell
+// units); one pass of the generator serves all four
+vec4 gabor3Cell4(vec4 dx, vec4 dy, float dz, uint seed, Gabor3Params g, float parts) {
+    uint x = seed;
+    int n = gaborPoisson(x, parts, g.threshold);
+    vec4 sum = vec4(0.0);
+    for (int k = 0; k < n; k++) {
+        vec3 xi; float w; vec3 F;
+        gabor3Impulse(x, g, xi, w, F);
+        for (int i = 0; i < 4; i++) {
+            vec3 d = vec3(dx[i], dy[i], dz) - xi;
+            float d2 = dot(d, d);
+            if (d2 < 1.0) sum[i] += w * gabor3Kernel(d, d2, F, g);  // truncated at the radius
+        }
+    }
+    return sum;
+}
+
+// the slice's noise at the four corners q, q + (s.x, 0, 0), q + (0, s.y, 0), q + (s, 0) of a
+// pixel quad (cell units, relative to `cell`): each cell's impulses regenerated once for four
+// points, as gabor.glsl's gaborNoise4
+vec4 gaborNoise3Quad(vec3 q, vec2 s, ivec3 cell, Gabor3Params g) {
+    vec3 low = vec3(min(q.xy, q.xy + s), q.z);
+    vec3 own = floor(low);
+    vec4 dx = vec4(q.x, q.x + s.x, q.x, q.x + s.x) - own.x;
+    vec4 dy = vec4(q.y, q.y, q.y + s.y, q.y + s.y) - own.y;
+    float dz = q.z - own.z;
+    ivec2 reach = ivec2(floor(max(q.xy, q.xy + s) - own.xy)) + 1;  // the quad may span cells
+    ivec3 base = cell + ivec3(own);
+    vec2 lo = vec2(min(dx.x, dx.y), min(dy.x, dy.z));               // the quad's bounding box
+    vec2 hi = vec2(max(dx.x, dx.y), max(dy.x, dy.z));
+    vec4 sum = vec4(0.0);
+    for (int dk = -1; dk <= 1; dk++)
+    for (int dj = -1; dj <= reach.y; dj++)
+    for (int di = -1; di <= reach.x; di++) {
+        vec3 o = vec3(float(di), float(dj), float(dk));
+        vec2 gap = max(max(o.xy - hi, lo - o.xy - 1.0), 0.0);       // box to cell
+        float gz = max(max(o.z - dz, dz - o.z - 1.0), 0.0);
+        float parts = dot(gap, gap) + gz * gz < 1.0 ? g.parts : 0.0;
+        sum += gabor3Cell4(dx - o.x, dy - o.y, dz - o.z,
+                           gabor3Seed(base + ivec3(di, dj, dk), g.offset), g, parts);
+    }
+    return sum;
+}
+
 // noise at p in px (absolute; loses precision far from the origin)
 float gaborNoise3(vec3 p, Gabor3Params g) {
     return gaborNoise3(p / g.radius, ivec3(0), g);
+}
+
+// ---- filtered slices (docs/spec.md §12): the slice of a kernel at height offset dz is a 2-D
+// Gabor kernel of weight exp(-pi a^2 dz^2), frequency F.xy and phase 2 pi F.z dz, filtered by
+// gabor.glsl's GaborFilter of the in-plane footprint S (px^2) ----
+
+// one cell's filtered slice kernels at d0 = point - cell corner (cell units)
+float gabor3CellFiltered(vec3 d0, uint seed, GaborFilter h, Gabor3Params g, float parts) {
+    uint x = seed;
+    int n = gaborPoisson(x, parts, g.threshold);
+    float sum = 0.0;
+    for (int k = 0; k < n; k++) {
+        vec3 xi; float w; vec3 F;
+        gabor3Impulse(x, g, xi, w, F);
+        vec3 d = d0 - xi;                              // radius units
+        float d2 = dot(d.xy, h.Binv * d.xy) + d.z * d.z;
+        if (d2 < 1.0) {                                // truncated where the envelope is cutoff
+            float inplane = length(F.xy);
+            vec2 u = inplane > 0.0 ? F.xy / inplane : vec2(1.0, 0.0);
+            float weight = h.scale * gaborFilteredWeight(inplane, u, h.M);
+            float phase = GABOR_TAU * g.radius * (dot(h.Binv * F.xy, d.xy) + F.z * d.z);
+            sum += w * weight * g.K * exp2(GABOR_LOG2_CUTOFF * d2) * cos(phase);
+        }
+    }
+    return sum;
+}
+
+// the slice through q (cell units, relative to `cell`) averaged over an in-plane Gaussian
+// footprint of covariance S (px^2): the cells within the widened support (at most
+// GABOR_FILTER_CELLS each side in x, y; one layer each side in z); the mean 0 where
+// det(B)^-1/2, a bound of the filtered variance over sigma^2, is below GABOR_FILTER_FLOOR^2
+float gaborNoise3Footprint(vec3 q, ivec3 cell, mat2 S, Gabor3Params g) {
+    GaborParams plane = gaborParams(g.K, g.a, g.F0, 0.0, g.impulses, g.mode, g.offset);
+    GaborFilter h = gaborFilter(S, plane);
+    if (h.scale < GABOR_FILTER_FLOOR * GABOR_FILTER_FLOOR) return 0.0;
+    vec3 own = floor(q);
+    vec3 f = q - own;
+    ivec3 base = cell + ivec3(own);
+    float sum = 0.0;
+    for (int dk = -1; dk <= 1; dk++)
+    for (int dj = -h.cells; dj <= h.cells; dj++)
+    for (int di = -h.cells; di <= h.cells; di++) {
+        vec3 o = vec3(float(di), float(dj), float(dk));
+        vec3 gap = max(max(o - f, f - o - 1.0), 0.0);
+        float parts = dot(gap.xy, gap.xy) / (h.reach * h.reach) + gap.z * gap.z < 1.0 ? g.parts : 0.0;
+        sum += gabor3CellFiltered(f - o, gabor3Seed(base + ivec3(di, dj, dk), g.offset), h, g,
+                                  parts);
+    }
+    return sum;
 }
 
 // power spectrum of the slice of one kernel at height offset dz (px), docs/spec.md §12:

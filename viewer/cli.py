@@ -248,6 +248,10 @@ def command_snippet(args) -> int:
         from .gl.blendersnippet import generate as generate_blender
 
         text = generate_blender(args.target, scene.blender, scene.signal)
+    elif scene.dim == 3:  # solid noise: the slice z (docs/spec.md §12)
+        from .gl.snippet3 import generate3
+
+        text = generate3(args.target, scene.solid, scene.z)
     else:
         text = generate(args.target, scene.params, scene.grid() if scene.tileable else None,
                         (scene.signal, scene.profile, scene.duty))

@@ -384,6 +384,10 @@ class Scene:
 
         if self.view in MESH_VIEWS:
             return self.sigma
+        if self.dim == 3:  # the filtered slice (docs/spec.md §12)
+            from .solidspectrum import filtered_variance
+
+            return math.sqrt(float(filtered_variance(self.solid, self.footprint)))
         return math.sqrt(sum(w * w * float(variance(p, self.footprint)) for w, p in self.noises))
 
     @classmethod

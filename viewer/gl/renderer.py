@@ -72,9 +72,10 @@ class GLRenderer:
 
     def layout(self, view: str, filtered: bool = False, complex: bool = False,
                dim: int = 2) -> Layout:
-        """How `view` is drawn: 2×2 quads for the 2-D noise, else one pixel per fragment;
-        `complex`: the complex sum (docs/spec.md §10); `dim` 3: the slice (§12)."""
-        if view == "noise" and dim == 3:
+        """How `view` is drawn: 2×2 quads for the unfiltered noise (2-D, or the slice of
+        solid noise), else one pixel per fragment; `complex`: the complex sum (docs/spec.md
+        §10); `dim` 3: the slice (§12)."""
+        if view == "noise" and filtered and dim == 3:  # render3.glsl's filtered slice
             return Layout(block=1, view_code=VIEW_CODES[view])
         if view == "noise" and filtered:
             return Layout(block=1, view_code=FILTERED_VIEW, complex=complex)

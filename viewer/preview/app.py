@@ -261,7 +261,7 @@ class App:
         shown = self.show_noise or not self.options.shader
         self.mesh_source.enabled = shown and self.mesh and not self.scene.tileable
         self.plane_source.enabled = (shown and self.plane and not self.scene.tileable
-                                     and not self.mesh_source.enabled)
+                                     and self.scene.dim == 2 and not self.mesh_source.enabled)
         self.noise_source.enabled = (shown and not self.plane_source.enabled
                                      and not self.mesh_source.enabled)
         self.repeat_source.enabled = (self.repeat and self.scene.tileable

@@ -29,6 +29,7 @@ from .blenderpanel import draw_blender, draw_generator
 from .design import draw as draw_design
 from .panels import PITCH_MIN
 from .signalcontrols import draw as draw_signal
+from .solidcontrols import draw as draw_solid
 from .style import CONTROLS_WIDTH, DIM_COLOUR, ERROR_COLOUR
 
 PARAMETERS = ("K", "a", "F0", "omega0", "impulses")
@@ -82,6 +83,7 @@ def draw(app):
             _parameter(app, name)
         _seed(app)
         draw_signal(app)
+        draw_solid(app)
     _view_controls(app)
     _export_row(app)
     _message(app)

@@ -75,7 +75,15 @@ def view_key(scene: Scene, view: str) -> tuple:
         return ("blender", view, scene.size, scene.blender, signal, scene.center, scene.zoom)
     signal = (scene.signal, scene.profile, scene.duty) if view in SIGNAL_VIEWS else ()
     return (*_view_key(scene, view), *((scene.filter_width, scene.zoom) if scene.filter else ()),
-            *signal)
+            *signal, *solid_key(scene))
+
+
+def solid_key(scene: Scene) -> tuple:
+    """What a dim-3 scene's images also depend on (docs/spec.md §12): the slice, the
+    direction and the elevations; nothing at dim 2."""
+    if scene.dim != 3:
+        return ()
+    return (scene.z, scene.direction, scene.elevation_min, scene.elevation_max)
 
 
 def _view_key(scene: Scene, view: str) -> tuple:
