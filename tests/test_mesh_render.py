@@ -241,3 +241,11 @@ def test_bad_input_exits_2_with_one_line(tmp_path, args, needle):
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and needle in lines[0], lines
     assert not (tmp_path / "out.png").exists()
+
+
+def test_bench_mesh_case_times_the_mesh_view(gl):
+    from viewer.bench import mesh_case
+
+    case = mesh_case(4, "solid", True, size=32, gl="egl")
+    assert case["surface_noise"] == "solid" and case["filter"] is True
+    assert case["median_ms"] > 0 and case["mpixel_per_s"] > 0
