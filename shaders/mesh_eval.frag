@@ -11,8 +11,7 @@ uniform sampler2D u_gPosition;
 uniform sampler2D u_gNormal;
 uniform sampler2D u_gDx;
 uniform sampler2D u_gDy;
-uniform vec3 u_direction;    // anisotropic kernels' unit 3-D direction
-uniform int u_surfaceKind;   // GABOR_SURFACE or GABOR_SOLID
+uniform int u_surfaceKind;   // GABOR_SURFACE or GABOR_SOLID (u_direction: the table's, set from the mesh scene)
 out vec4 fragColor;
 void main() {
     ivec2 pixel = ivec2(gl_FragCoord.xy);

@@ -249,3 +249,19 @@ def test_bench_mesh_case_times_the_mesh_view(gl):
     case = mesh_case(4, "solid", True, size=32, gl="egl")
     assert case["surface_noise"] == "solid" and case["filter"] is True
     assert case["median_ms"] > 0 and case["mpixel_per_s"] > 0
+
+
+def test_layers_sum_on_the_mesh(backend):
+    """A layered mesh scene is the weighted sum of its layers' mesh views (as §7)."""
+    from viewer.core.params import Layer
+
+    layers = (Layer(GaborParams(impulses=4, seed=1), 0.5),
+              Layer(GaborParams(impulses=4, mode="isotropic", seed=9), 2.0))
+    scene = mesh_scene(layers=layers, width=48, height=48)
+    summed = backend.render_scene(scene)
+    parts = [backend.render_scene(dataclasses.replace(scene, layers=(), params=layer.params))
+             for layer in layers]
+    assert np.allclose(summed, 0.5 * parts[0] + 2.0 * parts[1], atol=1e-5)
+    assert scene.sigma == pytest.approx(math.hypot(
+        0.5 * math.sqrt(surface.variance(layers[0].params, "surface")),
+        2.0 * math.sqrt(surface.variance(layers[1].params, "surface"))))

@@ -134,7 +134,7 @@ def test_bad_meshes_are_param_errors(positions, faces, needle):
     ({"view": "mesh"}, "mesh"), ({"view": "mesh", "mesh": "sphere", "mesh_scale": 0}, "mesh-scale"),
     ({"view": "mesh", "mesh": "sphere", "distance": 1.0}, "distance"),
     ({"view": "mesh", "mesh": "sphere", "surface_noise": "x"}, "surface-noise"),
-    ({"view": "mesh", "mesh": "sphere", "pitch": 90.0}, "pitch"),
+    ({"view": "mesh", "mesh": "sphere", "pitch": -90.5}, "pitch"),
     ({"view": "mesh", "mesh": "sphere", "params": GaborParams(mode="band-limited")}, "mode"),
 ])
 def test_bad_mesh_scenes(values, flag):

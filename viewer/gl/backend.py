@@ -16,7 +16,7 @@ from typing import Iterator
 
 import numpy as np
 
-from ..core import bake, colormap, layers, reference
+from ..core import bake, colormap, layers, reference, solidviews
 from ..core.checks import ParamError
 from ..core.mesh import primitive
 from ..core.scene import MESH_VIEWS, PANEL_LAYOUT, Scene
@@ -81,12 +81,12 @@ class NumpyBackend(Backend):
     def _draw(self, scene, progress=None, tile=None):
         if scene.view in MESH_VIEWS:
             raise ParamError("backend", f"--view {scene.view} draws with OpenGL: use --backend gl")
-        return reference.render(scene)
+        return twin(scene).render(scene)
 
     def _draw_bands(self, scene, progress=None, tile=None):
         for top in range(0, scene.height, NUMPY_BAND):
             count = min(NUMPY_BAND, scene.height - top)
-            yield top, reference.render(scene, rows=(top, count))
+            yield top, twin(scene).render(scene, rows=(top, count))
             if progress:
                 progress((top + count) / scene.height)
 
@@ -94,6 +94,12 @@ class NumpyBackend(Backend):
         if blur > 0.0:
             return colormap.apply_blurred(shown, stops, blur)
         return colormap.apply(shown, stops)
+
+
+def twin(scene: Scene):
+    """The numpy module that renders `scene`: solidviews at dim 3 (docs/spec.md §12), else
+    reference."""
+    return solidviews if scene.dim == 3 else reference
 
 
 class GLBackend(Backend):

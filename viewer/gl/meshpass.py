@@ -142,7 +142,8 @@ class MeshPass:
         return self.evaluators[filtered]
 
     def _release(self, fbo, textures, depth):
-        self.ctx.gabor_resting.use() if hasattr(self.ctx, "gabor_resting") else None
+        if hasattr(self.ctx, "gabor_resting"):  # as Target: bind the resting framebuffer first
+            self.ctx.gabor_resting.use()
         fbo.release()
         depth.release()
         for texture in textures:
