@@ -25,12 +25,7 @@
 
 out vec4 fragColor;
 
-// the parameters of the sliders, with band limits and the tileable grid where set
-GaborParams sceneParams() {
-    GaborParams g = gaborParams(u_K, u_a, u_F0, u_omega0, u_impulses, u_mode, u_offset);
-    return gaborPeriodic(gaborBandLimits(g, u_F0min, u_F0max, u_omegaMin, u_omegaMax),
-                         u_period, u_cellSize);
-}
+#include "scene_params.glsl"
 
 #if RENDER_VIEW == VIEW_PLANE
 // the plane view (viewer/core/plane.py): the pixel's ray d = forward + (u right + v up) / f

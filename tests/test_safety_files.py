@@ -179,9 +179,9 @@ def test_stale_temporaries_of_dead_processes_are_removed(tmp_path):
     """Only this host's temporaries whose process is gone; never another host's or a live one."""
     dead = subprocess.Popen(["true"])
     dead.wait(timeout=WAIT)
-    other_host = "0" * 8 if atomic.HOST != "0" * 8 else "1" * 8
-    names = {"stale": f".gabor-{atomic.HOST}-{dead.pid}-0.png",
-             "live": f".gabor-{atomic.HOST}-{os.getpid()}-7.png",
+    other_host = "0" * 8 if atomic.host() != "0" * 8 else "1" * 8
+    names = {"stale": f".gabor-{atomic.host()}-{dead.pid}-0.png",
+             "live": f".gabor-{atomic.host()}-{os.getpid()}-7.png",
              "other host": f".gabor-{other_host}-{dead.pid}-0.png",
              "not ours": ".gabor-notes.png"}
     for name in names.values():

@@ -15,8 +15,8 @@ PACKAGE = REPO / "viewer"
 # layer → the layers it may import (besides itself and the package face's __version__)
 ALLOWED = {"core": set(), "gl": {"core"}, "io": {"core"}, "preview": {"core", "gl", "io"},
            "api": {"core", "gl", "io"}, "cli": {"core", "gl", "io", "api", "preview", "bench", "cliflags"},
-           "cliflags": {"core", "gl"},
-           "bench": {"core", "gl", "io", "api", "preview"}}
+           "cliflags": {"core", "gl"}, "startup": set(),
+           "bench": {"core", "gl", "io", "api", "preview", "startup"}}
 BLOCKER = """
 import sys
 class Blocked:
@@ -163,3 +163,45 @@ def test_uniform_declarations_come_from_the_table(gl):
     user = declarations(user=True, skip={"iTime"})
     assert "float iTime;" not in user and "uniform vec3 iResolution;" in user
     assert "u_pixelOrigin" not in user and "u_pixelOrigin" in declarations()
+
+
+# What each command may load (docs/spec.md §14, lazy imports). Stdlib modules that only
+# glcontext pulls in (subprocess, tempfile through ctypes.util) are the GL library's, not ours.
+NEVER = {"imgui_bundle", "scipy", "trimesh", "secrets", "hmac", "hashlib", "tomllib", "socket",
+         "difflib"}
+COMMAND_IMPORTS = [  # argv, modules that must not be loaded when it exits
+    (["--help"], NEVER | {"OpenImageIO", "moderngl", "glcontext", "subprocess", "tempfile"}),
+    (["snippet", "--target", "glsl330"],
+     NEVER | {"OpenImageIO", "moderngl", "glcontext", "subprocess", "tempfile"}),
+    (["info"], NEVER - {"socket"} | {"OpenImageIO"}),  # importlib.metadata's email loads socket
+    (["render", "--size", "16", "--quiet", "--out", "{tmp}/n.png"], NEVER),
+]
+
+
+@pytest.mark.parametrize("argv, absent", COMMAND_IMPORTS, ids=lambda v: " ".join(v)
+                         if isinstance(v, list) else "")
+def test_commands_import_only_what_they_need(argv, absent, tmp_path):
+    import os
+
+    from viewer.startup import modules_of
+
+    argv = [part.format(tmp=tmp_path) for part in argv]
+    loaded = set(modules_of(argv, dict(os.environ), REPO, tmp_path))
+    assert "viewer.cli" in loaded and "numpy" in loaded  # the record saw the run
+    assert not absent & loaded, sorted(absent & loaded)
+
+
+def test_a_random_seed_and_a_params_file_load_their_modules(tmp_path):
+    """The lazily imported modules still load where they are needed (and the record sees
+    them), so the test above can fail."""
+    import os
+
+    from viewer.startup import modules_of
+
+    params = tmp_path / "p.toml"
+    params.write_text("impulses = 4\n")
+    loaded = set(modules_of(["render", "--size", "16", "--quiet", "--seed", "random",
+                             "--params", str(params), "--out", str(tmp_path / "n.png")],
+                            dict(os.environ), REPO, tmp_path))
+    assert {"secrets", "tomllib", "OpenImageIO", "moderngl"} <= loaded
+    assert (tmp_path / "n.png").is_file()

@@ -28,18 +28,20 @@ ESTIMATE_WORK = 5e8  # kernel evaluations above which a render is timed beforeha
 
 
 def render_scene(scene: Scene, backend="gl", gl: str = "auto", tile: int | None = None,
-                 progress=None) -> np.ndarray:
+                 progress=None, fast_path: str = "auto") -> np.ndarray:
     """Raw values of `scene`: float32, shape (H, W) — (2H, 2W) for ``panels`` — row 0 = top.
 
     `backend`: ``"gl"`` (headless; `gl` picks ``auto``, ``egl`` or ``osmesa``), ``"numpy"``
     or a viewer.gl.backend.Backend (the preview window passes the one of its own context).
+    `fast_path`: how GL draws the noise view, ``auto`` (by the renderer), ``on``, ``off``
+    (docs/spec.md §14).
 
     ``periodogram`` renders the noise at zoom 2·fmax, so that its FFT bins are exactly the
     spectrum grid of docs/spec.md §1, and returns |DFT(N − mean)|²/(W·H). ``panels`` is the report's
     figure: kernel | noise over kernel spectrum | noise spectrum, each panel W×H. A layered
     scene sums its layers' views (viewer.core.layers).
     """
-    return choose(backend, gl).render_scene(scene, tile, progress)
+    return choose(backend, gl, fast_path).render_scene(scene, tile, progress)
 
 
 def render_bands(scene: Scene, backend="gl", gl: str = "auto", tile: int | None = None,
@@ -151,7 +153,7 @@ def save(path, array: np.ndarray, scene: Scene, raw: bool = False, bit_depth: in
 
 
 def export(scene: Scene, output: Output, backend="gl", gl: str = "auto",
-           tile: int | None = None, progress=None) -> tuple[int, int]:
+           tile: int | None = None, progress=None, fast_path: str = "auto") -> tuple[int, int]:
     """Render `scene` and write it to `output` atomically; returns the image's (H, W).
 
     The one path of ``gabor render`` and of the preview window's Export button. The target
@@ -163,7 +165,7 @@ def export(scene: Scene, output: Output, backend="gl", gl: str = "auto",
     _check_colours(scene, output)
     check_memory(scene, output)
     with Reservation(output.path) as reservation:  # the temporary file exists before rendering
-        chosen = choose(backend, gl)  # the GL context is made here, before anything is written
+        chosen = choose(backend, gl, fast_path)  # the GL context is made here, before anything is written
         output = dataclasses.replace(output, backend=chosen.name)  # recorded in the metadata
         if streamed(scene, output):
             _export_bands(scene, output, chosen, tile, progress, reservation)

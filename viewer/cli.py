@@ -98,7 +98,8 @@ def command_render(args) -> int:
     start = time.perf_counter()
     bar = ProgressBar() if sys.stderr.isatty() and not args.quiet else None
     try:
-        height, width = export(scene, output, backend, args.gl, tile, progress=bar)
+        height, width = export(scene, output, backend, args.gl, tile, progress=bar,
+                               fast_path=args.fast_path)
     finally:
         if bar:
             bar.close()
@@ -149,6 +150,7 @@ def command_preview(args) -> int:
         panel_screenshot=Path(args.panel_screenshot) if args.panel_screenshot else None,
         screenshot_when=args.screenshot_when,
         trace=Path(args.trace) if args.trace else None, idling=frames is None,
+        fast_path=args.fast_path,
         export_view=scene.view if args.view else "panels"))
     if args.screenshot:
         print(f"gabor: wrote {args.screenshot}")
@@ -181,11 +183,10 @@ def command_info(args) -> int:
         info = describe(ctx)
         print(f"{name}: {info['renderer']} | OpenGL {info['version']} | {info['vendor']}")
         ctx.release()
-    import moderngl
-    import numpy
-    import OpenImageIO
-    print(f"moderngl {moderngl.__version__}, numpy {numpy.__version__}, "
-          f"OpenImageIO {OpenImageIO.__version__}, Python {sys.version.split()[0]}")
+    from importlib.metadata import version  # the installed versions, no module imported
+
+    print(f"moderngl {version('moderngl')}, numpy {version('numpy')}, "
+          f"OpenImageIO {version('OpenImageIO')}, Python {sys.version.split()[0]}")
     return 0
 
 

@@ -8,13 +8,13 @@ core's checks do, when the scene is built.
 from __future__ import annotations
 
 import argparse
-import difflib
 import re
 
 from . import __version__
 from .core.colormap import COLORMAPS
 from .core.presets import PRESETS, describe
 from .core.scene import VIEWS
+from .gl.fastpath import FAST_PATHS
 from .gl.snippet import TARGETS
 
 NUMBERISH = re.compile(r"^-(\d|\.\d|inf|nan)", re.IGNORECASE)  # a negative value, not a flag
@@ -56,6 +56,8 @@ def usage_message(message: str, flags) -> str:
     unknown = re.fullmatch(r"unrecognized arguments: (\S+).*", message, re.DOTALL)
     if unknown:
         flag = unknown[1].split("=", 1)[0]
+        import difflib  # only for a wrong flag
+
         close = difflib.get_close_matches(flag, flags, n=1, cutoff=0.6)
         hint = f" (did you mean {close[0]}?)" if close else ""
         return f"{clip_text(flag)}: unknown flag{hint}"
@@ -132,6 +134,13 @@ def add_frame_flags(parser: argparse.ArgumentParser):
                         help="the headless OpenGL context: auto (EGL, else OSMesa), egl, osmesa")
 
 
+def add_perf_flags(parser: argparse.ArgumentParser):
+    """How the GL renderer draws the noise view (``render``, ``preview``; docs/spec.md §14)."""
+    parser.add_argument("--fast-path", choices=FAST_PATHS, default="auto",
+                        help="the impulse-table fast path: auto (default: on hardware GPUs "
+                             "with OpenGL 4.3, off on llvmpipe/softpipe), on, off (the quads)")
+
+
 def build_parser() -> Parser:
     parser = Parser(prog="gabor", description="Gabor noise previewer and exporter.",
                     allow_abbrev=False)
@@ -147,6 +156,7 @@ def build_parser() -> Parser:
     render.add_argument("--out", required=True, metavar="PATH",
                         help="the file to write: .png, .exr, .tif or .tiff (written atomically)")
     render.add_argument("--quiet", action="store_true", help="no progress bar, no summary line")
+    add_perf_flags(render)
     preview = commands.add_parser("preview", help="the live preview window", allow_abbrev=False)
     add_scene_flags(preview)
     preview.add_argument("--shader", metavar="FILE.frag", help="a user fragment shader to run")
@@ -158,6 +168,7 @@ def build_parser() -> Parser:
                               "every panel is at full resolution; frames: right after --frames")
     preview.add_argument("--frames", metavar="N", help="draw N frames, then exit")
     preview.add_argument("--trace", metavar="FILE", help="append JSON lines of events")
+    add_perf_flags(preview)
     bench = commands.add_parser("bench", help="time the renderers", allow_abbrev=False)
     bench.add_argument("--json", action="store_true", help="print JSON instead of a table")
     bench.add_argument("--quick", action="store_true", help="a few cases at 512² only")

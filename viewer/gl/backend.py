@@ -127,30 +127,33 @@ def _tile(tile: int | None) -> dict:
 _headless: dict[str, GLBackend] = {}
 
 
-def headless(gl: str = "auto") -> GLBackend:
-    """The process's headless GL backend (contexts are slow to make).
+def headless(gl: str = "auto", fast_path: str = "auto") -> GLBackend:
+    """The process's headless GL backend (contexts are slow to make), drawing the noise view
+    by `fast_path` (``auto``, ``on``, ``off``: viewer/gl/fastpath.py) from now on.
 
     One context per process: ``auto`` reuses whichever backend was made first, so that two
     contexts never compete for the GL dispatch (Mesa's EGL and OSMesa share it).
     """
     if gl == "auto" and _headless:
-        return next(iter(_headless.values()))
-    if gl not in _headless:
+        chosen = next(iter(_headless.values()))
+    elif gl not in _headless:
         from .renderer import GLRenderer  # OpenGL only when asked for
 
         renderer = GLRenderer(gl)
-        _headless[renderer.backend] = GLBackend(renderer)  # "auto" under what it made
-        return _headless[renderer.backend]
-    return _headless[gl]
+        chosen = _headless[renderer.backend] = GLBackend(renderer)  # "auto" under what it made
+    else:
+        chosen = _headless[gl]
+    chosen.renderer.fast_path = fast_path
+    return chosen
 
 
-def choose(backend="gl", gl: str = "auto") -> Backend:
-    """The backend an entry point names: ``"gl"`` (headless, `gl` = auto, egl or osmesa),
-    ``"numpy"``, or a Backend object as it is."""
+def choose(backend="gl", gl: str = "auto", fast_path: str = "auto") -> Backend:
+    """The backend an entry point names: ``"gl"`` (headless, `gl` = auto, egl or osmesa;
+    `fast_path` = auto, on, off), ``"numpy"``, or a Backend object as it is."""
     if isinstance(backend, Backend):
         return backend
     if backend == "numpy":
         return NumpyBackend()
     if backend == "gl":
-        return headless(gl)
+        return headless(gl, fast_path)
     raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")

@@ -10,7 +10,6 @@ OSMesa's library path, as ``GLCONTEXT_LINUX_LIBEGL`` / ``GLCONTEXT_LINUX_LIBGL``
 from __future__ import annotations
 
 import ctypes
-import ctypes.util
 import functools
 import os
 from dataclasses import dataclass
@@ -38,8 +37,7 @@ class _OSMesaLoader:
     """
 
     def __init__(self):
-        path = (os.environ.get("GABOR_LIBOSMESA") or ctypes.util.find_library("OSMesa")
-                or "libOSMesa.so.8")
+        path = os.environ.get("GABOR_LIBOSMESA") or _osmesa_library()
         self.lib = ctypes.CDLL(path)
         self.lib.OSMesaCreateContextAttribs.restype = ctypes.c_void_p
         self.lib.OSMesaCreateContextAttribs.argtypes = [ctypes.POINTER(ctypes.c_int),
@@ -96,8 +94,16 @@ _FACTORIES = {"egl": _egl, "osmesa": _osmesa}
 LIBRARIES = {  # backend → (environment variable overriding the path, default library names)
     "egl": (("GLCONTEXT_LINUX_LIBEGL", ("libEGL.so.1", "libEGL.so")),
             ("GLCONTEXT_LINUX_LIBGL", ("libGL.so.1", "libGL.so"))),
-    "osmesa": (("GABOR_LIBOSMESA", (ctypes.util.find_library("OSMesa") or "libOSMesa.so.8",)),),
+    "osmesa": (("GABOR_LIBOSMESA", None),),  # None: _osmesa_library() (searched when asked)
 }
+
+
+@functools.cache
+def _osmesa_library() -> str:
+    """OSMesa's library: ctypes' search (it runs ldconfig, so only when OSMesa is asked for)."""
+    import ctypes.util
+
+    return ctypes.util.find_library("OSMesa") or "libOSMesa.so.8"
 
 
 @dataclass(frozen=True)
@@ -113,7 +119,8 @@ class Availability:
 def availability(name: str) -> Availability:
     """Whether backend `name` (``egl``, ``osmesa``) has its libraries; stated once per process."""
     for variable, defaults in LIBRARIES[name]:
-        paths = (os.environ[variable],) if os.environ.get(variable) else defaults
+        paths = (os.environ[variable],) if os.environ.get(variable) \
+            else defaults or (_osmesa_library(),)
         errors = []
         for path in paths:
             try:

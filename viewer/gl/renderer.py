@@ -8,7 +8,9 @@ streamed to disk in bounded memory.
 
 The noise view is drawn in quads: each fragment evaluates a 2×2 block of pixels with one
 pass of the impulse generator (``gaborNoise4``); the blocks sit on a fixed grid from the
-image's top-left pixel, which is why tiles have even sizes.
+image's top-left pixel, which is why tiles have even sizes. Where the fast path is chosen
+(viewer/gl/fastpath.py: by the renderer string, or forced by ``fast_path``), the noise view
+is drawn in the same quads from a per-draw impulse table instead.
 """
 
 from __future__ import annotations
@@ -22,7 +24,7 @@ import numpy as np
 
 from ..core.params import TABLE_MAX
 from ..core.scene import Scene, work_per_pixel
-from . import shaders
+from . import fastpath, shaders
 from .context import create_context, describe
 from .quad import FullscreenPass, Target
 from .uniforms import scene_uniforms
@@ -30,6 +32,7 @@ from .uniforms import scene_uniforms
 VIEW_CODES = {"noise": 0, "kernel": 1, "kernel-spectrum": 2, "noise-spectrum": 3, "plane": 6}
 QUAD_VIEW = 4  # VIEW_NOISE_QUADS in render.frag
 FILTERED_VIEW = 5  # VIEW_NOISE_FILTERED: one pixel per fragment
+TABLE_VIEW = 7  # the fast path (viewer/gl/fastpath.py): its own programs, quads like QUAD_VIEW
 DEFAULT_TILE = 1024
 # Impulses tested per draw call: about half a second of llvmpipe on 2 cores.
 DRAW_BUDGET = 250e6
@@ -59,12 +62,13 @@ class GLRenderer:
     """
 
     def __init__(self, gl: str = "auto", ctx=None, fragment: Path | None = None,
-                 defines: dict | None = None, quads: bool = True):
+                 defines: dict | None = None, quads: bool = True, fast_path: str = "auto"):
         self.ctx, self.backend = (ctx, "window") if ctx is not None else create_context(gl)
         self.owns_context = ctx is None
         self.fragment = fragment or shaders.shader_dir() / "render.frag"
         self.defines = dict(defines or {})
         self.quads = quads
+        self.fast_path = fastpath.check_fast_path(fast_path)  # auto, on, off (may be reset)
         self.programs: dict[tuple, FullscreenPass] = {}
         self._compiled("anisotropic", self.layout("noise"), False)  # compile errors show here
         self.info = describe(self.ctx)
@@ -76,6 +80,14 @@ class GLRenderer:
             return Layout(block=2, view_code=QUAD_VIEW)
         return Layout(block=1, view_code=VIEW_CODES[view])
 
+    def uses_table(self, scene: Scene) -> bool:
+        """Whether the fast path draws `scene` (the quads' noise view, within its caps)."""
+        return (self.layout(scene.view, scene.filter).view_code == QUAD_VIEW
+                and self.fragment.name == "render.frag" and not self.defines
+                and fastpath.choose_fast(self.fast_path, self.info["renderer"],
+                                         self.ctx.version_code)
+                and fastpath.fits(scene))
+
     def _compiled(self, mode: str, layout: Layout, periodic: bool,
                   filtered: bool = False) -> FullscreenPass:
         """The pass of a noise mode, view, grid and filter, compiled on first use."""
@@ -85,7 +97,8 @@ class GLRenderer:
                        "RENDER_VIEW": layout.view_code, "GABOR_PERIODIC": int(periodic),
                        "GABOR_TABLE_SIZE": TABLE_MAX if mode == "spectrum-table" else 0,
                        **({"RENDER_FILTER": 1} if filtered else {}), **self.defines}
-            self.programs[key] = FullscreenPass(self.ctx, self.fragment, defines)
+            self.programs[key] = fastpath.TablePass(self.ctx, defines) \
+                if layout.view_code == TABLE_VIEW else FullscreenPass(self.ctx, self.fragment, defines)
         return self.programs[key]
 
     def render(self, scene: Scene, tile: int = DEFAULT_TILE, progress=None,
@@ -125,7 +138,8 @@ class GLRenderer:
         first, stop = rows or (0, scene.height)
         if first % 2:
             raise ValueError(f"the first row must be even, got {first}")
-        layout = self.layout(scene.view, scene.filter)
+        layout = Layout(block=2, view_code=TABLE_VIEW) if self.uses_table(scene) \
+            else self.layout(scene.view, scene.filter)
         compiled = self._compiled(scene.params.mode, layout, scene.tileable, scene.filter)
         width, height = scene.size
         tile_w, tile_h = min(tile, _even(width)), min(tile, _even(stop - first))

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass
-from importlib import resources
 from pathlib import Path
 
 INCLUDE = re.compile(r'^\s*#\s*include\s+[<"]([^">]+)[>"]\s*$')
@@ -22,7 +21,8 @@ def shader_dir() -> Path:
     force-includes the top-level folder there); in a checkout or an editable install they
     are the top-level ``shaders/`` beside the package.
     """
-    packaged = Path(str(resources.files("viewer"))) / "shaders"
+    packaged = Path(__file__).resolve().parent.parent / "shaders"  # viewer/shaders (a wheel
+    # installs files: importlib.resources would only add its readers' import to every command)
     for candidate in (packaged, packaged.parent.parent / "shaders"):
         if (candidate / "gabor.glsl").is_file():
             return candidate

@@ -12,9 +12,6 @@ compiler is not installed, SnippetError when one fails); nothing here prints or 
 
 from __future__ import annotations
 
-import shutil
-import subprocess
-import tempfile
 from pathlib import Path
 
 from .. import __version__
@@ -266,6 +263,8 @@ def shadertoy_harness(program: str) -> str:
 
 def tool(name: str, target: str) -> str:
     """The path of compiler `name`, or ToolMissing naming its Debian package."""
+    import shutil  # the tools' modules load where a tool runs (docs/spec.md §14)
+
     path = shutil.which(name)
     if path is None:
         raise ToolMissing(target, name)
@@ -274,6 +273,8 @@ def tool(name: str, target: str) -> str:
 
 def run_tool(command: list[str], what: str) -> str:
     """Run a compiler; its stdout, or SnippetError with what it said."""
+    import subprocess
+
     try:
         result = subprocess.run(command, capture_output=True, text=True, timeout=TOOL_TIMEOUT)
     except subprocess.TimeoutExpired:
@@ -286,6 +287,8 @@ def run_tool(command: list[str], what: str) -> str:
 
 def translate(vulkan_source: str, target: str) -> str:
     """HLSL (shader model 5.0) or MSL (2.0) from vulkan GLSL via SPIR-V."""
+    import tempfile
+
     glslang, cross = tool("glslangValidator", target), tool("spirv-cross", target)
     flags = {"hlsl": ["--hlsl", "--shader-model", "50"],
              "msl": ["--msl", "--msl-version", "20000"]}[target]

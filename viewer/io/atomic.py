@@ -3,8 +3,8 @@ before the work starts, write it, fsync it, rename it over the target and fsync 
 A failed or interrupted write (Ctrl-C, SIGTERM, SIGHUP, a full disk) leaves nothing behind
 and never clobbers an existing file. Imports nothing of the project but the core's checks.
 
-Temporary files are named ``.gabor-HOST-PID-N.EXT``: HOST is 8 hex digits of a hash of the
-host name, PID the writing process, N a counter, EXT the target's extension (OpenImageIO picks
+Temporary files are named ``.gabor-HOST-PID-N.EXT``: HOST is 8 hex digits of the CRC-32 of
+the host name, PID the writing process, N a counter, EXT the target's extension (OpenImageIO picks
 the format by it). A new reservation in a folder removes the temporary files of this host
 whose process is gone (what a SIGKILL left); another host's files are never touched.
 """
@@ -13,17 +13,25 @@ from __future__ import annotations
 
 import errno
 import fcntl
-import hashlib
+import functools
 import itertools
 import os
 import re
-import socket
 import struct
 from pathlib import Path
 
 from ..core.checks import ParamError, quoted
 
-HOST = hashlib.sha1(socket.gethostname().encode()).hexdigest()[:8]
+
+@functools.cache
+def host() -> str:
+    """8 hex digits of the CRC-32 of the host name (on first use; zlib, not hashlib, whose
+    OpenSSL load would cost every render ~3 ms, docs/spec.md §14)."""
+    import zlib
+
+    return f"{zlib.crc32(os.uname().nodename.encode()):08x}"  # nodename = gethostname()
+
+
 TEMPORARY = re.compile(r"\.gabor-([0-9a-f]{8})-(\d+)-\d+(\.\w{1,8})?")
 NAME_MAX = 255  # bytes of one file name on Linux file systems
 FS_IOC_GETFLAGS = 0x80086601
@@ -87,7 +95,7 @@ def remove_stale(folder: Path):
         return
     for name in names:
         match = TEMPORARY.fullmatch(name)
-        if match and match.group(1) == HOST and not _alive(int(match.group(2))):
+        if match and match.group(1) == host() and not _alive(int(match.group(2))):
             Path(folder, name).unlink(missing_ok=True)
 
 
@@ -112,7 +120,7 @@ class Reservation:
         self.path = Path(path)
         check_target(self.path, flag)
         remove_stale(self.path.parent)
-        name = f".gabor-{HOST}-{os.getpid()}-{next(_counter)}{self.path.suffix}"
+        name = f".gabor-{host()}-{os.getpid()}-{next(_counter)}{self.path.suffix}"
         self.temporary = self.path.parent / name
         try:
             os.close(os.open(self.temporary, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666))

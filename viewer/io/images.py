@@ -13,17 +13,23 @@ from __future__ import annotations
 import contextlib
 import json
 import os
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import OpenImageIO as oiio
 
 from .. import __version__
 from ..core.checks import ParamError, integer, quoted, parse_json
 from ..core.scene import Scene
 from .atomic import Reservation, check_target, write_atomically, write_into
+
+
+def openimageio():
+    """The OpenImageIO module, imported where a file is first written or read (docs/spec.md
+    §14: a command that writes no image never loads it)."""
+    import OpenImageIO
+
+    return OpenImageIO
 
 INTEGER_FORMATS = {".png": "png"}
 FLOAT_FORMATS = {".exr": "exr", ".tif": "tiff", ".tiff": "tiff"}
@@ -107,7 +113,7 @@ def write_picture(path: Path, pixels: np.ndarray, flag: str = "screenshot"):
         raise ParamError(flag, f"expected a .png file, got {str(path)!r}")
     Output(path).check_writable(flag)
     height, width, channels = pixels.shape
-    spec = oiio.ImageSpec(width, height, channels, "uint8")
+    spec = openimageio().ImageSpec(width, height, channels, "uint8")
     spec.attribute("Software", SOFTWARE)
     _write_atomic(path, spec, [(0, pixels)])
 
@@ -119,7 +125,7 @@ def _write_atomic(path: Path, spec, bands):
 
 def _spec(output: Output, scene: Scene, width: int, height: int, channels: int = 1):
     pixel_type = "float" if output.is_float else BIT_DEPTHS[output.bit_depth]
-    spec = oiio.ImageSpec(width, height, channels, pixel_type)
+    spec = openimageio().ImageSpec(width, height, channels, pixel_type)
     record = metadata(scene, output)
     spec.attribute(METADATA_KEY, record)
     if output.path.suffix.lower() in (".tif", ".tiff"):
@@ -133,9 +139,9 @@ def _write_oiio(path: Path, spec, bands):
     """Write through OpenImageIO; OSError with the cause unless every call succeeded and
     the file is complete (see _check_room)."""
     with quiet_stderr():
-        image = oiio.ImageOutput.create(str(path))
+        image = openimageio().ImageOutput.create(str(path))
         if image is None or not image.open(str(path), spec):
-            raise _failure(path, oiio.geterror())
+            raise _failure(path, openimageio().geterror())
         try:
             for top, rows in bands:  # OpenImageIO wants H×W×C: a 2-D array is written as garbage
                 pixels = np.ascontiguousarray(rows if rows.ndim == 3 else rows[:, :, None])
@@ -202,21 +208,22 @@ def quiet_stderr():
     except OSError:
         yield
         return
-    with tempfile.TemporaryFile() as sink:
-        os.dup2(sink.fileno(), 2)
-        try:
-            yield
-        finally:
-            os.dup2(saved, 2)
-            os.close(saved)
+    sink = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(sink, 2)
+    try:
+        yield
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
+        os.close(sink)
 
 
 def read(path: Path) -> tuple[np.ndarray, dict | None]:
     """Pixels (float32, H×W×C) and the parsed ``gabor:params`` of an image (None if absent)."""
     with quiet_stderr():
-        image = oiio.ImageInput.open(str(path))
+        image = openimageio().ImageInput.open(str(path))
         if image is None:
-            raise OSError(f"cannot read {path}: {oiio.geterror()}")
+            raise OSError(f"cannot read {path}: {openimageio().geterror()}")
         try:
             pixels = image.read_image(format="float")
             spec = image.spec()
@@ -224,7 +231,7 @@ def read(path: Path) -> tuple[np.ndarray, dict | None]:
         finally:
             image.close()
     if pixels is None:
-        raise OSError(f"cannot read {path}: {oiio.geterror() or 'truncated or damaged'}")
+        raise OSError(f"cannot read {path}: {openimageio().geterror() or 'truncated or damaged'}")
     try:
         return pixels, (parse_json(text) if text else None)
     except RecursionError:

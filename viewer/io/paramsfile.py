@@ -14,13 +14,10 @@ Never imports viewer.gl.
 from __future__ import annotations
 
 import dataclasses
-import difflib
 import math
 import numbers
 import re
-import secrets
 import stat
-import tomllib
 from pathlib import Path
 
 from ..core.checks import ParamError, parse_json, quoted
@@ -70,6 +67,8 @@ def parse_center(text) -> tuple[float, float]:
 
 def parse_seed(text) -> int:
     if str(text).strip().lower() == "random":
+        import secrets  # the stdlib heavyweights load where used (docs/spec.md §14)
+
         return secrets.randbelow(SEED_MAX + 1)
     if not re.fullmatch(r"\s*\d+\s*", str(text)):
         raise ParamError("seed", f"expected an integer 0 … {SEED_MAX} or 'random', "
@@ -129,6 +128,8 @@ def _read_params_text(file: Path, name: str) -> str:
 def _parse_toml(text: str) -> dict:
     """tomllib.loads; an integer beyond Python's digit limit or nesting beyond its recursion
     limit is a ValueError that names the key where it can."""
+    import tomllib
+
     try:
         return tomllib.loads(text)
     except RecursionError:
@@ -160,6 +161,8 @@ def check_keys(table: dict, known, where: str):
         return
     key = unknown[0]
     spelled = {k.lower(): k for k in known}
+    import difflib  # only for a wrong key
+
     close = difflib.get_close_matches(str(key).lower(), spelled, n=1, cutoff=0.6)
     hint = f" (did you mean {spelled[close[0]]!r}?)" if close else \
         f" (known keys: {', '.join(known)})"

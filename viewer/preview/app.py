@@ -98,6 +98,7 @@ class PreviewOptions:
     window_size: tuple = WINDOW_SIZE
     automation: object = None
     idling: bool = True
+    fast_path: str = "auto"
 
 
 class App:
@@ -131,7 +132,7 @@ class App:
     def post_init(self):
         self.ctx = moderngl.create_context()
         self.screen = self.ctx.detect_framebuffer()
-        self.programs = Programs(self.ctx, self.options.shader)
+        self.programs = Programs(self.ctx, self.options.shader, fast_path=self.options.fast_path)
         self.noise_source = ViewSource("noise", self.programs)
         self.shader_source = ShaderSource(self.programs)
         self.repeat_source = RepeatSource(self.programs)

@@ -20,7 +20,7 @@ from ..gl.trial import Trial
 from ..gl.usershader import UserShader
 
 POLL_INTERVAL = 0.2  # seconds between looks at the files
-SHADER_SUFFIXES = (".glsl", ".frag", ".vert")
+SHADER_SUFFIXES = (".glsl", ".frag", ".vert", ".comp")
 
 
 def _stamp(path: Path) -> int | None:
@@ -99,10 +99,11 @@ class Programs:
     compiled, on none: `user` is then None).
     """
 
-    def __init__(self, ctx, user_path: Path | None = None, interval: float = POLL_INTERVAL):
-        self.ctx = ctx
+    def __init__(self, ctx, user_path: Path | None = None, interval: float = POLL_INTERVAL,
+                 fast_path: str = "auto"):
+        self.ctx, self.fast_path = ctx, fast_path
         self.user_path = Path(user_path) if user_path else None
-        self.renderer = GLRenderer(ctx=ctx)  # the installed shaders must compile at start
+        self.renderer = GLRenderer(ctx=ctx, fast_path=fast_path)  # the installed shaders must compile at start
         self._backend = None
         self.user, self.errors = None, {}
         self.generations = {"previewer": 0, "user": 0}
@@ -184,7 +185,8 @@ class Programs:
 
     def _build(self, name: str) -> bool:
         """Replace program `name` by a fresh build, or keep it and record the error."""
-        attribute, make = {"previewer": ("renderer", lambda: GLRenderer(ctx=self.ctx)),
+        attribute, make = {"previewer": ("renderer", lambda: GLRenderer(ctx=self.ctx,
+                                                                      fast_path=self.fast_path)),
                            "user": ("user", lambda: UserShader(self.ctx, self.user_path))}[name]
         try:
             program = make()

@@ -1,0 +1,49 @@
+#version 430 core
+// The fast path's first pass (docs/spec.md §14): the per-frame impulse table of a window of
+// cells, sorted by cell. One invocation per cell, two runs:
+//   TABLE_PASS 0 — counts[i] = the Poisson count of cell i;
+//   TABLE_PASS 1 — with counts replaced by their exclusive prefix sums (the host's), each
+//                  cell's impulses at offsets[i] … offsets[i + 1] − 1, in the stream's order.
+// Cell i of the window is u_cell + u_tableOrigin + (i mod W, i div W); its seed, count and
+// draws are gaborCell4's, so the table holds exactly the impulses the quad path regenerates.
+layout(local_size_x = 64) in;
+
+#include "previewer_uniforms.glsl"
+#define GABOR_TABLE u_table
+#define GABOR_DERIVATIVES 0  // no dFdx in a compute shader
+#include "gabor.glsl"
+#include "scene_params.glsl"
+#include "table_layout.glsl"
+
+#ifndef TABLE_PASS
+#define TABLE_PASS 0
+#endif
+
+layout(std430, binding = 0) buffer Cells { uint cells[]; };        // counts, then offsets
+layout(std430, binding = 1) writeonly buffer Impulses { vec4 impulses[]; };
+
+void main() {
+    uint i = gl_GlobalInvocationID.x;
+    if (i >= uint(u_tableSize.x * u_tableSize.y)) return;
+    GaborParams g = sceneParams();
+    ivec2 local = ivec2(int(i) % u_tableSize.x, int(i) / u_tableSize.x);
+    uint x = gaborSeed(u_cell + u_tableOrigin + local, g);
+    int n = gaborPoisson(x, g.parts, g.threshold);
+#if TABLE_PASS == 0
+    cells[i] = uint(n);
+#else
+    uint at = cells[i];
+    for (int k = 0; k < n; k++) {
+        vec2 xi; float w, omega;
+        gaborImpulse(x, xi, w, omega);
+        float phase = gaborPhase(x, g);              // band-limited: the 5th draw
+        vec2 direction = gaborDirection(omega, g);
+        if (gaborIsTable(g)) {                       // spectrum-table: the 5th draw
+            direction = gaborAtom(x, g);
+            phase = GABOR_TAU * g.radius;
+        }
+        impulses[TABLE_STRIDE * (at + uint(k))] = vec4(xi, w, phase);
+        impulses[TABLE_STRIDE * (at + uint(k)) + 1u] = vec4(direction, 0.0, 0.0);
+    }
+#endif
+}
