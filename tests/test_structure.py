@@ -16,7 +16,8 @@ PACKAGE = REPO / "viewer"
 ALLOWED = {"core": set(), "gl": {"core"}, "io": {"core"}, "preview": {"core", "gl", "io"},
            "api": {"core", "gl", "io"}, "cli": {"core", "gl", "io", "api", "preview", "bench", "cliflags"},
            "cliflags": {"core", "gl"}, "startup": set(),
-           "bench": {"core", "gl", "io", "api", "preview", "startup"}}
+           "benchpaths": {"core", "gl", "startup"},
+           "bench": {"core", "gl", "io", "api", "preview", "startup", "benchpaths"}}
 BLOCKER = """
 import sys
 class Blocked:

@@ -18,7 +18,7 @@ import statistics
 import time
 from pathlib import Path
 
-from . import __version__
+from . import __version__, benchpaths
 from .api import render_scene
 from .core.params import GaborParams
 from .core.scene import Scene
@@ -34,6 +34,7 @@ QUICK = {"sizes": (512,), "impulses": (8, 64), "numpy_sizes": (512,)}
 FILTER_ZOOMS = (1.0, 0.25, 1 / 32)  # filtered against unfiltered (docs/spec.md §2 Anti-aliasing)
 FILTER_F0 = (0.0, 0.2)
 FILTER_SIZE = 512
+PATH_SIZES, PATH_IMPULSES = (512, 2048), (8, 20, 64)  # quads against the impulse table
 
 
 def median_ms(render, runs: int) -> float:
@@ -119,10 +120,31 @@ def run(gl: str = "auto", quick: bool = False, progress=None) -> dict:
             if progress:
                 progress(f"filter zoom {zoom:g} F0 {F0:g}")
             filter_cases.append(bench.filter_case(zoom, F0, 256 if quick else FILTER_SIZE))
+    perf = performance(bench, quick, progress)
     return {"version": __version__, "renderer": bench.real.info["renderer"],
             "gl_version": bench.real.info["version"], "gl_backend": bench.real.backend,
             "machine": f"{platform.machine()}, {platform.processor() or 'cpu'}",
-            "date": time.strftime("%Y-%m-%d"), "cases": cases, "filter_cases": filter_cases}
+            "date": time.strftime("%Y-%m-%d"), "cases": cases, "filter_cases": filter_cases,
+            **perf}
+
+
+def performance(bench: Bench, quick: bool, progress=None) -> dict:
+    """docs/spec.md §14's measurements: both paths per case, start-up, Blender."""
+    note = progress or (lambda text: None)
+    paths = []
+    for size in PATH_SIZES[:1] if quick else PATH_SIZES:
+        for m in (8, 64) if quick else PATH_IMPULSES:
+            for mode in MODES[:1] if quick else MODES:
+                note(f"paths {size}² {m} impulses {mode}")
+                paths.append(benchpaths.path_case(bench.real, size, m, mode,
+                                                  runs_for(size, m)))
+    note("start-up")
+    section = benchpaths.startup_section(3 if quick else 7, bench.real.backend)
+    note("against Blender")
+    blender = benchpaths.blender_section(bench.real, 1 if quick else 3,
+                                         benchpaths.BLENDER_SIZES[:1] if quick
+                                         else benchpaths.BLENDER_SIZES)
+    return {"paths": paths, "startup": section, "blender": blender}
 
 
 def table(results: dict) -> str:
@@ -137,7 +159,12 @@ def table(results: dict) -> str:
                  f"{c['kernels_per_s'] / 1e6:.0f} M" if gl else "",
                  f"{c['ideal_ms']:.1f}" if gl else "", f"{c['efficiency']:.2f}" if gl else ""]
         lines.append("| " + " | ".join(cells) + " |")
-    return "\n".join(lines + filter_table(results.get("filter_cases", [])))
+    lines += filter_table(results.get("filter_cases", []))
+    if "paths" in results:
+        lines += benchpaths.path_table(results["paths"], results["renderer"])
+        lines += benchpaths.startup_table(results["startup"])
+        lines += benchpaths.blender_table(results["blender"])
+    return "\n".join(lines)
 
 
 def filter_table(cases: list[dict]) -> list[str]:
