@@ -507,3 +507,49 @@ def test_zoom_pins_the_tileable_period_and_files_keep_it(gl, tmp_path):
     halfway = dataclasses.replace(scene, colormap="grey", layers=(), width=48, height=40,
                                   zoom=1.3, period=scene.tile_period, center=(123.25, -40.5))
     assert np.allclose(render_scene(halfway, GLBackend(gl)), whole[20:60, 24:72], atol=1e-3)
+
+
+def test_focused_factors_give_the_focus_its_share():
+    """The focus panel gets FOCUS_SHARE of the budget; the others share the rest, and one
+    that cannot fit it at MAX_FACTOR waits (None)."""
+    budget, overhead = 0.02, 0.001
+    costs = [0.4, 0.4, 1e-5]
+    factors = live.focused_factors(costs, budget, focus=0, overhead=overhead)
+    k = factors[0]
+    assert overhead + costs[0] / k ** 2 <= live.FOCUS_SHARE * budget  # it fits its share ...
+    assert overhead + costs[0] / (k - 1) ** 2 > live.FOCUS_SHARE * budget  # ... as finely as it can
+    assert k < live.preview_factors(costs, budget, overhead)[0]  # finer than the shared k
+    rest = (1 - live.FOCUS_SHARE) * budget
+    assert sum(overhead + c / f ** 2 for c, f in zip(costs[1:], factors[1:])) <= rest + 1e-12
+    waiting = live.focused_factors([0.4, 1e9, 1e-5], budget, focus=0, overhead=overhead)
+    assert waiting[0] == k and waiting[1] is None and waiting[2] == 1
+    assert live.focused_factors(costs, budget, None, overhead) == \
+        live.preview_factors(costs, budget, overhead)
+
+
+class NamedSource(FakeSource):
+    def __init__(self, clock, name, cost):
+        super().__init__(clock)
+        self.name, self.cost = name, cost
+
+    def work(self, scene):
+        return self.cost
+
+
+def test_live_spends_the_budget_on_the_focus_and_keeps_a_waiting_panel():
+    clock = FakeClock()
+    sources = [NamedSource(clock, "noise", 1.0), NamedSource(clock, "spectrum", 1e6)]
+    scheduler = Live(sources, preview_budget=0.004, clock=clock)
+    for panel in scheduler.panels.values():
+        panel.rates.extend([1e-6] * live.RATE_HISTORY)
+    scene = Scene(width=200, height=100)
+    scheduler.step(scene)  # not held: both drawn, the shared factor
+    spectrum = scheduler.panels["spectrum"]
+    before = (spectrum.version, spectrum.key)
+    moved = dataclasses.replace(scene, center=(5.0, 0.0))
+    assert scheduler.step(moved, interacting=True, focus="noise") == "preview"
+    noise = scheduler.panels["noise"]
+    assert noise.key == live.view_key(moved, "noise") and noise.factor < live.MAX_FACTOR
+    assert (spectrum.version, spectrum.key) == before  # kept: drawn once let go
+    scheduler.step(moved)  # let go: the waiting panel is drawn
+    assert spectrum.key == live.view_key(moved, "noise")

@@ -19,6 +19,7 @@ import time
 from pathlib import Path
 
 from . import __version__, benchpaths
+from .benchpaths import timed as median_ms  # median ms of runs after a warm-up
 from .api import render_scene
 from .core.params import GaborParams
 from .core.scene import Scene
@@ -35,17 +36,6 @@ FILTER_ZOOMS = (1.0, 0.25, 1 / 32)  # filtered against unfiltered (docs/spec.md 
 FILTER_F0 = (0.0, 0.2)
 FILTER_SIZE = 512
 PATH_SIZES, PATH_IMPULSES = (512, 2048), (8, 20, 64)  # quads against the impulse table
-
-
-def median_ms(render, runs: int) -> float:
-    """Median wall time of `runs` calls of `render()` after one warm-up call, ms."""
-    render()
-    times = []
-    for _ in range(runs):
-        start = time.perf_counter()
-        render()
-        times.append(time.perf_counter() - start)
-    return 1e3 * statistics.median(times)
 
 
 def runs_for(size: int, impulses: float) -> int:
@@ -208,8 +198,10 @@ class SliderDrive:
             self._enter("drag", now)
         elif self.name == "drag":
             if elapsed > self.phase:
+                app.holding = False
                 self._enter("settle", now)
             else:
+                app.holding = True  # as a hand on the slider: the panels' focus policy applies
                 app.set_params(K=1.0 + 0.5 * math.sin(2 * math.pi * elapsed / 1.5))
                 self.factors.append(app.live.factor)
         elif self.name == "settle" and app.live.complete():
@@ -219,7 +211,7 @@ class SliderDrive:
             return False
         return True
 
-    def _enter(self, name: str, now: float):
+    def _enter(self, name: str, now: float, app=None):
         self.name, self.since = name, now
 
     def results(self) -> dict:
@@ -235,29 +227,35 @@ class SliderDrive:
         return out
 
 
-def window_case(size: int = 512) -> dict:
-    """The preview window at the default parameters with size × size panels, driven by
-    SliderDrive (needs an X display: under Xvfb, set DISPLAY)."""
+WINDOW_IMPULSES = (8, 20, 64)
+
+
+def window_case(size: int = 512, impulses: float = 64) -> dict:
+    """The preview window at the default parameters but `impulses`, with size × size
+    panels, driven by SliderDrive (needs an X display: under Xvfb, set DISPLAY)."""
     from .preview import PreviewOptions, run_preview
 
     drive = SliderDrive()
-    app = run_preview(PreviewOptions(scene=dataclasses.replace(Scene(), width=size, height=size),
-                                     automation=drive, idling=False))
-    return {"panel_size": size, "renderer": app.renderer_name, **drive.results()}
+    scene = Scene(params=GaborParams(impulses=impulses), width=size, height=size)
+    app = run_preview(PreviewOptions(scene=scene, automation=drive, idling=False))
+    return {"panel_size": size, "impulses": impulses, "renderer": app.renderer_name,
+            **drive.results()}
 
 
 def run_window_bench(json_output: bool = False) -> int:
-    result = window_case()
+    results = [window_case(impulses=m) for m in WINDOW_IMPULSES]
     if json_output:
-        print(json.dumps(result, indent=2))
+        print(json.dumps(results, indent=2))
         return 0
-    print(f"renderer: {result['renderer']}   panels: {result['panel_size']}² each")
-    for phase in ("drag", "idle"):
-        print(f"{phase:>5}: {result[f'{phase}_fps']} fps, frame median "
-              f"{result[f'{phase}_frame_ms_median']} ms, 95th percentile "
-              f"{result[f'{phase}_frame_ms_p95']} ms")
-    print(f"preview while dragging at 1/{result['drag_preview_factor']} resolution; "
-          f"full resolution {result['refine_s']} s after letting go")
+    print(f"renderer: {results[0]['renderer']}   panels: {results[0]['panel_size']}² each")
+    for result in results:
+        print(f"{result['impulses']:g} impulses per cell:")
+        for phase in ("drag", "idle"):
+            print(f"  {phase:>5}: {result[f'{phase}_fps']} fps, frame median "
+                  f"{result[f'{phase}_frame_ms_median']} ms, 95th percentile "
+                  f"{result[f'{phase}_frame_ms_p95']} ms")
+        print(f"  preview while dragging at 1/{result['drag_preview_factor']} resolution "
+              f"(the focus panel); full resolution {result['refine_s']} s after letting go")
     return 0
 
 

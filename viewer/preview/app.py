@@ -124,6 +124,7 @@ class App:
         self.last_frame = None
         self.shown, self.readout_version, self.stats, self.profile = {}, None, None, None
         self.layout, self.completed_versions, self.interacting = {}, None, False
+        self.holding = False  # automation (gabor bench --window) holds a control like a hand
         self.started = time.perf_counter()
         self.waiting_since = None  # past `frames`, waiting for the panels to complete
 
@@ -170,8 +171,8 @@ class App:
         imgui.begin_child("left", imgui.ImVec2(CONTROLS_WIDTH, 0))
         draw_controls(self)
         self._sync_sources()
-        self.interacting = imgui.is_any_item_active()
-        self.live.step(self.scene, self.interacting)
+        self.interacting = imgui.is_any_item_active() or self.holding
+        self.live.step(self.scene, self.interacting, self.focus())
         self.screen.use()
         draw_readouts(self)
         imgui.end_child()
@@ -283,6 +284,15 @@ class App:
     def say(self, message: str, error: bool = False):
         """The message line under the controls."""
         self.message, self.message_is_error = message, error
+
+    def focus(self) -> str:
+        """The panel the drawing budget goes to first: the one under the pointer (by the
+        rectangles of the last frame), else the one in the noise's place."""
+        x, y = imgui.get_io().mouse_pos
+        for name, (x0, y0, x1, y1) in self.layout.items():
+            if name in self.live.panels and x0 <= x < x1 and y0 <= y < y1:
+                return name
+        return noise_slot(self)
 
     def remember(self, name: str):
         """Record the last widget's rectangle (window pixels) for the trace's layout."""

@@ -1,9 +1,13 @@
 """Live images for the preview window: they follow the controls at reduced resolution while
 the user interacts, and refine to full resolution, a few rows per frame, once they stop.
 
-Every frame the window calls ``Live.step(scene, interacting)``. Panels whose image depends on
-something that changed are drawn whole at the coarsest resolution divisor k that fits
-PREVIEW_BUDGET (W/k × H/k pixels covering the same frame). Otherwise — unless a control is
+Every frame the window calls ``Live.step(scene, interacting, focus)``. Panels whose image
+depends on something that changed are drawn whole at the coarsest resolution divisor k that
+fits PREVIEW_BUDGET (W/k × H/k pixels covering the same frame); panels whose key did not
+change keep their image. While a control is held, the `focus` panel (the one under the
+pointer, else the noise's place) gets FOCUS_SHARE of the budget and the other changed
+panels share the rest; one that cannot fit it even at MAX_FACTOR keeps its previous image
+until the control is let go (docs/spec.md §14). Otherwise — unless a control is
 still held and moved within SETTLE seconds — the next rows of the full-resolution images are
 drawn within REFINE_BUDGET, over the preview scaled up. A cost model (kernel evaluations per
 pixel, as the renderer counts them, times each panel's measured seconds per evaluation) sizes
@@ -33,6 +37,7 @@ REFINE_SHARE = 0.5  # giving refinement at least half the time the rest of a fra
 BUDGET_RANGE = (0.006, 0.035)  # drawing budgets frame_budget may give
 SETTLE = 0.15  # seconds a held control must rest before refinement starts
 MAX_FACTOR = 16  # previews are at least 1/16 of the full resolution
+FOCUS_SHARE = 0.75  # of the preview budget for the focus panel while a control is held
 DEFAULT_RATE = 2.5e-9  # seconds per kernel evaluation before the first measurement
 DRAW_OVERHEAD = 3e-4  # seconds per draw besides the evaluations (set-up, read-back)
 MEASURABLE = 1e-3  # draws at least this long update the cost model
@@ -113,6 +118,26 @@ def preview_factors(costs: list[float], budget: float,
         return [1] * len(costs)
     k = MAX_FACTOR if left <= 0 else min(MAX_FACTOR, max(1, math.ceil(math.sqrt(heavy / left))))
     return [1 if c else k for c in cheap]
+
+
+def focused_factors(costs: list[float], budget: float, focus: int | None,
+                    overhead: float = DRAW_OVERHEAD) -> list[int | None]:
+    """preview_factors with the focus panel (index `focus`; None: no focus) given
+    FOCUS_SHARE of `budget` and the others the rest. A panel other than the focus whose
+    share cannot hold it at MAX_FACTOR gets None: it keeps its previous image this frame."""
+    if focus is None or len(costs) == 1:
+        return preview_factors(costs, budget, overhead)
+    factors: list[int | None] = preview_factors([costs[focus]], FOCUS_SHARE * budget, overhead)
+    others = [cost for i, cost in enumerate(costs) if i != focus]
+    rest = (1 - FOCUS_SHARE) * budget
+    shared = preview_factors(others, rest, overhead)
+    fits = [overhead + cost / k ** 2 <= rest for cost, k in zip(others, shared)]
+    if not all(fits):  # the heaviest wait; the ones that fit alone share the rest
+        kept = [cost for cost, ok in zip(others, fits) if ok]
+        again = iter(preview_factors(kept, rest, overhead) if kept else [])
+        shared = [next(again) if ok else None for ok in fits]
+    shared.insert(focus, factors[0])
+    return shared
 
 
 def upscale(preview: np.ndarray, width: int, height: int, factor: int) -> np.ndarray:
@@ -293,14 +318,18 @@ class Live:
         self.factor = 1  # of the latest preview
         self.drawing = 0.0  # seconds spent drawing in the latest step
 
-    def step(self, scene: Scene, interacting: bool = False) -> str:
-        """Draw this frame's share. Returns ``preview``, ``hold``, ``refine`` or ``idle``."""
+    def step(self, scene: Scene, interacting: bool = False, focus: str | None = None) -> str:
+        """Draw this frame's share. Returns ``preview``, ``hold``, ``refine`` or ``idle``.
+
+        `focus` names the panel the budget goes to first while `interacting`."""
         start = self.clock()
         stale = [p for p in self.panels.values()
                  if p.source.available() and p.source.key(scene) != p.key]
         if stale:
             self.last_change = start
-            self._preview(stale, scene)
+            names = [p.source.name for p in stale]
+            self._preview(stale, scene, names.index(focus) if interacting and focus in names
+                          else None)
             action = "preview"
         elif interacting and start - self.last_change < self.settle:
             action = "hold"
@@ -326,12 +355,14 @@ class Live:
             panel.rates.append((seconds - DRAW_OVERHEAD) / work)
         return values
 
-    def _preview(self, stale: list[Panel], scene: Scene):
+    def _preview(self, stale: list[Panel], scene: Scene, focus: int | None = None):
         frames = [p.source.frame(scene) for p in stale]
-        factors = preview_factors([self._cost(p, f) for p, f in zip(stale, frames)],
-                                  self.preview_budget)
-        self.factor = max(factors)
+        factors = focused_factors([self._cost(p, f) for p, f in zip(stale, frames)],
+                                  self.preview_budget, focus)
+        self.factor = factors[focus] if focus is not None else max(factors)
         for panel, frame, factor in zip(stale, frames, factors):
+            if factor is None:  # kept as it was: drawn once the control is let go
+                continue
             small = preview_scene(frame, factor)
             panel.preview = self._draw(panel, small, 0, small.height)
             panel.key, panel.scene, panel.preview_scene, panel.factor = (
