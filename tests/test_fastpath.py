@@ -1,6 +1,7 @@
 """The fast path (docs/spec.md §14): the per-frame impulse table holds exactly the numpy
-twin's impulses, and the noise drawn from it is the quad path's bit for bit, in every mode,
-tileable, off-centre and across tiles; the choice by renderer string."""
+twin's impulses, and the noise drawn from it is the quad path's to the rounding of its sums
+(the same impulses and kernel values, summed by rows of sub-cells instead of cells), in every
+mode, tileable, off-centre; tiles and strips change no pixel; the choice by renderer string."""
 
 from __future__ import annotations
 
@@ -48,7 +49,9 @@ def test_the_table_draws_the_quads_noise(gl, name):
     scene = Scene(params=params, **{"width": 128, "height": 96, **frame})
     quads, table = both(gl, scene)
     assert np.std(quads) > 0.05 * scene.sigma  # a real noise image
-    np.testing.assert_array_equal(table, quads)  # the same sums, in the same order
+    # the same impulses pass |d| < 1 with the same values: a dropped or extra kernel would
+    # differ by up to 0.05 K |w| (the envelope at the radius), far above float rounding
+    assert np.abs(table.astype(np.float64) - quads).max() <= 1e-5 * scene.sigma
 
 
 def test_tiles_and_strips_do_not_change_the_table_noise(gl):
@@ -59,8 +62,9 @@ def test_tiles_and_strips_do_not_change_the_table_noise(gl):
 
 
 def test_the_table_holds_the_numpy_twins_impulses(gl):
-    """Counts per cell and the positions of the last draw's window, against an independent
-    truth: viewer.core.reference's float32 stream (bit for bit)."""
+    """Counts per cell and positions of the last draw's window, against an independent
+    truth: viewer.core.reference's float32 stream (bit for bit); each impulse in the sub-cell
+    its position names, the table sorted by sub-cell."""
     params = GaborParams(mode="band-limited", impulses=12, seed=2**32 - 5)
     scene = Scene(params=params, width=64, height=64, center=(-3e5, 7e4))
     both(gl, scene)
@@ -69,19 +73,32 @@ def test_the_table_holds_the_numpy_twins_impulses(gl):
     cx, cy = scene.anchor().cell
     j, i = np.divmod(np.arange(w * h), w)
     truth = reference.cell_impulses(params, cx + ox + i, cy + oy + j)
-    offsets = np.frombuffer(table.cells.read(size=4 * (w * h + 1)), dtype=np.uint32)
-    np.testing.assert_array_equal(np.diff(offsets), truth["valid"].sum(axis=1))
+    subs = w * h * fastpath.SUB ** 2
+    offsets = np.frombuffer(table.cells.read(size=4 * (subs + 1)), dtype=np.uint32)
     rows = np.frombuffer(table.impulses.read(size=32 * int(offsets[-1])), dtype=np.float32)
     rows = rows.reshape(-1, 2, 4)
+    cell = rows[:, 1, 3].astype(int) * w + rows[:, 1, 2].astype(int)
+    np.testing.assert_array_equal(np.bincount(cell, minlength=w * h),
+                                  truth["valid"].sum(axis=1))
     valid = truth["valid"]
-    np.testing.assert_array_equal(rows[:, 0, 0], truth["x"][valid].astype(np.float32))
-    np.testing.assert_array_equal(rows[:, 0, 1], truth["y"][valid].astype(np.float32))
-    np.testing.assert_allclose(rows[:, 0, 2], truth["w"][valid], atol=1e-6)
+    got = np.stack([cell, rows[:, 0, 0], rows[:, 0, 1], rows[:, 0, 2]], axis=1)
+    want = np.stack([np.repeat(np.arange(w * h), valid.sum(axis=1)),
+                     truth["x"][valid].astype(np.float32), truth["y"][valid].astype(np.float32),
+                     truth["w"][valid].astype(np.float32)], axis=1)
+    order = lambda a: a[np.lexsort(a.T[::-1])]  # noqa: E731
+    np.testing.assert_allclose(order(got), order(want), rtol=0, atol=1e-6)  # w: float32 2u-1
+    s = fastpath.SUB
+    sub = ((rows[:, 1, 3].astype(int) * s + np.minimum((rows[:, 0, 1] * s).astype(int), s - 1))
+           * w * s + rows[:, 1, 2].astype(int) * s
+           + np.minimum((rows[:, 0, 0] * s).astype(int), s - 1))
+    assert np.all(np.diff(sub) >= 0)  # sorted by sub-cell, row-major over the window
+    np.testing.assert_array_equal(np.searchsorted(sub, np.arange(subs + 1)), offsets)
 
 
 @pytest.mark.parametrize("setting, renderer, version, chosen", [
-    ("auto", "llvmpipe (LLVM 15.0.6, 256 bits)", 450, False),
+    ("auto", "llvmpipe (LLVM 15.0.6, 256 bits)", 450, True),
     ("auto", "softpipe", 330, False),
+    ("auto", "softpipe (a future one with compute)", 450, False),
     ("auto", "NVIDIA H100 80GB HBM3/PCIe/SSE2", 460, True),
     ("auto", "AMD Radeon (old driver)", 330, False),
     ("on", "llvmpipe (LLVM 15.0.6, 256 bits)", 450, True),
@@ -120,7 +137,7 @@ def test_the_flag_from_the_command_line(tmp_path):
 
     on, off = (read(outs[s])[0] for s in ("on", "off"))
     assert np.std(on) > 0.05 * GaborParams().sigma
-    np.testing.assert_array_equal(on, off)
+    assert np.abs(on - off).max() <= 1e-5 * GaborParams().sigma
     bad = run_gabor("render", "--fast-path", "sometimes", "--out", str(tmp_path / "x.png"))
     assert bad.returncode == 2 and bad.stderr.strip().startswith("gabor: error: --fast-path:")
     assert "auto, on, off" in bad.stderr and len(bad.stderr.strip().splitlines()) == 1

@@ -39,8 +39,8 @@ def timed(render, runs: int) -> float:
 
 
 def path_case(renderer, size: int, impulses: float, mode: str, runs: int) -> dict:
-    """One scene drawn by the quads and by the impulse table (forced on): ms each, whether
-    the pixels are identical, and the renderer's own choice under ``auto``."""
+    """One scene drawn by the quads and by the impulse table (forced on): ms each, their
+    largest difference in σ, and the renderer's own choice under ``auto``."""
     scene = Scene(params=GaborParams(impulses=impulses, mode=mode), width=size, height=size)
     saved, out = renderer.fast_path, {}
     try:
@@ -54,17 +54,18 @@ def path_case(renderer, size: int, impulses: float, mode: str, runs: int) -> dic
     (quads_ms, quads), (table_ms, table) = out["off"], out["on"]
     return {"size": size, "impulses": impulses, "mode": mode, "quads_ms": round(quads_ms, 2),
             "table_ms": round(table_ms, 2), "table_over_quads": round(table_ms / quads_ms, 2),
-            "identical": bool((quads == table).all()), "auto": auto}
+            "max_diff_sigma": float(abs(table.astype("f8") - quads).max() / scene.sigma),
+            "auto": auto}
 
 
 def path_table(cases: list[dict], renderer: str) -> list[str]:
     lines = ["", f"Paths of the noise view (renderer: {renderer}; median ms, A/B in one process)",
-             "", "| size | impulses | mode | quads ms | table ms | table / quads | identical "
-             "| auto takes |", "|---:|---:|---|---:|---:|---:|---|---|"]
+             "", "| size | impulses | mode | quads ms | table ms | table / quads | max Δ / σ "
+             "| auto takes |", "|---:|---:|---|---:|---:|---:|---:|---|"]
     for c in cases:
         lines.append(f"| {c['size']}² | {c['impulses']:g} | {c['mode']} | {c['quads_ms']:.1f} "
                      f"| {c['table_ms']:.1f} | {c['table_over_quads']:.2f} | "
-                     f"{'yes' if c['identical'] else 'NO'} | {c['auto']} |")
+                     f"{c['max_diff_sigma']:.1e} | {c['auto']} |")
     return lines
 
 

@@ -137,8 +137,8 @@ def add_frame_flags(parser: argparse.ArgumentParser):
 def add_perf_flags(parser: argparse.ArgumentParser):
     """How the GL renderer draws the noise view (``render``, ``preview``; docs/spec.md §14)."""
     parser.add_argument("--fast-path", choices=FAST_PATHS, default="auto",
-                        help="the impulse-table fast path: auto (default: on hardware GPUs "
-                             "with OpenGL 4.3, off on llvmpipe/softpipe), on, off (the quads)")
+                        help="the impulse-table fast path: auto (default: where OpenGL "
+                             "≥ 4.3, not on softpipe/swrast), on, off (the quads)")
 
 
 def build_parser() -> Parser:

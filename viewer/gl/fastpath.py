@@ -1,18 +1,20 @@
 """The GPU-first fast path of the noise view (docs/spec.md §14): a per-frame impulse table.
 
 Today's path (the quads, ``gaborNoise4``) regenerates every impulse of the 3×3 (up to 4×4)
-cells around each 2×2 block of pixels. The fast path generates each cell's impulses once per
-draw, in a compute shader (shaders/table_build.comp, OpenGL ≥ 4.3), into a table sorted by cell,
-and each 2×2 quad of pixels sums the impulses of its cells between that table's loop bounds
-(shaders/table_noise.frag). The integer stream is the same (seeds, Poisson counts, draws),
-so are the positions, kernels and the order of the sums: the image is the quad path's bit
-for bit (tests), without the generator's work per quad.
+cells around each 2×2 block of pixels and tests each against the kernel's radius. The fast
+path generates each cell's impulses once per draw, in a compute shader
+(shaders/table_build.comp, OpenGL ≥ 4.3), into a table sorted by sub-cell (4 × 4 per cell,
+row-major over the window: shaders/table_layout.glsl), and each quad sums, per row of
+sub-cells, the one range of them within the kernel's reach (shaders/table_noise.frag): about
+π + 1 cells of impulses instead of 9 to 16. The integer stream is the same (seeds, Poisson
+counts, draws), so are each impulse's offset and kernel; only the order of the sums differs,
+so the values agree to float rounding (tests: ≤ 1e-5 σ).
 
 Which path draws is chosen by the renderer string (``choose_fast``): ``auto`` takes the table
-on hardware renderers with compute shaders and keeps the quads on the software rasterisers
-(llvmpipe, softpipe, swrast), where gabor bench measured the table slower (bench/README.md).
-``on`` forces it wherever it applies (the tests compare it with the quads on llvmpipe);
-``off`` never takes it. Imports only the core.
+where the context has compute shaders unless its GL_RENDERER is one of QUAD_RENDERERS.
+llvmpipe is not: gabor bench measured the table faster there too (0.69–0.99 of the quads'
+time, bench/README.md). ``on`` forces it wherever it applies; ``off`` never takes it.
+Imports only the core.
 """
 
 from __future__ import annotations
@@ -27,13 +29,16 @@ from . import shaders
 from .quad import FullscreenPass
 
 FAST_PATHS = ("auto", "on", "off")
-SOFTWARE_RENDERERS = ("llvmpipe", "softpipe", "swrast")  # keep the quads (measured)
+# renderers that keep the quads under auto: Mesa's softpipe and swrast (no compute shaders in
+# the versions measured, and slower per loop trip); llvmpipe takes the table (measured faster)
+QUAD_RENDERERS = ("softpipe", "swrast")
 COMPUTE_VERSION = 430  # compute shaders and SSBOs in every stage
 TABLE_CELLS_MAX = 1 << 22  # cells of one draw's window (zoomed far out: the quad path)
 TABLE_IMPULSES_MAX = 1 << 24  # impulses of one draw's table: 512 MB at 32 bytes each
 MARGIN = 2  # cells beyond the draw's pixels on each side: float32 floors and the 3×3 reach
 GROUP = 64  # table_build.comp's local_size_x
 STRIDE_BYTES = 32  # TABLE_STRIDE vec4 per impulse
+SUB = 4  # TABLE_SUB: sub-cells per cell side (table_layout.glsl)
 
 
 def check_fast_path(value: str) -> str:
@@ -41,9 +46,9 @@ def check_fast_path(value: str) -> str:
     return choice("fast-path", value, FAST_PATHS)
 
 
-def software(renderer: str) -> bool:
-    """Whether a GL_RENDERER string names one of Mesa's software rasterisers."""
-    return any(name in renderer.lower() for name in SOFTWARE_RENDERERS)
+def keeps_quads(renderer: str) -> bool:
+    """Whether a GL_RENDERER string names a renderer of QUAD_RENDERERS."""
+    return any(name in renderer.lower() for name in QUAD_RENDERERS)
 
 
 def choose_fast(setting: str, renderer: str, version_code: int) -> bool:
@@ -56,7 +61,7 @@ def choose_fast(setting: str, renderer: str, version_code: int) -> bool:
         raise ParamError("fast-path", f"'on' needs OpenGL ≥ 4.3 (compute shaders), this "
                                       f"context has {version_code // 100}.{version_code % 100 // 10}")
     if setting == "auto":
-        return version_code >= COMPUTE_VERSION and not software(renderer)
+        return version_code >= COMPUTE_VERSION and not keeps_quads(renderer)
     return setting == "on"
 
 
@@ -101,6 +106,7 @@ class TablePass:
 
     def __init__(self, ctx, defines: dict):
         self.ctx = ctx
+        defines = {**defines, "TABLE_SUB": SUB}
         self.count = compute_program(ctx, "table_build.comp", {**defines, "TABLE_PASS": 0})
         self.fill = compute_program(ctx, "table_build.comp", {**defines, "TABLE_PASS": 1})
         self.noise = FullscreenPass(ctx, shaders.shader_dir() / "table_noise.frag", defines)
@@ -132,15 +138,16 @@ class TablePass:
         """Fill the table of cells u_cell + origin … + size − 1: counts, their prefix sums
         (here, exact in uint32), then the impulses at those offsets."""
         n = size[0] * size[1]
+        subs = n * SUB * SUB
         self.last_window = (origin, size)
         self.set({"u_tableOrigin": origin, "u_tableSize": size})
         groups = -(-n // GROUP)
-        cells = self._buffer("cells", 4 * (n + 1))
+        cells = self._buffer("cells", 4 * (subs + 1))
         cells.bind_to_storage_buffer(0)
         self.count.run(group_x=groups)
         self.ctx.memory_barrier()
-        counts = np.frombuffer(cells.read(size=4 * n), dtype=np.uint32)
-        offsets = np.zeros(n + 1, dtype=np.uint32)
+        counts = np.frombuffer(cells.read(size=4 * subs), dtype=np.uint32)
+        offsets = np.zeros(subs + 1, dtype=np.uint32)
         np.cumsum(counts, out=offsets[1:])
         self.last_size = int(offsets[-1])
         cells.write(offsets.tobytes())
