@@ -12,8 +12,8 @@ so the values agree to float rounding (tests: ≤ 1e-5 σ).
 
 Which path draws is chosen by the renderer string (``choose_fast``): ``auto`` takes the table
 where the context has compute shaders unless its GL_RENDERER is one of QUAD_RENDERERS.
-llvmpipe is not: gabor bench measured the table faster there too (0.69–0.99 of the quads'
-time, bench/README.md). ``on`` forces it wherever it applies; ``off`` never takes it.
+llvmpipe is not: gabor bench measured the table faster there too (0.62–1.11, median 0.89,
+of the quads' time: bench/README.md). ``on`` forces it wherever it applies; ``off`` never takes it.
 Imports only the core.
 """
 
