@@ -54,7 +54,9 @@ class GLRenderer:
     renderers (llvmpipe) execute both sides of every branch, so what is compiled in costs
     nothing elsewhere. `fragment` and `defines` select
     another fragment program with the same uniforms (the benchmark's ideal shader and kernel
-    counter use them, with ``quads=False``: one pixel per fragment).
+    counter use them, with ``quads=False``: one pixel per fragment). `fast_path` (auto, on,
+    off) chooses the noise view's path (viewer/gl/fastpath.py); `eager` compiles both paths'
+    programs at once, so that a broken shader shows at construction (the window's hot reload).
 
     The context must be current when the renderer is used: a standalone context is from its
     creation; Mesa's EGL and OSMesa share one GL dispatch per process, so use one of them per
@@ -62,7 +64,8 @@ class GLRenderer:
     """
 
     def __init__(self, gl: str = "auto", ctx=None, fragment: Path | None = None,
-                 defines: dict | None = None, quads: bool = True, fast_path: str = "auto"):
+                 defines: dict | None = None, quads: bool = True, fast_path: str = "auto",
+                 eager: bool = False):
         self.ctx, self.backend = (ctx, "window") if ctx is not None else create_context(gl)
         self.owns_context = ctx is None
         self.fragment = fragment or shaders.shader_dir() / "render.frag"
@@ -70,8 +73,14 @@ class GLRenderer:
         self.quads = quads
         self.fast_path = fastpath.check_fast_path(fast_path)  # auto, on, off (may be reset)
         self.programs: dict[tuple, FullscreenPass] = {}
-        self._compiled("anisotropic", self.layout("noise"), False)  # compile errors show here
         self.info = describe(self.ctx)
+        # compile errors show here: the noise view's program of the path chosen, or with
+        # `eager` (the window: a hot reload keeps the last good renderer) of both paths
+        table = self.uses_table(Scene(width=2, height=2))
+        if eager or not table:
+            self._compiled("anisotropic", self.layout("noise"), False)
+        if table:
+            self._compiled("anisotropic", Layout(block=2, view_code=TABLE_VIEW), False)
 
     def layout(self, view: str, filtered: bool = False) -> Layout:
         if view == "noise" and filtered:

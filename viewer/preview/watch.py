@@ -103,7 +103,8 @@ class Programs:
                  fast_path: str = "auto"):
         self.ctx, self.fast_path = ctx, fast_path
         self.user_path = Path(user_path) if user_path else None
-        self.renderer = GLRenderer(ctx=ctx, fast_path=fast_path)  # the installed shaders must compile at start
+        # the installed shaders must compile at start, both paths of the noise (eager)
+        self.renderer = GLRenderer(ctx=ctx, fast_path=fast_path, eager=True)
         self._backend = None
         self.user, self.errors = None, {}
         self.generations = {"previewer": 0, "user": 0}
@@ -185,8 +186,8 @@ class Programs:
 
     def _build(self, name: str) -> bool:
         """Replace program `name` by a fresh build, or keep it and record the error."""
-        attribute, make = {"previewer": ("renderer", lambda: GLRenderer(ctx=self.ctx,
-                                                                      fast_path=self.fast_path)),
+        attribute, make = {"previewer": ("renderer", lambda: GLRenderer(
+                               ctx=self.ctx, fast_path=self.fast_path, eager=True)),
                            "user": ("user", lambda: UserShader(self.ctx, self.user_path))}[name]
         try:
             program = make()
