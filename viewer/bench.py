@@ -18,7 +18,8 @@ import statistics
 import time
 from pathlib import Path
 
-from . import __version__
+from . import __version__, benchpaths
+from .benchpaths import timed as median_ms  # median ms of runs after a warm-up
 from .api import render_scene
 from .core.params import GaborParams
 from .core.scene import Scene
@@ -35,17 +36,7 @@ FILTER_ZOOMS = (1.0, 0.25, 1 / 32)  # filtered against unfiltered (docs/spec.md 
 FILTER_F0 = (0.0, 0.2)
 FILTER_SIZE = 512
 SIGNAL_CASES = (("anisotropic", 8), ("anisotropic", 64), ("isotropic", 64))  # docs/spec.md §10
-
-
-def median_ms(render, runs: int) -> float:
-    """Median wall time of `runs` calls of `render()` after one warm-up call, ms."""
-    render()
-    times = []
-    for _ in range(runs):
-        start = time.perf_counter()
-        render()
-        times.append(time.perf_counter() - start)
-    return 1e3 * statistics.median(times)
+PATH_SIZES, PATH_IMPULSES = (512, 2048), (8, 20, 64)  # quads against the impulse table
 
 
 def runs_for(size: int, impulses: float) -> int:
@@ -176,12 +167,34 @@ def run(gl: str = "auto", quick: bool = False, progress=None) -> dict:
         signal_cases.append(bench.signal_case(mode, m, 256 if quick else 512))
     solid_cases = [solid_case(bench, m, mode, 256 if quick else 512)
                    for m in SOLID_IMPULSES for mode in MODES]
+    perf = performance(bench, quick, progress)
     return {"version": __version__, "renderer": bench.real.info["renderer"],
             "gl_version": bench.real.info["version"], "gl_backend": bench.real.backend,
             "machine": f"{platform.machine()}, {platform.processor() or 'cpu'}",
             "date": time.strftime("%Y-%m-%d"), "cases": cases, "filter_cases": filter_cases,
             "signal_cases": signal_cases,
-            "solid_cases": solid_cases}
+            "solid_cases": solid_cases,
+            **perf}
+
+
+
+def performance(bench: Bench, quick: bool, progress=None) -> dict:
+    """docs/spec.md §14's measurements: both paths per case, start-up, Blender."""
+    note = progress or (lambda text: None)
+    paths = []
+    for size in PATH_SIZES[:1] if quick else PATH_SIZES:
+        for m in (8, 64) if quick else PATH_IMPULSES:
+            for mode in MODES[:1] if quick else MODES:
+                note(f"paths {size}² {m} impulses {mode}")
+                paths.append(benchpaths.path_case(bench.real, size, m, mode,
+                                                  runs_for(size, m)))
+    note("start-up")
+    section = benchpaths.startup_section(3 if quick else 7, bench.real.backend)
+    note("against Blender")
+    blender = benchpaths.blender_section(bench.real, 1 if quick else 3,
+                                         benchpaths.BLENDER_SIZES[:1] if quick
+                                         else benchpaths.BLENDER_SIZES)
+    return {"paths": paths, "startup": section, "blender": blender}
 
 
 def table(results: dict) -> str:
@@ -196,9 +209,14 @@ def table(results: dict) -> str:
                  f"{c['kernels_per_s'] / 1e6:.0f} M" if gl else "",
                  f"{c['ideal_ms']:.1f}" if gl else "", f"{c['efficiency']:.2f}" if gl else ""]
         lines.append("| " + " | ".join(cells) + " |")
-    return "\n".join(lines + filter_table(results.get("filter_cases", []))
-                     + signal_table(results.get("signal_cases", []))
-                     + solid_table(results.get("solid_cases", [])))
+    lines += filter_table(results.get("filter_cases", []))
+    lines += signal_table(results.get("signal_cases", []))
+    lines += solid_table(results.get("solid_cases", []))
+    if "paths" in results:
+        lines += benchpaths.path_table(results["paths"], results["renderer"])
+        lines += benchpaths.startup_table(results["startup"])
+        lines += benchpaths.blender_table(results["blender"])
+    return "\n".join(lines)
 
 
 def filter_table(cases: list[dict]) -> list[str]:
@@ -257,8 +275,10 @@ class SliderDrive:
             self._enter("drag", now)
         elif self.name == "drag":
             if elapsed > self.phase:
+                app.holding = False
                 self._enter("settle", now)
             else:
+                app.holding = True  # as a hand on the slider: the panels' focus policy applies
                 app.set_params(K=1.0 + 0.5 * math.sin(2 * math.pi * elapsed / 1.5))
                 self.factors.append(app.live.factor)
         elif self.name == "settle" and app.live.complete():
@@ -268,7 +288,7 @@ class SliderDrive:
             return False
         return True
 
-    def _enter(self, name: str, now: float):
+    def _enter(self, name: str, now: float, app=None):
         self.name, self.since = name, now
 
     def results(self) -> dict:
@@ -284,29 +304,35 @@ class SliderDrive:
         return out
 
 
-def window_case(size: int = 512) -> dict:
-    """The preview window at the default parameters with size × size panels, driven by
-    SliderDrive (needs an X display: under Xvfb, set DISPLAY)."""
+WINDOW_IMPULSES = (8, 20, 64)
+
+
+def window_case(size: int = 512, impulses: float = 64) -> dict:
+    """The preview window at the default parameters but `impulses`, with size × size
+    panels, driven by SliderDrive (needs an X display: under Xvfb, set DISPLAY)."""
     from .preview import PreviewOptions, run_preview
 
     drive = SliderDrive()
-    app = run_preview(PreviewOptions(scene=dataclasses.replace(Scene(), width=size, height=size),
-                                     automation=drive, idling=False))
-    return {"panel_size": size, "renderer": app.renderer_name, **drive.results()}
+    scene = Scene(params=GaborParams(impulses=impulses), width=size, height=size)
+    app = run_preview(PreviewOptions(scene=scene, automation=drive, idling=False))
+    return {"panel_size": size, "impulses": impulses, "renderer": app.renderer_name,
+            **drive.results()}
 
 
 def run_window_bench(json_output: bool = False) -> int:
-    result = window_case()
+    results = [window_case(impulses=m) for m in WINDOW_IMPULSES]
     if json_output:
-        print(json.dumps(result, indent=2))
+        print(json.dumps(results, indent=2))
         return 0
-    print(f"renderer: {result['renderer']}   panels: {result['panel_size']}² each")
-    for phase in ("drag", "idle"):
-        print(f"{phase:>5}: {result[f'{phase}_fps']} fps, frame median "
-              f"{result[f'{phase}_frame_ms_median']} ms, 95th percentile "
-              f"{result[f'{phase}_frame_ms_p95']} ms")
-    print(f"preview while dragging at 1/{result['drag_preview_factor']} resolution; "
-          f"full resolution {result['refine_s']} s after letting go")
+    print(f"renderer: {results[0]['renderer']}   panels: {results[0]['panel_size']}² each")
+    for result in results:
+        print(f"{result['impulses']:g} impulses per cell:")
+        for phase in ("drag", "idle"):
+            print(f"  {phase:>5}: {result[f'{phase}_fps']} fps, frame median "
+                  f"{result[f'{phase}_frame_ms_median']} ms, 95th percentile "
+                  f"{result[f'{phase}_frame_ms_p95']} ms")
+        print(f"  preview while dragging at 1/{result['drag_preview_factor']} resolution "
+              f"(the focus panel); full resolution {result['refine_s']} s after letting go")
     return 0
 
 

@@ -99,6 +99,7 @@ class PreviewOptions:
     window_size: tuple = WINDOW_SIZE
     automation: object = None
     idling: bool = True
+    fast_path: str = "auto"
 
 
 class App:
@@ -125,6 +126,7 @@ class App:
         self.last_frame = None
         self.shown, self.readout_version, self.stats, self.profile = {}, None, None, None
         self.layout, self.completed_versions, self.interacting = {}, None, False
+        self.holding = False  # automation (gabor bench --window) holds a control like a hand
         self.started = time.perf_counter()
         self.waiting_since = None  # past `frames`, waiting for the panels to complete
 
@@ -133,7 +135,7 @@ class App:
     def post_init(self):
         self.ctx = moderngl.create_context()
         self.screen = self.ctx.detect_framebuffer()
-        self.programs = Programs(self.ctx, self.options.shader)
+        self.programs = Programs(self.ctx, self.options.shader, fast_path=self.options.fast_path)
         self.noise_source = ViewSource("noise", self.programs)
         self.shader_source = ShaderSource(self.programs)
         self.repeat_source = RepeatSource(self.programs)
@@ -173,8 +175,8 @@ class App:
         imgui.begin_child("left", imgui.ImVec2(CONTROLS_WIDTH, 0))
         draw_controls(self)
         self._sync_sources()
-        self.interacting = imgui.is_any_item_active()
-        self.live.step(self.scene, self.interacting)
+        self.interacting = imgui.is_any_item_active() or self.holding
+        self.live.step(self.scene, self.interacting, self.focus())
         self.screen.use()
         draw_readouts(self)
         imgui.end_child()
@@ -291,6 +293,15 @@ class App:
     def say(self, message: str, error: bool = False):
         """The message line under the controls."""
         self.message, self.message_is_error = message, error
+
+    def focus(self) -> str:
+        """The panel the drawing budget goes to first: the one under the pointer (by the
+        rectangles of the last frame), else the one in the noise's place."""
+        x, y = imgui.get_io().mouse_pos
+        for name, (x0, y0, x1, y1) in self.layout.items():
+            if name in self.live.panels and x0 <= x < x1 and y0 <= y < y1:
+                return name
+        return noise_slot(self)
 
     def remember(self, name: str):
         """Record the last widget's rectangle (window pixels) for the trace's layout."""

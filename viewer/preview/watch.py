@@ -21,7 +21,7 @@ from ..gl.trial import Trial
 from ..gl.usershader import UserShader
 
 POLL_INTERVAL = 0.2  # seconds between looks at the files
-SHADER_SUFFIXES = (".glsl", ".frag", ".vert")
+SHADER_SUFFIXES = (".glsl", ".frag", ".vert", ".comp")
 
 
 def _stamp(path: Path) -> int | None:
@@ -100,10 +100,12 @@ class Programs:
     compiled, on none: `user` is then None).
     """
 
-    def __init__(self, ctx, user_path: Path | None = None, interval: float = POLL_INTERVAL):
-        self.ctx = ctx
+    def __init__(self, ctx, user_path: Path | None = None, interval: float = POLL_INTERVAL,
+                 fast_path: str = "auto"):
+        self.ctx, self.fast_path = ctx, fast_path
         self.user_path = Path(user_path) if user_path else None
-        self.renderer = GLRenderer(ctx=ctx)  # the installed shaders must compile at start
+        # the installed shaders must compile at start, both paths of the noise (eager)
+        self.renderer = GLRenderer(ctx=ctx, fast_path=fast_path, eager=True)
         self._backend = None
         self.user, self.errors = None, {}
         self.generations = {"previewer": 0, "user": 0}
@@ -201,7 +203,7 @@ class Programs:
     def _previewer(self) -> GLRenderer:
         """A fresh previewer renderer, after compiling the mesh passes' shaders too (their
         passes are made when first drawn): a broken mesh shader keeps the last good build."""
-        renderer = GLRenderer(ctx=self.ctx)
+        renderer = GLRenderer(ctx=self.ctx, fast_path=self.fast_path, eager=True)
         try:
             MeshPass(self.ctx).check()
         except ShaderError:
