@@ -33,14 +33,10 @@ void main() {
     uint rank[TABLE_SUBS];                           // impulses so far per sub-cell
     for (int j = 0; j < TABLE_SUBS; j++) rank[j] = 0u;
     for (int k = 0; k < n; k++) {
-        vec2 xi; float w, omega;
-        gaborImpulse(x, xi, w, omega);
-        float phase = gaborPhase(x, g);              // band-limited: the 5th draw
-        vec2 direction = gaborDirection(omega, g);
-        if (gaborIsTable(g)) {                       // spectrum-table: the 5th draw
-            direction = gaborAtom(x, g);
-            phase = GABOR_TAU * g.radius;
-        }
+        GaborImpulse impulse = gaborDraw(x, g);      // the stream's draws, in order
+        vec2 direction; float phase;
+        gaborCarrier(impulse, g, direction, phase);
+        vec2 xi = impulse.xi; float w = impulse.w;
         ivec2 s = min(ivec2(xi * float(TABLE_SUB)), ivec2(TABLE_SUB - 1));
         uint sub = tableSubCell(local, xi);
 #if TABLE_PASS == 1

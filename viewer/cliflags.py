@@ -266,12 +266,11 @@ def build_parser() -> Parser:
     add_param_flags(snippet)
     add_signal_flags(snippet)
     add_blender_flags(snippet)
-    add_solid_flags(snippet)  # the 3-D Blender node (the l09 snippet refuses --dim 3)
+    add_solid_flags(snippet)  # the slice of solid noise, and the 3-D Blender node
     snippet.add_argument("--tileable", action="store_true", default=None,
                          help="the entry point draws tileable noise through gaborPeriodic, "
                               "periodic over --size pixels")
     snippet.add_argument("--size", help="tileable: the period, N or WxH px (default 512)")
-    add_solid_flags(snippet)
     Parser.flags = tuple(sorted({flag for sub in (parser, render, preview, bench, snippet)
                                  for action in sub._actions for flag in action.option_strings}))
     return parser
