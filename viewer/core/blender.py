@@ -123,7 +123,10 @@ def check_blender_scene(scene) -> None:
                 ("profile", scene.profile != "sine", "phasor profiles do not apply to the node"),
                 ("duty", scene.duty != 0.5, "phasor profiles do not apply to the node"),
                 ("display", scene.display is not None, "a design's display key does not apply "
-                 "to the node: its outputs are in [0, 1] already"))
+                 "to the node: its outputs are in [0, 1] already"),
+                ("elevation-min", (scene.elevation_min, scene.elevation_max)
+                 != (-math.pi / 2, math.pi / 2), "band-limited elevations do not apply to "
+                 "the node (its jitter is Anisotropy's)"))
     for flag, refused, why in refusals:
         if refused:
             raise ParamError(flag, why)
