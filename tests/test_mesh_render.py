@@ -265,3 +265,17 @@ def test_layers_sum_on_the_mesh(backend):
     assert scene.sigma == pytest.approx(math.hypot(
         0.5 * math.sqrt(surface.variance(layers[0].params, "surface")),
         2.0 * math.sqrt(surface.variance(layers[1].params, "surface"))))
+
+
+@pytest.mark.parametrize("K", [1e-10, 1e10])
+@pytest.mark.parametrize("view", ["mesh", "mesh-uv"])
+def test_extreme_K_stays_finite_and_scales(backend, K, view):
+    """Both ends of K's range on a mesh (also a = 0.001 with 1024 impulses): finite, and
+    K only scales the values."""
+    unit = mesh_scene(view=view, width=24, height=24, filter=True)
+    scaled = dataclasses.replace(unit, params=dataclasses.replace(unit.params, K=K))
+    values, reference = backend.render_scene(scaled), backend.render_scene(unit)
+    assert np.isfinite(values).all()
+    np.testing.assert_allclose(values / K, reference, rtol=1e-5, atol=1e-5 * np.abs(reference).max())
+    wide = dataclasses.replace(unit, params=GaborParams(K=K, a=0.001, F0=0.0, impulses=1024))
+    assert np.isfinite(backend.render_scene(wide)).all()

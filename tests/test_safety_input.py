@@ -18,7 +18,7 @@ import viewer
 from conftest import REPO, run_gabor
 from viewer.core.checks import ParamError
 from viewer.core.params import K_RANGE, GaborParams
-from viewer.core.scene import VIEWS, Scene
+from viewer.core.scene import MESH_VIEWS, VIEWS, Scene
 from viewer.io.images import read
 from viewer.io.paramsfile import PARAMS_FILE_MAX
 
@@ -46,8 +46,12 @@ def test_K_outside_its_range_exits_2_naming_it(value, tmp_path):
     error_line(render(tmp_path, "--K", value), 2, "--K", "1e-10", "1e+10")
 
 
+FLAT_VIEWS = [v for v in VIEWS if v not in ("panels", *MESH_VIEWS)]  # the mesh views need a
+# mesh and GL: tests/test_mesh_render.py
+
+
 @pytest.mark.parametrize("K", K_RANGE)
-@pytest.mark.parametrize("view", [v for v in VIEWS if v != "panels"])
+@pytest.mark.parametrize("view", FLAT_VIEWS)
 def test_extreme_K_renders_finite_values_on_both_backends(K, view):
     """Both ends of K's range in every view: finite, and GL = numpy up to float32 rounding
     (K only scales: values over K are those of K = 1)."""
@@ -68,7 +72,7 @@ def test_extreme_K_with_the_largest_spectra_stays_finite(K):
     """a = 0.001 with 1024 impulses gives the largest K²-scaled spectra; a = 1 the smallest."""
     for a in (0.001, 1.0):
         params = GaborParams(K=K, a=a, F0=0.0, impulses=1024)
-        for view in [v for v in VIEWS if v != "panels"]:
+        for view in FLAT_VIEWS:
             scene = Scene(params=params, width=16, height=16, view=view)
             for backend in ("gl", "numpy"):
                 assert np.isfinite(viewer.render_scene(scene, backend)).all(), (a, view, backend)
