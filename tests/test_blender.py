@@ -217,13 +217,15 @@ def test_snippet_draws_the_render(gl, target, signal, dim):
     assert np.std(want) > 1e-3 and np.mean(d <= 1e-4) >= 0.999
 
 
-def test_snippet_3d_and_l09_refusal():
-    """--dim 3 reaches the blender snippet (the 3-D node); the l09 snippet refuses it."""
+def test_snippet_3d_of_both_generators():
+    """--dim 3 reaches the blender snippet (the 3-D node) and the l09 one (the slice of solid
+    noise, docs/spec.md §12): each its own program."""
     done = run_gabor("snippet", "--target", "glsl330", "--generator", "blender", "--dim", "3",
                      "--z", "0.5", "--direction", "0,1,1")
     assert done.returncode == 0 and "(3-D)" in done.stdout and "#define BLENDER_Z 0.5" in done.stdout
-    refused = run_gabor("snippet", "--target", "glsl330", "--dim", "3")
-    assert refused.returncode == 2 and refused.stderr.startswith("gabor: error: --dim:")
+    solid = run_gabor("snippet", "--target", "glsl330", "--dim", "3")
+    assert solid.returncode == 0 and "gaborNoise3" in solid.stdout
+    assert "BLENDER_Z" not in solid.stdout
 
 
 @pytest.mark.parametrize("target", ["vulkan", "hlsl", "msl"])

@@ -233,10 +233,6 @@ def check_snippet_scene(scene: Scene):
     if scene.colormap != "grey":
         raise ParamError("colormap", "the snippet's entry point writes grey: map v through "
                                      "your own lookup")
-    if scene.dim == 3 and scene.generator != "blender":
-        raise ParamError("dim", "the l09 snippet's entry point draws 2-D noise; "
-                                "shaders/gabor3.glsl has gaborNoise3 (--generator blender "
-                                "snippets do draw the 3-D node)")
 
 
 def command_snippet(args) -> int:
