@@ -4,14 +4,11 @@ what `gabor render` draws, and its Scale slider, moved by real X input, reaches 
 from __future__ import annotations
 
 import shutil
-import subprocess
-import sys
 
 import numpy as np
 import pytest
 
-from conftest import REPO
-from test_window import Window, display, panel_pixels  # noqa: F401 (display: the fixture)
+from test_window import Window, display, panel_and_render  # noqa: F401 (display: the fixture)
 
 pytestmark = pytest.mark.skipif(shutil.which("Xvfb") is None,
                                 reason="Xvfb missing (apt-get install xvfb; .ci/run does)")
@@ -20,17 +17,7 @@ FLAGS = ["--generator", "blender", "--blender-anisotropy", 0.3, "--signal", "pha
 
 
 def test_noise_panel_is_the_render(display, tmp_path):  # noqa: F811
-    window = Window(display, tmp_path, *FLAGS, "--frames", 3,
-                    "--panel-screenshot", tmp_path / "panel.png")
-    try:
-        assert window.wait() == 0, window.process.stderr.read()
-    finally:
-        window.kill()
-    done = subprocess.run([sys.executable, "-m", "viewer.cli", "render", *map(str, FLAGS),
-                           "--out", str(tmp_path / "render.png")], cwd=REPO,
-                          capture_output=True, text=True, timeout=120)
-    assert done.returncode == 0, done.stderr
-    panel, rendered = panel_pixels(tmp_path / "panel.png"), panel_pixels(tmp_path / "render.png")
+    panel, rendered, _ = panel_and_render(display, tmp_path, FLAGS)
     assert panel.shape[:2] == rendered.shape[:2] == (96, 96)
     assert np.array_equal(panel[..., 0], rendered[..., 0]) and rendered.std() > 20
 

@@ -4,36 +4,20 @@ solid box reaches the scene."""
 
 from __future__ import annotations
 
-import json
 import shutil
-import subprocess
-import sys
 
 import numpy as np
 import pytest
 
-from conftest import REPO
-from test_window import Window, display, panel_pixels  # noqa: F401 (the display fixture)
+from test_window import Window, display, panel_and_render  # noqa: F401 (the display fixture)
 
 FLAGS = ["--dim", "3", "--z", "37.5", "--direction", "1,-0.5,0.8", "--size", 96,
          "--impulses", 16, "--center", "1e7,-3e7", "--filter"]  # the window's default filter
 
 
 def test_noise_panel_draws_the_slice_gabor_render_draws(display, tmp_path):
-    window = Window(display, tmp_path, *FLAGS, "--frames", 3,
-                    "--panel-screenshot", tmp_path / "panel.png")
-    try:
-        assert window.wait() == 0, window.process.stderr.read()
-    finally:
-        window.kill()
-    events = [json.loads(x) for x in window.trace.read_text().splitlines()]
-    assert events[-1]["event"] == "exit" and events[-1]["complete"]
+    panel, rendered, events = panel_and_render(display, tmp_path, FLAGS)
     assert [e for e in events if e["event"] == "complete"][-1]["scene"]["dim"] == 3
-    result = subprocess.run([sys.executable, "-m", "viewer.cli", "render", *map(str, FLAGS),
-                             "--out", str(tmp_path / "render.png")], cwd=REPO,
-                            capture_output=True, text=True, timeout=120)
-    assert result.returncode == 0, result.stderr
-    panel, rendered = panel_pixels(tmp_path / "panel.png"), panel_pixels(tmp_path / "render.png")
     assert np.array_equal(panel[..., :1] if panel.ndim == 3 else panel,
                           rendered[..., :1] if rendered.ndim == 3 else rendered)
     assert panel.std() > 10  # noise, not a flat grey

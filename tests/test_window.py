@@ -264,11 +264,9 @@ def panel_pixels(path: Path) -> np.ndarray:
     return np.round(pixels * 255).astype(np.uint8)
 
 
-def test_noise_panel_draws_what_gabor_render_draws(display, tmp_path):
-    """A layered, colour-mapped (a params file's gradient), tileable design: the noise
-    panel's texture, read back 1:1, equals gabor render's PNG for the same flags."""
-    flags = ["--params", REPO / "examples" / "layers-woven.toml", "--size", 128, "--tileable",
-             "--center", "40,-25", "--filter"]  # the window's default, stated for the render
+def panel_and_render(display, tmp_path, flags) -> tuple[np.ndarray, np.ndarray, list]:
+    """The noise panel of a window run with `flags` for 3 frames (read back 1:1, after every
+    panel is complete) and gabor render's PNG of the same flags, as 8-bit pixels; the trace."""
     window = Window(display, tmp_path, *flags, "--frames", 3,
                     "--panel-screenshot", tmp_path / "panel.png")
     try:
@@ -281,7 +279,15 @@ def test_noise_panel_draws_what_gabor_render_draws(display, tmp_path):
                              "--out", str(tmp_path / "render.png")], cwd=REPO,
                             capture_output=True, text=True, timeout=120)
     assert result.returncode == 0, result.stderr
-    panel, rendered = panel_pixels(tmp_path / "panel.png"), panel_pixels(tmp_path / "render.png")
+    return panel_pixels(tmp_path / "panel.png"), panel_pixels(tmp_path / "render.png"), events
+
+
+def test_noise_panel_draws_what_gabor_render_draws(display, tmp_path):
+    """A layered, colour-mapped (a params file's gradient), tileable design: the noise
+    panel's texture, read back 1:1, equals gabor render's PNG for the same flags."""
+    flags = ["--params", REPO / "examples" / "layers-woven.toml", "--size", 128, "--tileable",
+             "--center", "40,-25", "--filter"]  # the window's default, stated for the render
+    panel, rendered, _ = panel_and_render(display, tmp_path, flags)
     assert panel.shape == rendered.shape == (128, 128, 3)
     assert np.array_equal(panel, rendered)
     assert panel[..., 2].mean() > panel[..., 0].mean() + 20  # indigo, not grey
