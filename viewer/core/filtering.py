@@ -122,16 +122,9 @@ def _lobes(h: Filter, params: GaborParams) -> np.ndarray:
 
 
 def _cross(params: GaborParams) -> float:
-    """The kernels' DC term exp(−2π F0²/a²), averaged over F when band-limited."""
-    from .params import mean_carrier_energy
-
-    if params.band_limited:
-        return mean_carrier_energy(params.F0_min, params.F0_max, params.a)
-    if params.spectrum_table:
-        total = sum(p for _, _, p in params.atoms)
-        return sum(p * math.exp(-2.0 * math.pi * (fx * fx + fy * fy) / params.a**2)
-                   for fx, fy, p in params.atoms) / total
-    return math.exp(-2.0 * math.pi * params.F0**2 / params.a**2)
+    """The kernels' DC term exp(−2π F0²/a²), averaged over their frequencies
+    (GaborParams.carrier_term, the one place it is computed)."""
+    return params.carrier_term
 
 
 def variance(params: GaborParams, S) -> np.ndarray:
