@@ -256,22 +256,23 @@ def _pan_and_zoom(app, corner, size):
 
 def _orbit(app, corner, size):
     """On the plane panel drag turns the camera (yaw, pitch), the wheel lifts it."""
-    io = imgui.get_io()
-    dragging = imgui.is_item_active() and not imgui.is_item_activated()
-    if dragging and (io.mouse_delta.x or io.mouse_delta.y):
-        app.scene = orbit(app.scene, (io.mouse_delta.x, io.mouse_delta.y))
-    if imgui.is_item_hovered() and io.mouse_wheel:
-        app.scene = lift(app.scene, io.mouse_wheel)
+    _camera_input(app, orbit, lift)
 
 
 def _orbit_mesh(app, corner, size):
     """On the mesh panel drag orbits the camera (yaw, pitch), the wheel moves it closer."""
+    _camera_input(app, turn, approach)
+
+
+def _camera_input(app, drag, wheel):
+    """The panel's mouse: a drag of the item → drag(scene, (dx, dy)), the wheel over it →
+    wheel(scene, notches)."""
     io = imgui.get_io()
     dragging = imgui.is_item_active() and not imgui.is_item_activated()
     if dragging and (io.mouse_delta.x or io.mouse_delta.y):
-        app.scene = turn(app.scene, (io.mouse_delta.x, io.mouse_delta.y))
+        app.scene = drag(app.scene, (io.mouse_delta.x, io.mouse_delta.y))
     if imgui.is_item_hovered() and io.mouse_wheel:
-        app.scene = approach(app.scene, io.mouse_wheel)
+        app.scene = wheel(app.scene, io.mouse_wheel)
 
 
 def _pointer(app, u: float, v: float):
