@@ -57,25 +57,49 @@ def slice_density(solid: Solid) -> float:
 def slice_spectrum(solid: Solid, fx, fy) -> np.ndarray:
     """Power spectrum of the slice, px², shape of fx·fy (docs/spec.md §12):
     λ₃/3 · K²/(4√2 a⁵) · E[ε(f − F d_xy) + ε(f + F d_xy) + 2 exp(−2π(|f|² + F²)/a²)],
-    ε(v) = exp(−2π|v|²/a²); isotropic through the azimuth's Bessel form."""
+    ε(v) = exp(−2π|v|²/a²); isotropic through the azimuth's Bessel form. The DC term
+    factors as 2 exp(−2π|f|²/a²) E[exp(−2π F²/a²)]."""
     p = solid.params
     fx, fy = np.broadcast_arrays(np.asarray(fx, np.float64), np.asarray(fy, np.float64))
     scale = slice_density(solid) / 3.0 * p.K**2 / (4.0 * p.a**4)
     s = 2.0 * math.pi / p.a**2
     rho2 = fx * fx + fy * fy
     F, prob = carrier_samples(solid)
+    dc = float(np.sum(prob * np.exp(-s * np.sum(F * F, axis=1))))
+    lobes = _ring_lobes(s, F, prob, rho2) if p.isotropic else _lobe_pairs(s, F, prob, fx, fy)
+    return scale * (lobes + 2.0 * dc * np.exp(-s * rho2))
+
+
+def _ring_lobes(s: float, F: np.ndarray, prob: np.ndarray, rho2: np.ndarray) -> np.ndarray:
+    """E over the samples of the azimuth's mean of the two lobes, 2 exp(−s(ρ − F_xy)²)
+    I0e(2s F_xy ρ), ρ² = rho2 (cycles/px)²; evaluated once per distinct ρ² (a centred grid
+    holds each about eight times), shape of rho2."""
+    unique, where = np.unique(rho2.ravel(), return_inverse=True)
+    rho = np.sqrt(unique)
+    total = np.zeros(rho.shape)
+    for (Fx, Fy, _), weight in zip(F, prob):
+        inplane = math.sqrt(Fx * Fx + Fy * Fy)
+        total += weight * 2.0 * np.exp(-s * (rho - inplane) ** 2) \
+            * bessel_i0e(2.0 * s * inplane * rho)
+    return total[where].reshape(rho2.shape)
+
+
+def _lobe_pairs(s: float, F: np.ndarray, prob: np.ndarray, fx: np.ndarray,
+                fy: np.ndarray) -> np.ndarray:
+    """E over the samples of ε(f − F_xy) + ε(f + F_xy), shape of fx. On a grid (fx constant
+    down its columns, fy along its rows, as np.meshgrid gives) each Gaussian factors as
+    exp(−s(fx − Fx)²) exp(−s(fy − Fy)²), and the sum over the 2n lobes is one matrix product
+    (H, 2n) @ (2n, W)."""
+    Fx, Fy = np.concatenate([F[:, 0], -F[:, 0]]), np.concatenate([F[:, 1], -F[:, 1]])
+    weight = np.concatenate([prob, prob])
+    if fx.ndim == 2 and fx.size and (fx == fx[:1]).all() and (fy == fy[:, :1]).all():
+        along_x = np.exp(-s * (fx[0][None, :] - Fx[:, None]) ** 2)
+        along_y = np.exp(-s * (fy[:, 0][:, None] - Fy[None, :]) ** 2)
+        return (along_y * weight) @ along_x
     total = np.zeros(fx.shape)
-    for (Fx, Fy, Fz), weight in zip(F, prob):
-        inplane2, full2 = Fx * Fx + Fy * Fy, Fx * Fx + Fy * Fy + Fz * Fz
-        cross = 2.0 * np.exp(-s * (rho2 + full2))
-        if p.isotropic:  # E over the azimuth of the two lobes: 2 exp(−s(ρ − F)²) I0e(2sFρ)
-            rho, inplane = np.sqrt(rho2), math.sqrt(inplane2)
-            lobes = 2.0 * np.exp(-s * (rho - inplane) ** 2) * bessel_i0e(2.0 * s * inplane * rho)
-        else:
-            lobes = np.exp(-s * ((fx - Fx) ** 2 + (fy - Fy) ** 2)) \
-                + np.exp(-s * ((fx + Fx) ** 2 + (fy + Fy) ** 2))
-        total += weight * (lobes + cross)
-    return scale * total
+    for x, y, w in zip(Fx, Fy, weight):
+        total += w * np.exp(-s * ((fx - x) ** 2 + (fy - y) ** 2))
+    return total
 
 
 def filtered_variance(solid: Solid, S) -> np.ndarray:
