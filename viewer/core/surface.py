@@ -28,6 +28,7 @@ import math
 import numpy as np
 
 from . import filtering
+from .grid import CELL_PERIOD
 from .params import ENVELOPE_CUTOFF, GaborParams
 from .solid import cell_impulses3
 from .solidparams import Solid
@@ -99,35 +100,53 @@ def _chunk(solid, x, n, deriv, kind, width) -> np.ndarray:
     reach = int(h.cells[live].max())
     span = np.arange(-reach, reach + 1)
     offsets = np.stack(np.meshgrid(span, span, span, indexing="ij"), -1).reshape(-1, 3)
-    cells, index = np.unique((own[:, None, :] + offsets[None]).reshape(-1, 3), axis=0,
-                             return_inverse=True)
-    index = index.reshape(len(x), len(offsets))
+    cells, index = _distinct_cells(own[:, None, :] + offsets[None])
     found = cell_impulses3(solid, cells[:, 0], cells[:, 1], cells[:, 2])
     impulses = {key: found[key] for key in ("xi", "w", "F", "valid")}
     for o, offset in enumerate(offsets):
         gap = np.maximum(np.maximum(offset - frac, frac - offset - 1.0), 0.0)
         visit = live & (np.abs(offset) <= h.cells[:, None]).all(1) \
             & ((gap * gap).sum(1) < h.reach ** 2)  # gaborCellDistance3
-        rows = index[:, o]
-        out += _cell(params, frac - offset, n, e1, e2, h, {k: v[rows] for k, v in
-                                                           impulses.items()}, visit, kind)
+        out += _cell(params, frac - offset, n, e1, e2, h, impulses, index[:, o], visit, kind)
     return out
 
 
-def _cell(params, f, n, e1, e2, h, imp, visit, kind) -> np.ndarray:
-    """Σ over one cell's impulses (gaborSurfaceCell); f = point − cell corner (cell units)."""
-    d = f[:, None, :] - imp["xi"]  # x − xᵢ, radius units
-    height = (d * n[:, None, :]).sum(-1)
-    t = d - height[..., None] * n[:, None, :]
-    t1, t2 = (t * e1[:, None, :]).sum(-1), (t * e2[:, None, :]).sum(-1)
-    b = h.binv
-    d2 = b[:, 0, 0, None] * t1 * t1 + 2.0 * b[:, 0, 1, None] * t1 * t2 + b[:, 1, 1, None] * t2 * t2
-    keep = imp["valid"] & visit[:, None] & (d2 + height * height < 1.0)
-    F = imp["F"]
-    p1, p2 = (F * e1[:, None, :]).sum(-1), (F * e2[:, None, :]).sum(-1)
-    w = imp["w"] * np.exp2(LOG2_CUTOFF * height * height)  # the height's envelope
+def _distinct_cells(cells: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The distinct cells of `cells` (..., 3) mod CELL_PERIOD (the stream's period: equal
+    impulses), (C, 3), and each entry's row among them, shape (...): one integer key per cell,
+    which np.unique sorts far faster than rows."""
+    c = cells.reshape(-1, 3) % CELL_PERIOD
+    keys, index = np.unique((c[:, 0] * CELL_PERIOD + c[:, 1]) * CELL_PERIOD + c[:, 2],
+                            return_inverse=True)
+    distinct = np.stack([keys // CELL_PERIOD ** 2, keys // CELL_PERIOD % CELL_PERIOD,
+                         keys % CELL_PERIOD], axis=1)
+    return distinct, index.reshape(cells.shape[:-1])
+
+
+def _dot(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """u · v over the last axis (3 components), written out: a sum over an axis of length 3
+    is numpy's slowest reduction (same order of additions, the same bits)."""
+    return u[..., 0] * v[..., 0] + u[..., 1] * v[..., 1] + u[..., 2] * v[..., 2]
+
+
+def _cell(params, f, n, e1, e2, h, imp, cells, visit, kind) -> np.ndarray:
+    """Σ over one cell's impulses (gaborSurfaceCell); f = point − cell corner (cell units),
+    `cells` each point's row of the impulse arrays `imp`. The kernels are evaluated only for
+    the pairs (point, impulse) that exist, visit and lie inside the truncation."""
+    row, col = np.nonzero(imp["valid"][cells] & visit[:, None])
+    d = f[row] - imp["xi"][cells[row], col]  # x − xᵢ, radius units
+    height = _dot(d, n[row])
+    t = d - height[:, None] * n[row]
+    t1, t2 = _dot(t, e1[row]), _dot(t, e2[row])
+    b = h.binv[row]
+    d2 = b[:, 0, 0] * t1 * t1 + 2.0 * b[:, 0, 1] * t1 * t2 + b[:, 1, 1] * t2 * t2
+    inside = d2 + height * height < 1.0
+    row, col, height, t1, t2, d2, b = (v[inside] for v in (row, col, height, t1, t2, d2, b))
+    F, n, M = imp["F"][cells[row], col], n[row], h.M[row]
+    p1, p2 = _dot(F, e1[row]), _dot(F, e2[row])
+    w = imp["w"][cells[row], col] * np.exp2(LOG2_CUTOFF * height * height)  # height's envelope
     if kind == "surface":  # the projection, normalised, at |F|
-        length, size = np.hypot(p1, p2), np.linalg.norm(F, axis=-1)
+        length, size = np.hypot(p1, p2), np.sqrt(_dot(F, F))
         flat = length <= PARALLEL * size
         safe = np.where(flat, 1.0, length)
         fx = size * np.where(flat, 1.0, p1 / safe)
@@ -135,12 +154,11 @@ def _cell(params, f, n, e1, e2, h, imp, visit, kind) -> np.ndarray:
         phase = 0.0
     else:
         fx, fy = p1, p2
-        phase = 2.0 * math.pi * params.radius * (F * n[:, None, :]).sum(-1) * height
-    M = h.M
-    quad = M[:, 0, 0, None] * fx * fx + 2.0 * M[:, 0, 1, None] * fx * fy + M[:, 1, 1, None] * fy * fy
-    weight = h.scale[:, None] * np.exp(-2.0 * math.pi ** 2 * quad)
-    bx = b[:, 0, 0, None] * fx + b[:, 0, 1, None] * fy  # B⁻¹ f, cycles/px
-    by = b[:, 1, 0, None] * fx + b[:, 1, 1, None] * fy
+        phase = 2.0 * math.pi * params.radius * _dot(F, n) * height
+    quad = M[:, 0, 0] * fx * fx + 2.0 * M[:, 0, 1] * fx * fy + M[:, 1, 1] * fy * fy
+    weight = h.scale[row] * np.exp(-2.0 * math.pi ** 2 * quad)
+    bx = b[:, 0, 0] * fx + b[:, 0, 1] * fy  # B⁻¹ f, cycles/px
+    by = b[:, 1, 0] * fx + b[:, 1, 1] * fy
     g = params.K * np.exp2(LOG2_CUTOFF * d2) \
         * np.cos(2.0 * math.pi * params.radius * (bx * t1 + by * t2) + phase)
-    return np.where(keep, w * weight * g, 0.0).sum(1)
+    return np.bincount(row, weights=w * weight * g, minlength=len(f))
