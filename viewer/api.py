@@ -15,12 +15,12 @@ from .core import colormap, layers
 from .core.checks import ParamError, quoted
 from .core.display import colour_blur, display_value, is_pointwise
 from .core.params import GaborParams, Layer
-from .core.scene import Scene, work_per_pixel
-from .core.spectrum import PERIODOGRAM_BYTES
+from .core.scene import Scene
+from .core.views import work_per_pixel
 from .core.orbit import lit
+from .core.spectrum import PERIODOGRAM_BYTES
 from .gl.backend import STREAMED_VIEWS, Backend, GLBackend, NumpyBackend, choose
 from .io.atomic import Reservation
-from .io.mesh import load_mesh
 from .io.images import Output, write, write_bands
 from .io.paramsfile import parse_center, size_of
 
@@ -34,8 +34,15 @@ def _backend(backend, gl: str, fast_path: str = "auto") -> Backend:
     through viewer.io.mesh."""
     chosen = choose(backend, gl, fast_path)
     if isinstance(chosen, GLBackend):
-        chosen.meshes = load_mesh
+        chosen.meshes = _load_mesh
     return chosen
+
+
+def _load_mesh(spec: str):
+    """viewer.io.mesh.load_mesh, imported with the first mesh view (docs/spec.md §14)."""
+    from .io.mesh import load_mesh
+
+    return load_mesh(spec)
 
 
 def render_scene(scene: Scene, backend="gl", gl: str = "auto", tile: int | None = None,

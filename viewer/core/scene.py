@@ -1,5 +1,9 @@
-"""What to render: the scene (noise parameters, frame of docs/spec.md §1, view of docs/spec.md §4) and its
-frame maths (pixel offsets, spectrum grid, the cell anchor). numpy only.
+"""What to render: the scene (noise parameters, frame of docs/spec.md §1, view of docs/spec.md §4), its
+checks and metadata, and its frame maths (pixel offsets, spectrum grid, the cell anchor).
+numpy only.
+
+The views' names and costs live in viewer.core.views, the 3-D settings' checks in
+viewer.core.solidsettings; both are importable from here too.
 """
 
 from __future__ import annotations
@@ -13,14 +17,12 @@ from .colormap import colormap_to_json, parse_colormap
 from .grid import CELL_PERIOD, CellAnchor, CellGrid
 from .blender import DEFAULT_DIRECTION, BlenderParams, check_blender_scene
 from .params import GaborParams, Layer
+from .solidsettings import SOLID_KEYS, check_solid, solid_dict  # noqa: F401  (SOLID_KEYS re-exported)
+from .views import (MESH_VIEWS, PANEL_LAYOUT, SIGNAL_VIEWS, SPECTRAL_VIEWS,  # noqa: F401
+                    VIEWS, is_complex, work_per_pixel)  # (re-exported: the views' own module)
 
 TAPERS = ("none", "hann")  # the periodogram's data window (viewer.core.spectrum)
-VIEWS = ("noise", "kernel", "kernel-spectrum", "noise-spectrum", "periodogram", "panels", "plane",
-         "mesh", "mesh-uv")
-MESH_VIEWS = ("mesh", "mesh-uv")  # the noise on a mesh, through the orbit camera / baked into its UVs
 MESH_KEYS = ("mesh", "surface_noise", "mesh_scale", "distance", "shading")  # stored with them
-SPECTRAL_VIEWS = ("kernel-spectrum", "noise-spectrum", "periodogram")
-PANEL_LAYOUT = (("kernel", "noise"), ("kernel-spectrum", "noise-spectrum"))  # the report's figure
 SIZE_MAX = 65536
 SPECTRUM_SCALES = ("linear", "log")
 WINDOW_MAX = 16  # spectral sums over at most 33×33 cells
@@ -31,9 +33,7 @@ DISPLAY_KEYS = ("mean", "contrast")  # a design's display key (Scene.display)
 SIGNALS = ("value", "imag", "phase", "intensity", "phasor")  # what a pixel shows (docs/spec.md §10)
 PROFILES = ("sine", "sawtooth", "square")  # phasor noise's periodic profile of the phase
 SIGNAL_KEYS = ("signal", "profile", "duty")  # stored in metadata only when not the default
-SIGNAL_VIEWS = ("noise", "plane")  # the views that show the signal; the others ignore it
 GENERATORS = ("l09", "blender")  # l09: docs/spec.md §2; blender: Blender's Gabor node (§11)
-SOLID_KEYS = ("dim", "z", "direction", "elevation_min", "elevation_max")  # docs/spec.md §12
 
 
 @dataclass(frozen=True)
@@ -407,41 +407,6 @@ class Scene:
         return cls(params=params, **values)
 
 
-def check_solid(scene: Scene):
-    """The 3-D settings (docs/spec.md §12): dim 2 or 3, z finite, the direction and the
-    elevations valid (viewer.core.solid.Solid); at dim 3 no layers, tiles, plane view."""
-    from .solidparams import check_elevations, parse_direction
-
-    object.__setattr__(scene, "dim", integer("dim", scene.dim, 2, 3))
-    object.__setattr__(scene, "z", finite("z", scene.z))
-    object.__setattr__(scene, "direction", parse_direction(scene.direction))
-    low, high = check_elevations(scene.elevation_min, scene.elevation_max)
-    object.__setattr__(scene, "elevation_min", low)
-    object.__setattr__(scene, "elevation_max", high)
-    if scene.dim != 3:
-        return
-    _ = scene.solid  # the mode must have a 3-D form (ParamError --dim)
-    refused = {"layers": bool(scene.layers), "--tileable": scene.tileable,
-               "the plane view": scene.view == "plane",
-               f"--signal {scene.signal}": scene.signal != "value" and scene.generator == "l09"}
-    for what, present in refused.items():
-        if present:
-            raise ParamError("dim", f"3-D noise does not support {what} yet (use --dim 2)")
-
-
-def solid_dict(scene: Scene) -> dict:
-    """The 3-D settings for the metadata: only at dim 3 (2-D files stay as they were); the
-    direction where given, the elevations in band-limited mode."""
-    if scene.dim != 3:
-        return {}
-    values = {"dim": 3, "z": scene.z}
-    if scene.direction is not None:
-        values["direction"] = list(scene.direction)
-    if scene.params.band_limited:
-        values.update(elevation_min=scene.elevation_min, elevation_max=scene.elevation_max)
-    return values
-
-
 def parse_display(value) -> tuple | None:
     """A design's display key: None, or {mean, contrast} / (mean, contrast) → (mean, contrast),
     mean finite, contrast in (0, 1e6]; else ParamError (--display)."""
@@ -455,30 +420,3 @@ def parse_display(value) -> tuple | None:
         raise ParamError("display", f"expected a table {{mean, contrast}}, got {value!r}")
     return (finite("display", value[0]),
             in_range("display", value[1], 0.0, 1e6, open_low=True))
-
-
-def is_complex(scene: Scene) -> bool:
-    """Whether the scene's view needs the complex sum: a signal other than value in a view
-    that shows it (docs/spec.md §10)."""
-    return scene.signal != "value" and scene.view in SIGNAL_VIEWS
-
-
-def work_per_pixel(scene: Scene) -> float:
-    """Impulses a pixel of the scene's view tests (1 for the closed-form views)."""
-    if scene.dim == 3:  # 3×3×3 cells; the spectral sums (2M+1)² × 3 (docs/spec.md §12)
-        cells = {"noise": 27 if not scene.filter else 3 * _filtered_cells(scene),
-                 "noise-spectrum": 3 * (2 * scene.spectrum_window + 1) ** 2}
-        return cells[scene.view] * (scene.params.impulses + 1) if scene.view in cells else 1
-    cells = {"noise": 9 if not scene.filter else _filtered_cells(scene),
-             "plane": 9 if not scene.filter else 25,
-             **dict.fromkeys(MESH_VIEWS, 27 if not scene.filter else 125),
-             "noise-spectrum": (2 * scene.spectrum_window + 1) ** 2}
-    return cells[scene.view] * (scene.params.impulses + 1) if scene.view in cells else 1
-
-
-def _filtered_cells(scene: Scene) -> int:
-    """Cells a filtered noise pixel visits at most: (2c + 1)², c of viewer.core.filtering."""
-    from .filtering import Filter
-
-    c = int(Filter.of(scene.footprint, scene.params).cells)
-    return (2 * c + 1) ** 2

@@ -1,7 +1,8 @@
 """Solid (3-D) noise's parameters (docs/spec.md §12): the direction, the band-limited
 elevations, and the quantities derived from them (density λ₃, variance, the kernel views'
 carrier). One source of truth for them, as viewer.core.params is for 2-D. numpy-free;
-imports no renderer (viewer.core.scene uses it).
+imports no renderer. The settings' checks are viewer.core.solidsettings' (HALF_PI,
+ELEVATION_RANGE, parse_direction, check_elevations re-exported).
 """
 
 from __future__ import annotations
@@ -9,42 +10,11 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from .checks import ParamError, finite, in_range, ordered
+from .checks import ParamError
 from .params import GaborParams, mean_carrier_energy
+from .solidsettings import ELEVATION_RANGE, HALF_PI, check_elevations, parse_direction  # noqa: F401
 
-HALF_PI = math.pi / 2
-ELEVATION_RANGE = (-HALF_PI, HALF_PI)  # band-limited elevations, rad (default: all)
 SOLID_MODES = ("anisotropic", "isotropic", "band-limited")
-
-
-def parse_direction(value) -> tuple | None:
-    """`--direction X,Y,Z`: None, or three finite numbers not all 0 (text "x,y,z" or a
-    sequence) as a tuple of floats, as given (Solid.unit normalises); else ParamError
-    (--direction)."""
-    if value is None:
-        return None
-    parts = value.split(",") if isinstance(value, str) else value
-    valid = "three finite numbers X,Y,Z, not all 0"
-    try:
-        parts = list(parts)
-    except TypeError:
-        raise ParamError("direction", f"expected {valid}, got {value!r}") from None
-    if len(parts) != 3:
-        raise ParamError("direction", f"expected {valid}, got {value!r}")
-    xyz = [finite("direction", p, "(X,Y,Z, not all 0)") for p in parts]
-    length = math.sqrt(sum(c * c for c in xyz))
-    if not length > 0 or not math.isfinite(length):
-        raise ParamError("direction", f"expected {valid}, got {value!r}")
-    return tuple(xyz)
-
-
-def check_elevations(low, high) -> tuple[float, float]:
-    """The band-limited elevations (rad): −π/2 ≤ low ≤ high ≤ π/2, else ParamError naming
-    --elevation-min or --elevation-max."""
-    low = in_range("elevation-min", low, *ELEVATION_RANGE)
-    high = in_range("elevation-max", high, *ELEVATION_RANGE)
-    ordered("elevation", low, high, "in [-π/2, π/2]")
-    return low, high
 
 
 @dataclass(frozen=True)

@@ -6,6 +6,10 @@ The composite views are built here, the same way for both: ``periodogram`` from 
 rendered at zoom 2·fmax (so its FFT bins are the spectrum grid of docs/spec.md §1), ``panels`` from
 the four views of the report's figure, a layered scene from its layers (viewer.core.layers).
 Only the single-noise views reach an implementation's ``_draw`` and ``_draw_bands``.
+
+What only some scenes need loads with the first of them (docs/spec.md §14): the 3-D twin
+(``twin``), the mesh primitives and the UV bake (``GLBackend.meshes``, ``draw_mesh``), the
+blender generator's twin, and the GL passes of meshes, blender and colour maps.
 """
 
 from __future__ import annotations
@@ -16,10 +20,10 @@ from typing import Iterator
 
 import numpy as np
 
-from ..core import bake, blender, colormap, layers, reference, signals, solidviews
+from ..core import colormap, layers, reference, signals
 from ..core.checks import ParamError
-from ..core.mesh import primitive
-from ..core.scene import MESH_VIEWS, PANEL_LAYOUT, Scene
+from ..core.scene import Scene
+from ..core.views import MESH_VIEWS, PANEL_LAYOUT
 from ..core.spectrum import periodogram
 
 BACKENDS = ("gl", "numpy")
@@ -103,6 +107,8 @@ class NumpyBackend(Backend):
                 progress((top + count) / scene.height)
 
     def _blender_bands(self, scene, progress=None):
+        from ..core import blender  # the blender generator's twin (docs/spec.md §11)
+
         for top in range(0, scene.height, NUMPY_BAND):
             count = min(NUMPY_BAND, scene.height - top)
             yield top, blender.render(scene, rows=(top, count))
@@ -116,18 +122,19 @@ class NumpyBackend(Backend):
 
 
 def twin(scene: Scene):
-    """The numpy module that renders `scene`: solidviews at dim 3 (docs/spec.md §12), else
-    reference."""
-    return solidviews if scene.dim == 3 else reference
+    """The numpy module that renders `scene`: solidviews at dim 3 (docs/spec.md §12, loaded
+    with the first 3-D scene), else reference."""
+    if scene.dim != 3:
+        return reference
+    from ..core import solidviews
+
+    return solidviews
 
 
 class GLBackend(Backend):
     """The OpenGL renderer of one context (a headless one, or the preview window's)."""
 
     name = "gl"
-    # what --mesh names → a viewer.core.mesh.Mesh; the faces above the gl layer (viewer.api,
-    # the window) give the loader of viewer.io.mesh, which reads files too
-    meshes = staticmethod(primitive)
 
     def __init__(self, renderer):
         self.renderer = renderer
@@ -140,6 +147,14 @@ class GLBackend(Backend):
             return self.draw_mesh(scene, progress)
         return self.renderer.render(scene, **_tile(tile), progress=progress)
 
+    @staticmethod
+    def meshes(spec: str):
+        """The viewer.core.mesh.Mesh that --mesh names, a primitive; the faces above the gl
+        layer (viewer.api, the window) set the loader of viewer.io.mesh, which reads files."""
+        from ..core.mesh import primitive
+
+        return primitive(spec)
+
     def mesh_pass(self):
         """The mesh views' passes in this backend's context (viewer.gl.meshpass)."""
         if self._mesh_pass is None:
@@ -150,6 +165,8 @@ class GLBackend(Backend):
 
     def draw_mesh(self, scene, progress=None):
         """The mesh view's noise, or the UV bake's (gutter-dilated, viewer.core.bake)."""
+        from ..core import bake
+
         mesh = self.meshes(scene.mesh)
         if scene.view == "mesh":
             return self.mesh_pass().render(scene, mesh, progress=progress)[0]
