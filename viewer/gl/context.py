@@ -31,13 +31,13 @@ class GLUnavailable(RuntimeError):
 
 
 class _OSMesaLoader:
-    """An OSMesa core-profile context, current on a 1×1 buffer kept alive by this object.
+    """An OSMesa core-profile context from the library at `path`, current on a 1×1 buffer
+    kept alive by this object.
 
     moderngl calls ``load_opengl_function`` for every GL entry point it needs.
     """
 
-    def __init__(self):
-        path = os.environ.get("GABOR_LIBOSMESA") or _osmesa_library()
+    def __init__(self, path: str):
         self.lib = ctypes.CDLL(path)
         self.lib.OSMesaCreateContextAttribs.restype = ctypes.c_void_p
         self.lib.OSMesaCreateContextAttribs.argtypes = [ctypes.POINTER(ctypes.c_int),
@@ -75,16 +75,27 @@ class _OSMesaLoader:
             self.handle = None
 
 
-def _egl():
+def _egl(state: Availability):
+    """An EGL context through glcontext's EGL backend, given the library files that
+    `availability` loaded: glcontext's own search (``ctypes.util.find_library``, which imports
+    tempfile and runs ldconfig, ~1.3 ms of imports and a subprocess) is skipped. A glcontext
+    without that module gets moderngl's own EGL path."""
     import moderngl
 
-    return moderngl.create_standalone_context(backend="egl", require=330)
+    try:
+        from glcontext import egl
+    except ImportError:
+        return moderngl.create_standalone_context(backend="egl", require=330)
+    libegl, libgl = state.libraries
+    loader = egl.create_context(mode="standalone", glversion=330, libegl=libegl, libgl=libgl,
+                                device_index=int(os.environ.get("GLCONTEXT_DEVICE_INDEX", 0)))
+    return moderngl.create_context(standalone=True, require=330, context=loader)
 
 
-def _osmesa():
+def _osmesa(state: Availability):
     import moderngl
 
-    loader = _OSMesaLoader()
+    loader = _OSMesaLoader(state.libraries[0])
     ctx = moderngl.create_context(standalone=True, require=330, context=loader)
     ctx.extra = {"osmesa": loader}  # keep the context and its buffer alive with ctx
     return ctx
@@ -108,16 +119,19 @@ def _osmesa_library() -> str:
 
 @dataclass(frozen=True)
 class Availability:
-    """Whether a GL backend can work on this machine, and if not, why (one line)."""
+    """Whether a GL backend can work on this machine, and if not, why (one line);
+    `libraries`: the files that loaded, in LIBRARIES' order (the backend is made from them)."""
 
     name: str
     available: bool
     why_not: str | None = None
+    libraries: tuple[str, ...] = ()
 
 
 @functools.cache
 def availability(name: str) -> Availability:
     """Whether backend `name` (``egl``, ``osmesa``) has its libraries; stated once per process."""
+    loaded = []
     for variable, defaults in LIBRARIES[name]:
         paths = (os.environ[variable],) if os.environ.get(variable) \
             else defaults or (_osmesa_library(),)
@@ -125,12 +139,13 @@ def availability(name: str) -> Availability:
         for path in paths:
             try:
                 ctypes.CDLL(path)
+                loaded.append(path)
                 break
             except OSError as error:
                 errors.append(str(error).splitlines()[0])
         else:
             return Availability(name, False, f"{errors[0]} ({INSTALL_HINTS[name]})")
-    return Availability(name, True)
+    return Availability(name, True, libraries=tuple(loaded))
 
 
 INSTALL_HINTS = {"egl": "Debian: apt-get install libegl1 libgl1",
@@ -151,7 +166,7 @@ def create_context(gl: str = "auto") -> tuple:
             failures.append(f"{name}: {state.why_not}")
             continue
         try:
-            return _FACTORIES[name](), name
+            return _FACTORIES[name](state), name
         except Exception as error:  # each library fails in its own way
             failures.append(f"{name}: {_first_line(error)}")
     raise GLUnavailable(f"no usable OpenGL ({'; '.join(failures)}): {INSTALL_HINT}")
