@@ -8,7 +8,9 @@ core's checks do, when the scene is built.
 from __future__ import annotations
 
 import argparse
+import os
 import re
+import sys
 
 from . import __version__
 from .core.colormap import COLORMAPS
@@ -43,8 +45,36 @@ def clip_text(text: str, most: int = 80) -> str:
     return text if len(text) <= most else text[:most - 1] + "…"
 
 
+def terminal_columns() -> int:
+    """The terminal's width, as shutil.get_terminal_size finds it: $COLUMNS, else the
+    terminal of stdout, else 80 columns."""
+    try:
+        columns = int(os.environ.get("COLUMNS", 0))
+    except ValueError:
+        columns = 0
+    if columns <= 0:
+        try:
+            columns = os.get_terminal_size(sys.__stdout__.fileno()).columns
+        except (AttributeError, ValueError, OSError):
+            columns = 0
+    return columns if columns > 0 else 80
+
+
+class Formatter(argparse.HelpFormatter):
+    """argparse's help layout at the terminal's width: argparse's own formatter imports
+    shutil (with bz2, lzma: ~2 ms) to ask it, and makes a formatter for every flag added."""
+
+    def __init__(self, prog, **kwargs):
+        kwargs.setdefault("width", terminal_columns() - 2)  # argparse's margin
+        super().__init__(prog, **kwargs)
+
+
 class Parser(argparse.ArgumentParser):
     flags: tuple = ()  # every flag of every command, for suggestions
+
+    def __init__(self, *args, **kwargs):
+        kwargs.setdefault("formatter_class", Formatter)
+        super().__init__(*args, **kwargs)
 
     def error(self, message):  # one line in the --FLAG form, no usage block
         raise UsageError(usage_message(message, self.flags))
