@@ -18,7 +18,6 @@ from typing import Callable
 from ..core.plane import camera
 from ..core.params import TABLE_MAX
 from ..core.scene import Scene
-from ..core.solidviews import anchor3
 from ..core.table import table_rows
 
 DECLARATIONS_FILE = "previewer_uniforms.glsl"  # the generated include
@@ -50,17 +49,25 @@ class Inputs:
 
 @dataclass(frozen=True)
 class Derived:
-    """What the scene-fed values are computed from, computed once per draw."""
+    """What the scene-fed values are computed from, computed once per draw; `anchor3` the
+    3-D slice's anchor at dim 3 (viewer.core.solidviews, loaded with the first 3-D scene),
+    else None."""
 
     scene: Scene
     anchor: object
     grid: object
     carrier: tuple
     camera: dict
+    anchor3: object = None
 
     @classmethod
     def of(cls, scene: Scene) -> Derived:
-        return cls(scene, scene.anchor(), scene.grid(), scene.params.carrier, camera(scene))
+        derived = (scene, scene.anchor(), scene.grid(), scene.params.carrier, camera(scene))
+        if scene.dim != 3:
+            return cls(*derived)
+        from ..core.solidviews import anchor3
+
+        return cls(*derived, anchor3(scene))
 
 
 @dataclass(frozen=True)
@@ -172,9 +179,9 @@ UNIFORMS = (
             lambda d: d.scene.camera_height),
     # solid noise, dim 3 (docs/spec.md §12; unused at dim 2)
     Uniform("u_cellZ", "int", "scene", "dim 3: the slice's integer cell layer (mod 2^16)",
-            lambda d: _solid(d, lambda s: anchor3(d.scene).cell[2], 0)),
+            lambda d: _solid(d, lambda s: d.anchor3.cell[2], 0)),
     Uniform("u_fracZ", "float", "scene", "dim 3: the slice's height minus u_cellZ, cell units",
-            lambda d: _solid(d, lambda s: anchor3(d.scene).frac[2], 0.0)),
+            lambda d: _solid(d, lambda s: d.anchor3.frac[2], 0.0)),
     Uniform("u_direction", "vec3", "scene", "dim 3, anisotropic: the kernels' unit direction",
             lambda d: _solid(d, lambda s: s.unit, (1.0, 0.0, 0.0))),
     Uniform("u_carrier3", "vec3", "scene", "dim 3: the kernel views' frequency vector F d, "
