@@ -12,7 +12,7 @@ Symmetric 2×2 matrices are carried as arrays of shape (..., 2, 2), any leading 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -45,8 +45,7 @@ def footprint(J, s: float = FILTER_WIDTH) -> np.ndarray:
     return np.where(good[..., None, None], np.nan_to_num(S), 0.0)
 
 
-@dataclass(frozen=True)
-class Filter:
+class Filter(NamedTuple):
     """What the filtered kernels need of a footprint S (GaborFilter), arrays of S's shape.
 
     binv: B⁻¹ (..., 2, 2); M = S B⁻¹ (..., 2, 2), symmetric; scale = det(B)^(−1/2); reach =

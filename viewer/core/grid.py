@@ -1,17 +1,19 @@
 """The grid of cells the impulses are scattered over, and where a view sits on it (docs/spec.md §2
 steps 1–2, Precision). Imports nothing of the project.
+
+Both are plain records, computed from checked parameters: NamedTuples, which cost a tenth of
+a frozen dataclass to define (docs/spec.md §14).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from typing import NamedTuple
 
 CELL_PERIOD = 65536  # cell coordinates enter the seed modulo 2**16 (docs/spec.md §2 step 2)
 PERIOD_MAX = 65536  # tileable noise: at most this many cells per side
 
 
-@dataclass(frozen=True)
-class CellGrid:
+class CellGrid(NamedTuple):
     """The grid of cells the impulses are scattered over (docs/spec.md §2 steps 1–2).
 
     Attributes
@@ -39,9 +41,7 @@ class CellGrid:
         return (self.size[0] / self.radius, self.size[1] / self.radius)
 
 
-
-@dataclass(frozen=True)
-class CellAnchor:
+class CellAnchor(NamedTuple):
     """Where a pixel grid sits in cell units, split so no large float is ever formed.
 
     A pixel whose offset from the view centre is ``(px, py)`` output pixels (half-integers,

@@ -12,7 +12,7 @@ from __future__ import annotations
 import ctypes
 import functools
 import os
-from dataclasses import dataclass
+from typing import NamedTuple
 
 GL_BACKENDS = ("auto", "egl", "osmesa")
 INSTALL_HINT = ("install the system GL libraries (Debian: 'apt-get install libegl1 libgl1' "
@@ -117,8 +117,7 @@ def _osmesa_library() -> str:
     return ctypes.util.find_library("OSMesa") or "libOSMesa.so.8"
 
 
-@dataclass(frozen=True)
-class Availability:
+class Availability(NamedTuple):
     """Whether a GL backend can work on this machine, and if not, why (one line);
     `libraries`: the files that loaded, in LIBRARIES' order (the backend is made from them)."""
 

@@ -16,9 +16,8 @@ is drawn in the same quads from a per-draw impulse table instead.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from pathlib import Path
-from typing import Iterator
+from typing import Iterator, NamedTuple
 
 import numpy as np
 
@@ -38,8 +37,7 @@ DEFAULT_TILE = 1024
 DRAW_BUDGET = 250e6
 
 
-@dataclass(frozen=True)
-class Layout:
+class Layout(NamedTuple):
     """How a view maps fragments to pixels: `block`×`block` pixels per fragment."""
 
     block: int

@@ -7,13 +7,13 @@ reference page docs/uniforms.md (``python -m viewer.gl.uniforms > docs/uniforms.
 
 Feeds: ``scene`` — from the Scene, once per draw; ``tile`` — by the renderer for each tile it
 draws; ``frame`` — a user shader's clock, pointer and size (Inputs), once per frame.
-No OpenGL here: this module imports only the core.
+No OpenGL here: this module imports only the core. Its records are NamedTuples, cheaper to
+define than dataclasses (docs/spec.md §14).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Callable
+from typing import Callable, NamedTuple
 
 from ..core.plane import camera
 from ..core.params import TABLE_MAX
@@ -24,8 +24,7 @@ DECLARATIONS_FILE = "previewer_uniforms.glsl"  # the generated include
 MODE_CODES = {"anisotropic": 0, "isotropic": 1, "band-limited": 2, "spectrum-table": 3}
 
 
-@dataclass(frozen=True)
-class Inputs:
+class Inputs(NamedTuple):
     """The previewer's per-frame inputs to a user shader.
 
     Attributes
@@ -47,8 +46,7 @@ class Inputs:
     mouse: tuple = (0.0, 0.0, 0.0, 0.0)
 
 
-@dataclass(frozen=True)
-class Derived:
+class Derived(NamedTuple):
     """What the scene-fed values are computed from, computed once per draw; `anchor3` the
     3-D slice's anchor at dim 3 (viewer.core.solidviews, loaded with the first 3-D scene),
     else None."""
@@ -70,8 +68,7 @@ class Derived:
         return cls(*derived, anchor3(scene))
 
 
-@dataclass(frozen=True)
-class Uniform:
+class Uniform(NamedTuple):
     """One uniform: `value` maps Derived (scene feed) or (Scene, Inputs) (frame feed) to its
     value; tile uniforms are set by the renderer itself. `user`: declared for user shaders.
     `count`: an array of that many elements (its value a list of them)."""
