@@ -19,7 +19,7 @@ import time
 from pathlib import Path
 
 from . import __version__, benchpaths
-from .benchpaths import timed as median_ms  # median ms of runs after a warm-up
+from .benchpaths import markdown, timed as median_ms  # median ms of runs after a warm-up
 from .api import render_scene
 from .core.params import GaborParams
 from .core.scene import Scene
@@ -116,15 +116,12 @@ def solid_case(bench: Bench, impulses: float, mode: str, size: int = 512) -> dic
 
 def solid_table(cases: list[dict]) -> list[str]:
     """The solid-noise cases as Markdown table lines (none: no lines)."""
-    if not cases:
-        return []
-    lines = ["", "| size | impulses | mode | 2-D ms | 3-D slice ms | slice filtered ms "
-             "| slice / 2-D |", "|---:|---:|---|---:|---:|---:|---:|"]
-    for c in cases:
-        lines.append(f"| {c['size']}² | {c['impulses']:g} | {c['mode']} | {c['flat_ms']:.1f} "
-                     f"| {c['solid_ms']:.1f} | {c['solid_filtered_ms']:.1f} "
-                     f"| {c['solid_per_flat']:.2f} |")
-    return lines
+    return cases and ["", *markdown(
+        ("size", "impulses", "mode", "2-D ms", "3-D slice ms", "slice filtered ms",
+         "slice / 2-D"), "rrlrrrr",
+        [[f"{c['size']}²", f"{c['impulses']:g}", c["mode"], f"{c['flat_ms']:.1f}",
+          f"{c['solid_ms']:.1f}", f"{c['solid_filtered_ms']:.1f}",
+          f"{c['solid_per_flat']:.2f}"] for c in cases])]
 
 
 def case_fields(scene: Scene, backend: str, ms: float, runs: int) -> dict:
@@ -199,16 +196,16 @@ def performance(bench: Bench, quick: bool, progress=None) -> dict:
 
 def table(results: dict) -> str:
     """The results as a Markdown table."""
-    lines = [f"renderer: {results['renderer']} ({results['gl_backend']}), {results['date']}", "",
-             "| size | impulses | mode | backend | median ms | Mpx/s | kernels/s | ideal ms "
-             "| efficiency |", "|---:|---:|---|---|---:|---:|---:|---:|---:|"]
+    rows = []
     for c in results["cases"]:
         gl = c["backend"] == "gl"
-        cells = [f"{c['size']}²", f"{c['impulses']:g}", c["mode"], c["backend"],
-                 f"{c['median_ms']:.1f}", f"{c['mpixel_per_s']:.3g}",
-                 f"{c['kernels_per_s'] / 1e6:.0f} M" if gl else "",
-                 f"{c['ideal_ms']:.1f}" if gl else "", f"{c['efficiency']:.2f}" if gl else ""]
-        lines.append("| " + " | ".join(cells) + " |")
+        rows.append([f"{c['size']}²", f"{c['impulses']:g}", c["mode"], c["backend"],
+                     f"{c['median_ms']:.1f}", f"{c['mpixel_per_s']:.3g}",
+                     f"{c['kernels_per_s'] / 1e6:.0f} M" if gl else "",
+                     f"{c['ideal_ms']:.1f}" if gl else "", f"{c['efficiency']:.2f}" if gl else ""])
+    lines = [f"renderer: {results['renderer']} ({results['gl_backend']}), {results['date']}", "",
+             *markdown(("size", "impulses", "mode", "backend", "median ms", "Mpx/s", "kernels/s",
+                        "ideal ms", "efficiency"), "rrllrrrrr", rows)]
     lines += filter_table(results.get("filter_cases", []))
     lines += signal_table(results.get("signal_cases", []))
     lines += solid_table(results.get("solid_cases", []))
@@ -221,29 +218,22 @@ def table(results: dict) -> str:
 
 def filter_table(cases: list[dict]) -> list[str]:
     """The filtered-against-unfiltered cases as Markdown table lines (none: no lines)."""
-    if not cases:
-        return []
-    lines = ["", "| size | zoom | F0 | unfiltered ms | filtered ms | filtered / unfiltered "
-             "| σ_f / σ |", "|---:|---:|---:|---:|---:|---:|---:|"]
-    for c in cases:
-        lines.append(f"| {c['size']}² | {c['zoom']:g} | {c['F0']:g} | {c['unfiltered_ms']:.1f} "
-                     f"| {c['filtered_ms']:.1f} | {c['ratio']:.2f} | {c['filtered_sigma']:.3g} |")
-    return lines
+    return cases and ["", *markdown(
+        ("size", "zoom", "F0", "unfiltered ms", "filtered ms", "filtered / unfiltered",
+         "σ_f / σ"), "rrrrrrr",
+        [[f"{c['size']}²", f"{c['zoom']:g}", f"{c['F0']:g}", f"{c['unfiltered_ms']:.1f}",
+          f"{c['filtered_ms']:.1f}", f"{c['ratio']:.2f}", f"{c['filtered_sigma']:.3g}"]
+         for c in cases])]
 
 
 def signal_table(cases: list[dict]) -> list[str]:
     """The complex-sum cases as Markdown table lines (none: no lines)."""
-    if not cases:
-        return []
-    lines = ["", "| size | mode | impulses | value ms (quads) | value ms (1 px) | complex ms "
-             "| phase ms (+ host) | complex / value 1 px | complex / value |",
-             "|---:|---|---:|---:|---:|---:|---:|---:|---:|"]
-    for c in cases:
-        lines.append(f"| {c['size']}² | {c['mode']} | {c['impulses']:g} | "
-                     f"{c['value_quads_ms']:.1f} | {c['value_single_ms']:.1f} | "
-                     f"{c['complex_ms']:.1f} | {c['phase_ms']:.1f} | "
-                     f"{c['complex_over_single']:.2f} | {c['complex_over_value']:.2f} |")
-    return lines
+    return cases and ["", *markdown(
+        ("size", "mode", "impulses", "value ms (quads)", "value ms (1 px)", "complex ms",
+         "phase ms (+ host)", "complex / value 1 px", "complex / value"), "rlrrrrrrr",
+        [[f"{c['size']}²", c["mode"], f"{c['impulses']:g}", f"{c['value_quads_ms']:.1f}",
+          f"{c['value_single_ms']:.1f}", f"{c['complex_ms']:.1f}", f"{c['phase_ms']:.1f}",
+          f"{c['complex_over_single']:.2f}", f"{c['complex_over_value']:.2f}"] for c in cases])]
 
 
 def save(results: dict, path: Path):

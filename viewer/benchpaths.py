@@ -27,6 +27,17 @@ BLENDER_IMPULSES = 8  # the node's fixed impulses per cell; its cells are its ke
 BLENDER_SIZES = (512, 2048)
 
 
+
+def markdown(head: tuple, align: str, rows) -> list[str]:
+    """A Markdown table's lines: the `head` row, the alignment row (`align`: one letter a
+    column, r right, l left) and one line per row of cell strings."""
+    bar = "|" + "|".join("---:" if side == "r" else "---" for side in align) + "|"
+
+    def line(cells):
+        return f"| {' | '.join(cells)} |"
+    return [line(head), bar, *map(line, rows)]
+
+
 def timed(render, runs: int) -> float:
     """Median ms of `runs` calls after one warm-up."""
     render()
@@ -59,14 +70,13 @@ def path_case(renderer, size: int, impulses: float, mode: str, runs: int) -> dic
 
 
 def path_table(cases: list[dict], renderer: str) -> list[str]:
-    lines = ["", f"Paths of the noise view (renderer: {renderer}; median ms, A/B in one process)",
-             "", "| size | impulses | mode | quads ms | table ms | table / quads | max Δ / σ "
-             "| auto takes |", "|---:|---:|---|---:|---:|---:|---:|---|"]
-    for c in cases:
-        lines.append(f"| {c['size']}² | {c['impulses']:g} | {c['mode']} | {c['quads_ms']:.1f} "
-                     f"| {c['table_ms']:.1f} | {c['table_over_quads']:.2f} | "
-                     f"{c['max_diff_sigma']:.1e} | {c['auto']} |")
-    return lines
+    return ["", f"Paths of the noise view (renderer: {renderer}; median ms, A/B in one process)",
+            "", *markdown(("size", "impulses", "mode", "quads ms", "table ms", "table / quads",
+                           "max Δ / σ", "auto takes"), "rrlrrrrl",
+                          [[f"{c['size']}²", f"{c['impulses']:g}", c["mode"],
+                            f"{c['quads_ms']:.1f}", f"{c['table_ms']:.1f}",
+                            f"{c['table_over_quads']:.2f}", f"{c['max_diff_sigma']:.1e}",
+                            c["auto"]] for c in cases])]
 
 
 def startup_section(runs: int, gl: str = "auto") -> dict:
@@ -83,12 +93,11 @@ def startup_table(section: dict) -> list[str]:
     lines = ["", "Start-up (fresh processes, median ms; byte code cached)", "",
              f"python -c pass: {base['python -c pass']:.0f} ms; import numpy, OpenImageIO: "
              f"{base['import numpy, OpenImageIO']:.0f} ms", "",
-             "| command | imports beyond numpy + OpenImageIO ms | of which viewer.* ms "
-             "| whole process ms | heavy libraries loaded |", "|---|---:|---:|---:|---|"]
-    for c in section["commands"]:
-        lines.append(f"| gabor {c['command']} | {c['own_import_ms']:.1f} | "
-                     f"{c['package_import_ms']:.1f} | {c['process_ms']:.0f} | "
-                     f"{', '.join(c['heavy'])} |")
+             *markdown(("command", "imports beyond numpy + OpenImageIO ms", "of which viewer.* ms",
+                        "whole process ms", "heavy libraries loaded"), "lrrrl",
+                       [[f"gabor {c['command']}", f"{c['own_import_ms']:.1f}",
+                         f"{c['package_import_ms']:.1f}", f"{c['process_ms']:.0f}",
+                         ", ".join(c["heavy"])] for c in section["commands"]])]
     cache = section["shader_cache"]
     if "skipped" in cache:
         return lines + ["", f"shader cache: skipped ({cache['skipped']})"]
@@ -150,14 +159,12 @@ def blender_section(renderer, runs: int = 3, sizes=BLENDER_SIZES) -> dict:
 def blender_table(section: dict) -> list[str]:
     if "skipped" in section:
         return ["", f"Against Blender: skipped ({section['skipped']})"]
-    lines = ["", f"Against Blender {section['cases'][0]['blender']}'s Gabor Texture node "
+    return ["", f"Against Blender {section['cases'][0]['blender']}'s Gabor Texture node "
                  f"({section['impulses']} impulses per cell, cell = kernel radius, float EXR; "
                  "median s)", "",
-             "| size | Blender process | gabor process | ratio | Blender render only "
-             "| gabor noise only | ratio |", "|---:|---:|---:|---:|---:|---:|---:|"]
-    for c in section["cases"]:
-        lines.append(f"| {c['size']}² | {c['blender_process_s']:.2f} | "
-                     f"{c['gabor_process_s']:.2f} | {c['process_ratio']:.1f}× | "
-                     f"{c['blender_render_s']:.2f} | {c['gabor_noise_s']:.3f} | "
-                     f"{c['noise_ratio']:.1f}× |")
-    return lines
+             *markdown(("size", "Blender process", "gabor process", "ratio",
+                        "Blender render only", "gabor noise only", "ratio"), "rrrrrrr",
+                       [[f"{c['size']}²", f"{c['blender_process_s']:.2f}",
+                         f"{c['gabor_process_s']:.2f}", f"{c['process_ratio']:.1f}×",
+                         f"{c['blender_render_s']:.2f}", f"{c['gabor_noise_s']:.3f}",
+                         f"{c['noise_ratio']:.1f}×"] for c in section["cases"]])]

@@ -67,6 +67,52 @@ def usage_message(message: str, flags) -> str:
             return rewrite(match)
     return clip_text(message)
 
+# Flags that take one value, as (flag, metavar or None, help) rows: one table per group, in
+# the order --help lists them
+BLENDER_FLAGS = (
+    ("--blender-scale", "S", "blender: the node's Scale, [-1e6, 1e6] (default 5)"),
+    ("--blender-frequency", "F", "blender: the node's Frequency, [0, 1e4] (default 2)"),
+    ("--blender-anisotropy", "A", "blender: the node's Anisotropy, 0 … 1 (default 1)"),
+)
+PLANE_FLAGS = (
+    ("--camera-height", "H", "plane view: camera height, noise px, (0, 1e6] (default 100)"),
+    ("--pitch", "DEG", "plane view: degrees below the horizon, (0, 90] (default 20)"),
+    ("--fov", "DEG", "plane view: vertical field of view, degrees, 1 … 150 (default 60)"),
+    ("--yaw", "DEG", "plane view: heading, degrees (default 0)"),
+)
+MESH_FLAGS = (
+    ("--mesh", "FILE|NAME", "--view mesh: an OBJ, PLY, STL, glTF or GLB file, or sphere, "
+                            "torus, plane, knot"),
+    ("--surface-noise", "KIND", "mesh views: surface (setup-free surface noise, default) or "
+                                "solid (solid noise sliced by the tangent plane)"),
+    ("--mesh-scale", "PX", "mesh views: noise px per mesh unit, (0, 1e6] (default 100)"),
+    ("--distance", "D", "mesh view: the camera's distance in bounding radii, (1, 1e4] "
+                        "(default 3); --yaw is its azimuth, --pitch its elevation [-89, 89], "
+                        "--fov its field of view"),
+)
+SOLID_FLAGS = (
+    ("--dim", None, "2 (default): 2-D noise; 3: solid noise, the views show the slice z = --z"),
+    ("--z", "Z", "dim 3: the slice's height, noise px, finite (default 0)"),
+    ("--direction", "X,Y,Z", "dim 3, anisotropic: the kernels' direction, normalised, not 0 "
+                             "(default cos ω0, sin ω0, 0)"),
+    ("--elevation-min", "RAD", "dim 3, band-limited: lowest elevation, −π/2 … elevation-max "
+                               "(default −π/2); the azimuth is --omega-min … --omega-max"),
+    ("--elevation-max", "RAD", "dim 3, band-limited: highest elevation, elevation-min … π/2 "
+                               "(default π/2)"),
+)
+GL_HELP = "the headless OpenGL context: auto (EGL, else OSMesa), egl, osmesa"
+
+
+def add_valued(parser: argparse.ArgumentParser, rows):
+    """Each (flag, metavar, help) row of `rows` as a flag taking one value."""
+    for flag, metavar, text in rows:
+        parser.add_argument(flag, metavar=metavar, help=text)
+
+
+def add_gl_flag(parser: argparse.ArgumentParser, text: str = GL_HELP):
+    """``--gl``: which headless OpenGL library (``render``, ``preview``, ``bench``, ``fit``)."""
+    parser.add_argument("--gl", choices=("auto", "egl", "osmesa"), default="auto", help=text)
+
 
 def add_scene_flags(parser: argparse.ArgumentParser):
     """The parameter and frame flags shared by ``render`` and ``preview``."""
@@ -118,13 +164,7 @@ def add_blender_flags(parser: argparse.ArgumentParser):
     parser.add_argument("--generator", help="l09 (default: Lagae et al. 2009, docs/spec.md §2) "
                                             "or blender (Blender's Gabor Texture node; noise "
                                             "space = its Vector input; --omega0 its orientation)")
-    parser.add_argument("--blender-scale", metavar="S",
-                        help="blender: the node's Scale, [-1e6, 1e6] (default 5)")
-    parser.add_argument("--blender-frequency", metavar="F",
-                        help="blender: the node's Frequency, [0, 1e4] (default 2)")
-    parser.add_argument("--blender-anisotropy", metavar="A",
-                        help="blender: the node's Anisotropy, 0 … 1 (default 1)")
-
+    add_valued(parser, BLENDER_FLAGS)
 
 def add_frame_flags(parser: argparse.ArgumentParser):
     """The design and frame flags beyond one noise's parameters (``render``, ``preview``)."""
@@ -137,13 +177,7 @@ def add_frame_flags(parser: argparse.ArgumentParser):
                              "pixel (render: off by default; preview: on, --no-filter)")
     parser.add_argument("--filter-width", metavar="S",
                         help="the pixel filter's standard deviation, output px, > 0 (default 0.5)")
-    parser.add_argument("--camera-height", metavar="H",
-                        help="plane view: camera height, noise px, (0, 1e6] (default 100)")
-    parser.add_argument("--pitch", metavar="DEG",
-                        help="plane view: degrees below the horizon, (0, 90] (default 20)")
-    parser.add_argument("--fov", metavar="DEG",
-                        help="plane view: vertical field of view, degrees, 1 … 150 (default 60)")
-    parser.add_argument("--yaw", metavar="DEG", help="plane view: heading, degrees (default 0)")
+    add_valued(parser, PLANE_FLAGS)
     parser.add_argument("--size", help="N or WxH pixels, 1 … 65536 (default 512)")
     parser.add_argument("--center", metavar="X,Y", help="view centre in px, y up (default 0,0)")
     parser.add_argument("--zoom", help="output pixels per noise px, > 0 (default 1)")
@@ -159,42 +193,17 @@ def add_frame_flags(parser: argparse.ArgumentParser):
                         help="gl: the GLSL renderer, headless (default, or the one stored in a "
                              "--params-from image); numpy: the float64 reference, no OpenGL "
                              "needed, slower")
-    parser.add_argument("--gl", choices=("auto", "egl", "osmesa"), default="auto",
-                        help="the headless OpenGL context: auto (EGL, else OSMesa), egl, osmesa")
+    add_gl_flag(parser)
 
 
 def add_mesh_flags(parser: argparse.ArgumentParser):
     """The mesh views' flags (docs/spec.md §13; ``render``, ``preview``)."""
-    parser.add_argument("--mesh", metavar="FILE|NAME",
-                        help="--view mesh: an OBJ, PLY, STL, glTF or GLB file, or sphere, torus, "
-                             "plane, knot")
-    parser.add_argument("--surface-noise", metavar="KIND",
-                        help="mesh views: surface (setup-free surface noise, default) or solid "
-                             "(solid noise sliced by the tangent plane)")
-    parser.add_argument("--mesh-scale", metavar="PX",
-                        help="mesh views: noise px per mesh unit, (0, 1e6] (default 100)")
-    parser.add_argument("--distance", metavar="D",
-                        help="mesh view: the camera's distance in bounding radii, (1, 1e4] "
-                             "(default 3); --yaw is its azimuth, --pitch its elevation "
-                             "[-89, 89], --fov its field of view")
+    add_valued(parser, MESH_FLAGS)
     parser.add_argument("--shading", action=argparse.BooleanOptionalAction, default=None,
                         help="mesh view: Lambert shading of the noise albedo (default on)")
 def add_solid_flags(parser: argparse.ArgumentParser):
     """Solid noise (docs/spec.md §12): the dimension, the slice and the 3-D orientation."""
-    parser.add_argument("--dim", help="2 (default): 2-D noise; 3: solid noise, the views show "
-                                      "the slice z = --z")
-    parser.add_argument("--z", metavar="Z", help="dim 3: the slice's height, noise px, finite "
-                                                 "(default 0)")
-    parser.add_argument("--direction", metavar="X,Y,Z",
-                        help="dim 3, anisotropic: the kernels' direction, normalised, not 0 "
-                             "(default cos ω0, sin ω0, 0)")
-    parser.add_argument("--elevation-min", metavar="RAD",
-                        help="dim 3, band-limited: lowest elevation, −π/2 … elevation-max "
-                             "(default −π/2); the azimuth is --omega-min … --omega-max")
-    parser.add_argument("--elevation-max", metavar="RAD",
-                        help="dim 3, band-limited: highest elevation, elevation-min … π/2 "
-                             "(default π/2)")
-
+    add_valued(parser, SOLID_FLAGS)
 
 def add_perf_flags(parser: argparse.ArgumentParser):
     """How the GL renderer draws the noise view (``render``, ``preview``; docs/spec.md §14)."""
@@ -238,8 +247,7 @@ def build_parser() -> Parser:
     bench.add_argument("--json", action="store_true", help="print JSON instead of a table")
     bench.add_argument("--quick", action="store_true", help="a few cases at 512² only")
     bench.add_argument("--out", metavar="FILE.json", help="also write the results there")
-    bench.add_argument("--gl", choices=("auto", "egl", "osmesa"), default="auto",
-                       help="the headless OpenGL context: auto (EGL, else OSMesa), egl, osmesa")
+    add_gl_flag(bench)
     bench.add_argument("--window", action="store_true",
                        help="UI frame rate of the preview window (needs an X display)")
     bench.add_argument("--fit", action="store_true", help="time gabor fit of a 512² exemplar")
@@ -297,8 +305,7 @@ def add_fit_command(commands):
     fit.add_argument("--seed", help="the synthesis of the panels: its seed (default 0)")
     fit.add_argument("--backend", choices=("gl", "numpy"), default="gl",
                      help="what draws the panels' synthesis: gl (default) or numpy")
-    fit.add_argument("--gl", choices=("auto", "egl", "osmesa"), default="auto",
-                     help="the headless GL library: auto (EGL, then OSMesa), egl, osmesa")
+    add_gl_flag(fit, "the headless GL library: auto (EGL, then OSMesa), egl, osmesa")
     fit.add_argument("--quiet", action="store_true", help="no summary line")
 
 
