@@ -14,8 +14,8 @@ from __future__ import annotations
 from .. import __version__
 from ..core.blender import BlenderParams
 from . import shaders
-from .snippet import (DESCRIPTIONS, SHADERTOY_ENTRY, VERSION_LINES, check_target, literal,
-                      translate)
+from .snippet import (DESCRIPTIONS, DRAW, SHADERTOY_ENTRY, VULKAN_PIXEL, check_target, comment,
+                      literal, program, translate)
 
 CHANNELS = {"value": "x", "phase": "y", "intensity": "z"}  # of blenderGabor's vec3
 INPUTS = (  # name, GLSL type, BlenderParams attribute (direction: an axis); by place the
@@ -43,10 +43,7 @@ out vec4 fragColor;
 void main() {{
     vec2 pixel = gl_FragCoord.xy - 0.5 * viewResolution;  // px from the view centre, y up
     vec3 vector = vec3(viewCenter + pixel / viewZoom, BLENDER_Z);
-{evaluate}
-    fragColor = vec4(v, v, v, 1.0);
-}}
-"""
+""" + DRAW
 
 VULKAN_ENTRY = """\
 layout(std140, set = 0, binding = 0) uniform BlenderView {{
@@ -57,14 +54,9 @@ layout(std140, set = 0, binding = 0) uniform BlenderView {{
 layout(location = 0) out vec4 fragColor;
 
 void main() {{
-    // Vulkan, Direct3D and Metal put the fragment origin at the top left: flip to y up
-    vec2 pixel = vec2(gl_FragCoord.x - 0.5 * view.resolution.x,
-                      0.5 * view.resolution.y - gl_FragCoord.y);  // px from the centre
+""" + VULKAN_PIXEL + """\
     vec3 vector = vec3(view.center + pixel / view.zoom, BLENDER_Z);
-{evaluate}
-    fragColor = vec4(v, v, v, 1.0);
-}}
-"""
+""" + DRAW
 
 SHADERTOY_VECTOR = ("    vec3 vector = vec3(vec2(0.5) + pixel / iResolution.y, BLENDER_Z);  "
                     "// the unit square fills the height\n")
@@ -85,11 +77,10 @@ def generate(target: str, node: BlenderParams = BlenderParams(), signal: str = "
     if target == "shadertoy":
         evaluate = SHADERTOY_VECTOR + evaluate
     source = (shaders.shader_dir() / "blender_gabor.glsl").read_text()
-    return "".join([
-        VERSION_LINES[target], banner(target, node, signal), "\n", source.rstrip("\n"), "\n\n",
-        "// ---- example entry point: `gabor render --generator blender`'s noise view ----\n",
-        parameter_block(node, specialization=target == "vulkan"), "\n",
-        ENTRIES[target].format(evaluate=evaluate)])
+    return program(target, banner(target, node, signal), source,
+                   "`gabor render --generator blender`'s noise view",
+                   parameter_block(node, specialization=target == "vulkan"),
+                   ENTRIES[target].format(evaluate=evaluate))
 
 
 def banner(target: str, node: BlenderParams, signal: str) -> str:
@@ -98,7 +89,7 @@ def banner(target: str, node: BlenderParams, signal: str) -> str:
              f"(gabor-viewer {__version__})",
              "from shaders/blender_gabor.glsl; the entry point shows the node's "
              f"{signal.capitalize()} as grey. docs/spec.md §11."]
-    return "".join(f"// {line}\n" for line in lines)
+    return comment(lines)
 
 
 def parameter_block(node: BlenderParams, specialization: bool = False) -> str:

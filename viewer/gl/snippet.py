@@ -81,6 +81,18 @@ EVALUATE_SIGNAL = """\
 {options}    vec2 S = gaborComplex({q}, {cell}, g);  // (Re, Im): docs/spec.md §10
     float v = gaborSignalDisplay(S, GABOR_SIGNAL, GABOR_PROFILE, GABOR_DUTY, g);"""
 
+# The entry points' common parts: the y-up pixel offset under Vulkan, Direct3D and Metal (their
+# fragment origin is the top left), and the end that draws v as grey; {evaluate} sets v.
+VULKAN_PIXEL = """\
+    // Vulkan, Direct3D and Metal put the fragment origin at the top left: flip to y up
+    vec2 pixel = vec2(gl_FragCoord.x - 0.5 * view.resolution.x,
+                      0.5 * view.resolution.y - gl_FragCoord.y);  // px from the centre
+"""
+DRAW = """{evaluate}
+    fragColor = vec4(v, v, v, 1.0);
+}}
+"""
+
 GL_ENTRY = """\
 uniform vec2 viewResolution;   // viewport size, px
 uniform ivec2 viewCenterCell;  // view centre: integer cell floor(centre / radius) mod 65536,
@@ -89,10 +101,7 @@ out vec4 fragColor;
 
 void main() {{
     vec2 pixel = gl_FragCoord.xy - 0.5 * viewResolution;  // px from the view centre, y up
-{evaluate}
-    fragColor = vec4(v, v, v, 1.0);
-}}
-"""
+""" + DRAW
 
 VULKAN_ENTRY = """\
 layout(std140, set = 0, binding = 0) uniform GaborView {{
@@ -103,21 +112,12 @@ layout(std140, set = 0, binding = 0) uniform GaborView {{
 layout(location = 0) out vec4 fragColor;
 
 void main() {{
-    // Vulkan, Direct3D and Metal put the fragment origin at the top left: flip to y up
-    vec2 pixel = vec2(gl_FragCoord.x - 0.5 * view.resolution.x,
-                      0.5 * view.resolution.y - gl_FragCoord.y);  // px from the centre
-{evaluate}
-    fragColor = vec4(v, v, v, 1.0);
-}}
-"""
+""" + VULKAN_PIXEL + DRAW
 
 SHADERTOY_ENTRY = """\
 void mainImage(out vec4 fragColor, in vec2 fragCoord) {{
     vec2 pixel = fragCoord - 0.5 * iResolution.xy;  // px from the view centre, y up
-{evaluate}
-    fragColor = vec4(v, v, v, 1.0);
-}}
-"""
+""" + DRAW
 
 # Per GLSL target: the entry point, and where it evaluates (q in cell units, integer cell;
 # g.cell is vec2(radius) but for tileable noise, whose cells are those of its grid).
@@ -207,14 +207,18 @@ def generate(target: str, params: GaborParams = GaborParams(),
     options = (BAND_LIMITS if params.band_limited else "") + (PERIODIC if grid else "")
     complex_sum = signal[0] != "value"
     evaluate = EVALUATE_SIGNAL if complex_sum else EVALUATE
-    return "".join([
-        VERSION_LINES[target], banner(target), "\n",
-        snippet_source(complex_sum), "\n\n",
-        "// ---- example entry point: the noise view of `gabor render` at zoom 1 ----\n",
-        parameter_block(params, grid, specialization=target == "vulkan"),
-        signal_block(*signal) if complex_sum else "", "\n",
-        entry.format(evaluate=evaluate.format(q=q, cell=cell, options=options)),
-    ])
+    block = parameter_block(params, grid, specialization=target == "vulkan")
+    return program(target, banner(target), snippet_source(complex_sum),
+                   "the noise view of `gabor render` at zoom 1",
+                   block + (signal_block(*signal) if complex_sum else ""),
+                   entry.format(evaluate=evaluate.format(q=q, cell=cell, options=options)))
+
+
+def program(target: str, header: str, source: str, title: str, block: str, entry: str) -> str:
+    """A GLSL target's whole text: version lines, the `header` comment, the snippet `source`,
+    then the example entry point: its `title` line, its parameter `block`, the `entry` code."""
+    return "".join([VERSION_LINES[target], header, "\n", source.rstrip("\n"), "\n\n",
+                    f"// ---- example entry point: {title} ----\n", block, "\n", entry])
 
 
 def signal_block(signal: str, profile: str, duty: float) -> str:
@@ -233,6 +237,11 @@ def banner(target: str) -> str:
              "the example entry point at the end shows v = clamp(0.5 + 0.5 N / (3 sigma), 0, 1) "
              "(or the --signal of docs/spec.md §10).",
              "Usage, parameters and precision notes: docs/snippet.md."]
+    return comment(lines)
+
+
+def comment(lines) -> str:
+    """`lines` as // comment lines."""
     return "".join(f"// {line}\n" for line in lines)
 
 

@@ -55,12 +55,10 @@ def generate3(target: str, solid: Solid, z: float = 0.0) -> str:
     entry, q, cell = snippet.ENTRIES[target]
     options = BAND_LIMITS3 if solid.params.band_limited else ""
     evaluate = EVALUATE3.format(q=q.replace("g.cell", "g.radius"), cell=cell, options=options)
-    return "".join([
-        snippet.VERSION_LINES[target], snippet.banner(target), "\n", solid_source(), "\n\n",
-        "// ---- example entry point: the slice z = GABOR_SLICE_Z of `gabor render --dim 3` "
-        "at zoom 1 ----\n",
-        parameter_block3(solid, z, specialization=target == "vulkan"), "\n",
-        entry.format(evaluate=evaluate)])
+    return snippet.program(target, snippet.banner(target), solid_source(),
+                           "the slice z = GABOR_SLICE_Z of `gabor render --dim 3` at zoom 1",
+                           parameter_block3(solid, z, specialization=target == "vulkan"),
+                           entry.format(evaluate=evaluate))
 
 
 def parameter_block3(solid: Solid, z: float, specialization: bool = False) -> str:
