@@ -15,6 +15,8 @@ use:
     - <vec3> blenderGabor(<vec3> vector, <float> scale, <float> frequency,
           <float> anisotropy, <vec3> direction)
           the 3-D node (direction: Orientation 3D, normalised here)
+    - <vec2> blenderGaborNoise(<int> dim, <vec3> p, <float> frequency, <float> isotropy,
+          <vec3> orientation)  either node (dim 2: p.z = 0, the orientation in .x)
     - <vec2> blenderGaborNoise2(<vec2> p, <float> frequency, <float> isotropy,
           <float> orientation)
     - <vec2> blenderGaborNoise3(<vec3> p, <float> frequency, <float> isotropy,
@@ -89,28 +91,6 @@ vec2 blenderImpulse(float d2, float projection, float weightU, float frequency) 
     return inside * envelope * vec2(cos(phase), sin(phase));
 }
 
-vec2 blenderGaborNoise2(vec2 p, float frequency, float isotropy, float orientation) {
-    vec2 base = floor(p);
-    vec2 local = p - base;
-    frequency = max(0.001, frequency);
-    vec2 sum = vec2(0.0);
-    for (int dj = -1; dj <= 1; dj++) {
-        for (int di = -1; di <= 1; di++) {
-            vec2 c = base + vec2(di, dj);
-            vec2 here = local - vec2(di, dj);
-            for (int k = 0; k < BLENDER_GABOR_IMPULSES; k++) {
-                float seed = float(3 * k);
-                float omega = orientation + (blenderUnit3(vec3(c, seed)) - 0.5) * BLENDER_GABOR_PI * isotropy;
-                vec2 centre = vec2(blenderUnit3(vec3(c, seed + 1.0)), blenderUnit3(vec3(seed + 1.0, c)));
-                vec2 direction = vec2(cos(omega), sin(omega));
-                vec2 d = here - centre;
-                sum += blenderImpulse(dot(d, d), dot(d, direction), blenderUnit3(vec3(c, seed + 2.0)), frequency);
-            }
-        }
-    }
-    return sum;
-}
-
 // the 3-D kernel's orientation: the direction, or its spherical angles jittered by u * pi * isotropy
 vec3 blenderOrientation3(vec3 direction, float isotropy, vec3 c, float seed) {
     if (isotropy == 0.0) return direction;
@@ -123,31 +103,54 @@ vec3 blenderOrientation3(vec3 direction, float isotropy, vec3 c, float seed) {
     return vec3(sin(inclination) * cos(azimuth), sin(inclination) * sin(azimuth), cos(inclination));
 }
 
-vec2 blenderGaborNoise3(vec3 p, float frequency, float isotropy, vec3 direction) {
+// impulse `seed` / 3 of cell c at `here` = point - cell corner: its orientation, centre and
+// weight from the hashes of the dimension's node (2-D: hash3 of c.xy, the orientation in
+// orientation.x; 3-D: hash4 of c, orientation the direction)
+vec2 blenderTerm(int dim, vec3 here, vec3 c, float seed, float frequency, float isotropy,
+                 vec3 orientation) {
+    float s1 = seed + 1.0;
+    if (dim == 2) {
+        float omega = orientation.x + (blenderUnit3(vec3(c.xy, seed)) - 0.5) * BLENDER_GABOR_PI * isotropy;
+        vec2 centre = vec2(blenderUnit3(vec3(c.xy, s1)), blenderUnit3(vec3(s1, c.xy)));
+        vec2 d = here.xy - centre;
+        return blenderImpulse(dot(d, d), dot(d, vec2(cos(omega), sin(omega))),
+                              blenderUnit3(vec3(c.xy, seed + 2.0)), frequency);
+    }
+    vec3 omega = blenderOrientation3(orientation, isotropy, c, seed);
+    vec3 centre = vec3(blenderUnit4(vec4(c, s1)), blenderUnit4(vec4(c.z, c.x, s1, c.y)),
+                       blenderUnit4(vec4(s1, c.z, c.y, c.x)));
+    vec3 d = here - centre;
+    return blenderImpulse(dot(d, d), dot(d, omega), blenderUnit4(vec4(c, seed + 2.0)), frequency);
+}
+
+// the complex sum over the 3^dim cells around p (dim 2: p.z = 0), BLENDER_GABOR_IMPULSES each
+vec2 blenderGaborNoise(int dim, vec3 p, float frequency, float isotropy, vec3 orientation) {
     vec3 base = floor(p);
     vec3 local = p - base;
     frequency = max(0.001, frequency);
+    int layers = dim == 3 ? 1 : 0;
     vec2 sum = vec2(0.0);
-    for (int dk = -1; dk <= 1; dk++) {
+    for (int dk = -layers; dk <= layers; dk++) {
         for (int dj = -1; dj <= 1; dj++) {
             for (int di = -1; di <= 1; di++) {
                 vec3 offset = vec3(di, dj, dk);
                 vec3 c = base + offset;
                 vec3 here = local - offset;
                 for (int k = 0; k < BLENDER_GABOR_IMPULSES; k++) {
-                    float seed = float(3 * k);
-                    vec3 omega = blenderOrientation3(direction, isotropy, c, seed);
-                    float s1 = seed + 1.0;
-                    vec3 centre = vec3(blenderUnit4(vec4(c, s1)), blenderUnit4(vec4(c.z, c.x, s1, c.y)),
-                                       blenderUnit4(vec4(s1, c.z, c.y, c.x)));
-                    vec3 d = here - centre;
-                    sum += blenderImpulse(dot(d, d), dot(d, omega), blenderUnit4(vec4(c, seed + 2.0)),
-                                          frequency);
+                    sum += blenderTerm(dim, here, c, float(3 * k), frequency, isotropy, orientation);
                 }
             }
         }
     }
     return sum;
+}
+
+vec2 blenderGaborNoise2(vec2 p, float frequency, float isotropy, float orientation) {
+    return blenderGaborNoise(2, vec3(p, 0.0), frequency, isotropy, vec3(orientation, 0.0, 0.0));
+}
+
+vec2 blenderGaborNoise3(vec3 p, float frequency, float isotropy, vec3 direction) {
+    return blenderGaborNoise(3, p, frequency, isotropy, direction);
 }
 
 // the node's outputs of the complex sum s: (Value, Phase, Intensity)

@@ -205,28 +205,6 @@ def impulse(d: np.ndarray, omega: np.ndarray, weight_u, frequency: float):
     return inside * envelope * np.cos(phase), inside * envelope * np.sin(phase)
 
 
-def noise2(p: np.ndarray, b: BlenderParams) -> tuple[np.ndarray, np.ndarray]:
-    """The complex sum at 2-D points p (float32, shape (..., 2), already × Scale): (Re, Im)."""
-    base = np.floor(p)
-    local = p - base
-    frequency = max(FREQUENCY_MIN, b.frequency)
-    re = np.zeros(p.shape[:-1])
-    im = np.zeros(p.shape[:-1])
-    for dj in (-1, 0, 1):
-        for di in (-1, 0, 1):
-            cx, cy = base[..., 0] + np.float32(di), base[..., 1] + np.float32(dj)
-            here = local - np.array([di, dj], dtype=np.float32)
-            for k in range(IMPULSES):
-                seed = np.full(cx.shape, 3 * k, dtype=np.float32)
-                omega = b.orientation + (unit(hash3(cx, cy, seed)) - 0.5) * math.pi * b.isotropy
-                centre = np.stack([unit(hash3(cx, cy, seed + 1)), unit(hash3(seed + 1, cx, cy))], -1)
-                direction = np.stack([np.cos(omega), np.sin(omega)], -1)
-                kr, ki = impulse(here - centre, direction, unit(hash3(cx, cy, seed + 2)), frequency)
-                re += kr
-                im += ki
-    return re, im
-
-
 def orientation3(b: BlenderParams, cell: tuple, seed) -> np.ndarray:
     """The 3-D kernel's unit orientation: the direction, or its spherical angles jittered by
     (u₁, u₂)·π·isotropy (u₁ = hash4(cell, seed), u₂ = hash4(z, x, seed, y)); shape (..., 3)."""
@@ -242,27 +220,43 @@ def orientation3(b: BlenderParams, cell: tuple, seed) -> np.ndarray:
                      np.sin(inclination) * np.sin(azimuth), np.cos(inclination)], -1)
 
 
-def noise3(p: np.ndarray, b: BlenderParams) -> tuple[np.ndarray, np.ndarray]:
-    """The complex sum at 3-D points p (float32, shape (..., 3), already × Scale): (Re, Im)."""
+def term(here: np.ndarray, cell: tuple, seed, frequency: float, b: BlenderParams):
+    """Impulse seed/3 of the cell at `here` = points − cell corner (shape (..., dim)): its
+    orientation, centre and weight from the hashes of the dimension's node (2-D: hash3 of the
+    cell's x, y; 3-D: hash4). Returns (real, imaginary) as impulse()."""
+    s1 = seed + 1
+    if len(cell) == 2:
+        cx, cy = cell
+        omega = b.orientation + (unit(hash3(cx, cy, seed)) - 0.5) * math.pi * b.isotropy
+        centre = np.stack([unit(hash3(cx, cy, s1)), unit(hash3(s1, cx, cy))], -1)
+        return impulse(here - centre, np.stack([np.cos(omega), np.sin(omega)], -1),
+                       unit(hash3(cx, cy, seed + 2)), frequency)
+    cx, cy, cz = cell
+    omega = orientation3(b, cell, seed)
+    centre = np.stack([unit(hash4(cx, cy, cz, s1)), unit(hash4(cz, cx, s1, cy)),
+                       unit(hash4(s1, cz, cy, cx))], -1)
+    return impulse(here - centre, omega, unit(hash4(cx, cy, cz, seed + 2)), frequency)
+
+
+def noise(p: np.ndarray, b: BlenderParams) -> tuple[np.ndarray, np.ndarray]:
+    """The complex sum over the 3^dim cells around points p (float32, shape (..., dim), dim 2
+    or 3, already × Scale), IMPULSES each: (Re, Im)."""
+    dim = p.shape[-1]
     base = np.floor(p)
     local = p - base
     frequency = max(FREQUENCY_MIN, b.frequency)
     re = np.zeros(p.shape[:-1])
     im = np.zeros(p.shape[:-1])
-    for dk in (-1, 0, 1):
+    layers = (-1, 0, 1) if dim == 3 else (0,)
+    for dk in layers:
         for dj in (-1, 0, 1):
             for di in (-1, 0, 1):
-                offset = np.array([di, dj, dk], dtype=np.float32)
-                cx, cy, cz = (base[..., a] + offset[a] for a in range(3))
+                offset = np.array([di, dj, dk][:dim], dtype=np.float32)
+                cell = tuple(base[..., a] + offset[a] for a in range(dim))
                 here = local - offset
                 for k in range(IMPULSES):
-                    seed = np.full(cx.shape, 3 * k, dtype=np.float32)
-                    omega = orientation3(b, (cx, cy, cz), seed)
-                    s1 = seed + 1
-                    centre = np.stack([unit(hash4(cx, cy, cz, s1)), unit(hash4(cz, cx, s1, cy)),
-                                       unit(hash4(s1, cz, cy, cx))], -1)
-                    kr, ki = impulse(here - centre, omega, unit(hash4(cx, cy, cz, seed + 2)),
-                                     frequency)
+                    kr, ki = term(here, cell, np.full(re.shape, 3 * k, dtype=np.float32),
+                                  frequency, b)
                     re += kr
                     im += ki
     return re, im
@@ -279,7 +273,7 @@ def outputs(re: np.ndarray, im: np.ndarray, dim: int) -> dict[str, np.ndarray]:
 def node(vector: np.ndarray, b: BlenderParams) -> dict[str, np.ndarray]:
     """The node's outputs at Vector inputs (shape (..., 2) or (..., 3); a 2-D node reads x, y)."""
     p = np.asarray(vector, dtype=np.float32)[..., :b.dim] * np.float32(b.scale)
-    re, im = noise2(p, b) if b.dim == 2 else noise3(p, b)
+    re, im = noise(p, b)
     return outputs(re, im, b.dim)
 
 
