@@ -190,7 +190,8 @@ def test_gltf_node_transforms_are_applied(tmp_path):
 def test_render_and_bake_are_deterministic(tmp_path):
     outputs = []
     for name in ("a", "b"):
-        args = ["--mesh", "knot", "--size", "64", "--impulses", "4", "--filter", "--quiet"]
+        args = ["--mesh", "knot", "--size", "64", "--impulses", "4", "--filter", "--quiet",
+                "--direction", "0,1,0"]  # not the default: --params-from must restore it
         assert run_gabor("render", "--view", "mesh", *args, "--out", tmp_path / f"{name}.png",
                          "--colormap", "viridis").returncode == 0
         assert run_gabor("render", *args, "--bake-uv", tmp_path / f"{name}.exr").returncode == 0

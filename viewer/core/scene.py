@@ -362,6 +362,8 @@ class Scene:
             values.update({key: getattr(self, key) for key in CAMERA_KEYS})
         if self.view in MESH_VIEWS:  # the mesh and its orbit camera, with the mesh views only
             values.update({key: getattr(self, key) for key in (*MESH_KEYS, "pitch", "fov", "yaw")})
+            if self.direction is not None:  # the surface noise's 3-D direction (§13), any dim
+                values["direction"] = list(self.direction)
         return values
 
     @property
