@@ -227,6 +227,15 @@ def test_bake_writes_a_dilated_texture(tmp_path):
     (["--view", "mesh", "--mesh", "sphere", "--backend", "numpy"], "--backend:"),
     (["--view", "mesh", "--mesh", "sphere", "--mode", "band-limited"], "--mode:"),
     (["--bake-uv", "OUT", "--mesh", "STL"], "no texture coordinates"),
+    # flags the scene would ignore (viewer.core.applicable)
+    (["--mesh", "torus"], "--mesh: applies to --view mesh"),
+    (["--surface-noise", "solid"], "--surface-noise: applies to"),
+    (["--mesh-scale", "3"], "--mesh-scale: applies to"), (["--distance", "5"], "--distance:"),
+    (["--no-shading"], "--no-shading: applies to"),
+    (["--view", "mesh", "--mesh", "torus", "--signal", "phase"], "--signal: the mesh views"),
+    (["--view", "mesh", "--mesh", "torus", "--dim", "3"], "--dim: the mesh views"),
+    (["--view", "mesh", "--mesh", "torus", "--mode", "isotropic", "--direction", "0,1,0"],
+     "--direction:"),
 ])
 def test_bad_input_exits_2_with_one_line(tmp_path, args, needle):
     (tmp_path / "bad.obj").write_text("v 0 0 0\nnonsense\n")

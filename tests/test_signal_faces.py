@@ -132,6 +132,15 @@ def test_params_from_round_trip_and_determinism(tmp_path, backend):
     ("render", ("--signal", "phasor", "--filter", "--mode", "isotropic"),
      "--signal: --filter blurs phasor noise's profile"),
     ("render", ("--profile", "--duty"), "--profile: expected a value"),
+    # flags the scene would ignore (viewer.core.applicable)
+    ("render", ("--profile", "square"), "--profile: applies to --signal phasor only"),
+    ("render", ("--signal", "phase", "--profile", "square"), "--profile: applies to"),
+    ("render", ("--duty", "0.3"), "--duty: applies to --signal phasor --profile square"),
+    ("render", ("--signal", "phasor", "--duty", "0.3"), "--duty: applies to"),
+    ("snippet", ("--target", "glsl330", "--profile", "square"), "--profile: applies to"),
+    ("render", ("--blender-scale", "3"), "--blender-scale: applies to --generator blender"),
+    ("snippet", ("--target", "glsl330", "--blender-anisotropy", "0.5"),
+     "--blender-anisotropy: applies to"),
 ])
 def test_bad_signal_input_exits_2_with_one_line(tmp_path, command, args, expected):
     out = ("--out", tmp_path / "x.png") if command == "render" else ()

@@ -55,6 +55,11 @@ def test_default_direction_follows_omega0():
     (["--dim", "3", "--mode", "band-limited", "--elevation-min", "1", "--elevation-max", "0"],
      "--elevation-min"),
     (["--dim", "3", "--tileable"], "--dim"), (["--dim", "3", "--view", "plane"], "--dim"),
+    # flags the scene would ignore (viewer.core.applicable)
+    (["--z", "5"], "--z"), (["--direction", "1,0,0"], "--direction"),
+    (["--dim", "3", "--mode", "isotropic", "--direction", "1,0,0"], "--direction"),
+    (["--elevation-min", "0"], "--elevation-min"), (["--dim", "3", "--elevation-max", "1"],
+                                                     "--elevation-max"),
 ])
 def test_bad_input_exits_2_with_one_line(tmp_path, args, flag):
     out = tmp_path / "x.png"

@@ -16,6 +16,7 @@ from pathlib import Path
 
 from . import __version__
 from .cliflags import UsageError, clip_text, build_parser, join_negative_values
+from .core.applicable import check_applicable
 from .core.checks import ParamError, choice, quoted
 from .core.presets import table as presets_table
 from .core.scene import MESH_VIEWS, Scene
@@ -37,10 +38,15 @@ def _terminate(signum, frame):
     raise Terminated(signum)
 
 
-def scene_from_args(args) -> tuple[Scene, dict]:
-    """The scene of a parsed command line (viewer.io.paramsfile.resolve has the rules)."""
+def scene_from_args(args, strict: bool = True) -> tuple[Scene, dict]:
+    """The scene of a parsed command line (viewer.io.paramsfile.resolve has the rules);
+    `strict`: an explicit flag the scene does not use is an error (viewer.core.applicable;
+    the window keeps them for its controls)."""
     flags = {key: getattr(args, key, None) for key in (*PARAM_FLAGS, *SCENE_KEYS, *BLENDER_KEYS)}
-    return resolve(flags, args.preset, args.params, args.params_from)
+    scene, stored = resolve(flags, args.preset, args.params, args.params_from)
+    if strict:
+        check_applicable(flags, scene)
+    return scene, stored
 
 
 def parse_tile(text) -> int | None:
@@ -147,7 +153,7 @@ def announce_duration(scene: Scene, output, backend: str, gl: str):
 def command_preview(args) -> int:
     if args.filter is None:  # the window filters by default (Blender's node has no filter)
         args.filter = args.generator != "blender"
-    scene, _ = scene_from_args(args)
+    scene, _ = scene_from_args(args, strict=False)
     if args.backend not in (None, "gl"):
         raise ParamError("backend", "the preview window draws with OpenGL: use --backend gl")
     shader = Path(args.shader) if args.shader else None
