@@ -242,6 +242,7 @@ def test_api_messages_are_the_command_lines(api, cli, tmp_path):
     (("--bit-depth", "12"), ("--bit-depth:", "8, 16")),
     (("--F0-min", "x", "--mode", "band-limited"), ("--F0-min:", "[0, 1]")),
     (("--sizee", "5"), ("--sizee", "did you mean --size?")),
+    (("--frames", "3"), ("--frames:", "not a flag of this command", "gabor preview")),
     (("--gl", "vulkan"), ("--gl:", "auto, egl, osmesa")),
     (("--backend",), ("--backend:", "expected a value")),
 ])

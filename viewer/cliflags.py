@@ -45,6 +45,7 @@ def clip_text(text: str, most: int = 80) -> str:
 
 class Parser(argparse.ArgumentParser):
     flags: tuple = ()  # every flag of every command, for suggestions
+    owners: dict = {}  # flag → the commands that take it
 
     def error(self, message):  # one line in the --FLAG form, no usage block
         raise UsageError(usage_message(message, self.flags))
@@ -56,6 +57,8 @@ def usage_message(message: str, flags) -> str:
     unknown = re.fullmatch(r"unrecognized arguments: (\S+).*", message, re.DOTALL)
     if unknown:
         flag = unknown[1].split("=", 1)[0]
+        if flag in Parser.owners:  # another command's flag (preview --bake-uv)
+            return f"{flag}: not a flag of this command (a flag of {Parser.owners[flag]})"
         import difflib  # only for a wrong flag
 
         close = difflib.get_close_matches(flag, flags, n=1, cutoff=0.6)
@@ -273,6 +276,10 @@ def build_parser() -> Parser:
     snippet.add_argument("--size", help="tileable: the period, N or WxH px (default 512)")
     Parser.flags = tuple(sorted({flag for sub in (parser, render, preview, bench, snippet)
                                  for action in sub._actions for flag in action.option_strings}))
+    owners = {flag: [name for name, sub in commands.choices.items()
+                     if flag in sub._option_string_actions] for flag in Parser.flags}
+    Parser.owners = {flag: ", ".join(f"gabor {name}" for name in names)
+                     for flag, names in owners.items() if names}
     return parser
 
 
