@@ -88,13 +88,14 @@ def add_param_flags(parser: argparse.ArgumentParser):
                         + " (gabor info --presets)")
     parser.add_argument("--params", metavar="FILE", help="parameters from a TOML or JSON file")
     parser.add_argument("--params-from", metavar="IMAGE", help="parameters of an image made by gabor")
-    parser.add_argument("--K", help="envelope magnitude, > 0 (default 1)")
+    parser.add_argument("--K", help="envelope magnitude, 1e-10 … 1e10 (default 1)")
     parser.add_argument("--a", help="envelope width, 1/px, 0.001 … 1 (default 0.05)")
     parser.add_argument("--F0", help="carrier frequency, cycles/px, 0 … 1 (default 0.0625)")
-    parser.add_argument("--omega0", help="carrier orientation, rad (default π/4)")
+    parser.add_argument("--omega0", help="carrier orientation, rad, finite (default π/4)")
     parser.add_argument("--impulses", help="mean impulses per cell, (0, 1024] (default 64)")
-    parser.add_argument("--mode", help="anisotropic, isotropic, band-limited or spectrum-table (its atoms in a params file)")
-    parser.add_argument("--seed", help="global seed offset, 0 … 4294967295, or 'random'")
+    parser.add_argument("--mode", help="anisotropic (default), isotropic, band-limited or spectrum-table (its atoms "
+                                         "in a params file)")
+    parser.add_argument("--seed", help="global seed offset, 0 … 4294967295, or 'random' (default 0)")
     parser.add_argument("--F0-min", help="band-limited: lowest kernel frequency, 0 … F0-max "
                                          "(default 0.05)")
     parser.add_argument("--F0-max", help="band-limited: highest kernel frequency, F0-min … 1 "
@@ -108,7 +109,7 @@ def add_signal_flags(parser: argparse.ArgumentParser):
     """What a pixel shows of the complex sum (docs/spec.md §10; ``render``, ``preview``,
     ``snippet``). Values are checked by the scene."""
     parser.add_argument("--signal", help=f"one of: {', '.join(SIGNALS)} (default value: the "
-                                         "real part, today's noise)")
+                                         "noise itself, the complex sum's real part)")
     parser.add_argument("--profile", help=f"phasor: the phase's periodic profile, one of: "
                                           f"{', '.join(PROFILES)} (default sine)")
     parser.add_argument("--duty", metavar="D", help="phasor square: fraction of a period at 1, "
@@ -139,23 +140,28 @@ def add_frame_flags(parser: argparse.ArgumentParser):
                         help="anti-aliased: each pixel the noise's average over a Gaussian "
                              "pixel (render: off by default; preview: on, --no-filter)")
     parser.add_argument("--filter-width", metavar="S",
-                        help="the pixel filter's standard deviation, output px, > 0 (default 0.5)")
+                        help="the pixel filter's standard deviation, output px, (0, 1000] "
+                             "(default 0.5)")
     parser.add_argument("--camera-height", metavar="H",
                         help="plane view: camera height, noise px, (0, 1e6] (default 100)")
     parser.add_argument("--pitch", metavar="DEG",
-                        help="plane view: degrees below the horizon, (0, 90] (default 20)")
+                        help="plane view: degrees below the horizon, (0, 90] (default 20); "
+                             "mesh view: the orbit's elevation, −90 … 90")
     parser.add_argument("--fov", metavar="DEG",
-                        help="plane view: vertical field of view, degrees, 1 … 150 (default 60)")
-    parser.add_argument("--yaw", metavar="DEG", help="plane view: heading, degrees (default 0)")
+                        help="plane and mesh views: vertical field of view, degrees, 1 … 150 "
+                             "(default 60)")
+    parser.add_argument("--yaw", metavar="DEG", help="plane view: heading; mesh view: the orbit's "
+                                                 "azimuth; degrees, finite (default 0)")
     parser.add_argument("--size", help="N or WxH pixels, 1 … 65536 (default 512)")
     parser.add_argument("--center", metavar="X,Y", help="view centre in px, y up (default 0,0)")
-    parser.add_argument("--zoom", help="output pixels per noise px, > 0 (default 1)")
+    parser.add_argument("--zoom", help="output pixels per noise px, (0, 1e6] (default 1)")
     parser.add_argument("--view", help=f"one of: {', '.join(VIEWS)} (default noise); panels "
                                        "writes 2W×2H: the four views, each --size")
-    parser.add_argument("--fmax", help="spectrum views reach ±fmax cycles/px, > 0 (default 0.5)")
+    parser.add_argument("--fmax", help="spectrum views reach ±fmax cycles/px, (0, 1000] "
+                                       "(default 0.5)")
     parser.add_argument("--spectrum-window", metavar="M",
                         help="spectral sums over (2M+1)² cells, M = 0 … 16 (default 1)")
-    parser.add_argument("--spectrum-scale", help="linear or log display of spectra")
+    parser.add_argument("--spectrum-scale", help="linear (default) or log display of spectra")
     parser.add_argument("--taper", help="periodogram data window: none (default) or hann "
                                         "(less '+'-shaped leakage from the image's edges)")
     parser.add_argument("--backend", choices=("gl", "numpy"), default=None,
@@ -169,8 +175,8 @@ def add_frame_flags(parser: argparse.ArgumentParser):
 def add_mesh_flags(parser: argparse.ArgumentParser):
     """The mesh views' flags (docs/spec.md §13; ``render``, ``preview``)."""
     parser.add_argument("--mesh", metavar="FILE|NAME",
-                        help="--view mesh: an OBJ, PLY, STL, glTF or GLB file, or sphere, torus, "
-                             "plane, knot")
+                        help="--view mesh, mesh-uv (--bake-uv): an OBJ, PLY, STL, glTF or GLB "
+                             "file, or sphere, torus, plane, knot")
     parser.add_argument("--surface-noise", metavar="KIND",
                         help="mesh views: surface (setup-free surface noise, default) or solid "
                              "(solid noise sliced by the tangent plane)")
@@ -179,7 +185,7 @@ def add_mesh_flags(parser: argparse.ArgumentParser):
     parser.add_argument("--distance", metavar="D",
                         help="mesh view: the camera's distance in bounding radii, (1, 1e4] "
                              "(default 3); --yaw is its azimuth, --pitch its elevation "
-                             "[-89, 89], --fov its field of view")
+                             "−90 … 90, --fov its field of view")
     parser.add_argument("--shading", action=argparse.BooleanOptionalAction, default=None,
                         help="mesh view: Lambert shading of the noise albedo (default on)")
 def add_solid_flags(parser: argparse.ArgumentParser):
@@ -189,8 +195,8 @@ def add_solid_flags(parser: argparse.ArgumentParser):
     parser.add_argument("--z", metavar="Z", help="dim 3: the slice's height, noise px, finite "
                                                  "(default 0)")
     parser.add_argument("--direction", metavar="X,Y,Z",
-                        help="dim 3, anisotropic: the kernels' direction, normalised, not 0 "
-                             "(default cos ω0, sin ω0, 0)")
+                        help="anisotropic at dim 3 or in the mesh views: the kernels' "
+                             "direction, normalised, not 0 (default cos ω0, sin ω0, 0)")
     parser.add_argument("--elevation-min", metavar="RAD",
                         help="dim 3, band-limited: lowest elevation, −π/2 … elevation-max "
                              "(default −π/2); the azimuth is --omega-min … --omega-max")
