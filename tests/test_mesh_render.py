@@ -289,3 +289,19 @@ def test_extreme_K_stays_finite_and_scales(backend, K, view):
     np.testing.assert_allclose(values / K, reference, rtol=1e-5, atol=1e-5 * np.abs(reference).max())
     wide = dataclasses.replace(unit, params=GaborParams(K=K, a=0.001, F0=0.0, impulses=1024))
     assert np.isfinite(backend.render_scene(wide)).all()
+
+
+def test_api_save_of_the_mesh_view_is_gabor_render(gl, tmp_path):
+    """viewer.save shades a mesh render as gabor render does (the shade needs GL's normals):
+    the PNG equals the one --params-from draws from it, pixel for pixel."""
+    import viewer
+    from viewer.io.images import read
+
+    scene = Scene(params=GaborParams(seed=3, impulses=8), width=48, height=40, view="mesh",
+                  mesh="torus", direction=(0, 1, 0), colormap="magma")
+    viewer.save(tmp_path / "a.png", viewer.render_scene(scene), scene)
+    again = run_gabor("render", "--params-from", tmp_path / "a.png", "--out", tmp_path / "b.png")
+    assert again.returncode == 0, again.stderr
+    (ours, _), (theirs, _) = read(tmp_path / "a.png"), read(tmp_path / "b.png")
+    assert ours.shape == (40, 48, 3) and ours.std() > 0.05
+    assert np.array_equal(ours, theirs)

@@ -155,7 +155,7 @@ def save(path, array: np.ndarray, scene: Scene, raw: bool = False, bit_depth: in
     `scene` is the Scene the array was rendered from (``render_scene(scene)``): the file's
     metadata is that scene, so ``gabor render --params-from`` the file reproduces the array.
     Display values are written unless `raw`; a scene's colour map makes them RGB (looked up
-    on the host, viewer.core.colormap.apply).
+    on the host, viewer.core.colormap.apply); the mesh view's shade is drawn by GL.
 
     Raises ParamError (``--array``) for an array that is not raw values of the scene's shape,
     TypeError for anything but a Scene (bare parameters cannot say the frame the array shows).
@@ -175,7 +175,9 @@ def save(path, array: np.ndarray, scene: Scene, raw: bool = False, bit_depth: in
     output = Output(path, raw=raw, bit_depth=bit_depth)
     _check_colours(scene, output)
     output.check_writable()
-    write(output, array if raw else picture(array, scene, NumpyBackend()), scene)
+    # colours on the host; the mesh view's Lambert shade needs its normals: GL rasterises them
+    host = "gl" if scene.view == "mesh" else NumpyBackend()
+    write(output, array if raw else picture(array, scene, host), scene)
 
 
 def export(scene: Scene, output: Output, backend="gl", gl: str = "auto",
