@@ -95,7 +95,7 @@ def test_every_readme_shell_block_is_marked_or_runs(tmp_path):
         if marker != "run":
             continue
         for line in lines:
-            done = subprocess.run(gabor_command(line), cwd=REPO, capture_output=True,
+            done = subprocess.run(gabor_command(line), cwd=tmp_path, capture_output=True,
                                   text=True, timeout=300,
                                   env={**os.environ, "PYTHONPATH": str(REPO)})
             assert done.returncode == 0, (line, done.stderr)
