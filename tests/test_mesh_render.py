@@ -190,7 +190,8 @@ def test_gltf_node_transforms_are_applied(tmp_path):
 def test_render_and_bake_are_deterministic(tmp_path):
     outputs = []
     for name in ("a", "b"):
-        args = ["--mesh", "knot", "--size", "64", "--impulses", "4", "--filter", "--quiet"]
+        args = ["--mesh", "knot", "--size", "64", "--impulses", "4", "--filter", "--quiet",
+                "--direction", "0,1,0"]  # not the default: --params-from must restore it
         assert run_gabor("render", "--view", "mesh", *args, "--out", tmp_path / f"{name}.png",
                          "--colormap", "viridis").returncode == 0
         assert run_gabor("render", *args, "--bake-uv", tmp_path / f"{name}.exr").returncode == 0
@@ -226,6 +227,15 @@ def test_bake_writes_a_dilated_texture(tmp_path):
     (["--view", "mesh", "--mesh", "sphere", "--backend", "numpy"], "--backend:"),
     (["--view", "mesh", "--mesh", "sphere", "--mode", "band-limited"], "--mode:"),
     (["--bake-uv", "OUT", "--mesh", "STL"], "no texture coordinates"),
+    # flags the scene would ignore (viewer.core.applicable)
+    (["--mesh", "torus"], "--mesh: applies to --view mesh"),
+    (["--surface-noise", "solid"], "--surface-noise: applies to"),
+    (["--mesh-scale", "3"], "--mesh-scale: applies to"), (["--distance", "5"], "--distance:"),
+    (["--no-shading"], "--no-shading: applies to"),
+    (["--view", "mesh", "--mesh", "torus", "--signal", "phase"], "--signal: the mesh views"),
+    (["--view", "mesh", "--mesh", "torus", "--dim", "3"], "--dim: the mesh views"),
+    (["--view", "mesh", "--mesh", "torus", "--mode", "isotropic", "--direction", "0,1,0"],
+     "--direction:"),
 ])
 def test_bad_input_exits_2_with_one_line(tmp_path, args, needle):
     (tmp_path / "bad.obj").write_text("v 0 0 0\nnonsense\n")
@@ -279,3 +289,19 @@ def test_extreme_K_stays_finite_and_scales(backend, K, view):
     np.testing.assert_allclose(values / K, reference, rtol=1e-5, atol=1e-5 * np.abs(reference).max())
     wide = dataclasses.replace(unit, params=GaborParams(K=K, a=0.001, F0=0.0, impulses=1024))
     assert np.isfinite(backend.render_scene(wide)).all()
+
+
+def test_api_save_of_the_mesh_view_is_gabor_render(gl, tmp_path):
+    """viewer.save shades a mesh render as gabor render does (the shade needs GL's normals):
+    the PNG equals the one --params-from draws from it, pixel for pixel."""
+    import viewer
+    from viewer.io.images import read
+
+    scene = Scene(params=GaborParams(seed=3, impulses=8), width=48, height=40, view="mesh",
+                  mesh="torus", direction=(0, 1, 0), colormap="magma")
+    viewer.save(tmp_path / "a.png", viewer.render_scene(scene), scene)
+    again = run_gabor("render", "--params-from", tmp_path / "a.png", "--out", tmp_path / "b.png")
+    assert again.returncode == 0, again.stderr
+    (ours, _), (theirs, _) = read(tmp_path / "a.png"), read(tmp_path / "b.png")
+    assert ours.shape == (40, 48, 3) and ours.std() > 0.05
+    assert np.array_equal(ours, theirs)
