@@ -54,9 +54,11 @@ def test_installed_wheel_renders_outside_the_checkout(tmp_path):
         assert shader in names, sorted(names)
     assert "gabor = viewer.cli:main" in entry_points
 
-    _run([sys.executable, "-m", "venv", venv], timeout=120, cwd=tmp_path)
+    # A venv without its own pip (ensurepip alone took 3 s): this pip installs into it.
+    _run([sys.executable, "-m", "venv", "--without-pip", venv], timeout=120, cwd=tmp_path)
     python, gabor = venv / "bin" / "python", venv / "bin" / "gabor"
-    _run([python, "-m", "pip", "install", "--quiet", wheels[0]], timeout=300, cwd=tmp_path)
+    _run([sys.executable, "-m", "pip", "--python", python, "install", "--quiet", wheels[0]],
+         timeout=300, cwd=tmp_path)
     assert gabor.is_file()
 
     proc = _run([gabor, "render", "--size", "64", "--out", "out.png"], timeout=120, cwd=work)
