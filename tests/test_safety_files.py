@@ -79,7 +79,10 @@ def test_full_disk_keeps_the_old_file_and_exits_1(kind, fill, small_disk):
         finally:
             os.close(fd)
         others.append("filler")
-    size = "2048" if fill == "overflowing" else "64"  # 2048²: more than 1 MiB in every format
+    # 2048²: more than 1 MiB in every format (png8 1.87 MB, the least); the panels (half the
+    # render time at 1536²) are 1.16 MB there. Were a file to fit, the render would succeed
+    # and the exit-status check fail: no silent pass.
+    size = ("1536" if kind == "panels" else "2048") if fill == "overflowing" else "64"
     proc = run_gabor("render", "--size", size, *flags, "--out", target, timeout=WAIT)
     one_error_line(proc, 1, "no space left on device", str(target))
     assert_intact(small_disk, target, *others)
