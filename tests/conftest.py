@@ -8,7 +8,14 @@ import subprocess
 import sys
 from pathlib import Path
 
-import pytest
+# One BLAS thread, for this process and the gabor commands it starts (set before numpy is
+# first imported). The fit's matrix products (viewer.core.fit: 256×128 float32) took 4× the
+# CPU time with OpenBLAS's two threads as with one — 43 against 11 ms per FISTA iteration,
+# so slower even on an idle 2-core machine — and several times the wall time while llvmpipe
+# or another process holds the other core.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+import pytest  # noqa: E402
 
 REPO = Path(__file__).resolve().parent.parent
 
