@@ -166,16 +166,23 @@ def test_uniform_declarations_come_from_the_table(gl):
     assert "u_pixelOrigin" not in user and "u_pixelOrigin" in declarations()
 
 
-# What each command may load (docs/spec.md §14, lazy imports). Stdlib modules that only
-# glcontext pulls in (subprocess, tempfile through ctypes.util) are the GL library's, not ours.
+# What each command may load (docs/spec.md §14, lazy imports). OpenImageIO itself imports
+# subprocess; `gabor info` probes OSMesa, whose library search (ctypes.util) imports tempfile.
 NEVER = {"imgui_bundle", "scipy", "trimesh", "secrets", "hmac", "hashlib", "tomllib", "socket",
          "difflib"}
+# glcontext's own library search, argparse's terminal width (shutil, with bz2 and lzma)
+SEARCHES = {"ctypes.util", "tempfile", "random", "shutil", "bz2", "lzma"}
+# what a 2-D render of the noise view never needs: 3-D, meshes, the bake, the numpy twin, the
+# periodogram's FFT, the pixel filter (docs/spec.md §14)
+NOT_2D = {"viewer.core.solidparams", "viewer.core.solid", "viewer.core.solidviews",
+          "viewer.core.solidspectrum", "viewer.core.mesh", "viewer.io.mesh", "viewer.core.bake",
+          "viewer.core.reference", "viewer.core.spectrum", "viewer.core.filtering"}
 COMMAND_IMPORTS = [  # argv, modules that must not be loaded when it exits
-    (["--help"], NEVER | {"OpenImageIO", "moderngl", "glcontext", "subprocess", "tempfile"}),
+    (["--help"], NEVER | SEARCHES | {"OpenImageIO", "moderngl", "glcontext", "subprocess"}),
     (["snippet", "--target", "glsl330"],
-     NEVER | {"OpenImageIO", "moderngl", "glcontext", "subprocess", "tempfile"}),
+     NEVER | SEARCHES | {"OpenImageIO", "moderngl", "glcontext", "subprocess"}),
     (["info"], NEVER - {"socket"} | {"OpenImageIO"}),  # importlib.metadata's email loads socket
-    (["render", "--size", "16", "--quiet", "--out", "{tmp}/n.png"], NEVER),
+    (["render", "--size", "16", "--quiet", "--out", "{tmp}/n.png"], NEVER | SEARCHES | NOT_2D),
 ]
 
 
@@ -206,3 +213,25 @@ def test_a_random_seed_and_a_params_file_load_their_modules(tmp_path):
                             dict(os.environ), REPO, tmp_path))
     assert {"secrets", "tomllib", "OpenImageIO", "moderngl"} <= loaded
     assert (tmp_path / "n.png").is_file()
+
+
+@pytest.mark.parametrize("flags, needed", [
+    (["--dim", "3", "--filter", "--backend", "numpy"],
+     {"viewer.core.solidparams", "viewer.core.solidviews", "viewer.core.filtering"}),
+    (["--view", "periodogram", "--backend", "numpy"],
+     {"viewer.core.reference", "viewer.core.spectrum"}),
+    (["--view", "mesh", "--mesh", "sphere"], {"viewer.core.mesh", "viewer.io.mesh"}),
+    (["--view", "mesh-uv", "--mesh", "sphere"], {"viewer.core.bake"}),
+], ids=["3-D filtered", "periodogram", "mesh", "bake"])
+def test_the_lazily_loaded_modules_load_where_needed(flags, needed, tmp_path):
+    """The modules a 2-D render never loads (NOT_2D above) load with the scenes that need
+    them, and the record sees them: the render case above can fail."""
+    import os
+
+    from viewer.startup import modules_of
+
+    out = tmp_path / "n.exr"
+    loaded = set(modules_of(["render", "--size", "16", "--quiet", *flags, "--out", str(out)],
+                            dict(os.environ), REPO, tmp_path))
+    assert needed <= loaded and needed <= NOT_2D, sorted(needed - loaded)
+    assert out.is_file()

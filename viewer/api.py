@@ -18,7 +18,6 @@ from .core.params import GaborParams, Layer
 from .core.scene import Scene
 from .core.views import work_per_pixel
 from .core.orbit import lit
-from .core.spectrum import PERIODOGRAM_BYTES
 from .gl.backend import STREAMED_VIEWS, Backend, GLBackend, NumpyBackend, choose
 from .io.atomic import Reservation
 from .io.images import Output, write, write_bands
@@ -226,7 +225,10 @@ def memory_needed(scene: Scene, output: Output) -> int:
         return 0
     per_pixel = 4 + (0 if output.raw else 28)
     per_pixel += 0 if output.raw or colormap.is_grey(scene.colormap) else 12
-    per_pixel += PERIODOGRAM_BYTES if scene.view == "periodogram" else 0
+    if scene.view == "periodogram":  # the FFT's module loads with the first periodogram
+        from .core.spectrum import PERIODOGRAM_BYTES
+
+        per_pixel += PERIODOGRAM_BYTES
     height, width = expected_shape(scene)
     return per_pixel * height * width
 

@@ -370,10 +370,10 @@ class Scene:
         all zeros without the filter."""
         import numpy as np
 
-        from .filtering import footprint, zoom_jacobian
-
         if not self.filter:
             return np.zeros((2, 2))
+        from .filtering import footprint, zoom_jacobian  # loaded with the first filtered scene
+
         return footprint(zoom_jacobian(self.zoom), self.filter_width)
 
     @property

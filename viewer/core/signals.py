@@ -12,7 +12,6 @@ import math
 
 import numpy as np
 
-from . import filtering, plane
 from .scene import Scene, is_complex
 
 ERF_P = 0.3275911  # Abramowitz & Stegun 7.1.26: erf(x) to 1.5e-7 (gaborErfc in gabor.glsl)
@@ -117,8 +116,10 @@ def blur(scene: Scene, top: int = 0, rows: int | None = None):
         return 0.0
     omega0 = scene.params.angles[0]
     f = scene.params.F0 * np.array([math.cos(omega0), math.sin(omega0)])
-    S = scene.footprint
+    S = scene.footprint  # (viewer.core.filtering, loaded with the first filtered scene)
     if scene.view == "plane":
+        from . import filtering, plane
+
         px, py = scene.pixel_offsets()
         rows = scene.height - top if rows is None else rows
         _, _, _, J = plane.ground(scene, *np.meshgrid(px, py[top:top + rows]))

@@ -7,9 +7,10 @@ rendered at zoom 2·fmax (so its FFT bins are the spectrum grid of docs/spec.md 
 the four views of the report's figure, a layered scene from its layers (viewer.core.layers).
 Only the single-noise views reach an implementation's ``_draw`` and ``_draw_bands``.
 
-What only some scenes need loads with the first of them (docs/spec.md §14): the 3-D twin
-(``twin``), the mesh primitives and the UV bake (``GLBackend.meshes``, ``draw_mesh``), the
-blender generator's twin, and the GL passes of meshes, blender and colour maps.
+What only some scenes need loads with the first of them (docs/spec.md §14): the numpy twins
+(``twin``; the blender generator's), the periodogram's FFT (viewer.core.spectrum), the mesh
+primitives and the UV bake (``GLBackend.meshes``, ``draw_mesh``), and the GL passes of
+meshes, blender and colour maps.
 """
 
 from __future__ import annotations
@@ -20,11 +21,10 @@ from typing import Iterator
 
 import numpy as np
 
-from ..core import colormap, layers, reference, signals
+from ..core import colormap, layers, signals
 from ..core.checks import ParamError
 from ..core.scene import Scene
 from ..core.views import MESH_VIEWS, PANEL_LAYOUT
-from ..core.spectrum import periodogram
 
 BACKENDS = ("gl", "numpy")
 STREAMED_VIEWS = ("noise", "kernel", "kernel-spectrum", "noise-spectrum", "plane")
@@ -41,6 +41,8 @@ class Backend:
         if scene.generator == "blender":
             return np.vstack([rows for _, rows in self._blender_bands(scene, progress)])
         if scene.view == "periodogram":
+            from ..core.spectrum import periodogram
+
             spatial = dataclasses.replace(scene, view="noise", zoom=2.0 * scene.fmax)
             return periodogram(self.render_scene(spatial, tile, progress),
                                scene.taper).astype(np.float32)
@@ -122,13 +124,15 @@ class NumpyBackend(Backend):
 
 
 def twin(scene: Scene):
-    """The numpy module that renders `scene`: solidviews at dim 3 (docs/spec.md §12, loaded
-    with the first 3-D scene), else reference."""
-    if scene.dim != 3:
-        return reference
-    from ..core import solidviews
+    """The numpy module that renders `scene`, loaded with the first scene it renders:
+    solidviews at dim 3 (docs/spec.md §12), else reference."""
+    if scene.dim == 3:
+        from ..core import solidviews
 
-    return solidviews
+        return solidviews
+    from ..core import reference
+
+    return reference
 
 
 class GLBackend(Backend):
