@@ -180,39 +180,66 @@ float gabor3KernelSlice(vec2 x, float dz, vec3 F, Gabor3Params g) {
     return envelope * cos(GABOR_TAU * (dot(F.xy, x) + F.z * dz));
 }
 
-// sum of one cell's kernels at d0 = point - cell corner (cell units); parts = 0 skips it
-float gabor3Cell(vec3 d0, uint seed, Gabor3Params g, float parts) {
+// w times the slice kernel (as gabor3KernelSlice) filtered by gabor.glsl's GaborFilter h of
+// the in-plane footprint S (px^2), docs/spec.md §12: at d = point - impulse (radius units),
+// d2 = d.xy^T B^-1 d.xy + d.z^2 < 1
+float gabor3KernelFiltered(float w, vec3 d, float d2, vec3 F, GaborFilter h, Gabor3Params g) {
+    float inplane = length(F.xy);
+    vec2 u = inplane > 0.0 ? F.xy / inplane : vec2(1.0, 0.0);
+    float weight = h.scale * gaborFilteredWeight(inplane, u, h.M);
+    float phase = GABOR_TAU * g.radius * (dot(h.Binv * F.xy, d.xy) + F.z * d.z);
+    return w * weight * g.K * exp2(GABOR_LOG2_CUTOFF * d2) * cos(phase);
+}
+
+// one cell's kernels at d0 = point - cell corner (cell units), filtered by h where `filtered`
+// (a constant: the unfiltered sum compiles without the filter), truncated where the envelope
+// is the cutoff; parts = 0 skips the cell
+float gabor3CellSum(vec3 d0, uint seed, GaborFilter h, bool filtered, Gabor3Params g,
+                    float parts) {
     uint x = seed;
     int n = gaborPoisson(x, parts, g.threshold);
     float sum = 0.0;
     for (int k = 0; k < n; k++) {
         vec3 xi; float w; vec3 F;
         gabor3Impulse(x, g, xi, w, F);
-        vec3 d = d0 - xi;
-        float d2 = dot(d, d);
-        if (d2 < 1.0) sum += w * gabor3Kernel(d, d2, F, g);  // truncated at the radius
+        vec3 d = d0 - xi;                              // radius units
+        float d2 = filtered ? dot(d.xy, h.Binv * d.xy) + d.z * d.z : dot(d, d);
+        if (d2 < 1.0) sum += filtered ? gabor3KernelFiltered(w, d, d2, F, h, g)
+                                      : w * gabor3Kernel(d, d2, F, g);
+    }
+    return sum;
+}
+
+// the sum at q (cell units, relative to `cell`) over the cells a kernel can reach: 3x3x3, or
+// filtered the widened support (at most GABOR_FILTER_CELLS each side in x, y; one layer each
+// side in z, the slice's kernels unwidened in z)
+float gabor3Sum(vec3 q, ivec3 cell, GaborFilter h, bool filtered, Gabor3Params g) {
+    vec3 own = floor(q);
+    vec3 f = q - own;
+    ivec3 base = cell + ivec3(own);
+    int cells = filtered ? h.cells : 1;
+    float sum = 0.0;
+    for (int dk = -1; dk <= 1; dk++)
+    for (int dj = -cells; dj <= cells; dj++)
+    for (int di = -cells; di <= cells; di++) {
+        vec3 o = vec3(float(di), float(dj), float(dk));
+        vec3 gap = max(max(o - f, f - o - 1.0), 0.0);  // to the cell's nearest point
+        float reach2 = filtered ? dot(gap.xy, gap.xy) / (h.reach * h.reach) + gap.z * gap.z
+                                : dot(gap, gap);
+        float parts = reach2 < 1.0 ? g.parts : 0.0;
+        sum += gabor3CellSum(f - o, gabor3Seed(base + ivec3(di, dj, dk), g.offset), h, filtered,
+                             g, parts);
     }
     return sum;
 }
 
 // noise at q (cell units) relative to the integer cell `cell`: the 3x3x3 cells around q
 float gaborNoise3(vec3 q, ivec3 cell, Gabor3Params g) {
-    vec3 own = floor(q);
-    vec3 f = q - own;
-    ivec3 base = cell + ivec3(own);
-    float sum = 0.0;
-    for (int dk = -1; dk <= 1; dk++)
-    for (int dj = -1; dj <= 1; dj++)
-    for (int di = -1; di <= 1; di++) {
-        vec3 o = vec3(float(di), float(dj), float(dk));
-        vec3 gap = max(max(o - f, f - o - 1.0), 0.0);  // to the cell's nearest point
-        float parts = dot(gap, gap) < 1.0 ? g.parts : 0.0;
-        sum += gabor3Cell(f - o, gabor3Seed(base + ivec3(di, dj, dk), g.offset), g, parts);
-    }
-    return sum;
+    GaborFilter none;                                  // unread: the unfiltered sum
+    return gabor3Sum(q, cell, none, false, g);
 }
 
-// gabor3Cell at four points of one height at once: dx, dy, dz = points - cell corner (cell
+// gabor3CellSum at four points of one height at once: dx, dy, dz = points - cell corner (cell
 // units); one pass of the generator serves all four
 vec4 gabor3Cell4(vec4 dx, vec4 dy, float dz, uint seed, Gabor3Params g, float parts) {
     uint x = seed;
@@ -262,53 +289,14 @@ float gaborNoise3(vec3 p, Gabor3Params g) {
     return gaborNoise3(p / g.radius, ivec3(0), g);
 }
 
-// ---- filtered slices (docs/spec.md §12): the slice of a kernel at height offset dz is a 2-D
-// Gabor kernel of weight exp(-pi a^2 dz^2), frequency F.xy and phase 2 pi F.z dz, filtered by
-// gabor.glsl's GaborFilter of the in-plane footprint S (px^2) ----
-
-// one cell's filtered slice kernels at d0 = point - cell corner (cell units)
-float gabor3CellFiltered(vec3 d0, uint seed, GaborFilter h, Gabor3Params g, float parts) {
-    uint x = seed;
-    int n = gaborPoisson(x, parts, g.threshold);
-    float sum = 0.0;
-    for (int k = 0; k < n; k++) {
-        vec3 xi; float w; vec3 F;
-        gabor3Impulse(x, g, xi, w, F);
-        vec3 d = d0 - xi;                              // radius units
-        float d2 = dot(d.xy, h.Binv * d.xy) + d.z * d.z;
-        if (d2 < 1.0) {                                // truncated where the envelope is cutoff
-            float inplane = length(F.xy);
-            vec2 u = inplane > 0.0 ? F.xy / inplane : vec2(1.0, 0.0);
-            float weight = h.scale * gaborFilteredWeight(inplane, u, h.M);
-            float phase = GABOR_TAU * g.radius * (dot(h.Binv * F.xy, d.xy) + F.z * d.z);
-            sum += w * weight * g.K * exp2(GABOR_LOG2_CUTOFF * d2) * cos(phase);
-        }
-    }
-    return sum;
-}
-
 // the slice through q (cell units, relative to `cell`) averaged over an in-plane Gaussian
-// footprint of covariance S (px^2): the cells within the widened support (at most
-// GABOR_FILTER_CELLS each side in x, y; one layer each side in z); the mean 0 where
-// det(B)^-1/2, a bound of the filtered variance over sigma^2, is below GABOR_FILTER_FLOOR^2
+// footprint of covariance S (px^2); the mean 0 where det(B)^-1/2, a bound of the filtered
+// variance over sigma^2, is below GABOR_FILTER_FLOOR^2
 float gaborNoise3Footprint(vec3 q, ivec3 cell, mat2 S, Gabor3Params g) {
     GaborParams plane = gaborParams(g.K, g.a, g.F0, 0.0, g.impulses, g.mode, g.offset);
     GaborFilter h = gaborFilter(S, plane);
     if (h.scale < GABOR_FILTER_FLOOR * GABOR_FILTER_FLOOR) return 0.0;
-    vec3 own = floor(q);
-    vec3 f = q - own;
-    ivec3 base = cell + ivec3(own);
-    float sum = 0.0;
-    for (int dk = -1; dk <= 1; dk++)
-    for (int dj = -h.cells; dj <= h.cells; dj++)
-    for (int di = -h.cells; di <= h.cells; di++) {
-        vec3 o = vec3(float(di), float(dj), float(dk));
-        vec3 gap = max(max(o - f, f - o - 1.0), 0.0);
-        float parts = dot(gap.xy, gap.xy) / (h.reach * h.reach) + gap.z * gap.z < 1.0 ? g.parts : 0.0;
-        sum += gabor3CellFiltered(f - o, gabor3Seed(base + ivec3(di, dj, dk), g.offset), h, g,
-                                  parts);
-    }
-    return sum;
+    return gabor3Sum(q, cell, h, true, g);
 }
 
 // power spectrum of the slice of one kernel at height offset dz (px), docs/spec.md §12:
