@@ -1,7 +1,7 @@
 """The preview window's generator chooser and, for ``blender`` (docs/spec.md §11), the
 node's sliders (Scale, Frequency, Anisotropy, Orientation) and its output (``--signal``):
 Value, Phase or Intensity in the noise panel; the three other panels show Value, Phase and
-Intensity (viewer.preview.live.BLENDER_PANELS).
+Intensity (viewer.preview.sources.BLENDER_PANELS).
 
 Reads and writes the App it is given (its scene, its message); imported by
 viewer.preview.controls only. Switching to ``blender`` keeps the l09 scene to switch back to.
@@ -18,6 +18,7 @@ from ..core.blender import BLENDER_SIGNALS
 from ..core.checks import ParamError
 from ..core.params import GaborParams
 from ..core.scene import GENERATORS
+from .sliderrow import slider_row
 
 SLIDERS = {  # BlenderParams attribute → (label, low, high, logarithmic)
     "scale": ("Scale", 0.1, 100.0, True),
@@ -62,20 +63,12 @@ def switch(app, generator: str):
 def draw_blender(app):
     """The node's inputs as sliders with typed entry, and the output the noise panel shows."""
     node = app.scene.blender
-    for name, (label, low, high, logarithmic) in SLIDERS.items():
+    for name, (label, *span) in SLIDERS.items():
         if name == "orientation" and node.dim == 3:  # the 3-D node: the direction below
             continue
-        value = getattr(node, name)
-        flags = imgui.SliderFlags_.logarithmic if logarithmic else 0
-        imgui.set_next_item_width(230)
-        moved, slid = imgui.slider_float(f"##blender-{name}", value, low, high, "%.4g", flags)
-        app.remember(f"blender-{name}")
-        imgui.same_line()
-        imgui.set_next_item_width(90)
-        typed, entered = imgui.input_double(f"{label}##typed", value, 0.0, 0.0, "%.6g",
-                                           imgui.InputTextFlags_.enter_returns_true)
-        if moved or typed:
-            set_node(app, **{name: slid if moved else entered})
+        value = slider_row(app, f"blender-{name}", label, getattr(node, name), span)
+        if value is not None:
+            set_node(app, **{name: value})
     _solid(app)
     imgui.set_next_item_width(200)
     if imgui.begin_combo("output", app.scene.signal):

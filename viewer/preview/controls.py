@@ -29,6 +29,7 @@ from .blenderpanel import draw_blender, draw_generator
 from .design import draw as draw_design
 from .panels import PITCH_MIN
 from .signalcontrols import draw as draw_signal
+from .sliderrow import labelled_slider, slider_row
 from .solidcontrols import draw as draw_solid
 from .style import CONTROLS_WIDTH, DIM_COLOUR, ERROR_COLOUR
 
@@ -58,9 +59,9 @@ CAMERA_SLIDERS = {
 }
 
 
-# The mesh view's sliders: name → (label, low, high), logarithmic
-MESH_SLIDERS = {"mesh_scale": ("mesh scale px/unit", 1.0, 1e4),
-                "distance": ("distance (radii)", 1.05, 50.0)}
+# The mesh view's sliders: name → (label, low, high, logarithmic)
+MESH_SLIDERS = {"mesh_scale": ("mesh scale px/unit", 1.0, 1e4, True),
+                "distance": ("distance (radii)", 1.05, 50.0, True)}
 
 
 def random_seed() -> int:
@@ -104,21 +105,10 @@ def _presets(app):
 
 def _parameter(app, name: str):
     """A slider and, beside it, typed entry (applied on Enter) for one parameter."""
-    low, high, logarithmic = SLIDER_RANGES[name]
-    value = getattr(app.noise_params, name)
-    flags = imgui.SliderFlags_.logarithmic if logarithmic else 0
-    imgui.set_next_item_width(230)
-    moved, slid = imgui.slider_float(f"##{name}", value, low, high, "%.4g", flags)
-    app.remember(name)
-    imgui.same_line()
-    imgui.set_next_item_width(90)
-    typed, entered = imgui.input_double(f"{name}##typed", value, 0.0, 0.0, "%.6g",
-                                       imgui.InputTextFlags_.enter_returns_true)
-    app.remember(f"{name}-typed")
-    if moved:
-        app.set_params(**range_changes(app.noise_params, name, slid))
-    elif typed:
-        app.set_params(**range_changes(app.noise_params, name, entered))
+    value = slider_row(app, name, name, getattr(app.noise_params, name), SLIDER_RANGES[name],
+                       f"{name}-typed")
+    if value is not None:
+        app.set_params(**range_changes(app.noise_params, name, value))
 
 
 def range_changes(params, name: str, value: float) -> dict:
@@ -192,16 +182,17 @@ def _plane_controls(app):
     app.remember("plane-box")
     if not app.plane:
         return
-    for name, (text, low, high, logarithmic) in CAMERA_SLIDERS.items():
-        flags = imgui.SliderFlags_.logarithmic if logarithmic else 0
-        imgui.set_next_item_width(230)
-        moved, value = imgui.slider_float(f"{text}##{name}", getattr(app.scene, name),
-                                          low, high, "%.4g", flags)
-        app.remember(name)
-        if moved:
-            app.set_scene(**{name: value})
+    _scene_sliders(app, CAMERA_SLIDERS)
     imgui.text_colored(imgui.ImVec4(*DIM_COLOUR),
                        "drag the plane to turn the camera, wheel to lift it")
+
+
+def _scene_sliders(app, sliders: dict):
+    """One labelled slider per Scene field of `sliders` (name → (label, low, high, log))."""
+    for name, (text, *span) in sliders.items():
+        value = labelled_slider(app, name, text, getattr(app.scene, name), span)
+        if value is not None:
+            app.set_scene(**{name: value})
 
 
 def mesh_choices(scene) -> list[str]:
@@ -234,13 +225,7 @@ def _mesh_controls(app):
     _, shading = imgui.checkbox("shading", app.scene.shading)
     if shading != app.scene.shading:
         app.set_scene(shading=shading)
-    for name, (text, low, high) in MESH_SLIDERS.items():
-        imgui.set_next_item_width(230)
-        moved, value = imgui.slider_float(f"{text}##{name}", getattr(app.scene, name), low, high,
-                                          "%.4g", imgui.SliderFlags_.logarithmic)
-        app.remember(name)
-        if moved:
-            app.set_scene(**{name: value})
+    _scene_sliders(app, MESH_SLIDERS)
     imgui.text_colored(imgui.ImVec4(*DIM_COLOUR), "drag the mesh to orbit, wheel to approach")
 
 

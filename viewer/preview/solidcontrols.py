@@ -11,9 +11,10 @@ import math
 from imgui_bundle import imgui
 
 from ..core.solidparams import HALF_PI
+from .sliderrow import slider_row
 from .style import DIM_COLOUR
 
-Z_SLIDER = (-1000.0, 1000.0)  # the slice's slider, noise px (typed entry: any finite z)
+Z_SLIDER = (-1000.0, 1000.0, False)  # the slice's slider, noise px, linear (typed: any finite z)
 
 
 def draw(app):
@@ -39,16 +40,9 @@ def draw(app):
 
 def _z(app):
     """The slice's height: a slider over Z_SLIDER and typed entry (on Enter)."""
-    imgui.set_next_item_width(230)
-    moved, slid = imgui.slider_float("##z", app.scene.z, *Z_SLIDER, "%.4g")
-    app.remember("z")
-    imgui.same_line()
-    imgui.set_next_item_width(90)
-    typed, entered = imgui.input_double("z px##typed", app.scene.z, 0.0, 0.0, "%.6g",
-                                       imgui.InputTextFlags_.enter_returns_true)
-    app.remember("z-typed")
-    if moved or typed:
-        app.set_scene(z=slid if moved else entered)
+    z = slider_row(app, "z", "z px", app.scene.z, Z_SLIDER, "z-typed")
+    if z is not None:
+        app.set_scene(z=z)
 
 
 def _direction(app):
