@@ -124,7 +124,7 @@ def test_out_must_be_toml(exemplar, tmp_path):
 def test_preview_panels_sum_a_designs_layers(gl, exemplar, tmp_path):
     """The window's panels draw a fitted (layered) design as gabor render does."""
     from viewer.io.paramsfile import resolve
-    from viewer.preview.live import ViewSource
+    from viewer.preview.sources import ViewSource
 
     design = tmp_path / "design.toml"
     assert run_gabor("fit", exemplar, "--out", design, "--quiet", timeout=300).returncode == 0

@@ -17,7 +17,8 @@ from viewer.gl import shaders, usershader
 from viewer.gl.backend import GLBackend
 from viewer.api import export, render_scene
 from viewer.io.images import Output, read, write_picture
-from viewer.preview.live import Live, ShaderSource, ViewSource
+from viewer.preview.live import Live
+from viewer.preview.sources import RepeatSource, ShaderSource, ViewSource, repeat_scene, view_key
 from viewer.core.presets import PRESETS
 from viewer.preview.controls import SLIDER_RANGES, range_changes
 from viewer.core import GaborParams, Layer, Scene
@@ -88,7 +89,7 @@ def test_equal_keys_mean_equal_images(gl, view):
                 for k, v in CHANGES.items()]
     variants += [dataclasses.replace(base, **{k: v}) for k, v in FRAMES.items()]
     for variant in variants:
-        same_key = live.view_key(variant, view) == live.view_key(base, view)
+        same_key = view_key(variant, view) == view_key(base, view)
         assert same_key == np.array_equal(gl.render(variant), image), variant
 
 
@@ -117,7 +118,7 @@ class FakeSource:
         return scene
 
     def key(self, scene):
-        return live.view_key(scene, "noise")
+        return view_key(scene, "noise")
 
     def work(self, scene):
         return 1.0
@@ -461,21 +462,21 @@ def test_equal_keys_mean_equal_images_for_a_layered_design(gl, view):
                 dataclasses.replace(base, period=(40.0, 50.0)),
                 dataclasses.replace(base, colormap="viridis")]
     for variant in variants:
-        same_key = live.view_key(variant, view) == live.view_key(base, view)
+        same_key = view_key(variant, view) == view_key(base, view)
         assert same_key == np.array_equal(render_scene(variant, backend), image), variant
 
 
 def test_live_draws_the_whole_design_as_render_scene(gl):
     programs = type("Programs", (), {"renderer": gl, "generations": {"previewer": 0}})()
     views = ("noise", "noise-spectrum", "kernel", "kernel-spectrum")
-    sources = [ViewSource(v, programs) for v in views] + [live.RepeatSource(programs)]
+    sources = [ViewSource(v, programs) for v in views] + [RepeatSource(programs)]
     sources[-1].enabled = True
     scheduler = Live(sources, preview_budget=0.002, refine_budget=0.01)
     assert_refines_to_render_scene(gl, scheduler, LAYERED, views)
     tile = scheduler.panels["repeat"].image
     assert tile.shape == (LAYERED.height // 2, LAYERED.width // 2)
     # one period: the tile continues across its own edges (eq. 16), as gabor render's does
-    assert np.array_equal(tile, render_scene(live.repeat_scene(LAYERED), GLBackend(gl)))
+    assert np.array_equal(tile, render_scene(repeat_scene(LAYERED), GLBackend(gl)))
 
 
 def test_display_colours_as_gabor_render_writes(gl, tmp_path):
@@ -549,7 +550,7 @@ def test_live_spends_the_budget_on_the_focus_and_keeps_a_waiting_panel():
     moved = dataclasses.replace(scene, center=(5.0, 0.0))
     assert scheduler.step(moved, interacting=True, focus="noise") == "preview"
     noise = scheduler.panels["noise"]
-    assert noise.key == live.view_key(moved, "noise") and noise.factor < live.MAX_FACTOR
+    assert noise.key == view_key(moved, "noise") and noise.factor < live.MAX_FACTOR
     assert (spectrum.version, spectrum.key) == before  # kept: drawn once let go
     scheduler.step(moved)  # let go: the waiting panel is drawn
-    assert spectrum.key == live.view_key(moved, "noise")
+    assert spectrum.key == view_key(moved, "noise")

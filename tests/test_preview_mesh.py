@@ -19,8 +19,9 @@ from viewer.core.params import GaborParams
 from viewer.core.scene import Scene
 from viewer.gl.backend import GLBackend
 from viewer.io.mesh import load_mesh
-from viewer.preview import live
-from viewer.preview.live import Live, MeshSource, mesh_pixels
+from viewer.preview import sources
+from viewer.preview.live import Live
+from viewer.preview.sources import MeshSource, mesh_pixels
 from viewer.preview.panels import DISTANCE_RANGE, ORBIT_STEP, ZOOM_STEP, approach, turn
 from viewer.preview.watch import Programs
 
@@ -29,12 +30,12 @@ MESH = Scene(params=GaborParams(impulses=4, seed=3), width=64, height=48, view="
 
 
 def test_mesh_key_follows_the_mesh_settings_and_the_camera():
-    base = live.view_key(MESH, "mesh")
+    base = sources.view_key(MESH, "mesh")
     for change in ({"mesh": "knot"}, {"surface_noise": "solid"}, {"mesh_scale": 50.0},
                    {"distance": 2.0}, {"shading": False}, {"yaw": 10.0}, {"pitch": -5.0},
                    {"fov": 40.0}, {"colormap": "viridis"}, {"direction": (0.0, 0.0, 1.0)}):
-        assert live.view_key(dataclasses.replace(MESH, **change), "mesh") != base, change
-    assert live.view_key(dataclasses.replace(MESH, center=(5.0, 1.0)), "mesh") == base
+        assert sources.view_key(dataclasses.replace(MESH, **change), "mesh") != base, change
+    assert sources.view_key(dataclasses.replace(MESH, center=(5.0, 1.0)), "mesh") == base
 
 
 def test_mesh_panel_refines_to_gabor_renders_pixels(gl, tmp_path):

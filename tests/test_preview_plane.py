@@ -13,8 +13,9 @@ import pytest
 from viewer.core import readouts
 from viewer.core.params import GaborParams
 from viewer.core.scene import Scene
-from viewer.preview import live
-from viewer.preview.live import Live, PlaneSource
+from viewer.preview import sources
+from viewer.preview.live import Live
+from viewer.preview.sources import PlaneSource
 from viewer.preview.panels import ORBIT_STEP, PITCH_MIN, ZOOM_STEP, lift, orbit
 from test_preview import assert_refines_to_render_scene
 
@@ -31,9 +32,9 @@ def test_plane_key_follows_the_camera_and_equal_keys_mean_equal_images(gl, filte
     variants += [dataclasses.replace(base, center=(21.0, -7.5)),
                  dataclasses.replace(base, spectrum_scale="log")]
     for variant in variants:
-        same_key = live.view_key(variant, "plane") == live.view_key(base, "plane")
+        same_key = sources.view_key(variant, "plane") == sources.view_key(base, "plane")
         assert same_key == np.array_equal(gl.render(variant), image), variant
-    assert all(live.view_key(v, "plane") != live.view_key(base, "plane") for v in variants[:4])
+    assert all(sources.view_key(v, "plane") != sources.view_key(base, "plane") for v in variants[:4])
 
 
 @pytest.mark.parametrize("filtered", [False, True])

@@ -11,7 +11,7 @@ change, viewer.preview.trace writes the events.
 
 Imports imgui and moderngl, as do controls, plots and panels (which only this module and
 the tests import): viewer.preview loads this module lazily, when a window opens, and
-live, watch, trace and style must not import imgui. A face: failures at start raise
+live, sources, watch, trace and style must not import imgui. A face: failures at start raise
 (viewer.cli prints them); compile errors while running are shown in the window, which keeps
 the last good images.
 """
@@ -35,8 +35,8 @@ from ..core.scene import Scene
 from ..io.images import write_picture
 from .controls import draw as draw_controls, export as export_current
 from ..io.mesh import load_mesh
-from .live import (REFINE_SHARE, REFINE_TARGET, Live, MeshSource, PlaneSource, RepeatSource,
-                   ShaderSource, ViewSource, frame_budget)
+from .live import REFINE_SHARE, REFINE_TARGET, Live, frame_budget
+from .sources import MeshSource, PlaneSource, RepeatSource, ShaderSource, ViewSource
 from .panels import Textures, draw as draw_panels, noise_slot
 from .plots import draw as draw_readouts
 from .style import BACKGROUND, CONTROLS_WIDTH, WINDOW_SIZE

@@ -19,7 +19,8 @@ from imgui_bundle import imgui
 from ..core import colormap
 from ..core.display import colour_blur, display_value
 from ..core.scene import PANEL_LAYOUT, Scene
-from .live import BLENDER_PANELS, pinned_period
+from .live import pinned_period
+from .sources import BLENDER_PANELS
 
 ZOOM_STEP = 1.15  # zoom factor per wheel notch
 LABELS = {"kernel": "kernel", "noise": "noise", "kernel-spectrum": "kernel spectrum",
