@@ -156,6 +156,10 @@ def command_preview(args) -> int:
     scene, _ = scene_from_args(args, strict=False)
     if args.backend not in (None, "gl"):
         raise ParamError("backend", "the preview window draws with OpenGL: use --backend gl")
+    if scene.mesh:  # read now, also for the mesh box of another view: a bad --mesh is exit 2
+        from .io.mesh import load_mesh
+
+        load_mesh(scene.mesh)
     shader = Path(args.shader) if args.shader else None
     if shader and not shader.is_file():
         raise ParamError("shader", f"no such file {quoted(args.shader)}")
