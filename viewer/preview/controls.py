@@ -29,7 +29,7 @@ from .blenderpanel import draw_blender, draw_generator
 from .design import draw as draw_design
 from .panels import PITCH_MIN
 from .signalcontrols import draw as draw_signal
-from .solidcontrols import draw as draw_solid
+from .solidcontrols import direction_sliders, draw as draw_solid
 from .style import CONTROLS_WIDTH, DIM_COLOUR, ERROR_COLOUR
 
 PARAMETERS = ("K", "a", "F0", "omega0", "impulses")
@@ -241,6 +241,8 @@ def _mesh_controls(app):
         app.remember(name)
         if moved:
             app.set_scene(**{name: value})
+    if app.scene.dim != 3 and app.scene.params.mode == "anisotropic":  # dim 3: the solid box's
+        direction_sliders(app)
     imgui.text_colored(imgui.ImVec4(*DIM_COLOUR), "drag the mesh to orbit, wheel to approach")
 
 

@@ -8,12 +8,16 @@ from __future__ import annotations
 from imgui_bundle import imgui
 
 from ..core.scene import PROFILES, SIGNALS
+from .style import DIM_COLOUR
 
 
 def draw(app):
     """A signal selector; for phasor noise its profile, and the square profile's duty."""
     scene = app.scene
     _combo(app, "signal", scene.signal, SIGNALS)
+    if app.mesh and scene.signal != "value":  # docs/spec.md §13: the value only, for now
+        imgui.text_colored(imgui.ImVec4(*DIM_COLOUR), "the mesh view draws the value: untick "
+                                                      "'mesh (3-D)' to see the signal")
     if scene.signal != "phasor":
         return
     imgui.same_line()

@@ -11,6 +11,7 @@ import math
 from imgui_bundle import imgui
 
 from ..core.solidparams import HALF_PI
+from ..core.surface import solid_of
 from .style import DIM_COLOUR
 
 Z_SLIDER = (-1000.0, 1000.0)  # the slice's slider, noise px (typed entry: any finite z)
@@ -26,7 +27,7 @@ def draw(app):
         return
     _z(app)
     if app.scene.params.mode == "anisotropic":
-        _direction(app)
+        direction_sliders(app)
     elif app.scene.params.band_limited:
         for name in ("elevation_min", "elevation_max"):
             imgui.set_next_item_width(230)
@@ -51,9 +52,10 @@ def _z(app):
         app.set_scene(z=slid if moved else entered)
 
 
-def _direction(app):
-    """The anisotropic direction as azimuth (from +x, rad) and elevation (from the plane)."""
-    x, y, z = app.scene.solid.unit
+def direction_sliders(app):
+    """The anisotropic direction as azimuth (from +x, rad) and elevation (from the plane);
+    also the mesh box's at dim 2 (the surface noise's 3-D direction)."""
+    x, y, z = solid_of(app.scene).unit  # the slice's, or the mesh's surface noise's
     azimuth, elevation = math.atan2(y, x), math.asin(max(-1.0, min(1.0, z)))
     imgui.set_next_item_width(230)
     turned, azimuth = imgui.slider_float("azimuth##direction", azimuth, -math.pi, math.pi)
