@@ -82,7 +82,7 @@ def _signal_line(app):
     """A signal's std against its law's (docs/spec.md §10), unfiltered and circular."""
     label, _, _, std = signal_law(app.scene)
     measured = "…" if app.stats is None or app.plane_source.enabled else f"{app.stats[0]:.4g}"
-    imgui.text(f"{app.scene.signal}: std {measured}, {label} {std:.4g}")
+    imgui.text(f"{app.scene.signal}: std {measured}, expected {std:.4g} ({label})")
 
 
 def _frame_line(app):
