@@ -175,7 +175,7 @@ def _slots(app) -> list[list[str]]:
 
 def _panel(app, name: str, size, scale: float):
     panel = app.live.panels.get(name)
-    imgui.text(_label(app, name, panel) + f"   (shown ×{scale:.2f})")
+    imgui.text(fitted(_label(app, name, panel) + f"   (shown ×{scale:.2f})", size.x))
     _refresh_texture(app, name, panel)
     corner = imgui.get_cursor_screen_pos()
     if name in app.textures.textures:
@@ -188,6 +188,15 @@ def _panel(app, name: str, size, scale: float):
         imgui.invisible_button(f"##drag-{name}", size)
         handler = {"plane": _orbit, "mesh": _orbit_mesh}.get(name, _pan_and_zoom)
         handler(app, corner, size)
+
+
+def fitted(text: str, width: float) -> str:
+    """`text` cut (with …) to `width` pixels, so a long label never pushes the next panel."""
+    if imgui.calc_text_size(text).x <= width:
+        return text
+    while len(text) > 1 and imgui.calc_text_size(text + "…").x > width:
+        text = text[:-1]
+    return text + "…"
 
 
 def kernel_note(scene: Scene) -> str:

@@ -63,7 +63,7 @@ def _sigma_line(app):
     measured = "—" if app.plane_source.enabled or app.mesh_source.enabled else \
         "…" if app.stats is None else f"{app.stats[0]:.5g} ({app.stats[1]})"
     filtered = f"   filtered σ_f {app.scene.filtered_sigma:.5g}" if app.scene.filter else ""
-    imgui.text(f"σ closed form {sigma:.5g}{filtered}   measured std {measured}")
+    imgui.text_wrapped(f"σ closed form {sigma:.5g}{filtered}   measured std {measured}")
     if app.mesh_source.enabled:
         imgui.text_colored(imgui.ImVec4(*DIM_COLOUR),
                            "the mesh view replaces the noise: untick 'mesh (3-D)'\n"
