@@ -245,7 +245,8 @@ def build_parser() -> Parser:
     add_perf_flags(preview)
     bench = commands.add_parser("bench", help="time the renderers", allow_abbrev=False)
     bench.add_argument("--json", action="store_true", help="print JSON instead of a table")
-    bench.add_argument("--quick", action="store_true", help="a few cases at 512² only")
+    bench.add_argument("--quick", action="store_true",
+                       help="a few 512² and 256² cases of each table (about a minute)")
     bench.add_argument("--out", metavar="FILE.json", help="also write the results there")
     bench.add_argument("--gl", choices=("auto", "egl", "osmesa"), default="auto",
                        help="the headless OpenGL context: auto (EGL, else OSMesa), egl, osmesa")
