@@ -183,7 +183,12 @@ def test_window_shows_four_panels_and_real_input_drives_it(display, tmp_path):
         window.click(layout["a-typed"])  # typed entry
         window.xdotool("key", "ctrl+a", "type", "0.03")
         window.xdotool("key", "Return")
-        window.wait_for("complete", lambda e: e["scene"]["params"]["a"] == 0.03)
+        typed = window.wait_for("complete", lambda e: e["scene"]["params"]["a"] == 0.03)
+        window.drag(layout["fmax"], 0.4, 0.1)  # the spectra's reach: they redraw, the noise not
+        reached = window.wait_for("complete", lambda e: e["scene"]["fmax"] < 0.2)
+        assert reached["panels"]["noise"]["crc32"] == typed["panels"]["noise"]["crc32"]
+        assert reached["panels"]["kernel-spectrum"]["crc32"] != \
+            typed["panels"]["kernel-spectrum"]["crc32"]
         window.drag(layout["noise"], 0.3, 0.6)  # pan: the image follows the pointer
         panned = window.wait_for("complete", lambda e: e["scene"]["center"][0] < 0)
         assert panned["scene"]["center"][1] == 0.0 and panned["scene"]["zoom"] == 1.0

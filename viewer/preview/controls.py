@@ -58,6 +58,11 @@ CAMERA_SLIDERS = {
 }
 
 
+# Short sliders beside the spectra's and the filter's boxes: (label, low, high), logarithmic;
+# --fmax and --filter-width reach the rest of their ranges (docs/spec.md §5)
+FMAX_SLIDER = ("fmax", 0.01, 1.0)
+FILTER_WIDTH_SLIDER = ("width px", 0.05, 5.0)
+
 # The mesh view's sliders: name → (label, low, high), logarithmic
 MESH_SLIDERS = {"mesh_scale": ("mesh scale px/unit", 1.0, 1e4),
                 "distance": ("distance (radii)", 1.05, 50.0)}
@@ -162,6 +167,7 @@ def _view_controls(app):
         app.remember("log")
         if changed:
             app.scene = dataclasses.replace(app.scene, spectrum_scale="log" if log else "linear")
+        _beside(app, "fmax", *FMAX_SLIDER)
         changed, filtered = imgui.checkbox("filter (anti-aliased pixels)", app.scene.filter)
         app.remember("filter")
         if changed:
@@ -169,6 +175,8 @@ def _view_controls(app):
                 app.scene = dataclasses.replace(app.scene, filter=filtered)
             except ParamError as error:  # a spectrum-table design has no filtered form yet
                 app.say(str(error), error=True)
+        if app.scene.filter:
+            _beside(app, "filter_width", *FILTER_WIDTH_SLIDER)
     if app.options.shader:
         _shader_toggles(app)
     if app.scene.generator != "blender":
@@ -182,6 +190,17 @@ def _view_controls(app):
         app.scene = dataclasses.replace(app.scene, center=(0.5, 0.5) if blender else (0.0, 0.0),
                                         zoom=float(app.scene.height) if blender else 1.0)
     imgui.text_colored(imgui.ImVec4(*DIM_COLOUR), "drag the noise to pan, wheel to zoom")
+
+
+def _beside(app, name: str, label: str, low: float, high: float):
+    """A short logarithmic slider on the line of the box before it (--fmax, --filter-width)."""
+    imgui.same_line()
+    imgui.set_next_item_width(70)
+    moved, value = imgui.slider_float(f"{label}##{name}", getattr(app.scene, name), low, high,
+                                      "%.3g", imgui.SliderFlags_.logarithmic)
+    app.remember(name)
+    if moved:
+        app.set_scene(**{name: value})
 
 
 def _plane_controls(app):
