@@ -195,9 +195,14 @@ def _view_controls(app):
 def _beside(app, name: str, label: str, low: float, high: float):
     """A short logarithmic slider on the line of the box before it (--fmax, --filter-width)."""
     imgui.same_line()
-    imgui.set_next_item_width(70)
+    _log_slider(app, name, label, low, high, width=70)
+
+
+def _log_slider(app, name: str, label: str, low: float, high: float, width: int = 230):
+    """A logarithmic slider of the scene field `name` over [low, high]."""
+    imgui.set_next_item_width(width)
     moved, value = imgui.slider_float(f"{label}##{name}", getattr(app.scene, name), low, high,
-                                      "%.3g", imgui.SliderFlags_.logarithmic)
+                                      "%.4g", imgui.SliderFlags_.logarithmic)
     app.remember(name)
     if moved:
         app.set_scene(**{name: value})
@@ -254,12 +259,7 @@ def _mesh_controls(app):
     if shading != app.scene.shading:
         app.set_scene(shading=shading)
     for name, (text, low, high) in MESH_SLIDERS.items():
-        imgui.set_next_item_width(230)
-        moved, value = imgui.slider_float(f"{text}##{name}", getattr(app.scene, name), low, high,
-                                          "%.4g", imgui.SliderFlags_.logarithmic)
-        app.remember(name)
-        if moved:
-            app.set_scene(**{name: value})
+        _log_slider(app, name, text, low, high)
     if app.scene.dim != 3 and app.scene.params.mode == "anisotropic":  # dim 3: the solid box's
         direction_sliders(app)
     imgui.text_colored(imgui.ImVec4(*DIM_COLOUR), "drag the mesh to orbit, wheel to approach")
