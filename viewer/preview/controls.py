@@ -30,7 +30,7 @@ from .design import draw as draw_design
 from .panels import PITCH_MIN
 from .signalcontrols import draw as draw_signal
 from .sliderrow import labelled_slider, slider_row
-from .solidcontrols import draw as draw_solid
+from .solidcontrols import direction_sliders, draw as draw_solid
 from .style import CONTROLS_WIDTH, DIM_COLOUR, ERROR_COLOUR
 
 PARAMETERS = ("K", "a", "F0", "omega0", "impulses")
@@ -58,6 +58,11 @@ CAMERA_SLIDERS = {
     "yaw": ("yaw °", -180.0, 180.0, False),
 }
 
+
+# Short sliders beside the spectra's and the filter's boxes: (label, low, high), logarithmic;
+# --fmax and --filter-width reach the rest of their ranges (docs/spec.md §5)
+FMAX_SLIDER = ("fmax", 0.01, 1.0)
+FILTER_WIDTH_SLIDER = ("width px", 0.05, 5.0)
 
 # The mesh view's sliders: name → (label, low, high, logarithmic)
 MESH_SLIDERS = {"mesh_scale": ("mesh scale px/unit", 1.0, 1e4, True),
@@ -152,6 +157,7 @@ def _view_controls(app):
         app.remember("log")
         if changed:
             app.scene = dataclasses.replace(app.scene, spectrum_scale="log" if log else "linear")
+        _beside(app, "fmax", *FMAX_SLIDER)
         changed, filtered = imgui.checkbox("filter (anti-aliased pixels)", app.scene.filter)
         app.remember("filter")
         if changed:
@@ -159,6 +165,8 @@ def _view_controls(app):
                 app.scene = dataclasses.replace(app.scene, filter=filtered)
             except ParamError as error:  # a spectrum-table design has no filtered form yet
                 app.say(str(error), error=True)
+        if app.scene.filter:
+            _beside(app, "filter_width", *FILTER_WIDTH_SLIDER)
     if app.options.shader:
         _shader_toggles(app)
     if app.scene.generator != "blender":
@@ -172,6 +180,15 @@ def _view_controls(app):
         app.scene = dataclasses.replace(app.scene, center=(0.5, 0.5) if blender else (0.0, 0.0),
                                         zoom=float(app.scene.height) if blender else 1.0)
     imgui.text_colored(imgui.ImVec4(*DIM_COLOUR), "drag the noise to pan, wheel to zoom")
+
+
+def _beside(app, name: str, label: str, low: float, high: float):
+    """A short logarithmic slider on the line of the box before it (--fmax, --filter-width)."""
+    imgui.same_line()
+    value = labelled_slider(app, name, label, getattr(app.scene, name), (low, high, True),
+                            width=70)
+    if value is not None:
+        app.set_scene(**{name: value})
 
 
 def _plane_controls(app):
@@ -226,6 +243,8 @@ def _mesh_controls(app):
     if shading != app.scene.shading:
         app.set_scene(shading=shading)
     _scene_sliders(app, MESH_SLIDERS)
+    if app.scene.dim != 3 and app.scene.params.mode == "anisotropic":  # dim 3: the solid box's
+        direction_sliders(app)
     imgui.text_colored(imgui.ImVec4(*DIM_COLOUR), "drag the mesh to orbit, wheel to approach")
 
 

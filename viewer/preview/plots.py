@@ -63,7 +63,7 @@ def _sigma_line(app):
     measured = "—" if app.plane_source.enabled or app.mesh_source.enabled else \
         "…" if app.stats is None else f"{app.stats[0]:.5g} ({app.stats[1]})"
     filtered = f"   filtered σ_f {app.scene.filtered_sigma:.5g}" if app.scene.filter else ""
-    imgui.text(f"σ closed form {sigma:.5g}{filtered}   measured std {measured}")
+    imgui.text_wrapped(f"σ closed form {sigma:.5g}{filtered}   measured std {measured}")
     if app.mesh_source.enabled:
         imgui.text_colored(imgui.ImVec4(*DIM_COLOUR),
                            "the mesh view replaces the noise: untick 'mesh (3-D)'\n"
@@ -82,7 +82,7 @@ def _signal_line(app):
     """A signal's std against its law's (docs/spec.md §10), unfiltered and circular."""
     label, _, _, std = signal_law(app.scene)
     measured = "…" if app.stats is None or app.plane_source.enabled else f"{app.stats[0]:.4g}"
-    imgui.text(f"{app.scene.signal}: std {measured}, {label} {std:.4g}")
+    imgui.text(f"{app.scene.signal}: std {measured}, expected {std:.4g} ({label})")
 
 
 def _frame_line(app):

@@ -28,12 +28,12 @@ def slider_row(app, name: str, label: str, value: float, span: tuple,
     return slid if moved else entered if typed else None
 
 
-def labelled_slider(app, name: str, label: str, value: float, span: tuple):
-    """A slider alone, labelled `label` (imgui id ``label##name``), over `span` = (low, high,
-    logarithmic), remembered as `name`. Returns the new value, or None."""
+def labelled_slider(app, name: str, label: str, value: float, span: tuple, width: int = 230):
+    """A slider alone, `width` px, labelled `label` (imgui id ``label##name``), over `span` =
+    (low, high, logarithmic), remembered as `name`. Returns the new value, or None."""
     low, high, logarithmic = span
     flags = imgui.SliderFlags_.logarithmic if logarithmic else 0
-    imgui.set_next_item_width(230)
+    imgui.set_next_item_width(width)
     moved, slid = imgui.slider_float(f"{label}##{name}", value, low, high, "%.4g", flags)
     app.remember(name)
     return slid if moved else None
