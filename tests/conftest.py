@@ -49,6 +49,27 @@ def run_gabor(*args, env=None, timeout=120, cwd=None) -> subprocess.CompletedPro
                           cwd=cwd)
 
 
+def gabor_here(*args) -> subprocess.CompletedProcess:
+    """`gabor ARGS…` in this process (viewer.cli.main: the same parser, commands and error
+    lines), for tests of what a command makes rather than of the process; its exit status,
+    stdout and stderr as run_gabor gives them, without a new interpreter's start-up (~0.25 s).
+    The render shares the process's one headless GL context, so never with --gl osmesa."""
+    import contextlib
+    import io
+
+    from viewer import cli
+
+    argv = [str(a) for a in args]
+    assert "osmesa" not in argv, "OSMesa runs in a subprocess only (one GL dispatch per process)"
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        try:
+            code = cli.main(argv)
+        except SystemExit as stop:  # argparse's --help and its own exits
+            code = stop.code if isinstance(stop.code, int) else int(stop.code is not None)
+    return subprocess.CompletedProcess(["gabor", *argv], code, out.getvalue(), err.getvalue())
+
+
 def run_probe(gl, tmp_path, source: str, size: tuple[int, int], **uniforms):
     """Draw a probe fragment program (may #include the snippets) over `size` = (W, H) pixels.
 

@@ -10,7 +10,7 @@ import numpy as np
 import OpenImageIO as oiio
 import pytest
 
-from conftest import run_gabor
+from conftest import gabor_here, run_gabor
 from viewer.io.images import METADATA_KEY, read
 
 SCENE = ("--preset", "report-iso-2", "--seed", "1234", "--center", "100,-50", "--zoom", "2",
@@ -26,7 +26,7 @@ def write_record(path, pixels, record: dict):
 
 
 def render(*args):
-    result = run_gabor("render", "--quiet", *args)
+    result = gabor_here("render", "--quiet", *args)
     assert result.returncode == 0, result.stderr
     return result
 

@@ -10,7 +10,7 @@ import sys
 import numpy as np
 import pytest
 
-from conftest import REPO, run_gabor
+from conftest import REPO, gabor_here, run_gabor
 from viewer.core import blender
 from viewer.core.blender import BlenderParams
 from viewer.core.scene import Scene
@@ -160,8 +160,8 @@ def test_the_scene_holds_dim_z_and_direction(tmp_path):
     with pytest.raises(ParamError, match="--direction"):
         Scene(generator="blender", dim=3, direction=(0, 0, 1),
               blender=BlenderParams(anisotropy=0.5))
-    done = run_gabor("render", "--generator", "blender", "--dim", "3", "--direction", "0,0,2",
-                     "--size", "16", "--out", tmp_path / "x.png")
+    done = gabor_here("render", "--generator", "blender", "--dim", "3", "--direction", "0,0,2",
+                      "--size", "16", "--out", tmp_path / "x.png")
     assert done.returncode == 0, done.stderr  # anisotropy 1: no azimuth needed
 
 

@@ -9,7 +9,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from conftest import run_gabor
+from conftest import gabor_here, run_gabor
 from test_cli import assert_ok, assert_one_error_line
 from viewer.core import colormap
 from viewer.api import picture, render_scene
@@ -109,8 +109,8 @@ def test_colour_files_are_rgb_and_reproduce(tmp_path, suffix, depth, dtype):
     first, second = tmp_path / f"a{suffix}", tmp_path / f"b{suffix}"
     args = ("--size", "48x32", "--seed", "5", "--colormap", "viridis",
             *(("--bit-depth", str(depth)) if depth else ()))  # EXR: float32, no bit depth
-    assert_ok(run_gabor("render", *args, "--out", first))
-    assert_ok(run_gabor("render", "--params-from", first, "--out", second))
+    assert_ok(gabor_here("render", *args, "--out", first))
+    assert_ok(gabor_here("render", "--params-from", first, "--out", second))
     assert first.read_bytes() == second.read_bytes()
     pixels, record = read(first)
     assert pixels.shape == (32, 48, 3) and record["scene"]["colormap"] == "viridis"
@@ -123,8 +123,8 @@ def test_colour_files_are_rgb_and_reproduce(tmp_path, suffix, depth, dtype):
 def test_gl_and_numpy_backends_write_the_same_colours(tmp_path):
     outs = [tmp_path / f"{backend}.exr" for backend in ("gl", "numpy")]
     for backend, out in zip(("gl", "numpy"), outs):
-        assert_ok(run_gabor("render", "--size", "40", "--colormap", "plasma", "--view", "panels",
-                            "--backend", backend, "--out", out))
+        assert_ok(gabor_here("render", "--size", "40", "--colormap", "plasma", "--view", "panels",
+                             "--backend", backend, "--out", out))
     gl_pixels, np_pixels = read(outs[0])[0], read(outs[1])[0]
     assert gl_pixels.shape == (80, 80, 3)
     assert np.mean(np.abs(gl_pixels - np_pixels) <= 1e-3) >= 0.999
@@ -135,7 +135,7 @@ def test_user_gradient_from_a_params_file(tmp_path):
     design.write_text('size = 32\ncolormap = [{value = 0.0, color = "#000000"}, '
                       '{value = 1.0, color = [1.0, 0.5, 0.0]}]\n')
     out = tmp_path / "g.exr"
-    assert_ok(run_gabor("render", "--params", design, "--out", out))
+    assert_ok(gabor_here("render", "--params", design, "--out", out))
     pixels, record = read(out)
     assert record["scene"]["colormap"] == [{"value": 0.0, "color": [0.0, 0.0, 0.0]},
                                            {"value": 1.0, "color": [1.0, 0.5, 0.0]}]
@@ -145,7 +145,7 @@ def test_user_gradient_from_a_params_file(tmp_path):
 
 def test_grey_stays_one_channel(tmp_path):
     out = tmp_path / "g.png"
-    assert_ok(run_gabor("render", "--size", "16", "--colormap", "grey", "--out", out))
+    assert_ok(gabor_here("render", "--size", "16", "--colormap", "grey", "--out", out))
     assert read(out)[0].shape == (16, 16, 1)
 
 

@@ -10,7 +10,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from conftest import run_gabor
+from conftest import gabor_here, run_gabor
 from viewer.core import GaborParams, Scene, reference
 from viewer.core.checks import ParamError
 from viewer.gl import fastpath
@@ -130,8 +130,8 @@ def test_the_flag_from_the_command_line(tmp_path):
     outs = {}
     for setting in ("on", "off"):
         outs[setting] = tmp_path / f"{setting}.exr"
-        proc = run_gabor("render", "--size", "48", "--raw", "--fast-path", setting, "--quiet",
-                         "--out", str(outs[setting]))
+        proc = gabor_here("render", "--size", "48", "--raw", "--fast-path", setting, "--quiet",
+                          "--out", str(outs[setting]))
         assert proc.returncode == 0, proc.stderr
     from viewer.io.images import read
 

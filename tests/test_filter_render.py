@@ -10,7 +10,7 @@ import math
 import numpy as np
 import pytest
 
-from conftest import run_gabor
+from conftest import gabor_here, run_gabor
 from viewer import api
 from viewer.core import GaborParams, Scene, filtering, reference
 
@@ -105,9 +105,9 @@ def test_unfiltered_scene_keeps_its_metadata_and_pixels(gl):
 def test_metadata_round_trip(tmp_path):
     out, again = tmp_path / "f.exr", tmp_path / "g.exr"
     common = ("--size", "48", "--zoom", "0.25", "--F0", "0.2", "--quiet")
-    assert run_gabor("render", *common, "--filter", "--filter-width", "0.8", "--raw",
-                     "--out", out).returncode == 0
-    assert run_gabor("render", "--params-from", out, "--quiet", "--out", again).returncode == 0
+    assert gabor_here("render", *common, "--filter", "--filter-width", "0.8", "--raw",
+                      "--out", out).returncode == 0
+    assert gabor_here("render", "--params-from", out, "--quiet", "--out", again).returncode == 0
     assert again.read_bytes() == out.read_bytes()
     from viewer.io.images import read_metadata
 

@@ -10,7 +10,7 @@ import json
 import numpy as np
 import pytest
 
-from conftest import REPO, level_ratios, run_gabor
+from conftest import REPO, gabor_here, level_ratios, run_gabor
 from test_cli import assert_ok, assert_one_error_line
 from viewer.core import spectrum
 from viewer.api import render_scene
@@ -122,14 +122,14 @@ def test_params_file_layers_inherit_the_top_level_and_round_trip(tmp_path):
     design_file = tmp_path / "design.toml"
     design_file.write_text(LAYERS_TOML)
     first, second = tmp_path / "a.png", tmp_path / "b.png"
-    assert_ok(run_gabor("render", "--params", design_file, "--out", first))
+    assert_ok(gabor_here("render", "--params", design_file, "--out", first))
     layers = layers_of(first)
     assert [layer["mode"] for layer in layers] == ["isotropic", "anisotropic", "band-limited"]
     assert all(layer["impulses"] == 8 and layer["a"] == 0.04 for layer in layers)
     assert [layer["weight"] for layer in layers] == [1.0, 0.25, 0.5]
     assert [layer["seed"] for layer in layers] == [11, LAYER_SEED_STEP, 2 * LAYER_SEED_STEP % 2**32]
     assert "F0_min" in layers[2] and "F0_min" not in layers[0]
-    assert_ok(run_gabor("render", "--params-from", first, "--out", second))
+    assert_ok(gabor_here("render", "--params-from", first, "--out", second))
     assert first.read_bytes() == second.read_bytes()
 
 
@@ -137,8 +137,8 @@ def test_flags_apply_to_every_layer_and_seed_keeps_them_independent(tmp_path):
     design_file = tmp_path / "design.toml"
     design_file.write_text(LAYERS_TOML)
     out = tmp_path / "c.png"
-    assert_ok(run_gabor("render", "--params", design_file, "--impulses", "4", "--seed", "100",
-                        "--out", out))
+    assert_ok(gabor_here("render", "--params", design_file, "--impulses", "4", "--seed", "100",
+                         "--out", out))
     layers = layers_of(out)
     assert [layer["impulses"] for layer in layers] == [4.0] * 3
     assert [layer["seed"] for layer in layers] == [(100 + k * LAYER_SEED_STEP) % 2**32
@@ -150,8 +150,8 @@ def test_layered_image_is_the_api_render(tmp_path):
     design_file.write_text(json.dumps({"size": [40, 30], "layer": [
         {"seed": 1, "impulses": 6}, {"seed": 2, "impulses": 6, "mode": "isotropic", "weight": 2}]}))
     out = tmp_path / "d.exr"
-    assert_ok(run_gabor("render", "--params", design_file, "--raw", "--backend", "numpy",
-                        "--out", out))
+    assert_ok(gabor_here("render", "--params", design_file, "--raw", "--backend", "numpy",
+                         "--out", out))
     pixels, record = read(out)
     scene = Scene.from_dict(record["scene"])
     assert [layer.weight for layer in scene.layers] == [1.0, 2.0]
@@ -161,8 +161,8 @@ def test_layered_image_is_the_api_render(tmp_path):
 @pytest.mark.parametrize("name", ["layers-granite.toml", "layers-woven.toml"])
 def test_example_designs_render(tmp_path, name):
     out = tmp_path / "x.png"
-    assert_ok(run_gabor("render", "--params", REPO / "examples" / name, "--size", "64",
-                        "--out", out))
+    assert_ok(gabor_here("render", "--params", REPO / "examples" / name, "--size", "64",
+                         "--out", out))
     pixels, record = read(out)
     assert len(record["scene"]["layers"]) >= 2 and pixels.shape == (64, 64, 3)
 

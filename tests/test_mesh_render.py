@@ -10,7 +10,7 @@ import math
 import numpy as np
 import pytest
 
-from conftest import run_gabor
+from conftest import gabor_here, run_gabor
 from viewer.api import _backend
 from viewer.core import surface
 from viewer.core.mesh import primitive
@@ -206,8 +206,8 @@ def test_bake_writes_a_dilated_texture(tmp_path):
     import OpenImageIO as oiio
 
     out = tmp_path / "bake.png"
-    result = run_gabor("render", "--mesh", "torus", "--size", "64", "--impulses", "4",
-                       "--bit-depth", "16", "--bake-uv", out, "--quiet")
+    result = gabor_here("render", "--mesh", "torus", "--size", "64", "--impulses", "4",
+                        "--bit-depth", "16", "--bake-uv", out, "--quiet")
     assert result.returncode == 0, result.stderr
     image = oiio.ImageInput.open(str(out))
     assert image.spec().format == oiio.UINT16

@@ -24,7 +24,7 @@ from viewer.core import GaborParams, Layer, Scene
 from viewer.gl.shaders import ShaderError
 from viewer.gl.usershader import Inputs, UserShader, wrap
 from viewer.preview.panels import pan, pixels_of, zoom_about
-from conftest import REPO, run_gabor
+from conftest import REPO, gabor_here, run_gabor
 
 EXAMPLES = REPO / "examples"
 SMALL = Scene(params=GaborParams(impulses=16, seed=5), width=96, height=80,
@@ -399,8 +399,8 @@ def test_band_range_ends_push_each_other():
 def test_export_writes_what_gabor_render_writes(gl, tmp_path):
     scene = dataclasses.replace(SMALL, view="panels")
     export(scene, Output(tmp_path / "window.png"), GLBackend(gl))
-    result = run_gabor("render", "--params-from", tmp_path / "window.png", "--out",
-                       tmp_path / "cli.png")
+    result = gabor_here("render", "--params-from", tmp_path / "window.png", "--out",
+                        tmp_path / "cli.png")
     assert result.returncode == 0, result.stderr
     (ours, record), (theirs, _) = read(tmp_path / "window.png"), read(tmp_path / "cli.png")
     assert np.array_equal(ours, theirs) and record["scene"]["view"] == "panels"
@@ -498,8 +498,8 @@ def test_zoom_pins_the_tileable_period_and_files_keep_it(gl, tmp_path):
     assert dataclasses.replace(scene, period=scene.tile_period).period is None  # one spelling
     assert Scene.from_dict(zoomed.to_dict()) == zoomed
     export(zoomed, Output(tmp_path / "zoomed.png"), GLBackend(gl))
-    result = run_gabor("render", "--params-from", tmp_path / "zoomed.png", "--out",
-                       tmp_path / "again.png")
+    result = gabor_here("render", "--params-from", tmp_path / "zoomed.png", "--out",
+                        tmp_path / "again.png")
     assert result.returncode == 0, result.stderr
     assert np.array_equal(read(tmp_path / "zoomed.png")[0], read(tmp_path / "again.png")[0])
     # the pinned period: zooming in shows a part of the same periodic pattern

@@ -10,7 +10,7 @@ import sys
 import numpy as np
 import pytest
 
-from conftest import REPO, run_gabor
+from conftest import REPO, gabor_here, run_gabor
 from viewer.core import Scene
 from viewer.gl import snippet
 from viewer.io.images import read
@@ -46,14 +46,14 @@ def close_pictures(a: np.ndarray, b: np.ndarray, flips: float = 0.005):
 def test_glsl330_snippet_draws_gabor_renders_signal(tmp_path, case):
     """`gabor snippet --target glsl330 --signal …` in the moderngl example = gabor render."""
     frag = tmp_path / "s.frag"
-    assert_ok(run_gabor("snippet", "--target", "glsl330", *CASES[case], "--out", frag))
+    assert_ok(gabor_here("snippet", "--target", "glsl330", *CASES[case], "--out", frag))
     text = frag.read_text()
     assert "gaborComplex(" in text and "gaborSignalDisplay(" in text
     done = subprocess.run([sys.executable, str(REPO / "examples" / "moderngl" / "standalone.py"),
                            str(frag), "64x48", str(tmp_path / "s.png")], capture_output=True,
                           text=True, timeout=120)
     assert done.returncode == 0, done.stderr
-    assert_ok(run_gabor("render", *CASES[case], "--size", "64x48", "--out", tmp_path / "r.png"))
+    assert_ok(gabor_here("render", *CASES[case], "--size", "64x48", "--out", tmp_path / "r.png"))
     close_pictures(read(tmp_path / "s.png")[0], read(tmp_path / "r.png")[0])
 
 
@@ -99,8 +99,8 @@ def test_raw_files_hold_the_signal_values(tmp_path):
     files = {}
     for name in ("value", "imag", "phase", "intensity"):
         files[name] = tmp_path / f"{name}.exr"
-        assert_ok(run_gabor("render", "--signal", name, "--raw", "--size", "40x32",
-                            "--backend", "numpy", "--out", files[name]))
+        assert_ok(gabor_here("render", "--signal", name, "--raw", "--size", "40x32",
+                             "--backend", "numpy", "--out", files[name]))
     raw = {name: read(path)[0][..., 0].astype(np.float64) for name, path in files.items()}
     assert 0.0 <= raw["phase"].min() and raw["phase"].max() < 1.0
     assert np.allclose(raw["intensity"], np.hypot(raw["value"], raw["imag"]), rtol=1e-5)
@@ -153,6 +153,6 @@ def test_preview_noise_panel_shows_the_signal_as_gabor_render(tmp_path):
                              "--panel-screenshot", str(tmp_path / "panel.png")],
                             capture_output=True, text=True, timeout=180, cwd=REPO)
     assert window.returncode == 0, window.stderr
-    assert_ok(run_gabor("render", *flags, "--out", tmp_path / "render.png"))
+    assert_ok(gabor_here("render", *flags, "--out", tmp_path / "render.png"))
     panel, rendered = read(tmp_path / "panel.png")[0], read(tmp_path / "render.png")[0]
     assert np.array_equal(np.round(panel[..., 0] * 255), np.round(rendered[..., 0] * 255))

@@ -14,7 +14,7 @@ from viewer.core import GaborParams
 from viewer.gl.quad import Target
 from viewer.gl.shaders import shader_dir
 from viewer.io.images import read
-from conftest import REPO, run_gabor
+from conftest import REPO, gabor_here, run_gabor
 
 HEADERS = {"glsl330": "#version 330 core\n",
            "gles300": "#version 300 es\nprecision highp float;\nprecision highp int;\n"}
@@ -92,12 +92,12 @@ def test_moderngl_example_writes_a_png_of_the_noise(tmp_path):
     """examples/moderngl/standalone.py: the glsl330 snippet's PNG is gabor render's (within
     one 8-bit step: the snippet draws the noise to 1e-3·σ)."""
     frag = tmp_path / "g.frag"
-    assert run_gabor("snippet", "--target", "glsl330", "--out", frag).returncode == 0
+    assert gabor_here("snippet", "--target", "glsl330", "--out", frag).returncode == 0
     example = REPO / "examples" / "moderngl" / "standalone.py"
     done = subprocess.run([sys.executable, str(example), str(frag), "64x32",
                            str(tmp_path / "s.png")], capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
-    assert run_gabor("render", "--size", "64x32", "--out", tmp_path / "r.png").returncode == 0
+    assert gabor_here("render", "--size", "64x32", "--out", tmp_path / "r.png").returncode == 0
     ours, theirs = read(tmp_path / "s.png")[0], read(tmp_path / "r.png")[0]
     assert ours.shape == theirs.shape == (32, 64, 1)
     assert np.abs(ours - theirs).max() <= 1.0 / 255 + 1e-6 and ours.std() > 0.05

@@ -9,7 +9,7 @@ import pytest
 from viewer.core import GaborParams, Scene
 from viewer.gl.snippet3 import generate3, solid_source
 
-from conftest import run_gabor
+from conftest import gabor_here, run_gabor
 from test_targets import TOOLS, assert_agrees, draw, sigma_errors, to_spirv, tool, view_block
 
 SCENES = {
@@ -77,8 +77,8 @@ def test_gles300_compiles_and_holds_both_sources():
 
 def test_command_writes_the_solid_program(tmp_path):
     out = tmp_path / "solid.frag"
-    done = run_gabor("snippet", "--target", "glsl330", "--dim", "3", "--z", "12",
-                     "--direction", "0,0,1", "--out", out)
+    done = gabor_here("snippet", "--target", "glsl330", "--dim", "3", "--z", "12",
+                      "--direction", "0,0,1", "--out", out)
     assert done.returncode == 0, done.stderr
     text = out.read_text()
     assert "#define GABOR_SLICE_Z 12.0" in text and "#define GABOR_DIRECTION_Z 1.0" in text

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import REPO, run_gabor
+from conftest import REPO, gabor_here, run_gabor
 from viewer.gl import snippet
 from viewer.core.display import display_value
 from viewer.core.presets import PRESETS
@@ -212,7 +212,7 @@ def test_standalone_moderngl_program_matches_by_value(gl, tmp_path):
     """The glsl330 target in a moderngl program that cannot import the project."""
     scene = Scene(width=160, height=120)
     frag, out = tmp_path / "gabor330.frag", tmp_path / "v.npy"
-    assert run_gabor("snippet", "--target", "glsl330", "--out", frag).returncode == 0
+    assert gabor_here("snippet", "--target", "glsl330", "--out", frag).returncode == 0
     script = REPO / "examples" / "moderngl" / "standalone.py"
     no_project = ("import runpy, sys; sys.modules['viewer'] = None; "  # `import viewer` fails
                   "sys.argv = sys.argv[1:]; runpy.run_path(sys.argv[0], run_name='__main__')")

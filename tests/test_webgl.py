@@ -18,7 +18,7 @@ import threading
 import numpy as np
 import pytest
 
-from conftest import REPO, run_gabor
+from conftest import REPO, gabor_here
 from viewer.gl import snippet
 from viewer.io.images import read
 from viewer.io.paramsfile import parse_center
@@ -49,7 +49,7 @@ def site(tmp_path_factory):
     folder = tmp_path_factory.mktemp("webgl")
     for name in ("index.html", "gabor.js"):
         shutil.copy(REPO / "examples" / "webgl" / name, folder / name)
-    made = run_gabor("snippet", "--target", "gles300", "--out", folder / "gabor.frag")
+    made = gabor_here("snippet", "--target", "gles300", "--out", folder / "gabor.frag")
     assert made.returncode == 0, made.stderr
     (folder / "far-iso.frag").write_text(snippet.generate("gles300", FAR_ISO))
     handler = functools.partial(QuietHandler, directory=str(folder))
@@ -105,8 +105,8 @@ def test_browser_canvas_matches_gabor_render(gl, site, tmp_path, case):
     assert (page["width"], page["height"]) == (width, height)
 
     reference = tmp_path / "reference.png"
-    rendered = run_gabor("render", "--size", f"{width}x{height}", "--center", center, *flags,
-                         "--out", reference)
+    rendered = gabor_here("render", "--size", f"{width}x{height}", "--center", center, *flags,
+                          "--out", reference)
     assert rendered.returncode == 0, rendered.stderr
     want = png_levels(reference)
     got = published(dom, "pixels", np.uint8, width, height).astype(np.int64)
@@ -258,8 +258,8 @@ def test_threejs_page_matches_gabor_render(repository_site, tmp_path):
     page, dom = browse(url, tmp_path / "profile")
     assert page["ok"], page
     shown = published(dom, "pixels", np.uint8, width, height).astype(np.int64)
-    made = run_gabor("render", "--size", f"{width}x{height}", "--center", center,
-                     "--out", tmp_path / "cli.png")
+    made = gabor_here("render", "--size", f"{width}x{height}", "--center", center,
+                      "--out", tmp_path / "cli.png")
     assert made.returncode == 0, made.stderr
     levels = png_levels(tmp_path / "cli.png")
     assert np.abs(shown - levels).max() <= 1 and np.mean(shown == levels) > 0.99
