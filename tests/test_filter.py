@@ -84,7 +84,10 @@ def test_filtered_noise_is_the_pixel_average(mode, F0, zoom):
 def integrated_variance(p: GaborParams, S: np.ndarray) -> float:
     """λ E[w²] ∫ E|G(f)|² |H(f)|² df on a fine frequency grid (midpoints over the kernels'
     orientations and frequencies), independent of the closed form."""
-    step = p.a / 20.0
+    # a/10: |G|²|H|² is Gaussian of std ≥ 0.014 cycles/px here, ≥ 1.8 steps, where the
+    # midpoint sum's error is ~exp(−2π² 1.8²) ≈ 1e-28; a/20 gave the same nine values to
+    # 7e-16 relative, in 7× the time
+    step = p.a / 10.0
     grid = np.arange(-0.6, 0.6, step) + step / 2
     fx, fy = np.meshgrid(grid, grid)
     H2 = filtering.transfer(fx, fy, S)
