@@ -17,7 +17,6 @@ from .core.display import colour_blur, display_value, is_pointwise
 from .core.params import GaborParams, Layer
 from .core.scene import Scene
 from .core.views import work_per_pixel
-from .core.orbit import lit
 from .gl.backend import STREAMED_VIEWS, Backend, GLBackend, NumpyBackend, choose
 from .io.atomic import Reservation
 from .io.images import Output, write, write_bands
@@ -141,6 +140,8 @@ def shaded(shown: np.ndarray, scene: Scene, backend: Backend) -> np.ndarray:
     Lambert shade where ``shading`` is on; black (0) where no mesh is."""
     if not isinstance(backend, GLBackend):
         raise ParamError("backend", f"--view {scene.view} draws with OpenGL: use --backend gl")
+    from .core.orbit import lit  # the mesh view's light, loaded with the first mesh view
+
     return lit(shown, *backend.shading(scene), scene.shading)
 
 

@@ -19,7 +19,7 @@ from .blender import DEFAULT_DIRECTION, BlenderParams, check_blender_scene
 from .params import GaborParams, Layer
 from .solidsettings import SOLID_KEYS, check_solid, solid_dict  # noqa: F401  (SOLID_KEYS re-exported)
 from .views import (MESH_VIEWS, PANEL_LAYOUT, SIGNAL_VIEWS, SPECTRAL_VIEWS,  # noqa: F401
-                    VIEWS, is_complex, work_per_pixel)  # (re-exported: the views' own module)
+                    SURFACE_NOISES, VIEWS, is_complex, work_per_pixel)  # (re-exported: the views' own module)
 
 TAPERS = ("none", "hann")  # the periodogram's data window (viewer.core.spectrum)
 MESH_KEYS = ("mesh", "surface_noise", "mesh_scale", "distance", "shading")  # stored with them
@@ -333,10 +333,8 @@ class Scene:
         """The mesh views' settings (docs/spec.md §13): a mesh, surface noise ``surface`` or
         ``solid``, mesh scale (0, 1e6] noise px per mesh unit, distance (1, 1e4] bounding
         radii, shading a bool; anisotropic or isotropic noise, not tileable."""
-        from .surfaceparams import KINDS
-
         object.__setattr__(self, "surface_noise",
-                           choice("surface-noise", self.surface_noise, KINDS))
+                           choice("surface-noise", self.surface_noise, SURFACE_NOISES))
         object.__setattr__(self, "mesh_scale",
                            in_range("mesh-scale", self.mesh_scale, 0.0, 1e6, open_low=True))
         object.__setattr__(self, "distance",

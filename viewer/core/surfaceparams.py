@@ -7,8 +7,7 @@ from __future__ import annotations
 import math
 
 from .params import ENVELOPE_CUTOFF, GaborParams
-
-KINDS = ("surface", "solid")
+from .views import SURFACE_NOISES as KINDS  # the kinds, named where the scene checks them
 
 
 def slab() -> float:

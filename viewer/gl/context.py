@@ -105,16 +105,18 @@ _FACTORIES = {"egl": _egl, "osmesa": _osmesa}
 LIBRARIES = {  # backend → (environment variable overriding the path, default library names)
     "egl": (("GLCONTEXT_LINUX_LIBEGL", ("libEGL.so.1", "libEGL.so")),
             ("GLCONTEXT_LINUX_LIBGL", ("libGL.so.1", "libGL.so"))),
-    "osmesa": (("GABOR_LIBOSMESA", None),),  # None: _osmesa_library() (searched when asked)
+    # Mesa's soname first; None: ctypes' search (_osmesa_library), only where that fails
+    "osmesa": (("GABOR_LIBOSMESA", ("libOSMesa.so.8", None)),),
 }
 
 
 @functools.cache
 def _osmesa_library() -> str:
-    """OSMesa's library: ctypes' search (it runs ldconfig, so only when OSMesa is asked for)."""
+    """OSMesa's library by ctypes' search (it imports tempfile and runs ldconfig: only where
+    the soname of LIBRARIES does not load)."""
     import ctypes.util
 
-    return ctypes.util.find_library("OSMesa") or "libOSMesa.so.8"
+    return ctypes.util.find_library("OSMesa") or "libOSMesa.so"
 
 
 class Availability(NamedTuple):
@@ -132,10 +134,10 @@ def availability(name: str) -> Availability:
     """Whether backend `name` (``egl``, ``osmesa``) has its libraries; stated once per process."""
     loaded = []
     for variable, defaults in LIBRARIES[name]:
-        paths = (os.environ[variable],) if os.environ.get(variable) \
-            else defaults or (_osmesa_library(),)
+        paths = (os.environ[variable],) if os.environ.get(variable) else defaults
         errors = []
         for path in paths:
+            path = path or _osmesa_library()
             try:
                 ctypes.CDLL(path)
                 loaded.append(path)

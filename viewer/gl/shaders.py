@@ -11,7 +11,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 INCLUDE = re.compile(r'^\s*#\s*include\s+[<"]([^">]+)[>"]\s*$')
-DRIVER_LOCATION = re.compile(r"\b(\d+):(\d+)(?:\((\d+)\))?")
+DRIVER_LOCATION = r"\b(\d+):(\d+)(?:\((\d+)\))?"  # compiled on use, by a failed compile
 
 
 def shader_dir() -> Path:
@@ -54,7 +54,7 @@ class Source:
             if index >= len(self.files):
                 return match.group(0)
             return f"{self.files[index].name}:{line}"
-        return DRIVER_LOCATION.sub(rewrite, message)
+        return re.sub(DRIVER_LOCATION, rewrite, message)
 
 
 def expand(path: Path, search: list[Path] | None = None) -> Source:

@@ -32,7 +32,16 @@ def host() -> str:
     return f"{zlib.crc32(os.uname().nodename.encode()):08x}"  # nodename = gethostname()
 
 
-TEMPORARY = re.compile(r"\.gabor-([0-9a-f]{8})-(\d+)-\d+(\.\w{1,8})?")
+PREFIX = ".gabor-"  # every temporary file's name begins so
+
+
+@functools.cache
+def temporary_name() -> re.Pattern:
+    """A temporary file's name: PREFIX, host, writing process, counter, the target's suffix
+    (compiled on first use: only a folder holding such names needs it)."""
+    return re.compile(re.escape(PREFIX) + r"([0-9a-f]{8})-(\d+)-\d+(\.\w{1,8})?")
+
+
 NAME_MAX = 255  # bytes of one file name on Linux file systems
 FS_IOC_GETFLAGS = 0x80086601
 FS_IMMUTABLE_FL, FS_APPEND_FL = 0x10, 0x20
@@ -94,7 +103,7 @@ def remove_stale(folder: Path):
     except OSError:
         return
     for name in names:
-        match = TEMPORARY.fullmatch(name)
+        match = name.startswith(PREFIX) and temporary_name().fullmatch(name)
         if match and match.group(1) == host() and not _alive(int(match.group(2))):
             Path(folder, name).unlink(missing_ok=True)
 
@@ -120,7 +129,7 @@ class Reservation:
         self.path = Path(path)
         check_target(self.path, flag)
         remove_stale(self.path.parent)
-        name = f".gabor-{host()}-{os.getpid()}-{next(_counter)}{self.path.suffix}"
+        name = f"{PREFIX}{host()}-{os.getpid()}-{next(_counter)}{self.path.suffix}"
         self.temporary = self.path.parent / name
         try:
             os.close(os.open(self.temporary, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666))
