@@ -6,8 +6,12 @@ Two figures per command:
 - **own import ms**: the cost of importing what the command imports *beyond numpy and
   OpenImageIO* (the package, moderngl, the stdlib modules it pulls in); **package import
   ms** the part of it spent in imports of ``viewer.*`` modules (with what only they pull in). Measured by running
-  the command once to record ``sys.modules`` in import order, then, in fresh processes, by
-  importing numpy and OpenImageIO first and timing the import of the recorded rest.
+  the command once, as the ``gabor`` entry point does (``viewer.cli.main``), to record
+  ``sys.modules`` in import order, then, in fresh processes, by importing numpy and
+  OpenImageIO first and timing the import of the recorded rest. Neither step imports
+  anything of its own (the record is plain text): what they would import would be missed
+  (json, which the commands use) or charged to the command (runpy, which only ``python -m``
+  uses).
 - **process ms**: the whole command's wall time (interpreter start to exit), beside the
   bare interpreter and ``import numpy, OpenImageIO``.
 
@@ -18,7 +22,6 @@ start) measures what an installed package costs. Imports nothing of the project.
 
 from __future__ import annotations
 
-import json
 import os
 import statistics
 import subprocess
@@ -27,28 +30,28 @@ import time
 from pathlib import Path
 
 RECORD = """
-import atexit, json, runpy, sys
-def _dump():
+import atexit, sys
+def _dump():  # writes the names without importing anything (json would be recorded)
+    names = [n for n, m in sys.modules.items() if getattr(m, "__spec__", None) is not None]
     with open({out!r}, "w") as f:
-        json.dump([n for n, m in sys.modules.items()  # runpy ran viewer.cli as __main__
-                   if getattr(m, "__spec__", None) is not None] + ["viewer.cli"], f)
+        f.write("\\n".join(names))
 atexit.register(_dump)
-sys.argv = ["gabor", *{argv!r}]
+from viewer.cli import main  # as the ``gabor`` entry point runs it (runpy is python -m's)
 try:
-    runpy.run_module("viewer.cli", run_name="__main__")
+    main({argv!r})
 except SystemExit:
     pass
 """
 TIMED = """
-import importlib, json, sys, time
+import sys, time
 import numpy, OpenImageIO
-names = [n for n in json.load(open({record!r})) if n not in sys.modules]
+names = [n for n in open({record!r}).read().split() if n not in sys.modules]
 total = package = 0.0
 for name in names:
     if name not in sys.modules:
         start = time.perf_counter()
         try:
-            importlib.import_module(name)
+            __import__(name)  # (importlib itself is a module a command may import)
         except Exception:
             pass
         took = time.perf_counter() - start
@@ -82,12 +85,12 @@ def _python(code: str, env: dict, cwd: Path) -> subprocess.CompletedProcess:
 
 def modules_of(argv: list[str], env: dict, cwd: Path, scratch: Path) -> list[str]:
     """The modules a run of ``gabor ARGV`` has loaded when it exits, in import order."""
-    out = scratch / "modules.json"
+    out = scratch / "modules.txt"
     try:
         proc = _python(RECORD.format(out=str(out), argv=argv), env, cwd)
         if not out.exists():
             raise RuntimeError(f"gabor {' '.join(argv)} failed: {proc.stderr.strip()[-300:]}")
-        return json.loads(out.read_text())
+        return out.read_text().split()
     finally:
         out.unlink(missing_ok=True)
 
@@ -107,8 +110,8 @@ def command_case(name: str, argv: list[str], env: dict, cwd: Path, scratch: Path
                  runs: int) -> dict:
     """Own import ms, process ms and the heavy libraries loaded, for one command."""
     loaded = modules_of(argv, env, cwd, scratch)
-    record = scratch / "record.json"
-    record.write_text(json.dumps(loaded))
+    record = scratch / "record.txt"
+    record.write_text("\n".join(loaded))
     try:
         pairs = [_python(TIMED.format(record=str(record)), env, cwd).stdout.split()
                  for _ in range(runs)]
