@@ -12,7 +12,7 @@ import pytest
 
 from viewer.core import GaborParams
 from viewer.gl.quad import Target
-from viewer.gl.shaders import shader_dir
+from viewer.gl.shaders import inline, shader_dir
 from viewer.io.images import read
 from conftest import REPO, run_gabor
 
@@ -28,12 +28,12 @@ void main() {
 
 
 def standalone(target: str, twice: bool = False) -> str:
-    snippet = (shader_dir() / "gabor.glsl").read_text()
+    snippet = inline("gabor.glsl")  # the parts inlined, as other engines get it
     return HEADERS[target] + snippet + (snippet if twice else "") + MAIN
 
 
 def test_snippet_has_no_version_no_uniforms_and_a_guard():
-    text = (shader_dir() / "gabor.glsl").read_text()
+    text = inline("gabor.glsl")
     assert "#version" not in text and "uniform " not in text
     assert "#ifndef FNC_GABORNOISE" in text and text.rstrip().endswith("#endif")
 

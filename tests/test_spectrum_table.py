@@ -17,7 +17,7 @@ from test_stream import python_uniforms
 from viewer.core import GaborParams, ParamError, Scene, reference, spectrum
 from viewer.core.params import TABLE_MAX
 from viewer.core.table import pick, probabilities, table_rows
-from viewer.gl.shaders import shader_dir
+from viewer.gl.shaders import inline
 
 ATOMS = ((0.08, 0.02, 1.0), (-0.03, 0.1, 0.5), (0.0, 0.0, 0.2), (0.15, -0.05, 2.0))
 TABLE = GaborParams(mode="spectrum-table", atoms=ATOMS, a=0.04, impulses=32, seed=5)
@@ -170,7 +170,7 @@ void main() {
 def test_table_mode_compiles_for_webgl2():
     """GLSL ES 3.00 (WebGL2) with the table in a uniform block: 128 vec4 = 128 of the 224
     vectors WebGL2 guarantees a fragment shader."""
-    snippet = (shader_dir() / "gabor.glsl").read_text()
+    snippet = inline("gabor.glsl")
     source = GLES_TABLE.replace("{snippet}", snippet)
     result = subprocess.run(["glslangValidator", "--stdin", "-S", "frag"], input=source,
                             capture_output=True, text=True)
@@ -200,6 +200,6 @@ def test_glsl_variance_over_the_table_matches_the_closed_form(gl, tmp_path):
     rows = scene_uniforms(Scene(params=p, width=8, height=8))["u_table"]
     assert np.array_equal(np.array(rows, np.float32), table_rows(ATOMS))
     out = run_probe(gl, tmp_path, GLSL_TABLE_VARIANCE.replace(
-        '#include "gabor.glsl"', (shader_dir() / "gabor.glsl").read_text()), (1, 1),
+        '#include "gabor.glsl"', inline("gabor.glsl")), (1, 1),
         gaborTable=rows, u_a=p.a)
     assert out[0, 0, 0] == pytest.approx(p.variance, rel=1e-5)

@@ -1,7 +1,7 @@
 // Gabor noise on a CanvasItem (ColorRect, Sprite2D, TextureRect), Godot 4 (checked: 4.6).
-// Needs res://gabor.gdshaderinc: shaders/gabor.glsl with one line changed, because Godot
-// converts no int to float implicitly (docs/snippet.md, Godot):
-//   sed 's/ - vec2(di, dj)/ - vec2(float(di), float(dj))/' gabor.glsl > gabor.gdshaderinc
+// Needs res://gabor.gdshaderinc: shaders/gabor.glsl with its parts inlined (docs/snippet.md,
+// Godot):
+//   python -m viewer.gl.shaders gabor.glsl > gabor.gdshaderinc
 shader_type canvas_item;
 
 #include "res://gabor.gdshaderinc"

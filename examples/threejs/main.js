@@ -1,6 +1,7 @@
-// Gabor noise in a three.js ShaderMaterial: shaders/gabor.glsl as it is, under an orthographic
-// camera on a full-viewport quad (docs/snippet.md excerpts this file). Serve the repository's
-// root and open /examples/threejs/ (index.html); `npm ci` here installs the pinned three.js.
+// Gabor noise in a three.js ShaderMaterial: shaders/gabor.glsl, its parts inlined, under an
+// orthographic camera on a full-viewport quad (docs/snippet.md excerpts this file). Serve the
+// repository's root and open /examples/threejs/ (index.html); `npm ci` here installs the pinned
+// three.js.
 // Query options: ?size=WxH (default 512x512), ?center=X,Y (view centre, px, y up); the page's
 // title ends as JSON {"ok": ...} and, with ?readback=1, #pixels holds the red channel (RGBA8,
 // base64, bottom row first) for the tests.
@@ -19,6 +20,19 @@ function anchor(center, radius) {
            frac: cells.map((c, i) => c - whole[i]) };
 }
 
+// shaders/NAME with each #include "PART" replaced by that file, the first time (as
+// `gabor snippet` inlines them): WebGL has no #include
+async function glsl(name, seen = new Set()) {
+  seen.add(name);
+  const lines = (await (await fetch(`../../shaders/${name}`)).text()).split("\n");
+  const out = [];
+  for (const line of lines) {
+    const part = line.match(/^\s*#\s*include\s+"([^"]+)"/);
+    out.push(!part ? line : seen.has(part[1]) ? "" : await glsl(part[1], seen));
+  }
+  return out.join("\n");
+}
+
 async function main() {
   const [width, height] = option("size", "512x512").split("x").map(Number);
   const center = option("center", "0,0").split(",").map(Number);
@@ -30,7 +44,7 @@ async function main() {
   const scene = new THREE.Scene();
   const camera = new THREE.OrthographicCamera(-1, 1, 1, -1, 0, 1);
 
-  const gabor = await (await fetch("../../shaders/gabor.glsl")).text();  // shaders/gabor.glsl
+  const gabor = await glsl("gabor.glsl");  // shaders/gabor.glsl and its parts
   const a = 0.05;
   const view = anchor(center, Math.sqrt(-Math.log(CUTOFF) / Math.PI) / a);
   const material = new THREE.ShaderMaterial({

@@ -106,6 +106,25 @@ def _expand(path: Path, search, files, stack) -> str:
     return "\n".join(out)
 
 
+def inline(name: str, seen: set | None = None) -> str:
+    """Shader file `name` of shader_dir() as one self-contained text: each ``#include "x"``
+    replaced by x, inlined in turn, the first time; again (or a name in `seen`, which this
+    fills) it becomes the comment ``// (x: above)``. No ``#line`` markers: the text other
+    engines get (``gabor snippet``, docs/snippet.md)."""
+    seen = set() if seen is None else seen
+    seen.add(name)
+    out = []
+    for line in (shader_dir() / name).read_text().rstrip("\n").split("\n"):
+        match = INCLUDE.match(line)
+        if not match:
+            out.append(line)
+        elif match.group(1) in seen:
+            out.append(f"// ({match.group(1)}: above)")
+        else:
+            out.append(inline(match.group(1), seen))
+    return "\n".join(out)
+
+
 def _virtual(name: str, text: str, files: list[Path]) -> str:
     """A generated include as expanded text, with a file index of its own."""
     files.append(Path(f"<{name}>"))
@@ -157,3 +176,9 @@ def _define(text: str, defines: dict | None) -> str:
     head, _, rest = text.partition("\n")
     block = "\n".join(f"#define {k} {v}" for k, v in defines.items())
     return f"{head}\n{block}\n{rest}"
+
+
+if __name__ == "__main__":  # python -m viewer.gl.shaders NAME: NAME inlined (docs/snippet.md)
+    import sys
+
+    print(inline(sys.argv[1]))

@@ -176,11 +176,13 @@ class SnippetError(RuntimeError):
     """A compiler rejected generated code (a bug here, or a tool too old)."""
 
 
-def snippet_source(signals: bool = False) -> str:
-    """shaders/gabor.glsl as shipped with this program; with `signals`, followed by
-    shaders/gabor_signal.glsl (phase, intensity, phasor noise)."""
+def snippet_source(signals: bool = False, seen: set | None = None) -> str:
+    """shaders/gabor.glsl as shipped with this program, its parts inlined (one file); with
+    `signals`, followed by shaders/gabor_signal.glsl (phase, intensity, phasor noise). `seen`
+    collects the files inlined (shaders.inline)."""
+    seen = set() if seen is None else seen
     names = ("gabor.glsl", "gabor_signal.glsl") if signals else ("gabor.glsl",)
-    return "\n".join((shaders.shader_dir() / name).read_text().rstrip("\n") for name in names)
+    return "\n".join(shaders.inline(name, seen) for name in names)
 
 
 def check_target(target: str) -> str:

@@ -9,12 +9,8 @@ translated by viewer.gl.snippet. Imports viewer.gl.snippet, never the other way 
 
 from __future__ import annotations
 
-import re
-
 from ..core.solidparams import Solid
 from . import shaders, snippet
-
-INCLUDE = re.compile(r'^\s*#\s*include\s+"gabor\.glsl"\s*$', re.MULTILINE)
 
 # the 3-D rows of the parameter block: name, type, value of the Solid; by their place the
 # vulkan specialization ids 15 … 18 (band-limited elevations 19, 20)
@@ -41,10 +37,10 @@ BAND_LIMITS3 = ("    g = gabor3BandLimits(g, GABOR_F0_MIN, GABOR_F0_MAX, GABOR_O
 
 
 def solid_source() -> str:
-    """gabor.glsl followed by gabor3.glsl, whose #include of the first is inlined."""
-    folder = shaders.shader_dir()
-    three = INCLUDE.sub("// (gabor.glsl: above)", (folder / "gabor3.glsl").read_text())
-    return snippet.snippet_source().rstrip("\n") + "\n\n" + three.rstrip("\n")
+    """gabor.glsl (its parts inlined) followed by gabor3.glsl, whose #include of the first
+    becomes a comment."""
+    seen: set = set()
+    return snippet.snippet_source(seen=seen) + "\n\n" + shaders.inline("gabor3.glsl", seen)
 
 
 def generate3(target: str, solid: Solid, z: float = 0.0) -> str:

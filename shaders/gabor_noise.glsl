@@ -1,0 +1,172 @@
+#include "gabor_stream.glsl"
+
+/*
+contributors: gabor-viewer authors
+description: |
+    Gabor noise by sparse convolution (gabor.glsl): the Gabor kernel, a Gaussian envelope
+    times a cosine carrier, and its sums over the impulses of the 3x3 cells around a point;
+    the complex sum S = (Re, Im) of docs/spec.md §10 (gabor_signal.glsl turns it into phase,
+    intensity, phasor noise), and the 2x2 pixel quad in one pass of each cell's generator.
+use:
+    - <float> gaborNoise(<vec2> p, <GaborParams> g)           p in px, for |p| < ~1e5
+    - <float> gaborNoise(<vec2> q, <ivec2> cell, <GaborParams> g)
+          q in cell units (px / g.cell) relative to the integer cell `cell`: keep q small
+          and carry the large part of a world position in `cell` (exact at any distance)
+    - <vec4> gaborNoise4(<vec2> q, <vec2> s, <ivec2> cell, <GaborParams> g)
+          the same at q, q + (s.x, 0), q + (0, s.y), q + s: a 2x2 pixel quad in one pass
+    - <vec2> gaborComplex(<vec2> q, <ivec2> cell, <GaborParams> g), gaborComplex(<vec2> p, g)
+          the complex sum S = (Re, Im), cos and sin of each carrier (docs/spec.md §10):
+          Re is gaborNoise
+    - <float> gaborKernel(<vec2> x, <float> K, <float> a, <float> F0, <float> omega)
+options:
+    - GABOR_COUNT_KERNELS: defined, the sums count the kernels they evaluate in the global
+          gaborKernelCount (benchmarks)
+license: MIT
+*/
+
+#ifndef FNC_GABORNOISESUM
+#define FNC_GABORNOISESUM
+
+#define GABOR_LOG2_CUTOFF -4.321928094887363  // log2(0.05): pi a^2 r^2 |d|^2 = -ln(0.05) |d|^2
+
+// Gabor kernel, report eq. 1: g(x) = K exp(-pi a^2 |x|^2) cos(2 pi F0 (x . (cos w, sin w)))
+float gaborKernel(vec2 x, float K, float a, float F0, float omega) {
+    float envelope = K * exp(-GABOR_PI * a * a * dot(x, x));
+    float carrier = cos(GABOR_TAU * F0 * dot(x, vec2(cos(omega), sin(omega))));
+    return envelope * carrier;
+}
+
+// the kernel in radius units, d = x / r with |d| < 1: eq. 1 with pi a^2 r^2 = -ln(cutoff)
+// folded into exp2, and the carrier's 2 pi F r into `phase`
+float gaborKernelCell(vec2 d, float d2, vec2 direction, float phase, GaborParams g) {
+    return g.K * exp2(GABOR_LOG2_CUTOFF * d2) * cos(phase * dot(d, direction));
+}
+
+float gaborKernelCell(vec2 d, float d2, vec2 direction, GaborParams g) {
+    return gaborKernelCell(d, d2, direction, g.phase, g);
+}
+
+// the complex kernel in radius units (docs/spec.md §10): gaborKernelCell's envelope times
+// (cos, sin) of its carrier; .x is gaborKernelCell
+vec2 gaborKernelCellComplex(vec2 d, float d2, vec2 direction, float phase, GaborParams g) {
+    float t = phase * dot(d, direction);
+    return g.K * exp2(GABOR_LOG2_CUTOFF * d2) * vec2(cos(t), sin(t));
+}
+
+#ifdef GABOR_COUNT_KERNELS
+float gaborKernelCount = 0.0;  // benchmarks: kernels evaluated by this fragment
+#endif
+
+// the kernels of one cell at d0 = point - cell corner (cell units), summed as (Re, Im) where
+// `imag` (a constant: the real sum compiles without the sines), else (Re, 0); parts = 0 skips it
+vec2 gaborCellSum(vec2 d0, uint seed, GaborParams g, float parts, bool imag) {
+    uint x = seed;
+    int n = gaborPoisson(x, parts, g.threshold);
+    vec2 sum = vec2(0.0);
+    for (int k = 0; k < n; k++) {
+        GaborImpulse i = gaborDraw(x, g);
+        vec2 d = gaborToRadius(d0 - i.xi, g);
+        float d2 = dot(d, d);
+        if (d2 < 1.0) {                              // truncated at the radius
+            vec2 direction; float phase;
+            gaborCarrier(i, g, direction, phase);
+            sum += i.w * (imag ? gaborKernelCellComplex(d, d2, direction, phase, g)
+                               : vec2(gaborKernelCell(d, d2, direction, phase, g), 0.0));
+#ifdef GABOR_COUNT_KERNELS
+            gaborKernelCount += 1.0;
+#endif
+        }
+    }
+    return sum;
+}
+
+float gaborCell(vec2 d0, uint seed, GaborParams g, float parts) {
+    return gaborCellSum(d0, seed, g, parts, false).x;
+}
+
+// squared distance from f (in [0,1)^2) to the nearest point of the cell at offset o, in
+// radius units
+float gaborCellDistance2(vec2 f, vec2 o, GaborParams g) {
+    vec2 gap = gaborToRadius(max(max(o - f, f - o - 1.0), 0.0), g);
+    return dot(gap, gap);
+}
+
+// noise at q (cell units) relative to integer cell `cell`: sum over the 3x3 cells around q,
+// (Re, Im) where `imag`, else (Re, 0)
+vec2 gaborNoiseSum(vec2 q, ivec2 cell, GaborParams g, bool imag) {
+    vec2 own = floor(q);
+    vec2 f = q - own;
+    ivec2 base = cell + ivec2(own);
+    vec2 sum = vec2(0.0);
+    for (int dj = -1; dj <= 1; dj++)
+    for (int di = -1; di <= 1; di++) {
+        vec2 o = vec2(float(di), float(dj));
+        // a cell none of whose points reaches f draws nothing (zero parts skip its loops)
+        float parts = gaborCellDistance2(f, o, g) < 1.0 ? g.parts : 0.0;
+        sum += gaborCellSum(f - o, gaborSeed(base + ivec2(di, dj), g), g, parts, imag);
+    }
+    return sum;
+}
+
+float gaborNoise(vec2 q, ivec2 cell, GaborParams g) {
+    return gaborNoiseSum(q, cell, g, false).x;
+}
+
+// the complex sum S at q (cell units) relative to `cell` (docs/spec.md §10): gaborNoise is
+// its real part
+vec2 gaborComplex(vec2 q, ivec2 cell, GaborParams g) {
+    return gaborNoiseSum(q, cell, g, true);
+}
+
+vec2 gaborComplex(vec2 p, GaborParams g) {
+    return gaborComplex(p / g.cell, ivec2(0), g);
+}
+
+// gaborCell at four points at once: dx, dy = points - cell corner (cell units); one pass of
+// the generator serves all four
+vec4 gaborCell4(vec4 dx, vec4 dy, uint seed, GaborParams g, float parts) {
+    uint x = seed;
+    int n = gaborPoisson(x, parts, g.threshold);
+    vec4 sum = vec4(0.0);
+    for (int k = 0; k < n; k++) {
+        GaborImpulse i = gaborDraw(x, g);
+        vec2 direction; float phase;
+        gaborCarrier(i, g, direction, phase);
+        for (int p = 0; p < 4; p++) {
+            vec2 d = gaborToRadius(vec2(dx[p], dy[p]) - i.xi, g);
+            float d2 = dot(d, d);
+            if (d2 < 1.0) sum[p] += i.w * gaborKernelCell(d, d2, direction, phase, g);  // truncated
+        }
+    }
+    return sum;
+}
+
+// noise at the four corners q, q + (s.x, 0), q + (0, s.y), q + s of a pixel quad (cell units,
+// relative to `cell`). Regenerating each cell's impulses once for four points instead of
+// four times makes a 2x2 block of pixels about twice as fast as four gaborNoise calls.
+vec4 gaborNoise4(vec2 q, vec2 s, ivec2 cell, GaborParams g) {
+    vec2 low = min(q, q + s);
+    vec2 own = floor(low);
+    vec4 dx = vec4(q.x, q.x + s.x, q.x, q.x + s.x) - own.x;
+    vec4 dy = vec4(q.y, q.y, q.y + s.y, q.y + s.y) - own.y;
+    ivec2 reach = ivec2(floor(max(q, q + s) - own)) + 1;   // the quad may span several cells
+    ivec2 base = cell + ivec2(own);
+    vec2 lo = vec2(min(dx.x, dx.y), min(dy.x, dy.z));      // the quad's bounding box
+    vec2 hi = vec2(max(dx.x, dx.y), max(dy.x, dy.z));
+    vec4 sum = vec4(0.0);
+    for (int dj = -1; dj <= reach.y; dj++)
+    for (int di = -1; di <= reach.x; di++) {
+        vec2 o = vec2(float(di), float(dj));
+        vec2 gap = gaborToRadius(max(max(o - hi, lo - o - 1.0), 0.0), g);  // box to cell
+        float parts = dot(gap, gap) < 1.0 ? g.parts : 0.0;
+        sum += gaborCell4(dx - o.x, dy - o.y, gaborSeed(base + ivec2(di, dj), g), g, parts);
+    }
+    return sum;
+}
+
+// noise at p in px (absolute; loses precision far from the origin, see the cell-local form)
+float gaborNoise(vec2 p, GaborParams g) {
+    return gaborNoise(p / g.cell, ivec2(0), g);
+}
+
+#endif
