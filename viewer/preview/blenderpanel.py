@@ -18,7 +18,8 @@ from ..core.blender import BLENDER_SIGNALS
 from ..core.checks import ParamError
 from ..core.params import GaborParams
 from ..core.scene import GENERATORS
-from .sliderrow import slider_row
+from .solidcontrols import dim_box
+from .widgets import combo, slider_row
 
 SLIDERS = {  # BlenderParams attribute → (label, low, high, logarithmic)
     "scale": ("Scale", 0.1, 100.0, True),
@@ -30,14 +31,9 @@ SLIDERS = {  # BlenderParams attribute → (label, low, high, logarithmic)
 
 def draw_generator(app):
     """The generator combo: l09 (today's noise) or blender (Blender's Gabor node)."""
-    current = app.scene.generator
-    imgui.set_next_item_width(200)
-    if imgui.begin_combo("generator", current):
-        for name in GENERATORS:
-            if imgui.selectable(name, name == current)[0] and name != current:
-                switch(app, name)
-        imgui.end_combo()
-    app.remember("generator")
+    picked = combo(app, "generator", app.scene.generator, GENERATORS, 200, "generator")
+    if picked not in (None, app.scene.generator):
+        switch(app, picked)
 
 
 def switch(app, generator: str):
@@ -70,22 +66,14 @@ def draw_blender(app):
         if value is not None:
             set_node(app, **{name: value})
     _solid(app)
-    imgui.set_next_item_width(200)
-    if imgui.begin_combo("output", app.scene.signal):
-        for signal in BLENDER_SIGNALS:
-            if imgui.selectable(signal, signal == app.scene.signal)[0]:
-                app.set_scene(signal=signal)
-        imgui.end_combo()
-    app.remember("blender-output")
+    signal = combo(app, "output", app.scene.signal, BLENDER_SIGNALS, 200, "blender-output")
+    if signal is not None:
+        app.set_scene(signal=signal)
 
 
 def _solid(app):
     """The 3-D node: its box, and the slice z and Orientation 3D (the scene's z, direction)."""
-    changed, solid = imgui.checkbox("3-D node (slice z)", app.scene.dim == 3)
-    app.remember("blender-3d")
-    if changed:
-        app.set_scene(dim=3 if solid else 2)
-    if app.scene.dim != 3:
+    if not dim_box(app, "3-D node (slice z)", "blender-3d"):
         return
     imgui.set_next_item_width(230)
     moved, z = imgui.slider_float("z##blender-z", app.scene.z, -2.0, 2.0, "%.4g")

@@ -29,7 +29,7 @@ from .blenderpanel import draw_blender, draw_generator
 from .design import draw as draw_design
 from .panels import PITCH_MIN
 from .signalcontrols import draw as draw_signal
-from .sliderrow import labelled_slider, slider_row
+from .widgets import combo, labelled_slider, slider_row
 from .solidcontrols import draw as draw_solid
 from .style import CONTROLS_WIDTH, DIM_COLOUR, ERROR_COLOUR
 
@@ -94,13 +94,9 @@ def _presets(app):
     """A preset replaces the edited noise (the selected layer's parameters)."""
     current = next((name for name, p in PRESETS.items() if p == app.noise_params),
                    "(custom)")
-    imgui.set_next_item_width(200)
-    if imgui.begin_combo("preset", current):
-        for name, params in PRESETS.items():
-            if imgui.selectable(name, name == current)[0]:
-                app.set_noise(params)
-        imgui.end_combo()
-    app.remember("preset")
+    picked = combo(app, "preset", current, PRESETS, 200, "preset")
+    if picked is not None:
+        app.set_noise(PRESETS[picked])
 
 
 def _parameter(app, name: str):
@@ -210,13 +206,10 @@ def _mesh_controls(app):
         app.set_scene(mesh="sphere")
     if not app.mesh:
         return
-    imgui.set_next_item_width(230)
-    if imgui.begin_combo("mesh##meshchooser", app.scene.mesh or "sphere"):
-        for name in mesh_choices(app.options.scene):
-            if imgui.selectable(name, name == app.scene.mesh)[0]:
-                app.set_scene(mesh=name)
-        imgui.end_combo()
-    app.remember("mesh-chooser")
+    mesh = combo(app, "mesh##meshchooser", app.scene.mesh, mesh_choices(app.options.scene), 230,
+                 "mesh-chooser", shown=app.scene.mesh or "sphere")
+    if mesh is not None:
+        app.set_scene(mesh=mesh)
     for kind in ("surface", "solid"):
         if imgui.radio_button(f"{kind} noise", app.scene.surface_noise == kind):
             app.set_scene(surface_noise=kind)
@@ -241,12 +234,7 @@ def _export_row(app):
     imgui.set_next_item_width(170)
     _, app.export_path = imgui.input_text("##export", app.export_path)
     imgui.same_line()
-    imgui.set_next_item_width(110)
-    if imgui.begin_combo("##exportview", app.export_view):
-        for view in VIEWS:
-            if imgui.selectable(view, view == app.export_view)[0]:
-                app.export_view = view
-        imgui.end_combo()
+    app.export_view = combo(app, "##exportview", app.export_view, VIEWS, 110) or app.export_view
     imgui.same_line()
     _, app.export_raw = imgui.checkbox("raw", app.export_raw)
     imgui.same_line()

@@ -18,6 +18,7 @@ from ..core.colormap import COLORMAPS
 from ..core.params import MODES, SEED_MAX, Layer
 from ..core.scene import LAYERS_MAX
 from ..io.paramsfile import LAYER_SEED_STEP
+from .widgets import combo
 
 FILE_GRADIENT = "(params file)"  # the combo's name for a gradient read from a file
 WEIGHT_RANGE = (0.01, 10.0)
@@ -35,14 +36,10 @@ def _layers(app):
     """Which layer the parameter controls edit, its weight; add a copy, remove one."""
     layers = app.scene.layers
     names = [f"layer {i + 1} of {len(layers)}" for i in range(len(layers))] or ["one noise"]
-    imgui.set_next_item_width(150)
-    if imgui.begin_combo("##layer", names[app.layer]):
-        for index, name in enumerate(names):
-            if imgui.selectable(name, index == app.layer)[0]:
-                app.layer = index
-                app.seed_text = str(app.noise_params.seed)
-        imgui.end_combo()
-    app.remember("layer")
+    picked = combo(app, "##layer", names[app.layer], names, 150, "layer")
+    if picked is not None:
+        app.layer = names.index(picked)
+        app.seed_text = str(app.noise_params.seed)
     imgui.same_line()
     if imgui.small_button("+ layer") and len(layers) < LAYERS_MAX:
         _add_layer(app)
@@ -89,14 +86,9 @@ def _weight(app):
 
 
 def _mode(app):
-    mode = app.noise_params.mode
-    imgui.set_next_item_width(150)
-    if imgui.begin_combo("mode", mode):
-        for name in MODES:
-            if imgui.selectable(name, name == mode)[0] and name != mode:
-                app.set_params(mode=name)
-        imgui.end_combo()
-    app.remember("mode")
+    mode = combo(app, "mode", app.noise_params.mode, MODES, 150, "mode")
+    if mode not in (None, app.noise_params.mode):
+        app.set_params(mode=mode)
 
 
 def colormap_names(app) -> list[str]:
@@ -106,13 +98,9 @@ def colormap_names(app) -> list[str]:
 
 def _colormap(app):
     current = FILE_GRADIENT if isinstance(app.scene.colormap, tuple) else app.scene.colormap
-    imgui.set_next_item_width(150)
-    if imgui.begin_combo("colour map", current):
-        for name in colormap_names(app):
-            if imgui.selectable(name, name == current)[0]:
-                app.set_scene(colormap=app.file_colormap if name == FILE_GRADIENT else name)
-        imgui.end_combo()
-    app.remember("colormap")
+    name = combo(app, "colour map", current, colormap_names(app), 150, "colormap")
+    if name is not None:
+        app.set_scene(colormap=app.file_colormap if name == FILE_GRADIENT else name)
 
 
 def _tileable(app):

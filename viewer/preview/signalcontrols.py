@@ -8,6 +8,7 @@ from __future__ import annotations
 from imgui_bundle import imgui
 
 from ..core.scene import PROFILES, SIGNALS
+from .widgets import combo
 
 
 def draw(app):
@@ -28,10 +29,6 @@ def draw(app):
 
 def _combo(app, name: str, current: str, choices: tuple[str, ...]):
     """One of `choices` for the scene field `name` (a refused one leaves a message)."""
-    imgui.set_next_item_width(120)
-    if imgui.begin_combo(name, current):
-        for choice in choices:
-            if imgui.selectable(choice, choice == current)[0] and choice != current:
-                app.set_scene(**{name: choice})
-        imgui.end_combo()
-    app.remember(name)
+    choice = combo(app, name, current, choices, 120, name)
+    if choice not in (None, current):
+        app.set_scene(**{name: choice})

@@ -11,7 +11,7 @@ import math
 from imgui_bundle import imgui
 
 from ..core.solidparams import HALF_PI
-from .sliderrow import slider_row
+from .widgets import slider_row
 from .style import DIM_COLOUR
 
 Z_SLIDER = (-1000.0, 1000.0, False)  # the slice's slider, noise px, linear (typed: any finite z)
@@ -19,11 +19,7 @@ Z_SLIDER = (-1000.0, 1000.0, False)  # the slice's slider, noise px, linear (typ
 
 def draw(app):
     """The box and, at dim 3, the slice's and the orientation's sliders."""
-    changed, solid = imgui.checkbox("solid (3-D): the slice z", app.scene.dim == 3)
-    app.remember("dim")
-    if changed:
-        app.set_scene(dim=3 if solid else 2)
-    if app.scene.dim != 3:
+    if not dim_box(app, "solid (3-D): the slice z", "dim"):
         return
     _z(app)
     if app.scene.params.mode == "anisotropic":
@@ -36,6 +32,15 @@ def draw(app):
             app.remember(name)
             if moved:
                 app.set_scene(**_elevations(app.scene, name, value))
+
+
+def dim_box(app, label: str, name: str) -> bool:
+    """The box of the scene's dim (ticked: 3), remembered as `name`; whether it is 3 now."""
+    changed, solid = imgui.checkbox(label, app.scene.dim == 3)
+    app.remember(name)
+    if changed:
+        app.set_scene(dim=3 if solid else 2)
+    return app.scene.dim == 3
 
 
 def _z(app):

@@ -1,7 +1,8 @@
-"""The preview window's slider row: a slider and, beside it, typed entry applied on Enter
-(docs/spec.md §8), the one form of every numeric control that typed values may take past
-the slider's span. Imports imgui; used by viewer.preview.controls and the panels it draws
-(blenderpanel, solidcontrols); it must not import viewer.preview.app.
+"""The preview window's widget rows (docs/spec.md §8), each drawn one way everywhere: the
+slider with typed entry applied on Enter (typed values may go past the slider's span), the
+labelled slider, and the combo of names. Imports imgui; used by viewer.preview.controls and
+the parts it draws (design, signalcontrols, blenderpanel, solidcontrols); it must not import
+viewer.preview.app (the App comes as an argument).
 """
 
 from __future__ import annotations
@@ -37,3 +38,20 @@ def labelled_slider(app, name: str, label: str, value: float, span: tuple):
     moved, slid = imgui.slider_float(f"{label}##{name}", value, low, high, "%.4g", flags)
     app.remember(name)
     return slid if moved else None
+
+
+def combo(app, label: str, current: str | None, names, width: float, name: str | None = None,
+          shown: str | None = None) -> str | None:
+    """A combo labelled `label`, `width` px wide, showing `shown` (default `current`), one
+    entry per name, `current`'s highlighted; remembered as `name` when given. Returns the
+    name picked this frame (possibly `current` again), or None."""
+    imgui.set_next_item_width(width)
+    picked = None
+    if imgui.begin_combo(label, current if shown is None else shown):
+        for entry in names:
+            if imgui.selectable(entry, entry == current)[0]:
+                picked = entry
+        imgui.end_combo()
+    if name:
+        app.remember(name)
+    return picked
