@@ -148,3 +148,21 @@ def test_snippet_refuses_what_its_entry_point_cannot_draw(args, flag):
     result = run_gabor("snippet", "--target", "glsl330", *args)
     assert result.returncode == 2 and result.stderr.startswith(f"gabor: error: {flag}:")
     assert result.stderr.count("\n") == 1 and result.stdout == ""
+
+
+def test_inline_is_one_file_of_every_part_once():
+    """gabor.glsl as other engines get it: no #include left, each part's guard defined once,
+    and `python -m viewer.gl.shaders gabor.glsl` (docs/snippet.md) prints the same text."""
+    import re
+
+    text = inline("gabor.glsl")
+    assert not re.search(r"^\s*#\s*include", text, re.MULTILINE)
+    parts = re.findall(r'^#include "(gabor_\w+\.glsl)"', (shader_dir() / "gabor.glsl").read_text(),
+                       re.MULTILINE)
+    assert len(parts) == 5
+    for part in parts:
+        guard = re.search(r"^#ifndef (FNC_\w+)", (shader_dir() / part).read_text(), re.M)[1]
+        assert text.count(f"#define {guard}\n") == 1, part
+    printed = subprocess.run([sys.executable, "-m", "viewer.gl.shaders", "gabor.glsl"],
+                             capture_output=True, text=True, cwd=REPO, check=True).stdout
+    assert printed == text + "\n"
