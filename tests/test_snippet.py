@@ -12,7 +12,7 @@ import pytest
 
 from viewer.core import GaborParams
 from viewer.gl.quad import Target
-from viewer.gl.shaders import shader_dir
+from viewer.gl.shaders import inline, shader_dir
 from viewer.io.images import read
 from conftest import REPO, gabor_here, run_gabor
 
@@ -28,12 +28,12 @@ void main() {
 
 
 def standalone(target: str, twice: bool = False) -> str:
-    snippet = (shader_dir() / "gabor.glsl").read_text()
+    snippet = inline("gabor.glsl")  # the parts inlined, as other engines get it
     return HEADERS[target] + snippet + (snippet if twice else "") + MAIN
 
 
 def test_snippet_has_no_version_no_uniforms_and_a_guard():
-    text = (shader_dir() / "gabor.glsl").read_text()
+    text = inline("gabor.glsl")
     assert "#version" not in text and "uniform " not in text
     assert "#ifndef FNC_GABORNOISE" in text and text.rstrip().endswith("#endif")
 
@@ -148,3 +148,21 @@ def test_snippet_refuses_what_its_entry_point_cannot_draw(args, flag):
     result = run_gabor("snippet", "--target", "glsl330", *args)
     assert result.returncode == 2 and result.stderr.startswith(f"gabor: error: {flag}:")
     assert result.stderr.count("\n") == 1 and result.stdout == ""
+
+
+def test_inline_is_one_file_of_every_part_once():
+    """gabor.glsl as other engines get it: no #include left, each part's guard defined once,
+    and `python -m viewer.gl.shaders gabor.glsl` (docs/snippet.md) prints the same text."""
+    import re
+
+    text = inline("gabor.glsl")
+    assert not re.search(r"^\s*#\s*include", text, re.MULTILINE)
+    parts = re.findall(r'^#include "(gabor_\w+\.glsl)"', (shader_dir() / "gabor.glsl").read_text(),
+                       re.MULTILINE)
+    assert len(parts) == 5
+    for part in parts:
+        guard = re.search(r"^#ifndef (FNC_\w+)", (shader_dir() / part).read_text(), re.M)[1]
+        assert text.count(f"#define {guard}\n") == 1, part
+    printed = subprocess.run([sys.executable, "-m", "viewer.gl.shaders", "gabor.glsl"],
+                             capture_output=True, text=True, cwd=REPO, check=True).stdout
+    assert printed == text + "\n"
