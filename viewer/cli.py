@@ -194,6 +194,7 @@ def command_info(args) -> int:
         print(presets_table())
         return 0
     from .gl.context import availability, create_context, describe
+    from .gl.fastpath import choose_fast
 
     print(f"gabor {__version__}")
     for name in ("egl", "osmesa"):
@@ -207,7 +208,9 @@ def command_info(args) -> int:
             print(f"{name}: unavailable ({error})")
             continue
         info = describe(ctx)
-        print(f"{name}: {info['renderer']} | OpenGL {info['version']} | {info['vendor']}")
+        fast = choose_fast("auto", info["renderer"], ctx.version_code)
+        print(f"{name}: {info['renderer']} | OpenGL {info['version']} | {info['vendor']} | "
+              f"--fast-path auto: {'impulse table' if fast else 'quads'}")
         ctx.release()
     from importlib.metadata import version  # the installed versions, no module imported
 
