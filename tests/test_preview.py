@@ -417,7 +417,8 @@ def test_screenshot_writer(tmp_path):
     (["--frames", "0"], "--frames"), (["--screenshot", "x.png"], "--screenshot"),
     (["--shader", "missing.frag"], "--shader"), (["--backend", "numpy"], "--backend"),
     (["--K", "-1"], "--K"), (["--mesh", "missing.obj"], "--mesh"),
-    (["--view", "mesh", "--mesh", "cube"], "--mesh")])
+    (["--view", "mesh", "--mesh", "cube"], "--mesh"),
+    (["--trace", "nowhere/t.jsonl", "--frames", "1"], "--trace"), (["--trace", "."], "--trace")])
 def test_preview_rejects_bad_input_before_opening_a_window(args, flag, tmp_path):
     result = run_gabor("preview", *args, cwd=tmp_path, env={"DISPLAY": ""}, timeout=60)
     assert result.returncode == 2 and result.stderr.startswith(f"gabor: error: {flag}")

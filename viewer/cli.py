@@ -163,6 +163,11 @@ def command_preview(args) -> int:
     shader = Path(args.shader) if args.shader else None
     if shader and not shader.is_file():
         raise ParamError("shader", f"no such file {quoted(args.shader)}")
+    if args.trace:  # appended to while the window runs: its folder must be there now
+        trace = Path(args.trace)
+        if not trace.parent.is_dir() or trace.is_dir():
+            raise ParamError("trace", f"cannot append to {quoted(args.trace)}: "
+                             + ("it is a folder" if trace.is_dir() else "no such folder"))
     frames = None if args.frames is None else parse_frames(args.frames)
     for flag in ("screenshot", "panel_screenshot"):
         if getattr(args, flag) and frames is None:
