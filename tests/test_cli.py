@@ -668,3 +668,17 @@ def test_taper_is_stored_and_reproduced(tmp_path):
     assert record["scene"]["taper"] == "hann" and np.array_equal(ours, theirs)
     bad = run_gabor("render", "--taper", "hamming", "--out", tmp_path / "c.png")
     assert bad.returncode == 2 and bad.stderr.startswith("gabor: error: --taper:")
+
+
+@pytest.mark.parametrize("args, named", [
+    (("--window", "--out", "OUT"), "--out"), (("--mesh", "--quick"), "--quick"),
+    (("--fit", "--mesh"), "--mesh"), (("--window", "--fit"), "--fit")])
+def test_bench_refuses_flags_its_separate_runs_ignore(args, named, tmp_path):
+    """--window, --fit and --mesh each run alone: --quick, --out or another of them is exit 2
+    at once (before minutes of timing), nothing written."""
+    args = [str(tmp_path / "b.json") if a == "OUT" else a for a in args]
+    result = run_gabor("bench", *args, timeout=30)
+    assert result.returncode == 2, result.stderr
+    assert result.stderr.strip() == f"gabor: error: {named}: does not apply to gabor bench " \
+                                    f"{args[0]}"
+    assert not (tmp_path / "b.json").exists()

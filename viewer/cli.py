@@ -227,6 +227,11 @@ def command_info(args) -> int:
 def command_bench(args) -> int:
     from . import bench
 
+    alone = [flag for flag in ("window", "fit", "mesh") if getattr(args, flag)]
+    given = [f"--{flag}" for flag in ("quick", "out") if getattr(args, flag)] + \
+        [f"--{flag}" for flag in alone[1:]]
+    if alone and given:  # each of these runs alone and prints its own table or JSON
+        raise ParamError(given[0][2:], f"does not apply to gabor bench --{alone[0]}")
     if args.window:
         return bench.run_window_bench(json_output=args.json)
     if args.fit:
