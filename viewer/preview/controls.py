@@ -195,15 +195,18 @@ def _view_controls(app):
 def _beside(app, name: str, label: str, low: float, high: float):
     """A short logarithmic slider on the line of the box before it (--fmax, --filter-width)."""
     imgui.same_line()
-    _log_slider(app, name, label, low, high, width=70)
+    _slider(app, name, label, low, high, width=70)
 
 
-def _log_slider(app, name: str, label: str, low: float, high: float, width: int = 230):
-    """A logarithmic slider of the scene field `name` over [low, high]."""
+def _slider(app, name: str, label: str, low: float, high: float, width: int = 230,
+            logarithmic: bool = True, key: str | None = None):
+    """A slider of the scene field `name` over [low, high]; `key` names it in the layout
+    (default `name`) where two boxes show the same field."""
     imgui.set_next_item_width(width)
-    moved, value = imgui.slider_float(f"{label}##{name}", getattr(app.scene, name), low, high,
-                                      "%.4g", imgui.SliderFlags_.logarithmic)
-    app.remember(name)
+    flags = imgui.SliderFlags_.logarithmic if logarithmic else 0
+    moved, value = imgui.slider_float(f"{label}##{key or name}", getattr(app.scene, name), low,
+                                      high, "%.4g", flags)
+    app.remember(key or name)
     if moved:
         app.set_scene(**{name: value})
 
@@ -217,13 +220,7 @@ def _plane_controls(app):
     if not app.plane:
         return
     for name, (text, low, high, logarithmic) in CAMERA_SLIDERS.items():
-        flags = imgui.SliderFlags_.logarithmic if logarithmic else 0
-        imgui.set_next_item_width(230)
-        moved, value = imgui.slider_float(f"{text}##{name}", getattr(app.scene, name),
-                                          low, high, "%.4g", flags)
-        app.remember(name)
-        if moved:
-            app.set_scene(**{name: value})
+        _slider(app, name, text, low, high, logarithmic=logarithmic)
     imgui.text_colored(imgui.ImVec4(*DIM_COLOUR),
                        "drag the plane to turn the camera, wheel to lift it")
 
@@ -259,7 +256,8 @@ def _mesh_controls(app):
     if shading != app.scene.shading:
         app.set_scene(shading=shading)
     for name, (text, low, high) in MESH_SLIDERS.items():
-        _log_slider(app, name, text, low, high)
+        _slider(app, name, text, low, high)
+    _slider(app, "fov", *CAMERA_SLIDERS["fov"][:3], logarithmic=False, key="mesh-fov")
     if app.scene.dim != 3 and app.scene.params.mode == "anisotropic":  # dim 3: the solid box's
         direction_sliders(app)
     imgui.text_colored(imgui.ImVec4(*DIM_COLOUR), "drag the mesh to orbit, wheel to approach")
