@@ -101,8 +101,8 @@ def test_mesh_panel_orbits_with_the_drag_and_export_stores_the_camera(display, t
                     "--panel-screenshot", tmp_path / "panel.png")
     try:
         layout = window.wait_for("ready")["layout"]
-        assert {"mesh", "mesh-box", "mesh-chooser", "mesh_scale", "distance", "mesh-fov", "azimuth",
-                "elevation"} <= set(layout)  # the direction: anisotropic surface noise
+        assert {"mesh", "mesh-box", "mesh-chooser", "mesh_scale", "distance", "mesh-fov",
+                "azimuth", "elevation"} <= set(layout)  # the direction: anisotropic noise
         first = window.wait_for("complete")
         assert first["scene"]["view"] == "mesh" and first["scene"]["mesh"] == "knot"
         window.drag(layout["mesh"], 0.3, 0.7)
