@@ -93,9 +93,10 @@ def add_param_flags(parser: argparse.ArgumentParser):
     parser.add_argument("--F0", help="carrier frequency, cycles/px, 0 … 1 (default 0.0625)")
     parser.add_argument("--omega0", help="carrier orientation, rad, finite (default π/4)")
     parser.add_argument("--impulses", help="mean impulses per cell, (0, 1024] (default 64)")
-    parser.add_argument("--mode", help="anisotropic (default), isotropic, band-limited or spectrum-table (its atoms "
-                                         "in a params file)")
-    parser.add_argument("--seed", help="global seed offset, 0 … 4294967295, or 'random' (default 0)")
+    parser.add_argument("--mode", help="anisotropic (default), isotropic, band-limited or "
+                                       "spectrum-table (its atoms in a params file)")
+    parser.add_argument("--seed", help="global seed offset, 0 … 4294967295, or 'random' "
+                                       "(default 0)")
     parser.add_argument("--F0-min", help="band-limited: lowest kernel frequency, 0 … F0-max "
                                          "(default 0.05)")
     parser.add_argument("--F0-max", help="band-limited: highest kernel frequency, F0-min … 1 "
