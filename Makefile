@@ -55,5 +55,14 @@ gallery: $(BIN)/gabor
 	    $(BIN)/gabor render --quiet --omega0 0.5 --a 0.03 --F0 0.06 --impulses 8 --seed 5 --size 192 --signal $$signal --out $(GALLERY)/signal-$$signal.png || exit 1; \
 	done
 	for profile in sine sawtooth square; do \
-	    $(BIN)/gabor render --quiet --omega0 0.5 --a 0.03 --F0 0.06 --impulses 8 --seed 5 --size 192 --signal phasor --profile $$profile --duty 0.3 --out $(GALLERY)/signal-phasor-$$profile.png || exit 1; \
+	    duty=$$([ $$profile = square ] && echo --duty 0.3); \
+	    $(BIN)/gabor render --quiet --omega0 0.5 --a 0.03 --F0 0.06 --impulses 8 --seed 5 --size 192 --signal phasor --profile $$profile $$duty --out $(GALLERY)/signal-phasor-$$profile.png || exit 1; \
+	done
+	$(BIN)/gabor render --quiet --dim 3 --a 0.03 --F0 0.06 --impulses 16 --seed 5 --size 192 --direction 1,1,0 --out $(GALLERY)/solid-direction-inplane.png
+	$(BIN)/gabor render --quiet --dim 3 --a 0.03 --F0 0.06 --impulses 16 --seed 5 --size 192 --direction 1,1,2 --out $(GALLERY)/solid-direction-tilted.png
+	$(BIN)/gabor render --quiet --dim 3 --a 0.03 --F0 0.06 --impulses 16 --seed 5 --size 192 --mode isotropic --out $(GALLERY)/solid-isotropic-z0.png
+	$(BIN)/gabor render --quiet --dim 3 --a 0.03 --F0 0.06 --impulses 16 --seed 5 --size 192 --mode isotropic --z 40 --out $(GALLERY)/solid-isotropic-z40.png
+	$(BIN)/gabor render --quiet --view mesh --mesh sphere --mode isotropic --colormap magma --impulses 32 --mesh-scale 150 --pitch 50 --filter --size 384 --out $(GALLERY)/mesh-sphere.png
+	for kind in surface solid; do \
+	    $(BIN)/gabor render --quiet --view mesh --mesh torus --surface-noise $$kind --direction 0,1,0 --impulses 32 --mesh-scale 150 --pitch 35 --filter --size 384 --out $(GALLERY)/mesh-torus-$$kind.png || exit 1; \
 	done
