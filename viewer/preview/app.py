@@ -117,7 +117,7 @@ class App:
         self.layer = 0  # the layer the controls edit (0 without layers)
         self.repeat = False  # tileable: show one period 2×2 in the noise panel's place
         self.plane = self.scene.view == "plane"  # the perspective view in the noise's place
-        self.mesh = self.scene.view == "mesh"  # the 3-D mesh view in the noise's place
+        self.mesh = self.scene.view in ("mesh", "mesh-uv")  # the 3-D mesh view in the noise's place
         self.file_colormap = self.scene.colormap if isinstance(self.scene.colormap, tuple) \
             else None  # a params file's gradient, kept while another map is picked
         self.seed_text = str(self.noise_params.seed)
