@@ -670,15 +670,17 @@ def test_taper_is_stored_and_reproduced(tmp_path):
     assert bad.returncode == 2 and bad.stderr.startswith("gabor: error: --taper:")
 
 
-@pytest.mark.parametrize("args, named", [
-    (("--window", "--out", "OUT"), "--out"), (("--mesh", "--quick"), "--quick"),
-    (("--fit", "--mesh"), "--mesh"), (("--window", "--fit"), "--fit")])
-def test_bench_refuses_flags_its_separate_runs_ignore(args, named, tmp_path):
-    """--window, --fit and --mesh each run alone: --quick, --out or another of them is exit 2
-    at once (before minutes of timing), nothing written."""
-    args = [str(tmp_path / "b.json") if a == "OUT" else a for a in args]
-    result = run_gabor("bench", *args, timeout=30)
+@pytest.mark.parametrize("args, words", [
+    (("--window", "--out", "OUT"), "--out: does not apply to gabor bench --window"),
+    (("--mesh", "--quick"), "--quick: does not apply to gabor bench --mesh"),
+    (("--fit", "--mesh"), "--mesh: does not apply to gabor bench --fit"),
+    (("--window", "--fit"), "--fit: does not apply to gabor bench --window"),
+    (("--quick", "--out", "NOWHERE"), "--out: folder")])
+def test_bench_refuses_at_once_what_it_cannot_do(args, words, tmp_path):
+    """--window, --fit and --mesh each run alone (--quick, --out or another of them is exit
+    2), and --out is checked before minutes of timing; nothing written."""
+    places = {"OUT": tmp_path / "b.json", "NOWHERE": tmp_path / "no" / "b.json"}
+    result = run_gabor("bench", *[str(places.get(a, a)) for a in args], timeout=30)
     assert result.returncode == 2, result.stderr
-    assert result.stderr.strip() == f"gabor: error: {named}: does not apply to gabor bench " \
-                                    f"{args[0]}"
-    assert not (tmp_path / "b.json").exists()
+    assert result.stderr.startswith(f"gabor: error: {words}"), result.stderr
+    assert len(result.stderr.splitlines()) == 1 and list(tmp_path.iterdir()) == []

@@ -238,6 +238,10 @@ def command_bench(args) -> int:
         return bench.run_fit_bench(json_output=args.json)
     if args.mesh:
         return bench.run_mesh_bench(json_output=args.json, gl=args.gl)
+    if args.out:  # checked before the minutes of timing, as gabor render checks --out
+        from .io.atomic import check_target
+
+        check_target(Path(args.out), "out")
     note = (lambda text: print(f"gabor: bench {text}", file=sys.stderr)) if sys.stderr.isatty() else None
     results = bench.run(gl=args.gl, quick=args.quick, progress=note)
     print(json.dumps(results, indent=1) if args.json else bench.table(results))
