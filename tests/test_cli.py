@@ -528,6 +528,7 @@ def test_info_names_llvmpipe_for_egl_and_osmesa():
         matching = [line for line in lines if line.lower().startswith(backend)]
         assert len(matching) == 1, proc.stdout
         assert "llvmpipe" in matching[0] and "unavailable" not in matching[0], matching[0]
+        assert matching[0].endswith("--fast-path auto: impulse table")  # llvmpipe 4.5: §14
 
 
 # --------------------------------------------------------------------------- 9. EGL = OSMesa
@@ -667,3 +668,19 @@ def test_taper_is_stored_and_reproduced(tmp_path):
     assert record["scene"]["taper"] == "hann" and np.array_equal(ours, theirs)
     bad = run_gabor("render", "--taper", "hamming", "--out", tmp_path / "c.png")
     assert bad.returncode == 2 and bad.stderr.startswith("gabor: error: --taper:")
+
+
+@pytest.mark.parametrize("args, words", [
+    (("--window", "--out", "OUT"), "--out: does not apply to gabor bench --window"),
+    (("--mesh", "--quick"), "--quick: does not apply to gabor bench --mesh"),
+    (("--fit", "--mesh"), "--mesh: does not apply to gabor bench --fit"),
+    (("--window", "--fit"), "--fit: does not apply to gabor bench --window"),
+    (("--quick", "--out", "NOWHERE"), "--out: folder")])
+def test_bench_refuses_at_once_what_it_cannot_do(args, words, tmp_path):
+    """--window, --fit and --mesh each run alone (--quick, --out or another of them is exit
+    2), and --out is checked before minutes of timing; nothing written."""
+    places = {"OUT": tmp_path / "b.json", "NOWHERE": tmp_path / "no" / "b.json"}
+    result = run_gabor("bench", *[str(places.get(a, a)) for a in args], timeout=30)
+    assert result.returncode == 2, result.stderr
+    assert result.stderr.startswith(f"gabor: error: {words}"), result.stderr
+    assert len(result.stderr.splitlines()) == 1 and list(tmp_path.iterdir()) == []

@@ -163,6 +163,11 @@ def command_preview(args) -> int:
     shader = Path(args.shader) if args.shader else None
     if shader and not shader.is_file():
         raise ParamError("shader", f"no such file {quoted(args.shader)}")
+    if args.trace:  # appended to while the window runs: its folder must be there now
+        trace = Path(args.trace)
+        if not trace.parent.is_dir() or trace.is_dir():
+            raise ParamError("trace", f"cannot append to {quoted(args.trace)}: "
+                             + ("it is a folder" if trace.is_dir() else "no such folder"))
     frames = None if args.frames is None else parse_frames(args.frames)
     for flag in ("screenshot", "panel_screenshot"):
         if getattr(args, flag) and frames is None:
@@ -194,6 +199,7 @@ def command_info(args) -> int:
         print(presets_table())
         return 0
     from .gl.context import availability, create_context, describe
+    from .gl.fastpath import choose_fast
 
     print(f"gabor {__version__}")
     for name in ("egl", "osmesa"):
@@ -207,7 +213,9 @@ def command_info(args) -> int:
             print(f"{name}: unavailable ({error})")
             continue
         info = describe(ctx)
-        print(f"{name}: {info['renderer']} | OpenGL {info['version']} | {info['vendor']}")
+        fast = choose_fast("auto", info["renderer"], ctx.version_code)
+        print(f"{name}: {info['renderer']} | OpenGL {info['version']} | {info['vendor']} | "
+              f"--fast-path auto: {'impulse table' if fast else 'quads'}")
         ctx.release()
     from importlib.metadata import version  # the installed versions, no module imported
 
@@ -219,12 +227,21 @@ def command_info(args) -> int:
 def command_bench(args) -> int:
     from . import bench
 
+    alone = [flag for flag in ("window", "fit", "mesh") if getattr(args, flag)]
+    given = [f"--{flag}" for flag in ("quick", "out") if getattr(args, flag)] + \
+        [f"--{flag}" for flag in alone[1:]]
+    if alone and given:  # each of these runs alone and prints its own table or JSON
+        raise ParamError(given[0][2:], f"does not apply to gabor bench --{alone[0]}")
     if args.window:
         return bench.run_window_bench(json_output=args.json)
     if args.fit:
         return bench.run_fit_bench(json_output=args.json)
     if args.mesh:
         return bench.run_mesh_bench(json_output=args.json, gl=args.gl)
+    if args.out:  # checked before the minutes of timing, as gabor render checks --out
+        from .io.atomic import check_target
+
+        check_target(Path(args.out), "out")
     note = (lambda text: print(f"gabor: bench {text}", file=sys.stderr)) if sys.stderr.isatty() else None
     results = bench.run(gl=args.gl, quick=args.quick, progress=note)
     print(json.dumps(results, indent=1) if args.json else bench.table(results))

@@ -236,6 +236,10 @@ def _mesh_controls(app):
     if shading != app.scene.shading:
         app.set_scene(shading=shading)
     _scene_sliders(app, MESH_SLIDERS)
+    fov = labelled_slider(app, "mesh-fov", CAMERA_SLIDERS["fov"][0], app.scene.fov,
+                          CAMERA_SLIDERS["fov"][1:])  # the plane box's slider, here too
+    if fov is not None:
+        app.set_scene(fov=fov)
     if app.scene.dim != 3 and app.scene.params.mode == "anisotropic":  # dim 3: the solid box's
         direction_sliders(app)
     imgui.text_colored(imgui.ImVec4(*DIM_COLOUR), "drag the mesh to orbit, wheel to approach")
