@@ -77,8 +77,9 @@ def shell_blocks() -> list[tuple[str, list[str]]]:
 
 def gabor_command(line: str, frames: int | None = None) -> list[str]:
     """A README line `gabor …` as the worktree's python -m viewer.cli, in reduced form
-    (--frames N) for a window."""
-    words = shlex.split(line)
+    (--frames N) for a window; examples/… read from the checkout, so that it runs in a
+    scratch folder (its relative outputs land there, not in the checkout)."""
+    words = [str(REPO / w) if w.startswith("examples/") else w for w in shlex.split(line)]
     assert words[0] == "gabor", line
     if frames is not None:
         if "--frames" in words:
@@ -95,7 +96,7 @@ def test_every_readme_shell_block_is_marked_or_runs(tmp_path):
         if marker != "run":
             continue
         for line in lines:
-            done = subprocess.run(gabor_command(line), cwd=REPO, capture_output=True,
+            done = subprocess.run(gabor_command(line), cwd=tmp_path, capture_output=True,
                                   text=True, timeout=300,
                                   env={**os.environ, "PYTHONPATH": str(REPO)})
             assert done.returncode == 0, (line, done.stderr)
@@ -107,7 +108,6 @@ def test_readme_window_commands_run_reduced(display, tmp_path):
     assert len(lines) >= 4
     for line in lines:
         command = gabor_command(line, frames=3)
-        command = [str(REPO / c) if c.startswith("examples/") else c for c in command]
         done = subprocess.run(command, cwd=tmp_path, capture_output=True, text=True,
                               timeout=300, env={**os.environ, "DISPLAY": display,
                                                 "PYTHONPATH": str(REPO)})
