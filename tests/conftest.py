@@ -9,10 +9,10 @@ import sys
 from pathlib import Path
 
 # One BLAS thread, for this process and the gabor commands it starts (set before numpy is
-# first imported). The fit's matrix products (viewer.core.fit: 256×128 float32) took 4× the
-# CPU time with OpenBLAS's two threads as with one — 43 against 11 ms per FISTA iteration,
-# so slower even on an idle 2-core machine — and several times the wall time while llvmpipe
-# or another process holds the other core.
+# first imported). OpenBLAS's threads spin while the other core is busy (llvmpipe, another
+# process): test_fit's brick case took 9 s CPU / 19 s wall with one thread against 42–74 s
+# CPU / 84–152 s wall with two on this loaded 2-core machine (the fit's small float32
+# matrix products, viewer.core.fit). Idle, two threads ran it in 7 s: about even.
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import pytest  # noqa: E402
