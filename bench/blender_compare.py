@@ -100,13 +100,18 @@ def render_blender(case: Case, folder: Path) -> tuple[dict, dict]:
     return {name: pixels[..., c] for c, name in enumerate(SIGNALS)}, record
 
 
+def gabor_render_args(case: Case, signal: str, out: Path, backend: str = "gl") -> list[str]:
+    """The arguments of `gabor` that render `case`'s SIGNAL over the node's unit square to
+    the raw file `out`."""
+    return ["render", "--generator", "blender", "--size", str(SIZE), "--zoom", str(SIZE),
+            "--center", "0.5,0.5", "--signal", signal, "--raw", "--quiet", "--backend", backend,
+            *case.gabor_args(), "--out", str(out)]
+
+
 def render_gabor(case: Case, signal: str, folder: Path, backend: str = "gl") -> np.ndarray:
     """`gabor render --generator blender … --signal SIGNAL --raw` (H×W float32)."""
     out = folder / f"gabor-{case.name}-{signal}-{backend}.exr"
-    command = [sys.executable, "-m", "viewer.cli", "render", "--generator", "blender",
-               "--size", str(SIZE), "--zoom", str(SIZE), "--center", "0.5,0.5",
-               "--signal", signal, "--raw", "--quiet", "--backend", backend,
-               *case.gabor_args(), "--out", str(out)]
+    command = [sys.executable, "-m", "viewer.cli", *gabor_render_args(case, signal, out, backend)]
     env = {**os.environ, "PYTHONPATH": str(REPO)}
     done = subprocess.run(command, capture_output=True, text=True, env=env, cwd=REPO,
                           timeout=600)

@@ -38,7 +38,9 @@ def test_equals_blender(blender_renders, tmp_path, name, signal):
     --raw` = Blender's node over its unit square: within 1e-3 on ≥ 99 % of the pixels
     (the phase modulo 1, where the intensity is ≥ 1e-3)."""
     theirs = blender_renders[name]
-    ours = compare.render_gabor(CASES[name], signal, tmp_path)
+    out = tmp_path / "ours.exr"  # the bench's command, run in this process
+    assert gabor_here(*compare.gabor_render_args(CASES[name], signal, out)).returncode == 0
+    ours = compare.read_exr(out)[..., 0]
     assert ours.shape == (compare.SIZE, compare.SIZE)
     assert np.std(theirs[signal]) > 0.01  # a real image, not a constant
     d = compare.differences(ours, theirs[signal], signal, theirs["intensity"])
