@@ -8,7 +8,7 @@ the four views of the report's figure, a layered scene from its layers (viewer.c
 Only the single-noise views reach an implementation's ``_draw`` and ``_draw_bands``.
 
 What only some scenes need loads with the first of them (docs/spec.md §14): the numpy twins
-(``twin``; the blender generator's), the periodogram's FFT (viewer.core.spectrum), the mesh
+(``twin``), the periodogram's FFT (viewer.core.spectrum), the mesh
 primitives and the UV bake (``GLBackend.meshes``, ``draw_mesh``), and the GL passes of
 meshes, blender and colour maps.
 """
@@ -21,7 +21,7 @@ from typing import Iterator
 
 import numpy as np
 
-from ..core import colormap, layers, signals
+from ..core import blender, colormap, layers, signals
 from ..core.checks import ParamError
 from ..core.scene import Scene
 from ..core.views import MESH_VIEWS, PANEL_LAYOUT
@@ -109,8 +109,6 @@ class NumpyBackend(Backend):
                 progress((top + count) / scene.height)
 
     def _blender_bands(self, scene, progress=None):
-        from ..core import blender  # the blender generator's twin (docs/spec.md §11)
-
         for top in range(0, scene.height, NUMPY_BAND):
             count = min(NUMPY_BAND, scene.height - top)
             yield top, blender.render(scene, rows=(top, count))
