@@ -296,7 +296,10 @@ class App:
 
     def focus(self) -> str:
         """The panel the drawing budget goes to first: the one under the pointer (by the
-        rectangles of the last frame), else the one in the noise's place."""
+        rectangles of the last frame), else the one in the noise's place. Automation's hand
+        holds a slider of the controls column, so its pointer is over no panel."""
+        if self.holding:
+            return noise_slot(self)
         x, y = imgui.get_io().mouse_pos
         for name, (x0, y0, x1, y1) in self.layout.items():
             if name in self.live.panels and x0 <= x < x1 and y0 <= y < y1:

@@ -30,7 +30,7 @@ from ..core.scene import Scene
 
 PREVIEW_BUDGET = 0.022  # seconds of drawing per frame while the scene changes
 REFINE_BUDGET = 0.022  # seconds of drawing per frame while refining
-TARGET_FRAME = 0.040  # while the scene changes the window aims at 25 frames per second
+TARGET_FRAME = 0.045  # while the scene changes the window aims at 22 frames per second
 REFINE_TARGET = 0.050  # and at 20 while it refines,
 REFINE_SHARE = 0.5  # giving refinement at least half the time the rest of a frame takes
 BUDGET_RANGE = (0.006, 0.035)  # drawing budgets frame_budget may give
