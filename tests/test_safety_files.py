@@ -258,3 +258,27 @@ def test_temporary_exists_before_the_render_and_is_fsynced(tmp_path, monkeypatch
         reservation.commit()
     assert target.read_text() == "new" and len(synced) == 2
     assert [p.name for p in tmp_path.iterdir()] == ["t.txt"]
+
+
+def test_bench_results_file_survives_a_failed_write(tmp_path, monkeypatch):
+    """gabor bench --out: a write that fails half-way (the disk full after half the text)
+    leaves the old results file byte for byte and no temporary file; a good write replaces
+    it whole."""
+    from viewer import bench
+
+    target = tmp_path / "results.json"
+    target.write_bytes(OLD)
+    real_write = Path.write_text
+
+    def half_then_full(self, text, *args, **kwargs):
+        real_write(self, text[: len(text) // 2], *args, **kwargs)
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(Path, "write_text", half_then_full)
+    with pytest.raises(OSError, match="no space left"):
+        bench.save({"cases": list(range(1000))}, target)
+    assert_intact(tmp_path, target)
+    monkeypatch.setattr(Path, "write_text", real_write)
+    bench.save({"cases": [1, 2]}, target)
+    assert target.read_text() == '{\n "cases": [\n  1,\n  2\n ]\n}\n'
+    assert [p.name for p in tmp_path.iterdir()] == ["results.json"]

@@ -237,8 +237,11 @@ def signal_table(cases: list[dict]) -> list[str]:
 
 
 def save(results: dict, path: Path):
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(results, indent=1) + "\n")
+    """Write `results` as JSON to `path` atomically: a failed write (a full disk, a signal)
+    leaves the old file as it was and no temporary file; the folder must exist."""
+    from .io.atomic import write_text
+
+    write_text(path, json.dumps(results, indent=1) + "\n", "out")
 
 
 WINDOW_PHASE = 3.0  # seconds of dragging, then of idling
