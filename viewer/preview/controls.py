@@ -23,7 +23,7 @@ from ..core.checks import ParamError
 from ..core.mesh import PRIMITIVES
 from ..core.params import SEED_MAX
 from ..core.presets import PRESETS
-from ..core.scene import VIEWS
+from ..core.scene import TAPERS, VIEWS, WINDOW_MAX
 from ..io.images import Output
 from .blenderpanel import draw_blender, draw_generator
 from .design import draw as draw_design
@@ -58,6 +58,8 @@ CAMERA_SLIDERS = {
     "yaw": ("yaw °", -180.0, 180.0, False),
 }
 
+
+PANEL_SIZES = (128, 256, 512, 1024)  # the panel-size combo's squares (--size takes any)
 
 # Short sliders beside the spectra's and the filter's boxes: (label, low, high), logarithmic;
 # --fmax and --filter-width reach the rest of their ranges (docs/spec.md §5)
@@ -154,6 +156,7 @@ def _view_controls(app):
         if changed:
             app.scene = dataclasses.replace(app.scene, spectrum_scale="log" if log else "linear")
         _beside(app, "fmax", *FMAX_SLIDER)
+        _spectrum_controls(app)
         changed, filtered = imgui.checkbox("filter (anti-aliased pixels)", app.scene.filter)
         app.remember("filter")
         if changed:
@@ -168,6 +171,7 @@ def _view_controls(app):
     if app.scene.generator != "blender":
         _plane_controls(app)
         _mesh_controls(app)
+    _size_control(app)
     cx, cy = app.scene.center
     imgui.text(f"centre {cx:.6g}, {cy:.6g} px   zoom {app.scene.zoom:.4g}")
     imgui.same_line()
@@ -176,6 +180,33 @@ def _view_controls(app):
         app.scene = dataclasses.replace(app.scene, center=(0.5, 0.5) if blender else (0.0, 0.0),
                                         zoom=float(app.scene.height) if blender else 1.0)
     imgui.text_colored(imgui.ImVec4(*DIM_COLOUR), "drag the noise to pan, wheel to zoom")
+
+
+def _spectrum_controls(app):
+    """The spectral sums' reach (--spectrum-window M: (2M + 1)² cells around the centre's)
+    and the periodogram's data window (--taper: an exported periodogram view)."""
+    imgui.set_next_item_width(120)
+    moved, window = imgui.slider_int("sums M##spectrum_window", app.scene.spectrum_window,
+                                     0, WINDOW_MAX)
+    app.remember("spectrum_window")
+    if moved:
+        app.set_scene(spectrum_window=window)
+    imgui.same_line()
+    picked = combo(app, "taper##taper", app.scene.taper, TAPERS, 80, "taper")
+    if picked not in (None, app.scene.taper):
+        app.set_scene(taper=picked)
+
+
+def _size_control(app):
+    """Each panel's size (--size, also the Export's): squares of PANEL_SIZES, and the size
+    the window started with."""
+    current = f"{app.scene.width}×{app.scene.height}"
+    start = f"{app.options.scene.width}×{app.options.scene.height}"
+    names = list(dict.fromkeys([*(f"{n}×{n}" for n in PANEL_SIZES), start, current]))
+    picked = combo(app, "panel size##size", current, names, 120, "size")
+    if picked not in (None, current):
+        width, height = (int(n) for n in picked.split("×"))
+        app.set_scene(width=width, height=height)
 
 
 def _beside(app, name: str, label: str, low: float, high: float):
