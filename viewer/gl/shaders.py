@@ -64,12 +64,13 @@ def expand(path: Path, search: list[Path] | None = None) -> Source:
     """
     search = list(search) if search is not None else [shader_dir()]
     files: list[Path] = []
-    text = _expand(Path(path), search, files, stack=())
+    text = _expand(Path(path), search, files, stack=(), made=generated())
     return Source(text=text, files=files)
 
 
-def _expand(path: Path, search, files, stack) -> str:
-    if path.resolve() in stack:
+def _expand(path: Path, search, files, stack, made: dict) -> str:
+    here = path.resolve()
+    if here in stack:
         raise ShaderError(f"{path.name}: #include cycle")
     try:
         data = path.read_bytes()
@@ -82,28 +83,31 @@ def _expand(path: Path, search, files, stack) -> str:
                           "save the file as UTF-8") from None
     index = len(files)
     files.append(path)
-    out = []
-    for number, line in enumerate(lines, start=1):
-        match = INCLUDE.match(line)
-        if not match:
-            out.append(line)
-            continue
-        name = match.group(1)
-        made = generated().get(name)
-        if made is not None:
-            out.append(_virtual(name, made, files))
-            out.append(f"#line {number + 1} {index}")
-            continue
-        target = _find(name, [path.parent, *search])
-        if target is None:
-            raise ShaderError(f"{path.name}:{number}: #include \"{match.group(1)}\" not found")
-        out.append(_expand(target, search, files, stack + (path.resolve(),)))
+    out, done = [], 0
+    for row, match in _includes(lines):  # the lines between includes go over as slices
+        out.extend(lines[done:row])
+        done, number, name = row + 1, row + 1, match.group(1)
+        if name in made:
+            out.append(_virtual(name, made[name], files))
+        else:
+            target = _find(name, [path.parent, *search])
+            if target is None:
+                raise ShaderError(f"{path.name}:{number}: #include \"{name}\" not found")
+            out.append(_expand(target, search, files, stack + (here,), made))
         out.append(f"#line {number + 1} {index}")
+    out.extend(lines[done:])
     if lines and lines[0].lstrip().startswith("#version"):
         out.insert(1, f"#line 2 {index}")
     else:
         out.insert(0, f"#line 1 {index}")
     return "\n".join(out)
+
+
+def _includes(lines: list[str]) -> list[tuple[int, re.Match]]:
+    """(row, match) of each ``#include`` line, rows from 0: the pattern runs only on lines
+    that mention it (a program is ~3000 lines, a dozen of them includes)."""
+    return [(row, match) for row, line in enumerate(lines)
+            if "include" in line and (match := INCLUDE.match(line))]
 
 
 def inline(name: str, seen: set | None = None) -> str:
