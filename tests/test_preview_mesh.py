@@ -103,17 +103,21 @@ def test_mesh_panel_orbits_with_the_drag_and_export_stores_the_camera(display, t
     try:
         layout = window.wait_for("ready")["layout"]
         assert {"mesh", "mesh-box", "mesh-chooser", "mesh_scale", "distance", "mesh-fov",
-                "azimuth", "elevation"} <= set(layout)  # the direction: anisotropic noise
+                "mesh-yaw", "mesh-pitch", "azimuth", "elevation"} <= set(layout)  # the direction: anisotropic noise
         first = window.wait_for("complete")
         assert first["scene"]["view"] == "mesh" and first["scene"]["mesh"] == "knot"
         window.drag(layout["mesh"], 0.3, 0.7)
         turned = window.wait_for("complete", lambda e: e["scene"]["yaw"] < -5)
         turned = window.settle("complete") or turned
         assert turned["panels"]["mesh"]["crc32"] != first["panels"]["mesh"]["crc32"]
+        window.drag(layout["mesh-pitch"], 0.5, 0.8)  # the orbit's elevation, by its slider
+        turned = window.wait_for("complete", lambda e: e["scene"]["pitch"] > 35)
+        turned = window.settle("complete") or turned
         exported, record = window.export_and_stop(layout)
     finally:
         window.kill()
     assert exported["view"] == "mesh" and record["scene"]["yaw"] == turned["scene"]["yaw"]
+    assert record["scene"]["pitch"] == turned["scene"]["pitch"]
     panel = panel_pixels(tmp_path / "panel.png")
     assert np.array_equal(panel, panel_pixels(exported["path"])) and panel.std() > 10
     again = subprocess.run([sys.executable, "-m", "viewer.cli", "render", "--params-from",

@@ -69,6 +69,11 @@ FILTER_WIDTH_SLIDER = ("width px", 0.05, 5.0)
 # The mesh view's sliders: name → (label, low, high, logarithmic)
 MESH_SLIDERS = {"mesh_scale": ("mesh scale px/unit", 1.0, 1e4, True),
                 "distance": ("distance (radii)", 1.05, 50.0, True)}
+# The mesh camera's sliders: layout key → (Scene field, label, low, high, logarithmic); the
+# plane box has its own fov, and the orbit's pitch is an elevation, −90 … 90 (§13)
+MESH_CAMERA_SLIDERS = {"mesh-fov": ("fov", "fov °", 1.0, 150.0, False),
+                       "mesh-yaw": ("yaw", "yaw °", -180.0, 180.0, False),
+                       "mesh-pitch": ("pitch", "pitch °", -90.0, 90.0, False)}
 
 
 def random_seed() -> int:
@@ -267,10 +272,10 @@ def _mesh_controls(app):
     if shading != app.scene.shading:
         app.set_scene(shading=shading)
     _scene_sliders(app, MESH_SLIDERS)
-    fov = labelled_slider(app, "mesh-fov", CAMERA_SLIDERS["fov"][0], app.scene.fov,
-                          CAMERA_SLIDERS["fov"][1:])  # the plane box's slider, here too
-    if fov is not None:
-        app.set_scene(fov=fov)
+    for key, (name, text, *span) in MESH_CAMERA_SLIDERS.items():  # the orbit, also dragged
+        value = labelled_slider(app, key, text, getattr(app.scene, name), span)
+        if value is not None:
+            app.set_scene(**{name: value})
     if app.scene.dim != 3 and app.scene.params.mode == "anisotropic":  # dim 3: the solid box's
         direction_sliders(app)
     imgui.text_colored(imgui.ImVec4(*DIM_COLOUR), "drag the mesh to orbit, wheel to approach")
