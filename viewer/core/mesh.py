@@ -7,6 +7,7 @@ Conventions: positions in mesh units, +y up (glTF's), counter-clockwise front fa
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -32,7 +33,7 @@ class Mesh:
     uvs: np.ndarray | None
     name: str
 
-    @property
+    @functools.cached_property  # a frozen Mesh's arrays are read-only: computed once
     def bounds(self) -> tuple[np.ndarray, float]:
         """The bounding sphere about the box centre: (centre (3,), radius > 0), mesh units."""
         low, high = self.positions.min(axis=0), self.positions.max(axis=0)
@@ -61,9 +62,12 @@ def checked(positions, faces, normals=None, uvs=None, name: str = "mesh") -> Mes
     normals = np.asarray(normals, dtype=np.float64)
     length = np.linalg.norm(normals, axis=1, keepdims=True)
     normals = np.where(length > 1e-12, normals / np.maximum(length, 1e-30), [0.0, 1.0, 0.0])
-    return Mesh(positions.astype(np.float32), normals.astype(np.float32),
-                faces.astype(np.uint32), None if uvs is None else np.asarray(uvs, np.float32),
-                name)
+    arrays = [positions.astype(np.float32), normals.astype(np.float32), faces.astype(np.uint32),
+              None if uvs is None else np.asarray(uvs, np.float32)]
+    for array in arrays:  # shared by every draw of the mesh (primitive and the file reader
+        if array is not None:  # cache it): nobody may change them
+            array.flags.writeable = False
+    return Mesh(*arrays, name)
 
 
 def smooth_normals(positions: np.ndarray, faces: np.ndarray) -> np.ndarray:
@@ -84,10 +88,12 @@ def smooth_normals(positions: np.ndarray, faces: np.ndarray) -> np.ndarray:
     return np.where(length > 0, normals / np.where(length > 0, length, 1.0), [0.0, 1.0, 0.0])
 
 
+@functools.lru_cache(maxsize=8)
 def primitive(name: str, detail: int = 1) -> Mesh:
     """A built-in mesh: ``sphere`` (radius 1), ``torus`` (radii 1 and 0.4), ``plane``
     ([−1, 1]² in y = 0, normal +y), ``knot`` (a (2, 3) torus knot tube); all with UVs.
-    `detail` multiplies the grid resolution."""
+    `detail` multiplies the grid resolution. Made once per process (13–31 ms each), so that
+    every draw gets the same Mesh and the GL pass keeps its uploaded buffers."""
     grids = {"sphere": (_sphere, 128, 64), "torus": (_torus, 128, 48), "plane": (_plane, 64, 64),
              "knot": (_knot, 512, 24)}
     if name not in grids:
