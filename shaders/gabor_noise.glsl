@@ -36,10 +36,16 @@ float gaborKernel(vec2 x, float K, float a, float F0, float omega) {
     return envelope * carrier;
 }
 
+// the kernel in radius units from its carrier's value c = cos(phase d . direction), |d| < 1:
+// eq. 1 with pi a^2 r^2 = -ln(cutoff) folded into exp2
+float gaborKernelCarried(float d2, float carrier, GaborParams g) {
+    return g.K * exp2(GABOR_LOG2_CUTOFF * d2) * carrier;
+}
+
 // the kernel in radius units, d = x / r with |d| < 1: eq. 1 with pi a^2 r^2 = -ln(cutoff)
 // folded into exp2, and the carrier's 2 pi F r into `phase`
 float gaborKernelCell(vec2 d, float d2, vec2 direction, float phase, GaborParams g) {
-    return g.K * exp2(GABOR_LOG2_CUTOFF * d2) * cos(phase * dot(d, direction));
+    return gaborKernelCarried(d2, cos(phase * dot(d, direction)), g);
 }
 
 float gaborKernelCell(vec2 d, float d2, vec2 direction, GaborParams g) {
@@ -122,9 +128,34 @@ vec2 gaborComplex(vec2 p, GaborParams g) {
     return gaborComplex(p / g.cell, ivec2(0), g);
 }
 
+// the carrier steps of a quad's points from its first, as (cos, sin) of delta_p = 2 pi F0 r
+// (points_p - points_0) / r . (cos w0, sin w0): one direction for every impulse of anisotropic
+// noise, so gaborCarrier4 takes the four carriers from one cos and one sin
+mat2x4 gaborCarrierSteps(vec4 dx, vec4 dy, GaborParams g) {
+    vec4 delta = g.phase * (gaborToRadius(vec2(1.0), g).x * (dx - dx.x) * g.direction.x
+                          + gaborToRadius(vec2(1.0), g).y * (dy - dy.x) * g.direction.y);
+    return mat2x4(cos(delta), sin(delta));
+}
+
+// an impulse's carrier cos(phase d_p . direction) at the quad's four points d_p: anisotropic
+// noise (GABOR_MODE compiled in) by the angle sum cos(t0 + delta) = cos t0 cos delta -
+// sin t0 sin delta with `steps` (gaborCarrierSteps), two trigonometric calls instead of four
+vec4 gaborCarrier4(vec4 dx, vec4 dy, vec2 xi, vec2 direction, float phase, mat2x4 steps,
+                   GaborParams g) {
+#if GABOR_MODE == GABOR_ANISOTROPIC
+    float t0 = phase * dot(gaborToRadius(vec2(dx.x, dy.x) - xi, g), direction);
+    return cos(t0) * steps[0] - sin(t0) * steps[1];
+#else
+    vec4 carrier;
+    for (int p = 0; p < 4; p++)
+        carrier[p] = cos(phase * dot(gaborToRadius(vec2(dx[p], dy[p]) - xi, g), direction));
+    return carrier;
+#endif
+}
+
 // gaborCell at four points at once: dx, dy = points - cell corner (cell units); one pass of
-// the generator serves all four
-vec4 gaborCell4(vec4 dx, vec4 dy, uint seed, GaborParams g, float parts) {
+// the generator serves all four (`steps`: gaborCarrierSteps of the points)
+vec4 gaborCell4(vec4 dx, vec4 dy, uint seed, GaborParams g, float parts, mat2x4 steps) {
     uint x = seed;
     int n = gaborPoisson(x, parts, g.threshold);
     vec4 sum = vec4(0.0);
@@ -132,10 +163,11 @@ vec4 gaborCell4(vec4 dx, vec4 dy, uint seed, GaborParams g, float parts) {
         GaborImpulse i = gaborDraw(x, g);
         vec2 direction; float phase;
         gaborCarrier(i, g, direction, phase);
+        vec4 carrier = gaborCarrier4(dx, dy, i.xi, direction, phase, steps, g);
         for (int p = 0; p < 4; p++) {
             vec2 d = gaborToRadius(vec2(dx[p], dy[p]) - i.xi, g);
             float d2 = dot(d, d);
-            if (d2 < 1.0) sum[p] += i.w * gaborKernelCell(d, d2, direction, phase, g);  // truncated
+            if (d2 < 1.0) sum[p] += i.w * gaborKernelCarried(d2, carrier[p], g);  // truncated
         }
     }
     return sum;
@@ -153,13 +185,14 @@ vec4 gaborNoise4(vec2 q, vec2 s, ivec2 cell, GaborParams g) {
     ivec2 base = cell + ivec2(own);
     vec2 lo = vec2(min(dx.x, dx.y), min(dy.x, dy.z));      // the quad's bounding box
     vec2 hi = vec2(max(dx.x, dx.y), max(dy.x, dy.z));
+    mat2x4 steps = gaborCarrierSteps(dx, dy, g);
     vec4 sum = vec4(0.0);
     for (int dj = -1; dj <= reach.y; dj++)
     for (int di = -1; di <= reach.x; di++) {
         vec2 o = vec2(float(di), float(dj));
         vec2 gap = gaborToRadius(max(max(o - hi, lo - o - 1.0), 0.0), g);  // box to cell
         float parts = dot(gap, gap) < 1.0 ? g.parts : 0.0;
-        sum += gaborCell4(dx - o.x, dy - o.y, gaborSeed(base + ivec2(di, dj), g), g, parts);
+        sum += gaborCell4(dx - o.x, dy - o.y, gaborSeed(base + ivec2(di, dj), g), g, parts, steps);
     }
     return sum;
 }

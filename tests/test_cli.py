@@ -528,7 +528,7 @@ def test_info_names_llvmpipe_for_egl_and_osmesa():
         matching = [line for line in lines if line.lower().startswith(backend)]
         assert len(matching) == 1, proc.stdout
         assert "llvmpipe" in matching[0] and "unavailable" not in matching[0], matching[0]
-        assert matching[0].endswith("--fast-path auto: impulse table")  # llvmpipe 4.5: §14
+        assert matching[0].endswith("--fast-path auto: quads")  # llvmpipe keeps them: §14
 
 
 # --------------------------------------------------------------------------- 9. EGL = OSMesa

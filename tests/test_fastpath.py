@@ -96,7 +96,7 @@ def test_the_table_holds_the_numpy_twins_impulses(gl):
 
 
 @pytest.mark.parametrize("setting, renderer, version, chosen", [
-    ("auto", "llvmpipe (LLVM 15.0.6, 256 bits)", 450, True),
+    ("auto", "llvmpipe (LLVM 15.0.6, 256 bits)", 450, False),
     ("auto", "softpipe", 330, False),
     ("auto", "softpipe (a future one with compute)", 450, False),
     ("auto", "NVIDIA H100 80GB HBM3/PCIe/SSE2", 460, True),

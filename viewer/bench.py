@@ -13,6 +13,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import os
 import platform
 import statistics
 import time
@@ -167,12 +168,25 @@ def run(gl: str = "auto", quick: bool = False, progress=None) -> dict:
     perf = performance(bench, quick, progress)
     return {"version": __version__, "renderer": bench.real.info["renderer"],
             "gl_version": bench.real.info["version"], "gl_backend": bench.real.backend,
-            "machine": f"{platform.machine()}, {platform.processor() or 'cpu'}",
+            "machine": machine(),
             "date": time.strftime("%Y-%m-%d"), "cases": cases, "filter_cases": filter_cases,
             "signal_cases": signal_cases,
             "solid_cases": solid_cases,
             **perf}
 
+
+
+def machine() -> str:
+    """The architecture, the CPU's model name (Linux: /proc/cpuinfo) and the core count: the
+    same renderer string can run at very different speeds on different CPUs (llvmpipe)."""
+    model = platform.processor() or "cpu"
+    try:
+        with open("/proc/cpuinfo") as info:
+            model = next((line.split(":", 1)[1].strip() for line in info
+                          if line.startswith("model name")), model)
+    except OSError:
+        pass
+    return f"{platform.machine()}, {model}, {os.cpu_count()} cores"
 
 
 def performance(bench: Bench, quick: bool, progress=None) -> dict:
@@ -203,7 +217,8 @@ def table(results: dict) -> str:
                      f"{c['median_ms']:.1f}", f"{c['mpixel_per_s']:.3g}",
                      f"{c['kernels_per_s'] / 1e6:.0f} M" if gl else "",
                      f"{c['ideal_ms']:.1f}" if gl else "", f"{c['efficiency']:.2f}" if gl else ""])
-    lines = [f"renderer: {results['renderer']} ({results['gl_backend']}), {results['date']}", "",
+    lines = [f"renderer: {results['renderer']} ({results['gl_backend']}), "
+             f"{results['machine']}, {results['date']}", "",
              *markdown(("size", "impulses", "mode", "backend", "median ms", "Mpx/s", "kernels/s",
                         "ideal ms", "efficiency"), "rrllrrrrr", rows)]
     lines += filter_table(results.get("filter_cases", []))

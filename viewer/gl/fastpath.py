@@ -11,9 +11,11 @@ counts, draws), so are each impulse's offset and kernel; only the order of the s
 so the values agree to float rounding (tests: ≤ 1e-5 σ).
 
 Which path draws is chosen by the renderer string (``choose_fast``): ``auto`` takes the table
-where the context has compute shaders unless its GL_RENDERER is one of QUAD_RENDERERS.
-llvmpipe is not: gabor bench measured the table faster there too (0.62–1.11, median 0.89,
-of the quads' time: bench/README.md). ``on`` forces it wherever it applies; ``off`` never takes it.
+where the context has compute shaders unless its GL_RENDERER is one of QUAD_RENDERERS, Mesa's
+CPU renderers. On llvmpipe the table's speed depends on the CPU under the same renderer
+string: 0.62–1.11 (median 0.89) of the quads' time on one machine, 3.2–3.9 times it on an
+AMD EPYC (Zen 3) one (bench/README.md), so the quads, never far behind, stay its default.
+``on`` forces the table wherever it applies; ``off`` never takes it.
 Imports only the core.
 """
 
@@ -29,9 +31,9 @@ from . import shaders
 from .quad import FullscreenPass
 
 FAST_PATHS = ("auto", "on", "off")
-# renderers that keep the quads under auto: Mesa's softpipe and swrast (no compute shaders in
-# the versions measured, and slower per loop trip); llvmpipe takes the table (measured faster)
-QUAD_RENDERERS = ("softpipe", "swrast")
+# renderers that keep the quads under auto: Mesa's CPU renderers (softpipe and swrast: no
+# compute shaders in the versions measured; llvmpipe: the table's speed depends on the CPU)
+QUAD_RENDERERS = ("llvmpipe", "softpipe", "swrast")
 COMPUTE_VERSION = 430  # compute shaders and SSBOs in every stage
 TABLE_CELLS_MAX = 1 << 22  # cells of one draw's window (zoomed far out: the quad path)
 TABLE_IMPULSES_MAX = 1 << 24  # impulses of one draw's table: 512 MB at 32 bytes each
