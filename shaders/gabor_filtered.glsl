@@ -15,6 +15,8 @@ use:
           fragment shaders: the same with J = mat2(dFdx(p), dFdy(p)), p in px
     - <float> gaborNoiseFootprint(<vec2> q, <ivec2> cell, <mat2> S, <GaborParams> g)
           the same for a footprint covariance S = s^2 J J^T (px^2, gaborFootprint(J, s))
+    - <vec4> gaborNoiseFootprint4(<vec2> q, <vec2> s, <ivec2> cell, <mat2> S, <GaborParams> g)
+          the same at q, q + (s.x, 0), q + (0, s.y), q + s: a 2x2 pixel quad in one pass
     - <vec2> gaborComplexFootprint(<vec2> q, <ivec2> cell, <mat2> S, <GaborParams> g),
       <vec2> gaborComplexFiltered(<vec2> q, <ivec2> cell, <mat2> J, <float> s, <GaborParams> g)
           the same filtered (the filtered kernel is complex too)
@@ -202,6 +204,52 @@ vec2 gaborCellFilteredSum(vec2 d0, uint seed, GaborFilter h, GaborParams g, floa
             sum += i.w * weight * (imag ? gaborKernelCellComplex(d, d2, direction, phase, g)
                                         : vec2(gaborKernelCell(d, d2, direction, phase, g), 0.0));
         }
+    }
+    return sum;
+}
+
+// gaborCellFilteredSum's real part at a quad's four points at once: dx, dy = points - cell
+// corner (cell units); `near`: the points within GABOR_FILTER_CELLS cells of this one, as
+// gaborFootprintSum visits; `steps`: gaborCarrierSteps along the filter's direction
+vec4 gaborCellFiltered4(vec4 dx, vec4 dy, uint seed, GaborFilter h, GaborParams g, float parts,
+                        bvec4 near, mat2x4 steps) {
+    uint x = seed;
+    int n = gaborPoisson(x, parts, g.threshold);
+    vec4 sum = vec4(0.0);
+    for (int k = 0; k < n; k++) {
+        GaborImpulse i = gaborDraw(x, g);
+        vec2 direction; float phase;
+        float weight = gaborFilteredCarrier(i, h, g, direction, phase);
+        vec4 carrier = gaborCarrier4(dx, dy, i.xi, direction, phase, steps, g);
+        for (int p = 0; p < 4; p++) {
+            vec2 d = gaborToRadius(vec2(dx[p], dy[p]) - i.xi, g);
+            float d2 = dot(d, h.Binv * d);
+            if (near[p] && d2 < 1.0) sum[p] += i.w * weight * gaborKernelCarried(d2, carrier[p], g);
+        }
+    }
+    return sum;
+}
+
+// gaborNoiseFootprint at the four corners q, q + (s.x, 0), q + (0, s.y), q + s of a pixel quad
+// (cell units, relative to `cell`) with one pass of each cell's generator, as gaborNoise4:
+// the cells within the filter's reach of the quad's box, each point counting those within
+// GABOR_FILTER_CELLS of its own cell
+vec4 gaborNoiseFootprint4(vec2 q, vec2 s, ivec2 cell, mat2 S, GaborParams g) {
+    GaborFilter h = gaborFilter(S, g);
+    if (gaborFilteredShare(h, g) < GABOR_FILTER_FLOOR * GABOR_FILTER_FLOOR) return vec4(0.0);
+    GaborQuad quad = gaborQuad(q, s, cell);
+    vec4 ownX = floor(quad.dx), ownY = floor(quad.dy);  // each point's own cell
+    mat2x4 steps = gaborCarrierSteps(quad.dx, quad.dy, h.direction0, g);
+    float reach2 = h.reach * h.reach;
+    vec4 sum = vec4(0.0);
+    for (int dj = -h.cells; dj <= quad.span.y + h.cells; dj++)
+    for (int di = -h.cells; di <= quad.span.x + h.cells; di++) {
+        vec2 o = vec2(float(di), float(dj));
+        float parts = gaborQuadGap2(quad, o, g) < reach2 ? g.parts : 0.0;
+        bvec4 near = lessThanEqual(max(abs(o.x - ownX), abs(o.y - ownY)), vec4(float(h.cells)));
+        sum += gaborCellFiltered4(quad.dx - o.x, quad.dy - o.y,
+                                  gaborSeed(quad.base + ivec2(di, dj), g), h, g, parts, near,
+                                  steps);
     }
     return sum;
 }

@@ -129,11 +129,13 @@ vec2 gaborComplex(vec2 p, GaborParams g) {
 }
 
 // the carrier steps of a quad's points from its first, as (cos, sin) of delta_p = 2 pi F0 r
-// (points_p - points_0) / r . (cos w0, sin w0): one direction for every impulse of anisotropic
-// noise, so gaborCarrier4 takes the four carriers from one cos and one sin
-mat2x4 gaborCarrierSteps(vec4 dx, vec4 dy, GaborParams g) {
-    vec4 delta = g.phase * (gaborToRadius(vec2(1.0), g).x * (dx - dx.x) * g.direction.x
-                          + gaborToRadius(vec2(1.0), g).y * (dy - dy.x) * g.direction.y);
+// (points_p - points_0) / r . direction: one direction for every impulse of anisotropic
+// noise (g.direction; filtered, the filter's), so gaborCarrier4 takes the four carriers from
+// one cos and one sin
+mat2x4 gaborCarrierSteps(vec4 dx, vec4 dy, vec2 direction, GaborParams g) {
+    vec2 toRadius = gaborToRadius(vec2(1.0), g);
+    vec4 delta = g.phase * (toRadius.x * (dx - dx.x) * direction.x
+                          + toRadius.y * (dy - dy.x) * direction.y);
     return mat2x4(cos(delta), sin(delta));
 }
 
@@ -173,26 +175,46 @@ vec4 gaborCell4(vec4 dx, vec4 dy, uint seed, GaborParams g, float parts, mat2x4 
     return sum;
 }
 
+// a pixel quad: its four corners q, q + (s.x, 0), q + (0, s.y), q + s (cell units, relative
+// to `cell`) as offsets dx, dy from the corner of the cell `base` that holds its lowest
+// corner, the cells it spans beyond that one, and its bounding box lo … hi (same units)
+struct GaborQuad {
+    vec4 dx, dy;
+    ivec2 base, span;
+    vec2 lo, hi;
+};
+
+GaborQuad gaborQuad(vec2 q, vec2 s, ivec2 cell) {
+    GaborQuad quad;
+    vec2 own = floor(min(q, q + s));
+    quad.dx = vec4(q.x, q.x + s.x, q.x, q.x + s.x) - own.x;
+    quad.dy = vec4(q.y, q.y, q.y + s.y, q.y + s.y) - own.y;
+    quad.base = cell + ivec2(own);
+    quad.span = ivec2(floor(max(q, q + s) - own));   // the quad may span several cells
+    quad.lo = vec2(min(quad.dx.x, quad.dx.y), min(quad.dy.x, quad.dy.z));
+    quad.hi = vec2(max(quad.dx.x, quad.dx.y), max(quad.dy.x, quad.dy.z));
+    return quad;
+}
+
+// squared distance from the quad's box to the cell at offset o from `base`, radius units
+float gaborQuadGap2(GaborQuad quad, vec2 o, GaborParams g) {
+    vec2 gap = gaborToRadius(max(max(o - quad.hi, quad.lo - o - 1.0), 0.0), g);
+    return dot(gap, gap);
+}
+
 // noise at the four corners q, q + (s.x, 0), q + (0, s.y), q + s of a pixel quad (cell units,
 // relative to `cell`). Regenerating each cell's impulses once for four points instead of
 // four times makes a 2x2 block of pixels about twice as fast as four gaborNoise calls.
 vec4 gaborNoise4(vec2 q, vec2 s, ivec2 cell, GaborParams g) {
-    vec2 low = min(q, q + s);
-    vec2 own = floor(low);
-    vec4 dx = vec4(q.x, q.x + s.x, q.x, q.x + s.x) - own.x;
-    vec4 dy = vec4(q.y, q.y, q.y + s.y, q.y + s.y) - own.y;
-    ivec2 reach = ivec2(floor(max(q, q + s) - own)) + 1;   // the quad may span several cells
-    ivec2 base = cell + ivec2(own);
-    vec2 lo = vec2(min(dx.x, dx.y), min(dy.x, dy.z));      // the quad's bounding box
-    vec2 hi = vec2(max(dx.x, dx.y), max(dy.x, dy.z));
-    mat2x4 steps = gaborCarrierSteps(dx, dy, g);
+    GaborQuad quad = gaborQuad(q, s, cell);
+    mat2x4 steps = gaborCarrierSteps(quad.dx, quad.dy, g.direction, g);
     vec4 sum = vec4(0.0);
-    for (int dj = -1; dj <= reach.y; dj++)
-    for (int di = -1; di <= reach.x; di++) {
+    for (int dj = -1; dj <= quad.span.y + 1; dj++)
+    for (int di = -1; di <= quad.span.x + 1; di++) {
         vec2 o = vec2(float(di), float(dj));
-        vec2 gap = gaborToRadius(max(max(o - hi, lo - o - 1.0), 0.0), g);  // box to cell
-        float parts = dot(gap, gap) < 1.0 ? g.parts : 0.0;
-        sum += gaborCell4(dx - o.x, dy - o.y, gaborSeed(base + ivec2(di, dj), g), g, parts, steps);
+        float parts = gaborQuadGap2(quad, o, g) < 1.0 ? g.parts : 0.0;
+        sum += gaborCell4(quad.dx - o.x, quad.dy - o.y, gaborSeed(quad.base + ivec2(di, dj), g),
+                          g, parts, steps);
     }
     return sum;
 }

@@ -16,6 +16,7 @@
 #define VIEW_NOISE_QUADS 4
 #define VIEW_NOISE_FILTERED 5
 #define VIEW_PLANE 6
+#define VIEW_NOISE_FILTERED_QUADS 8
 #ifndef RENDER_VIEW
 #define RENDER_VIEW VIEW_NOISE
 #endif
@@ -64,14 +65,17 @@ RENDER_SUM planeNoise(vec2 pixel, GaborParams g) {
 }
 #endif
 
-#if RENDER_VIEW == VIEW_NOISE_QUADS
-// the noise, 2x2 pixels per fragment: the quad's top-left pixel is at
-// 2 floor(gl_FragCoord.xy) + u_pixelOrigin from the view centre (y up), its second row one
-// pixel below; .rgba = top-left, top-right, bottom-left, bottom-right
+#if RENDER_VIEW == VIEW_NOISE_QUADS || RENDER_VIEW == VIEW_NOISE_FILTERED_QUADS
+// the noise (filtered: under the footprint u_footprint), 2x2 pixels per fragment: the quad's
+// top-left pixel is at 2 floor(gl_FragCoord.xy) + u_pixelOrigin from the view centre (y up),
+// its second row one pixel below; .rgba = top-left, top-right, bottom-left, bottom-right
 void main() {
     vec2 pixel = 2.0 * floor(gl_FragCoord.xy) + u_pixelOrigin;
     vec2 step = vec2(u_cellStep.x, -u_cellStep.y);
-#if RENDER_DIM == 3
+#if RENDER_VIEW == VIEW_NOISE_FILTERED_QUADS
+    fragColor = gaborNoiseFootprint4(u_frac + pixel * u_cellStep, step, u_cell, u_footprint,
+                                     sceneParams());
+#elif RENDER_DIM == 3
     fragColor = gaborNoise3Quad(vec3(u_frac + pixel * u_cellStep, u_fracZ), step,
                                 ivec3(u_cell, u_cellZ), sceneParams3());
 #else

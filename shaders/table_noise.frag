@@ -38,13 +38,10 @@ vec4 tableRange(vec4 dx, vec4 dy, ivec2 local, uint start, uint stop, GaborParam
 }
 
 vec4 tableNoise4(vec2 q, vec2 s, GaborParams g) {
-    vec2 low = min(q, q + s);
-    vec2 own = floor(low);
-    vec4 dx = vec4(q.x, q.x + s.x, q.x, q.x + s.x) - own.x;
-    vec4 dy = vec4(q.y, q.y, q.y + s.y, q.y + s.y) - own.y;
-    ivec2 local = ivec2(own) - u_tableOrigin;        // the own cell in the table's window
-    vec2 lo = vec2(min(dx.x, dx.y), min(dy.x, dy.z));
-    vec2 hi = vec2(max(dx.x, dx.y), max(dy.x, dy.z));
+    GaborQuad quad = gaborQuad(q, s, ivec2(0));
+    vec4 dx = quad.dx, dy = quad.dy;
+    ivec2 local = quad.base - u_tableOrigin;         // the own cell in the table's window
+    vec2 lo = quad.lo, hi = quad.hi;
     vec2 reach = 1.0 / g.reach + TABLE_SLACK;        // the kernel radius in cell units
     float sub = float(TABLE_SUB);
     int wide = u_tableSize.x * TABLE_SUB;

@@ -41,6 +41,30 @@ def test_filtered_glsl_matches_numpy(gl, name):
     assert np.mean(np.abs(got.astype(np.float64) - want) <= 1e-3 * params.sigma) >= share
 
 
+@pytest.fixture(scope="module")
+def one_pixel_per_fragment(gl):
+    """A renderer on the same context that draws the filtered noise one pixel per fragment."""
+    from viewer.gl.renderer import GLRenderer
+
+    renderer = GLRenderer(ctx=gl.ctx, quads=False)
+    yield renderer
+    renderer.release()
+
+
+@pytest.mark.parametrize("name", CASES)
+def test_filtered_quads_equal_one_pixel_per_fragment(gl, one_pixel_per_fragment, name):
+    """The quads (gaborNoiseFootprint4: one generator pass for 2×2 pixels, the cells of the
+    quad's box, each point capped at GABOR_FILTER_CELLS of its own cell; anisotropic: the
+    carriers by the angle sum) give gaborNoiseFootprint's values to float rounding."""
+    params, frame = CASES[name]
+    scene = Scene(params=params, filter=True, **{"width": 90, "height": 71, **frame})
+    assert gl.layout("noise", True).block == 2
+    assert one_pixel_per_fragment.layout("noise", True).block == 1
+    quads, single = gl.render(scene), one_pixel_per_fragment.render(scene)
+    assert np.std(single) > 0.01 * params.sigma
+    assert np.abs(quads.astype(np.float64) - single).max() <= 1e-5 * params.sigma
+
+
 @pytest.mark.parametrize("view", ["kernel-spectrum", "noise-spectrum"])
 def test_spectra_are_multiplied_by_the_transfer(gl, view):
     """P(f)·|H(f)|² (G(f)·H(f) for the kernel's), H(f) = exp(−2π² fᵀ S f), GLSL = numpy."""

@@ -30,7 +30,8 @@ from .uniforms import scene_uniforms
 
 VIEW_CODES = {"noise": 0, "kernel": 1, "kernel-spectrum": 2, "noise-spectrum": 3, "plane": 6}
 QUAD_VIEW = 4  # VIEW_NOISE_QUADS in render.frag
-FILTERED_VIEW = 5  # VIEW_NOISE_FILTERED: one pixel per fragment
+FILTERED_VIEW = 5  # VIEW_NOISE_FILTERED: one pixel per fragment (the complex sum)
+FILTERED_QUAD_VIEW = 8  # VIEW_NOISE_FILTERED_QUADS: the filtered noise, quads
 TABLE_VIEW = 7  # the fast path (viewer/gl/fastpath.py): its own programs, quads like QUAD_VIEW
 DEFAULT_TILE = 1024
 # Impulses tested per draw call: about half a second of llvmpipe on 2 cores.
@@ -83,11 +84,13 @@ class GLRenderer:
 
     def layout(self, view: str, filtered: bool = False, complex: bool = False,
                dim: int = 2) -> Layout:
-        """How `view` is drawn: 2×2 quads for the unfiltered noise (2-D, or the slice of
-        solid noise), else one pixel per fragment; `complex`: the complex sum (docs/spec.md
-        §10); `dim` 3: the slice (§12)."""
+        """How `view` is drawn: 2×2 quads for the noise (2-D, filtered or not, or the
+        unfiltered slice of solid noise), else one pixel per fragment; `complex`: the complex
+        sum (docs/spec.md §10), one pixel per fragment; `dim` 3: the slice (§12)."""
         if view == "noise" and filtered and dim == 3:  # render3.glsl's filtered slice
             return Layout(block=1, view_code=VIEW_CODES[view])
+        if view == "noise" and filtered and self.quads and not complex:
+            return Layout(block=2, view_code=FILTERED_QUAD_VIEW)
         if view == "noise" and filtered:
             return Layout(block=1, view_code=FILTERED_VIEW, complex=complex)
         if view == "noise" and self.quads and not complex:
