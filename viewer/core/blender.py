@@ -22,11 +22,11 @@ The integer hash is bit-exact with the shader; the sums are float64 (GLSL float3
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
 from .checks import ParamError, finite, in_range
+from .frozen import Frozen, frozen
 
 IMPULSES = 8  # impulses per cell (stratified: a fixed count)
 SIGMA = {2: math.sqrt(IMPULSES * 0.5 * 0.25), 3: math.sqrt(IMPULSES * 0.5 / (4 * math.sqrt(2)))}
@@ -38,8 +38,8 @@ _U32 = np.uint32
 _TO_UNIT = np.float32(1.0 / 4294967295.0)  # = 2⁻³² in float32
 
 
-@dataclass(frozen=True)
-class BlenderParams:
+@frozen
+class BlenderParams(Frozen):
     """The node's inputs: Scale, Frequency, Anisotropy (0…1), Orientation (2-D angle, rad, or
     3-D direction), the dimension (2 or 3) and the slice z of the 3-D node (Vector z)."""
 

@@ -8,9 +8,9 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from dataclasses import dataclass
 
 from .checks import ParamError, choice, in_range, finite, integer, ordered
+from .frozen import Frozen, frozen
 from .grid import PERIOD_MAX, CellGrid
 
 MODES = ("anisotropic", "isotropic", "band-limited", "spectrum-table")
@@ -62,8 +62,8 @@ def check_atoms(atoms, required: bool) -> tuple:
     return rows
 
 
-@dataclass(frozen=True)
-class GaborParams:
+@frozen
+class GaborParams(Frozen):
     """The seven parameters of Gabor noise (docs/spec.md §2), validated on construction.
 
     Attributes
@@ -264,8 +264,8 @@ class GaborParams:
 
 
 
-@dataclass(frozen=True)
-class Layer:
+@frozen
+class Layer(Frozen):
     """One noise of a layered design (the 2009 paper's §3.3): its parameters and weight."""
 
     params: GaborParams

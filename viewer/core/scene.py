@@ -10,9 +10,9 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from dataclasses import dataclass
 
 from .checks import ParamError, choice, in_range, finite, integer, quoted
+from .frozen import Frozen, frozen
 from .colormap import colormap_to_json, parse_colormap
 from .grid import CELL_PERIOD, CellAnchor, CellGrid
 from .blender import DEFAULT_DIRECTION, BlenderParams, check_blender_scene
@@ -36,8 +36,8 @@ SIGNAL_KEYS = ("signal", "profile", "duty")  # stored in metadata only when not 
 GENERATORS = ("l09", "blender")  # l09: docs/spec.md §2; blender: Blender's Gabor node (§11)
 
 
-@dataclass(frozen=True)
-class Scene:
+@frozen
+class Scene(Frozen):
     """What to render: noise parameters plus the frame of docs/spec.md §1 and the view of docs/spec.md §4.
 
     `layers` makes the image the weighted sum of several independent noises (then `params`

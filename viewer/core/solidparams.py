@@ -8,17 +8,17 @@ ELEVATION_RANGE, parse_direction, check_elevations re-exported).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 from .checks import ParamError
+from .frozen import Frozen, frozen
 from .params import GaborParams, mean_carrier_energy
 from .solidsettings import ELEVATION_RANGE, HALF_PI, check_elevations, parse_direction  # noqa: F401
 
 SOLID_MODES = ("anisotropic", "isotropic", "band-limited")
 
 
-@dataclass(frozen=True)
-class Solid:
+@frozen
+class Solid(Frozen):
     """Solid noise: the 2-D parameters (K, a, F0, ω0, impulses, mode, seed, the F and
     azimuth ranges) plus the 3-D ones of docs/spec.md §12.
 

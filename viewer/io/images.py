@@ -13,13 +13,13 @@ from __future__ import annotations
 import contextlib
 import json
 import os
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from .. import __version__
 from ..core.checks import ParamError, integer, quoted, parse_json
+from ..core.frozen import Frozen, frozen
 from ..core.scene import Scene
 from .atomic import Reservation, check_target, write_atomically, write_into
 
@@ -40,8 +40,8 @@ PNG_END = b"\0\0\0\0IEND\xaeB`\x82"  # the empty IEND chunk and its CRC close ev
 SOFTWARE = f"gabor-viewer {__version__}"
 
 
-@dataclass(frozen=True)
-class Output:
+@frozen
+class Output(Frozen):
     """Where and how a scene is written: the file, raw or display values, PNG bit depth, and
     the backend that rendered it (``"gl"``, ``"numpy"``; None = unknown, e.g. viewer.save)."""
 
