@@ -292,6 +292,17 @@ def test_negative_values_in_both_spellings(argv, tmp_path):
     assert scene["params"]["omega0"] == -1.5
 
 
+def test_only_negative_numbers_join_their_flag():
+    from viewer.cliflags import join_negative_values
+
+    values = ["-1", "-.5", "-1e6,2.5", "-inf", "-NaN", "-5x", "--out", "-h", "-x", "-", "-.",
+              "--1", "5", "", "nan"]
+    for value in values:
+        joined = join_negative_values(["--zoom", value])
+        number = re.match(r"^-(\d|\.\d|inf|nan)", value, re.IGNORECASE) is not None
+        assert joined == ([f"--zoom={value}"] if number else ["--zoom", value]), value
+
+
 def test_negative_values_both_spellings_same_image(tmp_path):
     a, b = tmp_path / "a.png", tmp_path / "b.png"
     assert_ok(render("--size", "32", "--center=-1e6,-2.5", "--out", a))

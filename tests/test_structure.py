@@ -235,3 +235,32 @@ def test_the_lazily_loaded_modules_load_where_needed(flags, needed, tmp_path):
                             dict(os.environ), REPO, tmp_path))
     assert needed <= loaded and needed <= NOT_2D, sorted(needed - loaded)
     assert out.is_file()
+
+
+def frozen_dataclasses(path: Path) -> list[str]:
+    """The classes of a module made by ``@dataclass(frozen=True)`` (or ``dataclasses.…``)."""
+    found = []
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.ClassDef):
+            for decorator in node.decorator_list:
+                if isinstance(decorator, ast.Call) and ast.unparse(decorator.func) in {
+                        "dataclass", "dataclasses.dataclass"} and any(
+                        k.arg == "frozen" and ast.literal_eval(k.value) for k in decorator.keywords):
+                    found.append(node.name)
+    return found
+
+
+def test_a_render_defines_no_frozen_dataclass(tmp_path):
+    """The frozen value classes a render loads are @frozen (viewer.core.frozen: one compiled
+    method each, not six; docs/spec.md §14); the check sees the ones that are not."""
+    import os
+
+    from viewer.startup import modules_of
+
+    assert frozen_dataclasses(PACKAGE / "core" / "mesh.py") == ["Mesh"]  # the check sees them
+    loaded = modules_of(["render", "--size", "16", "--quiet", "--out", str(tmp_path / "n.png")],
+                        dict(os.environ), REPO, tmp_path)
+    known = modules()
+    found = {name: frozen_dataclasses(known[name]) for name in loaded if name in known}
+    assert not {name: classes for name, classes in found.items() if classes}
+    assert "viewer.core.frozen" in loaded

@@ -8,6 +8,7 @@ core's checks do, when the scene is built.
 from __future__ import annotations
 
 import argparse
+import functools
 import os
 import re
 import sys
@@ -19,7 +20,13 @@ from .core.scene import PROFILES, SIGNALS, VIEWS
 from .gl.fastpath import FAST_PATHS
 from .gl.snippet import TARGETS
 
-NUMBERISH = re.compile(r"^-(\d|\.\d|inf|nan)", re.IGNORECASE)  # a negative value, not a flag
+
+@functools.cache
+def numberish() -> re.Pattern:
+    """A negative value, not a flag (compiled on first use: only a value that begins with a
+    single "-" needs it)."""
+    return re.compile(r"^-(\d|\.\d|inf|nan)", re.IGNORECASE)
+
 
 class UsageError(Exception):
     """A malformed command line; the message is the whole line to print."""
@@ -360,7 +367,8 @@ def join_negative_values(argv: list[str]) -> list[str]:
     while i < len(argv):
         token = argv[i]
         if (token.startswith("--") and "=" not in token and i + 1 < len(argv)
-                and NUMBERISH.match(argv[i + 1])):
+                and argv[i + 1][:1] == "-" and argv[i + 1][1:2] != "-"
+                and numberish().match(argv[i + 1])):
             out.append(f"{token}={argv[i + 1]}")
             i += 2
             continue
