@@ -3,8 +3,10 @@ each is compared with a twin that the dataclass decorator makes from the same fi
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import inspect
+import pickle
 
 import pytest
 
@@ -49,6 +51,7 @@ def test_a_frozen_class_behaves_as_its_dataclass_twin(a, b):
     assert dataclasses.replace(b, **values(a)) == a and dataclasses.asdict(a) == \
         dataclasses.asdict(ta)
     assert cls.__match_args__ == other.__match_args__
+    assert pickle.loads(pickle.dumps(b)) == b and copy.deepcopy(b) == b and copy.copy(b) == b
     for name in ("width", dataclasses.fields(a)[0].name):
         messages = []
         for obj in (a, ta):
