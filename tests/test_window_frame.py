@@ -30,6 +30,7 @@ def test_spectrum_window_taper_and_size_by_hand(display, tmp_path):
         assert {"spectrum_window", "taper", "size"} <= set(layout)
         window.drag(layout["spectrum_window"], 0.05, 0.3)  # M from 1 to about 5
         widened = window.wait_for("complete", lambda e: e["scene"]["spectrum_window"] > 2)
+        widened = window.settle("complete") or widened  # the image of the drag's end
         assert widened["panels"]["noise"]["crc32"] == first["panels"]["noise"]["crc32"]
         assert widened["panels"]["noise-spectrum"]["crc32"] != \
             first["panels"]["noise-spectrum"]["crc32"]

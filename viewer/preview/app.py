@@ -365,6 +365,7 @@ class App:
             hello_imgui.DefaultImGuiWindowType.no_default_window)
         params.imgui_window_params.background_color = BACKGROUND
         params.fps_idling.enable_idling = self.options.idling
+        params.renderer_backend_options.open_gl_options = gl_options()
         params.callbacks.post_init = self.post_init
         params.callbacks.show_gui = self.show_gui
         params.callbacks.before_exit = self.before_exit
@@ -406,3 +407,12 @@ def run_preview(options: PreviewOptions) -> App:
     if options.screenshot:
         write_picture(options.screenshot, hello_imgui.final_app_window_screenshot())
     return app
+
+
+def gl_options():
+    """The window's OpenGL: hello_imgui's defaults, but no multisampling. ImGui smooths its
+    own edges; hello_imgui's default of 8 samples per pixel made llvmpipe shade, blend and
+    resolve every frame 8 times over (docs/spec.md §14: an idle 1400×1000 frame 39 → 12 ms)."""
+    options = hello_imgui.OpenGlOptions()
+    options.anti_aliasing_samples = 0
+    return options
