@@ -542,6 +542,19 @@ def test_info_names_llvmpipe_for_egl_and_osmesa():
         assert matching[0].endswith("--fast-path auto: quads")  # llvmpipe keeps them: §14
 
 
+@pytest.mark.parametrize("unbuffered", ["1", ""])
+def test_a_reader_that_leaves_ends_the_command_quietly(unbuffered):
+    """`gabor info | head -1`: the reader closes the pipe before the command writes; exit
+    141 (128 + SIGPIPE) without a word on stderr, whether stdout is buffered or not."""
+    env = {**os.environ, "PYTHONPATH": str(REPO), "PYTHONUNBUFFERED": unbuffered}
+    proc = subprocess.Popen([sys.executable, "-m", "viewer.cli", "info"], env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc.stdout.close()  # gone before the first line (info writes after probing GL)
+    stderr = proc.stderr.read()
+    assert proc.wait(timeout=60) == 128 + signal.SIGPIPE
+    assert stderr == ""
+
+
 # --------------------------------------------------------------------------- 9. EGL = OSMesa
 
 @pytest.mark.skipif(not osmesa_available(), reason="libOSMesa not installed (apt-get install libosmesa6)")

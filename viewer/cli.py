@@ -363,6 +363,14 @@ COMMANDS = {"fit": command_fit, "render": command_render, "info": command_info, 
             "snippet": command_snippet, "preview": command_preview}
 
 
+def _drop_stdout():
+    """Point standard output at /dev/null: what is still buffered for a reader that has
+    gone is dropped, and the interpreter's own flush at exit finds nothing to fail on."""
+    sink = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(sink, sys.stdout.fileno())
+    os.close(sink)
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = join_negative_values(list(sys.argv[1:] if argv is None else argv))
     from .gl.context import GLUnavailable
@@ -371,7 +379,12 @@ def main(argv: list[str] | None = None) -> int:
     previous = {sig: signal.signal(sig, _terminate) for sig in SIGNALS}
     try:
         args = build_parser().parse_args(argv)
-        return COMMANDS[args.command](args)
+        code = COMMANDS[args.command](args)
+        sys.stdout.flush()  # a closed pipe shows here, not at the interpreter's exit
+        return code
+    except BrokenPipeError:  # the reader left (gabor info | head): quiet, as a shell tool
+        _drop_stdout()
+        return 128 + signal.SIGPIPE
     except (UsageError, ParamError) as error:
         print(f"gabor: error: {error}", file=sys.stderr)
         return EXIT_BAD_INPUT
