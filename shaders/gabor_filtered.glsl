@@ -17,6 +17,8 @@ use:
           the same for a footprint covariance S = s^2 J J^T (px^2, gaborFootprint(J, s))
     - <vec4> gaborNoiseFootprint4(<vec2> q, <vec2> s, <ivec2> cell, <mat2> S, <GaborParams> g)
           the same at q, q + (s.x, 0), q + (0, s.y), q + s: a 2x2 pixel quad in one pass
+    - <mat2x4> gaborComplexFootprint4(<vec2> q, <vec2> s, <ivec2> cell, <mat2> S, <GaborParams> g)
+          the filtered complex sum of the quad: Re and Im in the columns
     - <vec2> gaborComplexFootprint(<vec2> q, <ivec2> cell, <mat2> S, <GaborParams> g),
       <vec2> gaborComplexFiltered(<vec2> q, <ivec2> cell, <mat2> J, <float> s, <GaborParams> g)
           the same filtered (the filtered kernel is complex too)
@@ -208,50 +210,63 @@ vec2 gaborCellFilteredSum(vec2 d0, uint seed, GaborFilter h, GaborParams g, floa
     return sum;
 }
 
-// gaborCellFilteredSum's real part at a quad's four points at once: dx, dy = points - cell
-// corner (cell units); `near`: the points within GABOR_FILTER_CELLS cells of this one, as
-// gaborFootprintSum visits; `steps`: gaborCarrierSteps along the filter's direction
-vec4 gaborCellFiltered4(vec4 dx, vec4 dy, uint seed, GaborFilter h, GaborParams g, float parts,
-                        bvec4 near, mat2x4 steps) {
+// gaborCellFilteredSum at a quad's four points at once, (Re, Im) in the columns (Im 0 unless
+// `imag`): dx, dy = points - cell corner (cell units); `near`: the points within
+// GABOR_FILTER_CELLS cells of this one, as gaborFootprintSum visits; `steps`:
+// gaborCarrierSteps along the filter's direction
+mat2x4 gaborCellFilteredSum4(vec4 dx, vec4 dy, uint seed, GaborFilter h, GaborParams g,
+                             float parts, bvec4 near, mat2x4 steps, bool imag) {
     uint x = seed;
     int n = gaborPoisson(x, parts, g.threshold);
-    vec4 sum = vec4(0.0);
+    mat2x4 sum = mat2x4(0.0);
     for (int k = 0; k < n; k++) {
         GaborImpulse i = gaborDraw(x, g);
         vec2 direction; float phase;
         float weight = gaborFilteredCarrier(i, h, g, direction, phase);
-        vec4 carrier = gaborCarrier4(dx, dy, i.xi, direction, phase, steps, g);
+        mat2x4 carrier = gaborCarrier4(dx, dy, i.xi, direction, phase, steps, imag, g);
         for (int p = 0; p < 4; p++) {
             vec2 d = gaborToRadius(vec2(dx[p], dy[p]) - i.xi, g);
             float d2 = dot(d, h.Binv * d);
-            if (near[p] && d2 < 1.0) sum[p] += i.w * weight * gaborKernelCarried(d2, carrier[p], g);
+            if (near[p] && d2 < 1.0) {               // truncated where the envelope is cutoff
+                sum[0][p] += i.w * weight * gaborKernelCarried(d2, carrier[0][p], g);
+                if (imag) sum[1][p] += i.w * weight * gaborKernelCarried(d2, carrier[1][p], g);
+            }
         }
     }
     return sum;
 }
 
-// gaborNoiseFootprint at the four corners q, q + (s.x, 0), q + (0, s.y), q + s of a pixel quad
+// the filtered sum at the four corners q, q + (s.x, 0), q + (0, s.y), q + s of a pixel quad
 // (cell units, relative to `cell`) with one pass of each cell's generator, as gaborNoise4:
 // the cells within the filter's reach of the quad's box, each point counting those within
-// GABOR_FILTER_CELLS of its own cell
-vec4 gaborNoiseFootprint4(vec2 q, vec2 s, ivec2 cell, mat2 S, GaborParams g) {
+// GABOR_FILTER_CELLS of its own cell; (Re, Im) in the columns where `imag`, else (Re, 0)
+mat2x4 gaborFootprintSum4(vec2 q, vec2 s, ivec2 cell, mat2 S, GaborParams g, bool imag) {
     GaborFilter h = gaborFilter(S, g);
-    if (gaborFilteredShare(h, g) < GABOR_FILTER_FLOOR * GABOR_FILTER_FLOOR) return vec4(0.0);
+    if (gaborFilteredShare(h, g) < GABOR_FILTER_FLOOR * GABOR_FILTER_FLOOR) return mat2x4(0.0);
     GaborQuad quad = gaborQuad(q, s, cell);
     vec4 ownX = floor(quad.dx), ownY = floor(quad.dy);  // each point's own cell
     mat2x4 steps = gaborCarrierSteps(quad.dx, quad.dy, h.direction0, g);
     float reach2 = h.reach * h.reach;
-    vec4 sum = vec4(0.0);
+    mat2x4 sum = mat2x4(0.0);
     for (int dj = -h.cells; dj <= quad.span.y + h.cells; dj++)
     for (int di = -h.cells; di <= quad.span.x + h.cells; di++) {
         vec2 o = vec2(float(di), float(dj));
         float parts = gaborQuadGap2(quad, o, g) < reach2 ? g.parts : 0.0;
         bvec4 near = lessThanEqual(max(abs(o.x - ownX), abs(o.y - ownY)), vec4(float(h.cells)));
-        sum += gaborCellFiltered4(quad.dx - o.x, quad.dy - o.y,
-                                  gaborSeed(quad.base + ivec2(di, dj), g), h, g, parts, near,
-                                  steps);
+        sum += gaborCellFilteredSum4(quad.dx - o.x, quad.dy - o.y,
+                                     gaborSeed(quad.base + ivec2(di, dj), g), h, g, parts,
+                                     near, steps, imag);
     }
     return sum;
+}
+
+vec4 gaborNoiseFootprint4(vec2 q, vec2 s, ivec2 cell, mat2 S, GaborParams g) {
+    return gaborFootprintSum4(q, s, cell, S, g, false)[0];
+}
+
+// the filtered complex sum at a quad's four points: Re (gaborNoiseFootprint4), Im in the columns
+mat2x4 gaborComplexFootprint4(vec2 q, vec2 s, ivec2 cell, mat2 S, GaborParams g) {
+    return gaborFootprintSum4(q, s, cell, S, g, true);
 }
 
 // the filtered sum at q (cell units, relative to `cell`) under the footprint covariance S

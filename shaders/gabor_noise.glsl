@@ -14,6 +14,8 @@ use:
           and carry the large part of a world position in `cell` (exact at any distance)
     - <vec4> gaborNoise4(<vec2> q, <vec2> s, <ivec2> cell, <GaborParams> g)
           the same at q, q + (s.x, 0), q + (0, s.y), q + s: a 2x2 pixel quad in one pass
+    - <mat2x4> gaborComplex4(<vec2> q, <vec2> s, <ivec2> cell, <GaborParams> g)
+          the complex sum at a quad's four points: Re (gaborNoise4) and Im in the columns
     - <vec2> gaborComplex(<vec2> q, <ivec2> cell, <GaborParams> g), gaborComplex(<vec2> p, g)
           the complex sum S = (Re, Im), cos and sin of each carrier (docs/spec.md §10):
           Re is gaborNoise
@@ -139,37 +141,48 @@ mat2x4 gaborCarrierSteps(vec4 dx, vec4 dy, vec2 direction, GaborParams g) {
     return mat2x4(cos(delta), sin(delta));
 }
 
-// an impulse's carrier cos(phase d_p . direction) at the quad's four points d_p: anisotropic
-// noise (GABOR_MODE compiled in) by the angle sum cos(t0 + delta) = cos t0 cos delta -
-// sin t0 sin delta with `steps` (gaborCarrierSteps), two trigonometric calls instead of four
-vec4 gaborCarrier4(vec4 dx, vec4 dy, vec2 xi, vec2 direction, float phase, mat2x4 steps,
-                   GaborParams g) {
+// an impulse's carrier at the quad's four points d_p: cos(phase d_p . direction) in column 0
+// and, where `imag` (a constant: the real sum compiles without the sines), its sine in column
+// 1 (docs/spec.md §10). Anisotropic noise (GABOR_MODE compiled in) by the angle sums
+// cos(t0 + delta) = cos t0 cos delta - sin t0 sin delta, sin(t0 + delta) = sin t0 cos delta +
+// cos t0 sin delta with `steps` (gaborCarrierSteps): two trigonometric calls, not four or eight
+mat2x4 gaborCarrier4(vec4 dx, vec4 dy, vec2 xi, vec2 direction, float phase, mat2x4 steps,
+                     bool imag, GaborParams g) {
 #if GABOR_MODE == GABOR_ANISOTROPIC
     float t0 = phase * dot(gaborToRadius(vec2(dx.x, dy.x) - xi, g), direction);
-    return cos(t0) * steps[0] - sin(t0) * steps[1];
+    float c = cos(t0), s = sin(t0);
+    return mat2x4(c * steps[0] - s * steps[1], imag ? s * steps[0] + c * steps[1] : vec4(0.0));
 #else
-    vec4 carrier;
-    for (int p = 0; p < 4; p++)
-        carrier[p] = cos(phase * dot(gaborToRadius(vec2(dx[p], dy[p]) - xi, g), direction));
+    mat2x4 carrier = mat2x4(0.0);
+    for (int p = 0; p < 4; p++) {
+        float t = phase * dot(gaborToRadius(vec2(dx[p], dy[p]) - xi, g), direction);
+        carrier[0][p] = cos(t);
+        if (imag) carrier[1][p] = sin(t);
+    }
     return carrier;
 #endif
 }
 
-// gaborCell at four points at once: dx, dy = points - cell corner (cell units); one pass of
-// the generator serves all four (`steps`: gaborCarrierSteps of the points)
-vec4 gaborCell4(vec4 dx, vec4 dy, uint seed, GaborParams g, float parts, mat2x4 steps) {
+// gaborCellSum at four points at once, (Re, Im) in the columns (Im 0 unless `imag`): dx, dy =
+// points - cell corner (cell units); one pass of the generator serves all four (`steps`:
+// gaborCarrierSteps of the points)
+mat2x4 gaborCellSum4(vec4 dx, vec4 dy, uint seed, GaborParams g, float parts, mat2x4 steps,
+                     bool imag) {
     uint x = seed;
     int n = gaborPoisson(x, parts, g.threshold);
-    vec4 sum = vec4(0.0);
+    mat2x4 sum = mat2x4(0.0);
     for (int k = 0; k < n; k++) {
         GaborImpulse i = gaborDraw(x, g);
         vec2 direction; float phase;
         gaborCarrier(i, g, direction, phase);
-        vec4 carrier = gaborCarrier4(dx, dy, i.xi, direction, phase, steps, g);
+        mat2x4 carrier = gaborCarrier4(dx, dy, i.xi, direction, phase, steps, imag, g);
         for (int p = 0; p < 4; p++) {
             vec2 d = gaborToRadius(vec2(dx[p], dy[p]) - i.xi, g);
             float d2 = dot(d, d);
-            if (d2 < 1.0) sum[p] += i.w * gaborKernelCarried(d2, carrier[p], g);  // truncated
+            if (d2 < 1.0) {                          // truncated at the radius
+                sum[0][p] += i.w * gaborKernelCarried(d2, carrier[0][p], g);
+                if (imag) sum[1][p] += i.w * gaborKernelCarried(d2, carrier[1][p], g);
+            }
         }
     }
     return sum;
@@ -203,20 +216,30 @@ float gaborQuadGap2(GaborQuad quad, vec2 o, GaborParams g) {
 }
 
 // noise at the four corners q, q + (s.x, 0), q + (0, s.y), q + s of a pixel quad (cell units,
-// relative to `cell`). Regenerating each cell's impulses once for four points instead of
+// relative to `cell`), (Re, Im) in the columns where `imag`, else (Re, 0). Regenerating each cell's impulses once for four points instead of
 // four times makes a 2x2 block of pixels about twice as fast as four gaborNoise calls.
-vec4 gaborNoise4(vec2 q, vec2 s, ivec2 cell, GaborParams g) {
+mat2x4 gaborNoiseSum4(vec2 q, vec2 s, ivec2 cell, GaborParams g, bool imag) {
     GaborQuad quad = gaborQuad(q, s, cell);
     mat2x4 steps = gaborCarrierSteps(quad.dx, quad.dy, g.direction, g);
-    vec4 sum = vec4(0.0);
+    mat2x4 sum = mat2x4(0.0);
     for (int dj = -1; dj <= quad.span.y + 1; dj++)
     for (int di = -1; di <= quad.span.x + 1; di++) {
         vec2 o = vec2(float(di), float(dj));
         float parts = gaborQuadGap2(quad, o, g) < 1.0 ? g.parts : 0.0;
-        sum += gaborCell4(quad.dx - o.x, quad.dy - o.y, gaborSeed(quad.base + ivec2(di, dj), g),
-                          g, parts, steps);
+        sum += gaborCellSum4(quad.dx - o.x, quad.dy - o.y,
+                             gaborSeed(quad.base + ivec2(di, dj), g), g, parts, steps, imag);
     }
     return sum;
+}
+
+vec4 gaborNoise4(vec2 q, vec2 s, ivec2 cell, GaborParams g) {
+    return gaborNoiseSum4(q, s, cell, g, false)[0];
+}
+
+// the complex sum S = (Re, Im) at a quad's four points (docs/spec.md §10): Re in column 0
+// (gaborNoise4), Im in column 1
+mat2x4 gaborComplex4(vec2 q, vec2 s, ivec2 cell, GaborParams g) {
+    return gaborNoiseSum4(q, s, cell, g, true);
 }
 
 // noise at p in px (absolute; loses precision far from the origin, see the cell-local form)

@@ -42,7 +42,11 @@
 #include "render3.glsl"
 #endif
 
-out vec4 fragColor;
+layout(location = 0) out vec4 fragColor;
+#define RENDER_QUADS (RENDER_VIEW == VIEW_NOISE_QUADS || RENDER_VIEW == VIEW_NOISE_FILTERED_QUADS)
+#if RENDER_QUADS && RENDER_COMPLEX
+layout(location = 1) out vec4 fragImag;  // the quads' complex sum: Im of the four pixels
+#endif
 
 #include "scene_params.glsl"
 
@@ -65,21 +69,28 @@ RENDER_SUM planeNoise(vec2 pixel, GaborParams g) {
 }
 #endif
 
-#if RENDER_VIEW == VIEW_NOISE_QUADS || RENDER_VIEW == VIEW_NOISE_FILTERED_QUADS
+#if RENDER_QUADS
 // the noise (filtered: under the footprint u_footprint), 2x2 pixels per fragment: the quad's
 // top-left pixel is at 2 floor(gl_FragCoord.xy) + u_pixelOrigin from the view centre (y up),
 // its second row one pixel below; .rgba = top-left, top-right, bottom-left, bottom-right
+// (RENDER_COMPLEX: Re in fragColor, Im in fragImag)
+#if RENDER_VIEW == VIEW_NOISE_FILTERED_QUADS
+#define RENDER_QUAD(q, s, g) gaborFootprintSum4(q, s, u_cell, u_footprint, g, RENDER_COMPLEX == 1)
+#else
+#define RENDER_QUAD(q, s, g) gaborNoiseSum4(q, s, u_cell, g, RENDER_COMPLEX == 1)
+#endif
 void main() {
     vec2 pixel = 2.0 * floor(gl_FragCoord.xy) + u_pixelOrigin;
     vec2 step = vec2(u_cellStep.x, -u_cellStep.y);
-#if RENDER_VIEW == VIEW_NOISE_FILTERED_QUADS
-    fragColor = gaborNoiseFootprint4(u_frac + pixel * u_cellStep, step, u_cell, u_footprint,
-                                     sceneParams());
-#elif RENDER_DIM == 3
+#if RENDER_DIM == 3 && RENDER_VIEW == VIEW_NOISE_QUADS
     fragColor = gaborNoise3Quad(vec3(u_frac + pixel * u_cellStep, u_fracZ), step,
                                 ivec3(u_cell, u_cellZ), sceneParams3());
 #else
-    fragColor = gaborNoise4(u_frac + pixel * u_cellStep, step, u_cell, sceneParams());
+    mat2x4 sum = RENDER_QUAD(u_frac + pixel * u_cellStep, step, sceneParams());
+    fragColor = sum[0];
+#if RENDER_COMPLEX
+    fragImag = sum[1];
+#endif
 #endif
 }
 #else

@@ -234,6 +234,28 @@ def test_filtered_phasor_refuses_other_modes_and_layers():
     Scene(signal="phase", filter=True, params=NOISES["isotropic"])  # the others filter
 
 
+@pytest.mark.parametrize("filtered", [False, True])
+@pytest.mark.parametrize("mode", NOISES)
+def test_complex_quads_equal_one_pixel_per_fragment(gl, mode, filtered):
+    """The complex sum in 2×2 quads (gaborComplex4, gaborComplexFootprint4: Re and Im in two
+    colour attachments; anisotropic carriers by the angle sums) gives one pixel per
+    fragment's (Re, Im) to float rounding, odd sizes and a tileable grid included."""
+    from viewer.gl.renderer import GLRenderer
+
+    one = GLRenderer(ctx=gl.ctx, quads=False)
+    try:
+        for tileable in (False, True):
+            scene = Scene(params=NOISES[mode], width=61, height=45, zoom=0.6, signal="imag",
+                          filter=filtered, tileable=tileable)
+            layout = gl.layout("noise", filtered, True)
+            assert (layout.block, layout.attachments) == (2, 2)
+            quads, single = gl.render(scene), one.render(scene)
+            assert quads.shape == single.shape == (45, 61, 2) and np.std(single) > 0.05
+            assert np.abs(quads.astype(np.float64) - single).max() <= 2e-5 * scene.sigma
+    finally:
+        one.release()
+
+
 def test_tiles_and_bands_never_change_a_signal_pixel(gl):
     """Tile size (GL) and streamed bands (numpy: 64 rows each, the plane view's per-pixel
     footprint taken from each band's own rows) give the whole image's pixels."""

@@ -81,9 +81,10 @@ class Bench:
 
 
     def signal_case(self, mode: str, impulses: float, size: int = 512) -> dict:
-        """The complex sum (``--signal phase``: cos and sin, one pixel per fragment) against
-        the real one, in 2×2 quads (``value``, the default) and one pixel per fragment: ms
-        and ratios, A/B in one process; the host's phase from (Re, Im) is timed apart."""
+        """The complex sum (``--signal phase``: cos and sin, in 2×2 quads with Re and Im in
+        two colour attachments) against the real one, in 2×2 quads (``value``, the default)
+        and one pixel per fragment: ms and ratios, A/B in one process; the host's phase from
+        (Re, Im) is timed apart."""
         from .api import render_scene
         from .gl.backend import GLBackend
 

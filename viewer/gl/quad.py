@@ -53,7 +53,7 @@ class FullscreenPass:
 
 
 class Target:
-    """A colour texture with its framebuffer, drawn into by passes and read back.
+    """Colour textures with their framebuffer, drawn into by passes and read back.
 
     moderngl restores the framebuffer that was bound before it makes a new one; if that one
     was released meanwhile, the bind fails (GL_INVALID_OPERATION). A Target therefore binds
@@ -69,20 +69,27 @@ class Target:
         Colour channels.
     dtype : str
         ``"f4"`` (RGBA32F read-back, exact) or ``"f1"`` (8-bit).
+    attachments : int
+        Colour attachments (fragment outputs at locations 0, 1, …); ``texture`` is the first.
     """
 
-    def __init__(self, ctx, size: tuple[int, int], components: int = 4, dtype: str = "f4"):
+    def __init__(self, ctx, size: tuple[int, int], components: int = 4, dtype: str = "f4",
+                 attachments: int = 1):
         self.ctx, self.size = ctx, tuple(size)
-        self.texture = ctx.texture(self.size, components, dtype=dtype)
-        self.framebuffer = ctx.framebuffer(color_attachments=[self.texture])
+        self.textures = [ctx.texture(self.size, components, dtype=dtype)
+                         for _ in range(attachments)]
+        self.texture = self.textures[0]
+        self.framebuffer = ctx.framebuffer(color_attachments=self.textures)
         if not hasattr(ctx, "gabor_resting"):
             ctx.gabor_resting = ctx.detect_framebuffer(0)
 
-    def read(self, viewport, components: int = 4, dtype: str = "f4", alignment: int = 1):
+    def read(self, viewport, components: int = 4, dtype: str = "f4", alignment: int = 1,
+             attachment: int = 0):
         return self.framebuffer.read(viewport=viewport, components=components, dtype=dtype,
-                                     alignment=alignment)
+                                     alignment=alignment, attachment=attachment)
 
     def release(self):
         self.ctx.gabor_resting.use()
         self.framebuffer.release()
-        self.texture.release()
+        for texture in self.textures:
+            texture.release()

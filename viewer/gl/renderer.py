@@ -45,6 +45,11 @@ class Layout(NamedTuple):
     view_code: int
     complex: bool = False  # the complex sum S = (Re, Im): two channels per pixel
 
+    @property
+    def attachments(self) -> int:
+        """Colour attachments drawn: two for the quads' complex sum (Re, Im), else one."""
+        return 2 if self.complex and self.block == 2 else 1
+
 
 class GLRenderer:
     """A GL context with the previewer's programs, reusable across renders.
@@ -84,23 +89,24 @@ class GLRenderer:
 
     def layout(self, view: str, filtered: bool = False, complex: bool = False,
                dim: int = 2) -> Layout:
-        """How `view` is drawn: 2×2 quads for the noise (2-D, filtered or not, or the
-        unfiltered slice of solid noise), else one pixel per fragment; `complex`: the complex
-        sum (docs/spec.md §10), one pixel per fragment; `dim` 3: the slice (§12)."""
+        """How `view` is drawn: 2×2 quads for the noise (2-D, filtered or not, its value or
+        its complex sum; the unfiltered value of the slice of solid noise), else one pixel
+        per fragment; `complex`: the complex sum (docs/spec.md §10; quads: Re and Im in two
+        colour attachments); `dim` 3: the slice (§12)."""
         if view == "noise" and filtered and dim == 3:  # render3.glsl's filtered slice
             return Layout(block=1, view_code=VIEW_CODES[view])
-        if view == "noise" and filtered and self.quads and not complex:
-            return Layout(block=2, view_code=FILTERED_QUAD_VIEW)
+        quads = self.quads and (dim == 2 or not complex)
         if view == "noise" and filtered:
-            return Layout(block=1, view_code=FILTERED_VIEW, complex=complex)
-        if view == "noise" and self.quads and not complex:
-            return Layout(block=2, view_code=QUAD_VIEW)
+            return Layout(block=2, view_code=FILTERED_QUAD_VIEW, complex=complex) if quads \
+                else Layout(block=1, view_code=FILTERED_VIEW, complex=complex)
+        if view == "noise" and quads:
+            return Layout(block=2, view_code=QUAD_VIEW, complex=complex)
         return Layout(block=1, view_code=VIEW_CODES[view], complex=complex)
 
     def uses_table(self, scene: Scene) -> bool:
         """Whether the fast path draws `scene` (the quads' noise view, within its caps)."""
-        return (scene.dim == 2 and self.layout(scene.view, scene.filter, is_complex(scene)
-                                               ).view_code == QUAD_VIEW
+        return (scene.dim == 2 and not is_complex(scene)
+                and self.layout(scene.view, scene.filter).view_code == QUAD_VIEW
                 and self.fragment.name == "render.frag" and not self.defines
                 and fastpath.choose_fast(self.fast_path, self.info["renderer"],
                                          self.ctx.version_code)
@@ -169,7 +175,7 @@ class GLRenderer:
         tile_w, tile_h = min(tile, _even(width)), min(tile, _even(stop - first))
         fbo_size = (tile_w // layout.block, tile_h // layout.block)
         strip = _strip_height(scene, fbo_size[0], layout.block)
-        target = Target(self.ctx, fbo_size)
+        target = Target(self.ctx, fbo_size, attachments=layout.attachments)
         done, total = 0, width * (stop - first)
         try:
             for top in range(first, stop, tile_h):
@@ -200,8 +206,10 @@ class GLRenderer:
             self.ctx.finish()  # one bounded draw at a time: Ctrl-C stays prompt
             if drawn:
                 drawn(w * min(h, layout.block * min(y + strip, rows)))
-        data = target.read((0, 0, cols, rows))
-        return np.frombuffer(data, dtype=np.float32).reshape(rows, cols, 4)[::-1]
+        parts = [np.frombuffer(target.read((0, 0, cols, rows), attachment=index),
+                               dtype=np.float32).reshape(rows, cols, 4)
+                 for index in range(layout.attachments)]
+        return (parts[0] if len(parts) == 1 else np.concatenate(parts, axis=2))[::-1]
 
     def release(self):
         for compiled in self.programs.values():
@@ -216,11 +224,17 @@ def _even(n: int) -> int:
 
 def _pixels(fragments: np.ndarray, layout: Layout, channel: int) -> np.ndarray:
     """Pixels of a tile from its fragments (rows top first): one channel, (Re, Im), or 2×2
-    quads."""
-    if layout.complex:
-        return fragments[:, :, 0:2]
+    quads (complex: Re in channels 0–3, Im in 4–7)."""
     if layout.block == 1:
-        return fragments[:, :, channel]
+        return fragments[:, :, 0:2] if layout.complex else fragments[:, :, channel]
+    if layout.complex:
+        return np.stack([_quads(fragments[:, :, 0:4]), _quads(fragments[:, :, 4:8])], axis=2)
+    return _quads(fragments)
+
+
+def _quads(fragments: np.ndarray) -> np.ndarray:
+    """The 2×2 pixels of each fragment's .rgba (top-left, top-right, bottom-left,
+    bottom-right) laid out as an image (2·rows × 2·cols)."""
     rows, cols, _ = fragments.shape
     out = np.empty((2 * rows, 2 * cols), dtype=np.float32)
     out[0::2, 0::2], out[0::2, 1::2] = fragments[:, :, 0], fragments[:, :, 1]  # upper pair
