@@ -30,7 +30,7 @@ from .uniforms import scene_uniforms
 
 VIEW_CODES = {"noise": 0, "kernel": 1, "kernel-spectrum": 2, "noise-spectrum": 3, "plane": 6}
 QUAD_VIEW = 4  # VIEW_NOISE_QUADS in render.frag
-FILTERED_VIEW = 5  # VIEW_NOISE_FILTERED: one pixel per fragment (the complex sum)
+FILTERED_VIEW = 5  # VIEW_NOISE_FILTERED: one pixel per fragment (renderers without quads)
 FILTERED_QUAD_VIEW = 8  # VIEW_NOISE_FILTERED_QUADS: the filtered noise, quads
 TABLE_VIEW = 7  # the fast path (viewer/gl/fastpath.py): its own programs, quads like QUAD_VIEW
 DEFAULT_TILE = 1024
