@@ -216,8 +216,9 @@ float gaborQuadGap2(GaborQuad quad, vec2 o, GaborParams g) {
 }
 
 // noise at the four corners q, q + (s.x, 0), q + (0, s.y), q + s of a pixel quad (cell units,
-// relative to `cell`), (Re, Im) in the columns where `imag`, else (Re, 0). Regenerating each cell's impulses once for four points instead of
-// four times makes a 2x2 block of pixels about twice as fast as four gaborNoise calls.
+// relative to `cell`), (Re, Im) in the columns where `imag`, else (Re, 0). Regenerating each
+// cell's impulses once for four points instead of four times makes a 2x2 block of pixels
+// about twice as fast as four gaborNoise calls.
 mat2x4 gaborNoiseSum4(vec2 q, vec2 s, ivec2 cell, GaborParams g, bool imag) {
     GaborQuad quad = gaborQuad(q, s, cell);
     mat2x4 steps = gaborCarrierSteps(quad.dx, quad.dy, g.direction, g);

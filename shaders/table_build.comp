@@ -5,7 +5,7 @@
 //   TABLE_PASS 1 — with counts replaced by their exclusive prefix sums (the host's), each
 //                  impulse at its sub-cell's offset plus its rank there (stream order).
 // Cell i of the window is u_cell + u_tableOrigin + (i mod W, i div W); its seed, count and
-// draws are gaborCell4's, so the table holds exactly the impulses the quad path regenerates.
+// draws are gaborCellSum4's, so the table holds exactly the impulses the quad path regenerates.
 layout(local_size_x = 64) in;
 
 #include "previewer_uniforms.glsl"

@@ -4,7 +4,7 @@
 // table (table_build.comp) by loop bounds: for each row of sub-cells the kernels' reach
 // crosses, the one range of sub-cells within reach of the quad — about π + 1 cells of
 // impulses instead of the 9 to 16 cells gaborNoise4 regenerates. Each impulse's offset is
-// formed as gaborCell4 forms it, so the same impulses pass the |d| < 1 test with the same
+// formed as gaborCellSum4 forms it, so the same impulses pass the |d| < 1 test with the same
 // kernel values; only the order of the sums differs (rows of sub-cells, not cells).
 #include "previewer_uniforms.glsl"
 #define GABOR_TABLE u_table

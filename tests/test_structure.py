@@ -239,15 +239,16 @@ def test_the_lazily_loaded_modules_load_where_needed(flags, needed, tmp_path):
 
 def frozen_dataclasses(path: Path) -> list[str]:
     """The classes of a module made by ``@dataclass(frozen=True)`` (or ``dataclasses.…``)."""
-    found = []
-    for node in ast.walk(ast.parse(path.read_text())):
-        if isinstance(node, ast.ClassDef):
-            for decorator in node.decorator_list:
-                if isinstance(decorator, ast.Call) and ast.unparse(decorator.func) in {
-                        "dataclass", "dataclasses.dataclass"} and any(
-                        k.arg == "frozen" and ast.literal_eval(k.value) for k in decorator.keywords):
-                    found.append(node.name)
-    return found
+    return [node.name for node in ast.walk(ast.parse(path.read_text()))
+            if isinstance(node, ast.ClassDef)
+            and any(map(is_frozen_dataclass, node.decorator_list))]
+
+
+def is_frozen_dataclass(decorator: ast.expr) -> bool:
+    """Whether a decorator is ``dataclass(…, frozen=True, …)``."""
+    return (isinstance(decorator, ast.Call)
+            and ast.unparse(decorator.func) in {"dataclass", "dataclasses.dataclass"}
+            and any(k.arg == "frozen" and ast.literal_eval(k.value) for k in decorator.keywords))
 
 
 def test_a_render_defines_no_frozen_dataclass(tmp_path):

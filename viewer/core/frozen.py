@@ -1,14 +1,14 @@
 """Frozen dataclasses that cost less to define (docs/spec.md §14).
 
-``@frozen`` makes what ``@dataclass(frozen=True)`` makes — the same fields (``dataclasses.fields``,
-``replace``, ``asdict`` work), the same ``__init__`` (signature, defaults, ``__post_init__``),
-equality and hash over the fields' tuple between objects of the same class, the repr
-``Name(field=value, …)`` and FrozenInstanceError on assignment or deletion — but where
-dataclasses compiles six methods for every class at every start (0.1–0.7 ms each, ~2.9 ms
-for a render's classes), only ``__init__`` is compiled here; the other five are Frozen's,
-shared. Fields take plain defaults only (no ``field()`` options), and the classes are not
-subclassed. (``__dataclass_params__`` says what the dataclass decorator itself generated:
-fields and ``__match_args__``.)
+``@frozen`` makes what ``@dataclass(frozen=True)`` makes — the same fields
+(``dataclasses.fields``, ``replace``, ``asdict`` work), the same ``__init__`` (signature,
+defaults, ``__post_init__``), equality and hash over the fields' tuple between objects of
+the same class, the repr ``Name(field=value, …)`` and FrozenInstanceError on assignment or
+deletion — but where dataclasses compiles six methods for every class at every start
+(0.1–0.7 ms each, ~2.9 ms for a render's classes), only ``__init__`` is compiled here; the
+other five are Frozen's, shared. Fields take plain defaults only (no ``field()`` options),
+and the classes are not subclassed. (``__dataclass_params__`` says what the dataclass
+decorator itself generated: fields and ``__match_args__``.)
 """
 
 from __future__ import annotations
