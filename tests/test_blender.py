@@ -6,6 +6,7 @@ from __future__ import annotations
 import importlib.util
 import math
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -177,9 +178,9 @@ def test_layers_cannot_mix_generators(tmp_path):
 def draw_snippet(gl, source: str, size: int, **uniforms) -> np.ndarray:
     """Draw a generated fragment program over size² px; rows top first (H×W float32)."""
     from viewer.gl.quad import Target
-    from viewer.gl.shaders import shader_dir
+    from viewer.gl.shaders import shader_file
 
-    vertex = (shader_dir() / "fullscreen.vert").read_text()
+    vertex = Path(shader_file("fullscreen.vert")).read_text()
     if source.startswith("#version 300 es"):
         vertex = vertex.replace("#version 330 core", "#version 300 es")
     program = gl.ctx.program(vertex_shader=vertex, fragment_shader=source)

@@ -252,9 +252,10 @@ def test_temporary_exists_before_the_render_and_is_fsynced(tmp_path, monkeypatch
     monkeypatch.setattr(atomic.os, "fsync", lambda fd: (synced.append(fd), real_fsync(fd)))
     target = tmp_path / "t.txt"
     with atomic.Reservation(target) as reservation:
-        assert reservation.temporary.is_file() and not target.exists()
-        assert len(reservation.temporary.name) < 40
-        reservation.temporary.write_text("new")
+        temporary = Path(reservation.temporary)
+        assert temporary.is_file() and not target.exists()
+        assert len(temporary.name) < 40
+        temporary.write_text("new")
         reservation.commit()
     assert target.read_text() == "new" and len(synced) == 2
     assert [p.name for p in tmp_path.iterdir()] == ["t.txt"]
@@ -268,17 +269,28 @@ def test_bench_results_file_survives_a_failed_write(tmp_path, monkeypatch):
 
     target = tmp_path / "results.json"
     target.write_bytes(OLD)
-    real_write = Path.write_text
 
-    def half_then_full(self, text, *args, **kwargs):
-        real_write(self, text[: len(text) // 2], *args, **kwargs)
-        raise OSError(28, "No space left on device")
+    class HalfThenFull:
+        """The file write_text opens: it takes half the text, then the disk is full."""
 
-    monkeypatch.setattr(Path, "write_text", half_then_full)
+        def __init__(self, path, mode="r"):
+            self.file = open(path, mode)
+
+        def __enter__(self):
+            return self
+
+        def __exit__(self, *exc):
+            self.file.close()
+
+        def write(self, text):
+            self.file.write(text[: len(text) // 2])
+            raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(atomic, "open", HalfThenFull, raising=False)  # the module's open()
     with pytest.raises(OSError, match="no space left"):
         bench.save({"cases": list(range(1000))}, target)
     assert_intact(tmp_path, target)
-    monkeypatch.setattr(Path, "write_text", real_write)
+    monkeypatch.delattr(atomic, "open")
     bench.save({"cases": [1, 2]}, target)
     assert target.read_text() == '{\n "cases": [\n  1,\n  2\n ]\n}\n'
     assert [p.name for p in tmp_path.iterdir()] == ["results.json"]

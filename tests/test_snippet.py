@@ -6,13 +6,14 @@ from __future__ import annotations
 import shutil
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from viewer.core import GaborParams
 from viewer.gl.quad import Target
-from viewer.gl.shaders import inline, shader_dir
+from viewer.gl.shaders import inline, shader_file
 from viewer.io.images import read
 from conftest import REPO, gabor_here, run_gabor
 
@@ -41,7 +42,7 @@ def test_snippet_has_no_version_no_uniforms_and_a_guard():
 @pytest.mark.parametrize("target", HEADERS)
 def test_snippet_compiles_standalone_in_moderngl(gl, target):
     """Included twice: the guard keeps the second copy out."""
-    vertex = (shader_dir() / "fullscreen.vert").read_text()
+    vertex = Path(shader_file("fullscreen.vert")).read_text()
     if target == "gles300":
         vertex = vertex.replace("#version 330 core", "#version 300 es")
     prog = gl.ctx.program(vertex_shader=vertex, fragment_shader=standalone(target, twice=True))
@@ -74,7 +75,7 @@ def test_compile_errors_name_the_included_file_and_line(gl, tmp_path):
     (tmp_path / "main.frag").write_text('#version 330 core\n// a comment\n#include "lib.glsl"\n'
                                         "out vec4 c;\nvoid main() { c = vec4(ok()); oops; }\n")
     with pytest.raises(ShaderError) as caught:
-        program(gl.ctx, shader_dir() / "fullscreen.vert", tmp_path / "main.frag")
+        program(gl.ctx, shader_file("fullscreen.vert"), tmp_path / "main.frag")
     message = str(caught.value)
     assert "lib.glsl:3:" in message and "undefined_thing" in message
     assert "main.frag:5:" in message and "oops" in message
@@ -157,11 +158,11 @@ def test_inline_is_one_file_of_every_part_once():
 
     text = inline("gabor.glsl")
     assert not re.search(r"^\s*#\s*include", text, re.MULTILINE)
-    parts = re.findall(r'^#include "(gabor_\w+\.glsl)"', (shader_dir() / "gabor.glsl").read_text(),
+    parts = re.findall(r'^#include "(gabor_\w+\.glsl)"', Path(shader_file("gabor.glsl")).read_text(),
                        re.MULTILINE)
     assert len(parts) == 5
     for part in parts:
-        guard = re.search(r"^#ifndef (FNC_\w+)", (shader_dir() / part).read_text(), re.M)[1]
+        guard = re.search(r"^#ifndef (FNC_\w+)", Path(shader_file(part)).read_text(), re.M)[1]
         assert text.count(f"#define {guard}\n") == 1, part
     printed = subprocess.run([sys.executable, "-m", "viewer.gl.shaders", "gabor.glsl"],
                              capture_output=True, text=True, cwd=REPO, check=True).stdout

@@ -12,7 +12,7 @@ import pytest
 from viewer.core import reference
 from viewer.core import GaborParams, Scene
 from viewer.gl.quad import Target
-from viewer.gl.shaders import program, shader_dir
+from viewer.gl.shaders import program, shader_file
 
 
 def f32(x: float) -> float:
@@ -154,7 +154,7 @@ def test_glsl_integer_stream_is_bit_exact(gl, tmp_path, impulses, offset, base):
     """Seeds, Poisson counts, first draws and generator states of 64×64 cells, GLSL = numpy."""
     frag = tmp_path / "probe.frag"
     frag.write_text(PROBE)
-    prog = program(gl.ctx, shader_dir() / "fullscreen.vert", frag)
+    prog = program(gl.ctx, shader_file("fullscreen.vert"), frag)
     prog["u_cellBase"], prog["u_impulses"], prog["u_offset"] = base, impulses, offset
     target = Target(gl.ctx, (64, 64))
     target.framebuffer.use()

@@ -158,7 +158,7 @@ def test_uniform_declarations_come_from_the_table(gl):
     from viewer.gl import shaders
     from viewer.gl.uniforms import UNIFORMS, declarations, scene_uniforms
 
-    text = shaders.expand(shaders.shader_dir() / "render.frag").text
+    text = shaders.expand(shaders.shader_file("render.frag")).text
     assert "uniform float u_K;" in text and text.count("uniform float u_K") == 1
     assert set(scene_uniforms(Scene())) == {u.name for u in UNIFORMS if u.feed == "scene"}
     user = declarations(user=True, skip={"iTime"})
@@ -265,3 +265,44 @@ def test_a_render_defines_no_frozen_dataclass(tmp_path):
     found = {name: frozen_dataclasses(known[name]) for name in loaded if name in known}
     assert not {name: classes for name, classes in found.items() if classes}
     assert "viewer.core.frozen" in loaded
+
+
+def module_level_imports(path: Path) -> set[str]:
+    """The modules a file imports when it is imported: outside functions (not the lazy
+    imports), class bodies and ``if``/``try`` blocks included; relative imports left out."""
+    found, nodes = set(), list(ast.parse(path.read_text()).body)
+    while nodes:
+        node = nodes.pop()
+        if isinstance(node, ast.Import):
+            found.update(a.name for a in node.names)
+        elif isinstance(node, ast.ImportFrom) and not node.level:
+            found.add(node.module)
+        elif not isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.Lambda)):
+            nodes.extend(ast.iter_child_nodes(node))
+    return found
+
+
+@pytest.mark.parametrize("argv", [
+    ["--help"], ["info"], ["snippet", "--target", "glsl330"],
+    ["render", "--size", "16", "--quiet", "--out", "{tmp}/n.png"],
+], ids=lambda argv: argv[0])
+def test_the_commands_do_not_load_pathlib(argv, tmp_path):
+    """No module of the package that these commands load imports pathlib (with urllib.parse,
+    ipaddress, fnmatch and ntpath ~4.3 ms of a render's start, docs/spec.md §14): they work
+    on str paths with os.path. Nothing else loads it, but for `gabor info`'s versions:
+    importlib.metadata imports pathlib itself."""
+    import os
+
+    from viewer.startup import modules_of
+
+    assert "pathlib" in module_level_imports(PACKAGE / "startup.py")  # the check sees it
+    assert "tempfile" not in module_level_imports(PACKAGE / "gl" / "snippet.py")  # lazy: not
+    argv = [part.format(tmp=tmp_path) for part in argv]
+    loaded = modules_of(argv, dict(os.environ), REPO, tmp_path)
+    known = modules()
+    assert "viewer.cli" in loaded  # the record saw the run
+    assert not [name for name in loaded
+                if name in known and "pathlib" in module_level_imports(known[name])]
+    # gabor info reads the versions through importlib.metadata, which imports pathlib itself
+    if argv != ["info"] or "importlib.metadata" not in loaded:
+        assert "pathlib" not in loaded, "pathlib is loaded (by a lazy import or a library)"

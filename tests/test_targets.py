@@ -21,7 +21,7 @@ from viewer.core.display import display_value
 from viewer.core.presets import PRESETS
 from viewer.core import GaborParams, Scene
 from viewer.gl.quad import Target
-from viewer.gl.shaders import shader_dir
+from viewer.gl.shaders import shader_file
 
 TOOLS = pytest.mark.skipif(
     shutil.which("glslangValidator") is None or shutil.which("spirv-cross") is None
@@ -61,7 +61,7 @@ def draw(gl, fragment: str, scene: Scene, uniforms: dict, block: bytes | None = 
     `flip`: the program's y goes up with GL's gl_FragCoord (False for programs written for a
     top-left origin, whose first row is already the top of the image).
     """
-    vertex = (shader_dir() / "fullscreen.vert").read_text()
+    vertex = Path(shader_file("fullscreen.vert")).read_text()
     if fragment.startswith("#version 300 es"):
         vertex = vertex.replace("#version 330 core", "#version 300 es")
     ctx = gl.ctx

@@ -6,8 +6,8 @@ pass the object down.
 from __future__ import annotations
 
 import dataclasses
+import os
 import time
-from pathlib import Path
 
 import numpy as np
 
@@ -300,7 +300,7 @@ def fit_exemplar(exemplar, options=None):
     from .core.fit import FitOptions, fit
     from .io.images import read_exemplar
 
-    pixels = read_exemplar(exemplar) if isinstance(exemplar, (str, Path)) else exemplar
+    pixels = read_exemplar(exemplar) if isinstance(exemplar, (str, os.PathLike)) else exemplar
     return fit(pixels, options or FitOptions())
 
 

@@ -17,7 +17,6 @@ import os
 import platform
 import statistics
 import time
-from pathlib import Path
 
 from . import __version__, benchpaths
 from .benchpaths import markdown, timed as median_ms  # median ms of runs after a warm-up
@@ -52,7 +51,7 @@ class Bench:
     def __init__(self, gl: str = "auto"):
         self.real = headless(gl).renderer
         self.ideal = GLRenderer(ctx=self.real.ctx,
-                                fragment=shaders.shader_dir() / "bench_ideal.frag",
+                                fragment=shaders.shader_file("bench_ideal.frag"),
                                 quads=False)
         self.counter = GLRenderer(ctx=self.real.ctx, defines={"GABOR_COUNT_KERNELS": 1},
                                   quads=False)
@@ -252,7 +251,7 @@ def signal_table(cases: list[dict]) -> list[str]:
           f"{c['complex_over_single']:.2f}", f"{c['complex_over_value']:.2f}"] for c in cases])]
 
 
-def save(results: dict, path: Path):
+def save(results: dict, path):
     """Write `results` as JSON to `path` atomically: a failed write (a full disk, a signal)
     leaves the old file as it was and no temporary file; the folder must exist."""
     from .io.atomic import write_text

@@ -12,7 +12,6 @@ import re
 import signal
 import sys
 import time
-from pathlib import Path
 
 from . import __version__
 from .cliflags import UsageError, clip_text, build_parser, join_negative_values
@@ -96,16 +95,16 @@ def bake_target(args):
 
 def command_render(args) -> int:
     from .api import export
-    from .io.images import FLOAT_FORMATS, Output
+    from .io.images import FLOAT_FORMATS, Output, extension
 
     args = bake_target(args)
     scene, stored = scene_from_args(args)
     if scene.view in MESH_VIEWS and (args.backend or stored.get("backend")) == "numpy":
         raise ParamError("backend", f"--view {scene.view} draws with OpenGL: use --backend gl")
     # --params-from restores raw, bit depth and backend too: the same command reproduces the file
-    is_float = Path(args.out).suffix.lower() in FLOAT_FORMATS
+    is_float = extension(args.out).lower() in FLOAT_FORMATS
     if is_float and args.bit_depth and args.bit_depth.strip() == "16":  # 8: the default, moot
-        raise ParamError("bit-depth", f"{quoted(Path(args.out).suffix)} is always float32: 16 "
+        raise ParamError("bit-depth", f"{quoted(extension(args.out))} is always float32: 16 "
                                       "bits are for .png")
     raw = args.raw or (stored.get("raw", False) and is_float)
     depth = int(choice("bit-depth", args.bit_depth.strip(), ("8", "16"))) if args.bit_depth \
@@ -160,14 +159,13 @@ def command_preview(args) -> int:
         from .io.mesh import load_mesh
 
         load_mesh(scene.mesh)
-    shader = Path(args.shader) if args.shader else None
-    if shader and not shader.is_file():
+    if args.shader and not os.path.isfile(args.shader):
         raise ParamError("shader", f"no such file {quoted(args.shader)}")
     if args.trace:  # appended to while the window runs: its folder must be there now
-        trace = Path(args.trace)
-        if not trace.parent.is_dir() or trace.is_dir():
+        folder, is_dir = os.path.dirname(args.trace) or ".", os.path.isdir(args.trace)
+        if not os.path.isdir(folder) or is_dir:
             raise ParamError("trace", f"cannot append to {quoted(args.trace)}: "
-                             + ("it is a folder" if trace.is_dir() else "no such folder"))
+                             + ("it is a folder" if is_dir else "no such folder"))
     frames = None if args.frames is None else parse_frames(args.frames)
     for flag in ("screenshot", "panel_screenshot"):
         if getattr(args, flag) and frames is None:
@@ -176,11 +174,9 @@ def command_preview(args) -> int:
     from .preview import PreviewOptions, run_preview  # imgui only when asked for
 
     run_preview(PreviewOptions(
-        scene=scene, shader=shader, frames=frames, exporter=export,
-        screenshot=Path(args.screenshot) if args.screenshot else None,
-        panel_screenshot=Path(args.panel_screenshot) if args.panel_screenshot else None,
-        screenshot_when=args.screenshot_when,
-        trace=Path(args.trace) if args.trace else None, idling=frames is None,
+        scene=scene, shader=args.shader or None, frames=frames, exporter=export,
+        screenshot=args.screenshot or None, panel_screenshot=args.panel_screenshot or None,
+        screenshot_when=args.screenshot_when, trace=args.trace or None, idling=frames is None,
         fast_path=args.fast_path,
         export_view=scene.view if args.view else "panels"))
     if args.screenshot:
@@ -241,12 +237,12 @@ def command_bench(args) -> int:
     if args.out:  # checked before the minutes of timing, as gabor render checks --out
         from .io.atomic import check_target
 
-        check_target(Path(args.out), "out")
+        check_target(args.out, "out")
     note = (lambda text: print(f"gabor: bench {text}", file=sys.stderr)) if sys.stderr.isatty() else None
     results = bench.run(gl=args.gl, quick=args.quick, progress=note)
     print(json.dumps(results, indent=1) if args.json else bench.table(results))
     if args.out:
-        bench.save(results, Path(args.out))
+        bench.save(results, args.out)
     return 0
 
 
@@ -309,18 +305,17 @@ def fit_targets(args) -> dict:
     """The files `gabor fit` writes, each checked before any work: name → path."""
     from .io.atomic import check_target
 
-    targets = {"out": Path(args.out)}
+    targets = {"out": args.out}
     if args.view == "panels":
         if not args.panels_out:
             raise ParamError("panels-out", "--view panels needs --panels-out P.png")
-        targets["panels-out"] = Path(args.panels_out)
+        targets["panels-out"] = args.panels_out
     if args.baseline:
-        out = Path(args.out)
-        targets["baseline-out"] = Path(args.baseline_out or out.with_name(out.stem + "-rpn.png"))
+        targets["baseline-out"] = args.baseline_out or os.path.splitext(args.out)[0] + "-rpn.png"
     for flag, path in targets.items():
         suffix = ".toml" if flag == "out" else ".png"
-        if path.suffix.lower() != suffix:
-            raise ParamError(flag, f"expected a {suffix} file, got {str(path)!r}")
+        if os.path.splitext(path)[1].lower() != suffix:
+            raise ParamError(flag, f"expected a {suffix} file, got {path!r}")
         check_target(path, flag)
     return targets
 
@@ -348,7 +343,7 @@ def command_fit(args) -> int:
         pictures["panels-out"] = texture.comparison_panels(grey, made)
     if "baseline-out" in targets:
         pictures["baseline-out"] = texture.random_phase_noise(grey, seed)
-    write_design(targets["out"], result.scene, Path(args.exemplar).name)
+    write_design(targets["out"], result.scene, os.path.basename(args.exemplar))
     for flag, picture in pictures.items():
         rgb = np.repeat((np.clip(picture, 0, 1) * 255 + 0.5).astype(np.uint8)[:, :, None], 3, 2)
         write_picture(targets[flag], rgb, flag)

@@ -29,7 +29,7 @@ class BlenderPass:
     def program(self, dim: int) -> FullscreenPass:
         if dim not in self.programs:
             self.programs[dim] = FullscreenPass(
-                self.ctx, shaders.shader_dir() / "blender_render.frag", {"BLENDER_DIM": dim})
+                self.ctx, shaders.shader_file("blender_render.frag"), {"BLENDER_DIM": dim})
         return self.programs[dim]
 
     def bands(self, node: BlenderParams, size: tuple[int, int], center, zoom: float,

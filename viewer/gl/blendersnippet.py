@@ -76,7 +76,8 @@ def generate(target: str, node: BlenderParams = BlenderParams(), signal: str = "
                                output=signal.capitalize())
     if target == "shadertoy":
         evaluate = SHADERTOY_VECTOR + evaluate
-    source = (shaders.shader_dir() / "blender_gabor.glsl").read_text()
+    with open(shaders.shader_file("blender_gabor.glsl")) as file:
+        source = file.read()
     return program(target, banner(target, node, signal), source,
                    "`gabor render --generator blender`'s noise view",
                    parameter_block(node, specialization=target == "vulkan"),

@@ -23,7 +23,7 @@ class GLColormap:
 
     def __init__(self, ctx):
         self.ctx = ctx
-        self.quad = FullscreenPass(ctx, shaders.shader_dir() / "colormap.frag")
+        self.quad = FullscreenPass(ctx, shaders.shader_file("colormap.frag"))
         self.program = self.quad.program
 
     def apply(self, values: np.ndarray, colormap, blur: float = 0.0) -> np.ndarray:

@@ -94,7 +94,7 @@ def compute_program(ctx, name: str, defines: dict):
     """A compute shader from shaders/`name` with `defines`; ShaderError (file:line) on failure."""
     import moderngl
 
-    source = shaders.with_defines(shaders.expand(shaders.shader_dir() / name), defines)
+    source = shaders.with_defines(shaders.expand(shaders.shader_file(name)), defines)
     try:
         return ctx.compute_shader(source.text)
     except moderngl.Error as error:
@@ -111,7 +111,7 @@ class TablePass:
         defines = {**defines, "TABLE_SUB": SUB}
         self.count = compute_program(ctx, "table_build.comp", {**defines, "TABLE_PASS": 0})
         self.fill = compute_program(ctx, "table_build.comp", {**defines, "TABLE_PASS": 1})
-        self.noise = FullscreenPass(ctx, shaders.shader_dir() / "table_noise.frag", defines)
+        self.noise = FullscreenPass(ctx, shaders.shader_file("table_noise.frag"), defines)
         self.values: dict = {}
         self.cells = self.impulses = None
         self.last_size = 0  # impulses in the last table (gabor bench reports it) ...

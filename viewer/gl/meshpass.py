@@ -33,8 +33,8 @@ class MeshPass:
 
     def __init__(self, ctx):
         self.ctx = ctx
-        folder = shaders.shader_dir()
-        self.raster = shaders.program(ctx, folder / "mesh_raster.vert", folder / "mesh_raster.frag")
+        self.raster = shaders.program(ctx, shaders.shader_file("mesh_raster.vert"),
+                                      shaders.shader_file("mesh_raster.frag"))
         self.evaluators: dict[bool, FullscreenPass] = {}
         self._mesh, self._vao, self._buffers = None, None, []
 
@@ -138,7 +138,7 @@ class MeshPass:
     def _evaluator(self, filtered: bool) -> FullscreenPass:
         if filtered not in self.evaluators:
             self.evaluators[filtered] = FullscreenPass(
-                self.ctx, shaders.shader_dir() / "mesh_eval.frag", {"MESH_FILTER": int(filtered)})
+                self.ctx, shaders.shader_file("mesh_eval.frag"), {"MESH_FILTER": int(filtered)})
         return self.evaluators[filtered]
 
     def _release(self, fbo, textures, depth):

@@ -7,7 +7,7 @@ gl_VertexID, so no vertex buffer is needed.
 
 from __future__ import annotations
 
-from pathlib import Path
+import os
 
 from . import shaders
 
@@ -18,7 +18,7 @@ class FullscreenPass:
     Parameters
     ----------
     ctx : moderngl.Context
-    fragment : Path or shaders.Source
+    fragment : str, os.PathLike or shaders.Source
         The fragment shader file (``#include`` expanded, `defines` inserted after its
         ``#version``), or an already expanded source (user shaders).
     defines : dict, optional
@@ -29,9 +29,9 @@ class FullscreenPass:
 
     def __init__(self, ctx, fragment, defines: dict | None = None):
         self.ctx = ctx
-        vertex = shaders.expand(shaders.shader_dir() / "fullscreen.vert")
-        if isinstance(fragment, (str, Path)):
-            fragment = shaders.with_defines(shaders.expand(Path(fragment)), defines)
+        vertex = shaders.expand(shaders.shader_file("fullscreen.vert"))
+        if isinstance(fragment, (str, os.PathLike)):
+            fragment = shaders.with_defines(shaders.expand(fragment), defines)
         self.program = shaders.link(ctx, vertex, fragment)
         self.vao = ctx.vertex_array(self.program, [])
 

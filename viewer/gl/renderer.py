@@ -16,7 +16,7 @@ is drawn in the same quads from a per-draw impulse table instead.
 from __future__ import annotations
 
 import math
-from pathlib import Path
+import os
 from typing import Iterator, NamedTuple
 
 import numpy as np
@@ -68,12 +68,12 @@ class GLRenderer:
     process (moderngl's nested ``with ctx:`` leaves no context current, so it is not used).
     """
 
-    def __init__(self, gl: str = "auto", ctx=None, fragment: Path | None = None,
+    def __init__(self, gl: str = "auto", ctx=None, fragment: str | os.PathLike | None = None,
                  defines: dict | None = None, quads: bool = True, fast_path: str = "auto",
                  eager: bool = False):
         self.ctx, self.backend = (ctx, "window") if ctx is not None else create_context(gl)
         self.owns_context = ctx is None
-        self.fragment = fragment or shaders.shader_dir() / "render.frag"
+        self.fragment = fragment or shaders.shader_file("render.frag")
         self.defines = dict(defines or {})
         self.quads = quads
         self.fast_path = fastpath.check_fast_path(fast_path)  # auto, on, off (may be reset)
@@ -107,7 +107,7 @@ class GLRenderer:
         """Whether the fast path draws `scene` (the quads' noise view, within its caps)."""
         return (scene.dim == 2 and not is_complex(scene)
                 and self.layout(scene.view, scene.filter).view_code == QUAD_VIEW
-                and self.fragment.name == "render.frag" and not self.defines
+                and os.path.basename(self.fragment) == "render.frag" and not self.defines
                 and fastpath.choose_fast(self.fast_path, self.info["renderer"],
                                          self.ctx.version_code)
                 and fastpath.fits(scene))

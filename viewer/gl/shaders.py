@@ -6,27 +6,33 @@ Includes are expanded with ``#line LINE FILE_INDEX`` markers, so the driver's me
 
 from __future__ import annotations
 
+import os
 import re
 from dataclasses import dataclass
-from pathlib import Path
 
 INCLUDE = re.compile(r'^\s*#\s*include\s+[<"]([^">]+)[>"]\s*$')
 DRIVER_LOCATION = r"\b(\d+):(\d+)(?:\((\d+)\))?"  # compiled on use, by a failed compile
 
 
-def shader_dir() -> Path:
+def shader_dir() -> str:
     """The folder of the shader sources — the only place that knows where they live.
 
     Installed from a wheel they are package data, ``viewer/shaders`` (pyproject.toml
     force-includes the top-level folder there); in a checkout or an editable install they
     are the top-level ``shaders/`` beside the package.
     """
-    packaged = Path(__file__).resolve().parent.parent / "shaders"  # viewer/shaders (a wheel
-    # installs files: importlib.resources would only add its readers' import to every command)
-    for candidate in (packaged, packaged.parent.parent / "shaders"):
-        if (candidate / "gabor.glsl").is_file():
+    package = os.path.dirname(os.path.dirname(os.path.realpath(__file__)))  # viewer/
+    packaged = os.path.join(package, "shaders")  # viewer/shaders (a wheel installs files:
+    # importlib.resources would only add its readers' import to every command)
+    for candidate in (packaged, os.path.join(os.path.dirname(package), "shaders")):
+        if os.path.isfile(os.path.join(candidate, "gabor.glsl")):
             return candidate
     raise FileNotFoundError(f"shaders/gabor.glsl not found in {packaged} or beside the package")
+
+
+def shader_file(name: str) -> str:
+    """The path of shader source `name` in shader_dir()."""
+    return os.path.join(shader_dir(), name)
 
 
 def generated() -> dict[str, str]:
@@ -45,7 +51,7 @@ class Source:
     """Expanded GLSL text and the files its ``#line`` indices refer to."""
 
     text: str
-    files: list[Path]
+    files: list[str]  # paths, or <name> for a generated include
 
     def locate(self, message: str) -> str:
         """The driver's message with ``INDEX:LINE(COL)`` rewritten as ``file:LINE``."""
@@ -53,33 +59,36 @@ class Source:
             index, line = int(match.group(1)), match.group(2)
             if index >= len(self.files):
                 return match.group(0)
-            return f"{self.files[index].name}:{line}"
+            return f"{os.path.basename(self.files[index])}:{line}"
         return re.sub(DRIVER_LOCATION, rewrite, message)
 
 
-def expand(path: Path, search: list[Path] | None = None) -> Source:
-    """`path` with every ``#include "name"`` replaced by that file, recursively.
+def expand(path, search: list | None = None) -> Source:
+    """`path` (str or os.PathLike) with every ``#include "name"`` replaced by that file,
+    recursively.
 
-    Names resolve against the including file's folder, then `search` (default: shader_dir()).
+    Names resolve against the including file's folder, then the folders of `search`
+    (default: shader_dir()).
     """
     search = list(search) if search is not None else [shader_dir()]
-    files: list[Path] = []
-    text = _expand(Path(path), search, files, stack=(), made=generated())
+    files: list[str] = []
+    text = _expand(os.fspath(path), search, files, stack=(), made=generated())
     return Source(text=text, files=files)
 
 
-def _expand(path: Path, search, files, stack, made: dict) -> str:
-    here = path.resolve()
+def _expand(path: str, search, files, stack, made: dict) -> str:
+    here, base = os.path.realpath(path), os.path.basename(path)
     if here in stack:
-        raise ShaderError(f"{path.name}: #include cycle")
+        raise ShaderError(f"{base}: #include cycle")
     try:
-        data = path.read_bytes()
+        with open(path, "rb") as file:
+            data = file.read()
         lines = data.decode("utf-8").splitlines()
     except OSError as error:
         raise ShaderError(f"{path}: cannot read ({error.strerror})") from None
     except UnicodeDecodeError as error:  # e.g. a Latin-1 é in a comment: shown like a compile error
         line = data.count(b"\n", 0, error.start) + 1
-        raise ShaderError(f"{path.name}:{line}: not UTF-8 text (byte 0x{data[error.start]:02x}); "
+        raise ShaderError(f"{base}:{line}: not UTF-8 text (byte 0x{data[error.start]:02x}); "
                           "save the file as UTF-8") from None
     index = len(files)
     files.append(path)
@@ -90,9 +99,9 @@ def _expand(path: Path, search, files, stack, made: dict) -> str:
         if name in made:
             out.append(_virtual(name, made[name], files))
         else:
-            target = _find(name, [path.parent, *search])
+            target = _find(name, [os.path.dirname(path), *search])
             if target is None:
-                raise ShaderError(f"{path.name}:{number}: #include \"{name}\" not found")
+                raise ShaderError(f"{base}:{number}: #include \"{name}\" not found")
             out.append(_expand(target, search, files, stack + (here,), made))
         out.append(f"#line {number + 1} {index}")
     out.extend(lines[done:])
@@ -118,7 +127,9 @@ def inline(name: str, seen: set | None = None) -> str:
     seen = set() if seen is None else seen
     seen.add(name)
     out = []
-    for line in (shader_dir() / name).read_text().rstrip("\n").split("\n"):
+    with open(shader_file(name)) as file:
+        text = file.read()
+    for line in text.rstrip("\n").split("\n"):
         match = INCLUDE.match(line)
         if not match:
             out.append(line)
@@ -129,20 +140,20 @@ def inline(name: str, seen: set | None = None) -> str:
     return "\n".join(out)
 
 
-def _virtual(name: str, text: str, files: list[Path]) -> str:
+def _virtual(name: str, text: str, files: list[str]) -> str:
     """A generated include as expanded text, with a file index of its own."""
-    files.append(Path(f"<{name}>"))
+    files.append(f"<{name}>")
     return f"#line 1 {len(files) - 1}\n{text}"
 
 
-def _find(name: str, folders) -> Path | None:
+def _find(name: str, folders) -> str | None:
     for folder in folders:
-        if (folder / name).is_file():
-            return folder / name
+        if os.path.isfile(os.path.join(folder, name)):
+            return os.path.join(folder, name)
     return None
 
 
-def program(ctx, vertex: Path, fragment: Path, defines: dict | None = None):
+def program(ctx, vertex, fragment, defines: dict | None = None):
     """A linked moderngl program from two files; ShaderError with file:line on failure."""
     return link(ctx, expand(vertex), with_defines(expand(fragment), defines))
 

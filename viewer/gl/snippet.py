@@ -12,7 +12,7 @@ compiler is not installed, SnippetError when one fails); nothing here prints or 
 
 from __future__ import annotations
 
-from pathlib import Path
+import os
 
 from .. import __version__
 from ..core.checks import ParamError
@@ -326,10 +326,11 @@ def translate(vulkan_source: str, target: str, header: str | None = None) -> str
     flags = {"hlsl": ["--hlsl", "--shader-model", "50"],
              "msl": ["--msl", "--msl-version", "20000"]}[target]
     with tempfile.TemporaryDirectory(prefix="gabor-snippet-") as folder:
-        source, binary = Path(folder) / "gabor.frag", Path(folder) / "gabor.spv"
-        source.write_text(vulkan_source)
-        run_tool([glslang, "-V", str(source), "-o", str(binary)], "glslangValidator -V")
-        text = run_tool([cross, str(binary), *flags], f"spirv-cross --{target}")
+        source, binary = os.path.join(folder, "gabor.frag"), os.path.join(folder, "gabor.spv")
+        with open(source, "w") as file:
+            file.write(vulkan_source)
+        run_tool([glslang, "-V", source, "-o", binary], "glslangValidator -V")
+        text = run_tool([cross, binary, *flags], f"spirv-cross --{target}")
     if not text.strip():
         raise SnippetError(f"spirv-cross --{target} produced no output")
     return (banner(target) if header is None else header) + "\n" + text

@@ -12,6 +12,7 @@ unless the shader declares it itself, and helpers such as ``gaborNoiseAt(fragCoo
 
 from __future__ import annotations
 
+import os
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -81,18 +82,18 @@ def wrap(path: Path) -> UserSource:
     # The user's file keeps index 0: Mesa reports undeclared identifiers as source 0,
     # whichever #line index is in force, so they land on the file most likely at fault.
     files = list(user.files)
-    texts = [_append(files, Source(f"#line 1 0\n{uniforms}", [Path("<previewer uniforms>")])),
-             _append(files, expand(shaders.shader_dir() / PRELUDE)), body,
-             _append(files, expand(shaders.shader_dir() / HELPERS))]
+    texts = [_append(files, Source(f"#line 1 0\n{uniforms}", ["<previewer uniforms>"])),
+             _append(files, expand(shaders.shader_file(PRELUDE))), body,
+             _append(files, expand(shaders.shader_file(HELPERS)))]
     if not has_main:
         texts.append(_append(files, Source(f"#line 1 0\n{MAIN_IMAGE_ADAPTER}",
-                                           [Path("<mainImage adapter>")])))
+                                           ["<mainImage adapter>"])))
     head = [version.group(0).strip() if version else DEFAULT_VERSION, GLES_PRECISION]
     return UserSource(text="\n".join(head + texts), files=files,
                       animated=TIME_NAMES.search(code) is not None)
 
 
-def _append(files: list[Path], source: Source) -> str:
+def _append(files: list[str], source: Source) -> str:
     """Add `source`'s files to `files`; its text with ``#line`` indices renumbered to match."""
     offset = len(files)
     files.extend(source.files)
@@ -121,7 +122,7 @@ class UserShader:
     @property
     def files(self) -> list[Path]:
         """The files the shader is made of (to watch for changes), each once."""
-        return list(dict.fromkeys(f for f in self.source.files if f.is_file()))
+        return list(dict.fromkeys(Path(f) for f in self.source.files if os.path.isfile(f)))
 
     def render_rows(self, scene: Scene, first: int, stop: int, inputs: Inputs) -> np.ndarray:
         """Rows ``first … stop − 1`` of the W×H image, uint8, shape (stop − first, W, 3).

@@ -18,7 +18,6 @@ import itertools
 import os
 import re
 import struct
-from pathlib import Path
 
 from ..core.checks import ParamError, quoted
 
@@ -61,28 +60,34 @@ def reason(error: OSError) -> str:
     return text[:1].lower() + text[1:]
 
 
-def check_target(path: Path, flag: str = "out"):
-    """ParamError (naming `flag`) unless `path` can be replaced: its folder exists and is
-    writable, `path` is no folder, its name fits the file system, and it is not immutable or
-    append-only (chattr +i / +a). Call before the work that produces the file."""
-    path = Path(path)
-    folder = path.parent
-    if len(os.fsencode(path.name)) > NAME_MAX:
-        raise ParamError(flag, f"file name too long ({len(os.fsencode(path.name))} bytes, "
+def folder_of(path) -> str:
+    """The folder of file `path` (str or os.PathLike): '.' for a bare name."""
+    return os.path.dirname(os.fspath(path)) or "."
+
+
+def check_target(path, flag: str = "out"):
+    """ParamError (naming `flag`) unless `path` (str or os.PathLike) can be replaced: its
+    folder exists and is writable, `path` is no folder, its name fits the file system, and
+    it is not immutable or append-only (chattr +i / +a). Call before the work that produces
+    the file."""
+    path = os.fspath(path)
+    folder, name = folder_of(path), os.path.basename(path)
+    if len(os.fsencode(name)) > NAME_MAX:
+        raise ParamError(flag, f"file name too long ({len(os.fsencode(name))} bytes, "
                                f"at most {NAME_MAX})")
-    if not folder.is_dir():
-        raise ParamError(flag, f"folder {quoted(str(folder))} does not exist")
+    if not os.path.isdir(folder):
+        raise ParamError(flag, f"folder {quoted(folder)} does not exist")
     if not os.access(folder, os.W_OK | os.X_OK):
-        raise ParamError(flag, f"folder {quoted(str(folder))} is not writable")
-    if path.is_dir():
-        raise ParamError(flag, f"{quoted(str(path))} is a folder")
+        raise ParamError(flag, f"folder {quoted(folder)} is not writable")
+    if os.path.isdir(path):
+        raise ParamError(flag, f"{quoted(path)} is a folder")
     for checked, what in ((folder, "folder"), (path, "file")):
         if _inode_flags(checked) & (FS_IMMUTABLE_FL | FS_APPEND_FL):
-            raise ParamError(flag, f"the {what} {quoted(str(checked))} is immutable or "
+            raise ParamError(flag, f"the {what} {quoted(checked)} is immutable or "
                                    "append-only (lsattr shows i or a): it cannot be replaced")
 
 
-def _inode_flags(path: Path) -> int:
+def _inode_flags(path: str) -> int:
     """The inode flags of `path` (FS_IOC_GETFLAGS), 0 where the file system has none."""
     try:
         fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | os.O_NOFOLLOW)
@@ -96,7 +101,7 @@ def _inode_flags(path: Path) -> int:
         os.close(fd)
 
 
-def remove_stale(folder: Path):
+def remove_stale(folder: str):
     """Remove this host's temporary files in `folder` whose writing process is gone."""
     try:
         names = os.listdir(folder)
@@ -105,7 +110,15 @@ def remove_stale(folder: Path):
     for name in names:
         match = name.startswith(PREFIX) and temporary_name().fullmatch(name)
         if match and match.group(1) == host() and not _alive(int(match.group(2))):
-            Path(folder, name).unlink(missing_ok=True)
+            _remove(os.path.join(folder, name))
+
+
+def _remove(path: str):
+    """Remove file `path` if it is there."""
+    try:
+        os.unlink(path)
+    except FileNotFoundError:
+        pass
 
 
 def _alive(pid: int) -> bool:
@@ -125,16 +138,17 @@ class Reservation:
     ParamError (naming `flag`) where the target cannot be replaced or the file cannot be made.
     """
 
-    def __init__(self, path: Path, flag: str = "out"):
-        self.path = Path(path)
+    def __init__(self, path, flag: str = "out"):
+        self.path = os.fspath(path)  # str, as is self.temporary
         check_target(self.path, flag)
-        remove_stale(self.path.parent)
-        name = f"{PREFIX}{host()}-{os.getpid()}-{next(_counter)}{self.path.suffix}"
-        self.temporary = self.path.parent / name
+        folder = folder_of(self.path)
+        remove_stale(folder)
+        name = f"{PREFIX}{host()}-{os.getpid()}-{next(_counter)}{os.path.splitext(self.path)[1]}"
+        self.temporary = os.path.join(folder, name)
         try:
             os.close(os.open(self.temporary, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666))
         except OSError as error:
-            raise ParamError(flag, f"cannot create a file in {quoted(str(self.path.parent))}: "
+            raise ParamError(flag, f"cannot create a file in {quoted(folder)}: "
                                    f"{reason(error)}") from None
         self.committed = False
 
@@ -143,7 +157,7 @@ class Reservation:
 
     def __exit__(self, *exc):
         if not self.committed:
-            self.temporary.unlink(missing_ok=True)
+            _remove(self.temporary)
         return False
 
     def commit(self):
@@ -152,13 +166,13 @@ class Reservation:
             _fsync(self.temporary, os.O_RDONLY)
             os.replace(self.temporary, self.path)
             self.committed = True
-            _fsync(self.path.parent, os.O_RDONLY | os.O_DIRECTORY)
+            _fsync(folder_of(self.path), os.O_RDONLY | os.O_DIRECTORY)
         except OSError as error:
-            raise WriteError(error.errno, f"cannot write {quoted(str(self.path))}: "
+            raise WriteError(error.errno, f"cannot write {quoted(self.path)}: "
                                           f"{reason(error)}") from None
 
 
-def _fsync(path: Path, mode: int):
+def _fsync(path: str, mode: int):
     fd = os.open(path, mode)
     try:
         os.fsync(fd)
@@ -166,7 +180,7 @@ def _fsync(path: Path, mode: int):
         os.close(fd)
 
 
-def write_atomically(path: Path, write, flag: str = "out"):
+def write_atomically(path, write, flag: str = "out"):
     """Call ``write(temporary_path)`` on a fresh Reservation of `path`, then commit it.
 
     `write` raises OSError on failure; its cause becomes a WriteError naming `path`.
@@ -183,10 +197,14 @@ def write_into(reservation: Reservation, write):
         raise
     except OSError as error:
         raise WriteError(error.errno or errno.EIO, f"cannot write "
-                         f"{quoted(str(reservation.path))}: {reason(error)}") from None
+                         f"{quoted(reservation.path)}: {reason(error)}") from None
     reservation.commit()
 
 
 def write_text(path, text: str, flag: str = "out"):
     """Write `text` to `path` atomically, after checking the target (ParamError naming `flag`)."""
-    write_atomically(Path(path), lambda temporary: temporary.write_text(text), flag)
+    def write(temporary: str):
+        with open(temporary, "w") as file:
+            file.write(text)
+
+    write_atomically(path, write, flag)

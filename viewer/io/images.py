@@ -13,7 +13,6 @@ from __future__ import annotations
 import contextlib
 import json
 import os
-from pathlib import Path
 
 import numpy as np
 
@@ -42,19 +41,20 @@ SOFTWARE = f"gabor-viewer {__version__}"
 
 @frozen
 class Output(Frozen):
-    """Where and how a scene is written: the file, raw or display values, PNG bit depth, and
-    the backend that rendered it (``"gl"``, ``"numpy"``; None = unknown, e.g. viewer.save)."""
+    """Where and how a scene is written: the file (given as str or os.PathLike, kept as
+    str), raw or display values, PNG bit depth, and the backend that rendered it (``"gl"``,
+    ``"numpy"``; None = unknown, e.g. viewer.save)."""
 
-    path: Path
+    path: str
     raw: bool = False
     bit_depth: int = 8
     backend: str | None = None
 
     def __post_init__(self):
-        object.__setattr__(self, "path", Path(self.path))
-        suffix = self.path.suffix.lower()
+        object.__setattr__(self, "path", os.fspath(self.path))
+        suffix = self.suffix
         if suffix not in INTEGER_FORMATS and suffix not in FLOAT_FORMATS:
-            raise ParamError("out", f"unknown file extension {self.path.suffix!r}: "
+            raise ParamError("out", f"unknown file extension {extension(self.path)!r}: "
                                     "use .png, .exr, .tif or .tiff")
         if self.bit_depth not in BIT_DEPTHS:
             raise ParamError("bit-depth", f"must be 8 or 16, got {self.bit_depth!r}")
@@ -62,8 +62,13 @@ class Output(Frozen):
             raise ParamError("raw", "raw values need a float format: use .exr, .tif or .tiff")
 
     @property
+    def suffix(self) -> str:
+        """The file's extension in lower case: the format (``.png``, ``.exr``, …)."""
+        return extension(self.path).lower()
+
+    @property
     def is_float(self) -> bool:
-        return self.path.suffix.lower() in FLOAT_FORMATS
+        return self.suffix in FLOAT_FORMATS
 
     def check_writable(self, flag: str = "out"):
         """ParamError (naming `flag`) unless the target folder exists and is writable.
@@ -71,6 +76,11 @@ class Output(Frozen):
         Call before rendering.
         """
         check_target(self.path, flag)
+
+
+def extension(path) -> str:
+    """The extension of file `path`, as given (``.PNG``), '' for none."""
+    return os.path.splitext(path)[1]
 
 
 def metadata(scene: Scene, output: Output) -> str:
@@ -103,14 +113,14 @@ def write_bands(output: Output, scene: Scene, shape: tuple, bands,
         write_into(reservation, lambda temporary: _write_oiio(temporary, spec, bands))
 
 
-def write_picture(path: Path, pixels: np.ndarray, flag: str = "screenshot"):
+def write_picture(path, pixels: np.ndarray, flag: str = "screenshot"):
     """Write an 8-bit RGB picture (H×W×3 uint8, row 0 = top) atomically: a window screenshot
     (or a fit's panels, its baseline). It carries no scene, only the ``Software`` attribute.
     `flag` names the option in errors.
     """
-    path = Path(path)
-    if path.suffix.lower() != ".png":
-        raise ParamError(flag, f"expected a .png file, got {str(path)!r}")
+    path = os.fspath(path)
+    if extension(path).lower() != ".png":
+        raise ParamError(flag, f"expected a .png file, got {path!r}")
     Output(path).check_writable(flag)
     height, width, channels = pixels.shape
     spec = openimageio().ImageSpec(width, height, channels, "uint8")
@@ -118,7 +128,7 @@ def write_picture(path: Path, pixels: np.ndarray, flag: str = "screenshot"):
     _write_atomic(path, spec, [(0, pixels)])
 
 
-def _write_atomic(path: Path, spec, bands):
+def _write_atomic(path: str, spec, bands):
     """Write bands of pixels through a temporary file in the target folder, then rename."""
     write_atomically(path, lambda temporary: _write_oiio(temporary, spec, bands))
 
@@ -128,21 +138,21 @@ def _spec(output: Output, scene: Scene, width: int, height: int, channels: int =
     spec = openimageio().ImageSpec(width, height, channels, pixel_type)
     record = metadata(scene, output)
     spec.attribute(METADATA_KEY, record)
-    if output.path.suffix.lower() in (".tif", ".tiff"):
+    if output.suffix in (".tif", ".tiff"):
         spec.attribute("ImageDescription", record)  # TIFF keeps no custom attributes
-    if output.path.suffix.lower() == ".exr":  # float noise does not compress: ZIP saved 1 %
+    if output.suffix == ".exr":  # float noise does not compress: ZIP saved 1 %
         spec.attribute("compression", "none")  # of a 2048² file and cost 0.4 s (spec §14)
     spec.attribute("Software", SOFTWARE)
     spec.attribute("DateTime", "")  # no timestamp: the same render gives the same bytes
     return spec
 
 
-def _write_oiio(path: Path, spec, bands):
+def _write_oiio(path: str, spec, bands):
     """Write through OpenImageIO; OSError with the cause unless every call succeeded and
     the file is complete (see _check_room)."""
     with quiet_stderr():
-        image = openimageio().ImageOutput.create(str(path))
-        if image is None or not image.open(str(path), spec):
+        image = openimageio().ImageOutput.create(path)
+        if image is None or not image.open(path, spec):
             raise _failure(path, openimageio().geterror())
         try:
             for top, rows in bands:  # OpenImageIO wants H×W×C: a 2-D array is written as garbage
@@ -153,7 +163,7 @@ def _write_oiio(path: Path, spec, bands):
             closed = image.close()
         if not closed or _failed(image):
             raise _failure(path, image.geterror())
-    if path.suffix.lower() == ".png" and not _complete_png(path):
+    if extension(path).lower() == ".png" and not _complete_png(path):
         raise _failure(path, "the PNG file came out incomplete")
     _check_room(path)
 
@@ -164,7 +174,7 @@ def _failed(image) -> bool:
     return image.format_name() in REPORTED_BY_GETERROR and image.has_error
 
 
-def _complete_png(path: Path) -> bool:
+def _complete_png(path: str) -> bool:
     """Whether the file ends with PNG's IEND chunk: the PNG writer loses a failed final
     flush (a full disk) without a word, leaving a short or empty file."""
     with open(path, "rb") as file:
@@ -175,7 +185,7 @@ def _complete_png(path: Path) -> bool:
         return file.read() == PNG_END
 
 
-def _check_room(path: Path):
+def _check_room(path: str):
     """OSError unless one more byte fits at the end of the file (then taken back).
 
     The image libraries may drop a failed last write (libtiff, OpenEXR at close): where the
@@ -191,7 +201,7 @@ def _check_room(path: Path):
         os.close(fd)
 
 
-def _failure(path: Path, message: str) -> OSError:
+def _failure(path: str, message: str) -> OSError:
     """The OSError of a failed write: the file system's own cause where one more byte does
     not fit (no space, file too large), else OpenImageIO's `message`."""
     try:
@@ -220,10 +230,11 @@ def quiet_stderr():
         os.close(sink)
 
 
-def read(path: Path) -> tuple[np.ndarray, dict | None]:
+def read(path) -> tuple[np.ndarray, dict | None]:
     """Pixels (float32, H×W×C) and the parsed ``gabor:params`` of an image (None if absent)."""
+    path = os.fspath(path)
     with quiet_stderr():
-        image = openimageio().ImageInput.open(str(path))
+        image = openimageio().ImageInput.open(path)
         if image is None:
             raise OSError(f"cannot read {path}: {openimageio().geterror()}")
         try:
@@ -246,16 +257,17 @@ def _json_description(spec) -> str:
     return text if text.startswith("{") and '"scene"' in text else ""
 
 
-def read_metadata(path: Path) -> tuple[Scene, dict]:
+def read_metadata(path) -> tuple[Scene, dict]:
     """The scene and output settings (raw, bit_depth, backend: None where the file does not
     say) stored in an image, or ParamError."""
-    name = quoted(str(path))
-    if not Path(path).exists():
+    path = os.fspath(path)
+    name = quoted(path)
+    if not os.path.exists(path):
         raise ParamError("params-from", f"no such file {name}")
-    if not Path(path).is_file():
+    if not os.path.isfile(path):
         raise ParamError("params-from", f"{name} is not a regular file (an image made by gabor)")
     try:
-        _, record = read(Path(path))
+        _, record = read(path)
     except OSError as error:  # its message names the file
         raise ParamError("params-from", _short(error)) from None
     except ValueError as error:
@@ -291,10 +303,11 @@ def _short(error: Exception) -> str:
 def read_exemplar(path) -> np.ndarray:
     """The pixels of any image OpenImageIO reads, float32 H×W×C in the file's units (8- and
     16-bit files in [0, 1]); ParamError (--exemplar) if it is missing or not an image."""
-    if not Path(path).is_file():
-        raise ParamError("exemplar", f"no such file {str(path)!r}")
+    path = os.fspath(path)
+    if not os.path.isfile(path):
+        raise ParamError("exemplar", f"no such file {path!r}")
     try:
-        pixels, _ = read(Path(path))
+        pixels, _ = read(path)
     except (OSError, ValueError, RuntimeError) as error:
-        raise ParamError("exemplar", f"cannot read {str(path)!r} as an image ({error})") from None
+        raise ParamError("exemplar", f"cannot read {path!r} as an image ({error})") from None
     return pixels

@@ -16,9 +16,9 @@ from __future__ import annotations
 import dataclasses
 import math
 import numbers
+import os
 import re
 import stat
-from pathlib import Path
 
 from ..core.blender import NOT_APPLICABLE, BlenderParams
 from ..core.checks import ParamError, parse_json, quoted
@@ -79,14 +79,14 @@ def parse_seed(text) -> int:
     return int(text)
 
 
-def load_params_file(path: str) -> dict:
-    """A flat dict of parameters and settings from a TOML or JSON file."""
-    file = Path(path)
-    suffix = file.suffix.lower()
+def load_params_file(path) -> dict:
+    """A flat dict of parameters and settings from a TOML or JSON file (str or os.PathLike)."""
+    path = os.fspath(path)
+    suffix = os.path.splitext(path)[1].lower()
     name = quoted(path)
-    if suffix not in (".toml", ".json") and not _is_pipe(file):
+    if suffix not in (".toml", ".json") and not _is_pipe(path):
         raise ParamError("params", f"expected a .toml or .json file, got {name}")
-    text = _read_params_text(file, name)
+    text = _read_params_text(path, name)
     try:
         values = _parse_toml(text) if suffix == ".toml" or (
             suffix != ".json" and not text.lstrip().startswith("{")) else parse_json(text)
@@ -103,18 +103,18 @@ def load_params_file(path: str) -> dict:
     return values
 
 
-def _is_pipe(file: Path) -> bool:
+def _is_pipe(file: str) -> bool:
     """A FIFO or a process substitution (``--params <(…)``): read whatever its name."""
     try:
-        return stat.S_ISFIFO(file.stat().st_mode)
+        return stat.S_ISFIFO(os.stat(file).st_mode)
     except OSError:
         return False
 
 
-def _read_params_text(file: Path, name: str) -> str:
+def _read_params_text(file: str, name: str) -> str:
     """At most PARAMS_FILE_MAX bytes of `file` as UTF-8 (ParamError beyond, or unreadable)."""
     try:
-        if file.is_dir():
+        if os.path.isdir(file):
             raise IsADirectoryError(21, "is a folder")
         with open(file, "rb") as stream:
             data = stream.read(PARAMS_FILE_MAX + 1)

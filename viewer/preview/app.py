@@ -58,20 +58,20 @@ class PreviewOptions:
     ----------
     scene : Scene
         The starting parameters and frame; width × height is the size of each panel.
-    shader : Path, optional
+    shader : str or os.PathLike, optional
         A user fragment shader shown in the noise panel's place, hot-reloaded.
     frames : int, optional
         Exit after this many frames.
-    screenshot : Path, optional
+    screenshot : str or os.PathLike, optional
         Save the last frame's window contents here (PNG) on exit.
-    panel_screenshot : Path, optional
+    panel_screenshot : str or os.PathLike, optional
         Save the noise panel's texture here (PNG) on exit: the pixels as drawn, 1:1 (the
         window shows it scaled), as ``gabor render`` writes them to an 8-bit PNG.
     screenshot_when : str
         ``complete``: after `frames`, keep drawing (at most COMPLETE_WAIT seconds, an
         animated shader held still) until every panel is at full resolution before saving;
         ``frames``: save after `frames` whatever the state.
-    trace : Path, optional
+    trace : str or os.PathLike, optional
         Append JSON lines of events (ready with the widgets' rectangles, reload, complete,
         exit) here: for tests and automation.
     export : Path
@@ -87,12 +87,12 @@ class PreviewOptions:
     """
 
     scene: Scene = Scene()
-    shader: Path | None = None
+    shader: str | os.PathLike | None = None
     frames: int | None = None
-    screenshot: Path | None = None
-    panel_screenshot: Path | None = None
+    screenshot: str | os.PathLike | None = None
+    panel_screenshot: str | os.PathLike | None = None
     screenshot_when: str = "complete"
-    trace: Path | None = None
+    trace: str | os.PathLike | None = None
     export: Path = Path("gabor-preview.png")
     export_view: str = "panels"
     exporter: object = None

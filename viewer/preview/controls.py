@@ -319,7 +319,7 @@ def export(app):
         app.screen.use()
     app.say(f"wrote {output.path} ({width}×{height} {scene.view}, "
             f"{time.perf_counter() - start:.2f} s)")
-    app.trace("export", path=str(output.path.resolve()), view=scene.view)
+    app.trace("export", path=str(Path(output.path).resolve()), view=scene.view)
 
 
 def _message(app):

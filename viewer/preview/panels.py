@@ -12,6 +12,7 @@ not import viewer.preview.app (the App comes as an argument).
 from __future__ import annotations
 
 import dataclasses
+import os
 
 import numpy as np
 from imgui_bundle import imgui
@@ -214,7 +215,7 @@ def kernel_note(scene: Scene) -> str:
 
 
 def _label(app, name: str, panel) -> str:
-    text = LABELS.get(name) or f"shader: {app.options.shader.name}"
+    text = LABELS.get(name) or f"shader: {os.path.basename(app.options.shader)}"
     if app.scene.generator == "blender" and name in BLENDER_PANELS:
         text = f"Blender node: {BLENDER_PANELS[name].capitalize()}"
     elif app.scene.generator == "blender" and name == "noise":

@@ -128,7 +128,8 @@ class Programs:
             self._backend = None
 
     def _builtin_files(self) -> list[Path]:
-        return sorted(p for p in shaders.shader_dir().iterdir() if p.suffix in SHADER_SUFFIXES)
+        folder = Path(shaders.shader_dir())
+        return sorted(p for p in folder.iterdir() if p.suffix in SHADER_SUFFIXES)
 
     def _user_files(self) -> list[Path]:
         if not self.user_path:
