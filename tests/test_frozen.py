@@ -73,6 +73,30 @@ def test_init_runs_the_checks_and_takes_positional_and_default_arguments():
         Layer(GaborParams(), 1.0, 2.0)
 
 
+@pytest.mark.parametrize("a, b", PAIRS, ids=lambda v: type(v).__name__)
+def test_init_binds_and_refuses_arguments_as_the_compiled_one(a, b):
+    """The uncompiled __init__ binds positions and names to the same fields as the twin's
+    compiled one, and raises TypeError for the same calls."""
+    cls, other = type(a), twin(type(a))
+    given = list(values(b).values())
+    for count in range(len(given) + 1):  # the first `count` fields by position, the rest by name
+        names = [f.name for f in dataclasses.fields(cls)][count:]
+        made, expected = cls(*given[:count], **dict(zip(names, given[count:]))), \
+            other(*given[:count], **dict(zip(names, given[count:])))
+        assert values(made) == values(expected) and made == b
+    first = dataclasses.fields(cls)[0].name
+    required = any(f.default is dataclasses.MISSING for f in dataclasses.fields(cls))
+    for args, kwargs in [(given + [0], {}), (given[:1], {first: given[0]}),
+                         ((), {**values(b), "colour": 1}), *[((), {})] * required]:
+        raised = []
+        for maker in (cls, other):
+            with pytest.raises(TypeError) as error:
+                maker(*args, **kwargs)
+            raised.append(str(error.value).split("() ", 1)[1].split(" ")[0])
+        assert raised[0] == raised[1], raised  # takes, got, missing: what is wrong
+    assert vars(cls(**values(b))) == values(b)  # fields stored in their order
+
+
 def test_frozen_refuses_what_it_does_not_generate():
     with pytest.raises(TypeError, match="derive from Frozen"):
         @frozen

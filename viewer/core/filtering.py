@@ -12,7 +12,7 @@ Symmetric 2×2 matrices are carried as arrays of shape (..., 2, 2), any leading 
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
+from collections import namedtuple
 
 import numpy as np
 
@@ -45,18 +45,14 @@ def footprint(J, s: float = FILTER_WIDTH) -> np.ndarray:
     return np.where(good[..., None, None], np.nan_to_num(S), 0.0)
 
 
-class Filter(NamedTuple):
+class Filter(namedtuple("Filter", "binv M scale reach cells")):
     """What the filtered kernels need of a footprint S (GaborFilter), arrays of S's shape.
 
     binv: B⁻¹ (..., 2, 2); M = S B⁻¹ (..., 2, 2), symmetric; scale = det(B)^(−1/2); reach =
     sqrt(λmax(B)), the support in radius units; cells = min(ceil(reach), FILTER_CELLS).
     """
 
-    binv: np.ndarray
-    M: np.ndarray
-    scale: np.ndarray
-    reach: np.ndarray
-    cells: np.ndarray
+    __slots__ = ()
 
     @classmethod
     def of(cls, S: np.ndarray, params: GaborParams) -> Filter:

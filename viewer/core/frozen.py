@@ -5,15 +5,18 @@
 defaults, ``__post_init__``), equality and hash over the fields' tuple between objects of
 the same class, the repr ``Name(field=value, …)`` and FrozenInstanceError on assignment or
 deletion — but where dataclasses compiles six methods for every class at every start
-(0.1–0.7 ms each, ~2.9 ms for a render's classes), only ``__init__`` is compiled here; the
-other five are Frozen's, shared. Fields take plain defaults only (no ``field()`` options),
-and the classes are not subclassed. (``__dataclass_params__`` says what the dataclass
-decorator itself generated: fields and ``__match_args__``.)
+(0.1–0.7 ms each, ~2.9 ms for a render's classes), nothing is compiled here: the five are
+Frozen's, shared, and ``__init__`` is one closure per class that binds the arguments by
+the fields' names (its ``__signature__`` the compiled one's). Fields take plain defaults
+only (no ``field()`` options), and the classes are not subclassed.
+(``__dataclass_params__`` says what the dataclass decorator itself generated: fields and
+``__match_args__``.)
 """
 
 from __future__ import annotations
 
 import dataclasses
+import inspect
 from operator import attrgetter
 from reprlib import recursive_repr
 
@@ -56,20 +59,53 @@ def frozen(cls):
                 plain.default_factory, True, True, None, True, False):
             raise TypeError(f"@frozen: {cls.__name__}.{f.name} has field() options")
     names = [f.name for f in fields]
-    defaults = {f"__default_{f.name}": f.default for f in fields
-                if f.default is not dataclasses.MISSING}
-    args = "".join(f", {n}=__default_{n}" if f"__default_{n}" in defaults else f", {n}"
-                   for n in names)
-    body = "".join(f"\n    __set(self, {n!r}, {n})" for n in names)
-    if hasattr(cls, "__post_init__"):
-        body += "\n    self.__post_init__()"
-    scope = {"__set": object.__setattr__, **defaults}
-    exec(f"def __init__(self{args}):{body}\n    pass", scope)
-    init = scope["__init__"]
-    init.__qualname__ = f"{cls.__qualname__}.__init__"
-    init.__annotations__ = {**{f.name: f.type for f in fields}, "return": None}
-    cls.__init__ = init
+    cls.__init__ = initializer(cls, fields)
     getter = attrgetter(*names) if len(names) > 1 else lambda obj: tuple(
         getattr(obj, n) for n in names)
     cls._values = staticmethod(getter)
     return cls
+
+
+def initializer(cls, fields):
+    """The ``__init__`` of a @frozen class: what the dataclass decorator compiles — fields
+    by position or name, their defaults, a TypeError for what it refuses, then
+    ``__post_init__`` — as one loop over the fields' names, with its signature (inspect, help)."""
+    names = tuple(f.name for f in fields)
+    known = frozenset(names)
+    defaults = {f.name: f.default for f in fields if f.default is not dataclasses.MISSING}
+    post_init = getattr(cls, "__post_init__", None)
+    qualname, set_field = f"{cls.__qualname__}.__init__", object.__setattr__
+
+    def __init__(self, *args, **kwargs):
+        if args:
+            kwargs = positional(args, kwargs)
+        if not kwargs.keys() <= known:
+            unknown = next(name for name in kwargs if name not in known)
+            raise TypeError(f"{qualname}() got an unexpected keyword argument {unknown!r}")
+        values = {**defaults, **kwargs}
+        if len(values) < len(names):
+            missing = ", ".join(repr(name) for name in names if name not in values)
+            raise TypeError(f"{qualname}() missing required arguments: {missing}")
+        self.__dict__.update({name: values[name] for name in names})  # in the fields' order
+        if post_init is not None:
+            post_init(self)
+
+    def positional(args, kwargs) -> dict:
+        """The arguments by name: `args` bound to the first fields, then `kwargs`."""
+        if len(args) > len(names):
+            raise TypeError(f"{qualname}() takes at most {len(names) + 1} positional arguments "
+                            f"but {len(args) + 1} were given")
+        named = dict(zip(names, args))
+        twice = next((name for name in kwargs if name in named), None)
+        if twice is not None:
+            raise TypeError(f"{qualname}() got multiple values for argument {twice!r}")
+        return {**named, **kwargs}
+
+    Parameter = inspect.Parameter
+    __init__.__qualname__ = qualname
+    __init__.__signature__ = inspect.Signature(
+        [Parameter("self", Parameter.POSITIONAL_OR_KEYWORD)]
+        + [Parameter(f.name, Parameter.POSITIONAL_OR_KEYWORD, annotation=f.type,
+                     default=defaults.get(f.name, Parameter.empty)) for f in fields],
+        return_annotation=None)
+    return __init__

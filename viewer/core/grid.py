@@ -1,19 +1,19 @@
 """The grid of cells the impulses are scattered over, and where a view sits on it (docs/spec.md §2
 steps 1–2, Precision). Imports nothing of the project.
 
-Both are plain records, computed from checked parameters: NamedTuples, which cost a tenth of
-a frozen dataclass to define (docs/spec.md §14).
+Both are plain records, computed from checked parameters: named tuples, the cheapest records to
+define at start-up (docs/spec.md §14).
 """
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from collections import namedtuple
 
 CELL_PERIOD = 65536  # cell coordinates enter the seed modulo 2**16 (docs/spec.md §2 step 2)
 PERIOD_MAX = 65536  # tileable noise: at most this many cells per side
 
 
-class CellGrid(NamedTuple):
+class CellGrid(namedtuple("CellGrid", "size radius impulses period", defaults=(None,))):
     """The grid of cells the impulses are scattered over (docs/spec.md §2 steps 1–2).
 
     Attributes
@@ -30,10 +30,7 @@ class CellGrid(NamedTuple):
         eq. 16, row-major cell index modulo the period). None: the Morton seeds of docs/spec.md §2.
     """
 
-    size: tuple[float, float]
-    radius: float
-    impulses: float
-    period: tuple[int, int] | None = None
+    __slots__ = ()
 
     @property
     def reach(self) -> tuple[float, float]:
@@ -41,7 +38,8 @@ class CellGrid(NamedTuple):
         return (self.size[0] / self.radius, self.size[1] / self.radius)
 
 
-class CellAnchor(NamedTuple):
+class CellAnchor(namedtuple("CellAnchor", "cell frac cells_per_pixel cells_per_pixel_y",
+                            defaults=(None,))):
     """Where a pixel grid sits in cell units, split so no large float is ever formed.
 
     A pixel whose offset from the view centre is ``(px, py)`` output pixels (half-integers,
@@ -49,12 +47,20 @@ class CellAnchor(NamedTuple):
     the integer cell ``cell`` (kept modulo 2**16, all the seed uses; tileable noise: modulo
     its period). The rectangular cells of tileable noise have their own step in y,
     ``cells_per_pixel_y``; ``steps`` gives both.
+
+    Attributes
+    ----------
+    cell : (int, int)
+        The integer cell, modulo 2**16 (tileable noise: modulo its period).
+    frac : (float, float)
+        Cell-local coordinates of the view centre in that cell.
+    cells_per_pixel : float
+        Cells per output pixel in x (and in y, unless `cells_per_pixel_y` is given).
+    cells_per_pixel_y : float or None
+        Cells per output pixel in y, where it differs (the rectangular cells of tileable noise).
     """
 
-    cell: tuple[int, int]
-    frac: tuple[float, float]
-    cells_per_pixel: float
-    cells_per_pixel_y: float | None = None
+    __slots__ = ()
 
     @property
     def steps(self) -> tuple[float, float]:

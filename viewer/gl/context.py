@@ -12,7 +12,7 @@ from __future__ import annotations
 import ctypes
 import functools
 import os
-from typing import NamedTuple
+from collections import namedtuple
 
 GL_BACKENDS = ("auto", "egl", "osmesa")
 INSTALL_HINT = ("install the system GL libraries (Debian: 'apt-get install libegl1 libgl1' "
@@ -119,14 +119,12 @@ def _osmesa_library() -> str:
     return ctypes.util.find_library("OSMesa") or "libOSMesa.so"
 
 
-class Availability(NamedTuple):
+class Availability(namedtuple("Availability", "name available why_not libraries",
+                              defaults=(None, ()))):
     """Whether a GL backend can work on this machine, and if not, why (one line);
     `libraries`: the files that loaded, in LIBRARIES' order (the backend is made from them)."""
 
-    name: str
-    available: bool
-    why_not: str | None = None
-    libraries: tuple[str, ...] = ()
+    __slots__ = ()
 
 
 @functools.cache

@@ -17,7 +17,8 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Iterator, NamedTuple
+from collections import namedtuple
+from typing import Iterator
 
 import numpy as np
 
@@ -38,12 +39,12 @@ DEFAULT_TILE = 1024
 DRAW_BUDGET = 250e6
 
 
-class Layout(NamedTuple):
-    """How a view maps fragments to pixels: `block`×`block` pixels per fragment."""
+class Layout(namedtuple("Layout", "block view_code complex", defaults=(False,))):
+    """How a view maps fragments to pixels: `block`×`block` pixels per fragment, the view's
+    RENDER_VIEW code, and whether it draws the complex sum S = (Re, Im): two channels per
+    pixel."""
 
-    block: int
-    view_code: int
-    complex: bool = False  # the complex sum S = (Re, Im): two channels per pixel
+    __slots__ = ()
 
     @property
     def attachments(self) -> int:

@@ -7,13 +7,14 @@ reference page docs/uniforms.md (``python -m viewer.gl.uniforms > docs/uniforms.
 
 Feeds: ``scene`` — from the Scene, once per draw; ``tile`` — by the renderer for each tile it
 draws; ``frame`` — a user shader's clock, pointer and size (Inputs), once per frame.
-No OpenGL here: this module imports only the core. Its records are NamedTuples, cheaper to
-define than dataclasses (docs/spec.md §14).
+No OpenGL here: this module imports only the core. Its records are named tuples, the cheapest
+records to define at start-up (docs/spec.md §14).
 """
 
 from __future__ import annotations
 
-from typing import Callable, NamedTuple
+from collections import namedtuple
+from typing import Callable
 
 from ..core.plane import camera
 from ..core.params import TABLE_MAX
@@ -24,7 +25,8 @@ DECLARATIONS_FILE = "previewer_uniforms.glsl"  # the generated include
 MODE_CODES = {"anisotropic": 0, "isotropic": 1, "band-limited": 2, "spectrum-table": 3}
 
 
-class Inputs(NamedTuple):
+class Inputs(namedtuple("Inputs", "time delta frame mouse",
+                        defaults=(0.0, 0.0, 0, (0.0, 0.0, 0.0, 0.0)))):
     """The previewer's per-frame inputs to a user shader.
 
     Attributes
@@ -40,23 +42,17 @@ class Inputs(NamedTuple):
         while a button is down, zw where it went down (negative once released).
     """
 
-    time: float = 0.0
-    delta: float = 0.0
-    frame: int = 0
-    mouse: tuple = (0.0, 0.0, 0.0, 0.0)
+    __slots__ = ()
 
 
-class Derived(NamedTuple):
-    """What the scene-fed values are computed from, computed once per draw; `anchor3` the
-    3-D slice's anchor at dim 3 (viewer.core.solidviews, loaded with the first 3-D scene),
-    else None."""
+class Derived(namedtuple("Derived", "scene anchor grid carrier camera anchor3",
+                         defaults=(None,))):
+    """What the scene-fed values are computed from, computed once per draw: the Scene, its
+    CellAnchor and CellGrid, the carrier (F0, ω0) of its parameters, the plane view's camera
+    (a dict, viewer.core.plane.camera); `anchor3` the 3-D slice's anchor at dim 3
+    (viewer.core.solidviews, loaded with the first 3-D scene), else None."""
 
-    scene: Scene
-    anchor: object
-    grid: object
-    carrier: tuple
-    camera: dict
-    anchor3: object = None
+    __slots__ = ()
 
     @classmethod
     def of(cls, scene: Scene) -> Derived:
@@ -68,18 +64,13 @@ class Derived(NamedTuple):
         return cls(*derived, anchor3(scene))
 
 
-class Uniform(NamedTuple):
+class Uniform(namedtuple("Uniform", "name glsl feed doc value user count",
+                         defaults=(None, False, 0))):
     """One uniform: `value` maps Derived (scene feed) or (Scene, Inputs) (frame feed) to its
     value; tile uniforms are set by the renderer itself. `user`: declared for user shaders.
     `count`: an array of that many elements (its value a list of them)."""
 
-    name: str
-    glsl: str
-    feed: str
-    doc: str
-    value: Callable | None = None
-    user: bool = False
-    count: int = 0
+    __slots__ = ()
 
     @property
     def declared(self) -> str:
