@@ -195,6 +195,15 @@ def test_stale_temporaries_of_dead_processes_are_removed(tmp_path):
     assert left == {"x.png", names["live"], names["other host"], names["not ours"]}
 
 
+@pytest.mark.parametrize("name, tag", [("", "811c9dc5"), ("a", "e40c292c"),
+                                       ("foobar", "bf9cf968")])
+def test_the_host_tag_is_fnv1a_of_the_host_name(name, tag, monkeypatch):
+    """The temporaries' host tag: FNV-1a (32 bits) of the node name, against the published
+    test vectors; the same in every process of a host (the record above relies on it)."""
+    monkeypatch.setattr(os, "uname", lambda: os.uname_result(("Linux", name, "", "", "")))
+    assert atomic.host.__wrapped__() == tag
+
+
 # --------------------------------------------------------------------------- names, targets
 
 def test_names_up_to_255_bytes_are_written_and_longer_ones_exit_2(tmp_path):

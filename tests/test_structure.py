@@ -177,12 +177,15 @@ SEARCHES = {"ctypes.util", "tempfile", "random", "shutil", "bz2", "lzma"}
 NOT_2D = {"viewer.core.solidparams", "viewer.core.solid", "viewer.core.solidviews",
           "viewer.core.solidspectrum", "viewer.core.mesh", "viewer.io.mesh", "viewer.core.bake",
           "viewer.core.reference", "viewer.core.spectrum", "viewer.core.filtering"}
+GENERATOR = {"viewer.gl.snippet"}  # gabor snippet's only: the parser's targets need it not
 COMMAND_IMPORTS = [  # argv, modules that must not be loaded when it exits
-    (["--help"], NEVER | SEARCHES | {"OpenImageIO", "moderngl", "glcontext", "subprocess"}),
+    (["--help"], NEVER | SEARCHES | GENERATOR | {"OpenImageIO", "moderngl", "glcontext",
+                                                 "subprocess"}),
     (["snippet", "--target", "glsl330"],
      NEVER | SEARCHES | {"OpenImageIO", "moderngl", "glcontext", "subprocess"}),
     (["info"], NEVER - {"socket"} | {"OpenImageIO"}),  # importlib.metadata's email loads socket
-    (["render", "--size", "16", "--quiet", "--out", "{tmp}/n.png"], NEVER | SEARCHES | NOT_2D),
+    (["render", "--size", "16", "--quiet", "--out", "{tmp}/n.png"],
+     NEVER | SEARCHES | NOT_2D | GENERATOR),
 ]
 
 

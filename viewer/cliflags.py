@@ -18,7 +18,7 @@ from .core.colormap import COLORMAPS
 from .core.presets import PRESETS, describe
 from .core.scene import PROFILES, SIGNALS, VIEWS
 from .gl.fastpath import FAST_PATHS
-from .gl.snippet import TARGETS
+from .gl.targets import TARGETS
 
 
 @functools.cache

@@ -4,5 +4,5 @@ snippet for other engines, and the backend interface (numpy or GL) the API choos
 Imports only viewer.core. Modules: ``context`` (EGL, OSMesa, availability), ``shaders``
 (sources, ``#include``, file:line errors), ``uniforms`` (the one table of the previewer's
 uniforms), ``quad`` (the fullscreen pass), ``renderer``, ``colorpass``, ``usershader``,
-``snippet``, ``backend``. Importing the package loads none of them (nor moderngl).
+``snippet`` (``targets``: the engines it writes for), ``backend``. Importing the package loads none of them (nor moderngl).
 """

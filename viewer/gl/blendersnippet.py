@@ -14,8 +14,9 @@ from __future__ import annotations
 from .. import __version__
 from ..core.blender import BlenderParams
 from . import shaders
-from .snippet import (DESCRIPTIONS, DRAW, SHADERTOY_ENTRY, VULKAN_PIXEL, check_target, comment,
-                      literal, program, translate)
+from .snippet import (DRAW, SHADERTOY_ENTRY, VULKAN_PIXEL, check_target, comment, literal,
+                      program, translate)
+from .targets import DESCRIPTIONS
 
 CHANNELS = {"value": "x", "phase": "y", "intensity": "z"}  # of blenderGabor's vec3
 INPUTS = (  # name, GLSL type, BlenderParams attribute (direction: an axis); by place the

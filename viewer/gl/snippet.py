@@ -19,20 +19,11 @@ from ..core.checks import ParamError
 from ..core.grid import CellGrid
 from ..core.params import GaborParams
 from . import shaders
+from .targets import DESCRIPTIONS, TARGETS
 
-TARGETS = ("glsl330", "gles300", "vulkan", "shadertoy", "hlsl", "msl")
 TOOL_PACKAGES = {"glslangValidator": "glslang-tools", "spirv-cross": "spirv-cross"}
 TOOL_TIMEOUT = 60  # seconds for one compiler run
 
-DESCRIPTIONS = {
-    "glsl330": "a desktop OpenGL 3.3 fragment shader",
-    "gles300": "an OpenGL ES 3.0 / WebGL2 fragment shader",
-    "vulkan": "a Vulkan GLSL 450 fragment shader (uniform block, explicit locations, "
-              "the parameters as specialization constants)",
-    "shadertoy": "a Shadertoy Image tab, the parameters as #defines",
-    "hlsl": "HLSL shader model 5.0 (vulkan → SPIR-V → spirv-cross)",
-    "msl": "Metal Shading Language 2.0 (vulkan → SPIR-V → spirv-cross)",
-}
 VERSION_LINES = {
     "glsl330": "#version 330 core\n",
     "gles300": "#version 300 es\nprecision highp float;\nprecision highp int;\n",
