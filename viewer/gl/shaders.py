@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import os
 import re
-from dataclasses import dataclass
 
 INCLUDE = re.compile(r'^\s*#\s*include\s+[<"]([^">]+)[>"]\s*$')
 DRIVER_LOCATION = r"\b(\d+):(\d+)(?:\((\d+)\))?"  # compiled on use, by a failed compile
@@ -46,12 +45,13 @@ class ShaderError(RuntimeError):
     """A shader failed to load or compile; the message names file and line."""
 
 
-@dataclass
 class Source:
-    """Expanded GLSL text and the files its ``#line`` indices refer to."""
+    """Expanded GLSL text and the files its ``#line`` indices refer to (`files`: paths, or
+    <name> for a generated include). A plain class: a dataclass compiles three methods at
+    every start (docs/spec.md §14)."""
 
-    text: str
-    files: list[str]  # paths, or <name> for a generated include
+    def __init__(self, text: str, files: list[str]):
+        self.text, self.files = text, files
 
     def locate(self, message: str) -> str:
         """The driver's message with ``INDEX:LINE(COL)`` rewritten as ``file:LINE``."""

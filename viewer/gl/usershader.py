@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import os
 import re
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -53,11 +52,12 @@ def _strip_comments(text: str) -> str:
     return re.sub(r"//[^\n]*|/\*.*?\*/", " ", text, flags=re.DOTALL)
 
 
-@dataclass
 class UserSource(Source):
     """A wrapped user shader: its GLSL text and files, and whether it reads a time uniform."""
 
-    animated: bool = False
+    def __init__(self, text: str, files: list[str], animated: bool = False):
+        super().__init__(text, files)
+        self.animated = animated
 
 
 def wrap(path: Path) -> UserSource:
