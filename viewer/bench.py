@@ -200,7 +200,7 @@ def performance(bench: Bench, quick: bool, progress=None) -> dict:
                 paths.append(benchpaths.path_case(bench.real, size, m, mode,
                                                   runs_for(size, m)))
     note("start-up")
-    section = benchpaths.startup_section(3 if quick else 7, bench.real.backend)
+    section = benchpaths.startup_section(3 if quick else 11, bench.real.backend)
     note("against Blender")
     blender = benchpaths.blender_section(bench.real, 1 if quick else 3,
                                          benchpaths.BLENDER_SIZES[:1] if quick

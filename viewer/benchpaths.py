@@ -93,9 +93,11 @@ def startup_table(section: dict) -> list[str]:
     lines = ["", "Start-up (fresh processes, median ms; byte code cached)", "",
              f"python -c pass: {base['python -c pass']:.0f} ms; import numpy, OpenImageIO: "
              f"{base['import numpy, OpenImageIO']:.0f} ms", "",
-             *markdown(("command", "imports beyond numpy + OpenImageIO ms", "of which viewer.* ms",
-                        "whole process ms", "heavy libraries loaded"), "lrrrl",
-                       [[f"gabor {c['command']}", f"{c['own_import_ms']:.1f}",
+             *markdown(("command", "imports beyond numpy + OpenImageIO ms (fastest run)",
+                        "of which viewer.* ms", "whole process ms", "heavy libraries loaded"),
+                       "lrrrl",
+                       [[f"gabor {c['command']}",
+                         f"{c['own_import_ms']:.1f} ({c['own_import_fastest_ms']:.1f})",
                          f"{c['package_import_ms']:.1f}", f"{c['process_ms']:.0f}",
                          ", ".join(c["heavy"])] for c in section["commands"]])]
     cache = section["shader_cache"]

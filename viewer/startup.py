@@ -15,6 +15,10 @@ Two figures per command:
 - **process ms**: the whole command's wall time (interpreter start to exit), beside the
   bare interpreter and ``import numpy, OpenImageIO``.
 
+The import figures are medians of the runs, with the fastest run's own figure beside them:
+on a shared machine the median is the loaded figure and the fastest run the quiet one (what
+the code costs without other work in the way).
+
 The processes run with byte-code caching on, under a private ``PYTHONPYCACHEPREFIX``, so an
 environment with PYTHONDONTWRITEBYTECODE (which recompiles every module of the package at each
 start) measures what an installed package costs. Imports nothing of the project.
@@ -117,10 +121,12 @@ def command_case(name: str, argv: list[str], env: dict, cwd: Path, scratch: Path
                  for _ in range(runs)]
     finally:
         record.unlink(missing_ok=True)
-    own, package = (statistics.median(float(p[i]) for p in pairs) for i in (0, 1))
+    own, package = ([float(p[i]) for p in pairs] for i in (0, 1))
     process = wall_ms([sys.executable, "-m", "viewer.cli", *argv], env, cwd, runs)
-    return {"command": name, "own_import_ms": round(own, 1),
-            "package_import_ms": round(package, 1), "process_ms": round(process, 1),
+    return {"command": name, "own_import_ms": round(statistics.median(own), 1),
+            "own_import_fastest_ms": round(min(own), 1),
+            "package_import_ms": round(statistics.median(package), 1),
+            "process_ms": round(process, 1),
             "heavy": [h for h in HEAVY if h in loaded]}
 
 
