@@ -100,6 +100,29 @@ def test_outputs_closed_forms():
     np.testing.assert_allclose(out3["intensity"] * 6 * 2 ** -0.25, np.hypot(re, im))
 
 
+@pytest.mark.parametrize("dim", [2, 3])
+def test_kernel_panel_is_the_closed_form(dim):
+    """The window's kernel panel (blender.kernel): ½ + ½ (½ + ½ cos πr²) exp(−πr²)
+    sin(2πF d·ω) at d = Scale·offset/zoom, 0 beyond r = 1 (½ shown), ω the Orientation or, at
+    dim 3, the unit direction with d_z = 0; rows as the whole."""
+    node = BlenderParams(scale=3.0, frequency=1.7, orientation=0.4, dim=dim,
+                         direction=(1.0, 2.0, 2.0), anisotropy=0.5)
+    scene = Scene(generator="blender", blender=node, width=40, height=30, zoom=12.0,
+                  center=(5.0, -2.0), dim=dim, direction=node.direction)
+    image = blender.kernel(scene)
+    px, py = scene.pixel_offsets()
+    dx, dy = np.meshgrid(px * 3.0 / 12.0, py * 3.0 / 12.0)
+    w = (math.cos(0.4), math.sin(0.4)) if dim == 2 else (1 / 3, 2 / 3)  # (1, 2, 2)/3, d_z = 0
+    r2 = dx ** 2 + dy ** 2
+    expected = 0.5 + 0.5 * np.where(r2 < 1, (0.5 + 0.5 * np.cos(math.pi * r2))
+                                    * np.exp(-math.pi * r2)
+                                    * np.sin(2 * math.pi * 1.7 * (dx * w[0] + dy * w[1])), 0.0)
+    assert image.shape == (30, 40) and image.dtype == np.float32
+    np.testing.assert_allclose(image, expected, atol=1e-6)
+    assert image.min() < 0.3 and image.max() > 0.7 and (image == 0.5).mean() > 0.2
+    np.testing.assert_array_equal(blender.kernel(scene, rows=(7, 9)), image[7:16])
+
+
 def test_hash_is_lookup3():
     """hash3 of zero keys: lookup3's final() over 0xdeadbeef + 12 + 13 in all three words
     (computed here independently, in Python integers)."""

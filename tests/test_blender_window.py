@@ -34,6 +34,7 @@ def test_scale_slider_drives_the_node(display, tmp_path):  # noqa: F811
         window.drag(layout["blender-scale"], 0.3, 0.8)
         moved = window.wait_for("complete", lambda e: e["scene"]["blender"]["scale"] > 10)
         assert moved["panels"]["noise"]["crc32"] != first["panels"]["noise"]["crc32"]
+        assert moved["panels"]["kernel"]["crc32"] != first["panels"]["kernel"]["crc32"]
         assert window.stop() == 0
     finally:
         window.kill()

@@ -93,6 +93,32 @@ def test_equal_keys_mean_equal_images(gl, view):
         assert same_key == np.array_equal(gl.render(variant), image), variant
 
 
+@pytest.mark.parametrize("output", ["value", "phase", "intensity"])
+def test_blender_panels_show_the_kernel_and_each_output_once(output):
+    """--generator blender (docs/spec.md §11): the noise panel draws the chosen output, the
+    kernel panel the node's kernel (viewer.core.blender.kernel, drawn in rows), the two
+    spectrum panels the two other outputs; the kernel's image depends on the node, not on
+    which output is chosen."""
+    from viewer.core import blender
+    from viewer.core.blender import BlenderParams
+
+    scene = Scene(generator="blender", signal=output, width=24, height=16, zoom=16.0)
+    sources = {view: ViewSource(view, None) for view in ("kernel", "noise", "kernel-spectrum",
+                                                         "noise-spectrum")}
+    frames = {view: source.frame(scene) for view, source in sources.items()}
+    shown = [frames[view].signal for view in ("noise", "kernel-spectrum", "noise-spectrum")]
+    assert shown[0] == output and sorted(shown) == ["intensity", "phase", "value"]
+    assert all(frame.view == "noise" for frame in frames.values())
+    kernel = sources["kernel"].draw(frames["kernel"], 3, 11)
+    np.testing.assert_array_equal(kernel, blender.kernel(scene)[3:11])
+    other = dataclasses.replace(scene, signal="value" if output != "value" else "phase")
+    assert view_key(other, "kernel") == view_key(scene, "kernel")
+    assert view_key(other, "noise-spectrum") != view_key(scene, "noise-spectrum") or \
+        view_key(other, "kernel-spectrum") != view_key(scene, "kernel-spectrum")
+    scaled = dataclasses.replace(scene, blender=BlenderParams(scale=2.0))
+    assert view_key(scaled, "kernel") != view_key(scene, "kernel")
+
+
 # --- the scheduler, with a fake source and a fake clock ------------------------------------
 
 class FakeClock:

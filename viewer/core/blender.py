@@ -142,6 +142,25 @@ def render(scene, rows: tuple[int, int] | None = None) -> np.ndarray:
     return node(vector, scene.blender)[scene.signal].astype(np.float32)
 
 
+def kernel(scene, rows: tuple[int, int] | None = None) -> np.ndarray:
+    """The node's kernel centred on the view (the preview window's kernel panel, docs/spec.md
+    §11): ½ + ½·Im of impulse() of weight +1, the part of it the Value output sums, at
+    d = Scale · offset/zoom, with ω the Orientation (2-D) or the unit direction (3-D: the
+    kernel's slice through its centre, d_z = 0). float32, H×W or the rows (first, count)."""
+    b = scene.blender
+    px, py = scene.pixel_offsets()
+    if rows is not None:
+        py = py[rows[0]:rows[0] + rows[1]]
+    dx, dy = np.meshgrid(px * (b.scale / scene.zoom), py * (b.scale / scene.zoom))
+    if b.dim == 3:
+        d, omega = np.stack([dx, dy, np.zeros_like(dx)], -1), b.unit_direction
+    else:
+        d, omega = np.stack([dx, dy], -1), np.array([math.cos(b.orientation),
+                                                     math.sin(b.orientation)])
+    _, im = impulse(d, omega, 1.0, max(FREQUENCY_MIN, b.frequency))
+    return (0.5 + 0.5 * im).astype(np.float32)
+
+
 # --- lookup3 (Jenkins), on uint32 arrays --------------------------------------------------
 
 def _rot(x, k: int):

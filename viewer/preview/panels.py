@@ -21,7 +21,7 @@ from ..core import colormap
 from ..core.display import colour_blur, display_value
 from ..core.scene import PANEL_LAYOUT, Scene
 from .live import pinned_period
-from .sources import BLENDER_PANELS
+from .sources import blender_panels
 
 ZOOM_STEP = 1.15  # zoom factor per wheel notch
 LABELS = {"kernel": "kernel", "noise": "noise", "kernel-spectrum": "kernel spectrum",
@@ -214,10 +214,23 @@ def kernel_note(scene: Scene) -> str:
         " (one kernel at ω0; each impulse turns its own)"
 
 
+def blender_kernel_note(scene: Scene) -> str:
+    """What the blender generator's kernel panel shows (docs/spec.md §11): the kernel at the
+    Orientation (3-D: its slice through its centre, at the direction); below Anisotropy 1
+    each impulse turns its own."""
+    where = " (slice z = 0 of the 3-D kernel, at the direction" if scene.blender.dim == 3 \
+        else " (at Orientation"
+    return where + ("; each impulse turns its own)" if scene.blender.anisotropy < 1.0 else ")")
+
+
 def _label(app, name: str, panel) -> str:
     text = LABELS.get(name) or f"shader: {os.path.basename(app.options.shader)}"
-    if app.scene.generator == "blender" and name in BLENDER_PANELS:
-        text = f"Blender node: {BLENDER_PANELS[name].capitalize()}"
+    shown = blender_panels(app.scene.signal).get(name) if app.scene.generator == "blender" \
+        else None
+    if shown == "kernel":
+        text = f"Blender node: kernel{blender_kernel_note(app.scene)}"
+    elif shown is not None:
+        text = f"Blender node: {shown.capitalize()}"
     elif app.scene.generator == "blender" and name == "noise":
         text = f"Blender node: {app.scene.signal.capitalize()} (output)"
     elif name == "kernel":

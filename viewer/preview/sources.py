@@ -12,14 +12,19 @@ import dataclasses
 import numpy as np
 
 from ..core import colormap, layers, signals
-from ..core.blender import IMPULSES
+from ..core import blender
+from ..core.blender import IMPULSES, OUTPUTS
 from ..core.display import display_value
 from ..core.orbit import lit
 from ..core.scene import CAMERA_KEYS, MESH_KEYS, SIGNAL_VIEWS, Scene, work_per_pixel
 from ..gl.uniforms import Inputs
 
-# --generator blender (docs/spec.md §11): the panels beside the noise show the node's outputs
-BLENDER_PANELS = {"kernel": "value", "kernel-spectrum": "phase", "noise-spectrum": "intensity"}
+
+def blender_panels(output: str) -> dict:
+    """What the panels beside the noise show for --generator blender (docs/spec.md §11), the
+    noise panel showing `output`: the node's kernel, then its two other outputs, each once."""
+    others = [name for name in OUTPUTS if name != output]
+    return {"kernel": "kernel", "kernel-spectrum": others[0], "noise-spectrum": others[1]}
 
 
 def view_key(scene: Scene, view: str) -> tuple:
@@ -36,8 +41,8 @@ def view_key(scene: Scene, view: str) -> tuple:
     the zoom; the noise and plane views on the signal (docs/spec.md §10).
     """
     if scene.generator == "blender":
-        signal = BLENDER_PANELS.get(view, scene.signal)
-        return ("blender", view, scene.size, scene.blender, signal, scene.center, scene.zoom)
+        shown = blender_panels(scene.signal).get(view, scene.signal)  # an output, or the kernel
+        return ("blender", view, scene.size, scene.blender, shown, scene.center, scene.zoom)
     signal = (scene.signal, scene.profile, scene.duty) if view in SIGNAL_VIEWS else ()
     return (*_view_key(scene, view), *((scene.filter_width, scene.zoom) if scene.filter else ()),
             *signal, *solid_key(scene))
@@ -97,8 +102,12 @@ class ViewSource:
         return self.enabled
 
     def frame(self, scene: Scene) -> Scene:
-        if scene.generator == "blender" and self.view in BLENDER_PANELS:
-            return dataclasses.replace(scene, view="noise", signal=BLENDER_PANELS[self.view])
+        shown = blender_panels(scene.signal).get(self.view) if scene.generator == "blender" \
+            else None
+        if shown in OUTPUTS:
+            return dataclasses.replace(scene, view="noise", signal=shown)
+        if shown == "kernel":  # a blender scene draws the noise view only: the kernel is drawn
+            return scene       # from it (draw)
         return dataclasses.replace(scene, view=self.view)
 
     def key(self, scene: Scene) -> tuple:
@@ -108,6 +117,8 @@ class ViewSource:
         return scene_work(scene)
 
     def draw(self, scene: Scene, first: int, stop: int) -> np.ndarray:
+        if scene.generator == "blender" and self.view == "kernel":
+            return blender.kernel(scene, rows=(first, stop - first))
         if scene.generator == "blender":
             return self.programs.backend.blender_rows(scene, first, stop)
         renderer = self.programs.renderer
