@@ -69,12 +69,13 @@ def frozen(cls):
 def initializer(cls, fields):
     """The ``__init__`` of a @frozen class: what the dataclass decorator compiles — fields
     by position or name, their defaults, a TypeError for what it refuses, then
-    ``__post_init__`` — as one loop over the fields' names, with its signature (inspect, help)."""
+    ``__post_init__`` — by the fields' names, with its signature (inspect, help); the
+    fields go straight into the instance's ``__dict__``, as ``object.__setattr__`` puts them."""
     names = tuple(f.name for f in fields)
     known = frozenset(names)
     defaults = {f.name: f.default for f in fields if f.default is not dataclasses.MISSING}
     post_init = getattr(cls, "__post_init__", None)
-    qualname, set_field = f"{cls.__qualname__}.__init__", object.__setattr__
+    qualname = f"{cls.__qualname__}.__init__"
 
     def __init__(self, *args, **kwargs):
         if args:
