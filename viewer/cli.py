@@ -162,8 +162,10 @@ def command_preview(args) -> int:
     if args.shader and not os.path.isfile(args.shader):
         raise ParamError("shader", f"no such file {quoted(args.shader)}")
     if args.trace:  # appended to while the window runs: its folder must be there now
-        folder, is_dir = os.path.dirname(args.trace) or ".", os.path.isdir(args.trace)
-        if not os.path.isdir(folder) or is_dir:
+        from .io.atomic import folder_of
+
+        is_dir = os.path.isdir(args.trace)
+        if not os.path.isdir(folder_of(args.trace)) or is_dir:
             raise ParamError("trace", f"cannot append to {quoted(args.trace)}: "
                              + ("it is a folder" if is_dir else "no such folder"))
     frames = None if args.frames is None else parse_frames(args.frames)
@@ -304,6 +306,7 @@ def parse_fit_options(args):
 def fit_targets(args) -> dict:
     """The files `gabor fit` writes, each checked before any work: name → path."""
     from .io.atomic import check_target
+    from .io.images import extension
 
     targets = {"out": args.out}
     if args.view == "panels":
@@ -314,7 +317,7 @@ def fit_targets(args) -> dict:
         targets["baseline-out"] = args.baseline_out or os.path.splitext(args.out)[0] + "-rpn.png"
     for flag, path in targets.items():
         suffix = ".toml" if flag == "out" else ".png"
-        if os.path.splitext(path)[1].lower() != suffix:
+        if extension(path).lower() != suffix:
             raise ParamError(flag, f"expected a {suffix} file, got {path!r}")
         check_target(path, flag)
     return targets

@@ -71,6 +71,11 @@ class BlenderParams(Frozen):
                                           "--blender-anisotropy is 1: tilt it")
 
     @property
+    def carrier_frequency(self) -> float:
+        """Frequency as the kernels use it: the node clamps it from below (FREQUENCY_MIN)."""
+        return max(FREQUENCY_MIN, self.frequency)
+
+    @property
     def isotropy(self) -> float:
         return 1.0 - self.anisotropy
 
@@ -157,7 +162,7 @@ def kernel(scene, rows: tuple[int, int] | None = None) -> np.ndarray:
     else:
         d, omega = np.stack([dx, dy], -1), np.array([math.cos(b.orientation),
                                                      math.sin(b.orientation)])
-    _, im = impulse(d, omega, 1.0, max(FREQUENCY_MIN, b.frequency))
+    _, im = impulse(d, omega, 1.0, b.carrier_frequency)
     return (0.5 + 0.5 * im).astype(np.float32)
 
 
@@ -263,7 +268,7 @@ def noise(p: np.ndarray, b: BlenderParams) -> tuple[np.ndarray, np.ndarray]:
     dim = p.shape[-1]
     base = np.floor(p)
     local = p - base
-    frequency = max(FREQUENCY_MIN, b.frequency)
+    frequency = b.carrier_frequency
     re = np.zeros(p.shape[:-1])
     im = np.zeros(p.shape[:-1])
     layers = (-1, 0, 1) if dim == 3 else (0,)

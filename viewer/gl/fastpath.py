@@ -13,7 +13,7 @@ so the values agree to float rounding (tests: ≤ 1e-5 σ).
 Which path draws is chosen by the renderer string (``choose_fast``): ``auto`` takes the table
 where the context has compute shaders unless its GL_RENDERER is one of QUAD_RENDERERS, Mesa's
 CPU renderers. On llvmpipe the table's speed depends on the CPU under the same renderer
-string: 0.62–1.11 (median 0.89) of the quads' time on one machine, 3.2–3.9 times it on an
+string: 0.62–1.11 (median 0.89) of the quads' time on one machine, 2.1–5.4 times it on an
 AMD EPYC (Zen 3) one (bench/README.md), so the quads, never far behind, stay its default.
 ``on`` forces the table wherever it applies; ``off`` never takes it.
 Imports only the core.

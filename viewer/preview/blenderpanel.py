@@ -1,7 +1,7 @@
 """The preview window's generator chooser and, for ``blender`` (docs/spec.md §11), the
 node's sliders (Scale, Frequency, Anisotropy, Orientation) and its output (``--signal``):
 Value, Phase or Intensity in the noise panel; the kernel panel shows the node's kernel and
-the spectrum panels the two other outputs (viewer.preview.sources.blender_panels).
+the spectrum panels the two other outputs (viewer.preview.sources.blender_shown).
 
 Reads and writes the App it is given (its scene, its message); imported by
 viewer.preview.controls only. Switching to ``blender`` keeps the l09 scene to switch back to.

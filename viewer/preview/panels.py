@@ -21,7 +21,7 @@ from ..core import colormap
 from ..core.display import colour_blur, display_value
 from ..core.scene import PANEL_LAYOUT, Scene
 from .live import pinned_period
-from .sources import blender_panels
+from .sources import blender_shown
 
 ZOOM_STEP = 1.15  # zoom factor per wheel notch
 LABELS = {"kernel": "kernel", "noise": "noise", "kernel-spectrum": "kernel spectrum",
@@ -225,14 +225,11 @@ def blender_kernel_note(scene: Scene) -> str:
 
 def _label(app, name: str, panel) -> str:
     text = LABELS.get(name) or f"shader: {os.path.basename(app.options.shader)}"
-    shown = blender_panels(app.scene.signal).get(name) if app.scene.generator == "blender" \
-        else None
+    shown = blender_shown(app.scene, name)
     if shown == "kernel":
         text = f"Blender node: kernel{blender_kernel_note(app.scene)}"
     elif shown is not None:
-        text = f"Blender node: {shown.capitalize()}"
-    elif app.scene.generator == "blender" and name == "noise":
-        text = f"Blender node: {app.scene.signal.capitalize()} (output)"
+        text = f"Blender node: {shown.capitalize()}{' (output)' if name == 'noise' else ''}"
     elif name == "kernel":
         text += kernel_note(app.scene)
     if panel is None or panel.scene is None:

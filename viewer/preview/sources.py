@@ -11,8 +11,7 @@ import dataclasses
 
 import numpy as np
 
-from ..core import colormap, layers, signals
-from ..core import blender
+from ..core import blender, colormap, layers, signals
 from ..core.blender import IMPULSES, OUTPUTS
 from ..core.display import display_value
 from ..core.orbit import lit
@@ -20,11 +19,15 @@ from ..core.scene import CAMERA_KEYS, MESH_KEYS, SIGNAL_VIEWS, Scene, work_per_p
 from ..gl.uniforms import Inputs
 
 
-def blender_panels(output: str) -> dict:
-    """What the panels beside the noise show for --generator blender (docs/spec.md §11), the
-    noise panel showing `output`: the node's kernel, then its two other outputs, each once."""
-    others = [name for name in OUTPUTS if name != output]
-    return {"kernel": "kernel", "kernel-spectrum": others[0], "noise-spectrum": others[1]}
+def blender_shown(scene: Scene, view: str) -> str | None:
+    """What panel `view` shows of a --generator blender scene (docs/spec.md §11): the noise
+    panel the chosen output, the kernel panel the node's kernel, the spectrum panels the two
+    other outputs — each output once; None for another view or an l09 scene."""
+    if scene.generator != "blender":
+        return None
+    others = [name for name in OUTPUTS if name != scene.signal]
+    return {"noise": scene.signal, "kernel": "kernel", "kernel-spectrum": others[0],
+            "noise-spectrum": others[1]}.get(view)
 
 
 def view_key(scene: Scene, view: str) -> tuple:
@@ -41,7 +44,7 @@ def view_key(scene: Scene, view: str) -> tuple:
     the zoom; the noise and plane views on the signal (docs/spec.md §10).
     """
     if scene.generator == "blender":
-        shown = blender_panels(scene.signal).get(view, scene.signal)  # an output, or the kernel
+        shown = blender_shown(scene, view) or scene.signal  # an output, or the kernel
         return ("blender", view, scene.size, scene.blender, shown, scene.center, scene.zoom)
     signal = (scene.signal, scene.profile, scene.duty) if view in SIGNAL_VIEWS else ()
     return (*_view_key(scene, view), *((scene.filter_width, scene.zoom) if scene.filter else ()),
@@ -102,12 +105,11 @@ class ViewSource:
         return self.enabled
 
     def frame(self, scene: Scene) -> Scene:
-        shown = blender_panels(scene.signal).get(self.view) if scene.generator == "blender" \
-            else None
-        if shown in OUTPUTS:
-            return dataclasses.replace(scene, view="noise", signal=shown)
+        shown = blender_shown(scene, self.view)
         if shown == "kernel":  # a blender scene draws the noise view only: the kernel is drawn
             return scene       # from it (draw)
+        if shown is not None:
+            return dataclasses.replace(scene, view="noise", signal=shown)
         return dataclasses.replace(scene, view=self.view)
 
     def key(self, scene: Scene) -> tuple:
@@ -117,7 +119,7 @@ class ViewSource:
         return scene_work(scene)
 
     def draw(self, scene: Scene, first: int, stop: int) -> np.ndarray:
-        if scene.generator == "blender" and self.view == "kernel":
+        if blender_shown(scene, self.view) == "kernel":
             return blender.kernel(scene, rows=(first, stop - first))
         if scene.generator == "blender":
             return self.programs.backend.blender_rows(scene, first, stop)
