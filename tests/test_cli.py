@@ -708,3 +708,26 @@ def test_bench_refuses_at_once_what_it_cannot_do(args, words, tmp_path):
     assert result.returncode == 2, result.stderr
     assert result.stderr.startswith(f"gabor: error: {words}"), result.stderr
     assert len(result.stderr.splitlines()) == 1 and list(tmp_path.iterdir()) == []
+
+
+WITHOUT_IMGUI = """
+import sys
+class NotInstalled:  # as after `pip install .` without the window's extra
+    def find_spec(self, name, path=None, target=None):
+        if name.split(".")[0] == "imgui_bundle":
+            raise ModuleNotFoundError(f"No module named {name!r}", name=name)
+sys.meta_path.insert(0, NotInstalled())
+from viewer.cli import main
+sys.exit(main(["preview", "--frames", "1", "--screenshot", sys.argv[1]]))
+"""
+
+
+def test_preview_without_the_window_extra_says_what_to_install(tmp_path):
+    """No imgui-bundle: one line naming the extra to install, exit 1, no traceback, nothing
+    written (not `ModuleNotFoundError: No module named 'imgui_bundle'`)."""
+    proc = subprocess.run([sys.executable, "-c", WITHOUT_IMGUI, str(tmp_path / "s.png")],
+                          capture_output=True, text=True, timeout=60, cwd=REPO)
+    assert proc.returncode == 1 and proc.stdout == "", proc.stderr
+    assert proc.stderr.startswith("gabor: error: the preview window needs imgui-bundle")
+    assert "pip install '.[window]'" in proc.stderr and len(proc.stderr.splitlines()) == 1
+    assert list(tmp_path.iterdir()) == []

@@ -276,6 +276,7 @@ def panel_and_render(display, tmp_path, flags) -> tuple[np.ndarray, np.ndarray, 
                     "--panel-screenshot", tmp_path / "panel.png")
     try:
         assert window.wait() == 0, window.process.stderr.read()
+        assert f"gabor: wrote {tmp_path / 'panel.png'}" in window.process.stdout.read()
     finally:
         window.kill()
     events = [json.loads(x) for x in window.trace.read_text().splitlines()]

@@ -173,16 +173,23 @@ def command_preview(args) -> int:
         if getattr(args, flag) and frames is None:
             raise ParamError(flag.replace("_", "-"), "needs --frames N: the frame to save")
     from .api import export
-    from .preview import PreviewOptions, run_preview  # imgui only when asked for
-
+    try:
+        from .preview.app import PreviewOptions, run_preview  # imgui only when asked for
+    except ModuleNotFoundError as error:  # installed without the window's extra
+        if error.name != "imgui_bundle":
+            raise
+        print("gabor: error: the preview window needs imgui-bundle, not installed here: "
+              "pip install '.[window]' (make render installs it)", file=sys.stderr)
+        return EXIT_OTHER
     run_preview(PreviewOptions(
         scene=scene, shader=args.shader or None, frames=frames, exporter=export,
         screenshot=args.screenshot or None, panel_screenshot=args.panel_screenshot or None,
         screenshot_when=args.screenshot_when, trace=args.trace or None, idling=frames is None,
         fast_path=args.fast_path,
         export_view=scene.view if args.view else "panels"))
-    if args.screenshot:
-        print(f"gabor: wrote {args.screenshot}")
+    for written in (args.screenshot, args.panel_screenshot):
+        if written:
+            print(f"gabor: wrote {written}")
     return 0
 
 
