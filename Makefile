@@ -44,8 +44,8 @@ gallery: $(BIN)/gabor
 	done
 	$(BIN)/gabor render --quiet --preset report-aniso-2 --a 0.03 --F0 0.06 --size 192 --tileable --colormap magma --out $(GALLERY)/tile.png
 	$(BIN)/gabor render --quiet --preset report-aniso-2 --a 0.03 --F0 0.06 --size 192 --colormap magma --out $(GALLERY)/plain.png
-	$(BIN)/oiiotool $(GALLERY)/tile.png --dup --dup --dup --mosaic 2x2 -o $(GALLERY)/tileable-2x2.png
-	$(BIN)/oiiotool $(GALLERY)/plain.png --dup --dup --dup --mosaic 2x2 -o $(GALLERY)/plain-2x2.png
+	$(BIN)/oiiotool --nosoftwareattrib $(GALLERY)/tile.png --dup --dup --dup --mosaic 2x2 -o $(GALLERY)/tileable-2x2.png
+	$(BIN)/oiiotool --nosoftwareattrib $(GALLERY)/plain.png --dup --dup --dup --mosaic 2x2 -o $(GALLERY)/plain-2x2.png
 	rm $(GALLERY)/tile.png $(GALLERY)/plain.png
 	$(BIN)/gabor render --quiet --view plane --F0 0.1 --size 512x320 --pitch 12 --camera-height 80 --out $(GALLERY)/plane-unfiltered.png
 	$(BIN)/gabor render --quiet --view plane --F0 0.1 --size 512x320 --pitch 12 --camera-height 80 --filter --out $(GALLERY)/plane-filtered.png
