@@ -7,7 +7,7 @@ description: |
     Hann-windowed Gaussian kernel of radius 1, and the phase and intensity of the complex sum
     (Tricard et al. 2019). The random numbers come from Jenkins' lookup3 hash of the float
     bits of the cell and the impulse index, so the noise equals the node's wherever the
-    Vector input is the same (docs/spec.md §11). Mirrors viewer/core/blender.py line for line.
+    Vector input is the same (docs/spec.md §11). Mirrors viewer/core/blender/node.py line for line.
 use:
     - <vec3> blenderGabor(<vec3> vector, <float> scale, <float> frequency,
           <float> anisotropy, <float> orientation)

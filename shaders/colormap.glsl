@@ -4,7 +4,7 @@ description: |
     Piecewise-linear colour map through up to COLORMAP_STOPS_MAX stops (value, colour):
     below the first stop its colour, from the last stop on the last colour, in between the
     segment k with value_k <= v < value_{k+1}, c_k + (c_{k+1} - c_k) t. Equal values make
-    a hard edge. The numpy twin is viewer/core/colormap.py (apply).
+    a hard edge. The numpy twin is viewer/core/image/colormap.py (apply).
 use:
     - <vec3> colormapStops(<float> v, <float[]> values, <vec3[]> colors, <int> count)
           values non-decreasing, 2 <= count <= COLORMAP_STOPS_MAX

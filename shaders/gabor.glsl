@@ -8,7 +8,7 @@ description: |
     Each cell's impulses are regenerated from its Morton code plus a global offset, so the
     noise needs no storage; it repeats after 65536 cells in each direction.
     The stream (seed, LCG, Poisson count, draw order) is bit-exact with the numpy twin
-    viewer/core/reference.py and with the 2009 paper's example code.
+    viewer/core/l09/reference.py and with the 2009 paper's example code.
     This file gathers the parts, each with its functions and options in its own header:
     gabor_params.glsl (GaborParams, the options, the variance), gabor_stream.glsl (seeds, the
     LCG, the Poisson count, the impulses' draws), gabor_noise.glsl (the kernels, gaborNoise,

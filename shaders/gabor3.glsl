@@ -7,7 +7,7 @@ description: |
     of a 3-D Morton code of the low 10 bits of its coordinates mixed with a hash of the high
     6 bits, plus a global offset: the noise repeats after 65536 cells along each axis.
     The LCG and the Poisson draw are gabor.glsl's; the stream (seed, count, draw order) is
-    bit-exact with the numpy twin viewer/core/solid.py.
+    bit-exact with the numpy twin viewer/core/solid/noise.py.
 use:
     - Gabor3Params gabor3Params(<float> K, <float> a, <float> F0, <vec3> direction,
           <float> impulses, <int> mode, <uint> offset)

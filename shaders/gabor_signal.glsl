@@ -4,7 +4,7 @@ description: |
     Signals of Gabor noise's complex sum S = (Re, Im) (gaborComplex in gabor.glsl; docs/spec.md
     §10): its imaginary part, phase, intensity and phasor noise (Tricard et al. 2019), a
     periodic profile of the phase with the contrast of the profile itself, whatever the
-    impulse density. The numpy twin is viewer/core/signals.py. Include after gabor.glsl.
+    impulse density. The numpy twin is viewer/core/image/signals.py. Include after gabor.glsl.
 use:
     - <float> gaborSignalPhase(<vec2> S)      phase = fract((atan(Im, Re) + pi) / 2 pi) in [0, 1)
     - <float> gaborProfile(<float> phase, <int> profile, <float> duty)

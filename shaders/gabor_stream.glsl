@@ -7,7 +7,7 @@ description: |
     its seed (Morton code plus a global offset, or the row-major index of a tileable grid), by
     an LCG: a Poisson count, then per impulse its position, weight, isotropic angle and, in
     band-limited or spectrum-table mode, a 5th draw. Bit-exact with the numpy twin
-    viewer/core/reference.py and with the 2009 paper's example code.
+    viewer/core/l09/reference.py and with the 2009 paper's example code.
 use:
     - <uint> gaborSeed(<ivec2> c, <GaborParams> g)      the seed of cell c under g's grid
     - <int> gaborPoisson(inout <uint> x, <float> parts, <float> threshold)

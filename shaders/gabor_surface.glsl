@@ -1,5 +1,5 @@
 // gabor_surface.glsl: Gabor noise on surfaces (docs/spec.md §13), mirrored line for line by
-// viewer/core/surface.py; the impulses are solid noise's (gabor3.glsl, docs/spec.md §12).
+// viewer/core/surface/noise.py; the impulses are solid noise's (gabor3.glsl, docs/spec.md §12).
 // Entry point:
 //   float gaborSurfaceNoise(vec3 x, vec3 n, mat2 S, int kind, GaborParams g, Gabor3Params g3)
 //     x: the point, noise px; n: its unit normal; S: the footprint covariance in the tangent

@@ -3,7 +3,7 @@
 // numpy twin need of each pixel, in four RGBA32F targets.
 in vec3 v_position;
 in vec3 v_normal;
-uniform vec3 u_light;   // unit, towards the light (viewer/core/orbit.py)
+uniform vec3 u_light;   // unit, towards the light (viewer/core/surface/orbit.py)
 uniform vec3 u_eye;     // the camera, mesh units × u_meshScale (noise px)
 uniform int u_uvSpace;
 layout(location = 0) out vec4 outPosition;  // xyz noise px; w 1 where the mesh is

@@ -51,7 +51,7 @@ layout(location = 1) out vec4 fragImag;  // the quads' complex sum: Im of the fo
 #include "scene_params.glsl"
 
 #if RENDER_VIEW == VIEW_PLANE
-// the plane view (viewer/core/plane.py): the pixel's ray d = forward + (u right + v up) / f
+// the plane view (viewer/core/surface/plane.py): the pixel's ray d = forward + (u right + v up) / f
 // meets z = 0 at -h d.xy / d.z from the centre; J = d(offset)/d(pixel) analytically
 RENDER_SUM planeNoise(vec2 pixel, GaborParams g) {
     vec3 d = u_planeForward + (pixel.x * u_planeRight + pixel.y * u_planeUp) / u_planeFocal;

@@ -1,6 +1,6 @@
 // The previewer's solid-noise views (RENDER_DIM 3, docs/spec.md §12), included by render.frag
 // after the uniforms and gabor.glsl: the slice z = const through every 2-D view. The numpy
-// twin is viewer/core/solidviews.py.
+// twin is viewer/core/solid/views.py.
 #include "gabor3.glsl"
 
 // the 3-D parameters of the sliders: the direction, band limits with the elevations

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from viewer.core import reference
-from viewer.core.presets import PRESETS
+from viewer.core.l09 import reference
+from viewer.core.model.presets import PRESETS
 from viewer.core import GaborParams, Scene
 
 CASES = {

@@ -13,7 +13,7 @@ import pytest
 from conftest import level_ratios, run_gabor, run_probe
 from test_cli import assert_one_error_line
 from test_stream import python_poisson, python_uniforms
-from viewer.core import reference, spectrum
+from viewer.core.l09 import reference, spectrum
 from viewer.api import render_scene
 from viewer.core import GaborParams, Scene
 
@@ -208,7 +208,7 @@ def test_bad_ranges_exit_2_naming_the_flag(tmp_path, args, patterns):
 
 def test_snippet_entry_point_passes_the_band_ranges():
     """Band-limited parameters reach gaborBandLimits (drawn by value: tests/test_targets.py)."""
-    from viewer.gl import snippet
+    from viewer.engines import glsl as snippet
 
     text = snippet.generate("glsl330", BAND)
     assert "g = gaborBandLimits(g, GABOR_F0_MIN, GABOR_F0_MAX, GABOR_OMEGA_MIN" in text

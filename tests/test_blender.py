@@ -12,9 +12,9 @@ import numpy as np
 import pytest
 
 from conftest import REPO, gabor_here, run_gabor
-from viewer.core import blender
-from viewer.core.blender import BlenderParams
-from viewer.core.scene import Scene
+from viewer.core.blender import node as blender
+from viewer.core.blender.node import BlenderParams
+from viewer.core.model.scene import Scene
 
 spec = importlib.util.spec_from_file_location("blender_compare", REPO / "bench" / "blender_compare.py")
 compare = sys.modules["blender_compare"] = importlib.util.module_from_spec(spec)
@@ -61,7 +61,7 @@ GL_CASES = {
 
 @pytest.mark.parametrize("name", GL_CASES)
 def test_glsl_matches_numpy(gl, name):
-    """shaders/blender_gabor.glsl = viewer/core/blender.py: every output within 1e-4 (phase
+    """shaders/blender_gabor.glsl = viewer/core/blender/node.py: every output within 1e-4 (phase
     modulo 1, where the intensity is ≥ 1e-3) on ≥ 99.9 % of pixels."""
     from viewer.gl.backend import NumpyBackend, headless
 
@@ -176,7 +176,7 @@ def test_flags_that_do_not_apply_exit_2(tmp_path, flags, named):
 def test_the_scene_holds_dim_z_and_direction(tmp_path):
     """The 3-D node's gabor_type, slice and Orientation 3D are the Scene's dim, z, direction;
     a BlenderParams that says otherwise is refused (--dim), and the z axis needs anisotropy 1."""
-    from viewer.core.checks import ParamError
+    from viewer.core.model.checks import ParamError
 
     scene = Scene(generator="blender", dim=3, z=0.5, direction=(0, 1, 1))
     assert (scene.blender.dim, scene.blender.z, scene.blender.direction) == (3, 0.5, (0, 1, 1))
@@ -224,8 +224,8 @@ def draw_snippet(gl, source: str, size: int, **uniforms) -> np.ndarray:
 def test_snippet_draws_the_render(gl, target, signal, dim):
     """`gabor snippet --generator blender` draws what `gabor render --generator blender`
     renders (same Vector mapping; Shadertoy: the unit square filling the height)."""
-    from viewer.gl.blendersnippet import generate
-    from viewer.gl.snippet import shadertoy_harness
+    from viewer.engines.blender import generate
+    from viewer.engines.glsl import shadertoy_harness
 
     node = BlenderParams(anisotropy=0.4, dim=dim, z=0.25)
     source = generate(target, node, signal)

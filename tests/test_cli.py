@@ -20,7 +20,7 @@ import OpenImageIO as oiio
 import pytest
 
 from conftest import REPO, osmesa_available, run_gabor
-from viewer.core.display import display_value
+from viewer.core.image.display import display_value
 from viewer.io.images import read
 from viewer.core import Scene
 
@@ -293,7 +293,7 @@ def test_negative_values_in_both_spellings(argv, tmp_path):
 
 
 def test_only_negative_numbers_join_their_flag():
-    from viewer.cliflags import join_negative_values
+    from viewer.cli.flags import join_negative_values
 
     values = ["-1", "-.5", "-1e6,2.5", "-inf", "-NaN", "-5x", "--out", "-h", "-x", "-", "-.",
               "--1", "5", "", "nan"]
@@ -593,7 +593,7 @@ def test_kernel_view_peaks_at_image_centre(center, tmp_path):
 
 
 def test_every_flag_has_a_help_line():
-    from viewer.cli import build_parser
+    from viewer.cli.main import build_parser
 
     parser = build_parser()
     commands = next(a for a in parser._actions if a.dest == "command").choices
@@ -604,7 +604,7 @@ def test_every_flag_has_a_help_line():
 
 
 def test_presets_are_listed_with_their_values():
-    from viewer.core.presets import PRESETS
+    from viewer.core.model.presets import PRESETS
 
     result = run_gabor("info", "--presets")
     assert result.returncode == 0, result.stderr
@@ -625,7 +625,7 @@ def test_gray_is_grey(tmp_path):
 
 
 def test_readme_preset_table_is_the_presets():
-    from viewer.core.presets import PRESETS
+    from viewer.core.model.presets import PRESETS
 
     rows = re.findall(r"^\s*\| `([\w-]+)` \| ([\d.]+) \| ([\d.]+) \| ([\d.]+) \|",
                       (REPO / "README.md").read_text(), flags=re.MULTILINE)
@@ -669,7 +669,7 @@ def test_whole_image_views_that_cannot_fit_are_refused_at_once(tmp_path):
 
 def test_memory_estimate_counts_what_is_not_streamed():
     from viewer.api import check_memory, memory_needed
-    from viewer.core.checks import ParamError
+    from viewer.core.model.checks import ParamError
     from viewer.io.images import Output
 
     png, exr = Output("x.png"), Output("x.exr", raw=True)

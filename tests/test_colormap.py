@@ -11,12 +11,12 @@ import pytest
 
 from conftest import gabor_here, run_gabor
 from test_cli import assert_ok, assert_one_error_line
-from viewer.core import colormap
+from viewer.core.image import colormap
 from viewer.api import picture, render_scene
 from viewer.gl.backend import headless
-from viewer.core.display import display_value
+from viewer.core.image.display import display_value
 from viewer.io.images import read
-from viewer.core.colormap import COLORMAPS
+from viewer.core.image.colormap import COLORMAPS
 from viewer.core import GaborParams, Scene
 
 NAMED = [name for name in COLORMAPS if name != "grey"]

@@ -14,7 +14,7 @@ SCENE_COMMANDS = ("render", "preview", "snippet")  # the spec's scene-flags tabl
 
 
 def commands() -> dict:
-    from viewer.cliflags import build_parser
+    from viewer.cli.flags import build_parser
 
     parser = build_parser()
     subs = next(a for a in parser._actions if a.dest == "command").choices

@@ -7,7 +7,7 @@ import tracemalloc
 import numpy as np
 
 from viewer.api import export, render_bands, render_scene
-from viewer.core.display import display_value
+from viewer.core.image.display import display_value
 from viewer.io.images import Output, read
 from viewer.core import GaborParams, Scene
 

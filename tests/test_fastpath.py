@@ -11,8 +11,9 @@ import numpy as np
 import pytest
 
 from conftest import gabor_here, run_gabor
-from viewer.core import GaborParams, Scene, reference
-from viewer.core.checks import ParamError
+from viewer.core import GaborParams, Scene
+from viewer.core.l09 import reference
+from viewer.core.model.checks import ParamError
 from viewer.gl import fastpath
 from viewer.gl.renderer import TABLE_VIEW
 
@@ -63,7 +64,7 @@ def test_tiles_and_strips_do_not_change_the_table_noise(gl):
 
 def test_the_table_holds_the_numpy_twins_impulses(gl):
     """Counts per cell and positions of the last draw's window, against an independent
-    truth: viewer.core.reference's float32 stream (bit for bit); each impulse in the sub-cell
+    truth: viewer.core.l09.reference's float32 stream (bit for bit); each impulse in the sub-cell
     its position names, the table sorted by sub-cell."""
     params = GaborParams(mode="band-limited", impulses=12, seed=2**32 - 5)
     scene = Scene(params=params, width=64, height=64, center=(-3e5, 7e4))

@@ -13,8 +13,8 @@ import math
 import numpy as np
 import pytest
 
-from viewer.core import filtering, reference
-from viewer.core.params import GaborParams
+from viewer.core.l09 import filtering, reference
+from viewer.core.model.params import GaborParams
 
 SUPERSAMPLE = 7
 FILTER = 0.5
@@ -154,7 +154,7 @@ def plane_band(scene, rows, cols, margin: int = 3, supersample: int = 11):
     pixel) to the ground and blurs in output px, so it includes the perspective's curvature
     that the per-pixel Jacobian leaves out. Near the horizon 7 samples per pixel alias
     themselves (the truth's own std there was 0.034 σ, the filtered noise's ~0): 11 do not."""
-    from viewer.core import plane
+    from viewer.core.surface import plane
 
     p, anchor, r = scene.params, scene.anchor(), scene.params.radius
 

@@ -12,7 +12,8 @@ import pytest
 
 from conftest import gabor_here, run_gabor
 from viewer import api
-from viewer.core import GaborParams, Scene, filtering, reference
+from viewer.core import GaborParams, Scene
+from viewer.core.l09 import filtering, reference
 
 TABLE_ATOMS = ((0.08, 0.02, 1.0), (-0.03, 0.1, 0.5), (0.0, 0.0, 0.2), (0.15, -0.05, 2.0))
 CASES = {
@@ -169,7 +170,7 @@ def test_filtered_sigma_of_layers_adds_variances():
 def test_periodogram_of_filtered_noise_follows_the_filtered_spectrum():
     """The filtered noise's periodogram, pooled over the region, against S(f)·|H(f)|²
     (expected_on_grid of the filtered scene), sampled at zoom 2·fmax = 0.5."""
-    from viewer.core.spectrum import expected_on_grid, periodogram
+    from viewer.core.l09.spectrum import expected_on_grid, periodogram
 
     p = GaborParams(a=0.05, F0=0.1)
     grid = Scene(params=p, width=128, height=128, fmax=0.25, zoom=0.5, filter=True,
@@ -201,7 +202,7 @@ def test_plane_view_glsl_matches_numpy(gl, filtered):
 
 
 def test_plane_jacobian_is_the_derivative_of_the_projection():
-    from viewer.core import plane
+    from viewer.core.surface import plane
 
     scene = Scene(view="plane", pitch=25.0, yaw=-40.0, camera_height=30.0, width=80, height=60)
     u, v = np.array([3.5, -20.5, 11.0]), np.array([-10.5, -25.5, -2.0])
@@ -229,7 +230,7 @@ def test_bad_camera_exits_2(tmp_path, flag, value):
 def test_user_shader_filtered_helpers_match_the_filtered_noise(gl, tmp_path):
     """gaborFilteredValueAt = the --filter noise panel's grey levels; gaborFilteredShare =
     σ_f²/σ² of the closed form (the user pipeline renders 8-bit colour)."""
-    from viewer.core.display import display_value
+    from viewer.core.image.display import display_value
     from viewer.gl.usershader import Inputs, UserShader
 
     shader = tmp_path / "filtered.frag"
@@ -256,7 +257,7 @@ GRADIENT = ((0.0, (0.0, 0.0, 0.0)), (0.3, (1.0, 0.2, 0.0)), (0.3, (0.0, 0.5, 1.0
 @pytest.mark.parametrize("cmap", ["magma", GRADIENT])
 def test_blurred_colour_map_is_the_expected_colour(cmap):
     """apply_blurred = ∫ map(v + e) N(e; 0, w²) de by fine quadrature of the plain lookup."""
-    from viewer.core import colormap
+    from viewer.core.image import colormap
 
     v = np.linspace(-0.1, 1.1, 61)
     for width in (0.01, 0.08, 0.3):
@@ -270,7 +271,7 @@ def test_blurred_colour_map_is_the_expected_colour(cmap):
 
 @pytest.mark.parametrize("cmap", ["viridis", GRADIENT])
 def test_blurred_colour_pass_glsl_matches_numpy(gl, cmap):
-    from viewer.core import colormap
+    from viewer.core.image import colormap
     from viewer.gl.backend import headless
 
     values = np.linspace(-0.2, 1.2, 64 * 48, dtype=np.float32).reshape(48, 64)
@@ -283,7 +284,7 @@ def test_blurred_colour_pass_glsl_matches_numpy(gl, cmap):
 def test_filtered_colour_map_keeps_the_average_colour():
     """Zoomed out at F0 = 0.2 the filtered noise is nearly its mean; with the blurred lookup
     its colour is the unfiltered image's average colour, not map(0.5)."""
-    from viewer.core import colormap
+    from viewer.core.image import colormap
 
     scene = Scene(params=GaborParams(F0=0.2, a=0.05), width=64, height=64, zoom=0.125,
                   colormap="magma")

@@ -13,10 +13,12 @@ import numpy as np
 import pytest
 
 from viewer.api import fit_exemplar, render_scene
-from viewer.core import GaborParams, Layer, ParamError, Scene, spectrum
-from viewer.core.exemplar import (check_exemplar, periodic_component, random_phase_noise,
-                                  spectral_distance, _distance_spectrum)
-from viewer.core.fit import FitOptions
+from viewer.core import GaborParams, Layer, ParamError, Scene
+from viewer.core.l09 import spectrum
+from viewer.core.fit.exemplar import (
+    check_exemplar, periodic_component, random_phase_noise, spectral_distance,
+    _distance_spectrum)
+from viewer.core.fit.decompose import FitOptions
 from viewer.io.paramsfile import reseeded
 
 SIZE = 512

@@ -1,4 +1,4 @@
-"""@frozen classes behave as @dataclass(frozen=True) ones (viewer.core.frozen, docs/spec.md §14):
+"""@frozen classes behave as @dataclass(frozen=True) ones (viewer.core.model.frozen, docs/spec.md §14):
 each is compared with a twin that the dataclass decorator makes from the same fields."""
 
 from __future__ import annotations
@@ -11,10 +11,10 @@ import pickle
 import pytest
 
 from viewer.core import GaborParams, Layer, Scene
-from viewer.core.blender import BlenderParams
-from viewer.core.checks import ParamError
-from viewer.core.frozen import Frozen, frozen
-from viewer.core.solidparams import Solid
+from viewer.core.blender.node import BlenderParams
+from viewer.core.model.checks import ParamError
+from viewer.core.model.frozen import Frozen, frozen
+from viewer.core.solid.params import Solid
 from viewer.io.images import Output
 
 PAIRS = [  # two different valid objects of each class

@@ -12,11 +12,11 @@ import pytest
 
 from conftest import REPO, gabor_here, level_ratios, run_gabor
 from test_cli import assert_ok, assert_one_error_line
-from viewer.core import spectrum
+from viewer.core.l09 import spectrum
 from viewer.api import render_scene
-from viewer.core.checks import ParamError
+from viewer.core.model.checks import ParamError
 from viewer.io.paramsfile import LAYER_SEED_STEP, resolve
-from viewer.core.display import display_value
+from viewer.core.image.display import display_value
 from viewer.io.images import read
 from viewer.core import GaborParams, Layer, Scene
 

@@ -12,10 +12,10 @@ import pytest
 
 from conftest import gabor_here, run_gabor
 from viewer.api import _backend
-from viewer.core import surface
-from viewer.core.mesh import primitive
-from viewer.core.params import GaborParams
-from viewer.core.scene import Scene
+from viewer.core.surface import noise as surface
+from viewer.core.surface.mesh import primitive
+from viewer.core.model.params import GaborParams
+from viewer.core.model.scene import Scene
 
 
 @pytest.fixture(scope="module")
@@ -227,7 +227,7 @@ def test_bake_writes_a_dilated_texture(tmp_path):
     (["--view", "mesh", "--mesh", "sphere", "--backend", "numpy"], "--backend:"),
     (["--view", "mesh", "--mesh", "sphere", "--mode", "band-limited"], "--mode:"),
     (["--bake-uv", "OUT", "--mesh", "STL"], "no texture coordinates"),
-    # flags the scene would ignore (viewer.core.applicable)
+    # flags the scene would ignore (viewer.core.model.applicable)
     (["--mesh", "torus"], "--mesh: applies to --view mesh"),
     (["--surface-noise", "solid"], "--surface-noise: applies to"),
     (["--mesh-scale", "3"], "--mesh-scale: applies to"), (["--distance", "5"], "--distance:"),
@@ -254,7 +254,7 @@ def test_bad_input_exits_2_with_one_line(tmp_path, args, needle):
 
 
 def test_bench_mesh_case_times_the_mesh_view(gl):
-    from viewer.bench import mesh_case
+    from viewer.bench.main import mesh_case
 
     case = mesh_case(4, "solid", True, size=32, gl="egl")
     assert case["surface_noise"] == "solid" and case["filter"] is True
@@ -263,7 +263,7 @@ def test_bench_mesh_case_times_the_mesh_view(gl):
 
 def test_layers_sum_on_the_mesh(backend):
     """A layered mesh scene is the weighted sum of its layers' mesh views (as §7)."""
-    from viewer.core.params import Layer
+    from viewer.core.model.params import Layer
 
     layers = (Layer(GaborParams(impulses=4, seed=1), 0.5),
               Layer(GaborParams(impulses=4, mode="isotropic", seed=9), 2.0))

@@ -12,14 +12,14 @@ import numpy as np
 import pytest
 
 from viewer.preview import live, watch
-from viewer.core import readouts
+from viewer.core.image import readouts
 from viewer.gl import shaders, usershader
 from viewer.gl.backend import GLBackend
 from viewer.api import export, render_scene
 from viewer.io.images import Output, read, write_picture
 from viewer.preview.live import Live
 from viewer.preview.sources import RepeatSource, ShaderSource, ViewSource, repeat_scene, view_key
-from viewer.core.presets import PRESETS
+from viewer.core.model.presets import PRESETS
 from viewer.preview.controls import SLIDER_RANGES, range_changes
 from viewer.core import GaborParams, Layer, Scene
 from viewer.gl.shaders import ShaderError
@@ -96,11 +96,11 @@ def test_equal_keys_mean_equal_images(gl, view):
 @pytest.mark.parametrize("output", ["value", "phase", "intensity"])
 def test_blender_panels_show_the_kernel_and_each_output_once(output):
     """--generator blender (docs/spec.md §11): the noise panel draws the chosen output, the
-    kernel panel the node's kernel (viewer.core.blender.kernel, drawn in rows), the two
+    kernel panel the node's kernel (viewer.core.blender.node.kernel, drawn in rows), the two
     spectrum panels the two other outputs; the kernel's image depends on the node, not on
     which output is chosen."""
-    from viewer.core import blender
-    from viewer.core.blender import BlenderParams
+    from viewer.core.blender import node as blender
+    from viewer.core.blender.node import BlenderParams
 
     scene = Scene(generator="blender", signal=output, width=24, height=16, zoom=16.0)
     sources = {view: ViewSource(view, None) for view in ("kernel", "noise", "kernel-spectrum",
@@ -452,7 +452,7 @@ def test_preview_rejects_bad_input_before_opening_a_window(args, flag, tmp_path)
 
 
 def test_gabor_uniforms_reach_the_shader(gl, tmp_path):
-    """u_radius and u_sigma carry the derived quantities of viewer/core/params.py."""
+    """u_radius and u_sigma carry the derived quantities of viewer/core/model/params.py."""
     shader = write(tmp_path / "derived.frag", '#include "gabor.glsl"\nvoid mainImage(out vec4 c,'
                    " in vec2 p) { c = vec4(u_radius / 100.0, u_sigma / 10.0, u_K / 10.0, 1.0); }\n")
     scene = Scene(width=4, height=2)

@@ -15,8 +15,8 @@ import pytest
 
 from conftest import REPO
 from test_window import Window, display, panel_pixels  # noqa: F401  (the Xvfb fixture)
-from viewer.core.params import GaborParams
-from viewer.core.scene import Scene
+from viewer.core.model.params import GaborParams
+from viewer.core.model.scene import Scene
 from viewer.gl.backend import GLBackend
 from viewer.io.mesh import load_mesh
 from viewer.preview import sources

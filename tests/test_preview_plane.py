@@ -10,9 +10,9 @@ import dataclasses
 import numpy as np
 import pytest
 
-from viewer.core import readouts
-from viewer.core.params import GaborParams
-from viewer.core.scene import Scene
+from viewer.core.image import readouts
+from viewer.core.model.params import GaborParams
+from viewer.core.model.scene import Scene
 from viewer.preview import sources
 from viewer.preview.live import Live
 from viewer.preview.sources import PlaneSource

@@ -274,7 +274,7 @@ def test_bench_results_file_survives_a_failed_write(tmp_path, monkeypatch):
     """gabor bench --out: a write that fails half-way (the disk full after half the text)
     leaves the old results file byte for byte and no temporary file; a good write replaces
     it whole."""
-    from viewer import bench
+    from viewer.bench import main as bench
 
     target = tmp_path / "results.json"
     target.write_bytes(OLD)

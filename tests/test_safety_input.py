@@ -16,9 +16,9 @@ import pytest
 
 import viewer
 from conftest import REPO, run_gabor
-from viewer.core.checks import ParamError
-from viewer.core.params import K_RANGE, GaborParams
-from viewer.core.scene import MESH_VIEWS, VIEWS, Scene
+from viewer.core.model.checks import ParamError
+from viewer.core.model.params import K_RANGE, GaborParams
+from viewer.core.model.scene import MESH_VIEWS, VIEWS, Scene
 from viewer.io.images import read
 from viewer.io.paramsfile import PARAMS_FILE_MAX
 

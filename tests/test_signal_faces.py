@@ -12,7 +12,7 @@ import pytest
 
 from conftest import REPO, gabor_here, run_gabor
 from viewer.core import Scene
-from viewer.gl import snippet
+from viewer.engines import glsl as snippet
 from viewer.io.images import read
 
 TOOLS = pytest.mark.skipif(
@@ -132,7 +132,7 @@ def test_params_from_round_trip_and_determinism(tmp_path, backend):
     ("render", ("--signal", "phasor", "--filter", "--mode", "isotropic"),
      "--signal: --filter blurs phasor noise's profile"),
     ("render", ("--profile", "--duty"), "--profile: expected a value"),
-    # flags the scene would ignore (viewer.core.applicable)
+    # flags the scene would ignore (viewer.core.model.applicable)
     ("render", ("--profile", "square"), "--profile: applies to --signal phasor only"),
     ("render", ("--signal", "phase", "--profile", "square"), "--profile: applies to"),
     ("render", ("--duty", "0.3"), "--duty: applies to --signal phasor --profile square"),

@@ -6,7 +6,7 @@ import pytest
 
 from conftest import run_gabor
 from viewer.core import Scene
-from viewer.core.checks import ParamError
+from viewer.core.model.checks import ParamError
 
 
 @pytest.mark.parametrize("flag,value,expected", [

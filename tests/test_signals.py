@@ -11,9 +11,10 @@ import numpy as np
 import pytest
 
 from viewer.api import render_scene
-from viewer.core import Scene, signals
-from viewer.core.checks import ParamError
-from viewer.core.params import GaborParams, Layer
+from viewer.core import Scene
+from viewer.core.image import signals
+from viewer.core.model.checks import ParamError
+from viewer.core.model.params import GaborParams, Layer
 
 TABLE = GaborParams(mode="spectrum-table", atoms=((0.05, 0.02, 1.0), (0.0, 0.08, 2.0)))
 NOISES = {

@@ -1,5 +1,5 @@
 """shaders/gabor.glsl as other engines see it: compiles alone, under GLSL 330 and ES 300,
-its include guard holds, and its derived quantities match viewer/core/params.py."""
+its include guard holds, and its derived quantities match viewer/core/model/params.py."""
 
 from __future__ import annotations
 
@@ -106,7 +106,7 @@ def test_moderngl_example_writes_a_png_of_the_noise(tmp_path):
 
 def test_snippet_takes_the_parameter_flags_and_files(tmp_path):
     """The entry point evaluates the parameters given: the same text as generate(params)."""
-    from viewer.gl.snippet import generate
+    from viewer.engines.glsl import generate
 
     params = GaborParams(K=2.0, a=0.03, F0=0.1, omega0=1.0, impulses=16, mode="isotropic",
                          seed=9)
@@ -125,7 +125,7 @@ def test_snippet_flags_draw_band_limited_and_tileable_noise():
     """--mode band-limited goes through gaborBandLimits, --tileable through gaborPeriodic over
     the grid of --size (docs/spec.md §7), as render's scene has it."""
     from viewer.core import Scene
-    from viewer.gl.snippet import generate
+    from viewer.engines.glsl import generate
 
     band = ("--mode", "band-limited", "--F0-min", "0.1", "--F0-max", "0.3", "--omega-min",
             "-1", "--omega-max", "1")

@@ -9,9 +9,10 @@ import numpy as np
 import pytest
 
 from viewer.api import render_scene
-from viewer.core import GaborParams, Scene, filtering
-from viewer.core.solid import noise3, noise3_filtered
-from viewer.core.solidspectrum import filtered_variance, slice_spectrum
+from viewer.core import GaborParams, Scene
+from viewer.core.l09 import filtering
+from viewer.core.solid.noise import noise3, noise3_filtered
+from viewer.core.solid.spectrum import filtered_variance, slice_spectrum
 
 from test_filter import FILTER, SUPERSAMPLE, TRUTH_RMS, blur
 

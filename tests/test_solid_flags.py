@@ -55,7 +55,7 @@ def test_default_direction_follows_omega0():
     (["--dim", "3", "--mode", "band-limited", "--elevation-min", "1", "--elevation-max", "0"],
      "--elevation-min"),
     (["--dim", "3", "--tileable"], "--dim"), (["--dim", "3", "--view", "plane"], "--dim"),
-    # flags the scene would ignore (viewer.core.applicable)
+    # flags the scene would ignore (viewer.core.model.applicable)
     (["--z", "5"], "--z"), (["--direction", "1,0,0"], "--direction"),
     (["--dim", "3", "--mode", "isotropic", "--direction", "1,0,0"], "--direction"),
     (["--elevation-min", "0"], "--elevation-min"), (["--dim", "3", "--elevation-max", "1"],

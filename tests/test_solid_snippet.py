@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from viewer.core import GaborParams, Scene
-from viewer.gl.snippet3 import generate3, solid_source
+from viewer.engines.solid import generate3, solid_source
 
 from conftest import gabor_here, run_gabor
 from test_targets import TOOLS, assert_agrees, draw, sigma_errors, to_spirv, tool, view_block
@@ -37,7 +37,7 @@ def test_glsl330_program_draws_the_slice(gl, name):
 
 
 def test_shadertoy_tab_draws_the_slice_near_the_origin(gl):
-    from viewer.gl import snippet
+    from viewer.engines import glsl as snippet
 
     scene = Scene(params=GaborParams(mode="isotropic", F0=0.15, seed=5), width=64, height=48,
                   dim=3, z=7.0)

@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from viewer.core import GaborParams
-from viewer.core.solid import cell_impulses3, cell_seed3, directions, mix, morton3
-from viewer.core.solidparams import Solid
+from viewer.core.solid.noise import cell_impulses3, cell_seed3, directions, mix, morton3
+from viewer.core.solid.params import Solid
 
 from conftest import run_probe
 
@@ -64,7 +64,7 @@ def test_period_is_65536_cells_and_1024_apart_differ():
             assert np.all(a == b) if same else np.all(a != b), (axis, step)
     # and the noise itself differs 1024 cells away
     solid = Solid(GaborParams(impulses=16, seed=3))
-    from viewer.core.solid import noise3
+    from viewer.core.solid.noise import noise3
 
     q = np.random.default_rng(1).uniform(0, 4, size=(3, 200))
     near = noise3(solid, *q)
@@ -117,7 +117,7 @@ def test_glsl_stream_is_bit_exact(gl, tmp_path, mode, base):
     has = count > 0
     assert np.array_equal(out[..., 3].ravel()[has], imp["xi"][has, 0, 2].astype(np.float32))
     # the state after one impulse: the seed advanced by the count's draws and 6 (7) more
-    from viewer.core.reference import Lcg, poisson
+    from viewer.core.l09.reference import Lcg, poisson
 
     lcg = Lcg(seeds)
     poisson(lcg, params.impulses)
@@ -189,7 +189,7 @@ def test_glsl_noise_matches_numpy(gl, tmp_path, mode, base):
     params = GaborParams(K=2.0, F0=0.08, impulses=12.0, mode=mode, seed=99, F0_min=0.04,
                          F0_max=0.12, omega_min=0.3, omega_max=2.0)
     solid = Solid(params, direction=(1, -2, 0.5), elevation_min=-0.4, elevation_max=1.1)
-    from viewer.core.solid import noise3
+    from viewer.core.solid.noise import noise3
 
     py, px = np.mgrid[0:64, 0:64] + 0.5 - 32.0
     want = noise3(solid, frac[0] + px * step, frac[1] + py * step, np.full(px.shape, frac[2]),

@@ -12,9 +12,10 @@ import numpy as np
 import pytest
 
 from viewer.api import render_scene
-from viewer.core import GaborParams, Scene, spectrum
-from viewer.core.presets import PRESETS
-from viewer.core.solidspectrum import expected_periodogram3, slice_spectrum
+from viewer.core import GaborParams, Scene
+from viewer.core.l09 import spectrum
+from viewer.core.model.presets import PRESETS
+from viewer.core.solid.spectrum import expected_periodogram3, slice_spectrum
 
 from conftest import level_ratios, run_gabor
 

@@ -8,9 +8,9 @@ import dataclasses
 import numpy as np
 import pytest
 
-from viewer.core import reference, spectrum
+from viewer.core.l09 import reference, spectrum
 from viewer.api import render_scene
-from viewer.core.presets import PRESETS
+from viewer.core.model.presets import PRESETS
 from viewer.core import GaborParams, Scene
 
 SEEDS = [7919 * k + 3 for k in range(8)]

@@ -14,9 +14,10 @@ import pytest
 
 from test_agreement import agreement
 from test_stream import python_uniforms
-from viewer.core import GaborParams, ParamError, Scene, reference, spectrum
-from viewer.core.params import TABLE_MAX
-from viewer.core.table import pick, probabilities, table_rows
+from viewer.core import GaborParams, ParamError, Scene
+from viewer.core.l09 import reference, spectrum
+from viewer.core.model.params import TABLE_MAX
+from viewer.core.l09.table import pick, probabilities, table_rows
 from viewer.gl.shaders import inline
 
 ATOMS = ((0.08, 0.02, 1.0), (-0.03, 0.1, 0.5), (0.0, 0.0, 0.2), (0.15, -0.05, 2.0))

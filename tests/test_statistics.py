@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from viewer.core.presets import PRESETS
+from viewer.core.model.presets import PRESETS
 from viewer.core import GaborParams, Scene
 
 SEEDS = [1000003 * k + 17 for k in range(8)]

@@ -9,7 +9,7 @@ import struct
 import numpy as np
 import pytest
 
-from viewer.core import reference
+from viewer.core.l09 import reference
 from viewer.core import GaborParams, Scene
 from viewer.gl.quad import Target
 from viewer.gl.shaders import program, shader_file

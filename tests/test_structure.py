@@ -13,11 +13,10 @@ import pytest
 REPO = Path(__file__).resolve().parent.parent
 PACKAGE = REPO / "viewer"
 # layer → the layers it may import (besides itself and the package face's __version__)
-ALLOWED = {"core": set(), "gl": {"core"}, "io": {"core"}, "preview": {"core", "gl", "io"},
-           "api": {"core", "gl", "io"}, "cli": {"core", "gl", "io", "api", "preview", "bench", "cliflags"},
-           "cliflags": {"core", "gl"}, "startup": set(),
-           "benchpaths": {"core", "gl", "startup"},
-           "bench": {"core", "gl", "io", "api", "preview", "startup", "benchpaths"}}
+ALLOWED = {"core": set(), "gl": {"core"}, "io": {"core"}, "engines": {"core", "gl"},
+           "preview": {"core", "gl", "io", "engines"}, "api": {"core", "gl", "io"},
+           "cli": {"core", "gl", "io", "api", "preview", "bench", "engines"},
+           "bench": {"core", "gl", "io", "api", "preview"}}
 BLOCKER = """
 import sys
 class Blocked:
@@ -102,9 +101,10 @@ def run_blocked(blocked: set[str], code: str) -> subprocess.CompletedProcess:
 def test_core_imports_without_gl_images_or_imgui():
     code = """
 import pkgutil, importlib, viewer.core as core
-for info in pkgutil.iter_modules(core.__path__):
-    importlib.import_module(f"viewer.core.{info.name}")
-from viewer.core import GaborParams, Scene, reference
+for info in pkgutil.walk_packages(core.__path__, "viewer.core."):
+    importlib.import_module(info.name)
+from viewer.core import GaborParams, Scene
+from viewer.core.l09 import reference
 assert reference.render(Scene(params=GaborParams(impulses=4), width=8, height=8)).std() > 0
 import sys
 assert not {"moderngl", "OpenImageIO", "imgui_bundle"} & set(sys.modules)
@@ -174,10 +174,10 @@ NEVER = {"imgui_bundle", "scipy", "trimesh", "secrets", "hmac", "hashlib", "toml
 SEARCHES = {"ctypes.util", "tempfile", "random", "shutil", "bz2", "lzma"}
 # what a 2-D render of the noise view never needs: 3-D, meshes, the bake, the numpy twin, the
 # periodogram's FFT, the pixel filter (docs/spec.md §14)
-NOT_2D = {"viewer.core.solidparams", "viewer.core.solid", "viewer.core.solidviews",
-          "viewer.core.solidspectrum", "viewer.core.mesh", "viewer.io.mesh", "viewer.core.bake",
-          "viewer.core.reference", "viewer.core.spectrum", "viewer.core.filtering"}
-GENERATOR = {"viewer.gl.snippet"}  # gabor snippet's only: the parser's targets need it not
+NOT_2D = {"viewer.core.solid.params", "viewer.core.solid.noise", "viewer.core.solid.views",
+          "viewer.core.solid.spectrum", "viewer.core.surface.mesh", "viewer.io.mesh", "viewer.core.surface.bake",
+          "viewer.core.l09.reference", "viewer.core.l09.spectrum", "viewer.core.l09.filtering"}
+GENERATOR = {"viewer.engines.glsl"}  # gabor snippet's only: the parser's targets need it not
 COMMAND_IMPORTS = [  # argv, modules that must not be loaded when it exits
     (["--help"], NEVER | SEARCHES | GENERATOR | {"OpenImageIO", "moderngl", "glcontext",
                                                  "subprocess"}),
@@ -194,7 +194,7 @@ COMMAND_IMPORTS = [  # argv, modules that must not be loaded when it exits
 def test_commands_import_only_what_they_need(argv, absent, tmp_path):
     import os
 
-    from viewer.startup import modules_of
+    from viewer.bench.startup import modules_of
 
     argv = [part.format(tmp=tmp_path) for part in argv]
     loaded = set(modules_of(argv, dict(os.environ), REPO, tmp_path))
@@ -207,7 +207,7 @@ def test_a_random_seed_and_a_params_file_load_their_modules(tmp_path):
     them), so the test above can fail."""
     import os
 
-    from viewer.startup import modules_of
+    from viewer.bench.startup import modules_of
 
     params = tmp_path / "p.toml"
     params.write_text("impulses = 4\n")
@@ -220,18 +220,18 @@ def test_a_random_seed_and_a_params_file_load_their_modules(tmp_path):
 
 @pytest.mark.parametrize("flags, needed", [
     (["--dim", "3", "--filter", "--backend", "numpy"],
-     {"viewer.core.solidparams", "viewer.core.solidviews", "viewer.core.filtering"}),
+     {"viewer.core.solid.params", "viewer.core.solid.views", "viewer.core.l09.filtering"}),
     (["--view", "periodogram", "--backend", "numpy"],
-     {"viewer.core.reference", "viewer.core.spectrum"}),
-    (["--view", "mesh", "--mesh", "sphere"], {"viewer.core.mesh", "viewer.io.mesh"}),
-    (["--view", "mesh-uv", "--mesh", "sphere"], {"viewer.core.bake"}),
+     {"viewer.core.l09.reference", "viewer.core.l09.spectrum"}),
+    (["--view", "mesh", "--mesh", "sphere"], {"viewer.core.surface.mesh", "viewer.io.mesh"}),
+    (["--view", "mesh-uv", "--mesh", "sphere"], {"viewer.core.surface.bake"}),
 ], ids=["3-D filtered", "periodogram", "mesh", "bake"])
 def test_the_lazily_loaded_modules_load_where_needed(flags, needed, tmp_path):
     """The modules a 2-D render never loads (NOT_2D above) load with the scenes that need
     them, and the record sees them: the render case above can fail."""
     import os
 
-    from viewer.startup import modules_of
+    from viewer.bench.startup import modules_of
 
     out = tmp_path / "n.exr"
     loaded = set(modules_of(["render", "--size", "16", "--quiet", *flags, "--out", str(out)],
@@ -255,19 +255,19 @@ def is_frozen_dataclass(decorator: ast.expr) -> bool:
 
 
 def test_a_render_defines_no_frozen_dataclass(tmp_path):
-    """The frozen value classes a render loads are @frozen (viewer.core.frozen: one compiled
+    """The frozen value classes a render loads are @frozen (viewer.core.model.frozen: one compiled
     method each, not six; docs/spec.md §14); the check sees the ones that are not."""
     import os
 
-    from viewer.startup import modules_of
+    from viewer.bench.startup import modules_of
 
-    assert frozen_dataclasses(PACKAGE / "core" / "mesh.py") == ["Mesh"]  # the check sees them
+    assert frozen_dataclasses(PACKAGE / "core" / "surface" / "mesh.py") == ["Mesh"]  # the check sees them
     loaded = modules_of(["render", "--size", "16", "--quiet", "--out", str(tmp_path / "n.png")],
                         dict(os.environ), REPO, tmp_path)
     known = modules()
     found = {name: frozen_dataclasses(known[name]) for name in loaded if name in known}
     assert not {name: classes for name, classes in found.items() if classes}
-    assert "viewer.core.frozen" in loaded
+    assert "viewer.core.model.frozen" in loaded
 
 
 def module_level_imports(path: Path) -> set[str]:
@@ -296,10 +296,10 @@ def test_the_commands_do_not_load_pathlib(argv, tmp_path):
     importlib.metadata imports pathlib itself."""
     import os
 
-    from viewer.startup import modules_of
+    from viewer.bench.startup import modules_of
 
-    assert "pathlib" in module_level_imports(PACKAGE / "startup.py")  # the check sees it
-    assert "tempfile" not in module_level_imports(PACKAGE / "gl" / "snippet.py")  # lazy: not
+    assert "pathlib" in module_level_imports(PACKAGE / "bench" / "startup.py")  # the check sees it
+    assert "tempfile" not in module_level_imports(PACKAGE / "engines" / "glsl.py")  # lazy: not
     argv = [part.format(tmp=tmp_path) for part in argv]
     loaded = modules_of(argv, dict(os.environ), REPO, tmp_path)
     known = modules()

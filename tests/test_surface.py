@@ -8,13 +8,13 @@ import math
 import numpy as np
 import pytest
 
-from viewer.core import surface
-from viewer.core.checks import ParamError
-from viewer.core.mesh import checked, primitive, smooth_normals
-from viewer.core.params import GaborParams
-from viewer.core.scene import Scene
-from viewer.core.solid import noise3
-from viewer.core.solidparams import Solid
+from viewer.core.surface import noise as surface
+from viewer.core.model.checks import ParamError
+from viewer.core.surface.mesh import checked, primitive, smooth_normals
+from viewer.core.model.params import GaborParams
+from viewer.core.model.scene import Scene
+from viewer.core.solid.noise import noise3
+from viewer.core.solid.params import Solid
 
 
 def plane_points(normal, spacing=7.0, side=90, height=37.0):
@@ -48,7 +48,7 @@ def test_slab_closed_form():
 
 @pytest.mark.parametrize("mode", ["anisotropic", "isotropic"])
 def test_solid_unfiltered_is_solid_noise(mode):
-    """Unfiltered, the solid kind equals solid noise at the point (viewer.core.solid.noise3,
+    """Unfiltered, the solid kind equals solid noise at the point (viewer.core.solid.noise.noise3,
     an independent implementation), whatever the normal."""
     params = GaborParams(impulses=8, mode=mode, seed=5)
     rng = np.random.default_rng(1)

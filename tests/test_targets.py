@@ -16,9 +16,9 @@ import numpy as np
 import pytest
 
 from conftest import REPO, gabor_here, run_gabor
-from viewer.gl import snippet
-from viewer.core.display import display_value
-from viewer.core.presets import PRESETS
+from viewer.engines import glsl as snippet
+from viewer.core.image.display import display_value
+from viewer.core.model.presets import PRESETS
 from viewer.core import GaborParams, Scene
 from viewer.gl.quad import Target
 from viewer.gl.shaders import shader_file

@@ -15,7 +15,7 @@ import pytest
 
 from conftest import level_ratios, run_gabor, run_probe
 from test_cli import assert_one_error_line
-from viewer.core import reference, spectrum
+from viewer.core.l09 import reference, spectrum
 from viewer.core import GaborParams, Scene
 
 SEEDS = [7727 * k + 5 for k in range(8)]

@@ -19,11 +19,11 @@ import numpy as np
 import pytest
 
 from conftest import REPO, gabor_here
-from viewer.gl import snippet
+from viewer.engines import glsl as snippet
 from viewer.io.images import read
 from viewer.io.paramsfile import parse_center
-from viewer.core.display import display_value
-from viewer.core.presets import PRESETS
+from viewer.core.image.display import display_value
+from viewer.core.model.presets import PRESETS
 from viewer.core import GaborParams, Scene
 
 CHROMIUM = shutil.which("chromium")

@@ -11,12 +11,12 @@ import time
 
 import numpy as np
 
-from .core import colormap, layers
-from .core.checks import ParamError, quoted
-from .core.display import colour_blur, display_value, is_pointwise
-from .core.params import GaborParams, Layer
-from .core.scene import Scene
-from .core.views import work_per_pixel
+from .core.image import colormap, layers
+from .core.model.checks import ParamError, quoted
+from .core.image.display import colour_blur, display_value, is_pointwise
+from .core.model.params import GaborParams, Layer
+from .core.model.scene import Scene
+from .core.model.views import work_per_pixel
 from .gl.backend import STREAMED_VIEWS, Backend, GLBackend, NumpyBackend, choose
 from .io.atomic import Reservation
 from .io.images import Output, write, write_bands
@@ -55,7 +55,7 @@ def render_scene(scene: Scene, backend="gl", gl: str = "auto", tile: int | None 
     ``periodogram`` renders the noise at zoom 2·fmax, so that its FFT bins are exactly the
     spectrum grid of docs/spec.md §1, and returns |DFT(N − mean)|²/(W·H). ``panels`` is the report's
     figure: kernel | noise over kernel spectrum | noise spectrum, each panel W×H. A layered
-    scene sums its layers' views (viewer.core.layers).
+    scene sums its layers' views (viewer.core.image.layers).
     """
     return _backend(backend, gl, fast_path).render_scene(scene, tile, progress)
 
@@ -140,7 +140,7 @@ def shaded(shown: np.ndarray, scene: Scene, backend: Backend) -> np.ndarray:
     Lambert shade where ``shading`` is on; black (0) where no mesh is."""
     if not isinstance(backend, GLBackend):
         raise ParamError("backend", f"--view {scene.view} draws with OpenGL: use --backend gl")
-    from .core.orbit import lit  # the mesh view's light, loaded with the first mesh view
+    from .core.surface.orbit import lit  # the mesh view's light, loaded with the first mesh view
 
     return lit(shown, *backend.shading(scene), scene.shading)
 
@@ -162,7 +162,7 @@ def save(path, array: np.ndarray, scene: Scene, raw: bool = False, bit_depth: in
     `scene` is the Scene the array was rendered from (``render_scene(scene)``): the file's
     metadata is that scene, so ``gabor render --params-from`` the file reproduces the array.
     Display values are written unless `raw`; a scene's colour map makes them RGB (looked up
-    on the host, viewer.core.colormap.apply); the mesh view's shade is drawn by GL.
+    on the host, viewer.core.image.colormap.apply); the mesh view's shade is drawn by GL.
 
     Raises ParamError (``--array``) for an array that is not raw values of the scene's shape,
     TypeError for anything but a Scene (bare parameters cannot say the frame the array shows).
@@ -221,7 +221,7 @@ def memory_needed(scene: Scene, output: Output) -> int:
 
     Per output pixel: the raw values (4), their display mapping (a spectrum's: three float64
     temporaries and the float32 result, 28), a colour map's RGB (12), and for
-    ``periodogram`` the FFT's working set (viewer.core.spectrum.PERIODOGRAM_BYTES);
+    ``periodogram`` the FFT's working set (viewer.core.l09.spectrum.PERIODOGRAM_BYTES);
     ``panels`` has 4 W·H output pixels.
     """
     if streamed(scene, output):
@@ -229,7 +229,7 @@ def memory_needed(scene: Scene, output: Output) -> int:
     per_pixel = 4 + (0 if output.raw else 28)
     per_pixel += 0 if output.raw or colormap.is_grey(scene.colormap) else 12
     if scene.view == "periodogram":  # the FFT's module loads with the first periodogram
-        from .core.spectrum import PERIODOGRAM_BYTES
+        from .core.l09.spectrum import PERIODOGRAM_BYTES
 
         per_pixel += PERIODOGRAM_BYTES
     height, width = expected_shape(scene)
@@ -296,8 +296,8 @@ def _export_bands(scene: Scene, output: Output, backend: Backend, tile, progress
 
 def fit_exemplar(exemplar, options=None):
     """Fit a spectrum-table design to an exemplar (a path of any image OpenImageIO reads, or
-    an H×W / H×W×3 array in the file's units): a viewer.core.fit.Fit (docs/spec.md §7)."""
-    from .core.fit import FitOptions, fit
+    an H×W / H×W×3 array in the file's units): a viewer.core.fit.decompose.Fit (docs/spec.md §7)."""
+    from .core.fit.decompose import FitOptions, fit
     from .io.images import read_exemplar
 
     pixels = read_exemplar(exemplar) if isinstance(exemplar, (str, os.PathLike)) else exemplar

@@ -17,11 +17,11 @@ Modules: ``checks``, ``params``, ``grid``, ``scene``, ``presets``, ``colormap``,
 (the numpy twin), ``spectrum``, ``layers``, ``display``, ``readouts``.
 """
 
-from .checks import ParamError
-from .grid import CellAnchor, CellGrid
-from .params import GaborParams, Layer
-from .presets import PRESETS, preset
-from .scene import Scene
+from .model.checks import ParamError
+from .model.grid import CellAnchor, CellGrid
+from .model.params import GaborParams, Layer
+from .model.presets import PRESETS, preset
+from .model.scene import Scene
 
 __all__ = ["ParamError", "GaborParams", "Layer", "Scene", "CellGrid", "CellAnchor", "PRESETS",
            "preset"]

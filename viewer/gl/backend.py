@@ -4,11 +4,11 @@ colours display values. Two implementations — the numpy twin (no OpenGL) and t
 
 The composite views are built here, the same way for both: ``periodogram`` from the noise
 rendered at zoom 2·fmax (so its FFT bins are the spectrum grid of docs/spec.md §1), ``panels`` from
-the four views of the report's figure, a layered scene from its layers (viewer.core.layers).
+the four views of the report's figure, a layered scene from its layers (viewer.core.image.layers).
 Only the single-noise views reach an implementation's ``_draw`` and ``_draw_bands``.
 
 What only some scenes need loads with the first of them (docs/spec.md §14): the numpy twins
-(``twin``), the periodogram's FFT (viewer.core.spectrum), the mesh
+(``twin``), the periodogram's FFT (viewer.core.l09.spectrum), the mesh
 primitives and the UV bake (``GLBackend.meshes``, ``draw_mesh``), and the GL passes of
 meshes, blender and colour maps.
 """
@@ -21,10 +21,11 @@ from typing import Iterator
 
 import numpy as np
 
-from ..core import blender, colormap, layers, signals
-from ..core.checks import ParamError
-from ..core.scene import Scene
-from ..core.views import MESH_VIEWS, PANEL_LAYOUT
+from ..core.blender import node as blender
+from ..core.image import colormap, layers, signals
+from ..core.model.checks import ParamError
+from ..core.model.scene import Scene
+from ..core.model.views import MESH_VIEWS, PANEL_LAYOUT
 
 BACKENDS = ("gl", "numpy")
 STREAMED_VIEWS = ("noise", "kernel", "kernel-spectrum", "noise-spectrum", "plane")
@@ -41,7 +42,7 @@ class Backend:
         if scene.generator == "blender":
             return np.vstack([rows for _, rows in self._blender_bands(scene, progress)])
         if scene.view == "periodogram":
-            from ..core.spectrum import periodogram
+            from ..core.l09.spectrum import periodogram
 
             spatial = dataclasses.replace(scene, view="noise", zoom=2.0 * scene.fmax)
             return periodogram(self.render_scene(spatial, tile, progress),
@@ -92,7 +93,7 @@ class Backend:
 
 
 class NumpyBackend(Backend):
-    """The float64 numpy twin (viewer.core.reference): no OpenGL needed."""
+    """The float64 numpy twin (viewer.core.l09.reference): no OpenGL needed."""
 
     name = "numpy"
 
@@ -125,10 +126,10 @@ def twin(scene: Scene):
     """The numpy module that renders `scene`, loaded with the first scene it renders:
     solidviews at dim 3 (docs/spec.md §12), else reference."""
     if scene.dim == 3:
-        from ..core import solidviews
+        from ..core.solid import views as solidviews
 
         return solidviews
-    from ..core import reference
+    from ..core.l09 import reference
 
     return reference
 
@@ -151,9 +152,9 @@ class GLBackend(Backend):
 
     @staticmethod
     def meshes(spec: str):
-        """The viewer.core.mesh.Mesh that --mesh names, a primitive; the faces above the gl
+        """The viewer.core.surface.mesh.Mesh that --mesh names, a primitive; the faces above the gl
         layer (viewer.api, the window) set the loader of viewer.io.mesh, which reads files."""
-        from ..core.mesh import primitive
+        from ..core.surface.mesh import primitive
 
         return primitive(spec)
 
@@ -166,8 +167,8 @@ class GLBackend(Backend):
         return self._mesh_pass
 
     def draw_mesh(self, scene, progress=None):
-        """The mesh view's noise, or the UV bake's (gutter-dilated, viewer.core.bake)."""
-        from ..core import bake
+        """The mesh view's noise, or the UV bake's (gutter-dilated, viewer.core.surface.bake)."""
+        from ..core.surface import bake
 
         mesh = self.meshes(scene.mesh)
         if scene.view == "mesh":

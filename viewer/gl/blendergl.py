@@ -11,7 +11,7 @@ from typing import Iterator
 
 import numpy as np
 
-from ..core.blender import IMPULSES, OUTPUTS, BlenderParams
+from ..core.blender.node import IMPULSES, OUTPUTS, BlenderParams
 from . import shaders
 from .quad import FullscreenPass, Target
 

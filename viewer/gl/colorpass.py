@@ -1,8 +1,8 @@
 """The colour-map pass on the GPU: display values in, RGB out (shaders/colormap.frag).
 
-The display mapping happens first (viewer/core/display.py, on the host: spectra need their
+The display mapping happens first (viewer/core/image/display.py, on the host: spectra need their
 maximum); this pass then looks every pixel up in the colour map's stops, the shader twin of
-``viewer.core.colormap.apply``. Images are processed in blocks of at most BLOCK × BLOCK pixels, so any
+``viewer.core.image.colormap.apply``. Images are processed in blocks of at most BLOCK × BLOCK pixels, so any
 width fits the renderer's texture limits.
 """
 
@@ -10,8 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..core import colormap as colormaps
-from ..core.colormap import GRADIENT_STOPS_MAX
+from ..core.image import colormap as colormaps
+from ..core.image.colormap import GRADIENT_STOPS_MAX
 from . import shaders
 from .quad import FullscreenPass, Target
 

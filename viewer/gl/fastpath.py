@@ -25,8 +25,8 @@ import math
 
 import numpy as np
 
-from ..core.checks import ParamError, choice
-from ..core.scene import Scene
+from ..core.model.checks import ParamError, choice
+from ..core.model.scene import Scene
 from . import shaders
 from .quad import FullscreenPass
 

@@ -6,7 +6,7 @@ the UV bake, at its texture coordinates — into four RGBA32F targets: the noise
 position and coverage, the normal facing the camera and its Lambert shade, and the
 position's screen-space derivatives (the footprint). Pass 2 (shaders/mesh_eval.frag, a
 fullscreen pass) evaluates gabor_surface.glsl there, in strips of rows so that no draw runs
-long. The G-buffer is what viewer.core.surface's numpy twin reads in the tests.
+long. The G-buffer is what viewer.core.surface.noise's numpy twin reads in the tests.
 """
 
 from __future__ import annotations
@@ -15,10 +15,10 @@ import math
 
 import numpy as np
 
-from ..core import orbit
-from ..core.mesh import Mesh
-from ..core.scene import Scene
-from ..core.surface import KINDS, solid_of
+from ..core.surface import orbit
+from ..core.surface.mesh import Mesh
+from ..core.model.scene import Scene
+from ..core.surface.noise import KINDS, solid_of
 from . import shaders
 from .quad import FullscreenPass, Target
 from .uniforms import scene_uniforms

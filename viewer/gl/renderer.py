@@ -22,8 +22,8 @@ from typing import Iterator
 
 import numpy as np
 
-from ..core.params import TABLE_MAX
-from ..core.scene import Scene, is_complex, work_per_pixel
+from ..core.model.params import TABLE_MAX
+from ..core.model.scene import Scene, is_complex, work_per_pixel
 from . import fastpath, shaders
 from .context import create_context, describe
 from .quad import FullscreenPass, Target
@@ -131,7 +131,7 @@ class GLRenderer:
     def render(self, scene: Scene, tile: int = DEFAULT_TILE, progress=None,
                channel: int = 0) -> np.ndarray:
         """Raw values of `scene`, float32, shape (H, W), row 0 = top; (H, W, 2) = (Re, Im)
-        where the scene shows another signal than the value (viewer.core.signals).
+        where the scene shows another signal than the value (viewer.core.image.signals).
 
         `progress`, if given, is called with the fraction done after every draw call.
         """

@@ -92,7 +92,7 @@ def _ending(code: int) -> str:
 
 
 def _child(path: str) -> int:
-    from ..core.scene import Scene
+    from ..core.model.scene import Scene
     from .context import GLUnavailable, create_context
     from .shaders import ShaderError
     from .uniforms import Inputs

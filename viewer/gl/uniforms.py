@@ -16,10 +16,10 @@ from __future__ import annotations
 from collections import namedtuple
 from typing import Callable
 
-from ..core.plane import camera
-from ..core.params import TABLE_MAX
-from ..core.scene import Scene
-from ..core.table import table_rows
+from ..core.surface.plane import camera
+from ..core.model.params import TABLE_MAX
+from ..core.model.scene import Scene
+from ..core.l09.table import table_rows
 
 DECLARATIONS_FILE = "previewer_uniforms.glsl"  # the generated include
 MODE_CODES = {"anisotropic": 0, "isotropic": 1, "band-limited": 2, "spectrum-table": 3}
@@ -49,8 +49,8 @@ class Derived(namedtuple("Derived", "scene anchor grid carrier camera anchor3",
                          defaults=(None,))):
     """What the scene-fed values are computed from, computed once per draw: the Scene, its
     CellAnchor and CellGrid, the carrier (F0, ω0) of its parameters, the plane view's camera
-    (a dict, viewer.core.plane.camera); `anchor3` the 3-D slice's anchor at dim 3
-    (viewer.core.solidviews, loaded with the first 3-D scene), else None."""
+    (a dict, viewer.core.surface.plane.camera); `anchor3` the 3-D slice's anchor at dim 3
+    (viewer.core.solid.views, loaded with the first 3-D scene), else None."""
 
     __slots__ = ()
 
@@ -59,7 +59,7 @@ class Derived(namedtuple("Derived", "scene anchor grid carrier camera anchor3",
         derived = (scene, scene.anchor(), scene.grid(), scene.params.carrier, camera(scene))
         if scene.dim != 3:
             return cls(*derived)
-        from ..core.solidviews import anchor3
+        from ..core.solid.views import anchor3
 
         return cls(*derived, anchor3(scene))
 
@@ -154,7 +154,7 @@ UNIFORMS = (
     Uniform("u_footprint", "mat2", "scene", "pixel footprint S = s² J Jᵀ of the flat views, "
             "noise px² (zero without the filter)",
             lambda d: tuple(float(v) for v in d.scene.footprint.T.ravel()), True),
-    # the plane view's camera (viewer/core/plane.py)
+    # the plane view's camera (viewer/core/surface/plane.py)
     Uniform("u_planeForward", "vec3", "scene", "plane view: the camera's forward axis",
             lambda d: d.camera["forward"]),
     Uniform("u_planeRight", "vec3", "scene", "plane view: the camera's right axis",

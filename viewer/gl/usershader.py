@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..core.scene import Scene
+from ..core.model.scene import Scene
 from . import shaders
 from .quad import FullscreenPass, Target
 from .shaders import ShaderError, Source, expand

@@ -19,7 +19,7 @@ import os
 import re
 import struct
 
-from ..core.checks import ParamError, quoted
+from ..core.model.checks import ParamError, quoted
 
 
 @functools.cache

@@ -8,8 +8,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..core.checks import ParamError
-from ..core.scene import DISPLAY_KEYS, Scene
+from ..core.model.checks import ParamError
+from ..core.model.scene import DISPLAY_KEYS, Scene
 from .atomic import write_text
 
 LAYER_KEYS = ("mode", "a", "K", "impulses", "weight")

@@ -17,9 +17,9 @@ import os
 import numpy as np
 
 from .. import __version__
-from ..core.checks import ParamError, integer, quoted, parse_json
-from ..core.frozen import Frozen, frozen
-from ..core.scene import Scene
+from ..core.model.checks import ParamError, integer, quoted, parse_json
+from ..core.model.frozen import Frozen, frozen
+from ..core.model.scene import Scene
 from .atomic import Reservation, check_target, write_atomically, write_into
 
 

@@ -1,10 +1,10 @@
 """Mesh files (docs/spec.md §13): OBJ, PLY, STL, glTF/GLB through trimesh (imported only when
-a file is read), flattened into one viewer.core.mesh.Mesh; the built-in names through
-viewer.core.mesh. Never imports viewer.gl.
+a file is read), flattened into one viewer.core.surface.mesh.Mesh; the built-in names through
+viewer.core.surface.mesh. Never imports viewer.gl.
 
 A file's scene graph is flattened with every node's transform applied; its vertex normals
 are kept where the file has them (transformed with the nodes), else generated smooth
-(area-weighted, viewer.core.mesh.smooth_normals); its texture coordinates are kept where
+(area-weighted, viewer.core.surface.mesh.smooth_normals); its texture coordinates are kept where
 every part has them. Anything unreadable is a ParamError (--mesh), exit 2.
 """
 
@@ -16,8 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..core.checks import ParamError, quoted
-from ..core.mesh import PRIMITIVES, Mesh, checked, primitive
+from ..core.model.checks import ParamError, quoted
+from ..core.surface.mesh import PRIMITIVES, Mesh, checked, primitive
 
 SUFFIXES = (".obj", ".ply", ".stl", ".gltf", ".glb")
 

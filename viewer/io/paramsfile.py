@@ -20,11 +20,11 @@ import os
 import re
 import stat
 
-from ..core.blender import NOT_APPLICABLE, BlenderParams
-from ..core.checks import ParamError, parse_json, quoted
-from ..core.params import SEED_MAX, GaborParams, Layer
-from ..core.presets import preset as named_preset
-from ..core.scene import CAMERA_KEYS, LAYERS_MAX, SOLID_KEYS, Scene
+from ..core.blender.node import NOT_APPLICABLE, BlenderParams
+from ..core.model.checks import ParamError, parse_json, quoted
+from ..core.model.params import SEED_MAX, GaborParams, Layer
+from ..core.model.presets import preset as named_preset
+from ..core.model.scene import CAMERA_KEYS, LAYERS_MAX, SOLID_KEYS, Scene
 
 PARAM_FLAGS = ("K", "a", "F0", "omega0", "impulses", "mode", "seed",
                "F0_min", "F0_max", "omega_min", "omega_max")

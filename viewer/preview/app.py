@@ -29,9 +29,9 @@ from pathlib import Path
 import moderngl
 from imgui_bundle import hello_imgui, imgui, immapp
 
-from ..core.checks import ParamError
-from ..core.params import Layer
-from ..core.scene import Scene
+from ..core.model.checks import ParamError
+from ..core.model.params import Layer
+from ..core.model.scene import Scene
 from ..io.images import write_picture
 from .controls import draw as draw_controls, export as export_current
 from ..io.mesh import load_mesh

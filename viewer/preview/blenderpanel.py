@@ -14,10 +14,10 @@ import math
 
 from imgui_bundle import imgui
 
-from ..core.blender import BLENDER_SIGNALS
-from ..core.checks import ParamError
-from ..core.params import GaborParams
-from ..core.scene import GENERATORS
+from ..core.blender.node import BLENDER_SIGNALS
+from ..core.model.checks import ParamError
+from ..core.model.params import GaborParams
+from ..core.model.scene import GENERATORS
 from .solidcontrols import dim_box
 from .widgets import combo, slider_row
 

@@ -19,11 +19,11 @@ from pathlib import Path
 
 from imgui_bundle import imgui
 
-from ..core.checks import ParamError
-from ..core.mesh import PRIMITIVES
-from ..core.params import SEED_MAX
-from ..core.presets import PRESETS
-from ..core.scene import TAPERS, VIEWS, WINDOW_MAX
+from ..core.model.checks import ParamError
+from ..core.surface.mesh import PRIMITIVES
+from ..core.model.params import SEED_MAX
+from ..core.model.presets import PRESETS
+from ..core.model.scene import TAPERS, VIEWS, WINDOW_MAX
 from ..io.images import Output
 from .blenderpanel import draw_blender, draw_generator
 from .design import draw as draw_design

@@ -14,9 +14,9 @@ import dataclasses
 
 from imgui_bundle import imgui
 
-from ..core.colormap import COLORMAPS
-from ..core.params import MODES, SEED_MAX, Layer
-from ..core.scene import LAYERS_MAX
+from ..core.image.colormap import COLORMAPS
+from ..core.model.params import MODES, SEED_MAX, Layer
+from ..core.model.scene import LAYERS_MAX
 from ..io.paramsfile import LAYER_SEED_STEP
 from .widgets import combo
 

@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..core.scene import Scene
+from ..core.model.scene import Scene
 
 PREVIEW_BUDGET = 0.022  # seconds of drawing per frame while the scene changes
 REFINE_BUDGET = 0.022  # seconds of drawing per frame while refining

@@ -17,9 +17,9 @@ import os
 import numpy as np
 from imgui_bundle import imgui
 
-from ..core import colormap
-from ..core.display import colour_blur, display_value
-from ..core.scene import PANEL_LAYOUT, Scene
+from ..core.image import colormap
+from ..core.image.display import colour_blur, display_value
+from ..core.model.scene import PANEL_LAYOUT, Scene
 from .live import pinned_period
 from .sources import blender_shown
 

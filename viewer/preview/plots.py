@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 from imgui_bundle import imgui, implot
 
-from ..core.readouts import histogram, signal_law, spectrum_profile
+from ..core.image.readouts import histogram, signal_law, spectrum_profile
 from .style import CONTROLS_WIDTH, DIM_COLOUR, ERROR_COLOUR
 
 ERROR_LINES = 12  # compile errors shown in the window (the rest cascade from them)

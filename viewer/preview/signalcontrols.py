@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from imgui_bundle import imgui
 
-from ..core.scene import PROFILES, SIGNALS
+from ..core.model.scene import PROFILES, SIGNALS
 from .style import DIM_COLOUR
 from .widgets import combo
 

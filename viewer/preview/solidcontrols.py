@@ -10,8 +10,8 @@ import math
 
 from imgui_bundle import imgui
 
-from ..core.solidparams import HALF_PI
-from ..core.surface import solid_of
+from ..core.solid.params import HALF_PI
+from ..core.surface.noise import solid_of
 from .style import DIM_COLOUR
 from .widgets import slider_row
 

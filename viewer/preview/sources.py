@@ -11,11 +11,12 @@ import dataclasses
 
 import numpy as np
 
-from ..core import blender, colormap, layers, signals
-from ..core.blender import IMPULSES, OUTPUTS
-from ..core.display import display_value
-from ..core.orbit import lit
-from ..core.scene import CAMERA_KEYS, MESH_KEYS, SIGNAL_VIEWS, Scene, work_per_pixel
+from ..core.blender import node as blender
+from ..core.image import colormap, layers, signals
+from ..core.blender.node import IMPULSES, OUTPUTS
+from ..core.image.display import display_value
+from ..core.surface.orbit import lit
+from ..core.model.scene import CAMERA_KEYS, MESH_KEYS, SIGNAL_VIEWS, Scene, work_per_pixel
 from ..gl.uniforms import Inputs
 
 
@@ -39,7 +40,7 @@ def view_key(scene: Scene, view: str) -> tuple:
     sums the impulses of the cells around each layer's centre cell, so panning within a cell
     leaves it alone; the grid (tileable, its period) changes the noise views;
     spectrum_scale and the colour map only change the display. The plane view also depends
-    on the camera (viewer.core.scene.CAMERA_KEYS), not on the zoom.
+    on the camera (viewer.core.model.scene.CAMERA_KEYS), not on the zoom.
     A filtered scene's images also depend on the filter and, through its footprint, on
     the zoom; the noise and plane views on the signal (docs/spec.md §10).
     """
@@ -92,7 +93,7 @@ def scene_work(scene: Scene) -> float:
 
 class ViewSource:
     """A panel drawing one view of docs/spec.md §4 with the programs' current GLRenderer:
-    the whole design (every layer, summed as viewer.core.layers does for ``gabor render``).
+    the whole design (every layer, summed as viewer.core.image.layers does for ``gabor render``).
 
     `enabled` false takes it off the schedule (the window hides the noise behind a shader).
     """

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..core.scene import Scene
+from ..core.model.scene import Scene
 
 
 class Trace:

@@ -1,0 +1,416 @@
+"""The ``gabor`` command (docs/spec.md §5): the commands, messages and exit codes.
+
+Exit codes: 0 done; 2 bad input (one ``gabor: error: …`` line); 3 no usable OpenGL; 1 other.
+Everything below this face raises; only this module prints and exits.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import signal
+import sys
+import time
+
+from .. import __version__
+from .flags import UsageError, clip_text, build_parser, join_negative_values
+from ..core.model.applicable import check_applicable
+from ..core.model.checks import ParamError, choice, quoted
+from ..core.model.presets import table as presets_table
+from ..core.model.scene import MESH_VIEWS, Scene
+from ..io.paramsfile import BLENDER_KEYS, PARAM_FLAGS, SCENE_KEYS, resolve
+
+EXIT_BAD_INPUT, EXIT_NO_GL, EXIT_OTHER = 2, 3, 1
+SIGNALS = (signal.SIGTERM, signal.SIGHUP)  # end like Ctrl-C: exit 128 + signal, nothing left
+
+
+class Terminated(BaseException):
+    """SIGTERM or SIGHUP arrived: unwinds like KeyboardInterrupt, so temporary files go."""
+
+    def __init__(self, signum: int):
+        super().__init__(signal.Signals(signum).name)
+        self.signum = signum
+
+
+def _terminate(signum, frame):
+    raise Terminated(signum)
+
+
+def scene_from_args(args, strict: bool = True) -> tuple[Scene, dict]:
+    """The scene of a parsed command line (viewer.io.paramsfile.resolve has the rules);
+    `strict`: an explicit flag the scene does not use is an error (viewer.core.model.applicable;
+    the window keeps them for its controls)."""
+    flags = {key: getattr(args, key, None) for key in (*PARAM_FLAGS, *SCENE_KEYS, *BLENDER_KEYS)}
+    scene, stored = resolve(flags, args.preset, args.params, args.params_from)
+    if strict:
+        check_applicable(flags, scene)
+    return scene, stored
+
+
+def parse_tile(text) -> int | None:
+    if text is None:
+        return None
+    if not re.fullmatch(r"\d+", str(text)) or not 16 <= int(text) <= 16384 or int(text) % 2:
+        raise ParamError("tile", f"expected an even integer 16 … 16384, got {quoted(text)}")
+    return int(text)
+
+
+class ProgressBar:
+    """A one-line progress bar with an ETA on stderr, drawn at most ten times a second."""
+
+    def __init__(self, stream=sys.stderr, width: int = 30):
+        self.stream, self.width = stream, width
+        self.start = self.drawn = time.perf_counter()
+
+    def __call__(self, fraction: float):
+        now = time.perf_counter()
+        if now - self.drawn < 0.1 and fraction < 1.0:
+            return
+        self.drawn = now
+        elapsed = now - self.start
+        left = elapsed * (1.0 - fraction) / fraction if fraction > 0 else float("inf")
+        filled = int(self.width * fraction)
+        self.stream.write(f"\rgabor: [{'#' * filled}{'.' * (self.width - filled)}] "
+                          f"{100 * fraction:5.1f} %  {elapsed:6.1f} s, {left:6.1f} s left ")
+        self.stream.flush()
+
+    def close(self):
+        self.stream.write("\n")
+        self.stream.flush()
+
+
+def bake_target(args):
+    """``--bake-uv OUT`` is ``--view mesh-uv --out OUT``; one of --out, --bake-uv is needed."""
+    if args.bake_uv is not None:
+        if args.out is not None:
+            raise ParamError("bake-uv", "give --bake-uv OUT or --out PATH, not both")
+        if args.view not in (None, "mesh-uv"):
+            raise ParamError("bake-uv", f"bakes the mesh-uv view, not --view {args.view}")
+        args.out, args.view = args.bake_uv, "mesh-uv"
+    if args.out is None:
+        raise ParamError("out", "required (give --out PATH, or --bake-uv OUT)")
+    return args
+
+
+def command_render(args) -> int:
+    from ..api import export
+    from ..io.images import FLOAT_FORMATS, Output, extension
+
+    args = bake_target(args)
+    scene, stored = scene_from_args(args)
+    if scene.view in MESH_VIEWS and (args.backend or stored.get("backend")) == "numpy":
+        raise ParamError("backend", f"--view {scene.view} draws with OpenGL: use --backend gl")
+    # --params-from restores raw, bit depth and backend too: the same command reproduces the file
+    is_float = extension(args.out).lower() in FLOAT_FORMATS
+    if is_float and args.bit_depth and args.bit_depth.strip() == "16":  # 8: the default, moot
+        raise ParamError("bit-depth", f"{quoted(extension(args.out))} is always float32: 16 "
+                                      "bits are for .png")
+    raw = args.raw or (stored.get("raw", False) and is_float)
+    depth = int(choice("bit-depth", args.bit_depth.strip(), ("8", "16"))) if args.bit_depth \
+        else stored.get("bit_depth", 8)
+    output = Output(args.out, raw=raw, bit_depth=depth)
+    backend = args.backend or stored.get("backend") or "gl"  # an explicit flag wins
+    tile = parse_tile(args.tile)
+    if stored.get("random_seed"):
+        print(f"gabor: seed {scene.params.seed}")
+    if not args.quiet:
+        announce_duration(scene, output, backend, args.gl)
+    start = time.perf_counter()
+    bar = ProgressBar() if sys.stderr.isatty() and not args.quiet else None
+    try:
+        height, width = export(scene, output, backend, args.gl, tile, progress=bar,
+                               fast_path=args.fast_path)
+    finally:
+        if bar:
+            bar.close()
+    elapsed = time.perf_counter() - start
+    if not args.quiet:
+        print(f"gabor: wrote {output.path} ({width}×{height} {scene.view}, "
+              f"{backend}, {elapsed:.2f} s)")
+    return 0
+
+
+ANNOUNCE_SECONDS = 60.0  # renders estimated to take longer say so before they start
+
+
+def announce_duration(scene: Scene, output, backend: str, gl: str):
+    """Print the estimated time of a long render (terminal or not), after the checks that
+    fail at once (memory, target) and before the work."""
+    from ..api import check_memory, estimated_seconds, worth_estimating
+
+    if not worth_estimating(scene):
+        return
+    output.check_writable()
+    check_memory(scene, output)
+    seconds = estimated_seconds(scene, backend, gl)
+    if seconds > ANNOUNCE_SECONDS:
+        print(f"gabor: this render should take about {seconds:.0f} s "
+              f"({seconds / 60:.1f} min, timed from a small draw)", flush=True)
+
+
+def command_preview(args) -> int:
+    if args.filter is None:  # the window filters by default (Blender's node has no filter)
+        args.filter = args.generator != "blender"
+    scene, _ = scene_from_args(args, strict=False)
+    if args.backend not in (None, "gl"):
+        raise ParamError("backend", "the preview window draws with OpenGL: use --backend gl")
+    if scene.mesh:  # read now, also for the mesh box of another view: a bad --mesh is exit 2
+        from ..io.mesh import load_mesh
+
+        load_mesh(scene.mesh)
+    if args.shader and not os.path.isfile(args.shader):
+        raise ParamError("shader", f"no such file {quoted(args.shader)}")
+    if args.trace:  # appended to while the window runs: its folder must be there now
+        from ..io.atomic import folder_of
+
+        is_dir = os.path.isdir(args.trace)
+        if not os.path.isdir(folder_of(args.trace)) or is_dir:
+            raise ParamError("trace", f"cannot append to {quoted(args.trace)}: "
+                             + ("it is a folder" if is_dir else "no such folder"))
+    frames = None if args.frames is None else parse_frames(args.frames)
+    for flag in ("screenshot", "panel_screenshot"):
+        if getattr(args, flag) and frames is None:
+            raise ParamError(flag.replace("_", "-"), "needs --frames N: the frame to save")
+    from ..api import export
+    try:
+        from ..preview.app import PreviewOptions, run_preview  # imgui only when asked for
+    except ModuleNotFoundError as error:  # installed without the window's extra
+        if error.name != "imgui_bundle":
+            raise
+        print("gabor: error: the preview window needs imgui-bundle, not installed here: "
+              "pip install '.[window]' (make render installs it)", file=sys.stderr)
+        return EXIT_OTHER
+    run_preview(PreviewOptions(
+        scene=scene, shader=args.shader or None, frames=frames, exporter=export,
+        screenshot=args.screenshot or None, panel_screenshot=args.panel_screenshot or None,
+        screenshot_when=args.screenshot_when, trace=args.trace or None, idling=frames is None,
+        fast_path=args.fast_path,
+        export_view=scene.view if args.view else "panels"))
+    for written in (args.screenshot, args.panel_screenshot):
+        if written:
+            print(f"gabor: wrote {written}")
+    return 0
+
+
+def parse_frames(text) -> int:
+    if not re.fullmatch(r"\s*\d+\s*", str(text)) or int(text) < 1:
+        raise ParamError("frames", f"expected an integer ≥ 1, got {quoted(text)}")
+    return int(text)
+
+
+def command_info(args) -> int:
+    if args.presets:
+        print(presets_table())
+        return 0
+    from ..gl.context import availability, create_context, describe
+    from ..gl.fastpath import choose_fast
+
+    print(f"gabor {__version__}")
+    for name in ("egl", "osmesa"):
+        state = availability(name)
+        if not state.available:
+            print(f"{name}: unavailable ({state.why_not})")
+            continue
+        try:
+            ctx, _ = create_context(name)
+        except Exception as error:
+            print(f"{name}: unavailable ({error})")
+            continue
+        info = describe(ctx)
+        fast = choose_fast("auto", info["renderer"], ctx.version_code)
+        print(f"{name}: {info['renderer']} | OpenGL {info['version']} | {info['vendor']} | "
+              f"--fast-path auto: {'impulse table' if fast else 'quads'}")
+        ctx.release()
+    from importlib.metadata import version  # the installed versions, no module imported
+
+    print(f"moderngl {version('moderngl')}, numpy {version('numpy')}, "
+          f"OpenImageIO {version('OpenImageIO')}, Python {sys.version.split()[0]}")
+    return 0
+
+
+def command_bench(args) -> int:
+    from ..bench import main as bench
+
+    alone = [flag for flag in ("window", "fit", "mesh") if getattr(args, flag)]
+    given = [f"--{flag}" for flag in ("quick", "out") if getattr(args, flag)] + \
+        [f"--{flag}" for flag in alone[1:]]
+    if alone and given:  # each of these runs alone and prints its own table or JSON
+        raise ParamError(given[0][2:], f"does not apply to gabor bench --{alone[0]}")
+    if args.window:
+        return bench.run_window_bench(json_output=args.json)
+    if args.fit:
+        return bench.run_fit_bench(json_output=args.json)
+    if args.mesh:
+        return bench.run_mesh_bench(json_output=args.json, gl=args.gl)
+    if args.out:  # checked before the minutes of timing, as gabor render checks --out
+        from ..io.atomic import check_target
+
+        check_target(args.out, "out")
+    note = (lambda text: print(f"gabor: bench {text}", file=sys.stderr)) if sys.stderr.isatty() else None
+    results = bench.run(gl=args.gl, quick=args.quick, progress=note)
+    print(json.dumps(results, indent=1) if args.json else bench.table(results))
+    if args.out:
+        bench.save(results, args.out)
+    return 0
+
+
+def check_snippet_scene(scene: Scene):
+    """ParamError for what the snippet's example entry point cannot express: it draws one
+    noise in grey (band-limited and tileable included: docs/snippet.md)."""
+    if scene.layers:
+        raise ParamError("params", f"the snippet draws one noise, the design has "
+                                   f"{len(scene.layers)} layers: call gaborNoise once per "
+                                   "layer and sum weight · N (docs/snippet.md)")
+    if scene.colormap != "grey":
+        raise ParamError("colormap", "the snippet's entry point writes grey: map v through "
+                                     "your own lookup")
+
+
+def command_snippet(args) -> int:
+    from ..engines.glsl import generate
+    from ..io.atomic import write_text
+
+    scene, _ = scene_from_args(args)
+    check_snippet_scene(scene)
+    if scene.generator == "blender":
+        from ..engines.blender import generate as generate_blender
+
+        text = generate_blender(args.target, scene.blender, scene.signal)
+    elif scene.dim == 3:  # solid noise: the slice z (docs/spec.md §12)
+        from ..engines.solid import generate3
+
+        text = generate3(args.target, scene.solid, scene.z)
+    else:
+        text = generate(args.target, scene.params, scene.grid() if scene.tileable else None,
+                        (scene.signal, scene.profile, scene.duty))
+    if args.out is None:
+        sys.stdout.write(text)
+        return 0
+    write_text(args.out, text)
+    print(f"gabor: wrote {args.out} ({args.target})")
+    return 0
+
+
+def parse_fit_options(args):
+    """FitOptions of the command line, or ParamError naming the flag."""
+    from ..core.model.checks import in_range, integer
+    from ..core.fit.decompose import FitOptions
+    from ..core.model.params import TABLE_MAX
+
+    values = {}
+    if args.max_atoms is not None:
+        values["max_atoms"] = integer("max-atoms", args.max_atoms, 1, TABLE_MAX)
+    if args.bandwidths is not None:
+        parts = [part for part in str(args.bandwidths).split(",") if part.strip()]
+        if not 1 <= len(parts) <= 16:
+            raise ParamError("bandwidths", f"expected 1 … 16 values a, 0.001 … 1, got "
+                                           f"{args.bandwidths!r}")
+        values["bandwidths"] = tuple(sorted(in_range("bandwidths", p, 0.001, 1.0) for p in parts))
+    return FitOptions(**values)
+
+
+def fit_targets(args) -> dict:
+    """The files `gabor fit` writes, each checked before any work: name → path."""
+    from ..io.atomic import check_target
+    from ..io.images import extension
+
+    targets = {"out": args.out}
+    if args.view == "panels":
+        if not args.panels_out:
+            raise ParamError("panels-out", "--view panels needs --panels-out P.png")
+        targets["panels-out"] = args.panels_out
+    if args.baseline:
+        targets["baseline-out"] = args.baseline_out or os.path.splitext(args.out)[0] + "-rpn.png"
+    for flag, path in targets.items():
+        suffix = ".toml" if flag == "out" else ".png"
+        if extension(path).lower() != suffix:
+            raise ParamError(flag, f"expected a {suffix} file, got {path!r}")
+        check_target(path, flag)
+    return targets
+
+
+def command_fit(args) -> int:
+    import numpy as np
+
+    from ..api import fit_exemplar, synthesis
+    from ..core.fit import exemplar as texture
+    from ..io.designfile import write_design
+    from ..io.images import read_exemplar, write_picture
+    from ..io.paramsfile import parse_seed
+
+    options = parse_fit_options(args)
+    targets = fit_targets(args)
+    seed = parse_seed(args.seed) if args.seed is not None else 0
+    pixels = texture.check_exemplar(read_exemplar(args.exemplar))
+    start = time.perf_counter()
+    result = fit_exemplar(pixels, options)
+    elapsed = time.perf_counter() - start
+    grey = texture.luminance(pixels)
+    pictures = {}
+    if "panels-out" in targets:
+        made = synthesis(result.scene, seed, args.backend, args.gl)
+        pictures["panels-out"] = texture.comparison_panels(grey, made)
+    if "baseline-out" in targets:
+        pictures["baseline-out"] = texture.random_phase_noise(grey, seed)
+    write_design(targets["out"], result.scene, os.path.basename(args.exemplar))
+    for flag, picture in pictures.items():
+        rgb = np.repeat((np.clip(picture, 0, 1) * 255 + 0.5).astype(np.uint8)[:, :, None], 3, 2)
+        write_picture(targets[flag], rgb, flag)
+    if not args.quiet:
+        atoms = sum(len(layer.params.atoms) for layer in result.scene.layers)
+        print(f"gabor: wrote {args.out} ({len(result.scene.layers)} layers, {atoms} atoms, "
+              f"relative gap {result.gap:.1e}, fit {elapsed:.2f} s)")
+    return 0
+
+
+COMMANDS = {"fit": command_fit, "render": command_render, "info": command_info, "bench": command_bench,
+            "snippet": command_snippet, "preview": command_preview}
+
+
+def _drop_stdout():
+    """Point standard output at /dev/null: what is still buffered for a reader that has
+    gone is dropped, and the interpreter's own flush at exit finds nothing to fail on."""
+    sink = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(sink, sys.stdout.fileno())
+    os.close(sink)
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = join_negative_values(list(sys.argv[1:] if argv is None else argv))
+    from ..gl.context import GLUnavailable
+    from ..io.atomic import WriteError
+
+    previous = {sig: signal.signal(sig, _terminate) for sig in SIGNALS}
+    try:
+        args = build_parser().parse_args(argv)
+        code = COMMANDS[args.command](args)
+        sys.stdout.flush()  # a closed pipe shows here, not at the interpreter's exit
+        return code
+    except BrokenPipeError:  # the reader left (gabor info | head): quiet, as a shell tool
+        _drop_stdout()
+        return 128 + signal.SIGPIPE
+    except (UsageError, ParamError) as error:
+        print(f"gabor: error: {error}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except GLUnavailable as error:
+        print(f"gabor: error: {error}", file=sys.stderr)
+        return EXIT_NO_GL
+    except KeyboardInterrupt:
+        print("gabor: interrupted", file=sys.stderr)
+        return 130
+    except Terminated as stop:
+        print(f"gabor: stopped by {stop}", file=sys.stderr)
+        return 128 + stop.signum
+    except WriteError as error:
+        print(f"gabor: error: {error}", file=sys.stderr)
+        return EXIT_OTHER
+    except Exception as error:  # the face turns anything else into one line
+        if os.environ.get("GABOR_DEBUG"):
+            raise
+        print(f"gabor: error: {type(error).__name__}: {clip_text(str(error), 400)}", file=sys.stderr)
+        return EXIT_OTHER
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+

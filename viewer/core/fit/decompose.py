@@ -1,0 +1,251 @@
+"""Gabor noise by example (Galerne, Lagae, Lefebvre, Drettakis 2012; docs/spec.md §7): the
+exemplar's power spectrum as a sparse non-negative sum of Gabor kernel spectra, and the
+layered spectrum-table design that synthesises it. numpy only.
+
+The spectrum S (px², ``exemplar.spectrum_estimate``) is sampled on a grid of at most
+GRID_MAX² bins (every b-th bin of the smoothed periodogram). The dictionary holds, for
+octave-spaced bandwidths a, the spectra Φ(f; F⃗, a) = |G(f; F⃗)|² (K = 1) of kernels whose
+frequency vectors F⃗ sit on the grid thinned to every t ≈ a/(2δ) bins (δ the bin width; atoms
+of one bandwidth then overlap by at most exp(−π/4) ≈ 0.46). Each Gaussian is separable in fx
+and fy, so the dictionary acts on a bandwidth's coefficient matrix U as Eʸ U Eˣᵀ (two matrix
+products), plus the rank-one cross term of |G|² at DC. The non-negative basis pursuit
+denoising problem
+
+    min_c  ½‖Φ̃c − S‖² + λ Σ c,  c ≥ 0   (columns Φ̃ normalised to unit norm)
+
+is solved by FISTA and stopped when the relative duality gap (P − D)/P falls below `gap`
+(dual point: the residual scaled into {θ : Φ̃ᵀθ ≤ λ}). λ = `sparsity` · λ_max, λ_max =
+max Φ̃ᵀS being the smallest λ with the empty solution: a scale-free choice (it does not
+depend on the exemplar's units or size), 0.3 % by default, which drops the atoms whose
+correlation with the residual stays below 0.3 % of the best single atom's correlation with
+the spectrum. Measured on scikit-image's brick and grass (docs/by-example.md): 1 % keeps
+fewer atoms and fits grass worse (D/D(RPN) 1.28 against 1.20), 0.1 % fits no better and
+takes longer; weighting the residual by 1/S (a log-like fit) converged slower and fitted
+worse within the iteration cap. Each bandwidth keeps its `max_atoms` largest atoms, and the kept atoms are
+refitted without the penalty (debiasing). One spectrum-table layer per bandwidth follows:
+weight² · λ_l/3 · p_j = c_j (K = 1), then all weights scaled so that σ equals the exemplar's
+standard deviation.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .exemplar import check_exemplar, luminance, quantile_colormap, spectrum_estimate
+from ..model.params import TABLE_MAX, GaborParams, Layer
+from ..model.scene import LAYERS_MAX, Scene
+
+GRID_MAX = 256  # the fit's frequency grid: at most this many bins per axis
+A_MIN_BINS = 3.5  # the narrowest atom: a ≥ 3.5 δ (its Gaussian's std 0.28 a ≈ one bin)
+A_MAX = 0.4  # the widest: kernels of radius 2.4 px
+SPACING = 0.5  # atoms of bandwidth a sit every ≈ a/2 cycles/px
+IMPULSES = 32.0  # impulses per cell of every layer
+SMOOTHING = 0.5  # the periodogram is smoothed by a Gaussian of SMOOTHING fit bins (std)
+
+
+@dataclass(frozen=True)
+class FitOptions:
+    """Choices of the fit: atoms per layer, bandwidths (None: octaves from the grid's
+    finest to A_MAX), λ relative to λ_max, the duality-gap tolerance, iteration cap."""
+
+    max_atoms: int = TABLE_MAX
+    bandwidths: tuple | None = None
+    sparsity: float = 0.003
+    gap: float = 1e-3
+    iterations: int = 600
+    impulses: float = IMPULSES
+
+
+@dataclass(frozen=True)
+class Fit:
+    """A fitted design and how the fit went: the scene (layers of the spectrum-table mode,
+    the exemplar's size, display mean and contrast, colour map), the target spectrum and the
+    model on the fit grid (px², unshifted FFT order), the relative gap and iterations."""
+
+    scene: Scene
+    mean: float
+    contrast: float
+    target: np.ndarray
+    model: np.ndarray
+    gap: float
+    iterations: int
+
+
+class Dictionary:
+    """The Gabor atoms of one bandwidth on the thinned grid, as two separable factors."""
+
+    def __init__(self, a: float, fx: np.ndarray, fy: np.ndarray, step: int):
+        self.a = a
+        self.sx, self.sy = _thinned(len(fx), step), _thinned(len(fy), step)
+        self.Fx, self.Fy = fx[self.sx], fy[self.sy]
+        dc_x, dc_y = _gauss(fx, a), _gauss(fy, a)
+        scale = 1.0 / (4.0 * a**4)  # |G|² = [e(f − F⃗) + e(f + F⃗) + 2 e(f) e(F⃗)] / (4a⁴)
+        self.norm = math.sqrt(2.0) * scale * np.linalg.norm(dc_x) * np.linalg.norm(dc_y)
+        factor = 2.0 * scale / self.norm  # F⃗ and −F⃗ of a symmetric U blur alike: 2 e(f − F⃗)
+        self.ex = (factor * _gauss(fx[:, None] - self.Fx[None], a)).astype(np.float32)
+        self.ey = _gauss(fy[:, None] - self.Fy[None], a).astype(np.float32)  # (Ny, my)
+        self.dc = np.outer(dc_y, dc_x).astype(np.float32)  # e(f), the cross term's shape
+        self.at = (factor * np.outer(_gauss(self.Fy, a), _gauss(self.Fx, a))).astype(np.float32)
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return (len(self.Fy), len(self.Fx))
+
+    def apply(self, U: np.ndarray) -> np.ndarray:
+        """Σ_j U_j Φ(f; F⃗_j)/norm on the grid (float32), U symmetric (F⃗ and −F⃗ alike)."""
+        return self.ey @ U @ self.ex.T + np.sum(U * self.at) * self.dc
+
+    def adjoint(self, R: np.ndarray) -> np.ndarray:
+        """⟨Φ(·; F⃗_j)/norm, R⟩ per atom (float32), R symmetric."""
+        return self.ey.T @ R @ self.ex + np.sum(R * self.dc) * self.at
+
+
+def _thinned(n: int, step: int) -> np.ndarray:
+    """Indices of the bins of an n-bin FFT axis whose signed index is a multiple of step."""
+    signed = np.round(np.fft.fftfreq(n) * n).astype(int)
+    return np.nonzero(signed % step == 0)[0]
+
+
+def _gauss(delta: np.ndarray, a: float) -> np.ndarray:
+    """exp(−2π d²/a²) of frequency differences d folded into [−½, ½) (the sampled grid
+    is periodic in frequency: aliasing as the rendered noise has it)."""
+    d = (delta + 0.5) % 1.0 - 0.5
+    return np.exp(-2.0 * np.pi * d * d / (a * a))
+
+
+def grid_step(shape: tuple[int, int]) -> int:
+    """The periodogram bins per fit bin, b: the fit grid has ≤ GRID_MAX bins per axis."""
+    return max(1, math.ceil(max(shape) / GRID_MAX))
+
+
+def default_bandwidths(bins: int) -> tuple:
+    """Octaves a = a_min · 2^k ≤ A_MAX from a_min = A_MIN_BINS / bins (the fit grid's bins)."""
+    a = A_MIN_BINS / bins
+    out = []
+    while a <= A_MAX * 1.0001:
+        out.append(a)
+        a *= 2.0
+    return tuple(out)
+
+
+def solve(dictionaries, target: np.ndarray, sparsity: float, gap: float, iterations: int,
+          masks=None) -> tuple[list, float, int]:
+    """Non-negative BPDN by FISTA with a relative duality-gap stop (module docstring).
+
+    Returns the coefficient matrices (one per dictionary), the final relative gap and the
+    iterations run. `masks` (bool, per dictionary) fixes a support and drops the penalty
+    (the debiasing refit: then `iterations` steps, or until the gap stop).
+    """
+    A = lambda X: sum(d.apply(x) for d, x in zip(dictionaries, X))
+    At = lambda R: [d.adjoint(R) for d in dictionaries]
+    target = target.astype(np.float32)
+    L = 1.05 * _lipschitz(A, At, [np.ones(d.shape, np.float32) for d in dictionaries])
+    lam = 0.0 if masks is not None else sparsity * max(g.max() for g in At(target))
+    keep = masks or [np.ones(d.shape, bool) for d in dictionaries]
+    x = [np.zeros(d.shape, np.float32) for d in dictionaries]
+    y, t, relative = [v.copy() for v in x], 1.0, math.inf
+    for k in range(1, iterations + 1):
+        grads = At(A(y) - target)
+        new = [np.where(m, np.maximum(0.0, v - (g + lam) / L), 0.0)
+               for v, g, m in zip(y, grads, keep)]
+        t_next = 0.5 * (1.0 + math.sqrt(1.0 + 4.0 * t * t))
+        y = [n + (t - 1.0) / t_next * (n - o) for n, o in zip(new, x)]
+        x, t = new, t_next
+        if k % 10 == 0:
+            relative = _relative_gap(A, At, x, target, lam, keep)
+            if relative < gap:
+                break
+    return x, relative, k
+
+
+def _relative_gap(A, At, x, target, lam, keep) -> float:
+    """(P − D)/P with the dual point θ = r · min(1, λ / max Φ̃ᵀr) (r the residual)."""
+    r = target - A(x)
+    primal = 0.5 * np.sum(r * r) + lam * sum(v.sum() for v in x)
+    top = max(np.max(np.where(m, g, -np.inf)) for g, m in zip(At(r), keep))
+    theta = r * (min(1.0, lam / top) if top > 0 and lam > 0 else 1.0)
+    dual = np.sum(target * theta) - 0.5 * np.sum(theta * theta)
+    return float((primal - dual) / max(primal, 1e-300))
+
+
+def _lipschitz(A, At, x, steps: int = 20) -> float:
+    """‖Φ̃‖² by power iteration."""
+    value = 0.0
+    for _ in range(steps):
+        norm = math.sqrt(sum(np.sum(v * v) for v in x))
+        x = [v / norm for v in x]
+        x = At(A(x))
+        value = math.sqrt(sum(np.sum(v * v) for v in x))
+    return value
+
+
+def _cap(x: list, max_atoms: int) -> list:
+    """Masks of the `max_atoms` largest atoms of each bandwidth, F⃗ and −F⃗ together (the
+    coefficients are symmetric, so a pair counts as one atom of the table)."""
+    masks = []
+    for U in x:
+        folded = np.sort(U[U > 0])[::-1]
+        threshold = folded[min(len(folded), 2 * max_atoms) - 1] if len(folded) else np.inf
+        masks.append((U >= threshold) & (U > 1e-6 * max(U.max(), 1e-300)))
+    return masks
+
+
+def atoms_of(d: Dictionary, U: np.ndarray) -> list:
+    """(Fx, Fy, c) of the atoms of one bandwidth in noise space (y up: the image's rows run
+    down, so Fy = −f_row), F⃗ and −F⃗ folded onto the half plane; c = U/norm, px⁴ · px²."""
+    out = {}
+    for iy, ix in zip(*np.nonzero(U > 0)):
+        fx, fy = float(d.Fx[ix]), -float(d.Fy[iy])
+        if fy < 0 or (fy == 0 and fx < 0):
+            fx, fy = -fx, -fy
+        key = (round(fx, 12), round(fy, 12))
+        out[key] = out.get(key, 0.0) + float(U[iy, ix]) / d.norm
+    return [(fx, fy, c) for (fx, fy), c in out.items()]
+
+
+def layers_of(dictionaries, x, impulses: float, variance: float, max_atoms: int) -> tuple:
+    """The spectrum-table layers, each of its `max_atoms` largest atoms: weight² λ/3 p_j =
+    c_j, then σ² scaled to `variance`."""
+    layers = []
+    for d, U in zip(dictionaries, x):
+        atoms = sorted(atoms_of(d, U), key=lambda atom: -atom[2])[:max_atoms]
+        if not atoms:
+            continue
+        total = sum(c for _, _, c in atoms)
+        params = GaborParams(mode="spectrum-table", a=d.a, K=1.0, impulses=impulses,
+                             atoms=tuple((fx, fy, c / total) for fx, fy, c in atoms))
+        layers.append(Layer(params, weight=math.sqrt(3.0 * total / params.density)))
+    model = sum(layer.weight**2 * layer.params.variance for layer in layers)
+    factor = math.sqrt(variance / model)
+    return tuple(Layer(layer.params, weight=layer.weight * factor) for layer in layers)
+
+
+def fit(pixels: np.ndarray, options: FitOptions = FitOptions()) -> Fit:
+    """The spectrum-table design of an exemplar (H×W grey or H×W×3 colour, file units)."""
+    pixels = check_exemplar(pixels)
+    grey = luminance(pixels)
+    b = grid_step(grey.shape)
+    h, w = (grey.shape[0] // b) * b, (grey.shape[1] // b) * b
+    target = spectrum_estimate(grey[:h, :w], smoothing=SMOOTHING * b)[::b, ::b]
+    fy, fx = np.fft.fftfreq(h // b), np.fft.fftfreq(w // b)
+    bins = min(len(fx), len(fy))
+    bandwidths = options.bandwidths or default_bandwidths(bins)
+    dictionaries = [Dictionary(a, fx, fy, max(1, round(SPACING * a * bins)))
+                    for a in bandwidths]
+    x, relative, count = solve(dictionaries, target, options.sparsity, options.gap,
+                               options.iterations)
+    cap = min(options.max_atoms, TABLE_MAX)
+    x, _, _ = solve(dictionaries, target, 0.0, options.gap, options.iterations // 4,
+                    _cap(x, cap))
+    mean, contrast = float(grey.mean()), float(grey.std())
+    layers = layers_of(dictionaries, x, options.impulses, contrast**2, cap)[:LAYERS_MAX]
+    colormap = "grey"
+    if pixels.ndim == 3 and pixels.shape[2] >= 3 and np.ptp(pixels[:, :, :3], axis=2).max() > 1e-6:
+        colormap = quantile_colormap(pixels, mean, contrast)
+    scene = Scene(layers=layers, width=grey.shape[1], height=grey.shape[0],
+                  display=(mean, contrast), colormap=colormap)
+    model = sum(d.apply(U) for d, U in zip(dictionaries, x))
+    return Fit(scene, mean, contrast, target, model, relative, count)

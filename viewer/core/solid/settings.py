@@ -1,0 +1,79 @@
+"""A scene's 3-D settings (docs/spec.md §12): dim, the slice z, the direction and the
+band-limited elevations — their checks and their metadata. numpy-free and light, as every
+Scene is checked here; the 3-D noise itself (viewer.core.solid.params.Solid) loads with the
+first scene of dim 3.
+"""
+
+from __future__ import annotations
+
+import math
+
+from ..model.checks import ParamError, finite, in_range, integer, ordered
+
+HALF_PI = math.pi / 2
+ELEVATION_RANGE = (-HALF_PI, HALF_PI)  # band-limited elevations, rad (default: all)
+SOLID_KEYS = ("dim", "z", "direction", "elevation_min", "elevation_max")
+
+
+def parse_direction(value) -> tuple | None:
+    """`--direction X,Y,Z`: None, or three finite numbers not all 0 (text "x,y,z" or a
+    sequence) as a tuple of floats, as given (Solid.unit normalises); else ParamError
+    (--direction)."""
+    if value is None:
+        return None
+    parts = value.split(",") if isinstance(value, str) else value
+    valid = "three finite numbers X,Y,Z, not all 0"
+    try:
+        parts = list(parts)
+    except TypeError:
+        raise ParamError("direction", f"expected {valid}, got {value!r}") from None
+    if len(parts) != 3:
+        raise ParamError("direction", f"expected {valid}, got {value!r}")
+    xyz = [finite("direction", p, "(X,Y,Z, not all 0)") for p in parts]
+    length = math.sqrt(sum(c * c for c in xyz))
+    if not length > 0 or not math.isfinite(length):
+        raise ParamError("direction", f"expected {valid}, got {value!r}")
+    return tuple(xyz)
+
+
+def check_elevations(low, high) -> tuple[float, float]:
+    """The band-limited elevations (rad): −π/2 ≤ low ≤ high ≤ π/2, else ParamError naming
+    --elevation-min or --elevation-max."""
+    low = in_range("elevation-min", low, *ELEVATION_RANGE)
+    high = in_range("elevation-max", high, *ELEVATION_RANGE)
+    ordered("elevation", low, high, "in [-π/2, π/2]")
+    return low, high
+
+
+def check_solid(scene):
+    """The 3-D settings (docs/spec.md §12): dim 2 or 3, z finite, the direction and the
+    elevations valid; at dim 3 the mode has a 3-D form (viewer.core.solid.params.Solid, loaded
+    only then) and there are no layers, tiles, plane view."""
+    object.__setattr__(scene, "dim", integer("dim", scene.dim, 2, 3))
+    object.__setattr__(scene, "z", finite("z", scene.z))
+    object.__setattr__(scene, "direction", parse_direction(scene.direction))
+    low, high = check_elevations(scene.elevation_min, scene.elevation_max)
+    object.__setattr__(scene, "elevation_min", low)
+    object.__setattr__(scene, "elevation_max", high)
+    if scene.dim != 3:
+        return
+    _ = scene.solid  # the mode must have a 3-D form (ParamError --dim)
+    refused = {"layers": bool(scene.layers), "--tileable": scene.tileable,
+               "the plane view": scene.view == "plane",
+               f"--signal {scene.signal}": scene.signal != "value" and scene.generator == "l09"}
+    for what, present in refused.items():
+        if present:
+            raise ParamError("dim", f"3-D noise does not support {what} yet (use --dim 2)")
+
+
+def solid_dict(scene) -> dict:
+    """The 3-D settings for the metadata: only at dim 3 (2-D files stay as they were); the
+    direction where given, the elevations in band-limited mode."""
+    if scene.dim != 3:
+        return {}
+    values = {"dim": 3, "z": scene.z}
+    if scene.direction is not None:
+        values["direction"] = list(scene.direction)
+    if scene.params.band_limited:
+        values.update(elevation_min=scene.elevation_min, elevation_max=scene.elevation_max)
+    return values

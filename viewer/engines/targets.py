@@ -1,0 +1,15 @@
+"""The engines ``gabor snippet`` writes for (docs/spec.md §5): their names and what each
+target is. Imports nothing, so the CLI's parser names them without loading the generator
+(viewer.engines.glsl) on every command's start (docs/spec.md §14).
+"""
+
+TARGETS = ("glsl330", "gles300", "vulkan", "shadertoy", "hlsl", "msl")
+DESCRIPTIONS = {
+    "glsl330": "a desktop OpenGL 3.3 fragment shader",
+    "gles300": "an OpenGL ES 3.0 / WebGL2 fragment shader",
+    "vulkan": "a Vulkan GLSL 450 fragment shader (uniform block, explicit locations, "
+              "the parameters as specialization constants)",
+    "shadertoy": "a Shadertoy Image tab, the parameters as #defines",
+    "hlsl": "HLSL shader model 5.0 (vulkan → SPIR-V → spirv-cross)",
+    "msl": "Metal Shading Language 2.0 (vulkan → SPIR-V → spirv-cross)",
+}
