@@ -50,7 +50,7 @@ def run_gabor(*args, env=None, timeout=120, cwd=None) -> subprocess.CompletedPro
 
 
 def gabor_here(*args) -> subprocess.CompletedProcess:
-    """`gabor ARGS…` in this process (viewer.cli.main: the same parser, commands and error
+    """`gabor ARGS…` in this process (viewer.cli.commands: the same parser, commands and error
     lines), for tests of what a command makes rather than of the process; its exit status,
     stdout and stderr as run_gabor gives them, without a new interpreter's start-up (~0.25 s).
     The render shares the process's one headless GL context, so never with --gl osmesa."""

@@ -74,3 +74,21 @@ def test_unknown_stored_backend_is_refused(tmp_path):
     lines = result.stderr.strip().splitlines()
     assert result.returncode == 2 and len(lines) == 1
     assert lines[0].startswith("gabor: error: --params-from") and "vulkan" in lines[0]
+
+
+def test_metadata_carries_its_format_and_a_newer_one_is_refused(tmp_path):
+    """Files record the metadata format (2); a record without one (format 1, as every file
+    before it) still loads; one from a newer gabor is refused with one line."""
+    from viewer.io.images import METADATA_FORMAT
+
+    first, old, newer = tmp_path / "a.exr", tmp_path / "old.exr", tmp_path / "new.exr"
+    render(*SCENE, "--raw", "--out", first)
+    pixels, record = read(first)
+    assert record["format"] == METADATA_FORMAT == 2
+    write_record(old, pixels, {key: value for key, value in record.items() if key != "format"})
+    render("--params-from", old, "--out", tmp_path / "b.exr")
+    assert np.array_equal(read(tmp_path / "b.exr")[0], pixels)
+    write_record(newer, pixels, {**record, "format": METADATA_FORMAT + 1})
+    result = run_gabor("render", "--params-from", newer, "--out", tmp_path / "c.exr")
+    lines = result.stderr.strip().splitlines()
+    assert result.returncode == 2 and len(lines) == 1 and "format 3" in lines[0]

@@ -593,7 +593,7 @@ def test_kernel_view_peaks_at_image_centre(center, tmp_path):
 
 
 def test_every_flag_has_a_help_line():
-    from viewer.cli.main import build_parser
+    from viewer.cli.commands import build_parser
 
     parser = build_parser()
     commands = next(a for a in parser._actions if a.dest == "command").choices
@@ -644,7 +644,8 @@ def test_bit_depth_with_a_float_format_is_refused(tmp_path):
 def test_long_renders_announce_their_time(tmp_path, monkeypatch, capsys):
     """The wiring: with the thresholds at zero every render is timed and announced, on
     stdout, with no terminal; --quiet says nothing."""
-    from viewer import api, cli
+    from viewer import api
+    from viewer.cli import commands as cli
 
     monkeypatch.setattr(api, "ESTIMATE_WORK", 0)
     monkeypatch.setattr(cli, "ANNOUNCE_SECONDS", 0.0)

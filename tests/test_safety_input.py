@@ -43,7 +43,7 @@ def render(tmp_path, *args):
 
 @pytest.mark.parametrize("value", ["1e200", "1e-308", "1e39", "1e11", "9e-11", "1e308"])
 def test_K_outside_its_range_exits_2_naming_it(value, tmp_path):
-    error_line(render(tmp_path, "--K", value), 2, "--K", "1e-10", "1e+10")
+    error_line(render(tmp_path, "--K", value), 2, "--K", "1e-10", "1e10")
 
 
 FLAT_VIEWS = [v for v in VIEWS if v not in ("panels", *MESH_VIEWS)]  # the mesh views need a

@@ -6,7 +6,7 @@ Two figures per command:
 - **own import ms**: the cost of importing what the command imports *beyond numpy and
   OpenImageIO* (the package, moderngl, the stdlib modules it pulls in); **package import
   ms** the part of it spent in imports of ``viewer.*`` modules (with what only they pull in). Measured by running
-  the command once, as the ``gabor`` entry point does (``viewer.cli.main``), to record
+  the command once, as the ``gabor`` entry point does (``viewer.cli.commands``), to record
   ``sys.modules`` in import order, then, in fresh processes, by importing numpy and
   OpenImageIO first and timing the import of the recorded rest. Neither step imports
   anything of its own (the record is plain text): what they would import would be missed

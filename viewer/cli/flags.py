@@ -14,9 +14,8 @@ import re
 import sys
 
 from .. import __version__
-from ..core.image.colormap import COLORMAPS
 from ..core.model.presets import PRESETS, describe
-from ..core.model.scene import PROFILES, SIGNALS, VIEWS
+from ..core.model.settings import of_command
 from ..gl.fastpath import FAST_PATHS
 from ..engines.targets import TARGETS
 
@@ -107,49 +106,23 @@ def usage_message(message: str, flags) -> str:
             return rewrite(match)
     return clip_text(message)
 
-# Flags that take one value, as (flag, metavar or None, help) rows: one table per group, in
-# the order --help lists them
-BLENDER_FLAGS = (
-    ("--blender-scale", "S", "blender: the node's Scale, [-1e6, 1e6] (default 5)"),
-    ("--blender-frequency", "F", "blender: the node's Frequency, [0, 1e4] (default 2)"),
-    ("--blender-anisotropy", "A", "blender: the node's Anisotropy, 0 … 1 (default 1)"),
-)
-PLANE_FLAGS = (
-    ("--camera-height", "H", "plane view: camera height, noise px, (0, 1e6] (default 100)"),
-    ("--pitch", "DEG", "plane view: degrees below the horizon, (0, 90] (default 20); mesh "
-                       "view: the orbit's elevation, −90 … 90"),
-    ("--fov", "DEG", "plane and mesh views: vertical field of view, degrees, 1 … 150 "
-                     "(default 60)"),
-    ("--yaw", "DEG", "plane view: heading; mesh view: the orbit's azimuth; degrees, finite "
-                     "(default 0)"),
-)
-MESH_FLAGS = (
-    ("--mesh", "FILE|NAME", "--view mesh, mesh-uv (--bake-uv): an OBJ, PLY, STL, glTF or GLB "
-                            "file, or sphere, torus, plane, knot"),
-    ("--surface-noise", "KIND", "mesh views: surface (setup-free surface noise, default) or "
-                                "solid (solid noise sliced by the tangent plane)"),
-    ("--mesh-scale", "PX", "mesh views: noise px per mesh unit, (0, 1e6] (default 100)"),
-    ("--distance", "D", "mesh view: the camera's distance in bounding radii, (1, 1e4] "
-                        "(default 3); --yaw is its azimuth, --pitch its elevation −90 … 90, "
-                        "--fov its field of view"),
-)
-SOLID_FLAGS = (
-    ("--dim", None, "2 (default): 2-D noise; 3: solid noise, the views show the slice z = --z"),
-    ("--z", "Z", "dim 3: the slice's height, noise px, finite (default 0)"),
-    ("--direction", "X,Y,Z", "anisotropic at dim 3 or in the mesh views: the kernels' "
-                             "direction, normalised, not 0 (default cos ω0, sin ω0, 0)"),
-    ("--elevation-min", "RAD", "dim 3, band-limited: lowest elevation, −π/2 … elevation-max "
-                               "(default −π/2); the azimuth is --omega-min … --omega-max"),
-    ("--elevation-max", "RAD", "dim 3, band-limited: highest elevation, elevation-min … π/2 "
-                               "(default π/2)"),
-)
 GL_HELP = "the headless OpenGL context: auto (EGL, else OSMesa), egl, osmesa"
 
 
-def add_valued(parser: argparse.ArgumentParser, rows):
-    """Each (flag, metavar, help) row of `rows` as a flag taking one value."""
-    for flag, metavar, text in rows:
-        parser.add_argument(flag, metavar=metavar, help=text)
+def add_settings(parser: argparse.ArgumentParser, command: str, *groups: str):
+    """The flags of the scene settings in `groups` that `command` takes, from their rows of
+    viewer.core.model.settings (help, metavar, switch or value; values are checked by the
+    scene, not here)."""
+    for setting in of_command(command):
+        if setting.group not in groups:
+            continue
+        if setting.kind == "switch":
+            action = argparse.BooleanOptionalAction if setting.negatable else "store_true"
+            parser.add_argument(setting.flag, action=action, default=None,
+                                help=setting.help_text())
+        else:
+            parser.add_argument(setting.flag, metavar=setting.metavar,
+                                help=setting.help_text())
 
 
 def add_gl_flag(parser: argparse.ArgumentParser, text: str = GL_HELP):
@@ -157,100 +130,26 @@ def add_gl_flag(parser: argparse.ArgumentParser, text: str = GL_HELP):
     parser.add_argument("--gl", choices=("auto", "egl", "osmesa"), default="auto", help=text)
 
 
-def add_scene_flags(parser: argparse.ArgumentParser):
-    """The parameter and frame flags shared by ``render`` and ``preview``."""
-    add_param_flags(parser)
-    add_frame_flags(parser)
-    add_signal_flags(parser)
-    add_blender_flags(parser)
-    add_mesh_flags(parser)
-    add_solid_flags(parser)
-
-
-def add_param_flags(parser: argparse.ArgumentParser):
-    """The noise parameter flags and their sources (``render``, ``preview``, ``snippet``)."""
-    parser.add_argument("--preset", help="; ".join(f"{name}: {describe(p)}"
-                                                    for name, p in PRESETS.items())
-                        + " (gabor info --presets)")
-    parser.add_argument("--params", metavar="FILE", help="parameters from a TOML or JSON file")
-    parser.add_argument("--params-from", metavar="IMAGE", help="parameters of an image made by gabor")
-    parser.add_argument("--K", help="envelope magnitude, 1e-10 … 1e10 (default 1)")
-    parser.add_argument("--a", help="envelope width, 1/px, 0.001 … 1 (default 0.05)")
-    parser.add_argument("--F0", help="carrier frequency, cycles/px, 0 … 1 (default 0.0625)")
-    parser.add_argument("--omega0", help="carrier orientation, rad, finite (default π/4)")
-    parser.add_argument("--impulses", help="mean impulses per cell, (0, 1024] (default 64)")
-    parser.add_argument("--mode", help="anisotropic (default), isotropic, band-limited or "
-                                       "spectrum-table (its atoms in a params file)")
-    parser.add_argument("--seed", help="global seed offset, 0 … 4294967295, or 'random' "
-                                       "(default 0)")
-    parser.add_argument("--F0-min", help="band-limited: lowest kernel frequency, 0 … F0-max "
-                                         "(default 0.05)")
-    parser.add_argument("--F0-max", help="band-limited: highest kernel frequency, F0-min … 1 "
-                                         "(default 0.1)")
-    parser.add_argument("--omega-min", help="band-limited: lowest orientation, rad (default 0)")
-    parser.add_argument("--omega-max", help="band-limited: highest orientation, rad, ≥ "
-                                            "omega-min (default π)")
-
-
-def add_signal_flags(parser: argparse.ArgumentParser):
-    """What a pixel shows of the complex sum (docs/spec.md §10; ``render``, ``preview``,
-    ``snippet``). Values are checked by the scene."""
-    parser.add_argument("--signal", help=f"one of: {', '.join(SIGNALS)} (default value: the "
-                                         "noise itself, the complex sum's real part)")
-    parser.add_argument("--profile", help=f"phasor: the phase's periodic profile, one of: "
-                                          f"{', '.join(PROFILES)} (default sine)")
-    parser.add_argument("--duty", metavar="D", help="phasor square: fraction of a period at 1, "
-                                                    "(0, 1) (default 0.5)")
-
-
-def add_blender_flags(parser: argparse.ArgumentParser):
-    """The generator and Blender's Gabor node inputs (docs/spec.md §11; ``render``,
-    ``preview``, ``snippet``). Values are checked by viewer.core.blender.node.BlenderParams."""
-    parser.add_argument("--generator", help="l09 (default: Lagae et al. 2009, docs/spec.md §2) "
-                                            "or blender (Blender's Gabor Texture node; noise "
-                                            "space = its Vector input; --omega0 its orientation)")
-    add_valued(parser, BLENDER_FLAGS)
-
-def add_frame_flags(parser: argparse.ArgumentParser):
-    """The design and frame flags beyond one noise's parameters (``render``, ``preview``)."""
-    parser.add_argument("--tileable", action="store_true", default=None,
-                        help="periodic over the output size (W×H output pixels): seamless tiles")
-    parser.add_argument("--colormap", help=f"one of: {', '.join(COLORMAPS)} (default grey); a "
-                                           "params file may give a list of stops instead")
-    parser.add_argument("--filter", action=argparse.BooleanOptionalAction, default=None,
-                        help="anti-aliased: each pixel the noise's average over a Gaussian "
-                             "pixel (render: off by default; preview: on, --no-filter)")
-    parser.add_argument("--filter-width", metavar="S",
-                        help="the pixel filter's standard deviation, output px, (0, 1000] "
-                             "(default 0.5)")
-    add_valued(parser, PLANE_FLAGS)
-    parser.add_argument("--size", help="N or WxH pixels, 1 … 65536 (default 512)")
-    parser.add_argument("--center", metavar="X,Y", help="view centre in px, y up (default 0,0)")
-    parser.add_argument("--zoom", help="output pixels per noise px, (0, 1e6] (default 1)")
-    parser.add_argument("--view", help=f"one of: {', '.join(VIEWS)} (default noise); panels "
-                                       "writes 2W×2H: the four views, each --size")
-    parser.add_argument("--fmax", help="spectrum views reach ±fmax cycles/px, (0, 1000] "
-                                       "(default 0.5)")
-    parser.add_argument("--spectrum-window", metavar="M",
-                        help="spectral sums over (2M+1)² cells, M = 0 … 16 (default 1)")
-    parser.add_argument("--spectrum-scale", help="linear (default) or log display of spectra")
-    parser.add_argument("--taper", help="periodogram data window: none (default) or hann "
-                                        "(less '+'-shaped leakage from the image's edges)")
+def add_scene_flags(parser: argparse.ArgumentParser, command: str):
+    """The parameter, frame and scene flags of ``render`` and ``preview``."""
+    add_source_flags(parser)
+    add_settings(parser, command, "noise", "band", "frame", "filter", "camera", "spectrum")
     parser.add_argument("--backend", choices=("gl", "numpy"), default=None,
                         help="gl: the GLSL renderer, headless (default, or the one stored in a "
                              "--params-from image); numpy: the float64 reference, no OpenGL "
                              "needed, slower")
     add_gl_flag(parser)
+    add_settings(parser, command, "signal", "generator", "mesh", "solid")
 
 
-def add_mesh_flags(parser: argparse.ArgumentParser):
-    """The mesh views' flags (docs/spec.md §13; ``render``, ``preview``)."""
-    add_valued(parser, MESH_FLAGS)
-    parser.add_argument("--shading", action=argparse.BooleanOptionalAction, default=None,
-                        help="mesh view: Lambert shading of the noise albedo (default on)")
-def add_solid_flags(parser: argparse.ArgumentParser):
-    """Solid noise (docs/spec.md §12): the dimension, the slice and the 3-D orientation."""
-    add_valued(parser, SOLID_FLAGS)
+def add_source_flags(parser: argparse.ArgumentParser):
+    """Where the parameters come from: a preset, a params file, an image made by gabor."""
+    parser.add_argument("--preset", help="; ".join(f"{name}: {describe(p)}"
+                                                    for name, p in PRESETS.items())
+                        + " (gabor info --presets)")
+    parser.add_argument("--params", metavar="FILE", help="parameters from a TOML or JSON file")
+    parser.add_argument("--params-from", metavar="IMAGE", help="parameters of an image made by gabor")
+
 
 def add_perf_flags(parser: argparse.ArgumentParser):
     """How the GL renderer draws the noise view (``render``, ``preview``; docs/spec.md §14)."""
@@ -266,7 +165,7 @@ def build_parser() -> Parser:
     commands = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
     render = commands.add_parser("render", help="render a view to PNG/EXR/TIFF",
                                  allow_abbrev=False)
-    add_scene_flags(render)
+    add_scene_flags(render, "render")
     render.add_argument("--raw", action="store_true", help="raw values (float formats only)")
     render.add_argument("--bit-depth", help="PNG: 8 (default) or 16 bits per channel; EXR and "
                                             "TIFF are float32")
@@ -279,7 +178,7 @@ def build_parser() -> Parser:
                              "texels, written to OUT (.png 8/16-bit, .exr): --view mesh-uv")
     add_perf_flags(render)
     preview = commands.add_parser("preview", help="the live preview window", allow_abbrev=False)
-    add_scene_flags(preview)
+    add_scene_flags(preview, "preview")
     preview.add_argument("--shader", metavar="FILE.frag", help="a user fragment shader to run")
     preview.add_argument("--screenshot", metavar="PNG", help="save the last frame (with --frames)")
     preview.add_argument("--panel-screenshot", metavar="PNG",
@@ -319,10 +218,8 @@ def build_parser() -> Parser:
                          help="glsl330 (OpenGL 3.3), gles300 (WebGL2), vulkan (GLSL 450), "
                               "shadertoy (an Image tab), hlsl (SM 5.0), msl (Metal 2.0)")
     snippet.add_argument("--out", metavar="PATH", help="write here (atomically), not to stdout")
-    add_param_flags(snippet)
-    add_signal_flags(snippet)
-    add_blender_flags(snippet)
-    add_solid_flags(snippet)  # the slice of solid noise, and the 3-D Blender node
+    add_source_flags(snippet)
+    add_settings(snippet, "snippet", "noise", "band", "signal", "generator", "solid")
     snippet.add_argument("--tileable", action="store_true", default=None,
                          help="the entry point draws tileable noise through gaborPeriodic, "
                               "periodic over --size pixels")

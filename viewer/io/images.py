@@ -37,6 +37,9 @@ METADATA_KEY = "gabor:params"
 REPORTED_BY_GETERROR = ("png",)  # writers whose calls return True even when a write failed
 PNG_END = b"\0\0\0\0IEND\xaeB`\x82"  # the empty IEND chunk and its CRC close every PNG
 SOFTWARE = f"gabor-viewer {__version__}"
+# The layout of the gabor:params record; files without a "format" key are format 1 (before
+# it was written) and read as before. A reader refuses a format newer than its own.
+METADATA_FORMAT = 2
 
 
 @frozen
@@ -84,8 +87,10 @@ def extension(path) -> str:
 
 
 def metadata(scene: Scene, output: Output) -> str:
-    """The ``gabor:params`` JSON: scene, value kind, bit depth, backend and program version."""
-    return json.dumps({"version": __version__, "scene": scene.to_dict(), "raw": output.raw,
+    """The ``gabor:params`` JSON: its format, scene, value kind, bit depth, backend and
+    program version."""
+    return json.dumps({"format": METADATA_FORMAT, "version": __version__,
+                       "scene": scene.to_dict(), "raw": output.raw,
                        "bit_depth": output.bit_depth, "backend": output.backend},
                       sort_keys=True)
 
@@ -274,6 +279,7 @@ def read_metadata(path) -> tuple[Scene, dict]:
         raise ParamError("params-from", f"cannot read {name}: {_short(error)}") from None
     if not isinstance(record, dict) or not record:
         raise ParamError("params-from", f"{name} carries no gabor:params metadata")
+    check_format(record.get("format", 1), name)
     try:
         missing = {"params", "width", "height", "center", "zoom", "view"} - set(record["scene"])
         if missing:
@@ -287,6 +293,15 @@ def read_metadata(path) -> tuple[Scene, dict]:
         raise ParamError("params-from", f"malformed gabor:params in {name} "
                                         f"({_short(error)})") from None
     return scene, stored
+
+
+def check_format(value, name: str):
+    """ParamError (--params-from) unless `value` is a metadata format this version reads,
+    1 … METADATA_FORMAT."""
+    if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= METADATA_FORMAT:
+        raise ParamError("params-from", f"{name} has metadata format {str(value)[:20]}: this "
+                                        f"gabor reads formats 1 … {METADATA_FORMAT} (a newer "
+                                        "gabor wrote it?)")
 
 
 def _stored_backend(name) -> str | None:

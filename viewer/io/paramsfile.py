@@ -24,18 +24,16 @@ from ..core.blender.node import NOT_APPLICABLE, BlenderParams
 from ..core.model.checks import ParamError, parse_json, quoted
 from ..core.model.params import SEED_MAX, GaborParams, Layer
 from ..core.model.presets import preset as named_preset
-from ..core.model.scene import CAMERA_KEYS, LAYERS_MAX, SOLID_KEYS, Scene
+from ..core.model.scene import LAYERS_MAX, Scene
+from ..core.model.settings import BY_KEY, keys
 
-PARAM_FLAGS = ("K", "a", "F0", "omega0", "impulses", "mode", "seed",
-               "F0_min", "F0_max", "omega_min", "omega_max")
+# the keys of a params file: the settings table's (viewer.core.model.settings) and these
+PARAM_FLAGS = keys("noise", "band")  # one noise's parameters
 NOISE_KEYS = (*PARAM_FLAGS, "atoms")  # a file's noise keys: the flags' and the spectrum table
-SCENE_KEYS = ("size", "center", "zoom", "view", "fmax", "spectrum_window", "spectrum_scale",
-              "tileable", "colormap", "taper", "filter", "filter_width", "camera_height", "pitch",
-              "fov", "yaw", "signal", "profile", "duty", "mesh", "surface_noise", "mesh_scale",
-              "distance", "shading", *SOLID_KEYS)
-FLOAT_PARAMS = ("K", "a", "F0", "omega0", "impulses", "F0_min", "F0_max", "omega_min",
-                "omega_max")
-BLENDER_KEYS = ("generator", "blender_scale", "blender_frequency", "blender_anisotropy")
+SCENE_KEYS = keys("frame", "filter", "camera", "spectrum", "signal", "mesh", "solid")
+BLENDER_KEYS = keys("generator")
+NUMBER_KEYS = frozenset(key for key in keys() if BY_KEY[key].kind == "number")
+FLOAT_PARAMS = tuple(key for key in PARAM_FLAGS if key in NUMBER_KEYS)
 DESIGN_KEYS = ("display",)  # params-file scene keys that have no flag (a fitted design's)
 LAYER_KEY = "layer"  # a params file's [[layer]] tables: the noises of a layered design
 LAYER_SEED_STEP = 0x9E3779B9  # default layer seeds: seed + index · step (mod 2**32), far apart
@@ -247,7 +245,7 @@ def _merge(layers: list[dict], stored: dict) -> tuple[Scene, dict]:
         stored = {**stored, "random_seed": params["seed"].strip().lower() == "random"}
         params["seed"] = parse_seed(params["seed"])
     for key in FLOAT_PARAMS:
-        params[key] = _float(key, params[key])
+        params[key] = _float(params[key])
     noise_layers = _noise_layers(tables, base, layers[-1], params["seed"]) if tables else ()
     node = _blender_node(frame, params, layers[-1])
     size = size_of(frame["size"])
@@ -255,20 +253,11 @@ def _merge(layers: list[dict], stored: dict) -> tuple[Scene, dict]:
         given = {key for layer in layers for key in layer}
         frame["zoom"] = frame["zoom"] if "zoom" in given else float(size[1])
         frame["center"] = frame["center"] if "center" in given else (0.5, 0.5)
+    settings = {key: _float(value) if key in NUMBER_KEYS else value
+                for key, value in frame.items() if key not in ("size", "center")}
     scene = Scene(params=GaborParams(**params), width=size[0], height=size[1],
-                  center=parse_center(frame["center"]), zoom=_float("zoom", frame["zoom"]),
-                  view=frame["view"], fmax=_float("fmax", frame["fmax"]),
-                  spectrum_window=frame["spectrum_window"], spectrum_scale=frame["spectrum_scale"],
-                  layers=noise_layers, tileable=frame["tileable"], colormap=frame["colormap"],
-                  period=frame["period"], taper=frame["taper"],
-                  filter=frame["filter"], filter_width=_float("filter-width", frame["filter_width"]),
-                  **{key: _float(key.replace("_", "-"), frame[key]) for key in CAMERA_KEYS},
-                  display=frame["display"], signal=frame["signal"], profile=frame["profile"],
-                  duty=_float("duty", frame["duty"]), generator=frame["generator"],
-                  blender=node, mesh=frame["mesh"], surface_noise=frame["surface_noise"],
-                  mesh_scale=_float("mesh-scale", frame["mesh_scale"]),
-                  distance=_float("distance", frame["distance"]), shading=frame["shading"],
-                  **_solid_settings(frame))
+                  center=parse_center(frame["center"]), layers=noise_layers, blender=node,
+                  **settings)
     return scene, stored
 
 
@@ -277,7 +266,7 @@ def _blender_node(frame: dict, params: dict, flags: dict) -> BlenderParams:
     as its orientation (popped from the l09 parameters, which keep their default). With the
     blender generator, an explicit l09 flag is an error naming it, even at its default value."""
     keys = ("scale", "frequency", "anisotropy")
-    inputs = {key: _float(f"blender-{key}", frame.pop(f"blender_{key}")) for key in keys}
+    inputs = {key: _float(frame.pop(f"blender_{key}")) for key in keys}
     if frame["generator"] != "blender":
         return BlenderParams(**inputs)
     for key, flag in NOT_APPLICABLE.items():
@@ -285,17 +274,9 @@ def _blender_node(frame: dict, params: dict, flags: dict) -> BlenderParams:
             raise ParamError(flag, "does not apply to --generator blender (its inputs: "
                                    "--blender-scale, --blender-frequency, --blender-anisotropy, "
                                    "--omega0)")
-    orientation = _float("omega0", params["omega0"])
+    orientation = _float(params["omega0"])
     params["omega0"] = GaborParams().omega0
     return BlenderParams(**inputs, orientation=orientation)
-
-
-def _solid_settings(frame: dict) -> dict:
-    """The 3-D keys (docs/spec.md §12) as the Scene takes them: numbers' text as floats."""
-    values = {key: frame[key] for key in SOLID_KEYS}
-    for key in ("z", "elevation_min", "elevation_max"):
-        values[key] = _float(key.replace("_", "-"), values[key])
-    return values
 
 
 def _noise_layers(tables: list[dict], base: dict, flags: dict, seed: int) -> tuple[Layer, ...]:
@@ -309,7 +290,7 @@ def _noise_layers(tables: list[dict], base: dict, flags: dict, seed: int) -> tup
             values["seed"] = layer_seed(seed, index)
         weight = values.pop("weight", 1.0)
         try:
-            floats = {key: _float(key, values[key]) for key in FLOAT_PARAMS}
+            floats = {key: _float(values[key]) for key in FLOAT_PARAMS}
             out.append(Layer(GaborParams(**{**values, **floats}), weight=weight))
         except ParamError as error:
             raise ParamError(error.flag, f"{error.detail} (layer {index + 1})") from None
@@ -330,7 +311,7 @@ def reseeded(scene: Scene, seed: int) -> Scene:
     return dataclasses.replace(scene, layers=layers)
 
 
-def _float(flag: str, value) -> float:
+def _float(value) -> float:
     """A number's text as a float; anything else is left to the range checks (GaborParams,
     Scene), whose message names the flag and its valid range."""
     if isinstance(value, str):

@@ -12,7 +12,6 @@ imports imgui; it must not import viewer.preview.app (the App comes as an argume
 from __future__ import annotations
 
 import dataclasses
-import math
 import secrets
 import time
 from pathlib import Path
@@ -23,7 +22,8 @@ from ..core.model.checks import ParamError
 from ..core.surface.mesh import PRIMITIVES
 from ..core.model.params import SEED_MAX
 from ..core.model.presets import PRESETS
-from ..core.model.scene import TAPERS, VIEWS, WINDOW_MAX
+from ..core.model.scene import VIEWS
+from ..core.model.settings import BY_KEY
 from ..io.images import Output
 from .blenderpanel import draw_blender, draw_generator
 from .design import draw as draw_design
@@ -39,23 +39,14 @@ BAND_PARAMETERS = ("K", "a", "F0_min", "F0_max", "omega_min", "omega_max", "impu
 # parameter the slider spans its whole valid range; K (> 0) and omega0 (finite) get a useful
 # span, the window's typed entry reaches every valid value.
 SLIDER_RANGES: dict[str, tuple[float, float, bool]] = {
-    "K": (0.01, 100.0, True),
-    "a": (0.001, 1.0, True),
-    "F0": (0.0, 1.0, False),
-    "omega0": (0.0, 2 * math.pi, False),
-    "F0_min": (0.0, 1.0, False),
-    "F0_max": (0.0, 1.0, False),
-    "omega_min": (-math.pi, 2 * math.pi, False),
-    "omega_max": (-math.pi, 2 * math.pi, False),
-    "impulses": (0.1, 1024.0, True),
-}
+    key: BY_KEY[key].slider for key in (*PARAMETERS, *BAND_PARAMETERS)}
 # The plane view's camera sliders: name → (label, low, high, logarithmic); typed --flags
 # reach the rest of docs/spec.md §5's ranges.
 CAMERA_SLIDERS = {
-    "camera_height": ("height px", 1.0, 1e4, True),
+    "camera_height": ("height px", *BY_KEY["camera_height"].slider),
     "pitch": ("pitch °", PITCH_MIN, 90.0, False),
-    "fov": ("fov °", 1.0, 150.0, False),
-    "yaw": ("yaw °", -180.0, 180.0, False),
+    "fov": ("fov °", *BY_KEY["fov"].slider),
+    "yaw": ("yaw °", *BY_KEY["yaw"].slider),
 }
 
 
@@ -63,16 +54,16 @@ PANEL_SIZES = (128, 256, 512, 1024)  # the panel-size combo's squares (--size ta
 
 # Short sliders beside the spectra's and the filter's boxes: (label, low, high), logarithmic;
 # --fmax and --filter-width reach the rest of their ranges (docs/spec.md §5)
-FMAX_SLIDER = ("fmax", 0.01, 1.0)
-FILTER_WIDTH_SLIDER = ("width px", 0.05, 5.0)
+FMAX_SLIDER = ("fmax", *BY_KEY["fmax"].slider[:2])
+FILTER_WIDTH_SLIDER = ("width px", *BY_KEY["filter_width"].slider[:2])
 
 # The mesh view's sliders: name → (label, low, high, logarithmic)
-MESH_SLIDERS = {"mesh_scale": ("mesh scale px/unit", 1.0, 1e4, True),
-                "distance": ("distance (radii)", 1.05, 50.0, True)}
+MESH_SLIDERS = {"mesh_scale": ("mesh scale px/unit", *BY_KEY["mesh_scale"].slider),
+                "distance": ("distance (radii)", *BY_KEY["distance"].slider)}
 # The mesh camera's sliders: layout key → (Scene field, label, low, high, logarithmic); the
 # plane box has its own fov, and the orbit's pitch is an elevation, −90 … 90 (§13)
-MESH_CAMERA_SLIDERS = {"mesh-fov": ("fov", "fov °", 1.0, 150.0, False),
-                       "mesh-yaw": ("yaw", "yaw °", -180.0, 180.0, False),
+MESH_CAMERA_SLIDERS = {"mesh-fov": ("fov", "fov °", *BY_KEY["fov"].slider),
+                       "mesh-yaw": ("yaw", "yaw °", *BY_KEY["yaw"].slider),
                        "mesh-pitch": ("pitch", "pitch °", -90.0, 90.0, False)}
 
 
@@ -192,12 +183,12 @@ def _spectrum_controls(app):
     and the periodogram's data window (--taper: an exported periodogram view)."""
     imgui.set_next_item_width(120)
     moved, window = imgui.slider_int("sums M##spectrum_window", app.scene.spectrum_window,
-                                     0, WINDOW_MAX)
+                                     0, BY_KEY["spectrum_window"].high)
     app.remember("spectrum_window")
     if moved:
         app.set_scene(spectrum_window=window)
     imgui.same_line()
-    picked = combo(app, "taper##taper", app.scene.taper, TAPERS, 80, "taper")
+    picked = combo(app, "taper##taper", app.scene.taper, BY_KEY["taper"].choices, 80, "taper")
     if picked not in (None, app.scene.taper):
         app.set_scene(taper=picked)
 

@@ -14,8 +14,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..model.checks import ParamError, choice, in_range
+from ..model.settings import COLORMAPS  # noqa: F401  (the valid names: the settings table's)
 
-COLORMAPS = ("grey", "viridis", "magma", "inferno", "plasma", "cividis")
 ALIASES = {"gray": "grey"}  # other spellings of a name
 GRADIENT_STOPS_MAX = 32  # a colour map has 2 … 32 stops (the shader's uniform arrays)
 

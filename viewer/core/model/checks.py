@@ -56,9 +56,15 @@ def finite(flag: str, value, valid: str = "") -> float:
     return number
 
 
+def number(value: float) -> str:
+    """A bound as messages and docs write it: 0.05, 1e6, 1e-10."""
+    return f"{value:g}".replace("e+0", "e").replace("e+", "e").replace("e-0", "e-")
+
+
 def in_range(flag: str, value, low: float, high: float, *, open_low=False) -> float:
     bracket = "(" if open_low else "["
-    valid = f"> {low:g}" if math.isinf(high) else f"in {bracket}{low:g}, {high:g}]"
+    valid = f"> {number(low)}" if math.isinf(high) else \
+        f"in {bracket}{number(low)}, {number(high)}]"
     x = finite(flag, value, valid)
     too_low = x <= low if open_low else x < low
     if too_low or x > high:

@@ -9,15 +9,17 @@ from __future__ import annotations
 import dataclasses
 import math
 
-from .checks import ParamError, choice, in_range, finite, integer, ordered
+from .checks import ParamError, in_range, integer, ordered
 from .frozen import Frozen, frozen
 from .grid import PERIOD_MAX, CellGrid
+from .settings import BY_KEY, MODES
 
-MODES = ("anisotropic", "isotropic", "band-limited", "spectrum-table")
 ENVELOPE_CUTOFF = 0.05  # the kernel is truncated where its envelope has fallen to 5 %
 SEED_MAX = 2**32 - 1
 WEIGHT_MAX = 1e6
-K_RANGE = (1e-10, 1e10)  # K² of the spectra stays well inside float32 either way
+K_RANGE = (BY_KEY["K"].low, BY_KEY["K"].high)  # K² of the spectra stays inside float32
+CHECKED_BY_TABLE = ("K", "a", "F0", "omega0", "impulses", "mode", "F0_min", "F0_max",
+                    "omega_min", "omega_max")  # their ranges: viewer.core.model.settings
 TWO_PI = 2.0 * math.pi
 BAND_RANGES = ("F0_min", "F0_max", "omega_min", "omega_max")  # band-limited mode only
 TABLE_MAX = 128  # atoms per spectrum table (viewer/core/l09/table.py says why)
@@ -108,19 +110,8 @@ class GaborParams(Frozen):
     atoms: tuple = ()
 
     def __post_init__(self):
-        checked = {
-            "K": in_range("K", self.K, *K_RANGE),
-            "a": in_range("a", self.a, 0.001, 1.0),
-            "F0": in_range("F0", self.F0, 0.0, 1.0),
-            "omega0": finite("omega0", self.omega0),
-            "impulses": in_range("impulses", self.impulses, 0.0, 1024.0, open_low=True),
-            "mode": choice("mode", self.mode, MODES),
-            "seed": integer("seed", self.seed, 0, SEED_MAX),
-            "F0_min": in_range("F0-min", self.F0_min, 0.0, 1.0),
-            "F0_max": in_range("F0-max", self.F0_max, 0.0, 1.0),
-            "omega_min": finite("omega-min", self.omega_min),
-            "omega_max": finite("omega-max", self.omega_max),
-        }
+        checked = {key: BY_KEY[key].check(getattr(self, key)) for key in CHECKED_BY_TABLE}
+        checked["seed"] = integer("seed", self.seed, 0, SEED_MAX)
         ordered("F0", checked["F0_min"], checked["F0_max"], "in [0, 1]")
         ordered("omega", checked["omega_min"], checked["omega_max"], "finite")
         if checked["omega_max"] - checked["omega_min"] > TWO_PI:

@@ -11,30 +11,28 @@ from __future__ import annotations
 import dataclasses
 import math
 
-from .checks import ParamError, choice, in_range, finite, integer, quoted
+from .checks import ParamError, in_range, finite, integer, quoted
 from .frozen import Frozen, frozen
 from ..image.colormap import colormap_to_json, parse_colormap
 from .grid import CELL_PERIOD, CellAnchor, CellGrid
 from ..blender.node import DEFAULT_DIRECTION, BlenderParams, check_blender_scene
 from .params import GaborParams, Layer
+from .settings import BY_KEY, GENERATORS, PROFILES, SIGNALS  # noqa: F401  (re-exported)
 from ..solid.settings import SOLID_KEYS, check_solid, solid_dict  # noqa: F401  (SOLID_KEYS re-exported)
 from .views import (
     MESH_VIEWS, PANEL_LAYOUT, SIGNAL_VIEWS, SPECTRAL_VIEWS, SURFACE_NOISES, VIEWS, is_complex,
     work_per_pixel)  # (re-exported: the views' own module)
 
-TAPERS = ("none", "hann")  # the periodogram's data window (viewer.core.l09.spectrum)
 MESH_KEYS = ("mesh", "surface_noise", "mesh_scale", "distance", "shading")  # stored with them
 SIZE_MAX = 65536
-SPECTRUM_SCALES = ("linear", "log")
-WINDOW_MAX = 16  # spectral sums over at most 33×33 cells
 LAYERS_MAX = 16  # a layered design sums at most this many noises
-FILTER_WIDTH_MAX = 1e3  # output px
 CAMERA_KEYS = ("camera_height", "pitch", "fov", "yaw")  # the plane view's camera
 DISPLAY_KEYS = ("mean", "contrast")  # a design's display key (Scene.display)
-SIGNALS = ("value", "imag", "phase", "intensity", "phasor")  # what a pixel shows (docs/spec.md §10)
-PROFILES = ("sine", "sawtooth", "square")  # phasor noise's periodic profile of the phase
 SIGNAL_KEYS = ("signal", "profile", "duty")  # stored in metadata only when not the default
-GENERATORS = ("l09", "blender")  # l09: docs/spec.md §2; blender: Blender's Gabor node (§11)
+# checked by their rows of the settings table (viewer.core.model.settings)
+TABLE_CHECKED = ("zoom", "view", "fmax", "spectrum_window", "spectrum_scale", "taper",
+                 "filter_width", "camera_height", "fov", "yaw", "signal", "profile",
+                 "generator", "surface_noise", "mesh_scale", "distance")
 
 
 @frozen
@@ -98,6 +96,8 @@ class Scene(Frozen):
         if len(layers) > LAYERS_MAX:
             raise ParamError("params", f"at most {LAYERS_MAX} layers, got {len(layers)}")
         object.__setattr__(self, "layers", layers)
+        for key in TABLE_CHECKED:
+            object.__setattr__(self, key, BY_KEY[key].check(getattr(self, key)))
         if layers:
             object.__setattr__(self, "params", layers[0].params)
         if not isinstance(self.params, GaborParams):
@@ -107,13 +107,10 @@ class Scene(Frozen):
         object.__setattr__(self, "colormap", parse_colormap(self.colormap))
         if not isinstance(self.filter, bool):
             raise ParamError("filter", f"expected true or false, got {self.filter!r}")
-        object.__setattr__(self, "filter_width", in_range(
-            "filter-width", self.filter_width, 0.0, FILTER_WIDTH_MAX, open_low=True))
         self._check_camera()
         self._check_mesh()
         object.__setattr__(self, "display", parse_display(self.display))
         self._check_signal()
-        object.__setattr__(self, "generator", choice("generator", self.generator, GENERATORS))
         if not isinstance(self.blender, BlenderParams):
             raise TypeError("Scene.blender must be a BlenderParams")
         object.__setattr__(self, "width", integer("size", self.width, 1, SIZE_MAX))
@@ -122,14 +119,6 @@ class Scene(Frozen):
             raise ParamError("center", f"expected X,Y, got {self.center!r}")
         center = tuple(finite("center", c) for c in self.center)
         object.__setattr__(self, "center", center)
-        object.__setattr__(self, "zoom", in_range("zoom", self.zoom, 0.0, 1e6, open_low=True))
-        object.__setattr__(self, "view", choice("view", self.view, VIEWS))
-        object.__setattr__(self, "fmax", in_range("fmax", self.fmax, 0.0, 1e3, open_low=True))
-        object.__setattr__(self, "spectrum_window",
-                           integer("spectrum-window", self.spectrum_window, 0, WINDOW_MAX))
-        object.__setattr__(self, "spectrum_scale",
-                           choice("spectrum-scale", self.spectrum_scale, SPECTRUM_SCALES))
-        object.__setattr__(self, "taper", choice("taper", self.taper, TAPERS))
         self._check_period()
         check_solid(self)
         if self.generator == "blender":
@@ -297,8 +286,6 @@ class Scene(Frozen):
     def _check_signal(self):
         """`signal` one of SIGNALS, `profile` one of PROFILES, `duty` in (0, 1) (the square
         profile's fraction of a period at 1). The generator decides what each signal means."""
-        object.__setattr__(self, "signal", choice("signal", self.signal, SIGNALS))
-        object.__setattr__(self, "profile", choice("profile", self.profile, PROFILES))
         duty = finite("duty", self.duty, "in (0, 1)")
         if not 0.0 < duty < 1.0:
             raise ParamError("duty", f"must be in (0, 1), got {quoted(self.duty)}")
@@ -317,16 +304,11 @@ class Scene(Frozen):
                 if getattr(self, key) != defaults[key]}
 
     def _check_camera(self):
-        """The plane view's camera: height (0, 1e6] px, pitch (0, 90] and fov [1, 150] deg,
-        yaw finite; the plane is not tileable."""
-        pitch = ("pitch", 0.0, 90.0, True) if self.view == "plane" \
-            else ("pitch", -90.0, 90.0, False)  # the plane's tilt; else the orbit's elevation
-        checks = {"camera_height": ("camera-height", 0.0, 1e6, True),
-                  "pitch": pitch, "fov": ("fov", 1.0, 150.0, False)}
-        for key, (flag, low, high, open_low) in checks.items():
-            object.__setattr__(self, key, in_range(flag, getattr(self, key), low, high,
-                                                   open_low=open_low))
-        object.__setattr__(self, "yaw", finite("yaw", self.yaw))
+        """The pitch: the plane's tilt (0, 90], else the orbit's elevation [−90, 90] (the
+        camera's other settings: their rows); the plane is not tileable."""
+        pitch = (0.0, 90.0, True) if self.view == "plane" else (-90.0, 90.0, False)
+        object.__setattr__(self, "pitch", in_range("pitch", self.pitch, *pitch[:2],
+                                                   open_low=pitch[2]))
         if self.view == "plane" and self.tileable:
             raise ParamError("tileable", "the plane view is not tileable")
 
@@ -334,12 +316,6 @@ class Scene(Frozen):
         """The mesh views' settings (docs/spec.md §13): a mesh, surface noise ``surface`` or
         ``solid``, mesh scale (0, 1e6] noise px per mesh unit, distance (1, 1e4] bounding
         radii, shading a bool; anisotropic or isotropic noise, not tileable."""
-        object.__setattr__(self, "surface_noise",
-                           choice("surface-noise", self.surface_noise, SURFACE_NOISES))
-        object.__setattr__(self, "mesh_scale",
-                           in_range("mesh-scale", self.mesh_scale, 0.0, 1e6, open_low=True))
-        object.__setattr__(self, "distance",
-                           in_range("distance", self.distance, 1.0, 1e4, open_low=True))
         if not isinstance(self.shading, bool):
             raise ParamError("shading", f"expected true or false, got {self.shading!r}")
         if self.view not in MESH_VIEWS:

@@ -6,13 +6,11 @@ names too.
 
 from __future__ import annotations
 
-VIEWS = ("noise", "kernel", "kernel-spectrum", "noise-spectrum", "periodogram", "panels", "plane",
-         "mesh", "mesh-uv")
+from .settings import SURFACE_NOISES, VIEWS  # noqa: F401  (the names: the settings table's)
 MESH_VIEWS = ("mesh", "mesh-uv")  # the noise on a mesh, through the orbit camera / baked into its UVs
 SPECTRAL_VIEWS = ("kernel-spectrum", "noise-spectrum", "periodogram")
 PANEL_LAYOUT = (("kernel", "noise"), ("kernel-spectrum", "noise-spectrum"))  # the report's figure
 SIGNAL_VIEWS = ("noise", "plane")  # the views that show the signal; the others ignore it
-SURFACE_NOISES = ("surface", "solid")  # the mesh views' noises (docs/spec.md §13)
 
 
 def is_complex(scene) -> bool:

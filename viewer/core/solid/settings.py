@@ -8,10 +8,11 @@ from __future__ import annotations
 
 import math
 
-from ..model.checks import ParamError, finite, in_range, integer, ordered
+from ..model.checks import ParamError, finite, ordered
+from ..model.settings import BY_KEY
 
 HALF_PI = math.pi / 2
-ELEVATION_RANGE = (-HALF_PI, HALF_PI)  # band-limited elevations, rad (default: all)
+ELEVATION_RANGE = (BY_KEY["elevation_min"].low, BY_KEY["elevation_max"].high)  # rad, default: all
 SOLID_KEYS = ("dim", "z", "direction", "elevation_min", "elevation_max")
 
 
@@ -39,8 +40,8 @@ def parse_direction(value) -> tuple | None:
 def check_elevations(low, high) -> tuple[float, float]:
     """The band-limited elevations (rad): −π/2 ≤ low ≤ high ≤ π/2, else ParamError naming
     --elevation-min or --elevation-max."""
-    low = in_range("elevation-min", low, *ELEVATION_RANGE)
-    high = in_range("elevation-max", high, *ELEVATION_RANGE)
+    low = BY_KEY["elevation_min"].check(low)
+    high = BY_KEY["elevation_max"].check(high)
     ordered("elevation", low, high, "in [-π/2, π/2]")
     return low, high
 
@@ -49,8 +50,8 @@ def check_solid(scene):
     """The 3-D settings (docs/spec.md §12): dim 2 or 3, z finite, the direction and the
     elevations valid; at dim 3 the mode has a 3-D form (viewer.core.solid.params.Solid, loaded
     only then) and there are no layers, tiles, plane view."""
-    object.__setattr__(scene, "dim", integer("dim", scene.dim, 2, 3))
-    object.__setattr__(scene, "z", finite("z", scene.z))
+    for key in ("dim", "z"):
+        object.__setattr__(scene, key, BY_KEY[key].check(getattr(scene, key)))
     object.__setattr__(scene, "direction", parse_direction(scene.direction))
     low, high = check_elevations(scene.elevation_min, scene.elevation_max)
     object.__setattr__(scene, "elevation_min", low)
