@@ -268,22 +268,12 @@ def check_snippet_scene(scene: Scene):
 
 
 def command_snippet(args) -> int:
-    from ..engines.glsl import generate
+    from ..engines.registry import generate
     from ..io.atomic import write_text
 
     scene, _ = scene_from_args(args)
     check_snippet_scene(scene)
-    if scene.generator == "blender":
-        from ..engines.blender import generate as generate_blender
-
-        text = generate_blender(args.target, scene.blender, scene.signal)
-    elif scene.dim == 3:  # solid noise: the slice z (docs/spec.md §12)
-        from ..engines.solid import generate3
-
-        text = generate3(args.target, scene.solid, scene.z)
-    else:
-        text = generate(args.target, scene.params, scene.grid() if scene.tileable else None,
-                        (scene.signal, scene.profile, scene.duty))
+    text = generate(args.target, scene)
     if args.out is None:
         sys.stdout.write(text)
         return 0
