@@ -25,7 +25,8 @@ import math
 
 import numpy as np
 
-from ..model.checks import ParamError, finite, in_range
+from ..model.checks import ParamError, finite
+from ..model.settings import BY_KEY
 from ..model.frozen import Frozen, frozen
 
 IMPULSES = 8  # impulses per cell (stratified: a fixed count)
@@ -52,11 +53,8 @@ class BlenderParams(Frozen):
     z: float = 0.0
 
     def __post_init__(self):
-        object.__setattr__(self, "scale", in_range("blender-scale", self.scale, -1e6, 1e6))
-        object.__setattr__(self, "frequency",
-                           in_range("blender-frequency", self.frequency, 0.0, 1e4))
-        object.__setattr__(self, "anisotropy",
-                           in_range("blender-anisotropy", self.anisotropy, 0.0, 1.0))
+        for name in ("scale", "frequency", "anisotropy"):  # their rows: blender_scale, …
+            object.__setattr__(self, name, BY_KEY[f"blender_{name}"].check(getattr(self, name)))
         object.__setattr__(self, "orientation", finite("omega0", self.orientation))
         if self.dim not in (2, 3):
             raise ParamError("dim", f"expected 2 or 3, got {self.dim!r}")
