@@ -10,9 +10,8 @@ from pathlib import Path
 
 # One BLAS thread, for this process and the gabor commands it starts (set before numpy is
 # first imported). OpenBLAS's threads spin while the other core is busy (llvmpipe, another
-# process): test_fit's brick case took 9 s CPU / 19 s wall with one thread against 42–74 s
-# CPU / 84–152 s wall with two on this loaded 2-core machine (the fit's small float32
-# matrix products, viewer.core.fit.decompose). Idle, two threads ran it in 7 s: about even.
+# process), which makes the fit's small float32 matrix products (viewer.core.fit.decompose)
+# several times slower on a loaded machine; on an idle one a second thread gains nothing.
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import pytest  # noqa: E402

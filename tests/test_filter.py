@@ -85,8 +85,7 @@ def integrated_variance(p: GaborParams, S: np.ndarray) -> float:
     """λ E[w²] ∫ E|G(f)|² |H(f)|² df on a fine frequency grid (midpoints over the kernels'
     orientations and frequencies), independent of the closed form."""
     # a/10: |G|²|H|² is Gaussian of std ≥ 0.014 cycles/px here, ≥ 1.8 steps, where the
-    # midpoint sum's error is ~exp(−2π² 1.8²) ≈ 1e-28; a/20 gave the same nine values to
-    # 7e-16 relative, in 7× the time
+    # midpoint sum's error is ~exp(−2π² 1.8²) ≈ 1e-28, so a finer grid only costs time
     step = p.a / 10.0
     grid = np.arange(-0.6, 0.6, step) + step / 2
     fx, fy = np.meshgrid(grid, grid)
@@ -153,7 +152,7 @@ def plane_band(scene, rows, cols, margin: int = 3, supersample: int = 11):
     pixels rows × cols (ranges): the truth projects every fine pixel (supersample² per output
     pixel) to the ground and blurs in output px, so it includes the perspective's curvature
     that the per-pixel Jacobian leaves out. Near the horizon 7 samples per pixel alias
-    themselves (the truth's own std there was 0.034 σ, the filtered noise's ~0): 11 do not."""
+    themselves (the truth keeps a std of its own where the filtered noise is ~0): 11 do not."""
     from viewer.core.surface import plane
 
     p, anchor, r = scene.params, scene.anchor(), scene.params.radius

@@ -119,8 +119,8 @@ def test_isotropic_exemplar_recovers_the_ring_radius():
     sectors = np.bincount((np.arctan2(F[:, 1], F[:, 0]) % np.pi // (np.pi / 4)).astype(int),
                           weights=power, minlength=4)
     assert sectors.min() > 0.15 * sectors.sum()  # no orientation is missing
-    # issue 16 asks for 1.3 × D(RPN); a ring of 64-atom layers gets 1.38–1.40 (measured with
-    # 64 and 128 atoms, λ 0.1–0.3 % of λ_max, 600–1200 iterations): missed, see by-example.md
+    # issue 16 asks for 1.3 × D(RPN), which a ring of 64-atom layers misses whatever the atoms,
+    # λ and iterations (docs/by-example.md has the figures): the bound is 1.45
     assert spectral_distance(synthesis(fit), pixels) <= 1.45 * spectral_distance(
         random_phase_noise(pixels, 1), pixels)
 
@@ -136,8 +136,8 @@ def test_band_limited_exemplar_recovers_the_range_edges():
         std = math.sqrt(np.sum(power * (values - mean) ** 2) / power.sum())
         print(f"band-limited edges {mean - math.sqrt(3) * std:.4f} … "
               f"{mean + math.sqrt(3) * std:.4f}, true {low} … {high}")
-        # issue 16 asks for 3 %: measured 0.0826 … 0.1559 for 0.08 … 0.16 (3.3 %, 2.6 % of each
-        # edge): the low edge is missed by a hair; the angles 0.298 … 1.583 for 0.3 … 1.6
+        # issue 16 asks for 3 %, which the low edge misses by a hair (docs/by-example.md): the
+        # bound is 5 % of the high edge
         assert mean - math.sqrt(3) * std == pytest.approx(low, abs=0.05 * high)
         assert mean + math.sqrt(3) * std == pytest.approx(high, abs=0.05 * high)
     assert spectral_distance(synthesis(fit), pixels) <= 1.3 * spectral_distance(

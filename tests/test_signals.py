@@ -90,8 +90,8 @@ def test_layers_show_the_signal_of_the_summed_complex_sum():
 
 
 def test_value_keeps_the_real_only_path(gl):
-    """The default signal renders today's noise bit for bit: Re S of the complex sum is it
-    to float32 rounding, but value never runs the complex loop."""
+    """The default signal renders the real-only loop's noise bit for bit: Re S of the complex
+    sum is it to float32 rounding, but value never runs the complex loop."""
     scene = Scene(params=NOISES["isotropic"], width=40, height=32)
     value = render_scene(scene, "gl")
     assert value.ndim == 2
@@ -202,7 +202,7 @@ def supersampled(scene: Scene, n: int = 7) -> np.ndarray:
 def test_filtered_phasor_follows_the_supersampled_truth(gl, profile, zoom):
     """Blurring the profile by s_ψ = 2π sqrt(f₀ᵀSf₀) (harmonic k × exp(−k² s_ψ²/2)) is within
     0.08 RMS of the truth and at least 1.4× nearer than the profile of the filtered phase
-    alone (measured: 3–6× for square and sawtooth)."""
+    alone."""
     scene = Scene(params=GaborParams(F0=0.0625), width=64, height=64, zoom=zoom,
                   signal="phasor", profile=profile, duty=0.4, filter=True)
     truth = supersampled(scene)

@@ -32,8 +32,8 @@ def scene_of(name: str, F0: float, **frame) -> Scene:
 @pytest.mark.parametrize("F0", [0.05, 0.2])
 @pytest.mark.parametrize("zoom", [1.0, 0.25])
 def test_filtered_slice_is_the_pixel_average(name, F0, zoom):
-    """RMS(filtered − truth) ≤ 0.03 σ at zoom 1, ≤ 0.04 σ at zoom 1/4 (measured 0.032 …
-    0.035 at F0 0.05); the truth: the unfiltered slice 7×7 per output pixel, blurred by the
+    """RMS(filtered − truth) ≤ 0.03 σ at zoom 1, ≤ 0.04 σ at zoom 1/4; the truth: the
+    unfiltered slice 7×7 per output pixel, blurred by the
     same Gaussian (3.5 fine px), sampled at the output pixel centres. The excess over 2-D's
     0.03 is the 3-D truncation: a kernel whose centre is nearly r from the slice leaves a
     small disk at nearly the cutoff level, which the pixel blurs beyond the analytic

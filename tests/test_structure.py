@@ -290,8 +290,8 @@ def module_level_imports(path: Path) -> set[str]:
     ["render", "--size", "16", "--quiet", "--out", "{tmp}/n.png"],
 ], ids=lambda argv: argv[0])
 def test_the_commands_do_not_load_pathlib(argv, tmp_path):
-    """No module of the package that these commands load imports pathlib (with urllib.parse,
-    ipaddress, fnmatch and ntpath ~4.3 ms of a render's start, docs/spec.md §14): they work
+    """No module of the package that these commands load imports pathlib (it brings
+    urllib.parse, ipaddress, fnmatch and ntpath into every start, docs/spec.md §14): they work
     on str paths with os.path. Nothing else loads it, but for `gabor info`'s versions:
     importlib.metadata imports pathlib itself."""
     import os

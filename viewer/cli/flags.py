@@ -69,7 +69,7 @@ def terminal_columns() -> int:
 
 class Formatter(argparse.HelpFormatter):
     """argparse's help layout at the terminal's width: argparse's own formatter imports
-    shutil (with bz2, lzma: ~2 ms) to ask it, and makes a formatter for every flag added."""
+    shutil (with bz2 and lzma) to ask it, and makes a formatter for every flag added."""
 
     def __init__(self, prog, **kwargs):
         kwargs.setdefault("width", terminal_columns() - 2)  # argparse's margin

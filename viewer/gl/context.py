@@ -78,7 +78,7 @@ class _OSMesaLoader:
 def _egl(state: Availability):
     """An EGL context through glcontext's EGL backend, given the library files that
     `availability` loaded: glcontext's own search (``ctypes.util.find_library``, which imports
-    tempfile and runs ldconfig, ~1.3 ms of imports and a subprocess) is skipped. A glcontext
+    tempfile and runs an ldconfig subprocess at every start) is skipped. A glcontext
     without that module gets moderngl's own EGL path."""
     import moderngl
 

@@ -1,6 +1,6 @@
 """The GPU-first fast path of the noise view (docs/spec.md §14): a per-frame impulse table.
 
-Today's path (the quads, ``gaborNoise4``) regenerates every impulse of the 3×3 (up to 4×4)
+The quad path (``gaborNoise4``) regenerates every impulse of the 3×3 (up to 4×4)
 cells around each 2×2 block of pixels and tests each against the kernel's radius. The fast
 path generates each cell's impulses once per draw, in a compute shader
 (shaders/table_build.comp, OpenGL ≥ 4.3), into a table sorted by sub-cell (4 × 4 per cell,
@@ -12,9 +12,9 @@ so the values agree to float rounding (tests: ≤ 1e-5 σ).
 
 Which path draws is chosen by the renderer string (``choose_fast``): ``auto`` takes the table
 where the context has compute shaders unless its GL_RENDERER is one of QUAD_RENDERERS, Mesa's
-CPU renderers. On llvmpipe the table's speed depends on the CPU under the same renderer
-string: 0.62–1.11 (median 0.89) of the quads' time on one machine, 2.1–5.4 times it on an
-AMD EPYC (Zen 3) one (bench/README.md), so the quads, never far behind, stay its default.
+CPU renderers. There the table's speed depends on the CPU under the same renderer string,
+faster than the quads on one machine and several times slower on another (figures:
+bench/README.md), so the quads, never far behind, stay their default.
 ``on`` forces the table wherever it applies; ``off`` never takes it.
 Imports only the core.
 """

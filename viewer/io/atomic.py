@@ -25,8 +25,7 @@ from ..core.model.checks import ParamError, quoted
 @functools.cache
 def host() -> str:
     """8 hex digits naming this host: the 32-bit FNV-1a hash of its name, on first use (in
-    Python: zlib's CRC-32 cost every write 0.35 ms to load, hashlib's OpenSSL ~3 ms; docs/spec.md
-    §14)."""
+    Python, so that a write loads neither zlib nor hashlib's OpenSSL; docs/spec.md §14)."""
     tag = 0x811C9DC5  # FNV-1a's offset basis
     for byte in os.uname().nodename.encode():  # nodename = gethostname()
         tag = (tag ^ byte) * 0x01000193 & 0xFFFFFFFF  # × FNV's prime, mod 2³²

@@ -140,8 +140,8 @@ def _spec(output: Output, scene: Scene, width: int, height: int, channels: int =
     spec.attribute(METADATA_KEY, record)
     if output.suffix in (".tif", ".tiff"):
         spec.attribute("ImageDescription", record)  # TIFF keeps no custom attributes
-    if output.suffix == ".exr":  # float noise does not compress: ZIP saved 1 %
-        spec.attribute("compression", "none")  # of a 2048² file and cost 0.4 s (spec §14)
+    if output.suffix == ".exr":  # float noise does not compress: ZIP would cost time
+        spec.attribute("compression", "none")  # and save next to nothing (spec §4)
     spec.attribute("Software", SOFTWARE)
     spec.attribute("DateTime", "")  # no timestamp: the same render gives the same bytes
     return spec

@@ -190,8 +190,8 @@ class App:
     @staticmethod
     def _begin_main_window():
         """A window over the whole viewport without a background of its own: on llvmpipe,
-        imgui's blended full-screen background costs more than the rest of the frame
-        (20 ms at 1600×1000); the GL clear colour shows through instead."""
+        imgui's blended full-screen background costs more than the rest of the frame; the GL
+        clear colour shows through instead."""
         viewport = imgui.get_main_viewport()
         imgui.set_next_window_pos(viewport.pos)
         imgui.set_next_window_size(viewport.size)
@@ -411,8 +411,9 @@ def run_preview(options: PreviewOptions) -> App:
 
 def gl_options():
     """The window's OpenGL: hello_imgui's defaults, but no multisampling. ImGui smooths its
-    own edges; hello_imgui's default of 8 samples per pixel made llvmpipe shade, blend and
-    resolve every frame 8 times over (docs/spec.md §14: an idle 1400×1000 frame 39 → 12 ms)."""
+    own edges; hello_imgui's default of 8 samples per pixel makes a CPU renderer shade, blend
+    and resolve every frame 8 times over, which leaves the panels little of the frame's
+    budget (docs/spec.md §14)."""
     options = hello_imgui.OpenGlOptions()
     options.anti_aliasing_samples = 0
     return options

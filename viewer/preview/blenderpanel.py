@@ -30,7 +30,7 @@ SLIDERS = {  # BlenderParams attribute → (label, low, high, logarithmic)
 
 
 def draw_generator(app):
-    """The generator combo: l09 (today's noise) or blender (Blender's Gabor node)."""
+    """The generator combo: l09 (the 2009 paper's noise) or blender (Blender's Gabor node)."""
     picked = combo(app, "generator", app.scene.generator, GENERATORS, 200, "generator")
     if picked not in (None, app.scene.generator):
         switch(app, picked)

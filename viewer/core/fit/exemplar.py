@@ -114,7 +114,7 @@ def _distance_spectrum(image: np.ndarray) -> np.ndarray:
 
 def spectral_distance(synthesis: np.ndarray, exemplar: np.ndarray) -> float:
     """D = mean |log10(S_synth / S_exemplar)| over the bins where the exemplar's smoothed,
-    normalised spectrum exceeds 1 % of its maximum (issue 16's measure; images of one size)."""
+    normalised spectrum exceeds 1 % of its maximum (docs/spec.md §7; images of one size)."""
     if np.shape(synthesis) != np.shape(exemplar):
         raise ValueError(f"sizes differ: {np.shape(synthesis)} and {np.shape(exemplar)}")
     s = _distance_spectrum(np.asarray(synthesis, np.float64))

@@ -4,8 +4,8 @@
 (``dataclasses.fields``, ``replace``, ``asdict`` work), the same ``__init__`` (signature,
 defaults, ``__post_init__``), equality and hash over the fields' tuple between objects of
 the same class, the repr ``Name(field=value, …)`` and FrozenInstanceError on assignment or
-deletion — but where dataclasses compiles six methods for every class at every start
-(0.1–0.7 ms each, ~2.9 ms for a render's classes), nothing is compiled here: the five are
+deletion — but where dataclasses compiles six methods for every class at every start,
+nothing is compiled here: the five are
 Frozen's, shared, and ``__init__`` is one closure per class that binds the arguments by
 the fields' names (its ``__signature__`` the compiled one's). Fields take plain defaults
 only (no ``field()`` options), and the classes are not subclassed.

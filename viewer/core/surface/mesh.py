@@ -92,8 +92,9 @@ def smooth_normals(positions: np.ndarray, faces: np.ndarray) -> np.ndarray:
 def primitive(name: str, detail: int = 1) -> Mesh:
     """A built-in mesh: ``sphere`` (radius 1), ``torus`` (radii 1 and 0.4), ``plane``
     ([−1, 1]² in y = 0, normal +y), ``knot`` (a (2, 3) torus knot tube); all with UVs.
-    `detail` multiplies the grid resolution. Made once per process (13–31 ms each), so that
-    every draw gets the same Mesh and the GL pass keeps its uploaded buffers."""
+    `detail` multiplies the grid resolution. Made once per process (building one takes a
+    noticeable part of a frame), so that every draw gets the same Mesh and the GL pass keeps
+    its uploaded buffers."""
     grids = {"sphere": (_sphere, 128, 64), "torus": (_torus, 128, 48), "plane": (_plane, 64, 64),
              "knot": (_knot, 512, 24)}
     if name not in grids:
