@@ -30,7 +30,7 @@ if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
 @pytest.fixture(scope="session")
 def gl():
     """The EGL renderer, shared by all tests (OSMesa runs in subprocesses only)."""
-    from viewer.gl.backend import headless
+    from viewer.pipeline.choose import headless
 
     return headless("egl").renderer
 
@@ -119,12 +119,12 @@ def no_gl_errors(request):
     """Every test leaves the process's GL context without an error pending, and starts so.
 
     Covers the tests that draw through the `gl` fixture or through viewer.api's headless
-    backend (one context per process, viewer.gl.backend.headless).
+    backend (one context per process, viewer.pipeline.choose.headless).
     """
     def errors() -> list[str]:  # reading ctx.error clears it: read each context once
-        from viewer.gl import backend
+        from viewer.pipeline import choose
 
-        found = [(name, b.renderer.ctx.error) for name, b in backend._headless.items()]
+        found = [(name, b.renderer.ctx.error) for name, b in choose._headless.items()]
         return [f"{name}: {error}" for name, error in found if error != "GL_NO_ERROR"]
 
     if "gl" in request.fixturenames:

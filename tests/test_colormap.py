@@ -13,7 +13,7 @@ from conftest import gabor_here, run_gabor
 from test_cli import assert_ok, assert_one_error_line
 from viewer.core.image import colormap
 from viewer.api import picture, render_scene
-from viewer.gl.backend import headless
+from viewer.pipeline.choose import headless
 from viewer.core.image.display import display_value
 from viewer.io.images import read
 from viewer.core.image.colormap import COLORMAPS

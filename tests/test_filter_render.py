@@ -272,7 +272,7 @@ def test_blurred_colour_map_is_the_expected_colour(cmap):
 @pytest.mark.parametrize("cmap", ["viridis", GRADIENT])
 def test_blurred_colour_pass_glsl_matches_numpy(gl, cmap):
     from viewer.core.image import colormap
-    from viewer.gl.backend import headless
+    from viewer.pipeline.choose import headless
 
     values = np.linspace(-0.2, 1.2, 64 * 48, dtype=np.float32).reshape(48, 64)
     got = headless("egl").colourize(values, cmap, 0.05)

@@ -139,6 +139,6 @@ def test_preview_panels_sum_a_designs_layers(gl, exemplar, tmp_path):
 
 
 def gl_backend(gl):
-    from viewer.gl.backend import GLBackend
+    from viewer.pipeline.glbackend import GLBackend
 
     return GLBackend(gl)

@@ -11,16 +11,16 @@ import numpy as np
 import pytest
 
 from conftest import gabor_here, run_gabor
-from viewer.api import _backend
 from viewer.core.surface import noise as surface
 from viewer.core.surface.mesh import primitive
 from viewer.core.model.params import GaborParams
 from viewer.core.model.scene import Scene
+from viewer.pipeline.choose import choose
 
 
 @pytest.fixture(scope="module")
 def backend(gl):
-    return _backend("gl", "egl")
+    return choose("gl", "egl")
 
 
 def mesh_scene(**values) -> Scene:

@@ -14,7 +14,7 @@ import pytest
 from viewer.preview import live, watch
 from viewer.core.image import readouts
 from viewer.gl import shaders, usershader
-from viewer.gl.backend import GLBackend
+from viewer.pipeline.glbackend import GLBackend
 from viewer.api import export, render_scene
 from viewer.io.images import Output, read, write_picture
 from viewer.preview.live import Live

@@ -17,7 +17,7 @@ from conftest import REPO
 from test_window import Window, display, panel_pixels  # noqa: F401  (the Xvfb fixture)
 from viewer.core.model.params import GaborParams
 from viewer.core.model.scene import Scene
-from viewer.gl.backend import GLBackend
+from viewer.pipeline.glbackend import GLBackend
 from viewer.io.mesh import load_mesh
 from viewer.preview import sources
 from viewer.preview.live import Live

@@ -39,7 +39,7 @@ def test_strip_height_bounds_each_draw():
 
 OSMESA_RENDER = """
 import sys, numpy as np
-from viewer.gl.backend import headless
+from viewer.pipeline.choose import headless
 from viewer.core import GaborParams, Scene
 renderer = headless("osmesa").renderer
 assert renderer.backend == "osmesa" and "llvmpipe" in renderer.info["renderer"]

@@ -14,9 +14,10 @@ REPO = Path(__file__).resolve().parent.parent
 PACKAGE = REPO / "viewer"
 # layer → the layers it may import (besides itself and the package face's __version__)
 ALLOWED = {"core": set(), "gl": {"core"}, "io": {"core"}, "engines": {"core", "gl"},
-           "preview": {"core", "gl", "io", "engines"}, "api": {"core", "gl", "io"},
-           "cli": {"core", "gl", "io", "api", "preview", "bench", "engines"},
-           "bench": {"core", "gl", "io", "api", "preview"}}
+           "pipeline": {"core", "gl", "io"}, "preview": {"core", "gl", "io", "engines", "pipeline"},
+           "api": {"core", "gl", "io", "pipeline"},
+           "cli": {"core", "gl", "io", "api", "preview", "bench", "engines", "pipeline"},
+           "bench": {"core", "gl", "io", "api", "preview", "pipeline"}}
 BLOCKER = """
 import sys
 class Blocked:
@@ -309,3 +310,12 @@ def test_the_commands_do_not_load_pathlib(argv, tmp_path):
     # gabor info reads the versions through importlib.metadata, which imports pathlib itself
     if argv != ["info"] or "importlib.metadata" not in loaded:
         assert "pathlib" not in loaded, "pathlib is loaded (by a lazy import or a library)"
+
+
+def test_no_subpackage_shadows_a_public_name():
+    """Importing viewer.X sets the package's attribute X: a module named as one of the face's
+    lazy public names (viewer.render, …) would replace that name once imported."""
+    import viewer
+
+    names = {name.split(".")[1] for name in modules() if name.count(".") >= 1}
+    assert "core" in names and not names & set(viewer._PUBLIC), sorted(names & set(viewer._PUBLIC))

@@ -1,6 +1,6 @@
 """The Python API (docs/spec.md §5): render a view to an array, save an array with its metadata,
-export a scene to a file. The entry points resolve the backend once (viewer.gl.backend) and
-pass the object down.
+export a scene to a file. The entry points resolve the backend once (viewer.pipeline.choose)
+and call the render pipeline (viewer.pipeline) with the object.
 """
 
 from __future__ import annotations
@@ -13,34 +13,19 @@ import numpy as np
 
 from .core.image import colormap, layers
 from .core.model.checks import ParamError, quoted
-from .core.image.display import colour_blur, display_value, is_pointwise
+from .core.image.display import display_value
 from .core.model.params import GaborParams, Layer
 from .core.model.scene import Scene
 from .core.model.views import work_per_pixel
-from .gl.backend import STREAMED_VIEWS, Backend, GLBackend, NumpyBackend, choose
 from .io.atomic import Reservation
 from .io.images import Output, write, write_bands
 from .io.paramsfile import parse_center, size_of
+from .pipeline import picture as pictures
+from .pipeline.choose import choose
+from .pipeline.composite import STREAMED_VIEWS
 
-WRITE_CHUNK = 128  # rows display-mapped and written at a time: bounds the temporaries
 CALIBRATION = 128  # px per side of the draw that times a long render
 ESTIMATE_WORK = 5e8  # kernel evaluations above which a render is timed beforehand
-
-
-def _backend(backend, gl: str, fast_path: str = "auto") -> Backend:
-    """The backend an entry point names (viewer.gl.backend.choose), reading mesh files
-    through viewer.io.mesh."""
-    chosen = choose(backend, gl, fast_path)
-    if isinstance(chosen, GLBackend):
-        chosen.meshes = _load_mesh
-    return chosen
-
-
-def _load_mesh(spec: str):
-    """viewer.io.mesh.load_mesh, imported with the first mesh view (docs/spec.md §14)."""
-    from .io.mesh import load_mesh
-
-    return load_mesh(spec)
 
 
 def render_scene(scene: Scene, backend="gl", gl: str = "auto", tile: int | None = None,
@@ -48,7 +33,7 @@ def render_scene(scene: Scene, backend="gl", gl: str = "auto", tile: int | None 
     """Raw values of `scene`: float32, shape (H, W) — (2H, 2W) for ``panels`` — row 0 = top.
 
     `backend`: ``"gl"`` (headless; `gl` picks ``auto``, ``egl`` or ``osmesa``), ``"numpy"``
-    or a viewer.gl.backend.Backend (the preview window passes the one of its own context).
+    or a viewer.pipeline.backend.Backend (the preview window passes the one of its own context).
     `fast_path`: how GL draws the noise view, ``auto`` (by the renderer), ``on``, ``off``
     (docs/spec.md §14).
 
@@ -57,7 +42,7 @@ def render_scene(scene: Scene, backend="gl", gl: str = "auto", tile: int | None 
     figure: kernel | noise over kernel spectrum | noise spectrum, each panel W×H. A layered
     scene sums its layers' views (viewer.core.image.layers).
     """
-    return _backend(backend, gl, fast_path).render_scene(scene, tile, progress)
+    return choose(backend, gl, fast_path).render_scene(scene, tile, progress)
 
 
 def render_bands(scene: Scene, backend="gl", gl: str = "auto", tile: int | None = None,
@@ -67,7 +52,7 @@ def render_bands(scene: Scene, backend="gl", gl: str = "auto", tile: int | None 
     Only the views of STREAMED_VIEWS come in bands; an image of any size then needs memory
     for one band, not for the whole image.
     """
-    return _backend(backend, gl).render_bands(scene, tile, progress)
+    return choose(backend, gl).render_bands(scene, tile, progress)
 
 
 def render(params: GaborParams | list[Layer], size=512, center=(0.0, 0.0), zoom: float = 1.0,
@@ -126,28 +111,10 @@ def _noise(params) -> dict:
 def picture(raw: np.ndarray, scene: Scene, backend="gl", gl: str = "auto") -> np.ndarray:
     """What a file shows of raw values: display values (float32, H×W), or with a colour map
     other than grey their colours (H×W×3), looked up after the display mapping by the
-    backend (the GL pass shaders/colormap.frag, or its numpy twin)."""
-    shown = display_value(raw, scene)
-    if not colormap.is_grey(scene.colormap):
-        shown = _backend(backend, gl).colourize(shown, scene.colormap, colour_blur(scene))
-    if scene.view == "mesh":
-        shown = shaded(shown, scene, _backend(backend, gl))
-    return shown
-
-
-def shaded(shown: np.ndarray, scene: Scene, backend: Backend) -> np.ndarray:
-    """The mesh view's picture: the noise's display value (or colour) as albedo, times the
-    Lambert shade where ``shading`` is on; black (0) where no mesh is."""
-    if not isinstance(backend, GLBackend):
-        raise ParamError("backend", f"--view {scene.view} draws with OpenGL: use --backend gl")
-    from .core.surface.orbit import lit  # the mesh view's light, loaded with the first mesh view
-
-    return lit(shown, *backend.shading(scene), scene.shading)
-
-
-def _check_colours(scene: Scene, output: Output):
-    if output.raw and not colormap.is_grey(scene.colormap):
-        raise ParamError("colormap", "raw values have no colours: drop --raw, or use grey")
+    backend (the GL pass shaders/colormap.frag, or its numpy twin; viewer.pipeline.picture),
+    which is resolved only where the picture needs it."""
+    chosen = choose(backend, gl) if pictures.needs_backend(scene) else None
+    return pictures.picture(raw, scene, chosen)
 
 
 def expected_shape(scene: Scene) -> tuple[int, int]:
@@ -180,11 +147,11 @@ def save(path, array: np.ndarray, scene: Scene, raw: bool = False, bit_depth: in
                                   f"{expected_shape(scene)} ({scene.view}, {scene.width}×"
                                   f"{scene.height}): the metadata would not describe the image")
     output = Output(path, raw=raw, bit_depth=bit_depth)
-    _check_colours(scene, output)
+    pictures.check_colours(scene, output.raw)
     output.check_writable()
     # colours on the host; the mesh view's Lambert shade needs its normals: GL rasterises them
-    host = "gl" if scene.view == "mesh" else NumpyBackend()
-    write(output, array if raw else picture(array, scene, host), scene)
+    host = choose("gl" if scene.view == "mesh" else "numpy")
+    write(output, array if raw else pictures.picture(array, scene, host), scene)
 
 
 def export(scene: Scene, output: Output, backend="gl", gl: str = "auto",
@@ -197,23 +164,19 @@ def export(scene: Scene, output: Output, backend="gl", gl: str = "auto",
     Views whose values can be written band by band (raw values, or a pointwise display
     mapping) are streamed, so exports of any size need memory for one band only.
     """
-    _check_colours(scene, output)
+    pictures.check_colours(scene, output.raw)
     check_memory(scene, output)
     with Reservation(output.path) as reservation:  # the temporary file exists before rendering
-        chosen = _backend(backend, gl, fast_path)  # the GL context is made here, before anything is written
+        chosen = choose(backend, gl, fast_path)  # the GL context is made here, before anything is written
         output = dataclasses.replace(output, backend=chosen.name)  # recorded in the metadata
-        if streamed(scene, output):
-            _export_bands(scene, output, chosen, tile, progress, reservation)
+        if pictures.streams(scene, output.raw):
+            write_bands(output, scene, pictures.shape(scene, output.raw),
+                        pictures.bands(scene, chosen, output.raw, tile, progress), reservation)
             return scene.height, scene.width
         values = chosen.render_scene(scene, tile, progress)
-        shown = values if output.raw else picture(values, scene, chosen)
+        shown = values if output.raw else pictures.picture(values, scene, chosen)
         write_bands(output, scene, shown.shape, [(0, shown)], reservation)
     return values.shape
-
-
-def streamed(scene: Scene, output: Output) -> bool:
-    """Whether `export` writes `scene` band by band (memory for one band, any size)."""
-    return scene.view in STREAMED_VIEWS and (output.raw or is_pointwise(scene))
 
 
 def memory_needed(scene: Scene, output: Output) -> int:
@@ -224,7 +187,7 @@ def memory_needed(scene: Scene, output: Output) -> int:
     ``periodogram`` the FFT's working set (viewer.core.l09.spectrum.PERIODOGRAM_BYTES);
     ``panels`` has 4 W·H output pixels.
     """
-    if streamed(scene, output):
+    if pictures.streams(scene, output.raw):
         return 0
     per_pixel = 4 + (0 if output.raw else 28)
     per_pixel += 0 if output.raw or colormap.is_grey(scene.colormap) else 12
@@ -265,7 +228,7 @@ def estimated_seconds(scene: Scene, backend="gl", gl: str = "auto") -> float:
     view (after a 2×2 draw that compiles its programs), timed and scaled by the pixel count.
     The calibration frame is not tileable (its period would be too small for a kernel);
     the cost per pixel is the same."""
-    chosen = _backend(backend, gl)
+    chosen = choose(backend, gl)
     small = dataclasses.replace(scene, tileable=False, period=None, width=2, height=2)
     chosen.render_scene(small)
     side = (min(scene.width, CALIBRATION), min(scene.height, CALIBRATION))
@@ -280,18 +243,6 @@ def worth_estimating(scene: Scene) -> bool:
     work = sum(work_per_pixel(part) for _, part in layers.components(scene))
     panels = 4 if scene.view == "panels" else 1
     return scene.width * scene.height * panels * work > ESTIMATE_WORK
-
-
-def _export_bands(scene: Scene, output: Output, backend: Backend, tile, progress, reservation):
-    chunks = ((top + i, rows[i:i + WRITE_CHUNK])
-              for top, rows in backend.render_bands(scene, tile, progress)
-              for i in range(0, len(rows), WRITE_CHUNK))
-    shape = (scene.height, scene.width)
-    if not output.raw:
-        chunks = ((top, picture(rows, scene, backend)) for top, rows in chunks)
-        shape += () if colormap.is_grey(scene.colormap) else (3,)
-    write_bands(output, scene, shape, chunks, reservation)
-
 
 
 def fit_exemplar(exemplar, options=None):

@@ -25,8 +25,8 @@ from ..api import render_scene
 from ..core.model.params import GaborParams
 from ..core.model.scene import Scene
 from ..gl import shaders
-from ..gl.backend import headless
 from ..gl.renderer import GLRenderer
+from ..pipeline.choose import headless
 
 SIZES = (256, 512, 1024, 2048)
 IMPULSES = (8, 20, 64, 256)
@@ -86,7 +86,7 @@ class Bench:
         and one pixel per fragment: ms and ratios, A/B in one process; the host's phase from
         (Re, Im) is timed apart."""
         from ..api import render_scene
-        from ..gl.backend import GLBackend
+        from ..pipeline.glbackend import GLBackend
 
         scene = Scene(params=GaborParams(impulses=impulses, mode=mode), width=size, height=size)
         phase = dataclasses.replace(scene, signal="phase")

@@ -66,7 +66,7 @@ print(1e3 * total, 1e3 * package)
 FIRST_DRAW = """
 import time
 from viewer.core import Scene
-from viewer.gl.backend import headless
+from viewer.pipeline.choose import headless
 renderer = headless({gl!r}).renderer
 start = time.perf_counter()
 renderer.render(Scene(width=64, height=64))

@@ -18,7 +18,7 @@ from .flags import UsageError, clip_text, build_parser, join_negative_values
 from ..core.model.applicable import check_applicable
 from ..core.model.checks import ParamError, choice, quoted
 from ..core.model.presets import table as presets_table
-from ..core.model.scene import MESH_VIEWS, Scene
+from ..core.model.scene import Scene
 from ..io.paramsfile import BLENDER_KEYS, PARAM_FLAGS, SCENE_KEYS, resolve
 
 EXIT_BAD_INPUT, EXIT_NO_GL, EXIT_OTHER = 2, 3, 1
@@ -96,11 +96,11 @@ def bake_target(args):
 def command_render(args) -> int:
     from ..api import export
     from ..io.images import FLOAT_FORMATS, Output, extension
+    from ..pipeline.backend import check_draws
 
     args = bake_target(args)
     scene, stored = scene_from_args(args)
-    if scene.view in MESH_VIEWS and (args.backend or stored.get("backend")) == "numpy":
-        raise ParamError("backend", f"--view {scene.view} draws with OpenGL: use --backend gl")
+    check_draws(scene.view, args.backend or stored.get("backend"))
     # --params-from restores raw, bit depth and backend too: the same command reproduces the file
     is_float = extension(args.out).lower() in FLOAT_FORMATS
     if is_float and args.bit_depth and args.bit_depth.strip() == "16":  # 8: the default, moot

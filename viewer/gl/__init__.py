@@ -1,8 +1,9 @@
-"""The OpenGL layer: contexts, shader sources, the renderer and its passes, user shaders, the
-snippet for other engines, and the backend interface (numpy or GL) the API chooses once.
+"""The OpenGL layer: contexts, shader sources, the renderer and its passes, user shaders, and
+what the GL backend draws (the backend interface and the composite views are viewer.pipeline's).
 
 Imports only viewer.core. Modules: ``context`` (EGL, OSMesa, availability), ``shaders``
 (sources, ``#include``, file:line errors), ``uniforms`` (the one table of the previewer's
-uniforms), ``quad`` (the fullscreen pass), ``renderer``, ``colorpass``, ``usershader``,
-``snippet`` (``targets``: the engines it writes for), ``backend``. Importing the package loads none of them (nor moderngl).
+uniforms), ``quad`` (the fullscreen pass), ``renderer``, ``fastpath``, ``colorpass``,
+``meshpass``, ``blendergl``, ``usershader``, ``trial``, ``drawing`` (the GL backend's draws).
+Importing the package loads none of them (nor moderngl).
 """

@@ -12,12 +12,11 @@ import dataclasses
 import numpy as np
 
 from ..core.blender import node as blender
-from ..core.image import colormap, layers, signals
+from ..core.image import layers, signals
 from ..core.blender.node import IMPULSES, OUTPUTS
-from ..core.image.display import display_value
-from ..core.surface.orbit import lit
 from ..core.model.scene import CAMERA_KEYS, MESH_KEYS, SIGNAL_VIEWS, Scene, work_per_pixel
 from ..gl.uniforms import Inputs
+from ..pipeline.picture import picture
 
 
 def blender_shown(scene: Scene, view: str) -> str | None:
@@ -185,13 +184,10 @@ class MeshSource(ViewSource):
 
 
 def mesh_pixels(backend, scene: Scene, meshes) -> np.ndarray:
-    """The mesh view of `scene` as 8-bit pixels (H×W grey or H×W×3), by `backend` (GL)."""
+    """The mesh view of `scene` as 8-bit pixels (H×W grey or H×W×3), by `backend` (GL): its
+    file's picture (viewer.pipeline.picture), quantised as the PNG writer does."""
     backend.meshes = meshes
-    values = backend.render_scene(scene)
-    shown = display_value(values, scene)
-    if not colormap.is_grey(scene.colormap):
-        shown = backend.colourize(shown, scene.colormap, 0.0)
-    shown = lit(shown, *backend.shading(scene), scene.shading)
+    shown = picture(backend.render_scene(scene), scene, backend)
     return np.rint(np.clip(shown, 0.0, 1.0) * 255.0).astype(np.uint8)
 
 

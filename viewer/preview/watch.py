@@ -13,12 +13,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..gl import shaders
-from ..gl.backend import GLBackend
 from ..gl.meshpass import MeshPass
 from ..gl.renderer import GLRenderer
 from ..gl.shaders import ShaderError
 from ..gl.trial import Trial
 from ..gl.usershader import UserShader
+from ..pipeline.glbackend import GLBackend
 
 POLL_INTERVAL = 0.2  # seconds between looks at the files
 SHADER_SUFFIXES = (".glsl", ".frag", ".vert", ".comp")

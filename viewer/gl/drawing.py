@@ -1,0 +1,105 @@
+"""What the GL backend draws (viewer.pipeline.glbackend puts it behind the Backend interface):
+the single-noise views by the renderer, the mesh views by the mesh pass, the blender
+generator by its pass, colour maps by the colour pass.
+
+Each pass is made in the renderer's context with the first scene that needs it, and the mesh
+primitives and the UV bake load with the first mesh view (docs/spec.md §14).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..core.model.checks import ParamError
+from ..core.model.scene import Scene
+from ..core.model.views import MESH_VIEWS
+
+
+class GLDrawing:
+    """The draws of the OpenGL renderer of one context (a headless one, or the preview
+    window's)."""
+
+    def __init__(self, renderer):
+        self.renderer = renderer
+        self._colour_pass = None
+        self._blender_pass = None
+        self._mesh_pass = None
+
+    def draw(self, scene, progress=None, tile=None):
+        """Raw values of a single-noise or mesh view of `scene` (float32 H×W)."""
+        if scene.view in MESH_VIEWS:
+            return self.draw_mesh(scene, progress)
+        return self.renderer.render(scene, **_tile(tile), progress=progress)
+
+    @staticmethod
+    def meshes(spec: str):
+        """The viewer.core.surface.mesh.Mesh that --mesh names, a primitive; the faces above the gl
+        layer (viewer.api, the window) set the loader of viewer.io.mesh, which reads files."""
+        from ..core.surface.mesh import primitive
+
+        return primitive(spec)
+
+    def mesh_pass(self):
+        """The mesh views' passes in this backend's context (viewer.gl.meshpass)."""
+        if self._mesh_pass is None:
+            from .meshpass import MeshPass
+
+            self._mesh_pass = MeshPass(self.renderer.ctx)
+        return self._mesh_pass
+
+    def draw_mesh(self, scene, progress=None):
+        """The mesh view's noise, or the UV bake's (gutter-dilated, viewer.core.surface.bake)."""
+        from ..core.surface import bake
+
+        mesh = self.meshes(scene.mesh)
+        if scene.view == "mesh":
+            return self.mesh_pass().render(scene, mesh, progress=progress)[0]
+        if mesh.uvs is None:
+            raise ParamError("mesh", f"{scene.mesh} has no texture coordinates: the UV bake "
+                                     "needs them")
+        values, coverage = self.mesh_pass().render(scene, mesh, uv_space=True, progress=progress)
+        return bake.dilate(values, coverage)
+
+    def shading(self, scene):
+        """(shade, coverage) of the mesh view's pixels (MeshPass.shade)."""
+        return self.mesh_pass().shade(scene, self.meshes(scene.mesh))
+
+    def draw_bands(self, scene, progress=None, tile=None):
+        """``(top, rows)`` bands of a single-noise view of `scene` (GLRenderer.bands)."""
+        return self.renderer.bands(scene, **_tile(tile), progress=progress)
+
+    def blender_rows(self, scene: Scene, first: int, stop: int) -> np.ndarray:
+        """Rows first … stop − 1 of the blender generator's image (the preview window's)."""
+        return np.vstack([rows for _, rows in self.blender_bands(scene, rows=(first, stop))])
+
+    def blender_bands(self, scene, progress=None, rows=None):
+        """``(top, rows)`` bands of the blender generator's output ``scene.signal``
+        (docs/spec.md §11), of rows ``(first, stop)`` where given."""
+        if self._blender_pass is None:
+            from .blendergl import BlenderPass
+
+            self._blender_pass = BlenderPass(self.renderer.ctx)
+        bands = self._blender_pass.bands(scene.blender, scene.size, scene.center, scene.zoom,
+                                         scene.signal, rows)
+        for top, rows in bands:
+            yield top, rows
+            if progress:
+                progress((top + len(rows)) / scene.height)
+
+    def colourize(self, shown, stops, blur=0.0):
+        """RGB of display values `shown` through a colour map, by the colour pass."""
+        if self._colour_pass is None:
+            from .colorpass import GLColormap
+
+            self._colour_pass = GLColormap(self.renderer.ctx)
+        return self._colour_pass.apply(shown, stops, blur)
+
+    def release(self):
+        """Release the passes made so far (the renderer is its owner's)."""
+        for name in ("_blender_pass", "_mesh_pass", "_colour_pass"):
+            if getattr(self, name) is not None:
+                getattr(self, name).release()
+                setattr(self, name, None)
+
+def _tile(tile: int | None) -> dict:
+    return {"tile": tile} if tile else {}

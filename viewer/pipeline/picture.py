@@ -1,0 +1,73 @@
+"""From raw values to what a file shows (docs/spec.md §4): the display mapping
+(viewer.core.image.display), a colour map other than grey looked up by the backend (the GL
+pass shaders/colormap.frag, or its numpy twin) with the scene's colour blur, and the mesh
+view's Lambert shade; whole, or in chunks of WRITE_CHUNK rows for the views that stream.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..core.image import colormap
+from ..core.image.display import colour_blur, display_value, is_pointwise
+from ..core.model.checks import ParamError
+from ..core.model.scene import Scene
+from .backend import Backend, check_draws
+from .composite import STREAMED_VIEWS
+
+WRITE_CHUNK = 128  # rows display-mapped and written at a time: bounds the temporaries
+
+
+def needs_backend(scene: Scene) -> bool:
+    """Whether the picture of `scene` takes a backend's pass: a colour map, the mesh's shade."""
+    return not colormap.is_grey(scene.colormap) or scene.view == "mesh"
+
+
+def picture(raw: np.ndarray, scene: Scene, backend: Backend | None) -> np.ndarray:
+    """Display values of raw values (float32, H×W), or with a colour map other than grey
+    their colours (H×W×3), coloured and shaded by `backend` (None where not needs_backend)."""
+    shown = display_value(raw, scene)
+    if not colormap.is_grey(scene.colormap):
+        shown = backend.colourize(shown, scene.colormap, colour_blur(scene))
+    if scene.view == "mesh":
+        shown = shaded(shown, scene, backend)
+    return shown
+
+
+def shaded(shown: np.ndarray, scene: Scene, backend: Backend) -> np.ndarray:
+    """The mesh view's picture: the noise's display value (or colour) as albedo, times the
+    Lambert shade where ``shading`` is on; black (0) where no mesh is."""
+    check_draws(scene.view, backend.name)
+    from ..core.surface.orbit import lit  # the mesh view's light, loaded with the first mesh view
+
+    return lit(shown, *backend.shading(scene), scene.shading)
+
+
+def check_colours(scene: Scene, raw: bool):
+    """ParamError (--colormap) for raw values asked for in colour."""
+    if raw and not colormap.is_grey(scene.colormap):
+        raise ParamError("colormap", "raw values have no colours: drop --raw, or use grey")
+
+
+def streams(scene: Scene, raw: bool) -> bool:
+    """Whether `scene`'s raw values (`raw`) or picture can be made band by band (memory for
+    one band, any size)."""
+    return scene.view in STREAMED_VIEWS and (raw or is_pointwise(scene))
+
+
+def shape(scene: Scene, raw: bool) -> tuple[int, ...]:
+    """The shape of a streamed view's raw values (`raw`) or picture: (H, W), or (H, W, 3)
+    in colour."""
+    colours = () if raw or colormap.is_grey(scene.colormap) else (3,)
+    return (scene.height, scene.width) + colours
+
+
+def bands(scene: Scene, backend: Backend, raw: bool, tile: int | None = None, progress=None):
+    """``(top, rows)`` chunks of WRITE_CHUNK rows, top to bottom, of a streamed view's raw
+    values (`raw`) or picture; the backend is asked for its bands at the call."""
+    chunks = ((top + i, rows[i:i + WRITE_CHUNK])
+              for top, rows in backend.render_bands(scene, tile, progress)
+              for i in range(0, len(rows), WRITE_CHUNK))
+    if raw:
+        return chunks
+    return ((top, picture(rows, scene, backend)) for top, rows in chunks)

@@ -1,0 +1,57 @@
+"""The numpy backend: the float64 twins (viewer.core.l09.reference, viewer.core.solid.views,
+viewer.core.blender.node) in bands of NUMPY_BAND rows, colour maps by
+viewer.core.image.colormap; no OpenGL. The twin of a scene loads with the first scene it
+renders (docs/spec.md §14).
+"""
+
+from __future__ import annotations
+
+from ..core.blender import node as blender
+from ..core.image import colormap
+from ..core.model.scene import Scene
+from .backend import Backend, check_draws
+
+NUMPY_BAND = 64  # rows per band of the numpy backend
+
+
+class NumpyBackend(Backend):
+    """The float64 numpy twin (viewer.core.l09.reference): no OpenGL needed."""
+
+    name = "numpy"
+
+    def draw(self, scene, progress=None, tile=None):
+        check_draws(scene.view, self.name)
+        return twin(scene).render(scene)
+
+    def draw_bands(self, scene, progress=None, tile=None):
+        return in_bands(scene, lambda rows: twin(scene).render(scene, rows=rows), progress)
+
+    def blender_bands(self, scene, progress=None):
+        return in_bands(scene, lambda rows: blender.render(scene, rows=rows), progress)
+
+    def colourize(self, shown, stops, blur=0.0):
+        if blur > 0.0:
+            return colormap.apply_blurred(shown, stops, blur)
+        return colormap.apply(shown, stops)
+
+
+def in_bands(scene: Scene, render, progress=None):
+    """``(top, render((top, count)))`` for bands of NUMPY_BAND rows, top to bottom, telling
+    `progress` the fraction done after each."""
+    for top in range(0, scene.height, NUMPY_BAND):
+        count = min(NUMPY_BAND, scene.height - top)
+        yield top, render((top, count))
+        if progress:
+            progress((top + count) / scene.height)
+
+
+def twin(scene: Scene):
+    """The numpy module that renders `scene`, loaded with the first scene it renders:
+    solidviews at dim 3 (docs/spec.md §12), else reference."""
+    if scene.dim == 3:
+        from ..core.solid import views as solidviews
+
+        return solidviews
+    from ..core.l09 import reference
+
+    return reference
