@@ -6,8 +6,9 @@ nothing and a command imports only the layers it needs:
 - ``GaborParams``, ``Layer``, ``Scene``, ``ParamError`` — from viewer.core (numpy only);
 - ``render``, ``render_scene``, ``save``, ``fit_exemplar`` — from viewer.api.
 
-The layers: viewer.core (numbers), viewer.gl (OpenGL), viewer.io (files), viewer.preview
-(the window); viewer.api, viewer.cli and viewer.bench on top (docs/spec.md §6).
+The layers: viewer.core (numbers), viewer.gl (OpenGL), viewer.io (files), viewer.pipeline
+(the render pipeline), viewer.preview (the window); viewer.api, viewer.cli and viewer.bench on
+top (docs/spec.md §6).
 """
 
 __version__ = "0.1.0"
