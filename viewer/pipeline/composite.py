@@ -23,7 +23,7 @@ STREAMED_VIEWS = ("noise", "kernel", "kernel-spectrum", "noise-spectrum", "plane
 
 def whole(backend, scene: Scene, tile: int | None = None, progress=None) -> np.ndarray:
     """Raw values of `scene` by `backend`: float32 (H, W) — (2H, 2W) for ``panels``."""
-    if scene.generator == "blender":
+    if scene.model.node:
         return np.vstack([rows for _, rows in backend.blender_bands(scene, progress)])
     if scene.view == "periodogram":
         return periodogram(backend, scene, tile, progress)
@@ -54,7 +54,7 @@ def bands(backend, scene: Scene, tile: int | None = None, progress=None):
     """``(top, rows)`` bands of the raw values of a view of STREAMED_VIEWS, by `backend`."""
     if scene.view not in STREAMED_VIEWS:
         raise ValueError(f"view {scene.view!r} needs the whole image; use render_scene")
-    if scene.generator == "blender":
+    if scene.model.node:
         return backend.blender_bands(scene, progress)
     if scene.layers:
         drawn = layers.combine_bands(scene, functools.partial(backend.draw_bands, tile=tile),

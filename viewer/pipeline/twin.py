@@ -46,12 +46,8 @@ def in_bands(scene: Scene, render, progress=None):
 
 
 def twin(scene: Scene):
-    """The numpy module that renders `scene`, loaded with the first scene it renders:
-    solidviews at dim 3 (docs/spec.md §12), else reference."""
-    if scene.dim == 3:
-        from ..core.solid import views as solidviews
+    """The numpy module that renders `scene`: its model's twin (viewer.core.l09.reference,
+    viewer.core.solid.views at dim 3), loaded with the first scene it renders."""
+    import importlib
 
-        return solidviews
-    from ..core.l09 import reference
-
-    return reference
+    return importlib.import_module(f"viewer.core.{scene.model.twin}")

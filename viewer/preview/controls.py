@@ -78,7 +78,7 @@ def draw(app):
     imgui.same_line()
     imgui.text_colored(imgui.ImVec4(*DIM_COLOUR), app.renderer_name)
     draw_generator(app)
-    if app.scene.generator == "blender":
+    if app.scene.model.node:
         draw_blender(app)
     else:
         _presets(app)
@@ -145,7 +145,7 @@ def _apply_seed(app, text: str):
 
 
 def _view_controls(app):
-    if app.scene.generator != "blender":  # the node: no spectra, no filter, no plane view
+    if not app.scene.model.node:  # the node: no spectra, no filter, no plane view
         log = app.scene.spectrum_scale == "log"
         changed, log = imgui.checkbox("log spectra (3 decades)", log)
         app.remember("log")
@@ -164,7 +164,7 @@ def _view_controls(app):
             _beside(app, "filter_width", *FILTER_WIDTH_SLIDER)
     if app.options.shader:
         _shader_toggles(app)
-    if app.scene.generator != "blender":
+    if not app.scene.model.node:
         _plane_controls(app)
         _mesh_controls(app)
     _size_control(app)
@@ -172,9 +172,9 @@ def _view_controls(app):
     imgui.text(f"centre {cx:.6g}, {cy:.6g} px   zoom {app.scene.zoom:.4g}")
     imgui.same_line()
     if imgui.small_button("reset view"):  # blender: its unit square over the panel's height
-        blender = app.scene.generator == "blender"
-        app.scene = dataclasses.replace(app.scene, center=(0.5, 0.5) if blender else (0.0, 0.0),
-                                        zoom=float(app.scene.height) if blender else 1.0)
+        node = app.scene.model.node
+        app.scene = dataclasses.replace(app.scene, center=(0.5, 0.5) if node else (0.0, 0.0),
+                                        zoom=float(app.scene.height) if node else 1.0)
     imgui.text_colored(imgui.ImVec4(*DIM_COLOUR), "drag the noise to pan, wheel to zoom")
 
 

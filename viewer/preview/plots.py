@@ -24,7 +24,7 @@ PLOT_HEIGHT = 210
 def draw(app):
     """The readouts, below a separator, measured from the noise panel's latest image."""
     imgui.separator()
-    if app.scene.generator == "blender":  # σ, the Gaussian and the spectrum are l09's
+    if app.scene.model.node:  # σ, the Gaussian and the spectrum are the paper's
         imgui.text_colored(imgui.ImVec4(*DIM_COLOUR), "Blender's node: its outputs are in "
                            "[0, 1] (docs/spec.md §11); the l09 readouts do not apply")
         _frame_line(app)

@@ -23,7 +23,7 @@ def blender_shown(scene: Scene, view: str) -> str | None:
     """What panel `view` shows of a --generator blender scene (docs/spec.md §11): the noise
     panel the chosen output, the kernel panel the node's kernel, the spectrum panels the two
     other outputs — each output once; None for another view or an l09 scene."""
-    if scene.generator != "blender":
+    if not scene.model.node:
         return None
     others = [name for name in OUTPUTS if name != scene.signal]
     return {"noise": scene.signal, "kernel": "kernel", "kernel-spectrum": others[0],
@@ -43,7 +43,7 @@ def view_key(scene: Scene, view: str) -> tuple:
     A filtered scene's images also depend on the filter and, through its footprint, on
     the zoom; the noise and plane views on the signal (docs/spec.md §10).
     """
-    if scene.generator == "blender":
+    if scene.model.node:
         shown = blender_shown(scene, view) or scene.signal  # an output, or the kernel
         return ("blender", view, scene.size, scene.blender, shown, scene.center, scene.zoom)
     signal = (scene.signal, scene.profile, scene.duty) if view in SIGNAL_VIEWS else ()
@@ -85,7 +85,7 @@ def camera_of(scene: Scene) -> tuple:
 
 def scene_work(scene: Scene) -> float:
     """Impulses a pixel of the scene's view tests, summed over its layers."""
-    if scene.generator == "blender":
+    if scene.model.node:
         return IMPULSES * 3 ** scene.blender.dim
     return sum(work_per_pixel(part) for _, part in layers.components(scene))
 
@@ -121,7 +121,7 @@ class ViewSource:
     def draw(self, scene: Scene, first: int, stop: int) -> np.ndarray:
         if blender_shown(scene, self.view) == "kernel":
             return blender.kernel(scene, rows=(first, stop - first))
-        if scene.generator == "blender":
+        if scene.model.node:
             return self.programs.backend.blender_rows(scene, first, stop)
         renderer = self.programs.renderer
         raw = layers.combine(scene, lambda part, _: renderer.render_rows(part, first, stop))

@@ -26,7 +26,7 @@ def display_value(raw: np.ndarray, scene: Scene) -> np.ndarray:
     """
     if scene.view == "panels":
         return _panels(raw, scene)
-    if scene.generator == "blender":  # the node's outputs are display values (§11)
+    if scene.model.node:  # the node's outputs are display values (§11)
         return _clamp(raw)
     values = raw.astype(np.float64)
     if is_complex(scene):  # another signal than the value: its own mapping (§10)

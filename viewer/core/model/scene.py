@@ -10,13 +10,17 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from operator import attrgetter
 
-from .checks import ParamError, in_range, finite, integer, quoted
+from .checks import ParamError, in_range
 from .frozen import Frozen, frozen
-from ..image.colormap import colormap_to_json, parse_colormap
+from ..image.colormap import colormap_to_json
 from .grid import CELL_PERIOD, CellAnchor, CellGrid
 from ..blender.node import DEFAULT_DIRECTION, BlenderParams, check_blender_scene
+from .noisemodels import NoiseModel, model_of
 from .params import GaborParams, Layer
+from .records import (DISPLAY_KEYS, FLAT, RECORDS, SIZE_MAX, Antialias, Camera,  # noqa: F401
+                      Dimension, Frame, Look, Spectra, Surface, parse_display, routed)
 from .settings import BY_KEY, GENERATORS, PROFILES, SIGNALS  # noqa: F401  (re-exported)
 from ..solid.settings import SOLID_KEYS, check_solid, solid_dict  # noqa: F401  (SOLID_KEYS re-exported)
 from .views import (
@@ -24,70 +28,37 @@ from .views import (
     work_per_pixel)  # (re-exported: the views' own module)
 
 MESH_KEYS = ("mesh", "surface_noise", "mesh_scale", "distance", "shading")  # stored with them
-SIZE_MAX = 65536
 LAYERS_MAX = 16  # a layered design sums at most this many noises
 CAMERA_KEYS = ("camera_height", "pitch", "fov", "yaw")  # the plane view's camera
-DISPLAY_KEYS = ("mean", "contrast")  # a design's display key (Scene.display)
 SIGNAL_KEYS = ("signal", "profile", "duty")  # stored in metadata only when not the default
-# checked by their rows of the settings table (viewer.core.model.settings)
-TABLE_CHECKED = ("zoom", "view", "fmax", "spectrum_window", "spectrum_scale", "taper",
-                 "filter_width", "camera_height", "fov", "yaw", "signal", "profile",
-                 "generator", "surface_noise", "mesh_scale", "distance")
 
 
 @frozen
 class Scene(Frozen):
-    """What to render: noise parameters plus the frame of docs/spec.md §1 and the view of docs/spec.md §4.
+    """What to render: the noise, the view (docs/spec.md §4) and the records that say how —
+    frame (docs/spec.md §1), spectra, antialias, camera, look, surface, dimension
+    (viewer.core.model.records), each with its own checks; this class checks what joins
+    them.
 
     `layers` makes the image the weighted sum of several independent noises (then `params`
-    is the first layer's); `tileable` makes the noise periodic over the output, W × H output
-    pixels whatever the zoom and centre (``grid``); `period` pins that period instead, in
-    noise px (the preview window keeps it while panning and zooming; None, and any value
-    equal to W/zoom × H/zoom, is the default); `taper` is the periodogram view's data
-    window (``none`` or ``hann``, viewer.core.l09.spectrum.periodogram); `colormap` maps display
-    values to colours (``"grey"``: one grey channel, as without it); `filter` averages every
-    view of the noise over a Gaussian pixel of `filter_width` output px (docs/spec.md §2,
-    Anti-aliasing); `display` = (mean, contrast) replaces the noise's display mapping
-    0.5 + 0.5 N/(3σ) by mean + contrast · N/σ (a fitted design shows its exemplar's grey
-    levels), None keeps it.
+    is the first layer's); `generator` picks the paper's noise or Blender's node, whose
+    inputs `blender` holds. Every record field is also taken and shown by its flat name
+    (``Scene(zoom=2)``, ``scene.spectrum_window``, ``dataclasses.replace(scene, fov=40)``:
+    records.FLAT), as the command line and the metadata spell it.
     """
 
     params: GaborParams = GaborParams()
-    width: int = 512
-    height: int = 512
-    center: tuple[float, float] = (0.0, 0.0)
-    zoom: float = 1.0
     view: str = "noise"
-    fmax: float = 0.5
-    spectrum_window: int = 1
-    spectrum_scale: str = "linear"
     layers: tuple[Layer, ...] = ()
-    tileable: bool = False
-    colormap: str | tuple = "grey"
-    period: tuple[float, float] | None = None
-    taper: str = "none"
-    filter: bool = False
-    filter_width: float = 0.5
-    camera_height: float = 100.0
-    pitch: float = 20.0
-    fov: float = 60.0
-    yaw: float = 0.0
-    display: tuple | None = None
-    signal: str = "value"
-    profile: str = "sine"
-    duty: float = 0.5
     generator: str = "l09"
     blender: BlenderParams = BlenderParams()
-    mesh: str | None = None
-    surface_noise: str = "surface"
-    mesh_scale: float = 100.0
-    distance: float = 3.0
-    shading: bool = True
-    dim: int = 2
-    z: float = 0.0
-    direction: tuple | None = None
-    elevation_min: float = -math.pi / 2
-    elevation_max: float = math.pi / 2
+    frame: Frame = Frame()
+    spectra: Spectra = Spectra()
+    antialias: Antialias = Antialias()
+    camera: Camera = Camera()
+    look: Look = Look()
+    surface: Surface = Surface()
+    dimension: Dimension = Dimension()
 
     def __post_init__(self):
         layers = tuple(self.layers)
@@ -96,30 +67,20 @@ class Scene(Frozen):
         if len(layers) > LAYERS_MAX:
             raise ParamError("params", f"at most {LAYERS_MAX} layers, got {len(layers)}")
         object.__setattr__(self, "layers", layers)
-        for key in TABLE_CHECKED:
+        for key in ("view", "generator"):
             object.__setattr__(self, key, BY_KEY[key].check(getattr(self, key)))
+        for name, record in RECORDS.items():
+            if not isinstance(getattr(self, name), record):
+                raise TypeError(f"Scene.{name} must be a {record.__name__}")
         if layers:
             object.__setattr__(self, "params", layers[0].params)
         if not isinstance(self.params, GaborParams):
             raise TypeError("Scene.params must be a GaborParams")
-        if not isinstance(self.tileable, bool):
-            raise ParamError("tileable", f"expected true or false, got {self.tileable!r}")
-        object.__setattr__(self, "colormap", parse_colormap(self.colormap))
-        if not isinstance(self.filter, bool):
-            raise ParamError("filter", f"expected true or false, got {self.filter!r}")
         self._check_camera()
         self._check_mesh()
-        object.__setattr__(self, "display", parse_display(self.display))
         self._check_signal()
         if not isinstance(self.blender, BlenderParams):
             raise TypeError("Scene.blender must be a BlenderParams")
-        object.__setattr__(self, "width", integer("size", self.width, 1, SIZE_MAX))
-        object.__setattr__(self, "height", integer("size", self.height, 1, SIZE_MAX))
-        if not isinstance(self.center, (tuple, list)) or len(self.center) != 2:
-            raise ParamError("center", f"expected X,Y, got {self.center!r}")
-        center = tuple(finite("center", c) for c in self.center)
-        object.__setattr__(self, "center", center)
-        self._check_period()
         check_solid(self)
         if self.generator == "blender":
             self._sync_blender()
@@ -127,22 +88,16 @@ class Scene(Frozen):
         for _, params in self.noises:
             self.grid(params)  # a tileable frame too small for a kernel fails here
 
-    def _check_period(self):
-        """`period`: two finite positive numbers, or None; None when not tileable or when
-        it is the default W/zoom × H/zoom (one spelling per design)."""
-        if self.period is None:
-            return
-        if not isinstance(self.period, (tuple, list)) or len(self.period) != 2:
-            raise ParamError("period", f"expected [X, Y] noise px, got {self.period!r}")
-        period = tuple(in_range("period", p, 0.0, 1e12, open_low=True) for p in self.period)
-        default = (self.width / self.zoom, self.height / self.zoom)
-        object.__setattr__(self, "period",
-                           None if not self.tileable or period == default else period)
+    @property
+    def model(self) -> NoiseModel:
+        """The noise model this scene draws (viewer.core.model.noisemodels)."""
+        return model_of(self)
 
     @property
     def tile_period(self) -> tuple[float, float]:
         """The tileable period in noise px: `period`, or W/zoom × H/zoom."""
-        return self.period or (self.width / self.zoom, self.height / self.zoom)
+        return self.frame.tile_period
+
     @property
     def size(self) -> tuple[int, int]:
         return (self.width, self.height)
@@ -284,12 +239,8 @@ class Scene(Frozen):
         return {"generator": self.generator, "blender": self.blender.to_dict()}
 
     def _check_signal(self):
-        """`signal` one of SIGNALS, `profile` one of PROFILES, `duty` in (0, 1) (the square
-        profile's fraction of a period at 1). The generator decides what each signal means."""
-        duty = finite("duty", self.duty, "in (0, 1)")
-        if not 0.0 < duty < 1.0:
-            raise ParamError("duty", f"must be in (0, 1), got {quoted(self.duty)}")
-        object.__setattr__(self, "duty", duty)
+        """Phasor noise and the filter: only for one anisotropic noise (the look's own checks:
+        viewer.core.model.records.Look). The generator decides what each signal means."""
         if self.signal == "phasor" and self.filter and (
                 self.layers or self.params.mode != "anisotropic"):
             raise ParamError("signal", "--filter blurs phasor noise's profile at the one local "
@@ -299,25 +250,20 @@ class Scene(Frozen):
     def _signal_dict(self) -> dict:
         """signal, profile, duty: each stored only when not its default (files made without
         them stay byte-identical)."""
-        defaults = {f.name: f.default for f in dataclasses.fields(self)}
         return {key: getattr(self, key) for key in SIGNAL_KEYS
-                if getattr(self, key) != defaults[key]}
+                if getattr(self, key) != BY_KEY[key].default}
 
     def _check_camera(self):
         """The pitch: the plane's tilt (0, 90], else the orbit's elevation [−90, 90] (the
         camera's other settings: their rows); the plane is not tileable."""
         pitch = (0.0, 90.0, True) if self.view == "plane" else (-90.0, 90.0, False)
-        object.__setattr__(self, "pitch", in_range("pitch", self.pitch, *pitch[:2],
-                                                   open_low=pitch[2]))
+        in_range("pitch", self.pitch, *pitch[:2], open_low=pitch[2])
         if self.view == "plane" and self.tileable:
             raise ParamError("tileable", "the plane view is not tileable")
 
     def _check_mesh(self):
-        """The mesh views' settings (docs/spec.md §13): a mesh, surface noise ``surface`` or
-        ``solid``, mesh scale (0, 1e6] noise px per mesh unit, distance (1, 1e4] bounding
-        radii, shading a bool; anisotropic or isotropic noise, not tileable."""
-        if not isinstance(self.shading, bool):
-            raise ParamError("shading", f"expected true or false, got {self.shading!r}")
+        """The mesh views (docs/spec.md §13; the surface's own checks: records.Surface): a
+        mesh, anisotropic or isotropic noise, not tileable."""
         if self.view not in MESH_VIEWS:
             return
         if not isinstance(self.mesh, str) or not self.mesh:
@@ -371,7 +317,7 @@ class Scene(Frozen):
     def from_dict(cls, values: dict) -> Scene:
         values = dict(values)
         params = GaborParams.from_dict(values.pop("params", {}))
-        unknown = set(values) - {f.name for f in dataclasses.fields(cls)}
+        unknown = set(values) - set(FLAT) - {f.name for f in dataclasses.fields(cls)}
         if unknown:
             raise ParamError(sorted(unknown)[0], "unknown setting")
         for key in ("center", "period"):
@@ -384,16 +330,14 @@ class Scene(Frozen):
         return cls(params=params, **values)
 
 
-def parse_display(value) -> tuple | None:
-    """A design's display key: None, or {mean, contrast} / (mean, contrast) → (mean, contrast),
-    mean finite, contrast in (0, 1e6]; else ParamError (--display)."""
-    if value is None:
-        return None
-    if isinstance(value, dict):
-        if set(value) != set(DISPLAY_KEYS):
-            raise ParamError("display", f"expected a table {{mean, contrast}}, got {value!r}")
-        value = tuple(value[key] for key in DISPLAY_KEYS)
-    if not isinstance(value, (tuple, list)) or len(value) != 2:
-        raise ParamError("display", f"expected a table {{mean, contrast}}, got {value!r}")
-    return (finite("display", value[0]),
-            in_range("display", value[1], 0.0, 1e6, open_low=True))
+_record_init = Scene.__init__
+
+
+def _init(self, *args, **kwargs):
+    _record_init(self, *args, **routed(kwargs))
+
+
+_init.__doc__ = "Scene(params, view, …, frame, …, zoom=…): flat names go into their records."
+Scene.__init__ = _init
+for _name, (_record, _field) in FLAT.items():  # scene.zoom is scene.frame.zoom
+    setattr(Scene, _name, property(attrgetter(f"{_record}.{_field}")))

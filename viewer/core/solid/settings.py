@@ -47,15 +47,10 @@ def check_elevations(low, high) -> tuple[float, float]:
 
 
 def check_solid(scene):
-    """The 3-D settings (docs/spec.md §12): dim 2 or 3, z finite, the direction and the
-    elevations valid; at dim 3 the mode has a 3-D form (viewer.core.solid.params.Solid, loaded
-    only then) and there are no layers, tiles, plane view."""
-    for key in ("dim", "z"):
-        object.__setattr__(scene, key, BY_KEY[key].check(getattr(scene, key)))
-    object.__setattr__(scene, "direction", parse_direction(scene.direction))
-    low, high = check_elevations(scene.elevation_min, scene.elevation_max)
-    object.__setattr__(scene, "elevation_min", low)
-    object.__setattr__(scene, "elevation_max", high)
+    """What a 3-D scene refuses (docs/spec.md §12; its dimension record checks its own values:
+    viewer.core.model.records.Dimension): at dim 3 the mode has a 3-D form
+    (viewer.core.solid.params.Solid, loaded only then) and there are no layers, tiles, plane
+    view."""
     if scene.dim != 3:
         return
     _ = scene.solid  # the mode must have a 3-D form (ParamError --dim)
