@@ -21,16 +21,15 @@ from .noisemodels import NoiseModel, model_of
 from .params import GaborParams, Layer
 from .records import (DISPLAY_KEYS, FLAT, RECORDS, SIZE_MAX, Antialias, Camera,  # noqa: F401
                       Dimension, Frame, Look, Spectra, Surface, parse_display, routed)
-from .settings import BY_KEY, GENERATORS, PROFILES, SIGNALS  # noqa: F401  (re-exported)
-from ..solid.settings import SOLID_KEYS, check_solid, solid_dict  # noqa: F401  (SOLID_KEYS re-exported)
+from .settings import BY_KEY, GENERATORS, PROFILES, SETTINGS, SIGNALS, keys  # noqa: F401
+from ..solid.settings import check_solid
 from .views import (
     MESH_VIEWS, PANEL_LAYOUT, SIGNAL_VIEWS, SPECTRAL_VIEWS, SURFACE_NOISES, VIEWS, is_complex,
     work_per_pixel)  # (re-exported: the views' own module)
 
-MESH_KEYS = ("mesh", "surface_noise", "mesh_scale", "distance", "shading")  # stored with them
+MESH_KEYS = keys("mesh")  # the mesh views' settings
 LAYERS_MAX = 16  # a layered design sums at most this many noises
-CAMERA_KEYS = ("camera_height", "pitch", "fov", "yaw")  # the plane view's camera
-SIGNAL_KEYS = ("signal", "profile", "duty")  # stored in metadata only when not the default
+CAMERA_KEYS = keys("camera")  # the plane view's camera
 
 
 @frozen
@@ -208,17 +207,21 @@ class Scene(Frozen):
                           cells_per_pixel_y=per_pixel[1])
 
     def to_dict(self) -> dict:
-        return {"params": self.params.to_dict(), "width": self.width, "height": self.height,
-                "center": list(self.center), "zoom": self.zoom, "view": self.view,
-                "fmax": self.fmax, "spectrum_window": self.spectrum_window,
-                "spectrum_scale": self.spectrum_scale,
-                "layers": [layer.to_dict() for layer in self.layers],
-                "tileable": self.tileable, "colormap": colormap_to_json(self.colormap),
-                **({"period": list(self.period)} if self.period else {}),
-                **({"taper": self.taper} if self.taper != "none" else {}),
-                **self._filter_dict(),
-                **({"display": dict(zip(DISPLAY_KEYS, self.display))} if self.display else {}),
-                **self._signal_dict(), **self._generator_dict(), **solid_dict(self)}
+        """The metadata's scene (docs/spec.md §4): the noise, size and layers, every setting
+        whose row says it is stored for this scene (settings.Setting.stored), a pinned period,
+        a design's display key and the node's inputs with the blender generator."""
+        values = {"params": self.params.to_dict(), "width": self.width, "height": self.height,
+                  "layers": [layer.to_dict() for layer in self.layers]}
+        values.update({s.key: _json(getattr(self, s.key)) for s in SETTINGS
+                       if s.stored is not None and s.stored(self)})
+        values["colormap"] = colormap_to_json(self.colormap)
+        if self.period:
+            values["period"] = list(self.period)
+        if self.display:
+            values["display"] = dict(zip(DISPLAY_KEYS, self.display))
+        if self.model.node:
+            values["blender"] = self.blender.to_dict()
+        return values
 
     def _sync_blender(self):
         """The node's gabor_type, Vector z and Orientation 3D are the scene's dim, z and
@@ -232,12 +235,6 @@ class Scene(Frozen):
         object.__setattr__(self, "blender", dataclasses.replace(
             node, dim=self.dim, z=self.z, direction=direction))
 
-    def _generator_dict(self) -> dict:
-        """generator and the node's inputs: stored only for the blender generator."""
-        if self.generator == "l09":
-            return {}
-        return {"generator": self.generator, "blender": self.blender.to_dict()}
-
     def _check_signal(self):
         """Phasor noise and the filter: only for one anisotropic noise (the look's own checks:
         viewer.core.model.records.Look). The generator decides what each signal means."""
@@ -246,12 +243,6 @@ class Scene(Frozen):
             raise ParamError("signal", "--filter blurs phasor noise's profile at the one local "
                                        "frequency F0·ω0 of anisotropic noise: drop --filter, or "
                                        "use one anisotropic noise (docs/spec.md §10)")
-
-    def _signal_dict(self) -> dict:
-        """signal, profile, duty: each stored only when not its default (files made without
-        them stay byte-identical)."""
-        return {key: getattr(self, key) for key in SIGNAL_KEYS
-                if getattr(self, key) != BY_KEY[key].default}
 
     def _check_camera(self):
         """The pitch: the plane's tilt (0, 90], else the orbit's elevation [−90, 90] (the
@@ -275,17 +266,6 @@ class Scene(Frozen):
             if params.mode not in ("anisotropic", "isotropic"):
                 raise ParamError("mode", f"the mesh views draw anisotropic or isotropic noise, "
                                          f"got {params.mode!r}")
-
-    def _filter_dict(self) -> dict:
-        """The filter settings, stored only when on (unfiltered metadata stays as it was)."""
-        values = {"filter": True, "filter_width": self.filter_width} if self.filter else {}
-        if self.view == "plane":  # the camera: stored with the view that uses it
-            values.update({key: getattr(self, key) for key in CAMERA_KEYS})
-        if self.view in MESH_VIEWS:  # the mesh and its orbit camera, with the mesh views only
-            values.update({key: getattr(self, key) for key in (*MESH_KEYS, "pitch", "fov", "yaw")})
-            if self.direction is not None:  # the surface noise's 3-D direction (§13), any dim
-                values["direction"] = list(self.direction)
-        return values
 
     @property
     def footprint(self):
@@ -338,6 +318,12 @@ def _init(self, *args, **kwargs):
 
 
 _init.__doc__ = "Scene(params, view, …, frame, …, zoom=…): flat names go into their records."
+_init.__qualname__, _init.__signature__ = _record_init.__qualname__, _record_init.__signature__
 Scene.__init__ = _init
 for _name, (_record, _field) in FLAT.items():  # scene.zoom is scene.frame.zoom
     setattr(Scene, _name, property(attrgetter(f"{_record}.{_field}")))
+
+
+def _json(value):
+    """A setting's value as JSON holds it: tuples as lists."""
+    return list(value) if isinstance(value, tuple) else value

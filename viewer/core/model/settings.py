@@ -1,15 +1,16 @@
 """The one table of scene settings (docs/spec.md §5): a row per setting — its key, kind,
-default, valid range, help, the commands that take it, when a scene uses it and the window's
-slider.
+default, valid range, help, the commands that take it, when a scene ignores it, when the
+metadata stores it and the window's slider.
 
 Everything about a setting that is not its use comes from its row: the command line's flags
 and their help (viewer.cli.flags), the simple checks and their messages (``Setting.check``),
 the params-file keys (viewer.io.paramsfile), the refusal of a flag the scene would ignore
-(viewer.core.model.applicable), the window's slider spans (viewer.preview.controls) and the
-flag tables of README.md and docs/spec.md (viewer.core.model.settingsdocs, kept current by a test). A new
-simple setting is one row here plus its use.
+(viewer.core.model.applicable), what a file's metadata records (Scene.to_dict), the window's
+slider spans (viewer.preview.controls) and the flag tables of README.md and docs/settings.md
+(viewer.core.model.settingsdocs, kept current by a test). A new simple setting is one row
+here, a field of its record (viewer.core.model.records) and its use.
 
-numpy-free; imports only the model's checks and the names of its choices.
+numpy-free; imports only the model's checks and @frozen.
 """
 
 from __future__ import annotations
@@ -66,6 +67,10 @@ class Setting(Frozen):
         The window's slider: (low, high, logarithmic); typed entry reaches the whole range.
     negatable : bool
         A switch that also has ``--no-FLAG``.
+    stored : callable or None
+        ``stored(scene)``: whether the file's metadata (Scene.to_dict) records the setting
+        for this scene; None: it is stored another way (the noise's parameters under
+        ``params``, the size as width and height, the node's inputs under ``blender``).
     """
 
     key: str
@@ -85,6 +90,7 @@ class Setting(Frozen):
     unused: object = None  # a callable, or None
     slider: tuple | None = None
     negatable: bool = False
+    stored: object = None  # a callable, or None
 
     @property
     def flag(self) -> str:
@@ -178,8 +184,12 @@ def _not_directed(scene):
         "applies to anisotropic noise at --dim 3 or in the mesh views only"
 
 
+def _solid_band(scene) -> bool:
+    return scene.dim == 3 and scene.params.band_limited
+
+
 def _not_solid_band(scene):
-    return None if scene.dim == 3 and scene.params.band_limited else \
+    return None if _solid_band(scene) else \
         "applies to --dim 3 --mode band-limited only"
 
 
@@ -191,6 +201,23 @@ def _not_mesh(scene):
 def _signal_in_mesh(scene):
     return "the mesh views draw the noise's value only (--signal value)" \
         if _mesh_view(scene) and scene.signal != "value" else None
+
+
+def _always(scene) -> bool:
+    return True
+
+
+def _differs(key: str):
+    """Stored only when not its default (files made before the setting stay as they were)."""
+    return lambda scene: getattr(scene, key) != BY_KEY[key].default
+
+
+def _camera_view(scene) -> bool:
+    return scene.view == "plane" or _mesh_view(scene)
+
+
+def _directed(scene) -> bool:
+    return scene.direction is not None and (scene.dim == 3 or _mesh_view(scene))
 
 
 HALF_PI = math.pi / 2
@@ -233,58 +260,61 @@ SETTINGS: tuple[Setting, ...] = (
             slider=(-math.pi, 2 * math.pi, False)),
     # the design and the frame (docs/spec.md §1, §4, §7)
     Setting("tileable", "frame", "switch", False, "periodic over the output (W×H output "
-            "pixels): seamless tiles", commands=SCENE_COMMANDS),
+            "pixels): seamless tiles", commands=SCENE_COMMANDS, stored=_always),
     Setting("colormap", "frame", "text", "grey", "colour map of the display values; a params "
             "file may give a list of stops", valid="one of " + ", ".join(COLORMAPS),
-            commands=SCENE_COMMANDS),
+            commands=SCENE_COMMANDS, stored=_always),
     Setting("filter", "filter", "switch", False, "anti-aliased: each pixel the noise's average "
             "over a Gaussian pixel", shown="off (render), on (preview)",
-            commands=SCENE_COMMANDS, negatable=True),
+            commands=SCENE_COMMANDS, negatable=True, stored=lambda scene: scene.filter),
     Setting("filter_width", "filter", "number", 0.5, "the pixel filter's standard deviation",
             "output px", low=0.0, high=1e3, open_low=True, metavar="S",
-            commands=SCENE_COMMANDS, slider=(0.05, 5.0, True)),
+            commands=SCENE_COMMANDS, slider=(0.05, 5.0, True), stored=lambda scene: scene.filter),
     Setting("camera_height", "camera", "number", 100.0, "plane view: camera height",
             "noise px", low=0.0, high=1e6, open_low=True, metavar="H",
-            commands=SCENE_COMMANDS, slider=(1.0, 1e4, True)),
+            commands=SCENE_COMMANDS, slider=(1.0, 1e4, True),
+            stored=lambda scene: scene.view == "plane"),
     Setting("pitch", "camera", "number", 20.0, "plane view: the camera's tilt below the "
-            "horizon (mesh view: the orbit's elevation, [-90, 90])", "degrees", valid="(0, 90]", metavar="DEG",
-            commands=SCENE_COMMANDS),
+            "horizon (mesh view: the orbit's elevation, [-90, 90])", "degrees",
+            valid="(0, 90]", metavar="DEG",
+            commands=SCENE_COMMANDS, stored=_camera_view),
     Setting("fov", "camera", "number", 60.0, "plane and mesh views: vertical field of view",
             "degrees", low=1.0, high=150.0, metavar="DEG", commands=SCENE_COMMANDS,
-            slider=(1.0, 150.0, False)),
+            slider=(1.0, 150.0, False), stored=_camera_view),
     Setting("yaw", "camera", "number", 0.0, "plane view: heading; mesh view: the orbit's "
             "azimuth", "degrees", metavar="DEG", commands=SCENE_COMMANDS,
-            slider=(-180.0, 180.0, False)),
+            slider=(-180.0, 180.0, False), stored=_camera_view),
     Setting("size", "frame", "text", "512", "N or WxH pixels", valid="1 … 65536",
             commands=SCENE_COMMANDS),
     Setting("center", "frame", "text", "0,0", "view centre", "px, y up", metavar="X,Y",
-            valid="two finite numbers", commands=SCENE_COMMANDS),
+            valid="two finite numbers", commands=SCENE_COMMANDS, stored=_always),
     Setting("zoom", "frame", "number", 1.0, "output pixels per noise px", low=0.0, high=1e6,
-            open_low=True, commands=SCENE_COMMANDS),
+            open_low=True, commands=SCENE_COMMANDS, stored=_always),
     Setting("view", "frame", "choice", "noise", "what to draw (docs/spec.md §4); panels writes "
-            "2W×2H: the four views, each --size", choices=VIEWS, commands=SCENE_COMMANDS),
+            "2W×2H: the four views, each --size", choices=VIEWS, commands=SCENE_COMMANDS,
+            stored=_always),
     Setting("fmax", "spectrum", "number", 0.5, "spectrum views reach ±fmax", "cycles/px",
             low=0.0, high=1e3, open_low=True, commands=SCENE_COMMANDS,
-            slider=(0.01, 1.0, True)),
+            slider=(0.01, 1.0, True), stored=_always),
     Setting("spectrum_window", "spectrum", "integer", 1, "spectral sums over (2M+1)² cells",
-            low=0, high=16, metavar="M", commands=SCENE_COMMANDS),
+            low=0, high=16, metavar="M", commands=SCENE_COMMANDS, stored=_always),
     Setting("spectrum_scale", "spectrum", "choice", "linear", "display of spectra",
-            choices=("linear", "log"), commands=SCENE_COMMANDS),
+            choices=("linear", "log"), commands=SCENE_COMMANDS, stored=_always),
     Setting("taper", "spectrum", "choice", "none", "periodogram data window (hann: less "
             "'+'-shaped leakage from the image's edges)", choices=("none", "hann"),
-            commands=SCENE_COMMANDS),
+            commands=SCENE_COMMANDS, stored=_differs("taper")),
     # what a pixel shows of the complex sum (docs/spec.md §10)
     Setting("signal", "signal", "choice", "value", "what a pixel shows of the complex sum "
             "(value: the noise itself, its real part)", choices=SIGNALS,
-            unused=_signal_in_mesh),
+            unused=_signal_in_mesh, stored=_differs("signal")),
     Setting("profile", "signal", "choice", "sine", "phasor: the phase's periodic profile",
-            choices=PROFILES, unused=_not_phasor),
+            choices=PROFILES, unused=_not_phasor, stored=_differs("profile")),
     Setting("duty", "signal", "number", 0.5, "phasor square: fraction of a period at 1",
-            valid="(0, 1)", metavar="D", unused=_not_square),
+            valid="(0, 1)", metavar="D", unused=_not_square, stored=_differs("duty")),
     # the generator and Blender's node inputs (docs/spec.md §11)
     Setting("generator", "generator", "choice", "l09", "l09 (Lagae et al. 2009) or blender "
             "(Blender's Gabor Texture node; noise space = its Vector input; --omega0 its "
-            "orientation)", choices=GENERATORS),
+            "orientation)", choices=GENERATORS, stored=_differs("generator")),
     Setting("blender_scale", "generator", "number", 5.0, "blender: the node's Scale",
             low=-1e6, high=1e6, metavar="S", unused=_not_blender),
     Setting("blender_frequency", "generator", "number", 2.0, "blender: the node's Frequency",
@@ -294,33 +324,37 @@ SETTINGS: tuple[Setting, ...] = (
     # the mesh views (docs/spec.md §13)
     Setting("mesh", "mesh", "text", None, "--view mesh, mesh-uv (--bake-uv): an OBJ, PLY, STL, "
             "glTF or GLB file, or sphere, torus, plane, knot", metavar="FILE|NAME",
-            commands=SCENE_COMMANDS, unused=_not_mesh),
+            commands=SCENE_COMMANDS, unused=_not_mesh, stored=_mesh_view),
     Setting("surface_noise", "mesh", "choice", "surface", "mesh views: surface (setup-free "
             "surface noise) or solid (solid noise sliced by the tangent plane)",
-            choices=SURFACE_NOISES, metavar="KIND", commands=SCENE_COMMANDS, unused=_not_mesh),
+            choices=SURFACE_NOISES, metavar="KIND", commands=SCENE_COMMANDS, unused=_not_mesh,
+            stored=_mesh_view),
     Setting("mesh_scale", "mesh", "number", 100.0, "mesh views: noise px per mesh unit",
             low=0.0, high=1e6, open_low=True, metavar="PX", commands=SCENE_COMMANDS,
-            unused=_not_mesh, slider=(1.0, 1e4, True)),
+            unused=_not_mesh, slider=(1.0, 1e4, True), stored=_mesh_view),
     Setting("distance", "mesh", "number", 3.0, "mesh view: the camera's distance in bounding "
             "radii (--yaw is its azimuth, --pitch its elevation, --fov its field of view)",
             low=1.0, high=1e4, open_low=True, metavar="D", commands=SCENE_COMMANDS,
-            unused=_not_mesh, slider=(1.05, 50.0, True)),
+            unused=_not_mesh, slider=(1.05, 50.0, True), stored=_mesh_view),
     Setting("shading", "mesh", "switch", True, "mesh view: Lambert shading of the noise albedo",
-            commands=SCENE_COMMANDS, unused=_not_mesh, negatable=True),
+            commands=SCENE_COMMANDS, unused=_not_mesh, negatable=True, stored=_mesh_view),
     # solid noise (docs/spec.md §12)
     Setting("dim", "solid", "integer", 2, "2: 2-D noise; 3: solid noise, the views show the "
-            "slice z = --z", low=2, high=3, unused=_solid_in_mesh),
+            "slice z = --z", low=2, high=3, unused=_solid_in_mesh,
+            stored=lambda scene: scene.dim == 3),
     Setting("z", "solid", "number", 0.0, "dim 3: the slice's height", "noise px", metavar="Z",
-            unused=_not_solid),
+            unused=_not_solid, stored=lambda scene: scene.dim == 3),
     Setting("direction", "solid", "text", None, "anisotropic at dim 3 or in the mesh views: "
             "the kernels' direction, normalised", valid="not 0", shown="cos ω0, sin ω0, 0",
-            metavar="X,Y,Z", unused=_not_directed),
+            metavar="X,Y,Z", unused=_not_directed, stored=_directed),
     Setting("elevation_min", "solid", "number", -HALF_PI, "dim 3, band-limited: lowest "
             "elevation (the azimuth is --omega-min … --omega-max)", "rad",
-            low=-HALF_PI, high=HALF_PI, valid="−π/2 … elevation-max", shown="−π/2", metavar="RAD", unused=_not_solid_band),
+            low=-HALF_PI, high=HALF_PI, valid="−π/2 … elevation-max", shown="−π/2",
+            metavar="RAD", unused=_not_solid_band, stored=_solid_band),
     Setting("elevation_max", "solid", "number", HALF_PI, "dim 3, band-limited: highest "
-            "elevation", "rad", low=-HALF_PI, high=HALF_PI, valid="elevation-min … π/2", shown="π/2", metavar="RAD",
-            unused=_not_solid_band),
+            "elevation", "rad", low=-HALF_PI, high=HALF_PI, valid="elevation-min … π/2",
+            shown="π/2", metavar="RAD",
+            unused=_not_solid_band, stored=_solid_band),
 )
 
 BY_KEY: dict[str, Setting] = {setting.key: setting for setting in SETTINGS}

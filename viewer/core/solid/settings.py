@@ -1,7 +1,7 @@
-"""A scene's 3-D settings (docs/spec.md §12): dim, the slice z, the direction and the
-band-limited elevations — their checks and their metadata. numpy-free and light, as every
-Scene is checked here; the 3-D noise itself (viewer.core.solid.params.Solid) loads with the
-first scene of dim 3.
+"""A scene's 3-D settings (docs/spec.md §12): the direction's and the elevations' parsing
+(used by viewer.core.model.records.Dimension) and what a 3-D scene refuses. numpy-free and
+light, as every Scene is checked here; the 3-D noise itself (viewer.core.solid.params.Solid)
+loads with the first scene of dim 3.
 """
 
 from __future__ import annotations
@@ -13,7 +13,6 @@ from ..model.settings import BY_KEY
 
 HALF_PI = math.pi / 2
 ELEVATION_RANGE = (BY_KEY["elevation_min"].low, BY_KEY["elevation_max"].high)  # rad, default: all
-SOLID_KEYS = ("dim", "z", "direction", "elevation_min", "elevation_max")
 
 
 def parse_direction(value) -> tuple | None:
@@ -61,15 +60,3 @@ def check_solid(scene):
         if present:
             raise ParamError("dim", f"3-D noise does not support {what} yet (use --dim 2)")
 
-
-def solid_dict(scene) -> dict:
-    """The 3-D settings for the metadata: only at dim 3 (2-D files stay as they were); the
-    direction where given, the elevations in band-limited mode."""
-    if scene.dim != 3:
-        return {}
-    values = {"dim": 3, "z": scene.z}
-    if scene.direction is not None:
-        values["direction"] = list(scene.direction)
-    if scene.params.band_limited:
-        values.update(elevation_min=scene.elevation_min, elevation_max=scene.elevation_max)
-    return values
