@@ -19,7 +19,7 @@ from ..core.model.params import GaborParams
 from ..core.model.scene import Scene
 from . import startup
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]  # the checkout
 # the Blender venv (make blender-venv): in this checkout, or beside the running venv
 BLENDER_VENVS = (ROOT / ".venv-blender", Path(sys.prefix).parent / ".venv-blender")
 BLENDER_HARNESS = ROOT / "bench" / "blender_node.py"

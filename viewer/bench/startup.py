@@ -135,7 +135,7 @@ def run(work: Path, runs: int = 5, root: Path | None = None) -> dict:
 
     `work` is a scratch folder (byte-code cache, the render's output); `root` the checkout
     whose ``viewer`` runs (default: this one; another checkout gives an A/B)."""
-    cwd = Path(root) if root else Path(__file__).resolve().parent.parent
+    cwd = Path(root) if root else Path(__file__).resolve().parents[2]
     env = environment(work / "pycache")
     out = str(work / "startup.png")
     commands = {"--help": ["--help"], "info": ["info"],
@@ -152,7 +152,7 @@ def shader_cache(work: Path, gl: str = "auto", runs: int = 3) -> dict:
     """Mesa's shader disk cache: the first draw (compile + link + one 64² render) of a fresh
     process with an empty ``MESA_SHADER_CACHE_DIR`` (cold), then again with the same folder
     (warm: the driver finds the compiled program there). Median of `runs` pairs, ms."""
-    cwd = Path(__file__).resolve().parent.parent
+    cwd = Path(__file__).resolve().parents[2]
     cold, warm, stored = [], [], 0
     for index in range(runs):
         folder = work / f"mesa-cache-{index}"
