@@ -61,7 +61,7 @@ GL_CASES = {
 
 @pytest.mark.parametrize("name", GL_CASES)
 def test_glsl_matches_numpy(gl, name):
-    """shaders/blender_gabor.glsl = viewer/core/blender/node.py: every output within 1e-4 (phase
+    """shaders/lib/blender_gabor.glsl = viewer/core/blender/node.py: every output within 1e-4 (phase
     modulo 1, where the intensity is ≥ 1e-3) on ≥ 99.9 % of pixels."""
     from viewer.gl.backend import NumpyBackend, headless
 

@@ -1,5 +1,5 @@
 """Colour maps: stops linearly interpolated after the display mapping, in the shader
-(shaders/colormap.glsl) and its numpy twin; named perceptually uniform maps; user gradients
+(shaders/lib/colormap.glsl) and its numpy twin; named perceptually uniform maps; user gradients
 from params files; RGB output."""
 
 from __future__ import annotations

@@ -340,15 +340,15 @@ def test_builtin_shader_hot_reload(gl, tmp_path, monkeypatch):
     monkeypatch.setattr(shaders, "shader_dir", lambda: folder)  # the one place that knows
     programs = watch.Programs(gl.ctx, interval=0.05)
     old = programs.renderer
-    source = (folder / "gabor.glsl").read_text()
+    source = (folder / "lib" / "gabor.glsl").read_text()
     head, guard_end = source.rstrip().rsplit("\n", 1)  # the include guard's #endif
-    write(folder / "gabor.glsl", f"{head}\nfloat broken() {{ return vec2(1.0); }}\n"
+    write(folder / "lib" / "gabor.glsl", f"{head}\nfloat broken() {{ return vec2(1.0); }}\n"
                                  f"{guard_end}\n")
     reload = _poll_until(programs)
     line = head.count("\n") + 2
     assert f"gabor.glsl:{line}:" in reload.errors["previewer"], reload.errors
     assert programs.renderer is old and old.render(SMALL).std() > 0
-    write(folder / "gabor.glsl", source)
+    write(folder / "lib" / "gabor.glsl", source)
     assert _poll_until(programs).rebuilt == ["previewer"] and programs.renderer is not old
     programs.release()
 

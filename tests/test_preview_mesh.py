@@ -81,7 +81,7 @@ def test_a_broken_mesh_shader_keeps_the_last_good_build(gl, tmp_path, monkeypatc
     programs = Programs(gl.ctx, interval=0.0)
     try:
         renderer = programs.renderer
-        path = folder / "gabor_surface.glsl"
+        path = folder / "lib" / "gabor_surface.glsl"
         good = path.read_text()
         path.write_text(good.replace("e2 = cross(n, e1);", "e2 = cross(n, e1)", 1))
         reload = programs.poll()

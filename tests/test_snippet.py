@@ -1,4 +1,4 @@
-"""shaders/gabor.glsl as other engines see it: compiles alone, under GLSL 330 and ES 300,
+"""shaders/lib/gabor.glsl as other engines see it: compiles alone, under GLSL 330 and ES 300,
 its include guard holds, and its derived quantities match viewer/core/model/params.py."""
 
 from __future__ import annotations

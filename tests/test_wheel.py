@@ -50,7 +50,7 @@ def test_installed_wheel_renders_outside_the_checkout(tmp_path):
         names = set(wheel.namelist())
         entry_points = next((wheel.read(n).decode() for n in names
                              if n.endswith(".dist-info/entry_points.txt")), "")
-    for shader in ("viewer/shaders/gabor.glsl", "viewer/shaders/render.frag"):
+    for shader in ("viewer/shaders/lib/gabor.glsl", "viewer/shaders/app/render.frag"):
         assert shader in names, sorted(names)
     assert "gabor = viewer.cli:main" in entry_points
 
@@ -73,4 +73,4 @@ def test_installed_wheel_renders_outside_the_checkout(tmp_path):
     package, shaders = (Path(line) for line in probe.stdout.split("\n")[:2])
     assert _inside(package, venv) and not _inside(package, REPO), package
     assert _inside(shaders, venv) and not _inside(shaders, REPO), shaders
-    assert (shaders / "gabor.glsl").is_file()
+    assert (shaders / "lib" / "gabor.glsl").is_file()

@@ -126,7 +126,7 @@ def _noise(params) -> dict:
 def picture(raw: np.ndarray, scene: Scene, backend="gl", gl: str = "auto") -> np.ndarray:
     """What a file shows of raw values: display values (float32, H×W), or with a colour map
     other than grey their colours (H×W×3), looked up after the display mapping by the
-    backend (the GL pass shaders/colormap.frag, or its numpy twin)."""
+    backend (the GL pass shaders/app/colormap.frag, or its numpy twin)."""
     shown = display_value(raw, scene)
     if not colormap.is_grey(scene.colormap):
         shown = _backend(backend, gl).colourize(shown, scene.colormap, colour_blur(scene))

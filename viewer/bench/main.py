@@ -3,7 +3,7 @@ while a slider is dragged and when idle).
 
 Per case: the median of several renders in ms, megapixels per second, and kernel evaluations
 per second (in-radius impulses actually summed, counted by the shader itself). Each GL case is
-measured against the **ideal** shader (shaders/bench_ideal.frag): exactly π·impulses kernel
+measured against the **ideal** shader (shaders/app/bench_ideal.frag): exactly π·impulses kernel
 evaluations per pixel and nothing else, the arithmetic floor of the algorithm on this
 renderer; efficiency = ideal time / real time.
 """

@@ -309,7 +309,7 @@ def build_parser() -> Parser:
     add_fit_command(commands)
     snippet = commands.add_parser(
         "snippet", allow_abbrev=False, help="the noise shader for another engine",
-        description="Print (or with --out write) shaders/gabor.glsl as a complete program for "
+        description="Print (or with --out write) shaders/lib/gabor.glsl as a complete program for "
                     "another engine, with an example entry point evaluating the parameters "
                     "given (flags, --preset, --params, --params-from; default: the defaults) "
                     "for one anisotropic, isotropic or band-limited noise, tileable with "

@@ -1,6 +1,6 @@
 """``gabor snippet --dim 3``: solid noise for other engines (docs/spec.md §12, §5).
 
-The program holds shaders/gabor.glsl and shaders/gabor3.glsl (its ``#include`` inlined) and an
+The program holds shaders/lib/gabor.glsl and shaders/lib/gabor3.glsl (its ``#include`` inlined) and an
 example entry point drawing the slice z = GABOR_SLICE_Z px of solid noise at zoom 1; the view
 centre comes in as in the 2-D targets (integer cell + fraction), the slice's height as a
 parameter (absolute px: exact for |z| up to ~1e5). hlsl and msl are the vulkan target

@@ -1,4 +1,4 @@
-"""The GL side of `--generator blender` (docs/spec.md §11): shaders/blender_render.frag over
+"""The GL side of `--generator blender` (docs/spec.md §11): shaders/app/blender_render.frag over
 the image in tiles, one node output read back. Imports only the core.
 
 Each pixel's value depends on its own position alone (its Vector, docs/spec.md §1 with noise

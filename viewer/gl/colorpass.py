@@ -1,4 +1,4 @@
-"""The colour-map pass on the GPU: display values in, RGB out (shaders/colormap.frag).
+"""The colour-map pass on the GPU: display values in, RGB out (shaders/app/colormap.frag).
 
 The display mapping happens first (viewer/core/image/display.py, on the host: spectra need their
 maximum); this pass then looks every pixel up in the colour map's stops, the shader twin of

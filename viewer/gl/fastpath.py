@@ -3,9 +3,9 @@
 Today's path (the quads, ``gaborNoise4``) regenerates every impulse of the 3×3 (up to 4×4)
 cells around each 2×2 block of pixels and tests each against the kernel's radius. The fast
 path generates each cell's impulses once per draw, in a compute shader
-(shaders/table_build.comp, OpenGL ≥ 4.3), into a table sorted by sub-cell (4 × 4 per cell,
-row-major over the window: shaders/table_layout.glsl), and each quad sums, per row of
-sub-cells, the one range of them within the kernel's reach (shaders/table_noise.frag): about
+(shaders/app/table_build.comp, OpenGL ≥ 4.3), into a table sorted by sub-cell (4 × 4 per cell,
+row-major over the window: shaders/app/table_layout.glsl), and each quad sums, per row of
+sub-cells, the one range of them within the kernel's reach (shaders/app/table_noise.frag): about
 π + 1 cells of impulses instead of 9 to 16. The integer stream is the same (seeds, Poisson
 counts, draws), so are each impulse's offset and kernel; only the order of the sums differs,
 so the values agree to float rounding (tests: ≤ 1e-5 σ).

@@ -1,10 +1,10 @@
 """The mesh views' GL passes (docs/spec.md §13): a mesh rasterised with a depth buffer (MSAA
 off) into a G-buffer, then the surface noise of every covered pixel.
 
-Pass 1 (shaders/mesh_raster.vert/.frag) draws the mesh through the orbit camera — or, for
+Pass 1 (shaders/app/mesh_raster.vert/.frag) draws the mesh through the orbit camera — or, for
 the UV bake, at its texture coordinates — into four RGBA32F targets: the noise-space
 position and coverage, the normal facing the camera and its Lambert shade, and the
-position's screen-space derivatives (the footprint). Pass 2 (shaders/mesh_eval.frag, a
+position's screen-space derivatives (the footprint). Pass 2 (shaders/app/mesh_eval.frag, a
 fullscreen pass) evaluates gabor_surface.glsl there, in strips of rows so that no draw runs
 long. The G-buffer is what viewer.core.surface.noise's numpy twin reads in the tests.
 """
@@ -86,7 +86,7 @@ class MeshPass:
 
     def gbuffer(self, scene: Scene, mesh: Mesh, uv_space: bool = False) -> dict:
         """The G-buffer as arrays, row 0 = top: ``position``, ``normal``, ``dx``, ``dy``
-        (H, W, 4) float32 (their meaning: shaders/mesh_raster.frag)."""
+        (H, W, 4) float32 (their meaning: shaders/app/mesh_raster.frag)."""
         fbo, textures, depth = self._gbuffer(scene, mesh, uv_space)
         try:
             return {name: np.frombuffer(t.read(), np.float32).reshape(

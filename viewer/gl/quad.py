@@ -1,7 +1,7 @@
 """The fullscreen pass: a fragment program drawn over the viewport by one triangle.
 
 Every GL pass of the previewer — the renderer's views, the colour map, user shaders, the
-benchmark's ideal shader — is one of these: shaders/fullscreen.vert makes the triangle from
+benchmark's ideal shader — is one of these: shaders/app/fullscreen.vert makes the triangle from
 gl_VertexID, so no vertex buffer is needed.
 """
 

@@ -13,8 +13,13 @@ INCLUDE = re.compile(r'^\s*#\s*include\s+[<"]([^">]+)[>"]\s*$')
 DRIVER_LOCATION = r"\b(\d+):(\d+)(?:\((\d+)\))?"  # compiled on use, by a failed compile
 
 
+LIBRARY, APPLICATION = "lib", "app"  # the portable library users include; the previewer's programs
+
+
 def shader_dir() -> str:
-    """The folder of the shader sources — the only place that knows where they live.
+    """The root of the shader sources — the only place that knows where they live: its
+    ``lib/`` holds the portable library (what ``gabor snippet`` ships), its ``app/`` the
+    previewer's own programs and fragments.
 
     Installed from a wheel they are package data, ``viewer/shaders`` (pyproject.toml
     force-includes the top-level folder there); in a checkout or an editable install they
@@ -24,14 +29,26 @@ def shader_dir() -> str:
     packaged = os.path.join(package, "shaders")  # viewer/shaders (a wheel installs files:
     # importlib.resources would only add its readers' import to every command)
     for candidate in (packaged, os.path.join(os.path.dirname(package), "shaders")):
-        if os.path.isfile(os.path.join(candidate, "gabor.glsl")):
+        if os.path.isfile(os.path.join(candidate, LIBRARY, "gabor.glsl")):
             return candidate
-    raise FileNotFoundError(f"shaders/gabor.glsl not found in {packaged} or beside the package")
+    raise FileNotFoundError(f"shaders/{LIBRARY}/gabor.glsl not found in {packaged} or beside "
+                            "the package")
+
+
+def shader_folders() -> list[str]:
+    """The folders a shader name resolves in, in order: the application's, then the library's
+    (a name is in one of them)."""
+    root = shader_dir()
+    return [os.path.join(root, APPLICATION), os.path.join(root, LIBRARY)]
 
 
 def shader_file(name: str) -> str:
-    """The path of shader source `name` in shader_dir()."""
-    return os.path.join(shader_dir(), name)
+    """The path of shader source `name`: in shader_dir()'s app/ or lib/ (FileNotFoundError
+    where in neither)."""
+    path = _find(name, shader_folders())
+    if path is None:
+        raise FileNotFoundError(f"shader {name!r} is in neither {' nor '.join(shader_folders())}")
+    return path
 
 
 def generated() -> dict[str, str]:
@@ -68,9 +85,9 @@ def expand(path, search: list | None = None) -> Source:
     recursively.
 
     Names resolve against the including file's folder, then the folders of `search`
-    (default: shader_dir()).
+    (default: shader_folders(), the application's and the library's).
     """
-    search = list(search) if search is not None else [shader_dir()]
+    search = list(search) if search is not None else shader_folders()
     files: list[str] = []
     text = _expand(os.fspath(path), search, files, stack=(), made=generated())
     return Source(text=text, files=files)
@@ -120,7 +137,7 @@ def _includes(lines: list[str]) -> list[tuple[int, re.Match]]:
 
 
 def inline(name: str, seen: set | None = None) -> str:
-    """Shader file `name` of shader_dir() as one self-contained text: each ``#include "x"``
+    """Shader file `name` (shader_file) as one self-contained text: each ``#include "x"``
     replaced by x, inlined in turn, the first time; again (or a name in `seen`, which this
     fills) it becomes the comment ``// (x: above)``. No ``#line`` markers: the text other
     engines get (``gabor snippet``, docs/snippet.md)."""

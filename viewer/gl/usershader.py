@@ -7,7 +7,7 @@ The previewer declares the uniforms of Shadertoy (``iResolution``, ``iTime``, ``
 ``iFrame``, ``iMouse``), of glslViewer (``u_resolution``, ``u_time``, ``u_mouse``) and of the
 Gabor parameters and view (docs/uniforms.md, from the table in viewer/gl/uniforms.py), each
 unless the shader declares it itself, and helpers such as ``gaborNoiseAt(fragCoord)``
-(``shaders/user_prelude.glsl``). Compile errors name the user's file and line.
+(``shaders/app/user_prelude.glsl``). Compile errors name the user's file and line.
 """
 
 from __future__ import annotations

@@ -128,8 +128,8 @@ class Programs:
             self._backend = None
 
     def _builtin_files(self) -> list[Path]:
-        folder = Path(shaders.shader_dir())
-        return sorted(p for p in folder.iterdir() if p.suffix in SHADER_SUFFIXES)
+        return sorted(p for folder in shaders.shader_folders() for p in Path(folder).iterdir()
+                      if p.suffix in SHADER_SUFFIXES)
 
     def _user_files(self) -> list[Path]:
         if not self.user_path:

@@ -1,5 +1,5 @@
 """Blender's Gabor Texture node (Blender ≥ 4.3), reimplemented: the numpy twin of
-shaders/blender_gabor.glsl, line for line (docs/spec.md §11). numpy only.
+shaders/lib/blender_gabor.glsl, line for line (docs/spec.md §11). numpy only.
 
 The node, as its documentation and the published algorithm describe it (Lagae et al. 2009
 with Tavernier et al. 2019's stratified impulses and Bernoulli weights, Tricard et al. 2019's

@@ -6,7 +6,7 @@ the last colour. The named perceptually uniform maps are matplotlib's published 
 magma, inferno, plasma and cividis tables (256 entries each), reduced to the 32 stops of
 their 256 that interpolate the full table best (chosen greedily, largest error first; max
 error < 0.65/255 per channel). ``grey`` is the identity, written as one grey channel.
-shaders/colormap.glsl computes the same interpolation in float32.
+shaders/lib/colormap.glsl computes the same interpolation in float32.
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """Signals of the complex sum (docs/spec.md §10): value, imag, phase, intensity and phasor
 noise (Tricard et al. 2019) from S = (Re, Im), their display scales and phasor noise's
-profiles, blurred by the pixel filter. numpy only; the GLSL twin is shaders/gabor_signal.glsl.
+profiles, blurred by the pixel filter. numpy only; the GLSL twin is shaders/lib/gabor_signal.glsl.
 
 A renderer draws S of a view that shows a signal as two channels (H×W×2, Re and Im); a
 layered scene adds its layers' S; ``apply`` turns the sum into the signal's raw values (H×W).

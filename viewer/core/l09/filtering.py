@@ -4,7 +4,7 @@ A Gabor kernel convolved with a Gaussian pixel filter of covariance S (noise px�
 Gabor kernel (Lagae et al. 2009 §4). With B = I + 2π a² S its frequency is B⁻¹ f, its weight
 det(B)^(−1/2) exp(−2π² fᵀ S B⁻¹ f) and its envelope exp(−π a² xᵀ B⁻¹ x). The footprint of an
 output pixel is S = s² J Jᵀ, J = ∂(noise px)/∂(output px), s the filter's standard deviation in
-output px. Each function mirrors the one of shaders/gabor.glsl named in its docstring.
+output px. Each function mirrors the one of shaders/lib/gabor.glsl named in its docstring.
 
 Symmetric 2×2 matrices are carried as arrays of shape (..., 2, 2), any leading shape.
 """

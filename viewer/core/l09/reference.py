@@ -1,4 +1,4 @@
-"""The numpy twin of shaders/gabor.glsl: the same impulse stream, evaluated in float64.
+"""The numpy twin of shaders/lib/gabor.glsl: the same impulse stream, evaluated in float64.
 
 Each function here mirrors the GLSL function of the same name (``gaborMorton`` ↔ ``morton``
 and so on). The integer parts (Morton code, seed, LCG, Poisson count) are bit-identical to the

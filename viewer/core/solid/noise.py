@@ -1,5 +1,5 @@
 """Solid (3-D) Gabor noise: the 3-D impulse stream and its noise, the numpy twin of
-shaders/gabor3.glsl (docs/spec.md §12).
+shaders/lib/gabor3.glsl (docs/spec.md §12).
 
 Each function mirrors the GLSL function named in its docstring; the integer parts (Morton
 code, mixer, seed, LCG, Poisson count, draw order) are bit-identical to the shader, the kernel

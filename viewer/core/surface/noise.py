@@ -1,4 +1,4 @@
-"""Noise on surfaces (docs/spec.md §13): the numpy twin of shaders/gabor_surface.glsl, and
+"""Noise on surfaces (docs/spec.md §13): the numpy twin of shaders/lib/gabor_surface.glsl, and
 the variances of both surface noises. numpy only.
 
 A surface point x (noise px; mesh position × mesh scale) with unit normal n gets the noise of
