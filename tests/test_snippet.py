@@ -36,7 +36,7 @@ def standalone(target: str, twice: bool = False) -> str:
 def test_snippet_has_no_version_no_uniforms_and_a_guard():
     text = inline("gabor.glsl")
     assert "#version" not in text and "uniform " not in text
-    assert "#ifndef FNC_GABORNOISE" in text and text.rstrip().endswith("#endif")
+    assert "#ifndef FNC_GABOR\n" in text and text.rstrip().endswith("#endif")
 
 
 @pytest.mark.parametrize("target", HEADERS)

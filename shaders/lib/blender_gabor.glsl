@@ -38,8 +38,8 @@ license: MIT
 #define BLENDER_GABOR_SIGMA2 1.0        // sqrt(8 * 1/2 * 1/4)
 #define BLENDER_GABOR_SIGMA3 0.8408964  // sqrt(8 * 1/2 / (4 sqrt 2))
 
-#ifndef FNC_BLENDERGABOR
-#define FNC_BLENDERGABOR
+#ifndef FNC_BLENDER_GABOR
+#define FNC_BLENDER_GABOR
 
 uint blenderRot(uint x, int k) { return (x << k) | (x >> (32 - k)); }
 

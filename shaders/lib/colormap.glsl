@@ -15,11 +15,13 @@ use:
           noise looked up with the variance its pixel lost (numpy: apply_blurred)
 options:
     - COLORMAP_STOPS_MAX: size of the stop arrays (default 32)
+examples:
+    - vec3 rgb = colormapStops(v, values, colors, count);
 license: MIT
 */
 
-#ifndef FNC_COLORMAPSTOPS
-#define FNC_COLORMAPSTOPS
+#ifndef FNC_COLORMAP
+#define FNC_COLORMAP
 
 #ifndef COLORMAP_STOPS_MAX
 #define COLORMAP_STOPS_MAX 32

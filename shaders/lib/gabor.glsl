@@ -19,11 +19,14 @@ use:
     - including this file gives every function of the parts; the main ones:
           gaborParams, gaborNoise, gaborNoiseFiltered, gaborComplex, gaborVariance,
           gaborKernelSpectrum, gaborNoiseSpectrum
+examples:
+    - float n = gaborNoise(fragCoord.xy, gaborParams(1.0, 0.05, 0.0625, 0.785398, 64.0,
+          GABOR_ANISOTROPIC, 0u));
 license: MIT
 */
 
-#ifndef FNC_GABORNOISE
-#define FNC_GABORNOISE
+#ifndef FNC_GABOR
+#define FNC_GABOR
 
 #include "gabor_params.glsl"
 #include "gabor_stream.glsl"

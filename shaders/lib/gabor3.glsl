@@ -41,11 +41,14 @@ use:
 options:
     - gabor.glsl's GABOR_MODE (GABOR_ANISOTROPIC, GABOR_ISOTROPIC, GABOR_BAND_LIMITED)
           compiles the mode in; -1 reads g.mode
+examples:
+    - float n = gaborNoise3(vec3(p, z), gabor3Params(1.0, 0.05, 0.0625, vec3(0.0, 0.0, 1.0),
+          64.0, GABOR_ISOTROPIC, 0u));
 license: MIT
 */
 
-#ifndef FNC_GABORNOISE3
-#define FNC_GABORNOISE3
+#ifndef FNC_GABOR3
+#define FNC_GABOR3
 
 #include "gabor.glsl"
 

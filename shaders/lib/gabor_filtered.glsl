@@ -34,11 +34,13 @@ options:
           unfiltered sigma is returned as its mean 0, visiting no cells (default 1e-3)
     - GABOR_FILTER_QUADRATURE: midpoints per axis of the band-limited filtered variance (16)
     - GABOR_DERIVATIVES: 0 leaves out the dFdx/dFdy form (shader stages without them)
+examples:
+    - float n = gaborNoiseFiltered(p, g);  // a fragment shader's pixel average, p in px
 license: MIT
 */
 
-#ifndef FNC_GABORFILTERED
-#define FNC_GABORFILTERED
+#ifndef FNC_GABOR_FILTERED
+#define FNC_GABOR_FILTERED
 
 #ifndef GABOR_FILTER_WIDTH
 #define GABOR_FILTER_WIDTH 0.5

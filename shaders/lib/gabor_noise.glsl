@@ -23,11 +23,13 @@ use:
 options:
     - GABOR_COUNT_KERNELS: defined, the sums count the kernels they evaluate in the global
           gaborKernelCount (benchmarks)
+examples:
+    - float v = 0.5 + 0.5 * gaborNoise(p, g) / (3.0 * sqrt(gaborVariance(g)));
 license: MIT
 */
 
-#ifndef FNC_GABORNOISESUM
-#define FNC_GABORNOISESUM
+#ifndef FNC_GABOR_NOISE
+#define FNC_GABOR_NOISE
 
 #define GABOR_LOG2_CUTOFF -4.321928094887363  // log2(0.05): pi a^2 r^2 |d|^2 = -ln(0.05) |d|^2
 

@@ -37,11 +37,13 @@ options:
     - GABOR_PERIODIC: 0 compiles the Morton grid of square cells in (gaborPeriodic then
           returns g unchanged), 1 the periodic grid; default -1 follows g.period at run time.
           Compiled in, non-periodic noise pays nothing for the tileable option
+examples:
+    - GaborParams g = gaborParams(1.0, 0.05, 0.0625, 0.785398, 64.0, GABOR_ISOTROPIC, 0u);
 license: MIT
 */
 
-#ifndef FNC_GABORPARAMS
-#define FNC_GABORPARAMS
+#ifndef FNC_GABOR_PARAMS
+#define FNC_GABOR_PARAMS
 
 #ifndef GABOR_CUTOFF
 #define GABOR_CUTOFF 0.05

@@ -18,11 +18,13 @@ use:
           0.5 + 0.5 Re/(3 sigma), imag 0.5 + 0.5 Im/(3 sigma_im), intensity |S|/(3 sigma_I)
     - <float> gaborImagVariance(<GaborParams> g), gaborIntensityScale(<GaborParams> g)
           sigma_im^2 = sigma0^2 (1 - C) and sigma_I = sqrt(E|S|^2) = sqrt(2) sigma0
+examples:
+    - float v = gaborSignal(gaborComplex(p, g), GABOR_SIGNAL_PHASOR, GABOR_PROFILE_SINE, 0.5);
 license: MIT
 */
 
-#ifndef FNC_GABORSIGNAL
-#define FNC_GABORSIGNAL
+#ifndef FNC_GABOR_SIGNAL
+#define FNC_GABOR_SIGNAL
 
 #define GABOR_SIGNAL_VALUE 0
 #define GABOR_SIGNAL_IMAG 1

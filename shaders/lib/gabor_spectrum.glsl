@@ -10,11 +10,13 @@ use:
           f in cycles/px
     - <float> gaborNoiseSpectrum(<vec2> f, <ivec2> cell, <int> M, <GaborParams> g)
           power spectrum estimate from the impulses of the (2M+1)^2 cells around `cell`
+examples:
+    - float P = gaborNoiseSpectrum(f, ivec2(0), 1, g);
 license: MIT
 */
 
-#ifndef FNC_GABORSPECTRUM
-#define FNC_GABORSPECTRUM
+#ifndef FNC_GABOR_SPECTRUM
+#define FNC_GABOR_SPECTRUM
 
 // kernel spectrum, report eq. 2: G(f) = K/(2a^2) [exp(-pi|f-F|^2/a^2) + exp(-pi|f+F|^2/a^2)]
 // for the carrier's frequency vector F, cycles/px

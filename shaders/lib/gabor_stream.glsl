@@ -16,11 +16,13 @@ use:
     - gaborCarrier(<GaborImpulse> i, <GaborParams> g, out <vec2> direction, out <float> phase)
           its kernel's carrier: direction and phase per radius unit
     - <float> gaborUniform(inout <uint> x)     the next draw u, in [0, 1)
+examples:
+    - uint x = gaborSeed(cell, g); int n = gaborPoisson(x, g.parts, g.threshold);
 license: MIT
 */
 
-#ifndef FNC_GABORSTREAM
-#define FNC_GABORSTREAM
+#ifndef FNC_GABOR_STREAM
+#define FNC_GABOR_STREAM
 
 #define GABOR_INV_2_32 2.3283064365386963e-10
 #define GABOR_LCG 3039177861u

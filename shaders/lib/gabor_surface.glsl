@@ -1,14 +1,28 @@
-// gabor_surface.glsl: Gabor noise on surfaces (docs/spec.md §13), mirrored line for line by
-// viewer/core/surface/noise.py; the impulses are solid noise's (gabor3.glsl, docs/spec.md §12).
-// Entry point:
-//   float gaborSurfaceNoise(vec3 x, vec3 n, mat2 S, int kind, GaborParams g, Gabor3Params g3)
-//     x: the point, noise px; n: its unit normal; S: the footprint covariance in the tangent
-//     basis (gaborSurfaceFootprint; mat2(0.0): unfiltered); kind: GABOR_SURFACE or
-//     GABOR_SOLID; g: the 2-D parameters (the filter's), g3: the same noise in 3-D.
-// Options: GABOR_SURFACE_PARALLEL (1e-3): a projection of F at most this share of |F|
-// falls back to e1. Positions are absolute float32 noise px: meshes within ~1e5 px of the origin.
-#ifndef FNC_GABORSURFACE
-#define FNC_GABORSURFACE
+/*
+contributors: gabor-viewer authors
+description: |
+    Gabor noise on surfaces (docs/spec.md §13), mirrored line for line by
+    viewer/core/surface/noise.py; the impulses are solid noise's (gabor3.glsl, docs/spec.md
+    §12). Positions are absolute float32 noise px: meshes within ~1e5 px of the origin.
+use:
+    - <float> gaborSurfaceNoise(<vec3> x, <vec3> n, <mat2> S, <int> kind, <GaborParams> g,
+          <Gabor3Params> g3)
+          x: the point, noise px; n: its unit normal; S: the footprint covariance in the
+          tangent basis (gaborSurfaceFootprint; mat2(0.0): unfiltered); kind: GABOR_SURFACE
+          or GABOR_SOLID; g: the 2-D parameters (the filter's), g3: the same noise in 3-D
+    - <mat2> gaborSurfaceFootprint(<vec3> n, <vec3> dx, <vec3> dy, <float> s)
+          the footprint S = s^2 J J^T of a Gaussian pixel of s output px, in the tangent
+          basis of n, from the position's derivatives dx, dy per output px
+options:
+    - GABOR_SURFACE_PARALLEL: a projection of F at most this share of |F| falls back to e1
+          (default 1e-3)
+examples:
+    - float v = gaborSurfaceNoise(x, normal, mat2(0.0), GABOR_SURFACE, g, g3);
+license: MIT
+*/
+
+#ifndef FNC_GABOR_SURFACE
+#define FNC_GABOR_SURFACE
 
 #define GABOR_SURFACE 0
 #define GABOR_SOLID 1
