@@ -84,9 +84,9 @@ void main() {
     vec2 step = vec2(u_cellStep.x, -u_cellStep.y);
 #if RENDER_DIM == 3 && RENDER_VIEW == VIEW_NOISE_QUADS
     fragColor = gaborNoise3Quad(vec3(u_frac + pixel * u_cellStep, u_fracZ), step,
-                                ivec3(u_cell, u_cellZ), sceneParams3());
+                                ivec3(u_cell, u_cellZ), gaborUniformParams3());
 #else
-    mat2x4 sum = RENDER_QUAD(u_frac + pixel * u_cellStep, step, sceneParams());
+    mat2x4 sum = RENDER_QUAD(u_frac + pixel * u_cellStep, step, gaborUniformParams());
     fragColor = sum[0];
 #if RENDER_COMPLEX
     fragImag = sum[1];
@@ -97,7 +97,7 @@ void main() {
 void main() {
     vec2 pixel = floor(gl_FragCoord.xy) + u_pixelOrigin;  // offset from the view centre, exact
     vec2 f = (floor(gl_FragCoord.xy) + u_freqOrigin) * u_freqPerPixel;  // docs/spec.md §1 grid
-    GaborParams g = sceneParams();
+    GaborParams g = gaborUniformParams();
 #if RENDER_DIM == 3
     float value = solidView(pixel, f);
 #elif RENDER_VIEW == VIEW_KERNEL

@@ -4,7 +4,7 @@
 #include "gabor3.glsl"
 
 // the 3-D parameters of the sliders: the direction, band limits with the elevations
-Gabor3Params sceneParams3() {
+Gabor3Params gaborUniformParams3() {
     Gabor3Params g = gabor3Params(u_K, u_a, u_F0, u_direction, u_impulses, u_mode, u_offset);
     return gabor3BandLimits(g, u_F0min, u_F0max, u_omegaMin, u_omegaMax, u_elevation.x,
                             u_elevation.y);
@@ -13,7 +13,7 @@ Gabor3Params sceneParams3() {
 // one view's raw value at the pixel's offset from the view centre (output px, y up) and at
 // frequency f (cycles/px)
 float solidView(vec2 pixel, vec2 f) {
-    Gabor3Params g = sceneParams3();
+    Gabor3Params g = gaborUniformParams3();
 #if RENDER_VIEW == VIEW_KERNEL
     return gabor3KernelSlice(pixel * u_pxPerPixel, 0.0, u_carrier3, g);
 #elif RENDER_VIEW == VIEW_KERNEL_SPECTRUM

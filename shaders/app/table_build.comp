@@ -26,7 +26,7 @@ layout(std430, binding = 1) writeonly buffer Impulses { vec4 impulses[]; };
 void main() {
     uint i = gl_GlobalInvocationID.x;
     if (i >= uint(u_tableSize.x * u_tableSize.y)) return;
-    GaborParams g = sceneParams();
+    GaborParams g = gaborUniformParams();
     ivec2 local = ivec2(int(i) % u_tableSize.x, int(i) / u_tableSize.x);
     uint x = gaborSeed(u_cell + u_tableOrigin + local, g);
     int n = gaborPoisson(x, g.parts, g.threshold);

@@ -62,5 +62,5 @@ vec4 tableNoise4(vec2 q, vec2 s, GaborParams g) {
 void main() {
     vec2 pixel = 2.0 * floor(gl_FragCoord.xy) + u_pixelOrigin;  // as render.frag's quads
     vec2 step = vec2(u_cellStep.x, -u_cellStep.y);
-    fragColor = tableNoise4(u_frac + pixel * u_cellStep, step, sceneParams());
+    fragColor = tableNoise4(u_frac + pixel * u_cellStep, step, gaborUniformParams());
 }

@@ -1,12 +1,7 @@
 // After a user shader run by `gabor preview --shader`: the helpers of user_prelude.glsl.
 
-// the noise panel's parameters: with band limits and the tileable grid where set (as
-// render.frag's sceneParams)
-GaborParams gaborUniformParams() {
-    GaborParams g = gaborParams(u_K, u_a, u_F0, u_omega0, u_impulses, u_mode, u_offset);
-    return gaborPeriodic(gaborBandLimits(g, u_F0min, u_F0max, u_omegaMin, u_omegaMax),
-                         u_period, u_cellSize);
-}
+// gaborUniformParams: the noise panel's parameters, as render.frag's
+#include "scene_params.glsl"
 
 float gaborNoiseAt(vec2 fragCoord) {
     vec2 pixel = fragCoord - 0.5 * u_resolution;  // offset from the view centre, y up
