@@ -13,7 +13,7 @@ import pytest
 
 from viewer.preview import live, watch
 from viewer.core.image import readouts
-from viewer.gl import shaders, usershader
+from viewer.gl import shaderdir, shaders, usershader
 from viewer.gl.backend import GLBackend
 from viewer.api import export, render_scene
 from viewer.io.images import Output, read, write_picture
@@ -337,7 +337,7 @@ def test_builtin_shader_hot_reload(gl, tmp_path, monkeypatch):
     """A broken gabor.glsl is reported with its line; the previous renderer keeps drawing."""
     folder = tmp_path / "shaders"
     shutil.copytree(shaders.shader_dir(), folder)
-    monkeypatch.setattr(shaders, "shader_dir", lambda: folder)  # the one place that knows
+    monkeypatch.setattr(shaderdir, "shader_dir", lambda: folder)  # the one place that knows
     programs = watch.Programs(gl.ctx, interval=0.05)
     old = programs.renderer
     source = (folder / "lib" / "gabor.glsl").read_text()

@@ -73,11 +73,11 @@ def test_drag_orbits_and_the_wheel_approaches():
 def test_a_broken_mesh_shader_keeps_the_last_good_build(gl, tmp_path, monkeypatch):
     """Hot reload: a syntax error in gabor_surface.glsl is reported with its file and line
     and the previewer keeps its programs; the fixed file builds again."""
-    from viewer.gl import shaders
+    from viewer.gl import shaderdir, shaders
 
     folder = tmp_path / "shaders"
     shutil.copytree(shaders.shader_dir(), folder)
-    monkeypatch.setattr(shaders, "shader_dir", lambda: folder)
+    monkeypatch.setattr(shaderdir, "shader_dir", lambda: folder)
     programs = Programs(gl.ctx, interval=0.0)
     try:
         renderer = programs.renderer

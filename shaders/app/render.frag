@@ -7,7 +7,7 @@
 #define GABOR_TABLE u_table
 #include "gabor.glsl"
 
-// RENDER_VIEW (set by the renderer) compiles one view in: SIMD renderers such as llvmpipe
+// RENDER_VIEW (set by the renderer; its codes read by viewer/gl/codes.py) compiles one view in: SIMD renderers such as llvmpipe
 // would otherwise pay for the straight-line parts of every view in every pixel.
 #define VIEW_NOISE 0
 #define VIEW_KERNEL 1
@@ -16,6 +16,7 @@
 #define VIEW_NOISE_QUADS 4
 #define VIEW_NOISE_FILTERED 5
 #define VIEW_PLANE 6
+#define VIEW_TABLE 7  // the fast path's own programs (viewer/gl/fastpath.py), not this one
 #define VIEW_NOISE_FILTERED_QUADS 8
 #ifndef RENDER_VIEW
 #define RENDER_VIEW VIEW_NOISE

@@ -18,7 +18,7 @@ from .. import __version__
 from ..core.model.checks import ParamError
 from ..core.model.grid import CellGrid
 from ..core.model.params import GaborParams
-from ..gl import shaders
+from ..gl import codes, shaders
 from .targets import DESCRIPTIONS, TARGETS
 
 TOOL_PACKAGES = {"glslangValidator": "glslang-tools", "spirv-cross": "spirv-cross"}
@@ -217,8 +217,8 @@ def program(target: str, header: str, source: str, title: str, block: str, entry
 def signal_block(signal: str, profile: str, duty: float) -> str:
     """The entry point's signal as #defines (shaders/lib/gabor_signal.glsl's names)."""
     return (f"// signal {signal} (docs/spec.md §10), profile {profile}, duty {duty:g}\n"
-            f"#define GABOR_SIGNAL GABOR_SIGNAL_{signal.upper()}\n"
-            f"#define GABOR_PROFILE GABOR_PROFILE_{profile.upper()}\n"
+            f"#define GABOR_SIGNAL {codes.macro('GABOR_SIGNAL_', signal)}\n"
+            f"#define GABOR_PROFILE {codes.macro('GABOR_PROFILE_', profile)}\n"
             f"#define GABOR_DUTY {literal('float', duty)}\n")
 
 
@@ -273,7 +273,7 @@ def literal(kind: str, value) -> str:
     if kind == "uint":
         return f"{int(value)}u"
     if kind == "int":
-        return f"GABOR_{value.upper().replace('-', '_')}" if isinstance(value, str) \
+        return codes.macro("GABOR_", value) if isinstance(value, str) \
             else str(int(value))
     text = repr(float(value))
     return text if any(c in text for c in ".e") else text + ".0"

@@ -18,8 +18,8 @@ import numpy as np
 from ..core.surface import orbit
 from ..core.surface.mesh import Mesh
 from ..core.model.scene import Scene
-from ..core.surface.noise import KINDS, solid_of
-from . import shaders
+from ..core.surface.noise import solid_of
+from . import codes, shaders
 from .quad import FullscreenPass, Target
 from .uniforms import scene_uniforms
 
@@ -104,7 +104,7 @@ class MeshPass:
             evaluator = self._evaluator(scene.filter)
             evaluator.set(scene_uniforms(scene))
             evaluator.set({"u_direction": solid_of(scene).unit,
-                           "u_surfaceKind": KINDS.index(scene.surface_noise)})
+                           "u_surfaceKind": codes.surface_codes()[scene.surface_noise]})
             for unit, (sampler, texture) in enumerate(zip(SAMPLERS, textures)):
                 texture.use(location=unit)
                 evaluator.set({sampler: unit})

@@ -24,16 +24,18 @@ import numpy as np
 
 from ..core.model.params import TABLE_MAX
 from ..core.model.scene import Scene, is_complex, work_per_pixel
-from . import fastpath, shaders
+from . import codes, fastpath, shaders
 from .context import create_context, describe
 from .quad import FullscreenPass, Target
 from .uniforms import scene_uniforms
 
-VIEW_CODES = {"noise": 0, "kernel": 1, "kernel-spectrum": 2, "noise-spectrum": 3, "plane": 6}
-QUAD_VIEW = 4  # VIEW_NOISE_QUADS in render.frag
-FILTERED_VIEW = 5  # VIEW_NOISE_FILTERED: one pixel per fragment (renderers without quads)
-FILTERED_QUAD_VIEW = 8  # VIEW_NOISE_FILTERED_QUADS: the filtered noise, quads
-TABLE_VIEW = 7  # the fast path (viewer/gl/fastpath.py): its own programs, quads like QUAD_VIEW
+_LAYOUTS = codes.view_codes()  # render.frag's RENDER_VIEW codes
+VIEW_CODES = {view: _LAYOUTS[view] for view in ("noise", "kernel", "kernel-spectrum",
+                                                "noise-spectrum", "plane")}
+QUAD_VIEW = _LAYOUTS["noise-quads"]
+FILTERED_VIEW = _LAYOUTS["noise-filtered"]  # one pixel per fragment (renderers without quads)
+FILTERED_QUAD_VIEW = _LAYOUTS["noise-filtered-quads"]  # the filtered noise, quads
+TABLE_VIEW = _LAYOUTS["table"]  # the fast path (viewer/gl/fastpath.py): its own programs
 DEFAULT_TILE = 1024
 # Impulses tested per draw call: about half a second of llvmpipe on 2 cores.
 DRAW_BUDGET = 250e6
@@ -118,7 +120,7 @@ class GLRenderer:
         """The pass of a noise mode, view, grid, filter and dimension, compiled on first use."""
         key = (mode, layout.view_code, periodic, filtered, layout.complex, dim)
         if key not in self.programs:
-            defines = {"GABOR_MODE": f"GABOR_{mode.upper().replace('-', '_')}",
+            defines = {"GABOR_MODE": codes.macro("GABOR_", mode),
                        "RENDER_VIEW": layout.view_code, "GABOR_PERIODIC": int(periodic),
                        "GABOR_TABLE_SIZE": TABLE_MAX if mode == "spectrum-table" else 0,
                        **({"RENDER_FILTER": 1} if filtered else {}),

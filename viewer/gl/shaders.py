@@ -9,46 +9,10 @@ from __future__ import annotations
 import os
 import re
 
+from .shaderdir import find, shader_dir, shader_file, shader_folders  # noqa: F401 (the loader's face)
+
 INCLUDE = re.compile(r'^\s*#\s*include\s+[<"]([^">]+)[>"]\s*$')
 DRIVER_LOCATION = r"\b(\d+):(\d+)(?:\((\d+)\))?"  # compiled on use, by a failed compile
-
-
-LIBRARY, APPLICATION = "lib", "app"  # the portable library users include; the previewer's programs
-
-
-def shader_dir() -> str:
-    """The root of the shader sources — the only place that knows where they live: its
-    ``lib/`` holds the portable library (what ``gabor snippet`` ships), its ``app/`` the
-    previewer's own programs and fragments.
-
-    Installed from a wheel they are package data, ``viewer/shaders`` (pyproject.toml
-    force-includes the top-level folder there); in a checkout or an editable install they
-    are the top-level ``shaders/`` beside the package.
-    """
-    package = os.path.dirname(os.path.dirname(os.path.realpath(__file__)))  # viewer/
-    packaged = os.path.join(package, "shaders")  # viewer/shaders (a wheel installs files:
-    # importlib.resources would only add its readers' import to every command)
-    for candidate in (packaged, os.path.join(os.path.dirname(package), "shaders")):
-        if os.path.isfile(os.path.join(candidate, LIBRARY, "gabor.glsl")):
-            return candidate
-    raise FileNotFoundError(f"shaders/{LIBRARY}/gabor.glsl not found in {packaged} or beside "
-                            "the package")
-
-
-def shader_folders() -> list[str]:
-    """The folders a shader name resolves in, in order: the application's, then the library's
-    (a name is in one of them)."""
-    root = shader_dir()
-    return [os.path.join(root, APPLICATION), os.path.join(root, LIBRARY)]
-
-
-def shader_file(name: str) -> str:
-    """The path of shader source `name`: in shader_dir()'s app/ or lib/ (FileNotFoundError
-    where in neither)."""
-    path = _find(name, shader_folders())
-    if path is None:
-        raise FileNotFoundError(f"shader {name!r} is in neither {' nor '.join(shader_folders())}")
-    return path
 
 
 def generated() -> dict[str, str]:
@@ -116,7 +80,7 @@ def _expand(path: str, search, files, stack, made: dict) -> str:
         if name in made:
             out.append(_virtual(name, made[name], files))
         else:
-            target = _find(name, [os.path.dirname(path), *search])
+            target = find(name, [os.path.dirname(path), *search])
             if target is None:
                 raise ShaderError(f"{base}:{number}: #include \"{name}\" not found")
             out.append(_expand(target, search, files, stack + (here,), made))
@@ -161,13 +125,6 @@ def _virtual(name: str, text: str, files: list[str]) -> str:
     """A generated include as expanded text, with a file index of its own."""
     files.append(f"<{name}>")
     return f"#line 1 {len(files) - 1}\n{text}"
-
-
-def _find(name: str, folders) -> str | None:
-    for folder in folders:
-        if os.path.isfile(os.path.join(folder, name)):
-            return os.path.join(folder, name)
-    return None
 
 
 def program(ctx, vertex, fragment, defines: dict | None = None):

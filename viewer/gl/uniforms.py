@@ -20,9 +20,9 @@ from ..core.surface.plane import camera
 from ..core.model.params import TABLE_MAX
 from ..core.model.scene import Scene
 from ..core.l09.table import table_rows
+from .codes import mode_codes
 
 DECLARATIONS_FILE = "previewer_uniforms.glsl"  # the generated include
-MODE_CODES = {"anisotropic": 0, "isotropic": 1, "band-limited": 2, "spectrum-table": 3}
 
 
 class Inputs(namedtuple("Inputs", "time delta frame mouse",
@@ -107,7 +107,7 @@ UNIFORMS = (
     Uniform("u_impulses", "float", "scene", "mean impulses per cell",
             lambda d: d.scene.params.impulses, True),
     Uniform("u_mode", "int", "scene", "0 anisotropic, 1 isotropic, 2 band-limited",
-            lambda d: MODE_CODES[d.scene.params.mode], True),
+            lambda d: mode_codes()[d.scene.params.mode], True),
     Uniform("u_offset", "uint", "scene", "the seed: global offset of every cell seed",
             lambda d: d.scene.params.seed, True),
     Uniform("u_radius", "float", "scene", "kernel radius r = cell size, px",
