@@ -160,7 +160,7 @@ def test_inline_is_one_file_of_every_part_once():
     assert not re.search(r"^\s*#\s*include", text, re.MULTILINE)
     parts = re.findall(r'^#include "(gabor_\w+\.glsl)"', Path(shader_file("gabor.glsl")).read_text(),
                        re.MULTILINE)
-    assert len(parts) == 5
+    assert len(parts) == 6
     for part in parts:
         guard = re.search(r"^#ifndef (FNC_\w+)", Path(shader_file(part)).read_text(), re.M)[1]
         assert text.count(f"#define {guard}\n") == 1, part

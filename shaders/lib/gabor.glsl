@@ -11,10 +11,12 @@ description: |
     viewer/core/l09/reference.py and with the 2009 paper's example code.
     This file gathers the parts, each with its functions and options in its own header:
     gabor_params.glsl (GaborParams, the options, the variance), gabor_stream.glsl (seeds, the
-    LCG, the Poisson count, the impulses' draws), gabor_noise.glsl (the kernels, gaborNoise,
-    gaborComplex, gaborNoise4), gabor_filtered.glsl (the filtered noise and its variance),
-    gabor_spectrum.glsl (kernel and noise spectra). `gabor snippet` inlines them into one
-    self-contained file, as does `python -m viewer.gl.shaders gabor.glsl` (docs/snippet.md).
+    LCG, the Poisson count, the impulses' draws), gabor_footprint.glsl (the pixel filter's
+    action on one kernel), gabor_noise.glsl (the kernels; the impulse loops, filtered or not;
+    gaborNoise, gaborComplex, gaborNoise4), gabor_filtered.glsl (the filtered noise and its
+    variance), gabor_spectrum.glsl (kernel and noise spectra). `gabor snippet` inlines them
+    into one self-contained file, as does `python -m viewer.gl.shaders gabor.glsl`
+    (docs/snippet.md).
 use:
     - including this file gives every function of the parts; the main ones:
           gaborParams, gaborNoise, gaborNoiseFiltered, gaborComplex, gaborVariance,
@@ -30,6 +32,7 @@ license: MIT
 
 #include "gabor_params.glsl"
 #include "gabor_stream.glsl"
+#include "gabor_footprint.glsl"
 #include "gabor_noise.glsl"
 #include "gabor_filtered.glsl"
 #include "gabor_spectrum.glsl"

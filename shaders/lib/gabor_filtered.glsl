@@ -28,8 +28,6 @@ use:
           by GABOR_FILTER_QUADRATURE^2 midpoints over frequency and orientation
 options:
     - GABOR_FILTER_WIDTH: the default pixel filter's standard deviation, output px (0.5)
-    - GABOR_FILTER_CELLS: filtered noise visits at most this many cells each side of a
-          point's own cell (default 2: 5x5); a wider footprint's support is cut there
     - GABOR_FILTER_FLOOR: filtered noise whose sigma is certainly below this fraction of the
           unfiltered sigma is returned as its mean 0, visiting no cells (default 1e-3)
     - GABOR_FILTER_QUADRATURE: midpoints per axis of the band-limited filtered variance (16)
@@ -45,9 +43,6 @@ license: MIT
 #ifndef GABOR_FILTER_WIDTH
 #define GABOR_FILTER_WIDTH 0.5
 #endif
-#ifndef GABOR_FILTER_CELLS
-#define GABOR_FILTER_CELLS 2
-#endif
 #ifndef GABOR_FILTER_FLOOR
 #define GABOR_FILTER_FLOOR 1e-3
 #endif
@@ -57,52 +52,6 @@ license: MIT
 #ifndef GABOR_DERIVATIVES
 #define GABOR_DERIVATIVES 1
 #endif
-
-// ---- analytically filtered noise (Lagae et al. 2009 §4; docs/spec.md "Anti-aliasing") ----
-// A Gaussian pixel filter of covariance S = s^2 J J^T (J: noise px per output px, s: output px)
-// turns each kernel into a Gabor kernel again. With B = I + 2 pi a^2 S:
-//   frequency B^-1 f, weight det(B)^-1/2 exp(-2 pi^2 f^T S B^-1 f),
-//   envelope exp(-pi a^2 x^T B^-1 x), truncated where x^T B^-1 x = r^2 (as g at r).
-struct GaborFilter {
-    mat2 S;          // footprint covariance, px^2
-    mat2 Binv;       // B^-1
-    mat2 M;          // S B^-1 (symmetric): the weight's exponent is -2 pi^2 f^T M f
-    float scale;     // det(B)^-1/2
-    float reach;     // support in radius units: sqrt(largest eigenvalue of B)
-    int cells;       // cells visited each side of the own cell: ceil(reach), capped
-    float weight0;   // anisotropic: every kernel's filtered weight ...
-    vec2 direction0; // ... and carrier direction B^-1 (cos omega0, sin omega0)
-};
-
-// largest eigenvalue of a symmetric 2x2 matrix
-float gaborMaxEigen(mat2 A) {
-    float mid = 0.5 * (A[0][0] + A[1][1]);
-    float dev = 0.5 * (A[0][0] - A[1][1]);
-    return mid + sqrt(dev * dev + A[0][1] * A[0][1]);
-}
-
-// the footprint covariance S = s^2 J J^T; a non-finite J gives S = 0 (the unfiltered kernel)
-mat2 gaborFootprint(mat2 J, float s) {
-    mat2 S = s * s * J * transpose(J);
-    float size = abs(S[0][0]) + abs(S[1][1]) + abs(S[0][1]);
-    return (size == size && size < 1e30) ? S : mat2(0.0);
-}
-
-// the filter's damping of a kernel of frequency F along u: exp(-2 pi^2 F^2 u^T M u)
-float gaborFilteredWeight(float F, vec2 u, mat2 M) {
-    return exp(-2.0 * GABOR_PI * GABOR_PI * F * F * dot(u, M * u));
-}
-
-GaborFilter gaborFilter(mat2 S, GaborParams g) {
-    mat2 B = mat2(1.0) + GABOR_TAU * g.a * g.a * S;
-    float det = B[0][0] * B[1][1] - B[0][1] * B[1][0];
-    mat2 Binv = mat2(B[1][1], -B[0][1], -B[1][0], B[0][0]) / det;
-    float reach = sqrt(gaborMaxEigen(B));
-    int cells = min(int(ceil(reach)), GABOR_FILTER_CELLS);
-    mat2 M = S * Binv;
-    float weight0 = inversesqrt(det) * gaborFilteredWeight(g.F0, g.direction, M);
-    return GaborFilter(S, Binv, M, inversesqrt(det), reach, cells, weight0, Binv * g.direction);
-}
 
 // exp(-x) I0(x) for x >= 0, Abramowitz & Stegun 9.8.1-9.8.2 (relative error < 2e-7)
 float gaborBesselI0e(float x) {
@@ -170,96 +119,14 @@ float gaborFilteredShare(GaborFilter h, GaborParams g) {
     return h.scale * (exp(-2.0 * GABOR_TAU * GABOR_PI * F * F * m2) + cross) / (1.0 + cross);
 }
 
-// an impulse's filtered kernel: its weight factor det(B)^-1/2 exp(-2 pi^2 f^T M f), carrier
-// direction B^-1 u and phase per radius unit (anisotropic: the filter's shared ones)
-float gaborFilteredCarrier(GaborImpulse i, GaborFilter h, GaborParams g, out vec2 direction,
-                           out float phase) {
-    phase = i.phase;
-    if (gaborModeOf(g) == GABOR_ANISOTROPIC) {
-        direction = h.direction0;
-        return h.weight0;
-    }
-    direction = gaborDirection(i.omega, g);
-    float F = phase / (GABOR_TAU * g.radius);
-    if (gaborIsTable(g)) {                           // the atom's frequency vector f = F u
-        F = length(i.atom);
-        direction = F > 0.0 ? i.atom / F : vec2(1.0, 0.0);
-        phase = GABOR_TAU * g.radius * F;
-    }
-    float weight = h.scale * gaborFilteredWeight(F, direction, h.M);
-    direction = h.Binv * direction;
-    return weight;
-}
-
-// the filtered kernels of one cell at d0 = point - cell corner (cell units): (Re, Im) where
-// `imag` (the filtered kernel is complex too), else (Re, 0)
-vec2 gaborCellFilteredSum(vec2 d0, uint seed, GaborFilter h, GaborParams g, float parts,
-                          bool imag) {
-    uint x = seed;
-    int n = gaborPoisson(x, parts, g.threshold);
-    vec2 sum = vec2(0.0);
-    for (int k = 0; k < n; k++) {
-        GaborImpulse i = gaborDraw(x, g);
-        vec2 d = gaborToRadius(d0 - i.xi, g);
-        float d2 = dot(d, h.Binv * d);
-        if (d2 < 1.0) {                              // truncated where the envelope is cutoff
-            vec2 direction; float phase;
-            float weight = gaborFilteredCarrier(i, h, g, direction, phase);
-            sum += i.w * weight * (imag ? gaborKernelCellComplex(d, d2, direction, phase, g)
-                                        : vec2(gaborKernelCell(d, d2, direction, phase, g), 0.0));
-        }
-    }
-    return sum;
-}
-
-// gaborCellFilteredSum at a quad's four points at once, (Re, Im) in the columns (Im 0 unless
-// `imag`): dx, dy = points - cell corner (cell units); `near`: the points within
-// GABOR_FILTER_CELLS cells of this one, as gaborFootprintSum visits; `steps`:
-// gaborCarrierSteps along the filter's direction
-mat2x4 gaborCellFilteredSum4(vec4 dx, vec4 dy, uint seed, GaborFilter h, GaborParams g,
-                             float parts, bvec4 near, mat2x4 steps, bool imag) {
-    uint x = seed;
-    int n = gaborPoisson(x, parts, g.threshold);
-    mat2x4 sum = mat2x4(0.0);
-    for (int k = 0; k < n; k++) {
-        GaborImpulse i = gaborDraw(x, g);
-        vec2 direction; float phase;
-        float weight = gaborFilteredCarrier(i, h, g, direction, phase);
-        mat2x4 carrier = gaborCarrier4(dx, dy, i.xi, direction, phase, steps, imag, g);
-        for (int p = 0; p < 4; p++) {
-            vec2 d = gaborToRadius(vec2(dx[p], dy[p]) - i.xi, g);
-            float d2 = dot(d, h.Binv * d);
-            if (near[p] && d2 < 1.0) {               // truncated where the envelope is cutoff
-                sum[0][p] += i.w * weight * gaborKernelCarried(d2, carrier[0][p], g);
-                if (imag) sum[1][p] += i.w * weight * gaborKernelCarried(d2, carrier[1][p], g);
-            }
-        }
-    }
-    return sum;
-}
-
 // the filtered sum at the four corners q, q + (s.x, 0), q + (0, s.y), q + s of a pixel quad
-// (cell units, relative to `cell`) with one pass of each cell's generator, as gaborNoise4:
-// the cells within the filter's reach of the quad's box, each point counting those within
-// GABOR_FILTER_CELLS of its own cell; (Re, Im) in the columns where `imag`, else (Re, 0)
+// (cell units, relative to `cell`) under the footprint covariance S (px^2), with one pass of
+// each cell's generator (gaborSum4 filtered by gaborFilter(S, g)); the mean 0 where the
+// filtered sigma is below GABOR_FILTER_FLOOR sigma. (Re, Im) in the columns where `imag`
 mat2x4 gaborFootprintSum4(vec2 q, vec2 s, ivec2 cell, mat2 S, GaborParams g, bool imag) {
     GaborFilter h = gaborFilter(S, g);
     if (gaborFilteredShare(h, g) < GABOR_FILTER_FLOOR * GABOR_FILTER_FLOOR) return mat2x4(0.0);
-    GaborQuad quad = gaborQuad(q, s, cell);
-    vec4 ownX = floor(quad.dx), ownY = floor(quad.dy);  // each point's own cell
-    mat2x4 steps = gaborCarrierSteps(quad.dx, quad.dy, h.direction0, g);
-    float reach2 = h.reach * h.reach;
-    mat2x4 sum = mat2x4(0.0);
-    for (int dj = -h.cells; dj <= quad.span.y + h.cells; dj++)
-    for (int di = -h.cells; di <= quad.span.x + h.cells; di++) {
-        vec2 o = vec2(float(di), float(dj));
-        float parts = gaborQuadGap2(quad, o, g) < reach2 ? g.parts : 0.0;
-        bvec4 near = lessThanEqual(max(abs(o.x - ownX), abs(o.y - ownY)), vec4(float(h.cells)));
-        sum += gaborCellFilteredSum4(quad.dx - o.x, quad.dy - o.y,
-                                     gaborSeed(quad.base + ivec2(di, dj), g), h, g, parts,
-                                     near, steps, imag);
-    }
-    return sum;
+    return gaborSum4(q, s, cell, h, true, g, imag);
 }
 
 vec4 gaborNoiseFootprint4(vec2 q, vec2 s, ivec2 cell, mat2 S, GaborParams g) {
@@ -272,24 +139,12 @@ mat2x4 gaborComplexFootprint4(vec2 q, vec2 s, ivec2 cell, mat2 S, GaborParams g)
 }
 
 // the filtered sum at q (cell units, relative to `cell`) under the footprint covariance S
-// (px^2): the cells within the widened support, at most GABOR_FILTER_CELLS each side; the
-// mean 0 where the filtered sigma is below GABOR_FILTER_FLOOR sigma. (Re, Im) where `imag`
+// (px^2): gaborSum filtered by gaborFilter(S, g); the mean 0 where the filtered sigma is below
+// GABOR_FILTER_FLOOR sigma. (Re, Im) where `imag`
 vec2 gaborFootprintSum(vec2 q, ivec2 cell, mat2 S, GaborParams g, bool imag) {
     GaborFilter h = gaborFilter(S, g);
     if (gaborFilteredShare(h, g) < GABOR_FILTER_FLOOR * GABOR_FILTER_FLOOR) return vec2(0.0);
-    vec2 own = floor(q);
-    vec2 f = q - own;
-    ivec2 base = cell + ivec2(own);
-    float reach2 = h.reach * h.reach;
-    vec2 sum = vec2(0.0);
-    for (int dj = -h.cells; dj <= h.cells; dj++)
-    for (int di = -h.cells; di <= h.cells; di++) {
-        vec2 o = vec2(float(di), float(dj));
-        float parts = gaborCellDistance2(f, o, g) < reach2 ? g.parts : 0.0;
-        uint seed = gaborSeed(base + ivec2(di, dj), g);
-        sum += gaborCellFilteredSum(f - o, seed, h, g, parts, imag);
-    }
-    return sum;
+    return gaborSum(q, cell, h, true, g, imag);
 }
 
 float gaborNoiseFootprint(vec2 q, ivec2 cell, mat2 S, GaborParams g) {

@@ -1,10 +1,11 @@
-#include "gabor_stream.glsl"
+#include "gabor_footprint.glsl"
 
 /*
 contributors: gabor-viewer authors
 description: |
     Gabor noise by sparse convolution (gabor.glsl): the Gabor kernel, a Gaussian envelope
-    times a cosine carrier, and its sums over the impulses of the 3x3 cells around a point;
+    times a cosine carrier, and its sums over the impulses of the cells around a point (3x3;
+    filtered by a pixel's footprint, the cells of its widened support);
     the complex sum S = (Re, Im) of docs/spec.md §10 (gabor_signal.glsl turns it into phase,
     intensity, phasor noise), and the 2x2 pixel quad in one pass of each cell's generator.
 use:
@@ -20,6 +21,12 @@ use:
           the complex sum S = (Re, Im), cos and sin of each carrier (docs/spec.md §10):
           Re is gaborNoise
     - <float> gaborKernel(<vec2> x, <float> K, <float> a, <float> F0, <float> omega)
+    - <vec2> gaborSum(<vec2> q, <ivec2> cell, <GaborFilter> h, <bool> filtered, <GaborParams> g,
+          <bool> imag), <mat2x4> gaborSum4(<vec2> q, <vec2> s, <ivec2> cell, <GaborFilter> h,
+          <bool> filtered, <GaborParams> g, <bool> imag)
+          the impulse loops every sum above is made of: filtered by h (gabor_footprint.glsl)
+          where `filtered`, (Re, Im) where `imag`; both flags constants, so that a program
+          compiles only the arithmetic it uses
 options:
     - GABOR_COUNT_KERNELS: defined, the sums count the kernels they evaluate in the global
           gaborKernelCount (benchmarks)
@@ -67,31 +74,32 @@ vec2 gaborKernelCellComplex(vec2 d, float d2, vec2 direction, float phase, Gabor
 float gaborKernelCount = 0.0;  // benchmarks: kernels evaluated by this fragment
 #endif
 
-// the kernels of one cell at d0 = point - cell corner (cell units), summed as (Re, Im) where
-// `imag` (a constant: the real sum compiles without the sines), else (Re, 0); parts = 0 skips it
-vec2 gaborCellSum(vec2 d0, uint seed, GaborParams g, float parts, bool imag) {
+// the kernels of one cell at d0 = point - cell corner (cell units), filtered by h where
+// `filtered` (a constant: the unfiltered sum compiles without the filter), truncated where the
+// envelope is the cutoff; summed as (Re, Im) where `imag` (a constant: the real sum compiles
+// without the sines), else (Re, 0); parts = 0 skips the cell
+vec2 gaborCellSum(vec2 d0, uint seed, GaborFilter h, bool filtered, GaborParams g, float parts,
+                  bool imag) {
     uint x = seed;
     int n = gaborPoisson(x, parts, g.threshold);
     vec2 sum = vec2(0.0);
     for (int k = 0; k < n; k++) {
         GaborImpulse i = gaborDraw(x, g);
         vec2 d = gaborToRadius(d0 - i.xi, g);
-        float d2 = dot(d, d);
-        if (d2 < 1.0) {                              // truncated at the radius
-            vec2 direction; float phase;
-            gaborCarrier(i, g, direction, phase);
-            sum += i.w * (imag ? gaborKernelCellComplex(d, d2, direction, phase, g)
-                               : vec2(gaborKernelCell(d, d2, direction, phase, g), 0.0));
+        float d2 = filtered ? dot(d, h.Binv * d) : dot(d, d);
+        if (d2 < 1.0) {
+            vec2 direction; float phase, weight = 1.0;
+            if (filtered) weight = gaborFilteredCarrier(i, h, g, direction, phase);
+            else gaborCarrier(i, g, direction, phase);
+            vec2 kernel = imag ? gaborKernelCellComplex(d, d2, direction, phase, g)
+                               : vec2(gaborKernelCell(d, d2, direction, phase, g), 0.0);
+            sum += filtered ? i.w * weight * kernel : i.w * kernel;
 #ifdef GABOR_COUNT_KERNELS
             gaborKernelCount += 1.0;
 #endif
         }
     }
     return sum;
-}
-
-float gaborCell(vec2 d0, uint seed, GaborParams g, float parts) {
-    return gaborCellSum(d0, seed, g, parts, false).x;
 }
 
 // squared distance from f (in [0,1)^2) to the nearest point of the cell at offset o, in
@@ -101,21 +109,31 @@ float gaborCellDistance2(vec2 f, vec2 o, GaborParams g) {
     return dot(gap, gap);
 }
 
-// noise at q (cell units) relative to integer cell `cell`: sum over the 3x3 cells around q,
+// the sum at q (cell units, relative to `cell`) over the cells a kernel can reach: 3x3, or
+// filtered the cells within the widened support (at most GABOR_FILTER_CELLS each side);
 // (Re, Im) where `imag`, else (Re, 0)
-vec2 gaborNoiseSum(vec2 q, ivec2 cell, GaborParams g, bool imag) {
+vec2 gaborSum(vec2 q, ivec2 cell, GaborFilter h, bool filtered, GaborParams g, bool imag) {
     vec2 own = floor(q);
     vec2 f = q - own;
     ivec2 base = cell + ivec2(own);
+    int cells = filtered ? h.cells : 1;
+    float reach2 = filtered ? h.reach * h.reach : 1.0;
     vec2 sum = vec2(0.0);
-    for (int dj = -1; dj <= 1; dj++)
-    for (int di = -1; di <= 1; di++) {
+    for (int dj = -cells; dj <= cells; dj++)
+    for (int di = -cells; di <= cells; di++) {
         vec2 o = vec2(float(di), float(dj));
         // a cell none of whose points reaches f draws nothing (zero parts skip its loops)
-        float parts = gaborCellDistance2(f, o, g) < 1.0 ? g.parts : 0.0;
-        sum += gaborCellSum(f - o, gaborSeed(base + ivec2(di, dj), g), g, parts, imag);
+        float parts = gaborCellDistance2(f, o, g) < reach2 ? g.parts : 0.0;
+        sum += gaborCellSum(f - o, gaborSeed(base + ivec2(di, dj), g), h, filtered, g, parts,
+                            imag);
     }
     return sum;
+}
+
+// the unfiltered sum at q (cell units, relative to `cell`), (Re, Im) where `imag`
+vec2 gaborNoiseSum(vec2 q, ivec2 cell, GaborParams g, bool imag) {
+    GaborFilter none;                                  // unread: the unfiltered sum
+    return gaborSum(q, cell, none, false, g, imag);
 }
 
 float gaborNoise(vec2 q, ivec2 cell, GaborParams g) {
@@ -167,23 +185,26 @@ mat2x4 gaborCarrier4(vec4 dx, vec4 dy, vec2 xi, vec2 direction, float phase, mat
 
 // gaborCellSum at four points at once, (Re, Im) in the columns (Im 0 unless `imag`): dx, dy =
 // points - cell corner (cell units); one pass of the generator serves all four (`steps`:
-// gaborCarrierSteps of the points)
-mat2x4 gaborCellSum4(vec4 dx, vec4 dy, uint seed, GaborParams g, float parts, mat2x4 steps,
-                     bool imag) {
+// gaborCarrierSteps of the points). Filtered, only the points `near` count the cell (those
+// within GABOR_FILTER_CELLS cells of it, as gaborSum visits)
+mat2x4 gaborCellSum4(vec4 dx, vec4 dy, uint seed, GaborFilter h, bool filtered, GaborParams g,
+                     float parts, bvec4 near, mat2x4 steps, bool imag) {
     uint x = seed;
     int n = gaborPoisson(x, parts, g.threshold);
     mat2x4 sum = mat2x4(0.0);
     for (int k = 0; k < n; k++) {
         GaborImpulse i = gaborDraw(x, g);
-        vec2 direction; float phase;
-        gaborCarrier(i, g, direction, phase);
+        vec2 direction; float phase, weight = 1.0;
+        if (filtered) weight = gaborFilteredCarrier(i, h, g, direction, phase);
+        else gaborCarrier(i, g, direction, phase);
         mat2x4 carrier = gaborCarrier4(dx, dy, i.xi, direction, phase, steps, imag, g);
+        float w = filtered ? i.w * weight : i.w;
         for (int p = 0; p < 4; p++) {
             vec2 d = gaborToRadius(vec2(dx[p], dy[p]) - i.xi, g);
-            float d2 = dot(d, d);
-            if (d2 < 1.0) {                          // truncated at the radius
-                sum[0][p] += i.w * gaborKernelCarried(d2, carrier[0][p], g);
-                if (imag) sum[1][p] += i.w * gaborKernelCarried(d2, carrier[1][p], g);
+            float d2 = filtered ? dot(d, h.Binv * d) : dot(d, d);
+            if (near[p] && d2 < 1.0) {               // truncated where the envelope is cutoff
+                sum[0][p] += w * gaborKernelCarried(d2, carrier[0][p], g);
+                if (imag) sum[1][p] += w * gaborKernelCarried(d2, carrier[1][p], g);
             }
         }
     }
@@ -217,22 +238,38 @@ float gaborQuadGap2(GaborQuad quad, vec2 o, GaborParams g) {
     return dot(gap, gap);
 }
 
-// noise at the four corners q, q + (s.x, 0), q + (0, s.y), q + s of a pixel quad (cell units,
-// relative to `cell`), (Re, Im) in the columns where `imag`, else (Re, 0). Regenerating each
-// cell's impulses once for four points instead of four times makes a 2x2 block of pixels
-// about twice as fast as four gaborNoise calls.
-mat2x4 gaborNoiseSum4(vec2 q, vec2 s, ivec2 cell, GaborParams g, bool imag) {
+// the sum at the four corners q, q + (s.x, 0), q + (0, s.y), q + s of a pixel quad (cell
+// units, relative to `cell`), (Re, Im) in the columns where `imag`, else (Re, 0): the cells
+// within a kernel's reach (filtered by h: the filter's) of the quad's box, each cell's
+// impulses regenerated once for four points instead of four times, which makes a 2x2 block
+// of pixels about twice as fast as four gaborNoise calls; filtered, each point counts the
+// cells within GABOR_FILTER_CELLS of its own
+mat2x4 gaborSum4(vec2 q, vec2 s, ivec2 cell, GaborFilter h, bool filtered, GaborParams g,
+                 bool imag) {
     GaborQuad quad = gaborQuad(q, s, cell);
-    mat2x4 steps = gaborCarrierSteps(quad.dx, quad.dy, g.direction, g);
+    vec4 ownX = floor(quad.dx), ownY = floor(quad.dy);  // each point's own cell
+    mat2x4 steps = gaborCarrierSteps(quad.dx, quad.dy, filtered ? h.direction0 : g.direction, g);
+    int cells = filtered ? h.cells : 1;
+    float reach2 = filtered ? h.reach * h.reach : 1.0;
     mat2x4 sum = mat2x4(0.0);
-    for (int dj = -1; dj <= quad.span.y + 1; dj++)
-    for (int di = -1; di <= quad.span.x + 1; di++) {
+    for (int dj = -cells; dj <= quad.span.y + cells; dj++)
+    for (int di = -cells; di <= quad.span.x + cells; di++) {
         vec2 o = vec2(float(di), float(dj));
-        float parts = gaborQuadGap2(quad, o, g) < 1.0 ? g.parts : 0.0;
+        float parts = gaborQuadGap2(quad, o, g) < reach2 ? g.parts : 0.0;
+        bvec4 near = filtered ? lessThanEqual(max(abs(o.x - ownX), abs(o.y - ownY)),
+                                              vec4(float(cells)))
+                              : bvec4(true);
         sum += gaborCellSum4(quad.dx - o.x, quad.dy - o.y,
-                             gaborSeed(quad.base + ivec2(di, dj), g), g, parts, steps, imag);
+                             gaborSeed(quad.base + ivec2(di, dj), g), h, filtered, g, parts,
+                             near, steps, imag);
     }
     return sum;
+}
+
+// the unfiltered quad, (Re, Im) in the columns where `imag`
+mat2x4 gaborNoiseSum4(vec2 q, vec2 s, ivec2 cell, GaborParams g, bool imag) {
+    GaborFilter none;                                  // unread: the unfiltered sum
+    return gaborSum4(q, s, cell, none, false, g, imag);
 }
 
 vec4 gaborNoise4(vec2 q, vec2 s, ivec2 cell, GaborParams g) {
