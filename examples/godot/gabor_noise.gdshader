@@ -1,5 +1,5 @@
 // Gabor noise on a CanvasItem (ColorRect, Sprite2D, TextureRect), Godot 4 (checked: 4.6).
-// Needs res://gabor.gdshaderinc: shaders/gabor.glsl with its parts inlined (docs/snippet.md,
+// Needs res://gabor.gdshaderinc: shaders/lib/gabor.glsl with its parts inlined (docs/snippet.md,
 // Godot):
 //   python -m viewer.gl.shaders gabor.glsl > gabor.gdshaderinc
 shader_type canvas_item;

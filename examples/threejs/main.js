@@ -1,4 +1,4 @@
-// Gabor noise in a three.js ShaderMaterial: shaders/gabor.glsl, its parts inlined, under an
+// Gabor noise in a three.js ShaderMaterial: shaders/lib/gabor.glsl, its parts inlined, under an
 // orthographic camera on a full-viewport quad (docs/snippet.md excerpts this file). Serve the
 // repository's root and open /examples/threejs/ (index.html); `npm ci` here installs the pinned
 // three.js.
@@ -20,11 +20,11 @@ function anchor(center, radius) {
            frac: cells.map((c, i) => c - whole[i]) };
 }
 
-// shaders/NAME with each #include "PART" replaced by that file, the first time (as
+// shaders/lib/NAME with each #include "PART" replaced by that file, the first time (as
 // `gabor snippet` inlines them): WebGL has no #include
 async function glsl(name, seen = new Set()) {
   seen.add(name);
-  const lines = (await (await fetch(`../../shaders/${name}`)).text()).split("\n");
+  const lines = (await (await fetch(`../../shaders/lib/${name}`)).text()).split("\n");
   const out = [];
   for (const line of lines) {
     const part = line.match(/^\s*#\s*include\s+"([^"]+)"/);
@@ -44,7 +44,7 @@ async function main() {
   const scene = new THREE.Scene();
   const camera = new THREE.OrthographicCamera(-1, 1, 1, -1, 0, 1);
 
-  const gabor = await glsl("gabor.glsl");  // shaders/gabor.glsl and its parts
+  const gabor = await glsl("gabor.glsl");  // shaders/lib/gabor.glsl and its parts
   const a = 0.05;
   const view = anchor(center, Math.sqrt(-Math.log(CUTOFF) / Math.PI) / a);
   const material = new THREE.ShaderMaterial({
