@@ -42,7 +42,8 @@ def test_a_library_file_is_portable(name):
     #version, uniform, layout or stage input/output: pure functions and options."""
     text = shaders.expand(os.path.join(LIB, name), search=[LIB]).text
     code = re.sub(r"/\*.*?\*/|//[^\n]*", "", text, flags=re.S)
-    for pattern in (r"^\s*#\s*version", r"^\s*uniform\b", r"^\s*layout\b", r"^\s*(in|out)\s+\w+\s+\w+\s*;"):
+    for pattern in (r"^\s*#\s*version", r"^\s*uniform\b", r"^\s*layout\b",
+                    r"^\s*(in|out)\s+\w+\s+\w+\s*;"):
         assert not re.search(pattern, code, re.M), (name, pattern)
 
 

@@ -7,8 +7,9 @@
 #define GABOR_TABLE u_table
 #include "gabor.glsl"
 
-// RENDER_VIEW (set by the renderer; its codes read by viewer/gl/codes.py) compiles one view in: SIMD renderers such as llvmpipe
-// would otherwise pay for the straight-line parts of every view in every pixel.
+// RENDER_VIEW (set by the renderer, which reads these codes: viewer/gl/codes.py) compiles one
+// view in: SIMD renderers such as llvmpipe would otherwise pay for the straight-line parts of
+// every view in every pixel.
 #define VIEW_NOISE 0
 #define VIEW_KERNEL 1
 #define VIEW_KERNEL_SPECTRUM 2

@@ -1,4 +1,5 @@
-"""Shader sources: where they live, ``#include`` resolution, and compile errors mapped to files.
+"""Shader sources: ``#include`` resolution and compile errors mapped to files; where they live
+(shaders/lib and shaders/app) is viewer.gl.shaderdir, whose functions this module re-exports.
 
 Includes are expanded with ``#line LINE FILE_INDEX`` markers, so the driver's messages
 (``FILE_INDEX:LINE(COL): error: …``) can be rewritten as ``path:LINE: error: …``.
@@ -9,7 +10,7 @@ from __future__ import annotations
 import os
 import re
 
-from .shaderdir import find, shader_dir, shader_file, shader_folders  # noqa: F401 (the loader's face)
+from .shaderdir import find, shader_dir, shader_file, shader_folders  # noqa: F401 (re-exported)
 
 INCLUDE = re.compile(r'^\s*#\s*include\s+[<"]([^">]+)[>"]\s*$')
 DRIVER_LOCATION = r"\b(\d+):(\d+)(?:\((\d+)\))?"  # compiled on use, by a failed compile
