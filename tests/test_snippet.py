@@ -1,4 +1,4 @@
-"""shaders/gabor.glsl as other engines see it: compiles alone, under GLSL 330 and ES 300,
+"""shaders/lib/gabor.glsl as other engines see it: compiles alone, under GLSL 330 and ES 300,
 its include guard holds, and its derived quantities match viewer/core/model/params.py."""
 
 from __future__ import annotations
@@ -36,7 +36,7 @@ def standalone(target: str, twice: bool = False) -> str:
 def test_snippet_has_no_version_no_uniforms_and_a_guard():
     text = inline("gabor.glsl")
     assert "#version" not in text and "uniform " not in text
-    assert "#ifndef FNC_GABORNOISE" in text and text.rstrip().endswith("#endif")
+    assert "#ifndef FNC_GABOR\n" in text and text.rstrip().endswith("#endif")
 
 
 @pytest.mark.parametrize("target", HEADERS)
@@ -160,7 +160,7 @@ def test_inline_is_one_file_of_every_part_once():
     assert not re.search(r"^\s*#\s*include", text, re.MULTILINE)
     parts = re.findall(r'^#include "(gabor_\w+\.glsl)"', Path(shader_file("gabor.glsl")).read_text(),
                        re.MULTILINE)
-    assert len(parts) == 5
+    assert len(parts) == 6
     for part in parts:
         guard = re.search(r"^#ifndef (FNC_\w+)", Path(shader_file(part)).read_text(), re.M)[1]
         assert text.count(f"#define {guard}\n") == 1, part

@@ -111,7 +111,7 @@ def _noise(params) -> dict:
 def picture(raw: np.ndarray, scene: Scene, backend="gl", gl: str = "auto") -> np.ndarray:
     """What a file shows of raw values: display values (float32, H×W), or with a colour map
     other than grey their colours (H×W×3), looked up after the display mapping by the
-    backend (the GL pass shaders/colormap.frag, or its numpy twin; viewer.pipeline.picture),
+    backend (the GL pass shaders/app/colormap.frag, or its numpy twin; viewer.pipeline.picture),
     which is resolved only where the picture needs it."""
     chosen = choose(backend, gl) if pictures.needs_backend(scene) else None
     return pictures.picture(raw, scene, chosen)

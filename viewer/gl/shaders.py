@@ -1,4 +1,5 @@
-"""Shader sources: where they live, ``#include`` resolution, and compile errors mapped to files.
+"""Shader sources: ``#include`` resolution and compile errors mapped to files; where they live
+(shaders/lib and shaders/app) is viewer.gl.shaderdir, whose functions this module re-exports.
 
 Includes are expanded with ``#line LINE FILE_INDEX`` markers, so the driver's messages
 (``FILE_INDEX:LINE(COL): error: …``) can be rewritten as ``path:LINE: error: …``.
@@ -9,29 +10,10 @@ from __future__ import annotations
 import os
 import re
 
+from .shaderdir import find, shader_dir, shader_file, shader_folders  # noqa: F401 (re-exported)
+
 INCLUDE = re.compile(r'^\s*#\s*include\s+[<"]([^">]+)[>"]\s*$')
 DRIVER_LOCATION = r"\b(\d+):(\d+)(?:\((\d+)\))?"  # compiled on use, by a failed compile
-
-
-def shader_dir() -> str:
-    """The folder of the shader sources — the only place that knows where they live.
-
-    Installed from a wheel they are package data, ``viewer/shaders`` (pyproject.toml
-    force-includes the top-level folder there); in a checkout or an editable install they
-    are the top-level ``shaders/`` beside the package.
-    """
-    package = os.path.dirname(os.path.dirname(os.path.realpath(__file__)))  # viewer/
-    packaged = os.path.join(package, "shaders")  # viewer/shaders (a wheel installs files:
-    # importlib.resources would only add its readers' import to every command)
-    for candidate in (packaged, os.path.join(os.path.dirname(package), "shaders")):
-        if os.path.isfile(os.path.join(candidate, "gabor.glsl")):
-            return candidate
-    raise FileNotFoundError(f"shaders/gabor.glsl not found in {packaged} or beside the package")
-
-
-def shader_file(name: str) -> str:
-    """The path of shader source `name` in shader_dir()."""
-    return os.path.join(shader_dir(), name)
 
 
 def generated() -> dict[str, str]:
@@ -68,9 +50,9 @@ def expand(path, search: list | None = None) -> Source:
     recursively.
 
     Names resolve against the including file's folder, then the folders of `search`
-    (default: shader_dir()).
+    (default: shader_folders(), the application's and the library's).
     """
-    search = list(search) if search is not None else [shader_dir()]
+    search = list(search) if search is not None else shader_folders()
     files: list[str] = []
     text = _expand(os.fspath(path), search, files, stack=(), made=generated())
     return Source(text=text, files=files)
@@ -99,7 +81,7 @@ def _expand(path: str, search, files, stack, made: dict) -> str:
         if name in made:
             out.append(_virtual(name, made[name], files))
         else:
-            target = _find(name, [os.path.dirname(path), *search])
+            target = find(name, [os.path.dirname(path), *search])
             if target is None:
                 raise ShaderError(f"{base}:{number}: #include \"{name}\" not found")
             out.append(_expand(target, search, files, stack + (here,), made))
@@ -120,7 +102,7 @@ def _includes(lines: list[str]) -> list[tuple[int, re.Match]]:
 
 
 def inline(name: str, seen: set | None = None) -> str:
-    """Shader file `name` of shader_dir() as one self-contained text: each ``#include "x"``
+    """Shader file `name` (shader_file) as one self-contained text: each ``#include "x"``
     replaced by x, inlined in turn, the first time; again (or a name in `seen`, which this
     fills) it becomes the comment ``// (x: above)``. No ``#line`` markers: the text other
     engines get (``gabor snippet``, docs/snippet.md)."""
@@ -144,13 +126,6 @@ def _virtual(name: str, text: str, files: list[str]) -> str:
     """A generated include as expanded text, with a file index of its own."""
     files.append(f"<{name}>")
     return f"#line 1 {len(files) - 1}\n{text}"
-
-
-def _find(name: str, folders) -> str | None:
-    for folder in folders:
-        if os.path.isfile(os.path.join(folder, name)):
-            return os.path.join(folder, name)
-    return None
 
 
 def program(ctx, vertex, fragment, defines: dict | None = None):

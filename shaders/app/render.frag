@@ -7,8 +7,9 @@
 #define GABOR_TABLE u_table
 #include "gabor.glsl"
 
-// RENDER_VIEW (set by the renderer) compiles one view in: SIMD renderers such as llvmpipe
-// would otherwise pay for the straight-line parts of every view in every pixel.
+// RENDER_VIEW (set by the renderer, which reads these codes: viewer/gl/codes.py) compiles one
+// view in: SIMD renderers such as llvmpipe would otherwise pay for the straight-line parts of
+// every view in every pixel.
 #define VIEW_NOISE 0
 #define VIEW_KERNEL 1
 #define VIEW_KERNEL_SPECTRUM 2
@@ -16,6 +17,7 @@
 #define VIEW_NOISE_QUADS 4
 #define VIEW_NOISE_FILTERED 5
 #define VIEW_PLANE 6
+#define VIEW_TABLE 7  // the fast path's own programs (viewer/gl/fastpath.py), not this one
 #define VIEW_NOISE_FILTERED_QUADS 8
 #ifndef RENDER_VIEW
 #define RENDER_VIEW VIEW_NOISE
@@ -84,9 +86,9 @@ void main() {
     vec2 step = vec2(u_cellStep.x, -u_cellStep.y);
 #if RENDER_DIM == 3 && RENDER_VIEW == VIEW_NOISE_QUADS
     fragColor = gaborNoise3Quad(vec3(u_frac + pixel * u_cellStep, u_fracZ), step,
-                                ivec3(u_cell, u_cellZ), sceneParams3());
+                                ivec3(u_cell, u_cellZ), gaborUniformParams3());
 #else
-    mat2x4 sum = RENDER_QUAD(u_frac + pixel * u_cellStep, step, sceneParams());
+    mat2x4 sum = RENDER_QUAD(u_frac + pixel * u_cellStep, step, gaborUniformParams());
     fragColor = sum[0];
 #if RENDER_COMPLEX
     fragImag = sum[1];
@@ -97,7 +99,7 @@ void main() {
 void main() {
     vec2 pixel = floor(gl_FragCoord.xy) + u_pixelOrigin;  // offset from the view centre, exact
     vec2 f = (floor(gl_FragCoord.xy) + u_freqOrigin) * u_freqPerPixel;  // docs/spec.md §1 grid
-    GaborParams g = sceneParams();
+    GaborParams g = gaborUniformParams();
 #if RENDER_DIM == 3
     float value = solidView(pixel, f);
 #elif RENDER_VIEW == VIEW_KERNEL
