@@ -1,6 +1,6 @@
 """From raw values to what a file shows (docs/spec.md §4): the display mapping
 (viewer.core.image.display), a colour map other than grey looked up by the backend (the GL
-pass shaders/colormap.frag, or its numpy twin) with the scene's colour blur, and the mesh
+pass shaders/app/colormap.frag, or its numpy twin) with the scene's colour blur, and the mesh
 view's Lambert shade; whole, or in chunks of WRITE_CHUNK rows for the views that stream.
 """
 
