@@ -1,19 +1,19 @@
 """The noise models: one per (generator, dimension) — the 2009 paper's 2-D noise, its solid
 (3-D) noise, and Blender's node in 2-D and 3-D (docs/spec.md §2, §11, §12).
 
-A scene names its model once (``model_of``); the layers above look their part up by the
-model's name in registries of their own (viewer.engines.SNIPPETS: the snippet generator of
-each model) instead of asking ``generator ==`` and ``dim ==`` again.
+A scene names its model once (``model_of``, ``Scene.model``). The model answers what depends
+on it — its σ and filtered σ, its numpy twin, whether it is Blender's node — and the layers
+above look their own part up by the model's name (viewer.engines.registry.SNIPPETS: the
+snippet generator of each model) instead of asking ``generator ==`` and ``dim ==`` again.
 """
 
 from __future__ import annotations
 
-from .frozen import Frozen, frozen
+import math
 
 
-@frozen
-class NoiseModel(Frozen):
-    """A noise model.
+class NoiseModel:
+    """A noise model; its subclasses know its statistics.
 
     Attributes
     ----------
@@ -32,18 +32,57 @@ class NoiseModel(Frozen):
         analytic filter) and the plane and mesh views do not apply.
     """
 
-    name: str
-    generator: str
-    dim: int
-    section: str
-    twin: str | None
-    node: bool
+    __slots__ = ("name", "generator", "dim", "section", "twin", "node")
+
+    def __init__(self, name: str, generator: str, dim: int, section: str, twin: str | None,
+                 node: bool):
+        self.name, self.generator, self.dim, self.section = name, generator, dim, section
+        self.twin, self.node = twin, node
+
+    def __repr__(self):
+        return f"{type(self).__name__}({self.name!r})"
+
+    def sigma(self, scene) -> float:
+        """σ of the scene's noise (closed form)."""
+        raise NotImplementedError
+
+    def filtered_sigma(self, scene) -> float:
+        """σ of the scene's noise after its pixel filter (closed form)."""
+        raise NotImplementedError
 
 
-MODELS = (NoiseModel("l09-2d", "l09", 2, "docs/spec.md §2", "l09.reference", False),
-          NoiseModel("l09-3d", "l09", 3, "docs/spec.md §12", "solid.views", False),
-          NoiseModel("blender-2d", "blender", 2, "docs/spec.md §11", None, True),
-          NoiseModel("blender-3d", "blender", 3, "docs/spec.md §11", None, True))
+class PlaneNoise(NoiseModel):
+    """2-D noise (docs/spec.md §2): σ² = Σ weight² σᵢ² over the independent layers."""
+
+    def sigma(self, scene) -> float:
+        if not scene.layers:
+            return scene.params.sigma
+        return math.sqrt(sum(w * w * p.variance for w, p in scene.noises))
+
+    def filtered_sigma(self, scene) -> float:
+        from ..l09.filtering import variance  # loaded with the first filtered σ
+
+        return math.sqrt(sum(w * w * float(variance(p, scene.footprint))
+                             for w, p in scene.noises))
+
+
+class SolidNoise(NoiseModel):
+    """The slice z of solid noise (docs/spec.md §12): σ of the 3-D noise, the filtered slice's
+    from its spectrum."""
+
+    def sigma(self, scene) -> float:
+        return scene.solid.sigma
+
+    def filtered_sigma(self, scene) -> float:
+        from ..solid.spectrum import filtered_variance  # loaded with the first filtered slice
+
+        return math.sqrt(float(filtered_variance(scene.solid, scene.footprint)))
+
+
+MODELS = (PlaneNoise("l09-2d", "l09", 2, "docs/spec.md §2", "l09.reference", False),
+          SolidNoise("l09-3d", "l09", 3, "docs/spec.md §12", "solid.views", False),
+          PlaneNoise("blender-2d", "blender", 2, "docs/spec.md §11", None, True),
+          SolidNoise("blender-3d", "blender", 3, "docs/spec.md §11", None, True))
 BY_SELECTION = {(model.generator, model.dim): model for model in MODELS}
 
 

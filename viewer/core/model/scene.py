@@ -119,16 +119,13 @@ class Scene(Frozen):
 
     @property
     def sigma(self) -> float:
-        """Standard deviation of the image's noise: sqrt(Σ weight² σᵢ²) over independent layers."""
+        """Standard deviation of the image's noise: the mesh views' surface noise's, else the
+        model's (sqrt(Σ weight² σᵢ²) over independent layers)."""
         if self.view in MESH_VIEWS:  # the surface noise's own (viewer.core.surface.noise)
             from ..surface.params import variance
 
             return math.sqrt(sum(w * w * variance(p, self.surface_noise) for w, p in self.noises))
-        if self.dim == 3:
-            return self.solid.sigma
-        if not self.layers:
-            return self.params.sigma
-        return math.sqrt(sum(w * w * p.variance for w, p in self.noises))
+        return self.model.sigma(self)
 
     def part_sigma(self, name: str) -> float:
         """A closed-form scale of the image's noise summed over independent layers,
@@ -281,17 +278,11 @@ class Scene(Frozen):
 
     @property
     def filtered_sigma(self) -> float:
-        """σ of the image's noise after the pixel filter (closed form; σ without the filter,
-        and in the mesh views, whose footprint varies per pixel)."""
-        from ..l09.filtering import variance
-
+        """σ of the image's noise after the pixel filter (the model's closed form; σ in the
+        mesh views, whose footprint varies per pixel)."""
         if self.view in MESH_VIEWS:
             return self.sigma
-        if self.dim == 3:  # the filtered slice (docs/spec.md §12)
-            from ..solid.spectrum import filtered_variance
-
-            return math.sqrt(float(filtered_variance(self.solid, self.footprint)))
-        return math.sqrt(sum(w * w * float(variance(p, self.footprint)) for w, p in self.noises))
+        return self.model.filtered_sigma(self)
 
     @classmethod
     def from_dict(cls, values: dict) -> Scene:
