@@ -1,6 +1,10 @@
 """The `gabor` command (docs/spec.md §4, §5): exit codes, one-line errors, metadata, atomic writes.
 
-Every test runs the real command in a subprocess (`python -m viewer.cli`) at small sizes.
+The commands run at small sizes in this process (conftest.gabor_here: the same parser,
+commands, exit codes and error lines); a subprocess (`python -m viewer.cli`) where the process
+itself is under test: the environment read at start-up (no OpenGL), signals (Ctrl-C,
+SIGPIPE), byte-identical files from two runs of the command, OSMesa and `gabor info`'s probe
+of it, and a Python without imgui-bundle.
 """
 
 from __future__ import annotations
@@ -19,7 +23,7 @@ import numpy as np
 import OpenImageIO as oiio
 import pytest
 
-from conftest import REPO, osmesa_available, run_gabor
+from conftest import REPO, gabor_here, osmesa_available, run_gabor
 from viewer.core.image.display import display_value
 from viewer.io.images import read
 from viewer.core import Scene
@@ -35,8 +39,8 @@ PREVIOUS = b"previous file contents, must survive a failed render\n"
 
 # --------------------------------------------------------------------------- helpers
 
-def render(*args, **kwargs) -> subprocess.CompletedProcess:
-    return run_gabor("render", *args, **kwargs)
+def render(*args) -> subprocess.CompletedProcess:
+    return gabor_here("render", *args)
 
 
 def assert_ok(proc: subprocess.CompletedProcess):
@@ -257,7 +261,7 @@ def test_out_in_read_only_folder(existing, tmp_path):
 def test_no_opengl_exits_3_with_install_hint(existing, tmp_path):
     target = tmp_path / "x.png"
     before = make_previous(target) if existing else None
-    proc = render("--size", "64", "--out", target, env=NO_GL_ENV)
+    proc = run_gabor("render", "--size", "64", "--out", target, env=NO_GL_ENV)
     assert_one_error_line(proc, 3, (r"libegl1 libgl1", r"libosmesa6", r"--backend numpy"))
     if existing:
         assert_untouched(target, before)
@@ -266,8 +270,8 @@ def test_no_opengl_exits_3_with_install_hint(existing, tmp_path):
 
 def test_no_opengl_numpy_backend_still_renders(tmp_path):
     numpy_png, gl_png = tmp_path / "numpy.png", tmp_path / "gl.png"
-    assert_ok(render("--size", "64", "--seed", "9", "--backend", "numpy", "--out", numpy_png,
-                     env=NO_GL_ENV))
+    assert_ok(run_gabor("render", "--size", "64", "--seed", "9", "--backend", "numpy",
+                        "--out", numpy_png, env=NO_GL_ENV))
     record = metadata(numpy_png)
     assert record["scene"]["width"] == 64 and record["scene"]["params"]["seed"] == 9
     # and it is the same noise as the GL backend's (docs/spec.md §2: ≤ 1e-3 σ on ≥ 99.9 % of pixels,
@@ -433,7 +437,7 @@ def twice(tmp_path_factory) -> dict:
         for key, (name, extra) in FORMATS.items():
             folder = root / key / round_
             folder.mkdir(parents=True)
-            assert_ok(render(*SCENE_ARGS, *extra, "--out", folder / name))
+            assert_ok(run_gabor("render", *SCENE_ARGS, *extra, "--out", folder / name))
             paths.setdefault(key, []).append(folder / name)
         if round_ == "1":
             time.sleep(1.0 - time.time() % 1.0 + 0.05)
@@ -562,8 +566,8 @@ def test_osmesa_and_egl_give_identical_png(tmp_path):
     files = {}
     for backend in ("osmesa", "egl"):
         files[backend] = tmp_path / f"{backend}.png"
-        assert_ok(render("--preset", "report-iso-1", "--seed", "5", "--size", "96x64",
-                         "--gl", backend, "--out", files[backend]))
+        assert_ok(run_gabor("render", "--preset", "report-iso-1", "--seed", "5", "--size",
+                            "96x64", "--gl", backend, "--out", files[backend]))
     assert pixels(files["egl"]).std() > 0
     assert files["osmesa"].read_bytes() == files["egl"].read_bytes()
 
@@ -606,19 +610,19 @@ def test_every_flag_has_a_help_line():
 def test_presets_are_listed_with_their_values():
     from viewer.core.model.presets import PRESETS
 
-    result = run_gabor("info", "--presets")
+    result = gabor_here("info", "--presets")
     assert result.returncode == 0, result.stderr
     lines = result.stdout.splitlines()
     assert [line.split()[0] for line in lines] == list(PRESETS)
     for line, params in zip(lines, PRESETS.values()):
         assert f"K {params.K:.4g}," in line and f"impulses {params.impulses:.4g}," in line
         assert line.endswith(params.mode)
-    help_text = run_gabor("render", "--help").stdout
+    help_text = gabor_here("render", "--help").stdout
     assert "iso-2: K 4.3, a 0.049" in " ".join(help_text.split())
 
 
 def test_gray_is_grey(tmp_path):
-    assert_ok(run_gabor("render", "--colormap", "gray", "--size", "8", "--backend", "numpy",
+    assert_ok(gabor_here("render", "--colormap", "gray", "--size", "8", "--backend", "numpy",
                         "--out", tmp_path / "g.png"))
     _, record = read(tmp_path / "g.png")
     assert record["scene"]["colormap"] == "grey"
@@ -636,7 +640,7 @@ def test_readme_preset_table_is_the_presets():
 
 
 def test_bit_depth_with_a_float_format_is_refused(tmp_path):
-    result = run_gabor("render", "--bit-depth", "16", "--size", "8", "--out", tmp_path / "a.exr")
+    result = gabor_here("render", "--bit-depth", "16", "--size", "8", "--out", tmp_path / "a.exr")
     assert result.returncode == 2 and result.stderr.startswith("gabor: error: --bit-depth:")
     assert "float32" in result.stderr and not (tmp_path / "a.exr").exists()
 
@@ -644,10 +648,13 @@ def test_bit_depth_with_a_float_format_is_refused(tmp_path):
 def test_long_renders_announce_their_time(tmp_path, monkeypatch, capsys):
     """The wiring: with the thresholds at zero every render is timed and announced, on
     stdout, with no terminal; --quiet says nothing."""
+    import importlib
+
     from viewer import api, cli
 
     monkeypatch.setattr(api, "ESTIMATE_WORK", 0)
-    monkeypatch.setattr(cli, "ANNOUNCE_SECONDS", 0.0)
+    # the module, not the function the package exports under the same name
+    monkeypatch.setattr(importlib.import_module("viewer.cli.main"), "ANNOUNCE_SECONDS", 0.0)
     out = tmp_path / "a.png"
     assert cli.main(["render", "--size", "16", "--backend", "numpy", "--impulses", "4",
                      "--out", str(out)]) == 0
@@ -660,8 +667,8 @@ def test_long_renders_announce_their_time(tmp_path, monkeypatch, capsys):
 
 
 def test_whole_image_views_that_cannot_fit_are_refused_at_once(tmp_path):
-    result = run_gabor("render", "--size", "65536", "--view", "periodogram",
-                       "--out", tmp_path / "p.png", timeout=30)
+    result = gabor_here("render", "--size", "65536", "--view", "periodogram",
+                        "--out", tmp_path / "p.png")
     assert result.returncode == 2 and result.stderr.count("\n") == 1
     assert re.match(r"gabor: error: --size: .*needs about 224\.0 GiB", result.stderr)
     assert not (tmp_path / "p.png").exists()
@@ -685,12 +692,12 @@ def test_memory_estimate_counts_what_is_not_streamed():
 
 def test_taper_is_stored_and_reproduced(tmp_path):
     first, second = tmp_path / "a.exr", tmp_path / "b.exr"
-    assert_ok(run_gabor("render", "--size", "64", "--view", "periodogram", "--taper", "hann",
-                        "--raw", "--out", first))
-    assert_ok(run_gabor("render", "--params-from", first, "--out", second))
+    assert_ok(render("--size", "64", "--view", "periodogram", "--taper", "hann", "--raw",
+                     "--out", first))
+    assert_ok(render("--params-from", first, "--out", second))
     (ours, record), (theirs, _) = read(first), read(second)
     assert record["scene"]["taper"] == "hann" and np.array_equal(ours, theirs)
-    bad = run_gabor("render", "--taper", "hamming", "--out", tmp_path / "c.png")
+    bad = render("--taper", "hamming", "--out", tmp_path / "c.png")
     assert bad.returncode == 2 and bad.stderr.startswith("gabor: error: --taper:")
 
 
@@ -704,7 +711,7 @@ def test_bench_refuses_at_once_what_it_cannot_do(args, words, tmp_path):
     """--window, --fit and --mesh each run alone (--quick, --out or another of them is exit
     2), and --out is checked before minutes of timing; nothing written."""
     places = {"OUT": tmp_path / "b.json", "NOWHERE": tmp_path / "no" / "b.json"}
-    result = run_gabor("bench", *[str(places.get(a, a)) for a in args], timeout=30)
+    result = gabor_here("bench", *[str(places.get(a, a)) for a in args])
     assert result.returncode == 2, result.stderr
     assert result.stderr.startswith(f"gabor: error: {words}"), result.stderr
     assert len(result.stderr.splitlines()) == 1 and list(tmp_path.iterdir()) == []
