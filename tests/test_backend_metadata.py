@@ -10,7 +10,7 @@ import numpy as np
 import OpenImageIO as oiio
 import pytest
 
-from conftest import gabor_here, run_gabor
+from conftest import gabor_here
 from viewer.io.images import METADATA_KEY, read
 
 SCENE = ("--preset", "report-iso-2", "--seed", "1234", "--center", "100,-50", "--zoom", "2",
@@ -70,7 +70,7 @@ def test_unknown_stored_backend_is_refused(tmp_path):
     render(*SCENE, "--raw", "--out", first)
     pixels, record = read(first)
     write_record(bad, pixels, {**record, "backend": "vulkan"})
-    result = run_gabor("render", "--params-from", bad, "--out", tmp_path / "c.exr")
+    result = gabor_here("render", "--params-from", bad, "--out", tmp_path / "c.exr")
     lines = result.stderr.strip().splitlines()
     assert result.returncode == 2 and len(lines) == 1
     assert lines[0].startswith("gabor: error: --params-from") and "vulkan" in lines[0]

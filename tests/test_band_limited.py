@@ -10,7 +10,7 @@ import math
 import numpy as np
 import pytest
 
-from conftest import level_ratios, run_gabor, run_probe
+from conftest import gabor_here, level_ratios, run_probe
 from test_cli import assert_one_error_line
 from test_stream import python_poisson, python_uniforms
 from viewer.core.l09 import reference, spectrum
@@ -201,7 +201,7 @@ def test_snippet_variance_matches_params(gl, tmp_path, low, high, a):
 ])
 def test_bad_ranges_exit_2_naming_the_flag(tmp_path, args, patterns):
     out = tmp_path / "x.png"
-    proc = run_gabor("render", "--mode", "band-limited", *args, "--size", "8", "--out", out)
+    proc = gabor_here("render", "--mode", "band-limited", *args, "--size", "8", "--out", out)
     assert_one_error_line(proc, 2, patterns)
     assert not out.exists()
 

@@ -145,10 +145,11 @@ def test_raw_file_is_deterministic_and_reproducible(tmp_path):
     args = ["render", "--generator", "blender", "--size", "48", "--zoom", "48", "--center",
             "0.5,0.5", "--blender-anisotropy", "0.3", "--omega0", "0.2", "--signal", "phase",
             "--raw", "--quiet"]
-    for name in ("a.exr", "b.exr"):
-        assert run_gabor(*args, "--out", tmp_path / name).returncode == 0
-    again = run_gabor("render", "--params-from", tmp_path / "a.exr", "--quiet",
-                      "--out", tmp_path / "c.exr")
+    # two runs in two processes: this one and a new interpreter
+    assert run_gabor(*args, "--out", tmp_path / "a.exr").returncode == 0
+    assert gabor_here(*args, "--out", tmp_path / "b.exr").returncode == 0
+    again = gabor_here("render", "--params-from", tmp_path / "a.exr", "--quiet",
+                       "--out", tmp_path / "c.exr")
     assert again.returncode == 0, again.stderr
     data = [(tmp_path / n).read_bytes() for n in ("a.exr", "b.exr", "c.exr")]
     assert data[0] == data[1] == data[2]
@@ -166,7 +167,7 @@ def test_raw_file_is_deterministic_and_reproducible(tmp_path):
 ])
 def test_flags_that_do_not_apply_exit_2(tmp_path, flags, named):
     out = tmp_path / "x.png"
-    done = run_gabor("render", "--generator", "blender", *flags, "--out", out)
+    done = gabor_here("render", "--generator", "blender", *flags, "--out", out)
     assert done.returncode == 2
     lines = done.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith(f"gabor: error: {named}:"), done.stderr
@@ -194,7 +195,7 @@ def test_the_scene_holds_dim_z_and_direction(tmp_path):
 def test_layers_cannot_mix_generators(tmp_path):
     design = tmp_path / "d.toml"
     design.write_text('generator = "blender"\n[[layer]]\nF0 = 0.1\n[[layer]]\nF0 = 0.2\n')
-    done = run_gabor("render", "--params", design, "--out", tmp_path / "x.png")
+    done = gabor_here("render", "--params", design, "--out", tmp_path / "x.png")
     assert done.returncode == 2 and "--generator: layers cannot mix" in done.stderr
 
 
@@ -246,10 +247,10 @@ def test_snippet_draws_the_render(gl, target, signal, dim):
 def test_snippet_3d_of_both_generators():
     """--dim 3 reaches the blender snippet (the 3-D node) and the l09 one (the slice of solid
     noise, docs/spec.md §12): each its own program."""
-    done = run_gabor("snippet", "--target", "glsl330", "--generator", "blender", "--dim", "3",
-                     "--z", "0.5", "--direction", "0,1,1")
+    done = gabor_here("snippet", "--target", "glsl330", "--generator", "blender", "--dim", "3",
+                      "--z", "0.5", "--direction", "0,1,1")
     assert done.returncode == 0 and "(3-D)" in done.stdout and "#define BLENDER_Z 0.5" in done.stdout
-    solid = run_gabor("snippet", "--target", "glsl330", "--dim", "3")
+    solid = gabor_here("snippet", "--target", "glsl330", "--dim", "3")
     assert solid.returncode == 0 and "gaborNoise3" in solid.stdout
     assert "BLENDER_Z" not in solid.stdout
 
@@ -261,8 +262,8 @@ def test_snippet_every_target(tmp_path, target):
 
     if target != "vulkan" and not (shutil.which("glslangValidator") and shutil.which("spirv-cross")):
         pytest.skip("glslangValidator/spirv-cross missing (apt-get install glslang-tools spirv-cross)")
-    done = run_gabor("snippet", "--target", target, "--generator", "blender",
-                     "--blender-scale", "3", "--signal", "phase")
+    done = gabor_here("snippet", "--target", target, "--generator", "blender",
+                      "--blender-scale", "3", "--signal", "phase")
     assert done.returncode == 0, done.stderr
     assert "Blender's Gabor Texture node" in done.stdout
     if target == "vulkan" and shutil.which("glslangValidator"):

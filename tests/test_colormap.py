@@ -9,7 +9,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from conftest import gabor_here, run_gabor
+from conftest import gabor_here
 from test_cli import assert_ok, assert_one_error_line
 from viewer.core.image import colormap
 from viewer.api import picture, render_scene
@@ -169,6 +169,6 @@ def test_bad_colour_maps_exit_2(tmp_path, args, text, patterns):
         design = tmp_path / "bad.toml"
         design.write_text(text + "\n")
         extra = ("--params", design)
-    proc = run_gabor("render", "--size", "8", *extra, *args, "--out", out)
+    proc = gabor_here("render", "--size", "8", *extra, *args, "--out", out)
     assert_one_error_line(proc, 2, patterns)
     assert not out.exists()

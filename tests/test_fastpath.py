@@ -10,7 +10,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from conftest import gabor_here, run_gabor
+from conftest import gabor_here
 from viewer.core import GaborParams, Scene
 from viewer.core.l09 import reference
 from viewer.core.model.checks import ParamError
@@ -139,6 +139,6 @@ def test_the_flag_from_the_command_line(tmp_path):
     on, off = (read(outs[s])[0] for s in ("on", "off"))
     assert np.std(on) > 0.05 * GaborParams().sigma
     assert np.abs(on - off).max() <= 1e-5 * GaborParams().sigma
-    bad = run_gabor("render", "--fast-path", "sometimes", "--out", str(tmp_path / "x.png"))
+    bad = gabor_here("render", "--fast-path", "sometimes", "--out", str(tmp_path / "x.png"))
     assert bad.returncode == 2 and bad.stderr.strip().startswith("gabor: error: --fast-path:")
     assert "auto, on, off" in bad.stderr and len(bad.stderr.strip().splitlines()) == 1

@@ -10,7 +10,7 @@ import math
 import numpy as np
 import pytest
 
-from conftest import gabor_here, run_gabor
+from conftest import gabor_here
 from viewer import api
 from viewer.core import GaborParams, Scene
 from viewer.core.l09 import filtering, reference
@@ -149,8 +149,8 @@ def test_api_render_filters():
 
 @pytest.mark.parametrize("value", ["0", "-1", "nan", "inf", "-inf", "abc"])
 def test_bad_filter_width_exits_2(tmp_path, value):
-    proc = run_gabor("render", "--filter", "--filter-width", value, "--size", "16",
-                     "--out", tmp_path / "x.png")
+    proc = gabor_here("render", "--filter", "--filter-width", value, "--size", "16",
+                      "--out", tmp_path / "x.png")
     assert proc.returncode == 2
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("gabor: error: --filter-width:")
@@ -219,8 +219,8 @@ def test_plane_jacobian_is_the_derivative_of_the_projection():
                                          ("--fov", "nan"), ("--camera-height", "-1"),
                                          ("--yaw", "inf")])
 def test_bad_camera_exits_2(tmp_path, flag, value):
-    proc = run_gabor("render", "--view", "plane", flag, value, "--size", "16",
-                     "--out", tmp_path / "x.png")
+    proc = gabor_here("render", "--view", "plane", flag, value, "--size", "16",
+                      "--out", tmp_path / "x.png")
     lines = proc.stderr.strip().splitlines()
     assert proc.returncode == 2 and len(lines) == 1
     assert lines[0].startswith(f"gabor: error: {flag}:")

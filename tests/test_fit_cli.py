@@ -8,7 +8,7 @@ import numpy as np
 import OpenImageIO as oiio
 import pytest
 
-from conftest import run_gabor
+from conftest import gabor_here
 from test_cli import assert_one_error_line
 from viewer.core import GaborParams, Scene
 from viewer.api import render_scene
@@ -35,12 +35,21 @@ def exemplar(tmp_path_factory):
     return path
 
 
-def test_fit_writes_a_design_that_renders_like_the_exemplar(exemplar, tmp_path):
-    design, panels = tmp_path / "design.toml", tmp_path / "panels.png"
-    proc = run_gabor("fit", exemplar, "--out", design, "--view", "panels", "--panels-out",
-                     panels, "--baseline", "rpn", timeout=300)
+@pytest.fixture(scope="module")
+def fitted(exemplar, tmp_path_factory):
+    """`gabor fit` of the exemplar with its panels and the RPN baseline, run once: (the
+    completed command, its folder holding design.toml, panels.png and design-rpn.png)."""
+    folder = tmp_path_factory.mktemp("fitted")
+    proc = gabor_here("fit", exemplar, "--out", folder / "design.toml", "--view", "panels",
+                      "--panels-out", folder / "panels.png", "--baseline", "rpn")
+    return proc, folder
+
+
+def test_fit_writes_a_design_that_renders_like_the_exemplar(exemplar, fitted, tmp_path):
+    proc, folder = fitted
+    design, panels = folder / "design.toml", folder / "panels.png"
     assert proc.returncode == 0, proc.stderr
-    assert "layers" in proc.stdout and (tmp_path / "design-rpn.png").is_file()
+    assert "layers" in proc.stdout and (folder / "design-rpn.png").is_file()
     values = load_params_file(str(design))
     assert values["size"] == "192x160" and all(t["mode"] == "spectrum-table"
                                                for t in values["layer"])
@@ -49,13 +58,13 @@ def test_fit_writes_a_design_that_renders_like_the_exemplar(exemplar, tmp_path):
     assert values["display"]["mean"] == pytest.approx(mean, rel=1e-6)
     assert values["display"]["contrast"] == pytest.approx(std, rel=1e-6)
     raw = tmp_path / "raw.exr"
-    assert run_gabor("render", "--params", design, "--raw", "--seed", "77", "--out", raw,
-                     "--quiet").returncode == 0
+    assert gabor_here("render", "--params", design, "--raw", "--seed", "77", "--out", raw,
+                      "--quiet").returncode == 0
     synthesis, _ = read(raw)
     assert synthesis.shape[:2] == (160, 192)
     assert synthesis.std() == pytest.approx(std, rel=0.15)  # a small exemplar: few kernels
     png = tmp_path / "grey.png"
-    assert run_gabor("render", "--params", design, "--out", png, "--quiet").returncode == 0
+    assert gabor_here("render", "--params", design, "--out", png, "--quiet").returncode == 0
     grey, _ = read(png)
     assert grey.mean() == pytest.approx(mean, abs=0.02)  # the display key: the grey levels
     shown, _ = read(panels)
@@ -68,14 +77,14 @@ def test_colour_exemplar_gets_a_quantile_colour_map(exemplar, tmp_path):
     rgb = np.stack([grey, grey ** 2, 1 - grey], axis=2)  # blue in the dark, red in the light
     path, design = tmp_path / "colour.png", tmp_path / "colour.toml"
     write_image(path, (rgb * 255 + 0.5).astype(np.uint8))
-    assert run_gabor("fit", path, "--out", design, "--quiet", timeout=300).returncode == 0
+    assert gabor_here("fit", path, "--out", design, "--quiet").returncode == 0
     stops = load_params_file(str(design))["colormap"]
     assert len(stops) == 32
     values = [s["value"] for s in stops]
     assert values == sorted(values)
     assert stops[0]["color"][2] > stops[-1]["color"][2] and stops[-1]["color"][0] > 0.5
     out = tmp_path / "colour-render.png"
-    assert run_gabor("render", "--params", design, "--out", out, "--quiet").returncode == 0
+    assert gabor_here("render", "--params", design, "--out", out, "--quiet").returncode == 0
     made, _ = read(out)
     assert made.shape[2] == 3
     assert made.mean(axis=(0, 1)) == pytest.approx(rgb.mean(axis=(0, 1)), abs=0.04)
@@ -95,8 +104,8 @@ def test_bad_exemplars_exit_2_and_write_nothing(case, tmp_path):
         values[5, 7] = np.nan
         write_image(path, values, "float")
     out = tmp_path / "design.toml"
-    proc = run_gabor("fit", path, "--out", out, "--view", "panels", "--panels-out",
-                     tmp_path / "p.png", "--baseline", "rpn")
+    proc = gabor_here("fit", path, "--out", out, "--view", "panels", "--panels-out",
+                      tmp_path / "p.png", "--baseline", "rpn")
     why = {"text": "cannot read", "small": "at least 32×32", "constant": "constant",
            "nan": "NaN or inf", "missing": "no such file"}[case]
     assert_one_error_line(proc, 2, ["--exemplar", why])
@@ -111,24 +120,24 @@ def test_bad_exemplars_exit_2_and_write_nothing(case, tmp_path):
     (["--panels-out", "p.jpg", "--view", "panels"], "--panels-out: expected a .png"),
 ])
 def test_bad_flags_exit_2_and_write_nothing(exemplar, tmp_path, flags, pattern):
-    proc = run_gabor("fit", exemplar, "--out", tmp_path / "d.toml", *flags)
+    proc = gabor_here("fit", exemplar, "--out", tmp_path / "d.toml", *flags)
     assert_one_error_line(proc, 2, [pattern])
     assert list(tmp_path.iterdir()) == []
 
 
 def test_out_must_be_toml(exemplar, tmp_path):
-    assert_one_error_line(run_gabor("fit", exemplar, "--out", tmp_path / "d.json"), 2,
+    assert_one_error_line(gabor_here("fit", exemplar, "--out", tmp_path / "d.json"), 2,
                           ["--out: expected a .toml"])
 
 
-def test_preview_panels_sum_a_designs_layers(gl, exemplar, tmp_path):
+def test_preview_panels_sum_a_designs_layers(gl, fitted):
     """The window's panels draw a fitted (layered) design as gabor render does."""
     from viewer.io.paramsfile import resolve
     from viewer.preview.sources import ViewSource
 
-    design = tmp_path / "design.toml"
-    assert run_gabor("fit", exemplar, "--out", design, "--quiet", timeout=300).returncode == 0
-    scene, _ = resolve({}, params_file=str(design))
+    proc, folder = fitted
+    assert proc.returncode == 0, proc.stderr
+    scene, _ = resolve({}, params_file=str(folder / "design.toml"))
     assert len(scene.layers) >= 2
     programs = type("Programs", (), {"renderer": gl, "generations": {"previewer": 0}})()
     for view in ("noise", "noise-spectrum"):

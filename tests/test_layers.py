@@ -10,7 +10,7 @@ import json
 import numpy as np
 import pytest
 
-from conftest import REPO, gabor_here, level_ratios, run_gabor
+from conftest import REPO, gabor_here, level_ratios
 from test_cli import assert_ok, assert_one_error_line
 from viewer.core.l09 import spectrum
 from viewer.api import render_scene
@@ -177,7 +177,7 @@ def test_example_designs_render(tmp_path, name):
 def test_bad_layers_exit_2(tmp_path, text, patterns):
     design_file, out = tmp_path / "bad.toml", tmp_path / "x.png"
     design_file.write_text(text)
-    proc = run_gabor("render", "--params", design_file, "--size", "8", "--out", out)
+    proc = gabor_here("render", "--params", design_file, "--size", "8", "--out", out)
     assert_one_error_line(proc, 2, patterns)
     assert not out.exists()
 
@@ -200,7 +200,7 @@ def test_params_file_keys_are_the_flag_names_either_way(tmp_path):
 def test_unknown_params_file_keys_suggest_the_closest(tmp_path, text, suggestion):
     path = tmp_path / "typo.toml"
     path.write_text(text)
-    result = run_gabor("render", "--params", path, "--out", tmp_path / "x.png")
+    result = gabor_here("render", "--params", path, "--out", tmp_path / "x.png")
     assert result.returncode == 2 and result.stderr.count("\n") == 1
     assert result.stderr.startswith("gabor: error: --params: unknown key")
     assert f"did you mean {suggestion}?" in result.stderr

@@ -189,16 +189,16 @@ def test_gltf_node_transforms_are_applied(tmp_path):
 
 def test_render_and_bake_are_deterministic(tmp_path):
     outputs = []
-    for name in ("a", "b"):
+    for name, gabor in (("a", run_gabor), ("b", gabor_here)):  # a new interpreter, this one
         args = ["--mesh", "knot", "--size", "64", "--impulses", "4", "--filter", "--quiet",
                 "--direction", "0,1,0"]  # not the default: --params-from must restore it
-        assert run_gabor("render", "--view", "mesh", *args, "--out", tmp_path / f"{name}.png",
-                         "--colormap", "viridis").returncode == 0
-        assert run_gabor("render", *args, "--bake-uv", tmp_path / f"{name}.exr").returncode == 0
+        assert gabor("render", "--view", "mesh", *args, "--out", tmp_path / f"{name}.png",
+                     "--colormap", "viridis").returncode == 0
+        assert gabor("render", *args, "--bake-uv", tmp_path / f"{name}.exr").returncode == 0
         outputs.append(((tmp_path / f"{name}.png").read_bytes(), (tmp_path / f"{name}.exr").read_bytes()))
     assert outputs[0] == outputs[1]
-    again = run_gabor("render", "--params-from", tmp_path / "a.png", "--out", tmp_path / "c.png",
-                      "--quiet")
+    again = gabor_here("render", "--params-from", tmp_path / "a.png", "--out", tmp_path / "c.png",
+                       "--quiet")
     assert again.returncode == 0 and (tmp_path / "c.png").read_bytes() == outputs[0][0]
 
 
@@ -246,7 +246,7 @@ def test_bad_input_exits_2_with_one_line(tmp_path, args, needle):
     args = [str(tmp_path / "bad.obj") if a == "BAD" else str(stl) if a == "STL"
             else str(tmp_path / "out.png") if a == "OUT" else a for a in args]
     out = [] if "--bake-uv" in args else ["--out", tmp_path / "out.png"]
-    result = run_gabor("render", *args, *out, "--size", "16")
+    result = gabor_here("render", *args, *out, "--size", "16")
     assert result.returncode == 2, result.stderr
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and needle in lines[0], lines
@@ -300,7 +300,7 @@ def test_api_save_of_the_mesh_view_is_gabor_render(gl, tmp_path):
     scene = Scene(params=GaborParams(seed=3, impulses=8), width=48, height=40, view="mesh",
                   mesh="torus", direction=(0, 1, 0), colormap="magma")
     viewer.save(tmp_path / "a.png", viewer.render_scene(scene), scene)
-    again = run_gabor("render", "--params-from", tmp_path / "a.png", "--out", tmp_path / "b.png")
+    again = gabor_here("render", "--params-from", tmp_path / "a.png", "--out", tmp_path / "b.png")
     assert again.returncode == 0, again.stderr
     (ours, _), (theirs, _) = read(tmp_path / "a.png"), read(tmp_path / "b.png")
     assert ours.shape == (40, 48, 3) and ours.std() > 0.05

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import REPO, run_gabor
+from conftest import REPO, gabor_here, run_gabor
 from viewer.io import atomic
 from viewer.io.images import PNG_END
 
@@ -50,10 +50,10 @@ def assert_intact(folder: Path, target: Path, *others: str):
 
 @pytest.fixture
 def small_disk(tmp_path):
-    """A 1 MiB tmpfs (root only; skipped where mounting is not permitted)."""
+    """A 256 KiB tmpfs (root only; skipped where mounting is not permitted)."""
     folder = tmp_path / "small"
     folder.mkdir()
-    mounted = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=1m", "tmpfs", str(folder)],
+    mounted = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=256k", "tmpfs", str(folder)],
                              capture_output=True, timeout=WAIT)
     if mounted.returncode != 0:
         pytest.skip(f"cannot mount a tmpfs here: {mounted.stderr.decode().strip()}")
@@ -79,11 +79,11 @@ def test_full_disk_keeps_the_old_file_and_exits_1(kind, fill, small_disk):
         finally:
             os.close(fd)
         others.append("filler")
-    # 2048²: more than 1 MiB in every format (png8 1.87 MB, the least); the panels (half the
-    # render time at 1536²) are 1.16 MB there. Were a file to fit, the render would succeed
-    # and the exit-status check fail: no silent pass.
-    size = ("1536" if kind == "panels" else "2048") if fill == "overflowing" else "64"
-    proc = run_gabor("render", "--size", size, *flags, "--out", target, timeout=WAIT)
+    # 1024²: more than 256 KiB in every format (png8 470 kB, the least; the panels 521 kB).
+    # Were a file to fit, the render would succeed and the exit-status check fail: no silent
+    # pass.
+    size = "1024" if fill == "overflowing" else "64"
+    proc = gabor_here("render", "--size", size, *flags, "--out", target)
     one_error_line(proc, 1, "no space left on device", str(target))
     assert_intact(small_disk, target, *others)
 
@@ -97,7 +97,7 @@ def sizes(tmp_path_factory) -> dict:
     out = {}
     for kind, (name, flags) in FORMATS.items():
         path = folder / f"{kind}-{name}"
-        proc = run_gabor("render", "--size", "256x192", *flags, "--out", path, timeout=WAIT)
+        proc = gabor_here("render", "--size", "256x192", *flags, "--out", path)
         assert proc.returncode == 0, proc.stderr
         out[kind] = path.stat().st_size
     return out
@@ -138,7 +138,7 @@ def test_snippet_write_failure_keeps_the_old_file(tmp_path):
 def test_complete_png_ends_with_iend(tmp_path):
     """The completeness check's truth: a file OpenImageIO wrote ends with IEND; cut, it does not."""
     path = tmp_path / "x.png"
-    assert run_gabor("render", "--size", "16", "--out", path).returncode == 0
+    assert gabor_here("render", "--size", "16", "--out", path).returncode == 0
     data = path.read_bytes()
     assert data.endswith(PNG_END)
     from viewer.io.images import _complete_png
@@ -208,10 +208,10 @@ def test_the_host_tag_is_fnv1a_of_the_host_name(name, tag, monkeypatch):
 
 def test_names_up_to_255_bytes_are_written_and_longer_ones_exit_2(tmp_path):
     longest = tmp_path / ("n" * 251 + ".png")  # 255 bytes: the file system's limit
-    assert run_gabor("render", "--size", "8", "--quiet", "--out", longest).returncode == 0
+    assert gabor_here("render", "--size", "8", "--quiet", "--out", longest).returncode == 0
     assert longest.is_file()
     too_long = tmp_path / ("n" * 252 + ".png")
-    one_error_line(run_gabor("render", "--size", "8", "--out", too_long), 2, "--out",
+    one_error_line(gabor_here("render", "--size", "8", "--out", too_long), 2, "--out",
                    "too long", "255")
     assert sorted(p.name for p in tmp_path.iterdir()) == [longest.name]
 
@@ -224,7 +224,7 @@ def test_immutable_target_exits_2_before_rendering(attribute, tmp_path):
             ["chattr", attribute, str(target)], capture_output=True).returncode != 0:
         pytest.skip("chattr is not available or not permitted here")
     try:
-        proc = run_gabor("render", "--size", "2048", "--impulses", "1024", "--out", target)
+        proc = gabor_here("render", "--size", "2048", "--impulses", "1024", "--out", target)
     finally:
         subprocess.run(["chattr", attribute.replace("+", "-"), str(target)], check=True)
     one_error_line(proc, 2, "--out", "immutable or append-only")
@@ -232,7 +232,7 @@ def test_immutable_target_exits_2_before_rendering(attribute, tmp_path):
 
 
 def test_folder_where_no_file_can_be_made_exits_2():
-    one_error_line(run_gabor("render", "--size", "8", "--out", "/sys/x.png"), 2, "--out",
+    one_error_line(gabor_here("render", "--size", "8", "--out", "/sys/x.png"), 2, "--out",
                    "cannot create a file")
 
 

@@ -15,7 +15,7 @@ import OpenImageIO as oiio
 import pytest
 
 import viewer
-from conftest import REPO, run_gabor
+from conftest import REPO, gabor_here
 from viewer.core.model.checks import ParamError
 from viewer.core.model.params import K_RANGE, GaborParams
 from viewer.core.model.scene import MESH_VIEWS, VIEWS, Scene
@@ -36,7 +36,7 @@ def error_line(proc, code: int = 2, *needles) -> str:
 
 
 def render(tmp_path, *args):
-    return run_gabor("render", "--size", "16", *args, "--out", tmp_path / "x.png", timeout=WAIT)
+    return gabor_here("render", "--size", "16", *args, "--out", tmp_path / "x.png")
 
 
 # --------------------------------------------------------------------------- 4. extreme values
@@ -187,8 +187,7 @@ def test_params_from_a_fifo_and_a_process_substitution(tmp_path):
     os.mkfifo(fifo)
     writer = threading.Thread(target=lambda: fifo.write_text('K = 2.5\nsize = "8"\n'))
     writer.start()
-    proc = run_gabor("render", "--params", fifo, "--out", tmp_path / "a.exr", "--raw",
-                     timeout=WAIT)
+    proc = gabor_here("render", "--params", fifo, "--out", tmp_path / "a.exr", "--raw")
     writer.join(timeout=WAIT)
     assert proc.returncode == 0, proc.stderr
     assert read(tmp_path / "a.exr")[1]["scene"]["params"]["K"] == 2.5

@@ -115,10 +115,10 @@ def test_params_from_round_trip_and_determinism(tmp_path, backend):
     flags = ("--signal", "phasor", "--profile", "square", "--duty", "0.3", "--filter",
              "--zoom", "0.5", "--size", "48x40", "--backend", backend)
     first, second, third = (tmp_path / f"{n}.png" for n in "abc")
-    assert_ok(run_gabor("render", *flags, "--out", first))
-    assert_ok(run_gabor("render", *flags, "--out", second))
+    assert_ok(run_gabor("render", *flags, "--out", first))  # a new interpreter, then this one
+    assert_ok(gabor_here("render", *flags, "--out", second))
     assert first.read_bytes() == second.read_bytes()
-    assert_ok(run_gabor("render", "--params-from", first, "--out", third))
+    assert_ok(gabor_here("render", "--params-from", first, "--out", third))
     assert first.read_bytes() == third.read_bytes()
     _, record = read(first)
     assert (record["scene"]["signal"], record["scene"]["profile"], record["scene"]["duty"]) \
@@ -144,7 +144,7 @@ def test_params_from_round_trip_and_determinism(tmp_path, backend):
 ])
 def test_bad_signal_input_exits_2_with_one_line(tmp_path, command, args, expected):
     out = ("--out", tmp_path / "x.png") if command == "render" else ()
-    result = run_gabor(command, *args, *out)
+    result = gabor_here(command, *args, *out)
     lines = result.stderr.strip().splitlines()
     assert result.returncode == 2 and len(lines) == 1, result.stderr
     assert lines[0].startswith(f"gabor: error: {expected}")

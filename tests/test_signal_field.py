@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from conftest import run_gabor
+from conftest import gabor_here
 from viewer.core import Scene
 from viewer.core.model.checks import ParamError
 
@@ -18,8 +18,8 @@ from viewer.core.model.checks import ParamError
 ])
 def test_bad_signal_flags_exit_2_one_line(tmp_path, flag, value, expected):
     out = tmp_path / "x.png"
-    result = run_gabor("render", f"--{flag}", value, "--backend", "numpy", "--size", "8",
-                       "--out", str(out))
+    result = gabor_here("render", f"--{flag}", value, "--backend", "numpy", "--size", "8",
+                        "--out", str(out))
     assert result.returncode == 2
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith(f"gabor: error: {expected}"), lines

@@ -10,7 +10,7 @@ import pytest
 from viewer.core import GaborParams, Scene
 from viewer.io.paramsfile import resolve
 
-from conftest import run_gabor
+from conftest import gabor_here
 
 
 def test_flags_reach_the_scene():
@@ -63,7 +63,7 @@ def test_default_direction_follows_omega0():
 ])
 def test_bad_input_exits_2_with_one_line(tmp_path, args, flag):
     out = tmp_path / "x.png"
-    done = run_gabor("render", *args, "--size", "16", "--out", out)
+    done = gabor_here("render", *args, "--size", "16", "--out", out)
     assert done.returncode == 2, done.stderr
     lines = done.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith(f"gabor: error: {flag}:"), done.stderr

@@ -9,7 +9,7 @@ import pytest
 from viewer.core import GaborParams, Scene
 from viewer.engines.solid import generate3, solid_source
 
-from conftest import gabor_here, run_gabor
+from conftest import gabor_here
 from test_targets import TOOLS, assert_agrees, draw, sigma_errors, to_spirv, tool, view_block
 
 SCENES = {
@@ -82,5 +82,5 @@ def test_command_writes_the_solid_program(tmp_path):
     assert done.returncode == 0, done.stderr
     text = out.read_text()
     assert "#define GABOR_SLICE_Z 12.0" in text and "#define GABOR_DIRECTION_Z 1.0" in text
-    bad = run_gabor("snippet", "--target", "glsl330", "--dim", "3", "--direction", "0,0,0")
+    bad = gabor_here("snippet", "--target", "glsl330", "--dim", "3", "--direction", "0,0,0")
     assert bad.returncode == 2 and bad.stderr.startswith("gabor: error: --direction:")

@@ -17,7 +17,7 @@ from viewer.core.l09 import spectrum
 from viewer.core.model.presets import PRESETS
 from viewer.core.solid.spectrum import expected_periodogram3, slice_spectrum
 
-from conftest import level_ratios, run_gabor
+from conftest import gabor_here, level_ratios, run_gabor
 
 SEEDS = [7919 * k + 3 for k in range(8)]
 MODES = {"aniso": GaborParams(K=4.0, F0=0.2, omega0=0.8),
@@ -162,14 +162,14 @@ def test_files_are_deterministic_and_reproducible(tmp_path):
     flags = ["--dim", "3", "--z", "12.5", "--direction", "0.2,1,0.4", "--size", "64",
              "--impulses", "8"]
     a, b, c = (tmp_path / n for n in ("a.png", "b.png", "c.png"))
-    for out in (a, b):
-        assert run_gabor("render", *flags, "--out", out, "--quiet").returncode == 0
+    for out, gabor in ((a, run_gabor), (b, gabor_here)):  # a new interpreter, then this one
+        assert gabor("render", *flags, "--out", out, "--quiet").returncode == 0
     assert a.read_bytes() == b.read_bytes()
-    assert run_gabor("render", "--params-from", a, "--out", c, "--quiet").returncode == 0
+    assert gabor_here("render", "--params-from", a, "--out", c, "--quiet").returncode == 0
     assert c.read_bytes() == a.read_bytes()
     d = tmp_path / "d.png"
-    assert run_gabor("render", *flags[:2], "--z", "13", *flags[4:], "--out", d,
-                     "--quiet").returncode == 0
+    assert gabor_here("render", *flags[:2], "--z", "13", *flags[4:], "--out", d,
+                      "--quiet").returncode == 0
     assert d.read_bytes() != a.read_bytes()
 
 

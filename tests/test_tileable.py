@@ -13,7 +13,7 @@ import math
 import numpy as np
 import pytest
 
-from conftest import level_ratios, run_gabor, run_probe
+from conftest import gabor_here, level_ratios, run_probe
 from test_cli import assert_one_error_line
 from viewer.core.l09 import reference, spectrum
 from viewer.core import GaborParams, Scene
@@ -209,5 +209,5 @@ def test_noise_spectrum_view_matches_numpy(gl):
 ])
 def test_too_small_or_too_large_periods_exit_2(tmp_path, args, patterns):
     out = tmp_path / "x.png"
-    assert_one_error_line(run_gabor("render", "--tileable", *args, "--out", out), 2, patterns)
+    assert_one_error_line(gabor_here("render", "--tileable", *args, "--out", out), 2, patterns)
     assert not out.exists()
