@@ -93,6 +93,17 @@ def run_probe(gl, tmp_path, source: str, size: tuple[int, int], **uniforms):
     return np.frombuffer(data, np.float32).reshape(size[1], size[0], 4)
 
 
+def pairwise(rows, columns, cycled) -> list[tuple]:
+    """Cases for a three-factor check: every (row, column) pair once, with the third factor's
+    value at (i, j) cycled[(i + j) mod n], so each value of `cycled` also meets every row and
+    every column (all pairs of the full grid, in len(rows)·len(columns) cases rather than
+    that times len(cycled)). Needs n ≤ len(rows) and n ≤ len(columns)."""
+    n = len(cycled)
+    assert n <= len(rows) and n <= len(columns), "too few rows or columns to meet every value"
+    return [(row, cycled[(i + j) % n], column)
+            for i, row in enumerate(rows) for j, column in enumerate(columns)]
+
+
 def level_ratios(measured, levels, closed=None) -> tuple[float, list[float]]:
     """Spectrum checks: Σ measured / Σ levels over the region above 10 % of the peak of
     `closed` (default `levels`), and in four groups of that region of equal bin count,

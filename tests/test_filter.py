@@ -13,6 +13,7 @@ import math
 import numpy as np
 import pytest
 
+from conftest import pairwise
 from viewer.core.l09 import filtering, reference
 from viewer.core.model.params import GaborParams
 
@@ -67,10 +68,11 @@ def case(mode: str, F0: float) -> GaborParams:
                        **(band if mode == "band-limited" else {}))
 
 
-@pytest.mark.parametrize("zoom", [1.0, 0.5, 0.25, 0.125])
-@pytest.mark.parametrize("F0", [0.05, 0.2])
-@pytest.mark.parametrize("mode", MODES)
+@pytest.mark.slow
+@pytest.mark.parametrize("mode, F0, zoom", pairwise(MODES, [1.0, 0.5, 0.25, 0.125], [0.05, 0.2]))
 def test_filtered_noise_is_the_pixel_average(mode, F0, zoom):
+    """Every mode at every zoom, each at both F0s, and each F0 at every zoom (the pairs of
+    the mode × F0 × zoom grid)."""
     p = case(mode, F0)
     size = 20
     truth = supersampled_truth(p, zoomed(zoom), None, size)

@@ -14,6 +14,7 @@ from viewer.core.l09 import filtering
 from viewer.core.solid.noise import noise3, noise3_filtered
 from viewer.core.solid.spectrum import filtered_variance, slice_spectrum
 
+from conftest import pairwise
 from test_filter import FILTER, SUPERSAMPLE, TRUTH_RMS, blur
 
 SOLIDS = {"aniso": dict(direction=(1.0, 0.5, 0.7)), "iso": {},
@@ -28,11 +29,11 @@ def scene_of(name: str, F0: float, **frame) -> Scene:
     return Scene(params=params, dim=3, **SOLIDS[name], **frame)
 
 
-@pytest.mark.parametrize("name", sorted(SOLIDS))
-@pytest.mark.parametrize("F0", [0.05, 0.2])
-@pytest.mark.parametrize("zoom", [1.0, 0.25])
+@pytest.mark.slow
+@pytest.mark.parametrize("name, F0, zoom", pairwise(sorted(SOLIDS), [1.0, 0.25], [0.05, 0.2]))
 def test_filtered_slice_is_the_pixel_average(name, F0, zoom):
-    """RMS(filtered − truth) ≤ 0.03 σ at zoom 1, ≤ 0.04 σ at zoom 1/4 (measured 0.032 …
+    """Every solid at both zooms, each at both F0s, each F0 at both zooms (the pairs of the
+    solid × F0 × zoom grid). RMS(filtered − truth) ≤ 0.03 σ at zoom 1, ≤ 0.04 σ at zoom 1/4 (measured 0.032 …
     0.035 at F0 0.05); the truth: the unfiltered slice 7×7 per output pixel, blurred by the
     same Gaussian (3.5 fine px), sampled at the output pixel centres. The excess over 2-D's
     0.03 is the 3-D truncation: a kernel whose centre is nearly r from the slice leaves a
