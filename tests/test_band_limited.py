@@ -120,6 +120,7 @@ def test_pooled_variance_matches(gl):
     assert abs(np.mean(ratios) - 1) < 0.05
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("view", ["periodogram", "noise-spectrum"])
 def test_levels_match_the_numerical_spectrum(view):
     """Pooled over 8 seeds, over the region above 10 % of the peak: measured / expected in

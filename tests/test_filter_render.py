@@ -89,6 +89,7 @@ def test_filtered_tiles_and_rows_are_bit_identical(gl):
     assert np.array_equal(gl.render_rows(scene, 31, 77, tile=32), whole[31:77])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("zoom", [0.5, 0.25])
 @pytest.mark.parametrize("mode", ["anisotropic", "isotropic"])
 def test_measured_filtered_variance_matches_the_closed_form(gl, mode, zoom):
@@ -103,6 +104,7 @@ def test_measured_filtered_variance_matches_the_closed_form(gl, mode, zoom):
     assert scene.filtered_sigma < 0.95 * p.sigma  # the filter took something away
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("zoom", [0.5, 0.25])
 def test_filtered_spectrum_table_variance_matches_the_closed_form(gl, zoom):
     """A fitted design's kernels filter with their atoms' frequency vectors: measured
@@ -167,6 +169,7 @@ def test_filtered_sigma_of_layers_adds_variances():
     assert scene.filtered_sigma == pytest.approx(math.hypot(2 * parts[0], parts[1]), rel=1e-12)
 
 
+@pytest.mark.slow
 def test_periodogram_of_filtered_noise_follows_the_filtered_spectrum():
     """The filtered noise's periodogram, pooled over the region, against S(f)·|H(f)|²
     (expected_on_grid of the filtered scene), sampled at zoom 2·fmax = 0.5."""

@@ -89,6 +89,7 @@ def angle_error(a: float, b: float) -> float:
     return abs((a - b + math.pi / 2) % math.pi - math.pi / 2)
 
 
+@pytest.mark.slow
 def test_anisotropic_exemplar_recovers_F0_and_omega0():
     pixels, fit = fitted("anisotropic")
     F, power = atom_powers(fit.scene)
@@ -99,6 +100,7 @@ def test_anisotropic_exemplar_recovers_F0_and_omega0():
         random_phase_noise(pixels, 1), pixels)
 
 
+@pytest.mark.slow
 def test_layered_exemplar_recovers_both_blobs():
     pixels, fit = fitted("layered")
     F, power = atom_powers(fit.scene)
@@ -111,6 +113,7 @@ def test_layered_exemplar_recovers_both_blobs():
         random_phase_noise(pixels, 1), pixels)
 
 
+@pytest.mark.slow
 def test_isotropic_exemplar_recovers_the_ring_radius():
     pixels, fit = fitted("isotropic")
     F, power = atom_powers(fit.scene)
@@ -125,6 +128,7 @@ def test_isotropic_exemplar_recovers_the_ring_radius():
         random_phase_noise(pixels, 1), pixels)
 
 
+@pytest.mark.slow
 def test_band_limited_exemplar_recovers_the_range_edges():
     """Edges from the first two moments of the atoms' |F| and angle (uniform: mean ± √3 σ)."""
     pixels, fit = fitted("band-limited")
@@ -166,6 +170,7 @@ def best_single_gabor(pixels: np.ndarray) -> tuple[float, GaborParams]:
     return spectral_distance(render_scene(scene, "gl", "egl"), pixels), best[1]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["brick", "grass"])
 def test_real_textures_match_their_spectra(name):
     pixels, fit = fitted(name)

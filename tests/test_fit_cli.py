@@ -45,6 +45,7 @@ def fitted(exemplar, tmp_path_factory):
     return proc, folder
 
 
+@pytest.mark.slow
 def test_fit_writes_a_design_that_renders_like_the_exemplar(exemplar, fitted, tmp_path):
     proc, folder = fitted
     design, panels = folder / "design.toml", folder / "panels.png"

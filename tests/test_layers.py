@@ -56,6 +56,7 @@ def test_sigma_and_display_use_the_summed_variance(gl):
     assert abs(np.mean(ratios) - 1) < 0.05
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("view", ["periodogram", "noise-spectrum"])
 def test_spectral_views_show_the_summed_spectrum(view):
     """Pooled over 8 seeds: measured / Σ weight² Sᵢ over the region above 10 % of the peak in

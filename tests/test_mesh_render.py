@@ -161,6 +161,7 @@ def test_grazing_plane_filtered_against_supersampled_truth(backend):
     assert np.sqrt(np.mean((unfiltered[full] - centres[full]) ** 2)) / scene.sigma > 0.2
 
 
+@pytest.mark.slow
 def test_a_million_triangles_render(backend, tmp_path):
     trimesh = pytest.importorskip("trimesh")
     big = primitive("sphere", detail=8)

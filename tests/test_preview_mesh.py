@@ -93,6 +93,7 @@ def test_a_broken_mesh_shader_keeps_the_last_good_build(gl, tmp_path, monkeypatc
         programs.release()
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(shutil.which("xdotool") is None, reason="xdotool missing")
 def test_mesh_panel_orbits_with_the_drag_and_export_stores_the_camera(display, tmp_path):  # noqa: F811
     """--view mesh opens the window with the mesh panel in the noise's place; the panel is

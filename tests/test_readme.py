@@ -26,6 +26,7 @@ def python_blocks() -> list[str]:
     return re.findall(r"```python\n(.*?)```", text, flags=re.DOTALL)
 
 
+@pytest.mark.slow
 def test_readme_python_examples_run_and_round_trip(gl, tmp_path, monkeypatch):
     blocks = python_blocks()
     assert len(blocks) >= 2
@@ -89,6 +90,7 @@ def gabor_command(line: str, frames: int | None = None) -> list[str]:
     return [sys.executable, "-m", "viewer.cli", *words[1:]]
 
 
+@pytest.mark.slow
 def test_every_readme_shell_block_is_marked_or_runs(tmp_path):
     blocks = shell_blocks()
     assert {marker for marker, _ in blocks} <= {"run", "skip", "window"}
@@ -102,6 +104,7 @@ def test_every_readme_shell_block_is_marked_or_runs(tmp_path):
             assert done.returncode == 0, (line, done.stderr)
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(shutil.which("Xvfb") is None, reason="Xvfb missing")
 def test_readme_window_commands_run_reduced(display, tmp_path):
     lines = [line for marker, block in shell_blocks() if marker == "window" for line in block]

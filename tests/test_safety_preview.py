@@ -44,6 +44,7 @@ def test_trial_passes_a_good_shader_and_reports_a_compile_error(tmp_path):
     assert "bad.frag:3:" in verdict and "nope" in verdict
 
 
+@pytest.mark.slow
 def test_trial_stops_a_stalling_shader_at_its_deadline(tmp_path):
     trial = Trial(_write(tmp_path / "heavy.frag", HEAVY), seconds=3)
     start = time.monotonic()
@@ -73,6 +74,7 @@ def test_non_utf8_shader_is_a_shader_error(tmp_path):
 
 # --------------------------------------------------------------------------- the window
 
+@pytest.mark.slow
 def test_heavy_shader_saved_over_a_running_one_keeps_the_window(display, this_copy, tmp_path):
     shader = _write(tmp_path / "live.frag", GOOD)
     window = Window(display, tmp_path, "--shader", shader, "--size", 128, "--impulses", 16,
@@ -95,6 +97,7 @@ def test_heavy_shader_saved_over_a_running_one_keeps_the_window(display, this_co
     assert error_pixels(image) > 50  # why, in red
 
 
+@pytest.mark.slow
 def test_non_utf8_shader_at_start_and_saved_over_a_running_one(display, this_copy, tmp_path):
     shader = _write(tmp_path / "latin.frag", LATIN1, "latin-1")
     window = Window(display, tmp_path, "--shader", shader, "--size", 128, "--impulses", 16,

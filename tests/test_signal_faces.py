@@ -151,6 +151,7 @@ def test_bad_signal_input_exits_2_with_one_line(tmp_path, command, args, expecte
     assert not (tmp_path / "x.png").exists()
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(shutil.which("Xvfb") is None or shutil.which("xvfb-run") is None,
                     reason="Xvfb missing (apt-get install xvfb)")
 def test_preview_noise_panel_shows_the_signal_as_gabor_render(tmp_path):

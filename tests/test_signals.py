@@ -5,6 +5,7 @@ phasor against a supersampled truth."""
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 
 import numpy as np
@@ -151,14 +152,19 @@ def ks(values: np.ndarray, cdf) -> float:
     return float(max(np.max(np.arange(1, n + 1) / n - f), np.max(f - np.arange(n) / n)))
 
 
+@functools.cache
 def phasor_image(impulses: float, profile="sine", duty=0.5, signal="phasor") -> np.ndarray:
-    """Phasor noise at F0 = 0.2 ≳ a = 0.05 (C = e^(−32 π)), 512² at zoom 1/8 (≈ 210² cells)."""
+    """Phasor noise at F0 = 0.2 ≳ a = 0.05 (C = e^(−32 π)), 512² at zoom 1/8 (≈ 210² cells);
+    rendered once per argument list for the tests below (read-only)."""
     params = GaborParams(F0=0.2, a=0.05, impulses=impulses, omega0=0.3, seed=11)
     scene = Scene(params=params, width=512, height=512, zoom=0.125, signal=signal,
                   profile=profile, duty=duty)
-    return render_scene(scene, "gl").astype(np.float64)
+    image = render_scene(scene, "gl").astype(np.float64)
+    image.setflags(write=False)
+    return image
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("impulses", [8, 64])
 def test_phasor_histograms_are_the_profiles_own_law(gl, impulses):
     """sine: the arcsine law; sawtooth: uniform; square: P(1) = duty — at 8 and 64 impulses

@@ -70,6 +70,7 @@ def test_filtered_variance_is_the_filtered_spectrum_integral(name, zoom):
     assert scene.filtered_sigma ** 2 == pytest.approx(numeric, rel=3e-3)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["aniso", "iso"])
 def test_measured_filtered_variance_matches(name):
     """Pooled over 4 seeds of 256² at zoom 1/4 (GL): within 5 % of σ_f²."""

@@ -6,6 +6,7 @@ byte-identical and reproducible."""
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 
 import numpy as np
@@ -54,6 +55,7 @@ def test_glsl_matches_numpy(name, view, where):
     assert np.mean(np.abs(got - want) <= 1e-3 * scale) >= 0.999
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["aniso", "iso"])
 def test_slice_variance_matches_closed_form(name):
     """Pooled over 8 seeds (512² each): variance / σ² within 5 % (truncation: −0.75 %)."""
@@ -63,6 +65,7 @@ def test_slice_variance_matches_closed_form(name):
     assert abs(np.mean(ratios) - 1.0) < 0.05
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name, view", [("aniso", "periodogram"), ("iso", "periodogram"),
                                         ("aniso", "noise-spectrum"), ("iso", "noise-spectrum")])
 def test_slice_spectrum_levels_match_the_projected_closed_form(name, view):
@@ -141,6 +144,17 @@ def test_kernel_spectrum_view_is_the_projected_kernel_spectrum():
     assert np.abs(got - numeric).max() <= 1e-4 * numeric.max()
 
 
+@functools.cache
+def iso_slice(seed: int, z: float) -> np.ndarray:
+    """The isotropic solid's 256² slice at z (GL), flattened; rendered once for the lags
+    below, which all correlate against z = 0 (read-only)."""
+    base = solid_scene("iso", width=256, height=256, z=z)
+    values = render_scene(seeded(base, seed), "gl", "egl").ravel()
+    values.setflags(write=False)
+    return values
+
+
+@pytest.mark.slow
 @pytest.mark.parametrize("lag", [0.5, 1.0, 2.0, 60.0])
 def test_slices_correlate_as_the_closed_form_along_z(lag):
     """The correlation of slices τ px apart, isotropic: exp(−π a² τ²/2) · sin(2πF0τ)/(2πF0τ)
@@ -152,8 +166,7 @@ def test_slices_correlate_as_the_closed_form_along_z(lag):
         / (2 * math.pi * p.F0 * lag)
     got = []
     for seed in SEEDS[:4]:
-        a, b = (render_scene(seeded(dataclasses.replace(base, z=z), seed), "gl", "egl").ravel()
-                for z in (0.0, lag))
+        a, b = iso_slice(seed, 0.0), iso_slice(seed, lag)
         got.append(np.mean(a * b) / base.sigma ** 2)
     assert np.mean(got) == pytest.approx(want, abs=0.05)
 

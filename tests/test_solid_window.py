@@ -23,6 +23,7 @@ def test_noise_panel_draws_the_slice_gabor_render_draws(display, tmp_path):
     assert panel.std() > 10  # noise, not a flat grey
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(shutil.which("xdotool") is None, reason="xdotool missing")
 def test_z_slider_and_solid_box_drive_the_scene(display, tmp_path):
     """Dragging the z slider moves the slice (the noise panel changes); unticking the solid

@@ -59,6 +59,7 @@ def test_spectrum_grid_puts_dc_where_spec_says():
     assert np.allclose(np.diff(fx), 1 / 8) and np.allclose(np.diff(fy), -1 / 6)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("view", ["noise-spectrum", "periodogram"])
 def test_anisotropic_peak_at_plus_minus_F_not_mirrored(view):
     scene = dataclasses.replace(ANISO, view=view)
@@ -85,6 +86,7 @@ def test_kernel_spectrum_view_is_eq2_to_float32():
     assert peak_frequency(got, scene) == pytest.approx(peak_frequency(eq2, scene))
 
 
+@pytest.mark.slow
 def test_isotropic_ring_radius_and_sector_spread():
     scene = dataclasses.replace(ISO, view="periodogram")
     measured = pooled(scene)
@@ -96,6 +98,7 @@ def test_isotropic_ring_radius_and_sector_spread():
     assert (sectors.max() - sectors.min()) / sectors.mean() < 0.10
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("base", [ANISO, dataclasses.replace(ISO, width=256, height=256)],
                          ids=["aniso", "iso"])
 @pytest.mark.parametrize("view", ["periodogram", "noise-spectrum"])

@@ -18,6 +18,7 @@ def renders(gl, base: GaborParams):
         yield p, gl.render(Scene(params=p, width=SIZE, height=SIZE)).astype(np.float64)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("base", [GaborParams(), GaborParams(mode="isotropic"),
                                   PRESETS["report-aniso-2"]], ids=["aniso", "iso", "aniso-2"])
 def test_mean_and_variance_match_closed_form(gl, base):
@@ -34,6 +35,7 @@ def test_mean_and_variance_match_closed_form(gl, base):
     assert abs(np.mean(means)) < 0.02
 
 
+@pytest.mark.slow
 def test_anisotropic_energy_sits_at_plus_minus_F(gl):
     base = PRESETS["report-aniso-1"]  # F0 0.2, ω0 0.8, a 0.05
     f = np.fft.fftshift(np.fft.fftfreq(SIZE))

@@ -26,6 +26,7 @@ def plane_points(normal, spacing=7.0, side=90, height=37.0):
     return x, np.broadcast_to(n, x.shape)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("kind", surface.KINDS)
 @pytest.mark.parametrize("mode", ["anisotropic", "isotropic"])
 def test_plane_variance_is_the_stated_one(kind, mode):
@@ -61,6 +62,7 @@ def test_solid_unfiltered_is_solid_noise(mode):
     assert np.abs(got - want).max() < 1e-9 * max(1.0, np.abs(want).max())
 
 
+@pytest.mark.slow
 def test_surface_kernel_follows_the_projected_direction():
     """Anisotropic surface noise on the plane z = 0 with direction (cos ω0, sin ω0, 0): its
     periodogram peaks at F0 along ω0."""

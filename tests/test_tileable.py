@@ -121,6 +121,7 @@ SMOOTH = {"aniso": GaborParams(a=0.1, F0=0.15, omega0=0.6, impulses=16),
           "iso": GaborParams(mode="isotropic", a=0.1, F0=0.15, impulses=16)}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", SMOOTH)
 def test_two_by_two_tiling_shows_no_seam(gl, name):
     """Pooled over 16 seeds, 384² images tiled 2×2: the neighbour differences across a seam

@@ -95,6 +95,7 @@ CASES = {
 }
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("case", CASES)
 def test_browser_canvas_matches_gabor_render(gl, site, tmp_path, case):
     url, _ = site

@@ -163,6 +163,7 @@ def error_pixels(image: np.ndarray) -> int:
     return int(np.sum((t > 0.6) & (off < 14)))
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(shutil.which("xdotool") is None, reason="xdotool missing (apt-get install "
                     "xdotool; .ci/run does)")
 def test_window_shows_four_panels_and_real_input_drives_it(display, tmp_path):
@@ -216,6 +217,7 @@ def break_line(text: str, marker: str) -> tuple[str, int]:
     return "".join(lines), number + 1
 
 
+@pytest.mark.slow
 def test_hot_reload_broken_then_fixed_shader(display, tmp_path):
     shader = tmp_path / "marble.frag"
     good = (REPO / "examples" / "marble.frag").read_text()
@@ -249,6 +251,7 @@ def test_hot_reload_broken_then_fixed_shader(display, tmp_path):
     assert error_pixels(image) > 50  # the error, in red, in the window
 
 
+@pytest.mark.slow
 def test_example_shader_renders_and_exits_after_its_frames(display, tmp_path):
     window = Window(display, tmp_path, "--shader", REPO / "examples" / "wood.frag",
                     "--size", 128, "--frames", 40)
@@ -288,6 +291,7 @@ def panel_and_render(display, tmp_path, flags) -> tuple[np.ndarray, np.ndarray, 
     return panel_pixels(tmp_path / "panel.png"), panel_pixels(tmp_path / "render.png"), events
 
 
+@pytest.mark.slow
 def test_noise_panel_draws_what_gabor_render_draws(display, tmp_path):
     """A layered, colour-mapped (a params file's gradient), tileable design: the noise
     panel's texture, read back 1:1, equals gabor render's PNG for the same flags."""
@@ -299,6 +303,7 @@ def test_noise_panel_draws_what_gabor_render_draws(display, tmp_path):
     assert panel[..., 2].mean() > panel[..., 0].mean() + 20  # indigo, not grey
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(shutil.which("xdotool") is None, reason="xdotool missing")
 def test_layer_weight_and_repeat_view_by_hand(display, tmp_path):
     window = Window(display, tmp_path, "--params", REPO / "examples" / "layers-woven.toml",
@@ -332,6 +337,7 @@ def test_layer_weight_and_repeat_view_by_hand(display, tmp_path):
     assert seam < 2 * inside
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(shutil.which("xdotool") is None, reason="xdotool missing")
 def test_window_filters_by_default_and_the_toggle_reaches_the_export(display, tmp_path):
     """Zoomed out at F0 = 0.2 the filtered noise panel is nearly the mean grey; unticking
@@ -356,6 +362,7 @@ def test_window_filters_by_default_and_the_toggle_reaches_the_export(display, tm
     assert filtered["scene"]["filter_width"] == 0.5
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(shutil.which("xdotool") is None, reason="xdotool missing")
 def test_plane_panel_turns_with_the_drag_and_export_stores_the_camera(display, tmp_path):
     """--view plane opens the window with the plane panel in the noise's place, filtered;

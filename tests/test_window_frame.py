@@ -22,6 +22,7 @@ def pick(window: Window, rect, index: int):
     window.click([rect[0], y, rect[2], y], 0.3)
 
 
+@pytest.mark.slow
 def test_spectrum_window_taper_and_size_by_hand(display, tmp_path):
     window = Window(display, tmp_path, "--size", 96, "--impulses", 4, "--frames", 100000)
     try:
