@@ -25,7 +25,7 @@ from viewer.core import GaborParams, Layer, Scene
 from viewer.gl.shaders import ShaderError
 from viewer.gl.usershader import Inputs, UserShader, wrap
 from viewer.preview.panels import pan, pixels_of, zoom_about
-from conftest import REPO, gabor_here, run_gabor
+from conftest import REPO, gabor_here
 
 EXAMPLES = REPO / "examples"
 SMALL = Scene(params=GaborParams(impulses=16, seed=5), width=96, height=80,
@@ -446,8 +446,10 @@ def test_screenshot_writer(tmp_path):
     (["--K", "-1"], "--K"), (["--mesh", "missing.obj"], "--mesh"),
     (["--view", "mesh", "--mesh", "cube"], "--mesh"),
     (["--trace", "nowhere/t.jsonl", "--frames", "1"], "--trace"), (["--trace", "."], "--trace")])
-def test_preview_rejects_bad_input_before_opening_a_window(args, flag, tmp_path):
-    result = run_gabor("preview", *args, cwd=tmp_path, env={"DISPLAY": ""}, timeout=60)
+def test_preview_rejects_bad_input_before_opening_a_window(args, flag, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # the relative paths above
+    monkeypatch.setenv("DISPLAY", "")  # a window it tried to open would fail, not appear
+    result = gabor_here("preview", *args)
     assert result.returncode == 2 and result.stderr.startswith(f"gabor: error: {flag}")
 
 

@@ -17,7 +17,7 @@ import pytest
 
 import viewer
 from viewer.io.images import read
-from conftest import REPO, run_gabor
+from conftest import REPO, gabor_here
 from test_window import display  # noqa: F401 (the fixture: an Xvfb of the tests' own)
 
 
@@ -38,7 +38,7 @@ def test_readme_python_examples_run_and_round_trip(gl, tmp_path, monkeypatch):
     assert [p.name for p in written] == ["design.png", "noise.exr"]
     for path in written:
         again = tmp_path / f"again{path.suffix}"
-        result = run_gabor("render", "--params-from", path, "--out", again, cwd=tmp_path)
+        result = gabor_here("render", "--params-from", path, "--out", again)
         assert result.returncode == 0, result.stderr
         (ours, record), (theirs, _) = read(path), read(again)
         assert ours.shape == theirs.shape
@@ -76,10 +76,10 @@ def shell_blocks() -> list[tuple[str, list[str]]]:
             for marker, body in SHELL_BLOCK.findall(text)]
 
 
-def gabor_command(line: str, frames: int | None = None) -> list[str]:
-    """A README line `gabor …` as the worktree's python -m viewer.cli, in reduced form
-    (--frames N) for a window; examples/… read from the checkout, so that it runs in a
-    scratch folder (its relative outputs land there, not in the checkout)."""
+def gabor_args(line: str, frames: int | None = None) -> list[str]:
+    """The arguments of a README line `gabor …`, in reduced form (--frames N) for a window;
+    examples/… read from the checkout, so that it runs in a scratch folder (its relative
+    outputs land there, not in the checkout)."""
     words = [str(REPO / w) if w.startswith("examples/") else w for w in shlex.split(line)]
     assert words[0] == "gabor", line
     if frames is not None:
@@ -87,20 +87,19 @@ def gabor_command(line: str, frames: int | None = None) -> list[str]:
             words[words.index("--frames") + 1] = str(frames)
         else:
             words += ["--frames", str(frames)]
-    return [sys.executable, "-m", "viewer.cli", *words[1:]]
+    return words[1:]
 
 
 @pytest.mark.slow
-def test_every_readme_shell_block_is_marked_or_runs(tmp_path):
+def test_every_readme_shell_block_is_marked_or_runs(tmp_path, monkeypatch):
     blocks = shell_blocks()
     assert {marker for marker, _ in blocks} <= {"run", "skip", "window"}
+    monkeypatch.chdir(tmp_path)
     for marker, lines in blocks:
         if marker != "run":
             continue
         for line in lines:
-            done = subprocess.run(gabor_command(line), cwd=tmp_path, capture_output=True,
-                                  text=True, timeout=300,
-                                  env={**os.environ, "PYTHONPATH": str(REPO)})
+            done = gabor_here(*gabor_args(line))
             assert done.returncode == 0, (line, done.stderr)
 
 
@@ -110,7 +109,7 @@ def test_readme_window_commands_run_reduced(display, tmp_path):
     lines = [line for marker, block in shell_blocks() if marker == "window" for line in block]
     assert len(lines) >= 4
     for line in lines:
-        command = gabor_command(line, frames=3)
+        command = [sys.executable, "-m", "viewer.cli", *gabor_args(line, frames=3)]
         done = subprocess.run(command, cwd=tmp_path, capture_output=True, text=True,
                               timeout=300, env={**os.environ, "DISPLAY": display,
                                                 "PYTHONPATH": str(REPO)})

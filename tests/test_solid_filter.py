@@ -3,8 +3,6 @@ variance against the closed form (numerically and measured), GLSL = numpy."""
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pytest
 

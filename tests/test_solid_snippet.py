@@ -3,7 +3,6 @@ that run here draw `gabor render --dim 3`'s slice by value."""
 
 from __future__ import annotations
 
-import numpy as np
 import pytest
 
 from viewer.core import GaborParams, Scene

@@ -15,7 +15,6 @@ import pytest
 from viewer.api import render_scene
 from viewer.core import GaborParams, Scene
 from viewer.core.l09 import spectrum
-from viewer.core.model.presets import PRESETS
 from viewer.core.solid.spectrum import expected_periodogram3, slice_spectrum
 
 from conftest import gabor_here, level_ratios, run_gabor
