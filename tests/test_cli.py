@@ -3,8 +3,8 @@
 The commands run at small sizes in this process (conftest.gabor_here: the same parser,
 commands, exit codes and error lines); a subprocess (`python -m viewer.cli`) where the process
 itself is under test: the environment read at start-up (no OpenGL), signals (Ctrl-C,
-SIGPIPE), byte-identical files from two runs of the command, OSMesa and `gabor info`'s probe
-of it, and a Python without imgui-bundle.
+SIGPIPE), byte-identical files from two runs of the command (one in a new interpreter),
+OSMesa and `gabor info`'s probe of it, and a Python without imgui-bundle.
 """
 
 from __future__ import annotations
@@ -426,18 +426,19 @@ SCENE_ARGS = ("--preset", "report-aniso-1", "--seed", "3", "--center", "17,-5", 
 
 @pytest.fixture(scope="module")
 def twice(tmp_path_factory) -> dict:
-    """Each format rendered twice by the same command, the runs a wall-clock second apart.
+    """Each format rendered twice by the same command, the runs a wall-clock second apart
+    and in two processes (a new interpreter, then this one).
 
     The second round starts in a later second than the first round ended, so a timestamp
     written into a file (EXR capDate, TIFF DateTime) shows as a byte difference.
     """
     root = tmp_path_factory.mktemp("twice")
     paths = {}
-    for round_ in ("1", "2"):
+    for round_, gabor in (("1", run_gabor), ("2", gabor_here)):
         for key, (name, extra) in FORMATS.items():
             folder = root / key / round_
             folder.mkdir(parents=True)
-            assert_ok(run_gabor("render", *SCENE_ARGS, *extra, "--out", folder / name))
+            assert_ok(gabor("render", *SCENE_ARGS, *extra, "--out", folder / name))
             paths.setdefault(key, []).append(folder / name)
         if round_ == "1":
             time.sleep(1.0 - time.time() % 1.0 + 0.05)
