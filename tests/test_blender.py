@@ -145,7 +145,7 @@ def test_raw_file_is_deterministic_and_reproducible(tmp_path):
     args = ["render", "--generator", "blender", "--size", "48", "--zoom", "48", "--center",
             "0.5,0.5", "--blender-anisotropy", "0.3", "--omega0", "0.2", "--signal", "phase",
             "--raw", "--quiet"]
-    # two runs in two processes: this one and a new interpreter
+    # two runs in two processes: a new interpreter, then this one
     assert run_gabor(*args, "--out", tmp_path / "a.exr").returncode == 0
     assert gabor_here(*args, "--out", tmp_path / "b.exr").returncode == 0
     again = gabor_here("render", "--params-from", tmp_path / "a.exr", "--quiet",
