@@ -10,7 +10,7 @@ import math
 import numpy as np
 import pytest
 
-from conftest import level_ratios, run_gabor, run_probe
+from conftest import gabor_here, level_ratios, run_probe
 from test_cli import assert_one_error_line
 from test_stream import python_poisson, python_uniforms
 from viewer.core.l09 import reference, spectrum
@@ -120,6 +120,7 @@ def test_pooled_variance_matches(gl):
     assert abs(np.mean(ratios) - 1) < 0.05
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("view", ["periodogram", "noise-spectrum"])
 def test_levels_match_the_numerical_spectrum(view):
     """Pooled over 8 seeds, over the region above 10 % of the peak: measured / expected in
@@ -201,7 +202,7 @@ def test_snippet_variance_matches_params(gl, tmp_path, low, high, a):
 ])
 def test_bad_ranges_exit_2_naming_the_flag(tmp_path, args, patterns):
     out = tmp_path / "x.png"
-    proc = run_gabor("render", "--mode", "band-limited", *args, "--size", "8", "--out", out)
+    proc = gabor_here("render", "--mode", "band-limited", *args, "--size", "8", "--out", out)
     assert_one_error_line(proc, 2, patterns)
     assert not out.exists()
 

@@ -10,7 +10,7 @@ import math
 import numpy as np
 import pytest
 
-from conftest import gabor_here, run_gabor
+from conftest import gabor_here
 from viewer import api
 from viewer.core import GaborParams, Scene
 from viewer.core.l09 import filtering, reference
@@ -89,6 +89,7 @@ def test_filtered_tiles_and_rows_are_bit_identical(gl):
     assert np.array_equal(gl.render_rows(scene, 31, 77, tile=32), whole[31:77])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("zoom", [0.5, 0.25])
 @pytest.mark.parametrize("mode", ["anisotropic", "isotropic"])
 def test_measured_filtered_variance_matches_the_closed_form(gl, mode, zoom):
@@ -103,6 +104,7 @@ def test_measured_filtered_variance_matches_the_closed_form(gl, mode, zoom):
     assert scene.filtered_sigma < 0.95 * p.sigma  # the filter took something away
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("zoom", [0.5, 0.25])
 def test_filtered_spectrum_table_variance_matches_the_closed_form(gl, zoom):
     """A fitted design's kernels filter with their atoms' frequency vectors: measured
@@ -149,8 +151,8 @@ def test_api_render_filters():
 
 @pytest.mark.parametrize("value", ["0", "-1", "nan", "inf", "-inf", "abc"])
 def test_bad_filter_width_exits_2(tmp_path, value):
-    proc = run_gabor("render", "--filter", "--filter-width", value, "--size", "16",
-                     "--out", tmp_path / "x.png")
+    proc = gabor_here("render", "--filter", "--filter-width", value, "--size", "16",
+                      "--out", tmp_path / "x.png")
     assert proc.returncode == 2
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("gabor: error: --filter-width:")
@@ -167,6 +169,7 @@ def test_filtered_sigma_of_layers_adds_variances():
     assert scene.filtered_sigma == pytest.approx(math.hypot(2 * parts[0], parts[1]), rel=1e-12)
 
 
+@pytest.mark.slow
 def test_periodogram_of_filtered_noise_follows_the_filtered_spectrum():
     """The filtered noise's periodogram, pooled over the region, against S(f)·|H(f)|²
     (expected_on_grid of the filtered scene), sampled at zoom 2·fmax = 0.5."""
@@ -219,8 +222,8 @@ def test_plane_jacobian_is_the_derivative_of_the_projection():
                                          ("--fov", "nan"), ("--camera-height", "-1"),
                                          ("--yaw", "inf")])
 def test_bad_camera_exits_2(tmp_path, flag, value):
-    proc = run_gabor("render", "--view", "plane", flag, value, "--size", "16",
-                     "--out", tmp_path / "x.png")
+    proc = gabor_here("render", "--view", "plane", flag, value, "--size", "16",
+                      "--out", tmp_path / "x.png")
     lines = proc.stderr.strip().splitlines()
     assert proc.returncode == 2 and len(lines) == 1
     assert lines[0].startswith(f"gabor: error: {flag}:")

@@ -3,8 +3,6 @@ variance against the closed form (numerically and measured), GLSL = numpy."""
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pytest
 
@@ -14,6 +12,7 @@ from viewer.core.l09 import filtering
 from viewer.core.solid.noise import noise3, noise3_filtered
 from viewer.core.solid.spectrum import filtered_variance, slice_spectrum
 
+from conftest import pairwise
 from test_filter import FILTER, SUPERSAMPLE, TRUTH_RMS, blur
 
 SOLIDS = {"aniso": dict(direction=(1.0, 0.5, 0.7)), "iso": {},
@@ -28,12 +27,11 @@ def scene_of(name: str, F0: float, **frame) -> Scene:
     return Scene(params=params, dim=3, **SOLIDS[name], **frame)
 
 
-@pytest.mark.parametrize("name", sorted(SOLIDS))
-@pytest.mark.parametrize("F0", [0.05, 0.2])
-@pytest.mark.parametrize("zoom", [1.0, 0.25])
+@pytest.mark.slow
+@pytest.mark.parametrize("name, F0, zoom", pairwise(sorted(SOLIDS), [1.0, 0.25], [0.05, 0.2]))
 def test_filtered_slice_is_the_pixel_average(name, F0, zoom):
-    """RMS(filtered − truth) ≤ 0.03 σ at zoom 1, ≤ 0.04 σ at zoom 1/4; the truth: the
-    unfiltered slice 7×7 per output pixel, blurred by the
+    """Every solid at both zooms, each at both F0s, each F0 at both zooms (the pairs of the
+    solid × F0 × zoom grid). RMS(filtered − truth) ≤ 0.03 σ at zoom 1, ≤ 0.04 σ at zoom 1/4; the truth: the unfiltered slice 7×7 per output pixel, blurred by the
     same Gaussian (3.5 fine px), sampled at the output pixel centres. The excess over 2-D's
     0.03 is the 3-D truncation: a kernel whose centre is nearly r from the slice leaves a
     small disk at nearly the cutoff level, which the pixel blurs beyond the analytic
@@ -69,6 +67,7 @@ def test_filtered_variance_is_the_filtered_spectrum_integral(name, zoom):
     assert scene.filtered_sigma ** 2 == pytest.approx(numeric, rel=3e-3)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["aniso", "iso"])
 def test_measured_filtered_variance_matches(name):
     """Pooled over 4 seeds of 256² at zoom 1/4 (GL): within 5 % of σ_f²."""

@@ -6,6 +6,7 @@ byte-identical and reproducible."""
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 
 import numpy as np
@@ -14,10 +15,9 @@ import pytest
 from viewer.api import render_scene
 from viewer.core import GaborParams, Scene
 from viewer.core.l09 import spectrum
-from viewer.core.model.presets import PRESETS
 from viewer.core.solid.spectrum import expected_periodogram3, slice_spectrum
 
-from conftest import level_ratios, run_gabor
+from conftest import gabor_here, level_ratios, run_gabor
 
 SEEDS = [7919 * k + 3 for k in range(8)]
 MODES = {"aniso": GaborParams(K=4.0, F0=0.2, omega0=0.8),
@@ -54,6 +54,7 @@ def test_glsl_matches_numpy(name, view, where):
     assert np.mean(np.abs(got - want) <= 1e-3 * scale) >= 0.999
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["aniso", "iso"])
 def test_slice_variance_matches_closed_form(name):
     """Pooled over 8 seeds (512² each): variance / σ² within 5 % (truncation: −0.75 %)."""
@@ -63,6 +64,7 @@ def test_slice_variance_matches_closed_form(name):
     assert abs(np.mean(ratios) - 1.0) < 0.05
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name, view", [("aniso", "periodogram"), ("iso", "periodogram"),
                                         ("aniso", "noise-spectrum"), ("iso", "noise-spectrum")])
 def test_slice_spectrum_levels_match_the_projected_closed_form(name, view):
@@ -141,6 +143,17 @@ def test_kernel_spectrum_view_is_the_projected_kernel_spectrum():
     assert np.abs(got - numeric).max() <= 1e-4 * numeric.max()
 
 
+@functools.cache
+def iso_slice(seed: int, z: float) -> np.ndarray:
+    """The isotropic solid's 256² slice at z (GL), flattened; rendered once for the lags
+    below, which all correlate against z = 0 (read-only)."""
+    base = solid_scene("iso", width=256, height=256, z=z)
+    values = render_scene(seeded(base, seed), "gl", "egl").ravel()
+    values.setflags(write=False)
+    return values
+
+
+@pytest.mark.slow
 @pytest.mark.parametrize("lag", [0.5, 1.0, 2.0, 60.0])
 def test_slices_correlate_as_the_closed_form_along_z(lag):
     """The correlation of slices τ px apart, isotropic: exp(−π a² τ²/2) · sin(2πF0τ)/(2πF0τ)
@@ -152,8 +165,7 @@ def test_slices_correlate_as_the_closed_form_along_z(lag):
         / (2 * math.pi * p.F0 * lag)
     got = []
     for seed in SEEDS[:4]:
-        a, b = (render_scene(seeded(dataclasses.replace(base, z=z), seed), "gl", "egl").ravel()
-                for z in (0.0, lag))
+        a, b = iso_slice(seed, 0.0), iso_slice(seed, lag)
         got.append(np.mean(a * b) / base.sigma ** 2)
     assert np.mean(got) == pytest.approx(want, abs=0.05)
 
@@ -162,14 +174,14 @@ def test_files_are_deterministic_and_reproducible(tmp_path):
     flags = ["--dim", "3", "--z", "12.5", "--direction", "0.2,1,0.4", "--size", "64",
              "--impulses", "8"]
     a, b, c = (tmp_path / n for n in ("a.png", "b.png", "c.png"))
-    for out in (a, b):
-        assert run_gabor("render", *flags, "--out", out, "--quiet").returncode == 0
+    for out, gabor in ((a, run_gabor), (b, gabor_here)):  # a new interpreter, then this one
+        assert gabor("render", *flags, "--out", out, "--quiet").returncode == 0
     assert a.read_bytes() == b.read_bytes()
-    assert run_gabor("render", "--params-from", a, "--out", c, "--quiet").returncode == 0
+    assert gabor_here("render", "--params-from", a, "--out", c, "--quiet").returncode == 0
     assert c.read_bytes() == a.read_bytes()
     d = tmp_path / "d.png"
-    assert run_gabor("render", *flags[:2], "--z", "13", *flags[4:], "--out", d,
-                     "--quiet").returncode == 0
+    assert gabor_here("render", *flags[:2], "--z", "13", *flags[4:], "--out", d,
+                      "--quiet").returncode == 0
     assert d.read_bytes() != a.read_bytes()
 
 

@@ -13,7 +13,7 @@ import math
 import numpy as np
 import pytest
 
-from conftest import level_ratios, run_gabor, run_probe
+from conftest import gabor_here, level_ratios, run_probe
 from test_cli import assert_one_error_line
 from viewer.core.l09 import reference, spectrum
 from viewer.core import GaborParams, Scene
@@ -121,6 +121,7 @@ SMOOTH = {"aniso": GaborParams(a=0.1, F0=0.15, omega0=0.6, impulses=16),
           "iso": GaborParams(mode="isotropic", a=0.1, F0=0.15, impulses=16)}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", SMOOTH)
 def test_two_by_two_tiling_shows_no_seam(gl, name):
     """Pooled over 16 seeds, 384² images tiled 2×2: the neighbour differences across a seam
@@ -209,5 +210,5 @@ def test_noise_spectrum_view_matches_numpy(gl):
 ])
 def test_too_small_or_too_large_periods_exit_2(tmp_path, args, patterns):
     out = tmp_path / "x.png"
-    assert_one_error_line(run_gabor("render", "--tileable", *args, "--out", out), 2, patterns)
+    assert_one_error_line(gabor_here("render", "--tileable", *args, "--out", out), 2, patterns)
     assert not out.exists()
