@@ -89,6 +89,6 @@ def test_metadata_carries_its_format_and_a_newer_one_is_refused(tmp_path):
     render("--params-from", old, "--out", tmp_path / "b.exr")
     assert np.array_equal(read(tmp_path / "b.exr")[0], pixels)
     write_record(newer, pixels, {**record, "format": METADATA_FORMAT + 1})
-    result = run_gabor("render", "--params-from", newer, "--out", tmp_path / "c.exr")
+    result = gabor_here("render", "--params-from", newer, "--out", tmp_path / "c.exr")
     lines = result.stderr.strip().splitlines()
     assert result.returncode == 2 and len(lines) == 1 and "format 3" in lines[0]
