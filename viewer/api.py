@@ -17,7 +17,7 @@ from .core.image.display import display_value
 from .core.model.params import GaborParams, Layer
 from .core.model.scene import Scene
 from .core.model.views import work_per_pixel
-from .io.atomic import Reservation
+from .io.atomic import Reservation, check_target
 from .io.images import Output, write, write_bands
 from .io.paramsfile import parse_center, size_of
 from .pipeline import picture as pictures
@@ -166,8 +166,9 @@ def export(scene: Scene, output: Output, backend="gl", gl: str = "auto",
     """
     pictures.check_colours(scene, output.raw)
     check_memory(scene, output)
+    check_target(output.path)  # before the context is made: a bad target costs nothing
+    chosen = choose(backend, gl, fast_path)  # the GL context is made here, before anything is written
     with Reservation(output.path) as reservation:  # the temporary file exists before rendering
-        chosen = choose(backend, gl, fast_path)  # the GL context is made here, before anything is written
         output = dataclasses.replace(output, backend=chosen.name)  # recorded in the metadata
         if pictures.streams(scene, output.raw):
             write_bands(output, scene, pictures.shape(scene, output.raw),

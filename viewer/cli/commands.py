@@ -15,6 +15,8 @@ import time
 
 from .. import __version__
 from .flags import UsageError, clip_text, build_parser, join_negative_values
+from ..core import critical
+from ..core.critical import Terminated
 from ..core.model.applicable import check_applicable
 from ..core.model.checks import ParamError, choice, quoted
 from ..core.model.presets import table as presets_table
@@ -22,19 +24,6 @@ from ..core.model.scene import Scene
 from ..io.paramsfile import BLENDER_KEYS, PARAM_FLAGS, SCENE_KEYS, resolve
 
 EXIT_BAD_INPUT, EXIT_NO_GL, EXIT_OTHER = 2, 3, 1
-SIGNALS = (signal.SIGTERM, signal.SIGHUP)  # end like Ctrl-C: exit 128 + signal, nothing left
-
-
-class Terminated(BaseException):
-    """SIGTERM or SIGHUP arrived: unwinds like KeyboardInterrupt, so temporary files go."""
-
-    def __init__(self, signum: int):
-        super().__init__(signal.Signals(signum).name)
-        self.signum = signum
-
-
-def _terminate(signum, frame):
-    raise Terminated(signum)
 
 
 def scene_from_args(args, strict: bool = True) -> tuple[Scene, dict]:
@@ -367,13 +356,30 @@ def _drop_stdout():
 
 
 def main(argv: list[str] | None = None) -> int:
-    argv = join_negative_values(list(sys.argv[1:] if argv is None else argv))
+    """Run the command; a stop signal (viewer.core.critical) ends it with 128 + N."""
+    as_command = critical.held()  # viewer.cli held the signals through its imports
+    critical.install()
+    try:
+        return _main(argv)
+    finally:
+        if as_command:  # what comes after the exit code (the interpreter's exit) is not stopped
+            critical.install(held=True)
+        else:
+            critical.uninstall()
+
+
+def _main(argv: list[str] | None) -> int:
     from ..gl.context import GLUnavailable
     from ..io.atomic import WriteError
 
-    previous = {sig: signal.signal(sig, _terminate) for sig in SIGNALS}
     try:
-        args = build_parser().parse_args(argv)
+        critical.release()  # a signal that came during the imports acts here
+        argv = join_negative_values(list(sys.argv[1:] if argv is None else argv))
+        try:
+            args = build_parser().parse_args(argv)
+        except SystemExit as done:  # --help, --version: flushed here, as a command's output
+            sys.stdout.flush()
+            return done.code if isinstance(done.code, int) else int(done.code is not None)
         code = COMMANDS[args.command](args)
         sys.stdout.flush()  # a closed pipe shows here, not at the interpreter's exit
         return code
@@ -400,7 +406,4 @@ def main(argv: list[str] | None = None) -> int:
             raise
         print(f"gabor: error: {type(error).__name__}: {clip_text(str(error), 400)}", file=sys.stderr)
         return EXIT_OTHER
-    finally:
-        for sig, handler in previous.items():
-            signal.signal(sig, handler)
 

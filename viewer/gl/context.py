@@ -14,6 +14,8 @@ import functools
 import os
 from collections import namedtuple
 
+from ..core.critical import deferred
+
 GL_BACKENDS = ("auto", "egl", "osmesa")
 INSTALL_HINT = ("install the system GL libraries (Debian: 'apt-get install libegl1 libgl1' "
                 "for EGL, 'libosmesa6' for OSMesa) or use --backend numpy")
@@ -165,7 +167,8 @@ def create_context(gl: str = "auto") -> tuple:
             failures.append(f"{name}: {state.why_not}")
             continue
         try:
-            return _FACTORIES[name](state), name
+            with deferred():  # a stop signal waits for the context (and its threads) to exist
+                return _FACTORIES[name](state), name
         except Exception as error:  # each library fails in its own way
             failures.append(f"{name}: {_first_line(error)}")
     raise GLUnavailable(f"no usable OpenGL ({'; '.join(failures)}): {INSTALL_HINT}")

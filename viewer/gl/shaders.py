@@ -10,6 +10,7 @@ from __future__ import annotations
 import os
 import re
 
+from ..core.critical import deferred
 from .shaderdir import find, shader_dir, shader_file, shader_folders  # noqa: F401 (re-exported)
 
 INCLUDE = re.compile(r'^\s*#\s*include\s+[<"]([^">]+)[>"]\s*$')
@@ -143,7 +144,8 @@ def link(ctx, vs: Source, fs: Source):
     import moderngl  # only where a program is made: the snippet generator needs no GL
 
     try:
-        return ctx.program(vertex_shader=vs.text, fragment_shader=fs.text)
+        with deferred():  # the driver's compile and link are not to be unwound half-way
+            return ctx.program(vertex_shader=vs.text, fragment_shader=fs.text)
     except moderngl.Error as error:
         raise ShaderError(_compile_message(str(error), {"vertex_shader": vs,
                                                         "fragment_shader": fs})) from None

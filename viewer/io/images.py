@@ -13,10 +13,12 @@ from __future__ import annotations
 import contextlib
 import json
 import os
+import sys
 
 import numpy as np
 
 from .. import __version__
+from ..core.critical import deferred
 from ..core.model.checks import ParamError, integer, quoted, parse_json
 from ..core.model.frozen import Frozen, frozen
 from ..core.model.scene import Scene
@@ -26,9 +28,11 @@ from .atomic import Reservation, check_target, write_atomically, write_into
 def openimageio():
     """The OpenImageIO module, imported where a file is first written or read (docs/spec.md
     §14: a command that writes no image never loads it)."""
-    import OpenImageIO
-
-    return OpenImageIO
+    module = sys.modules.get("OpenImageIO")
+    if module is None:
+        with deferred():  # its initialisation (nanobind's enums) must not be unwound half-way
+            import OpenImageIO as module
+    return module
 
 INTEGER_FORMATS = {".png": "png"}
 FLOAT_FORMATS = {".exr": "exr", ".tif": "tiff", ".tiff": "tiff"}
