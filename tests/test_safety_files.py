@@ -195,6 +195,52 @@ def test_stale_temporaries_of_dead_processes_are_removed(tmp_path):
     assert left == {"x.png", names["live"], names["other host"], names["not ours"]}
 
 
+def test_stale_entries_that_are_no_files_of_ours_are_skipped_and_every_name_is_cleaned(tmp_path):
+    """A folder, a file of another user, under a dead writer's temporary name: skipped, the
+    write goes on; a dead writer's temporary of any suffix this version makes is removed."""
+    dead = subprocess.Popen(["true"])
+    dead.wait(timeout=WAIT)
+    stale = f".gabor-{atomic.host()}-{dead.pid}"
+    (tmp_path / f"{stale}-0.png").mkdir()
+    (tmp_path / f"{stale}-1.glsl-x").write_bytes(OLD)
+    foreign = tmp_path / f"{stale}-2.png"
+    foreign.write_bytes(OLD)
+    if os.geteuid() == 0:
+        os.chown(foreign, 4321, 4321)
+    else:
+        foreign.unlink()
+    proc = gabor_here("snippet", "--target", "glsl330", "--out", tmp_path / "s.glsl")
+    assert proc.returncode == 0, proc.stderr
+    left = {p.name for p in tmp_path.iterdir()}
+    assert left == {"s.glsl", f"{stale}-0.png"} | ({foreign.name} if foreign.exists() else set())
+
+
+@pytest.mark.parametrize("kind", ["fifo", "device", "link to a device"])
+@pytest.mark.parametrize("command", ["render", "snippet"])
+def test_targets_that_are_no_regular_files_exit_2(kind, command, tmp_path):
+    target = tmp_path / ("x.png" if command == "render" else "x.glsl")
+    if kind == "fifo":
+        os.mkfifo(target)
+    elif kind == "device":
+        if os.geteuid() != 0:
+            pytest.skip("making a device node needs root")
+        os.mknod(target, 0o666 | 0o020000, os.makedev(1, 3))  # a character device: /dev/null
+    else:
+        target.symlink_to("/dev/null")
+    args = ("render", "--size", "8") if command == "render" else ("snippet", "--target", "glsl330")
+    one_error_line(gabor_here(*args, "--out", target), 2, "not a regular file", "--out")
+    assert not target.is_file() and [p.name for p in tmp_path.iterdir()] == [target.name]
+
+
+def test_a_link_to_a_regular_file_is_replaced_and_the_file_it_named_stays(tmp_path):
+    kept = tmp_path / "kept.glsl"
+    kept.write_bytes(OLD)
+    link = tmp_path / "link.glsl"
+    link.symlink_to(kept)
+    assert gabor_here("snippet", "--target", "glsl330", "--out", link).returncode == 0
+    assert kept.read_bytes() == OLD and not link.is_symlink() and b"gabor" in link.read_bytes()
+
+
 @pytest.mark.parametrize("name, tag", [("", "811c9dc5"), ("a", "e40c292c"),
                                        ("foobar", "bf9cf968")])
 def test_the_host_tag_is_fnv1a_of_the_host_name(name, tag, monkeypatch):

@@ -355,6 +355,18 @@ def _drop_stdout():
     os.close(sink)
 
 
+def _reader_gone() -> bool:
+    """Whether standard output is a pipe whose reader has closed it."""
+    import select
+
+    try:
+        poller = select.poll()
+        poller.register(sys.stdout.fileno(), select.POLLOUT)
+        return any(events & select.POLLERR for _, events in poller.poll(0))
+    except (OSError, ValueError, AttributeError):  # no file descriptor (redirected in-process)
+        return False
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the command; a stop signal (viewer.core.critical) ends it with 128 + N."""
     as_command = critical.held()  # viewer.cli held the signals through its imports
@@ -379,6 +391,8 @@ def _main(argv: list[str] | None) -> int:
             args = build_parser().parse_args(argv)
         except SystemExit as done:  # --help, --version: flushed here, as a command's output
             sys.stdout.flush()
+            if done.code == 0 and _reader_gone():  # argparse drops its own write errors
+                raise BrokenPipeError from None
             return done.code if isinstance(done.code, int) else int(done.code is not None)
         code = COMMANDS[args.command](args)
         sys.stdout.flush()  # a closed pipe shows here, not at the interpreter's exit

@@ -6,7 +6,10 @@ and never clobbers an existing file. Imports nothing of the project but the core
 Temporary files are named ``.gabor-HOST-PID-N.EXT``: HOST is 8 hex digits of the CRC-32 of
 the host name, PID the writing process, N a counter, EXT the target's extension (OpenImageIO picks
 the format by it). A new reservation in a folder removes the temporary files of this host
-whose process is gone (what a SIGKILL left); another host's files are never touched.
+whose process is gone (what a SIGKILL left): regular files of this user only, so another
+user's names in a shared folder are never touched and a folder or an undeletable entry of
+that name is skipped; another host's files are never touched. Only regular files (or a
+symbolic link to one: the link is replaced, the file it named stays) are replaced.
 """
 
 from __future__ import annotations
@@ -17,6 +20,7 @@ import functools
 import itertools
 import os
 import re
+import stat
 import struct
 
 from ..core.model.checks import ParamError, quoted
@@ -39,7 +43,7 @@ PREFIX = ".gabor-"  # every temporary file's name begins so
 def temporary_name() -> re.Pattern:
     """A temporary file's name: PREFIX, host, writing process, counter, the target's suffix
     (compiled on first use: only a folder holding such names needs it)."""
-    return re.compile(re.escape(PREFIX) + r"([0-9a-f]{8})-(\d+)-\d+(\.\w{1,8})?")
+    return re.compile(re.escape(PREFIX) + r"([0-9a-f]{8})-(\d+)-\d+(\.[^.]*)?")
 
 
 NAME_MAX = 255  # bytes of one file name on Linux file systems
@@ -82,6 +86,9 @@ def check_target(path, flag: str = "out"):
         raise ParamError(flag, f"folder {quoted(folder)} is not writable")
     if os.path.isdir(path):
         raise ParamError(flag, f"{quoted(path)} is a folder")
+    if os.path.exists(path) and not os.path.isfile(path):  # isfile follows a symbolic link
+        raise ParamError(flag, f"{quoted(path)} is not a regular file (a device, a FIFO, a "
+                               "socket, or a link to one): only files are replaced")
     for checked, what in ((folder, "folder"), (path, "file")):
         if _inode_flags(checked) & (FS_IMMUTABLE_FL | FS_APPEND_FL):
             raise ParamError(flag, f"the {what} {quoted(checked)} is immutable or "
@@ -103,7 +110,8 @@ def _inode_flags(path: str) -> int:
 
 
 def remove_stale(folder: str):
-    """Remove this host's temporary files in `folder` whose writing process is gone."""
+    """Remove this host's temporary files in `folder` whose writing process is gone: regular
+    files owned by this user only; what cannot be removed is left, never an error."""
     try:
         names = os.listdir(folder)
     except OSError:
@@ -111,14 +119,20 @@ def remove_stale(folder: str):
     for name in names:
         match = name.startswith(PREFIX) and temporary_name().fullmatch(name)
         if match and match.group(1) == host() and not _alive(int(match.group(2))):
-            _remove(os.path.join(folder, name))
+            path = os.path.join(folder, name)
+            try:
+                info = os.lstat(path)
+            except OSError:
+                continue
+            if stat.S_ISREG(info.st_mode) and info.st_uid == os.geteuid():
+                _remove(path)
 
 
 def _remove(path: str):
-    """Remove file `path` if it is there."""
+    """Remove file `path` if it is there; one that cannot be removed stays."""
     try:
         os.unlink(path)
-    except FileNotFoundError:
+    except OSError:
         pass
 
 
