@@ -211,7 +211,7 @@ def test_bad_input_leaves_existing_file_untouched(case, inputs, tmp_path):
 
 
 RANGES = {"K": (r"1e-10", r"1e10"), "a": (r"0\.001", r"\b1\b"), "F0": (r"\b0\b", r"\b1\b"),
-          "impulses": (r"\b0\b", r"1024")}
+          "impulses": (r"1e-6", r"1024")}
 
 
 @pytest.mark.parametrize("value", ["nan", "inf"])

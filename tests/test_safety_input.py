@@ -262,3 +262,75 @@ def test_params_from_names_what_is_wrong(source, words, tmp_path):
         source = good
     line = error_line(render(tmp_path, "--params-from", source), 2, "--params-from", words)
     assert "no such file" not in line
+
+
+# ------------------------------------------------------------------ issue 30: numbers
+
+HUGE = "1" + "0" * 4999  # beyond Python's 4300-digit limit for int()
+
+
+@pytest.mark.parametrize("args, flag", [
+    (("render", "--size", "8", "--seed", HUGE, "--out", "X.png"), "--seed"),
+    (("render", "--size", "8", "--tile", HUGE, "--out", "X.png"), "--tile"),
+    (("render", "--size", "8", "--seed", "1" * 31, "--out", "X.png"), "--seed"),
+    (("snippet", "--target", "glsl330", "--seed", HUGE), "--seed"),
+    (("fit", "E.png", "--out", "X.toml", "--seed", HUGE), "--seed"),
+    (("fit", "E.png", "--out", "X.toml", "--max-atoms", HUGE), "--max-atoms"),
+    (("preview", "--frames", HUGE), "--frames"),
+])
+def test_integers_of_thousands_of_digits_exit_2_naming_the_flag(args, flag, tmp_path):
+    args = [str(tmp_path / a) if a[0] in "XE" else a for a in args]
+    line = error_line(gabor_here(*args), 2, flag)
+    assert len(line) < 200 and "4300" not in line
+
+
+@pytest.mark.parametrize("args, flag", [
+    (("--bit-depth=",), "--bit-depth"), (("--preset=",), "--preset"),
+    (("--bit-depth", "8", "--out", "X.exr"), "--bit-depth"),
+    (("--bit-depth", "8", "--out", "X.tif"), "--bit-depth"),
+    (("--impulses", "5e-324"), "--impulses"),
+])
+def test_empty_and_moot_values_exit_2(args, flag, tmp_path):
+    args = [str(tmp_path / a) if a.startswith("X.") else a for a in args]
+    out = [] if "--out" in args else ["--out", str(tmp_path / "x.png")]
+    error_line(gabor_here("render", "--size", "8", *args, *out), 2, flag)
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("direction", ["1e308,0,0", "1e-300,0,0", "5e-324,0,0"])
+def test_directions_of_any_magnitude_are_normalised_without_overflow(direction, tmp_path):
+    from viewer.core.solid.params import normalised
+
+    assert normalised((1e154, 1e154, 1e154)) == pytest.approx((3 ** -0.5,) * 3, rel=1e-15)
+    paths = [tmp_path / f"{name}.exr" for name in ("given", "unit")]
+    for path, given in zip(paths, (direction, "1,0,0")):
+        proc = gabor_here("render", "--dim", "3", "--direction", given, "--size", "16",
+                          "--raw", "--out", path, "--quiet")
+        assert proc.returncode == 0, proc.stderr
+    assert np.array_equal(read(paths[0])[0], read(paths[1])[0])
+
+
+@pytest.mark.parametrize("flags", [("--omega0", "1e308"), ("--omega0", "-7e15"),
+                                   ("--mode", "band-limited", "--omega-min", "1e300",
+                                    "--omega-max", "1e300")])
+def test_snippet_angles_are_reduced_as_the_renderer_reduces_them(flags):
+    from viewer.core.model.params import GaborParams
+
+    proc = gabor_here("snippet", "--target", "glsl330", *flags)
+    assert proc.returncode == 0, proc.stderr
+    values = dict(zip(flags[::2], flags[1::2]))
+    params = GaborParams(**{k[2:].replace("-", "_"): (v if k == "--mode" else float(v))
+                            for k, v in values.items()})
+    defines = dict(line.split()[1:3] for line in proc.stdout.splitlines()
+                   if line.startswith("#define GABOR_OMEGA"))
+    for name, want in zip(("GABOR_OMEGA0", "GABOR_OMEGA_MIN", "GABOR_OMEGA_MAX"), params.angles):
+        if name in defines:
+            assert float(defines[name]) == pytest.approx(want, abs=1e-12)
+            assert abs(float(defines[name])) <= 2 * np.pi + 1e-9
+
+
+def test_help_into_a_closed_pipe_exits_141():
+    proc = subprocess.Popen([sys.executable, "-m", "viewer.cli", "render", "--help"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=REPO)
+    proc.stdout.close()
+    assert proc.wait(timeout=WAIT) == 141 and proc.stderr.read() == b""

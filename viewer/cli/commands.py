@@ -18,7 +18,7 @@ from .flags import UsageError, clip_text, build_parser, join_negative_values
 from ..core import critical
 from ..core.critical import Terminated
 from ..core.model.applicable import check_applicable
-from ..core.model.checks import ParamError, choice, quoted
+from ..core.model.checks import ParamError, choice, digits, quoted
 from ..core.model.presets import table as presets_table
 from ..core.model.scene import Scene
 from ..io.paramsfile import BLENDER_KEYS, PARAM_FLAGS, SCENE_KEYS, resolve
@@ -31,6 +31,8 @@ def scene_from_args(args, strict: bool = True) -> tuple[Scene, dict]:
     `strict`: an explicit flag the scene does not use is an error (viewer.core.model.applicable;
     the window keeps them for its controls)."""
     flags = {key: getattr(args, key, None) for key in (*PARAM_FLAGS, *SCENE_KEYS, *BLENDER_KEYS)}
+    if args.preset is not None and not args.preset.strip():
+        raise ParamError("preset", "expected a preset's name (gabor info --presets), got ''")
     scene, stored = resolve(flags, args.preset, args.params, args.params_from)
     if strict:
         check_applicable(flags, scene)
@@ -40,9 +42,11 @@ def scene_from_args(args, strict: bool = True) -> tuple[Scene, dict]:
 def parse_tile(text) -> int | None:
     if text is None:
         return None
-    if not re.fullmatch(r"\d+", str(text)) or not 16 <= int(text) <= 16384 or int(text) % 2:
-        raise ParamError("tile", f"expected an even integer 16 … 16384, got {quoted(text)}")
-    return int(text)
+    valid = "an even integer 16 … 16384"
+    tile = digits("tile", text, valid)
+    if not 16 <= tile <= 16384 or tile % 2:
+        raise ParamError("tile", f"expected {valid}, got {quoted(text)}")
+    return tile
 
 
 class ProgressBar:
@@ -92,12 +96,12 @@ def command_render(args) -> int:
     check_draws(scene.view, args.backend or stored.get("backend"))
     # --params-from restores raw, bit depth and backend too: the same command reproduces the file
     is_float = extension(args.out).lower() in FLOAT_FORMATS
-    if is_float and args.bit_depth and args.bit_depth.strip() == "16":  # 8: the default, moot
-        raise ParamError("bit-depth", f"{quoted(extension(args.out))} is always float32: 16 "
-                                      "bits are for .png")
+    if is_float and args.bit_depth is not None:  # spec §4: a bit depth is a PNG's only
+        raise ParamError("bit-depth", f"{quoted(extension(args.out))} is always float32: "
+                                      "--bit-depth 8 or 16 is for .png")
     raw = args.raw or (stored.get("raw", False) and is_float)
-    depth = int(choice("bit-depth", args.bit_depth.strip(), ("8", "16"))) if args.bit_depth \
-        else stored.get("bit_depth", 8)
+    depth = int(choice("bit-depth", args.bit_depth.strip(), ("8", "16"))) \
+        if args.bit_depth is not None else stored.get("bit_depth", 8)
     output = Output(args.out, raw=raw, bit_depth=depth)
     backend = args.backend or stored.get("backend") or "gl"  # an explicit flag wins
     tile = parse_tile(args.tile)
@@ -183,7 +187,7 @@ def command_preview(args) -> int:
 
 
 def parse_frames(text) -> int:
-    if not re.fullmatch(r"\s*\d+\s*", str(text)) or int(text) < 1:
+    if digits("frames", text, "an integer ≥ 1") < 1:
         raise ParamError("frames", f"expected an integer ≥ 1, got {quoted(text)}")
     return int(text)
 

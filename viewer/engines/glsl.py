@@ -246,11 +246,11 @@ def parameter_block(params: GaborParams, grid: CellGrid | None = None,
              f"F0 {p.F0:g} cycles/px, omega0 {p.omega0:g} rad,",
              f"// {p.impulses:g} impulses per cell, {p.mode}, seed offset {p.seed}; derived "
              f"(viewer/core/model/params.py): radius {p.radius:.6g} px, sigma {p.sigma:.6g}"]
-    rows = [(i, name, kind, getattr(p, key)) for i, (name, kind, key) in enumerate(PARAMETERS)]
+    rows = [(i, name, kind, as_rendered(p, key)) for i, (name, kind, key) in enumerate(PARAMETERS)]
     if p.band_limited:
         lines.append("// band-limited: F0 in [F0_MIN, F0_MAX] cycles/px, orientation in "
                      "[OMEGA_MIN, OMEGA_MAX] rad")
-        rows += [(7 + i, name, kind, getattr(p, key))
+        rows += [(7 + i, name, kind, as_rendered(p, key))
                  for i, (name, kind, key) in enumerate(BAND_PARAMETERS)]
     if grid:
         lines.append(f"// tileable: {grid.period[0]}×{grid.period[1]} cells of CELL px, "
@@ -265,6 +265,15 @@ def parameter_block(params: GaborParams, grid: CellGrid | None = None,
         else:
             lines.append(f"#define {name} {value}")
     return "\n".join(lines) + "\n"
+
+
+ANGLES = ("omega0", "omega_min", "omega_max")  # GaborParams.angles' order
+
+
+def as_rendered(params: GaborParams, key: str):
+    """Parameter `key` as the renderers take it: the angles reduced as for float32
+    (GaborParams.angles: ω0 = 1e308 is fmod(ω0, 2π), as `gabor render` draws it)."""
+    return params.angles[ANGLES.index(key)] if key in ANGLES else getattr(params, key)
 
 
 def literal(kind: str, value) -> str:

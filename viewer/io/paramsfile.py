@@ -21,7 +21,7 @@ import re
 import stat
 
 from ..core.blender.node import NOT_APPLICABLE, BlenderParams
-from ..core.model.checks import ParamError, parse_json, quoted
+from ..core.model.checks import ParamError, digits, parse_json, quoted
 from ..core.model.params import SEED_MAX, GaborParams, Layer
 from ..core.model.presets import preset as named_preset
 from ..core.model.scene import LAYERS_MAX, Scene
@@ -71,10 +71,7 @@ def parse_seed(text) -> int:
         import secrets  # the stdlib heavyweights load where used (docs/spec.md §14)
 
         return secrets.randbelow(SEED_MAX + 1)
-    if not re.fullmatch(r"\s*\d+\s*", str(text)):
-        raise ParamError("seed", f"expected an integer 0 … {SEED_MAX} or 'random', "
-                                f"got {quoted(text)}")
-    return int(text)
+    return digits("seed", text, f"an integer 0 … {SEED_MAX} or 'random'")
 
 
 def load_params_file(path) -> dict:

@@ -72,8 +72,23 @@ def in_range(flag: str, value, low: float, high: float, *, open_low=False) -> fl
     return x
 
 
+DIGITS_MAX = 30  # digits of an integer on the command line: more is exit 2, long before
+# Python's own limit (4300 digits, a ValueError naming no flag)
+
+
+def digits(flag: str, text, valid: str) -> int:
+    """`text`, decimal digits with spaces around them allowed, as an int; ParamError naming
+    `flag` ("expected `valid`") for anything else or more than DIGITS_MAX digits."""
+    stripped = str(text).strip()
+    if not (stripped.isascii() and stripped.isdigit()) or len(stripped) > DIGITS_MAX:
+        raise ParamError(flag, f"expected {valid}, got {quoted(text)}")
+    return int(stripped)
+
+
 def integer(flag: str, value, low: int, high: int) -> int:
     if isinstance(value, bool) or not isinstance(value, (int, float, str)):
+        raise ParamError(flag, f"expected an integer {low} … {high}, got {quoted(value)}")
+    if isinstance(value, str) and len(value.strip().lstrip("+-")) > DIGITS_MAX:
         raise ParamError(flag, f"expected an integer {low} … {high}, got {quoted(value)}")
     try:
         number = int(value) if not isinstance(value, float) else value

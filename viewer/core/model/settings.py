@@ -241,8 +241,8 @@ SETTINGS: tuple[Setting, ...] = (
     Setting("omega0", "noise", "number", math.pi / 4, "carrier orientation, counter-clockwise "
             "from +x", "rad", valid="finite (beyond ±2π reduced mod 2π)", shown="π/4",
             slider=(0.0, 2 * math.pi, False)),
-    Setting("impulses", "noise", "number", 64.0, "mean impulses per grid cell", low=0.0,
-            high=1024.0, open_low=True, slider=(0.1, 1024.0, True)),
+    Setting("impulses", "noise", "number", 64.0, "mean impulses per grid cell", low=1e-6,
+            high=1024.0, slider=(0.1, 1024.0, True)),
     Setting("mode", "noise", "choice", "anisotropic", "the kernels' orientations and "
             "frequencies: anisotropic (all at ω0, F0), isotropic (each its own orientation), "
             "band-limited (the ranges below), spectrum-table (atoms from a params file)",

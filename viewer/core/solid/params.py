@@ -12,7 +12,7 @@ import math
 from ..model.checks import ParamError
 from ..model.frozen import Frozen, frozen
 from ..model.params import GaborParams, mean_carrier_energy
-from .settings import ELEVATION_RANGE, HALF_PI, check_elevations, parse_direction  # noqa: F401
+from .settings import ELEVATION_RANGE, HALF_PI, check_elevations, normalised, parse_direction  # noqa: F401
 
 SOLID_MODES = ("anisotropic", "isotropic", "band-limited")
 
@@ -50,8 +50,7 @@ class Solid(Frozen):
     def unit(self) -> tuple[float, float, float]:
         """The anisotropic direction d: `direction` normalised, or (cos ω0, sin ω0, 0)."""
         if self.direction is not None:
-            length = math.sqrt(sum(c * c for c in self.direction))
-            return tuple(c / length for c in self.direction)
+            return normalised(self.direction)
         omega0 = self.params.angles[0]
         return (math.cos(omega0), math.sin(omega0), 0.0)
 

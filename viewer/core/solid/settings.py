@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 
-from ..model.checks import ParamError, finite, ordered
+from ..model.checks import ParamError, finite, ordered, quoted
 from ..model.settings import BY_KEY
 
 HALF_PI = math.pi / 2
@@ -30,10 +30,18 @@ def parse_direction(value) -> tuple | None:
     if len(parts) != 3:
         raise ParamError("direction", f"expected {valid}, got {value!r}")
     xyz = [finite("direction", p, "(X,Y,Z, not all 0)") for p in parts]
-    length = math.sqrt(sum(c * c for c in xyz))
-    if not length > 0 or not math.isfinite(length):
-        raise ParamError("direction", f"expected {valid}, got {value!r}")
+    if not any(xyz):
+        raise ParamError("direction", f"expected {valid}, got {quoted(value)}")
     return tuple(xyz)
+
+
+def normalised(xyz) -> tuple[float, float, float]:
+    """`xyz` (finite, not all 0) scaled to length 1, by its largest component first: neither
+    1e308 nor 1e-320 over- or underflows the length."""
+    largest = max(abs(c) for c in xyz)
+    scaled = [c / largest for c in xyz]
+    length = math.sqrt(sum(c * c for c in scaled))
+    return tuple(c / length for c in scaled)
 
 
 def check_elevations(low, high) -> tuple[float, float]:
