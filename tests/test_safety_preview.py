@@ -7,6 +7,9 @@ from __future__ import annotations
 
 import json
 import os
+import signal
+import subprocess
+import sys
 import time
 
 import pytest
@@ -53,6 +56,56 @@ def test_trial_stops_a_stalling_shader_at_its_deadline(tmp_path):
     assert trial.process.poll() is not None  # killed, with its process group
     with pytest.raises(ProcessLookupError):
         os.killpg(trial.process.pid, 0)
+
+
+def _gone(pid: int, within: float) -> bool:
+    """Whether process `pid` has ended (and been reaped, or is a zombie) within `within` s."""
+    end = time.monotonic() + within
+    while time.monotonic() < end:
+        try:
+            state = open(f"/proc/{pid}/stat").read().rsplit(")", 1)[1].split()[0]
+        except FileNotFoundError:
+            return True
+        if state == "Z":
+            return True
+        time.sleep(0.05)
+    return False
+
+
+def test_a_closing_window_ends_its_trial_at_once(tmp_path):
+    """SIGTERM/SIGINT during the start-up trial: the window's stop request ends the wait
+    within a second and kills the child (it waited out the 10 s trial before)."""
+    trial = Trial(_write(tmp_path / "heavy.frag", HEAVY))
+    start = time.monotonic()
+    verdict = trial.wait(cancelled=lambda: time.monotonic() - start > 0.3)
+    assert "not loaded" in verdict and time.monotonic() - start < 1.3
+    assert _gone(trial.process.pid, 1.0)
+
+
+def test_the_trial_child_never_outlives_its_window(tmp_path):
+    """The window killed by SIGKILL mid-trial: the child's parent-death signal ends it."""
+    heavy = _write(tmp_path / "heavy.frag", HEAVY)
+    window = subprocess.Popen([sys.executable, "-c", "import sys, time\n"
+                               "from viewer.gl.trial import Trial\n"
+                               f"t = Trial({str(heavy)!r})\nprint(t.process.pid, flush=True)\n"
+                               "time.sleep(60)"], stdout=subprocess.PIPE, text=True, cwd=REPO)
+    try:
+        child = int(window.stdout.readline())
+        time.sleep(0.3)
+        window.kill()
+        window.wait(timeout=10)
+        assert _gone(child, 2.0)
+    finally:
+        window.kill()
+        window.stdout.close()
+
+
+@pytest.mark.slow
+def test_the_trial_child_has_its_own_time_limit(tmp_path):
+    """Never polled (a window stuck in a native call): its alarm ends the child."""
+    trial = Trial(_write(tmp_path / "heavy.frag", HEAVY), seconds=0.5)
+    assert trial.process.wait(timeout=30) == -signal.SIGALRM
+    trial.stop()
 
 
 def test_trial_reports_the_memory_limit(tmp_path):

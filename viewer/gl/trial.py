@@ -4,13 +4,16 @@
 A running llvmpipe compile or draw cannot be interrupted and Python's signal handlers do not
 run inside it, so a hostile shader (``float big[1000000];``) would freeze the window for
 minutes and grow to many GB. Only a shader that passes its trial is loaded; the child is
-killed at its deadline. Run as ``python -m viewer.gl.trial FILE.frag`` it is the child: exit
+killed at its deadline, and never outlives the window: it has its own alarm (SIGALRM at the
+wall time plus a margin, which ends it in any native call) and a parent-death signal
+(``prctl(PR_SET_PDEATHSIG, SIGKILL)``: the window's death, SIGKILL included, ends it). Run as ``python -m viewer.gl.trial FILE.frag`` it is the child: exit
 0 when the shader compiled and drew TRIAL_SIZE pixels, 1 with the compile error on stdout,
 NO_HEADLESS_GL where this machine has no headless OpenGL (then the shader is loaded untried).
 """
 
 from __future__ import annotations
 
+import ctypes
 import os
 import resource
 import signal
@@ -23,6 +26,8 @@ TRIAL_MEMORY = 4 << 30  # bytes of address space the child may map (llvmpipe its
 TRIAL_SECONDS = 10.0    # wall time for starting, compiling and drawing
 TRIAL_SIZE = (64, 64)   # pixels drawn
 NO_HEADLESS_GL = 3      # the child's exit status when it finds neither EGL nor OSMesa
+ALARM_MARGIN = 2        # seconds past its wall time at which the child's own alarm ends it
+PR_SET_PDEATHSIG = 1    # prctl(2): the signal the child gets when its parent dies
 
 
 class Trial:
@@ -35,14 +40,22 @@ class Trial:
     def __init__(self, path: Path, memory: int = TRIAL_MEMORY, seconds: float = TRIAL_SECONDS):
         self.memory, self.seconds = memory, seconds
         self.deadline = time.monotonic() + seconds
+        self.parent = os.getpid()
         self.process = subprocess.Popen(
             [sys.executable, "-m", "viewer.gl.trial", str(path)], stdin=subprocess.DEVNULL,
             stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, preexec_fn=self._limit,
             env=_importable_env(), start_new_session=True)
         self.outcome: str | None = None
 
-    def _limit(self):  # in the child, before exec
+    def _limit(self):  # in the child, before exec (the alarm and the death signal survive it)
         resource.setrlimit(resource.RLIMIT_AS, (self.memory, self.memory))
+        signal.alarm(int(self.seconds) + ALARM_MARGIN)
+        try:
+            ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+        except (OSError, AttributeError):  # not Linux: the alarm still ends it
+            pass
+        if os.getppid() != self.parent:  # the window died before the death signal was set
+            os._exit(1)
 
     def result(self) -> str | None:
         if self.outcome is None:
@@ -54,9 +67,15 @@ class Trial:
                 self.outcome = self._verdict()
         return self.outcome
 
-    def wait(self) -> str:
-        """Block until the trial ends (at most its wall time)."""
+    def wait(self, cancelled=lambda: False) -> str:
+        """Block until the trial ends (at most its wall time), or until `cancelled()` (the
+        window is closing: SIGTERM, SIGINT): then the child is killed and the shader is not
+        loaded."""
         while self.result() is None:
+            if cancelled():
+                self.stop()
+                self.outcome = "not loaded: the window closed during its trial"
+                break
             time.sleep(0.02)
         return self.outcome
 

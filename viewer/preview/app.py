@@ -135,7 +135,8 @@ class App:
     def post_init(self):
         self.ctx = moderngl.create_context()
         self.screen = self.ctx.detect_framebuffer()
-        self.programs = Programs(self.ctx, self.options.shader, fast_path=self.options.fast_path)
+        self.programs = Programs(self.ctx, self.options.shader, fast_path=self.options.fast_path,
+                                 cancelled=lambda: self.stop_requested)
         self.noise_source = ViewSource("noise", self.programs)
         self.shader_source = ShaderSource(self.programs)
         self.repeat_source = RepeatSource(self.programs)

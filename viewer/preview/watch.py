@@ -101,7 +101,7 @@ class Programs:
     """
 
     def __init__(self, ctx, user_path: Path | None = None, interval: float = POLL_INTERVAL,
-                 fast_path: str = "auto"):
+                 fast_path: str = "auto", cancelled=lambda: False):
         self.ctx, self.fast_path = ctx, fast_path
         self.user_path = Path(user_path) if user_path else None
         # the installed shaders must compile at start, both paths of the noise (eager)
@@ -110,7 +110,7 @@ class Programs:
         self.user, self.errors = None, {}
         self.generations = {"previewer": 0, "user": 0}
         self.trial: tuple[Trial, Reload, float] | None = None  # a changed user shader on trial
-        if self.user_path and self._passes(Trial(self.user_path).wait()):
+        if self.user_path and self._passes(Trial(self.user_path).wait(cancelled)):
             self._build("user")
         self.watcher = Watcher(self._watched(), interval)
 
