@@ -182,3 +182,56 @@ def test_display_without_an_x_server_gets_the_hint(tmp_path):
 def test_x_probe_sees_a_running_server(display):
     assert x_server_answers(display)
     assert not x_server_answers("localhost:150", timeout=1.0)
+
+
+def _silent_listener(family, candidates):
+    """A listening socket that accepts connections (the kernel's backlog) and never answers,
+    at the first free address of `candidates`: (socket, display number)."""
+    import socket
+
+    for number, address in candidates:
+        listener = socket.socket(family, socket.SOCK_STREAM)
+        try:
+            listener.bind(address)
+        except OSError:
+            listener.close()
+            continue
+        listener.listen(4)
+        return listener, number
+    pytest.skip("no free address for a silent listener")
+
+
+@pytest.mark.parametrize("kind", ["tcp", "unix"])
+def test_x_probe_gives_up_on_a_socket_that_never_answers(kind):
+    """It accepts and never replies: no X server, said within the timeout (it hung forever)."""
+    import socket
+
+    if kind == "tcp":
+        listener, number = _silent_listener(socket.AF_INET, ((n, ("127.0.0.1", 6000 + n))
+                                                             for n in range(600, 700)))
+        display = f"127.0.0.1:{number}"
+    else:
+        listener, number = _silent_listener(socket.AF_UNIX, (
+            (n, f"\0/tmp/.X11-unix/X{n}") for n in range(700, 800)
+            if not os.path.exists(f"/tmp/.X11-unix/X{n}")))
+        display = f":{number}"
+    with listener:
+        start = time.monotonic()
+        assert not x_server_answers(display, timeout=0.3)
+        assert time.monotonic() - start < 2.0
+
+
+@pytest.mark.parametrize("name", ["nonsense", ":abc", "host:"])
+def test_x_probe_refuses_names_of_no_display_form(name):
+    assert not x_server_answers(name, timeout=0.3)
+
+
+@pytest.mark.parametrize("display, wayland", [("nonsense", ""), (":abc", ""), ("", "bogus")])
+def test_display_names_of_no_server_get_the_hint(display, wayland, monkeypatch):
+    from conftest import gabor_here
+
+    monkeypatch.setenv("DISPLAY", display)
+    monkeypatch.setenv("WAYLAND_DISPLAY", wayland)
+    proc = gabor_here("preview", "--frames", "1")
+    assert proc.returncode == 1 and len(proc.stderr.splitlines()) == 1, proc.stderr
+    assert "answers at" in proc.stderr and "Xvfb" in proc.stderr

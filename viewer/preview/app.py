@@ -42,7 +42,7 @@ from .plots import draw as draw_readouts
 from .style import BACKGROUND, CONTROLS_WIDTH, WINDOW_SIZE
 from .trace import Trace, complete_fields
 from .watch import Programs
-from .xprobe import x_server_answers
+from .xprobe import wayland_socket_exists, x_server_answers
 
 TITLE = "gabor preview"
 READY_FRAME = 3  # the trace's "ready" event (with the widgets' rectangles) after this frame
@@ -386,11 +386,14 @@ def check_display():
                                                  or os.environ.get("WAYLAND_DISPLAY")):
         raise NoDisplay("the preview window needs a display and DISPLAY is not set (headless: "
                         "'Xvfb :99 -screen 0 1600x1000x24 &' and DISPLAY=:99)")
-    display = os.environ.get("DISPLAY")
-    if sys.platform.startswith("linux") and display and not os.environ.get("WAYLAND_DISPLAY") \
-            and not x_server_answers(display):
-        raise NoDisplay(f"no X server answers at DISPLAY={display[:80]} (start one, e.g. "
-                        "'Xvfb :99 -screen 0 1600x1000x24 &' and DISPLAY=:99)")
+    display, wayland = os.environ.get("DISPLAY"), os.environ.get("WAYLAND_DISPLAY")
+    if not sys.platform.startswith("linux") or (wayland and wayland_socket_exists(wayland)):
+        return
+    if not display or not x_server_answers(display):
+        named = f"DISPLAY={display[:80]}" if display else f"WAYLAND_DISPLAY={wayland[:80]}"
+        raise NoDisplay(f"no {'X server' if display else 'Wayland compositor'} answers at "
+                        f"{named} (start one, e.g. 'Xvfb :99 -screen 0 1600x1000x24 &' and "
+                        "DISPLAY=:99)")
 
 
 def run_preview(options: PreviewOptions) -> App:
