@@ -15,26 +15,15 @@ import time
 
 from .. import __version__
 from .flags import UsageError, clip_text, build_parser, join_negative_values
+from ..core import critical
+from ..core.critical import Terminated
 from ..core.model.applicable import check_applicable
-from ..core.model.checks import ParamError, choice, quoted
+from ..core.model.checks import ParamError, choice, digits, quoted
 from ..core.model.presets import table as presets_table
 from ..core.model.scene import Scene
 from ..io.paramsfile import BLENDER_KEYS, PARAM_FLAGS, SCENE_KEYS, resolve
 
 EXIT_BAD_INPUT, EXIT_NO_GL, EXIT_OTHER = 2, 3, 1
-SIGNALS = (signal.SIGTERM, signal.SIGHUP)  # end like Ctrl-C: exit 128 + signal, nothing left
-
-
-class Terminated(BaseException):
-    """SIGTERM or SIGHUP arrived: unwinds like KeyboardInterrupt, so temporary files go."""
-
-    def __init__(self, signum: int):
-        super().__init__(signal.Signals(signum).name)
-        self.signum = signum
-
-
-def _terminate(signum, frame):
-    raise Terminated(signum)
 
 
 def scene_from_args(args, strict: bool = True) -> tuple[Scene, dict]:
@@ -42,6 +31,8 @@ def scene_from_args(args, strict: bool = True) -> tuple[Scene, dict]:
     `strict`: an explicit flag the scene does not use is an error (viewer.core.model.applicable;
     the window keeps them for its controls)."""
     flags = {key: getattr(args, key, None) for key in (*PARAM_FLAGS, *SCENE_KEYS, *BLENDER_KEYS)}
+    if args.preset is not None and not args.preset.strip():
+        raise ParamError("preset", "expected a preset's name (gabor info --presets), got ''")
     scene, stored = resolve(flags, args.preset, args.params, args.params_from)
     if strict:
         check_applicable(flags, scene)
@@ -51,9 +42,11 @@ def scene_from_args(args, strict: bool = True) -> tuple[Scene, dict]:
 def parse_tile(text) -> int | None:
     if text is None:
         return None
-    if not re.fullmatch(r"\d+", str(text)) or not 16 <= int(text) <= 16384 or int(text) % 2:
-        raise ParamError("tile", f"expected an even integer 16 … 16384, got {quoted(text)}")
-    return int(text)
+    valid = "an even integer 16 … 16384"
+    tile = digits("tile", text, valid)
+    if not 16 <= tile <= 16384 or tile % 2:
+        raise ParamError("tile", f"expected {valid}, got {quoted(text)}")
+    return tile
 
 
 class ProgressBar:
@@ -103,12 +96,12 @@ def command_render(args) -> int:
     check_draws(scene.view, args.backend or stored.get("backend"))
     # --params-from restores raw, bit depth and backend too: the same command reproduces the file
     is_float = extension(args.out).lower() in FLOAT_FORMATS
-    if is_float and args.bit_depth and args.bit_depth.strip() == "16":  # 8: the default, moot
-        raise ParamError("bit-depth", f"{quoted(extension(args.out))} is always float32: 16 "
-                                      "bits are for .png")
+    if is_float and args.bit_depth is not None:  # spec §4: a bit depth is a PNG's only
+        raise ParamError("bit-depth", f"{quoted(extension(args.out))} is always float32: "
+                                      "--bit-depth 8 or 16 is for .png")
     raw = args.raw or (stored.get("raw", False) and is_float)
-    depth = int(choice("bit-depth", args.bit_depth.strip(), ("8", "16"))) if args.bit_depth \
-        else stored.get("bit_depth", 8)
+    depth = int(choice("bit-depth", args.bit_depth.strip(), ("8", "16"))) \
+        if args.bit_depth is not None else stored.get("bit_depth", 8)
     output = Output(args.out, raw=raw, bit_depth=depth)
     backend = args.backend or stored.get("backend") or "gl"  # an explicit flag wins
     tile = parse_tile(args.tile)
@@ -194,7 +187,7 @@ def command_preview(args) -> int:
 
 
 def parse_frames(text) -> int:
-    if not re.fullmatch(r"\s*\d+\s*", str(text)) or int(text) < 1:
+    if digits("frames", text, "an integer ≥ 1") < 1:
         raise ParamError("frames", f"expected an integer ≥ 1, got {quoted(text)}")
     return int(text)
 
@@ -366,14 +359,45 @@ def _drop_stdout():
     os.close(sink)
 
 
+def _reader_gone() -> bool:
+    """Whether standard output is a pipe whose reader has closed it."""
+    import select
+
+    try:
+        poller = select.poll()
+        poller.register(sys.stdout.fileno(), select.POLLOUT)
+        return any(events & select.POLLERR for _, events in poller.poll(0))
+    except (OSError, ValueError, AttributeError):  # no file descriptor (redirected in-process)
+        return False
+
+
 def main(argv: list[str] | None = None) -> int:
-    argv = join_negative_values(list(sys.argv[1:] if argv is None else argv))
+    """Run the command; a stop signal (viewer.core.critical) ends it with 128 + N."""
+    as_command = critical.held()  # viewer.cli held the signals through its imports
+    critical.install()
+    try:
+        return _main(argv)
+    finally:
+        if as_command:  # what comes after the exit code (the interpreter's exit) is not stopped
+            critical.install(held=True)
+        else:
+            critical.uninstall()
+
+
+def _main(argv: list[str] | None) -> int:
     from ..gl.context import GLUnavailable
     from ..io.atomic import WriteError
 
-    previous = {sig: signal.signal(sig, _terminate) for sig in SIGNALS}
     try:
-        args = build_parser().parse_args(argv)
+        critical.release()  # a signal that came during the imports acts here
+        argv = join_negative_values(list(sys.argv[1:] if argv is None else argv))
+        try:
+            args = build_parser().parse_args(argv)
+        except SystemExit as done:  # --help, --version: flushed here, as a command's output
+            sys.stdout.flush()
+            if done.code == 0 and _reader_gone():  # argparse drops its own write errors
+                raise BrokenPipeError from None
+            return done.code if isinstance(done.code, int) else int(done.code is not None)
         code = COMMANDS[args.command](args)
         sys.stdout.flush()  # a closed pipe shows here, not at the interpreter's exit
         return code
@@ -400,7 +424,4 @@ def main(argv: list[str] | None = None) -> int:
             raise
         print(f"gabor: error: {type(error).__name__}: {clip_text(str(error), 400)}", file=sys.stderr)
         return EXIT_OTHER
-    finally:
-        for sig, handler in previous.items():
-            signal.signal(sig, handler)
 
