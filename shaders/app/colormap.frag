@@ -1,19 +1,25 @@
 #version 330 core
 // The previewer's colour-map pass: display values (R32F, one texel per pixel) to RGB.
 #include "colormap.glsl"
+#define COLORMAP_WIDTH_MIN 1e-6  // colormap.WIDTH_MIN
 
 uniform sampler2D u_values;
+uniform sampler2D u_blurs;  // u_blurMap 1: each pixel's own blur (R32F; 0: the plain lookup)
 uniform float u_stopValues[COLORMAP_STOPS_MAX];
 uniform vec3 u_stopColors[COLORMAP_STOPS_MAX];
 uniform int u_stopCount;
 uniform float u_blur;  // > 0: the map blurred by the variance filtered noise lost (display units)
+uniform int u_blurMap;
 
 out vec4 fragColor;
 
 void main() {
-    float v = texelFetch(u_values, ivec2(gl_FragCoord.xy), 0).r;
-    if (u_blur > 0.0)
-        fragColor = vec4(colormapBlurred(v, u_stopValues, u_stopColors, u_stopCount, u_blur), 1.0);
+    ivec2 pixel = ivec2(gl_FragCoord.xy);
+    float v = texelFetch(u_values, pixel, 0).r;
+    float blur = u_blurMap == 1 ? texelFetch(u_blurs, pixel, 0).r : u_blur;
+    if (u_blurMap == 1 && blur > 0.0) blur = max(blur, COLORMAP_WIDTH_MIN);
+    if (blur > 0.0)
+        fragColor = vec4(colormapBlurred(v, u_stopValues, u_stopColors, u_stopCount, blur), 1.0);
     else
         fragColor = vec4(colormapStops(v, u_stopValues, u_stopColors, u_stopCount), 1.0);
 }

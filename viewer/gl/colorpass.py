@@ -28,17 +28,26 @@ class GLColormap:
 
     def apply(self, values: np.ndarray, colormap, blur: float = 0.0) -> np.ndarray:
         """RGB of display values (H×W) through `colormap`, blurred by `blur` (display units;
-        0: the plain lookup): float32, H×W×3."""
+        0: the plain lookup; an H×W array: each pixel its own): float32, H×W×3."""
         values = np.ascontiguousarray(values, dtype=np.float32)
         out = np.empty(values.shape + (3,), dtype=np.float32)
         self._set_stops(colormap)
-        if "u_blur" in self.program:
-            self.program["u_blur"] = float(blur)
+        per_pixel = np.ndim(blur) > 0
+        blurs = np.ascontiguousarray(np.broadcast_to(blur, values.shape), np.float32) \
+            if per_pixel else None
+        self._set({"u_blur": 0.0 if per_pixel else float(blur), "u_blurMap": int(per_pixel),
+                   "u_blurs": 1})
         for top in range(0, values.shape[0], BLOCK):
             for left in range(0, values.shape[1], BLOCK):
-                block = values[top:top + BLOCK, left:left + BLOCK]
-                out[top:top + block.shape[0], left:left + block.shape[1]] = self._draw(block)
+                block = (slice(top, top + BLOCK), slice(left, left + BLOCK))
+                drawn = self._draw(values[block], None if blurs is None else blurs[block])
+                out[top:top + drawn.shape[0], left:left + drawn.shape[1]] = drawn
         return out
+
+    def _set(self, values: dict):
+        for name, value in values.items():
+            if name in self.program:
+                self.program[name] = value
 
     def _set_stops(self, colormap):
         stop_values, colors = colormaps.stops(colormap)
@@ -50,18 +59,22 @@ class GLColormap:
         self.program["u_stopCount"] = len(stop_values)
         self.program["u_values"] = 0
 
-    def _draw(self, block: np.ndarray) -> np.ndarray:
-        """One block: rows stay in order (texel row y is framebuffer row y)."""
+    def _draw(self, block: np.ndarray, blurs: np.ndarray | None = None) -> np.ndarray:
+        """One block (and its blurs, per pixel): rows stay in order (texel row y is
+        framebuffer row y)."""
         height, width = block.shape
-        texture = self.ctx.texture((width, height), 1, block.tobytes(), dtype="f4")
+        textures = [self.ctx.texture((width, height), 1, np.ascontiguousarray(a).tobytes(),
+                                     dtype="f4") for a in (block, blurs) if a is not None]
         target = Target(self.ctx, (width, height))
         try:
-            texture.use(0)
+            for unit, texture in enumerate(textures):
+                texture.use(unit)
             self.quad.draw((0, 0, width, height), target.framebuffer)
             data = target.read((0, 0, width, height))
         finally:
             target.release()
-            texture.release()
+            for texture in textures:
+                texture.release()
         return np.frombuffer(data, dtype=np.float32).reshape(height, width, 4)[:, :, :3]
 
     def release(self):

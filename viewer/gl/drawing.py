@@ -13,6 +13,7 @@ import numpy as np
 from ..core.model.checks import ParamError
 from ..core.model.scene import Scene
 from ..core.model.views import MESH_VIEWS
+from ..core.surface.params import variance
 
 
 class GLDrawing:
@@ -63,6 +64,24 @@ class GLDrawing:
     def shading(self, scene):
         """(shade, coverage) of the mesh view's pixels (MeshPass.shade)."""
         return self.mesh_pass().shade(scene, self.meshes(scene.mesh))
+
+    def surface_share(self, scene) -> np.ndarray:
+        """σ_f²/σ² (H, W) float32 of the mesh view's or the UV bake's pixels
+        (viewer.core.surface.noise.filtered_share of the G-buffer; the bake's gutter dilated
+        as its values): 0 where no mesh is."""
+        from ..core.surface import bake
+        from ..core.surface.noise import filtered_share, solid_of
+
+        uv_space = scene.view == "mesh-uv"
+        g = self.mesh_pass().gbuffer(scene, self.meshes(scene.mesh), uv_space)
+        covered = g["position"][..., 3] > 0.5
+        share = np.zeros(covered.shape, np.float32)
+        kept = sum(w * w * variance(p, scene.surface_noise) * filtered_share(
+            solid_of(scene, p), g["normal"][covered, :3], g["dx"][covered, :3],
+            g["dy"][covered, :3], scene.surface_noise, scene.filter_width)
+            for w, p in scene.noises)
+        share[covered] = kept / scene.sigma ** 2
+        return bake.dilate(share, covered) if uv_space else share
 
     def draw_bands(self, scene, progress=None, tile=None):
         """``(top, rows)`` bands of a single-noise view of `scene` (GLRenderer.bands)."""

@@ -38,7 +38,12 @@ class Backend:
 
     def colourize(self, shown: np.ndarray, stops, blur: float = 0.0) -> np.ndarray:
         """RGB (H×W×3 float32) of display values `shown` (H×W) through a colour map; `blur`
-        > 0 looks it up blurred by that standard deviation (colormap.apply_blurred)."""
+        > 0 looks it up blurred by that standard deviation (colormap.apply_blurred), an H×W
+        array each pixel by its own."""
+        raise NotImplementedError
+
+    def surface_share(self, scene: Scene) -> np.ndarray:
+        """The share σ_f²/σ² of the variance each pixel of a filtered mesh view keeps (H×W)."""
         raise NotImplementedError
 
     def draw(self, scene: Scene, progress=None, tile: int | None = None) -> np.ndarray:

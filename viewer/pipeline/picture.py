@@ -9,7 +9,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..core.image import colormap
-from ..core.image.display import colour_blur, display_value, is_pointwise
+from ..core.image.display import (blur_of_share, blurs_colour, colour_blur, display_value,
+                                  is_pointwise, plane_blur)
 from ..core.model.checks import ParamError
 from ..core.model.scene import Scene
 from .backend import Backend, check_draws
@@ -23,15 +24,28 @@ def needs_backend(scene: Scene) -> bool:
     return not colormap.is_grey(scene.colormap) or scene.view == "mesh"
 
 
-def picture(raw: np.ndarray, scene: Scene, backend: Backend | None) -> np.ndarray:
-    """Display values of raw values (float32, H×W), or with a colour map other than grey
-    their colours (H×W×3), coloured and shaded by `backend` (None where not needs_backend)."""
+def picture(raw: np.ndarray, scene: Scene, backend: Backend | None, top: int = 0) -> np.ndarray:
+    """Display values of raw values (float32, H×W; rows `top` … of the image), or with a
+    colour map other than grey their colours (H×W×3), coloured and shaded by `backend` (None
+    where not needs_backend)."""
     shown = display_value(raw, scene)
     if not colormap.is_grey(scene.colormap):
-        shown = backend.colourize(shown, scene.colormap, colour_blur(scene))
+        shown = backend.colourize(shown, scene.colormap, blurs(scene, backend, top, len(raw)))
     if scene.view == "mesh":
         shown = shaded(shown, scene, backend)
     return shown
+
+
+def blurs(scene: Scene, backend: Backend, top: int = 0, rows: int | None = None):
+    """The colour map's blur of rows `top` … (`rows` of them) of `scene`'s picture: the lost
+    variance's standard deviation in display units — one number for the flat views
+    (display.colour_blur), each pixel its own for a filtered plane (display.plane_blur) or
+    mesh view (the backend's surface_share)."""
+    if not blurs_colour(scene):
+        return colour_blur(scene)
+    if scene.view == "plane":
+        return plane_blur(scene, top, rows)
+    return blur_of_share(backend.surface_share(scene))
 
 
 def shaded(shown: np.ndarray, scene: Scene, backend: Backend) -> np.ndarray:
@@ -70,4 +84,4 @@ def bands(scene: Scene, backend: Backend, raw: bool, tile: int | None = None, pr
               for i in range(0, len(rows), WRITE_CHUNK))
     if raw:
         return chunks
-    return ((top, picture(rows, scene, backend)) for top, rows in chunks)
+    return ((top, picture(rows, scene, backend, top)) for top, rows in chunks)

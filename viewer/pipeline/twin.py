@@ -6,6 +6,8 @@ renders (docs/spec.md §14).
 
 from __future__ import annotations
 
+import numpy as np
+
 from ..core.blender import node as blender
 from ..core.image import colormap
 from ..core.model.scene import Scene
@@ -30,7 +32,7 @@ class NumpyBackend(Backend):
         return in_bands(scene, lambda rows: blender.render(scene, rows=rows), progress)
 
     def colourize(self, shown, stops, blur=0.0):
-        if blur > 0.0:
+        if np.ndim(blur) or blur > 0.0:
             return colormap.apply_blurred(shown, stops, blur)
         return colormap.apply(shown, stops)
 

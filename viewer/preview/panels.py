@@ -20,6 +20,7 @@ from imgui_bundle import imgui
 from ..core.image import colormap
 from ..core.image.display import colour_blur, display_value
 from ..core.model.scene import PANEL_LAYOUT, Scene
+from ..pipeline.picture import blurs
 from .live import pinned_period
 from .sources import blender_shown
 
@@ -34,11 +35,12 @@ PITCH_MIN = 0.5  # degrees below the horizon the drag and the slider go down to
 DISTANCE_RANGE = (1.05, 1e4)  # the mesh panel's wheel keeps the camera's distance here (radii)
 
 
-def pixels_of(values: np.ndarray, scene: Scene, colourize=None) -> np.ndarray:
+def pixels_of(values: np.ndarray, scene: Scene, colourize=None, blur=None) -> np.ndarray:
     """uint8 pixels of a panel, as ``gabor render`` writes them to an 8-bit PNG: display
     values of raw data (docs/spec.md §2–4), through the scene's colour map by
     ``colourize(shown, stops, blur)`` (a backend's) unless grey, blurred as a file's
-    (display.colour_blur); a user shader's RGB as it is.
+    (`blur`: viewer.pipeline.picture.blurs; None: display.colour_blur); a user shader's RGB
+    as it is.
 
     Quantised as the PNG writer does: round(clip(v) · 255).
     """
@@ -46,7 +48,7 @@ def pixels_of(values: np.ndarray, scene: Scene, colourize=None) -> np.ndarray:
         return values
     shown = display_value(values, scene)
     if colourize is not None and not colormap.is_grey(scene.colormap):
-        shown = colourize(shown, scene.colormap, colour_blur(scene))
+        shown = colourize(shown, scene.colormap, colour_blur(scene) if blur is None else blur)
     return np.rint(np.clip(shown, 0.0, 1.0) * 255.0).astype(np.uint8)
 
 
@@ -254,7 +256,8 @@ def _refresh_texture(app, name: str, panel):
         values = np.tile(values, (2, 2))
     shown = dataclasses.replace(scene, spectrum_scale=app.scene.spectrum_scale,
                                 colormap=app.scene.colormap)
-    app.textures.update(name, pixels_of(values, shown, app.programs.backend.colourize))
+    blur = blurs(shown, app.programs.backend) if shown.view == "plane" else None
+    app.textures.update(name, pixels_of(values, shown, app.programs.backend.colourize, blur))
     app.screen.use()  # the colour pass drew into a framebuffer of its own
     app.shown[name] = key
 

@@ -18,6 +18,7 @@ from ..model.settings import COLORMAPS  # noqa: F401  (the valid names: the sett
 
 ALIASES = {"gray": "grey"}  # other spellings of a name
 GRADIENT_STOPS_MAX = 32  # a colour map has 2 … 32 stops (the shader's uniform arrays)
+WIDTH_MIN = 1e-6  # a per-value blur below this is computed at this (0: the plain lookup)
 
 LUTS = {
     "grey": ((0.0, "#000000"), (1.0, "#ffffff")),
@@ -125,8 +126,18 @@ def apply_blurred(values: np.ndarray, colormap, width: float) -> np.ndarray:
     The map is c₀ plus, per segment [a, b] of slope s, s (R(v − a) − R(v − b)) with the
     blurred ramp R(x) = x Φ(x/w) + w φ(x/w), and per hard edge (a = b) its jump times
     Φ((v − a)/w). Filtered noise keeps the colours of the pixel's lost variance (Heitz et al.
-    2013) instead of fading to map(0.5). `width` > 0, display units. float32, shape + (3,).
+    2013) instead of fading to map(0.5). `width` > 0, display units: one for all, or one per
+    value (the shape of `values`; 0 there: the plain lookup). float32, shape + (3,).
     """
+    if np.ndim(width):
+        w = np.asarray(width, dtype=np.float64)
+        blurred = _blurred(values, colormap, np.maximum(w, WIDTH_MIN)[..., None])
+        return np.where((w > 0.0)[..., None], blurred, apply(values, colormap))
+    return _blurred(values, colormap, width)
+
+
+def _blurred(values, colormap, width) -> np.ndarray:
+    """apply_blurred with `width` a number or an array of shape values.shape + (1,)."""
     stop_values, colors = stops(colormap)
     v = np.asarray(values, dtype=np.float64)[..., None]
     out = np.broadcast_to(colors[0], v.shape[:-1] + (3,)).copy()

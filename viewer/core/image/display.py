@@ -70,8 +70,46 @@ def _panels(raw: np.ndarray, scene: Scene) -> np.ndarray:
 def colour_blur(scene: Scene) -> float:
     """The colour map's blur for a filtered flat noise view: the standard deviation of the
     variance the pixel lost, sqrt(σ² − σ_f²), in display units (1/(6σ) per unit of N); 0
-    otherwise (and for the plane view, whose footprint varies per pixel)."""
+    otherwise (the plane and mesh views, whose footprint varies per pixel: plane_blur and
+    blur_of_share)."""
     if not scene.filter or scene.view != "noise" or scene.signal != "value":
         return 0.0
     lost = scene.sigma**2 - scene.filtered_sigma**2
     return math.sqrt(max(lost, 0.0)) / (6.0 * scene.sigma)
+
+
+def blurs_colour(scene: Scene) -> bool:
+    """Whether the colour map of `scene` is looked up blurred per pixel: a filtered plane or
+    mesh view of the value (their footprints vary per pixel; the flat view's: colour_blur)."""
+    return scene.filter and scene.signal == "value" and scene.view in PER_PIXEL_BLUR
+
+
+PER_PIXEL_BLUR = ("plane", "mesh", "mesh-uv")  # the views whose colour blur varies per pixel
+
+
+def blur_of_share(share) -> np.ndarray:
+    """The colour blur (display units) of pixels that keep the share σ_f²/σ² of the
+    variance: sqrt(1 − share)/6, the lost standard deviation over the display's 6σ."""
+    return (np.sqrt(np.clip(1.0 - np.asarray(share, np.float64), 0.0, 1.0)) / 6.0
+            ).astype(np.float32)
+
+
+def plane_blur(scene: Scene, top: int = 0, rows: int | None = None) -> np.ndarray:
+    """The plane view's colour blur per pixel, rows `top` … (float32 (rows, W)): the share
+    Σ w² σ_f²(S)/σ² of each pixel's footprint S = s² J Jᵀ (viewer.core.l09.filtering's
+    closed form); the sky, the plane's far limit, keeps none (the mean colour)."""
+    from ..l09 import filtering
+    from ..surface import plane
+
+    px, py = scene.pixel_offsets()
+    rows = scene.height - top if rows is None else rows
+    out = np.empty((rows, scene.width), np.float32)
+    for start in range(0, rows, BLUR_ROWS):  # bounds the band-limited quadrature's temporaries
+        hit, _, _, J = plane.ground(scene, *np.meshgrid(px, py[top + start:top + rows][:BLUR_ROWS]))
+        S = filtering.footprint(J, scene.filter_width)
+        kept = sum(w * w * filtering.variance(p, S) for w, p in scene.noises)
+        out[start:start + len(hit)] = blur_of_share(np.where(hit, kept / scene.sigma**2, 0.0))
+    return out
+
+
+BLUR_ROWS = 16  # rows of the plane's blur computed at a time

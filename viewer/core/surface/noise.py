@@ -162,3 +162,52 @@ def _cell(params, f, n, e1, e2, h, imp, cells, visit, kind) -> np.ndarray:
     g = params.K * np.exp2(LOG2_CUTOFF * d2) \
         * np.cos(2.0 * math.pi * params.radius * (bx * t1 + by * t2) + phase)
     return np.bincount(row, weights=w * weight * g, minlength=len(f))
+
+
+def filtered_share(solid: Solid, n, dx, dy, kind: str = "surface",
+                   width: float = filtering.FILTER_WIDTH) -> np.ndarray:
+    """σ_f² / σ² of the surface noise at points with unit normals n (P, 3) and position
+    derivatives dx, dy (P, 3) per output px, filtered by a Gaussian pixel of `width` px: the
+    share of the variance a pixel keeps (the colour map's blur takes the rest). float64 (P,).
+
+    As viewer.core.l09.filtering.variance in the tangent plane, det(B)^(−1/2) (E[lobe] + C)
+    / (1 + C), lobe = exp(−4π² fᵀ M f) of the kernels' in-plane frequency f: ``surface``
+    noise |F| along the projection of the direction (anisotropic; e1 where it is parallel to
+    n) or any direction (isotropic: filtering's Bessel form); ``solid`` noise the projection
+    of F itself (isotropic: its mean over F uniform on the sphere, QUADRATURE midpoints of
+    cos θ between F and n). Exact for ``surface`` noise with the impulses' directions
+    uniform about the normal; the DC term C scaled alike.
+    """
+    params = solid.params
+    n = np.asarray(n, np.float64).reshape(-1, 3)
+    e1, e2 = tangent_basis(n)
+    S = filtering.footprint(jacobian(np.asarray(dx, np.float64).reshape(-1, 3),
+                                     np.asarray(dy, np.float64).reshape(-1, 3), e1, e2), width)
+    h = filtering.Filter.of(S, params)
+    F0 = params.F0
+    m1 = filtering.max_eigen(h.M)
+    m2 = h.M[:, 0, 0] + h.M[:, 1, 1] - m1
+
+    def isotropic(F):  # the in-plane lobe of frequency F averaged over its direction
+        c = 4.0 * math.pi ** 2 * F * F
+        return np.exp(-c * m2) * filtering.bessel_i0e(0.5 * c * (m1 - m2))
+
+    if params.isotropic and kind == "surface":
+        lobes = isotropic(F0)
+    elif params.isotropic:
+        mid = (np.arange(filtering.QUADRATURE) + 0.5) / filtering.QUADRATURE
+        lobes = np.mean([isotropic(F0 * math.sqrt(1.0 - (2.0 * m - 1.0) ** 2)) for m in mid],
+                        axis=0)
+    else:
+        F = F0 * np.asarray(solid.unit, np.float64)
+        p1, p2 = e1 @ F, e2 @ F
+        if kind == "surface":
+            length = np.hypot(p1, p2)
+            flat = length <= PARALLEL * F0
+            safe = np.where(flat, 1.0, length)
+            p1, p2 = F0 * np.where(flat, 1.0, p1 / safe), F0 * np.where(flat, 0.0, p2 / safe)
+        size = np.hypot(p1, p2)
+        safe = np.where(size > 0, size, 1.0)
+        lobes = filtering.filtered_weight(size, p1 / safe, p2 / safe, h.M) ** 2
+    C = params.carrier_term
+    return h.scale * (lobes + C) / (1.0 + C)
