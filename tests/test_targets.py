@@ -35,6 +35,8 @@ DESIGNS = {  # band-limited, tileable, both: far from the origin, periodic acros
     "band-limited": Scene(params=BAND, width=96, height=64, center=(-3.5e9, 2.25e8)),
     "tileable": Scene(params=ISO, width=96, height=64, center=(1234.5, -777.0), tileable=True),
     "both": Scene(params=BAND, width=80, height=72, center=(5e8, 3e8), tileable=True),
+    "smooth": Scene(params=GaborParams(**{**ISO.to_dict(), "impulses": 2.0,
+                                         "kernel_window": "smooth"}), width=96, height=64),
 }
 TIMEOUT = 60
 

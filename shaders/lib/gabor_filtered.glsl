@@ -98,7 +98,8 @@ float gaborVarianceFiltered(GaborFilter h, GaborParams g) {
     bool band = gaborIsBandLimited(g);
     float lobes = band ? gaborBandFilteredCarrier(h, g) : gaborFilteredCarrier(g.F0, h, g);
     float cross = band ? gaborBandCarrier(g) : exp(-2.0 * GABOR_PI * g.F0 * g.F0 / (g.a * g.a));
-    return lambda / 3.0 * g.K * g.K / (4.0 * g.a * g.a) * h.scale * (lobes + cross);
+    return lambda / 3.0 * g.K * g.K / (4.0 * g.a * g.a) * GABOR_WINDOW_ENERGY * h.scale
+           * (lobes + cross);
 }
 
 float gaborVarianceFiltered(mat2 J, float s, GaborParams g) {

@@ -47,10 +47,26 @@ float gaborKernel(vec2 x, float K, float a, float F0, float omega) {
     return envelope * carrier;
 }
 
+// the kernels' window at d2 = |d|^2 (radius units, < 1), GABOR_KERNEL_WINDOW 1:
+// 1 - smoothstep(0.64, 1, d2), 1 inside 0.8 r, 0 at r with a continuous slope
+float gaborKernelWindow(float d2) {
+    return 1.0 - smoothstep(0.64, 1.0, d2);
+}
+
+// the kernel's envelope K exp(-pi a^2 |x|^2) at d2 = |d|^2, radius units: exp2 with
+// pi a^2 r^2 = -ln(cutoff) folded in, through the window where GABOR_KERNEL_WINDOW is 1
+float gaborEnvelopeCell(float d2, GaborParams g) {
+#if GABOR_KERNEL_WINDOW == 1
+    return g.K * exp2(GABOR_LOG2_CUTOFF * d2) * gaborKernelWindow(d2);
+#else
+    return g.K * exp2(GABOR_LOG2_CUTOFF * d2);
+#endif
+}
+
 // the kernel in radius units from its carrier's value c = cos(phase d . direction), |d| < 1:
 // eq. 1 with pi a^2 r^2 = -ln(cutoff) folded into exp2
 float gaborKernelCarried(float d2, float carrier, GaborParams g) {
-    return g.K * exp2(GABOR_LOG2_CUTOFF * d2) * carrier;
+    return gaborEnvelopeCell(d2, g) * carrier;
 }
 
 // the kernel in radius units, d = x / r with |d| < 1: eq. 1 with pi a^2 r^2 = -ln(cutoff)
@@ -67,7 +83,7 @@ float gaborKernelCell(vec2 d, float d2, vec2 direction, GaborParams g) {
 // (cos, sin) of its carrier; .x is gaborKernelCell
 vec2 gaborKernelCellComplex(vec2 d, float d2, vec2 direction, float phase, GaborParams g) {
     float t = phase * dot(d, direction);
-    return g.K * exp2(GABOR_LOG2_CUTOFF * d2) * vec2(cos(t), sin(t));
+    return gaborEnvelopeCell(d2, g) * vec2(cos(t), sin(t));
 }
 
 #ifdef GABOR_COUNT_KERNELS

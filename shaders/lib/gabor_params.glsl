@@ -18,6 +18,9 @@ use:
     - <float> gaborRadius(<float> a), gaborVariance(<GaborParams> g)
 options:
     - GABOR_CUTOFF: envelope value at the truncation radius (default 0.05)
+    - GABOR_KERNEL_WINDOW: 0 (default) the kernels truncated at the radius (the paper's cut);
+          1 their envelope tapered smoothly to 0 over 0.8 r ... r (gaborKernelWindow), the
+          variances scaled by the windowed kernel's energy GABOR_WINDOW_ENERGY
     - GABOR_POISSON_CHUNK: Poisson means above this are split into equal parts (default 64.0)
     - GABOR_ANISOTROPIC, GABOR_ISOTROPIC, GABOR_BAND_LIMITED: values of the mode argument
           (0, 1, 2). Band-limited kernels (the 2009 paper's section 3.2) draw their orientation
@@ -47,6 +50,14 @@ license: MIT
 
 #ifndef GABOR_CUTOFF
 #define GABOR_CUTOFF 0.05
+#endif
+#ifndef GABOR_KERNEL_WINDOW
+#define GABOR_KERNEL_WINDOW 0
+#endif
+#if GABOR_KERNEL_WINDOW == 1
+#define GABOR_WINDOW_ENERGY 0.98955389726  // viewer/core/model/params.py window_energy()
+#else
+#define GABOR_WINDOW_ENERGY 1.0
 #endif
 #ifndef GABOR_POISSON_CHUNK
 #define GABOR_POISSON_CHUNK 64.0
@@ -196,7 +207,7 @@ float gaborBandCarrier(GaborParams g) {
 // sigma0^2 = lambda E[w^2] K^2/(4 a^2), E[w^2] = 1/3: the variance without its carrier term
 float gaborBaseVariance(GaborParams g) {
     float lambda = g.impulses / (g.radius * g.radius);
-    return lambda / 3.0 * g.K * g.K / (4.0 * g.a * g.a);
+    return lambda / 3.0 * g.K * g.K / (4.0 * g.a * g.a) * GABOR_WINDOW_ENERGY;
 }
 
 // sigma^2 = sigma0^2 (1 + exp(-2 pi F0^2 / a^2)); band-limited: the exp averaged over F;

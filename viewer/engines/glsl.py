@@ -201,7 +201,7 @@ def generate(target: str, params: GaborParams = GaborParams(),
     complex_sum = signal[0] != "value"
     evaluate = EVALUATE_SIGNAL if complex_sum else EVALUATE
     block = parameter_block(params, grid, specialization=target == "vulkan")
-    return program(target, banner(target), snippet_source(complex_sum),
+    return program(target, banner(target) + window_define(params), snippet_source(complex_sum),
                    "the noise view of `gabor render` at zoom 1",
                    block + (signal_block(*signal) if complex_sum else ""),
                    entry.format(evaluate=evaluate.format(q=q, cell=cell, options=options)))
@@ -212,6 +212,14 @@ def program(target: str, header: str, source: str, title: str, block: str, entry
     then the example entry point: its `title` line, its parameter `block`, the `entry` code."""
     return "".join([VERSION_LINES[target], header, "\n", source.rstrip("\n"), "\n\n",
                     f"// ---- example entry point: {title} ----\n", block, "\n", entry])
+
+
+def window_define(params: GaborParams) -> str:
+    """The kernels' window for the library, defined before it: the smooth one as
+    ``#define GABOR_KERNEL_WINDOW 1`` (shaders/lib/gabor_params.glsl); nothing for the
+    default truncation."""
+    return "#define GABOR_KERNEL_WINDOW 1  // --kernel-window smooth (docs/spec.md §2)\n" \
+        if params.smooth else ""
 
 
 def signal_block(signal: str, profile: str, duty: float) -> str:

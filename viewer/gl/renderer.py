@@ -116,16 +116,18 @@ class GLRenderer:
                 and fastpath.fits(scene))
 
     def _compiled(self, mode: str, layout: Layout, periodic: bool,
-                  filtered: bool = False, dim: int = 2) -> FullscreenPass:
-        """The pass of a noise mode, view, grid, filter and dimension, compiled on first use."""
-        key = (mode, layout.view_code, periodic, filtered, layout.complex, dim)
+                  filtered: bool = False, dim: int = 2, smooth: bool = False) -> FullscreenPass:
+        """The pass of a noise mode, view, grid, filter, dimension and kernel window, compiled
+        on first use."""
+        key = (mode, layout.view_code, periodic, filtered, layout.complex, dim, smooth)
         if key not in self.programs:
             defines = {"GABOR_MODE": codes.macro("GABOR_", mode),
                        "RENDER_VIEW": layout.view_code, "GABOR_PERIODIC": int(periodic),
                        "GABOR_TABLE_SIZE": TABLE_MAX if mode == "spectrum-table" else 0,
                        **({"RENDER_FILTER": 1} if filtered else {}),
                        **({"RENDER_COMPLEX": 1} if layout.complex else {}),
-                       **({"RENDER_DIM": 3} if dim == 3 else {}), **self.defines}
+                       **({"RENDER_DIM": 3} if dim == 3 else {}),
+                       **({"GABOR_KERNEL_WINDOW": 1} if smooth else {}), **self.defines}
             self.programs[key] = fastpath.TablePass(self.ctx, defines) \
                 if layout.view_code == TABLE_VIEW else FullscreenPass(self.ctx, self.fragment, defines)
         return self.programs[key]
@@ -173,7 +175,7 @@ class GLRenderer:
         layout = Layout(block=2, view_code=TABLE_VIEW) if self.uses_table(scene) \
             else self.layout(scene.view, scene.filter, is_complex(scene), scene.dim)
         compiled = self._compiled(scene.params.mode, layout, scene.tileable, scene.filter,
-                                  scene.dim)
+                                  scene.dim, scene.params.smooth)
         width, height = scene.size
         tile_w, tile_h = min(tile, _even(width)), min(tile, _even(stop - first))
         fbo_size = (tile_w // layout.block, tile_h // layout.block)

@@ -129,7 +129,7 @@ def variance(params: GaborParams, S) -> np.ndarray:
     ∫ |G(f)|² |H(f)|² df with |H(f)|² = exp(−4π² fᵀ S f). S = 0 gives params.variance.
     """
     h = Filter.of(np.asarray(S, dtype=np.float64), params)
-    envelope = params.density / 3.0 * params.K**2 / (4.0 * params.a**2)
+    envelope = params.density / 3.0 * params.K**2 / (4.0 * params.a**2) * params.window_energy
     return envelope * h.scale * (_lobes(h, params) + _cross(params))
 
 

@@ -13,7 +13,7 @@ import numpy as np
 from . import filtering
 from ..surface import plane
 from ..model.grid import CELL_PERIOD, CellGrid
-from ..model.params import GaborParams
+from ..model.params import TAPER_START, GaborParams
 from ..model.scene import Scene, is_complex
 from .table import pick, table_rows
 
@@ -225,9 +225,22 @@ def _sum_cells(params, qx, qy, cells, impulses, rows, reach, imag=False) -> np.n
     dy = (qy[:, None] - iy[None]) * reach[1]
     point, impulse = np.nonzero(dx * dx + dy * dy < 1.0)  # truncation test |d|² < 1
     r = params.radius
-    g = kernel(params, dx[point, impulse] * r, dy[point, impulse] * r, omega[impulse], F[impulse],
-               imag)
-    return summed(point, w[impulse] * g, len(qx))
+    x, y = dx[point, impulse], dy[point, impulse]
+    g = kernel(params, x * r, y * r, omega[impulse], F[impulse], imag)
+    return summed(point, w[impulse] * windowed(params, g, x * x + y * y), len(qx))
+
+
+def window(d2: np.ndarray) -> np.ndarray:
+    """The smooth window at d2 = |d|² (radius units), 1 − smoothstep(TAPER_START, 1, d2)
+    (params.smooth_window, gaborKernelWindow)."""
+    t = np.clip((d2 - TAPER_START) / (1.0 - TAPER_START), 0.0, 1.0)
+    return 1.0 - t * t * (3.0 - 2.0 * t)
+
+
+def windowed(params: GaborParams, g: np.ndarray, d2: np.ndarray) -> np.ndarray:
+    """Kernel values g at d2 = |d|² (radius units) through the kernels' window: as they are
+    where truncated (the cut is the sums' test d2 < 1), times window(d2) where smooth."""
+    return g * window(d2) if params.smooth else g
 
 
 def noise_filtered(params: GaborParams, qx: np.ndarray, qy: np.ndarray, S, cell=(0, 0),
@@ -314,7 +327,7 @@ def _sum_filtered(params, qx, qy, cells, impulses, rows, visit, h, members, reac
     fy = Fi * (binv[point, 1, 0] * ux + binv[point, 1, 1] * uy)
     g = params.K * np.exp(-np.pi * params.a**2 * r * r * d2[point, impulse]) \
         * carrier(2.0 * np.pi * (fx * x + fy * y), imag)
-    return summed(point, w[impulse] * weight * g, len(qx))
+    return summed(point, w[impulse] * weight * windowed(params, g, d2[point, impulse]), len(qx))
 
 
 def kernel_spectrum(params: GaborParams, fx: np.ndarray, fy: np.ndarray, omega,

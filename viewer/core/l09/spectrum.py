@@ -14,7 +14,7 @@ import numpy as np
 from .filtering import transfer
 from ..model.params import GaborParams, mean_carrier_energy
 from ..model.scene import Scene
-from .reference import kernel, kernel_spectrum
+from .reference import kernel, kernel_spectrum, windowed
 from .table import probabilities
 
 WEIGHT_ENERGY = 1.0 / 3.0  # E[w²] for weights uniform on [−1, 1]
@@ -203,7 +203,8 @@ def _expected_periodogram(scene: Scene, p: GaborParams, orientations: int) -> np
     frequencies, angles, shares = _carrier_samples(p, orientations)
     power = np.zeros((height, width))
     for F, omega, share in zip(frequencies, angles, shares):
-        sampled = np.where(inside, kernel(p, X, Y, omega, F), 0.0)
+        sampled = np.where(inside, windowed(p, kernel(p, X, Y, omega, F),
+                                            (X * X + Y * Y) / p.radius**2), 0.0)
         power += share * np.abs(np.fft.fft2(np.fft.ifftshift(sampled))) ** 2
     power *= p.density * WEIGHT_ENERGY * step**2  # λ E[w²] |G_t|² / Δ²
     if scene.tileable:

@@ -7,6 +7,7 @@ impulse density, variance, the cell grid). Everything is float64. numpy-free.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 
 from .checks import ParamError, in_range, integer, ordered
@@ -15,14 +16,35 @@ from .grid import PERIOD_MAX, CellGrid
 from .settings import BY_KEY, MODES
 
 ENVELOPE_CUTOFF = 0.05  # the kernel is truncated where its envelope has fallen to 5 %
+TAPER_START = 0.64  # the smooth window tapers over (0.8 r)² … r² (in |d|², radius units)
 SEED_MAX = 2**32 - 1
 WEIGHT_MAX = 1e6
 K_RANGE = (BY_KEY["K"].low, BY_KEY["K"].high)  # K² of the spectra stays inside float32
 CHECKED_BY_TABLE = ("K", "a", "F0", "omega0", "impulses", "mode", "F0_min", "F0_max",
-                    "omega_min", "omega_max")  # their ranges: viewer.core.model.settings
+                    "omega_min", "omega_max", "kernel_window")  # their ranges: viewer.core.model.settings
 TWO_PI = 2.0 * math.pi
 BAND_RANGES = ("F0_min", "F0_max", "omega_min", "omega_max")  # band-limited mode only
 TABLE_MAX = 128  # atoms per spectrum table (viewer/core/l09/table.py says why)
+
+
+def smooth_window(s: float) -> float:
+    """The smooth window at s = |d|² (radius units): 1 − smoothstep(TAPER_START, 1, s), 1
+    inside 0.8 r, 0 from r on; value and slope continuous everywhere (gaborKernelWindow)."""
+    t = min(max((s - TAPER_START) / (1.0 - TAPER_START), 0.0), 1.0)
+    return 1.0 - t * t * (3.0 - 2.0 * t)
+
+
+@functools.cache
+def window_energy(steps: int = 512) -> float:
+    """∫ g² of the smoothly windowed kernel over the untruncated Gaussian's, η = ∫₀¹ c e^(−cs)
+    W(s)² ds, c = −2 ln(cutoff), s = |d|² (the carrier averages out): 1 − e^(−c·0.64) plus
+    the taper by Simpson's rule over `steps` intervals (0.98955; GABOR_WINDOW_ENERGY)."""
+    c = -2.0 * math.log(ENVELOPE_CUTOFF)
+    h = (1.0 - TAPER_START) / steps
+    f = [c * math.exp(-c * (TAPER_START + k * h)) * smooth_window(TAPER_START + k * h) ** 2
+         for k in range(steps + 1)]
+    taper = h / 3.0 * (f[0] + f[-1] + 4.0 * sum(f[1:-1:2]) + 2.0 * sum(f[2:-1:2]))
+    return 1.0 - math.exp(-c * TAPER_START) + taper
 
 
 def reduced_angle(omega: float) -> float:
@@ -108,6 +130,7 @@ class GaborParams(Frozen):
     omega_min: float = 0.0
     omega_max: float = math.pi
     atoms: tuple = ()
+    kernel_window: str = "truncated"
 
     def __post_init__(self):
         checked = {key: BY_KEY[key].check(getattr(self, key)) for key in CHECKED_BY_TABLE}
@@ -174,7 +197,19 @@ class GaborParams(Frozen):
         return self._part_sigma(2.0)
 
     def _part_sigma(self, carrier: float) -> float:
-        return self.K * math.sqrt(self.density / 3.0 * carrier / (4.0 * self.a**2))
+        return self.K * math.sqrt(self.density / 3.0 * carrier * self.window_energy
+                                  / (4.0 * self.a**2))
+
+    @property
+    def smooth(self) -> bool:
+        """Whether the kernels are windowed smoothly (``kernel_window`` smooth), not truncated."""
+        return self.kernel_window == "smooth"
+
+    @property
+    def window_energy(self) -> float:
+        """∫ g² of the windowed kernel over the untruncated Gaussian's: 1 for the paper's
+        truncation (its σ² ignores the 0.25 % beyond r), window_energy() for the smooth one."""
+        return window_energy() if self.smooth else 1.0
 
     @property
     def angles(self) -> tuple[float, float, float]:
@@ -243,6 +278,8 @@ class GaborParams(Frozen):
         values["atoms"] = [list(atom) for atom in self.atoms]
         if not self.spectrum_table:
             del values["atoms"]
+        if not self.smooth:  # files of the default truncation stay as they were
+            del values["kernel_window"]
         return values
 
     @classmethod

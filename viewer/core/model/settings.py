@@ -193,6 +193,12 @@ def _not_solid_band(scene):
         "applies to --dim 3 --mode band-limited only"
 
 
+def _not_flat_l09(scene):
+    return None if scene.generator == "l09" and scene.dim == 2 and not _mesh_view(scene) \
+        else "applies to the l09 generator's 2-D noise only (not --dim 3, the mesh views or " \
+             "--generator blender)"
+
+
 def _not_mesh(scene):
     return None if _mesh_view(scene) else \
         "applies to --view mesh and --view mesh-uv (--bake-uv) only"
@@ -229,6 +235,7 @@ SIGNALS = ("value", "imag", "phase", "intensity", "phasor")
 PROFILES = ("sine", "sawtooth", "square")
 GENERATORS = ("l09", "blender")
 COLORMAPS = ("grey", "viridis", "magma", "inferno", "plasma", "cividis")
+KERNEL_WINDOWS = ("truncated", "smooth")  # the kernel's window at its radius (docs/spec.md §2)
 
 SETTINGS: tuple[Setting, ...] = (
     # one noise's parameters (docs/spec.md §2)
@@ -249,6 +256,10 @@ SETTINGS: tuple[Setting, ...] = (
             choices=MODES),
     Setting("seed", "noise", "text", 0, "global offset added to every cell seed",
             valid="0 … 4294967295, or random"),
+    Setting("kernel_window", "noise", "choice", "truncated", "the kernels' end at the radius "
+            "r: truncated (the paper's cut where the envelope falls to 0.05) or smooth (the "
+            "envelope tapered to 0 over 0.8 r … r, continuous with its slope: no disc edges)",
+            choices=KERNEL_WINDOWS, metavar="WINDOW", unused=_not_flat_l09),
     Setting("F0_min", "band", "number", 0.05, "band-limited: lowest kernel frequency",
             "cycles/px", low=0.0, high=1.0, valid="0 … F0-max", slider=(0.0, 1.0, False)),
     Setting("F0_max", "band", "number", 0.1, "band-limited: highest kernel frequency",

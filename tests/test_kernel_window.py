@@ -1,0 +1,124 @@
+"""The smooth kernel window (--kernel-window smooth, docs/spec.md §2): the window's value and
+slope continuous at 0.8 r and r, its energy against the kernel integrated on a grid, GLSL =
+numpy, no disc edges in sparse noise, σ and the filtered σ as measured, the default's files
+unchanged, the flag's errors."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from conftest import gabor_here
+from viewer.core import GaborParams, Scene
+from viewer.core.l09 import filtering, reference
+from viewer.core.model.params import smooth_window, window_energy
+
+SMOOTH = GaborParams(kernel_window="smooth")
+
+
+def test_window_is_continuous_with_its_slope():
+    """1 inside 0.8 r, 0 from r on, and at both ends the one-sided slopes (in |d|) vanish
+    (O(h) by differences of step h; the taper's steepest slope is 7.5)."""
+    h = 1e-6
+    for rho, value in ((0.8, 1.0), (1.0, 0.0)):
+        at = smooth_window(rho * rho)
+        left = (at - smooth_window((rho - h) ** 2)) / h
+        right = (smooth_window((rho + h) ** 2) - at) / h
+        assert at == value and abs(left) < 1e-3 and abs(right) < 1e-3
+    assert smooth_window(0.3) == 1.0 and smooth_window(1.5) == 0.0
+    assert 0.0 < smooth_window(0.81) < 1.0
+
+
+def test_window_energy_is_the_kernels_on_a_grid():
+    """η = ∫ g_w² / ∫ g² of the windowed and the untruncated kernel, summed on a fine 2-D
+    grid: the envelope's within 1e-5; with the carrier (F0 = 0.0625, a = 0.05) within 1e-3,
+    the window's leakage to 2 F0 that σ² leaves out, as it does the truncation's."""
+    p = GaborParams(F0=0.0625, a=0.05)
+    r = p.radius
+    x = np.linspace(-1.6 * r, 1.6 * r, 1601)
+    X, Y = np.meshgrid(x, x)
+    d2 = (X * X + Y * Y) / r**2
+    window = np.where(d2 < 1.0, reference.window(d2), 0.0)
+    for g, tolerance in ((np.exp(-math.pi * p.a**2 * r * r * d2), 1e-5),
+                         (reference.kernel(p, X, Y, p.omega0), 1e-3)):
+        assert abs(((g * window) ** 2).sum() / (g**2).sum() - window_energy()) < tolerance
+    assert abs(window_energy() - 0.98955) < 1e-5
+    assert SMOOTH.sigma == pytest.approx(GaborParams().sigma * math.sqrt(window_energy()))
+
+
+CASES = {"anisotropic": ({}, False), "isotropic-filtered": ({"mode": "isotropic"}, True),
+         "band-limited": ({"mode": "band-limited"}, False)}
+
+
+@pytest.mark.parametrize("name", CASES)
+def test_smooth_glsl_matches_numpy(gl, name):
+    extra, filtered = CASES[name]
+    params = GaborParams(kernel_window="smooth", impulses=8, seed=3, **extra)
+    scene = Scene(params=params, width=48, height=48, zoom=0.5, filter=filtered)
+    got, want = gl.render(scene), reference.render(scene)
+    assert np.abs(got - want).max() < 1e-4 * params.sigma
+    truncated = reference.render(dataclasses.replace(
+        scene, params=dataclasses.replace(params, kernel_window="truncated")))
+    assert np.abs(truncated - want).max() > 0.05 * params.sigma  # the window changes the noise
+
+
+def second_difference(values: np.ndarray) -> float:
+    return max(np.abs(np.diff(values, 2, axis=0)).max(), np.abs(np.diff(values, 2, axis=1)).max())
+
+
+@pytest.mark.parametrize("window, low, high", [("smooth", 0.0, 0.1), ("truncated", 0.3, 2.0)])
+def test_sparse_noise_has_no_disc_edges(gl, window, low, high):
+    """At 1 impulse per cell the largest second difference of the raw values at zoom 8 over
+    that at zoom 1 (the same 256 × 256 noise px): a smooth field's shrinks with the step², a
+    jump's does not (measured: smooth 0.017, truncated 0.51)."""
+    params = GaborParams(impulses=1.0, kernel_window=window)
+    one = gl.render(Scene(params=params, width=256, height=256))
+    eight = max(second_difference(gl.render(Scene(params=params, width=256, height=256,
+                                                  zoom=8.0, center=(32.0 * i, 32.0 * j))))
+                for i in range(-4, 4) for j in range(-4, 4))
+    assert low <= eight / second_difference(one) < high
+
+
+@pytest.mark.parametrize("filtered", [False, True])
+def test_smooth_variance_is_the_measured_one(gl, filtered):
+    """var(smooth) / var(truncated) of the same impulses (256² pixels, zoom 1/8, filtered 1/2)
+    against the closed forms' η / (1 − cutoff²), the truncation's own energy: within 0.15 %
+    (measured 0.9927 and 0.9916 for 0.9920); the scene's σ and filtered σ carry η."""
+    from viewer.core.model.params import ENVELOPE_CUTOFF
+
+    scenes = {window: Scene(params=GaborParams(kernel_window=window, F0=0.05, seed=11),
+                            width=256, height=256, zoom=0.5 if filtered else 0.125,
+                            filter=filtered) for window in ("smooth", "truncated")}
+    variances = {window: gl.render(scene).astype(np.float64).var()
+                 for window, scene in scenes.items()}
+    want = window_energy() / (1.0 - ENVELOPE_CUTOFF**2)
+    assert variances["smooth"] / variances["truncated"] == pytest.approx(want, rel=1.5e-3)
+    smooth, plain = scenes["smooth"], scenes["truncated"]
+    assert (smooth.filtered_sigma / plain.filtered_sigma) ** 2 == pytest.approx(window_energy())
+    assert (smooth.sigma / plain.sigma) ** 2 == pytest.approx(window_energy())
+
+
+def test_default_files_are_unchanged_and_smooth_ones_say_so(tmp_path):
+    assert "kernel_window" not in GaborParams().to_dict()
+    assert SMOOTH.to_dict()["kernel_window"] == "smooth"
+    assert GaborParams.from_dict(SMOOTH.to_dict()) == SMOOTH
+    out = tmp_path / "smooth.exr"
+    result = gabor_here("render", "--quiet", "--size", "32", "--kernel-window", "smooth",
+                        "--out", str(out))
+    assert result.returncode == 0, result.stderr
+    again = tmp_path / "again.exr"
+    assert gabor_here("render", "--quiet", "--params-from", str(out), "--out",
+                      str(again)).returncode == 0
+    assert out.read_bytes() == again.read_bytes()
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--kernel-window", "hann"], "must be one of truncated, smooth"),
+    (["--kernel-window", "smooth", "--dim", "3"], "applies to the l09 generator's 2-D noise")])
+def test_bad_window_names_the_flag(args, message):
+    result = gabor_here("render", "--quiet", "--size", "16", *args, "--out", "/nonexistent/x.png")
+    assert result.returncode == 2
+    assert result.stderr.startswith("gabor: error: --kernel-window:") and message in result.stderr
