@@ -665,6 +665,53 @@ def test_long_renders_announce_their_time(tmp_path, monkeypatch, capsys):
     assert capsys.readouterr().out == ""
 
 
+def _stderr_on_a_terminal(argv, tmp_path) -> tuple[int, str, str]:
+    """`gabor ARGV` in a new interpreter with stderr on a pseudo-terminal (stdout a pipe) and
+    the bar drawn from the first call: its exit status, stdout and what the terminal got."""
+    import pty
+
+    master, slave = pty.openpty()
+    code = ("import sys; from viewer.cli import commands; commands.ProgressBar.SHOW_AFTER = 0; "
+            f"sys.exit(commands.main({[str(a) for a in argv]!r}))")
+    child = subprocess.Popen([sys.executable, "-c", code], cwd=REPO, stdin=subprocess.DEVNULL,
+                             stdout=subprocess.PIPE, stderr=slave, text=True)
+    os.close(slave)
+    seen = b""
+    while True:
+        try:
+            chunk = os.read(master, 4096)
+        except OSError:  # EIO: the child closed its end
+            break
+        if not chunk:
+            break
+        seen += chunk
+    os.close(master)
+    out = child.stdout.read()
+    return child.wait(timeout=60), out, seen.decode("utf-8", "replace")
+
+
+def test_the_progress_bar_reaches_a_terminal_through_the_quieted_writer(tmp_path):
+    """A streamed export writes its bands while OpenImageIO's fd 2 points at /dev/null; the
+    bar still reaches the terminal, and ends at 100 % on a line of its own."""
+    target = tmp_path / "a.png"
+    code, out, terminal = _stderr_on_a_terminal(
+        ["render", "--size", "32", "--backend", "numpy", "--impulses", "4", "--out", target],
+        tmp_path)
+    assert code == 0 and out.startswith("gabor: wrote") and target.exists()
+    assert "gabor: [" in terminal and "100.0 %" in terminal and "s left" in terminal
+    assert terminal.endswith("s left \r\n")
+
+
+def test_panels_report_their_progress_panel_by_panel():
+    """The whole-image `panels` export feeds the bar too: fractions rise to 1 over its four
+    panels."""
+    from viewer.api import render_scene
+
+    heard = []
+    render_scene(Scene(width=16, height=16, view="panels"), backend="numpy", progress=heard.append)
+    assert heard == sorted(heard) and heard[-1] == 1.0 and len({int(4 * f) for f in heard}) >= 4
+
+
 def test_whole_image_views_that_cannot_fit_are_refused_at_once(tmp_path):
     result = gabor_here("render", "--size", "65536", "--view", "periodogram",
                         "--out", tmp_path / "p.png")

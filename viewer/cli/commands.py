@@ -57,27 +57,45 @@ def parse_tile(text) -> int | None:
 
 
 class ProgressBar:
-    """A one-line progress bar with an ETA on stderr, drawn at most ten times a second."""
+    """A one-line progress bar with an ETA, drawn at most ten times a second once the render
+    has run for SHOW_AFTER seconds (a short render draws nothing).
 
-    def __init__(self, stream=sys.stderr, width: int = 30):
+    It writes to its own duplicate of file descriptor 2, taken here: the image writer points
+    fd 2 at /dev/null while the bands render (viewer.io.images.quiet_stderr), and the bar
+    must not go with it."""
+
+    SHOW_AFTER = 0.5
+
+    def __init__(self, stream=None, width: int = 30):
+        self.owned = stream is None
+        if self.owned:
+            try:
+                stream = os.fdopen(os.dup(sys.stderr.fileno()), "w", encoding="utf-8")
+            except (OSError, ValueError, AttributeError):  # no descriptor (captured stderr)
+                stream, self.owned = sys.stderr, False
         self.stream, self.width = stream, width
-        self.start = self.drawn = time.perf_counter()
+        self.start = time.perf_counter()
+        self.drawn = None
 
     def __call__(self, fraction: float):
         now = time.perf_counter()
-        if now - self.drawn < 0.1 and fraction < 1.0:
+        elapsed = now - self.start
+        if elapsed < self.SHOW_AFTER or (self.drawn is not None and now - self.drawn < 0.1
+                                         and fraction < 1.0):
             return
         self.drawn = now
-        elapsed = now - self.start
         left = elapsed * (1.0 - fraction) / fraction if fraction > 0 else float("inf")
-        filled = int(self.width * fraction)
+        filled = int(self.width * min(max(fraction, 0.0), 1.0))
         self.stream.write(f"\rgabor: [{'#' * filled}{'.' * (self.width - filled)}] "
                           f"{100 * fraction:5.1f} %  {elapsed:6.1f} s, {left:6.1f} s left ")
         self.stream.flush()
 
     def close(self):
-        self.stream.write("\n")
-        self.stream.flush()
+        if self.drawn is not None:
+            self.stream.write("\n")
+            self.stream.flush()
+        if self.owned:
+            self.stream.close()
 
 
 def bake_target(args):
@@ -131,7 +149,7 @@ def command_render(args) -> int:
     return 0
 
 
-ANNOUNCE_SECONDS = 60.0  # renders estimated to take longer say so before they start
+ANNOUNCE_SECONDS = 2.0  # renders estimated to take longer say so before they start
 
 
 def announce_duration(scene: Scene, output, backend: str, gl: str):
@@ -145,8 +163,9 @@ def announce_duration(scene: Scene, output, backend: str, gl: str):
     check_memory(scene, output)
     seconds = estimated_seconds(scene, backend, gl)
     if seconds > ANNOUNCE_SECONDS:
+        minutes = f"{seconds / 60:.1f} min, " if seconds >= 60 else ""
         print(f"gabor: this render should take about {seconds:.0f} s "
-              f"({seconds / 60:.1f} min, timed from a small draw)", flush=True)
+              f"({minutes}timed from a small draw)", flush=True)
 
 
 def command_preview(args) -> int:

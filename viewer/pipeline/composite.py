@@ -28,7 +28,7 @@ def whole(backend, scene: Scene, tile: int | None = None, progress=None) -> np.n
     if scene.view == "periodogram":
         return periodogram(backend, scene, tile, progress)
     if scene.view == "panels":
-        return panels(backend, scene, tile)
+        return panels(backend, scene, tile, progress)
     if scene.layers:
         raw = layers.combine(scene, functools.partial(backend.draw, tile=tile), progress)
     else:
@@ -44,10 +44,18 @@ def periodogram(backend, scene: Scene, tile: int | None = None, progress=None) -
     return of_noise(backend.render_scene(spatial, tile, progress), scene.taper).astype(np.float32)
 
 
-def panels(backend, scene: Scene, tile: int | None = None) -> np.ndarray:
-    """The report's figure: the views of PANEL_LAYOUT, each W×H, in a 2×2 grid."""
-    return np.vstack([np.hstack([backend.render_scene(dataclasses.replace(scene, view=view), tile)
-                                 for view in row]) for row in PANEL_LAYOUT])
+def panels(backend, scene: Scene, tile: int | None = None, progress=None) -> np.ndarray:
+    """The report's figure: the views of PANEL_LAYOUT, each W×H, in a 2×2 grid; `progress`
+    hears each panel's fraction as a quarter of the whole."""
+    views = [view for row in PANEL_LAYOUT for view in row]
+
+    def draw(index, view):
+        report = (lambda done: progress((index + done) / len(views))) if progress else None
+        return backend.render_scene(dataclasses.replace(scene, view=view), tile, report)
+
+    drawn = [draw(index, view) for index, view in enumerate(views)]
+    width = len(PANEL_LAYOUT[0])
+    return np.vstack([np.hstack(drawn[top:top + width]) for top in range(0, len(drawn), width)])
 
 
 def bands(backend, scene: Scene, tile: int | None = None, progress=None):

@@ -21,7 +21,10 @@ class NumpyBackend(Backend):
 
     def draw(self, scene, progress=None, tile=None):
         check_draws(scene.view, self.name)
-        return twin(scene).render(scene)
+        values = twin(scene).render(scene)
+        if progress:
+            progress(1.0)
+        return values
 
     def draw_bands(self, scene, progress=None, tile=None):
         return in_bands(scene, lambda rows: twin(scene).render(scene, rows=rows), progress)
