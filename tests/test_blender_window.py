@@ -38,3 +38,19 @@ def test_scale_slider_drives_the_node(display, tmp_path):  # noqa: F811
         assert window.stop() == 0
     finally:
         window.kill()
+
+
+@pytest.mark.skipif(shutil.which("xdotool") is None, reason="xdotool missing")
+def test_export_offers_what_the_node_draws_and_keeps_the_window(display, tmp_path):  # noqa: F811
+    """The export view defaulted to panels, which a blender scene refuses: Export closed the
+    window (exit 2). It offers the views the scene draws, and writes the noise."""
+    window = Window(display, tmp_path, *FLAGS, "--frames", 100000)
+    try:
+        layout = window.wait_for("ready")["layout"]
+        window.wait_for("complete")
+        window.click(layout["export"])
+        exported = window.wait_for("export")
+        assert exported["view"] == "noise" and window.process.poll() is None
+        assert window.stop() == 0
+    finally:
+        window.kill()

@@ -784,3 +784,29 @@ def test_preview_without_the_window_extra_says_what_to_install(tmp_path):
     assert proc.stderr.startswith("gabor: error: the preview window needs imgui-bundle")
     assert "pip install '.[window]'" in proc.stderr and len(proc.stderr.splitlines()) == 1
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("flag, value, meant", [
+    ("--mode", "iso", "isotropic"), ("--colormap", "virdis", "viridis"),
+    ("--preset", "report-iso", "report-iso-1 or report-iso-2")])
+def test_wrong_values_get_a_suggestion(tmp_path, flag, value, meant):
+    result = gabor_here("render", flag, value, "--size", 8, "--out", tmp_path / "a.png")
+    assert result.returncode == 2 and len(result.stderr.splitlines()) == 1
+    assert result.stderr.rstrip().endswith(f"got {value!r} (did you mean {meant}?)")
+
+
+def test_gabor_alone_prints_a_usage_line():
+    result = gabor_here()
+    assert result.returncode == 2 and result.stdout == ""
+    assert re.fullmatch(r"usage: gabor \{render,preview,snippet,fit,bench,info\} .*--help\)\n",
+                        result.stderr)
+
+
+@pytest.mark.parametrize("argv", [[], ["no-such.glsl"], ["a.glsl", "b.glsl"]])
+def test_the_shader_inliner_refuses_in_one_line(argv, capsys):
+    from viewer.gl.shaders import main
+
+    assert main(argv) == 2
+    out, err = capsys.readouterr()
+    assert out == "" and len(err.splitlines()) == 1
+    assert main(["gabor.glsl"]) == 0 and "#define FNC_" in capsys.readouterr().out

@@ -115,3 +115,14 @@ def test_readme_window_commands_run_reduced(display, tmp_path):
                                                 "PYTHONPATH": str(REPO)})
         assert done.returncode == 0, (line, done.stderr)
     assert (tmp_path / "shot.png").exists()  # the screenshot line saved the window
+
+
+def test_the_docs_say_how_to_reach_bare_gabor_and_their_snippet_synopses_run():
+    """The README's commands type bare `gabor` (Quick start says how to put it on PATH once);
+    a `gabor snippet` synopsis in the docs names the --target it requires."""
+    readme = (REPO / "README.md").read_text()
+    quick = readme.split("## Quick start", 1)[1].split("\n## ", 1)[0]
+    assert "`. .venv/bin/activate`" in quick
+    for name in ("README.md", "docs/snippet.md", "docs/spec.md"):
+        for span in re.findall(r"`(gabor snippet [^`]*\[[^`]*)`", (REPO / name).read_text()):
+            assert "--target" in span, (name, span)

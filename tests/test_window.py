@@ -391,3 +391,54 @@ def test_plane_panel_turns_with_the_drag_and_export_stores_the_camera(display, t
     assert exported["view"] == "plane" and record["scene"] == lowered["scene"]
     panel = panel_pixels(tmp_path / "panel.png")
     assert np.array_equal(panel, panel_pixels(exported["path"])) and panel.std() > 10
+
+
+@pytest.mark.skipif(shutil.which("xdotool") is None, reason="xdotool missing")
+def test_export_with_a_shader_writes_the_shaders_pixels(display, tmp_path):
+    """With --shader, Export's default is what the panel shows: the shader's pixels at the
+    panel's size (the panel's own texture, read back 1:1, is the same picture)."""
+    window = Window(display, tmp_path, "--shader", REPO / "examples" / "marble.frag",
+                    "--size", 96, "--impulses", 8, "--frames", 100000,
+                    "--panel-screenshot", tmp_path / "panel.png")
+    try:
+        layout = window.wait_for("ready")["layout"]
+        window.wait_for("complete")
+        window.click(layout["export"])
+        exported = window.wait_for("export")
+        assert window.stop() == 0
+    finally:
+        window.kill()
+    assert exported["view"] == "shader"
+    written = panel_pixels(Path(exported["path"]))
+    assert written.shape == (96, 96, 3) and written.std() > 10
+    assert np.array_equal(written, panel_pixels(tmp_path / "panel.png"))
+
+
+def test_a_screenshot_of_a_shader_that_did_not_compile_exits_5(display, tmp_path):
+    shader = tmp_path / "broken.frag"
+    shader.write_text(break_line((REPO / "examples" / "marble.frag").read_text(),
+                                 "float vein")[0])
+    window = Window(display, tmp_path, "--shader", shader, "--size", 64, "--frames", 3)
+    try:
+        assert window.wait() == 5
+    finally:
+        window.kill()
+    error = window.process.stderr.read().splitlines()
+    assert window.screenshot.exists() and len(error) == 1
+    assert error[0].startswith("gabor: error: --shader:") and "undefined_n" in error[0]
+
+
+def test_a_screenshot_saved_before_full_resolution_exits_4(display, tmp_path):
+    """The wait for full resolution is bounded (--screenshot-wait): past it the picture is
+    saved, one line says it is unfinished, and the exit code says so too."""
+    window = Window(display, tmp_path, "--size", 1024, "--impulses", 64, "--frames", 1,
+                    "--screenshot-wait", 0)
+    try:
+        assert window.wait() == 4
+    finally:
+        window.kill()
+    error = window.process.stderr.read().splitlines()
+    assert window.screenshot.exists() and len(error) == 1
+    assert error[0].startswith("gabor: error: --screenshot-wait: saved before full resolution")
+    events = [json.loads(x) for x in window.trace.read_text().splitlines()]
+    assert events[-1]["event"] == "exit" and not events[-1]["complete"]

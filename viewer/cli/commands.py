@@ -1,6 +1,7 @@
 """The ``gabor`` command (docs/spec.md §5): the commands, messages and exit codes.
 
-Exit codes: 0 done; 2 bad input (one ``gabor: error: …`` line); 3 no usable OpenGL; 1 other.
+Exit codes: 0 done; 2 bad input (one ``gabor: error: …`` line); 3 no usable OpenGL; 1 other;
+``preview`` with a screenshot: 4 saved before full resolution, 5 the shader did not compile.
 Everything below this face raises; only this module prints and exits.
 """
 
@@ -22,6 +23,7 @@ from ..core.model.scene import Scene
 from ..io.paramsfile import BLENDER_KEYS, PARAM_FLAGS, SCENE_KEYS, resolve
 
 EXIT_BAD_INPUT, EXIT_NO_GL, EXIT_OTHER = 2, 3, 1
+EXIT_UNFINISHED, EXIT_SHADER_FAILED = 4, 5  # preview --screenshot: not full resolution / no shader
 SIGNALS = (signal.SIGTERM, signal.SIGHUP)  # end like Ctrl-C: exit 128 + signal, nothing left
 
 
@@ -188,6 +190,7 @@ def command_preview(args) -> int:
             raise ParamError("trace", f"cannot append to {quoted(args.trace)}: "
                              + ("it is a folder" if is_dir else "no such folder"))
     frames = None if args.frames is None else parse_frames(args.frames)
+    wait = 120.0 if args.screenshot_wait is None else parse_wait(args.screenshot_wait)
     for flag in ("screenshot", "panel_screenshot"):
         if getattr(args, flag) and frames is None:
             raise ParamError(flag.replace("_", "-"), "needs --frames N: the frame to save")
@@ -200,16 +203,48 @@ def command_preview(args) -> int:
         print("gabor: error: the preview window needs imgui-bundle, not installed here: "
               "pip install '.[window]' (make render installs it)", file=sys.stderr)
         return EXIT_OTHER
-    run_preview(PreviewOptions(
+    app = run_preview(PreviewOptions(
         scene=scene, shader=args.shader or None, frames=frames, exporter=export,
         screenshot=args.screenshot or None, panel_screenshot=args.panel_screenshot or None,
-        screenshot_when=args.screenshot_when, trace=args.trace or None, idling=frames is None,
-        fast_path=args.fast_path,
-        export_view=scene.view if args.view else "panels"))
+        screenshot_when=args.screenshot_when, screenshot_wait=wait, trace=args.trace or None,
+        idling=frames is None, fast_path=args.fast_path,
+        export_view=scene.view if args.view else ("shader" if args.shader else "panels")))
     for written in (args.screenshot, args.panel_screenshot):
         if written:
             print(f"gabor: wrote {written}")
+    return screenshot_verdict(args, app, frames)
+
+
+def screenshot_verdict(args, app, frames) -> int:
+    """0, or the exit code (one line on stderr) of a screenshot that is not what it claims:
+    a shader that did not compile (5), panels still refining when the wait passed (4). A
+    window stopped before its frames (a signal, closed) is not judged here."""
+    if not (args.screenshot or args.panel_screenshot) or app.stop_requested \
+            or app.frame < frames:
+        return 0
+    failed = app.programs.errors.get("user") if args.shader else None
+    if failed:
+        lines = [line for line in str(failed).splitlines() if line.strip()]
+        first = next((line for line in lines if "error" in line.lower()), lines[0] if lines else "")
+        print(f"gabor: error: --shader: {clip_text(args.shader)} did not compile, the "
+              f"screenshot shows no shader: {clip_text(first)}", file=sys.stderr)
+        return EXIT_SHADER_FAILED
+    if app.gave_up:
+        print(f"gabor: error: --screenshot-wait: saved before full resolution: the panels "
+              f"were still refining {app.options.screenshot_wait:g} s after --frames {frames}",
+              file=sys.stderr)
+        return EXIT_UNFINISHED
     return 0
+
+
+def parse_wait(text) -> float:
+    try:
+        value = float(str(text))
+    except ValueError:
+        value = float("nan")
+    if not 0.0 <= value <= 3600.0:
+        raise ParamError("screenshot-wait", f"expected seconds 0 … 3600, got {quoted(text)}")
+    return value
 
 
 def parse_frames(text) -> int:
@@ -390,6 +425,10 @@ def main(argv: list[str] | None = None) -> int:
     from ..gl.context import GLUnavailable
     from ..io.atomic import WriteError
 
+    if not argv:  # `gabor` alone: what to type, not argparse's complaint
+        print("usage: gabor {render,preview,snippet,fit,bench,info} [FLAGS]   (gabor --help; gabor COMMAND "
+              "--help)", file=sys.stderr)
+        return EXIT_BAD_INPUT
     previous = {sig: signal.signal(sig, _terminate) for sig in SIGNALS}
     try:
         args = build_parser().parse_args(argv)

@@ -184,8 +184,11 @@ def build_parser() -> Parser:
     preview.add_argument("--panel-screenshot", metavar="PNG",
                          help="save the noise panel as drawn, 1:1, unscaled (with --frames)")
     preview.add_argument("--screenshot-when", choices=("complete", "frames"), default="complete",
-                         help="complete (default): after --frames wait (at most 120 s) until "
+                         help="complete (default): after --frames wait (--screenshot-wait) until "
                               "every panel is at full resolution; frames: right after --frames")
+    preview.add_argument("--screenshot-wait", metavar="S",
+                         help="the most seconds --screenshot-when complete waits (default 120); "
+                              "when it passes first the picture is saved and gabor exits 4")
     preview.add_argument("--frames", metavar="N", help="draw N frames, then exit")
     preview.add_argument("--trace", metavar="FILE", help="append JSON lines of events")
     add_perf_flags(preview)

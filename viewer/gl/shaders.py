@@ -168,7 +168,28 @@ def _define(text: str, defines: dict | None) -> str:
     return f"{head}\n{block}\n{rest}"
 
 
-if __name__ == "__main__":  # python -m viewer.gl.shaders NAME: NAME inlined (docs/snippet.md)
+def main(argv: list[str]) -> int:
+    """``python -m viewer.gl.shaders NAME``: NAME inlined on stdout (docs/snippet.md); no name
+    or an unknown one: one line on stderr, exit 2."""
     import sys
 
-    print(inline(sys.argv[1]))
+    if len(argv) != 1:
+        print("usage: python -m viewer.gl.shaders NAME (a file of shaders/app or shaders/lib, "
+              "e.g. gabor.glsl)", file=sys.stderr)
+        return 2
+    try:
+        text = inline(argv[0])
+    except (FileNotFoundError, IsADirectoryError):
+        names = sorted(n for folder in shader_folders() for n in os.listdir(folder)
+                       if n.endswith((".glsl", ".frag", ".vert")))
+        print(f"error: no shader {argv[0][:80]!r} in shaders/app or shaders/lib (e.g. "
+              f"{', '.join(names[:4])}, …)", file=sys.stderr)
+        return 2
+    print(text)
+    return 0
+
+
+if __name__ == "__main__":
+    import sys
+
+    sys.exit(main(sys.argv[1:]))

@@ -71,6 +71,9 @@ class PreviewOptions:
         ``complete``: after `frames`, keep drawing (at most COMPLETE_WAIT seconds, an
         animated shader held still) until every panel is at full resolution before saving;
         ``frames``: save after `frames` whatever the state.
+    screenshot_wait : float
+        The most seconds ``complete`` waits past `frames` (COMPLETE_WAIT by default); when
+        it passes first the App's `gave_up` is set (the face exits non-zero).
     trace : str or os.PathLike, optional
         Append JSON lines of events (ready with the widgets' rectangles, reload, complete,
         exit) here: for tests and automation.
@@ -92,6 +95,7 @@ class PreviewOptions:
     screenshot: str | os.PathLike | None = None
     panel_screenshot: str | os.PathLike | None = None
     screenshot_when: str = "complete"
+    screenshot_wait: float = COMPLETE_WAIT
     trace: str | os.PathLike | None = None
     export: Path = Path("gabor-preview.png")
     export_view: str = "panels"
@@ -129,6 +133,7 @@ class App:
         self.holding = False  # automation (gabor bench --window) holds a control like a hand
         self.started = time.perf_counter()
         self.waiting_since = None  # past `frames`, waiting for the panels to complete
+        self.gave_up = False  # the wait passed before every panel was at full resolution
 
     # --- set-up -----------------------------------------------------------------------
 
@@ -243,7 +248,8 @@ class App:
         self.shader_source.paused = True  # an animated shader holds still to refine
         if self.waiting_since is None:
             self.waiting_since = time.perf_counter()
-        return time.perf_counter() - self.waiting_since > COMPLETE_WAIT
+        self.gave_up = time.perf_counter() - self.waiting_since >= self.options.screenshot_wait
+        return self.gave_up
 
     def _animated(self) -> bool:
         user = self.programs.user
@@ -348,6 +354,14 @@ class App:
             return False
         self.layer = min(self.layer, max(0, len(self.scene.layers) - 1))
         return True
+
+    def adopt(self, make):
+        """Take the scene `make()` returns (a pan, a zoom, an orbit), or show why it is
+        refused (the scene stays)."""
+        try:
+            self.scene = make()
+        except ParamError as error:
+            self.say(str(error), error=True)
 
     def export(self):
         """Write the current view with its metadata, as ``gabor render`` would."""

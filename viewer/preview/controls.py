@@ -150,16 +150,13 @@ def _view_controls(app):
         changed, log = imgui.checkbox("log spectra (3 decades)", log)
         app.remember("log")
         if changed:
-            app.scene = dataclasses.replace(app.scene, spectrum_scale="log" if log else "linear")
+            app.set_scene(spectrum_scale="log" if log else "linear")
         _beside(app, "fmax", *FMAX_SLIDER)
         _spectrum_controls(app)
         changed, filtered = imgui.checkbox("filter (anti-aliased pixels)", app.scene.filter)
         app.remember("filter")
-        if changed:
-            try:
-                app.scene = dataclasses.replace(app.scene, filter=filtered)
-            except ParamError as error:  # a spectrum-table design has no filtered form yet
-                app.say(str(error), error=True)
+        if changed:  # a spectrum-table design has no filtered form yet: said, not applied
+            app.set_scene(filter=filtered)
         if app.scene.filter:
             _beside(app, "filter_width", *FILTER_WIDTH_SLIDER)
     if app.options.shader:
@@ -173,8 +170,8 @@ def _view_controls(app):
     imgui.same_line()
     if imgui.small_button("reset view"):  # blender: its unit square over the panel's height
         node = app.scene.model.node
-        app.scene = dataclasses.replace(app.scene, center=(0.5, 0.5) if node else (0.0, 0.0),
-                                        zoom=float(app.scene.height) if node else 1.0)
+        app.set_scene(center=(0.5, 0.5) if node else (0.0, 0.0),
+                      zoom=float(app.scene.height) if node else 1.0)
     imgui.text_colored(imgui.ImVec4(*DIM_COLOUR), "drag the noise to pan, wheel to zoom")
 
 
@@ -280,11 +277,35 @@ def _shader_toggles(app):
         _, app.shader_source.paused = imgui.checkbox("pause", app.shader_source.paused)
 
 
+SHADER_EXPORT = "shader"  # the export combo's entry for the user shader's pixels
+
+
+def export_views(app) -> tuple[str, ...]:
+    """The views Export offers: those the scene can draw (a blender scene: noise only), and
+    with a user shader its pixels first. Worked out once per scene."""
+    cached = getattr(app, "_export_views", None)
+    if cached is not None and cached[0] is app.scene and cached[1] == bool(app.options.shader):
+        return cached[2]
+    views = []
+    for view in VIEWS:
+        try:
+            dataclasses.replace(app.scene, view=view)
+        except ParamError:
+            continue
+        views.append(view)
+    offered = ((SHADER_EXPORT,) if app.options.shader else ()) + tuple(views)
+    app._export_views = (app.scene, bool(app.options.shader), offered)
+    return offered
+
+
 def _export_row(app):
     imgui.set_next_item_width(170)
     _, app.export_path = imgui.input_text("##export", app.export_path)
     imgui.same_line()
-    app.export_view = combo(app, "##exportview", app.export_view, VIEWS, 110) or app.export_view
+    offered = export_views(app)
+    if app.export_view not in offered:  # e.g. panels, which a blender scene cannot draw
+        app.export_view = "noise" if "noise" in offered else offered[0]
+    app.export_view = combo(app, "##exportview", app.export_view, offered, 110) or app.export_view
     imgui.same_line()
     _, app.export_raw = imgui.checkbox("raw", app.export_raw)
     imgui.same_line()
@@ -299,18 +320,37 @@ def export(app):
         app.say("export: this window was opened without an exporter", error=True)
         return
     start = time.perf_counter()
-    scene = dataclasses.replace(app.scene, view=app.export_view)
-    try:
-        output = Output(Path(app.export_path).expanduser(), raw=app.export_raw)
-        height, width = app.options.exporter(scene, output, app.programs.backend)
-    except (ParamError, OSError) as error:
+    try:  # every refusal (a view the scene cannot draw, a bad path) is a message, never an exit
+        if app.export_view == SHADER_EXPORT:
+            height, width, what = _export_shader(app)
+            path = str(Path(app.export_path).expanduser())
+        else:
+            scene = dataclasses.replace(app.scene, view=app.export_view)
+            output = Output(Path(app.export_path).expanduser(), raw=app.export_raw)
+            height, width = app.options.exporter(scene, output, app.programs.backend)
+            path, what = output.path, scene.view
+    except (ParamError, OSError, ValueError) as error:
         app.say(f"export: {error}", error=True)
         return
     finally:
         app.screen.use()
-    app.say(f"wrote {output.path} ({width}×{height} {scene.view}, "
-            f"{time.perf_counter() - start:.2f} s)")
-    app.trace("export", path=str(Path(output.path).resolve()), view=scene.view)
+    app.say(f"wrote {path} ({width}×{height} {what}, {time.perf_counter() - start:.2f} s)")
+    app.trace("export", path=str(Path(path).resolve()), view=app.export_view)
+
+
+def _export_shader(app) -> tuple[int, int, str]:
+    """The user shader's pixels at the scene's size, as its panel shows them (8-bit RGB PNG,
+    no scene metadata: the shader is not a scene)."""
+    from ..io.images import write_picture
+
+    if app.programs.user is None:
+        raise ParamError("shader", "the shader did not compile: nothing to write")
+    if app.export_raw:
+        raise ParamError("raw", "a shader's pixels are 8-bit RGB: untick raw")
+    scene = app.shader_source.frame(app.scene)
+    pixels = app.shader_source.draw(scene, 0, scene.height)
+    write_picture(Path(app.export_path).expanduser(), pixels, flag="export")
+    return scene.height, scene.width, f"pixels of the shader {Path(app.options.shader).name}"
 
 
 def _message(app):

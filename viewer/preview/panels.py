@@ -265,13 +265,13 @@ def _pan_and_zoom(app, corner, size):
     per_display = app.scene.width / size.x  # output pixels per display pixel
     dragging = imgui.is_item_active() and not imgui.is_item_activated()  # not the jump in
     if dragging and (io.mouse_delta.x or io.mouse_delta.y):
-        app.scene = pan(app.scene, (io.mouse_delta.x * per_display,
-                                    io.mouse_delta.y * per_display))
+        app.adopt(lambda: pan(app.scene, (io.mouse_delta.x * per_display,
+                                          io.mouse_delta.y * per_display)))
     u = (io.mouse_pos.x - corner.x) / size.x
     v = 1.0 - (io.mouse_pos.y - corner.y) / size.y
     if imgui.is_item_hovered() and io.mouse_wheel:
         offset = ((u - 0.5) * app.scene.width, (v - 0.5) * app.scene.height)
-        app.scene = zoom_about(app.scene, offset, io.mouse_wheel)
+        app.adopt(lambda: zoom_about(app.scene, offset, io.mouse_wheel))
     _pointer(app, u, v)
 
 
@@ -291,9 +291,9 @@ def _camera_input(app, drag, wheel):
     io = imgui.get_io()
     dragging = imgui.is_item_active() and not imgui.is_item_activated()
     if dragging and (io.mouse_delta.x or io.mouse_delta.y):
-        app.scene = drag(app.scene, (io.mouse_delta.x, io.mouse_delta.y))
+        app.adopt(lambda: drag(app.scene, (io.mouse_delta.x, io.mouse_delta.y)))
     if imgui.is_item_hovered() and io.mouse_wheel:
-        app.scene = wheel(app.scene, io.mouse_wheel)
+        app.adopt(lambda: wheel(app.scene, io.mouse_wheel))
 
 
 def _pointer(app, u: float, v: float):

@@ -86,8 +86,21 @@ def integer(flag: str, value, low: int, high: int) -> int:
 
 def choice(flag: str, value, choices: tuple[str, ...]) -> str:
     if value not in choices:
-        raise ParamError(flag, f"must be one of {', '.join(choices)}, got {quoted(value)}")
+        raise ParamError(flag, f"must be one of {', '.join(choices)}, got {quoted(value)}"
+                               + suggestion(value, choices))
     return value
+
+
+def suggestion(value, choices) -> str:
+    """`` (did you mean X?)`` for a misspelt or shortened choice (``iso`` → isotropic,
+    ``virdis`` → viridis, ``report-iso`` → report-iso-1 or report-iso-2), else ''."""
+    text = str(value).strip()
+    near = [c for c in choices if text and c.startswith(text)]
+    if not near:
+        import difflib  # only for a wrong value
+
+        near = difflib.get_close_matches(text, choices, n=1, cutoff=0.6)
+    return f" (did you mean {' or '.join(near[:3])}?)" if near and len(text) <= 80 else ""
 
 
 def ordered(name: str, low: float, high: float, valid: str):
