@@ -12,6 +12,7 @@ from __future__ import annotations
 import json
 import os
 import re
+import shutil
 import signal
 import subprocess
 import sys
@@ -26,7 +27,7 @@ import pytest
 from conftest import REPO, gabor_here, osmesa_available, run_gabor
 from viewer.core.image.display import display_value
 from viewer.io.images import read
-from viewer.core import Scene
+from viewer.core import ParamError, Scene
 
 NO_GL_ENV = {
     "GLCONTEXT_LINUX_LIBEGL": "/nonexistent/libEGL_nope.so.1",
@@ -536,15 +537,29 @@ def test_ctrl_c_leaves_nothing_behind(existing, tmp_path):
 
 # --------------------------------------------------------------------------- 8. info
 
-def test_info_names_llvmpipe_for_egl_and_osmesa():
+def test_info_names_the_renderers_their_fast_path_and_the_optional_parts():
+    """Each context's renderer and the fast path auto takes on it (llvmpipe keeps the quads:
+    §14; a real GPU may take the table, so the suite passes there too), then whether the
+    window and the hlsl/msl compilers are here."""
+    from viewer.gl.fastpath import keeps_quads
+
     proc = run_gabor("info")
     assert_ok(proc)
     lines = proc.stdout.splitlines()
     for backend in ("egl", "osmesa"):
         matching = [line for line in lines if line.lower().startswith(backend)]
         assert len(matching) == 1, proc.stdout
-        assert "llvmpipe" in matching[0] and "unavailable" not in matching[0], matching[0]
-        assert matching[0].endswith("--fast-path auto: quads")  # llvmpipe keeps them: §14
+        assert "unavailable" not in matching[0], matching[0]
+        renderer, version = matching[0].split(": ", 1)[1].split(" | ")[:2]
+        if keeps_quads(renderer) or float(version.split()[1]) < 4.3:
+            assert matching[0].endswith("--fast-path auto: quads"), matching[0]
+        else:
+            assert matching[0].endswith("--fast-path auto: impulse table"), matching[0]
+    assert "llvmpipe" in next(line for line in lines if line.startswith("osmesa"))
+    parts = lines[-1]
+    assert parts.startswith("window (gabor preview): imgui-bundle ")
+    for tool in ("glslangValidator", "spirv-cross"):
+        assert f"{tool} {'found' if shutil.which(tool) else 'missing'}" in parts
 
 
 @pytest.mark.parametrize("unbuffered", ["1", ""])
@@ -710,6 +725,23 @@ def test_panels_report_their_progress_panel_by_panel():
     heard = []
     render_scene(Scene(width=16, height=16, view="panels"), backend="numpy", progress=heard.append)
     assert heard == sorted(heard) and heard[-1] == 1.0 and len({int(4 * f) for f in heard}) >= 4
+
+
+def test_a_spectrum_too_big_to_map_whole_is_told_its_raw_values_stream():
+    """noise-spectrum's raw values stream, its display mapping does not: the refusal says
+    --raw, and does not offer noise-spectrum as a streamed view."""
+    from viewer.api import check_memory
+    from viewer.io.images import Output
+
+    for view, advice in (("noise-spectrum", "--raw"), ("periodogram", "(noise, kernel, plane")):
+        with pytest.raises(ParamError, match="not streamed") as refused:
+            check_memory(Scene(width=64, height=64, view=view), Output("a.png"), available=1)
+        assert advice in str(refused.value) and "noise-spectrum, " not in str(refused.value)
+
+
+def test_fast_path_help_names_llvmpipe():
+    result = gabor_here("render", "--help")
+    assert "llvmpipe" in " ".join(result.stdout.split())
 
 
 def test_whole_image_views_that_cannot_fit_are_refused_at_once(tmp_path):

@@ -13,7 +13,7 @@ import numpy as np
 
 from .core.image import colormap, layers
 from .core.model.checks import ParamError, quoted
-from .core.image.display import display_value
+from .core.image.display import POINTWISE_VIEWS, display_value
 from .core.model.params import GaborParams, Layer
 from .core.model.scene import Scene
 from .core.model.views import work_per_pixel
@@ -217,10 +217,15 @@ def check_memory(scene: Scene, output: Output, available: int | None = None):
     needed = memory_needed(scene, output)
     available = available_memory() if available is None else available
     if needed and available is not None and needed > available:
+        if scene.view in STREAMED_VIEWS:  # its raw values stream, its display mapping not
+            way = "write its raw values (--raw, .exr or .tif), which stream"
+        else:
+            way = (f"use a view whose picture streams ({', '.join(POINTWISE_VIEWS)}; the "
+                   "spectra stream their --raw values)")
         raise ParamError("size", f"--view {scene.view} at {scene.width}×{scene.height} is not "
                                  f"streamed and needs about {needed / 2**30:.1f} GiB, "
                                  f"{available / 2**30:.1f} GiB available: lower --size, or "
-                                 f"use a streamed view ({', '.join(STREAMED_VIEWS)})")
+                                 f"{way}")
 
 
 def estimated_seconds(scene: Scene, backend="gl", gl: str = "auto") -> float:

@@ -280,7 +280,25 @@ def command_info(args) -> int:
 
     print(f"moderngl {version('moderngl')}, numpy {version('numpy')}, "
           f"OpenImageIO {version('OpenImageIO')}, Python {sys.version.split()[0]}")
+    print(optional_parts(version))
     return 0
+
+
+def optional_parts(version) -> str:
+    """What the optional parts need and whether they are here: the window's imgui-bundle,
+    the hlsl and msl snippets' compilers (their Debian packages where missing)."""
+    import shutil
+    from importlib.metadata import PackageNotFoundError
+
+    from ..engines.glsl import TOOL_PACKAGES
+
+    try:
+        window = f"imgui-bundle {version('imgui-bundle')}"
+    except PackageNotFoundError:
+        window = "imgui-bundle not installed (pip install '.[window]')"
+    tools = [f"{name} {'found' if shutil.which(name) else f'missing (apt-get install {package})'}"
+             for name, package in TOOL_PACKAGES.items()]
+    return f"window (gabor preview): {window}; snippet --target hlsl, msl: {', '.join(tools)}"
 
 
 def command_bench(args) -> int:

@@ -16,7 +16,7 @@ import sys
 from .. import __version__
 from ..core.model.presets import PRESETS, describe
 from ..core.model.settings import of_command
-from ..gl.fastpath import FAST_PATHS
+from ..gl.fastpath import FAST_PATHS, QUAD_RENDERERS
 from ..engines.targets import TARGETS
 
 
@@ -155,7 +155,8 @@ def add_perf_flags(parser: argparse.ArgumentParser):
     """How the GL renderer draws the noise view (``render``, ``preview``; docs/spec.md §14)."""
     parser.add_argument("--fast-path", choices=FAST_PATHS, default="auto",
                         help="the impulse-table fast path: auto (default: where OpenGL "
-                             "≥ 4.3, not on softpipe/swrast), on, off (the quads)")
+                             f"≥ 4.3, not on Mesa's CPU renderers {'/'.join(QUAD_RENDERERS)}), "
+                             "on, off (the quads)")
 
 
 def build_parser() -> Parser:

@@ -48,9 +48,12 @@ def display_value(raw: np.ndarray, scene: Scene) -> np.ndarray:
         return _clamp(1.0 + np.log10(magnitude / peak) / LOG_DECADES)
 
 
+POINTWISE_VIEWS = ("noise", "kernel", "plane")  # display values from each raw value alone
+
+
 def is_pointwise(scene: Scene) -> bool:
     """Whether each display value depends on its raw value alone (spectra need the maximum)."""
-    return scene.view in ("noise", "kernel", "plane")
+    return scene.view in POINTWISE_VIEWS
 
 
 def _clamp(values: np.ndarray) -> np.ndarray:
