@@ -75,6 +75,29 @@ def test_frame_budget_leaves_the_target_to_the_ui():
     assert live.frame_budget([0.05], 0.05, share=0.5) == pytest.approx(0.025)  # a loaded machine
 
 
+@pytest.mark.parametrize("overhead", [0.005, 0.02, 0.06, 0.14])
+def test_refinement_gets_most_of_each_frame_however_loaded(overhead):
+    """While nothing arrives the window spends most of each frame refining: frames of about
+    100 ms on a quiet machine, and at least 3/5 of the frame drawing when the rest of the
+    frame (the UI, other processes) takes long."""
+    budget = live.refine_budget([overhead] * 5)
+    assert budget / (budget + overhead) >= 0.6
+    assert budget + overhead >= 0.099 and budget <= live.REFINE_RANGE[1]
+
+
+def test_the_readout_says_what_the_budget_is_for():
+    from types import SimpleNamespace
+
+    from viewer.preview.plots import budget_words
+
+    refining = SimpleNamespace(action="refine", drawing=0.08, refine_budget=0.09,
+                               preview_budget=0.02)
+    assert budget_words(refining).startswith("refining: drew 80 ms of its 90 ms (most of")
+    previewing = SimpleNamespace(**{**vars(refining), "action": "preview", "drawing": 0.015})
+    assert budget_words(previewing).startswith("previewing: drew 15 ms of its 20 ms")
+    assert budget_words(SimpleNamespace(action="idle", drawing=0.0)) == "idle: nothing to draw"
+
+
 CHANGES = {"K": 2.0, "a": 0.04, "F0": 0.1, "omega0": 1.0, "impulses": 20.0,
            "mode": "isotropic", "seed": 9}
 FRAMES = {"center": (140.0, -40.5), "zoom": 2.0, "fmax": 0.4, "spectrum_scale": "log"}

@@ -316,32 +316,57 @@ class SliderDrive:
 WINDOW_IMPULSES = (8, 20, 64)
 
 
-def window_case(size: int = 512, impulses: float = 64) -> dict:
+WINDOW_LOAD = 2  # busy processes beside the window in the loaded runs (this machine's cores)
+
+
+def window_case(size: int = 512, impulses: float = 64, load: int = 0) -> dict:
     """The preview window at the default parameters but `impulses`, with size × size
-    panels, driven by SliderDrive (needs an X display: under Xvfb, set DISPLAY)."""
+    panels, driven by SliderDrive (needs an X display: under Xvfb, set DISPLAY), with `load`
+    busy processes running beside it; and the seconds `gabor render --view panels` takes for
+    the same four panels (a process of its own, after the window, under the same load)."""
+    import subprocess
+    import sys
+    import tempfile
+
     from ..preview import PreviewOptions, run_preview
 
-    drive = SliderDrive()
-    scene = Scene(params=GaborParams(impulses=impulses), width=size, height=size)
-    app = run_preview(PreviewOptions(scene=scene, automation=drive, idling=False))
-    return {"panel_size": size, "impulses": impulses, "renderer": app.renderer_name,
-            **drive.results()}
+    busy = [subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(load)]
+    try:
+        drive = SliderDrive()
+        scene = Scene(params=GaborParams(impulses=impulses), width=size, height=size)
+        app = run_preview(PreviewOptions(scene=scene, automation=drive, idling=False))
+        with tempfile.TemporaryDirectory() as folder:
+            start = time.perf_counter()
+            subprocess.run([sys.executable, "-m", "viewer.cli", "render", "--view", "panels",
+                            "--size", str(size), "--impulses", f"{impulses:g}", "--quiet",
+                            "--out", os.path.join(folder, "panels.png")], check=True)
+            render_s = time.perf_counter() - start
+    finally:
+        for process in busy:
+            process.kill()
+            process.wait()
+    return {"panel_size": size, "impulses": impulses, "load": load,
+            "renderer": app.renderer_name, **drive.results(), "render_s": round(render_s, 2)}
 
 
 def run_window_bench(json_output: bool = False) -> int:
-    results = [window_case(impulses=m) for m in WINDOW_IMPULSES]
+    results = [window_case(impulses=m, load=load) for m in WINDOW_IMPULSES
+               for load in (0, WINDOW_LOAD)]
     if json_output:
         print(json.dumps(results, indent=2))
         return 0
-    print(f"renderer: {results[0]['renderer']}   panels: {results[0]['panel_size']}² each")
+    print(f"renderer: {results[0]['renderer']}   panels: {results[0]['panel_size']}² each; "
+          f"load average at the end {os.getloadavg()[0]:.1f}")
     for result in results:
-        print(f"{result['impulses']:g} impulses per cell:")
+        print(f"{result['impulses']:g} impulses per cell, {result['load']} busy processes "
+              "beside:")
         for phase in ("drag", "idle"):
             print(f"  {phase:>5}: {result[f'{phase}_fps']} fps, frame median "
                   f"{result[f'{phase}_frame_ms_median']} ms, 95th percentile "
                   f"{result[f'{phase}_frame_ms_p95']} ms")
         print(f"  preview while dragging at 1/{result['drag_preview_factor']} resolution "
-              f"(the focus panel); full resolution {result['refine_s']} s after letting go")
+              f"(the focus panel); full resolution {result['refine_s']} s after letting go; "
+              f"gabor render --view panels {result['render_s']} s (a new process)")
     return 0
 
 

@@ -35,7 +35,7 @@ from ..core.model.scene import Scene
 from ..io.images import write_picture
 from .controls import draw as draw_controls, export as export_current
 from ..io.mesh import load_mesh
-from .live import REFINE_SHARE, REFINE_TARGET, Live, frame_budget
+from .live import Live, frame_budget, refine_budget
 from .sources import MeshSource, PlaneSource, RepeatSource, ShaderSource, ViewSource
 from .panels import Textures, draw as draw_panels, noise_slot
 from .plots import draw as draw_readouts
@@ -214,7 +214,7 @@ class App:
         self.last_frame = now
         self.frame += 1
         self.live.preview_budget = frame_budget(self.overheads)
-        self.live.refine_budget = frame_budget(self.overheads, REFINE_TARGET, REFINE_SHARE)
+        self.live.refine_budget = refine_budget(self.overheads)
 
     def fps(self) -> float:
         return len(self.frame_times) / sum(self.frame_times) if self.frame_times else 0.0

@@ -31,9 +31,10 @@ from ..core.model.scene import Scene
 PREVIEW_BUDGET = 0.022  # seconds of drawing per frame while the scene changes
 REFINE_BUDGET = 0.022  # seconds of drawing per frame while refining
 TARGET_FRAME = 0.045  # while the scene changes the window aims at 22 frames per second
-REFINE_TARGET = 0.050  # and at 20 while it refines,
-REFINE_SHARE = 0.5  # giving refinement at least half the time the rest of a frame takes
+REFINE_TARGET = 0.100  # while nothing arrives it refines in frames of ~100 ms (10 fps),
+REFINE_SHARE = 2.0  # giving refinement at least twice the rest of a frame: 2/3 of it, loaded
 BUDGET_RANGE = (0.006, 0.035)  # drawing budgets frame_budget may give
+REFINE_RANGE = (0.006, 0.250)  # refinement's budgets: a frame is never held past ~1/4 s more
 SETTLE = 0.15  # seconds a held control must rest before refinement starts
 MAX_FACTOR = 16  # previews are at least 1/16 of the full resolution
 FOCUS_SHARE = 0.75  # of the preview budget for the focus panel while a control is held
@@ -43,15 +44,23 @@ MEASURABLE = 1e-3  # draws at least this long update the cost model
 RATE_HISTORY = 5  # the cost model uses the median of this many measurements
 
 
-def frame_budget(overheads, target: float = TARGET_FRAME, share: float = 0.0) -> float:
+def frame_budget(overheads, target: float = TARGET_FRAME, share: float = 0.0,
+                 span: tuple[float, float] = BUDGET_RANGE) -> float:
     """Seconds of drawing for the next frame so that a frame takes about `target` in all.
 
     `overheads` are recent frames' seconds outside drawing (UI, present, other processes);
     their median is taken off the target, but the drawing gets at least `share` of the
-    overhead (on a loaded machine refinement would otherwise crawl), within BUDGET_RANGE.
+    overhead (on a loaded machine refinement would otherwise crawl), within `span`.
     """
     overhead = statistics.median(overheads) if overheads else target - PREVIEW_BUDGET
-    return min(BUDGET_RANGE[1], max(BUDGET_RANGE[0], target - overhead, share * overhead))
+    return min(span[1], max(span[0], target - overhead, share * overhead))
+
+
+def refine_budget(overheads) -> float:
+    """Refinement's drawing budget while no input arrives: frames of REFINE_TARGET, and at
+    least REFINE_SHARE × the rest of the frame however loaded the machine (within
+    REFINE_RANGE): refinement gets most of every frame."""
+    return frame_budget(overheads, REFINE_TARGET, REFINE_SHARE, REFINE_RANGE)
 
 
 def preview_scene(scene: Scene, factor: int) -> Scene:
@@ -174,6 +183,7 @@ class Live:
         self.last_change = -math.inf
         self.factor = 1  # of the latest preview
         self.drawing = 0.0  # seconds spent drawing in the latest step
+        self.action = "idle"  # what the latest step did (step's return value)
 
     def step(self, scene: Scene, interacting: bool = False, focus: str | None = None) -> str:
         """Draw this frame's share. Returns ``preview``, ``hold``, ``refine`` or ``idle``.
@@ -193,6 +203,7 @@ class Live:
         else:
             action = "refine" if self._refine(start) else "idle"
         self.drawing = self.clock() - start
+        self.action = action
         return action
 
     def _cost(self, panel: Panel, scene: Scene, rows: int | None = None) -> float:

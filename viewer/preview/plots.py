@@ -15,6 +15,7 @@ import numpy as np
 from imgui_bundle import imgui, implot
 
 from ..core.image.readouts import histogram, signal_law, spectrum_profile
+from .live import TARGET_FRAME
 from .style import CONTROLS_WIDTH, DIM_COLOUR, ERROR_COLOUR
 
 ERROR_LINES = 12  # compile errors shown in the window (the rest cascade from them)
@@ -88,8 +89,22 @@ def _signal_line(app):
 def _frame_line(app):
     fps = app.fps()
     frame_ms = 1e3 / fps if fps else 0.0
-    imgui.text(f"frame {frame_ms:.1f} ms ({fps:.1f} fps)   drawing "
-               f"{app.live.drawing * 1e3:.1f} of {app.live.preview_budget * 1e3:.0f} ms")
+    imgui.text(f"frame {frame_ms:.1f} ms ({fps:.1f} fps)")
+    imgui.text_colored(imgui.ImVec4(*DIM_COLOUR), budget_words(app.live))
+
+
+def budget_words(live) -> str:
+    """What the latest frame's drawing was for and what it was allowed, in words."""
+    drew = live.drawing * 1e3
+    if live.action == "refine":
+        return (f"refining: drew {drew:.0f} ms of its {live.refine_budget * 1e3:.0f} ms "
+                "(most of each frame while nothing changes)")
+    if live.action == "preview":
+        return (f"previewing: drew {drew:.0f} ms of its {live.preview_budget * 1e3:.0f} ms "
+                f"(what a {TARGET_FRAME * 1e3:.0f} ms frame leaves after the UI)")
+    if live.action == "hold":
+        return "holding: the control still moves, refinement waits"
+    return "idle: nothing to draw"
 
 
 def resolution_status(live) -> str:
