@@ -607,3 +607,23 @@ def test_live_spends_the_budget_on_the_focus_and_keeps_a_waiting_panel():
     assert (spectrum.version, spectrum.key) == before  # kept: drawn once let go
     scheduler.step(moved)  # let go: the waiting panel is drawn
     assert spectrum.key == view_key(moved, "noise")
+
+
+def test_labels_and_controls_say_what_is_drawn():
+    """The kernel panel's title names what it shows (a spectrum table: its heaviest atom's
+    kernel; layers: their kernels' weighted sum), and a spectrum table's sliders leave out
+    F0 and ω0, which its atoms hold."""
+    from viewer.core import GaborParams, Scene
+    from viewer.core.model.params import Layer
+    from viewer.preview.controls import parameter_names
+    from viewer.preview.panels import kernel_note
+
+    table = GaborParams(mode="spectrum-table", atoms=((0.1, 0.0, 1.0), (0.0, 0.05, 2.0)))
+    assert "heaviest atom" in kernel_note(Scene(params=table))
+    assert not {"F0", "omega0"} & set(parameter_names(table))
+    assert {"F0", "omega0"} <= set(parameter_names(GaborParams()))
+    layered = Scene(layers=(Layer(GaborParams()), Layer(GaborParams(mode="band-limited")),
+                            Layer(table)))
+    assert kernel_note(layered) == " (the 3 layers' kernels, summed by weight)"
+    assert kernel_note(Scene()) == "" and "ω0" in kernel_note(Scene(params=GaborParams(
+        mode="isotropic")))

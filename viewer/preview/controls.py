@@ -35,6 +35,7 @@ from .widgets import combo, labelled_slider, slider_row
 
 PARAMETERS = ("K", "a", "F0", "omega0", "impulses")
 BAND_PARAMETERS = ("K", "a", "F0_min", "F0_max", "omega_min", "omega_max", "impulses")
+TABLE_PARAMETERS = ("K", "a", "impulses")  # spectrum-table: the atoms hold F0 and omega0
 # The sliders: name → (low, high, logarithmic). Where docs/spec.md §2 bounds a
 # parameter the slider spans its whole valid range; K (> 0) and omega0 (finite) get a useful
 # span, the window's typed entry reaches every valid value.
@@ -83,14 +84,25 @@ def draw(app):
     else:
         _presets(app)
         draw_design(app)
-        for name in BAND_PARAMETERS if app.noise_params.band_limited else PARAMETERS:
+        for name in parameter_names(app.noise_params):
             _parameter(app, name)
+        if app.noise_params.spectrum_table:
+            imgui.text_colored(imgui.ImVec4(*DIM_COLOUR), f"F0, ω0: the fitted table's "
+                               f"{len(app.noise_params.atoms)} atoms")
         _seed(app)
         draw_signal(app)
         draw_solid(app)
     _view_controls(app)
     _export_row(app)
     _message(app)
+
+
+def parameter_names(params) -> tuple[str, ...]:
+    """The sliders the edited noise uses: band-limited the ranges, a spectrum table neither
+    F0 nor ω0 (its atoms hold the frequencies)."""
+    if params.band_limited:
+        return BAND_PARAMETERS
+    return TABLE_PARAMETERS if params.spectrum_table else PARAMETERS
 
 
 def _presets(app):

@@ -207,11 +207,17 @@ def kernel_note(scene: Scene) -> str:
     if scene.dim == 3:
         return " (the 3-D kernel's slice through its centre, at the direction)" \
             if scene.params.mode != "band-limited" else " (its slice; mid-range direction)"
-    modes = {p.mode for _, p in scene.noises}
-    if modes == {"anisotropic"}:
-        return ""
-    return " (one kernel: ω0; band-limited: mid-range)" if "band-limited" in modes else \
-        " (one kernel at ω0; each impulse turns its own)"
+    if len(scene.noises) > 1:  # the kernel view sums the layers' kernels as the noise does
+        return f" (the {len(scene.noises)} layers' kernels, summed by weight)"
+    return MODE_KERNEL_NOTES[scene.params.mode]
+
+
+MODE_KERNEL_NOTES = {  # what the kernel panel of one noise shows (GaborParams.carrier)
+    "anisotropic": "",
+    "isotropic": " (one kernel at ω0; each impulse turns its own)",
+    "band-limited": " (one kernel at the ranges' middle; each impulse draws its own)",
+    "spectrum-table": " (the heaviest atom's kernel; each impulse draws an atom)",
+}
 
 
 def blender_kernel_note(scene: Scene) -> str:
