@@ -12,6 +12,7 @@ from __future__ import annotations
 import json
 import os
 import re
+import shutil
 import signal
 import subprocess
 import sys
@@ -26,7 +27,7 @@ import pytest
 from conftest import REPO, gabor_here, osmesa_available, run_gabor
 from viewer.core.image.display import display_value
 from viewer.io.images import read
-from viewer.core import Scene
+from viewer.core import ParamError, Scene
 
 NO_GL_ENV = {
     "GLCONTEXT_LINUX_LIBEGL": "/nonexistent/libEGL_nope.so.1",
@@ -536,15 +537,29 @@ def test_ctrl_c_leaves_nothing_behind(existing, tmp_path):
 
 # --------------------------------------------------------------------------- 8. info
 
-def test_info_names_llvmpipe_for_egl_and_osmesa():
+def test_info_names_the_renderers_their_fast_path_and_the_optional_parts():
+    """Each context's renderer and the fast path auto takes on it (llvmpipe keeps the quads:
+    §14; a real GPU may take the table, so the suite passes there too), then whether the
+    window and the hlsl/msl compilers are here."""
+    from viewer.gl.fastpath import keeps_quads
+
     proc = run_gabor("info")
     assert_ok(proc)
     lines = proc.stdout.splitlines()
     for backend in ("egl", "osmesa"):
         matching = [line for line in lines if line.lower().startswith(backend)]
         assert len(matching) == 1, proc.stdout
-        assert "llvmpipe" in matching[0] and "unavailable" not in matching[0], matching[0]
-        assert matching[0].endswith("--fast-path auto: quads")  # llvmpipe keeps them: §14
+        assert "unavailable" not in matching[0], matching[0]
+        renderer, version = matching[0].split(": ", 1)[1].split(" | ")[:2]
+        if keeps_quads(renderer) or float(version.split()[1]) < 4.3:
+            assert matching[0].endswith("--fast-path auto: quads"), matching[0]
+        else:
+            assert matching[0].endswith("--fast-path auto: impulse table"), matching[0]
+    assert "llvmpipe" in next(line for line in lines if line.startswith("osmesa"))
+    parts = lines[-1]
+    assert parts.startswith("window (gabor preview): imgui-bundle ")
+    for tool in ("glslangValidator", "spirv-cross"):
+        assert f"{tool} {'found' if shutil.which(tool) else 'missing'}" in parts
 
 
 @pytest.mark.parametrize("unbuffered", ["1", ""])
@@ -665,6 +680,70 @@ def test_long_renders_announce_their_time(tmp_path, monkeypatch, capsys):
     assert capsys.readouterr().out == ""
 
 
+def _stderr_on_a_terminal(argv, tmp_path) -> tuple[int, str, str]:
+    """`gabor ARGV` in a new interpreter with stderr on a pseudo-terminal (stdout a pipe) and
+    the bar drawn from the first call: its exit status, stdout and what the terminal got."""
+    import pty
+
+    master, slave = pty.openpty()
+    code = ("import sys; from viewer.cli import commands; commands.ProgressBar.SHOW_AFTER = 0; "
+            f"sys.exit(commands.main({[str(a) for a in argv]!r}))")
+    child = subprocess.Popen([sys.executable, "-c", code], cwd=REPO, stdin=subprocess.DEVNULL,
+                             stdout=subprocess.PIPE, stderr=slave, text=True)
+    os.close(slave)
+    seen = b""
+    while True:
+        try:
+            chunk = os.read(master, 4096)
+        except OSError:  # EIO: the child closed its end
+            break
+        if not chunk:
+            break
+        seen += chunk
+    os.close(master)
+    out = child.stdout.read()
+    return child.wait(timeout=60), out, seen.decode("utf-8", "replace")
+
+
+def test_the_progress_bar_reaches_a_terminal_through_the_quieted_writer(tmp_path):
+    """A streamed export writes its bands while OpenImageIO's fd 2 points at /dev/null; the
+    bar still reaches the terminal, and ends at 100 % on a line of its own."""
+    target = tmp_path / "a.png"
+    code, out, terminal = _stderr_on_a_terminal(
+        ["render", "--size", "32", "--backend", "numpy", "--impulses", "4", "--out", target],
+        tmp_path)
+    assert code == 0 and out.startswith("gabor: wrote") and target.exists()
+    assert "gabor: [" in terminal and "100.0 %" in terminal and "s left" in terminal
+    assert terminal.endswith("s left \r\n")
+
+
+def test_panels_report_their_progress_panel_by_panel():
+    """The whole-image `panels` export feeds the bar too: fractions rise to 1 over its four
+    panels."""
+    from viewer.api import render_scene
+
+    heard = []
+    render_scene(Scene(width=16, height=16, view="panels"), backend="numpy", progress=heard.append)
+    assert heard == sorted(heard) and heard[-1] == 1.0 and len({int(4 * f) for f in heard}) >= 4
+
+
+def test_a_spectrum_too_big_to_map_whole_is_told_its_raw_values_stream():
+    """noise-spectrum's raw values stream, its display mapping does not: the refusal says
+    --raw, and does not offer noise-spectrum as a streamed view."""
+    from viewer.api import check_memory
+    from viewer.io.images import Output
+
+    for view, advice in (("noise-spectrum", "--raw"), ("periodogram", "(noise, kernel, plane")):
+        with pytest.raises(ParamError, match="not streamed") as refused:
+            check_memory(Scene(width=64, height=64, view=view), Output("a.png"), available=1)
+        assert advice in str(refused.value) and "noise-spectrum, " not in str(refused.value)
+
+
+def test_fast_path_help_names_llvmpipe():
+    result = gabor_here("render", "--help")
+    assert "llvmpipe" in " ".join(result.stdout.split())
+
+
 def test_whole_image_views_that_cannot_fit_are_refused_at_once(tmp_path):
     result = gabor_here("render", "--size", "65536", "--view", "periodogram",
                         "--out", tmp_path / "p.png")
@@ -737,3 +816,29 @@ def test_preview_without_the_window_extra_says_what_to_install(tmp_path):
     assert proc.stderr.startswith("gabor: error: the preview window needs imgui-bundle")
     assert "pip install '.[window]'" in proc.stderr and len(proc.stderr.splitlines()) == 1
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("flag, value, meant", [
+    ("--mode", "iso", "isotropic"), ("--colormap", "virdis", "viridis"),
+    ("--preset", "report-iso", "report-iso-1 or report-iso-2")])
+def test_wrong_values_get_a_suggestion(tmp_path, flag, value, meant):
+    result = gabor_here("render", flag, value, "--size", 8, "--out", tmp_path / "a.png")
+    assert result.returncode == 2 and len(result.stderr.splitlines()) == 1
+    assert result.stderr.rstrip().endswith(f"got {value!r} (did you mean {meant}?)")
+
+
+def test_gabor_alone_prints_a_usage_line():
+    result = gabor_here()
+    assert result.returncode == 2 and result.stdout == ""
+    assert re.fullmatch(r"usage: gabor \{render,preview,snippet,fit,bench,info\} .*--help\)\n",
+                        result.stderr)
+
+
+@pytest.mark.parametrize("argv", [[], ["no-such.glsl"], ["a.glsl", "b.glsl"]])
+def test_the_shader_inliner_refuses_in_one_line(argv, capsys):
+    from viewer.gl.shaders import main
+
+    assert main(argv) == 2
+    out, err = capsys.readouterr()
+    assert out == "" and len(err.splitlines()) == 1
+    assert main(["gabor.glsl"]) == 0 and "#define FNC_" in capsys.readouterr().out

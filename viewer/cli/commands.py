@@ -1,6 +1,7 @@
 """The ``gabor`` command (docs/spec.md §5): the commands, messages and exit codes.
 
-Exit codes: 0 done; 2 bad input (one ``gabor: error: …`` line); 3 no usable OpenGL; 1 other.
+Exit codes: 0 done; 2 bad input (one ``gabor: error: …`` line); 3 no usable OpenGL; 1 other;
+``preview`` with a screenshot: 4 saved before full resolution, 5 the shader did not compile.
 Everything below this face raises; only this module prints and exits.
 """
 
@@ -8,7 +9,6 @@ from __future__ import annotations
 
 import json
 import os
-import re
 import signal
 import sys
 import time
@@ -24,6 +24,7 @@ from ..core.model.scene import Scene
 from ..io.paramsfile import BLENDER_KEYS, PARAM_FLAGS, SCENE_KEYS, resolve
 
 EXIT_BAD_INPUT, EXIT_NO_GL, EXIT_OTHER = 2, 3, 1
+EXIT_UNFINISHED, EXIT_SHADER_FAILED = 4, 5  # preview --screenshot: not full resolution / no shader
 
 
 def scene_from_args(args, strict: bool = True) -> tuple[Scene, dict]:
@@ -50,27 +51,45 @@ def parse_tile(text) -> int | None:
 
 
 class ProgressBar:
-    """A one-line progress bar with an ETA on stderr, drawn at most ten times a second."""
+    """A one-line progress bar with an ETA, drawn at most ten times a second once the render
+    has run for SHOW_AFTER seconds (a short render draws nothing).
 
-    def __init__(self, stream=sys.stderr, width: int = 30):
+    It writes to its own duplicate of file descriptor 2, taken here: the image writer points
+    fd 2 at /dev/null while the bands render (viewer.io.images.quiet_stderr), and the bar
+    must not go with it."""
+
+    SHOW_AFTER = 0.5
+
+    def __init__(self, stream=None, width: int = 30):
+        self.owned = stream is None
+        if self.owned:
+            try:
+                stream = os.fdopen(os.dup(sys.stderr.fileno()), "w", encoding="utf-8")
+            except (OSError, ValueError, AttributeError):  # no descriptor (captured stderr)
+                stream, self.owned = sys.stderr, False
         self.stream, self.width = stream, width
-        self.start = self.drawn = time.perf_counter()
+        self.start = time.perf_counter()
+        self.drawn = None
 
     def __call__(self, fraction: float):
         now = time.perf_counter()
-        if now - self.drawn < 0.1 and fraction < 1.0:
+        elapsed = now - self.start
+        if elapsed < self.SHOW_AFTER or (self.drawn is not None and now - self.drawn < 0.1
+                                         and fraction < 1.0):
             return
         self.drawn = now
-        elapsed = now - self.start
         left = elapsed * (1.0 - fraction) / fraction if fraction > 0 else float("inf")
-        filled = int(self.width * fraction)
+        filled = int(self.width * min(max(fraction, 0.0), 1.0))
         self.stream.write(f"\rgabor: [{'#' * filled}{'.' * (self.width - filled)}] "
                           f"{100 * fraction:5.1f} %  {elapsed:6.1f} s, {left:6.1f} s left ")
         self.stream.flush()
 
     def close(self):
-        self.stream.write("\n")
-        self.stream.flush()
+        if self.drawn is not None:
+            self.stream.write("\n")
+            self.stream.flush()
+        if self.owned:
+            self.stream.close()
 
 
 def bake_target(args):
@@ -124,7 +143,7 @@ def command_render(args) -> int:
     return 0
 
 
-ANNOUNCE_SECONDS = 60.0  # renders estimated to take longer say so before they start
+ANNOUNCE_SECONDS = 2.0  # renders estimated to take longer say so before they start
 
 
 def announce_duration(scene: Scene, output, backend: str, gl: str):
@@ -138,8 +157,9 @@ def announce_duration(scene: Scene, output, backend: str, gl: str):
     check_memory(scene, output)
     seconds = estimated_seconds(scene, backend, gl)
     if seconds > ANNOUNCE_SECONDS:
+        minutes = f"{seconds / 60:.1f} min, " if seconds >= 60 else ""
         print(f"gabor: this render should take about {seconds:.0f} s "
-              f"({seconds / 60:.1f} min, timed from a small draw)", flush=True)
+              f"({minutes}timed from a small draw)", flush=True)
 
 
 def command_preview(args) -> int:
@@ -162,6 +182,7 @@ def command_preview(args) -> int:
             raise ParamError("trace", f"cannot append to {quoted(args.trace)}: "
                              + ("it is a folder" if is_dir else "no such folder"))
     frames = None if args.frames is None else parse_frames(args.frames)
+    wait = 120.0 if args.screenshot_wait is None else parse_wait(args.screenshot_wait)
     for flag in ("screenshot", "panel_screenshot"):
         if getattr(args, flag) and frames is None:
             raise ParamError(flag.replace("_", "-"), "needs --frames N: the frame to save")
@@ -174,16 +195,48 @@ def command_preview(args) -> int:
         print("gabor: error: the preview window needs imgui-bundle, not installed here: "
               "pip install '.[window]' (make render installs it)", file=sys.stderr)
         return EXIT_OTHER
-    run_preview(PreviewOptions(
+    app = run_preview(PreviewOptions(
         scene=scene, shader=args.shader or None, frames=frames, exporter=export,
         screenshot=args.screenshot or None, panel_screenshot=args.panel_screenshot or None,
-        screenshot_when=args.screenshot_when, trace=args.trace or None, idling=frames is None,
-        fast_path=args.fast_path,
-        export_view=scene.view if args.view else "panels"))
+        screenshot_when=args.screenshot_when, screenshot_wait=wait, trace=args.trace or None,
+        idling=frames is None, fast_path=args.fast_path,
+        export_view=scene.view if args.view else ("shader" if args.shader else "panels")))
     for written in (args.screenshot, args.panel_screenshot):
         if written:
             print(f"gabor: wrote {written}")
+    return screenshot_verdict(args, app, frames)
+
+
+def screenshot_verdict(args, app, frames) -> int:
+    """0, or the exit code (one line on stderr) of a screenshot that is not what it claims:
+    a shader that did not compile (5), panels still refining when the wait passed (4). A
+    window stopped before its frames (a signal, closed) is not judged here."""
+    if not (args.screenshot or args.panel_screenshot) or app.stop_requested \
+            or app.frame < frames:
+        return 0
+    failed = app.programs.errors.get("user") if args.shader else None
+    if failed:
+        lines = [line for line in str(failed).splitlines() if line.strip()]
+        first = next((line for line in lines if "error" in line.lower()), lines[0] if lines else "")
+        print(f"gabor: error: --shader: {clip_text(args.shader)} did not compile, the "
+              f"screenshot shows no shader: {clip_text(first)}", file=sys.stderr)
+        return EXIT_SHADER_FAILED
+    if app.gave_up:
+        print(f"gabor: error: --screenshot-wait: saved before full resolution: the panels "
+              f"were still refining {app.options.screenshot_wait:g} s after --frames {frames}",
+              file=sys.stderr)
+        return EXIT_UNFINISHED
     return 0
+
+
+def parse_wait(text) -> float:
+    try:
+        value = float(str(text))
+    except ValueError:
+        value = float("nan")
+    if not 0.0 <= value <= 3600.0:
+        raise ParamError("screenshot-wait", f"expected seconds 0 … 3600, got {quoted(text)}")
+    return value
 
 
 def parse_frames(text) -> int:
@@ -219,7 +272,25 @@ def command_info(args) -> int:
 
     print(f"moderngl {version('moderngl')}, numpy {version('numpy')}, "
           f"OpenImageIO {version('OpenImageIO')}, Python {sys.version.split()[0]}")
+    print(optional_parts(version))
     return 0
+
+
+def optional_parts(version) -> str:
+    """What the optional parts need and whether they are here: the window's imgui-bundle,
+    the hlsl and msl snippets' compilers (their Debian packages where missing)."""
+    import shutil
+    from importlib.metadata import PackageNotFoundError
+
+    from ..engines.glsl import TOOL_PACKAGES
+
+    try:
+        window = f"imgui-bundle {version('imgui-bundle')}"
+    except PackageNotFoundError:
+        window = "imgui-bundle not installed (pip install '.[window]')"
+    tools = [f"{name} {'found' if shutil.which(name) else f'missing (apt-get install {package})'}"
+             for name, package in TOOL_PACKAGES.items()]
+    return f"window (gabor preview): {window}; snippet --target hlsl, msl: {', '.join(tools)}"
 
 
 def command_bench(args) -> int:
@@ -391,6 +462,10 @@ def _main(argv: list[str] | None) -> int:
     try:
         critical.release()  # a signal that came during the imports acts here
         argv = join_negative_values(list(sys.argv[1:] if argv is None else argv))
+        if not argv:  # `gabor` alone: what to type, not argparse's complaint
+            print("usage: gabor {render,preview,snippet,fit,bench,info} [FLAGS]   (gabor --help; "
+                  "gabor COMMAND --help)", file=sys.stderr)
+            return EXIT_BAD_INPUT
         try:
             args = build_parser().parse_args(argv)
         except SystemExit as done:  # --help, --version: flushed here, as a command's output

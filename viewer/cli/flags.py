@@ -16,7 +16,7 @@ import sys
 from .. import __version__
 from ..core.model.presets import PRESETS, describe
 from ..core.model.settings import of_command
-from ..gl.fastpath import FAST_PATHS
+from ..gl.fastpath import FAST_PATHS, QUAD_RENDERERS
 from ..engines.targets import TARGETS
 
 
@@ -155,7 +155,8 @@ def add_perf_flags(parser: argparse.ArgumentParser):
     """How the GL renderer draws the noise view (``render``, ``preview``; docs/spec.md §14)."""
     parser.add_argument("--fast-path", choices=FAST_PATHS, default="auto",
                         help="the impulse-table fast path: auto (default: where OpenGL "
-                             "≥ 4.3, not on softpipe/swrast), on, off (the quads)")
+                             f"≥ 4.3, not on Mesa's CPU renderers {'/'.join(QUAD_RENDERERS)}), "
+                             "on, off (the quads)")
 
 
 def build_parser() -> Parser:
@@ -184,8 +185,11 @@ def build_parser() -> Parser:
     preview.add_argument("--panel-screenshot", metavar="PNG",
                          help="save the noise panel as drawn, 1:1, unscaled (with --frames)")
     preview.add_argument("--screenshot-when", choices=("complete", "frames"), default="complete",
-                         help="complete (default): after --frames wait (at most 120 s) until "
+                         help="complete (default): after --frames wait (--screenshot-wait) until "
                               "every panel is at full resolution; frames: right after --frames")
+    preview.add_argument("--screenshot-wait", metavar="S",
+                         help="the most seconds --screenshot-when complete waits (default 120); "
+                              "when it passes first the picture is saved and gabor exits 4")
     preview.add_argument("--frames", metavar="N", help="draw N frames, then exit")
     preview.add_argument("--trace", metavar="FILE", help="append JSON lines of events")
     add_perf_flags(preview)

@@ -209,11 +209,17 @@ def kernel_note(scene: Scene) -> str:
     if scene.dim == 3:
         return " (the 3-D kernel's slice through its centre, at the direction)" \
             if scene.params.mode != "band-limited" else " (its slice; mid-range direction)"
-    modes = {p.mode for _, p in scene.noises}
-    if modes == {"anisotropic"}:
-        return ""
-    return " (one kernel: ω0; band-limited: mid-range)" if "band-limited" in modes else \
-        " (one kernel at ω0; each impulse turns its own)"
+    if len(scene.noises) > 1:  # the kernel view sums the layers' kernels as the noise does
+        return f" (the {len(scene.noises)} layers' kernels, summed by weight)"
+    return MODE_KERNEL_NOTES[scene.params.mode]
+
+
+MODE_KERNEL_NOTES = {  # what the kernel panel of one noise shows (GaborParams.carrier)
+    "anisotropic": "",
+    "isotropic": " (one kernel at ω0; each impulse turns its own)",
+    "band-limited": " (one kernel at the ranges' middle; each impulse draws its own)",
+    "spectrum-table": " (the heaviest atom's kernel; each impulse draws an atom)",
+}
 
 
 def blender_kernel_note(scene: Scene) -> str:
@@ -268,13 +274,13 @@ def _pan_and_zoom(app, corner, size):
     per_display = app.scene.width / size.x  # output pixels per display pixel
     dragging = imgui.is_item_active() and not imgui.is_item_activated()  # not the jump in
     if dragging and (io.mouse_delta.x or io.mouse_delta.y):
-        app.scene = pan(app.scene, (io.mouse_delta.x * per_display,
-                                    io.mouse_delta.y * per_display))
+        app.adopt(lambda: pan(app.scene, (io.mouse_delta.x * per_display,
+                                          io.mouse_delta.y * per_display)))
     u = (io.mouse_pos.x - corner.x) / size.x
     v = 1.0 - (io.mouse_pos.y - corner.y) / size.y
     if imgui.is_item_hovered() and io.mouse_wheel:
         offset = ((u - 0.5) * app.scene.width, (v - 0.5) * app.scene.height)
-        app.scene = zoom_about(app.scene, offset, io.mouse_wheel)
+        app.adopt(lambda: zoom_about(app.scene, offset, io.mouse_wheel))
     _pointer(app, u, v)
 
 
@@ -294,9 +300,9 @@ def _camera_input(app, drag, wheel):
     io = imgui.get_io()
     dragging = imgui.is_item_active() and not imgui.is_item_activated()
     if dragging and (io.mouse_delta.x or io.mouse_delta.y):
-        app.scene = drag(app.scene, (io.mouse_delta.x, io.mouse_delta.y))
+        app.adopt(lambda: drag(app.scene, (io.mouse_delta.x, io.mouse_delta.y)))
     if imgui.is_item_hovered() and io.mouse_wheel:
-        app.scene = wheel(app.scene, io.mouse_wheel)
+        app.adopt(lambda: wheel(app.scene, io.mouse_wheel))
 
 
 def _pointer(app, u: float, v: float):
