@@ -5,6 +5,7 @@ and call the render pipeline (viewer.pipeline) with the object.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import os
 import time
@@ -20,7 +21,8 @@ from .core.model.views import work_per_pixel
 from .io.atomic import Reservation
 from .io.images import Output, write, write_bands
 from .io.paramsfile import parse_center, size_of
-from .pipeline import picture as pictures
+from .io.texture import check_mipmap, udim_path, write_mipmap
+from .pipeline import bigtex, picture as pictures
 from .pipeline.choose import choose
 from .pipeline.composite import STREAMED_VIEWS
 
@@ -155,7 +157,9 @@ def save(path, array: np.ndarray, scene: Scene, raw: bool = False, bit_depth: in
 
 
 def export(scene: Scene, output: Output, backend="gl", gl: str = "auto",
-           tile: int | None = None, progress=None, fast_path: str = "auto") -> tuple[int, int]:
+           tile: int | None = None, progress=None, fast_path: str = "auto", *,
+           mipmap: bool = False, udim: tuple[int, int] | None = None,
+           workers: int | None = None, scheduler: str | None = None) -> tuple[int, int]:
     """Render `scene` and write it to `output` atomically; returns the image's (H, W).
 
     The one path of ``gabor render`` and of the preview window's Export button. The target
@@ -163,8 +167,30 @@ def export(scene: Scene, output: Output, backend="gl", gl: str = "auto",
 
     Views whose values can be written band by band (raw values, or a pointwise display
     mapping) are streamed, so exports of any size need memory for one band only.
+
+    Big textures (docs/spec.md §4): `mipmap` writes a tiled, MIP-mapped EXR or TIFF, each
+    level rendered at its own size and zoom with the analytic filter; `udim` = (COLS, ROWS)
+    writes the UDIM set NAME.1001.EXT … of `output`'s NAME.EXT, each tile `scene`'s size;
+    `workers` renders on an embedded Dask cluster of that many processes, `scheduler` on
+    the Dask cluster at that address (viewer.pipeline.cluster). The files are bit-identical
+    whatever the workers and the tile size.
     """
     pictures.check_colours(scene, output.raw)
+    distributed = bool(workers or scheduler)
+    if mipmap:
+        check_mipmap(output)
+        bigtex.mip_levels(scene)  # the checks, before the target is touched
+    if distributed:
+        _check_distributable(scene, output, backend)
+    if udim:
+        return _export_udim(scene, output, backend, gl, tile, progress, fast_path, mipmap,
+                            udim, workers, scheduler)
+    if mipmap or distributed:
+        with Reservation(output.path) as reservation:
+            with cluster_client(workers, scheduler) as connected:
+                _export_strips(scene, output, backend, gl, tile, progress, fast_path, mipmap,
+                               connected, reservation)
+        return scene.height, scene.width
     check_memory(scene, output)
     with Reservation(output.path) as reservation:  # the temporary file exists before rendering
         chosen = choose(backend, gl, fast_path)  # the GL context is made here, before anything is written
@@ -177,6 +203,97 @@ def export(scene: Scene, output: Output, backend="gl", gl: str = "auto",
         shown = values if output.raw else pictures.picture(values, scene, chosen)
         write_bands(output, scene, shown.shape, [(0, shown)], reservation)
     return values.shape
+
+
+def _check_distributable(scene: Scene, output: Output, backend):
+    """ParamError (--workers) unless the export can be cut into independent strips, and
+    the backend is one a worker can make by name."""
+    bigtex.check_streamed(scene, "workers")
+    if not pictures.streams(scene, output.raw):
+        raise ParamError("workers", "renders pictures whose display mapping is pointwise: "
+                                    "drop --workers, or write --raw values")
+    if not isinstance(backend, str):
+        raise ParamError("workers", "a worker makes its own backend: name it (gl, numpy)")
+
+
+@contextlib.contextmanager
+def cluster_client(workers: int | None, scheduler: str | None):
+    """A Dask client (viewer.pipeline.cluster.client), or None for an in-process render."""
+    if not (workers or scheduler):
+        yield None
+        return
+    from .pipeline import cluster
+
+    with cluster.client(workers, scheduler) as connected:
+        yield connected
+
+
+def _export_strips(scene, output, backend, gl, tile, progress, fast_path, mipmap, connected,
+                   reservation):
+    """Write `scene` (its MIP levels with `mipmap`) into `reservation`, rendered in process
+    or strip by strip on the cluster of `connected`."""
+    levels = bigtex.mip_levels(scene) if mipmap else [scene]
+    raw = output.raw
+    if connected is None:
+        chosen = choose(backend, gl, fast_path)
+        name = chosen.name
+        pixels = sum(level.width * level.height for level in levels)
+        done = [0]
+
+        def level_bands(level):
+            share = level.width * level.height
+            told = (lambda f, base=done[0]: progress((base + f * share) / pixels)) if progress \
+                else None
+            done[0] += share
+            return pictures.bands(level, chosen, raw, tile, told)
+    else:
+        from .pipeline import cluster
+
+        name = backend
+        calls = [(level, backend, gl, fast_path, raw, tile, first, stop)
+                 for level in levels for first, stop in bigtex.strips(level.height, tile)]
+        stream = cluster.ordered(connected, cluster.render_strip, calls, progress)
+
+        def level_bands(level):
+            # a task's pixels arrive as a view of its message; OpenImageIO wants their own array
+            return ((first, next(stream).copy())
+                    for first, _ in bigtex.strips(level.height, tile))
+    output = dataclasses.replace(output, backend=name)
+    if mipmap:
+        write_mipmap(output, ((level, pictures.shape(level, raw), level_bands(level))
+                              for level in levels), reservation, periodic=scene.tileable)
+    else:
+        write_bands(output, scene, pictures.shape(scene, raw), level_bands(scene), reservation)
+
+
+def _export_udim(scene, output, backend, gl, tile, progress, fast_path, mipmap, udim,
+                 workers, scheduler):
+    """Write the UDIM set of `output`'s name, each tile's file atomically; on a cluster each
+    worker writes the tiles it renders (remote workers need the folder shared)."""
+    columns, rows = udim
+    jobs = []
+    for u, v, part in bigtex.udim_tiles(scene, columns, rows):
+        tile_output = dataclasses.replace(output, path=udim_path(output.path, u, v),
+                                          udim=bigtex.udim_label(u, v, columns, rows))
+        tile_output.check_writable()
+        jobs.append((part, tile_output, backend,
+                     gl, tile, fast_path, mipmap))
+    with cluster_client(workers, scheduler) as connected:
+        if connected is None:
+            for index, job in enumerate(jobs):
+                told = (lambda f, i=index: progress((i + f) / len(jobs))) if progress else None
+                export_tile(*job, progress=told)
+        else:
+            from .pipeline import cluster
+
+            for _ in cluster.ordered(connected, export_tile, jobs, progress):
+                pass
+    return scene.height, scene.width
+
+
+def export_tile(scene, output, backend, gl, tile, fast_path, mipmap, progress=None):
+    """One file of a UDIM set (a cluster's task: the worker writes it)."""
+    return export(scene, output, backend, gl, tile, progress, fast_path, mipmap=mipmap)
 
 
 def memory_needed(scene: Scene, output: Output) -> int:

@@ -118,17 +118,37 @@ def command_render(args) -> int:
         announce_duration(scene, output, backend, args.gl)
     start = time.perf_counter()
     bar = ProgressBar() if sys.stderr.isatty() and not args.quiet else None
+    big = big_texture_options(args)
     try:
         height, width = export(scene, output, backend, args.gl, tile, progress=bar,
-                               fast_path=args.fast_path)
+                               fast_path=args.fast_path, **big)
     finally:
         if bar:
             bar.close()
     elapsed = time.perf_counter() - start
     if not args.quiet:
-        print(f"gabor: wrote {output.path} ({width}×{height} {scene.view}, "
+        from ..io.texture import udim_pattern
+
+        written = udim_pattern(output.path) if big["udim"] else output.path
+        print(f"gabor: wrote {written} ({width}×{height} {scene.view}, "
               f"{backend}, {elapsed:.2f} s)")
     return 0
+
+
+def big_texture_options(args) -> dict:
+    """export's keywords of --mipmap, --udim, --workers and --scheduler."""
+    from ..io.texture import parse_udim
+
+    workers = None
+    if args.workers is not None:
+        if not re.fullmatch(r"\s*\d+\s*", str(args.workers)) or not 1 <= int(args.workers) <= 256:
+            raise ParamError("workers", f"expected an integer 1 … 256, got {quoted(args.workers)}")
+        workers = int(args.workers)
+    if workers and args.scheduler:
+        raise ParamError("scheduler", "give --workers N (a local cluster) or --scheduler "
+                                      "ADDRESS, not both")
+    return {"mipmap": bool(args.mipmap), "workers": workers, "scheduler": args.scheduler or None,
+            "udim": parse_udim(args.udim) if args.udim is not None else None}
 
 
 ANNOUNCE_SECONDS = 60.0  # renders estimated to take longer say so before they start

@@ -176,6 +176,15 @@ def build_parser() -> Parser:
     render.add_argument("--bake-uv", metavar="OUT",
                         help="bake the surface noise of --mesh into its UV texture, --size "
                              "texels, written to OUT (.png 8/16-bit, .exr): --view mesh-uv")
+    render.add_argument("--mipmap", action="store_true",
+                        help="a tiled, MIP-mapped texture (.exr, .tif): every level rendered "
+                             "with the filter at its own size and zoom (needs --filter)")
+    render.add_argument("--udim", metavar="COLSxROWS",
+                        help="a UDIM set OUT's NAME.1001.EXT …, each tile --size px, one noise")
+    render.add_argument("--workers", help="render on a local Dask cluster of N processes, "
+                                          "1 … 256 (default: in this process)")
+    render.add_argument("--scheduler", metavar="ADDRESS",
+                        help="render on the Dask cluster at ADDRESS (tcp://HOST:8786)")
     add_perf_flags(render)
     preview = commands.add_parser("preview", help="the live preview window", allow_abbrev=False)
     add_scene_flags(preview, "preview")

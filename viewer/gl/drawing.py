@@ -64,9 +64,10 @@ class GLDrawing:
         """(shade, coverage) of the mesh view's pixels (MeshPass.shade)."""
         return self.mesh_pass().shade(scene, self.meshes(scene.mesh))
 
-    def draw_bands(self, scene, progress=None, tile=None):
-        """``(top, rows)`` bands of a single-noise view of `scene` (GLRenderer.bands)."""
-        return self.renderer.bands(scene, **_tile(tile), progress=progress)
+    def draw_bands(self, scene, progress=None, tile=None, rows=None):
+        """``(top, rows)`` bands of a single-noise view of `scene` (GLRenderer.bands), of
+        rows (first, stop) where given."""
+        return self.renderer.bands(scene, **_tile(tile), progress=progress, rows=rows)
 
     def blender_rows(self, scene: Scene, first: int, stop: int) -> np.ndarray:
         """Rows first … stop − 1 of the blender generator's image (the preview window's)."""

@@ -46,12 +46,15 @@ METADATA_FORMAT = 2
 class Output(Frozen):
     """Where and how a scene is written: the file (given as str or os.PathLike, kept as
     str), raw or display values, PNG bit depth, and the backend that rendered it (``"gl"``,
-    ``"numpy"``; None = unknown, e.g. viewer.save)."""
+    ``"numpy"``; None = unknown, e.g. viewer.save), and for a tile of a UDIM set its
+    place, e.g. ``"1002 of 2x2"`` (in the record's ``udim`` and the ``gabor:udim``
+    attribute)."""
 
     path: str
     raw: bool = False
     bit_depth: int = 8
     backend: str | None = None
+    udim: str | None = None
 
     def __post_init__(self):
         object.__setattr__(self, "path", os.fspath(self.path))
@@ -89,10 +92,11 @@ def extension(path) -> str:
 def metadata(scene: Scene, output: Output) -> str:
     """The ``gabor:params`` JSON: its format, scene, value kind, bit depth, backend and
     program version."""
-    return json.dumps({"format": METADATA_FORMAT, "version": __version__,
-                       "scene": scene.to_dict(), "raw": output.raw,
-                       "bit_depth": output.bit_depth, "backend": output.backend},
-                      sort_keys=True)
+    record = {"format": METADATA_FORMAT, "version": __version__, "scene": scene.to_dict(),
+              "raw": output.raw, "bit_depth": output.bit_depth, "backend": output.backend}
+    if output.udim:
+        record["udim"] = output.udim
+    return json.dumps(record, sort_keys=True)
 
 
 def write(output: Output, pixels: np.ndarray, scene: Scene):
@@ -143,6 +147,8 @@ def _spec(output: Output, scene: Scene, width: int, height: int, channels: int =
     spec = openimageio().ImageSpec(width, height, channels, pixel_type)
     record = metadata(scene, output)
     spec.attribute(METADATA_KEY, record)
+    if output.udim:
+        spec.attribute("gabor:udim", output.udim)
     if output.suffix in (".tif", ".tiff"):
         spec.attribute("ImageDescription", record)  # TIFF keeps no custom attributes
     if output.suffix == ".exr":  # float noise does not compress: ZIP would cost time

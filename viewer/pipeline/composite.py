@@ -50,15 +50,17 @@ def panels(backend, scene: Scene, tile: int | None = None) -> np.ndarray:
                                  for view in row]) for row in PANEL_LAYOUT])
 
 
-def bands(backend, scene: Scene, tile: int | None = None, progress=None):
-    """``(top, rows)`` bands of the raw values of a view of STREAMED_VIEWS, by `backend`."""
+def bands(backend, scene: Scene, tile: int | None = None, progress=None, rows=None):
+    """``(top, rows)`` bands of the raw values of a view of STREAMED_VIEWS, by `backend`;
+    `rows` = (first, stop) limits them to those image rows."""
     if scene.view not in STREAMED_VIEWS:
         raise ValueError(f"view {scene.view!r} needs the whole image; use render_scene")
     if scene.model.node:
-        return backend.blender_bands(scene, progress)
+        return backend.blender_bands(scene, progress, rows=rows)
     if scene.layers:
-        drawn = layers.combine_bands(scene, functools.partial(backend.draw_bands, tile=tile),
+        drawn = layers.combine_bands(scene, functools.partial(backend.draw_bands, tile=tile,
+                                                              rows=rows),
                                      progress)
     else:
-        drawn = backend.draw_bands(scene, progress, tile=tile)
+        drawn = backend.draw_bands(scene, progress, tile=tile, rows=rows)
     return ((top, signals.apply(rows, scene, top)) for top, rows in drawn)

@@ -23,11 +23,11 @@ class NumpyBackend(Backend):
         check_draws(scene.view, self.name)
         return twin(scene).render(scene)
 
-    def draw_bands(self, scene, progress=None, tile=None):
-        return in_bands(scene, lambda rows: twin(scene).render(scene, rows=rows), progress)
+    def draw_bands(self, scene, progress=None, tile=None, rows=None):
+        return in_bands(scene, lambda band: twin(scene).render(scene, rows=band), progress, rows)
 
-    def blender_bands(self, scene, progress=None):
-        return in_bands(scene, lambda rows: blender.render(scene, rows=rows), progress)
+    def blender_bands(self, scene, progress=None, rows=None):
+        return in_bands(scene, lambda band: blender.render(scene, rows=band), progress, rows)
 
     def colourize(self, shown, stops, blur=0.0):
         if blur > 0.0:
@@ -35,14 +35,15 @@ class NumpyBackend(Backend):
         return colormap.apply(shown, stops)
 
 
-def in_bands(scene: Scene, render, progress=None):
-    """``(top, render((top, count)))`` for bands of NUMPY_BAND rows, top to bottom, telling
-    `progress` the fraction done after each."""
-    for top in range(0, scene.height, NUMPY_BAND):
-        count = min(NUMPY_BAND, scene.height - top)
+def in_bands(scene: Scene, render, progress=None, rows=None):
+    """``(top, render((top, count)))`` for bands of NUMPY_BAND rows, top to bottom, of rows
+    (first, stop) (default all), telling `progress` the fraction done after each."""
+    first, stop = rows or (0, scene.height)
+    for top in range(first, stop, NUMPY_BAND):
+        count = min(NUMPY_BAND, stop - top)
         yield top, render((top, count))
         if progress:
-            progress((top + count) / scene.height)
+            progress((top + count - first) / (stop - first))
 
 
 def twin(scene: Scene):
