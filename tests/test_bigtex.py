@@ -1,0 +1,259 @@
+"""Big textures (docs/spec.md §4): MIP-mapped files whose levels are the filtered noise at their
+own pixel (against the supersampled truth), read by OpenImageIO's TextureSystem; UDIM sets
+that are one noise; renders on a Dask cluster byte-identical to the in-process ones, also
+when a worker is killed; signals leave nothing behind."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+from conftest import REPO, gabor_here
+from viewer.api import export, render_scene
+from viewer.core.model.params import GaborParams
+from viewer.core.model.scene import Scene
+from viewer.io.images import Output
+from viewer.pipeline import bigtex
+
+TRUTH_RMS = 0.03  # RMS(level − truth) / σ, the issue's bound
+P = GaborParams(a=0.05, F0=0.0625, seed=5)
+BASE = Scene(params=P, width=64, height=64, zoom=1.0, filter=True, center=(9.0, -4.0))
+
+
+def oiio():
+    import OpenImageIO
+
+    return OpenImageIO
+
+
+def levels_of(path) -> list[np.ndarray]:
+    """Every MIP level of a file, H×W float32."""
+    image = oiio().ImageInput.open(str(path))
+    out, level = [], 0
+    while image.seek_subimage(0, level):
+        out.append(image.read_image(format="float")[:, :, 0])
+        level += 1
+    image.close()
+    return out
+
+
+def truth(scene: Scene, n: int = 7, margin: int = 3) -> np.ndarray:
+    """The unfiltered noise n×n per pixel of `scene` (with a margin of `margin` pixels),
+    convolved with the same Gaussian pixel filter and sampled at the pixel centres."""
+    fine = dataclasses.replace(scene, filter=False, width=(scene.width + 2 * margin) * n,
+                               height=(scene.height + 2 * margin) * n, zoom=scene.zoom * n)
+    values = render_scene(fine, "gl").astype(np.float64)
+    k = np.arange(-4 * n, 4 * n + 1)
+    taps = np.exp(-0.5 * (k / (scene.filter_width * n)) ** 2)
+    taps /= taps.sum()
+    rows = np.apply_along_axis(lambda r: np.convolve(r, taps, "same"), 1, values)
+    both = np.apply_along_axis(lambda c: np.convolve(c, taps, "same"), 0, rows)
+    centres = margin * n + n // 2 + np.arange(scene.height) * n
+    columns = margin * n + n // 2 + np.arange(scene.width) * n
+    return both[np.ix_(centres, columns)]
+
+
+@pytest.fixture(scope="module")
+def mipmapped(tmp_path_factory, gl):
+    path = tmp_path_factory.mktemp("mip") / "noise.exr"
+    export(BASE, Output(path, raw=True), "gl", mipmap=True)
+    return path
+
+
+def test_levels_are_the_filtered_noise_at_their_own_pixel(mipmapped):
+    levels = levels_of(mipmapped)
+    assert [level.shape for level in levels] == [(64 >> k, 64 >> k) for k in range(7)]
+    scenes = [dataclasses.replace(BASE, width=64 >> k, height=64 >> k, zoom=BASE.zoom / 2**k)
+              for k in range(3)]  # the issue's definition, independent of bigtex
+    for k in (1, 2):
+        level = levels[k].astype(np.float64)
+        expected = truth(scenes[k])
+        rms = math.sqrt(np.mean((level - expected) ** 2)) / P.sigma
+        assert rms <= TRUTH_RMS, f"level {k}: {rms:.4f} σ from the truth"
+        assert np.array_equal(levels[k], render_scene(scenes[k], "gl"))  # rendered, not reduced
+    box = levels[0].reshape(32, 2, 32, 2).mean(axis=(1, 3))  # what maketx would have made
+    assert math.sqrt(np.mean((box - truth(scenes[1])) ** 2)) / P.sigma > TRUTH_RMS
+
+
+def test_odd_sizes_round_up_to_one_pixel():
+    assert bigtex.mip_levels(dataclasses.replace(BASE, width=100, height=60))[-1].size == (1, 1)
+    from viewer.io.texture import mip_sizes
+
+    assert mip_sizes(100, 60) == [(100, 60), (50, 30), (25, 15), (13, 8), (7, 4), (4, 2),
+                                  (2, 1), (1, 1)]
+
+
+def test_texture_system_reads_the_levels(mipmapped):
+    """The TextureSystem, asked for one level without interpolation, returns its texels; the
+    file says what a texture system needs (oiiotool --info -v)."""
+    OpenImageIO = oiio()
+    levels = levels_of(mipmapped)
+    system = OpenImageIO.TextureSystem()
+    options = OpenImageIO.TextureOpt()
+    options.mipmode = OpenImageIO.MipMode.OneLevel
+    options.interpmode = OpenImageIO.InterpMode.Closest
+    for k in (0, 2):
+        texel = 1.0 / (64 >> k)
+        row, col = 3, 5
+        s, t = (col + 0.5) * texel, (row + 0.5) * texel
+        got = system.texture(str(mipmapped), options, s, t, texel, 0, 0, texel, 1)[0]
+        assert got == pytest.approx(levels[k][row, col], abs=1e-6)
+    tool = os.path.join(os.path.dirname(OpenImageIO.__file__), "bin", "oiiotool")
+    info = subprocess.run([tool, "--info", "-v", str(mipmapped)], capture_output=True,
+                          text=True).stdout
+    assert "MIP-map levels: 64x64 32x32 16x16 8x8 4x4 2x2 1x1" in info
+    assert 'textureformat: "Plain Texture"' in info and "tile size: 64 x 64" in info
+    assert 'wrapmodes: "black,black"' in info and "gabor:params" in info
+
+
+def test_periodic_levels_continue_across_their_edges(tmp_path, gl):
+    scene = dataclasses.replace(BASE, tileable=True)
+    path = tmp_path / "p.tif"
+    export(scene, Output(path, raw=True), "gl", mipmap=True)
+    image = oiio().ImageInput.open(str(path))
+    assert image.spec().get_string_attribute("wrapmodes") == "periodic,periodic"
+    image.close()
+    levels = levels_of(path)
+    assert len(levels) == 7  # TIFF: its levels are subimages
+    for k in (1, 3):
+        level_scene = dataclasses.replace(scene, width=64 >> k, height=64 >> k,
+                                          zoom=scene.zoom / 2**k)
+        k_px = 4 >> (k // 2)
+        moved = dataclasses.replace(level_scene, center=(scene.center[0] + k_px / level_scene.zoom,
+                                                          scene.center[1]))
+        right = render_scene(moved, "gl")
+        assert np.abs(right[:, -k_px:] - levels[k][:, :k_px]).max() <= 2e-5 * P.sigma
+
+
+def test_a_failed_mipmap_write_leaves_the_old_file(tmp_path, gl, monkeypatch):
+    from viewer.io import texture
+
+    target = tmp_path / "t.exr"
+    target.write_bytes(b"old")
+
+    original = texture.tile_rows
+
+    def broken(bands, rows):
+        yield next(original(bands, rows))
+        raise OSError("disk on fire")
+
+    monkeypatch.setattr(texture, "tile_rows", broken)
+    with pytest.raises(OSError, match="disk on fire"):
+        export(BASE, Output(target, raw=True), "gl", mipmap=True)
+    assert target.read_bytes() == b"old" and os.listdir(tmp_path) == ["t.exr"]
+
+
+@pytest.mark.parametrize("tileable", [False, True])
+def test_udim_tiles_are_one_noise(tmp_path, gl, tileable):
+    scene = dataclasses.replace(BASE, filter=False, width=32, height=24, tileable=tileable)
+    export(scene, Output(tmp_path / "set.exr", raw=True), "gl", udim=(2, 2))
+    names = sorted(os.listdir(tmp_path))
+    assert names == ["set.1001.exr", "set.1002.exr", "set.1011.exr", "set.1012.exr"]
+    tiles = {name: levels_of(tmp_path / name)[0] for name in names}
+    mosaic = np.vstack([np.hstack([tiles["set.1011.exr"], tiles["set.1012.exr"]]),  # v up
+                        np.hstack([tiles["set.1001.exr"], tiles["set.1002.exr"]])])
+    whole = render_scene(dataclasses.replace(scene, width=64, height=48), "gl")
+    assert np.abs(mosaic - whole).max() <= 2e-5 * P.sigma  # seamless: the set is one image
+    image = oiio().ImageInput.open(str(tmp_path / "set.1002.exr"))
+    assert image.spec().get_string_attribute("gabor:udim") == "1002 of 2x2 (u 1, v 0)"
+    image.close()
+
+
+@pytest.mark.parametrize("argv, flag", [
+    (["--mipmap", "--filter", "--out", "x.png"], "--mipmap"),
+    (["--mipmap", "--out", "x.exr"], "--mipmap"),
+    (["--mipmap", "--filter", "--view", "panels", "--out", "x.exr"], "--mipmap"),
+    (["--udim", "3y2", "--out", "x.exr"], "--udim"),
+    (["--udim", "11x1", "--out", "x.exr"], "--udim"),
+    (["--workers", "0", "--out", "x.exr"], "--workers"),
+    (["--workers", "2", "--scheduler", "tcp://h:1", "--out", "x.exr"], "--scheduler"),
+])
+def test_bad_big_texture_flags_exit_2(tmp_path, argv, flag):
+    argv = [str(tmp_path / a) if a.startswith("x.") else a for a in argv]
+    proc = gabor_here("render", "--size", "16", *argv)
+    assert proc.returncode == 2 and proc.stderr.startswith(f"gabor: error: {flag}"), proc.stderr
+    assert len(proc.stderr.splitlines()) == 1 and os.listdir(tmp_path) == []
+
+
+# ---- on a Dask cluster ----
+
+@pytest.fixture(scope="module")
+def cluster():
+    import logging
+
+    import distributed
+
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None, silence_logs=logging.ERROR) as local:
+        yield local
+
+
+@pytest.mark.slow
+def test_workers_write_the_same_bytes(tmp_path, gl, cluster):
+    scene = dataclasses.replace(BASE, width=72, height=600, tileable=True)  # 3 strips
+    here, there, one = (tmp_path / name for name in ("here.exr", "there.exr", "one.exr"))
+    export(scene, Output(here, raw=True), "gl", tile=64, mipmap=True)
+    export(scene, Output(there, raw=True), "gl", tile=128, mipmap=True,
+           scheduler=cluster.scheduler_address)
+    assert here.read_bytes() == there.read_bytes()
+    plain = dataclasses.replace(scene, tileable=False, filter=False)
+    export(plain, Output(here), "gl")
+    export(plain, Output(one), "gl", workers=1)
+    assert here.read_bytes() == one.read_bytes()
+    assert sorted(os.listdir(tmp_path)) == ["here.exr", "one.exr", "there.exr"]
+
+
+@pytest.mark.slow
+def test_a_killed_worker_is_replaced_and_the_bytes_are_the_same(tmp_path, gl, cluster):
+    import distributed
+
+    scene = dataclasses.replace(BASE, filter=False, width=96, height=1024)
+    export(scene, Output(tmp_path / "here.exr", raw=True), "gl")
+    with distributed.Client(cluster) as client:
+        pids = list(client.run(os.getpid).values())
+    killed = []
+
+    def kill_one(fraction):
+        if not killed:
+            os.kill(pids[0], signal.SIGKILL)
+            killed.append(fraction)
+
+    export(scene, Output(tmp_path / "there.exr", raw=True), "gl", tile=64,
+           scheduler=cluster.scheduler_address, progress=kill_one)
+    assert killed and killed[0] < 1.0
+    assert (tmp_path / "here.exr").read_bytes() == (tmp_path / "there.exr").read_bytes()
+
+
+@pytest.mark.slow
+def test_sigterm_cancels_the_cluster_and_leaves_nothing(tmp_path):
+    target = tmp_path / "big.exr"
+    target.write_bytes(b"old")
+    env = {**os.environ, "PYTHONPATH": str(REPO)}
+    proc = subprocess.Popen([sys.executable, "-m", "viewer.cli", "render", "--quiet",
+                             "--workers", "1", "--size", "4096", "--impulses", "256",
+                             "--out", str(target)], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, env=env)
+    try:
+        start = time.monotonic()
+        while len(os.listdir(tmp_path)) < 2:  # the reservation, before the cluster starts
+            assert proc.poll() is None, proc.communicate()
+            assert time.monotonic() - start < 60
+            time.sleep(0.05)
+        time.sleep(3.0)  # the cluster up, tasks running
+        proc.send_signal(signal.SIGTERM)
+        _, stderr = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate()
+    assert proc.returncode == 143, stderr
+    assert "Traceback" not in stderr, stderr
+    assert target.read_bytes() == b"old" and os.listdir(tmp_path) == ["big.exr"]
