@@ -208,7 +208,16 @@ def test_workers_write_the_same_bytes(tmp_path, gl, cluster):
     export(plain, Output(here), "gl")
     export(plain, Output(one), "gl", workers=1)
     assert here.read_bytes() == one.read_bytes()
-    assert sorted(os.listdir(tmp_path)) == ["here.exr", "one.exr", "there.exr"]
+    tiles = dataclasses.replace(plain, width=40, height=24)
+    (tmp_path / "a").mkdir()
+    (tmp_path / "b").mkdir()
+    export(tiles, Output(tmp_path / "a" / "set.exr"), "gl", udim=(2, 1))
+    export(tiles, Output(tmp_path / "b" / "set.exr"), "gl", udim=(2, 1),
+           scheduler=cluster.scheduler_address)  # the workers write the files
+    for name in ("set.1001.exr", "set.1002.exr"):
+        assert (tmp_path / "a" / name).read_bytes() == (tmp_path / "b" / name).read_bytes()
+    assert sorted(os.listdir(tmp_path / "b")) == ["set.1001.exr", "set.1002.exr"]
+    assert sorted(os.listdir(tmp_path)) == ["a", "b", "here.exr", "one.exr", "there.exr"]
 
 
 @pytest.mark.slow

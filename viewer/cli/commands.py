@@ -252,7 +252,7 @@ def command_info(args) -> int:
 def command_bench(args) -> int:
     from ..bench import main as bench
 
-    alone = [flag for flag in ("window", "fit", "mesh") if getattr(args, flag)]
+    alone = [flag for flag in ("window", "fit", "mesh", "scale") if getattr(args, flag)]
     given = [f"--{flag}" for flag in ("quick", "out") if getattr(args, flag)] + \
         [f"--{flag}" for flag in alone[1:]]
     if alone and given:  # each of these runs alone and prints its own table or JSON
@@ -263,6 +263,10 @@ def command_bench(args) -> int:
         return bench.run_fit_bench(json_output=args.json)
     if args.mesh:
         return bench.run_mesh_bench(json_output=args.json, gl=args.gl)
+    if args.scale:
+        from ..bench.scale import run_scale_bench
+
+        return run_scale_bench(json_output=args.json, gl=args.gl)
     if args.out:  # checked before the minutes of timing, as gabor render checks --out
         from ..io.atomic import check_target
 

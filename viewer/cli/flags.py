@@ -207,6 +207,9 @@ def build_parser() -> Parser:
     bench.add_argument("--window", action="store_true",
                        help="UI frame rate of the preview window (needs an X display)")
     bench.add_argument("--fit", action="store_true", help="time gabor fit of a 512² exemplar")
+    bench.add_argument("--scale", action="store_true",
+                       help="big textures: an 8192² EXR export in process and on 2 Dask "
+                            "workers, the tiled EXR writer's MB/s (minutes)")
     bench.add_argument("--mesh", action="store_true",
                        help="time the mesh view: a 512² sphere, 8 and 64 impulses, surface and "
                             "solid noise, filtered and not")

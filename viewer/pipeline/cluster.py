@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import contextlib
 import logging
+import os
 
 import numpy as np
 
@@ -39,9 +40,19 @@ def client(workers: int | None = None, scheduler: str | None = None):
             yield connected
         return
     with distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                  dashboard_address=None, silence_logs=logging.ERROR) as local, \
+                                  dashboard_address=None, silence_logs=logging.ERROR,
+                                  env=worker_env(workers)) as local, \
             distributed.Client(local) as connected:
         yield connected
+
+
+def worker_env(workers: int) -> dict:
+    """The environment of an embedded cluster's workers: llvmpipe's threads shared out,
+    cores / workers each (LP_NUM_THREADS, unless set), so N workers do not run N × cores
+    threads; a GPU driver ignores it."""
+    if "LP_NUM_THREADS" in os.environ:
+        return {}
+    return {"LP_NUM_THREADS": str(max(1, (os.cpu_count() or 1) // workers))}
 
 
 def workers_of(connected) -> int:
