@@ -165,6 +165,13 @@ def test_udim_tiles_are_one_noise(tmp_path, gl, tileable):
     image = oiio().ImageInput.open(str(tmp_path / "set.1002.exr"))
     assert image.spec().get_string_attribute("gabor:udim") == "1002 of 2x2 (u 1, v 0)"
     image.close()
+    OpenImageIO = oiio()  # a texture system finds the tile of s = 1.2 in the set's name
+    system, options = OpenImageIO.TextureSystem(), OpenImageIO.TextureOpt()
+    options.mipmode = OpenImageIO.MipMode.OneLevel
+    options.interpmode = OpenImageIO.InterpMode.Closest
+    got = system.texture(str(tmp_path / "set.<UDIM>.exr"), options, 1 + 5.5 / 32, 3.5 / 24,
+                         1 / 32, 0, 0, 1 / 24, 1)[0]
+    assert got == pytest.approx(tiles["set.1002.exr"][3, 5], abs=1e-6)
 
 
 @pytest.mark.parametrize("argv, flag", [
@@ -175,6 +182,7 @@ def test_udim_tiles_are_one_noise(tmp_path, gl, tileable):
     (["--udim", "11x1", "--out", "x.exr"], "--udim"),
     (["--workers", "0", "--out", "x.exr"], "--workers"),
     (["--workers", "2", "--scheduler", "tcp://h:1", "--out", "x.exr"], "--scheduler"),
+    (["--scheduler", "nowhere", "--out", "x.exr"], "--scheduler"),
 ])
 def test_bad_big_texture_flags_exit_2(tmp_path, argv, flag):
     argv = [str(tmp_path / a) if a.startswith("x.") else a for a in argv]

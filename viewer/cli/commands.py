@@ -141,7 +141,8 @@ def big_texture_options(args) -> dict:
 
     workers = None
     if args.workers is not None:
-        if not re.fullmatch(r"\s*\d+\s*", str(args.workers)) or not 1 <= int(args.workers) <= 256:
+        if not re.fullmatch(r"\s*\d+\s*", str(args.workers)) \
+                or not 1 <= int(args.workers) <= 256:
             raise ParamError("workers", f"expected an integer 1 … 256, got {quoted(args.workers)}")
         workers = int(args.workers)
     if workers and args.scheduler:

@@ -14,9 +14,11 @@ import os
 
 import numpy as np
 
+from ..core.model.checks import ParamError, quoted
 from .choose import choose
 from . import picture as pictures
 
+CONNECT_SECONDS = 10  # for a scheduler to answer, and for its first worker
 IN_FLIGHT = 2  # tasks queued per worker: keeps every worker busy, bounds the writer's memory
 
 
@@ -36,7 +38,17 @@ def client(workers: int | None = None, scheduler: str | None = None):
     import distributed
 
     if scheduler:
-        with distributed.Client(scheduler, timeout=30) as connected:
+        try:
+            connected = distributed.Client(scheduler, timeout=CONNECT_SECONDS)
+        except (OSError, ValueError, TypeError) as error:
+            raise ParamError("scheduler", f"cannot reach a Dask scheduler at "
+                                          f"{quoted(scheduler)} ({error})") from None
+        with connected:
+            try:
+                connected.wait_for_workers(1, timeout=CONNECT_SECONDS)
+            except (TimeoutError, OSError):
+                raise ParamError("scheduler", f"the Dask cluster at {quoted(scheduler)} has no "
+                                              "workers (start some: dask worker ADDRESS)") from None
             yield connected
         return
     with distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
