@@ -2,5 +2,6 @@
 precedence of parameter sources. Imports only viewer.core — never viewer.gl, so a numpy
 render writes files on a machine without OpenGL.
 
-Modules: ``atomic``, ``images``, ``paramsfile``. Importing the package loads none of them.
+Modules: ``atomic``, ``images``, ``texture`` (tiled MIP-mapped files, UDIM names),
+``paramsfile``. Importing the package loads none of them.
 """

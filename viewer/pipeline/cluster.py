@@ -52,7 +52,7 @@ def client(workers: int | None = None, scheduler: str | None = None):
             yield connected
         return
     with distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                  dashboard_address=None, silence_logs=logging.ERROR,
+                                  dashboard_address=":0", silence_logs=logging.ERROR,
                                   env=worker_env(workers)) as local, \
             distributed.Client(local) as connected:
         yield connected
