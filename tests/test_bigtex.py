@@ -178,6 +178,8 @@ def test_udim_tiles_are_one_noise(tmp_path, gl, tileable):
     (["--mipmap", "--filter", "--out", "x.png"], "--mipmap"),
     (["--mipmap", "--out", "x.exr"], "--mipmap"),
     (["--mipmap", "--filter", "--view", "panels", "--out", "x.exr"], "--mipmap"),
+    (["--mipmap", "--filter", "--view", "noise-spectrum", "--out", "x.exr"], "--mipmap"),
+    (["--workers", "2", "--view", "kernel-spectrum", "--out", "x.exr"], "--workers"),
     (["--udim", "3y2", "--out", "x.exr"], "--udim"),
     (["--udim", "11x1", "--out", "x.exr"], "--udim"),
     (["--workers", "0", "--out", "x.exr"], "--workers"),

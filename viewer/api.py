@@ -180,8 +180,11 @@ def export(scene: Scene, output: Output, backend="gl", gl: str = "auto",
     if mipmap:
         check_mipmap(output)
         bigtex.mip_levels(scene)  # the checks, before the target is touched
+        _check_strips(scene, output, "mipmap")
     if distributed:
-        _check_distributable(scene, output, backend)
+        _check_strips(scene, output, "workers")
+        if not isinstance(backend, str):
+            raise ParamError("workers", "a worker makes its own backend: name it (gl, numpy)")
     if udim:
         return _export_udim(scene, output, backend, gl, tile, progress, fast_path, mipmap,
                             udim, workers, scheduler)
@@ -205,15 +208,12 @@ def export(scene: Scene, output: Output, backend="gl", gl: str = "auto",
     return values.shape
 
 
-def _check_distributable(scene: Scene, output: Output, backend):
-    """ParamError (--workers) unless the export can be cut into independent strips, and
-    the backend is one a worker can make by name."""
-    bigtex.check_streamed(scene, "workers")
+def _check_strips(scene: Scene, output: Output, flag: str):
+    """ParamError (naming `flag`) unless the export can be cut into independent strips."""
+    bigtex.check_streamed(scene, flag)
     if not pictures.streams(scene, output.raw):
-        raise ParamError("workers", "renders pictures whose display mapping is pointwise: "
-                                    "drop --workers, or write --raw values")
-    if not isinstance(backend, str):
-        raise ParamError("workers", "a worker makes its own backend: name it (gl, numpy)")
+        raise ParamError(flag, f"--view {scene.view}'s display mapping needs the whole image: "
+                               "write --raw values")
 
 
 @contextlib.contextmanager
