@@ -249,6 +249,9 @@ def test_a_killed_worker_is_replaced_and_the_bytes_are_the_same(tmp_path, gl, cl
     export(scene, Output(tmp_path / "there.exr", raw=True), "gl", tile=64,
            scheduler=cluster.scheduler_address, progress=kill_one)
     assert killed and killed[0] < 1.0
+    with distributed.Client(cluster) as client:
+        client.wait_for_workers(2, timeout=30)  # the nanny started a new one
+        assert pids[0] not in client.run(os.getpid).values()
     assert (tmp_path / "here.exr").read_bytes() == (tmp_path / "there.exr").read_bytes()
 
 
