@@ -67,9 +67,10 @@ def bands(scene: Scene, backend: Backend, raw: bool, tile: int | None = None, pr
     """``(top, rows)`` chunks of WRITE_CHUNK rows, top to bottom, of a streamed view's raw
     values (`raw`) or picture (of image rows (first, stop) where given); the backend is asked
     for its bands at the call."""
-    chunks = ((top + i, band[i:i + WRITE_CHUNK])
-              for top, band in backend.render_bands(scene, tile, progress, rows)
-              for i in range(0, len(band), WRITE_CHUNK))
+    drawn = backend.render_bands(scene, tile, progress, rows)
+    chunks = ((top + i, rows[i:i + WRITE_CHUNK])
+              for top, rows in drawn
+              for i in range(0, len(rows), WRITE_CHUNK))
     if raw:
         return chunks
-    return ((top, picture(band, scene, backend)) for top, band in chunks)
+    return ((top, picture(rows, scene, backend)) for top, rows in chunks)
