@@ -130,17 +130,37 @@ def command_render(args) -> int:
         announce_duration(scene, output, backend, args.gl)
     start = time.perf_counter()
     bar = ProgressBar() if sys.stderr.isatty() and not args.quiet else None
+    big = big_texture_options(args)
     try:
         height, width = export(scene, output, backend, args.gl, tile, progress=bar,
-                               fast_path=args.fast_path)
+                               fast_path=args.fast_path, **big)
     finally:
         if bar:
             bar.close()
     elapsed = time.perf_counter() - start
     if not args.quiet:
-        print(f"gabor: wrote {output.path} ({width}×{height} {scene.view}, "
+        from ..io.texture import udim_pattern
+
+        written = udim_pattern(output.path) if big["udim"] else output.path
+        print(f"gabor: wrote {written} ({width}×{height} {scene.view}, "
               f"{backend}, {elapsed:.2f} s)")
     return 0
+
+
+def big_texture_options(args) -> dict:
+    """export's keywords of --mipmap, --udim, --workers and --scheduler."""
+    from ..io.texture import parse_udim
+
+    workers = None
+    if args.workers is not None:
+        workers = digits("workers", args.workers, "an integer 1 … 256")
+        if not 1 <= workers <= 256:
+            raise ParamError("workers", f"expected an integer 1 … 256, got {quoted(args.workers)}")
+    if workers and args.scheduler:
+        raise ParamError("scheduler", "give --workers N (a local cluster) or --scheduler "
+                                      "ADDRESS, not both")
+    return {"mipmap": bool(args.mipmap), "workers": workers, "scheduler": args.scheduler or None,
+            "udim": parse_udim(args.udim) if args.udim is not None else None}
 
 
 ANNOUNCE_SECONDS = 2.0  # renders estimated to take longer say so before they start
@@ -296,7 +316,7 @@ def optional_parts(version) -> str:
 def command_bench(args) -> int:
     from ..bench import main as bench
 
-    alone = [flag for flag in ("window", "fit", "mesh") if getattr(args, flag)]
+    alone = [flag for flag in ("window", "fit", "mesh", "scale") if getattr(args, flag)]
     given = [f"--{flag}" for flag in ("quick", "out") if getattr(args, flag)] + \
         [f"--{flag}" for flag in alone[1:]]
     if alone and given:  # each of these runs alone and prints its own table or JSON
@@ -307,6 +327,10 @@ def command_bench(args) -> int:
         return bench.run_fit_bench(json_output=args.json)
     if args.mesh:
         return bench.run_mesh_bench(json_output=args.json, gl=args.gl)
+    if args.scale:
+        from ..bench.scale import run_scale_bench
+
+        return run_scale_bench(json_output=args.json, gl=args.gl)
     if args.out:  # checked before the minutes of timing, as gabor render checks --out
         from ..io.atomic import check_target
 
