@@ -1,13 +1,14 @@
-"""Gabor noise by example (docs/spec.md §7, issue 16's measures): fits of this project's own
-renders recover their parameters, fits of real textures match their spectra about as well as
-the random-phase-noise copy (D ≤ 1.3 D(RPN)) and much better than the best single Gabor
-noise, with the exemplar's contrast; the solver's gap; the building blocks against
-independent truths."""
+"""Gabor noise by example (docs/spec.md §7, issues 16 and 27): this project's own renders come
+back as the one noise they are, with their parameters; a layered render as its blobs; real
+textures match their spectra about as well as the random-phase-noise copy (D ≤ 1.3 D(RPN)),
+much better than the best single Gabor noise, band by band (the fine detail), with the
+exemplar's contrast; the solver's gap; the building blocks against independent truths."""
 
 from __future__ import annotations
 
 import dataclasses
 import math
+import os
 
 import numpy as np
 import pytest
@@ -16,20 +17,13 @@ from viewer.api import fit_exemplar, render_scene
 from viewer.core import GaborParams, Layer, ParamError, Scene
 from viewer.core.l09 import spectrum
 from viewer.core.fit.exemplar import (
-    check_exemplar, periodic_component, random_phase_noise, spectral_distance,
-    _distance_spectrum)
+    band_ratios, check_exemplar, multitaper, periodic_component, random_phase_noise,
+    sine_tapers, spectral_distance, _distance_spectrum)
 from viewer.core.fit.decompose import FitOptions
 from viewer.io.paramsfile import reseeded
 
 SIZE = 512
 KNOWN = {
-    "anisotropic": Scene(params=GaborParams(a=0.05, F0=0.0625, omega0=math.pi / 4, seed=3),
-                         width=SIZE, height=SIZE),
-    "isotropic": Scene(params=GaborParams(a=0.05, F0=0.2, mode="isotropic", seed=4),
-                       width=SIZE, height=SIZE),
-    "band-limited": Scene(params=GaborParams(mode="band-limited", a=0.03, F0_min=0.08,
-                                             F0_max=0.16, omega_min=0.3, omega_max=1.6,
-                                             impulses=32, seed=5), width=SIZE, height=SIZE),
     "layered": Scene(layers=(Layer(GaborParams(a=0.025, F0=0.125, omega0=0.0, seed=11)),
                              Layer(GaborParams(a=0.025, F0=0.125, omega0=1.5707963, seed=22))),
                      width=SIZE, height=SIZE),
@@ -89,15 +83,54 @@ def angle_error(a: float, b: float) -> float:
     return abs((a - b + math.pi / 2) % math.pi - math.pi / 2)
 
 
+RECOVERED = {  # 256², the project's own renders: the ground truth
+    "anisotropic": GaborParams(a=0.05, F0=0.0625, omega0=math.pi / 4, impulses=32, seed=3),
+    "anisotropic, narrow": GaborParams(a=0.02, F0=0.15, omega0=2.0, impulses=32, seed=6),
+    "anisotropic, wide": GaborParams(a=0.08, F0=0.25, omega0=-0.5, impulses=16, seed=7),
+    "isotropic": GaborParams(a=0.05, F0=0.2, mode="isotropic", impulses=32, seed=4),
+    "isotropic, sparse": GaborParams(a=0.03, F0=0.1, mode="isotropic", impulses=8, seed=8),
+    "band-limited": GaborParams(mode="band-limited", a=0.03, F0_min=0.08, F0_max=0.16,
+                                omega_min=0.3, omega_max=1.6, impulses=32, seed=5),
+}
+
+
+def dominant(p: GaborParams) -> tuple[float, float]:
+    """The dominant frequency and orientation: F0 and ω0, the band's centres."""
+    if p.band_limited:
+        return 0.5 * (p.F0_min + p.F0_max), 0.5 * (p.omega_min + p.omega_max)
+    return p.F0, p.omega0
+
+
 @pytest.mark.slow
-def test_anisotropic_exemplar_recovers_F0_and_omega0():
-    pixels, fit = fitted("anisotropic")
-    F, power = atom_powers(fit.scene)
-    F0, omega = blob_centroid(F, power, math.pi / 4, 0.04)
-    assert F0 == pytest.approx(0.0625, rel=0.03)
-    assert angle_error(omega, math.pi / 4) <= math.radians(2)
-    assert spectral_distance(synthesis(fit), pixels) <= 1.3 * spectral_distance(
-        random_phase_noise(pixels, 1), pixels)
+@pytest.mark.parametrize("name", RECOVERED)
+def test_a_gabor_noise_comes_back_as_one(name):
+    """Issue 27: one layer of the exemplar's mode, dominant frequency within 3 %,
+    orientation within 2°, a within 15 %, the band edges within 3 % of the upper edge, and
+    the synthesis' D within 1.1× the random-phase floor."""
+    truth = RECOVERED[name]
+    scene = Scene(params=truth, width=256, height=256)
+    pixels = 0.5 + 0.12 * render_scene(scene, "gl", "egl").astype(np.float64) / scene.sigma
+    fit = fit_exemplar(pixels)
+    assert fit.single is not None and len(fit.scene.layers) == 1
+    got = fit.scene.layers[0].params
+    assert got.mode == truth.mode
+    (F, omega), (F_true, omega_true) = dominant(got), dominant(truth)
+    assert F == pytest.approx(F_true, rel=0.03)
+    if not truth.isotropic:
+        assert angle_error(omega, omega_true) <= math.radians(2)
+    assert got.a == pytest.approx(truth.a, rel=0.15)
+    if truth.band_limited:
+        for edge in ("F0_min", "F0_max"):
+            assert getattr(got, edge) == pytest.approx(getattr(truth, edge), abs=0.03 * truth.F0_max)
+        for edge in ("omega_min", "omega_max"):
+            assert angle_error(getattr(got, edge), getattr(truth, edge)) <= math.radians(2)
+    other = render_scene(reseeded(scene, 99), "gl", "egl").astype(np.float64)
+    floor = spectral_distance(random_phase_noise(pixels, 1), pixels)
+    D = spectral_distance(synthesis(fit), pixels)
+    print(f"{name}: {got.mode} a {got.a:.4f} F {F:.4f} ω {omega:.3f} q {fit.single.q:.2f}, "
+          f"D {D:.3f}, D(RPN) {floor:.3f} ({D / floor:.2f}×), the truth at another seed "
+          f"{spectral_distance(other, pixels):.3f}")
+    assert D <= 1.1 * floor
 
 
 @pytest.mark.slow
@@ -109,41 +142,6 @@ def test_layered_exemplar_recovers_both_blobs():
         F0, angle = blob_centroid(F[mask], power[mask], omega, 0.05)
         assert F0 == pytest.approx(0.125, rel=0.03)
         assert angle_error(angle, omega) <= math.radians(2)
-    assert spectral_distance(synthesis(fit), pixels) <= 1.3 * spectral_distance(
-        random_phase_noise(pixels, 1), pixels)
-
-
-@pytest.mark.slow
-def test_isotropic_exemplar_recovers_the_ring_radius():
-    pixels, fit = fitted("isotropic")
-    F, power = atom_powers(fit.scene)
-    radius = np.sum(power * np.hypot(*F.T)) / power.sum()
-    assert radius == pytest.approx(0.2, rel=0.03)
-    sectors = np.bincount((np.arctan2(F[:, 1], F[:, 0]) % np.pi // (np.pi / 4)).astype(int),
-                          weights=power, minlength=4)
-    assert sectors.min() > 0.15 * sectors.sum()  # no orientation is missing
-    # issue 16 asks for 1.3 × D(RPN), which a ring of 64-atom layers misses whatever the atoms,
-    # λ and iterations (docs/by-example.md has the figures): the bound is 1.45
-    assert spectral_distance(synthesis(fit), pixels) <= 1.45 * spectral_distance(
-        random_phase_noise(pixels, 1), pixels)
-
-
-@pytest.mark.slow
-def test_band_limited_exemplar_recovers_the_range_edges():
-    """Edges from the first two moments of the atoms' |F| and angle (uniform: mean ± √3 σ)."""
-    pixels, fit = fitted("band-limited")
-    F, power = atom_powers(fit.scene)
-    aligned = F * np.sign(F @ np.array([math.cos(0.95), math.sin(0.95)]))[:, None]
-    for values, low, high in ((np.hypot(*F.T), 0.08, 0.16),
-                              (np.arctan2(aligned[:, 1], aligned[:, 0]), 0.3, 1.6)):
-        mean = np.sum(power * values) / power.sum()
-        std = math.sqrt(np.sum(power * (values - mean) ** 2) / power.sum())
-        print(f"band-limited edges {mean - math.sqrt(3) * std:.4f} … "
-              f"{mean + math.sqrt(3) * std:.4f}, true {low} … {high}")
-        # issue 16 asks for 3 %, which the low edge misses by a hair (docs/by-example.md): the
-        # bound is 5 % of the high edge
-        assert mean - math.sqrt(3) * std == pytest.approx(low, abs=0.05 * high)
-        assert mean + math.sqrt(3) * std == pytest.approx(high, abs=0.05 * high)
     assert spectral_distance(synthesis(fit), pixels) <= 1.3 * spectral_distance(
         random_phase_noise(pixels, 1), pixels)
 
@@ -171,7 +169,7 @@ def best_single_gabor(pixels: np.ndarray) -> tuple[float, GaborParams]:
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", ["brick", "grass"])
+@pytest.mark.parametrize("name", ["brick", "grass", "gravel"])
 def test_real_textures_match_their_spectra(name):
     pixels, fit = fitted(name)
     made = synthesis(fit)
@@ -181,6 +179,13 @@ def test_real_textures_match_their_spectra(name):
     print(f"{name}: D {D:.3f}, D(RPN) {D_rpn:.3f}, best single Gabor noise {D_single:.3f} "
           f"({single.mode}, a {single.a:.4f}, F0 {single.F0:.4f}, omega0 {single.omega0:.3f}), "
           f"contrast {made.std() / pixels.std():.3f}")
+    bands = band_ratios(multitaper(made), multitaper(pixels))
+    print(f"{name}: power synthesis/exemplar per band: "
+          + ", ".join(f"{start:.2f} {ratio:.2f}" for start, _, ratio in bands))
+    assert fit.single is None  # not one Gabor noise
+    assert all(0.8 <= ratio <= 1.25 for _, _, ratio in bands)  # the fine detail kept
+    assert max(math.hypot(fx, fy) for layer in fit.scene.layers
+               for fx, fy, _ in layer.params.atoms) <= 0.5  # no atom beyond Nyquist
     assert D <= 1.3 * D_rpn
     assert D <= 0.7 * D_single
     assert made.std() == pytest.approx(pixels.std(), rel=0.05)
@@ -212,6 +217,32 @@ def test_periodic_component_has_no_border_jump():
     assert share[0] > 0.9 and share[1] < 0.45  # the sine's share: the cross is gone
 
 
+def test_multitaper_is_the_mean_of_the_taper_periodograms():
+    rng = np.random.default_rng(0)
+    image = rng.standard_normal((40, 52))
+    rows, cols = sine_tapers(40, 3), sine_tapers(52, 3)
+    assert np.allclose(rows @ rows.T, np.eye(3))  # orthonormal
+    truth = np.mean([np.abs(np.fft.fft2((image - image.mean()) * np.outer(u, v))) ** 2
+                     for u in rows for v in cols], axis=0)
+    assert np.allclose(multitaper(image), truth)
+    white = multitaper(rng.standard_normal((256, 256)))
+    assert white.mean() == pytest.approx(1.0, rel=0.02)  # the variance, px² per bin
+    assert white.std() == pytest.approx(1.0 / 3, rel=0.15)  # 9 tapers: std 1/3 of the mean
+
+
+def test_band_ratios_sees_the_fine_detail():
+    """A sine at 0.42 cycles/px holding 10 % of the power: its band is seen, and a copy
+    without it misses that band by its share."""
+    y, x = np.mgrid[0:128, 0:128]
+    coarse = np.sin(2 * np.pi * x * 10 / 128)
+    fine = coarse + math.sqrt(0.1 / 0.9) * np.sin(2 * np.pi * (x * 38 + y * 38) / 128)
+    P = lambda u: np.abs(np.fft.fft2(u)) ** 2
+    assert band_ratios(P(fine), P(fine)) == [(0.05, pytest.approx(0.9), 1.0),
+                                             (0.4, pytest.approx(0.1), 1.0)]
+    (_, _, low), (_, _, high) = band_ratios(P(coarse), P(fine))
+    assert low == pytest.approx(1 / 0.9) and high == pytest.approx(0.0, abs=1e-20)
+
+
 def test_spectral_distance_basics():
     rng = np.random.default_rng(0)
     image = rng.standard_normal((64, 64))
@@ -228,3 +259,20 @@ def test_bad_exemplars_are_refused(pixels, why):
     with pytest.raises(ParamError, match="--exemplar") as error:
         check_exemplar(pixels)
     assert why in str(error.value)
+
+
+def test_the_fit_caps_blas_threads_to_the_free_cores(monkeypatch):
+    """Issue 25: BLAS threads capped to the cores the fit can use (threadpoolctl)."""
+    from threadpoolctl import threadpool_info
+
+    from viewer.api import blas_threads, free_cores
+
+    cores = len(os.sched_getaffinity(0))
+    monkeypatch.setattr(os, "getloadavg", lambda: (0.0, 0.0, 0.0))
+    assert free_cores() == cores
+    monkeypatch.setattr(os, "getloadavg", lambda: (cores + 3.0, 0.0, 0.0))
+    assert free_cores() == 1  # a busy machine: one thread
+    np.ones((2, 2)) @ np.ones((2, 2))  # BLAS loaded
+    with blas_threads(1):
+        pools = [pool["num_threads"] for pool in threadpool_info() if pool["user_api"] == "blas"]
+        assert pools and set(pools) == {1}

@@ -50,10 +50,13 @@ def test_fit_writes_a_design_that_renders_like_the_exemplar(exemplar, fitted, tm
     proc, folder = fitted
     design, panels = folder / "design.toml", folder / "panels.png"
     assert proc.returncode == 0, proc.stderr
-    assert "layers" in proc.stdout and (folder / "design-rpn.png").is_file()
+    assert "1 layer: one anisotropic noise" in proc.stdout
+    assert (folder / "design-rpn.png").is_file()
     values = load_params_file(str(design))
-    assert values["size"] == "192x160" and all(t["mode"] == "spectrum-table"
-                                               for t in values["layer"])
+    assert values["size"] == "192x160" and [t["mode"] for t in values["layer"]] == ["anisotropic"]
+    layer = values["layer"][0]  # the exemplar's own noise, from 8 bits at 192×160
+    assert layer["F0"] == pytest.approx(0.1, rel=0.03) and layer["a"] == pytest.approx(0.06, rel=0.15)
+    assert abs(layer["omega0"] - 0.5) <= np.radians(2)
     pixels, _ = read(exemplar)
     mean, std = pixels.mean(), pixels.std()
     assert values["display"]["mean"] == pytest.approx(mean, rel=1e-6)
@@ -89,6 +92,19 @@ def test_colour_exemplar_gets_a_quantile_colour_map(exemplar, tmp_path):
     made, _ = read(out)
     assert made.shape[2] == 3
     assert made.mean(axis=(0, 1)) == pytest.approx(rgb.mean(axis=(0, 1)), abs=0.04)
+    panels = tmp_path / "panels.png"
+    proc = gabor_here("fit", path, "--out", tmp_path / "again.toml", "--view", "panels",
+                      "--panels-out", panels, "--backend", "numpy")
+    assert "D " in proc.stdout and "per band" in proc.stdout  # issue 27: D beside the bands
+    shown, _ = read(panels)
+    h, w = rgb.shape[:2]
+    top = shown[h // 3: h, : w]  # below the caption: the exemplar in its colours
+    assert np.abs(top - rgb[h // 3:]).max() < 1 / 255 + 1e-6
+    synthesis = shown[h // 3: h, w:]
+    assert np.ptp(synthesis, axis=2).mean() > 0.1  # the synthesis through the colour map
+    for row, col in ((0, 0), (0, w), (h, 0), (h, w)):  # a caption on every panel: white text
+        assert shown[row: row + 14, col: col + 60].max() > 0.9
+        assert np.median(shown[row + 2: row + 14, col + 2: col + 60]) < 0.4  # its dark band
 
 
 @pytest.mark.parametrize("case", ["text", "small", "constant", "nan", "missing"])
@@ -119,6 +135,11 @@ def test_bad_exemplars_exit_2_and_write_nothing(case, tmp_path):
     (["--max-atoms", "129"], "--max-atoms"), (["--bandwidths", "0.0001"], "--bandwidths"),
     (["--bandwidths", "x"], "--bandwidths"), (["--view", "panels"], "--panels-out"),
     (["--panels-out", "p.jpg", "--view", "panels"], "--panels-out: expected a .png"),
+    (["--panels-out", "p.png"], "--panels-out: applies with --view panels only"),
+    (["--baseline-out", "b.png"], "--baseline-out: applies with --baseline rpn only"),
+    (["--seed", "3"], "--seed: applies with --view panels or --baseline rpn only"),
+    (["--backend", "numpy", "--baseline", "rpn"], "--backend: applies with --view panels only"),
+    (["--gl", "egl"], "--gl: applies with --view panels only"),
 ])
 def test_bad_flags_exit_2_and_write_nothing(exemplar, tmp_path, flags, pattern):
     proc = gabor_here("fit", exemplar, "--out", tmp_path / "d.toml", *flags)
@@ -131,15 +152,15 @@ def test_out_must_be_toml(exemplar, tmp_path):
                           ["--out: expected a .toml"])
 
 
-def test_preview_panels_sum_a_designs_layers(gl, fitted):
+def test_preview_panels_sum_a_designs_layers(gl, exemplar, tmp_path):
     """The window's panels draw a fitted (layered) design as gabor render does."""
     from viewer.io.paramsfile import resolve
     from viewer.preview.sources import ViewSource
 
-    proc, folder = fitted
-    assert proc.returncode == 0, proc.stderr
-    scene, _ = resolve({}, params_file=str(folder / "design.toml"))
-    assert len(scene.layers) >= 2
+    design = tmp_path / "layers.toml"
+    assert gabor_here("fit", exemplar, "--out", design, "--bandwidths", "0.03,0.06").returncode == 0
+    scene, _ = resolve({}, params_file=str(design))
+    assert len(scene.layers) == 2 and scene.layers[0].params.mode == "spectrum-table"
     programs = type("Programs", (), {"renderer": gl, "generations": {"previewer": 0}})()
     for view in ("noise", "noise-spectrum"):
         source = ViewSource(view, programs)

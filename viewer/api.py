@@ -6,6 +6,7 @@ and call the render pipeline (viewer.pipeline) with the object.
 from __future__ import annotations
 
 import dataclasses
+import math
 import os
 import time
 
@@ -252,7 +253,24 @@ def fit_exemplar(exemplar, options=None):
     from .io.images import read_exemplar
 
     pixels = read_exemplar(exemplar) if isinstance(exemplar, (str, os.PathLike)) else exemplar
-    return fit(pixels, options or FitOptions())
+    with blas_threads():
+        return fit(pixels, options or FitOptions())
+
+
+def free_cores() -> int:
+    """The cores this process may use (its CPU affinity) less the ones the load average says
+    are busy, at least 1."""
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+    busy = os.getloadavg()[0] if hasattr(os, "getloadavg") else 0.0
+    return max(1, min(cores, cores - math.floor(busy + 0.5)))
+
+
+def blas_threads(limit: int | None = None):
+    """A context in which BLAS uses at most `limit` threads (default: free_cores): the fit's
+    matrix products are small, and oversubscribed threads on a busy machine cost 3–8×."""
+    from threadpoolctl import threadpool_limits
+
+    return threadpool_limits(limits=limit or free_cores(), user_api="blas")
 
 
 def synthesis(scene: Scene, seed: int | None = None, backend="gl", gl: str = "auto") -> np.ndarray:

@@ -345,31 +345,50 @@ def run_window_bench(json_output: bool = False) -> int:
     return 0
 
 
-def fit_case(size: int = 512, runs: int = 3) -> dict:
-    """Seconds for `gabor fit` of a size² exemplar (median of `runs`, after a warm-up):
-    scikit-image's brick where installed (512², cropped), else this project's anisotropic
-    noise. numpy only: no GL in the fit itself."""
-    from ..api import fit_exemplar
-
+def fit_exemplars(size: int) -> list:
+    """(name, pixels) of the fit bench: scikit-image's brick and gravel where installed
+    (cropped to size²), and this project's anisotropic noise (a 0.05, F0 0.0625, ω0 π/4)."""
+    out = []
     try:
-        from skimage.data import brick
+        from skimage import data
 
-        pixels, name = brick()[:size, :size] / 255.0, "skimage brick"
+        out += [(f"skimage {name}", getattr(data, name)()[:size, :size] / 255.0)
+                for name in ("brick", "gravel")]
     except ImportError:
-        p = GaborParams(seed=3)
-        raw = render_scene(Scene(params=p, width=size, height=size), "numpy")
-        pixels, name = 0.5 + 0.12 * raw / p.sigma, "anisotropic noise"
+        pass
+    p = GaborParams(a=0.05, F0=0.0625, omega0=math.pi / 4, seed=3)
+    raw = render_scene(Scene(params=p, width=size, height=size), "numpy")
+    return out + [("anisotropic noise", 0.5 + 0.12 * raw / p.sigma)]
+
+
+def fit_case(name: str, pixels, runs: int = 3) -> dict:
+    """Seconds for `gabor fit` of one exemplar (median of `runs`, after a warm-up): with the
+    BLAS threads the fit takes (api.free_cores) and with one; the design it finds."""
+    from ..api import blas_threads, fit_exemplar, free_cores
+    from ..core.fit.decompose import fit
+
+    threads = free_cores()
     seconds = median_ms(lambda: fit_exemplar(pixels), runs) / 1e3
-    return {"exemplar": name, "size": size, "fit_s_median": round(seconds, 2), "runs": runs}
+    with blas_threads(1):
+        single = median_ms(lambda: fit(pixels), runs) / 1e3
+    result = fit_exemplar(pixels)
+    layers = result.scene.layers
+    return {"exemplar": name, "size": pixels.shape[0], "threads": threads,
+            "fit_s_median": round(seconds, 2), "one_thread_s_median": round(single, 2),
+            "runs": runs, "load": round(os.getloadavg()[0], 2),
+            "design": layers[0].params.mode if result.single else
+            f"{len(layers)} spectrum-table layers"}
 
 
 def run_fit_bench(json_output: bool = False) -> int:
-    result = fit_case()
+    results = [fit_case(name, pixels) for name, pixels in fit_exemplars(512)]
     if json_output:
-        print(json.dumps(result, indent=2))
-    else:
-        print(f"gabor fit of {result['exemplar']} {result['size']}²: "
-              f"{result['fit_s_median']} s (median of {result['runs']})")
+        print(json.dumps(results, indent=2))
+        return 0
+    for r in results:
+        print(f"gabor fit of {r['exemplar']} {r['size']}²: {r['fit_s_median']} s with "
+              f"{r['threads']} BLAS thread{'s' * (r['threads'] != 1)}, {r['one_thread_s_median']} s "
+              f"with 1 (median of {r['runs']}, load {r['load']}): {r['design']}")
     return 0
 
 

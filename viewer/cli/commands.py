@@ -300,6 +300,18 @@ def parse_fit_options(args):
     return FitOptions(**values)
 
 
+FIT_NEEDS = (("panels_out", "--view panels", ("view",)), ("backend", "--view panels", ("view",)),
+             ("gl", "--view panels", ("view",)), ("baseline_out", "--baseline rpn", ("baseline",)),
+             ("seed", "--view panels or --baseline rpn", ("view", "baseline")))
+
+
+def fit_applicable(args) -> None:
+    """ParamError for a flag `gabor fit` would ignore (as render refuses them, docs/spec.md §5)."""
+    for name, needs, uses in FIT_NEEDS:
+        if getattr(args, name) is not None and not any(getattr(args, use) for use in uses):
+            raise ParamError(name.replace("_", "-"), f"applies with {needs} only")
+
+
 def fit_targets(args) -> dict:
     """The files `gabor fit` writes, each checked before any work: name → path."""
     from ..io.atomic import check_target
@@ -325,10 +337,12 @@ def command_fit(args) -> int:
 
     from ..api import fit_exemplar, synthesis
     from ..core.fit import exemplar as texture
-    from ..io.designfile import write_design
+    from ..io.designfile import layers_phrase, write_design
     from ..io.images import read_exemplar, write_picture
+    from ..io.labels import labelled_panels
     from ..io.paramsfile import parse_seed
 
+    fit_applicable(args)
     options = parse_fit_options(args)
     targets = fit_targets(args)
     seed = parse_seed(args.seed) if args.seed is not None else 0
@@ -337,20 +351,29 @@ def command_fit(args) -> int:
     result = fit_exemplar(pixels, options)
     elapsed = time.perf_counter() - start
     grey = texture.luminance(pixels)
-    pictures = {}
+    pictures, report = {}, []
     if "panels-out" in targets:
-        made = synthesis(result.scene, seed, args.backend, args.gl)
-        pictures["panels-out"] = texture.comparison_panels(grey, made)
+        made = synthesis(result.scene, seed, args.backend or "gl", args.gl or "auto")
+        pictures["panels-out"] = labelled_panels(pixels, made, result.scene.colormap)
+        report = texture.fit_report(grey, made, seed)
     if "baseline-out" in targets:
-        pictures["baseline-out"] = texture.random_phase_noise(grey, seed)
+        rpn = texture.random_phase_noise(grey, seed)
+        pictures["baseline-out"] = np.repeat(np.clip(rpn, 0, 1)[:, :, None], 3, 2)
     write_design(targets["out"], result.scene, os.path.basename(args.exemplar))
     for flag, picture in pictures.items():
-        rgb = np.repeat((np.clip(picture, 0, 1) * 255 + 0.5).astype(np.uint8)[:, :, None], 3, 2)
-        write_picture(targets[flag], rgb, flag)
+        write_picture(targets[flag], (np.clip(picture, 0, 1) * 255 + 0.5).astype(np.uint8), flag)
     if not args.quiet:
-        atoms = sum(len(layer.params.atoms) for layer in result.scene.layers)
-        print(f"gabor: wrote {args.out} ({len(result.scene.layers)} layers, {atoms} atoms, "
-              f"relative gap {result.gap:.1e}, fit {elapsed:.2f} s)")
+        layers = result.scene.layers
+        if result.single is not None:
+            what = (f"{layers_phrase(1)}: one {layers[0].params.mode} noise, "
+                    f"goodness q {result.single.q:.2f}")
+        else:
+            atoms = sum(len(layer.params.atoms) for layer in layers)
+            what = (f"{layers_phrase(len(layers))}, {atoms} atom{'s' * (atoms != 1)}, "
+                    f"relative gap {result.gap:.1e}")
+        print(f"gabor: wrote {args.out} ({what}, fit {elapsed:.2f} s)")
+        for line in report:
+            print(f"gabor: {line}")
     return 0
 
 

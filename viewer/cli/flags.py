@@ -251,10 +251,13 @@ def add_fit_command(commands):
     fit.add_argument("--baseline", choices=("rpn",), help="rpn: also write the random-phase "
                                                           "noise of the exemplar")
     fit.add_argument("--baseline-out", metavar="B.png", help="where (default OUT-rpn.png)")
-    fit.add_argument("--seed", help="the synthesis of the panels: its seed (default 0)")
-    fit.add_argument("--backend", choices=("gl", "numpy"), default="gl",
+    fit.add_argument("--seed", help="the seed of the panels' synthesis and of the baseline "
+                                    "(default 0)")
+    fit.add_argument("--backend", choices=("gl", "numpy"), default=None,
                      help="what draws the panels' synthesis: gl (default) or numpy")
-    add_gl_flag(fit, "the headless GL library: auto (EGL, then OSMesa), egl, osmesa")
+    add_gl_flag(fit, "the headless GL library of the panels' synthesis: auto (EGL, then "
+                     "OSMesa), egl, osmesa")
+    fit.set_defaults(gl=None)  # given or not: fit_applicable refuses it without --view panels
     fit.add_argument("--quiet", action="store_true", help="no summary line")
 
 

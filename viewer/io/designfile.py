@@ -13,13 +13,16 @@ from ..core.model.scene import DISPLAY_KEYS, Scene
 from .atomic import write_text
 
 LAYER_KEYS = ("mode", "a", "K", "impulses", "weight")
+MODE_KEYS = {"anisotropic": ("F0", "omega0"), "isotropic": ("F0",),
+             "band-limited": ("F0_min", "F0_max", "omega_min", "omega_max")}
 
 
 def design_text(scene: Scene, source: str = "") -> str:
-    """The params file of a layered spectrum-table design (layers without seeds: ``--seed``
-    re-seeds them all, docs/spec.md §5)."""
-    lines = [f"# gabor fit{' of ' + source if source else ''}: {len(scene.layers)} layers of "
-             "spectrum-table noise (docs/spec.md §7); zoom 1 = exemplar pixels",
+    """The params file of a layered design: spectrum-table layers, or the one noise that
+    explains the exemplar (layers without seeds: ``--seed`` re-seeds them all, docs/spec.md §5)."""
+    modes = sorted({layer.params.mode for layer in scene.layers})
+    lines = [f"# gabor fit{' of ' + source if source else ''}: {layers_phrase(len(scene.layers))} "
+             f"of {' and '.join(modes)} noise (docs/spec.md §7); zoom 1 = exemplar pixels",
              f'size = "{scene.width}x{scene.height}"']
     if scene.display:
         pairs = ", ".join(f"{k} = {_number(v)}" for k, v in zip(DISPLAY_KEYS, scene.display))
@@ -32,11 +35,18 @@ def design_text(scene: Scene, source: str = "") -> str:
     for layer in scene.layers:
         values = {**layer.params.to_dict(), "weight": layer.weight}
         lines += ["", "[[layer]]"]
-        lines += [f"{key} = {_value(values[key])}" for key in LAYER_KEYS]
-        lines.append("atoms = [  # [Fx, Fy, weight]: cycles/px (y up), relative weight")
-        lines += [f"  [{', '.join(map(_number, atom))}]," for atom in layer.params.atoms]
-        lines.append("]")
+        keys = LAYER_KEYS + MODE_KEYS.get(layer.params.mode, ())
+        lines += [f"{key} = {_value(values[key])}" for key in keys]
+        if layer.params.spectrum_table:
+            lines.append("atoms = [  # [Fx, Fy, weight]: cycles/px (y up), relative weight")
+            lines += [f"  [{', '.join(map(_number, atom))}]," for atom in layer.params.atoms]
+            lines.append("]")
     return "\n".join(lines) + "\n"
+
+
+def layers_phrase(count: int) -> str:
+    """"1 layer", "3 layers"."""
+    return f"{count} layer{'' if count == 1 else 's'}"
 
 
 def write_design(path, scene: Scene, source: str = ""):

@@ -11,7 +11,13 @@ and fy, so the dictionary acts on a bandwidth's coefficient matrix U as Eʸ U E�
 products), plus the rank-one cross term of |G|² at DC. The non-negative basis pursuit
 denoising problem
 
-    min_c  ½‖Φ̃c − S‖² + λ Σ c,  c ≥ 0   (columns Φ̃ normalised to unit norm)
+    min_c  ½‖W(Φ̃c − S)‖² + λ Σ c,  c ≥ 0   (columns Φ̃ normalised to unit norm in W)
+
+with W = P(ρ)^−½, P the target's mean per radial ring (`radial_weight`): without it the
+strongest band dominates the residual and the weak high bands (gravel's 0.35–0.5 cycles/px)
+are dropped by the penalty; with it each band's relative error counts. No atom sits beyond
+Nyquist (|F⃗| > ½, the grid's corners). The exemplar is first offered to select.py: when one
+closed-form noise explains its spectrum, that noise is the design and no atoms are fitted.
 
 is solved by FISTA and stopped when the relative duality gap (P − D)/P falls below `gap`
 (dual point: the residual scaled into {θ : Φ̃ᵀθ ≤ λ}). λ = `sparsity` · λ_max, λ_max =
@@ -35,6 +41,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .exemplar import check_exemplar, luminance, quantile_colormap, spectrum_estimate
+from .select import single_noise
 from ..model.params import TABLE_MAX, GaborParams, Layer
 from ..model.scene import LAYERS_MAX, Scene
 
@@ -43,6 +50,9 @@ A_MIN_BINS = 3.5  # the narrowest atom: a ≥ 3.5 δ (its Gaussian's std 0.28 a 
 A_MAX = 0.4  # the widest: kernels of radius 2.4 px
 SPACING = 0.5  # atoms of bandwidth a sit every ≈ a/2 cycles/px
 IMPULSES = 32.0  # impulses per cell of every layer
+WHITENING = 0.5  # the residual is weighted by P(ρ)^−½ (radial_weight) …
+WEIGHT_FLOOR = 1e-3  # … P floored at 1e-3 of its maximum
+NYQUIST = 0.5  # no atom, and no weight, beyond |f| = ½ cycles/px (the corners of the grid)
 SMOOTHING = 0.5  # the periodogram is smoothed by a Gaussian of SMOOTHING fit bins (std)
 
 
@@ -57,6 +67,7 @@ class FitOptions:
     gap: float = 1e-3
     iterations: int = 600
     impulses: float = IMPULSES
+    select: bool = True  # try one closed-form noise first (select.py); off with bandwidths
 
 
 @dataclass(frozen=True)
@@ -72,6 +83,7 @@ class Fit:
     model: np.ndarray
     gap: float
     iterations: int
+    single: object = None  # select.Candidate when the exemplar is one Gabor noise
 
 
 class Dictionary:
@@ -89,6 +101,7 @@ class Dictionary:
         self.ey = _gauss(fy[:, None] - self.Fy[None], a).astype(np.float32)  # (Ny, my)
         self.dc = np.outer(dc_y, dc_x).astype(np.float32)  # e(f), the cross term's shape
         self.at = (factor * np.outer(_gauss(self.Fy, a), _gauss(self.Fx, a))).astype(np.float32)
+        self.allowed = np.hypot(*np.meshgrid(self.Fy, self.Fx, indexing="ij")) <= NYQUIST
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -116,6 +129,21 @@ def _gauss(delta: np.ndarray, a: float) -> np.ndarray:
     return np.exp(-2.0 * np.pi * d * d / (a * a))
 
 
+def radial_weight(target: np.ndarray, power: float) -> np.ndarray:
+    """The residual's weight P(ρ)^−power, P the target's mean per radial ring of one bin
+    (floored at WEIGHT_FLOOR of its maximum; zero beyond NYQUIST): every band's relative error counts, not only the
+    strongest band's."""
+    radius = np.hypot(*np.meshgrid(np.fft.fftfreq(target.shape[0]) * target.shape[0],
+                                   np.fft.fftfreq(target.shape[1]) * target.shape[1],
+                                   indexing="ij"))
+    ring = np.round(radius).astype(int)
+    mean = np.bincount(ring.ravel(), target.ravel()) / np.maximum(np.bincount(ring.ravel()), 1)
+    mean = np.maximum(mean, WEIGHT_FLOOR * mean.max())
+    weight = mean[ring] ** -power
+    weight[radius > NYQUIST * min(target.shape)] = 0.0
+    return weight / weight.max()
+
+
 def grid_step(shape: tuple[int, int]) -> int:
     """The periodogram bins per fit bin, b: the fit grid has ≤ GRID_MAX bins per axis."""
     return max(1, math.ceil(max(shape) / GRID_MAX))
@@ -132,19 +160,21 @@ def default_bandwidths(bins: int) -> tuple:
 
 
 def solve(dictionaries, target: np.ndarray, sparsity: float, gap: float, iterations: int,
-          masks=None) -> tuple[list, float, int]:
+          masks=None, weight=None) -> tuple[list, float, int]:
     """Non-negative BPDN by FISTA with a relative duality-gap stop (module docstring).
 
     Returns the coefficient matrices (one per dictionary), the final relative gap and the
     iterations run. `masks` (bool, per dictionary) fixes a support and drops the penalty
     (the debiasing refit: then `iterations` steps, or until the gap stop).
     """
-    A = lambda X: sum(d.apply(x) for d, x in zip(dictionaries, X))
-    At = lambda R: [d.adjoint(R) for d in dictionaries]
-    target = target.astype(np.float32)
+    w = np.ones(target.shape, np.float32) if weight is None else weight.astype(np.float32)
+    scale = [1.0 / np.sqrt(np.maximum((d.ey**2).T @ (w * w) @ (d.ex**2), 1e-30)) for d in dictionaries]
+    A = lambda X: w * sum(d.apply(x * n) for d, x, n in zip(dictionaries, X, scale))
+    At = lambda R: [d.adjoint(w * R) * n for d, n in zip(dictionaries, scale)]
+    target = (w * target).astype(np.float32)
     L = 1.05 * _lipschitz(A, At, [np.ones(d.shape, np.float32) for d in dictionaries])
     lam = 0.0 if masks is not None else sparsity * max(g.max() for g in At(target))
-    keep = masks or [np.ones(d.shape, bool) for d in dictionaries]
+    keep = masks or [d.allowed for d in dictionaries]
     x = [np.zeros(d.shape, np.float32) for d in dictionaries]
     y, t, relative = [v.copy() for v in x], 1.0, math.inf
     for k in range(1, iterations + 1):
@@ -158,7 +188,7 @@ def solve(dictionaries, target: np.ndarray, sparsity: float, gap: float, iterati
             relative = _relative_gap(A, At, x, target, lam, keep)
             if relative < gap:
                 break
-    return x, relative, k
+    return [v * n for v, n in zip(x, scale)], relative, k
 
 
 def _relative_gap(A, At, x, target, lam, keep) -> float:
@@ -227,6 +257,17 @@ def fit(pixels: np.ndarray, options: FitOptions = FitOptions()) -> Fit:
     """The spectrum-table design of an exemplar (H×W grey or H×W×3 colour, file units)."""
     pixels = check_exemplar(pixels)
     grey = luminance(pixels)
+    mean, contrast = float(grey.mean()), float(grey.std())
+    colormap = "grey"
+    if pixels.ndim == 3 and pixels.shape[2] >= 3 and np.ptp(pixels[:, :, :3], axis=2).max() > 1e-6:
+        colormap = quantile_colormap(pixels, mean, contrast)
+    if options.select and options.bandwidths is None:
+        found = single_noise(grey, options.impulses)
+        if found is not None:
+            layer = Layer(found.params, weight=contrast / found.params.sigma)
+            scene = Scene(layers=(layer,), width=grey.shape[1], height=grey.shape[0],
+                          display=(mean, contrast), colormap=colormap)
+            return Fit(scene, mean, contrast, found.estimate, found.model, 0.0, 0, found)
     b = grid_step(grey.shape)
     h, w = (grey.shape[0] // b) * b, (grey.shape[1] // b) * b
     target = spectrum_estimate(grey[:h, :w], smoothing=SMOOTHING * b)[::b, ::b]
@@ -235,16 +276,13 @@ def fit(pixels: np.ndarray, options: FitOptions = FitOptions()) -> Fit:
     bandwidths = options.bandwidths or default_bandwidths(bins)
     dictionaries = [Dictionary(a, fx, fy, max(1, round(SPACING * a * bins)))
                     for a in bandwidths]
+    weight = radial_weight(target, WHITENING)
     x, relative, count = solve(dictionaries, target, options.sparsity, options.gap,
-                               options.iterations)
+                               options.iterations, weight=weight)
     cap = min(options.max_atoms, TABLE_MAX)
     x, _, _ = solve(dictionaries, target, 0.0, options.gap, options.iterations // 4,
-                    _cap(x, cap))
-    mean, contrast = float(grey.mean()), float(grey.std())
+                    _cap(x, cap), weight)
     layers = layers_of(dictionaries, x, options.impulses, contrast**2, cap)[:LAYERS_MAX]
-    colormap = "grey"
-    if pixels.ndim == 3 and pixels.shape[2] >= 3 and np.ptp(pixels[:, :, :3], axis=2).max() > 1e-6:
-        colormap = quantile_colormap(pixels, mean, contrast)
     scene = Scene(layers=layers, width=grey.shape[1], height=grey.shape[0],
                   display=(mean, contrast), colormap=colormap)
     model = sum(d.apply(U) for d, U in zip(dictionaries, x))

@@ -13,13 +13,19 @@ import math
 
 import numpy as np
 
+from ..image.colormap import apply as colormap_apply
 from ..model.checks import ParamError
 
 SIZE_MIN = 32  # smaller exemplars hold too few periods of anything to estimate a spectrum
 LUMA = (0.2126, 0.7152, 0.0722)  # Rec. 709 weights, on the file's values as read
 STOPS_MAX = 32  # colour maps hold at most 32 stops (viewer/core/image/colormap.py)
 DISTANCE_SMOOTHING = 2.0  # D: Gaussian smoothing of the periodograms, bins
-DISTANCE_FLOOR = 0.01  # D: bins where the exemplar's smoothed spectrum exceeds 1 % of its max
+DISTANCE_FLOOR = 1e-4  # D: bins above the estimate's noise floor, at least 1e-4 of its max …
+FLOOR_BAND = 0.45  # … and above twice its median beyond 0.45 cycles/px (white noise, 8 bits)
+TAPERS = 3  # multitaper: sine tapers per axis (TAPERS² periodograms averaged)
+BAND_WIDTH = 0.05  # band_powers: radial bands 0.05 cycles/px wide, up to Nyquist (0.5)
+BAND_SHARE = 0.005  # … compared where the exemplar's band holds ≥ 0.5 % of its power
+BAND_RANGE = (0.8, 1.25)  # … within this ratio
 
 
 def check_exemplar(pixels: np.ndarray, flag: str = "exemplar") -> np.ndarray:
@@ -90,6 +96,52 @@ def spectrum_estimate(image: np.ndarray, smoothing: float) -> np.ndarray:
     return np.maximum(gaussian_smooth(power, smoothing), 0.0)
 
 
+def sine_tapers(n: int, count: int) -> np.ndarray:
+    """The first `count` sine tapers of length n, orthonormal rows: √(2/(n+1)) sin(πk(i+1)/(n+1))."""
+    i = np.arange(1, n + 1)
+    k = np.arange(1, count + 1)[:, None]
+    return math.sqrt(2.0 / (n + 1)) * np.sin(np.pi * k * i / (n + 1))
+
+
+def multitaper(image: np.ndarray, tapers: int = TAPERS) -> np.ndarray:
+    """The sine-multitaper estimate of the power spectral density, px², unshifted FFT grid
+    (mean removed; its mean over the bins is about the variance)."""
+    u = np.asarray(image, np.float64)
+    u = u - u.mean()
+    rows, cols = sine_tapers(u.shape[0], tapers), sine_tapers(u.shape[1], tapers)
+    total = np.zeros(u.shape)
+    half = np.fft.rfft(u[None, :, :] * cols[:, None, :], axis=2)  # (tapers, H, W//2+1)
+    for vy in rows:
+        spectra = np.fft.fft(half * vy[None, :, None], axis=1)
+        power = np.sum(np.abs(spectra) ** 2, axis=0)
+        total += _full(power, u.shape[1])
+    return total / tapers**2
+
+
+def _full(half: np.ndarray, width: int) -> np.ndarray:
+    """The full FFT grid of a real image's rfft power (Hermitian symmetry)."""
+    out = np.empty((half.shape[0], width))
+    out[:, : half.shape[1]] = half
+    rest = width - half.shape[1]
+    if rest:
+        mirror = half[:, 1: rest + 1][:, ::-1]
+        out[:, half.shape[1]:] = np.roll(mirror[::-1], 1, axis=0)
+    return out
+
+
+def spectral_window(n: int, tapers: int = TAPERS) -> np.ndarray:
+    """The tapers' mean spectral window on the n-bin FFT axis, summing to 1."""
+    return np.mean(np.abs(np.fft.fft(sine_tapers(n, tapers), axis=1)) ** 2, axis=0) / n
+
+
+def window_variance(n: int, tapers: int = TAPERS) -> float:
+    """σ_W², cycles²/px²: the variance of the tapers' mean spectral window along an axis of n px."""
+    fine = 16 * n
+    window = np.mean(np.abs(np.fft.fft(sine_tapers(n, tapers), n=fine, axis=1)) ** 2, axis=0)
+    f = np.fft.fftfreq(fine)
+    return float(np.sum(f * f * window) / np.sum(window))
+
+
 def random_phase_noise(image: np.ndarray, seed: int = 0) -> np.ndarray:
     """The random-phase-noise copy (Galerne et al. 2011) of a grey texture: the DFT modulus
     of its periodic component with the phase of white noise (so the result is real), plus
@@ -112,15 +164,50 @@ def _distance_spectrum(image: np.ndarray) -> np.ndarray:
     return power / power.sum()
 
 
+def noise_floor(power: np.ndarray) -> float:
+    """The level below which a D spectrum is the estimate's floor, not the texture: twice
+    its median beyond FLOOR_BAND cycles/px (white noise such as 8-bit rounding), at least
+    DISTANCE_FLOOR of its maximum (the Hann window's leakage, float precision)."""
+    radius = np.hypot(*np.meshgrid(np.fft.fftfreq(power.shape[0]),
+                                   np.fft.fftfreq(power.shape[1]), indexing="ij"))
+    outer = power[radius >= FLOOR_BAND]
+    return max(DISTANCE_FLOOR * float(power.max()), 2.0 * float(np.median(outer)))
+
+
 def spectral_distance(synthesis: np.ndarray, exemplar: np.ndarray) -> float:
     """D = mean |log10(S_synth / S_exemplar)| over the bins where the exemplar's smoothed,
-    normalised spectrum exceeds 1 % of its maximum (docs/spec.md §7; images of one size)."""
+    normalised spectrum is above its noise floor (docs/spec.md §7; images of one size)."""
     if np.shape(synthesis) != np.shape(exemplar):
         raise ValueError(f"sizes differ: {np.shape(synthesis)} and {np.shape(exemplar)}")
     s = _distance_spectrum(np.asarray(synthesis, np.float64))
     e = _distance_spectrum(np.asarray(exemplar, np.float64))
-    region = e > DISTANCE_FLOOR * e.max()
+    region = e > noise_floor(e)
     return float(np.mean(np.abs(np.log10(s[region] / e[region]))))
+
+
+def band_powers(power: np.ndarray) -> np.ndarray:
+    """Shares of a spectrum's power (unshifted grid) per radial band [k, k + 1)·BAND_WIDTH
+    cycles/px below Nyquist, relative to the whole (the corners beyond ½ count in the whole)."""
+    radius = np.hypot(*np.meshgrid(np.fft.fftfreq(power.shape[0]),
+                                   np.fft.fftfreq(power.shape[1]), indexing="ij"))
+    bands = round(0.5 / BAND_WIDTH)
+    index = np.minimum((radius / BAND_WIDTH).astype(int), bands)
+    return np.bincount(index.ravel(), weights=power.ravel(), minlength=bands + 1)[:bands] \
+        / max(float(power.sum()), 1e-300)
+
+
+def band_ratios(made: np.ndarray, exemplar: np.ndarray) -> list:
+    """(band start, exemplar's share, ratio made/exemplar) of every band that holds at least
+    BAND_SHARE of the exemplar's power (spectra on one grid)."""
+    e, m = band_powers(exemplar), band_powers(made)
+    return [(k * BAND_WIDTH, float(e[k]), float(m[k] / e[k])) for k in range(len(e))
+            if e[k] >= BAND_SHARE]
+
+
+def bands_kept(made: np.ndarray, exemplar: np.ndarray) -> bool:
+    """Every band_ratios ratio within BAND_RANGE."""
+    low, high = BAND_RANGE
+    return all(low <= ratio <= high for _, _, ratio in band_ratios(made, exemplar))
 
 
 def quantile_colormap(pixels: np.ndarray, mean: float, contrast: float,
@@ -154,16 +241,36 @@ def _erfinv(y: float) -> float:
     return x
 
 
-def comparison_panels(exemplar: np.ndarray, synthesis: np.ndarray) -> np.ndarray:
-    """`--view panels` of a fit: exemplar | synthesis over their spectra, (2H, 2W) in [0, 1].
+def comparison_panels(exemplar: np.ndarray, synthesis: np.ndarray, colormap="grey") -> np.ndarray:
+    """`--view panels` of a fit: exemplar | synthesis over their spectra, (2H, 2W, 3) in [0, 1].
 
-    Top: the two images as grey levels (clamped to [0, 1]); bottom: their D spectra
-    (Hann-windowed, smoothed, unit total) centred on DC, +fy up, on a log scale of three
-    decades below the exemplar's maximum (both with the exemplar's, so they compare).
+    Top: the exemplar as it is (grey, or its colours) and the synthesis' grey levels through
+    the design's colour map (clamped to [0, 1]); bottom: the two D spectra (Hann-windowed,
+    smoothed, unit total) of the luminance and the synthesis, centred on DC, +fy up, on a log
+    scale of three decades below the exemplar's maximum (both with the exemplar's, so they
+    compare).
     """
+    grey = luminance(exemplar)
     spectra = [np.fft.fftshift(_distance_spectrum(np.asarray(image, np.float64)))[::-1]
-               for image in (exemplar, synthesis)]
+               for image in (grey, synthesis)]
     peak = spectra[0].max()
     logs = [np.clip(1.0 + np.log10(s / peak) / 3.0, 0.0, 1.0) for s in spectra]
-    top = np.hstack([np.clip(exemplar, 0.0, 1.0), np.clip(synthesis, 0.0, 1.0)])
-    return np.vstack([top, np.hstack(logs)])
+    shown = exemplar[:, :, :3] if exemplar.ndim == 3 and exemplar.shape[2] >= 3 else \
+        np.repeat(grey[:, :, None], 3, 2)
+    made = colormap_apply(np.clip(synthesis, 0.0, 1.0), colormap)
+    top = np.hstack([np.clip(shown, 0.0, 1.0), made])
+    bottom = np.repeat(np.hstack(logs)[:, :, None], 3, 2)
+    return np.vstack([top, bottom])
+
+
+def fit_report(exemplar: np.ndarray, synthesis: np.ndarray, seed: int = 0) -> list[str]:
+    """The lines `gabor fit --view panels` prints: D of the synthesis and of the exemplar's
+    random-phase copy (the floor), and the synthesis/exemplar power per radial band."""
+    D = spectral_distance(synthesis, exemplar)
+    floor = spectral_distance(random_phase_noise(exemplar, seed + 1), exemplar)
+    bands = band_ratios(multitaper(synthesis), multitaper(exemplar))
+    table = ", ".join(f"{start:.2f} {ratio:.2f}" for start, _, ratio in bands)
+    return [f"D {D:.3f} over the bins above the estimate's noise floor; the random-phase "
+            f"copy's {floor:.3f} ({D / max(floor, 1e-300):.2f}×)",
+            f"power synthesis/exemplar per band of {BAND_WIDTH} cycles/px holding ≥ "
+            f"{100 * BAND_SHARE:g} % (band start, ratio): {table}"]
