@@ -147,9 +147,24 @@ def _spec(output: Output, scene: Scene, width: int, height: int, channels: int =
         spec.attribute("ImageDescription", record)  # TIFF keeps no custom attributes
     if output.suffix == ".exr":  # float noise does not compress: ZIP would cost time
         spec.attribute("compression", "none")  # and save next to nothing (spec §4)
+    if output.is_float:  # the colour space, as OpenImageIO's readers (and OCIO) name it
+        spec.attribute("oiio:ColorSpace", colour_space(output))
+        if output.suffix == ".exr":
+            spec.attribute("chromaticities", openimageio().TypeDesc("float[8]"), REC709)
     spec.attribute("Software", SOFTWARE)
     spec.attribute("DateTime", "")  # no timestamp: the same render gives the same bytes
     return spec
+
+
+def colour_space(output: Output) -> str:
+    """The colour space a float file declares (docs/spec.md §4 Colour): ``data`` for raw
+    values (no colour management), else ``srgb_rec709_scene`` (OpenImageIO's name for
+    sRGB-encoded Rec.709: the display codes of the PNG, as numbers in [0, 1]). PNGs carry
+    OpenImageIO's sRGB chunks as they always have."""
+    return "data" if output.raw else "srgb_rec709_scene"
+
+
+REC709 = (0.64, 0.33, 0.30, 0.60, 0.15, 0.06, 0.3127, 0.3290)  # primaries r, g, b and D65
 
 
 def _write_oiio(path: str, spec, bands):
