@@ -71,10 +71,13 @@ def test_distant_sphere_is_the_mean_colour(gl, view, kind):
     scene = Scene.from_dict({"view": view, "mesh": "sphere", "width": 32, "height": 32,
                              "filter": True, "surface_noise": kind, "mesh_scale": 2e4,
                              "params": {"F0": 0.1, "mode": "isotropic"}, **extra})
+    from viewer.pipeline.choose import headless
+
     raw = api.render_scene(scene, "gl")
+    inside = headless("egl").shading(scene)[2] == 1.0 if view == "mesh" else True
     for name in MAPS:
         shown = api.picture(raw, dataclasses.replace(scene, colormap=name), "gl")
-        covered = shown.sum(-1) > 0
+        covered = inside & (shown.sum(-1) > 0)  # the whole pixel on the mesh
         assert covered.sum() > 200
         err = np.round(shown[covered] * 255.0) - mean_colour(name) * 255.0
         assert np.abs(err).max() <= 1.0, name

@@ -62,8 +62,11 @@ class GLDrawing:
         return bake.dilate(values, coverage)
 
     def shading(self, scene):
-        """(shade, coverage) of the mesh view's pixels (MeshPass.shade)."""
-        return self.mesh_pass().shade(scene, self.meshes(scene.mesh))
+        """(shade, coverage, share) of the mesh view's pixels: MeshPass.shade's shade and
+        coverage at the pixel centres, and the share of each pixel the mesh covers
+        (MeshPass.coverage)."""
+        mesh = self.meshes(scene.mesh)
+        return (*self.mesh_pass().shade(scene, mesh), self.mesh_pass().coverage(scene, mesh))
 
     def surface_share(self, scene) -> np.ndarray:
         """σ_f²/σ² (H, W) float32 of the mesh view's or the UV bake's pixels

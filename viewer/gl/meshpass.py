@@ -1,5 +1,6 @@
 """The mesh views' GL passes (docs/spec.md §13): a mesh rasterised with a depth buffer (MSAA
-off) into a G-buffer, then the surface noise of every covered pixel.
+off) into a G-buffer, then the surface noise of every covered pixel; for the anti-aliased
+silhouette, the coverage alone rasterised at COVERAGE_SAMPLES² points per pixel.
 
 Pass 1 (shaders/app/mesh_raster.vert/.frag) draws the mesh through the orbit camera — or, for
 the UV bake, at its texture coordinates — into four RGBA32F targets: the noise-space
@@ -25,6 +26,8 @@ from .uniforms import scene_uniforms
 
 DRAW_BUDGET = 250e6  # impulses tested per draw call of the noise pass (as the renderer's)
 GBUFFER = ("position", "normal", "dx", "dy")
+COVERAGE_SAMPLES = 4  # points per pixel and axis of the mesh view's edge coverage
+COVERAGE_SIDE_MAX = 8192  # the coverage raster's side at most (fewer samples for larger views)
 SAMPLERS = ("u_gPosition", "u_gNormal", "u_gDx", "u_gDy")  # mesh_eval.frag's, in GBUFFER's order
 
 
@@ -54,13 +57,16 @@ class MeshPass:
                                           index_element_size=4)
         self._mesh = mesh
 
-    def _gbuffer(self, scene: Scene, mesh: Mesh, uv_space: bool):
-        """Draw pass 1; returns (framebuffer, textures, depth) — the caller releases them."""
+    def _gbuffer(self, scene: Scene, mesh: Mesh, uv_space: bool, samples: int = 0):
+        """Draw pass 1; returns (framebuffer, textures, depth) — the caller releases them.
+        `samples` ≥ 1: only the coverage (one RGBA8 target, w = 1 where the mesh is) at
+        `samples` × the size per axis."""
         import moderngl
 
         self._upload(mesh)
-        size = (scene.width, scene.height)
-        textures = [self.ctx.texture(size, 4, dtype="f4") for _ in GBUFFER]
+        size = (scene.width * max(samples, 1), scene.height * max(samples, 1))
+        textures = [self.ctx.texture(size, 4, dtype="f4") for _ in GBUFFER] if samples == 0 \
+            else [self.ctx.texture(size, 4, dtype="f1")]
         depth = self.ctx.depth_renderbuffer(size)
         fbo = self.ctx.framebuffer(color_attachments=textures, depth_attachment=depth)
         camera = orbit.orbit(scene, mesh.bounds)
@@ -120,6 +126,20 @@ class MeshPass:
         finally:
             target.release()
             self._release(fbo, textures, depth)
+
+    def coverage(self, scene: Scene, mesh: Mesh, samples: int = COVERAGE_SAMPLES) -> np.ndarray:
+        """The share of each pixel the mesh covers (H, W) float32, row 0 = top: the G-buffer
+        drawn at `samples` × `samples` points per pixel (a grid of their centres), the covered
+        ones counted — 1 inside, k/samples² on the silhouette, 0 outside."""
+        samples = max(1, min(samples, COVERAGE_SIDE_MAX // max(scene.width, scene.height)))
+        fbo, textures, depth = self._gbuffer(scene, mesh, False, samples)
+        try:
+            size = (scene.height * samples, scene.width * samples)
+            covered = np.frombuffer(textures[0].read(), np.uint8).reshape(*size, 4)[::-1, :, 3]
+        finally:
+            self._release(fbo, textures, depth)
+        return (covered > 127).reshape(scene.height, samples, scene.width, samples) \
+            .mean(axis=(1, 3), dtype=np.float64).astype(np.float32)
 
     def shade(self, scene: Scene, mesh: Mesh) -> tuple[np.ndarray, np.ndarray]:
         """(shade, coverage) (H, W) float32, row 0 = top: the Lambert factor of the camera's

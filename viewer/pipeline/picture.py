@@ -50,11 +50,13 @@ def blurs(scene: Scene, backend: Backend, top: int = 0, rows: int | None = None)
 
 def shaded(shown: np.ndarray, scene: Scene, backend: Backend) -> np.ndarray:
     """The mesh view's picture: the noise's display value (or colour) as albedo, times the
-    Lambert shade where ``shading`` is on; black (0) where no mesh is."""
+    Lambert shade where ``shading`` is on, times the share of the pixel the mesh covers (its
+    edges anti-aliased); black (0) where no mesh is."""
     check_draws(scene.view, backend.name)
     from ..core.surface.orbit import lit  # the mesh view's light, loaded with the first mesh view
 
-    return lit(shown, *backend.shading(scene), scene.shading)
+    shade, coverage, share = backend.shading(scene)
+    return lit(shown, shade, coverage, scene.shading, share)
 
 
 def check_colours(scene: Scene, raw: bool):
