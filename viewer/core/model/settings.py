@@ -278,7 +278,9 @@ SETTINGS: tuple[Setting, ...] = (
     Setting("filter", "filter", "switch", False, "anti-aliased: each pixel the noise's average "
             "over a Gaussian pixel", shown="off (render), on (preview)",
             commands=SCENE_COMMANDS, negatable=True, stored=lambda scene: scene.filter),
-    Setting("filter_width", "filter", "number", 0.5, "the pixel filter's standard deviation",
+    Setting("filter_width", "filter", "number", 0.5, "the pixel filter's standard deviation "
+            "(0.5 passes 0.29 at Nyquist: no aliasing, softer; 0.289, a box pixel's, passes "
+            "0.66: sharper, leaks more)",
             "output px", low=0.0, high=1e3, open_low=True, metavar="S",
             commands=SCENE_COMMANDS, slider=(0.05, 5.0, True), stored=lambda scene: scene.filter),
     Setting("camera_height", "camera", "number", 100.0, "plane view: camera height",
