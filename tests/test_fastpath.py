@@ -69,7 +69,7 @@ def test_the_table_holds_the_numpy_twins_impulses(gl):
     params = GaborParams(mode="band-limited", impulses=12, seed=2**32 - 5)
     scene = Scene(params=params, width=64, height=64, center=(-3e5, 7e4))
     both(gl, scene)
-    table = gl.programs[(params.mode, TABLE_VIEW, False, False, False, 2)]
+    table = gl.programs[(params.mode, TABLE_VIEW, False, False, False, 2, False)]
     (ox, oy), (w, h) = table.last_window
     cx, cy = scene.anchor().cell
     j, i = np.divmod(np.arange(w * h), w)

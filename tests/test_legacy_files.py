@@ -11,7 +11,9 @@ one existed, so they are never rendered again with newer code.
 For each file, ``gabor render --params-from FILE`` and the manifest's own command, run by
 the current code, give its pixels (8-bit: within one code value on < 0.1 % of pixels; raw
 floats within 1e-5 σ) and its metadata record (the same scene, raw, bit depth and backend;
-new keys beside them allowed), which reads back into the Scene the old file reads into.
+new keys beside them allowed), which reads back into the Scene the old file reads into. The
+mesh view's partly covered pixels are left out: its silhouettes are anti-aliased since issue
+26, the old files' have one sample per pixel.
 """
 
 from __future__ import annotations
@@ -86,10 +88,20 @@ def assert_same_pixels(fixture, again):
         assert unit > 0
         assert delta.max() <= tolerance * unit, f"max |Δ| {delta.max() / unit:.3g} × {unit:.3g}"
         return
+    if record["scene"]["view"] == "mesh":  # anti-aliased silhouettes since issue 26:
+        delta = np.where(silhouette(fixture)[..., None], 0.0, delta)  # edge pixels may differ
     one_code = 257 if kind == "uint16" else 1  # one 8-bit code value in the file's codes
     off = np.count_nonzero(delta.max(axis=-1) > (1 if kind == "uint16" else 0))
     assert delta.max() <= one_code, f"max |Δ| {delta.max():.0f} codes"
     assert off < CODE_SHARE * old.shape[0] * old.shape[1], f"{off} pixels differ"
+
+
+def silhouette(fixture) -> np.ndarray:
+    """The mesh view's pixels that the mesh covers only in part (MeshPass.coverage < 1):
+    anti-aliased since issue 26, where the old files have one sample per pixel."""
+    from viewer.pipeline.choose import headless
+
+    return headless("egl").shading(scene_of(fixture)[0])[2] < 1.0
 
 
 def assert_same_file(fixture, again):

@@ -162,6 +162,7 @@ def _view_controls(app):
                 app.say(str(error), error=True)
         if app.scene.filter:
             _beside(app, "filter_width", *FILTER_WIDTH_SLIDER)
+        _kernel_window_control(app)
     if app.options.shader:
         _shader_toggles(app)
     if not app.scene.model.node:
@@ -176,6 +177,18 @@ def _view_controls(app):
         app.scene = dataclasses.replace(app.scene, center=(0.5, 0.5) if node else (0.0, 0.0),
                                         zoom=float(app.scene.height) if node else 1.0)
     imgui.text_colored(imgui.ImVec4(*DIM_COLOUR), "drag the noise to pan, wheel to zoom")
+
+
+def _kernel_window_control(app):
+    """The kernels' window (--kernel-window: the paper's truncation, or the smooth taper)
+    where the scene uses it (the l09 generator's 2-D noise)."""
+    if BY_KEY["kernel_window"].unused(app.scene) is not None:
+        return
+    current = app.noise_params.kernel_window
+    picked = combo(app, "kernel window##kernel_window", current,
+                   BY_KEY["kernel_window"].choices, 110, "kernel_window")
+    if picked not in (None, current):
+        app.set_params(kernel_window=picked)
 
 
 def _spectrum_controls(app):
