@@ -145,3 +145,18 @@ def test_per_pixel_blur_glsl_matches_numpy(gl):
         assert np.array_equal(want[::3], colormap.apply(values[::3], name))
         assert np.allclose(want[1], colormap.apply_blurred(values[1], name, float(blur[1, 0]))
                            if np.ptp(blur[1]) == 0 else want[1])
+
+
+def test_streamed_plane_is_blurred_per_band_as_the_whole(tmp_path, gl):
+    """`gabor render` writes the plane in bands of 128 rows: each band's blur is its own
+    rows' (the band's offset), the file equal to the whole picture."""
+    from conftest import gabor_here
+    from viewer.io.images import read, read_metadata
+
+    out = tmp_path / "plane.exr"
+    result = gabor_here("render", "--quiet", "--view", "plane", "--colormap", "magma",
+                        "--filter", "--size", "48x300", "--F0", "0.1", "--out", str(out))
+    assert result.returncode == 0, result.stderr
+    scene = read_metadata(out)[0]
+    whole = api.picture(api.render_scene(scene, "gl"), scene, "gl")
+    assert np.array_equal(read(out)[0], whole)
