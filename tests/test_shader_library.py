@@ -15,6 +15,7 @@ from viewer.gl import codes, shaders
 
 LIB, APP = shaders.shader_folders()[1], shaders.shader_folders()[0]
 LIBRARY = sorted(os.listdir(LIB))
+GLSL_LIBRARY = [name for name in LIBRARY if name.endswith(".glsl")]  # .wgsl: no preprocessor
 HEADER = re.compile(r"^/\*\n(.*?)\n\*/\n", re.S | re.M)
 
 
@@ -47,7 +48,7 @@ def test_a_library_file_is_portable(name):
         assert not re.search(pattern, code, re.M), (name, pattern)
 
 
-@pytest.mark.parametrize("name", LIBRARY)
+@pytest.mark.parametrize("name", GLSL_LIBRARY)
 def test_a_library_file_has_the_header_and_the_guard_of_its_name(name):
     """LYGIA's conventions: a header with description, use, examples and license (options
     where the file has any), every overridable ``#ifndef X / #define X`` named among the
@@ -65,6 +66,15 @@ def test_a_library_file_has_the_header_and_the_guard_of_its_name(name):
     overridable = set(re.findall(r"^#ifndef (\w+)\n#define \1\b", text, re.M)) - {guard}
     for option in overridable:
         assert re.search(rf"^    - {option}\b", options, re.M), (name, option)
+
+
+def test_the_wgsl_port_has_the_header_and_no_preprocessor():
+    """gabor.wgsl: LYGIA's header, and no # directive (WGSL has none)."""
+    text = read(LIB, "gabor.wgsl")
+    header = HEADER.search(text)
+    assert header and re.findall(r"^(\w+):", header[1], re.M) == [
+        "contributors", "description", "use", "options", "examples", "license"]
+    assert not re.search(r"^\s*#", text, re.M)
 
 
 def test_the_scene_parameters_are_defined_once():

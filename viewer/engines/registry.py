@@ -3,10 +3,17 @@ snippet`` asks the scene's model, not its generator and dimension."""
 
 from __future__ import annotations
 
+from ..core.model.checks import ParamError
 from ..core.model.noisemodels import model_of
+from .targets import PORTS
 
 
 def _l09_2d(target: str, scene) -> str:
+    if target == "wgsl":
+        from .wgsl import generate as generate_wgsl
+
+        return generate_wgsl(scene.params, scene.grid() if scene.tileable else None,
+                             (scene.signal, scene.profile, scene.duty))
     from .glsl import generate
 
     return generate(target, scene.params, scene.grid() if scene.tileable else None,
@@ -32,4 +39,9 @@ SNIPPETS = {"l09-2d": _l09_2d, "l09-3d": _l09_3d, "blender-2d": _blender, "blend
 
 def generate(target: str, scene) -> str:
     """The complete program of `target` drawing `scene`'s noise, by its model."""
-    return SNIPPETS[model_of(scene).name](target, scene)
+    model = model_of(scene).name
+    covered = PORTS.get(target)
+    if covered is not None and model not in covered:
+        raise ParamError("target", f"{target} covers the {', '.join(covered)} noise, the "
+                                   f"scene's is {model} (docs/snippet.md)")
+    return SNIPPETS[model](target, scene)

@@ -3,7 +3,7 @@ target is. Imports nothing, so the CLI's parser names them without loading the g
 (viewer.engines.glsl) on every command's start (docs/spec.md §14).
 """
 
-TARGETS = ("glsl330", "gles300", "vulkan", "shadertoy", "hlsl", "msl")
+TARGETS = ("glsl330", "gles300", "vulkan", "shadertoy", "hlsl", "msl", "wgsl")
 DESCRIPTIONS = {
     "glsl330": "a desktop OpenGL 3.3 fragment shader",
     "gles300": "an OpenGL ES 3.0 / WebGL2 fragment shader",
@@ -12,4 +12,7 @@ DESCRIPTIONS = {
     "shadertoy": "a Shadertoy Image tab, the parameters as #defines",
     "hlsl": "HLSL shader model 5.0 (vulkan → SPIR-V → spirv-cross)",
     "msl": "Metal Shading Language 2.0 (vulkan → SPIR-V → spirv-cross)",
+    "wgsl": "a WebGPU WGSL module (shaders/lib/gabor.wgsl; the parameters as override "
+            "constants); the l09 2-D noise, unfiltered",
 }
+PORTS = {"wgsl": ("l09-2d",)}  # a target with its own port: the noise models it covers

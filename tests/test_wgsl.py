@@ -1,0 +1,133 @@
+"""`gabor snippet --target wgsl`: the module is valid WGSL (naga, through wgpu's
+create_shader_module) and, run by wgpu offscreen (lavapipe where there is no GPU), draws
+`gabor render`'s picture within 1/255 on ≥ 99.9 % of pixels, for every mode, tileable noise
+and every signal; its override constants act; bad scenes are refused in one line."""
+
+from __future__ import annotations
+
+import struct
+
+import numpy as np
+import pytest
+
+from conftest import gabor_here
+from viewer.api import picture, render_scene
+from viewer.core import GaborParams, Scene
+from viewer.core.model.presets import PRESETS
+from viewer.engines import wgsl
+
+wgpu = pytest.importorskip("wgpu", reason="wgpu not installed (pip install wgpu)")
+
+ISO = GaborParams(**{**PRESETS["report-iso-1"].to_dict(), "seed": 2024})
+ANISO = PRESETS["report-aniso-2"]
+BAND = GaborParams(**{**ISO.to_dict(), "mode": "band-limited", "F0_min": 0.08, "F0_max": 0.25,
+                      "omega_min": -0.4, "omega_max": 1.1})
+CASES = {  # widths multiples of 16: read_texture's rows are 256-byte aligned in RGBA32F
+    "anisotropic-far": Scene(params=ANISO, width=96, height=64, center=(1e9, -1e9)),
+    "isotropic": Scene(params=ISO, width=64, height=48, center=(10.0, 5.0)),
+    "band-limited-far": Scene(params=BAND, width=64, height=48, center=(-3.5e9, 2.25e8)),
+    "tileable": Scene(params=ISO, width=64, height=48, center=(1234.5, -777.0), tileable=True),
+    "band-limited-tileable": Scene(params=BAND, width=80, height=72, center=(5e8, 3e8),
+                                   tileable=True),
+    "phasor-square": Scene(params=ISO, width=64, height=48, signal="phasor", profile="square",
+                           duty=0.3),
+    "phasor-sawtooth": Scene(params=BAND, width=64, height=48, signal="phasor",
+                             profile="sawtooth"),
+    "imag": Scene(params=BAND, width=64, height=48, signal="imag"),
+    "intensity": Scene(params=ISO, width=64, height=48, signal="intensity"),
+    "phase": Scene(params=ANISO, width=64, height=48, signal="phase", center=(-4e6, 7e5)),
+}
+
+
+@pytest.fixture(scope="module")
+def device():
+    try:
+        adapter = wgpu.gpu.request_adapter_sync()
+    except Exception as error:  # wgpu raises its own types for "no adapter"
+        pytest.skip(f"no WebGPU adapter ({error}): apt-get install mesa-vulkan-drivers")
+    if adapter is None:
+        pytest.skip("no WebGPU adapter: apt-get install mesa-vulkan-drivers")
+    return adapter.request_device_sync()
+
+
+def module_of(scene: Scene) -> str:
+    return wgsl.generate(scene.params, scene.grid() if scene.tileable else None,
+                         (scene.signal, scene.profile, scene.duty))
+
+
+def draw(device, code: str, scene: Scene, constants: dict | None = None) -> np.ndarray:
+    """The red channel of the module's fs_main over scene.size in RGBA32F, row 0 = top (WebGPU's
+    framebuffer origin)."""
+    width, height = scene.size
+    module = device.create_shader_module(code=code)
+    texture = device.create_texture(
+        size=(width, height, 1), format=wgpu.TextureFormat.rgba32float,
+        usage=wgpu.TextureUsage.RENDER_ATTACHMENT | wgpu.TextureUsage.COPY_SRC)
+    anchor = scene.anchor()
+    view = device.create_buffer_with_data(  # GaborView: resolution, centerFrac, centerCell
+        data=struct.pack("<2f2f2i8x", width, height, *anchor.frac, *anchor.cell),
+        usage=wgpu.BufferUsage.UNIFORM)
+    pipeline = device.create_render_pipeline(
+        layout="auto", vertex={"module": module, "entry_point": "vs_main"},
+        fragment={"module": module, "entry_point": "fs_main", "constants": constants or {},
+                  "targets": [{"format": wgpu.TextureFormat.rgba32float}]},
+        primitive={"topology": wgpu.PrimitiveTopology.triangle_list})
+    group = device.create_bind_group(layout=pipeline.get_bind_group_layout(0),
+                                     entries=[{"binding": 0, "resource": {"buffer": view}}])
+    encoder = device.create_command_encoder()
+    rendering = encoder.begin_render_pass(color_attachments=[{
+        "view": texture.create_view(), "load_op": wgpu.LoadOp.clear,
+        "store_op": wgpu.StoreOp.store, "clear_value": (0, 0, 0, 0)}])
+    rendering.set_pipeline(pipeline)
+    rendering.set_bind_group(0, group)
+    rendering.draw(3)
+    rendering.end()
+    device.queue.submit([encoder.finish()])
+    data = device.queue.read_texture({"texture": texture}, {"bytes_per_row": width * 16},
+                                     (width, height, 1))
+    return np.frombuffer(data, np.float32).reshape(height, width, 4)[..., 0]
+
+
+def assert_matches(got: np.ndarray, scene: Scene):
+    """Within 1/255 of `gabor render`'s picture on ≥ 99.9 % of pixels; a real image."""
+    want = picture(render_scene(scene, "gl", "egl"), scene)
+    assert want.std() > 0.05
+    error = np.abs(got.astype(np.float64) - want)
+    assert np.mean(error <= 1.0 / 255.0) >= 0.999, (error.max(), np.mean(error <= 1 / 255))
+
+
+@pytest.mark.parametrize("case", CASES)
+def test_wgsl_module_draws_gabor_render(device, case):
+    scene = CASES[case]
+    assert_matches(draw(device, module_of(scene), scene), scene)
+
+
+def test_naga_rejects_a_broken_module(device):
+    """The validation is real: one wrong type in the library is an error naming it."""
+    code = module_of(CASES["isotropic"]).replace("var k = 0;", "var k = 0.0;", 1)
+    with pytest.raises(wgpu.GPUValidationError, match="k"):
+        device.create_shader_module(code=code)
+
+
+def test_override_constants_set_the_parameters(device):
+    """A pipeline's constants replace the defaults: seed and mode set there draw the noise of
+    those values."""
+    scene = CASES["isotropic"]
+    other = Scene(params=GaborParams(**{**ISO.to_dict(), "seed": 77, "mode": "anisotropic"}),
+                  width=64, height=48, center=(10.0, 5.0))
+    got = draw(device, module_of(scene), other, {"GABOR_SEED": 77, "GABOR_NOISE_MODE": 0})
+    assert_matches(got, other)
+
+
+def test_cli_writes_the_module_and_refuses_what_it_lacks(tmp_path):
+    out = tmp_path / "gabor.wgsl"
+    done = gabor_here("snippet", "--target", "wgsl", "--mode", "band-limited", "--out", out)
+    assert done.returncode == 0, done.stderr
+    text = out.read_text()
+    assert text == wgsl.generate(BAND.__class__(**{**GaborParams().to_dict(),
+                                                   "mode": "band-limited"}))
+    assert "override GABOR_F0_MIN: f32" in text and "@fragment" in text
+    refused = gabor_here("snippet", "--target", "wgsl", "--dim", "3", "--out", tmp_path / "x")
+    assert refused.returncode == 2 and refused.stderr.count("\n") == 1, refused.stderr
+    assert "--target" in refused.stderr and "l09-3d" in refused.stderr
+    assert not (tmp_path / "x").exists()
