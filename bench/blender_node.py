@@ -54,6 +54,10 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     p.add_argument("--size", default="256", help="W or WxH pixels")
     p.add_argument("--region", default="0,0,1,1", help="X0,Y0,X1,Y1 in object space")
     p.add_argument("--threads", type=int, default=0, help="render threads (0 = all cores)")
+    p.add_argument("--osl", help="an OSL shader (gabor snippet --target osl) in place of the "
+                                 "node: its Coordinate from the Object coordinate, its output "
+                                 "--osl-output into the Emission (Cycles' OSL shading system)")
+    p.add_argument("--osl-output", default="Value", help="the OSL shader's output to draw")
     args = p.parse_args(argv)
     w, _, h = args.size.partition("x")
     args.width, args.height = int(w), int(h or w)
@@ -95,6 +99,36 @@ def add_camera(bpy, scene, region):
     obj.location = ((x0 + x1) / 2, (y0 + y1) / 2, 10.0)
     scene.collection.objects.link(obj)
     scene.camera = obj
+
+
+def osl_material(bpy, args):
+    """Object coordinate → the OSL Script node (external file) → Emission (strength 1); exits
+    with Cycles' compiler message where the shader does not compile."""
+    import glob
+    import os
+
+    # the wheel's oslquery, which node.update() needs: bpy/<version>/python/lib/python3.x/…
+    version = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(bpy.__file__))))
+    sys.path += glob.glob(os.path.join(version, "python", "lib", "python3*", "site-packages"))
+    mat = bpy.data.materials.new("osl")
+    mat.use_nodes = True
+    nodes, links = mat.node_tree.nodes, mat.node_tree.links
+    nodes.clear()
+    coords = nodes.new("ShaderNodeTexCoord")
+    script = nodes.new("ShaderNodeScript")
+    script.mode = "EXTERNAL"
+    script.filepath = os.path.abspath(args.osl)
+    script.update()
+    if args.osl_output not in script.outputs:
+        sys.exit(f"blender_node.py: {args.osl} did not compile to a shader with the output "
+                 f"{args.osl_output} (outputs: {[o.name for o in script.outputs]})")
+    emission = nodes.new("ShaderNodeEmission")
+    emission.inputs["Strength"].default_value = 1.0
+    output = nodes.new("ShaderNodeOutputMaterial")
+    links.new(coords.outputs["Object"], script.inputs["Coordinate"])
+    links.new(script.outputs[args.osl_output], emission.inputs["Color"])
+    links.new(emission.outputs["Emission"], output.inputs["Surface"])
+    return mat
 
 
 def gabor_material(bpy, args):
@@ -168,7 +202,10 @@ def main(argv: list[str]) -> int:
 
     scene = reset_scene(bpy)
     plane = add_plane(bpy, scene, args.region)
-    plane.data.materials.append(gabor_material(bpy, args))
+    if args.osl:
+        scene.render.engine = "CYCLES"
+        scene.cycles.shading_system = True  # OSL
+    plane.data.materials.append(osl_material(bpy, args) if args.osl else gabor_material(bpy, args))
     add_camera(bpy, scene, args.region)
     configure(bpy, scene, args)
     t0 = time.perf_counter()

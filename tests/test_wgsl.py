@@ -41,6 +41,11 @@ CASES = {  # widths multiples of 16: read_texture's rows are 256-byte aligned in
 
 @pytest.fixture(scope="module")
 def device():
+    # Vulkan only: wgpu's GL backend would make an EGL context of its own current, and the
+    # process's moderngl context (gabor render's) would then fail to create textures
+    from wgpu.backends.wgpu_native.extras import set_instance_extras
+
+    set_instance_extras(backends=["Vulkan"])
     try:
         adapter = wgpu.gpu.request_adapter_sync()
     except Exception as error:  # wgpu raises its own types for "no adapter"

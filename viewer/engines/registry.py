@@ -9,10 +9,11 @@ from .targets import PORTS
 
 
 def _l09_2d(target: str, scene) -> str:
-    if target == "wgsl":
-        from .wgsl import generate as generate_wgsl
+    if target in PORTS:  # a port of its own: viewer.engines.wgsl, viewer.engines.osl
+        import importlib
 
-        return generate_wgsl(scene.params, scene.grid() if scene.tileable else None,
+        port = importlib.import_module(f"{__package__}.{target}")
+        return port.generate(scene.params, scene.grid() if scene.tileable else None,
                              (scene.signal, scene.profile, scene.duty))
     from .glsl import generate
 

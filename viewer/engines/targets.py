@@ -3,7 +3,7 @@ target is. Imports nothing, so the CLI's parser names them without loading the g
 (viewer.engines.glsl) on every command's start (docs/spec.md §14).
 """
 
-TARGETS = ("glsl330", "gles300", "vulkan", "shadertoy", "hlsl", "msl", "wgsl")
+TARGETS = ("glsl330", "gles300", "vulkan", "shadertoy", "hlsl", "msl", "wgsl", "osl")
 DESCRIPTIONS = {
     "glsl330": "a desktop OpenGL 3.3 fragment shader",
     "gles300": "an OpenGL ES 3.0 / WebGL2 fragment shader",
@@ -14,5 +14,7 @@ DESCRIPTIONS = {
     "msl": "Metal Shading Language 2.0 (vulkan → SPIR-V → spirv-cross)",
     "wgsl": "a WebGPU WGSL module (shaders/lib/gabor.wgsl; the parameters as override "
             "constants); the l09 2-D noise, unfiltered",
+    "osl": "an Open Shading Language shader (shaders/lib/gabor.osl) for Cycles and other OSL "
+           "renderers; the l09 2-D noise, unfiltered",
 }
-PORTS = {"wgsl": ("l09-2d",)}  # a target with its own port: the noise models it covers
+PORTS = {"wgsl": ("l09-2d",), "osl": ("l09-2d",)}  # a target with its own port: the noise models it covers
