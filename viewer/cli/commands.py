@@ -269,10 +269,21 @@ def check_snippet_scene(scene: Scene):
 
 def command_snippet(args) -> int:
     from ..engines.registry import generate
+    from ..engines.targets import FOLDERS
     from ..io.atomic import write_text
 
     scene, _ = scene_from_args(args)
     check_snippet_scene(scene)
+    if args.target in FOLDERS:  # a folder of files, all or nothing
+        from ..engines.registry import generate_folder
+        from ..io.atomic import write_folder
+
+        if args.out is None:
+            raise ParamError("out", f"the {args.target} target writes a folder: give "
+                                    "--out FOLDER")
+        write_folder(args.out, generate_folder(args.target, scene))
+        print(f"gabor: wrote {args.out}/ ({args.target})")
+        return 0
     text = generate(args.target, scene)
     if args.out is None:
         sys.stdout.write(text)

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from ..core.model.checks import ParamError
 from ..core.model.noisemodels import model_of
-from .targets import PORTS
+from .targets import FOLDERS, PORTS
 
 
 def _l09_2d(target: str, scene) -> str:
@@ -38,11 +38,26 @@ def _blender(target: str, scene) -> str:
 SNIPPETS = {"l09-2d": _l09_2d, "l09-3d": _l09_3d, "blender-2d": _blender, "blender-3d": _blender}
 
 
-def generate(target: str, scene) -> str:
-    """The complete program of `target` drawing `scene`'s noise, by its model."""
+def check_covered(target: str, scene) -> str:
+    """The scene's noise model, or ParamError where `target` is a port that lacks it."""
     model = model_of(scene).name
     covered = PORTS.get(target)
     if covered is not None and model not in covered:
         raise ParamError("target", f"{target} covers the {', '.join(covered)} noise, the "
                                    f"scene's is {model} (docs/snippet.md)")
-    return SNIPPETS[model](target, scene)
+    return model
+
+
+def generate(target: str, scene) -> str:
+    """The complete program of `target` drawing `scene`'s noise, by its model."""
+    if target in FOLDERS:
+        raise ParamError("out", f"the {target} target writes a folder: give --out FOLDER")
+    return SNIPPETS[check_covered(target, scene)](target, scene)
+
+
+def generate_folder(target: str, scene) -> dict:
+    """The files of a folder target ({relative name: text}) for `scene`."""
+    import importlib
+
+    check_covered(target, scene)
+    return importlib.import_module(f"{__package__}.{target}").generate(scene)

@@ -3,7 +3,7 @@ target is. Imports nothing, so the CLI's parser names them without loading the g
 (viewer.engines.glsl) on every command's start (docs/spec.md §14).
 """
 
-TARGETS = ("glsl330", "gles300", "vulkan", "shadertoy", "hlsl", "msl", "wgsl", "osl")
+TARGETS = ("glsl330", "gles300", "vulkan", "shadertoy", "hlsl", "msl", "wgsl", "osl", "materialx")
 DESCRIPTIONS = {
     "glsl330": "a desktop OpenGL 3.3 fragment shader",
     "gles300": "an OpenGL ES 3.0 / WebGL2 fragment shader",
@@ -16,5 +16,8 @@ DESCRIPTIONS = {
             "constants); the l09 2-D noise, unfiltered",
     "osl": "an Open Shading Language shader (shaders/lib/gabor.osl) for Cycles and other OSL "
            "renderers; the l09 2-D noise, unfiltered",
+    "materialx": "a folder: a MaterialX node library (nodedefs ND_gabor_noise2d_float, "
+                 "ND_phasor_noise2d_float; genglsl, genosl, genmsl implementations); --out FOLDER",
 }
-PORTS = {"wgsl": ("l09-2d",), "osl": ("l09-2d",)}  # a target with its own port: the noise models it covers
+PORTS = {"wgsl": ("l09-2d",), "osl": ("l09-2d",), "materialx": ("l09-2d",)}
+FOLDERS = ("materialx",)  # targets that write a folder of files (--out FOLDER)  # a target with its own port: the noise models it covers

@@ -115,11 +115,15 @@ def remove_stale(folder: str):
 
 
 def _remove(path: str):
-    """Remove file `path` if it is there."""
+    """Remove file (or folder: a folder's temporary) `path` if it is there."""
     try:
         os.unlink(path)
     except FileNotFoundError:
         pass
+    except IsADirectoryError:
+        import shutil
+
+        shutil.rmtree(path, ignore_errors=True)
 
 
 def _alive(pid: int) -> bool:
@@ -209,3 +213,49 @@ def write_text(path, text: str, flag: str = "out"):
             file.write(text)
 
     write_atomically(path, write, flag)
+
+
+def write_folder(path, files: dict, flag: str = "out"):
+    """Write the folder `path` holding `files` (relative name → text; names may hold one
+    level of sub-folders) all or nothing: into a temporary folder beside it, each file
+    fsynced, then renamed into place. An existing folder `path` is replaced (moved aside
+    under a temporary name, then removed; put back where the rename fails); an existing
+    file `path` is a ParamError naming `flag`, as is a folder that cannot be written."""
+    path = os.fspath(path).rstrip("/") or "/"
+    parent = folder_of(path)
+    if os.path.exists(path) and not os.path.isdir(path):
+        raise ParamError(flag, f"{quoted(path)} is a file: this target writes a folder")
+    if not os.path.isdir(parent):
+        raise ParamError(flag, f"folder {quoted(parent)} does not exist")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise ParamError(flag, f"folder {quoted(parent)} is not writable")
+    remove_stale(parent)
+    stem = f"{PREFIX}{host()}-{os.getpid()}-"
+    temporary = os.path.join(parent, f"{stem}{next(_counter)}")
+    aside = os.path.join(parent, f"{stem}{next(_counter)}")
+    try:
+        os.mkdir(temporary)
+        for name, text in files.items():
+            target = os.path.join(temporary, name)
+            os.makedirs(os.path.dirname(target), exist_ok=True)
+            with open(target, "w") as file:
+                file.write(text)
+            _fsync(target, os.O_RDONLY)
+        for folder in sorted({os.path.dirname(os.path.join(temporary, n)) for n in files}):
+            _fsync(folder, os.O_RDONLY | os.O_DIRECTORY)
+        replacing = os.path.isdir(path)
+        if replacing:
+            os.rename(path, aside)
+        try:
+            os.rename(temporary, path)
+        except OSError:
+            if replacing:
+                os.rename(aside, path)
+            raise
+        _fsync(parent, os.O_RDONLY | os.O_DIRECTORY)
+    except OSError as error:
+        raise WriteError(error.errno or errno.EIO, f"cannot write {quoted(path)}: "
+                                                   f"{reason(error)}") from None
+    finally:
+        _remove(temporary)
+        _remove(aside)

@@ -1,0 +1,209 @@
+"""`gabor snippet --target materialx --out FOLDER`: a MaterialX node library that the
+`materialx` package loads beside its standard library and validates; its GLSL, OSL and MSL
+generators produce shaders for a material using each node; the generated GLSL (both stages),
+drawn by moderngl, is `gabor render`'s picture within 1/255; the folder is written all or
+nothing."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+
+import moderngl
+import numpy as np
+import pytest
+
+from conftest import gabor_here
+from viewer.api import picture, render_scene
+from viewer.core import GaborParams, Scene
+from viewer.core.model.presets import PRESETS
+from viewer.engines import materialx
+from viewer.gl.quad import Target
+
+mx = pytest.importorskip("MaterialX", reason="materialx not installed (pip install materialx)")
+from MaterialX import PyMaterialXGenShader as genshader  # noqa: E402
+
+BAND = GaborParams(**{**PRESETS["report-iso-1"].to_dict(), "mode": "band-limited",
+                      "F0_min": 0.08, "F0_max": 0.25, "omega_min": -0.4, "omega_max": 1.1,
+                      "seed": 3_000_000_000})
+CASES = {  # name → scene; both nodes of the example are drawn for each
+    "anisotropic": Scene(params=PRESETS["report-aniso-2"], width=64, height=48,
+                         center=(37.0, -12.0)),
+    "band-limited-square": Scene(params=BAND, width=64, height=48, center=(-20.0, 30.0),
+                                 signal="phasor", profile="square", duty=0.3),
+}
+GENERATORS = ("glsl", "osl", "msl")
+
+
+def write(folder, scene: Scene):
+    for name, text in materialx.generate(scene).items():
+        path = os.path.join(folder, name)
+        os.makedirs(os.path.dirname(path), exist_ok=True)
+        with open(path, "w") as file:
+            file.write(text)
+
+
+def load(folder):
+    """The example document with MaterialX's standard library and the folder's definitions
+    and implementations, and the source search path (the folder, then MaterialX's)."""
+    search = mx.FileSearchPath(os.path.dirname(mx.__file__))
+    search.append(str(folder))
+    library = mx.createDocument()
+    mx.loadLibraries(mx.getDefaultDataLibraryFolders(), search, library)
+    for name in ("gabor_defs.mtlx", "genglsl/gabor_genglsl_impl.mtlx",
+                 "genosl/gabor_genosl_impl.mtlx", "genmsl/gabor_genmsl_impl.mtlx"):
+        mx.readFromXmlFile(library, os.path.join(folder, name))
+    doc = mx.createDocument()
+    doc.importLibrary(library)
+    mx.readFromXmlFile(doc, os.path.join(folder, "gabor_example.mtlx"))
+    return doc, search
+
+
+def generator(kind: str):
+    module = {"glsl": "PyMaterialXGenGlsl", "osl": "PyMaterialXGenOsl",
+              "msl": "PyMaterialXGenMsl"}[kind]
+    name = {"glsl": "GlslShaderGenerator", "osl": "OslShaderGenerator",
+            "msl": "MslShaderGenerator"}[kind]
+    return getattr(__import__(f"MaterialX.{module}", fromlist=[name]), name).create()
+
+
+def shaders(doc, search, kind: str) -> dict:
+    """Each example output's generated shader by the `kind` generator."""
+    made = {}
+    gen = generator(kind)
+    context = genshader.GenContext(gen)
+    context.registerSourceCodeSearchPath(search)
+    for output in doc.getNodeGraph("NG_gabor_example").getOutputs():
+        made[output.getName()] = gen.generate(output.getName(), output, context)
+    return made
+
+
+@pytest.fixture(scope="module")
+def library(tmp_path_factory):
+    folders = {}
+    for name, scene in CASES.items():
+        folder = tmp_path_factory.mktemp(name)
+        write(folder, scene)
+        folders[name] = load(folder)
+    return folders
+
+
+def test_the_library_validates_and_defines_the_nodes(library):
+    doc, _ = library["anisotropic"]
+    assert doc.validate() == (True, "")
+    nodedefs = {d.getName(): d for d in doc.getNodeDefs()}
+    for node in ("ND_gabor_noise2d_float", "ND_phasor_noise2d_float"):
+        inputs = {i.getName(): i for i in nodedefs[node].getInputs()}
+        assert inputs["omega0"].getValueString() == str(PRESETS["report-aniso-2"].omega0)
+        assert inputs["a"].getAttribute("uimin") == "0.001"
+        assert inputs["texcoord"].getDefaultGeomPropString() == "UV0"
+        targets = {i.getTarget() for i in doc.getImplementations() if i.getNodeDefString() == node}
+        assert targets == {"genglsl", "genosl", "genmsl"}
+    broken = mx.createDocument()
+    broken.importLibrary(doc)
+    graph = broken.addNodeGraph("NG_broken")
+    node = graph.addNode("gabor_noise2d", "g1", "float")
+    node.setInputValue("K", 1, "integer")  # a float input given an integer: invalid
+    assert not broken.validate()[0]
+
+
+@pytest.mark.parametrize("kind", GENERATORS)
+def test_every_generator_makes_both_nodes(library, kind):
+    doc, search = library["band-limited-square"]
+    made = shaders(doc, search, kind)
+    assert set(made) == {"gabor_noise2d_out", "phasor_noise2d_out"}
+    for name, shader in made.items():
+        code = shader.getSourceCode(genshader.PIXEL_STAGE)
+        function = "mx_" + name.replace("_out", "_float")
+        assert code.count(function + "(") >= 2, (kind, name)  # defined and called
+
+
+def test_generated_glsl_compiles(library, tmp_path):
+    if shutil.which("glslangValidator") is None:
+        pytest.skip("glslangValidator missing (apt-get install glslang-tools)")
+    doc, search = library["anisotropic"]
+    for name, shader in shaders(doc, search, "glsl").items():
+        for stage, suffix in ((genshader.PIXEL_STAGE, "frag"), (genshader.VERTEX_STAGE, "vert")):
+            path = tmp_path / f"{name}.{suffix}"
+            path.write_text(shader.getSourceCode(stage))
+            done = subprocess.run(["glslangValidator", str(path)], capture_output=True,
+                                  text=True, timeout=60)
+            assert done.returncode == 0, done.stdout[-2000:]
+
+
+def draw(gl, shader, scene: Scene, values: dict) -> np.ndarray:
+    """MaterialX's generated GLSL, both stages, over scene.size: a quad with texcoord
+    (0, 0) … (1, 1), the node's inputs set to their exact values (MaterialX prints the
+    uniforms' defaults with 6 decimals); red channel, row 0 = top."""
+    ctx = gl.ctx
+    program = ctx.program(vertex_shader=shader.getSourceCode(genshader.VERTEX_STAGE),
+                          fragment_shader=shader.getSourceCode(genshader.PIXEL_STAGE))
+    for name in program:
+        key = name.split("1_", 1)[-1]
+        if name.startswith(("gabor_noise2d1_", "phasor_noise2d1_")) and key in values:
+            kind = int if key in ("mode", "seed", "profile") else float
+            value = [kind(v) for v in values[key].split(",")]
+            program[name] = value[0] if len(value) == 1 else tuple(value)
+    quad = np.array([-1, -1, 0, 0, 0, 1, -1, 0, 1, 0, -1, 1, 0, 0, 1, 1, 1, 0, 1, 1], "f4")
+    buffer = ctx.buffer(quad.tobytes())
+    vao = ctx.vertex_array(program, [(buffer, "3f 2f", "i_position", "i_texcoord_0")])
+    target = Target(ctx, scene.size)
+    try:
+        target.framebuffer.use()
+        vao.render(mode=moderngl.TRIANGLE_STRIP)
+        rgba = np.frombuffer(target.read((0, 0, *scene.size)), np.float32)
+    finally:
+        for thing in (target, vao, buffer, program):
+            thing.release()
+    return rgba.reshape(scene.height, scene.width, 4)[::-1, :, 0]
+
+
+@pytest.mark.parametrize("case", CASES)
+def test_generated_glsl_draws_gabor_render(library, gl, case):
+    scene = CASES[case]
+    doc, search = library[case]
+    values = materialx.defaults(scene.params, scene.size, scene.center,
+                                (scene.signal, scene.profile, scene.duty))
+    made = shaders(doc, search, "glsl")
+    for name, want_scene in (("gabor_noise2d_out", Scene(**{**vars_of(scene), "signal": "value"})),
+                             ("phasor_noise2d_out", Scene(**{**vars_of(scene), "signal": "phasor"}))):
+        got = draw(gl, made[name], scene, values)
+        want = picture(render_scene(want_scene, "gl", "egl"), want_scene)
+        assert want.std() > 0.05
+        error = np.abs(got.astype(np.float64) - want)
+        assert np.mean(error <= 1.0 / 255.0) >= 0.999, (name, error.max())
+
+
+def vars_of(scene: Scene) -> dict:
+    return {key: getattr(scene, key) for key in ("params", "width", "height", "center",
+                                                 "profile", "duty")}
+
+
+def test_cli_writes_the_folder_all_or_nothing(tmp_path):
+    out = tmp_path / "gabor-mtlx"
+    assert gabor_here("snippet", "--target", "materialx", "--out", out).returncode == 0
+    names = sorted(str(p.relative_to(out)) for p in out.rglob("*") if p.is_file())
+    assert names == sorted(materialx.generate(Scene()))
+    (out / "stale.txt").write_text("from before")
+    again = gabor_here("snippet", "--target", "materialx", "--F0", "0.1", "--out", out)
+    assert again.returncode == 0, again.stderr
+    assert not (out / "stale.txt").exists()  # replaced whole
+    assert 'name="F0" type="float" value="0.1"' in (out / "gabor_defs.mtlx").read_text()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["gabor-mtlx"]  # no debris
+    for args, flag in ((["--tileable"], "--tileable"), (["--dim", "3"], "--target"), ([], "--out")):
+        where = [] if flag == "--out" else ["--out", tmp_path / "other"]
+        refused = gabor_here("snippet", "--target", "materialx", *args, *where)
+        assert refused.returncode == 2 and refused.stderr.startswith(f"gabor: error: {flag}:")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["gabor-mtlx"]
+
+
+def test_a_failed_folder_write_leaves_the_old_folder_and_no_debris(tmp_path):
+    from viewer.io.atomic import WriteError, write_folder
+
+    out = tmp_path / "lib"
+    write_folder(out, {"a.txt": "old", "sub/b.txt": "old"})
+    with pytest.raises(WriteError, match="cannot write"):  # the second file cannot be made
+        write_folder(out, {"a.txt": "new", "x" * 300 + ".txt": "new"})
+    assert (out / "a.txt").read_text() == "old" and (out / "sub" / "b.txt").read_text() == "old"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["lib"]
