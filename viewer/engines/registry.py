@@ -60,4 +60,6 @@ def generate_folder(target: str, scene) -> dict:
     import importlib
 
     check_covered(target, scene)
-    return importlib.import_module(f"{__package__}.{target}").generate(scene)
+    if target == "materialx":
+        return importlib.import_module(f"{__package__}.materialx").generate(scene)
+    return importlib.import_module(f"{__package__}.packages").generate_package(target, scene)

@@ -3,7 +3,8 @@ target is. Imports nothing, so the CLI's parser names them without loading the g
 (viewer.engines.glsl) on every command's start (docs/spec.md §14).
 """
 
-TARGETS = ("glsl330", "gles300", "vulkan", "shadertoy", "hlsl", "msl", "wgsl", "osl", "materialx")
+TARGETS = ("glsl330", "gles300", "vulkan", "shadertoy", "hlsl", "msl", "wgsl", "osl", "materialx", "godot", "unity",
+           "unreal")
 DESCRIPTIONS = {
     "glsl330": "a desktop OpenGL 3.3 fragment shader",
     "gles300": "an OpenGL ES 3.0 / WebGL2 fragment shader",
@@ -18,6 +19,13 @@ DESCRIPTIONS = {
            "renderers; the l09 2-D noise, unfiltered",
     "materialx": "a folder: a MaterialX node library (nodedefs ND_gabor_noise2d_float, "
                  "ND_phasor_noise2d_float; genglsl, genosl, genmsl implementations); --out FOLDER",
+    "godot": "a folder for res://addons/gabor: .gdshaderinc, an example .gdshader and a "
+             "visual shader node script; --out FOLDER",
+    "unity": "a folder: a UPM package with the Shader Graph Custom Function file (HLSL, "
+             "_float and _half); --out FOLDER",
+    "unreal": "a folder: Gabor.ush for the Custom material expression and a README of its "
+              "inputs; --out FOLDER",
 }
-PORTS = {"wgsl": ("l09-2d",), "osl": ("l09-2d",), "materialx": ("l09-2d",)}
-FOLDERS = ("materialx",)  # targets that write a folder of files (--out FOLDER)  # a target with its own port: the noise models it covers
+PORTS = {target: ("l09-2d",) for target in ("wgsl", "osl", "materialx", "godot", "unity",
+                                              "unreal")}
+FOLDERS = ("materialx", "godot", "unity", "unreal")  # they write a folder (--out FOLDER)  # a target with its own port: the noise models it covers
