@@ -101,6 +101,21 @@ def add_camera(bpy, scene, region):
     scene.camera = obj
 
 
+def emission_material(bpy, name):
+    """An empty node material whose Emission (strength 1) is its surface: the material, its
+    nodes and links, the Texture Coordinate node and the Emission's Color input."""
+    mat = bpy.data.materials.new(name)
+    mat.use_nodes = True
+    nodes, links = mat.node_tree.nodes, mat.node_tree.links
+    nodes.clear()
+    coords = nodes.new("ShaderNodeTexCoord")
+    emission = nodes.new("ShaderNodeEmission")
+    emission.inputs["Strength"].default_value = 1.0
+    output = nodes.new("ShaderNodeOutputMaterial")
+    links.new(emission.outputs["Emission"], output.inputs["Surface"])
+    return mat, nodes, links, coords, emission.inputs["Color"]
+
+
 def osl_material(bpy, args):
     """Object coordinate → the OSL Script node (external file) → Emission (strength 1); exits
     with Cycles' compiler message where the shader does not compile."""
@@ -110,11 +125,7 @@ def osl_material(bpy, args):
     # the wheel's oslquery, which node.update() needs: bpy/<version>/python/lib/python3.x/…
     version = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(bpy.__file__))))
     sys.path += glob.glob(os.path.join(version, "python", "lib", "python3*", "site-packages"))
-    mat = bpy.data.materials.new("osl")
-    mat.use_nodes = True
-    nodes, links = mat.node_tree.nodes, mat.node_tree.links
-    nodes.clear()
-    coords = nodes.new("ShaderNodeTexCoord")
+    mat, nodes, links, coords, color = emission_material(bpy, "osl")
     script = nodes.new("ShaderNodeScript")
     script.mode = "EXTERNAL"
     script.filepath = os.path.abspath(args.osl)
@@ -122,22 +133,14 @@ def osl_material(bpy, args):
     if args.osl_output not in script.outputs:
         sys.exit(f"blender_node.py: {args.osl} did not compile to a shader with the output "
                  f"{args.osl_output} (outputs: {[o.name for o in script.outputs]})")
-    emission = nodes.new("ShaderNodeEmission")
-    emission.inputs["Strength"].default_value = 1.0
-    output = nodes.new("ShaderNodeOutputMaterial")
     links.new(coords.outputs["Object"], script.inputs["Coordinate"])
-    links.new(script.outputs[args.osl_output], emission.inputs["Color"])
-    links.new(emission.outputs["Emission"], output.inputs["Surface"])
+    links.new(script.outputs[args.osl_output], color)
     return mat
 
 
 def gabor_material(bpy, args):
     """Object coordinate (+ (0, 0, z)) → Gabor Texture → Emission (strength 1)."""
-    mat = bpy.data.materials.new("gabor")
-    mat.use_nodes = True
-    nodes, links = mat.node_tree.nodes, mat.node_tree.links
-    nodes.clear()
-    coords = nodes.new("ShaderNodeTexCoord")
+    mat, nodes, links, coords, color = emission_material(bpy, "gabor")
     offset = nodes.new("ShaderNodeVectorMath")
     offset.operation = "ADD"
     offset.inputs[1].default_value = (0.0, 0.0, args.z)
@@ -149,19 +152,15 @@ def gabor_material(bpy, args):
     by_id = {socket.identifier: socket for socket in gabor.inputs}  # both named "Orientation"
     by_id["Orientation 2D"].default_value = args.orientation
     by_id["Orientation 3D"].default_value = args.direction
-    emission = nodes.new("ShaderNodeEmission")
-    emission.inputs["Strength"].default_value = 1.0
-    output = nodes.new("ShaderNodeOutputMaterial")
     links.new(coords.outputs["Object"], offset.inputs[0])
     links.new(offset.outputs["Vector"], gabor.inputs["Vector"])
     if args.output == "all":
         combine = nodes.new("ShaderNodeCombineColor")
         for channel, name in zip(("Red", "Green", "Blue"), OUTPUTS):
             links.new(gabor.outputs[name], combine.inputs[channel])
-        links.new(combine.outputs["Color"], emission.inputs["Color"])
+        links.new(combine.outputs["Color"], color)
     else:
-        links.new(gabor.outputs[args.output], emission.inputs["Color"])
-    links.new(emission.outputs["Emission"], output.inputs["Surface"])
+        links.new(gabor.outputs[args.output], color)
     return mat
 
 

@@ -91,6 +91,17 @@ void mx_gabor_params(float K, float a, float F0, float omega0, float impulses, i
     gaborBandLimits(g, F0min, F0max, omegamin, omegamax);
 }
 
+// the point offset + texcoord * pixelsize px in cell units: the fraction q, the cell (ci, cj)
+void mx_gabor_point(vector2 texcoord, vector2 pixelsize, vector2 offset, GaborParams g,
+                    output vector q, output int ci, output int cj)
+{
+    float cx = (offset.x + texcoord.x * pixelsize.x) / g.cell[0];
+    float cy = (offset.y + texcoord.y * pixelsize.y) / g.cell[1];
+    q = vector(cx - floor(cx), cy - floor(cy), 0.0);
+    ci = (int)floor(cx);
+    cj = (int)floor(cy);
+}
+
 void mx_gabor_noise2d_float(vector2 texcoord, vector2 pixelsize, vector2 offset, float K,
                             float a, float F0, float omega0, float impulses, int mode, int seed,
                             float F0min, float F0max, float omegamin, float omegamax,
@@ -99,10 +110,9 @@ void mx_gabor_noise2d_float(vector2 texcoord, vector2 pixelsize, vector2 offset,
     GaborParams g;
     mx_gabor_params(K, a, F0, omega0, impulses, mode, seed, F0min, F0max, omegamin, omegamax,
                     g);
-    float cx = (offset.x + texcoord.x * pixelsize.x) / g.cell[0];
-    float cy = (offset.y + texcoord.y * pixelsize.y) / g.cell[1];
-    vector q = vector(cx - floor(cx), cy - floor(cy), 0.0);
-    float n = gaborNoise(q, (int)floor(cx), (int)floor(cy), g);
+    vector q; int ci, cj;
+    mx_gabor_point(texcoord, pixelsize, offset, g, q, ci, cj);
+    float n = gaborNoise(q, ci, cj, g);
     result = clamp(0.5 + 0.5 * n / (3.0 * sqrt(gaborVariance(g))), 0.0, 1.0);
 }
 
@@ -114,10 +124,9 @@ void mx_phasor_noise2d_float(vector2 texcoord, vector2 pixelsize, vector2 offset
     GaborParams g;
     mx_gabor_params(K, a, F0, omega0, impulses, mode, seed, F0min, F0max, omegamin, omegamax,
                     g);
-    float cx = (offset.x + texcoord.x * pixelsize.x) / g.cell[0];
-    float cy = (offset.y + texcoord.y * pixelsize.y) / g.cell[1];
-    vector q = vector(cx - floor(cx), cy - floor(cy), 0.0);
-    vector S = gaborComplex(q, (int)floor(cx), (int)floor(cy), g);
+    vector q; int ci, cj;
+    mx_gabor_point(texcoord, pixelsize, offset, g, q, ci, cj);
+    vector S = gaborComplex(q, ci, cj, g);
     result = gaborSignalDisplay(S, GABOR_SIGNAL_PHASOR, profile, duty, g);
 }
 """
