@@ -5,12 +5,21 @@ and every signal; its override constants act; bad scenes are refused in one line
 
 from __future__ import annotations
 
+import base64
+import functools
+import html
+import http.server
+import json
+import re
+import shutil
 import struct
+import subprocess
+import threading
 
 import numpy as np
 import pytest
 
-from conftest import gabor_here
+from conftest import REPO, gabor_here
 from viewer.api import picture, render_scene
 from viewer.core import GaborParams, Scene
 from viewer.core.model.presets import PRESETS
@@ -136,3 +145,51 @@ def test_cli_writes_the_module_and_refuses_what_it_lacks(tmp_path):
     assert refused.returncode == 2 and refused.stderr.count("\n") == 1, refused.stderr
     assert "--target" in refused.stderr and "l09-3d" in refused.stderr
     assert not (tmp_path / "x").exists()
+
+
+# ---- examples/webgpu/ in headless Chromium: a second WGSL compiler (Tint, in Dawn) ----
+CHROMIUM = shutil.which("chromium")
+BROWSER = ["--headless", "--no-sandbox", "--no-first-run", "--disable-background-networking",
+           "--disable-component-update", "--disable-sync", "--enable-unsafe-webgpu",
+           "--enable-features=Vulkan", "--virtual-time-budget=60000", "--dump-dom"]
+PAGE_CASES = {  # shader flags, scene; 10⁹ px from the origin
+    "anisotropic": ([], Scene(width=64, height=48, center=(1e9, -1e9))),
+    "isotropic": (["--preset", "report-iso-2"],
+                  Scene(params=PRESETS["report-iso-2"], width=64, height=48,
+                        center=(1e9, -1e9))),
+}
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(CHROMIUM is None, reason="chromium not installed (apt-get install chromium)")
+@pytest.mark.parametrize("case", PAGE_CASES)
+def test_webgpu_page_in_chromium_draws_gabor_render(tmp_path, case):
+    from test_webgl import QuietHandler
+
+    flags, scene = PAGE_CASES[case]
+    for name in ("index.html", "gabor.js"):
+        shutil.copy(REPO / "examples" / "webgpu" / name, tmp_path / name)
+    made = gabor_here("snippet", "--target", "wgsl", *flags, "--out", tmp_path / "gabor.wgsl")
+    assert made.returncode == 0, made.stderr
+    server = http.server.ThreadingHTTPServer(
+        ("127.0.0.1", 0), functools.partial(QuietHandler, directory=str(tmp_path)))
+    threading.Thread(target=server.serve_forever, daemon=True).start()
+    try:
+        url = (f"http://127.0.0.1:{server.server_address[1]}/index.html?size="
+               f"{scene.width}x{scene.height}&center={scene.center[0]!r},{scene.center[1]!r}"
+               "&readback=1")
+        done = subprocess.run([CHROMIUM, *BROWSER, f"--user-data-dir={tmp_path / 'profile'}",
+                               url], capture_output=True, text=True, timeout=120)
+    finally:
+        server.shutdown()
+        server.server_close()
+    title = re.search(r"<title>(.*?)</title>", done.stdout, re.S)
+    assert title, done.stderr[-1500:]
+    page = json.loads(html.unescape(title.group(1)))
+    if not page["ok"] and "adapter" in page["error"]:
+        pytest.skip(f"Chromium has no WebGPU adapter here: {page['error']}")
+    assert page["ok"], page["error"]
+    text = re.search(r'<pre id="values"[^>]*>([^<]*)</pre>', done.stdout).group(1)
+    got = np.frombuffer(base64.b64decode(text), np.float32).reshape(scene.height, scene.width)
+    print(f"\n{case}: {page['adapter']}")
+    assert_matches(got, scene)
