@@ -23,7 +23,8 @@ from conftest import REPO, gabor_here
 from viewer.api import picture, render_scene
 from viewer.core import GaborParams, Scene
 from viewer.core.model.presets import PRESETS
-from viewer.engines import wgsl
+from viewer.core.blender.node import BlenderParams
+from viewer.engines import registry, wgsl
 
 wgpu = pytest.importorskip("wgpu", reason="wgpu not installed (pip install wgpu)")
 
@@ -69,6 +70,15 @@ def module_of(scene: Scene) -> str:
                          (scene.signal, scene.profile, scene.duty))
 
 
+def view_block(scene: Scene) -> bytes:
+    """GaborView: resolution, centerFrac, centerCell; the blender generator's BlenderView:
+    resolution, center (Vector x, y), zoom."""
+    if scene.generator == "blender":
+        return struct.pack("<2f2ff12x", *scene.size, *scene.center, scene.zoom)
+    anchor = scene.anchor()
+    return struct.pack("<2f2f2i8x", *scene.size, *anchor.frac, *anchor.cell)
+
+
 def draw(device, code: str, scene: Scene, constants: dict | None = None) -> np.ndarray:
     """The red channel of the module's fs_main over scene.size in RGBA32F, row 0 = top (WebGPU's
     framebuffer origin)."""
@@ -77,10 +87,8 @@ def draw(device, code: str, scene: Scene, constants: dict | None = None) -> np.n
     texture = device.create_texture(
         size=(width, height, 1), format=wgpu.TextureFormat.rgba32float,
         usage=wgpu.TextureUsage.RENDER_ATTACHMENT | wgpu.TextureUsage.COPY_SRC)
-    anchor = scene.anchor()
-    view = device.create_buffer_with_data(  # GaborView: resolution, centerFrac, centerCell
-        data=struct.pack("<2f2f2i8x", width, height, *anchor.frac, *anchor.cell),
-        usage=wgpu.BufferUsage.UNIFORM)
+    view = device.create_buffer_with_data(data=view_block(scene),
+                                          usage=wgpu.BufferUsage.UNIFORM)
     pipeline = device.create_render_pipeline(
         layout="auto", vertex={"module": module, "entry_point": "vs_main"},
         fragment={"module": module, "entry_point": "fs_main", "constants": constants or {},
@@ -114,6 +122,34 @@ def assert_matches(got: np.ndarray, scene: Scene):
 def test_wgsl_module_draws_gabor_render(device, case):
     scene = CASES[case]
     assert_matches(draw(device, module_of(scene), scene), scene)
+
+
+BLENDER_CASES = {  # the node's outputs over its Vector space (docs/spec.md §11)
+    "2d-value": Scene(width=64, height=48, center=(0.5, 0.5), zoom=64.0, generator="blender"),
+    "2d-a0.5-phase-far": Scene(width=64, height=48, center=(-310.2, 71.5), zoom=20.0,
+                               generator="blender", signal="phase",
+                               blender=BlenderParams(anisotropy=0.5, scale=3.0,
+                                                     orientation=-2.0)),
+    "3d-a0.5-intensity": Scene(width=48, height=48, center=(0.5, 0.5), zoom=48.0,
+                               generator="blender", signal="intensity", dim=3, z=0.4,
+                               direction=(0.2, -0.5, 0.7),
+                               blender=BlenderParams(dim=3, anisotropy=0.5, z=0.4,
+                                                     direction=(0.2, -0.5, 0.7))),
+}
+
+
+@pytest.mark.parametrize("case", BLENDER_CASES)
+def test_blender_module_draws_gabor_render(device, case):
+    """--generator blender: the node's output within 1e-4 of `gabor render`'s on ≥ 99.9 % of
+    pixels (the phase where the intensity is ≥ 1e-3; its wrap at 0 ≡ 1 aside)."""
+    scene = BLENDER_CASES[case]
+    got = draw(device, registry.generate("wgsl", scene), scene).astype(np.float64)
+    want = render_scene(scene, "gl", "egl").astype(np.float64)
+    assert want.std() > 0.01
+    error = np.abs(got - want)
+    if scene.signal == "phase":
+        error = np.minimum(error, 1.0 - error)  # modulo 1
+    assert np.mean(error <= 1e-4) >= 0.999, (error.max(), np.mean(error <= 1e-4))
 
 
 def test_naga_rejects_a_broken_module(device):

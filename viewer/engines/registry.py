@@ -28,6 +28,10 @@ def _l09_3d(target: str, scene) -> str:
 
 
 def _blender(target: str, scene) -> str:
+    if target == "wgsl":
+        from .wgsl import generate_blender
+
+        return generate_blender(scene.blender, scene.signal)
     from .blender import generate
 
     return generate(target, scene.blender, scene.signal)

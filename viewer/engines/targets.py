@@ -14,7 +14,7 @@ DESCRIPTIONS = {
     "hlsl": "HLSL shader model 5.0 (vulkan → SPIR-V → spirv-cross)",
     "msl": "Metal Shading Language 2.0 (vulkan → SPIR-V → spirv-cross)",
     "wgsl": "a WebGPU WGSL module (shaders/lib/gabor.wgsl; the parameters as override "
-            "constants); the l09 2-D noise, unfiltered",
+            "constants); the l09 2-D noise, unfiltered, and Blender's node",
     "osl": "an Open Shading Language shader (shaders/lib/gabor.osl) for Cycles and other OSL "
            "renderers; the l09 2-D noise, unfiltered",
     "materialx": "a folder: a MaterialX node library (nodedefs ND_gabor_noise2d_float, "
@@ -26,6 +26,6 @@ DESCRIPTIONS = {
     "unreal": "a folder: Gabor.ush for the Custom material expression and a README of its "
               "inputs; --out FOLDER",
 }
-PORTS = {target: ("l09-2d",) for target in ("wgsl", "osl", "materialx", "godot", "unity",
-                                              "unreal")}
+PORTS = {target: ("l09-2d",) for target in ("osl", "materialx", "godot", "unity", "unreal")}
+PORTS["wgsl"] = ("l09-2d", "blender-2d", "blender-3d")
 FOLDERS = ("materialx", "godot", "unity", "unreal")  # they write a folder (--out FOLDER)  # a target with its own port: the noise models it covers
