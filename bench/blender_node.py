@@ -133,7 +133,8 @@ def osl_material(bpy, args):
     if args.osl_output not in script.outputs:
         sys.exit(f"blender_node.py: {args.osl} did not compile to a shader with the output "
                  f"{args.osl_output} (outputs: {[o.name for o in script.outputs]})")
-    links.new(coords.outputs["Object"], script.inputs["Coordinate"])
+    if "Coordinate" in script.inputs:  # gabor snippet's shaders; others use their own
+        links.new(coords.outputs["Object"], script.inputs["Coordinate"])
     links.new(script.outputs[args.osl_output], color)
     return mat
 

@@ -207,3 +207,36 @@ def test_a_failed_folder_write_leaves_the_old_folder_and_no_debris(tmp_path):
         write_folder(out, {"a.txt": "new", "x" * 300 + ".txt": "new"})
     assert (out / "a.txt").read_text() == "old" and (out / "sub" / "b.txt").read_text() == "old"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["lib"]
+
+
+@pytest.mark.slow
+def test_generated_osl_compiles_in_cycles(library, tmp_path):
+    """MaterialX's OSL of both nodes, with its include files beside it, compiles in Blender's
+    Cycles and renders (its texcoord is OSL's u, v: Cycles' per-triangle parameters, so the
+    picture is not compared)."""
+    import importlib.util
+    import sys
+
+    from conftest import REPO
+
+    spec = importlib.util.spec_from_file_location("blender_compare",
+                                                  REPO / "bench" / "blender_compare.py")
+    compare = sys.modules.setdefault("blender_compare", importlib.util.module_from_spec(spec))
+    if not hasattr(compare, "why_no_blender"):
+        spec.loader.exec_module(compare)
+    if compare.why_no_blender():
+        pytest.skip(compare.why_no_blender())
+    includes = os.path.join(os.path.dirname(mx.__file__), "libraries", "stdlib", "genosl",
+                            "include")
+    for name in os.listdir(includes):
+        shutil.copy(os.path.join(includes, name), tmp_path / name)
+    doc, search = library["band-limited-square"]
+    for name, shader in shaders(doc, search, "osl").items():
+        source = tmp_path / f"{name}.osl"
+        source.write_text(shader.getSourceCode(genshader.PIXEL_STAGE))
+        done = subprocess.run([str(compare.blender_python()), str(compare.HARNESS), "--osl",
+                               str(source), "--osl-output", f"{name}1", "--out",
+                               str(tmp_path / f"{name}.exr"), "--size", "16"],
+                              capture_output=True, text=True, timeout=300)
+        assert done.returncode == 0, (done.stdout + done.stderr)[-1500:]
+        assert compare.read_exr(tmp_path / f"{name}.exr").std() > 0.01
