@@ -48,8 +48,8 @@ def cycles(tmp_path, code: str, scene: Scene) -> np.ndarray:
     """The shader's Value rendered by Cycles over the scene's px (bench/blender_node.py)."""
     source, out = tmp_path / "gabor.osl", tmp_path / "cycles.exr"
     source.write_text(code)
-    (cx, cy), (w, h) = scene.center, scene.size
-    region = f"{cx - w / 2},{cy - h / 2},{cx + w / 2},{cy + h / 2}"
+    (cx, cy), (w, h), zoom = scene.center, scene.size, scene.zoom
+    region = f"{cx - w / 2 / zoom},{cy - h / 2 / zoom},{cx + w / 2 / zoom},{cy + h / 2 / zoom}"
     done = subprocess.run([str(compare.blender_python()), str(compare.HARNESS), "--osl",
                            str(source), "--out", str(out), "--size", f"{w}x{h}",
                            f"--region={region}", "--threads", "1"], capture_output=True, text=True,
@@ -68,6 +68,32 @@ def test_cycles_renders_gabor_render(tmp_path, case):
     assert got.shape == want.shape and want.std() > 0.05
     error = np.abs(got.astype(np.float64) - want)
     assert np.mean(error <= 1e-3) >= 0.99, (error.max(), np.mean(error <= 1e-3))
+
+
+FILTERED = {  # zoom 1/2: each output pixel averages over 2×2 noise px (docs/spec.md §3)
+    name: Scene(params=params, width=64, height=48, center=center, zoom=0.5, filter=True)
+    for name, params, center in (("anisotropic", PRESETS["report-aniso-2"], (5.0, 12.0)),
+                                 ("isotropic", ISO, (-3.0, 2.0)),
+                                 ("band-limited", BAND, (3.0, 40.0)))}
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(NO_BLENDER is not None, reason=str(NO_BLENDER))
+@pytest.mark.parametrize("case", FILTERED)
+def test_cycles_filters_from_the_derivatives(tmp_path, case):
+    """filtered = 1: the footprint from Dx/Dy of Coordinate (Cycles' ray differentials) gives
+    `gabor render --filter`'s picture within 1e-3 on ≥ 99 % of pixels, which the unfiltered
+    noise is far from."""
+    scene = FILTERED[case]
+    code = osl.generate(scene.params, filtered=True, width=scene.filter_width)
+    got = cycles(tmp_path, code, scene).astype(np.float64)
+    want = picture(render_scene(scene, "gl", "egl"), scene)
+    plain = Scene(**{**{k: getattr(scene, k) for k in ("params", "width", "height", "center",
+                                                        "zoom")}, "filter": False})
+    error = np.abs(got - want)
+    assert np.mean(error <= 1e-3) >= 0.99, (error.max(), np.mean(error <= 1e-3))
+    unfiltered = picture(render_scene(plain, "gl", "egl"), plain)
+    assert np.mean(np.abs(got - unfiltered) <= 1e-3) < 0.5
 
 
 @pytest.mark.skipif(NO_BLENDER is not None, reason=str(NO_BLENDER))

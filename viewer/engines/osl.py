@@ -53,11 +53,16 @@ BODY = """\
 {evaluate}
 }}
 """
-EVALUATE = """\
-    Noise = gaborNoise(q, ci, cj, g);
+SUM = """\
+    // filtered: the pixel's footprint from the derivatives of Coordinate (noise px per pixel)
+    vector S = filtered ? gaborFootprintSum(q, ci, cj, gaborFootprint(Dx(Coordinate),
+                                            Dy(Coordinate), filterWidth), g, {imag})
+                        : gaborNoiseSum(q, ci, cj, g, {imag});  // (Re, Im, 0): §10
+"""
+EVALUATE = SUM.format(imag=0) + """\
+    Noise = S[0];
     Value = clamp(0.5 + 0.5 * Noise / (3.0 * sqrt(gaborVariance(g))), 0.0, 1.0);"""
-EVALUATE_SIGNAL = """\
-    vector S = gaborComplex(q, ci, cj, g);  // (Re, Im, 0): docs/spec.md §10
+EVALUATE_SIGNAL = SUM.format(imag=1) + """\
     Noise = gaborSignal(S, signal, profile, duty);
     Value = gaborSignalDisplay(S, signal, profile, duty, g);"""
 BAND_LIMITS = "    gaborBandLimits(g, F0min, F0max, omegaMin, omegaMax);\n"
@@ -71,9 +76,12 @@ def library() -> str:
 
 
 def generate(params: GaborParams = GaborParams(), grid: CellGrid | None = None,
-             signal: tuple = ("value", "sine", 0.5)) -> str:
+             signal: tuple = ("value", "sine", 0.5), filtered: bool = False,
+             width: float = 0.5) -> str:
     """The OSL shader drawing `params` at its Coordinate (band-limited, tileable over `grid`,
-    `signal` = (signal, profile, duty) as viewer.engines.glsl.generate)."""
+    `signal` = (signal, profile, duty) as viewer.engines.glsl.generate); `filtered`: the
+    parameter `filtered`'s default, the noise averaged over a Gaussian pixel of `width` px
+    (docs/spec.md "Anti-aliasing") from the derivatives of Coordinate."""
     if params.mode not in MODES:
         raise ParamError("mode", f"the osl target draws {', '.join(MODES)} noise, "
                                  f"got {params.mode!r}")
@@ -90,6 +98,9 @@ def generate(params: GaborParams = GaborParams(), grid: CellGrid | None = None,
                                               "3 intensity, 4 phasor"),
                  ("profile", "int", signal[1], "phasor: 0 sine, 1 sawtooth, 2 square"),
                  ("duty", "float", signal[2], "phasor's square profile: its duty")]
+    rows += [("filtered", "int", int(filtered), "1: averaged over the pixel's footprint, "
+                                                 "Dx/Dy of Coordinate"),
+             ("filterWidth", "float", width, "the pixel filter's standard deviation, px")]
     declarations = ["    point Coordinate = P,  // x, y: px of the noise (default P)"]
     declarations += [f"    {kind} {name} = {value_literal(kind, value)},  // {text}"
                      for name, kind, value, text in rows]
