@@ -40,7 +40,7 @@ OUTPUTS = ("Value", "Phase", "Intensity")
 def parse_args(argv: list[str]) -> argparse.Namespace:
     """The harness's flags; every node parameter has the node's own default."""
     p = argparse.ArgumentParser(prog="blender_node.py", description=__doc__.splitlines()[0])
-    p.add_argument("--out", required=True, help="the EXR file to write")
+    p.add_argument("--out", help="the EXR file to write (required but with --osl-jobs)")
     p.add_argument("--dim", type=int, choices=(2, 3), default=2, help="gabor_type 2D or 3D")
     p.add_argument("--scale", type=float, default=5.0, help="the node's Scale")
     p.add_argument("--frequency", type=float, default=2.0, help="the node's Frequency")
@@ -58,17 +58,28 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
                                  "node: its Coordinate from the Object coordinate, its output "
                                  "--osl-output into the Emission (Cycles' OSL shading system)")
     p.add_argument("--osl-output", default="Value", help="the OSL shader's output to draw")
+    p.add_argument("--osl-jobs", help="a JSON list of {\"osl\": FILE, \"out\": EXR, "
+                                      "\"region\": [X0, Y0, X1, Y1], \"output\": NAME "
+                                      "(optional)}: each rendered as --osl FILE --out EXR "
+                                      "--region … --osl-output NAME in one process")
     args = p.parse_args(argv)
+    if not args.out and not args.osl_jobs:
+        p.error("--out is required")
     w, _, h = args.size.partition("x")
     args.width, args.height = int(w), int(h or w)
     args.region = tuple(float(v) for v in args.region.split(","))
     args.direction = tuple(float(v) for v in args.direction.split(","))
     if len(args.region) != 4 or len(args.direction) != 3:
         p.error("--region needs 4 numbers, --direction 3")
-    x0, y0, x1, y1 = args.region
-    if abs((x1 - x0) * args.height - (y1 - y0) * args.width) > 1e-9 * max(x1 - x0, y1 - y0):
+    if not args.osl_jobs and not square_pixels(args.region, args.width, args.height):
         p.error("--region: its aspect must equal the image's W/H")
     return args
+
+
+def square_pixels(region, width: int, height: int) -> bool:
+    """Whether the region's aspect is the image's W/H."""
+    x0, y0, x1, y1 = region
+    return abs((x1 - x0) * height - (y1 - y0) * width) <= 1e-9 * max(x1 - x0, y1 - y0)
 
 
 def reset_scene(bpy):
@@ -198,6 +209,23 @@ def configure(bpy, scene, args):
 
 def main(argv: list[str]) -> int:
     args = parse_args(argv)
+    if args.osl_jobs:  # several shaders, one bpy import
+        with open(args.osl_jobs) as file:
+            jobs = json.load(file)
+        for job in jobs:
+            args.osl, args.out, args.region = job["osl"], job["out"], tuple(job["region"])
+            args.osl_output = job.get("output", args.osl_output)
+            if not square_pixels(args.region, args.width, args.height):
+                sys.exit(f"blender_node.py: {args.osl_jobs}: the region {args.region}'s aspect "
+                         "must equal the image's W/H")
+            render(args)
+        return 0
+    render(args)
+    return 0
+
+
+def render(args) -> None:
+    """Render one image as the parsed flags say; print the JSON line."""
     import bpy
 
     scene = reset_scene(bpy)
@@ -214,7 +242,6 @@ def main(argv: list[str]) -> int:
     print(json.dumps({"render_s": round(render_s, 4),
                       "total_s": round(time.perf_counter() - T_START, 4),
                       "out": args.out, "blender": bpy.app.version_string}))
-    return 0
 
 
 if __name__ == "__main__":

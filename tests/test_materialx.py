@@ -6,6 +6,7 @@ nothing."""
 
 from __future__ import annotations
 
+import json
 import os
 import shutil
 import subprocess
@@ -231,12 +232,16 @@ def test_generated_osl_compiles_in_cycles(library, tmp_path):
     for name in os.listdir(includes):
         shutil.copy(os.path.join(includes, name), tmp_path / name)
     doc, search = library["band-limited-square"]
-    for name, shader in shaders(doc, search, "osl").items():
+    jobs = []
+    for name, shader in shaders(doc, search, "osl").items():  # its output: NAME1
         source = tmp_path / f"{name}.osl"
         source.write_text(shader.getSourceCode(genshader.PIXEL_STAGE))
-        done = subprocess.run([str(compare.blender_python()), str(compare.HARNESS), "--osl",
-                               str(source), "--osl-output", f"{name}1", "--out",
-                               str(tmp_path / f"{name}.exr"), "--size", "16"],
-                              capture_output=True, text=True, timeout=300)
-        assert done.returncode == 0, (done.stdout + done.stderr)[-1500:]
+        jobs.append({"osl": str(source), "out": str(tmp_path / f"{name}.exr"),
+                     "region": [0, 0, 1, 1], "output": f"{name}1"})
+    (tmp_path / "jobs.json").write_text(json.dumps(jobs))
+    done = subprocess.run([str(compare.blender_python()), str(compare.HARNESS), "--osl-jobs",
+                           str(tmp_path / "jobs.json"), "--size", "16"],
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, (done.stdout + done.stderr)[-1500:]
+    for name in ("gabor_noise2d_out", "phasor_noise2d_out"):
         assert compare.read_exr(tmp_path / f"{name}.exr").std() > 0.01

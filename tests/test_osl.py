@@ -6,6 +6,7 @@ pixels, for every mode, tileable noise and the signals; bad scenes refused in on
 from __future__ import annotations
 
 import importlib.util
+import json
 import subprocess
 import sys
 
@@ -44,30 +45,10 @@ def shader_of(scene: Scene) -> str:
                         (scene.signal, scene.profile, scene.duty))
 
 
-def cycles(tmp_path, code: str, scene: Scene) -> np.ndarray:
-    """The shader's Value rendered by Cycles over the scene's px (bench/blender_node.py)."""
-    source, out = tmp_path / "gabor.osl", tmp_path / "cycles.exr"
-    source.write_text(code)
+def region(scene: Scene) -> list[float]:
+    """The plane's object coordinates under the view: `gabor render`'s px."""
     (cx, cy), (w, h), zoom = scene.center, scene.size, scene.zoom
-    region = f"{cx - w / 2 / zoom},{cy - h / 2 / zoom},{cx + w / 2 / zoom},{cy + h / 2 / zoom}"
-    done = subprocess.run([str(compare.blender_python()), str(compare.HARNESS), "--osl",
-                           str(source), "--out", str(out), "--size", f"{w}x{h}",
-                           f"--region={region}", "--threads", "1"], capture_output=True, text=True,
-                          timeout=300)
-    assert done.returncode == 0, (done.stdout + done.stderr)[-1500:]
-    return compare.read_exr(out)[..., 0]
-
-
-@pytest.mark.slow
-@pytest.mark.skipif(NO_BLENDER is not None, reason=str(NO_BLENDER))
-@pytest.mark.parametrize("case", CASES)
-def test_cycles_renders_gabor_render(tmp_path, case):
-    scene = CASES[case]
-    got = cycles(tmp_path, shader_of(scene), scene)
-    want = picture(render_scene(scene, "gl", "egl"), scene)
-    assert got.shape == want.shape and want.std() > 0.05
-    error = np.abs(got.astype(np.float64) - want)
-    assert np.mean(error <= 1e-3) >= 0.99, (error.max(), np.mean(error <= 1e-3))
+    return [cx - w / 2 / zoom, cy - h / 2 / zoom, cx + w / 2 / zoom, cy + h / 2 / zoom]
 
 
 FILTERED = {  # zoom 1/2: each output pixel averages over 2×2 noise px (docs/spec.md §3)
@@ -77,16 +58,49 @@ FILTERED = {  # zoom 1/2: each output pixel averages over 2×2 noise px (docs/sp
                                  ("band-limited", BAND, (3.0, 40.0)))}
 
 
+@pytest.fixture(scope="module")
+def cycles(tmp_path_factory):
+    """Every case's shader rendered by Cycles over the scene's px (bench/blender_node.py
+    --osl-jobs: one Blender process): {("plain" | "filtered", case): Value}."""
+    if NO_BLENDER:
+        pytest.skip(NO_BLENDER)
+    folder = tmp_path_factory.mktemp("cycles")
+    jobs = []
+    for kind, cases in (("plain", CASES), ("filtered", FILTERED)):
+        for name, scene in cases.items():
+            code = osl.generate(scene.params, filtered=True, width=scene.filter_width) \
+                if kind == "filtered" else shader_of(scene)
+            source = folder / f"{kind}-{name}.osl"
+            source.write_text(code)
+            jobs.append({"osl": str(source), "out": str(folder / f"{kind}-{name}.exr"),
+                         "region": region(scene), "key": (kind, name)})
+    (folder / "jobs.json").write_text(json.dumps(jobs))
+    done = subprocess.run([str(compare.blender_python()), str(compare.HARNESS), "--osl-jobs",
+                           str(folder / "jobs.json"), "--size", "64x48", "--threads", "1"],
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, (done.stdout + done.stderr)[-1500:]
+    return {tuple(job["key"]): compare.read_exr(job["out"])[..., 0] for job in jobs}
+
+
 @pytest.mark.slow
-@pytest.mark.skipif(NO_BLENDER is not None, reason=str(NO_BLENDER))
+@pytest.mark.parametrize("case", CASES)
+def test_cycles_renders_gabor_render(cycles, case):
+    scene = CASES[case]
+    got = cycles[("plain", case)]
+    want = picture(render_scene(scene, "gl", "egl"), scene)
+    assert got.shape == want.shape and want.std() > 0.05
+    error = np.abs(got.astype(np.float64) - want)
+    assert np.mean(error <= 1e-3) >= 0.99, (error.max(), np.mean(error <= 1e-3))
+
+
+@pytest.mark.slow
 @pytest.mark.parametrize("case", FILTERED)
-def test_cycles_filters_from_the_derivatives(tmp_path, case):
+def test_cycles_filters_from_the_derivatives(cycles, case):
     """filtered = 1: the footprint from Dx/Dy of Coordinate (Cycles' ray differentials) gives
     `gabor render --filter`'s picture within 1e-3 on ≥ 99 % of pixels, which the unfiltered
     noise is far from."""
     scene = FILTERED[case]
-    code = osl.generate(scene.params, filtered=True, width=scene.filter_width)
-    got = cycles(tmp_path, code, scene).astype(np.float64)
+    got = cycles[("filtered", case)].astype(np.float64)
     want = picture(render_scene(scene, "gl", "egl"), scene)
     plain = Scene(**{**{k: getattr(scene, k) for k in ("params", "width", "height", "center",
                                                         "zoom")}, "filter": False})
