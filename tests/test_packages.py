@@ -133,3 +133,17 @@ def test_cli_writes_each_package_and_refuses_tileable(tmp_path):
     refused = gabor_here("snippet", "--target", "unity", "--tileable", "--out", tmp_path / "t")
     assert refused.returncode == 2 and refused.stderr.startswith("gabor: error: --tileable:")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["godot", "unity", "unreal"]
+
+
+def test_godot_compiles_the_package_shader(tmp_path):
+    """The package's gabor_noise.gdshader, its include inlined (the web build cannot read
+    res://), through Godot's own shader compiler (tests/test_webgl.py's Godot web harness)."""
+    import test_webgl
+
+    if not test_webgl.GODOT_WEB or test_webgl.CHROMIUM is None:
+        pytest.skip("no Godot web build (set GABOR_GODOT_WEB, see tests/test_webgl.py)")
+    files = packages.generate_package("godot", SCENE)
+    include = '#include "res://addons/gabor/gabor.gdshaderinc"'
+    shader = files["gabor_noise.gdshader"].replace(include, files["gabor.gdshaderinc"])
+    said = "\n".join(test_webgl.godot_compile(shader, tmp_path / "profile"))
+    assert "SHADER ERROR" not in said and "compilation failed" not in said, said

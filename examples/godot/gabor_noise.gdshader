@@ -4,6 +4,7 @@
 //   python -m viewer.gl.shaders gabor.glsl > gabor.gdshaderinc
 shader_type canvas_item;
 
+#define GABOR_QUADS 0  // Godot's shading language has no mat2x4: leave the quad sums out
 #include "res://gabor.gdshaderinc"
 
 uniform float K : hint_range(0.01, 10.0) = 1.0;          // envelope magnitude

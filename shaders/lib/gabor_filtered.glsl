@@ -119,6 +119,7 @@ float gaborFilteredShare(GaborFilter h, GaborParams g) {
     return h.scale * (exp(-2.0 * GABOR_TAU * GABOR_PI * F * F * m2) + cross) / (1.0 + cross);
 }
 
+#if GABOR_QUADS  // the quad sums (gabor_noise.glsl)
 // the filtered sum at the four corners q, q + (s.x, 0), q + (0, s.y), q + s of a pixel quad
 // (cell units, relative to `cell`) under the footprint covariance S (px^2), with one pass of
 // each cell's generator (gaborSum4 filtered by gaborFilter(S, g)); the mean 0 where the
@@ -137,6 +138,7 @@ vec4 gaborNoiseFootprint4(vec2 q, vec2 s, ivec2 cell, mat2 S, GaborParams g) {
 mat2x4 gaborComplexFootprint4(vec2 q, vec2 s, ivec2 cell, mat2 S, GaborParams g) {
     return gaborFootprintSum4(q, s, cell, S, g, true);
 }
+#endif
 
 // the filtered sum at q (cell units, relative to `cell`) under the footprint covariance S
 // (px^2): gaborSum filtered by gaborFilter(S, g); the mean 0 where the filtered sigma is below

@@ -73,7 +73,7 @@ float gaborFilteredWeight(float F, vec2 u, mat2 M) {
 GaborFilter gaborFilter(mat2 S, GaborParams g) {
     mat2 B = mat2(1.0) + GABOR_TAU * g.a * g.a * S;
     float det = B[0][0] * B[1][1] - B[0][1] * B[1][0];
-    mat2 Binv = mat2(B[1][1], -B[0][1], -B[1][0], B[0][0]) / det;
+    mat2 Binv = mat2(vec2(B[1][1], -B[0][1]), vec2(-B[1][0], B[0][0])) / det;  // columns: Godot has no mat2 of 4 floats
     float reach = sqrt(gaborMaxEigen(B));
     int cells = min(int(ceil(reach)), GABOR_FILTER_CELLS);
     mat2 M = S * Binv;

@@ -30,6 +30,8 @@ use:
 options:
     - GABOR_COUNT_KERNELS: defined, the sums count the kernels they evaluate in the global
           gaborKernelCount (benchmarks)
+    - GABOR_QUADS: 0 leaves the 2x2 quad sums (gaborNoise4, gaborComplex4, gaborSum4 …) out,
+          for shading languages without mat2x4 (Godot's); default 1
 examples:
     - float v = 0.5 + 0.5 * gaborNoise(p, g) / (3.0 * sqrt(gaborVariance(g)));
 license: MIT
@@ -38,6 +40,9 @@ license: MIT
 #ifndef FNC_GABOR_NOISE
 #define FNC_GABOR_NOISE
 
+#ifndef GABOR_QUADS
+#define GABOR_QUADS 1
+#endif
 #define GABOR_LOG2_CUTOFF -4.321928094887363  // log2(0.05): pi a^2 r^2 |d|^2 = -ln(0.05) |d|^2
 
 // Gabor kernel, report eq. 1: g(x) = K exp(-pi a^2 |x|^2) cos(2 pi F0 (x . (cos w, sin w)))
@@ -150,6 +155,7 @@ vec2 gaborComplex(vec2 p, GaborParams g) {
     return gaborComplex(p / g.cell, ivec2(0), g);
 }
 
+#if GABOR_QUADS  // the 2x2 quad sums (mat2x4: not in every engine's GLSL)
 // the carrier steps of a quad's points from its first, as (cos, sin) of delta_p = 2 pi F0 r
 // (points_p - points_0) / r . direction: one direction for every impulse of anisotropic
 // noise (g.direction; filtered, the filter's), so gaborCarrier4 takes the four carriers from
@@ -281,6 +287,7 @@ vec4 gaborNoise4(vec2 q, vec2 s, ivec2 cell, GaborParams g) {
 mat2x4 gaborComplex4(vec2 q, vec2 s, ivec2 cell, GaborParams g) {
     return gaborNoiseSum4(q, s, cell, g, true);
 }
+#endif
 
 // noise at p in px (absolute; loses precision far from the origin, see the cell-local form)
 float gaborNoise(vec2 p, GaborParams g) {

@@ -4,11 +4,11 @@ engines (docs/spec.md §5, docs/snippet.md).
 Each package calls the same two entry functions, written once in GLSL below and appended to
 shaders/lib/gabor.glsl (its parts and gabor_signal.glsl inlined):
 
-    GaborNoise_float(UV, SizePx, OffsetPx, K, A, F0, Omega0, Impulses, Mode, Seed, F0Min,
-                     F0Max, OmegaMin, OmegaMax, out N, out Value)
-    PhasorNoise_float(UV, SizePx, OffsetPx, …, OmegaMax, Profile, Duty, out Value)
+    GaborNoise_float(uv, sizePx, offsetPx, k, a, f0, omega0, impulses, mode, seed, f0Min,
+                     f0Max, omegaMin, omegaMax, out n, out value)
+    PhasorNoise_float(uv, sizePx, offsetPx, …, omegaMax, profile, duty, out value)
 
-the noise at OffsetPx + UV · SizePx px, Shader Graph's Custom Function convention (float
+the noise at offsetPx + uv · sizePx px, Shader Graph's Custom Function convention (float
 inputs, `out` results, the `_float` suffix). Godot includes the GLSL as it is; Unity and Unreal
 get it as HLSL: a Vulkan program calling both functions, through SPIR-V (glslangValidator) and
 spirv-cross (viewer.engines.glsl.translate), its entry point, view block and stage variables
@@ -42,35 +42,43 @@ INPUTS = (
 )
 PHASOR_INPUTS = (("Profile", "0 sine, 1 sawtooth, 2 square"),
                  ("Duty", "the square profile's duty, (0, 1)"))
-SCALARS = ", ".join(f"float {name}" for name, _, _ in INPUTS)
-ARGUMENTS = ", ".join(name for name, _, _ in INPUTS)
+ARGUMENTS = ", ".join(name for name, _, _ in INPUTS)  # the Custom nodes' input names
+
+
+def parameter(name: str) -> str:
+    """An input's parameter name in the functions: lower camel case (Godot reserves UV …)."""
+    return name[0].lower() + name[1:]
+
+
+SCALARS = ", ".join(f"float {parameter(name)}" for name, _, _ in INPUTS)
+PARAMETERS = ", ".join(parameter(name) for name, _, _ in INPUTS)
 
 ENTRY_GLSL = f"""
-// ---- the packages' entry functions: the noise at OffsetPx + UV * SizePx px ----
+// ---- the packages' entry functions: the noise at offsetPx + uv * sizePx px ----
 GaborParams gaborPackageParams({SCALARS}) {{
-    GaborParams g = gaborParams(K, A, F0, Omega0, Impulses, int(Mode), uint(Seed));
-    return gaborBandLimits(g, F0Min, F0Max, OmegaMin, OmegaMax);
+    GaborParams g = gaborParams(k, a, f0, omega0, impulses, int(mode), uint(seed));
+    return gaborBandLimits(g, f0Min, f0Max, omegaMin, omegaMax);
 }}
 
-// N: the raw noise; Value = clamp(0.5 + 0.5 N / (3 sigma), 0, 1)
-void GaborNoise_float(vec2 UV, vec2 SizePx, vec2 OffsetPx, {SCALARS},
-                      out float N, out float Value) {{
-    GaborParams g = gaborPackageParams({ARGUMENTS});
-    vec2 q = (OffsetPx + UV * SizePx) / g.cell;
+// n: the raw noise; value = clamp(0.5 + 0.5 n / (3 sigma), 0, 1)
+void GaborNoise_float(vec2 uv, vec2 sizePx, vec2 offsetPx, {SCALARS},
+                      out float n, out float value) {{
+    GaborParams g = gaborPackageParams({PARAMETERS});
+    vec2 q = (offsetPx + uv * sizePx) / g.cell;
     vec2 cell = floor(q);
-    float n = gaborNoise(q - cell, ivec2(cell), g);  // N is written once: an `out`
-    N = n;
-    Value = clamp(0.5 + 0.5 * n / (3.0 * sqrt(gaborVariance(g))), 0.0, 1.0);
+    float noise = gaborNoise(q - cell, ivec2(cell), g);  // n is written once: an `out`
+    n = noise;
+    value = clamp(0.5 + 0.5 * noise / (3.0 * sqrt(gaborVariance(g))), 0.0, 1.0);
 }}
 
-// Value: phasor noise, the profile of the phase of S (docs/spec.md §10), in [0, 1]
-void PhasorNoise_float(vec2 UV, vec2 SizePx, vec2 OffsetPx, {SCALARS},
-                       float Profile, float Duty, out float Value) {{
-    GaborParams g = gaborPackageParams({ARGUMENTS});
-    vec2 q = (OffsetPx + UV * SizePx) / g.cell;
+// value: phasor noise, the profile of the phase of S (docs/spec.md §10), in [0, 1]
+void PhasorNoise_float(vec2 uv, vec2 sizePx, vec2 offsetPx, {SCALARS},
+                       float profile, float duty, out float value) {{
+    GaborParams g = gaborPackageParams({PARAMETERS});
+    vec2 q = (offsetPx + uv * sizePx) / g.cell;
     vec2 cell = floor(q);
     vec2 S = gaborComplex(q - cell, ivec2(cell), g);
-    Value = gaborSignalDisplay(S, GABOR_SIGNAL_PHASOR, int(Profile), Duty, g);
+    value = gaborSignalDisplay(S, GABOR_SIGNAL_PHASOR, int(profile), duty, g);
 }}
 """
 
@@ -93,24 +101,25 @@ void main() {
 
 HALF = """
 // Shader Graph's half precision variants: the noise itself is evaluated in float
-void GaborNoise_half(half2 UV, half2 SizePx, half2 OffsetPx, {half}, out half N, out half Value)
+void GaborNoise_half(half2 uv, half2 sizePx, half2 offsetPx, {half}, out half n,
+                     out half value)
 {{
-    float n, v;
-    GaborNoise_float(float2(UV), float2(SizePx), float2(OffsetPx), {cast}, n, v);
-    N = half(n);
-    Value = half(v);
+    float n32, value32;
+    GaborNoise_float(float2(uv), float2(sizePx), float2(offsetPx), {cast}, n32, value32);
+    n = half(n32);
+    value = half(value32);
 }}
 
-void PhasorNoise_half(half2 UV, half2 SizePx, half2 OffsetPx, {half}, half Profile, half Duty,
-                      out half Value)
+void PhasorNoise_half(half2 uv, half2 sizePx, half2 offsetPx, {half}, half profile, half duty,
+                      out half value)
 {{
-    float v;
-    PhasorNoise_float(float2(UV), float2(SizePx), float2(OffsetPx), {cast}, float(Profile),
-                      float(Duty), v);
-    Value = half(v);
+    float value32;
+    PhasorNoise_float(float2(uv), float2(sizePx), float2(offsetPx), {cast}, float(profile),
+                      float(duty), value32);
+    value = half(value32);
 }}
-""".format(half=", ".join(f"half {name}" for name, _, _ in INPUTS),
-           cast=", ".join(f"float({name})" for name, _, _ in INPUTS))
+""".format(half=", ".join(f"half {parameter(name)}" for name, _, _ in INPUTS),
+           cast=", ".join(f"float({parameter(name)})" for name, _, _ in INPUTS))
 
 # what spirv-cross writes for the keeper's entry point and interface, cut from the library
 CUTS = (r"\ncbuffer GaborInputs : register\(b0\)\n\{.*?\n\};\n",
@@ -279,7 +288,8 @@ def godot(scene) -> dict:
                 + [v[name] for name, _, _ in INPUTS])
     names = ["uv", "size_px", "offset_px"] + [name.lower() for name, _, _ in INPUTS]
     return {
-        "gabor.gdshaderinc": banner + glsl_library(),
+        "gabor.gdshaderinc": banner + "#define GABOR_QUADS 0  // Godot has no mat2x4\n"
+                             + glsl_library(),
         "gabor_noise.gdshader": GODOT_SHADER.format(banner=banner, **fields),
         "visual_shader_node_gabor_noise.gd": GODOT_NODE.format(
             banner=comment_banner("Godot", "#"), inputs=json.dumps(names),
