@@ -22,14 +22,8 @@ from .glsl import BAND_PARAMETERS, PARAMETERS, PERIODIC_PARAMETERS, comment, lit
 TYPES = {"float": "f32", "int": "i32", "uint": "u32"}  # GLSL's scalar types in WGSL
 MODES = ("anisotropic", "isotropic", "band-limited")  # the modes shaders/lib/gabor.wgsl has
 
-ENTRY = """\
-struct GaborView {{
-    resolution: vec2<f32>,  // viewport size, px
-    centerFrac: vec2<f32>,  // view centre / radius - centerCell, in [0, 1), split in float64
-    centerCell: vec2<i32>,  // view centre: integer cell floor(centre / radius) mod 65536
-}}
-@group(0) @binding(0) var<uniform> view: GaborView;
-
+# the entry points' common part: the vertex stage, and the fragment stage's pixel (y up)
+STAGES = """\
 // a triangle covering the viewport
 @vertex
 fn vs_main(@builtin(vertex_index) index: u32) -> @builtin(position) vec4<f32> {{
@@ -42,6 +36,17 @@ fn fs_main(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {{
     // WebGPU puts the fragment origin at the top left: flip to y up
     let pixel = vec2<f32>(position.x - 0.5 * view.resolution.x,
                           0.5 * view.resolution.y - position.y);  // px from the centre
+"""
+
+ENTRY = """\
+struct GaborView {{
+    resolution: vec2<f32>,  // viewport size, px
+    centerFrac: vec2<f32>,  // view centre / radius - centerCell, in [0, 1), split in float64
+    centerCell: vec2<i32>,  // view centre: integer cell floor(centre / radius) mod 65536
+}}
+@group(0) @binding(0) var<uniform> view: GaborView;
+
+""" + STAGES + """\
     var g = gaborParams(GABOR_K, GABOR_A, GABOR_F0, GABOR_OMEGA0, GABOR_IMPULSES,
                         GABOR_NOISE_MODE, GABOR_SEED);
 {options}{evaluate}
@@ -136,18 +141,7 @@ struct BlenderView {{
 }}
 @group(0) @binding(0) var<uniform> view: BlenderView;
 
-// a triangle covering the viewport
-@vertex
-fn vs_main(@builtin(vertex_index) index: u32) -> @builtin(position) vec4<f32> {{
-    let corner = vec2<f32>(f32((index << 1u) & 2u), f32(index & 2u));
-    return vec4<f32>(2.0 * corner - 1.0, 0.0, 1.0);
-}}
-
-@fragment
-fn fs_main(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {{
-    // WebGPU puts the fragment origin at the top left: flip to y up
-    let pixel = vec2<f32>(position.x - 0.5 * view.resolution.x,
-                          0.5 * view.resolution.y - position.y);  // px from the centre
+""" + STAGES + """\
     let vector = vec3<f32>(view.center + pixel / view.zoom, BLENDER_Z);
     let node = {call};
     let v = node.{channel};  // the node's {output} (x Value, y Phase, z Intensity)
