@@ -40,7 +40,7 @@ OUTPUTS = ("Value", "Phase", "Intensity")
 def parse_args(argv: list[str]) -> argparse.Namespace:
     """The harness's flags; every node parameter has the node's own default."""
     p = argparse.ArgumentParser(prog="blender_node.py", description=__doc__.splitlines()[0])
-    p.add_argument("--out", required=True, help="the EXR file to write")
+    p.add_argument("--out", help="the EXR file to write (required but with --osl-jobs)")
     p.add_argument("--dim", type=int, choices=(2, 3), default=2, help="gabor_type 2D or 3D")
     p.add_argument("--scale", type=float, default=5.0, help="the node's Scale")
     p.add_argument("--frequency", type=float, default=2.0, help="the node's Frequency")
@@ -54,17 +54,32 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     p.add_argument("--size", default="256", help="W or WxH pixels")
     p.add_argument("--region", default="0,0,1,1", help="X0,Y0,X1,Y1 in object space")
     p.add_argument("--threads", type=int, default=0, help="render threads (0 = all cores)")
+    p.add_argument("--osl", help="an OSL shader (gabor snippet --target osl) in place of the "
+                                 "node: its Coordinate from the Object coordinate, its output "
+                                 "--osl-output into the Emission (Cycles' OSL shading system)")
+    p.add_argument("--osl-output", default="Value", help="the OSL shader's output to draw")
+    p.add_argument("--osl-jobs", help="a JSON list of {\"osl\": FILE, \"out\": EXR, "
+                                      "\"region\": [X0, Y0, X1, Y1], \"output\": NAME "
+                                      "(optional)}: each rendered as --osl FILE --out EXR "
+                                      "--region … --osl-output NAME in one process")
     args = p.parse_args(argv)
+    if not args.out and not args.osl_jobs:
+        p.error("--out is required")
     w, _, h = args.size.partition("x")
     args.width, args.height = int(w), int(h or w)
     args.region = tuple(float(v) for v in args.region.split(","))
     args.direction = tuple(float(v) for v in args.direction.split(","))
     if len(args.region) != 4 or len(args.direction) != 3:
         p.error("--region needs 4 numbers, --direction 3")
-    x0, y0, x1, y1 = args.region
-    if abs((x1 - x0) * args.height - (y1 - y0) * args.width) > 1e-9 * max(x1 - x0, y1 - y0):
+    if not args.osl_jobs and not square_pixels(args.region, args.width, args.height):
         p.error("--region: its aspect must equal the image's W/H")
     return args
+
+
+def square_pixels(region, width: int, height: int) -> bool:
+    """Whether the region's aspect is the image's W/H."""
+    x0, y0, x1, y1 = region
+    return abs((x1 - x0) * height - (y1 - y0) * width) <= 1e-9 * max(x1 - x0, y1 - y0)
 
 
 def reset_scene(bpy):
@@ -97,13 +112,47 @@ def add_camera(bpy, scene, region):
     scene.camera = obj
 
 
-def gabor_material(bpy, args):
-    """Object coordinate (+ (0, 0, z)) → Gabor Texture → Emission (strength 1)."""
-    mat = bpy.data.materials.new("gabor")
+def emission_material(bpy, name):
+    """An empty node material whose Emission (strength 1) is its surface: the material, its
+    nodes and links, the Texture Coordinate node and the Emission's Color input."""
+    mat = bpy.data.materials.new(name)
     mat.use_nodes = True
     nodes, links = mat.node_tree.nodes, mat.node_tree.links
     nodes.clear()
     coords = nodes.new("ShaderNodeTexCoord")
+    emission = nodes.new("ShaderNodeEmission")
+    emission.inputs["Strength"].default_value = 1.0
+    output = nodes.new("ShaderNodeOutputMaterial")
+    links.new(emission.outputs["Emission"], output.inputs["Surface"])
+    return mat, nodes, links, coords, emission.inputs["Color"]
+
+
+def osl_material(bpy, args):
+    """Object coordinate → the OSL Script node (external file) → Emission (strength 1); exits
+    with Cycles' compiler message where the shader does not compile."""
+    import glob
+    import os
+
+    # the wheel's oslquery, which node.update() needs: bpy/<version>/python/lib/python3.x/…
+    version = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(bpy.__file__))))
+    sys.path += glob.glob(os.path.join(version, "python", "lib", "python3*", "site-packages"))
+    mat, nodes, links, coords, color = emission_material(bpy, "osl")
+    script = nodes.new("ShaderNodeScript")
+    script.mode = "EXTERNAL"
+    script.filepath = os.path.abspath(args.osl)
+    script.update()
+    if args.osl_output not in script.outputs:
+        sys.exit(f"blender_node.py: {args.osl} did not compile to a shader with the output "
+                 f"{args.osl_output} (outputs: {[o.name for o in script.outputs]})")
+    if "Coordinate" in script.inputs:  # gabor snippet's shaders; others use their own
+        links.new(coords.outputs["Object"], script.inputs["Coordinate"])
+    links.new(script.outputs[args.osl_output], color)
+    return mat
+
+
+def gabor_material(bpy, args):
+    """Object coordinate (+ (0, 0, z)) → Gabor Texture → Emission (strength 1)."""
+    mat, nodes, links, coords, color = emission_material(bpy, "gabor")
     offset = nodes.new("ShaderNodeVectorMath")
     offset.operation = "ADD"
     offset.inputs[1].default_value = (0.0, 0.0, args.z)
@@ -115,19 +164,15 @@ def gabor_material(bpy, args):
     by_id = {socket.identifier: socket for socket in gabor.inputs}  # both named "Orientation"
     by_id["Orientation 2D"].default_value = args.orientation
     by_id["Orientation 3D"].default_value = args.direction
-    emission = nodes.new("ShaderNodeEmission")
-    emission.inputs["Strength"].default_value = 1.0
-    output = nodes.new("ShaderNodeOutputMaterial")
     links.new(coords.outputs["Object"], offset.inputs[0])
     links.new(offset.outputs["Vector"], gabor.inputs["Vector"])
     if args.output == "all":
         combine = nodes.new("ShaderNodeCombineColor")
         for channel, name in zip(("Red", "Green", "Blue"), OUTPUTS):
             links.new(gabor.outputs[name], combine.inputs[channel])
-        links.new(combine.outputs["Color"], emission.inputs["Color"])
+        links.new(combine.outputs["Color"], color)
     else:
-        links.new(gabor.outputs[args.output], emission.inputs["Color"])
-    links.new(emission.outputs["Emission"], output.inputs["Surface"])
+        links.new(gabor.outputs[args.output], color)
     return mat
 
 
@@ -164,11 +209,31 @@ def configure(bpy, scene, args):
 
 def main(argv: list[str]) -> int:
     args = parse_args(argv)
+    if args.osl_jobs:  # several shaders, one bpy import
+        with open(args.osl_jobs) as file:
+            jobs = json.load(file)
+        for job in jobs:
+            args.osl, args.out, args.region = job["osl"], job["out"], tuple(job["region"])
+            args.osl_output = job.get("output", args.osl_output)
+            if not square_pixels(args.region, args.width, args.height):
+                sys.exit(f"blender_node.py: {args.osl_jobs}: the region {args.region}'s aspect "
+                         "must equal the image's W/H")
+            render(args)
+        return 0
+    render(args)
+    return 0
+
+
+def render(args) -> None:
+    """Render one image as the parsed flags say; print the JSON line."""
     import bpy
 
     scene = reset_scene(bpy)
     plane = add_plane(bpy, scene, args.region)
-    plane.data.materials.append(gabor_material(bpy, args))
+    if args.osl:
+        scene.render.engine = "CYCLES"
+        scene.cycles.shading_system = True  # OSL
+    plane.data.materials.append(osl_material(bpy, args) if args.osl else gabor_material(bpy, args))
     add_camera(bpy, scene, args.region)
     configure(bpy, scene, args)
     t0 = time.perf_counter()
@@ -177,7 +242,6 @@ def main(argv: list[str]) -> int:
     print(json.dumps({"render_s": round(render_s, 4),
                       "total_s": round(time.perf_counter() - T_START, 4),
                       "out": args.out, "blender": bpy.app.version_string}))
-    return 0
 
 
 if __name__ == "__main__":

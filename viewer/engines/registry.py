@@ -3,10 +3,18 @@ snippet`` asks the scene's model, not its generator and dimension."""
 
 from __future__ import annotations
 
+from ..core.model.checks import ParamError
 from ..core.model.noisemodels import model_of
+from .targets import FOLDERS, PORTS
 
 
 def _l09_2d(target: str, scene) -> str:
+    if target in PORTS:  # a port of its own: viewer.engines.wgsl, viewer.engines.osl
+        import importlib
+
+        port = importlib.import_module(f"{__package__}.{target}")
+        return port.generate(scene.params, scene.grid() if scene.tileable else None,
+                             (scene.signal, scene.profile, scene.duty))
     from .glsl import generate
 
     return generate(target, scene.params, scene.grid() if scene.tileable else None,
@@ -20,6 +28,10 @@ def _l09_3d(target: str, scene) -> str:
 
 
 def _blender(target: str, scene) -> str:
+    if target == "wgsl":
+        from .wgsl import generate_blender
+
+        return generate_blender(scene.blender, scene.signal)
     from .blender import generate
 
     return generate(target, scene.blender, scene.signal)
@@ -30,6 +42,28 @@ def _blender(target: str, scene) -> str:
 SNIPPETS = {"l09-2d": _l09_2d, "l09-3d": _l09_3d, "blender-2d": _blender, "blender-3d": _blender}
 
 
+def check_covered(target: str, scene) -> str:
+    """The scene's noise model, or ParamError where `target` is a port that lacks it."""
+    model = model_of(scene).name
+    covered = PORTS.get(target)
+    if covered is not None and model not in covered:
+        raise ParamError("target", f"{target} covers the {', '.join(covered)} noise, the "
+                                   f"scene's is {model} (docs/snippet.md)")
+    return model
+
+
 def generate(target: str, scene) -> str:
     """The complete program of `target` drawing `scene`'s noise, by its model."""
-    return SNIPPETS[model_of(scene).name](target, scene)
+    if target in FOLDERS:
+        raise ParamError("out", f"the {target} target writes a folder: give --out FOLDER")
+    return SNIPPETS[check_covered(target, scene)](target, scene)
+
+
+def generate_folder(target: str, scene) -> dict:
+    """The files of a folder target ({relative name: text}) for `scene`."""
+    import importlib
+
+    check_covered(target, scene)
+    if target == "materialx":
+        return importlib.import_module(f"{__package__}.materialx").generate(scene)
+    return importlib.import_module(f"{__package__}.packages").generate_package(target, scene)

@@ -3,7 +3,8 @@ target is. Imports nothing, so the CLI's parser names them without loading the g
 (viewer.engines.glsl) on every command's start (docs/spec.md §14).
 """
 
-TARGETS = ("glsl330", "gles300", "vulkan", "shadertoy", "hlsl", "msl")
+TARGETS = ("glsl330", "gles300", "vulkan", "shadertoy", "hlsl", "msl", "wgsl", "osl", "materialx", "godot", "unity",
+           "unreal")
 DESCRIPTIONS = {
     "glsl330": "a desktop OpenGL 3.3 fragment shader",
     "gles300": "an OpenGL ES 3.0 / WebGL2 fragment shader",
@@ -12,4 +13,19 @@ DESCRIPTIONS = {
     "shadertoy": "a Shadertoy Image tab, the parameters as #defines",
     "hlsl": "HLSL shader model 5.0 (vulkan → SPIR-V → spirv-cross)",
     "msl": "Metal Shading Language 2.0 (vulkan → SPIR-V → spirv-cross)",
+    "wgsl": "a WebGPU WGSL module (shaders/lib/gabor.wgsl; the parameters as override "
+            "constants); the l09 2-D noise, unfiltered, and Blender's node",
+    "osl": "an Open Shading Language shader (shaders/lib/gabor.osl) for Cycles and other OSL "
+           "renderers; the l09 2-D noise, unfiltered",
+    "materialx": "a folder: a MaterialX node library (nodedefs ND_gabor_noise2d_float, "
+                 "ND_phasor_noise2d_float; genglsl, genosl, genmsl implementations); --out FOLDER",
+    "godot": "a folder for res://addons/gabor: .gdshaderinc, an example .gdshader and a "
+             "visual shader node script; --out FOLDER",
+    "unity": "a folder: a UPM package with the Shader Graph Custom Function file (HLSL, "
+             "_float and _half); --out FOLDER",
+    "unreal": "a folder: Gabor.ush for the Custom material expression and a README of its "
+              "inputs; --out FOLDER",
 }
+PORTS = {target: ("l09-2d",) for target in ("osl", "materialx", "godot", "unity", "unreal")}
+PORTS["wgsl"] = ("l09-2d", "blender-2d", "blender-3d")
+FOLDERS = ("materialx", "godot", "unity", "unreal")  # they write a folder (--out FOLDER)  # a target with its own port: the noise models it covers
