@@ -334,3 +334,39 @@ def test_help_into_a_closed_pipe_exits_141():
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=REPO)
     proc.stdout.close()
     assert proc.wait(timeout=WAIT) == 141 and proc.stderr.read() == b""
+
+
+# ------------------------------------------------------------------ issue 30: fit on valid extremes
+
+def _texture(shape, seed=3) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    noise = rng.standard_normal(shape)
+    return 0.5 + 0.1 * (noise + np.roll(noise, 1, 1)) / 2 ** 0.5  # a little correlated
+
+
+def test_fit_of_an_elongated_exemplar_gives_a_design():
+    """1024×32: the fit grid has 8 bins on its short side, too few for the narrowest atom
+    (the default bandwidths were empty: max() of an empty sequence)."""
+    from viewer.core.fit.decompose import fit
+
+    result = fit(_texture((32, 1024)))
+    assert result.scene.layers and np.isfinite(result.gap)
+
+
+def test_fit_of_huge_values_is_scaled_or_refused():
+    """Values to 5e6 are fitted scaled (the periodogram's squares would overflow), the
+    display carries the scale; a contrast beyond a design's 1e6 is exit 2 naming the
+    exemplar (an EXR to 3e38 gave RuntimeWarnings, then ZeroDivisionError)."""
+    import warnings
+
+    from viewer.core.fit.decompose import fit
+
+    plain = _texture((64, 64))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        small, big = fit(plain), fit(plain * 5e6)
+    assert big.scene.display == pytest.approx(tuple(5e6 * v for v in small.scene.display),
+                                              rel=1e-6)
+    assert len(big.scene.layers) == len(small.scene.layers)
+    with pytest.raises(ParamError, match="exemplar.*contrast"):
+        fit(plain * 3e38)

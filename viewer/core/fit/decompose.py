@@ -35,12 +35,15 @@ from dataclasses import dataclass
 import numpy as np
 
 from .exemplar import check_exemplar, luminance, quantile_colormap, spectrum_estimate
+from ..model.checks import ParamError
 from ..model.params import TABLE_MAX, GaborParams, Layer
+from ..model.records import CONTRAST_MAX
 from ..model.scene import LAYERS_MAX, Scene
 
 GRID_MAX = 256  # the fit's frequency grid: at most this many bins per axis
 A_MIN_BINS = 3.5  # the narrowest atom: a ≥ 3.5 δ (its Gaussian's std 0.28 a ≈ one bin)
 A_MAX = 0.4  # the widest: kernels of radius 2.4 px
+VALUE_MAX = 1e6  # exemplars with larger values are fitted scaled down to it
 SPACING = 0.5  # atoms of bandwidth a sit every ≈ a/2 cycles/px
 IMPULSES = 32.0  # impulses per cell of every layer
 SMOOTHING = 0.5  # the periodogram is smoothed by a Gaussian of SMOOTHING fit bins (std)
@@ -128,7 +131,7 @@ def default_bandwidths(bins: int) -> tuple:
     while a <= A_MAX * 1.0001:
         out.append(a)
         a *= 2.0
-    return tuple(out)
+    return tuple(out) or (A_MAX,)  # a grid of few bins on its short side (1024×32): the widest
 
 
 def solve(dictionaries, target: np.ndarray, sparsity: float, gap: float, iterations: int,
@@ -226,7 +229,14 @@ def layers_of(dictionaries, x, impulses: float, variance: float, max_atoms: int)
 def fit(pixels: np.ndarray, options: FitOptions = FitOptions()) -> Fit:
     """The spectrum-table design of an exemplar (H×W grey or H×W×3 colour, file units)."""
     pixels = check_exemplar(pixels)
+    # values far from file units (an EXR up to 3e38) are fitted scaled: their squares, the
+    # periodogram's, would overflow; the display's mean and contrast carry the scale back
+    scale = max(1.0, float(np.abs(pixels).max()) / VALUE_MAX)
+    pixels = pixels / scale if scale > 1.0 else pixels
     grey = luminance(pixels)
+    if float(grey.std()) * scale > CONTRAST_MAX:
+        raise ParamError("exemplar", f"its contrast (std {float(grey.std()) * scale:.3g}) is "
+                                     f"beyond a design's (0, {CONTRAST_MAX:g}]: scale its values")
     b = grid_step(grey.shape)
     h, w = (grey.shape[0] // b) * b, (grey.shape[1] // b) * b
     target = spectrum_estimate(grey[:h, :w], smoothing=SMOOTHING * b)[::b, ::b]
@@ -245,6 +255,7 @@ def fit(pixels: np.ndarray, options: FitOptions = FitOptions()) -> Fit:
     colormap = "grey"
     if pixels.ndim == 3 and pixels.shape[2] >= 3 and np.ptp(pixels[:, :, :3], axis=2).max() > 1e-6:
         colormap = quantile_colormap(pixels, mean, contrast)
+    mean, contrast = mean * scale, contrast * scale
     scene = Scene(layers=layers, width=grey.shape[1], height=grey.shape[0],
                   display=(mean, contrast), colormap=colormap)
     model = sum(d.apply(U) for d, U in zip(dictionaries, x))

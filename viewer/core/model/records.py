@@ -183,6 +183,9 @@ class Dimension(Frozen):
         object.__setattr__(self, "elevation_max", high)
 
 
+CONTRAST_MAX = 1e6  # a design's display contrast: (0, CONTRAST_MAX]
+
+
 def parse_display(value) -> tuple | None:
     """A design's display key: None, or {mean, contrast} / (mean, contrast) → (mean, contrast),
     mean finite, contrast in (0, 1e6]; else ParamError (--display)."""
@@ -195,7 +198,7 @@ def parse_display(value) -> tuple | None:
     if not isinstance(value, (tuple, list)) or len(value) != 2:
         raise ParamError("display", f"expected a table {{mean, contrast}}, got {value!r}")
     return (finite("display", value[0]),
-            in_range("display", value[1], 0.0, 1e6, open_low=True))
+            in_range("display", value[1], 0.0, CONTRAST_MAX, open_low=True))
 
 
 RECORDS = {"frame": Frame, "spectra": Spectra, "antialias": Antialias, "camera": Camera,
