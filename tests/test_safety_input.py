@@ -370,3 +370,43 @@ def test_fit_of_huge_values_is_scaled_or_refused():
     assert len(big.scene.layers) == len(small.scene.layers)
     with pytest.raises(ParamError, match="exemplar.*contrast"):
         fit(plain * 3e38)
+
+
+# ------------------------------------------------------------------ issue 30: damaged inputs
+
+def test_a_png_cut_before_its_iend_is_refused_by_params_from(tmp_path):
+    good = tmp_path / "good.png"
+    assert gabor_here("render", "--size", "16", "--out", good, "--quiet").returncode == 0
+    cut = tmp_path / "cut.png"
+    cut.write_bytes(good.read_bytes()[:-12])  # the IEND chunk gone, the pixels all there
+    error_line(gabor_here("render", "--params-from", cut, "--out", tmp_path / "x.png"), 2,
+               "--params-from", "IEND")
+
+
+@pytest.mark.parametrize("face, refused", [("f 0 1 2", True), ("f 1 2 0", True),
+                                          ("f 1/0 2/0 3/0", False), ("f 1 2 3 # 0", False),
+                                          ("f -3 -2 -1", False)])
+def test_obj_faces_with_vertex_index_0_are_refused(face, refused, tmp_path):
+    from viewer.io.mesh import _check_obj_indices
+
+    path = tmp_path / "m.obj"
+    path.write_text(f"v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\n{face}\n")
+    if refused:
+        with pytest.raises(ParamError, match="index 0"):
+            _check_obj_indices(str(path), "m.obj")
+    else:
+        _check_obj_indices(str(path), "m.obj")
+
+
+def test_an_inf_vertex_is_one_line(tmp_path):
+    path = tmp_path / "inf.obj"
+    path.write_text("v 0 0 0\nv inf 0 0\nv 0 1 0\nf 1 2 3\n")
+    proc = subprocess.run([sys.executable, "-m", "viewer.cli", "render", "--mesh", str(path),
+                           "--view", "mesh", "--size", "8", "--out", str(tmp_path / "x.png")],
+                          capture_output=True, text=True, cwd=REPO, timeout=WAIT)
+    error_line(proc, 2, "--mesh", "finite")
+
+
+def test_params_from_a_device_names_the_size_limit(tmp_path):
+    error_line(gabor_here("render", "--params", "/dev/zero", "--out", tmp_path / "x.png"), 2,
+               "--params", "1 MiB")

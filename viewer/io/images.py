@@ -275,6 +275,9 @@ def read_metadata(path) -> tuple[Scene, dict]:
         raise ParamError("params-from", f"no such file {name}")
     if not os.path.isfile(path):
         raise ParamError("params-from", f"{name} is not a regular file (an image made by gabor)")
+    if extension(path).lower() == ".png" and not _complete_png(path):
+        raise ParamError("params-from", f"{name} is damaged: it does not end with PNG's IEND "
+                                        "chunk (cut short?)")
     try:
         _, record = read(path)
     except OSError as error:  # its message names the file

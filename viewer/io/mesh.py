@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import functools
 import os
+import re
 from pathlib import Path
 
 import numpy as np
@@ -47,6 +48,8 @@ def _load_file(path: str, mtime: int, size: int) -> Mesh:
     except ImportError:
         raise ParamError("mesh", "reading mesh files needs trimesh (pip install trimesh)") from None
     name = os.path.basename(path)
+    if path.lower().endswith(".obj"):
+        _check_obj_indices(path, name)
     try:
         scene = trimesh.load(path, force="scene", process=False)
         parts = _parts(scene)
@@ -60,6 +63,23 @@ def _load_file(path: str, mtime: int, size: int) -> Mesh:
     return _joined(parts, name)
 
 
+OBJ_ZERO_INDEX = re.compile(rb"^[ \t]*f[ \t](?:.*[ \t])?0(?:/\S*)?[ \t]*(?:[ \t].*)?$", re.M)
+
+
+def _check_obj_indices(path: str, name: str):
+    """ParamError for an OBJ face with vertex index 0: OBJ counts from 1 (negative indices
+    count back from the end), and trimesh would take 0 as the last vertex."""
+    with open(path, "rb") as file:
+        text = file.read()
+    for match in OBJ_ZERO_INDEX.finditer(text):  # candidates; a comment may hold the 0
+        line = match.group(0).split(b"#", 1)[0]
+        if not any(token.split(b"/", 1)[0] == b"0" for token in line.split()[1:]):
+            continue
+        line = line.decode("utf-8", "replace").strip()
+        raise ParamError("mesh", f"{quoted(name)}: face {quoted(line)} has vertex index 0 "
+                                 "(OBJ's indices start at 1)")
+
+
 def _parts(scene) -> list[dict]:
     """Each triangle mesh of the scene graph with its node transform applied."""
     import trimesh
@@ -71,7 +91,8 @@ def _parts(scene) -> list[dict]:
         if not isinstance(geometry, trimesh.Trimesh) or len(geometry.faces) == 0:
             continue
         positions = np.asarray(geometry.vertices, np.float64)
-        positions = positions @ transform[:3, :3].T + transform[:3, 3]
+        with np.errstate(invalid="ignore", over="ignore"):  # an inf vertex: refused below
+            positions = positions @ transform[:3, :3].T + transform[:3, 3]
         normals = None
         if "vertex_normals" in geometry._cache.cache:  # the file's own
             linear = np.linalg.inv(transform[:3, :3]).T  # normals transform by the inverse transpose

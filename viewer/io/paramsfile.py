@@ -99,9 +99,11 @@ def load_params_file(path) -> dict:
 
 
 def _is_pipe(file: str) -> bool:
-    """A FIFO or a process substitution (``--params <(…)``): read whatever its name."""
+    """A FIFO, a process substitution (``--params <(…)``) or a character device
+    (``/dev/stdin`` on a terminal): read whatever its name, up to the size limit."""
     try:
-        return stat.S_ISFIFO(os.stat(file).st_mode)
+        mode = os.stat(file).st_mode
+        return stat.S_ISFIFO(mode) or stat.S_ISCHR(mode)
     except OSError:
         return False
 
