@@ -410,3 +410,41 @@ def test_an_inf_vertex_is_one_line(tmp_path):
 def test_params_from_a_device_names_the_size_limit(tmp_path):
     error_line(gabor_here("render", "--params", "/dev/zero", "--out", tmp_path / "x.png"), 2,
                "--params", "1 MiB")
+
+
+# ------------------------------------------------------------------ issue 30: unused flags
+
+UNUSED = [  # (the flag and its value, the flags under which the scene uses it)
+    (("--camera-height", "5"), ("--view", "plane")),
+    (("--pitch", "30"), ("--view", "plane")),
+    (("--fov", "40"), ("--view", "plane")),
+    (("--yaw", "10"), ("--view", "plane")),
+    (("--fmax", "0.3"), ("--view", "kernel-spectrum")),
+    (("--spectrum-window", "2"), ("--view", "noise-spectrum")),
+    (("--spectrum-scale", "log"), ("--view", "periodogram")),
+    (("--taper", "hann"), ("--view", "periodogram")),
+    (("--filter-width", "1"), ("--filter",)),
+    (("--F0-min", "0.02"), ("--mode", "band-limited")),
+    (("--F0-max", "0.2"), ("--mode", "band-limited")),
+    (("--omega-min", "0.1"), ("--mode", "band-limited")),
+    (("--omega-max", "1"), ("--mode", "band-limited")),
+    (("--zoom", "2", "--view", "plane"), ()),
+    (("--tile", "32", "--backend", "numpy"), ()),
+    (("--fast-path", "on", "--backend", "numpy"), ()),
+]
+
+
+@pytest.mark.parametrize("flags, using", UNUSED)
+def test_a_flag_the_scene_does_not_use_exits_2_naming_it(flags, using, tmp_path):
+    error_line(render(tmp_path, *flags), 2, flags[0], "applies to" if flags[0] != "--zoom"
+               else "not --zoom")
+    if using:
+        proc = render(tmp_path, *flags, *using)
+        assert proc.returncode == 0, proc.stderr
+
+
+def test_snippet_size_needs_tileable():
+    error_line(gabor_here("snippet", "--target", "glsl330", "--size", "64"), 2, "--size",
+               "--tileable")
+    assert gabor_here("snippet", "--target", "glsl330", "--size", "64",
+                      "--tileable").returncode == 0

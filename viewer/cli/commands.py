@@ -105,6 +105,10 @@ def command_render(args) -> int:
     output = Output(args.out, raw=raw, bit_depth=depth)
     backend = args.backend or stored.get("backend") or "gl"  # an explicit flag wins
     tile = parse_tile(args.tile)
+    for flag in ("tile", "fast_path"):  # the GL renderer's: numpy renders whole bands
+        if backend == "numpy" and getattr(args, flag) is not None:
+            raise ParamError(flag.replace("_", "-"), "applies to --backend gl only, got "
+                                                     "--backend numpy")
     if stored.get("random_seed"):
         print(f"gabor: seed {scene.params.seed}")
     if not args.quiet:
@@ -113,7 +117,7 @@ def command_render(args) -> int:
     bar = ProgressBar() if sys.stderr.isatty() and not args.quiet else None
     try:
         height, width = export(scene, output, backend, args.gl, tile, progress=bar,
-                               fast_path=args.fast_path)
+                               fast_path=args.fast_path or "auto")
     finally:
         if bar:
             bar.close()
@@ -178,7 +182,7 @@ def command_preview(args) -> int:
         scene=scene, shader=args.shader or None, frames=frames, exporter=export,
         screenshot=args.screenshot or None, panel_screenshot=args.panel_screenshot or None,
         screenshot_when=args.screenshot_when, trace=args.trace or None, idling=frames is None,
-        fast_path=args.fast_path,
+        fast_path=args.fast_path or "auto",
         export_view=scene.view if args.view else "panels"))
     for written in (args.screenshot, args.panel_screenshot):
         if written:
@@ -265,6 +269,9 @@ def command_snippet(args) -> int:
     from ..io.atomic import write_text
 
     scene, _ = scene_from_args(args)
+    if args.size is not None and not scene.tileable:
+        raise ParamError("size", "applies to --tileable only (the period); a snippet has no "
+                                 "image size")
     check_snippet_scene(scene)
     text = generate(args.target, scene)
     if args.out is None:

@@ -153,7 +153,7 @@ def add_source_flags(parser: argparse.ArgumentParser):
 
 def add_perf_flags(parser: argparse.ArgumentParser):
     """How the GL renderer draws the noise view (``render``, ``preview``; docs/spec.md §14)."""
-    parser.add_argument("--fast-path", choices=FAST_PATHS, default="auto",
+    parser.add_argument("--fast-path", choices=FAST_PATHS, default=None,
                         help="the impulse-table fast path: auto (default: where OpenGL "
                              "≥ 4.3, not on softpipe/swrast), on, off (the quads)")
 

@@ -203,6 +203,32 @@ def _signal_in_mesh(scene):
         if _mesh_view(scene) and scene.signal != "value" else None
 
 
+def _views(*views: str, name: str = ""):
+    """A rule: the setting applies to `views` only (`name`: how the message says them)."""
+    said = name or " and ".join(f"--view {view}" for view in views)
+    return lambda scene: None if scene.view in views else \
+        f"applies to {said} only, got --view {scene.view}"
+
+
+_SPECTRA = ("kernel-spectrum", "noise-spectrum", "periodogram", "panels")  # panels: 2 spectra
+_not_spectral = _views(*_SPECTRA, name="the spectrum views (kernel-spectrum, noise-spectrum, "
+                                        "periodogram, panels)")
+
+
+def _not_filtered(scene):
+    return None if scene.filter else "applies to --filter only"
+
+
+def _not_band(scene):
+    band = scene.params.band_limited or any(layer.params.band_limited for layer in scene.layers)
+    return None if band else f"applies to --mode band-limited only, got --mode {scene.params.mode}"
+
+
+def _zoom_in_plane(scene):
+    return "the plane view's camera frames it (--camera-height, --pitch, --fov, --yaw), " \
+        "not --zoom" if scene.view == "plane" else None
+
+
 def _always(scene) -> bool:
     return True
 
@@ -250,14 +276,16 @@ SETTINGS: tuple[Setting, ...] = (
     Setting("seed", "noise", "text", 0, "global offset added to every cell seed",
             valid="0 … 4294967295, or random"),
     Setting("F0_min", "band", "number", 0.05, "band-limited: lowest kernel frequency",
-            "cycles/px", low=0.0, high=1.0, valid="0 … F0-max", slider=(0.0, 1.0, False)),
+            "cycles/px", low=0.0, high=1.0, valid="0 … F0-max", slider=(0.0, 1.0, False),
+            unused=_not_band),
     Setting("F0_max", "band", "number", 0.1, "band-limited: highest kernel frequency",
-            "cycles/px", low=0.0, high=1.0, valid="F0-min … 1", slider=(0.0, 1.0, False)),
+            "cycles/px", low=0.0, high=1.0, valid="F0-min … 1", slider=(0.0, 1.0, False),
+            unused=_not_band),
     Setting("omega_min", "band", "number", 0.0, "band-limited: lowest orientation", "rad",
-            valid="finite, ≤ omega-max", slider=(-math.pi, 2 * math.pi, False)),
+            valid="finite, ≤ omega-max", slider=(-math.pi, 2 * math.pi, False), unused=_not_band),
     Setting("omega_max", "band", "number", math.pi, "band-limited: highest orientation", "rad",
             valid="omega-min … omega-min + 2π", shown="π",
-            slider=(-math.pi, 2 * math.pi, False)),
+            slider=(-math.pi, 2 * math.pi, False), unused=_not_band),
     # the design and the frame (docs/spec.md §1, §4, §7)
     Setting("tileable", "frame", "switch", False, "periodic over the output (W×H output "
             "pixels): seamless tiles", commands=SCENE_COMMANDS, stored=_always),
@@ -269,40 +297,43 @@ SETTINGS: tuple[Setting, ...] = (
             commands=SCENE_COMMANDS, negatable=True, stored=lambda scene: scene.filter),
     Setting("filter_width", "filter", "number", 0.5, "the pixel filter's standard deviation",
             "output px", low=0.0, high=1e3, open_low=True, metavar="S",
-            commands=SCENE_COMMANDS, slider=(0.05, 5.0, True), stored=lambda scene: scene.filter),
+            commands=SCENE_COMMANDS, slider=(0.05, 5.0, True), stored=lambda scene: scene.filter,
+            unused=_not_filtered),
     Setting("camera_height", "camera", "number", 100.0, "plane view: camera height",
             "noise px", low=0.0, high=1e6, open_low=True, metavar="H",
             commands=SCENE_COMMANDS, slider=(1.0, 1e4, True),
-            stored=lambda scene: scene.view == "plane"),
+            stored=lambda scene: scene.view == "plane", unused=_views("plane")),
     Setting("pitch", "camera", "number", 20.0, "plane view: the camera's tilt below the "
             "horizon (mesh view: the orbit's elevation, [-90, 90])", "degrees",
             valid="(0, 90]", metavar="DEG",
-            commands=SCENE_COMMANDS, stored=_camera_view),
+            commands=SCENE_COMMANDS, stored=_camera_view, unused=_views("plane", "mesh")),
     Setting("fov", "camera", "number", 60.0, "plane and mesh views: vertical field of view",
             "degrees", low=1.0, high=150.0, metavar="DEG", commands=SCENE_COMMANDS,
-            slider=(1.0, 150.0, False), stored=_camera_view),
+            slider=(1.0, 150.0, False), stored=_camera_view, unused=_views("plane", "mesh")),
     Setting("yaw", "camera", "number", 0.0, "plane view: heading; mesh view: the orbit's "
             "azimuth", "degrees", metavar="DEG", commands=SCENE_COMMANDS,
-            slider=(-180.0, 180.0, False), stored=_camera_view),
+            slider=(-180.0, 180.0, False), stored=_camera_view, unused=_views("plane", "mesh")),
     Setting("size", "frame", "text", "512", "N or WxH pixels", valid="1 … 65536",
             commands=SCENE_COMMANDS),
     Setting("center", "frame", "text", "0,0", "view centre", "px, y up", metavar="X,Y",
             valid="two finite numbers", commands=SCENE_COMMANDS, stored=_always),
     Setting("zoom", "frame", "number", 1.0, "output pixels per noise px", low=0.0, high=1e6,
-            open_low=True, commands=SCENE_COMMANDS, stored=_always),
+            open_low=True, commands=SCENE_COMMANDS, stored=_always, unused=_zoom_in_plane),
     Setting("view", "frame", "choice", "noise", "what to draw (docs/spec.md §4); panels writes "
             "2W×2H: the four views, each --size", choices=VIEWS, commands=SCENE_COMMANDS,
             stored=_always),
     Setting("fmax", "spectrum", "number", 0.5, "spectrum views reach ±fmax", "cycles/px",
             low=0.0, high=1e3, open_low=True, commands=SCENE_COMMANDS,
-            slider=(0.01, 1.0, True), stored=_always),
+            slider=(0.01, 1.0, True), stored=_always, unused=_not_spectral),
     Setting("spectrum_window", "spectrum", "integer", 1, "spectral sums over (2M+1)² cells",
-            low=0, high=16, metavar="M", commands=SCENE_COMMANDS, stored=_always),
+            low=0, high=16, metavar="M", commands=SCENE_COMMANDS, stored=_always,
+            unused=_views("noise-spectrum", "panels")),
     Setting("spectrum_scale", "spectrum", "choice", "linear", "display of spectra",
-            choices=("linear", "log"), commands=SCENE_COMMANDS, stored=_always),
+            choices=("linear", "log"), commands=SCENE_COMMANDS, stored=_always,
+            unused=_not_spectral),
     Setting("taper", "spectrum", "choice", "none", "periodogram data window (hann: less "
             "'+'-shaped leakage from the image's edges)", choices=("none", "hann"),
-            commands=SCENE_COMMANDS, stored=_differs("taper")),
+            commands=SCENE_COMMANDS, stored=_differs("taper"), unused=_views("periodogram")),
     # what a pixel shows of the complex sum (docs/spec.md §10)
     Setting("signal", "signal", "choice", "value", "what a pixel shows of the complex sum "
             "(value: the noise itself, its real part)", choices=SIGNALS,
