@@ -251,7 +251,7 @@ def test_argparse_errors_read_like_the_others(args, needles, tmp_path):
 
 @pytest.mark.parametrize("source, words", [("folder", "not a regular file"),
                                            ("/dev/null", "not a regular file"),
-                                           ("truncated", "cannot read")])
+                                           ("truncated", "is damaged")])
 def test_params_from_names_what_is_wrong(source, words, tmp_path):
     if source == "folder":
         source = tmp_path
@@ -448,3 +448,29 @@ def test_snippet_size_needs_tileable():
                "--tileable")
     assert gabor_here("snippet", "--target", "glsl330", "--size", "64",
                       "--tileable").returncode == 0
+
+
+LONG = "d" * 300
+
+
+@pytest.mark.parametrize("args", [
+    ("fit", f"/nowhere/{LONG}.png", "--out", "X/d.toml"),
+    ("fit", "X/e.png", "--out", f"X/{LONG}.txt"),
+    ("fit", "X/e.png", "--out", "X/d.toml", "--bandwidths", ",".join(["0.1"] * 100)),
+    ("render", "--dim", "3", "--direction", ",".join(["1"] * 200), "--out", "X/x.png"),
+    ("render", "--size", "8", "--colormap", f"[{LONG}]", "--out", "X/x.png"),
+])
+def test_a_long_bad_value_is_quoted_to_80_characters(args, tmp_path):
+    args = [a.replace("X/", f"{tmp_path}/") for a in args]
+    (tmp_path / "e.png").write_bytes(b"")
+    line = error_line(gabor_here(*args), 2)
+    quoted_part = line[line.index("'"):]
+    assert len(quoted_part) <= 81 and quoted_part.endswith("…"), line
+
+
+def test_openimageio_messages_of_a_png_cut_after_its_header_are_one_line(tmp_path):
+    good = tmp_path / "good.png"
+    assert gabor_here("render", "--size", "16", "--out", good, "--quiet").returncode == 0
+    cut = tmp_path / "cut.png"
+    cut.write_bytes(good.read_bytes()[:33])  # the signature and IHDR only
+    error_line(gabor_here("fit", cut, "--out", tmp_path / "d.toml"), 2, "--exemplar")

@@ -295,7 +295,7 @@ def parse_fit_options(args):
         parts = [part for part in str(args.bandwidths).split(",") if part.strip()]
         if not 1 <= len(parts) <= 16:
             raise ParamError("bandwidths", f"expected 1 … 16 values a, 0.001 … 1, got "
-                                           f"{args.bandwidths!r}")
+                                           f"{quoted(args.bandwidths)}")
         values["bandwidths"] = tuple(sorted(in_range("bandwidths", p, 0.001, 1.0) for p in parts))
     return FitOptions(**values)
 
@@ -315,7 +315,7 @@ def fit_targets(args) -> dict:
     for flag, path in targets.items():
         suffix = ".toml" if flag == "out" else ".png"
         if extension(path).lower() != suffix:
-            raise ParamError(flag, f"expected a {suffix} file, got {path!r}")
+            raise ParamError(flag, f"expected a {suffix} file, got {quoted(path)}")
         check_target(path, flag)
     return targets
 

@@ -15,7 +15,7 @@ from __future__ import annotations
 import os
 
 from .. import __version__
-from ..core.model.checks import ParamError
+from ..core.model.checks import ParamError, quoted
 from ..core.model.grid import CellGrid
 from ..core.model.params import GaborParams
 from ..gl import codes, shaders
@@ -178,7 +178,7 @@ def snippet_source(signals: bool = False, seen: set | None = None) -> str:
 
 def check_target(target: str) -> str:
     if target not in TARGETS:
-        raise ParamError("target", f"must be one of {', '.join(TARGETS)}, got {target!r}")
+        raise ParamError("target", f"must be one of {', '.join(TARGETS)}, got {quoted(target)}")
     return target
 
 

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..core.model.checks import ParamError
+from ..core.model.checks import ParamError, quoted
 from ..core.model.scene import DISPLAY_KEYS, Scene
 from .atomic import write_text
 
@@ -42,7 +42,7 @@ def design_text(scene: Scene, source: str = "") -> str:
 def write_design(path, scene: Scene, source: str = ""):
     """Write the design atomically to a ``.toml`` file (ParamError --out otherwise)."""
     if Path(path).suffix.lower() != ".toml":
-        raise ParamError("out", f"expected a .toml file, got {str(path)!r}")
+        raise ParamError("out", f"expected a .toml file, got {quoted(str(path))}")
     write_text(path, design_text(scene, source))
 
 

@@ -61,10 +61,10 @@ class Output(Frozen):
         object.__setattr__(self, "path", os.fspath(self.path))
         suffix = self.suffix
         if suffix not in INTEGER_FORMATS and suffix not in FLOAT_FORMATS:
-            raise ParamError("out", f"unknown file extension {extension(self.path)!r}: "
+            raise ParamError("out", f"unknown file extension {quoted(extension(self.path))}: "
                                     "use .png, .exr, .tif or .tiff")
         if self.bit_depth not in BIT_DEPTHS:
-            raise ParamError("bit-depth", f"must be 8 or 16, got {self.bit_depth!r}")
+            raise ParamError("bit-depth", f"must be 8 or 16, got {quoted(self.bit_depth)}")
         if self.raw and suffix in INTEGER_FORMATS:
             raise ParamError("raw", "raw values need a float format: use .exr, .tif or .tiff")
 
@@ -129,7 +129,7 @@ def write_picture(path, pixels: np.ndarray, flag: str = "screenshot"):
     """
     path = os.fspath(path)
     if extension(path).lower() != ".png":
-        raise ParamError(flag, f"expected a .png file, got {path!r}")
+        raise ParamError(flag, f"expected a .png file, got {quoted(path)}")
     Output(path).check_writable(flag)
     height, width, channels = pixels.shape
     spec = openimageio().ImageSpec(width, height, channels, "uint8")
@@ -327,9 +327,10 @@ def read_exemplar(path) -> np.ndarray:
     16-bit files in [0, 1]); ParamError (--exemplar) if it is missing or not an image."""
     path = os.fspath(path)
     if not os.path.isfile(path):
-        raise ParamError("exemplar", f"no such file {path!r}")
+        raise ParamError("exemplar", f"no such file {quoted(path)}")
     try:
         pixels, _ = read(path)
     except (OSError, ValueError, RuntimeError) as error:
-        raise ParamError("exemplar", f"cannot read {path!r} as an image ({error})") from None
+        raise ParamError("exemplar", f"cannot read {quoted(path)} as an image "
+                                     f"({_short(error)})") from None
     return pixels

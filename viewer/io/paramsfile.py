@@ -150,7 +150,7 @@ def normalised_keys(table: dict, where: str) -> dict:
     for key, value in table.items():
         name = key.replace("-", "_") if isinstance(key, str) else key
         if name in out:
-            raise ParamError("params", f"key {name!r} given twice {where} (as {quoted(key)} too)")
+            raise ParamError("params", f"key {quoted(name)} given twice {where} (as {quoted(key)} too)")
         out[name] = value
     return out
 
@@ -174,7 +174,7 @@ def check_layer_tables(tables, path: str) -> list[dict]:
     """The layer tables with normalised keys, or ParamError unless `tables` is a list of
     1 … LAYERS_MAX tables of parameter keys."""
     if not isinstance(tables, list) or not 1 <= len(tables) <= LAYERS_MAX:
-        raise ParamError("params", f"{LAYER_KEY!r} in {quoted(path)} must be 1 … {LAYERS_MAX} "
+        raise ParamError("params", f"{quoted(LAYER_KEY)} in {quoted(path)} must be 1 … {LAYERS_MAX} "
                                    f"[[{LAYER_KEY}]] tables")
     out = []
     for index, table in enumerate(tables, start=1):

@@ -25,7 +25,7 @@ import math
 
 import numpy as np
 
-from ..model.checks import ParamError, finite
+from ..model.checks import ParamError, finite, quoted
 from ..model.settings import BY_KEY
 from ..model.frozen import Frozen, frozen
 
@@ -57,10 +57,10 @@ class BlenderParams(Frozen):
             object.__setattr__(self, name, BY_KEY[f"blender_{name}"].check(getattr(self, name)))
         object.__setattr__(self, "orientation", finite("omega0", self.orientation))
         if self.dim not in (2, 3):
-            raise ParamError("dim", f"expected 2 or 3, got {self.dim!r}")
+            raise ParamError("dim", f"expected 2 or 3, got {quoted(self.dim)}")
         direction = tuple(finite("direction", c) for c in self.direction)
         if len(direction) != 3 or not any(direction):
-            raise ParamError("direction", f"expected X,Y,Z not all 0, got {self.direction!r}")
+            raise ParamError("direction", f"expected X,Y,Z not all 0, got {quoted(self.direction)}")
         object.__setattr__(self, "direction", direction)
         object.__setattr__(self, "z", finite("z", self.z))
         if self.dim == 3 and self.anisotropy < 1.0 and direction[0] == direction[1] == 0.0:
@@ -120,9 +120,9 @@ def check_blender_scene(scene) -> None:
     refusals = (("tileable", scene.tileable, "Blender's node is not periodic"),
                 ("filter", scene.filter, "Blender's node has no filtered form: drop --filter"),
                 ("view", scene.view != "noise", f"--generator blender draws the noise view "
-                 f"only, got {scene.view!r}"),
+                 f"only, got {quoted(scene.view)}"),
                 ("signal", scene.signal not in BLENDER_SIGNALS, "the node's outputs are "
-                 f"{', '.join(BLENDER_SIGNALS)}, got {scene.signal!r}"),
+                 f"{', '.join(BLENDER_SIGNALS)}, got {quoted(scene.signal)}"),
                 ("profile", scene.profile != "sine", "phasor profiles do not apply to the node"),
                 ("duty", scene.duty != 0.5, "phasor profiles do not apply to the node"),
                 ("display", scene.display is not None, "a design's display key does not apply "

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..model.checks import ParamError, choice, in_range
+from ..model.checks import ParamError, choice, in_range, quoted
 from ..model.settings import COLORMAPS  # noqa: F401  (the valid names: the settings table's)
 
 ALIASES = {"gray": "grey"}  # other spellings of a name
@@ -161,7 +161,7 @@ def _color(value) -> tuple[float, float, float]:
     elif isinstance(value, (list, tuple)) and len(value) == 3:
         return tuple(in_range("colormap", c, 0.0, 1.0) for c in value)
     raise ParamError("colormap", f"a colour must be \"#rrggbb\" or [r, g, b] in [0, 1], "
-                                 f"got {value!r}")
+                                 f"got {quoted(value)}")
 
 
 def _gradient(stops) -> tuple:
@@ -169,7 +169,7 @@ def _gradient(stops) -> tuple:
     if not isinstance(stops, (list, tuple)) or not 2 <= len(stops) <= GRADIENT_STOPS_MAX:
         raise ParamError("colormap", f"expected a name ({', '.join(COLORMAPS)}) or a list of "
                                      f"2 … {GRADIENT_STOPS_MAX} stops {{value, color}}, "
-                                     f"got {stops!r}")
+                                     f"got {quoted(stops)}")
     out = []
     for stop in stops:
         if isinstance(stop, dict) and set(stop) == {"value", "color"}:
@@ -177,7 +177,7 @@ def _gradient(stops) -> tuple:
         elif isinstance(stop, (list, tuple)) and len(stop) == 2:
             value, color = stop
         else:
-            raise ParamError("colormap", f"a stop must be {{value, color}}, got {stop!r}")
+            raise ParamError("colormap", f"a stop must be {{value, color}}, got {quoted(stop)}")
         out.append((in_range("colormap", value, 0.0, 1.0), _color(color)))
     values = [value for value, _ in out]
     if values != sorted(values):

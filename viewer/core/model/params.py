@@ -9,7 +9,7 @@ from __future__ import annotations
 import dataclasses
 import math
 
-from .checks import ParamError, in_range, integer, ordered
+from .checks import ParamError, in_range, integer, ordered, quoted
 from .frozen import Frozen, frozen
 from .grid import PERIOD_MAX, CellGrid
 from .settings import BY_KEY, MODES
@@ -54,13 +54,13 @@ def check_atoms(atoms, required: bool) -> tuple:
     try:
         rows = tuple(tuple(float(v) for v in atom) for atom in atoms)
     except (TypeError, ValueError):
-        raise ParamError("atoms", f"expected {valid}, got {atoms!r}") from None
+        raise ParamError("atoms", f"expected {valid}, got {quoted(atoms)}") from None
     if (required and not rows) or len(rows) > TABLE_MAX:
         raise ParamError("atoms", f"expected {valid}, got {len(rows)} atoms")
     for fx, fy, w, *rest in (row + (math.nan,) * (3 - len(row)) for row in rows):
         if rest or not all(math.isfinite(v) for v in (fx, fy, w)) or w <= 0 \
                 or math.hypot(fx, fy) > 1.0:
-            raise ParamError("atoms", f"expected {valid}, got {[fx, fy, w, *rest]!r}")
+            raise ParamError("atoms", f"expected {valid}, got {quoted([fx, fy, w, *rest])}")
     return rows
 
 

@@ -33,7 +33,7 @@ def checked(record, keys: dict):
 def switch(flag: str, value) -> bool:
     """`value` if it is a bool, else ParamError naming `flag`."""
     if not isinstance(value, bool):
-        raise ParamError(flag, f"expected true or false, got {value!r}")
+        raise ParamError(flag, f"expected true or false, got {quoted(value)}")
     return value
 
 
@@ -55,7 +55,7 @@ class Frame(Frozen):
         object.__setattr__(self, "width", integer("size", self.width, 1, SIZE_MAX))
         object.__setattr__(self, "height", integer("size", self.height, 1, SIZE_MAX))
         if not isinstance(self.center, (tuple, list)) or len(self.center) != 2:
-            raise ParamError("center", f"expected X,Y, got {self.center!r}")
+            raise ParamError("center", f"expected X,Y, got {quoted(self.center)}")
         object.__setattr__(self, "center", tuple(finite("center", c) for c in self.center))
         checked(self, {"zoom": "zoom"})
         switch("tileable", self.tileable)
@@ -66,7 +66,7 @@ class Frame(Frozen):
         if self.period is None:
             return None
         if not isinstance(self.period, (tuple, list)) or len(self.period) != 2:
-            raise ParamError("period", f"expected [X, Y] noise px, got {self.period!r}")
+            raise ParamError("period", f"expected [X, Y] noise px, got {quoted(self.period)}")
         period = tuple(in_range("period", p, 0.0, 1e12, open_low=True) for p in self.period)
         return None if not self.tileable or period == self.default_period else period
 
@@ -193,10 +193,10 @@ def parse_display(value) -> tuple | None:
         return None
     if isinstance(value, dict):
         if set(value) != set(DISPLAY_KEYS):
-            raise ParamError("display", f"expected a table {{mean, contrast}}, got {value!r}")
+            raise ParamError("display", f"expected a table {{mean, contrast}}, got {quoted(value)}")
         value = tuple(value[key] for key in DISPLAY_KEYS)
     if not isinstance(value, (tuple, list)) or len(value) != 2:
-        raise ParamError("display", f"expected a table {{mean, contrast}}, got {value!r}")
+        raise ParamError("display", f"expected a table {{mean, contrast}}, got {quoted(value)}")
     return (finite("display", value[0]),
             in_range("display", value[1], 0.0, CONTRAST_MAX, open_low=True))
 

@@ -12,7 +12,7 @@ import dataclasses
 import math
 from operator import attrgetter
 
-from .checks import ParamError, in_range
+from .checks import ParamError, in_range, quoted
 from .frozen import Frozen, frozen
 from ..image.colormap import colormap_to_json
 from .grid import CELL_PERIOD, CellAnchor, CellGrid
@@ -262,7 +262,7 @@ class Scene(Frozen):
         for _, params in self.noises:
             if params.mode not in ("anisotropic", "isotropic"):
                 raise ParamError("mode", f"the mesh views draw anisotropic or isotropic noise, "
-                                         f"got {params.mode!r}")
+                                         f"got {quoted(params.mode)}")
 
     @property
     def footprint(self):

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 
-from ..model.checks import ParamError
+from ..model.checks import ParamError, quoted
 from ..model.frozen import Frozen, frozen
 from ..model.params import GaborParams, mean_carrier_energy
 from .settings import ELEVATION_RANGE, HALF_PI, check_elevations, normalised, parse_direction  # noqa: F401
@@ -40,7 +40,7 @@ class Solid(Frozen):
     def __post_init__(self):
         if self.params.mode not in SOLID_MODES:
             raise ParamError("dim", f"3-D noise needs --mode {', '.join(SOLID_MODES)}, got "
-                                    f"{self.params.mode!r}")
+                                    f"{quoted(self.params.mode)}")
         object.__setattr__(self, "direction", parse_direction(self.direction))
         low, high = check_elevations(self.elevation_min, self.elevation_max)
         object.__setattr__(self, "elevation_min", low)

@@ -26,9 +26,9 @@ def parse_direction(value) -> tuple | None:
     try:
         parts = list(parts)
     except TypeError:
-        raise ParamError("direction", f"expected {valid}, got {value!r}") from None
+        raise ParamError("direction", f"expected {valid}, got {quoted(value)}") from None
     if len(parts) != 3:
-        raise ParamError("direction", f"expected {valid}, got {value!r}")
+        raise ParamError("direction", f"expected {valid}, got {quoted(value)}")
     xyz = [finite("direction", p, "(X,Y,Z, not all 0)") for p in parts]
     if not any(xyz):
         raise ParamError("direction", f"expected {valid}, got {quoted(value)}")

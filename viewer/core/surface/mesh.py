@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..model.checks import ParamError
+from ..model.checks import ParamError, quoted
 
 PRIMITIVES = ("sphere", "torus", "plane", "knot")
 
@@ -98,7 +98,7 @@ def primitive(name: str, detail: int = 1) -> Mesh:
     grids = {"sphere": (_sphere, 128, 64), "torus": (_torus, 128, 48), "plane": (_plane, 64, 64),
              "knot": (_knot, 512, 24)}
     if name not in grids:
-        raise ParamError("mesh", f"expected a file or one of {', '.join(PRIMITIVES)}, got {name!r}")
+        raise ParamError("mesh", f"expected a file or one of {', '.join(PRIMITIVES)}, got {quoted(name)}")
     shape, nu, nv = grids[name]
     return _grid(shape, nu * detail, nv * detail, name)
 
