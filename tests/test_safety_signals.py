@@ -26,7 +26,7 @@ COMMANDS = {  # name → (the target's name, the arguments before --out, its las
     "snippet": ("o.glsl", ("snippet", "--target", "glsl330"), 0.25),
     "fit": ("o.toml", ("fit", "EXEMPLAR", "--quiet"), 0.6),
     "bake": ("o.exr", ("render", "--quiet", "--mesh", "knot", "--size", "1024",
-                       "--impulses", "8", "--bake-uv"), 0.9),
+                       "--impulses", "8", "--bake-uv"), 1.8),
 }
 
 

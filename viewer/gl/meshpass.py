@@ -23,7 +23,8 @@ from . import codes, shaders
 from .quad import FullscreenPass, Target
 from .uniforms import scene_uniforms
 
-DRAW_BUDGET = 250e6  # impulses tested per draw call of the noise pass (as the renderer's)
+DRAW_BUDGET = 40e6  # impulses tested per draw call of the noise pass: short enough that a stop
+# signal, acted on between draws, ends a bake within a second (docs/spec.md §5)
 GBUFFER = ("position", "normal", "dx", "dy")
 SAMPLERS = ("u_gPosition", "u_gNormal", "u_gDx", "u_gDy")  # mesh_eval.frag's, in GBUFFER's order
 
