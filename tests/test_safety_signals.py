@@ -67,14 +67,17 @@ def stop_at(folder, command: str, sig: int, instant: float, exemplar) -> str:
     if finished_first:  # nothing to stop: the command's own outcome
         assert proc.returncode == 0, seen
         return seen
-    if target.read_bytes() != OLD:  # it came after the rename, as the interpreter shut down
-        assert proc.returncode in (0, -sig) and took < PROMPT, seen
+    if target.read_bytes() != OLD:  # it came after the rename: the new file stays, whole
+        assert proc.returncode in (0, -sig, 128 + sig) and took < PROMPT, seen
         assert [p.name for p in folder.iterdir()] == [name], seen
         return seen
-    # -N: it came before the interpreter ran the command's first line (Python's own default)
-    assert proc.returncode in (128 + sig, -sig), seen
+    # before the interpreter runs the command's first line Python's defaults apply: death by
+    # the signal (-N), or for SIGINT a KeyboardInterrupt from its own start-up (exit 1)
+    early_interrupt = sig == signal.SIGINT and proc.returncode == 1 and \
+        stderr.rstrip().endswith("KeyboardInterrupt")
+    assert proc.returncode in (128 + sig, -sig) or early_interrupt, seen
     assert took < PROMPT, seen
-    if proc.returncode > 0:
+    if proc.returncode == 128 + sig:
         assert stderr.splitlines() == [{signal.SIGINT: "gabor: interrupted"}.get(
             sig, f"gabor: stopped by {signal.Signals(sig).name}")], seen
     assert "/viewer/" not in stderr, seen  # a traceback, if any, is the interpreter's start-up
