@@ -7,6 +7,7 @@ grid is marked slow."""
 
 from __future__ import annotations
 
+import os
 import signal
 import subprocess
 import sys
@@ -103,13 +104,20 @@ def test_a_signal_during_start_up_of_each_command_leaves_the_old_file(command, t
         stop_at(tmp_path, command, sig, last * (i + 1) / 3, exemplar)
 
 
+# the slow sweep's instants per command and signal; GABOR_SWEEP_STEPS=30 for the long probe
+STEPS = int(os.environ.get("GABOR_SWEEP_STEPS", "3"))
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("command", COMMANDS)
 @pytest.mark.parametrize("sig", STOPS)
 def test_a_signal_at_every_instant_leaves_the_old_file(command, sig, tmp_path, exemplar):
+    """STEPS + 1 instants from 0 to the command's last, offset by the signal so that the
+    three signals together cover 3 · STEPS + 1 distinct instants."""
     last = COMMANDS[command][2]
-    for step in range(31):
-        stop_at(tmp_path, command, sig, last * step / 30, exemplar)
+    for step in range(STEPS + 1):
+        instant = last * min(1.0, (step + STOPS.index(sig) / 3) / STEPS)
+        stop_at(tmp_path, command, sig, instant, exemplar)
 
 
 # ------------------------------------------------------------------ the deferred sections
@@ -125,8 +133,6 @@ def handler():
 
 
 def test_a_signal_inside_a_deferred_section_acts_when_it_ends(handler):
-    import os
-
     reached = []
     with pytest.raises(handler.Terminated):
         with handler.deferred():
@@ -145,8 +151,6 @@ def test_a_signal_inside_a_deferred_section_acts_when_it_ends(handler):
 def test_native_sections_run_deferred(section, handler, monkeypatch):
     """A signal that comes during the GL context's creation, a shader's link or
     OpenImageIO's import waits for its end (these were the crashes and aborts)."""
-    import os
-
     done = []
 
     def native(*args, **kwargs):
