@@ -181,3 +181,26 @@ def test_native_sections_run_deferred(section, handler, monkeypatch):
     with pytest.raises(handler.Terminated):
         call()
     assert done == [section]
+
+
+def test_a_temporary_left_outside_its_with_block_is_removed_by_the_command(tmp_path,
+                                                                           monkeypatch):
+    """A signal between the temporary file's creation and its ``with`` block (the reservation
+    made, __enter__ not yet run): the command's last act removes it."""
+    from viewer import cli
+    from viewer.cli import commands
+    from viewer.io import atomic
+
+    def interrupted(args):
+        atomic.Reservation(tmp_path / "o.glsl")  # made, never entered
+        raise KeyboardInterrupt
+
+    monkeypatch.setitem(commands.COMMANDS, "snippet", interrupted)
+    assert cli.main(["snippet", "--target", "glsl330"]) == 130
+    assert list(tmp_path.iterdir()) == []
+    with atomic.Reservation(tmp_path / "t.txt") as reservation:  # a finished one is forgotten
+        with open(reservation.temporary, "w") as file:
+            file.write("x")
+        reservation.commit()
+    atomic.remove_unfinished()
+    assert [p.name for p in tmp_path.iterdir()] == ["t.txt"]

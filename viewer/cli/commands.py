@@ -385,9 +385,11 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return _main(argv)
     finally:
-        if as_command:  # what comes after the exit code (the interpreter's exit) is not stopped
-            critical.install(held=True)
-        else:
+        critical.install(held=True)  # the exit code is decided: a signal now changes nothing
+        atomic = sys.modules.get("viewer.io.atomic")
+        if atomic:  # a temporary file a signal left outside its with block
+            atomic.remove_unfinished()
+        if not as_command:  # in-process (tests): the caller's handlers back
             critical.uninstall()
 
 

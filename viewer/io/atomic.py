@@ -23,6 +23,7 @@ import re
 import stat
 import struct
 
+from ..core.critical import deferred
 from ..core.model.checks import ParamError, quoted
 
 
@@ -50,6 +51,7 @@ NAME_MAX = 255  # bytes of one file name on Linux file systems
 FS_IOC_GETFLAGS = 0x80086601
 FS_IMMUTABLE_FL, FS_APPEND_FL = 0x10, 0x20
 _counter = itertools.count()
+_unfinished: set[str] = set()  # temporary files made and neither renamed nor removed yet
 
 
 class WriteError(OSError):
@@ -160,12 +162,14 @@ class Reservation:
         remove_stale(folder)
         name = f"{PREFIX}{host()}-{os.getpid()}-{next(_counter)}{os.path.splitext(self.path)[1]}"
         self.temporary = os.path.join(folder, name)
+        self.committed = False
         try:
-            os.close(os.open(self.temporary, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666))
+            with deferred():  # made and recorded together: remove_unfinished finds it
+                os.close(os.open(self.temporary, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666))
+                _unfinished.add(self.temporary)
         except OSError as error:
             raise ParamError(flag, f"cannot create a file in {quoted(folder)}: "
                                    f"{reason(error)}") from None
-        self.committed = False
 
     def __enter__(self) -> Reservation:
         return self
@@ -173,18 +177,29 @@ class Reservation:
     def __exit__(self, *exc):
         if not self.committed:
             _remove(self.temporary)
+        _unfinished.discard(self.temporary)
         return False
 
     def commit(self):
         """fsync the temporary file, rename it over the target, fsync the folder."""
         try:
             _fsync(self.temporary, os.O_RDONLY)
-            os.replace(self.temporary, self.path)
-            self.committed = True
+            with deferred():  # renamed and recorded so together
+                os.replace(self.temporary, self.path)
+                self.committed = True
+                _unfinished.discard(self.temporary)
             _fsync(folder_of(self.path), os.O_RDONLY | os.O_DIRECTORY)
         except OSError as error:
             raise WriteError(error.errno, f"cannot write {quoted(self.path)}: "
                                           f"{reason(error)}") from None
+
+
+def remove_unfinished():
+    """Remove every temporary file of this process not renamed yet: the command's last act,
+    for one a stop signal left between its creation and its ``with`` block."""
+    for path in list(_unfinished):
+        _remove(path)
+        _unfinished.discard(path)
 
 
 def _fsync(path: str, mode: int):
