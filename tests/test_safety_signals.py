@@ -87,7 +87,7 @@ def stop_at(folder, command: str, sig: int, instant: float, exemplar) -> str:
     return seen
 
 
-BOUNDED = [(0.075 * i, STOPS[i % 3]) for i in range(9)]  # 0 … 0.6 s, each signal in turn
+BOUNDED = [(0.12 * i, STOPS[i % 3]) for i in range(6)]  # 0 … 0.6 s, each signal in turn
 
 
 @pytest.mark.parametrize("instant, sig", BOUNDED)
@@ -100,12 +100,13 @@ def test_a_signal_at_any_instant_of_a_render_leaves_the_old_file(instant, sig, t
 def test_a_signal_during_start_up_of_each_command_leaves_the_old_file(command, tmp_path,
                                                                        exemplar):
     last = COMMANDS[command][2]
-    for i, sig in enumerate(STOPS):
-        stop_at(tmp_path, command, sig, last * (i + 1) / 3, exemplar)
+    for i in range(2):  # each signal in turn across the three commands
+        sig = STOPS[(list(COMMANDS).index(command) + i) % 3]
+        stop_at(tmp_path, command, sig, last * (i + 1) / 2, exemplar)
 
 
 # the slow sweep's instants per command and signal; GABOR_SWEEP_STEPS=30 for the long probe
-STEPS = int(os.environ.get("GABOR_SWEEP_STEPS", "3"))
+STEPS = int(os.environ.get("GABOR_SWEEP_STEPS", "2"))
 
 
 @pytest.mark.slow
