@@ -251,7 +251,7 @@ def test_argparse_errors_read_like_the_others(args, needles, tmp_path):
 
 @pytest.mark.parametrize("source, words", [("folder", "not a regular file"),
                                            ("/dev/null", "not a regular file"),
-                                           ("truncated", "cannot read")])
+                                           ("truncated", "is damaged")])
 def test_params_from_names_what_is_wrong(source, words, tmp_path):
     if source == "folder":
         source = tmp_path
@@ -334,3 +334,143 @@ def test_help_into_a_closed_pipe_exits_141():
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=REPO)
     proc.stdout.close()
     assert proc.wait(timeout=WAIT) == 141 and proc.stderr.read() == b""
+
+
+# ------------------------------------------------------------------ issue 30: fit on valid extremes
+
+def _texture(shape, seed=3) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    noise = rng.standard_normal(shape)
+    return 0.5 + 0.1 * (noise + np.roll(noise, 1, 1)) / 2 ** 0.5  # a little correlated
+
+
+def test_fit_of_an_elongated_exemplar_gives_a_design():
+    """1024×32: the fit grid has 8 bins on its short side, too few for the narrowest atom
+    (the default bandwidths were empty: max() of an empty sequence)."""
+    from viewer.core.fit.decompose import fit
+
+    result = fit(_texture((32, 1024)))
+    assert result.scene.layers and np.isfinite(result.gap)
+
+
+def test_fit_of_huge_values_is_scaled_or_refused():
+    """Values to 5e6 are fitted scaled (the periodogram's squares would overflow), the
+    display carries the scale; a contrast beyond a design's 1e6 is exit 2 naming the
+    exemplar (an EXR to 3e38 gave RuntimeWarnings, then ZeroDivisionError)."""
+    import warnings
+
+    from viewer.core.fit.decompose import fit
+
+    plain = _texture((64, 64))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        small, big = fit(plain), fit(plain * 5e6)
+    assert big.scene.display == pytest.approx(tuple(5e6 * v for v in small.scene.display),
+                                              rel=1e-6)
+    assert len(big.scene.layers) == len(small.scene.layers)
+    with pytest.raises(ParamError, match="exemplar.*contrast"):
+        fit(plain * 3e38)
+
+
+# ------------------------------------------------------------------ issue 30: damaged inputs
+
+def test_a_png_cut_before_its_iend_is_refused_by_params_from(tmp_path):
+    good = tmp_path / "good.png"
+    assert gabor_here("render", "--size", "16", "--out", good, "--quiet").returncode == 0
+    cut = tmp_path / "cut.png"
+    cut.write_bytes(good.read_bytes()[:-12])  # the IEND chunk gone, the pixels all there
+    error_line(gabor_here("render", "--params-from", cut, "--out", tmp_path / "x.png"), 2,
+               "--params-from", "IEND")
+
+
+@pytest.mark.parametrize("face, refused", [("f 0 1 2", True), ("f 1 2 0", True),
+                                          ("f 1/0 2/0 3/0", False), ("f 1 2 3 # 0", False),
+                                          ("f -3 -2 -1", False)])
+def test_obj_faces_with_vertex_index_0_are_refused(face, refused, tmp_path):
+    from viewer.io.mesh import _check_obj_indices
+
+    path = tmp_path / "m.obj"
+    path.write_text(f"v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\n{face}\n")
+    if refused:
+        with pytest.raises(ParamError, match="index 0"):
+            _check_obj_indices(str(path), "m.obj")
+    else:
+        _check_obj_indices(str(path), "m.obj")
+
+
+def test_an_inf_vertex_is_one_line(tmp_path):
+    path = tmp_path / "inf.obj"
+    path.write_text("v 0 0 0\nv inf 0 0\nv 0 1 0\nf 1 2 3\n")
+    proc = subprocess.run([sys.executable, "-m", "viewer.cli", "render", "--mesh", str(path),
+                           "--view", "mesh", "--size", "8", "--out", str(tmp_path / "x.png")],
+                          capture_output=True, text=True, cwd=REPO, timeout=WAIT)
+    error_line(proc, 2, "--mesh", "finite")
+
+
+def test_params_from_a_device_names_the_size_limit(tmp_path):
+    error_line(gabor_here("render", "--params", "/dev/zero", "--out", tmp_path / "x.png"), 2,
+               "--params", "1 MiB")
+
+
+# ------------------------------------------------------------------ issue 30: unused flags
+
+UNUSED = [  # (the flag and its value, the flags under which the scene uses it)
+    (("--camera-height", "5"), ("--view", "plane")),
+    (("--pitch", "30"), ("--view", "plane")),
+    (("--fov", "40"), ("--view", "plane")),
+    (("--yaw", "10"), ("--view", "plane")),
+    (("--fmax", "0.3"), ("--view", "kernel-spectrum")),
+    (("--spectrum-window", "2"), ("--view", "noise-spectrum")),
+    (("--spectrum-scale", "log"), ("--view", "periodogram")),
+    (("--taper", "hann"), ("--view", "periodogram")),
+    (("--filter-width", "1"), ("--filter",)),
+    (("--F0-min", "0.02"), ("--mode", "band-limited")),
+    (("--F0-max", "0.2"), ("--mode", "band-limited")),
+    (("--omega-min", "0.1"), ("--mode", "band-limited")),
+    (("--omega-max", "1"), ("--mode", "band-limited")),
+    (("--zoom", "2", "--view", "plane"), ()),
+    (("--tile", "32", "--backend", "numpy"), ()),
+    (("--fast-path", "on", "--backend", "numpy"), ()),
+]
+
+
+@pytest.mark.parametrize("flags, using", UNUSED)
+def test_a_flag_the_scene_does_not_use_exits_2_naming_it(flags, using, tmp_path):
+    error_line(render(tmp_path, *flags), 2, flags[0], "applies to" if flags[0] != "--zoom"
+               else "not --zoom")
+    if using:
+        proc = render(tmp_path, *flags, *using)
+        assert proc.returncode == 0, proc.stderr
+
+
+def test_snippet_size_needs_tileable():
+    error_line(gabor_here("snippet", "--target", "glsl330", "--size", "64"), 2, "--size",
+               "--tileable")
+    assert gabor_here("snippet", "--target", "glsl330", "--size", "64",
+                      "--tileable").returncode == 0
+
+
+LONG = "d" * 300
+
+
+@pytest.mark.parametrize("args", [
+    ("fit", f"/nowhere/{LONG}.png", "--out", "X/d.toml"),
+    ("fit", "X/e.png", "--out", f"X/{LONG}.txt"),
+    ("fit", "X/e.png", "--out", "X/d.toml", "--bandwidths", ",".join(["0.1"] * 100)),
+    ("render", "--dim", "3", "--direction", ",".join(["1"] * 200), "--out", "X/x.png"),
+    ("render", "--size", "8", "--colormap", f"[{LONG}]", "--out", "X/x.png"),
+])
+def test_a_long_bad_value_is_quoted_to_80_characters(args, tmp_path):
+    args = [a.replace("X/", f"{tmp_path}/") for a in args]
+    (tmp_path / "e.png").write_bytes(b"")
+    line = error_line(gabor_here(*args), 2)
+    quoted_part = line[line.index("'"):]
+    assert len(quoted_part) <= 81 and quoted_part.endswith("…"), line
+
+
+def test_openimageio_messages_of_a_png_cut_after_its_header_are_one_line(tmp_path):
+    good = tmp_path / "good.png"
+    assert gabor_here("render", "--size", "16", "--out", good, "--quiet").returncode == 0
+    cut = tmp_path / "cut.png"
+    cut.write_bytes(good.read_bytes()[:33])  # the signature and IHDR only
+    error_line(gabor_here("fit", cut, "--out", tmp_path / "d.toml"), 2, "--exemplar")

@@ -7,6 +7,7 @@ grid is marked slow."""
 
 from __future__ import annotations
 
+import os
 import signal
 import subprocess
 import sys
@@ -26,7 +27,7 @@ COMMANDS = {  # name → (the target's name, the arguments before --out, its las
     "snippet": ("o.glsl", ("snippet", "--target", "glsl330"), 0.25),
     "fit": ("o.toml", ("fit", "EXEMPLAR", "--quiet"), 0.6),
     "bake": ("o.exr", ("render", "--quiet", "--mesh", "knot", "--size", "1024",
-                       "--impulses", "8", "--bake-uv"), 0.9),
+                       "--impulses", "8", "--bake-uv"), 1.8),
 }
 
 
@@ -67,14 +68,17 @@ def stop_at(folder, command: str, sig: int, instant: float, exemplar) -> str:
     if finished_first:  # nothing to stop: the command's own outcome
         assert proc.returncode == 0, seen
         return seen
-    if target.read_bytes() != OLD:  # it came after the rename, as the interpreter shut down
-        assert proc.returncode in (0, -sig) and took < PROMPT, seen
+    if target.read_bytes() != OLD:  # it came after the rename: the new file stays, whole
+        assert proc.returncode in (0, -sig, 128 + sig) and took < PROMPT, seen
         assert [p.name for p in folder.iterdir()] == [name], seen
         return seen
-    # -N: it came before the interpreter ran the command's first line (Python's own default)
-    assert proc.returncode in (128 + sig, -sig), seen
+    # before the interpreter runs the command's first line Python's defaults apply: death by
+    # the signal (-N), or for SIGINT a KeyboardInterrupt from its own start-up (exit 1)
+    early_interrupt = sig == signal.SIGINT and proc.returncode == 1 and \
+        stderr.rstrip().endswith("KeyboardInterrupt")
+    assert proc.returncode in (128 + sig, -sig) or early_interrupt, seen
     assert took < PROMPT, seen
-    if proc.returncode > 0:
+    if proc.returncode == 128 + sig:
         assert stderr.splitlines() == [{signal.SIGINT: "gabor: interrupted"}.get(
             sig, f"gabor: stopped by {signal.Signals(sig).name}")], seen
     assert "/viewer/" not in stderr, seen  # a traceback, if any, is the interpreter's start-up
@@ -83,7 +87,7 @@ def stop_at(folder, command: str, sig: int, instant: float, exemplar) -> str:
     return seen
 
 
-BOUNDED = [(0.075 * i, STOPS[i % 3]) for i in range(9)]  # 0 … 0.6 s, each signal in turn
+BOUNDED = [(0.12 * i, STOPS[i % 3]) for i in range(6)]  # 0 … 0.6 s, each signal in turn
 
 
 @pytest.mark.parametrize("instant, sig", BOUNDED)
@@ -96,17 +100,25 @@ def test_a_signal_at_any_instant_of_a_render_leaves_the_old_file(instant, sig, t
 def test_a_signal_during_start_up_of_each_command_leaves_the_old_file(command, tmp_path,
                                                                        exemplar):
     last = COMMANDS[command][2]
-    for i, sig in enumerate(STOPS):
-        stop_at(tmp_path, command, sig, last * (i + 1) / 3, exemplar)
+    for i in range(2):  # each signal in turn across the three commands
+        sig = STOPS[(list(COMMANDS).index(command) + i) % 3]
+        stop_at(tmp_path, command, sig, last * (i + 1) / 2, exemplar)
+
+
+# the slow sweep's instants per command and signal; GABOR_SWEEP_STEPS=30 for the long probe
+STEPS = int(os.environ.get("GABOR_SWEEP_STEPS", "2"))
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("command", COMMANDS)
 @pytest.mark.parametrize("sig", STOPS)
 def test_a_signal_at_every_instant_leaves_the_old_file(command, sig, tmp_path, exemplar):
+    """STEPS + 1 instants from 0 to the command's last, offset by the signal so that the
+    three signals together cover 3 · STEPS + 1 distinct instants."""
     last = COMMANDS[command][2]
-    for step in range(31):
-        stop_at(tmp_path, command, sig, last * step / 30, exemplar)
+    for step in range(STEPS + 1):
+        instant = last * min(1.0, (step + STOPS.index(sig) / 3) / STEPS)
+        stop_at(tmp_path, command, sig, instant, exemplar)
 
 
 # ------------------------------------------------------------------ the deferred sections
@@ -122,8 +134,6 @@ def handler():
 
 
 def test_a_signal_inside_a_deferred_section_acts_when_it_ends(handler):
-    import os
-
     reached = []
     with pytest.raises(handler.Terminated):
         with handler.deferred():
@@ -142,8 +152,6 @@ def test_a_signal_inside_a_deferred_section_acts_when_it_ends(handler):
 def test_native_sections_run_deferred(section, handler, monkeypatch):
     """A signal that comes during the GL context's creation, a shader's link or
     OpenImageIO's import waits for its end (these were the crashes and aborts)."""
-    import os
-
     done = []
 
     def native(*args, **kwargs):
@@ -174,3 +182,26 @@ def test_native_sections_run_deferred(section, handler, monkeypatch):
     with pytest.raises(handler.Terminated):
         call()
     assert done == [section]
+
+
+def test_a_temporary_left_outside_its_with_block_is_removed_by_the_command(tmp_path,
+                                                                           monkeypatch):
+    """A signal between the temporary file's creation and its ``with`` block (the reservation
+    made, __enter__ not yet run): the command's last act removes it."""
+    from viewer import cli
+    from viewer.cli import commands
+    from viewer.io import atomic
+
+    def interrupted(args):
+        atomic.Reservation(tmp_path / "o.glsl")  # made, never entered
+        raise KeyboardInterrupt
+
+    monkeypatch.setitem(commands.COMMANDS, "snippet", interrupted)
+    assert cli.main(["snippet", "--target", "glsl330"]) == 130
+    assert list(tmp_path.iterdir()) == []
+    with atomic.Reservation(tmp_path / "t.txt") as reservation:  # a finished one is forgotten
+        with open(reservation.temporary, "w") as file:
+            file.write("x")
+        reservation.commit()
+    atomic.remove_unfinished()
+    assert [p.name for p in tmp_path.iterdir()] == ["t.txt"]

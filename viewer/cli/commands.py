@@ -124,6 +124,10 @@ def command_render(args) -> int:
     output = Output(args.out, raw=raw, bit_depth=depth)
     backend = args.backend or stored.get("backend") or "gl"  # an explicit flag wins
     tile = parse_tile(args.tile)
+    for flag in ("tile", "fast_path"):  # the GL renderer's: numpy renders whole bands
+        if backend == "numpy" and getattr(args, flag) is not None:
+            raise ParamError(flag.replace("_", "-"), "applies to --backend gl only, got "
+                                                     "--backend numpy")
     if stored.get("random_seed"):
         print(f"gabor: seed {scene.params.seed}")
     if not args.quiet:
@@ -133,7 +137,7 @@ def command_render(args) -> int:
     big = big_texture_options(args)
     try:
         height, width = export(scene, output, backend, args.gl, tile, progress=bar,
-                               fast_path=args.fast_path, **big)
+                               fast_path=args.fast_path or "auto", **big)
     finally:
         if bar:
             bar.close()
@@ -219,7 +223,7 @@ def command_preview(args) -> int:
         scene=scene, shader=args.shader or None, frames=frames, exporter=export,
         screenshot=args.screenshot or None, panel_screenshot=args.panel_screenshot or None,
         screenshot_when=args.screenshot_when, screenshot_wait=wait, trace=args.trace or None,
-        idling=frames is None, fast_path=args.fast_path,
+        idling=frames is None, fast_path=args.fast_path or "auto",
         export_view=scene.view if args.view else ("shader" if args.shader else "panels")))
     for written in (args.screenshot, args.panel_screenshot):
         if written:
@@ -361,6 +365,9 @@ def command_snippet(args) -> int:
     from ..io.atomic import write_text
 
     scene, _ = scene_from_args(args)
+    if args.size is not None and not scene.tileable:
+        raise ParamError("size", "applies to --tileable only (the period); a snippet has no "
+                                 "image size")
     check_snippet_scene(scene)
     if args.target in FOLDERS:  # a folder of files, all or nothing
         from ..engines.registry import generate_folder
@@ -394,7 +401,7 @@ def parse_fit_options(args):
         parts = [part for part in str(args.bandwidths).split(",") if part.strip()]
         if not 1 <= len(parts) <= 16:
             raise ParamError("bandwidths", f"expected 1 … 16 values a, 0.001 … 1, got "
-                                           f"{args.bandwidths!r}")
+                                           f"{quoted(args.bandwidths)}")
         values["bandwidths"] = tuple(sorted(in_range("bandwidths", p, 0.001, 1.0) for p in parts))
     return FitOptions(**values)
 
@@ -426,7 +433,7 @@ def fit_targets(args) -> dict:
     for flag, path in targets.items():
         suffix = ".toml" if flag == "out" else ".png"
         if extension(path).lower() != suffix:
-            raise ParamError(flag, f"expected a {suffix} file, got {path!r}")
+            raise ParamError(flag, f"expected a {suffix} file, got {quoted(path)}")
         check_target(path, flag)
     return targets
 
@@ -507,9 +514,11 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return _main(argv)
     finally:
-        if as_command:  # what comes after the exit code (the interpreter's exit) is not stopped
-            critical.install(held=True)
-        else:
+        critical.install(held=True)  # the exit code is decided: a signal now changes nothing
+        atomic = sys.modules.get("viewer.io.atomic")
+        if atomic:  # a temporary file a signal left outside its with block
+            atomic.remove_unfinished()
+        if not as_command:  # in-process (tests): the caller's handlers back
             critical.uninstall()
 
 

@@ -24,7 +24,8 @@ from . import codes, shaders
 from .quad import FullscreenPass, Target
 from .uniforms import scene_uniforms
 
-DRAW_BUDGET = 250e6  # impulses tested per draw call of the noise pass (as the renderer's)
+DRAW_BUDGET = 40e6  # impulses tested per draw call of the noise pass: short enough that a stop
+# signal, acted on between draws, ends a bake within a second (docs/spec.md §5)
 GBUFFER = ("position", "normal", "dx", "dy")
 COVERAGE_SAMPLES = 4  # points per pixel and axis of the mesh view's edge coverage
 COVERAGE_SIDE_MAX = 8192  # the coverage raster's side at most (fewer samples for larger views)

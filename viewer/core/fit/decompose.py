@@ -42,12 +42,15 @@ import numpy as np
 
 from .exemplar import check_exemplar, luminance, quantile_colormap, spectrum_estimate
 from .select import single_noise
+from ..model.checks import ParamError
 from ..model.params import TABLE_MAX, GaborParams, Layer
+from ..model.records import CONTRAST_MAX
 from ..model.scene import LAYERS_MAX, Scene
 
 GRID_MAX = 256  # the fit's frequency grid: at most this many bins per axis
 A_MIN_BINS = 3.5  # the narrowest atom: a ≥ 3.5 δ (its Gaussian's std 0.28 a ≈ one bin)
 A_MAX = 0.4  # the widest: kernels of radius 2.4 px
+VALUE_MAX = 1e6  # exemplars with larger values are fitted scaled down to it
 SPACING = 0.5  # atoms of bandwidth a sit every ≈ a/2 cycles/px
 IMPULSES = 32.0  # impulses per cell of every layer
 WHITENING = 0.5  # the residual is weighted by P(ρ)^−½ (radial_weight) …
@@ -156,7 +159,7 @@ def default_bandwidths(bins: int) -> tuple:
     while a <= A_MAX * 1.0001:
         out.append(a)
         a *= 2.0
-    return tuple(out)
+    return tuple(out) or (A_MAX,)  # a grid of few bins on its short side (1024×32): the widest
 
 
 def solve(dictionaries, target: np.ndarray, sparsity: float, gap: float, iterations: int,
@@ -256,18 +259,26 @@ def layers_of(dictionaries, x, impulses: float, variance: float, max_atoms: int)
 def fit(pixels: np.ndarray, options: FitOptions = FitOptions()) -> Fit:
     """The spectrum-table design of an exemplar (H×W grey or H×W×3 colour, file units)."""
     pixels = check_exemplar(pixels)
+    # values far from file units (an EXR up to 3e38) are fitted scaled: their squares, the
+    # periodogram's, would overflow; the display's mean and contrast carry the scale back
+    scale = max(1.0, float(np.abs(pixels).max()) / VALUE_MAX)
+    pixels = pixels / scale if scale > 1.0 else pixels
     grey = luminance(pixels)
+    if float(grey.std()) * scale > CONTRAST_MAX:
+        raise ParamError("exemplar", f"its contrast (std {float(grey.std()) * scale:.3g}) is "
+                                     f"beyond a design's (0, {CONTRAST_MAX:g}]: scale its values")
     mean, contrast = float(grey.mean()), float(grey.std())
     colormap = "grey"
     if pixels.ndim == 3 and pixels.shape[2] >= 3 and np.ptp(pixels[:, :, :3], axis=2).max() > 1e-6:
         colormap = quantile_colormap(pixels, mean, contrast)
     if options.select and options.bandwidths is None:
         found = single_noise(grey, options.impulses)
-        if found is not None:
+        if found is not None:  # the display's mean and contrast carry the scale back
             layer = Layer(found.params, weight=contrast / found.params.sigma)
             scene = Scene(layers=(layer,), width=grey.shape[1], height=grey.shape[0],
-                          display=(mean, contrast), colormap=colormap)
-            return Fit(scene, mean, contrast, found.estimate, found.model, 0.0, 0, found)
+                          display=(mean * scale, contrast * scale), colormap=colormap)
+            return Fit(scene, mean * scale, contrast * scale, found.estimate, found.model, 0.0,
+                       0, found)
     b = grid_step(grey.shape)
     h, w = (grey.shape[0] // b) * b, (grey.shape[1] // b) * b
     target = spectrum_estimate(grey[:h, :w], smoothing=SMOOTHING * b)[::b, ::b]
@@ -283,6 +294,7 @@ def fit(pixels: np.ndarray, options: FitOptions = FitOptions()) -> Fit:
     x, _, _ = solve(dictionaries, target, 0.0, options.gap, options.iterations // 4,
                     _cap(x, cap), weight)
     layers = layers_of(dictionaries, x, options.impulses, contrast**2, cap)[:LAYERS_MAX]
+    mean, contrast = mean * scale, contrast * scale
     scene = Scene(layers=layers, width=grey.shape[1], height=grey.shape[0],
                   display=(mean, contrast), colormap=colormap)
     model = sum(d.apply(U) for d, U in zip(dictionaries, x))
