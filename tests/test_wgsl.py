@@ -124,6 +124,40 @@ def test_wgsl_module_draws_gabor_render(device, case):
     assert_matches(draw(device, module_of(scene), scene), scene)
 
 
+def coarse(params: GaborParams) -> GaborParams:
+    """`params` 4x larger in noise px (a, F0 and the band / 4): at zoom 1/4 the same
+    frequencies per output px, where the pixel filter damps them by a visible share."""
+    values = params.to_dict()
+    for key in ("a", "F0", "F0_min", "F0_max"):
+        if key in values:
+            values[key] /= 4.0
+    return GaborParams(**values)
+
+
+FILTERED_CASES = {  # `gabor render --filter` (the analytic pixel filter) without the filter
+    f"{name}-zoom{label}": dict(params=coarse(params) if zoom < 1 else params, width=64,
+                                height=64, center=center, zoom=zoom)
+    for name, params, center in (("anisotropic", ANISO, (1e9, -1e9)), ("isotropic", ISO,
+                                 (10.0, 5.0)), ("band-limited", BAND, (-3.5e9, 2.25e8)))
+    for zoom, label in ((1.0, "1"), (0.25, "1/4"))}
+FILTERED_CASES["imag-zoom1/4"] = dict(params=coarse(BAND), width=64, height=64, zoom=0.25,
+                                      signal="imag")
+
+
+@pytest.mark.parametrize("case", FILTERED_CASES)
+def test_filtered_module_draws_gabor_render_filter(device, case):
+    """--filter: the module's analytically filtered noise (the override GABOR_ZOOM set by the
+    pipeline) is `gabor render --filter`'s within 1/255 on ≥ 99.9 % of pixels, and the filter
+    shows: the unfiltered picture is off by more than that on most of them."""
+    plain = Scene(**FILTERED_CASES[case])
+    scene = Scene(**FILTERED_CASES[case], filter=True,
+                  filter_width=0.8 if plain.signal == "imag" else 0.5)
+    got = draw(device, registry.generate("wgsl", scene), scene, {"GABOR_ZOOM": scene.zoom})
+    assert_matches(got, scene)
+    unfiltered = picture(render_scene(plain, "gl", "egl"), plain)
+    assert np.mean(np.abs(got - unfiltered) > 1.0 / 255.0) > 0.5
+
+
 BLENDER_CASES = {  # the node's outputs over its Vector space (docs/spec.md §11)
     "2d-value": Scene(width=64, height=48, center=(0.5, 0.5), zoom=64.0, generator="blender"),
     "2d-a0.5-phase-far": Scene(width=64, height=48, center=(-310.2, 71.5), zoom=20.0,
@@ -181,6 +215,31 @@ def test_cli_writes_the_module_and_refuses_what_it_lacks(tmp_path):
     assert refused.returncode == 2 and refused.stderr.count("\n") == 1, refused.stderr
     assert "--target" in refused.stderr and "l09-3d" in refused.stderr
     assert not (tmp_path / "x").exists()
+
+
+def test_cli_filter_is_honoured_or_refused(tmp_path):
+    """snippet --filter: wgsl draws the filtered noise (GABOR_FILTER_S the --filter-width),
+    osl filters by default; the other targets, --filter-width alone, Blender's node and (wgsl
+    truncates its kernels) the smooth kernel window refuse in one line, exit 2, writing nothing."""
+    out = tmp_path / "gabor.wgsl"
+    done = gabor_here("snippet", "--target", "wgsl", "--filter", "--filter-width", "0.7",
+                      "--out", out)
+    assert done.returncode == 0, done.stderr
+    text = out.read_text()
+    assert "override GABOR_FILTER_S: f32 = 0.7;" in text and "gaborNoiseFiltered(view" in text
+    osl = gabor_here("snippet", "--target", "osl", "--filter", "--filter-width", "0.7")
+    assert osl.returncode == 0 and "int filtered = 1," in osl.stdout, osl.stderr
+    assert "float filterWidth = 0.7," in osl.stdout
+    for flags, named in ((["--target", "glsl330", "--filter"], "--filter"),
+                         (["--target", "godot", "--filter"], "--filter"),
+                         (["--target", "wgsl", "--filter-width", "0.7"], "--filter-width"),
+                         (["--target", "wgsl", "--filter", "--generator", "blender"],
+                          "--filter"),
+                         (["--target", "wgsl", "--kernel-window", "smooth"], "--kernel-window")):
+        refused = gabor_here("snippet", *flags, "--out", tmp_path / "x")
+        assert refused.returncode == 2 and refused.stderr.count("\n") == 1, refused.stderr
+        assert refused.stderr.startswith(f"gabor: error: {named}:"), refused.stderr
+        assert not (tmp_path / "x").exists()
 
 
 # ---- examples/webgpu/ in headless Chromium: a second WGSL compiler (Tint, in Dawn) ----

@@ -267,7 +267,75 @@ fn gaborDraw(x: ptr<function, u32>, g: GaborParams) -> GaborImpulse {
     return i;
 }
 
-// ---- gabor_noise.glsl (unfiltered) ----
+// ---- gabor_footprint.glsl ----
+
+// filtered noise visits at most this many cells each side of a point's own cell (5x5)
+const GABOR_FILTER_CELLS: i32 = 2;
+
+// A Gaussian pixel filter of covariance S = s^2 J J^T (J: noise px per output px, s: output px)
+// turns each kernel into a Gabor kernel again. With B = I + 2 pi a^2 S:
+//   frequency B^-1 f, weight det(B)^-1/2 exp(-2 pi^2 f^T S B^-1 f),
+//   envelope exp(-pi a^2 x^T B^-1 x), truncated where x^T B^-1 x = r^2 (as g at r).
+struct GaborFilter {
+    S: mat2x2<f32>,          // footprint covariance, px^2
+    Binv: mat2x2<f32>,       // B^-1
+    M: mat2x2<f32>,          // S B^-1 (symmetric): the weight's exponent is -2 pi^2 f^T M f
+    scale: f32,              // det(B)^-1/2
+    reach: f32,              // support in radius units: sqrt(largest eigenvalue of B)
+    cells: i32,              // cells visited each side of the own cell: ceil(reach), capped
+    weight0: f32,            // anisotropic: every kernel's filtered weight ...
+    direction0: vec2<f32>,   // ... and carrier direction B^-1 (cos omega0, sin omega0)
+}
+
+// largest eigenvalue of a symmetric 2x2 matrix
+fn gaborMaxEigen(A: mat2x2<f32>) -> f32 {
+    let mid = 0.5 * (A[0][0] + A[1][1]);
+    let dev = 0.5 * (A[0][0] - A[1][1]);
+    return mid + sqrt(dev * dev + A[0][1] * A[0][1]);
+}
+
+// the footprint covariance S = s^2 J J^T; a non-finite J gives S = 0 (the unfiltered kernel)
+fn gaborFootprint(J: mat2x2<f32>, s: f32) -> mat2x2<f32> {
+    let S = s * s * J * transpose(J);
+    let size = abs(S[0][0]) + abs(S[1][1]) + abs(S[0][1]);
+    if (size == size && size < 1e30) { return S; }
+    return mat2x2<f32>();
+}
+
+// the filter's damping of a kernel of frequency F along u: exp(-2 pi^2 F^2 u^T M u)
+fn gaborFilteredWeight(F: f32, u: vec2<f32>, M: mat2x2<f32>) -> f32 {
+    return exp(-2.0 * GABOR_PI * GABOR_PI * F * F * dot(u, M * u));
+}
+
+fn gaborFilter(S: mat2x2<f32>, g: GaborParams) -> GaborFilter {
+    let B = mat2x2<f32>(1.0, 0.0, 0.0, 1.0) + GABOR_TAU * g.a * g.a * S;
+    let det = B[0][0] * B[1][1] - B[0][1] * B[1][0];
+    let Binv = (1.0 / det) * mat2x2<f32>(vec2<f32>(B[1][1], -B[0][1]),
+                                         vec2<f32>(-B[1][0], B[0][0]));
+    let reach = sqrt(gaborMaxEigen(B));
+    let cells = min(i32(ceil(reach)), GABOR_FILTER_CELLS);
+    let M = S * Binv;
+    let weight0 = inverseSqrt(det) * gaborFilteredWeight(g.F0, g.direction, M);
+    return GaborFilter(S, Binv, M, inverseSqrt(det), reach, cells, weight0, Binv * g.direction);
+}
+
+// an impulse's filtered kernel: its weight factor det(B)^-1/2 exp(-2 pi^2 f^T M f), carrier
+// direction B^-1 u and phase per radius unit (anisotropic: the filter's shared ones)
+fn gaborFilteredCarrier(i: GaborImpulse, h: GaborFilter, g: GaborParams,
+                        direction: ptr<function, vec2<f32>>, phase: ptr<function, f32>) -> f32 {
+    *phase = i.phase;
+    if (g.mode == GABOR_ANISOTROPIC) {
+        *direction = h.direction0;
+        return h.weight0;
+    }
+    *direction = gaborDirection(i.omega, g);
+    let F = *phase / (GABOR_TAU * g.radius);
+    let weight = h.scale * gaborFilteredWeight(F, *direction, h.M);
+    *direction = h.Binv * *direction;
+    return weight;
+}
+
+// ---- gabor_noise.glsl ----
 
 const GABOR_LOG2_CUTOFF: f32 = -4.321928094887363;  // log2(0.05)
 
@@ -286,23 +354,28 @@ fn gaborKernelCellComplex(d: vec2<f32>, d2: f32, direction: vec2<f32>, phase: f3
     return g.K * exp2(GABOR_LOG2_CUTOFF * d2) * vec2<f32>(cos(t), sin(t));
 }
 
-// the kernels of one cell at d0 = point - cell corner (cell units), truncated where the
-// envelope is the cutoff, summed as (Re, Im) where `imag`, else (Re, 0); parts = 0 skips it
-fn gaborCellSum(d0: vec2<f32>, seed: u32, g: GaborParams, parts: f32, imag: bool) -> vec2<f32> {
+// the kernels of one cell at d0 = point - cell corner (cell units), filtered by h where
+// `filtered`, truncated where the envelope is the cutoff; summed as (Re, Im) where `imag`,
+// else (Re, 0); parts = 0 skips the cell
+fn gaborCellSum(d0: vec2<f32>, seed: u32, h: GaborFilter, filtered: bool, g: GaborParams,
+                parts: f32, imag: bool) -> vec2<f32> {
     var x = seed;
     let n = gaborPoisson(&x, parts, g.threshold);
     var sum = vec2<f32>(0.0);
     for (var k = 0; k < n; k++) {
         let i = gaborDraw(&x, g);
         let d = gaborToRadius(d0 - i.xi, g);
-        let d2 = dot(d, d);
+        let d2 = select(dot(d, d), dot(d, h.Binv * d), filtered);
         if (d2 < 1.0) {
-            let direction = gaborDirection(i.omega, g);
-            let t = i.phase * dot(d, direction);
+            var direction = gaborDirection(i.omega, g);
+            var phase = i.phase;
+            var weight = 1.0;
+            if (filtered) { weight = gaborFilteredCarrier(i, h, g, &direction, &phase); }
+            let t = phase * dot(d, direction);
             let envelope = g.K * exp2(GABOR_LOG2_CUTOFF * d2);
             let kernel = select(vec2<f32>(envelope * cos(t), 0.0),
-                                gaborKernelCellComplex(d, d2, direction, i.phase, g), imag);
-            sum += i.w * kernel;
+                                gaborKernelCellComplex(d, d2, direction, phase, g), imag);
+            sum += select(i.w * kernel, i.w * weight * kernel, filtered);
         }
     }
     return sum;
@@ -315,22 +388,33 @@ fn gaborCellDistance2(f: vec2<f32>, o: vec2<f32>, g: GaborParams) -> f32 {
     return dot(gap, gap);
 }
 
-// the unfiltered sum at q (cell units, relative to `cell`) over the 3x3 cells a kernel can
-// reach; (Re, Im) where `imag`, else (Re, 0)
-fn gaborNoiseSum(q: vec2<f32>, cell: vec2<i32>, g: GaborParams, imag: bool) -> vec2<f32> {
+// the sum at q (cell units, relative to `cell`) over the cells a kernel can reach: 3x3, or
+// filtered the cells within the widened support (at most GABOR_FILTER_CELLS each side);
+// (Re, Im) where `imag`, else (Re, 0)
+fn gaborSum(q: vec2<f32>, cell: vec2<i32>, h: GaborFilter, filtered: bool, g: GaborParams,
+            imag: bool) -> vec2<f32> {
     let own = floor(q);
     let f = q - own;
     let base = cell + vec2<i32>(own);
+    let cells = select(1, h.cells, filtered);
+    let reach2 = select(1.0, h.reach * h.reach, filtered);
     var sum = vec2<f32>(0.0);
-    for (var dj = -1; dj <= 1; dj++) {
-        for (var di = -1; di <= 1; di++) {
+    for (var dj = -cells; dj <= cells; dj++) {
+        for (var di = -cells; di <= cells; di++) {
             let o = vec2<f32>(f32(di), f32(dj));
             // a cell none of whose points reaches f draws nothing (zero parts skip its loops)
-            let parts = select(0.0, g.parts, gaborCellDistance2(f, o, g) < 1.0);
-            sum += gaborCellSum(f - o, gaborSeed(base + vec2<i32>(di, dj), g), g, parts, imag);
+            let parts = select(0.0, g.parts, gaborCellDistance2(f, o, g) < reach2);
+            sum += gaborCellSum(f - o, gaborSeed(base + vec2<i32>(di, dj), g), h, filtered, g,
+                                parts, imag);
         }
     }
     return sum;
+}
+
+// the unfiltered sum at q (cell units, relative to `cell`), (Re, Im) where `imag`
+fn gaborNoiseSum(q: vec2<f32>, cell: vec2<i32>, g: GaborParams, imag: bool) -> vec2<f32> {
+    var none: GaborFilter;                             // unread: the unfiltered sum
+    return gaborSum(q, cell, none, false, g, imag);
 }
 
 fn gaborNoise(q: vec2<f32>, cell: vec2<i32>, g: GaborParams) -> f32 {
@@ -350,6 +434,116 @@ fn gaborNoiseAt(p: vec2<f32>, g: GaborParams) -> f32 {
 
 fn gaborComplexAt(p: vec2<f32>, g: GaborParams) -> vec2<f32> {
     return gaborComplex(p / g.cell, vec2<i32>(0), g);
+}
+
+// ---- gabor_filtered.glsl ----
+
+const GABOR_FILTER_WIDTH: f32 = 0.5;      // the default pixel filter's sd, output px
+const GABOR_FILTER_FLOOR: f32 = 1e-3;     // below this share of sigma: the mean 0
+const GABOR_FILTER_QUADRATURE: i32 = 16;  // midpoints per axis, band-limited variance
+
+// exp(-x) I0(x) for x >= 0, Abramowitz & Stegun 9.8.1-9.8.2 (relative error < 2e-7)
+fn gaborBesselI0e(x: f32) -> f32 {
+    if (x < 3.75) {
+        let t = x * x / 14.0625;
+        return exp(-x) * (1.0 + t * (3.5156229 + t * (3.0899424 + t * (1.2067492
+               + t * (0.2659732 + t * (0.0360768 + t * 0.0045813))))));
+    }
+    let t = 3.75 / x;
+    return inverseSqrt(x) * (0.39894228 + t * (0.01328592 + t * (0.00225319 + t * (-0.00157565
+           + t * (0.00916281 + t * (-0.02057706 + t * (0.02635537 + t * (-0.01647633
+           + t * 0.00392377))))))));
+}
+
+// E over the impulses' orientations of exp(-4 pi^2 F^2 u^T M u), u = (cos w, sin w): one
+// orientation (anisotropic) or uniformly on the circle (isotropic: exp(-c m2) I0e(c (m1 -
+// m2)/2), m1 >= m2 M's eigenvalues); gabor_filtered.glsl's gaborFilteredCarrier(F, h, g)
+fn gaborFilteredLobes(F: f32, h: GaborFilter, g: GaborParams) -> f32 {
+    let c = 2.0 * GABOR_TAU * GABOR_PI * F * F;
+    if (g.mode == GABOR_ANISOTROPIC) { return exp(-c * dot(g.direction, h.M * g.direction)); }
+    let m1 = gaborMaxEigen(h.M);
+    let m2 = h.M[0][0] + h.M[1][1] - m1;
+    return exp(-c * m2) * gaborBesselI0e(0.5 * c * (m1 - m2));
+}
+
+fn gaborBandFilteredCarrier(h: GaborFilter, g: GaborParams) -> f32 {
+    var sum = 0.0;
+    let n = f32(GABOR_FILTER_QUADRATURE);
+    for (var i = 0; i < GABOR_FILTER_QUADRATURE; i++) {
+        for (var j = 0; j < GABOR_FILTER_QUADRATURE; j++) {
+            let F = g.F0min + g.F0span * (f32(i) + 0.5) / n;
+            let w = g.omegaMin + GABOR_TAU * g.omegaScale * (f32(j) + 0.5) / n;
+            let u = vec2<f32>(cos(w), sin(w));
+            sum += exp(-2.0 * GABOR_TAU * GABOR_PI * F * F * dot(u, h.M * u));
+        }
+    }
+    return sum / (n * n);
+}
+
+// variance of the filtered noise: lambda/3 K^2/(4 a^2) det(B)^-1/2 (E[exp(-4 pi^2 f^T M f)]
+// + exp(-2 pi F0^2 / a^2)); exact for anisotropic and isotropic noise, band-limited by
+// GABOR_FILTER_QUADRATURE^2 midpoints in (F, omega); gaborVarianceFiltered(J, s, g) in GLSL
+fn gaborFilterVariance(h: GaborFilter, g: GaborParams) -> f32 {
+    let band = gaborIsBandLimited(g);
+    var lobes = 0.0;
+    if (band) { lobes = gaborBandFilteredCarrier(h, g); } else { lobes = gaborFilteredLobes(g.F0, h, g); }
+    let cross = select(exp(-2.0 * GABOR_PI * g.F0 * g.F0 / (g.a * g.a)), gaborBandCarrier(g),
+                       band);
+    return gaborBaseVariance(g) * h.scale * (lobes + cross);
+}
+
+fn gaborVarianceFiltered(J: mat2x2<f32>, s: f32, g: GaborParams) -> f32 {
+    return gaborFilterVariance(gaborFilter(gaborFootprint(J, s), g), g);
+}
+
+// an upper bound of the filtered variance over sigma^2, one exp: every kernel's lobes are at
+// least as damped as along M's smallest eigenvalue at the lowest frequency
+fn gaborFilteredShare(h: GaborFilter, g: GaborParams) -> f32 {
+    let F = select(g.F0, g.F0min, gaborIsBandLimited(g));
+    let m2 = h.M[0][0] + h.M[1][1] - gaborMaxEigen(h.M);
+    let cross = select(exp(-2.0 * GABOR_PI * g.F0 * g.F0 / (g.a * g.a)), gaborBandCarrier(g),
+                       gaborIsBandLimited(g));
+    return h.scale * (exp(-2.0 * GABOR_TAU * GABOR_PI * F * F * m2) + cross) / (1.0 + cross);
+}
+
+// the filtered sum at q (cell units, relative to `cell`) under the footprint covariance S
+// (px^2): gaborSum filtered by gaborFilter(S, g); the mean 0 where the filtered sigma is below
+// GABOR_FILTER_FLOOR sigma. (Re, Im) where `imag`
+fn gaborFootprintSum(q: vec2<f32>, cell: vec2<i32>, S: mat2x2<f32>, g: GaborParams,
+                     imag: bool) -> vec2<f32> {
+    let h = gaborFilter(S, g);
+    if (gaborFilteredShare(h, g) < GABOR_FILTER_FLOOR * GABOR_FILTER_FLOOR) {
+        return vec2<f32>(0.0);
+    }
+    return gaborSum(q, cell, h, true, g, imag);
+}
+
+fn gaborNoiseFootprint(q: vec2<f32>, cell: vec2<i32>, S: mat2x2<f32>, g: GaborParams) -> f32 {
+    return gaborFootprintSum(q, cell, S, g, false).x;
+}
+
+// the filtered complex sum S_f: gaborNoiseFootprint is its real part
+fn gaborComplexFootprint(q: vec2<f32>, cell: vec2<i32>, S: mat2x2<f32>,
+                         g: GaborParams) -> vec2<f32> {
+    return gaborFootprintSum(q, cell, S, g, true);
+}
+
+fn gaborComplexFiltered(q: vec2<f32>, cell: vec2<i32>, J: mat2x2<f32>, s: f32,
+                        g: GaborParams) -> vec2<f32> {
+    return gaborComplexFootprint(q, cell, gaborFootprint(J, s), g);
+}
+
+// the noise averaged over a Gaussian pixel of s output px, J = d(noise px)/d(output px)
+// (columns: per output x, per output y; at zoom z, J = I / z)
+fn gaborNoiseFiltered(q: vec2<f32>, cell: vec2<i32>, J: mat2x2<f32>, s: f32,
+                      g: GaborParams) -> f32 {
+    return gaborNoiseFootprint(q, cell, gaborFootprint(J, s), g);
+}
+
+// fragment shaders: the footprint from the derivatives of the noise position p (px)
+fn gaborNoiseFilteredAt(p: vec2<f32>, g: GaborParams) -> f32 {
+    return gaborNoiseFiltered(p / g.cell, vec2<i32>(0), mat2x2<f32>(dpdx(p), dpdy(p)),
+                              GABOR_FILTER_WIDTH, g);
 }
 
 // ---- gabor_signal.glsl ----

@@ -13,8 +13,12 @@ def _l09_2d(target: str, scene) -> str:
         import importlib
 
         port = importlib.import_module(f"{__package__}.{target}")
-        return port.generate(scene.params, scene.grid() if scene.tileable else None,
-                             (scene.signal, scene.profile, scene.duty))
+        grid, signal = scene.grid() if scene.tileable else None, (scene.signal, scene.profile,
+                                                                   scene.duty)
+        if target == "osl":  # filtered from Coordinate's derivatives: the default of `filtered`
+            return port.generate(scene.params, grid, signal, scene.filter, scene.filter_width)
+        return port.generate(scene.params, grid, signal,
+                             scene.filter_width if scene.filter else None)
     from .glsl import generate
 
     return generate(target, scene.params, scene.grid() if scene.tileable else None,
@@ -42,9 +46,18 @@ def _blender(target: str, scene) -> str:
 SNIPPETS = {"l09-2d": _l09_2d, "l09-3d": _l09_3d, "blender-2d": _blender, "blender-3d": _blender}
 
 
+# the targets whose snippet draws the filtered noise of --filter (docs/snippet.md)
+FILTERED = ("wgsl", "osl")
+
+
 def check_covered(target: str, scene) -> str:
-    """The scene's noise model, or ParamError where `target` is a port that lacks it."""
+    """The scene's noise model, or ParamError where `target` is a port that lacks it or the
+    filter the scene asks for."""
     model = model_of(scene).name
+    if scene.filter and (target not in FILTERED or model != "l09-2d"):
+        raise ParamError("filter", f"the {target} snippet of the {model} noise draws it "
+                                   f"unfiltered; filtered: --target {' or '.join(FILTERED)} "
+                                   "of the l09-2d noise (docs/snippet.md)")
     covered = PORTS.get(target)
     if covered is not None and model not in covered:
         raise ParamError("target", f"{target} covers the {', '.join(covered)} noise, the "

@@ -54,10 +54,24 @@ struct GaborView {{
 }}
 """
 EVALUATE = """\
-    let N = gaborNoise(view.centerFrac + pixel / g.cell, view.centerCell, g);
+    let N = gaborNoise(view.centerFrac + pixel / (GABOR_ZOOM * g.cell), view.centerCell, g);
     let v = clamp(0.5 + 0.5 * N / (3.0 * sqrt(gaborVariance(g))), 0.0, 1.0);"""
 EVALUATE_SIGNAL = """\
-    let S = gaborComplex(view.centerFrac + pixel / g.cell, view.centerCell, g);  // (Re, Im)
+    let S = gaborComplex(view.centerFrac + pixel / (GABOR_ZOOM * g.cell), view.centerCell,
+                         g);  // (Re, Im)
+    let v = gaborSignalDisplay(S, GABOR_SIGNAL, GABOR_PROFILE, GABOR_DUTY, g);"""
+# filtered (--filter): the pixel's average over a Gaussian of GABOR_FILTER_S output px, the
+# footprint J = I / zoom; shown over the unfiltered sigma, as `gabor render --filter`
+FOOTPRINT = """\
+    let J = mat2x2<f32>(1.0 / GABOR_ZOOM, 0.0, 0.0, 1.0 / GABOR_ZOOM);  // noise px per px
+"""
+EVALUATE_FILTERED = FOOTPRINT + """\
+    let N = gaborNoiseFiltered(view.centerFrac + pixel / (GABOR_ZOOM * g.cell),
+                               view.centerCell, J, GABOR_FILTER_S, g);
+    let v = clamp(0.5 + 0.5 * N / (3.0 * sqrt(gaborVariance(g))), 0.0, 1.0);"""
+EVALUATE_SIGNAL_FILTERED = FOOTPRINT + """\
+    let S = gaborComplexFiltered(view.centerFrac + pixel / (GABOR_ZOOM * g.cell),
+                                 view.centerCell, J, GABOR_FILTER_S, g);  // (Re, Im)
     let v = gaborSignalDisplay(S, GABOR_SIGNAL, GABOR_PROFILE, GABOR_DUTY, g);"""
 BAND_LIMITS = ("    g = gaborBandLimits(g, GABOR_F0_MIN, GABOR_F0_MAX, GABOR_OMEGA_MIN, "
                "GABOR_OMEGA_MAX);\n")
@@ -72,18 +86,24 @@ def library() -> str:
 
 
 def generate(params: GaborParams = GaborParams(), grid: CellGrid | None = None,
-             signal: tuple = ("value", "sine", 0.5)) -> str:
+             signal: tuple = ("value", "sine", 0.5), filter_width: float | None = None) -> str:
     """The WGSL module drawing `params` (band-limited, tileable over `grid`, `signal` =
-    (signal, profile, duty) as viewer.engines.glsl.generate)."""
+    (signal, profile, duty) as viewer.engines.glsl.generate); `filter_width`: the noise
+    averaged over a Gaussian pixel of that many output px (``--filter``), None unfiltered."""
     if params.mode not in MODES:
         raise ParamError("mode", f"the wgsl target draws {', '.join(MODES)} noise, "
                                  f"got {params.mode!r}")
+    if params.kernel_window != "truncated":
+        raise ParamError("kernel-window", "the wgsl port truncates the kernels at the radius: "
+                                          "truncated only (docs/snippet.md)")
     complex_sum = signal[0] != "value"
     options = (BAND_LIMITS if params.band_limited else "") + (PERIODIC if grid else "")
-    entry = ENTRY.format(options=options, evaluate=EVALUATE_SIGNAL if complex_sum else EVALUATE)
+    evaluate = ((EVALUATE_SIGNAL_FILTERED if complex_sum else EVALUATE_FILTERED)
+                if filter_width is not None else EVALUATE_SIGNAL if complex_sum else EVALUATE)
+    entry = ENTRY.format(options=options, evaluate=evaluate)
     return "".join([banner(), "\n", library().rstrip("\n"), "\n\n",
                     "// ---- example entry point: the noise view of `gabor render` at zoom 1 "
-                    "----\n", overrides(params, grid),
+                    "----\n", overrides(params, grid, filter_width),
                     signal_block(*signal) if complex_sum else "", "\n", entry])
 
 
@@ -97,7 +117,8 @@ def banner() -> str:
         "Usage, parameters and precision notes: docs/snippet.md."])
 
 
-def overrides(params: GaborParams, grid: CellGrid | None) -> str:
+def overrides(params: GaborParams, grid: CellGrid | None,
+              filter_width: float | None = None) -> str:
     """The parameters as WGSL `override` constants, by the GLSL targets' names and units."""
     p = params
     lines = [f"// K {p.K:g} (envelope magnitude), a {p.a:g} /px (envelope width), "
@@ -115,6 +136,10 @@ def overrides(params: GaborParams, grid: CellGrid | None) -> str:
                  for name, kind, (field, axis) in PERIODIC_PARAMETERS]
     for name, kind, value in rows:
         lines.append(f"override {name}: {TYPES[kind]} = {value_literal(kind, value)};")
+    lines.append("override GABOR_ZOOM: f32 = 1.0;  // output px per noise px (--zoom)")
+    if filter_width is not None:
+        lines.append(f"override GABOR_FILTER_S: f32 = {literal('float', filter_width)};  "
+                     "// --filter: the pixel filter's standard deviation, output px")
     return "\n".join(lines) + "\n"
 
 

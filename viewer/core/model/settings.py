@@ -305,12 +305,12 @@ SETTINGS: tuple[Setting, ...] = (
             commands=SCENE_COMMANDS, stored=_always),
     Setting("filter", "filter", "switch", False, "anti-aliased: each pixel the noise's average "
             "over a Gaussian pixel", shown="off (render), on (preview)",
-            commands=SCENE_COMMANDS, negatable=True, stored=lambda scene: scene.filter),
+            commands=EVERY_COMMAND, negatable=True, stored=lambda scene: scene.filter),
     Setting("filter_width", "filter", "number", 0.5, "the pixel filter's standard deviation "
             "(0.5 passes 0.29 at Nyquist: no aliasing, softer; 0.289, a box pixel's, passes "
             "0.66: sharper, leaks more)",
             "output px", low=0.0, high=1e3, open_low=True, metavar="S",
-            commands=SCENE_COMMANDS, slider=(0.05, 5.0, True), stored=lambda scene: scene.filter,
+            commands=EVERY_COMMAND, slider=(0.05, 5.0, True), stored=lambda scene: scene.filter,
             unused=_not_filtered),
     Setting("camera_height", "camera", "number", 100.0, "plane view: camera height",
             "noise px", low=0.0, high=1e6, open_low=True, metavar="H",
