@@ -158,6 +158,26 @@ def test_filtered_module_draws_gabor_render_filter(device, case):
     assert np.mean(np.abs(got - unfiltered) > 1.0 / 255.0) > 0.5
 
 
+@pytest.mark.parametrize("params", [ANISO, ISO, BAND], ids=["anisotropic", "isotropic",
+                                                              "band-limited"])
+def test_filtered_variance_is_the_closed_form(device, params):
+    """gaborVarianceFiltered(J, s, g) / gaborVariance(g), drawn by the module for a sheared,
+    stretched J, is viewer.core.l09.filtering.variance's share within 1e-5 (f32)."""
+    from viewer.core.l09 import filtering
+
+    J, s = np.array([[2.5, 0.7], [-0.4, 1.3]]), 0.6
+    scene = Scene(params=params, width=16, height=16, filter=True)
+    matrix = ", ".join(repr(float(v)) for v in J.T.ravel())  # WGSL's columns
+    code = registry.generate("wgsl", scene).replace(
+        "    return vec4<f32>(v, v, v, 1.0);\n}",
+        f"    let share = gaborVarianceFiltered(mat2x2<f32>({matrix}), {s!r}, g)"
+        " / gaborVariance(g);\n    return vec4<f32>(share, v, v, 1.0);\n}")
+    got = draw(device, code, scene)
+    want = filtering.variance(params, filtering.footprint(J, s)) / params.variance
+    assert 0.01 < want < 0.9
+    assert np.allclose(got, want, rtol=1e-5, atol=0), (got[0, 0], want)
+
+
 BLENDER_CASES = {  # the node's outputs over its Vector space (docs/spec.md §11)
     "2d-value": Scene(width=64, height=48, center=(0.5, 0.5), zoom=64.0, generator="blender"),
     "2d-a0.5-phase-far": Scene(width=64, height=48, center=(-310.2, 71.5), zoom=20.0,

@@ -2,13 +2,16 @@
 contributors: gabor-viewer authors
 description: |
     Gabor noise by sparse convolution (gabor.glsl) in WGSL, for WebGPU: the port of
-    gabor_params.glsl, gabor_stream.glsl, the unfiltered sums of gabor_noise.glsl and
-    gabor_signal.glsl, function by function and in the same order, so that the two read side by
-    side. The stream (seed, LCG, Poisson count, draw order) is bit-exact with the GLSL and with
+    gabor_params.glsl, gabor_stream.glsl, gabor_footprint.glsl, the sums of gabor_noise.glsl
+    (unfiltered and filtered), gabor_filtered.glsl and gabor_signal.glsl, function by function
+    and in the same order, so that the two read side by side. The stream (seed, LCG, Poisson count, draw order) is bit-exact with the GLSL and with
     the numpy twin viewer/core/l09/reference.py. WGSL has no preprocessor and no overloading:
     the options of the GLSL are run-time values here (the mode in g.mode, the tileable grid in
     g.period), the constants are `const` declarations, and the overloads carry their argument
-    in their name (gaborNoiseAt for gaborNoise(p, g), gaborComplexAt for gaborComplex(p, g)).
+    in their name (gaborNoiseAt for gaborNoise(p, g), gaborComplexAt for gaborComplex(p, g),
+    gaborNoiseFilteredAt for gaborNoiseFiltered(p, g), gaborFilteredLobes for
+    gaborFilteredCarrier(F, h, g), gaborFilterVariance for gaborVarianceFiltered(h, g)); out
+    parameters are ptr<function, T>.
     `gabor snippet --target wgsl` appends an example entry point whose parameters are
     `override` constants (docs/snippet.md).
 use:
@@ -23,10 +26,21 @@ use:
     - fn gaborComplex(q: vec2<f32>, cell: vec2<i32>, g: GaborParams) -> vec2<f32>
           the complex sum S = (Re, Im) of docs/spec.md §10
     - fn gaborVariance(g: GaborParams) -> f32, gaborSignalDisplay(S, signal, profile, duty, g)
+    - fn gaborNoiseFiltered(q: vec2<f32>, cell: vec2<i32>, J: mat2x2<f32>, s: f32,
+          g: GaborParams) -> f32
+          the noise averaged over a Gaussian pixel of s output px, J = d(noise px)/d(output
+          px) (at zoom z, I / z); gaborComplexFiltered the same for S; gaborNoiseFilteredAt(p,
+          g) takes J from dpdx/dpdy of p (px; fragment stage)
+    - fn gaborNoiseFootprint(q, cell, S: mat2x2<f32>, g) -> f32, gaborFootprint(J, s),
+          gaborVarianceFiltered(J, s, g): the same for a footprint covariance S, and its
+          closed-form variance
 options:
     - GABOR_CUTOFF, GABOR_POISSON_CHUNK: `const` declarations below (0.05, 64.0)
+    - GABOR_FILTER_CELLS, GABOR_FILTER_WIDTH, GABOR_FILTER_FLOOR, GABOR_FILTER_QUADRATURE:
+          `const` declarations (2, 0.5, 1e-3, 16), gabor_filtered.glsl's options
     - GABOR_ANISOTROPIC, GABOR_ISOTROPIC, GABOR_BAND_LIMITED: values of the mode argument (0, 1,
-          2); the spectrum-table mode and the filtered noise are GLSL only
+          2); the spectrum-table mode, the smooth kernel window and the quad sums are GLSL
+          only
 examples:
     - let n = gaborNoiseAt(pos.xy, gaborParams(1.0, 0.05, 0.0625, 0.785398, 64.0,
           GABOR_ANISOTROPIC, 0u));
