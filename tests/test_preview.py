@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from viewer.preview import live, watch
-from viewer.core.image import readouts
+from viewer.core.image import layers, readouts
 from viewer.gl import shaderdir, shaders, usershader
 from viewer.pipeline.glbackend import GLBackend
 from viewer.api import export, render_scene
@@ -627,3 +627,64 @@ def test_labels_and_controls_say_what_is_drawn():
     assert kernel_note(layered) == " (the 3 layers' kernels, summed by weight)"
     assert kernel_note(Scene()) == "" and "ω0" in kernel_note(Scene(params=GaborParams(
         mode="isotropic")))
+
+
+def woven_scene(size: int) -> Scene:
+    """examples/layers-woven.toml, tileable, at size² (its spectrum: four one-bin peaks)."""
+    from viewer.cli.commands import scene_from_args
+    from viewer.cli.flags import build_parser
+
+    args = build_parser().parse_args(["render", "--params", str(EXAMPLES / "layers-woven.toml"),
+                                      "--size", str(size), "--tileable", "--out", "x.png"])
+    return scene_from_args(args)[0]
+
+
+def peaks(image: np.ndarray, floor: float = 0.1) -> list[tuple[int, int]]:
+    """Local maxima (3×3) above `floor` of the image's maximum."""
+    padded = np.pad(image, 1, constant_values=-np.inf)
+    around = np.max([padded[1 + dy:padded.shape[0] - 1 + dy, 1 + dx:padded.shape[1] - 1 + dx]
+                     for dy in (-1, 0, 1) for dx in (-1, 0, 1)], axis=0)
+    return list(zip(*np.nonzero((image >= around) & (image > floor * image.max()))))
+
+
+ANISOTROPIC = Scene(params=GaborParams(impulses=24, seed=3, a=0.03, F0=0.15, omega0=0.6),
+                    width=96, height=96)
+
+
+@pytest.mark.parametrize("design", ["woven", "anisotropic"])
+def test_spectrum_previews_keep_every_peak(gl, design, monkeypatch):
+    """What a spectral panel shows while the noise panel is at 1/2, 1/4, 1/8 has every peak
+    of the full-resolution panel at ≥ half its height, held or not (coarse sampling of the
+    woven design's one-bin peaks kept one at 0.16, 0.004, 0.0 of its height)."""
+    scene = woven_scene(120) if design == "woven" else ANISOTROPIC  # 120: off the 1/k grids
+    programs = type("Programs", (), {"renderer": gl, "generations": {"previewer": 0}})()
+    views = ("noise", "noise-spectrum", "kernel-spectrum")
+    full = {v: layers.combine(dataclasses.replace(scene, view=v),
+                              lambda part, _: gl.render(part)) for v in views[1:]}
+    found = {v: peaks(full[v]) for v in views[1:]}
+    assert len(found["noise-spectrum"]) >= 2
+    for k in (2, 4, 8):
+        monkeypatch.setattr(live, "MAX_FACTOR", k)
+        for held, focus in ((False, None), (True, "noise-spectrum"), (True, "noise")):
+            scheduler = Live([ViewSource(v, programs) for v in views], preview_budget=1e-6)
+            scheduler.step(scene, interacting=held, focus=focus)
+            assert focus == "noise-spectrum" or scheduler.panels["noise"].factor == k
+            for view in views[1:]:
+                panel = scheduler.panels[view]
+                assert panel.current() is not None, (k, held, view)  # drawn, never skipped
+                image, shown = panel.current()
+                big = live.upscale(image, scene.width, scene.height,
+                                   scene.width // shown.width)
+                for row, col in found[view]:
+                    assert big[row, col] >= 0.5 * full[view][row, col], (k, held, view, row, col)
+
+
+def test_faithful_factors_draw_spectra_whole_or_keep_them():
+    costs, spectral, overhead = [0.5, 0.5, 0.004], [False, True, True], 0.001
+    assert live.faithful_factors(costs, spectral, 0.02, overhead=overhead)[1:] == [1, 1]
+    held = live.faithful_factors(costs, spectral, 0.02, focus=0, held=True, overhead=overhead)
+    assert held[1] is None and held[2] == 1  # too heavy while held: kept; the light one drawn
+    assert held[0] == live.focused_factors([0.5, 0.0, 0.0], 0.02 - 0.005, 0, overhead)[0]
+    fresh = live.faithful_factors(costs, spectral, 0.02, focus=0, held=True,
+                                  drawn=[True, False, True], overhead=overhead)
+    assert fresh[1] == 1  # nothing to keep: drawn whole

@@ -7,11 +7,12 @@ fits PREVIEW_BUDGET (W/k × H/k pixels covering the same frame); panels whose ke
 change keep their image. While a control is held, the `focus` panel (the one under the
 pointer, else the noise's place) gets FOCUS_SHARE of the budget and the other changed
 panels share the rest; one that cannot fit it even at MAX_FACTOR keeps its previous image
-until the control is let go (docs/spec.md §14). Otherwise — unless a control is
-still held and moved within SETTLE seconds — the next rows of the full-resolution images are
-drawn within REFINE_BUDGET, over the preview scaled up. A cost model (kernel evaluations per
-pixel, as the renderer counts them, times each panel's measured seconds per evaluation) sizes
-both. No UI and no GL context here: panels draw through their sources
+until the control is let go (docs/spec.md §14). Spectral panels are drawn whole at full
+resolution or not at all (faithful_factors): a coarse grid would miss a one-bin peak.
+Otherwise — unless a control is still held and moved within SETTLE seconds — the next rows
+of the full-resolution images are drawn within REFINE_BUDGET, over the preview scaled up.
+A cost model (kernel evaluations per pixel, as the renderer counts them, times each panel's
+measured seconds per evaluation) sizes both. No UI and no GL context here: panels draw through their sources
 (viewer.preview.sources: what each panel draws and what its image depends on).
 """
 
@@ -26,7 +27,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..core.model.scene import Scene
+from ..core.model.scene import SPECTRAL_VIEWS, Scene
 
 PREVIEW_BUDGET = 0.022  # seconds of drawing per frame while the scene changes
 REFINE_BUDGET = 0.022  # seconds of drawing per frame while refining
@@ -109,6 +110,28 @@ def focused_factors(costs: list[float], budget: float, focus: int | None,
         shared = [next(again) if ok else None for ok in fits]
     shared.insert(focus, factors[0])
     return shared
+
+
+def faithful_factors(costs: list[float], spectral: list[bool], budget: float,
+                     focus: int | None = None, held: bool = False, drawn: list[bool] | None = None,
+                     overhead: float = DRAW_OVERHEAD) -> list[int | None]:
+    """focused_factors for panels of which the `spectral` ones are never drawn coarse.
+
+    A spectrum's peaks can be a bin wide, so a coarser grid misses them; a spectral panel is
+    drawn whole at full resolution (1) or not at all (None: it keeps its previous image).
+    While a control is `held` one that has an image (`drawn`) is drawn only if it fits its
+    share of the budget (FOCUS_SHARE for the focus, else an equal share); otherwise always.
+    The other panels share what the drawn spectra leave, as focused_factors gives it.
+    """
+    drawn = drawn if drawn is not None else [True] * len(costs)
+    share = [FOCUS_SHARE * budget if i == focus else budget / len(costs)
+             for i in range(len(costs))]
+    whole = [not held or not had or overhead + cost <= part
+             for cost, had, part in zip(costs, drawn, share)]
+    spent = sum(overhead + cost for cost, s, w in zip(costs, spectral, whole) if s and w)
+    rest = focused_factors([0.0 if s else cost for cost, s in zip(costs, spectral)],
+                           max(0.0, budget - spent), focus, overhead)
+    return [(1 if w else None) if s else k for k, s, w in zip(rest, spectral, whole)]
 
 
 def upscale(preview: np.ndarray, width: int, height: int, factor: int) -> np.ndarray:
@@ -196,7 +219,7 @@ class Live:
             self.last_change = start
             names = [p.source.name for p in stale]
             self._preview(stale, scene, names.index(focus) if interacting and focus in names
-                          else None)
+                          else None, interacting)
             action = "preview"
         elif interacting and start - self.last_change < self.settle:
             action = "hold"
@@ -223,11 +246,15 @@ class Live:
             panel.rates.append((seconds - DRAW_OVERHEAD) / work)
         return values
 
-    def _preview(self, stale: list[Panel], scene: Scene, focus: int | None = None):
+    def _preview(self, stale: list[Panel], scene: Scene, focus: int | None = None,
+                 held: bool = False):
         frames = [p.source.frame(scene) for p in stale]
-        factors = focused_factors([self._cost(p, f) for p, f in zip(stale, frames)],
-                                  self.preview_budget, focus)
-        self.factor = factors[focus] if focus is not None else max(factors)
+        factors = faithful_factors([self._cost(p, f) for p, f in zip(stale, frames)],
+                                   [f.view in SPECTRAL_VIEWS for f in frames],
+                                   self.preview_budget, focus, held,
+                                   [p.current() is not None for p in stale])
+        drawn = [k for k in factors if k is not None] or [1]
+        self.factor = factors[focus] if focus is not None and factors[focus] else max(drawn)
         for panel, frame, factor in zip(stale, frames, factors):
             if factor is None:  # kept as it was: drawn once the control is let go
                 continue
