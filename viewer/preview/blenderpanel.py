@@ -25,7 +25,7 @@ SLIDERS = {  # BlenderParams attribute → (label, low, high, logarithmic)
     "scale": ("Scale", 0.1, 100.0, True),
     "frequency": ("Frequency", 0.01, 20.0, True),
     "anisotropy": ("Anisotropy", 0.0, 1.0, False),
-    "orientation": ("Orientation rad", 0.0, 2 * math.pi, False),
+    "orientation": ("Orientation", 0.0, 2 * math.pi, False),  # radians
 }
 
 

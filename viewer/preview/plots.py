@@ -20,14 +20,17 @@ from .style import CONTROLS_WIDTH, DIM_COLOUR, ERROR_COLOUR
 
 ERROR_LINES = 12  # compile errors shown in the window (the rest cascade from them)
 PLOT_HEIGHT = 210
+LEGEND = (implot.Location_.north, implot.LegendFlags_.outside | implot.LegendFlags_.horizontal)
 
 
 def draw(app):
     """The readouts, below a separator, measured from the noise panel's latest image."""
     imgui.separator()
     if app.scene.model.node:  # σ, the Gaussian and the spectrum are the paper's
+        imgui.push_text_wrap_pos(CONTROLS_WIDTH - 10)  # wrapped within the column
         imgui.text_colored(imgui.ImVec4(*DIM_COLOUR), "Blender's node: its outputs are in "
                            "[0, 1] (docs/spec.md §11); the l09 readouts do not apply")
+        imgui.pop_text_wrap_pos()
         _frame_line(app)
         imgui.text_colored(imgui.ImVec4(*DIM_COLOUR), resolution_status(app.live))
         _errors(app)
@@ -36,8 +39,10 @@ def draw(app):
     _sigma_line(app)
     _frame_line(app)
     imgui.text_colored(imgui.ImVec4(*DIM_COLOUR), resolution_status(app.live))
-    _histogram_plot(app)
-    _profile_plot(app)
+    width = (imgui.get_content_region_avail().x - imgui.get_style().item_spacing.x) / 2
+    if _histogram_plot(app, width):  # side by side: both above the fold at 1400×1000
+        imgui.same_line()
+    _profile_plot(app, width)
     _errors(app)
 
 
@@ -115,34 +120,36 @@ def resolution_status(live) -> str:
     return f"refining: {100 * live.progress():.0f} %"
 
 
-def _histogram_plot(app):
+def _histogram_plot(app, width: float) -> bool:
     if app.stats is None or not app.noise_source.enabled:
-        return
+        return False
     hist = app.stats[2]
     reference = hist.label
-    if implot.begin_plot(f"values against {reference}###histogram",
-                         imgui.ImVec2(-1, PLOT_HEIGHT)):
+    if implot.begin_plot(f"values, {reference}###histogram", imgui.ImVec2(width, PLOT_HEIGHT)):
         axis = "N" if app.scene.signal == "value" else app.scene.signal
         implot.setup_axes(axis, "density", implot.AxisFlags_.auto_fit,
                           implot.AxisFlags_.auto_fit)
+        implot.setup_legend(*LEGEND)
         width = float(hist.centres[1] - hist.centres[0])
         implot.plot_bars("measured", hist.centres, hist.density, width)
         implot.plot_line(reference, hist.centres, hist.normal)
         implot.end_plot()
+    return True
 
 
-def _profile_plot(app):
+def _profile_plot(app, width: float):
     if not app.noise_source.enabled:
         return
-    if implot.begin_plot("radial profile of the periodogram", imgui.ImVec2(-1, PLOT_HEIGHT)):
+    if implot.begin_plot("periodogram, radial", imgui.ImVec2(width, PLOT_HEIGHT)):
         implot.setup_axes("cycles/px", "power", implot.AxisFlags_.auto_fit,
                           implot.AxisFlags_.auto_fit)
+        implot.setup_legend(*LEGEND)
         if app.scene.spectrum_scale == "log":
             implot.setup_axis_scale(implot.ImAxis_.y1, implot.Scale_.log10)
         if app.profile is not None:
             keep = np.isfinite(app.profile.measured) & (app.profile.measured > 0)
             r = app.profile.radius[keep]
-            implot.plot_line("periodogram", r, app.profile.measured[keep],
+            implot.plot_line("measured", r, app.profile.measured[keep],
                              implot.Spec(marker=implot.Marker_.circle, marker_size=2.5))
             if np.isfinite(app.profile.expected).any():
                 implot.plot_line("closed form", r, app.profile.expected[keep])
