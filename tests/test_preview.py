@@ -651,12 +651,15 @@ ANISOTROPIC = Scene(params=GaborParams(impulses=24, seed=3, a=0.03, F0=0.15, ome
                     width=96, height=96)
 
 
-@pytest.mark.parametrize("design", ["woven", "anisotropic"])
+@pytest.mark.parametrize("design", ["woven", "woven-filtered", "anisotropic"])
 def test_spectrum_previews_keep_every_peak(gl, design, monkeypatch):
     """What a spectral panel shows while the noise panel is at 1/2, 1/4, 1/8 has every peak
-    of the full-resolution panel at ≥ half its height, held or not (coarse sampling of the
-    woven design's one-bin peaks kept one at 0.16, 0.004, 0.0 of its height)."""
-    scene = woven_scene(120) if design == "woven" else ANISOTROPIC  # 120: off the 1/k grids
+    of the full-resolution panel at ≥ half its height, held or not (drawn at 1/k, the woven
+    design's peaks fell to 0.002 of their height at 120², to 0.099 and 0.0 with the window's
+    filter at 128²: a coarse pixel's wider filter)."""
+    scene = {"woven": woven_scene(120),  # 120²: its peaks off the 1/k grids
+             "woven-filtered": dataclasses.replace(woven_scene(128), filter=True),  # × |H|²
+             "anisotropic": ANISOTROPIC}[design]
     programs = type("Programs", (), {"renderer": gl, "generations": {"previewer": 0}})()
     views = ("noise", "noise-spectrum", "kernel-spectrum")
     full = {v: layers.combine(dataclasses.replace(scene, view=v),
