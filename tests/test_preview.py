@@ -666,28 +666,35 @@ def test_spectrum_previews_keep_every_peak(gl, design, monkeypatch):
                               lambda part, _: gl.render(part)) for v in views[1:]}
     found = {v: peaks(full[v]) for v in views[1:]}
     assert len(found["noise-spectrum"]) >= 2
-    for k in (2, 4, 8):
+    for k, held, focus in ((2, False, None), (4, False, None), (8, False, None),
+                           (8, True, "noise"), (8, True, "noise-spectrum")):
         monkeypatch.setattr(live, "MAX_FACTOR", k)
-        for held, focus in ((False, None), (True, "noise-spectrum"), (True, "noise")):
-            scheduler = Live([ViewSource(v, programs) for v in views], preview_budget=1e-6)
-            scheduler.step(scene, interacting=held, focus=focus)
-            assert focus == "noise-spectrum" or scheduler.panels["noise"].factor == k
-            for view in views[1:]:
+        scheduler = Live([ViewSource(v, programs) for v in views], preview_budget=1e-6,
+                         refine_budget=0.02)
+        scheduler.step(scene, interacting=held, focus=focus)
+        assert focus == "noise-spectrum" or scheduler.panels["noise"].factor == k
+        for _ in range(1000):
+            for view in views[1:]:  # a preview, or the rows above `rows` of the answer
                 panel = scheduler.panels[view]
-                assert panel.current() is not None, (k, held, view)  # drawn, never skipped
-                image, shown = panel.current()
-                big = live.upscale(image, scene.width, scene.height,
-                                   scene.width // shown.width)
-                for row, col in found[view]:
-                    assert big[row, col] >= 0.5 * full[view][row, col], (k, held, view, row, col)
+                if panel.current() is not None:
+                    image, at = panel.current()
+                    big = live.upscale(image, scene.width, scene.height, scene.width // at.width)
+                    for row, col in found[view]:
+                        if row < panel.rows or at.width < scene.width:
+                            assert big[row, col] >= 0.5 * full[view][row, col], (k, view, row)
+                assert panel.factor == 1, (k, held, view)  # never coarse
+            if scheduler.step(scene) == "idle":
+                break
+        for view in views[1:]:
+            assert np.array_equal(scheduler.panels[view].image, full[view]), (k, held, view)
 
 
 def test_faithful_factors_draw_spectra_whole_or_keep_them():
     costs, spectral, overhead = [0.5, 0.5, 0.004], [False, True, True], 0.001
-    assert live.faithful_factors(costs, spectral, 0.02, overhead=overhead)[1:] == [1, 1]
+    assert live.faithful_factors(costs, spectral, 0.02, overhead=overhead)[1:] == [0, 1]
     held = live.faithful_factors(costs, spectral, 0.02, focus=0, held=True, overhead=overhead)
     assert held[1] is None and held[2] == 1  # too heavy while held: kept; the light one drawn
     assert held[0] == live.focused_factors([0.5, 0.0, 0.0], 0.02 - 0.005, 0, overhead)[0]
     fresh = live.faithful_factors(costs, spectral, 0.02, focus=0, held=True,
                                   drawn=[True, False, True], overhead=overhead)
-    assert fresh[1] == 1  # nothing to keep: drawn whole
+    assert fresh[1] == 0  # nothing to keep: refined at full resolution

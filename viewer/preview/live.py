@@ -7,13 +7,14 @@ fits PREVIEW_BUDGET (W/k × H/k pixels covering the same frame); panels whose ke
 change keep their image. While a control is held, the `focus` panel (the one under the
 pointer, else the noise's place) gets FOCUS_SHARE of the budget and the other changed
 panels share the rest; one that cannot fit it even at MAX_FACTOR keeps its previous image
-until the control is let go (docs/spec.md §14). Spectral panels are drawn whole at full
-resolution or not at all (faithful_factors): a coarse grid would miss a one-bin peak.
+until the control is let go (docs/spec.md §14). Spectral panels are only drawn at full
+resolution, whole or by refinement (faithful_factors): a coarse grid would miss a one-bin peak.
 Otherwise — unless a control is still held and moved within SETTLE seconds — the next rows
 of the full-resolution images are drawn within REFINE_BUDGET, over the preview scaled up.
 A cost model (kernel evaluations per pixel, as the renderer counts them, times each panel's
-measured seconds per evaluation) sizes both. No UI and no GL context here: panels draw through their sources
-(viewer.preview.sources: what each panel draws and what its image depends on).
+measured seconds per evaluation) sizes both. No UI and no GL context here: panels draw
+through their sources (viewer.preview.sources: what each panel draws and what its image
+depends on).
 """
 
 from __future__ import annotations
@@ -117,21 +118,22 @@ def faithful_factors(costs: list[float], spectral: list[bool], budget: float,
                      overhead: float = DRAW_OVERHEAD) -> list[int | None]:
     """focused_factors for panels of which the `spectral` ones are never drawn coarse.
 
-    A spectrum's peaks can be a bin wide, so a coarser grid misses them; a spectral panel is
-    drawn whole at full resolution (1) or not at all (None: it keeps its previous image).
-    While a control is `held` one that has an image (`drawn`) is drawn only if it fits its
-    share of the budget (FOCUS_SHARE for the focus, else an equal share); otherwise always.
-    The other panels share what the drawn spectra leave, as focused_factors gives it.
+    A spectrum's peaks can be a bin wide, so a coarser grid misses them. A spectral panel
+    that fits its share of the budget (FOCUS_SHARE for the focus, else an equal share) is
+    drawn whole at full resolution (1); one that does not keeps its previous image (None)
+    while a control is `held` and it has one (`drawn`), else it is drawn at full resolution
+    by refinement, row block by row block over its previous image (0). The other panels
+    share what the whole spectra leave, as focused_factors gives it.
     """
     drawn = drawn if drawn is not None else [True] * len(costs)
     share = [FOCUS_SHARE * budget if i == focus else budget / len(costs)
              for i in range(len(costs))]
-    whole = [not held or not had or overhead + cost <= part
-             for cost, had, part in zip(costs, drawn, share)]
-    spent = sum(overhead + cost for cost, s, w in zip(costs, spectral, whole) if s and w)
+    fits = [overhead + cost <= part for cost, part in zip(costs, share)]
+    spent = sum(overhead + cost for cost, s, f in zip(costs, spectral, fits) if s and f)
     rest = focused_factors([0.0 if s else cost for cost, s in zip(costs, spectral)],
                            max(0.0, budget - spent), focus, overhead)
-    return [(1 if w else None) if s else k for k, s, w in zip(rest, spectral, whole)]
+    return [(1 if f else None if held and had else 0) if s else k
+            for k, s, f, had in zip(rest, spectral, fits, drawn)]
 
 
 def upscale(preview: np.ndarray, width: int, height: int, factor: int) -> np.ndarray:
@@ -253,10 +255,18 @@ class Live:
                                    [f.view in SPECTRAL_VIEWS for f in frames],
                                    self.preview_budget, focus, held,
                                    [p.current() is not None for p in stale])
-        drawn = [k for k in factors if k is not None] or [1]
+        drawn = [k for k in factors if k] or [1]
         self.factor = factors[focus] if focus is not None and factors[focus] else max(drawn)
         for panel, frame, factor in zip(stale, frames, factors):
             if factor is None:  # kept as it was: drawn once the control is let go
+                continue
+            if factor == 0:  # a spectrum refined at full resolution over its previous image
+                same = panel.image is not None and panel.image.shape[:2] == frame.size[::-1]
+                panel.key, panel.scene, panel.preview_scene, panel.factor = (
+                    panel.source.key(scene), frame, frame, 1)
+                panel.image = panel.image.copy() if same else None
+                panel.preview, panel.rows = None, 0
+                panel.version += 1
                 continue
             small = preview_scene(frame, factor)
             panel.preview = self._draw(panel, small, 0, small.height)
@@ -279,12 +289,14 @@ class Live:
 
     def _refine_rows(self, panel: Panel, seconds: float):
         scene = panel.scene
-        if panel.image is None:
-            panel.image = upscale(panel.preview, scene.width, scene.height, panel.factor).copy()
         per_row = self._cost(panel, scene, 1)
         rows = max(1, min(scene.height - panel.rows,
                           math.floor((seconds - DRAW_OVERHEAD) / per_row)))
         block = self._draw(panel, scene, panel.rows, panel.rows + rows)
+        if panel.image is None:  # over the preview scaled up, or blank (a spectrum's first)
+            panel.image = upscale(panel.preview, scene.width, scene.height, panel.factor).copy() \
+                if panel.preview is not None else \
+                np.zeros((scene.height, scene.width, *block.shape[2:]), block.dtype)
         panel.image[panel.rows:panel.rows + rows] = block
         panel.rows += rows
         panel.version += 1
