@@ -215,6 +215,49 @@ def test_stale_entries_that_are_no_files_of_ours_are_skipped_and_every_name_is_c
     assert left == {"s.glsl", f"{stale}-0.png"} | ({foreign.name} if foreign.exists() else set())
 
 
+def test_a_dead_writers_temporary_folder_is_removed_and_no_other_folder(tmp_path):
+    """What a SIGKILLed folder write (snippet --target materialx --out FOLDER) left: removed
+    with what it holds, never through a link; a live writer's, another user's, a moved-aside
+    old folder and a link of that name stay."""
+    dead = subprocess.Popen(["true"])
+    dead.wait(timeout=WAIT)
+    stem = f".gabor-{atomic.host()}-{dead.pid}"
+    outside = tmp_path / "outside"
+    outside.mkdir()
+    (outside / "keep.txt").write_bytes(OLD)
+    stale = tmp_path / f"{stem}-0"
+    (stale / "sub").mkdir(parents=True)
+    (stale / "sub" / "a.mtlx").write_bytes(OLD)
+    (stale / "link").symlink_to(outside, target_is_directory=True)
+    kept = {f".gabor-{atomic.host()}-{os.getpid()}-9", f"{stem}-1.aside"}
+    for name in kept:
+        (tmp_path / name).mkdir()
+    (tmp_path / f"{stem}-3").symlink_to(outside, target_is_directory=True)
+    kept |= {f"{stem}-3", "outside"}
+    if os.geteuid() == 0:
+        foreign = tmp_path / f"{stem}-2"
+        foreign.mkdir()
+        os.chown(foreign, 4321, 4321)
+        kept.add(foreign.name)
+    proc = gabor_here("snippet", "--target", "materialx", "--out", tmp_path / "lib")
+    assert proc.returncode == 0, proc.stderr
+    assert {p.name for p in tmp_path.iterdir()} == kept | {"lib"}
+    assert (outside / "keep.txt").read_bytes() == OLD
+
+
+@pytest.mark.parametrize("swap", [True, False])
+def test_a_folder_target_is_swapped_whole(swap, tmp_path, monkeypatch):
+    """Replacing a folder leaves no temporary name and only the new files, by the atomic swap
+    or, where the file system has none, by moving the old folder aside."""
+    if not swap:
+        monkeypatch.setattr(atomic, "_exchange", lambda first, second: False)
+    out = tmp_path / "lib"
+    atomic.write_folder(out, {"a.txt": "old", "sub/b.txt": "old"})
+    atomic.write_folder(out, {"a.txt": "new"})
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["lib"]
+    assert sorted(p.name for p in out.iterdir()) == ["a.txt"] and (out / "a.txt").read_text() == "new"
+
+
 @pytest.mark.parametrize("kind", ["fifo", "device", "link to a device"])
 @pytest.mark.parametrize("command", ["render", "snippet"])
 def test_targets_that_are_no_regular_files_exit_2(kind, command, tmp_path):

@@ -6,9 +6,10 @@ and never clobbers an existing file. Imports nothing of the project but the core
 Temporary files are named ``.gabor-HOST-PID-N.EXT``: HOST is 8 hex digits of the CRC-32 of
 the host name, PID the writing process, N a counter, EXT the target's extension (OpenImageIO picks
 the format by it). A new reservation in a folder removes the temporary files of this host
-whose process is gone (what a SIGKILL left): regular files of this user only, so another
-user's names in a shared folder are never touched and a folder or an undeletable entry of
-that name is skipped; another host's files are never touched. Only regular files (or a
+whose process is gone (what a SIGKILL left): regular files, and the suffix-less folders a
+folder target is built in, of this user only (never through a symbolic link), so another
+user's names in a shared folder are never touched and any other entry or an undeletable one
+of that name is skipped; another host's files are never touched. Only regular files (or a
 symbolic link to one: the link is replaced, the file it named stays) are replaced.
 """
 
@@ -113,7 +114,8 @@ def _inode_flags(path: str) -> int:
 
 def remove_stale(folder: str):
     """Remove this host's temporary files in `folder` whose writing process is gone: regular
-    files owned by this user only; what cannot be removed is left, never an error."""
+    files, and write_folder's suffix-less temporary folders, owned by this user only (lstat:
+    a symbolic link is never followed); what cannot be removed is left, never an error."""
     try:
         names = os.listdir(folder)
     except OSError:
@@ -126,8 +128,12 @@ def remove_stale(folder: str):
                 info = os.lstat(path)
             except OSError:
                 continue
-            if stat.S_ISREG(info.st_mode) and info.st_uid == os.geteuid():
+            if info.st_uid != os.geteuid():
+                continue
+            if stat.S_ISREG(info.st_mode):
                 _remove(path)
+            elif stat.S_ISDIR(info.st_mode) and match.group(3) is None:  # write_folder's
+                _remove_tree(path)
 
 
 def _remove(path: str):
@@ -136,11 +142,39 @@ def _remove(path: str):
     try:
         os.unlink(path)
     except IsADirectoryError:
-        import shutil
-
-        shutil.rmtree(path, ignore_errors=True)
+        _remove_tree(path)
     except OSError:
         pass
+
+
+def _remove_tree(path: str):
+    """Remove folder `path` and what it holds, following no symbolic link (shutil.rmtree's
+    file-descriptor walk); what cannot be removed stays."""
+    import shutil
+
+    shutil.rmtree(path, ignore_errors=True)
+
+
+RENAME_EXCHANGE = 2  # renameat2's flag: swap two paths atomically (Linux ≥ 3.15)
+
+
+def _exchange(first: str, second: str) -> bool:
+    """Swap the entries `first` and `second` in one step; False where the kernel or the file
+    system cannot (then nothing changed). OSError on any other failure."""
+    import ctypes
+
+    libc = ctypes.CDLL(None, use_errno=True)
+    renameat2 = getattr(libc, "renameat2", None)
+    if renameat2 is None:
+        return False
+    AT_FDCWD = -100
+    if renameat2(AT_FDCWD, os.fsencode(first), AT_FDCWD, os.fsencode(second),
+                 RENAME_EXCHANGE) == 0:
+        return True
+    code = ctypes.get_errno()
+    if code in (errno.EINVAL, errno.ENOSYS, errno.EOPNOTSUPP):
+        return False
+    raise OSError(code, os.strerror(code), second)
 
 
 def _alive(pid: int) -> bool:
@@ -250,7 +284,14 @@ def write_folder(path, files: dict, flag: str = "out"):
     level of sub-folders) all or nothing: into a temporary folder beside it, each file
     fsynced, then renamed into place. An existing folder `path` is replaced (moved aside
     under a temporary name, then removed; put back where the rename fails); an existing
-    file `path` is a ParamError naming `flag`, as is a folder that cannot be written."""
+    file `path` is a ParamError naming `flag`, as is a folder that cannot be written.
+
+    An existing folder is swapped with the new one in one step (renameat2 RENAME_EXCHANGE),
+    so that the temporary name holds only a half-built new folder or, after the swap, the old
+    one: a SIGKILL at any instant leaves the target whole and debris the stale cleanup may
+    remove. Where the file system cannot swap, the old folder is moved aside first under a
+    name with the suffix ``.aside``, which the cleanup never removes (a kill between the two
+    renames leaves the old folder only there)."""
     path = os.fspath(path).rstrip("/") or "/"
     parent = folder_of(path)
     if os.path.exists(path) and not os.path.isdir(path):
@@ -262,7 +303,7 @@ def write_folder(path, files: dict, flag: str = "out"):
     remove_stale(parent)
     stem = f"{PREFIX}{host()}-{os.getpid()}-"
     temporary = os.path.join(parent, f"{stem}{next(_counter)}")
-    aside = os.path.join(parent, f"{stem}{next(_counter)}")
+    aside = os.path.join(parent, f"{stem}{next(_counter)}.aside")
     try:
         os.mkdir(temporary)
         for name, text in files.items():
@@ -274,6 +315,9 @@ def write_folder(path, files: dict, flag: str = "out"):
         for folder in sorted({os.path.dirname(os.path.join(temporary, n)) for n in files}):
             _fsync(folder, os.O_RDONLY | os.O_DIRECTORY)
         replacing = os.path.isdir(path)
+        if replacing and _exchange(temporary, path):
+            _fsync(parent, os.O_RDONLY | os.O_DIRECTORY)
+            return  # the old folder, now under the temporary name, goes in `finally`
         if replacing:
             os.rename(path, aside)
         try:
