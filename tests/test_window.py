@@ -267,6 +267,25 @@ def test_example_shader_renders_and_exits_after_its_frames(display, tmp_path):
     assert wood.std() > 5 and (wood[..., 0] - wood[..., 2]).mean() > 40  # brown grain
 
 
+@pytest.mark.parametrize("sig, delay", [(signal.SIGHUP, 0.0), (signal.SIGHUP, 1.0),
+                                        (signal.SIGINT, 0.5)])
+def test_a_stop_signal_closes_the_window_cleanly(sig, delay, display, tmp_path):
+    """SIGHUP, SIGINT (SIGTERM: Window.stop, everywhere) while the window runs its imgui
+    callbacks: it finishes the frame, saves the screenshot, exits 0 saying nothing."""
+    window = Window(display, tmp_path, "--size", 64, "--frames", 100000)
+    try:
+        window.wait_for("ready")
+        time.sleep(delay)
+        window.process.send_signal(sig)
+        code = window.wait()
+        stderr = window.process.stderr.read()
+    finally:
+        window.kill()
+    assert code == 0 and stderr == "", stderr
+    assert json.loads(window.trace.read_text().splitlines()[-1])["event"] == "exit"
+    assert screenshot(window).shape[2] == 3
+
+
 def panel_pixels(path: Path) -> np.ndarray:
     pixels, _ = read(path)
     return np.round(pixels * 255).astype(np.uint8)

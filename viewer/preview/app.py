@@ -412,11 +412,13 @@ def check_display():
 
 def run_preview(options: PreviewOptions) -> App:
     """Open the window and run it until it is closed, `options.frames` have been drawn, or
-    SIGTERM/SIGINT arrives; then save the screenshot if asked. Returns the App."""
+    SIGTERM/SIGINT/SIGHUP arrives (they only set a flag: nothing raises inside imgui's
+    callbacks); then save the screenshot if asked. Returns the App."""
     check_display()
     app = App(options)
     previous = {sig: signal.signal(sig, app.request_stop) for sig in (signal.SIGTERM,
-                                                                       signal.SIGINT)}
+                                                                       signal.SIGINT,
+                                                                       signal.SIGHUP)}
     try:
         immapp.run(app.runner_params(), immapp.AddOnsParams(with_implot=True))
     finally:
