@@ -266,7 +266,7 @@ def read(path) -> tuple[np.ndarray, dict | None]:
     with quiet_stderr():
         image = openimageio().ImageInput.open(path)
         if image is None:
-            raise OSError(f"cannot read {path}: {openimageio().geterror()}")
+            raise OSError(f"cannot read {quoted(path)}: {_library_says(openimageio().geterror())}")
         try:
             pixels = image.read_image(format="float")
             spec = image.spec()
@@ -274,11 +274,22 @@ def read(path) -> tuple[np.ndarray, dict | None]:
         finally:
             image.close()
     if pixels is None:
-        raise OSError(f"cannot read {path}: {openimageio().geterror() or 'truncated or damaged'}")
+        raise OSError(f"cannot read {quoted(path)}: "
+                      f"{_library_says(openimageio().geterror()) or 'truncated or damaged'}")
     try:
         return pixels, (parse_json(text) if text else None)
     except RecursionError:
         raise ValueError("gabor:params is nested too deeply") from None
+
+
+def _library_says(text: str) -> str:
+    """OpenImageIO's message (it may span lines and repeat itself) as one line of at most
+    LIBRARY_MAX characters."""
+    text = " ".join(text.split())
+    return text if len(text) <= LIBRARY_MAX else text[:LIBRARY_MAX - 1] + "…"
+
+
+LIBRARY_MAX = 120  # characters of a library's message an error line carries
 
 
 def _json_description(spec) -> str:
@@ -351,7 +362,9 @@ def read_exemplar(path) -> np.ndarray:
         raise ParamError("exemplar", f"no such file {quoted(path)}")
     try:
         pixels, _ = read(path)
-    except (OSError, ValueError, RuntimeError) as error:
+    except OSError as error:  # its message names the file
+        raise ParamError("exemplar", f"{_short(error)} (not an image?)") from None
+    except (ValueError, RuntimeError) as error:
         raise ParamError("exemplar", f"cannot read {quoted(path)} as an image "
                                      f"({_short(error)})") from None
     return pixels

@@ -166,7 +166,7 @@ def check_keys(table: dict, known, where: str):
 
     close = difflib.get_close_matches(str(key).lower(), spelled, n=1, cutoff=0.6)
     hint = f" (did you mean {spelled[close[0]]!r}?)" if close else \
-        f" (known keys: {', '.join(known)})"
+        " (the keys are the flags' names: gabor render --help, docs/settings.md)"
     raise ParamError("params", f"unknown key {quoted(key)} {where}{hint}")
 
 

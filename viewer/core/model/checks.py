@@ -31,11 +31,15 @@ def parse_json(text: str):
         raise ValueError("nested too deeply") from None
 
 
+FLAG_MAX = 40  # characters of a flag an error line names (an unknown key of a file is one)
+
+
 class ParamError(ValueError):
     """A parameter outside its valid range; `flag` names the command-line flag."""
 
     def __init__(self, flag: str, message: str):
-        super().__init__(f"--{flag}: {message}")
+        shown = flag if len(flag) <= FLAG_MAX else flag[:FLAG_MAX - 1] + "…"  # a forged key
+        super().__init__(f"--{shown}: {message}")
         self.flag = flag
         self.detail = message
 
