@@ -283,7 +283,7 @@ def godot(scene) -> dict:
     v = values(scene)
     banner = comment_banner("Godot")
     fields = {**v, "mode": MODES.index(scene.params.mode), "seed": int(scene.params.seed)}
-    defaults = ([f"Vector2(0, 0)", f"Vector2({v['SizePx'][0]}, {v['SizePx'][1]})",
+    defaults = (["Vector2(0, 0)", f"Vector2({v['SizePx'][0]}, {v['SizePx'][1]})",
                  f"Vector2({v['OffsetPx'][0]}, {v['OffsetPx'][1]})"]
                 + [v[name] for name, _, _ in INPUTS])
     names = ["uv", "size_px", "offset_px"] + [name.lower() for name, _, _ in INPUTS]
