@@ -193,6 +193,89 @@ def test_bad_big_texture_flags_exit_2(tmp_path, argv, flag):
     assert len(proc.stderr.splitlines()) == 1 and os.listdir(tmp_path) == []
 
 
+def cli_scene(*argv) -> Scene:
+    from viewer.cli.commands import scene_from_args
+    from viewer.cli.flags import build_parser
+
+    return scene_from_args(build_parser().parse_args(["render", "--out", "x.exr", *argv]))[0]
+
+
+@pytest.mark.parametrize("backend, argv", [  # the parts that depend on a pixel's place
+    ("gl", ["--view", "plane", "--filter", "--signal", "phasor", "--colormap", "viridis"]),
+    ("numpy", ["--view", "plane", "--filter", "--colormap", "viridis"]),
+    ("numpy", ["--filter", "--signal", "phasor"]),
+    ("gl", ["--view", "noise-spectrum"]),
+    ("numpy", ["--view", "kernel-spectrum", "--filter"]),
+    ("gl", ["--generator", "blender"]),
+    ("numpy", ["--generator", "blender"]),
+    ("gl", ["--dim", "3", "--filter", "--colormap", "magma"]),
+    ("numpy", ["--dim", "3", "--view", "kernel"]),
+])
+def test_a_task_tile_is_the_same_pixels_as_the_whole(gl, backend, argv):
+    """What a cluster's task renders (rows and columns of the image, the picture where it
+    streams) is bit-identical to those pixels of the whole image, on either backend."""
+    from viewer.pipeline import picture as pictures
+    from viewer.pipeline.choose import choose
+    from viewer.pipeline.cluster import render_tile
+
+    scene = cli_scene("--size", "70x52", *argv)
+    chosen = choose(backend)
+    raw = not pictures.streams(scene, False)
+    whole = np.concatenate([rows for _, rows in pictures.bands(scene, chosen, raw, 32)])
+    part = render_tile(scene, chosen, "auto", "auto", raw, 32, (10, 34, 20, 52))
+    assert part.shape[:2] == (24, 32)
+    assert np.array_equal(part, whole[10:34, 20:52])
+
+
+def test_task_tiles_are_whole_tiles_of_the_file():
+    assert bigtex.tiles(300, 130, 100) == [(0, 128, 0, 128), (0, 128, 128, 256),
+                                           (0, 128, 256, 300), (128, 130, 0, 128),
+                                           (128, 130, 128, 256), (128, 130, 256, 300)]
+    assert bigtex.task_side(None) == 256 and bigtex.task_side(16) == 64
+    pixels = iter([np.full((stop - top, end - left), i, np.float32)
+                   for i, (top, stop, left, end) in enumerate(bigtex.tiles(300, 130, 100))])
+    bands = list(bigtex.rows_of_tiles(300, 130, 100, (130, 300), pixels))
+    assert [(top, band.shape) for top, band in bands] == [(0, (128, 300)), (128, (2, 300))]
+    assert bands[1][1][0].tolist() == [3] * 128 + [4] * 128 + [5] * 44
+
+
+class Counted:
+    """A progress callback that counts tiles, as the command's bar does."""
+
+    def __init__(self):
+        self.fractions, self.counts = [], []
+
+    def __call__(self, fraction):
+        self.fractions.append(fraction)
+
+    def tiles(self, done, total):
+        self.counts.append((done, total))
+
+
+def test_progress_counts_the_tiles_in_process(tmp_path, gl):
+    told = Counted()
+    scene = dataclasses.replace(BASE, width=150, height=70)  # 3×2 tiles of 64, 2, then 1 each
+    export(scene, Output(tmp_path / "m.exr", raw=True), "gl", tile=64, mipmap=True,
+           progress=told)
+    total = 6 + 2 + 7  # levels 150×70, 75×35, then 38×18 … 1×1
+    assert told.counts[-1] == (total, total) and told.fractions[-1] == 1.0
+    assert sorted(set(told.counts)) == [(k, total) for k in range(total + 1)]
+    assert told.fractions == sorted(told.fractions)
+
+
+def test_the_bar_shows_the_tiles():
+    import io
+
+    from viewer.cli.commands import ProgressBar
+
+    stream = io.StringIO()
+    bar = ProgressBar(stream)
+    bar.start -= 1.0  # past SHOW_AFTER
+    bar.tiles(3, 12)
+    bar(0.25)
+    assert stream.getvalue().rstrip().endswith("3/12 tiles")
+
+
 # ---- on a Dask cluster ----
 
 @pytest.fixture(scope="module")
@@ -280,3 +363,64 @@ def test_sigterm_cancels_the_cluster_and_leaves_nothing(tmp_path):
     assert proc.returncode == 143, stderr
     assert "Traceback" not in stderr, stderr
     assert target.read_bytes() == b"old" and os.listdir(tmp_path) == ["big.exr"]
+
+
+@pytest.mark.slow
+def test_four_workers_write_the_same_bytes(tmp_path, gl):
+    """An embedded cluster of 4 workers, 64² tasks over a wide picture in colour (many tiles
+    in flight, arriving out of order): the in-process file, byte for byte."""
+    scene = dataclasses.replace(BASE, width=392, height=72, colormap="viridis")  # 7×2 tiles
+    here, there = tmp_path / "here.tif", tmp_path / "there.tif"
+    export(scene, Output(here), "gl", mipmap=True)
+    told = Counted()
+    export(scene, Output(there), "gl", tile=64, mipmap=True, workers=4, progress=told)
+    assert here.read_bytes() == there.read_bytes()
+    assert told.counts[-1] == (27, 27)  # 14 + 4 (196×36) + 2 (98×18) + 7 (49×9 … 1×1)
+
+
+NO_GL = {"GLCONTEXT_LINUX_LIBEGL": "/nonexistent/libEGL.so.1",  # the library paths a worker
+         "GABOR_LIBOSMESA": "/nonexistent/libOSMesa.so"}  # is told: it cannot make a context
+
+
+@pytest.fixture(scope="module")
+def mixed():
+    """A cluster of one worker with GL and one without (its libraries point nowhere)."""
+    import logging
+
+    from distributed import Nanny, Scheduler, SpecCluster
+
+    workers = {"gl": {"cls": Nanny, "options": {"nthreads": 1}},
+               "bare": {"cls": Nanny, "options": {"nthreads": 1, "env": NO_GL}}}
+    with SpecCluster(workers=workers, silence_logs=logging.CRITICAL,
+                     scheduler={"cls": Scheduler, "options": {"dashboard_address": ":0"}}) \
+            as local:
+        yield local
+
+
+@pytest.mark.slow
+def test_a_worker_without_gl_makes_the_whole_render_the_twin(tmp_path, gl, mixed):
+    import distributed
+
+    from viewer.gl.context import GLUnavailable
+    from viewer.pipeline.cluster import render_tile
+
+    address = mixed.scheduler_address
+    common = ("render", "--size", "136x72", "--raw", "--scheduler", address)
+    twin = gabor_here("render", "--size", "136x72", "--raw", "--backend", "numpy",
+                      "--out", tmp_path / "twin.exr")
+    proc = gabor_here(*common, "--out", tmp_path / "auto.exr")
+    assert proc.returncode == 0 and twin.returncode == 0, proc.stderr
+    line, = proc.stderr.splitlines()  # one line, before the render
+    assert line.startswith("gabor: 1 of 2 workers have no OpenGL (worker tcp://"), line
+    assert ", numpy, " in proc.stdout
+    assert (tmp_path / "auto.exr").read_bytes() == (tmp_path / "twin.exr").read_bytes()
+    named = gabor_here(*common, "--backend", "gl", "--out", tmp_path / "gl.exr")
+    assert named.returncode == 2 and len(named.stderr.splitlines()) == 1, named.stderr
+    assert named.stderr.startswith("gabor: error: --backend: gl: worker tcp://")
+    with distributed.Client(mixed) as client:  # a task that lands there anyway fails, at once
+        bare, = [a for a, w in client.scheduler_info()["workers"].items() if w["name"] == "bare"]
+        task = client.submit(render_tile, BASE, "gl", "auto", "auto", True, None, (0, 8, 0, 8),
+                             workers=[bare], pure=False)
+        with pytest.raises(GLUnavailable, match=f"^worker {bare}: no usable OpenGL"):
+            task.result(timeout=30)
+    assert sorted(os.listdir(tmp_path)) == ["auto.exr", "twin.exr"]

@@ -160,7 +160,8 @@ def save(path, array: np.ndarray, scene: Scene, raw: bool = False, bit_depth: in
 def export(scene: Scene, output: Output, backend="gl", gl: str = "auto",
            tile: int | None = None, progress=None, fast_path: str = "auto", *,
            mipmap: bool = False, udim: tuple[int, int] | None = None,
-           workers: int | None = None, scheduler: str | None = None) -> tuple[int, int]:
+           workers: int | None = None, scheduler: str | None = None,
+           tell=None) -> tuple[int, int]:
     """Render `scene` and write it to `output` atomically; returns the image's (H, W).
 
     The one path of ``gabor render`` and of the preview window's Export button. The target
@@ -173,8 +174,11 @@ def export(scene: Scene, output: Output, backend="gl", gl: str = "auto",
     level rendered at its own size and zoom with the analytic filter; `udim` = (COLS, ROWS)
     writes the UDIM set NAME.1001.EXT … of `output`'s NAME.EXT, each tile `scene`'s size;
     `workers` renders on an embedded Dask cluster of that many processes, `scheduler` on
-    the Dask cluster at that address (viewer.pipeline.cluster). The files are bit-identical
-    whatever the workers and the tile size.
+    the Dask cluster at that address (viewer.pipeline.cluster), in square tiles of `tile`
+    px (default 256; whole 64-px tiles of the file); ``backend="auto"`` renders there with GL
+    where every worker has it, else with the numpy twin (`tell` hears one line saying so).
+    The files are bit-identical whatever the workers and the tile size. `progress` hears the
+    fraction done and, for tiled renders, its ``tiles(done, total)`` where it has one.
     """
     pictures.check_colours(scene, output.raw)
     distributed = bool(workers or scheduler)
@@ -186,14 +190,16 @@ def export(scene: Scene, output: Output, backend="gl", gl: str = "auto",
         _check_strips(scene, output, "workers")
         if not isinstance(backend, str):
             raise ParamError("workers", "a worker makes its own backend: name it (gl, numpy)")
+    elif backend == "auto":
+        backend = "gl"  # in process: the headless context, as always
     if udim:
         return _export_udim(scene, output, backend, gl, tile, progress, fast_path, mipmap,
-                            udim, workers, scheduler)
+                            udim, workers, scheduler, tell)
     if mipmap or distributed:
         with Reservation(output.path) as reservation:
             with cluster_client(workers, scheduler) as connected:
-                _export_strips(scene, output, backend, gl, tile, progress, fast_path, mipmap,
-                               connected, reservation)
+                _export_tiles(scene, output, backend, gl, tile, progress, fast_path, mipmap,
+                              connected, reservation, tell)
         return scene.height, scene.width
     check_memory(scene, output)
     check_target(output.path)  # before the context is made: a bad target costs nothing
@@ -230,36 +236,40 @@ def cluster_client(workers: int | None, scheduler: str | None):
         yield connected
 
 
-def _export_strips(scene, output, backend, gl, tile, progress, fast_path, mipmap, connected,
-                   reservation):
-    """Write `scene` (its MIP levels with `mipmap`) into `reservation`, rendered in process
-    or strip by strip on the cluster of `connected`."""
+def _export_tiles(scene, output, backend, gl, tile, progress, fast_path, mipmap, connected,
+                  reservation, tell=None):
+    """Write `scene` (its MIP levels with `mipmap`) into `reservation` in square tiles
+    (viewer.pipeline.bigtex.tiles), rendered in process or on the cluster of `connected`, a
+    row of tiles at a time."""
     levels = bigtex.mip_levels(scene) if mipmap else [scene]
     raw = output.raw
+    calls = [(level, raw, tile, rect)
+             for level in levels for rect in bigtex.tiles(level.width, level.height, tile)]
+    from .pipeline import cluster
+
     if connected is None:
         chosen = choose(backend, gl, fast_path)
         name = chosen.name
-        pixels = sum(level.width * level.height for level in levels)
-        done = [0]
 
-        def level_bands(level):
-            share = level.width * level.height
-            told = (lambda f, base=done[0]: progress((base + f * share) / pixels)) if progress \
-                else None
-            done[0] += share
-            return pictures.bands(level, chosen, raw, tile, told)
+        def rendered():
+            for done, (level, raw_, tile_, rect) in enumerate(calls):
+                told = (lambda f, d=done: cluster.count(progress, d, len(calls),
+                                                        (d + f) / len(calls))) \
+                    if progress else None
+                pixels = cluster.render_tile(level, chosen, gl, fast_path, raw_, tile_, rect,
+                                             told)
+                cluster.count(progress, done + 1, len(calls))
+                yield pixels
+        stream = rendered()
     else:
-        from .pipeline import cluster
+        name = cluster.resolve(connected, backend, gl, tell)
+        stream = cluster.ordered(connected, cluster.render_tile,
+                                 [(level, name, gl, fast_path, raw_, tile_, rect)
+                                  for level, raw_, tile_, rect in calls], progress)
 
-        name = backend
-        calls = [(level, backend, gl, fast_path, raw, tile, first, stop)
-                 for level in levels for first, stop in bigtex.strips(level.height, tile)]
-        stream = cluster.ordered(connected, cluster.render_strip, calls, progress)
-
-        def level_bands(level):
-            # a task's pixels arrive as a view of its message; OpenImageIO wants their own array
-            return ((first, next(stream).copy())
-                    for first, _ in bigtex.strips(level.height, tile))
+    def level_bands(level):
+        return bigtex.rows_of_tiles(level.width, level.height, tile, pictures.shape(level, raw),
+                                    stream)
     output = dataclasses.replace(output, backend=name)
     if mipmap:
         write_mipmap(output, ((level, pictures.shape(level, raw), level_bands(level))
@@ -269,25 +279,30 @@ def _export_strips(scene, output, backend, gl, tile, progress, fast_path, mipmap
 
 
 def _export_udim(scene, output, backend, gl, tile, progress, fast_path, mipmap, udim,
-                 workers, scheduler):
+                 workers, scheduler, tell=None):
     """Write the UDIM set of `output`'s name, each tile's file atomically; on a cluster each
     worker writes the tiles it renders (remote workers need the folder shared)."""
+    from .pipeline import cluster
+
     columns, rows = udim
-    jobs = []
+    parts = []
     for u, v, part in bigtex.udim_tiles(scene, columns, rows):
         tile_output = dataclasses.replace(output, path=udim_path(output.path, u, v),
                                           udim=bigtex.udim_label(u, v, columns, rows))
         tile_output.check_writable()
-        jobs.append((part, tile_output, backend,
-                     gl, tile, fast_path, mipmap))
+        parts.append((part, tile_output))
     with cluster_client(workers, scheduler) as connected:
         if connected is None:
-            for index, job in enumerate(jobs):
-                told = (lambda f, i=index: progress((i + f) / len(jobs))) if progress else None
-                export_tile(*job, progress=told)
+            for index, (part, tile_output) in enumerate(parts):
+                told = (lambda f, i=index: cluster.count(progress, i, len(parts),
+                                                         (i + f) / len(parts))) \
+                    if progress else None
+                export_tile(part, tile_output, backend, gl, tile, fast_path, mipmap, told)
+                cluster.count(progress, index + 1, len(parts))
         else:
-            from .pipeline import cluster
-
+            name = cluster.resolve(connected, backend, gl, tell)
+            jobs = [(part, tile_output, name, gl, tile, fast_path, mipmap)
+                    for part, tile_output in parts]
             for _ in cluster.ordered(connected, export_tile, jobs, progress):
                 pass
     return scene.height, scene.width
@@ -295,7 +310,10 @@ def _export_udim(scene, output, backend, gl, tile, progress, fast_path, mipmap, 
 
 def export_tile(scene, output, backend, gl, tile, fast_path, mipmap, progress=None):
     """One file of a UDIM set (a cluster's task: the worker writes it)."""
-    return export(scene, output, backend, gl, tile, progress, fast_path, mipmap=mipmap)
+    from .pipeline.cluster import naming_worker
+
+    with naming_worker():
+        return export(scene, output, backend, gl, tile, progress, fast_path, mipmap=mipmap)
 
 
 def memory_needed(scene: Scene, output: Output) -> int:

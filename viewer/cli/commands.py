@@ -70,6 +70,11 @@ class ProgressBar:
         self.stream, self.width = stream, width
         self.start = time.perf_counter()
         self.drawn = None
+        self.counted = ""  # "k/N tiles" of a render in tiles
+
+    def tiles(self, done: int, total: int):
+        """The tiles done of total (a big texture's render, in process or on a cluster)."""
+        self.counted = f"  {done}/{total} tiles"
 
     def __call__(self, fraction: float):
         now = time.perf_counter()
@@ -81,7 +86,8 @@ class ProgressBar:
         left = elapsed * (1.0 - fraction) / fraction if fraction > 0 else float("inf")
         filled = int(self.width * min(max(fraction, 0.0), 1.0))
         self.stream.write(f"\rgabor: [{'#' * filled}{'.' * (self.width - filled)}] "
-                          f"{100 * fraction:5.1f} %  {elapsed:6.1f} s, {left:6.1f} s left ")
+                          f"{100 * fraction:5.1f} %  {elapsed:6.1f} s, {left:6.1f} s left"
+                          f"{self.counted} ")
         self.stream.flush()
 
     def close(self):
@@ -135,9 +141,16 @@ def command_render(args) -> int:
     start = time.perf_counter()
     bar = ProgressBar() if sys.stderr.isatty() and not args.quiet else None
     big = big_texture_options(args)
+    used = [backend]
+    if (big["workers"] or big["scheduler"]) and not (args.backend or stored.get("backend")):
+        backend = "auto"  # a cluster's workers without GL render the numpy twin, all of them
+
+    def say(line: str):  # the cluster's one notice: the whole render falls back to the twin
+        print(f"gabor: {line}", file=sys.stderr)
+        used[0] = "numpy"
     try:
         height, width = export(scene, output, backend, args.gl, tile, progress=bar,
-                               fast_path=args.fast_path or "auto", **big)
+                               fast_path=args.fast_path or "auto", tell=say, **big)
     finally:
         if bar:
             bar.close()
@@ -147,7 +160,7 @@ def command_render(args) -> int:
 
         written = udim_pattern(output.path) if big["udim"] else output.path
         print(f"gabor: wrote {written} ({width}×{height} {scene.view}, "
-              f"{backend}, {elapsed:.2f} s)")
+              f"{used[0]}, {elapsed:.2f} s)")
     return 0
 
 

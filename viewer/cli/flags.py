@@ -170,7 +170,8 @@ def build_parser() -> Parser:
     render.add_argument("--raw", action="store_true", help="raw values (float formats only)")
     render.add_argument("--bit-depth", help="PNG: 8 (default) or 16 bits per channel; EXR and "
                                             "TIFF are float32")
-    render.add_argument("--tile", help="tile size in pixels, even, 16 … 16384 (default 1024)")
+    render.add_argument("--tile", help="tile size in pixels, even, 16 … 16384 (default 1024; "
+                        "--workers, --mipmap: the tasks' square tiles, default 256)")
     render.add_argument("--out", metavar="PATH",
                         help="the file to write: .png, .exr, .tif or .tiff (written atomically)")
     render.add_argument("--quiet", action="store_true", help="no progress bar, no summary line")

@@ -33,31 +33,34 @@ class BlenderPass:
         return self.programs[dim]
 
     def bands(self, node: BlenderParams, size: tuple[int, int], center, zoom: float,
-              output: str, rows: tuple[int, int] | None = None
-              ) -> Iterator[tuple[int, np.ndarray]]:
+              output: str, rows: tuple[int, int] | None = None,
+              cols: tuple[int, int] | None = None) -> Iterator[tuple[int, np.ndarray]]:
         """Yield ``(top, rows)`` bands (float32 (h, W), row 0 = top) of one output
-        (``value``, ``phase``, ``intensity``) over a W×H image; `rows` = (first, stop)."""
+        (``value``, ``phase``, ``intensity``) over a W×H image; `rows` = (first, stop),
+        `cols` = (first, stop) (the bands then stop − first wide)."""
         width, height = size
         first, stop = rows or (0, height)
+        start, end = cols or (0, width)
         channel = OUTPUTS.index(output)
         program = self.program(node.dim)
         program.set(node_uniforms(node, center, zoom))
-        tile_w, tile_h = min(TILE, width), min(TILE, stop - first)
+        tile_w, tile_h = min(TILE, end - start), min(TILE, stop - first)
         strip = max(1, int(DRAW_BUDGET / (IMPULSES * 3 ** node.dim * tile_w)))
         target = Target(self.ctx, (tile_w, tile_h))
         try:
             for top in range(first, stop, tile_h):
                 h = min(tile_h, stop - top)
-                band = np.empty((h, width), dtype=np.float32)
-                for left in range(0, width, tile_w):
-                    w = min(tile_w, width - left)
+                band = np.empty((h, end - start), dtype=np.float32)
+                for left in range(start, end, tile_w):
+                    w = min(tile_w, end - left)
                     program.set({"u_pixelOrigin": (left + 0.5 - width / 2,
                                                    height - top - h + 0.5 - height / 2)})
                     for y in range(0, h, strip):
                         program.draw((0, y, w, min(strip, h - y)), target.framebuffer)
                         self.ctx.finish()  # one bounded draw at a time: Ctrl-C stays prompt
                     data = np.frombuffer(target.read((0, 0, w, h)), dtype=np.float32)
-                    band[:, left:left + w] = data.reshape(h, w, 4)[::-1, :, channel]
+                    band[:, left - start:left - start + w] = \
+                        data.reshape(h, w, 4)[::-1, :, channel]
                 yield top, band
         finally:
             target.release()

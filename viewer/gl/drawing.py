@@ -86,28 +86,30 @@ class GLDrawing:
         share[covered] = kept / scene.sigma ** 2
         return bake.dilate(share, covered) if uv_space else share
 
-    def draw_bands(self, scene, progress=None, tile=None, rows=None):
+    def draw_bands(self, scene, progress=None, tile=None, rows=None, cols=None):
         """``(top, rows)`` bands of a single-noise view of `scene` (GLRenderer.bands), of
-        rows (first, stop) where given."""
-        return self.renderer.bands(scene, **_tile(tile), progress=progress, rows=rows)
+        rows and columns (first, stop) where given."""
+        return self.renderer.bands(scene, **_tile(tile), progress=progress, rows=rows,
+                                   cols=cols)
 
     def blender_rows(self, scene: Scene, first: int, stop: int) -> np.ndarray:
         """Rows first … stop − 1 of the blender generator's image (the preview window's)."""
         return np.vstack([rows for _, rows in self.blender_bands(scene, rows=(first, stop))])
 
-    def blender_bands(self, scene, progress=None, rows=None):
+    def blender_bands(self, scene, progress=None, rows=None, cols=None):
         """``(top, rows)`` bands of the blender generator's output ``scene.signal``
-        (docs/spec.md §11), of rows ``(first, stop)`` where given."""
+        (docs/spec.md §11), of rows and columns ``(first, stop)`` where given."""
         if self._blender_pass is None:
             from .blendergl import BlenderPass
 
             self._blender_pass = BlenderPass(self.renderer.ctx)
         bands = self._blender_pass.bands(scene.blender, scene.size, scene.center, scene.zoom,
-                                         scene.signal, rows)
-        for top, rows in bands:
-            yield top, rows
+                                         scene.signal, rows, cols)
+        first, stop = rows or (0, scene.height)
+        for top, band in bands:
+            yield top, band
             if progress:
-                progress((top + len(rows)) / scene.height)
+                progress((top + len(band) - first) / (stop - first))
 
     def colourize(self, shown, stops, blur=0.0):
         """RGB of display values `shown` through a colour map, by the colour pass."""

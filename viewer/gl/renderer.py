@@ -160,39 +160,45 @@ class GLRenderer:
         return out[first - start:stop - start]
 
     def bands(self, scene: Scene, tile: int = DEFAULT_TILE, progress=None, channel: int = 0,
-              rows: tuple[int, int] | None = None) -> Iterator[tuple[int, np.ndarray]]:
+              rows: tuple[int, int] | None = None, cols: tuple[int, int] | None = None
+              ) -> Iterator[tuple[int, np.ndarray]]:
         """Yield ``(top, rows)`` per row of tiles, top to bottom; rows: float32 (h, W).
 
-        `rows` = (first, stop) limits them to image rows first … stop − 1 (first even).
+        `rows` = (first, stop) limits them to image rows first … stop − 1 (first even),
+        `cols` = (first, stop) to those columns (first even; the bands are then stop − first
+        wide).
         """
         if scene.view not in VIEW_CODES:
             raise NotImplementedError(f"view {scene.view!r} has no GL program")
         if tile % 2:
             raise ValueError(f"tile size must be even, got {tile}")
-        first, stop = rows or (0, scene.height)
-        if first % 2:
-            raise ValueError(f"the first row must be even, got {first}")
+        width, height = scene.size
+        first, stop = rows or (0, height)
+        start, end = cols or (0, width)
+        if first % 2 or start % 2:
+            raise ValueError(f"the first row and column must be even, got {first}, {start}")
         layout = Layout(block=2, view_code=TABLE_VIEW) if self.uses_table(scene) \
             else self.layout(scene.view, scene.filter, is_complex(scene), scene.dim)
         compiled = self._compiled(scene.params.mode, layout, scene.tileable, scene.filter,
                                   scene.dim, scene.params.smooth)
-        width, height = scene.size
-        tile_w, tile_h = min(tile, _even(width)), min(tile, _even(stop - first))
+        tile_w, tile_h = min(tile, _even(end - start)), min(tile, _even(stop - first))
         fbo_size = (tile_w // layout.block, tile_h // layout.block)
         strip = _strip_height(scene, fbo_size[0], layout.block)
         target = Target(self.ctx, fbo_size, attachments=layout.attachments)
-        done, total = 0, width * (stop - first)
+        done, total = 0, (end - start) * (stop - first)
         try:
             for top in range(first, stop, tile_h):
                 h = min(tile_h, stop - top)
-                band = np.empty((h, width, 2) if layout.complex else (h, width), np.float32)
-                for left in range(0, width, tile_w):
-                    w = min(tile_w, width - left)
+                shape = (h, end - start)
+                band = np.empty(shape + (2,) if layout.complex else shape, np.float32)
+                for left in range(start, end, tile_w):
+                    w = min(tile_w, end - left)
                     report = (lambda n, base=done: progress((base + n) / total)) if progress else None
                     block = self._draw_tile(compiled, layout, scene, target, (left, top, w, h),
                                             strip, report)
                     done += w * h
-                    band[:, left:left + w] = _pixels(block, layout, channel)[:h, :w]
+                    band[:, left - start:left - start + w] = \
+                        _pixels(block, layout, channel)[:h, :w]
                 yield top, band
         finally:
             target.release()

@@ -27,16 +27,18 @@ class Backend:
         return composite.whole(self, scene, tile, progress)
 
     def render_bands(self, scene: Scene, tile: int | None = None, progress=None,
-                     rows: tuple[int, int] | None = None) -> Iterator[tuple[int, np.ndarray]]:
+                     rows: tuple[int, int] | None = None, cols: tuple[int, int] | None = None
+                     ) -> Iterator[tuple[int, np.ndarray]]:
         """``(top, rows)`` bands of the raw values, top to bottom (rows: float32 (h, W));
-        `rows` = (first, stop), first even, limits them to image rows first … stop − 1,
-        bit-identical to the same rows of the whole image (a distributed render's tiles).
+        `rows` = (first, stop), first even, limits them to image rows first … stop − 1, and
+        `cols` (first even) to those columns, bit-identical to the same pixels of the whole
+        image (a distributed render's tiles).
 
         Only the views of composite.STREAMED_VIEWS come in bands; an image of any size then
         needs memory for one band. Whatever must fail before the first band (no GL context)
         fails here, at the call, not at the first ``next``.
         """
-        return composite.bands(self, scene, tile, progress, rows)
+        return composite.bands(self, scene, tile, progress, rows, cols)
 
     def colourize(self, shown: np.ndarray, stops, blur: float = 0.0) -> np.ndarray:
         """RGB (H×W×3 float32) of display values `shown` (H×W) through a colour map; `blur`
@@ -52,11 +54,13 @@ class Backend:
         """Raw values of a single-noise view of `scene` (float32 H×W)."""
         raise NotImplementedError
 
-    def draw_bands(self, scene: Scene, progress=None, tile: int | None = None, rows=None):
-        """``(top, rows)`` bands of a single-noise view of `scene` (of rows (first, stop))."""
+    def draw_bands(self, scene: Scene, progress=None, tile: int | None = None, rows=None,
+                   cols=None):
+        """``(top, rows)`` bands of a single-noise view of `scene` (of rows and columns
+        (first, stop))."""
         raise NotImplementedError
 
-    def blender_bands(self, scene: Scene, progress=None, rows=None):
+    def blender_bands(self, scene: Scene, progress=None, rows=None, cols=None):
         """Bands of the blender generator's output ``scene.signal`` (docs/spec.md §11)."""
         raise NotImplementedError
 

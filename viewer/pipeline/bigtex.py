@@ -1,6 +1,6 @@
 """Big textures (docs/spec.md §4, Big textures): the scenes of a MIP pyramid's levels and of a
-UDIM set's tiles, and the strips (full-width bands of whole texture tiles) that are the
-units of a distributed render (viewer.pipeline.cluster).
+UDIM set's tiles, and the square task tiles (whole tiles of the file) that are the units of
+a distributed render (viewer.pipeline.cluster), joined again a row of tiles at a time.
 
 Level k of a W × H scene at zoom z is the scene at ⌈W/2^k⌉ × ⌈H/2^k⌉ and zoom z/2^k, drawn
 with the analytic filter: its filter width is the same in output pixels, so it is matched to
@@ -13,12 +13,14 @@ from __future__ import annotations
 
 import dataclasses
 
+import numpy as np
+
 from ..core.model.checks import ParamError
 from ..core.model.scene import Scene
 from ..io.texture import TEXTURE_TILE, mip_sizes, udim_number
 from .composite import STREAMED_VIEWS
 
-TASK_ROWS = 256  # image rows per task of a distributed render, unless --tile says more
+TASK_TILE = 256  # pixels a side of a distributed render's tasks, unless --tile says otherwise
 
 
 def check_streamed(scene: Scene, flag: str):
@@ -61,9 +63,26 @@ def udim_label(u: int, v: int, columns: int, rows: int) -> str:
     return f"{udim_number(u, v)} of {columns}x{rows} (u {u}, v {v})"
 
 
-def strips(height: int, tile: int | None = None) -> list[tuple[int, int]]:
-    """(first, stop) rows of the strips of an image `height` rows tall: TASK_ROWS rows (or
-    `tile`, rounded up to whole texture tiles) each, the last one shorter."""
-    step = max(TASK_ROWS, tile or 0)
-    step = -(-step // TEXTURE_TILE) * TEXTURE_TILE
-    return [(first, min(first + step, height)) for first in range(0, height, step)]
+def task_side(tile: int | None = None) -> int:
+    """The side of a distributed render's square tasks: TASK_TILE pixels, or `tile`, rounded
+    up to whole texture tiles (TEXTURE_TILE) so that a task covers whole tiles of the file."""
+    return -(-(tile or TASK_TILE) // TEXTURE_TILE) * TEXTURE_TILE
+
+
+def tiles(width: int, height: int, tile: int | None = None) -> list[tuple[int, int, int, int]]:
+    """(top, stop, left, end) of the square task tiles of a W × H image, row by row from the
+    top, `task_side(tile)` pixels a side (the last row and column shorter)."""
+    side = task_side(tile)
+    return [(top, min(top + side, height), left, min(left + side, width))
+            for top in range(0, height, side) for left in range(0, width, side)]
+
+
+def rows_of_tiles(width: int, height: int, tile: int | None, shape: tuple, pixels):
+    """``(top, rows)`` bands, one per row of task tiles, of the tiles' `pixels` (arrays in
+    the order of `tiles`): the writer's memory is one row of tiles, tile height × W."""
+    side = task_side(tile)
+    for top in range(0, height, side):
+        band = np.empty((min(side, height - top), width) + tuple(shape[2:]), np.float32)
+        for left in range(0, width, side):
+            band[:, left:left + side] = next(pixels)
+        yield top, band

@@ -1,9 +1,11 @@
 """Rendering on a Dask cluster (docs/spec.md §4, Big textures): an embedded local cluster of N
-worker processes, or an existing scheduler by its address. Each task renders one strip of
-rows on its worker's backend (the headless GL context is made once per worker process, by
-viewer.pipeline.choose's cache, or the numpy twin) and returns its pixels; the writing
-process takes them in order with a bounded number in flight, so its memory holds a few
-strips. A UDIM tile's task writes its own file. Dask and distributed load only here.
+worker processes, or an existing scheduler by its address. Each task renders one square
+tile (viewer.pipeline.bigtex.tiles) on its worker's backend (the headless GL context is made
+once per worker process, by viewer.pipeline.choose's cache, or the numpy twin) and returns
+its pixels; the writing process takes them in order with a bounded number in flight and
+joins a row of tiles at a time. Before a GL render every worker is asked whether it makes a
+context (probe): a render is all GL or all numpy twin, never a mix of the two's floats. A
+UDIM tile's task writes its own file. Dask and distributed load only here.
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ import os
 import numpy as np
 
 from ..core.model.checks import ParamError, quoted
+from ..gl.context import GLUnavailable
 from .choose import choose
 from . import picture as pictures
 
@@ -22,13 +25,74 @@ CONNECT_SECONDS = 10  # for a scheduler to answer, and for its first worker
 IN_FLIGHT = 2  # tasks queued per worker: keeps every worker busy, bounds the writer's memory
 
 
-def render_strip(scene, backend: str, gl: str, fast_path: str, raw: bool,
-                 tile: int | None, first: int, stop: int) -> np.ndarray:
-    """Rows first … stop − 1 of the picture (or raw values) of `scene`: the task each worker
-    runs, bit-identical to the same rows of an in-process render."""
-    chosen = choose(backend, gl, fast_path)
+def render_tile(scene, backend: str, gl: str, fast_path: str, raw: bool, tile: int | None,
+                rect: tuple[int, int, int, int], progress=None) -> np.ndarray:
+    """Pixels ``rect`` = (top, stop, left, end) of the picture (or raw values) of `scene`:
+    the task each worker runs, bit-identical to the same pixels of an in-process render."""
+    top, stop, left, end = rect
+    with naming_worker():
+        chosen = choose(backend, gl, fast_path)
     return np.concatenate([rows for _, rows in
-                           pictures.bands(scene, chosen, raw, tile, rows=(first, stop))])
+                           pictures.bands(scene, chosen, raw, tile, progress, rows=(top, stop),
+                                          cols=(left, end))])
+
+
+@contextlib.contextmanager
+def naming_worker():
+    """On a worker, a GL backend it cannot make is a GLUnavailable naming the worker (a task
+    that lands on a worker without GL fails with that line, it does not hang)."""
+    try:
+        yield
+    except GLUnavailable as error:
+        try:
+            from distributed import get_worker
+
+            address = get_worker().address
+        except (ImportError, ValueError):  # not on a worker
+            raise error from None
+        raise GLUnavailable(f"worker {address}: {error}") from None
+
+
+def gl_here(gl: str) -> str | None:
+    """None where this process makes its headless GL context (kept for its tasks), else why
+    not (one line): what every worker is asked before a GL render (probe)."""
+    try:
+        choose("gl", gl)
+    except GLUnavailable as error:
+        return str(error)
+    return None
+
+
+def probe(connected, gl: str) -> dict:
+    """{worker address: why it has no GL} of the workers of `connected` that cannot make a
+    GL context (empty where every one can). The question is a task pinned to each worker, not
+    ``Client.run`` (the event loop's thread): a context is current in the thread that made
+    it, and the worker keeps it for the tasks that follow in its task thread."""
+    addresses = sorted(connected.scheduler_info(n_workers=-1)["workers"])
+    futures = [connected.submit(gl_here, gl, workers=[address], allow_other_workers=False,
+                                pure=False) for address in addresses]
+    answers = connected.gather(futures)
+    return {address: why for address, why in zip(addresses, answers) if why}
+
+
+def resolve(connected, backend: str, gl: str, tell=None) -> str:
+    """The backend the cluster's tasks use: ``numpy`` as named; ``gl`` where every worker
+    makes a GL context, else ParamError (--backend) naming the first that cannot; ``auto``:
+    gl, or the numpy twin for the whole render where any worker lacks GL (`tell` hears one
+    line). A render never mixes the twin's float64 tiles into GL's."""
+    if backend == "numpy":
+        return backend
+    missing = probe(connected, gl)
+    if not missing:
+        return "gl"
+    address = next(iter(missing))
+    if backend == "gl":
+        raise ParamError("backend", f"gl: worker {address} has no OpenGL (give --backend "
+                                    "numpy, or none: then every worker renders the twin)")
+    if tell:
+        tell(f"{len(missing)} of {workers_of(connected)} workers have no OpenGL (worker "
+             f"{address}): the whole render uses the numpy twin")
+    return "numpy"
 
 
 @contextlib.contextmanager
@@ -74,8 +138,9 @@ def workers_of(connected) -> int:
 
 def ordered(connected, function, calls: list[tuple], progress=None):
     """``function(*call)`` for every call, on the cluster, yielded in order; at most
-    IN_FLIGHT tasks per worker are queued or held. `progress` hears tiles done / tiles.
-    Leaving early (an error, Ctrl-C) cancels what is still queued."""
+    IN_FLIGHT tasks per worker are queued or held. `progress` hears tiles done / tiles (and
+    its ``tiles(done, total)``, where it has one). Leaving early (an error, Ctrl-C) cancels
+    what is still queued."""
     window = IN_FLIGHT * workers_of(connected)
     futures, submitted, done = [], 0, 0
     try:
@@ -86,10 +151,19 @@ def ordered(connected, function, calls: list[tuple], progress=None):
             result = futures[index].result()
             futures[index] = None  # the writer holds only what it has not written
             done += 1
-            if progress:
-                progress(done / len(calls))
+            count(progress, done, len(calls))
             yield result
     finally:
         pending = [future for future in futures if future is not None and not future.done()]
         if pending:
             connected.cancel(pending)
+
+
+def count(progress, done: int, total: int, fraction: float | None = None):
+    """Tell `progress` the fraction done (`fraction`, else done / total) and, where it
+    counts them (a ``tiles`` method, as the command's bar), the tiles done of total."""
+    if progress is None:
+        return
+    if hasattr(progress, "tiles"):
+        progress.tiles(done, total)
+    progress(done / total if fraction is None else fraction)

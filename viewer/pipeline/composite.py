@@ -58,17 +58,19 @@ def panels(backend, scene: Scene, tile: int | None = None, progress=None) -> np.
     return np.vstack([np.hstack(drawn[top:top + width]) for top in range(0, len(drawn), width)])
 
 
-def bands(backend, scene: Scene, tile: int | None = None, progress=None, rows=None):
+def bands(backend, scene: Scene, tile: int | None = None, progress=None, rows=None,
+          cols=None):
     """``(top, rows)`` bands of the raw values of a view of STREAMED_VIEWS, by `backend`;
-    `rows` = (first, stop) limits them to those image rows."""
+    `rows` and `cols` = (first, stop) limit them to those image rows and columns."""
     if scene.view not in STREAMED_VIEWS:
         raise ValueError(f"view {scene.view!r} needs the whole image; use render_scene")
     if scene.model.node:
-        return backend.blender_bands(scene, progress, rows=rows)
+        return backend.blender_bands(scene, progress, rows=rows, cols=cols)
     if scene.layers:
         drawn = layers.combine_bands(scene, functools.partial(backend.draw_bands, tile=tile,
-                                                              rows=rows),
+                                                              rows=rows, cols=cols),
                                      progress)
     else:
-        drawn = backend.draw_bands(scene, progress, tile=tile, rows=rows)
-    return ((top, signals.apply(rows, scene, top)) for top, rows in drawn)
+        drawn = backend.draw_bands(scene, progress, tile=tile, rows=rows, cols=cols)
+    left = cols[0] if cols else 0
+    return ((top, signals.apply(band, scene, top, left)) for top, band in drawn)

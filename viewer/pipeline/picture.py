@@ -24,27 +24,31 @@ def needs_backend(scene: Scene) -> bool:
     return not colormap.is_grey(scene.colormap) or scene.view == "mesh"
 
 
-def picture(raw: np.ndarray, scene: Scene, backend: Backend | None, top: int = 0) -> np.ndarray:
-    """Display values of raw values (float32, H×W; rows `top` … of the image), or with a
-    colour map other than grey their colours (H×W×3), coloured and shaded by `backend` (None
-    where not needs_backend)."""
+def picture(raw: np.ndarray, scene: Scene, backend: Backend | None, top: int = 0,
+            left: int = 0) -> np.ndarray:
+    """Display values of raw values (float32, H×W; rows `top` …, columns `left` … of the
+    image), or with a colour map other than grey their colours (H×W×3), coloured and shaded
+    by `backend` (None where not needs_backend)."""
     shown = display_value(raw, scene)
     if not colormap.is_grey(scene.colormap):
-        shown = backend.colourize(shown, scene.colormap, blurs(scene, backend, top, len(raw)))
+        shown = backend.colourize(shown, scene.colormap,
+                                  blurs(scene, backend, top, len(raw), left, raw.shape[1]))
     if scene.view == "mesh":
         shown = shaded(shown, scene, backend)
     return shown
 
 
-def blurs(scene: Scene, backend: Backend, top: int = 0, rows: int | None = None):
-    """The colour map's blur of rows `top` … (`rows` of them) of `scene`'s picture: the lost
+def blurs(scene: Scene, backend: Backend, top: int = 0, rows: int | None = None,
+          left: int = 0, cols: int | None = None):
+    """The colour map's blur of rows `top` … (`rows` of them; columns `left` …, `cols` of
+    them) of `scene`'s picture: the lost
     variance's standard deviation in display units — one number for the flat views
     (display.colour_blur), each pixel its own for a filtered plane (display.plane_blur) or
     mesh view (the backend's surface_share)."""
     if not blurs_colour(scene):
         return colour_blur(scene)
     if scene.view == "plane":
-        return plane_blur(scene, top, rows)
+        return plane_blur(scene, top, rows, left, cols)
     return blur_of_share(backend.surface_share(scene))
 
 
@@ -79,14 +83,15 @@ def shape(scene: Scene, raw: bool) -> tuple[int, ...]:
 
 
 def bands(scene: Scene, backend: Backend, raw: bool, tile: int | None = None, progress=None,
-          rows: tuple[int, int] | None = None):
+          rows: tuple[int, int] | None = None, cols: tuple[int, int] | None = None):
     """``(top, rows)`` chunks of WRITE_CHUNK rows, top to bottom, of a streamed view's raw
-    values (`raw`) or picture (of image rows (first, stop) where given); the backend is asked
-    for its bands at the call."""
-    drawn = backend.render_bands(scene, tile, progress, rows)
+    values (`raw`) or picture (of image rows and columns (first, stop) where given); the
+    backend is asked for its bands at the call."""
+    drawn = backend.render_bands(scene, tile, progress, rows, cols)
     chunks = ((top + i, rows[i:i + WRITE_CHUNK])
               for top, rows in drawn
               for i in range(0, len(rows), WRITE_CHUNK))
     if raw:
         return chunks
-    return ((top, picture(rows, scene, backend, top)) for top, rows in chunks)
+    left = cols[0] if cols else 0
+    return ((top, picture(band, scene, backend, top, left)) for top, band in chunks)

@@ -28,11 +28,13 @@ class NumpyBackend(Backend):
             progress(1.0)
         return values
 
-    def draw_bands(self, scene, progress=None, tile=None, rows=None):
-        return in_bands(scene, lambda band: twin(scene).render(scene, rows=band), progress, rows)
+    def draw_bands(self, scene, progress=None, tile=None, rows=None, cols=None):
+        return in_bands(scene, lambda band, span: twin(scene).render(scene, band, span),
+                        progress, rows, cols)
 
-    def blender_bands(self, scene, progress=None, rows=None):
-        return in_bands(scene, lambda band: blender.render(scene, rows=band), progress, rows)
+    def blender_bands(self, scene, progress=None, rows=None, cols=None):
+        return in_bands(scene, lambda band, span: blender.render(scene, band, span), progress,
+                        rows, cols)
 
     def colourize(self, shown, stops, blur=0.0):
         if np.ndim(blur) or blur > 0.0:
@@ -40,13 +42,16 @@ class NumpyBackend(Backend):
         return colormap.apply(shown, stops)
 
 
-def in_bands(scene: Scene, render, progress=None, rows=None):
-    """``(top, render((top, count)))`` for bands of NUMPY_BAND rows, top to bottom, of rows
-    (first, stop) (default all), telling `progress` the fraction done after each."""
+def in_bands(scene: Scene, render, progress=None, rows=None, cols=None):
+    """``(top, render((top, count), (left, width)))`` for bands of NUMPY_BAND rows, top to
+    bottom, of rows and columns (first, stop) (default all), telling `progress` the fraction
+    done after each."""
     first, stop = rows or (0, scene.height)
+    start, end = cols or (0, scene.width)
+    span = None if cols is None else (start, end - start)
     for top in range(first, stop, NUMPY_BAND):
         count = min(NUMPY_BAND, stop - top)
-        yield top, render((top, count))
+        yield top, render((top, count), span)
         if progress:
             progress((top + count - first) / (stop - first))
 

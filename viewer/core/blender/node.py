@@ -135,12 +135,16 @@ def check_blender_scene(scene) -> None:
             raise ParamError(flag, why)
 
 
-def render(scene, rows: tuple[int, int] | None = None) -> np.ndarray:
+def render(scene, rows: tuple[int, int] | None = None,
+           cols: tuple[int, int] | None = None) -> np.ndarray:
     """The numpy twin of the blender generator: the output `scene.signal` (float32, H×W, or
-    the rows (first, count)), at Vectors centre + offset/zoom (docs/spec.md §1, §11)."""
+    the rows (first, count) and columns (left, count)), at Vectors centre + offset/zoom
+    (docs/spec.md §1, §11)."""
     px, py = scene.pixel_offsets()
     if rows is not None:
         py = py[rows[0]:rows[0] + rows[1]]
+    if cols is not None:
+        px = px[cols[0]:cols[0] + cols[1]]
     vector = vectors(scene.center, scene.zoom, (px, py), scene.blender.z)
     return node(vector, scene.blender)[scene.signal].astype(np.float32)
 

@@ -97,16 +97,19 @@ def blur_of_share(share) -> np.ndarray:
             ).astype(np.float32)
 
 
-def plane_blur(scene: Scene, top: int = 0, rows: int | None = None) -> np.ndarray:
-    """The plane view's colour blur per pixel, rows `top` … (float32 (rows, W)): the share
-    Σ w² σ_f²(S)/σ² of each pixel's footprint S = s² J Jᵀ (viewer.core.l09.filtering's
-    closed form); the sky, the plane's far limit, keeps none (the mean colour)."""
+def plane_blur(scene: Scene, top: int = 0, rows: int | None = None, left: int = 0,
+               cols: int | None = None) -> np.ndarray:
+    """The plane view's colour blur per pixel, rows `top` … and columns `left` … (float32
+    (rows, cols)): the share Σ w² σ_f²(S)/σ² of each pixel's footprint S = s² J Jᵀ
+    (viewer.core.l09.filtering's closed form); the sky, the plane's far limit, keeps none
+    (the mean colour)."""
     from ..l09 import filtering
     from ..surface import plane
 
     px, py = scene.pixel_offsets()
     rows = scene.height - top if rows is None else rows
-    out = np.empty((rows, scene.width), np.float32)
+    px = px[left:] if cols is None else px[left:left + cols]
+    out = np.empty((rows, len(px)), np.float32)
     for start in range(0, rows, BLUR_ROWS):  # bounds the band-limited quadrature's temporaries
         hit, _, _, J = plane.ground(scene, *np.meshgrid(px, py[top + start:top + rows][:BLUR_ROWS]))
         S = filtering.footprint(J, scene.filter_width)

@@ -20,10 +20,10 @@ BLUR_FLAT = 8.0  # a profile blurred by s_ψ ≥ this (harmonic 1 × e⁻³²) i
 TAU = 2.0 * math.pi
 
 
-def apply(raw: np.ndarray, scene: Scene, top: int = 0) -> np.ndarray:
+def apply(raw: np.ndarray, scene: Scene, top: int = 0, left: int = 0) -> np.ndarray:
     """The signal's raw values (float32 H×W) of rendered raw values: S = raw[..., 0] + i
-    raw[..., 1] where the scene needs the complex sum (`top`: the band's first image row,
-    for the plane view's per-pixel footprint), else `raw` as it is."""
+    raw[..., 1] where the scene needs the complex sum (`top`, `left`: the band's first image
+    row and column, for the plane view's per-pixel footprint), else `raw` as it is."""
     if not is_complex(scene) or raw.ndim == 2:
         return raw
     re, im = raw[..., 0].astype(np.float64), raw[..., 1].astype(np.float64)
@@ -34,7 +34,8 @@ def apply(raw: np.ndarray, scene: Scene, top: int = 0) -> np.ndarray:
     else:
         values = phase(re, im)
         if scene.signal == "phasor":
-            values = profile(values, scene.profile, scene.duty, blur(scene, top, raw.shape[0]))
+            values = profile(values, scene.profile, scene.duty,
+                             blur(scene, top, raw.shape[0], left, raw.shape[1]))
     return values.astype(np.float32)
 
 
@@ -108,10 +109,11 @@ def _gauss_cdf(x: np.ndarray) -> np.ndarray:
     return 0.5 + 0.5 * np.sign(x) * erf
 
 
-def blur(scene: Scene, top: int = 0, rows: int | None = None):
+def blur(scene: Scene, top: int = 0, rows: int | None = None, left: int = 0,
+         cols: int | None = None):
     """s_ψ = 2π sqrt(f₀ᵀ S f₀) of the filtered phasor (radians; 0 unfiltered), f₀ = F0 ω0
     (anisotropic: Scene refuses the filtered phasor otherwise); the flat views' S is one
-    matrix, the plane view's each pixel's (rows `top` … of the image)."""
+    matrix, the plane view's each pixel's (rows `top` …, columns `left` … of the image)."""
     if not scene.filter:
         return 0.0
     omega0 = scene.params.angles[0]
@@ -123,6 +125,7 @@ def blur(scene: Scene, top: int = 0, rows: int | None = None):
 
         px, py = scene.pixel_offsets()
         rows = scene.height - top if rows is None else rows
+        px = px[left:] if cols is None else px[left:left + cols]
         _, _, _, J = plane.ground(scene, *np.meshgrid(px, py[top:top + rows]))
         S = filtering.footprint(J, scene.filter_width)
     q = np.einsum("i,...ij,j->...", f, S, f)

@@ -369,16 +369,18 @@ def noise_spectrum(params: GaborParams, fx: np.ndarray, fy: np.ndarray, cell=(0,
     return total / (side[0] * side[1])
 
 
-def render(scene: Scene, rows: tuple[int, int] | None = None) -> np.ndarray:
-    """The scene's raw values, float32, H×W, row 0 = top; `rows` = (top, count) for a band.
+def render(scene: Scene, rows: tuple[int, int] | None = None,
+           cols: tuple[int, int] | None = None) -> np.ndarray:
+    """The scene's raw values, float32, H×W, row 0 = top; `rows` = (top, count) for a band,
+    `cols` = (left, count) for a tile of it.
 
     N for ``noise``, g for ``kernel``, G(f) for ``kernel-spectrum``, P(f) for
     ``noise-spectrum`` (the composite views are built in viewer.api).
     """
-    band = slice(None) if rows is None else slice(rows[0], rows[0] + rows[1])
+    band, span = window(rows), window(cols)
     if scene.view in ("kernel-spectrum", "noise-spectrum"):
         fx, fy = scene.frequencies()
-        fx, fy = np.meshgrid(fx, fy[band])
+        fx, fy = np.meshgrid(fx[span], fy[band])
         F0, omega0 = scene.params.carrier
         if scene.view == "kernel-spectrum":  # the filtered kernel's: G H, H = |H|^(1/2)
             spectrum = kernel_spectrum(scene.params, fx, fy, omega0, F0)
@@ -391,7 +393,7 @@ def render(scene: Scene, rows: tuple[int, int] | None = None) -> np.ndarray:
             spectrum = spectrum * filtering.transfer(fx, fy, scene.footprint) ** power
         return spectrum.astype(np.float32)
     px, py = scene.pixel_offsets()
-    py = py[band]
+    px, py = px[span], py[band]
     if scene.view == "kernel":
         x, y = np.meshgrid(px / scene.zoom, py / scene.zoom)
         F0, omega0 = scene.params.carrier
@@ -410,6 +412,11 @@ def render(scene: Scene, rows: tuple[int, int] | None = None) -> np.ndarray:
     else:
         values = noise(scene.params, qx, qy, anchor.cell, scene.grid(), imag)
     return parts(values)
+
+
+def window(part: tuple[int, int] | None) -> slice:
+    """The slice of rows or columns (first, count); all of them for None."""
+    return slice(None) if part is None else slice(part[0], part[0] + part[1])
 
 
 def parts(values: np.ndarray) -> np.ndarray:

@@ -79,14 +79,16 @@ def noise_spectrum3(solid: Solid, fx, fy, anchor: SolidAnchor, window: int = 1) 
     return total / (side * side)
 
 
-def render(scene: Scene, rows: tuple[int, int] | None = None) -> np.ndarray:
-    """The dim-3 scene's raw values, float32, H×W, row 0 = top; `rows` = (top, count)."""
+def render(scene: Scene, rows: tuple[int, int] | None = None,
+           cols: tuple[int, int] | None = None) -> np.ndarray:
+    """The dim-3 scene's raw values, float32, H×W, row 0 = top; `rows` = (top, count),
+    `cols` = (left, count)."""
     solid = scene.solid
-    band = slice(None) if rows is None else slice(rows[0], rows[0] + rows[1])
+    band, span = reference.window(rows), reference.window(cols)
     F = solid.carrier
     if scene.view in ("kernel-spectrum", "noise-spectrum"):
         fx, fy = scene.frequencies()
-        fx, fy = np.meshgrid(fx, fy[band])
+        fx, fy = np.meshgrid(fx[span], fy[band])
         if scene.view == "kernel-spectrum":
             inplane = math.hypot(F[0], F[1])
             values = reference.kernel_spectrum(scene.params, fx, fy, math.atan2(F[1], F[0]),
@@ -99,7 +101,7 @@ def render(scene: Scene, rows: tuple[int, int] | None = None) -> np.ndarray:
             values = values * filtering.transfer(fx, fy, scene.footprint) ** power
         return values.astype(np.float32)
     px, py = scene.pixel_offsets()
-    px, py = np.meshgrid(px, py[band])
+    px, py = np.meshgrid(px[span], py[band])
     if scene.view == "kernel":
         return kernel_slice(solid, px / scene.zoom, py / scene.zoom, 0.0, F).astype(np.float32)
     if scene.view != "noise":
