@@ -22,7 +22,7 @@ from .choose import choose
 from . import picture as pictures
 
 CONNECT_SECONDS = 10  # for a scheduler to answer, and for its first worker
-IN_FLIGHT = 2  # tasks queued per worker: keeps every worker busy, bounds the writer's memory
+IN_FLIGHT = 8  # tasks queued per worker: keeps it busy across the scheduler's round trips
 
 
 def render_tile(scene, backend: str, gl: str, fast_path: str, raw: bool, tile: int | None,
