@@ -114,6 +114,40 @@ def test_texture_system_reads_the_levels(mipmapped):
     assert 'wrapmodes: "black,black"' in info and "gabor:params" in info
 
 
+MAKETX_ONLY = {  # what maketx writes and a --mipmap file leaves out, on purpose
+    "oiio:SHA-1", "oiio:AverageColor",  # of the pixels: our header is written before them
+    "DateTime", "Exif:ImageHistory",  # a timestamp and a history: the file is deterministic
+}
+
+
+def test_the_texture_attributes_are_those_maketx_writes(tmp_path, gl):
+    """maketx, given our base level, writes the same texture attributes (tile size, format,
+    wrap modes, fovcot, levels) but its pixels' hash and average and its history; its levels
+    ≥ 1 are reduced from the base, ours rendered."""
+    OpenImageIO = oiio()
+    scene = dataclasses.replace(BASE, width=128, height=64, tileable=True)
+    ours, base, theirs = (tmp_path / name for name in ("ours.exr", "base.exr", "tx.exr"))
+    export(scene, Output(ours, raw=True), "gl", mipmap=True)
+    export(scene, Output(base, raw=True), "gl")
+    tool = os.path.join(os.path.dirname(OpenImageIO.__file__), "bin", "maketx")
+    subprocess.run([tool, "--wrap", "periodic", "--compression", "none", "--tile", "64", "64",
+                    str(base), "-o", str(theirs)], check=True, capture_output=True)
+
+    def attributes(path):
+        image = OpenImageIO.ImageInput.open(str(path))
+        spec, count = image.spec(), image.spec().get_int_attribute("oiio:miplevels")
+        image.close()
+        return {a.name: a.value for a in spec.extra_attribs}, (spec.tile_width, count)
+
+    (mine, layout), (made, tx_layout) = attributes(ours), attributes(theirs)
+    assert layout == tx_layout == (64, 8)
+    assert set(made) - set(mine) == MAKETX_ONLY
+    for name in ("textureformat", "wrapmodes", "fovcot", "compression", "oiio:ColorSpace"):
+        assert mine[name] == made[name], name
+    levels, reduced = levels_of(ours), levels_of(theirs)
+    assert np.array_equal(levels[0], reduced[0]) and not np.array_equal(levels[1], reduced[1])
+
+
 def test_periodic_levels_continue_across_their_edges(tmp_path, gl):
     scene = dataclasses.replace(BASE, tileable=True)
     path = tmp_path / "p.tif"

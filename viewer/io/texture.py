@@ -43,11 +43,14 @@ def check_mipmap(output: Output):
 
 
 def texture_spec(output: Output, scene, width: int, height: int, channels: int, level: int,
-                 periodic: bool):
-    """The ImageSpec of MIP level `level` (the scene's record, the texture attributes)."""
+                 periodic: bool, aspect: float):
+    """The ImageSpec of MIP level `level` (the scene's record, the texture attributes, those
+    maketx writes but its pixels' SHA-1 and average: a streamed file's header is written
+    before its pixels exist)."""
     spec = _spec(output, scene, width, height, channels)
     spec.tile_width = spec.tile_height = TEXTURE_TILE
     spec.attribute("textureformat", "Plain Texture")
+    spec.attribute("fovcot", aspect)  # as maketx: the base level's W / H, on every level
     spec.attribute("wrapmodes", "periodic,periodic" if periodic else "black,black")
     spec.attribute("gabor:miplevel", level)
     if output.suffix == ".exr":
@@ -77,7 +80,10 @@ def _write_levels(path: str, output: Output, levels, periodic: bool):
             for level, (scene, shape, bands) in enumerate(levels):
                 height, width = shape[:2]
                 channels = shape[2] if len(shape) == 3 else 1
-                spec = texture_spec(output, scene, width, height, channels, level, periodic)
+                if level == 0:
+                    aspect = width / height
+                spec = texture_spec(output, scene, width, height, channels, level, periodic,
+                                    aspect)
                 if not image.open(path, spec, mode):
                     raise _failure(path, image.geterror() or oiio.geterror())
                 mode = append
