@@ -326,7 +326,7 @@ def cluster():
 
 @pytest.mark.slow
 def test_workers_write_the_same_bytes(tmp_path, gl, cluster):
-    scene = dataclasses.replace(BASE, width=72, height=600, tileable=True)  # 3 strips
+    scene = dataclasses.replace(BASE, width=72, height=600, tileable=True)  # 2×5 tasks of 128²
     here, there, one = (tmp_path / name for name in ("here.exr", "there.exr", "one.exr"))
     export(scene, Output(here, raw=True), "gl", tile=64, mipmap=True)
     export(scene, Output(there, raw=True), "gl", tile=128, mipmap=True,
@@ -458,3 +458,21 @@ def test_a_worker_without_gl_makes_the_whole_render_the_twin(tmp_path, gl, mixed
         with pytest.raises(GLUnavailable, match=f"^worker {bare}: no usable OpenGL"):
             task.result(timeout=30)
     assert sorted(os.listdir(tmp_path)) == ["auto.exr", "twin.exr"]
+
+
+def test_a_gl_worker_of_several_threads_is_refused():
+    """A GL context is current in one thread: a cluster whose worker runs two is refused
+    before anything is submitted (the stand-in client fails any submission)."""
+    from viewer.core.model.checks import ParamError
+    from viewer.pipeline import cluster
+
+    class Client:
+        def scheduler_info(self, n_workers):
+            return {"workers": {"tcp://a:1": {"nthreads": 1}, "tcp://b:2": {"nthreads": 2}}}
+
+        def submit(self, *args, **kwargs):
+            raise AssertionError("submitted")
+
+    with pytest.raises(ParamError, match=r"^--scheduler: worker tcp://b:2 runs 2 threads"):
+        cluster.resolve(Client(), "auto", "auto")
+    assert cluster.resolve(Client(), "numpy", "auto") == "numpy"  # the twin runs in any thread

@@ -82,6 +82,13 @@ def resolve(connected, backend: str, gl: str, tell=None) -> str:
     line). A render never mixes the twin's float64 tiles into GL's."""
     if backend == "numpy":
         return backend
+    workers = connected.scheduler_info(n_workers=-1)["workers"]
+    threaded = sorted(address for address, worker in workers.items()
+                      if worker.get("nthreads", 1) > 1)
+    if threaded:  # one process's GL context is current in one thread: its tasks must share it
+        raise ParamError("scheduler", f"worker {threaded[0]} runs "
+                                      f"{workers[threaded[0]]['nthreads']} threads: GL needs "
+                                      "one per worker (dask worker ADDRESS --nthreads 1)")
     missing = probe(connected, gl)
     if not missing:
         return "gl"
