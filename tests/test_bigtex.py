@@ -297,6 +297,17 @@ def test_progress_counts_the_tiles_in_process(tmp_path, gl):
     assert told.fractions == sorted(told.fractions)
 
 
+def test_the_twin_takes_the_task_side_from_tile(tmp_path):
+    """--tile sets the side of a big texture's tasks on either backend (no other use with
+    --backend numpy): the file is the same bytes whatever it is."""
+    argv = ("render", "--size", "72x40", "--filter", "--raw", "--backend", "numpy", "--mipmap",
+            "--quiet")
+    assert gabor_here(*argv, "--out", tmp_path / "a.exr").returncode == 0
+    proc = gabor_here(*argv, "--tile", "16", "--out", tmp_path / "b.exr")
+    assert proc.returncode == 0, proc.stderr
+    assert (tmp_path / "a.exr").read_bytes() == (tmp_path / "b.exr").read_bytes()
+
+
 def test_the_bar_shows_the_tiles():
     import io
 

@@ -130,7 +130,9 @@ def command_render(args) -> int:
     output = Output(args.out, raw=raw, bit_depth=depth)
     backend = args.backend or stored.get("backend") or "gl"  # an explicit flag wins
     tile = parse_tile(args.tile)
-    for flag in ("tile", "fast_path"):  # the GL renderer's: numpy renders whole bands
+    big = big_texture_options(args)
+    tiled = big["mipmap"] or big["workers"] or big["scheduler"]  # --tile: the tasks' side
+    for flag in ("fast_path",) if tiled else ("tile", "fast_path"):  # the GL renderer's
         if backend == "numpy" and getattr(args, flag) is not None:
             raise ParamError(flag.replace("_", "-"), "applies to --backend gl only, got "
                                                      "--backend numpy")
@@ -140,7 +142,6 @@ def command_render(args) -> int:
         announce_duration(scene, output, backend, args.gl)
     start = time.perf_counter()
     bar = ProgressBar() if sys.stderr.isatty() and not args.quiet else None
-    big = big_texture_options(args)
     used = [backend]
     if (big["workers"] or big["scheduler"]) and not (args.backend or stored.get("backend")):
         backend = "auto"  # a cluster's workers without GL render the numpy twin, all of them
