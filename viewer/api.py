@@ -243,7 +243,7 @@ def _export_tiles(scene, output, backend, gl, tile, progress, fast_path, mipmap,
     row of tiles at a time."""
     levels = bigtex.mip_levels(scene) if mipmap else [scene]
     raw = output.raw
-    calls = [(level, raw, tile, rect)
+    parts = [(level, rect)
              for level in levels for rect in bigtex.tiles(level.width, level.height, tile)]
     from .pipeline import cluster
 
@@ -252,20 +252,19 @@ def _export_tiles(scene, output, backend, gl, tile, progress, fast_path, mipmap,
         name = chosen.name
 
         def rendered():
-            for done, (level, raw_, tile_, rect) in enumerate(calls):
-                told = (lambda f, d=done: cluster.count(progress, d, len(calls),
-                                                        (d + f) / len(calls))) \
+            for done, (level, rect) in enumerate(parts):
+                told = (lambda f, d=done: cluster.count(progress, d, len(parts),
+                                                        (d + f) / len(parts))) \
                     if progress else None
-                pixels = cluster.render_tile(level, chosen, gl, fast_path, raw_, tile_, rect,
-                                             told)
-                cluster.count(progress, done + 1, len(calls))
+                pixels = cluster.render_tile(level, chosen, gl, fast_path, raw, tile, rect, told)
+                cluster.count(progress, done + 1, len(parts))
                 yield pixels
         stream = rendered()
     else:
         name = cluster.resolve(connected, backend, gl, tell)
         stream = cluster.ordered(connected, cluster.render_tile,
-                                 [(level, name, gl, fast_path, raw_, tile_, rect)
-                                  for level, raw_, tile_, rect in calls], progress)
+                                 [(level, name, gl, fast_path, raw, tile, rect)
+                                  for level, rect in parts], progress)
 
     def level_bands(level):
         return bigtex.rows_of_tiles(level.width, level.height, tile, pictures.shape(level, raw),
