@@ -377,7 +377,7 @@ def render(scene: Scene, rows: tuple[int, int] | None = None,
     N for ``noise``, g for ``kernel``, G(f) for ``kernel-spectrum``, P(f) for
     ``noise-spectrum`` (the composite views are built in viewer.api).
     """
-    band, span = window(rows), window(cols)
+    band, span = pixel_slice(rows), pixel_slice(cols)
     if scene.view in ("kernel-spectrum", "noise-spectrum"):
         fx, fy = scene.frequencies()
         fx, fy = np.meshgrid(fx[span], fy[band])
@@ -414,7 +414,7 @@ def render(scene: Scene, rows: tuple[int, int] | None = None,
     return parts(values)
 
 
-def window(part: tuple[int, int] | None) -> slice:
+def pixel_slice(part: tuple[int, int] | None) -> slice:
     """The slice of rows or columns (first, count); all of them for None."""
     return slice(None) if part is None else slice(part[0], part[0] + part[1])
 

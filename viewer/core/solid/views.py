@@ -84,7 +84,7 @@ def render(scene: Scene, rows: tuple[int, int] | None = None,
     """The dim-3 scene's raw values, float32, H×W, row 0 = top; `rows` = (top, count),
     `cols` = (left, count)."""
     solid = scene.solid
-    band, span = reference.window(rows), reference.window(cols)
+    band, span = reference.pixel_slice(rows), reference.pixel_slice(cols)
     F = solid.carrier
     if scene.view in ("kernel-spectrum", "noise-spectrum"):
         fx, fy = scene.frequencies()
