@@ -24,10 +24,22 @@ EDGY = ((0.1, (0.0, 0.0, 0.0)), (0.5, (1.0, 0.0, 0.0)), (0.5, (0.0, 1.0, 0.0)),
         (0.9, (0.2, 0.4, 1.0)))  # stops not at 0 and 1, and a hard edge at 0.5
 
 
+def decoded(rgb):
+    """sRGB-encoded components to linear light (IEC 61966-2-1), written here independently."""
+    rgb = np.asarray(rgb, dtype=np.float64)
+    return np.where(rgb <= 0.04045, rgb / 12.92, ((rgb + 0.055) / 1.055) ** 2.4)
+
+
+def encoded(linear):
+    """Linear light to sRGB-encoded components: decoded's inverse."""
+    linear = np.asarray(linear, dtype=np.float64)
+    return np.where(linear <= 0.0031308, 12.92 * linear,
+                    1.055 * np.abs(linear) ** (1 / 2.4) - 0.055)
+
+
 def lightness(rgb: np.ndarray) -> np.ndarray:
     """CIE L* of sRGB colours (D65)."""
-    linear = np.where(rgb <= 0.04045, rgb / 12.92, ((rgb + 0.055) / 1.055) ** 2.4)
-    Y = linear @ np.array([0.2126, 0.7152, 0.0722])
+    Y = decoded(rgb) @ np.array([0.2126, 0.7152, 0.0722])
     return np.where(Y > (6 / 29) ** 3, 116 * np.cbrt(Y) - 16, Y * (29 / 3) ** 3)
 
 
@@ -40,16 +52,33 @@ def test_tables_are_well_formed(name):
     assert np.all(np.diff(values) > 0) and colors.min() >= 0 and colors.max() <= 1
 
 
-def test_interpolation_hits_the_stops_and_is_linear_between():
-    for name in COLORMAPS:
+def test_transfer_functions_are_srgbs():
+    """The colour-science reference values: sRGB code 0.5 is 0.214041 linear; linear 0.5 is
+    code 0.735357 (188/255); 0.04045 and 0.0031308 are the two branches' joints."""
+    assert abs(float(colormap.to_linear(0.5)) - 0.2140411) < 1e-6
+    assert abs(float(colormap.to_srgb(0.5)) - 0.7353570) < 1e-6
+    assert round(float(colormap.to_srgb(0.5)) * 255) == 188
+    codes = np.linspace(0.0, 1.0, 1001)
+    assert np.allclose(colormap.to_linear(codes), decoded(codes), atol=1e-12)
+    assert np.allclose(colormap.to_srgb(colormap.to_linear(codes)), codes, atol=1e-12)
+    assert abs(float(colormap.to_linear(0.04045)) - 0.04045 / 12.92) < 1e-12
+
+
+def test_interpolation_hits_the_stops_and_is_linear_in_light_between():
+    """At a stop its colour; midway between two stops the sRGB encoding of their linear
+    mean (not the mean of the codes); grey the identity on display values."""
+    for name in NAMED:
         values, colors = colormap.stops(name)
-        assert np.allclose(colormap.apply(values, name), colors, atol=1e-7)
+        assert np.allclose(colormap.apply(values, name), colors, atol=1e-6)
         middle = 0.5 * (values[1:] + values[:-1])
-        assert np.allclose(colormap.apply(middle, name), 0.5 * (colors[1:] + colors[:-1]),
-                           atol=1e-6)
-    assert np.array_equal(colormap.apply(np.array([0.0, 0.05, 0.3, 0.5, 0.7, 0.95]), EDGY),
-                          np.array([[0, 0, 0], [0, 0, 0], [0.5, 0, 0], [0, 1, 0],
-                                    [0.1, 0.7, 0.5], [0.2, 0.4, 1]], dtype=np.float32))
+        assert np.allclose(colormap.apply(middle, name),
+                           encoded(0.5 * (decoded(colors[1:]) + decoded(colors[:-1]))), atol=1e-6)
+    got = colormap.apply(np.array([0.0, 0.05, 0.3, 0.5, 0.7, 0.95]), EDGY)
+    half = encoded(0.5)
+    want = [[0, 0, 0], [0, 0, 0], [half, 0, 0], [0, 1, 0],
+            encoded([decoded(0.2) / 2, (1 + decoded(0.4)) / 2, 0.5]), [0.2, 0.4, 1]]
+    assert np.allclose(got, np.array(want, dtype=np.float32), atol=1e-6)
+    assert abs(got[2, 0] - 188 / 255) < 0.5 / 255  # black-red midway: code 188, not 128
     grey = colormap.apply(np.linspace(0, 1, 11), "grey")
     assert np.allclose(grey, np.repeat(np.linspace(0, 1, 11)[:, None], 3, axis=1))
 
@@ -139,7 +168,8 @@ def test_user_gradient_from_a_params_file(tmp_path):
     pixels, record = read(out)
     assert record["scene"]["colormap"] == [{"value": 0.0, "color": [0.0, 0.0, 0.0]},
                                            {"value": 1.0, "color": [1.0, 0.5, 0.0]}]
-    assert np.allclose(pixels[..., 1], 0.5 * pixels[..., 0], atol=1e-6)
+    linear = decoded(pixels)  # black to (1, 0.5, 0) in linear light: green ∝ red
+    assert np.allclose(linear[..., 1], decoded(0.5) * linear[..., 0], atol=1e-6)
     assert np.all(pixels[..., 2] == 0)
 
 

@@ -259,7 +259,9 @@ GRADIENT = ((0.0, (0.0, 0.0, 0.0)), (0.3, (1.0, 0.2, 0.0)), (0.3, (0.0, 0.5, 1.0
 
 @pytest.mark.parametrize("cmap", ["magma", GRADIENT])
 def test_blurred_colour_map_is_the_expected_colour(cmap):
-    """apply_blurred = ∫ map(v + e) N(e; 0, w²) de by fine quadrature of the plain lookup."""
+    """apply_blurred = ∫ map(v + e) N(e; 0, w²) de in linear light, by fine quadrature of the
+    plain lookup decoded, encoded again."""
+    from test_colormap import decoded, encoded
     from viewer.core.image import colormap
 
     v = np.linspace(-0.1, 1.1, 61)
@@ -267,7 +269,8 @@ def test_blurred_colour_map_is_the_expected_colour(cmap):
         e = np.linspace(-6 * width, 6 * width, 4001)
         weights = np.exp(-0.5 * (e / width) ** 2)
         weights /= weights.sum()
-        want = np.einsum("k,ikc->ic", weights, colormap.apply(v[:, None] + e[None], cmap))
+        want = encoded(np.einsum("k,ikc->ic", weights,
+                                 decoded(colormap.apply(v[:, None] + e[None], cmap))))
         got = colormap.apply_blurred(v, cmap, width)
         assert np.abs(got - want).max() < 2e-3
 
@@ -286,7 +289,8 @@ def test_blurred_colour_pass_glsl_matches_numpy(gl, cmap):
 
 def test_filtered_colour_map_keeps_the_average_colour():
     """Zoomed out at F0 = 0.2 the filtered noise is nearly its mean; with the blurred lookup
-    its colour is the unfiltered image's average colour, not map(0.5)."""
+    its colour is the unfiltered image's average colour (in linear light), not map(0.5)."""
+    from test_colormap import decoded, encoded
     from viewer.core.image import colormap
 
     scene = Scene(params=GaborParams(F0=0.2, a=0.05), width=64, height=64, zoom=0.125,
@@ -294,7 +298,7 @@ def test_filtered_colour_map_keeps_the_average_colour():
     plain = api.picture(api.render_scene(scene, "numpy"), scene, "numpy")
     filtered = dataclasses.replace(scene, filter=True)
     shown = api.picture(api.render_scene(filtered, "numpy"), filtered, "numpy")
-    average = plain.reshape(-1, 3).mean(axis=0)
+    average = encoded(decoded(plain.reshape(-1, 3)).mean(axis=0))
     assert np.abs(shown.reshape(-1, 3).mean(axis=0) - average).max() < 0.015  # measured 0.007
     assert np.abs(colormap.apply(np.array([0.5]), "magma")[0] - average).max() > 0.035  # 0.043
     assert shown.reshape(-1, 3).std(axis=0).max() < 0.01  # and no moiré

@@ -15,22 +15,31 @@ from viewer import api
 from viewer.core import GaborParams, Scene
 from viewer.core.image import colormap
 from viewer.core.model.settings import COLORMAPS
+from test_colormap import decoded, encoded
 
 MAPS = [name for name in COLORMAPS if name != "grey"]
+MAGMA_MEAN = (0.734, 0.303, 0.457)  # E[magma(0.5 + z/6)] in linear light, encoded
 
 
 def mean_colour(name: str) -> np.ndarray:
-    """E[map(0.5 + z/6)], z ~ N(0, 1): the plain lookup integrated on a fine grid (the
-    unfiltered noise's display value is 0.5 + N/(6σ), N Gaussian at many impulses)."""
+    """E[map(0.5 + z/6)], z ~ N(0, 1), in linear light: the plain lookup decoded, integrated
+    on a fine grid, encoded (the unfiltered noise's display value is 0.5 + N/(6σ), N Gaussian
+    at many impulses)."""
     z = np.linspace(-8.0, 8.0, 16001)
     weights = np.exp(-0.5 * z * z)
     weights /= weights.sum()
-    return weights @ colormap.apply(0.5 + z / 6.0, name).astype(np.float64)
+    return encoded(weights @ decoded(colormap.apply(0.5 + z / 6.0, name)))
 
 
-def test_mean_colour_is_the_published_one():
-    """The truth itself: magma's mean colour as measured on the flat view (issue 26)."""
-    assert np.allclose(mean_colour("magma"), (0.688, 0.251, 0.451), atol=1e-3)
+def test_mean_colour_is_the_linear_light_one():
+    """The truth itself: magma's mean colour in linear light, neither map(0.5) nor the mean of
+    its sRGB codes (0.688, 0.251, 0.451; what the flat view showed before issue 26's linear
+    light)."""
+    z = np.linspace(-8.0, 8.0, 16001)
+    weights = np.exp(-0.5 * z * z) / np.exp(-0.5 * z * z).sum()
+    codes_mean = weights @ colormap.apply(0.5 + z / 6.0, "magma").astype(np.float64)
+    assert np.allclose(mean_colour("magma"), MAGMA_MEAN, atol=1e-3)
+    assert np.abs(mean_colour("magma") - codes_mean).max() > 0.02
     assert np.abs(mean_colour("magma") - colormap.apply(np.array(0.5), "magma")).max() > 0.035
 
 
@@ -96,8 +105,8 @@ def test_filtered_plane_keeps_the_mean_colour_everywhere():
     middle = (blur > 0.05) & (blur < 0.15)  # pixels that lost a third … most of σ²
     assert middle.mean() > 0.2
     truth = mean_colour("viridis")
-    got = shown[middle].mean(0)
-    plain = colormap.apply(display_value(raw, scene), "viridis")[middle].mean(0)
+    got = encoded(decoded(shown[middle]).mean(0))  # averaged in linear light
+    plain = encoded(decoded(colormap.apply(display_value(raw, scene), "viridis")[middle]).mean(0))
     assert np.abs(got - truth).max() < 0.01, got - truth
     assert np.abs(plain - truth).max() > 2.0 * np.abs(got - truth).max()
 

@@ -14,6 +14,16 @@ floats within 1e-5 σ) and its metadata record (the same scene, raw, bit depth a
 new keys beside them allowed), which reads back into the Scene the old file reads into. The
 mesh view's partly covered pixels are left out: its silhouettes are anti-aliased since issue
 26, the old files' have one sample per pixel.
+
+Colour is made in linear light since issue 26 (docs/spec.md §4): the files of LINEAR_LIGHT no
+longer reproduce their pixels. For them the old rule is checked instead, on the current code's
+display values v (the same numbers: raw values and grey files are unchanged): the old pixels
+are shade · map(v) in display codes, where the map is a user gradient's stops interpolated in
+their sRGB codes (within one code value), grey (within one code value: the shaded grey mesh,
+whose Lambert shade multiplied the display code), or a named map, whose reduction to 32 stops
+was re-chosen for linear light: two reductions of the same matplotlib table, the old within
+0.65/255 and the new within 1.01/255 of it, so within 1.66 + 1 (two roundings) < 3, i.e. 2 code
+values (measured on 10⁵ values: at most 1.2/255 apart, 0.3/255 on average).
 """
 
 from __future__ import annotations
@@ -35,6 +45,13 @@ RAW_TOLERANCE = 1e-5  # raw floats: in units of σ (or the file's peak, raw_unit
 DISPLAY_TOLERANCE = 1e-5  # display floats (EXR without --raw), in [0, 1]
 CODE_SHARE = 1e-3  # integer files: pixels off by one 8-bit code value, at most this share
 NOISE_VIEWS = ("noise", "plane", "mesh", "mesh-uv")  # raw value: the noise N itself
+LINEAR_LIGHT = {  # the files whose pixels changed with linear light (issue 26), and why
+    "viridis-png.png": "named map", "magma-png16.png": "named map",
+    "inferno-png.png": "named map", "plasma-png.png": "named map",
+    "cividis-exr.exr": "named map", "layers-png.png": "gradient", "layers-exr.exr": "gradient",
+    "mesh-png.png": "shade", "mesh-orbit-png.png": "shade", "mesh-viridis-png.png": "named map",
+}
+OLD_RULE_CODES = {"named map": 2, "gradient": 1, "shade": 1}  # 8-bit code values (see above)
 
 
 def stored(path):
@@ -77,7 +94,10 @@ def raw_unit(path, record: dict, old: np.ndarray) -> float:
 
 
 def assert_same_pixels(fixture, again):
-    """`again` holds `fixture`'s pixels, within the tolerances of issue 24 (module docstring)."""
+    """`again` holds `fixture`'s pixels, within the tolerances of issue 24 (module docstring);
+    a file of LINEAR_LIGHT the old rule's instead (assert_old_rule)."""
+    if fixture.name in LINEAR_LIGHT:
+        return assert_old_rule(fixture, again)
     old, kind, record = stored(fixture)
     new, new_kind, _ = stored(again)
     assert (new_kind, new.shape) == (kind, old.shape)
@@ -94,6 +114,42 @@ def assert_same_pixels(fixture, again):
     off = np.count_nonzero(delta.max(axis=-1) > (1 if kind == "uint16" else 0))
     assert delta.max() <= one_code, f"max |Δ| {delta.max():.0f} codes"
     assert off < CODE_SHARE * old.shape[0] * old.shape[1], f"{off} pixels differ"
+
+
+def assert_old_rule(fixture, again):
+    """A file of LINEAR_LIGHT: its old pixels are the old rule's on the current display
+    values, within OLD_RULE_CODES (module docstring); the new file has its shape and differs
+    from it (the change is real), its interior mesh pixels the new rule's."""
+    from viewer import api
+    from viewer.core.image import colormap
+    from viewer.core.image.display import display_value
+    from viewer.pipeline.choose import headless
+
+    old, kind, record = stored(fixture)
+    new, new_kind, _ = stored(again)
+    assert (new_kind, new.shape) == (kind, old.shape)
+    scene = scene_of(fixture)[0]
+    shown = display_value(api.render_scene(scene, record["backend"]), scene).astype(np.float64)
+    why = LINEAR_LIGHT[fixture.name]
+    if why == "gradient":
+        values, colors = colormap.stops(scene.colormap)
+        shown = np.stack([np.interp(shown, values, colors[:, k]) for k in range(3)], -1)
+    elif why == "named map":
+        shown = colormap.apply(shown, scene.colormap).astype(np.float64)
+    else:
+        shown = shown[..., None]
+    inside = np.ones(old.shape[:2], bool)
+    if scene.view == "mesh":
+        shade, coverage, share = headless("egl").shading(scene)
+        shown = shown * (shade if scene.shading else coverage)[..., None]
+        inside = share == 1.0
+    codes = {"uint8": 255.0, "uint16": 65535.0}.get(kind, 1.0)
+    level = codes / 255.0 if kind != "float" else 1.0 / 255.0
+    delta = np.abs(old - shown * codes)[inside]
+    assert delta.max() <= (OLD_RULE_CODES[why] + 0.5) * level, \
+        f"max |Δ| {delta.max() / level:.2f} code values"
+    changed = level if kind != "float" else 10 * DISPLAY_TOLERANCE
+    assert np.abs(new - old)[inside].max() >= changed, "unchanged: drop it from LINEAR_LIGHT"
 
 
 def silhouette(fixture) -> np.ndarray:
@@ -145,6 +201,18 @@ def test_manifest_lists_every_fixture():
     files = {path.name for path in FIXTURES.iterdir()} - {"manifest.json", *INPUTS}
     assert files == set(MANIFEST)
     assert all(f" {name}" in command for name, command in MANIFEST.items())
+
+
+def test_linear_light_lists_only_colour_and_shaded_files():
+    """LINEAR_LIGHT names colour files and shaded grey meshes only: raw values, unshaded and
+    flat grey pictures keep their pixels."""
+    for name in LINEAR_LIGHT:
+        record = stored(FIXTURES / name)[2]
+        scene = record["scene"]
+        assert not record["raw"], name
+        assert scene["colormap"] != "grey" or (scene["view"] == "mesh"
+                                              and scene.get("shading", True)), name
+    assert set(LINEAR_LIGHT) <= set(MANIFEST)
 
 
 def test_fixtures_are_legacy_files():

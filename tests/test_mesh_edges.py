@@ -24,8 +24,9 @@ def picture(scene):
 @pytest.mark.parametrize("colormap", ["grey", pytest.param("magma", marks=pytest.mark.slow)])
 def test_silhouette_is_the_supersampled_one(gl, colormap):
     """Edge pixels within 0.035 RMS of the render at 6× the size (its filter 6× wider: each
-    sample filtered as the pixel), box-averaged (measured 0.013; one sample per pixel: 0.069);
-    interior pixels as they were without the coverage."""
+    sample filtered as the pixel), box-averaged in linear light; interior pixels as they were
+    without the coverage."""
+    from test_colormap import decoded, encoded
     from viewer.pipeline.choose import headless
 
     scene = Scene.from_dict({**BASE, "width": 96, "height": 96, "colormap": colormap})
@@ -33,12 +34,13 @@ def test_silhouette_is_the_supersampled_one(gl, colormap):
     big = Scene.from_dict({**BASE, "width": 576, "height": 576, "filter_width": 3.0,
                            "colormap": colormap})
     truth = picture(big)
-    truth = truth.reshape(96, 6, 96, 6, *truth.shape[2:]).mean(axis=(1, 3))
+    truth = encoded(decoded(truth).reshape(96, 6, 96, 6, *truth.shape[2:]).mean(axis=(1, 3)))
     backend = headless("egl")
     shade, coverage, share = backend.shading(scene)
     edge = (share > 0.0) & (share < 1.0)
     assert edge.sum() > 100
-    assert math.sqrt(np.mean((got - truth)[edge] ** 2)) < 0.035
+    rms = math.sqrt(np.mean((got - truth)[edge] ** 2))
+    assert rms < 0.035, rms
     from viewer.core.image.display import display_value
     from viewer.pipeline.picture import blurs
 

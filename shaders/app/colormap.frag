@@ -8,6 +8,7 @@ uniform sampler2D u_blurs;  // u_blurMap 1: each pixel's own blur (R32F; 0: the 
 uniform float u_stopValues[COLORMAP_STOPS_MAX];
 uniform vec3 u_stopColors[COLORMAP_STOPS_MAX];
 uniform int u_stopCount;
+uniform int u_linearLight;  // 1: sRGB stops interpolated in linear light (every map but grey)
 uniform float u_blur;  // > 0: the map blurred by the variance filtered noise lost (display units)
 uniform int u_blurMap;
 
@@ -18,8 +19,10 @@ void main() {
     float v = texelFetch(u_values, pixel, 0).r;
     float blur = u_blurMap == 1 ? texelFetch(u_blurs, pixel, 0).r : u_blur;
     if (u_blurMap == 1 && blur > 0.0) blur = max(blur, COLORMAP_WIDTH_MIN);
-    if (blur > 0.0)
-        fragColor = vec4(colormapBlurred(v, u_stopValues, u_stopColors, u_stopCount, blur), 1.0);
-    else
-        fragColor = vec4(colormapStops(v, u_stopValues, u_stopColors, u_stopCount), 1.0);
+    vec3 colors[COLORMAP_STOPS_MAX] = u_stopColors;
+    if (u_linearLight == 1)
+        for (int k = 0; k < u_stopCount; k++) colors[k] = colormapToLinear(colors[k]);
+    vec3 mixed = blur > 0.0 ? colormapBlurred(v, u_stopValues, colors, u_stopCount, blur)
+                            : colormapStops(v, u_stopValues, colors, u_stopCount);
+    fragColor = vec4(u_linearLight == 1 ? colormapToSrgb(mixed) : mixed, 1.0);
 }

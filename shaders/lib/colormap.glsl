@@ -4,8 +4,12 @@ description: |
     Piecewise-linear colour map through up to COLORMAP_STOPS_MAX stops (value, colour):
     below the first stop its colour, from the last stop on the last colour, in between the
     segment k with value_k <= v < value_{k+1}, c_k + (c_{k+1} - c_k) t. Equal values make
-    a hard edge. The numpy twin is viewer/core/image/colormap.py (apply).
+    a hard edge. Interpolate in linear light: decode sRGB stop colours once with
+    colormapToLinear, look up, and encode the result with colormapToSrgb for display.
+    The numpy twin is viewer/core/image/colormap.py (apply).
 use:
+    - <vec3> colormapToLinear(<vec3> srgb)  sRGB's decoding (IEC 61966-2-1)
+    - <vec3> colormapToSrgb(<vec3> linear)  sRGB's encoding, its inverse
     - <vec3> colormapStops(<float> v, <float[]> values, <vec3[]> colors, <int> count)
           values non-decreasing, 2 <= count <= COLORMAP_STOPS_MAX
     - <vec3> colormapBlurred(<float> v, <float[]> values, <vec3[]> colors, <int> count,
@@ -16,7 +20,7 @@ use:
 options:
     - COLORMAP_STOPS_MAX: size of the stop arrays (default 32)
 examples:
-    - vec3 rgb = colormapStops(v, values, colors, count);
+    - vec3 rgb = colormapToSrgb(colormapStops(v, values, linearColors, count));
 license: MIT
 */
 
@@ -26,6 +30,16 @@ license: MIT
 #ifndef COLORMAP_STOPS_MAX
 #define COLORMAP_STOPS_MAX 32
 #endif
+
+vec3 colormapToLinear(vec3 c) {
+    vec3 high = pow((max(c, vec3(0.04045)) + 0.055) / 1.055, vec3(2.4));
+    return mix(c / 12.92, high, greaterThan(c, vec3(0.04045)));
+}
+
+vec3 colormapToSrgb(vec3 x) {
+    vec3 high = 1.055 * pow(max(x, vec3(0.0031308)), vec3(1.0 / 2.4)) - 0.055;
+    return mix(12.92 * x, high, greaterThan(x, vec3(0.0031308)));
+}
 
 vec3 colormapStops(float v, float values[COLORMAP_STOPS_MAX], vec3 colors[COLORMAP_STOPS_MAX],
                    int count) {

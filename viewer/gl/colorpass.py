@@ -1,7 +1,8 @@
 """The colour-map pass on the GPU: display values in, RGB out (shaders/app/colormap.frag).
 
 The display mapping happens first (viewer/core/image/display.py, on the host: spectra need their
-maximum); this pass then looks every pixel up in the colour map's stops, the shader twin of
+maximum); this pass then looks every pixel up in the colour map's stops, in linear light (the
+stops decoded, the result sRGB-encoded), the shader twin of
 ``viewer.core.image.colormap.apply``. Images are processed in blocks of at most BLOCK × BLOCK pixels, so any
 width fits the renderer's texture limits.
 """
@@ -57,6 +58,7 @@ class GLColormap:
         self.program["u_stopValues"].write(padded_values.tobytes())
         self.program["u_stopColors"].write(padded_colors.tobytes())
         self.program["u_stopCount"] = len(stop_values)
+        self.program["u_linearLight"] = int(colormaps.linear_light(colormap))
         self.program["u_values"] = 0
 
     def _draw(self, block: np.ndarray, blurs: np.ndarray | None = None) -> np.ndarray:

@@ -1,12 +1,16 @@
 """Colour maps: display values in [0, 1] to RGB (numpy; the GL pass is viewer/colorpass.py).
 
-A colour map is a list of stops (value, colour), linearly interpolated in the stored (sRGB)
-components, as gradient editors do: below the first stop its colour, from the last stop on
-the last colour. The named perceptually uniform maps are matplotlib's published viridis,
-magma, inferno, plasma and cividis tables (256 entries each), reduced to the 32 stops of
-their 256 that interpolate the full table best (chosen greedily, largest error first; max
-error < 0.65/255 per channel). ``grey`` is the identity, written as one grey channel.
-shaders/lib/colormap.glsl computes the same interpolation in float32.
+A colour map is a list of stops (value, colour), the colours sRGB-encoded as gradient editors
+store them, interpolated in linear light: the stops are decoded (sRGB's transfer function,
+IEC 61966-2-1), interpolated linearly (below the first stop its colour, from the last stop on
+the last colour) and the result encoded again for display, so a colour midway between two
+stops is the encoding of their linear mean. The named perceptually uniform maps are
+matplotlib's published viridis, magma, inferno, plasma and cividis tables (256 sRGB entries
+each), reduced to the 32 stops of their 256 that interpolate the full table best in linear
+light (chosen greedily, largest error first, then each stop moved while the largest error
+falls; max error 1.01/255 per channel, inferno; the others < 0.6/255). ``grey`` is the
+identity on display values, written as one grey channel. shaders/lib/colormap.glsl computes
+the same in float32.
 """
 
 from __future__ import annotations
@@ -23,54 +27,54 @@ WIDTH_MIN = 1e-6  # a per-value blur below this is computed at this (0: the plai
 LUTS = {
     "grey": ((0.0, "#000000"), (1.0, "#ffffff")),
     "viridis": (
-        (0.0000, "#440154"), (0.0157, "#46075a"), (0.0314, "#470d60"), (0.0588, "#481769"),
-        (0.0863, "#482071"), (0.1137, "#482979"), (0.1373, "#46307e"), (0.1647, "#443983"),
-        (0.1922, "#424186"), (0.2235, "#3e4a89"), (0.2824, "#375b8d"), (0.3569, "#2e6e8e"),
-        (0.4392, "#26828e"), (0.5059, "#20928c"), (0.5373, "#1f998a"), (0.5608, "#1f9f88"),
-        (0.5843, "#20a486"), (0.6039, "#23a983"), (0.6353, "#2ab07f"), (0.6667, "#35b779"),
-        (0.7020, "#44bf70"), (0.7373, "#56c667"), (0.7765, "#6ccd5a"), (0.8157, "#84d44b"),
-        (0.8588, "#a0da39"), (0.9059, "#c0df25"), (0.9216, "#cae11f"), (0.9333, "#d2e21b"),
-        (0.9490, "#dde318"), (0.9647, "#e7e419"), (0.9804, "#f1e51d"), (1.0000, "#fde725"),
+        (0.0000, "#440154"), (0.0275, "#460b5e"), (0.0510, "#481467"), (0.0902, "#482173"),
+        (0.1333, "#472f7d"), (0.1686, "#443a83"), (0.2078, "#404688"), (0.2471, "#3b518b"),
+        (0.2941, "#355e8d"), (0.3725, "#2c718e"), (0.4588, "#24868e"), (0.5176, "#1f948c"),
+        (0.5529, "#1e9d89"), (0.5843, "#20a486"), (0.6157, "#25ac82"), (0.6510, "#2fb47c"),
+        (0.6824, "#3bbb75"), (0.7098, "#48c16e"), (0.7255, "#50c46a"), (0.7373, "#56c667"),
+        (0.7569, "#60ca60"), (0.7843, "#70cf57"), (0.8039, "#7cd250"), (0.8353, "#90d743"),
+        (0.8627, "#a2da37"), (0.8902, "#b5de2b"), (0.9137, "#c5e021"), (0.9373, "#d5e21a"),
+        (0.9490, "#dde318"), (0.9647, "#e7e419"), (0.9843, "#f4e61e"), (1.0000, "#fde725"),
     ),
     "magma": (
-        (0.0000, "#000004"), (0.0157, "#020109"), (0.0471, "#06051a"), (0.0784, "#0e0b2b"),
-        (0.1098, "#180f3d"), (0.1451, "#241253"), (0.1686, "#2d1161"), (0.1843, "#341069"),
-        (0.1961, "#390f6e"), (0.2118, "#400f74"), (0.2392, "#4c117a"), (0.2745, "#5a167e"),
-        (0.3176, "#6b1d81"), (0.3686, "#802582"), (0.4196, "#942c80"), (0.4627, "#a6317d"),
-        (0.5059, "#b83779"), (0.5569, "#cd4071"), (0.5961, "#dc4869"), (0.6196, "#e44f64"),
-        (0.6392, "#ea5661"), (0.6627, "#f05f5e"), (0.6863, "#f4695c"), (0.7020, "#f7705c"),
-        (0.7216, "#f9795d"), (0.7412, "#fb835f"), (0.7608, "#fc8c63"), (0.7843, "#fd9869"),
-        (0.8118, "#fea571"), (0.8667, "#febf84"), (0.9294, "#fddc9e"), (1.0000, "#fcfdbf"),
+        (0.0000, "#000004"), (0.0157, "#020109"), (0.0275, "#03030f"), (0.0471, "#06051a"),
+        (0.0667, "#0b0924"), (0.0863, "#110c2f"), (0.0980, "#140e36"), (0.1137, "#19103f"),
+        (0.1412, "#221150"), (0.1686, "#2d1161"), (0.2000, "#3b0f70"), (0.2275, "#471078"),
+        (0.2588, "#54137d"), (0.3020, "#651a80"), (0.3529, "#792282"), (0.4000, "#8c2981"),
+        (0.4431, "#9e2f7f"), (0.5059, "#b83779"), (0.5490, "#ca3e72"), (0.5922, "#db476a"),
+        (0.6235, "#e55064"), (0.6510, "#ed5a5f"), (0.6784, "#f3655c"), (0.7137, "#f8765c"),
+        (0.7569, "#fc8a62"), (0.8000, "#fe9f6d"), (0.8353, "#feb078"), (0.8627, "#febd82"),
+        (0.8980, "#fecd90"), (0.9373, "#fde0a1"), (0.9725, "#fcf0b2"), (1.0000, "#fcfdbf"),
     ),
     "inferno": (
-        (0.0000, "#000004"), (0.0118, "#010108"), (0.0353, "#040314"), (0.0667, "#0c0826"),
-        (0.0941, "#150b37"), (0.1137, "#1c0c43"), (0.1412, "#280b53"), (0.1647, "#320a5e"),
-        (0.1882, "#3d0965"), (0.2157, "#490b6a"), (0.2471, "#550f6d"), (0.2863, "#65156e"),
-        (0.3529, "#801f6c"), (0.4196, "#9b2964"), (0.4863, "#b63458"), (0.5255, "#c43c4e"),
-        (0.5608, "#d04545"), (0.6196, "#e25734"), (0.6784, "#ef6e21"), (0.7176, "#f67e14"),
-        (0.7529, "#f98e09"), (0.7725, "#fb9706"), (0.7882, "#fc9f07"), (0.8078, "#fca80d"),
-        (0.8353, "#fbb61a"), (0.8667, "#fac62d"), (0.8941, "#f7d340"), (0.9098, "#f5db4c"),
-        (0.9255, "#f3e35a"), (0.9569, "#f1f179"), (0.9765, "#f4f88e"), (1.0000, "#fcffa4"),
+        (0.0000, "#000004"), (0.0157, "#02010a"), (0.0353, "#040314"), (0.0627, "#0b0724"),
+        (0.0863, "#120a32"), (0.1137, "#1c0c43"), (0.1451, "#290b55"), (0.1725, "#360961"),
+        (0.2078, "#450a69"), (0.2510, "#57106e"), (0.3059, "#6d186e"), (0.3529, "#801f6c"),
+        (0.4118, "#982766"), (0.4667, "#ae305c"), (0.5216, "#c33b4f"), (0.5686, "#d34743"),
+        (0.6078, "#df5337"), (0.6627, "#ec6726"), (0.7059, "#f47918"), (0.7412, "#f8890c"),
+        (0.7608, "#fa9207"), (0.7804, "#fb9b06"), (0.8000, "#fca50a"), (0.8196, "#fcae12"),
+        (0.8353, "#fbb61a"), (0.8627, "#fac42a"), (0.8863, "#f8cf3a"), (0.9098, "#f5db4c"),
+        (0.9294, "#f3e55d"), (0.9490, "#f1ed71"), (0.9725, "#f3f68a"), (1.0000, "#fcffa4"),
     ),
     "plasma": (
-        (0.0000, "#0d0887"), (0.0078, "#130789"), (0.0157, "#19068c"), (0.0431, "#280592"),
-        (0.0824, "#3a049a"), (0.1255, "#4c02a1"), (0.1569, "#5901a5"), (0.1882, "#6600a7"),
-        (0.2196, "#7201a8"), (0.2471, "#7d03a8"), (0.2627, "#8305a7"), (0.2784, "#8808a6"),
-        (0.3098, "#9410a2"), (0.3451, "#a01a9c"), (0.3882, "#ad2793"), (0.4314, "#ba3388"),
-        (0.4784, "#c6417d"), (0.5255, "#d14e72"), (0.6000, "#e16462"), (0.6706, "#ed7a52"),
-        (0.7333, "#f68f44"), (0.7922, "#fca338"), (0.8431, "#feb72d"), (0.8667, "#fec029"),
-        (0.8902, "#fdca26"), (0.9098, "#fcd225"), (0.9255, "#fad824"), (0.9529, "#f7e425"),
-        (0.9804, "#f3f027"), (0.9922, "#f1f525"), (0.9961, "#f0f724"), (1.0000, "#f0f921"),
+        (0.0000, "#0d0887"), (0.0039, "#100788"), (0.0235, "#1d068e"), (0.0588, "#2f0596"),
+        (0.0824, "#3a049a"), (0.1176, "#4903a0"), (0.1569, "#5901a5"), (0.1961, "#6900a8"),
+        (0.2275, "#7501a8"), (0.2510, "#7e03a8"), (0.2745, "#8707a6"), (0.2941, "#8e0ca4"),
+        (0.3098, "#9410a2"), (0.3412, "#9e199d"), (0.3686, "#a72197"), (0.4078, "#b32c8e"),
+        (0.4706, "#c43e7f"), (0.5216, "#d04d73"), (0.5569, "#d8576b"), (0.6078, "#e26660"),
+        (0.6627, "#ec7754"), (0.7294, "#f68d45"), (0.7804, "#fb9f3a"), (0.8235, "#fdaf31"),
+        (0.8588, "#febd2a"), (0.8824, "#fdc627"), (0.9176, "#fbd524"), (0.9373, "#f9dd25"),
+        (0.9843, "#f2f227"), (0.9922, "#f1f525"), (0.9961, "#f0f724"), (1.0000, "#f0f921"),
     ),
     "cividis": (
-        (0.0000, "#00224e"), (0.0275, "#002859"), (0.0745, "#00306f"), (0.0824, "#003170"),
-        (0.0863, "#003171"), (0.0902, "#013271"), (0.1020, "#0c3470"), (0.1098, "#123570"),
-        (0.1216, "#18376f"), (0.1333, "#1e3a6f"), (0.1490, "#243c6e"), (0.1647, "#2a3f6d"),
-        (0.2039, "#36466c"), (0.2588, "#45506c"), (0.3294, "#565c6d"), (0.4078, "#686a71"),
-        (0.4941, "#7b7a78"), (0.5333, "#848279"), (0.5804, "#908b78"), (0.6431, "#9f9775"),
-        (0.7020, "#aea371"), (0.7529, "#bcae6c"), (0.8039, "#c9b965"), (0.8588, "#d9c55c"),
-        (0.8863, "#e0cb56"), (0.9098, "#e7d150"), (0.9333, "#eed649"), (0.9490, "#f2da44"),
-        (0.9647, "#f7de3e"), (0.9843, "#fde334"), (0.9882, "#fee434"), (1.0000, "#fee838"),
+        (0.0000, "#00224e"), (0.0196, "#002656"), (0.0471, "#002b62"), (0.0745, "#00306f"),
+        (0.0863, "#003171"), (0.0902, "#013271"), (0.1255, "#1a386f"), (0.1804, "#2f426d"),
+        (0.2196, "#3b496c"), (0.2667, "#47516c"), (0.3333, "#575d6d"), (0.3725, "#60646f"),
+        (0.4118, "#696b71"), (0.4549, "#727374"), (0.4941, "#7b7a78"), (0.5137, "#7f7e78"),
+        (0.5333, "#848279"), (0.5686, "#8d8878"), (0.6118, "#979177"), (0.6196, "#999277"),
+        (0.6941, "#aca172"), (0.7647, "#bfb06b"), (0.7922, "#c6b667"), (0.8196, "#cebc63"),
+        (0.8471, "#d5c25e"), (0.8863, "#e0cb56"), (0.9451, "#f1d945"), (0.9686, "#f8df3c"),
+        (0.9843, "#fde334"), (0.9882, "#fee434"), (0.9922, "#fee535"), (1.0000, "#fee838"),
     ),
 }
 assert tuple(LUTS) == COLORMAPS and all(len(s) <= GRADIENT_STOPS_MAX for s in LUTS.values())
@@ -80,10 +84,25 @@ def _hex(color: str) -> tuple[float, float, float]:
     return tuple(int(color[k:k + 2], 16) / 255.0 for k in (1, 3, 5))
 
 
-def stops(colormap) -> tuple[np.ndarray, np.ndarray]:
-    """The stops of a colour map (a name of COLORMAPS, or a Scene's gradient).
+def to_linear(encoded):
+    """sRGB's decoding (IEC 61966-2-1): encoded components in [0, 1] to linear light
+    (colormapToLinear)."""
+    c = np.asarray(encoded, dtype=np.float64)
+    return np.where(c <= 0.04045, c / 12.92, ((np.maximum(c, 0.04045) + 0.055) / 1.055) ** 2.4)
 
-    Returns ``(values, colors)``: float64 arrays of shape (n,) and (n, 3).
+
+def to_srgb(linear):
+    """sRGB's encoding (IEC 61966-2-1), the inverse of to_linear (colormapToSrgb)."""
+    x = np.asarray(linear, dtype=np.float64)
+    return np.where(x <= 0.0031308, 12.92 * x,
+                    1.055 * np.maximum(x, 0.0031308) ** (1.0 / 2.4) - 0.055)
+
+
+def stops(colormap) -> tuple[np.ndarray, np.ndarray]:
+    """The stops of a colour map (a name of COLORMAPS, or a Scene's gradient), as stored.
+
+    Returns ``(values, colors)``: float64 arrays of shape (n,) and (n, 3), colours
+    sRGB-encoded.
     """
     if isinstance(colormap, str):
         pairs = [(value, _hex(color)) for value, color in LUTS[colormap]]
@@ -94,13 +113,31 @@ def stops(colormap) -> tuple[np.ndarray, np.ndarray]:
     return values, colors
 
 
+def linear_light(colormap) -> bool:
+    """Whether `colormap` is interpolated in linear light: every map but ``grey``, the
+    identity on display values."""
+    return not is_grey(colormap)
+
+
+def _interpolated(colormap) -> tuple[np.ndarray, np.ndarray]:
+    """The stops in the space the map interpolates: linear light (``grey``: as stored)."""
+    values, colors = stops(colormap)
+    return values, to_linear(colors) if linear_light(colormap) else colors
+
+
+def _shown(mixed: np.ndarray, colormap) -> np.ndarray:
+    """Interpolated colours for display: sRGB-encoded (``grey``: as they are), float32."""
+    return (to_srgb(mixed) if linear_light(colormap) else mixed).astype(np.float32)
+
+
 def apply(values: np.ndarray, colormap) -> np.ndarray:
     """RGB of display values (any shape) through `colormap`: float32, shape + (3,).
 
     For v between the first and last stop: the segment k is the last with value_k ≤ v
-    (k ≤ n − 2), t = (v − value_k) / (value_{k+1} − value_k), colour c_k + (c_{k+1} − c_k) t.
+    (k ≤ n − 2), t = (v − value_k) / (value_{k+1} − value_k), colour c_k + (c_{k+1} − c_k) t
+    of the linear stops, encoded.
     """
-    stop_values, colors = stops(colormap)
+    stop_values, colors = _interpolated(colormap)
     v = np.asarray(values, dtype=np.float64)
     low = np.searchsorted(stop_values[1:-1], v, side="right")  # last k ≤ n − 2 with value_k ≤ v
     inside = (v >= stop_values[0]) & (v < stop_values[-1])
@@ -108,7 +145,7 @@ def apply(values: np.ndarray, colormap) -> np.ndarray:
     t = np.where(inside, (v - stop_values[low]) / span, 0.0)[..., None]
     mixed = colors[low] + (colors[low + 1] - colors[low]) * t
     mixed = np.where((v < stop_values[0])[..., None], colors[0], mixed)
-    return np.where((v >= stop_values[-1])[..., None], colors[-1], mixed).astype(np.float32)
+    return _shown(np.where((v >= stop_values[-1])[..., None], colors[-1], mixed), colormap)
 
 
 def normal_cdf(x: np.ndarray) -> np.ndarray:
@@ -121,10 +158,11 @@ def normal_cdf(x: np.ndarray) -> np.ndarray:
 
 
 def apply_blurred(values: np.ndarray, colormap, width: float) -> np.ndarray:
-    """E[map(v + e)], e ~ N(0, width²): the colour map looked up blurred (colormapBlurred).
+    """E[map(v + e)], e ~ N(0, width²), taken in linear light and encoded: the colour map
+    looked up blurred (colormapBlurred).
 
-    The map is c₀ plus, per segment [a, b] of slope s, s (R(v − a) − R(v − b)) with the
-    blurred ramp R(x) = x Φ(x/w) + w φ(x/w), and per hard edge (a = b) its jump times
+    The linear map is c₀ plus, per segment [a, b] of slope s, s (R(v − a) − R(v − b)) with
+    the blurred ramp R(x) = x Φ(x/w) + w φ(x/w), and per hard edge (a = b) its jump times
     Φ((v − a)/w). Filtered noise keeps the colours of the pixel's lost variance (Heitz et al.
     2013) instead of fading to map(0.5). `width` > 0, display units: one for all, or one per
     value (the shape of `values`; 0 there: the plain lookup). float32, shape + (3,).
@@ -138,7 +176,7 @@ def apply_blurred(values: np.ndarray, colormap, width: float) -> np.ndarray:
 
 def _blurred(values, colormap, width) -> np.ndarray:
     """apply_blurred with `width` a number or an array of shape values.shape + (1,)."""
-    stop_values, colors = stops(colormap)
+    stop_values, colors = _interpolated(colormap)
     v = np.asarray(values, dtype=np.float64)[..., None]
     out = np.broadcast_to(colors[0], v.shape[:-1] + (3,)).copy()
 
@@ -152,7 +190,7 @@ def _blurred(values, colormap, width) -> np.ndarray:
             out += jump / (b - a) * (ramp(v - a) - ramp(v - b))
         else:
             out += jump * normal_cdf((v - a) / width)
-    return out.astype(np.float32)
+    return _shown(out, colormap)
 
 
 def is_grey(colormap) -> bool:
