@@ -83,7 +83,12 @@ def test_distant_sphere_is_the_mean_colour(gl, view, kind):
     from viewer.pipeline.choose import headless
 
     raw = api.render_scene(scene, "gl")
-    inside = headless("egl").shading(scene)[2] == 1.0 if view == "mesh" else True
+    backend = headless("egl")
+    inside = True
+    if view == "mesh":  # not the edge pixels: the whole pixel on the mesh
+        inside = np.ones(scene.width * scene.height, bool)
+        inside[backend.edge_samples(scene)["pixels"]] = False
+        inside = inside.reshape(scene.height, scene.width)
     for name in MAPS:
         shown = api.picture(raw, dataclasses.replace(scene, colormap=name), "gl")
         covered = inside & (shown.sum(-1) > 0)  # the whole pixel on the mesh

@@ -12,8 +12,8 @@ For each file, ``gabor render --params-from FILE`` and the manifest's own comman
 the current code, give its pixels (8-bit: within one code value on < 0.1 % of pixels; raw
 floats within 1e-5 σ) and its metadata record (the same scene, raw, bit depth and backend;
 new keys beside them allowed), which reads back into the Scene the old file reads into. The
-mesh view's partly covered pixels are left out: its silhouettes are anti-aliased since issue
-26, the old files' have one sample per pixel.
+mesh view's edge pixels are left out: its silhouettes and occlusion edges are anti-aliased
+since issue 26, the old files' have one sample per pixel.
 
 Colour is made in linear light since issue 26 (docs/spec.md §4): the files of LINEAR_LIGHT no
 longer reproduce their pixels. For them the old rule is checked instead, on the current code's
@@ -108,8 +108,8 @@ def assert_same_pixels(fixture, again):
         assert unit > 0
         assert delta.max() <= tolerance * unit, f"max |Δ| {delta.max() / unit:.3g} × {unit:.3g}"
         return
-    if record["scene"]["view"] == "mesh":  # anti-aliased silhouettes since issue 26:
-        delta = np.where(silhouette(fixture)[..., None], 0.0, delta)  # edge pixels may differ
+    if record["scene"]["view"] == "mesh":  # anti-aliased edges since issue 26:
+        delta = np.where(edge_pixels(fixture)[..., None], 0.0, delta)  # edge pixels may differ
     one_code = 257 if kind == "uint16" else 1  # one 8-bit code value in the file's codes
     off = np.count_nonzero(delta.max(axis=-1) > (1 if kind == "uint16" else 0))
     assert delta.max() <= one_code, f"max |Δ| {delta.max():.0f} codes"
@@ -140,9 +140,9 @@ def assert_old_rule(fixture, again):
         shown = shown[..., None]
     inside = np.ones(old.shape[:2], bool)
     if scene.view == "mesh":
-        shade, coverage, share = headless("egl").shading(scene)
+        shade, coverage = headless("egl").shading(scene)
         shown = shown * (shade if scene.shading else coverage)[..., None]
-        inside = share == 1.0
+        inside = ~edge_pixels(fixture)
     codes = {"uint8": 255.0, "uint16": 65535.0}.get(kind, 1.0)
     level = codes / 255.0 if kind != "float" else 1.0 / 255.0
     delta = np.abs(old - shown * codes)[inside]
@@ -152,12 +152,17 @@ def assert_old_rule(fixture, again):
     assert np.abs(new - old)[inside].max() >= changed, "unchanged: drop it from LINEAR_LIGHT"
 
 
-def silhouette(fixture) -> np.ndarray:
-    """The mesh view's pixels that the mesh covers only in part (MeshPass.coverage < 1):
-    anti-aliased since issue 26, where the old files have one sample per pixel."""
+def edge_pixels(fixture) -> np.ndarray:
+    """The mesh view's edge pixels (silhouettes, occlusion edges, creases:
+    viewer.core.surface.edges): supersampled since issue 26, where the old files have one
+    sample per pixel."""
     from viewer.pipeline.choose import headless
 
-    return headless("egl").shading(scene_of(fixture)[0])[2] < 1.0
+    backend = headless("egl")
+    scene = scene_of(fixture)[0]
+    edge = np.zeros(scene.width * scene.height, bool)
+    edge[backend.edge_samples(scene)["pixels"]] = True
+    return edge.reshape(scene.height, scene.width)
 
 
 def assert_same_file(fixture, again):

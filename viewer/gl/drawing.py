@@ -62,29 +62,44 @@ class GLDrawing:
         return bake.dilate(values, coverage)
 
     def shading(self, scene):
-        """(shade, coverage, share) of the mesh view's pixels: MeshPass.shade's shade and
-        coverage at the pixel centres, and the share of each pixel the mesh covers
-        (MeshPass.coverage)."""
-        mesh = self.meshes(scene.mesh)
-        return (*self.mesh_pass().shade(scene, mesh), self.mesh_pass().coverage(scene, mesh))
+        """(shade, coverage) of the mesh view's pixels at their centres (MeshPass.shade)."""
+        return self.mesh_pass().shade(scene, self.meshes(scene.mesh))
 
     def surface_share(self, scene) -> np.ndarray:
         """σ_f²/σ² (H, W) float32 of the mesh view's or the UV bake's pixels
         (viewer.core.surface.noise.filtered_share of the G-buffer; the bake's gutter dilated
         as its values): 0 where no mesh is."""
         from ..core.surface import bake
-        from ..core.surface.noise import filtered_share, solid_of
 
         uv_space = scene.view == "mesh-uv"
         g = self.mesh_pass().gbuffer(scene, self.meshes(scene.mesh), uv_space)
         covered = g["position"][..., 3] > 0.5
         share = np.zeros(covered.shape, np.float32)
-        kept = sum(w * w * variance(p, scene.surface_noise) * filtered_share(
-            solid_of(scene, p), g["normal"][covered, :3], g["dx"][covered, :3],
-            g["dy"][covered, :3], scene.surface_noise, scene.filter_width)
-            for w, p in scene.noises)
-        share[covered] = kept / scene.sigma ** 2
+        share[covered] = kept_share(scene, g["normal"][covered, :3], g["dx"][covered, :3],
+                                    g["dy"][covered, :3])
         return bake.dilate(share, covered) if uv_space else share
+
+    def edge_samples(self, scene) -> dict:
+        """The mesh view's edge pixels and their points (MeshPass.edge_samples), with the
+        points' raw noise ``raw`` (N, n·n; the layers summed) and, filtered, the share of the
+        variance each keeps ``share`` (N, n·n; else None)."""
+        from ..core.image import layers
+
+        samples = self.mesh_pass().edge_samples(scene, self.meshes(scene.mesh))
+        points = samples["gbuffer"]
+
+        def noise(part, progress=None):
+            return self.mesh_pass().noise(part, points)
+
+        samples["raw"] = layers.combine(scene, noise) if scene.layers else noise(scene)
+        samples["share"] = None
+        if scene.filter:
+            covered = samples["covered"] > 0.5
+            share = np.zeros(covered.shape, np.float32)
+            share[covered] = kept_share(scene, samples["normal"][covered],
+                                        samples["dx"][covered], samples["dy"][covered])
+            samples["share"] = share
+        return samples
 
     def draw_bands(self, scene, progress=None, tile=None, rows=None):
         """``(top, rows)`` bands of a single-noise view of `scene` (GLRenderer.bands), of
@@ -123,6 +138,17 @@ class GLDrawing:
             if getattr(self, name) is not None:
                 getattr(self, name).release()
                 setattr(self, name, None)
+
+def kept_share(scene, normals, dx, dy) -> np.ndarray:
+    """σ_f²/σ² of surface points (normals, derivatives per output pixel: (N, 3) each): the
+    layers' filtered variances (viewer.core.surface.noise.filtered_share) over σ²."""
+    from ..core.surface.noise import filtered_share, solid_of
+
+    kept = sum(w * w * variance(p, scene.surface_noise) * filtered_share(
+        solid_of(scene, p), normals, dx, dy, scene.surface_noise, scene.filter_width)
+        for w, p in scene.noises)
+    return kept / scene.sigma ** 2
+
 
 def _tile(tile: int | None) -> dict:
     return {"tile": tile} if tile else {}

@@ -1,6 +1,7 @@
 """The mesh views' GL passes (docs/spec.md §13): a mesh rasterised with a depth buffer (MSAA
 off) into a G-buffer, then the surface noise of every covered pixel; for the anti-aliased
-silhouette, the coverage alone rasterised at COVERAGE_SAMPLES² points per pixel.
+edges, the G-buffer rasterised at edges.SAMPLES² points per pixel, strip by strip, and the
+noise of the edge pixels' points.
 
 Pass 1 (shaders/app/mesh_raster.vert/.frag) draws the mesh through the orbit camera — or, for
 the UV bake, at its texture coordinates — into four RGBA32F targets: the noise-space
@@ -16,7 +17,7 @@ import math
 
 import numpy as np
 
-from ..core.surface import orbit
+from ..core.surface import edges, orbit
 from ..core.surface.mesh import Mesh
 from ..core.model.scene import Scene
 from ..core.surface.noise import solid_of
@@ -27,9 +28,10 @@ from .uniforms import scene_uniforms
 DRAW_BUDGET = 40e6  # impulses tested per draw call of the noise pass: short enough that a stop
 # signal, acted on between draws, ends a bake within a second (docs/spec.md §5)
 GBUFFER = ("position", "normal", "dx", "dy")
-COVERAGE_SAMPLES = 4  # points per pixel and axis of the mesh view's edge coverage
-COVERAGE_SIDE_MAX = 8192  # the coverage raster's side at most (fewer samples for larger views)
+EDGE_SIDE_MAX = 8192  # the edge pixels' raster's width at most (fewer points for wider views)
 SAMPLERS = ("u_gPosition", "u_gNormal", "u_gDx", "u_gDy")  # mesh_eval.frag's, in GBUFFER's order
+EDGE_STRIP = 1 << 21  # G-buffer points drawn at a time for the edge pixels (4 × 16 B each)
+PACK_WIDTH = 1024  # the packed edge points' texture width
 
 
 class MeshPass:
@@ -58,20 +60,22 @@ class MeshPass:
                                           index_element_size=4)
         self._mesh = mesh
 
-    def _gbuffer(self, scene: Scene, mesh: Mesh, uv_space: bool, samples: int = 0):
+    def _gbuffer(self, scene: Scene, mesh: Mesh, uv_space: bool,
+                 rows: tuple[int, int] | None = None, scale: int = 1):
         """Draw pass 1; returns (framebuffer, textures, depth) — the caller releases them.
-        `samples` ≥ 1: only the coverage (one RGBA8 target, w = 1 where the mesh is) at
-        `samples` × the size per axis."""
+        `scale` > 1: at `scale` × the size per axis; `rows` (first, stop): only those image
+        rows (the projection cropped)."""
         import moderngl
 
         self._upload(mesh)
-        size = (scene.width * max(samples, 1), scene.height * max(samples, 1))
-        textures = [self.ctx.texture(size, 4, dtype="f4") for _ in GBUFFER] if samples == 0 \
-            else [self.ctx.texture(size, 4, dtype="f1")]
+        first, stop = rows or (0, scene.height)
+        size = (scene.width * scale, (stop - first) * scale)
+        textures = [self.ctx.texture(size, 4, dtype="f4") for _ in GBUFFER]
         depth = self.ctx.depth_renderbuffer(size)
         fbo = self.ctx.framebuffer(color_attachments=textures, depth_attachment=depth)
         camera = orbit.orbit(scene, mesh.bounds)
-        values = {"u_viewProj": tuple(camera["view_proj"].T.ravel()),
+        values = {"u_viewProj": tuple((crop(scene.height, first, stop)
+                                       @ camera["view_proj"]).T.ravel()),
                   "u_meshScale": scene.mesh_scale, "u_uvSpace": int(uv_space),
                   "u_light": tuple(camera["light"]),
                   "u_eye": tuple(camera["eye"] * scene.mesh_scale)}
@@ -106,7 +110,17 @@ class MeshPass:
         """(raw surface noise, coverage) (H, W) float32, row 0 = top: the noise 0 and the
         coverage 0 where no mesh is, the coverage 1 where it is."""
         fbo, textures, depth = self._gbuffer(scene, mesh, uv_space)
-        target = Target(self.ctx, (scene.width, scene.height))
+        try:
+            pixels = self._evaluate(scene, textures, (scene.width, scene.height), progress)[::-1]
+            return pixels[..., 0].copy(), pixels[..., 1].copy()
+        finally:
+            self._release(fbo, textures, depth)
+
+    def _evaluate(self, scene: Scene, textures, size: tuple[int, int], progress=None):
+        """Pass 2 on G-buffer `textures` of `size` (w, h): RGBA float32 (h, w, 4) as GL
+        reads it (row 0 = bottom), the raw noise in .r and the coverage in .g."""
+        width, height = size
+        target = Target(self.ctx, size)
         try:
             evaluator = self._evaluator(scene.filter)
             evaluator.set(scene_uniforms(scene))
@@ -115,32 +129,67 @@ class MeshPass:
             for unit, (sampler, texture) in enumerate(zip(SAMPLERS, textures)):
                 texture.use(location=unit)
                 evaluator.set({sampler: unit})
-            rows = strip_rows(scene)
-            for y in range(0, scene.height, rows):
-                evaluator.draw((0, y, scene.width, min(rows, scene.height - y)), target.framebuffer)
+            rows = strip_rows(scene, width)
+            for y in range(0, height, rows):
+                evaluator.draw((0, y, width, min(rows, height - y)), target.framebuffer)
                 self.ctx.finish()
                 if progress:
-                    progress(min(1.0, (y + rows) / scene.height))
-            data = target.read((0, 0, scene.width, scene.height))
-            pixels = np.frombuffer(data, np.float32).reshape(scene.height, scene.width, 4)[::-1]
-            return pixels[..., 0].copy(), pixels[..., 1].copy()
+                    progress(min(1.0, (y + rows) / height))
+            data = target.read((0, 0, width, height))
+            return np.frombuffer(data, np.float32).reshape(height, width, 4)
         finally:
             target.release()
-            self._release(fbo, textures, depth)
 
-    def coverage(self, scene: Scene, mesh: Mesh, samples: int = COVERAGE_SAMPLES) -> np.ndarray:
-        """The share of each pixel the mesh covers (H, W) float32, row 0 = top: the G-buffer
-        drawn at `samples` × `samples` points per pixel (a grid of their centres), the covered
-        ones counted — 1 inside, k/samples² on the silhouette, 0 outside."""
-        samples = max(1, min(samples, COVERAGE_SIDE_MAX // max(scene.width, scene.height)))
-        fbo, textures, depth = self._gbuffer(scene, mesh, False, samples)
+    def edge_samples(self, scene: Scene, mesh: Mesh, n: int = edges.SAMPLES) -> dict:
+        """The mesh view's edge pixels (viewer.core.surface.edges) and their n × n points:
+        ``pixels`` (N,) flat indices (row 0 = top), ``normal``, ``dx``, ``dy`` (N, n·n, 3:
+        the derivatives per output pixel, so each point is filtered as its pixel),
+        ``shade`` and ``covered`` (N, n·n), and ``gbuffer`` (the points' G-buffer, packed
+        for noise()). The G-buffer is drawn at n × the size in strips of rows."""
+        found = {name: [] for name in ("pixels", *GBUFFER)}
+        step = max(1, EDGE_STRIP // (scene.width * n * n))
+        for first in range(0, scene.height, step):
+            stop = min(scene.height, first + step)
+            fbo, textures, depth = self._gbuffer(scene, mesh, False, (first, stop), n)
+            try:
+                g = {name: np.frombuffer(t.read(), np.float32).reshape(
+                    (stop - first) * n, scene.width * n, 4)[::-1]
+                    for name, t in zip(GBUFFER, textures)}
+            finally:
+                self._release(fbo, textures, depth)
+            rows, cols = np.nonzero(edges.edge_pixels(g["position"], g["normal"], g["dx"],
+                                                      g["dy"], n))
+            found["pixels"].append((rows + first) * scene.width + cols)
+            for name in GBUFFER:
+                found[name].append(edges.points(g[name], rows, cols, n).reshape(len(rows), n * n, 4))
+        out = {name: np.concatenate(parts) for name, parts in found.items()}
+        for name in ("dx", "dy"):
+            out[name][..., :3] *= n  # per output pixel
+        points = out["position"]
+        return {"pixels": out["pixels"], "normal": out["normal"][..., :3],
+                "dx": out["dx"][..., :3], "dy": out["dy"][..., :3],
+                "shade": out["normal"][..., 3], "covered": points[..., 3],
+                "gbuffer": {name: out[name] for name in GBUFFER}}
+
+    def noise(self, scene: Scene, gbuffer: dict) -> np.ndarray:
+        """The raw surface noise of packed G-buffer points (edge_samples' ``gbuffer``: each
+        (N, k, 4)): float32 (N, k)."""
+        count, k = gbuffer["position"].shape[:2]
+        if count == 0:
+            return np.zeros((0, k), np.float32)
+        width = PACK_WIDTH
+        height = -(-count * k // width)
+        textures = []
         try:
-            size = (scene.height * samples, scene.width * samples)
-            covered = np.frombuffer(textures[0].read(), np.uint8).reshape(*size, 4)[::-1, :, 3]
+            for name in GBUFFER:
+                flat = np.zeros((height * width, 4), np.float32)
+                flat[:count * k] = gbuffer[name].reshape(-1, 4)
+                textures.append(self.ctx.texture((width, height), 4, flat.tobytes(), dtype="f4"))
+            values = self._evaluate(scene, textures, (width, height))
         finally:
-            self._release(fbo, textures, depth)
-        return (covered > 127).reshape(scene.height, samples, scene.width, samples) \
-            .mean(axis=(1, 3), dtype=np.float64).astype(np.float32)
+            for texture in textures:
+                texture.release()
+        return values[..., 0].reshape(-1)[:count * k].reshape(count, k).copy()
 
     def shade(self, scene: Scene, mesh: Mesh) -> tuple[np.ndarray, np.ndarray]:
         """(shade, coverage) (H, W) float32, row 0 = top: the Lambert factor of the camera's
@@ -184,8 +233,21 @@ class MeshPass:
         self.raster.release()
 
 
-def strip_rows(scene: Scene) -> int:
-    """Rows per draw of the noise pass: about DRAW_BUDGET impulses tested per draw."""
+def strip_rows(scene: Scene, width: int | None = None) -> int:
+    """Rows per draw of the noise pass (`width` pixels wide, the scene's by default): about
+    DRAW_BUDGET impulses tested per draw."""
     cells = 125 if scene.filter else 27
     per_pixel = cells * (scene.params.impulses + 1)
-    return max(1, math.floor(DRAW_BUDGET / (per_pixel * scene.width)))
+    return max(1, math.floor(DRAW_BUDGET / (per_pixel * (width or scene.width))))
+
+
+def crop(height: int, first: int, stop: int) -> np.ndarray:
+    """The clip-space matrix that shows image rows first … stop − 1 (row 0 = top) of an image
+    `height` rows tall on the whole viewport: y' = s·y + t·w."""
+    out = np.eye(4)
+    if (first, stop) == (0, height):
+        return out
+    top, bottom = 1.0 - 2.0 * first / height, 1.0 - 2.0 * stop / height  # their NDC y
+    out[1, 1] = 2.0 / (top - bottom)
+    out[1, 3] = -(top + bottom) / (top - bottom)
+    return out

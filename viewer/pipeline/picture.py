@@ -50,13 +50,34 @@ def blurs(scene: Scene, backend: Backend, top: int = 0, rows: int | None = None)
 
 def shaded(shown: np.ndarray, scene: Scene, backend: Backend) -> np.ndarray:
     """The mesh view's picture: the noise's display value (or colour) as albedo, times the
-    Lambert shade where ``shading`` is on, times the share of the pixel the mesh covers (its
-    edges anti-aliased); black (0) where no mesh is."""
+    Lambert shade where ``shading`` is on, in linear light; black (0) where no mesh is. Edge
+    pixels (silhouettes, occlusion edges, creases: viewer.core.surface.edges) are the mean of
+    their points' light, each point's noise evaluated."""
     check_draws(scene.view, backend.name)
     from ..core.surface.orbit import lit  # the mesh view's light, loaded with the first mesh view
 
-    shade, coverage, share = backend.shading(scene)
-    return lit(shown, shade, coverage, scene.shading, share)
+    shade, coverage = backend.shading(scene)
+    out = lit(shown, shade, coverage, scene.shading)
+    samples = backend.edge_samples(scene)
+    if len(samples["pixels"]):
+        flat = out.reshape(len(shade) * shade.shape[1], *out.shape[2:])
+        flat[samples["pixels"]] = edge_picture(samples, scene, backend)
+    return out
+
+
+def edge_picture(samples: dict, scene: Scene, backend: Backend) -> np.ndarray:
+    """The picture of edge pixels (N,) or (N, 3): each point's display value (or colour,
+    blurred by its own lost variance), decoded, times its shade, averaged, encoded."""
+    from ..core.surface.edges import edge_light
+
+    points = display_value(samples["raw"], scene)
+    if not colormap.is_grey(scene.colormap):
+        blur = colour_blur(scene) if samples["share"] is None else \
+            blur_of_share(samples["share"])
+        points = backend.colourize(points, scene.colormap, blur)
+    light = edge_light(colormap.to_linear(points), samples["shade"], samples["covered"] > 0.5,
+                       scene.shading)
+    return colormap.to_srgb(light).astype(np.float32)
 
 
 def check_colours(scene: Scene, raw: bool):

@@ -55,26 +55,13 @@ def shade(normals: np.ndarray, light) -> np.ndarray:
     return AMBIENT + (1.0 - AMBIENT) * np.maximum(normals @ np.asarray(light), 0.0)
 
 
-def lit(shown: np.ndarray, shade: np.ndarray, coverage: np.ndarray, shading: bool = True,
-        share: np.ndarray | None = None) -> np.ndarray:
+def lit(shown: np.ndarray, shade: np.ndarray, coverage: np.ndarray,
+        shading: bool = True) -> np.ndarray:
     """The mesh view's picture from display values or colours `shown` ((H, W) or (H, W, 3),
-    sRGB-encoded): in linear light, the albedo times the shade where `shading`, black (0)
-    where `coverage` (the pixel centre's) is 0, encoded again. With `share` (the part of
-    each pixel the mesh covers) the edges are anti-aliased: the light times the share, a
-    pixel whose centre misses the mesh taking the albedo and shade of its covered
-    8-neighbours (their mean, in linear light)."""
+    sRGB-encoded), one point per pixel: in linear light, the albedo times the shade where
+    `shading`, black (0) where `coverage` (the pixel centre's) is 0, encoded again."""
     from ..image.colormap import to_linear, to_srgb
 
-    factor = shade if shading else np.ones_like(shade)
+    factor = (shade if shading else np.ones_like(shade)) * coverage
     albedo = to_linear(shown).astype(np.float32)
-    if share is None:
-        weight = coverage
-    else:
-        from .bake import dilate  # the mean of the covered neighbours, one ring
-
-        factor = dilate(factor, coverage, 1)
-        albedo = dilate(albedo, coverage, 1) if albedo.ndim == 2 else np.stack(
-            [dilate(albedo[..., k], coverage, 1) for k in range(albedo.shape[-1])], -1)
-        weight = share
-    factor = factor * weight
     return to_srgb(albedo * (factor if albedo.ndim == 2 else factor[..., None])).astype(np.float32)
