@@ -66,3 +66,4 @@ gallery: $(BIN)/gabor
 	for kind in surface solid; do \
 	    $(BIN)/gabor render --quiet --view mesh --mesh torus --surface-noise $$kind --direction 0,1,0 --impulses 32 --mesh-scale 150 --pitch 35 --filter --size 384 --out $(GALLERY)/mesh-torus-$$kind.png || exit 1; \
 	done
+	$(BIN)/gabor render --quiet --view mesh --mesh torus --surface-fade 0.3 --direction 0,1,0 --impulses 32 --mesh-scale 150 --pitch 35 --filter --size 384 --out $(GALLERY)/mesh-torus-faded.png

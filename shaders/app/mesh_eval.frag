@@ -12,6 +12,7 @@ uniform sampler2D u_gNormal;
 uniform sampler2D u_gDx;
 uniform sampler2D u_gDy;
 uniform int u_surfaceKind;   // GABOR_SURFACE or GABOR_SOLID (u_direction: the table's, set from the mesh scene)
+uniform float u_surfaceFade; // --surface-fade (GABOR_SURFACE only; 0: none)
 out vec4 fragColor;
 void main() {
     ivec2 pixel = ivec2(gl_FragCoord.xy);
@@ -26,6 +27,6 @@ void main() {
     mat2 S = mat2(0.0);
 #endif
     Gabor3Params g3 = gabor3Params(u_K, u_a, u_F0, u_direction, u_impulses, u_mode, u_offset);
-    fragColor = vec4(gaborSurfaceNoise(position.xyz, n, S, u_surfaceKind, g, g3),
+    fragColor = vec4(gaborSurfaceNoiseFaded(position.xyz, n, S, u_surfaceKind, u_surfaceFade, g, g3),
                      1.0, 0.0, 1.0);
 }

@@ -10,6 +10,13 @@ use:
           x: the point, noise px; n: its unit normal; S: the footprint covariance in the
           tangent basis (gaborSurfaceFootprint; mat2(0.0): unfiltered); kind: GABOR_SURFACE
           or GABOR_SOLID; g: the 2-D parameters (the filter's), g3: the same noise in 3-D
+    - <float> gaborSurfaceNoiseFaded(<vec3> x, <vec3> n, <mat2> S, <int> kind, <float> fade,
+          <GaborParams> g, <Gabor3Params> g3)
+          the same with GABOR_SURFACE kernels faded toward each impulse's own isotropic
+          direction where the projection of F is short: F's direction blended as
+          b F/|F| + (1 - b) R, b = smoothstep(0, fade, |proj F|/|F|), projected, at |F|
+          (R: z = 2 u1 - 1, phi = 2 pi u2 of the impulse's 5th and 6th draws); no pinch
+          where F meets the normal; fade 0 is gaborSurfaceNoise bit for bit
     - <mat2> gaborSurfaceFootprint(<vec3> n, <vec3> dx, <vec3> dy, <float> s)
           the footprint S = s^2 J J^T of a Gaussian pixel of s output px, in the tangent
           basis of n, from the position's derivatives dx, dy per output px
@@ -58,14 +65,25 @@ float gaborCellDistance3(vec3 f, vec3 o) {
     return dot(gap, gap);
 }
 
+// the isotropic direction of the impulse whose draws start after state x: z = 2 u1 - 1,
+// phi = 2 pi u2 of its 5th and 6th draws (numpy: own_directions)
+vec3 gaborSurfaceOwnDirection(uint x) {
+    for (int k = 0; k < 4; k++) gaborUniform(x);
+    float z = 2.0 * gaborUniform(x) - 1.0;
+    float phi = GABOR_TAU * gaborUniform(x);
+    float ring = sqrt(max(0.0, 1.0 - z * z));
+    return vec3(ring * cos(phi), ring * sin(phi), z);
+}
+
 // the kernels of one cell at f = point - cell corner (cell units)
 float gaborSurfaceCell(vec3 f, vec3 n, vec3 e1, vec3 e2, uint seed, GaborFilter h,
-                       int kind, GaborParams g, Gabor3Params g3, float parts) {
+                       int kind, float fade, GaborParams g, Gabor3Params g3, float parts) {
     uint x = seed;
     int count = gaborPoisson(x, parts, g3.threshold);
     float sum = 0.0;
     for (int k = 0; k < count; k++) {
         vec3 xi, F; float w;
+        uint before = x;
         gabor3Impulse(x, g3, xi, w, F);
         vec3 d = f - xi;                              // x - x_i, radius units
         float height = dot(d, n);
@@ -78,7 +96,13 @@ float gaborSurfaceCell(vec3 f, vec3 n, vec3 e1, vec3 e2, uint seed, GaborFilter 
             float phase = 0.0;
             w *= exp2(GABOR_LOG2_CUTOFF * height * height);  // the height's envelope
             if (kind == GABOR_SURFACE) {             // the projection, normalised, at |F|
-                float len = length(p), size = length(F);
+                float size = length(F);
+                if (fade > 0.0) {                    // faded toward the impulse's own direction
+                    float keep = smoothstep(0.0, fade, length(p) / size);
+                    vec3 D = size * (keep * F / size + (1.0 - keep) * gaborSurfaceOwnDirection(before));
+                    if (keep < 1.0) p = vec2(dot(D, e1), dot(D, e2));
+                }
+                float len = length(p);
                 fr = size * (len <= GABOR_SURFACE_PARALLEL * size ? vec2(1.0, 0.0) : p / len);
             } else {                                 // the 3-D kernel restricted to the plane
                 fr = p;
@@ -93,7 +117,8 @@ float gaborSurfaceCell(vec3 f, vec3 n, vec3 e1, vec3 e2, uint seed, GaborFilter 
     return sum;
 }
 
-float gaborSurfaceNoise(vec3 x, vec3 n, mat2 S, int kind, GaborParams g, Gabor3Params g3) {
+float gaborSurfaceNoiseFaded(vec3 x, vec3 n, mat2 S, int kind, float fade, GaborParams g,
+                             Gabor3Params g3) {
     vec3 e1, e2;
     gaborTangentBasis(n, e1, e2);
     GaborFilter h = gaborFilter(S, g);
@@ -111,9 +136,13 @@ float gaborSurfaceNoise(vec3 x, vec3 n, mat2 S, int kind, GaborParams g, Gabor3P
         vec3 o = vec3(float(di), float(dj), float(dk));
         float parts = gaborCellDistance3(f, o) < reach2 ? g3.parts : 0.0;
         sum += gaborSurfaceCell(f - o, n, e1, e2, gabor3Seed(base + ivec3(di, dj, dk), g3.offset),
-                                h, kind, g, g3, parts);
+                                h, kind, fade, g, g3, parts);
     }
     return sum;
+}
+
+float gaborSurfaceNoise(vec3 x, vec3 n, mat2 S, int kind, GaborParams g, Gabor3Params g3) {
+    return gaborSurfaceNoiseFaded(x, n, S, kind, 0.0, g, g3);
 }
 
 #endif

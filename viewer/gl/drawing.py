@@ -145,8 +145,8 @@ def kept_share(scene, normals, dx, dy) -> np.ndarray:
     from ..core.surface.noise import filtered_share, solid_of
 
     kept = sum(w * w * variance(p, scene.surface_noise) * filtered_share(
-        solid_of(scene, p), normals, dx, dy, scene.surface_noise, scene.filter_width)
-        for w, p in scene.noises)
+        solid_of(scene, p), normals, dx, dy, scene.surface_noise, scene.filter_width,
+        scene.surface_fade) for w, p in scene.noises)
     return kept / scene.sigma ** 2
 
 

@@ -125,7 +125,8 @@ class MeshPass:
             evaluator = self._evaluator(scene.filter)
             evaluator.set(scene_uniforms(scene))
             evaluator.set({"u_direction": solid_of(scene).unit,
-                           "u_surfaceKind": codes.surface_codes()[scene.surface_noise]})
+                           "u_surfaceKind": codes.surface_codes()[scene.surface_noise],
+                           "u_surfaceFade": scene.surface_fade})
             for unit, (sampler, texture) in enumerate(zip(SAMPLERS, textures)):
                 texture.use(location=unit)
                 evaluator.set({sampler: unit})

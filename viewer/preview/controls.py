@@ -60,7 +60,8 @@ FILTER_WIDTH_SLIDER = ("width px", *BY_KEY["filter_width"].slider[:2])
 
 # The mesh view's sliders: name → (label, low, high, logarithmic)
 MESH_SLIDERS = {"mesh_scale": ("mesh scale px/unit", *BY_KEY["mesh_scale"].slider),
-                "distance": ("distance (radii)", *BY_KEY["distance"].slider)}
+                "distance": ("distance (radii)", *BY_KEY["distance"].slider),
+                "surface_fade": ("fade at singular points", *BY_KEY["surface_fade"].slider)}
 # The mesh camera's sliders: layout key → (Scene field, label, low, high, logarithmic); the
 # plane box has its own fov, and the orbit's pitch is an elevation, −90 … 90 (§13)
 MESH_CAMERA_SLIDERS = {"mesh-fov": ("fov", "fov °", *BY_KEY["fov"].slider),

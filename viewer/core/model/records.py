@@ -150,16 +150,18 @@ class Look(Frozen):
 class Surface(Frozen):
     """The mesh views (docs/spec.md §13): the `mesh` (a file or a built-in name), the surface
     `noise` (surface or solid), `scale` noise px per mesh unit, the orbit's `distance` in
-    bounding radii and Lambert `shading`."""
+    bounding radii, Lambert `shading` and the surface noise's `fade` at its singular points."""
 
     mesh: str | None = None
     noise: str = "surface"
     scale: float = 100.0
     distance: float = 3.0
     shading: bool = True
+    fade: float = 0.0
 
     def __post_init__(self):
-        checked(self, {"noise": "surface_noise", "scale": "mesh_scale", "distance": "distance"})
+        checked(self, {"noise": "surface_noise", "scale": "mesh_scale", "distance": "distance",
+                       "fade": "surface_fade"})
         switch("shading", self.shading)
 
 
@@ -214,7 +216,7 @@ FLAT = {**{name: ("frame", name) for name in ("width", "height", "center", "zoom
         **{name: ("look", name) for name in ("signal", "profile", "duty", "colormap", "display")},
         "mesh": ("surface", "mesh"), "surface_noise": ("surface", "noise"),
         "mesh_scale": ("surface", "scale"), "distance": ("surface", "distance"),
-        "shading": ("surface", "shading"),
+        "shading": ("surface", "shading"), "surface_fade": ("surface", "fade"),
         **{name: ("dimension", name) for name in ("dim", "z", "direction", "elevation_min",
                                                    "elevation_max")}}
 

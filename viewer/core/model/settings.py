@@ -204,6 +204,12 @@ def _not_mesh(scene):
         "applies to --view mesh and --view mesh-uv (--bake-uv) only"
 
 
+def _not_surface_noise(scene):
+    return None if _mesh_view(scene) and scene.surface_noise == "surface" else \
+        "applies to the mesh views' surface noise only (--view mesh or mesh-uv, " \
+        "--surface-noise surface)"
+
+
 def _signal_in_mesh(scene):
     return "the mesh views draw the noise's value only (--signal value)" \
         if _mesh_view(scene) and scene.signal != "value" else None
@@ -373,6 +379,13 @@ SETTINGS: tuple[Setting, ...] = (
             "surface noise) or solid (solid noise sliced by the tangent plane)",
             choices=SURFACE_NOISES, metavar="KIND", commands=SCENE_COMMANDS, unused=_not_mesh,
             stored=_mesh_view),
+    Setting("surface_fade", "mesh", "number", 0.0, "mesh views, surface noise: where the "
+            "projection of the kernels' direction onto the tangent plane is shorter than this "
+            "share of it, each kernel's direction fades toward its own random one (isotropic "
+            "at the singular points, where the direction meets the normal: no pinch; the "
+            "variance unchanged); 0: off", low=0.0, high=1.0, metavar="S",
+            commands=SCENE_COMMANDS, unused=_not_surface_noise, slider=(0.0, 1.0, False),
+            stored=_differs("surface_fade")),
     Setting("mesh_scale", "mesh", "number", 100.0, "mesh views: noise px per mesh unit",
             low=0.0, high=1e6, open_low=True, metavar="PX", commands=SCENE_COMMANDS,
             unused=_not_mesh, slider=(1.0, 1e4, True), stored=_mesh_view),

@@ -8,7 +8,12 @@ height h = n·d and its tangent part t = d − h n (coordinates in the tangent b
 becomes a 2-D Gabor kernel in the tangent plane:
 
 - ``surface`` (Lagae et al. 2009, setup-free surface noise): the 2-D kernel at t, frequency
-  |F| along the normalised projection of F (e1 where that is at most PARALLEL |F|), no phase, weighted by the height's envelope:
+  |F| along the normalised projection of F (e1 where that is at most PARALLEL |F|), no phase,
+  weighted by the height's envelope (with a fade f > 0, where the projection's share
+  s = |proj F|/|F| is below f, F's direction is first blended toward the impulse's own
+  isotropic direction R (z = 2u₁ − 1, φ = 2π u₂ of its 5th and 6th draws), b F̂ + (1 − b) R,
+  b = smoothstep(0, f, s), then projected: no pinch where F meets the normal; every kernel
+  keeps its frequency |F|, so the variance is the closed form's):
   w exp(−π a² h²) · K exp(−π a² |t|²) cos(2π F0 u·t) — so that the 3-D truncation |d| < r cuts
   every kernel where its envelope is 5 %, as in 2-D (an in-plane envelope alone would end
   the kernels of impulses far off the plane in discs of full amplitude);
@@ -65,12 +70,13 @@ def jacobian(dx: np.ndarray, dy: np.ndarray, e1: np.ndarray, e2: np.ndarray) -> 
 
 
 def noise(solid: Solid, x, n, dx=None, dy=None, kind: str = "surface",
-          width: float = filtering.FILTER_WIDTH) -> np.ndarray:
+          width: float = filtering.FILTER_WIDTH, fade: float = 0.0) -> np.ndarray:
     """Surface noise at points x (P, 3) noise px with unit normals n (P, 3), float64 (P,).
 
     `solid`: the 3-D noise whose impulses are used (its parameters, anisotropic direction);
     dx, dy (P, 3): ∂x/∂(output x), ∂x/∂(output y) in px per output px — the footprint of a
-    Gaussian pixel of `width` output px; None: unfiltered. `kind`: ``surface`` or ``solid``.
+    Gaussian pixel of `width` output px; None: unfiltered. `kind`: ``surface`` or ``solid``;
+    `fade`: the surface fade (module docstring; 0: none).
     """
     x, n = np.asarray(x, np.float64).reshape(-1, 3), np.asarray(n, np.float64).reshape(-1, 3)
     out = np.zeros(len(x))
@@ -78,11 +84,26 @@ def noise(solid: Solid, x, n, dx=None, dy=None, kind: str = "surface",
         part = slice(start, start + CHUNK)
         deriv = None if dx is None else (np.asarray(dx, np.float64).reshape(-1, 3)[part],
                                           np.asarray(dy, np.float64).reshape(-1, 3)[part])
-        out[part] = _chunk(solid, x[part], n[part], deriv, kind, width)
+        out[part] = _chunk(solid, x[part], n[part], deriv, kind, width, fade)
     return out
 
 
-def _chunk(solid, x, n, deriv, kind, width) -> np.ndarray:
+def own_directions(u: np.ndarray) -> np.ndarray:
+    """Each impulse's own isotropic direction (gaborSurfaceOwnDirection): z = 2u₁ − 1,
+    φ = 2π u₂ from its 5th and 6th draws `u` (cell_impulses3's), (..., 3)."""
+    z = 2.0 * u[4].astype(np.float64) - 1.0
+    phi = 2.0 * math.pi * u[5].astype(np.float64)
+    ring = np.sqrt(np.maximum(0.0, 1.0 - z * z))
+    return np.stack([ring * np.cos(phi), ring * np.sin(phi), z], axis=-1)
+
+
+def fade_weight(share, fade: float):
+    """b = smoothstep(0, fade, share): 1 keeps F's direction, 0 takes the impulse's own."""
+    t = np.clip(np.asarray(share, np.float64) / fade, 0.0, 1.0)
+    return t * t * (3.0 - 2.0 * t)
+
+
+def _chunk(solid, x, n, deriv, kind, width, fade=0.0) -> np.ndarray:
     """gaborSurfaceNoise over one chunk of points."""
     params = solid.params
     e1, e2 = tangent_basis(n)
@@ -103,6 +124,9 @@ def _chunk(solid, x, n, deriv, kind, width) -> np.ndarray:
     cells, index = _distinct_cells(own[:, None, :] + offsets[None])
     found = cell_impulses3(solid, cells[:, 0], cells[:, 1], cells[:, 2])
     impulses = {key: found[key] for key in ("xi", "w", "F", "valid")}
+    impulses["fade"] = fade if kind == "surface" else 0.0
+    if impulses["fade"] > 0.0:
+        impulses["R"] = own_directions(found["u"])
     for o, offset in enumerate(offsets):
         gap = np.maximum(np.maximum(offset - frac, frac - offset - 1.0), 0.0)
         visit = live & (np.abs(offset) <= h.cells[:, None]).all(1) \
@@ -146,7 +170,14 @@ def _cell(params, f, n, e1, e2, h, imp, cells, visit, kind) -> np.ndarray:
     p1, p2 = _dot(F, e1[row]), _dot(F, e2[row])
     w = imp["w"][cells[row], col] * np.exp2(LOG2_CUTOFF * height * height)  # height's envelope
     if kind == "surface":  # the projection, normalised, at |F|
-        length, size = np.hypot(p1, p2), np.sqrt(_dot(F, F))
+        size = np.sqrt(_dot(F, F))
+        if imp["fade"] > 0.0:  # faded toward the impulse's own direction where it is short
+            keep = fade_weight(np.hypot(p1, p2) / size, imp["fade"])[:, None]
+            mixed = size[:, None] * (keep * F / size[:, None]
+                                     + (1.0 - keep) * imp["R"][cells[row], col])
+            D = np.where(keep < 1.0, mixed, F)  # 1: F itself, bit for bit
+            p1, p2 = _dot(D, e1[row]), _dot(D, e2[row])
+        length = np.hypot(p1, p2)
         flat = length <= PARALLEL * size
         safe = np.where(flat, 1.0, length)
         fx = size * np.where(flat, 1.0, p1 / safe)
@@ -165,7 +196,7 @@ def _cell(params, f, n, e1, e2, h, imp, cells, visit, kind) -> np.ndarray:
 
 
 def filtered_share(solid: Solid, n, dx, dy, kind: str = "surface",
-                   width: float = filtering.FILTER_WIDTH) -> np.ndarray:
+                   width: float = filtering.FILTER_WIDTH, fade: float = 0.0) -> np.ndarray:
     """σ_f² / σ² of the surface noise at points with unit normals n (P, 3) and position
     derivatives dx, dy (P, 3) per output px, filtered by a Gaussian pixel of `width` px: the
     share of the variance a pixel keeps (the colour map's blur takes the rest). float64 (P,).
@@ -176,7 +207,9 @@ def filtered_share(solid: Solid, n, dx, dy, kind: str = "surface",
     n) or any direction (isotropic: filtering's Bessel form); ``solid`` noise the projection
     of F itself (isotropic: its mean over F uniform on the sphere, QUADRATURE midpoints of
     cos θ between F and n). Exact for ``surface`` noise with the impulses' directions
-    uniform about the normal; the DC term C scaled alike.
+    uniform about the normal; the DC term C scaled alike. With a `fade` the anisotropic
+    ``surface`` lobe is b × its own + (1 − b) × the isotropic one, b the fade's weight of the
+    direction's projection (the blend of directions taken as a mixture).
     """
     params = solid.params
     n = np.asarray(n, np.float64).reshape(-1, 3)
@@ -201,6 +234,8 @@ def filtered_share(solid: Solid, n, dx, dy, kind: str = "surface",
     else:
         F = F0 * np.asarray(solid.unit, np.float64)
         p1, p2 = e1 @ F, e2 @ F
+        keep = fade_weight(np.hypot(p1, p2) / F0, fade) if kind == "surface" and fade > 0 \
+            else 1.0
         if kind == "surface":
             length = np.hypot(p1, p2)
             flat = length <= PARALLEL * F0
@@ -209,5 +244,7 @@ def filtered_share(solid: Solid, n, dx, dy, kind: str = "surface",
         size = np.hypot(p1, p2)
         safe = np.where(size > 0, size, 1.0)
         lobes = filtering.filtered_weight(size, p1 / safe, p2 / safe, h.M) ** 2
+        if np.ndim(keep):
+            lobes = keep * lobes + (1.0 - keep) * isotropic(F0)
     C = params.carrier_term
     return h.scale * (lobes + C) / (1.0 + C)
