@@ -260,6 +260,7 @@ def test_bench_mesh_case_times_the_mesh_view(gl):
     case = mesh_case(4, "solid", True, size=32, gl="egl")
     assert case["surface_noise"] == "solid" and case["filter"] is True
     assert case["median_ms"] > 0 and case["mpixel_per_s"] > 0
+    assert case["picture_ms"] > 0 and case["edge_pixels"] > 20  # the sphere's outline
 
 
 def test_layers_sum_on_the_mesh(backend):

@@ -419,12 +419,18 @@ def run_fit_bench(json_output: bool = False) -> int:
 
 def mesh_case(impulses: float, kind: str, filtered: bool, size: int = 512, gl: str = "auto") -> dict:
     """The mesh view of the built-in sphere (radius 100 noise px = 5 r), `size`², ms (median
-    of 3), surface or solid noise, filtered or not (docs/spec.md §13)."""
+    of 3), surface or solid noise, filtered or not (docs/spec.md §13): the raw values, and the
+    picture made of them (the shade and the anti-aliased edge pixels, each point's noise)."""
+    from ..api import picture
+
     scene = Scene(params=GaborParams(impulses=impulses), width=size, height=size, view="mesh",
                   mesh="sphere", surface_noise=kind, filter=filtered, distance=2.0)
     ms = median_ms(lambda: render_scene(scene, "gl", gl), 3)
+    raw = render_scene(scene, "gl", gl)
+    picture_ms = median_ms(lambda: picture(raw, scene, "gl", gl), 3)
     return {"size": size, "impulses": impulses, "surface_noise": kind, "filter": filtered,
-            "median_ms": round(ms, 1),
+            "median_ms": round(ms, 1), "picture_ms": round(picture_ms, 1),
+            "edge_pixels": len(headless(gl).edge_samples(scene)["pixels"]),
             "mpixel_per_s": round(size * size / (ms / 1e3) / 1e6, 3)}
 
 
@@ -436,8 +442,9 @@ def run_mesh_bench(json_output: bool = False, gl: str = "auto") -> int:
                          indent=1))
         return 0
     print(f"mesh view, 512² sphere ({headless(gl).renderer.info['renderer']})")
-    print("impulses  noise    filter   median ms   Mpixel/s")
+    print("impulses  noise    filter   median ms   Mpixel/s  picture ms  edge pixels")
     for c in cases:
         print(f"{c['impulses']:>8}  {c['surface_noise']:<7}  {str(c['filter']):<7}  "
-              f"{c['median_ms']:>9}  {c['mpixel_per_s']:>9}")
+              f"{c['median_ms']:>9}  {c['mpixel_per_s']:>9}  {c['picture_ms']:>10}  "
+              f"{c['edge_pixels']:>11}")
     return 0

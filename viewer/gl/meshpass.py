@@ -146,10 +146,13 @@ class MeshPass:
         ``pixels`` (N,) flat indices (row 0 = top), ``normal``, ``dx``, ``dy`` (N, n·n, 3:
         the derivatives per output pixel, so each point is filtered as its pixel),
         ``shade`` and ``covered`` (N, n·n), and ``gbuffer`` (the points' G-buffer, packed
-        for noise()). The G-buffer is drawn at n × the size in strips of rows."""
-        found = {name: [] for name in ("pixels", *GBUFFER)}
+        for noise()). The G-buffer is drawn at n × the size in strips of rows (n fewer where
+        the width × n would pass EDGE_SIDE_MAX; at 1 there are no edge pixels)."""
+        n = max(1, min(n, EDGE_SIDE_MAX // scene.width))
+        found = {name: [np.zeros((0, n * n, 4), np.float32)] for name in GBUFFER}
+        found["pixels"] = [np.zeros(0, np.int64)]
         step = max(1, EDGE_STRIP // (scene.width * n * n))
-        for first in range(0, scene.height, step):
+        for first in range(0, scene.height if n > 1 else 0, step):
             stop = min(scene.height, first + step)
             fbo, textures, depth = self._gbuffer(scene, mesh, False, (first, stop), n)
             try:
