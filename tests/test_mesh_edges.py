@@ -72,9 +72,10 @@ def test_silhouette_is_the_supersampled_one(gl, colormap):
     edge, share = flagged(scene, backend)
     silhouette = (share > 0.0) & (share < 1.0)
     assert silhouette.sum() > 100 and not (silhouette & ~edge).any()
+    plain = one_sample(scene, backend)
     assert rms(got, truth, silhouette) < 0.035, rms(got, truth, silhouette)
-    assert rms(one_sample(scene, backend), truth, silhouette) > 0.1
-    assert np.array_equal(got[~edge], one_sample(scene, backend)[~edge])
+    assert rms(plain, truth, silhouette) > 0.1
+    assert np.array_equal(got[~edge], plain[~edge])
     assert np.array_equal(got[share == 0.0], np.zeros_like(got[share == 0.0]))
 
 
