@@ -13,8 +13,8 @@ render: $(BIN)/gabor  ## render the default noise to out/noise.png
 	mkdir -p out
 	$(BIN)/gabor render --out out/noise.png
 
-test: $(BIN)/gabor  ## the whole test suite
-	$(BIN)/python -m pytest
+test: $(BIN)/gabor  ## the whole test suite, one pytest-xdist worker per core
+	$(BIN)/python -m pytest -n auto --dist loadgroup
 
 bench: $(BIN)/gabor
 	$(BIN)/gabor bench

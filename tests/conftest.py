@@ -14,7 +14,45 @@ from pathlib import Path
 # several times slower on a loaded machine; on an idle one a second thread gains nothing.
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
+
+def usable_cores() -> int:
+    """The cores this process may run on (its CPU affinity, which a container's cpuset sets;
+    os.cpu_count() counts the host's)."""
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+
+
+# Under pytest-xdist (make test: -n auto) each worker's llvmpipe gets its share of the cores,
+# for its own draws and the gabor commands it starts, so that the workers' draws do not
+# oversubscribe the machine (set before the first GL context).
+if "PYTEST_XDIST_WORKER_COUNT" in os.environ:
+    os.environ.setdefault("LP_NUM_THREADS", str(max(1, usable_cores() //
+                                                    int(os.environ["PYTEST_XDIST_WORKER_COUNT"]))))
+
 import pytest  # noqa: E402
+
+
+def pytest_xdist_auto_num_workers(config):
+    """`-n auto`: one worker per usable core (xdist's own count ignores the CPU affinity)."""
+    return usable_cores()
+
+
+# Module fixtures that take half a second or more (Blender, Cycles, a Dask cluster, renders shared
+# by several tests): under `--dist loadgroup` the tests that use one run on one worker, which
+# makes the fixture once rather than once per worker.
+SHARED_FIXTURES = {"test_blender": {"blender_renders"}, "test_osl": {"cycles"},
+                   "test_cli": {"twice"}, "test_mesh_render": {"sphere_samples"},
+                   "test_bigtex": {"mipmapped", "cluster"}, "test_wgsl": {"device"},
+                   "test_fit_cli": {"fitted"}, "test_safety_files": {"sizes"},
+                   "test_materialx": {"library"}}
+
+
+def pytest_collection_modifyitems(items):
+    for item in items:
+        module = getattr(item, "module", None)
+        shared = SHARED_FIXTURES.get(module.__name__ if module else "", set())
+        if shared & set(getattr(item, "fixturenames", ())):
+            item.add_marker(pytest.mark.xdist_group(item.module.__name__))
+
 
 REPO = Path(__file__).resolve().parent.parent
 

@@ -16,6 +16,7 @@ from pathlib import Path
 import pytest
 
 from conftest import REPO, gabor_here, run_gabor
+from viewer.core.model.checks import quoted
 from viewer.io import atomic
 from viewer.io.images import PNG_END
 
@@ -84,7 +85,7 @@ def test_full_disk_keeps_the_old_file_and_exits_1(kind, fill, small_disk):
     # pass.
     size = "1024" if fill == "overflowing" else "64"
     proc = gabor_here("render", "--size", size, *flags, "--out", target)
-    one_error_line(proc, 1, "no space left on device", str(target))
+    one_error_line(proc, 1, "no space left on device", quoted(str(target)))
     assert_intact(small_disk, target, *others)
 
 
@@ -121,7 +122,7 @@ def test_write_failing_at_any_point_keeps_the_old_file(kind, point, sizes, tmp_p
     proc = subprocess.run(gabor_argv("render", "--size", "256x192", *flags, "--out", target),
                           capture_output=True, text=True, timeout=WAIT, cwd=REPO,
                           preexec_fn=_limited(limit))
-    one_error_line(proc, 1, "file too large", str(target))
+    one_error_line(proc, 1, "file too large", quoted(str(target)))
     assert_intact(tmp_path, target)
 
 
