@@ -51,8 +51,10 @@ def client(workers: int | None = None, scheduler: str | None = None):
                                               "workers (start some: dask worker ADDRESS)") from None
             yield connected
         return
+    # CRITICAL: a worker whose heartbeat meets the scheduler already closed (SIGTERM, Ctrl-C)
+    # logs that at ERROR with a traceback; a task's failure reaches the client as its error
     with distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                  dashboard_address=":0", silence_logs=logging.ERROR,
+                                  dashboard_address=":0", silence_logs=logging.CRITICAL,
                                   env=worker_env(workers)) as local, \
             distributed.Client(local) as connected:
         yield connected
