@@ -68,9 +68,11 @@ def test_a_library_file_has_the_header_and_the_guard_of_its_name(name):
         assert re.search(rf"^    - {option}\b", options, re.M), (name, option)
 
 
-def test_the_wgsl_port_has_the_header_and_no_preprocessor():
-    """gabor.wgsl: LYGIA's header, and no # directive (WGSL has none)."""
-    text = read(LIB, "gabor.wgsl")
+@pytest.mark.parametrize("name", [name for name in LIBRARY if name.endswith(".wgsl")])
+def test_the_wgsl_port_has_the_header_and_no_preprocessor(name):
+    """gabor.wgsl, gabor3.wgsl, blender_gabor.wgsl: LYGIA's header, and no # directive (WGSL
+    has none)."""
+    text = read(LIB, name)
     header = HEADER.search(text)
     assert header and re.findall(r"^(\w+):", header[1], re.M) == [
         "contributors", "description", "use", "options", "examples", "license"]

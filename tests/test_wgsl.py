@@ -1,7 +1,8 @@
 """`gabor snippet --target wgsl`: the module is valid WGSL (naga, through wgpu's
 create_shader_module) and, run by wgpu offscreen (lavapipe where there is no GPU), draws
-`gabor render`'s picture within 1/255 on ≥ 99.9 % of pixels, for every mode, tileable noise
-and every signal; its override constants act; bad scenes are refused in one line."""
+`gabor render`'s picture within 1/255 on ≥ 99.9 % of pixels, for every mode, tileable noise,
+every signal, the smooth kernel window, --zoom and solid noise's slices (--dim 3); its
+override constants act; bad scenes are refused in one line."""
 
 from __future__ import annotations
 
@@ -32,6 +33,14 @@ ISO = GaborParams(**{**PRESETS["report-iso-1"].to_dict(), "seed": 2024})
 ANISO = PRESETS["report-aniso-2"]
 BAND = GaborParams(**{**ISO.to_dict(), "mode": "band-limited", "F0_min": 0.08, "F0_max": 0.25,
                       "omega_min": -0.4, "omega_max": 1.1})
+
+
+def smooth(params: GaborParams) -> GaborParams:
+    """`params` with the smooth kernel window (--kernel-window smooth): the noise differs from
+    the truncated one by more than 1/255 on most pixels, so a module ignoring it fails."""
+    return GaborParams(**{**params.to_dict(), "kernel_window": "smooth"})
+
+
 CASES = {  # widths multiples of 16: read_texture's rows are 256-byte aligned in RGBA32F
     "anisotropic-far": Scene(params=ANISO, width=96, height=64, center=(1e9, -1e9)),
     "isotropic": Scene(params=ISO, width=64, height=48, center=(10.0, 5.0)),
@@ -46,6 +55,25 @@ CASES = {  # widths multiples of 16: read_texture's rows are 256-byte aligned in
     "imag": Scene(params=BAND, width=64, height=48, signal="imag"),
     "intensity": Scene(params=ISO, width=64, height=48, signal="intensity"),
     "phase": Scene(params=ANISO, width=64, height=48, signal="phase", center=(-4e6, 7e5)),
+    "smooth-isotropic": Scene(params=smooth(ISO), width=64, height=48, center=(10.0, 5.0)),
+    "smooth-phasor-far": Scene(params=smooth(ANISO), width=64, height=48, center=(-4e6, 7e5),
+                               signal="phasor"),
+    "zoom4-anisotropic-far": Scene(params=ANISO, width=64, height=48, center=(1e9, -1e9),
+                                   zoom=4.0),
+    "zoom1/4-tileable": Scene(params=ISO, width=64, height=48, center=(33.0, -7.0), zoom=0.25,
+                              tileable=True),
+    # solid noise (--dim 3): the slice z, the direction, the elevations
+    "solid-anisotropic-far": Scene(params=GaborParams(K=4.0, F0=0.2, seed=9), width=64,
+                                   height=48, center=(-2.5e8, 4.5e7), dim=3, z=-321.25,
+                                   direction=(0.3, -1.0, 0.6)),
+    "solid-isotropic-zoom3": Scene(params=GaborParams(mode="isotropic", F0=0.15, seed=5),
+                                   width=64, height=48, center=(1e9, 3e8), dim=3, z=7.0,
+                                   zoom=3.0),
+    "solid-band-limited": Scene(params=GaborParams(mode="band-limited", F0_min=0.08,
+                                                   F0_max=0.2, omega_min=-0.4, omega_max=1.1,
+                                                   seed=77),
+                                width=64, height=48, center=(1234.5, -777.0), dim=3, z=55.5,
+                                elevation_min=-0.2, elevation_max=0.8),
 }
 
 
@@ -66,8 +94,7 @@ def device():
 
 
 def module_of(scene: Scene) -> str:
-    return wgsl.generate(scene.params, scene.grid() if scene.tileable else None,
-                         (scene.signal, scene.profile, scene.duty))
+    return registry.generate("wgsl", scene)
 
 
 def view_block(scene: Scene) -> bytes:
@@ -142,17 +169,18 @@ FILTERED_CASES = {  # `gabor render --filter` (the analytic pixel filter) withou
     for zoom, label in ((1.0, "1"), (0.25, "1/4"))}
 FILTERED_CASES["imag-zoom1/4"] = dict(params=coarse(BAND), width=64, height=64, zoom=0.25,
                                       signal="imag")
+FILTERED_CASES["smooth-isotropic-zoom1/4"] = dict(params=smooth(coarse(ISO)), width=64,
+                                                  height=48, zoom=0.25)
 
 
 @pytest.mark.parametrize("case", FILTERED_CASES)
 def test_filtered_module_draws_gabor_render_filter(device, case):
-    """--filter: the module's analytically filtered noise (the override GABOR_ZOOM set by the
-    pipeline) is `gabor render --filter`'s within 1/255 on ≥ 99.9 % of pixels, and the filter
+    """--filter: the module's analytically filtered noise (at the --zoom it bakes) is `gabor render --filter`'s within 1/255 on ≥ 99.9 % of pixels, and the filter
     shows: the unfiltered picture is off by more than that on most of them."""
     plain = Scene(**FILTERED_CASES[case])
     scene = Scene(**FILTERED_CASES[case], filter=True,
                   filter_width=0.8 if plain.signal == "imag" else 0.5)
-    got = draw(device, registry.generate("wgsl", scene), scene, {"GABOR_ZOOM": scene.zoom})
+    got = draw(device, registry.generate("wgsl", scene), scene)
     assert_matches(got, scene)
     unfiltered = picture(render_scene(plain, "gl", "egl"), plain)
     assert np.mean(np.abs(got - unfiltered) > 1.0 / 255.0) > 0.5
@@ -231,16 +259,23 @@ def test_cli_writes_the_module_and_refuses_what_it_lacks(tmp_path):
     assert text == wgsl.generate(BAND.__class__(**{**GaborParams().to_dict(),
                                                    "mode": "band-limited"}))
     assert "override GABOR_F0_MIN: f32" in text and "@fragment" in text
-    refused = gabor_here("snippet", "--target", "wgsl", "--dim", "3", "--out", tmp_path / "x")
-    assert refused.returncode == 2 and refused.stderr.count("\n") == 1, refused.stderr
-    assert "--target" in refused.stderr and "l09-3d" in refused.stderr
-    assert not (tmp_path / "x").exists()
+    solid = gabor_here("snippet", "--target", "wgsl", "--dim", "3", "--z", "12.5", "--mode",
+                       "isotropic", "--out", out)
+    assert solid.returncode == 0, solid.stderr
+    scene = Scene(params=GaborParams(mode="isotropic"), dim=3, z=12.5)
+    assert out.read_text() == wgsl.generate3(scene.solid, 12.5)
+    assert "override GABOR_SLICE_Z: f32 = 12.5;" in out.read_text()
+    for flags, said in ((["--target", "wgsl", "--dim", "3", "--signal", "phase"], "--dim"),):
+        refused = gabor_here("snippet", *flags, "--out", tmp_path / "x")
+        assert refused.returncode == 2 and refused.stderr.count("\n") == 1, refused.stderr
+        assert said in refused.stderr, refused.stderr
+        assert not (tmp_path / "x").exists()
 
 
 def test_cli_filter_is_honoured_or_refused(tmp_path):
     """snippet --filter: wgsl draws the filtered noise (GABOR_FILTER_S the --filter-width),
-    osl filters by default; the other targets, --filter-width alone, Blender's node and (wgsl
-    truncates its kernels) the smooth kernel window refuse in one line, exit 2, writing nothing."""
+    osl filters by default; the other targets, --filter-width alone and Blender's node refuse
+    in one line, exit 2, writing nothing."""
     out = tmp_path / "gabor.wgsl"
     done = gabor_here("snippet", "--target", "wgsl", "--filter", "--filter-width", "0.7",
                       "--out", out)
@@ -254,8 +289,7 @@ def test_cli_filter_is_honoured_or_refused(tmp_path):
                          (["--target", "godot", "--filter"], "--filter"),
                          (["--target", "wgsl", "--filter-width", "0.7"], "--filter-width"),
                          (["--target", "wgsl", "--filter", "--generator", "blender"],
-                          "--filter"),
-                         (["--target", "wgsl", "--kernel-window", "smooth"], "--kernel-window")):
+                          "--filter")):
         refused = gabor_here("snippet", *flags, "--out", tmp_path / "x")
         assert refused.returncode == 2 and refused.stderr.count("\n") == 1, refused.stderr
         assert refused.stderr.startswith(f"gabor: error: {named}:"), refused.stderr

@@ -36,11 +36,13 @@ use:
           closed-form variance
 options:
     - GABOR_CUTOFF, GABOR_POISSON_CHUNK: `const` declarations below (0.05, 64.0)
+    - GABOR_KERNEL_WINDOW: a `const` below: 0 the kernels truncated at the radius, 1 their
+          envelope tapered smoothly to 0 over 0.8 r ... r (gaborKernelWindow), the variances
+          scaled by GABOR_WINDOW_ENERGY (`gabor snippet --kernel-window smooth` sets it to 1)
     - GABOR_FILTER_CELLS, GABOR_FILTER_WIDTH, GABOR_FILTER_FLOOR, GABOR_FILTER_QUADRATURE:
           `const` declarations (2, 0.5, 1e-3, 16), gabor_filtered.glsl's options
     - GABOR_ANISOTROPIC, GABOR_ISOTROPIC, GABOR_BAND_LIMITED: values of the mode argument (0, 1,
-          2); the spectrum-table mode, the smooth kernel window and the quad sums are GLSL
-          only
+          2); the spectrum-table mode and the quad sums are GLSL only
 examples:
     - let n = gaborNoiseAt(pos.xy, gaborParams(1.0, 0.05, 0.0625, 0.785398, 64.0,
           GABOR_ANISOTROPIC, 0u));
@@ -50,6 +52,9 @@ license: MIT
 // ---- gabor_params.glsl ----
 
 const GABOR_CUTOFF: f32 = 0.05;
+const GABOR_KERNEL_WINDOW: i32 = 0;
+// the windowed kernel's energy: viewer/core/model/params.py window_energy() where smooth
+const GABOR_WINDOW_ENERGY: f32 = select(1.0, 0.98955389726, GABOR_KERNEL_WINDOW == 1);
 const GABOR_POISSON_CHUNK: f32 = 64.0;
 const GABOR_ANISOTROPIC: i32 = 0;
 const GABOR_ISOTROPIC: i32 = 1;
@@ -146,7 +151,7 @@ fn gaborBandCarrier(g: GaborParams) -> f32 {
 // sigma0^2 = lambda E[w^2] K^2/(4 a^2), E[w^2] = 1/3: the variance without its carrier term
 fn gaborBaseVariance(g: GaborParams) -> f32 {
     let lambda = g.impulses / (g.radius * g.radius);
-    return lambda / 3.0 * g.K * g.K / (4.0 * g.a * g.a);
+    return lambda / 3.0 * g.K * g.K / (4.0 * g.a * g.a) * GABOR_WINDOW_ENERGY;
 }
 
 // sigma^2 = sigma0^2 (1 + exp(-2 pi F0^2 / a^2)); band-limited: the exp averaged over F
@@ -360,12 +365,27 @@ fn gaborKernel(x: vec2<f32>, K: f32, a: f32, F0: f32, omega: f32) -> f32 {
     return envelope * carrier;
 }
 
+// the kernels' window at d2 = |d|^2 (radius units, < 1), GABOR_KERNEL_WINDOW 1:
+// 1 - smoothstep(0.64, 1, d2), 1 inside 0.8 r, 0 at r with a continuous slope
+fn gaborKernelWindow(d2: f32) -> f32 {
+    return 1.0 - smoothstep(0.64, 1.0, d2);
+}
+
+// the kernel's envelope K exp(-pi a^2 |x|^2) at d2 = |d|^2, radius units: exp2 with
+// pi a^2 r^2 = -ln(cutoff) folded in, through the window where GABOR_KERNEL_WINDOW is 1
+fn gaborEnvelopeCell(d2: f32, g: GaborParams) -> f32 {
+    if (GABOR_KERNEL_WINDOW == 1) {
+        return g.K * exp2(GABOR_LOG2_CUTOFF * d2) * gaborKernelWindow(d2);
+    }
+    return g.K * exp2(GABOR_LOG2_CUTOFF * d2);
+}
+
 // the complex kernel in radius units, d = x / r with |d| < 1 (docs/spec.md §10): eq. 1 with
 // pi a^2 r^2 = -ln(cutoff) folded into exp2; .x is the real kernel
 fn gaborKernelCellComplex(d: vec2<f32>, d2: f32, direction: vec2<f32>, phase: f32,
                           g: GaborParams) -> vec2<f32> {
     let t = phase * dot(d, direction);
-    return g.K * exp2(GABOR_LOG2_CUTOFF * d2) * vec2<f32>(cos(t), sin(t));
+    return gaborEnvelopeCell(d2, g) * vec2<f32>(cos(t), sin(t));
 }
 
 // the kernels of one cell at d0 = point - cell corner (cell units), filtered by h where
@@ -386,7 +406,7 @@ fn gaborCellSum(d0: vec2<f32>, seed: u32, h: GaborFilter, filtered: bool, g: Gab
             var weight = 1.0;
             if (filtered) { weight = gaborFilteredCarrier(i, h, g, &direction, &phase); }
             let t = phase * dot(d, direction);
-            let envelope = g.K * exp2(GABOR_LOG2_CUTOFF * d2);
+            let envelope = gaborEnvelopeCell(d2, g);
             let kernel = select(vec2<f32>(envelope * cos(t), 0.0),
                                 gaborKernelCellComplex(d, d2, direction, phase, g), imag);
             sum += select(i.w * kernel, i.w * weight * kernel, filtered);

@@ -18,7 +18,7 @@ def _l09_2d(target: str, scene) -> str:
         if target == "osl":  # filtered from Coordinate's derivatives: the default of `filtered`
             return port.generate(scene.params, grid, signal, scene.filter, scene.filter_width)
         return port.generate(scene.params, grid, signal,
-                             scene.filter_width if scene.filter else None)
+                             scene.filter_width if scene.filter else None, scene.zoom)
     from .glsl import generate
 
     return generate(target, scene.params, scene.grid() if scene.tileable else None,
@@ -26,6 +26,10 @@ def _l09_2d(target: str, scene) -> str:
 
 
 def _l09_3d(target: str, scene) -> str:
+    if target == "wgsl":
+        from .wgsl import generate3
+
+        return generate3(scene.solid, scene.z, scene.zoom)
     from .solid import generate3
 
     return generate3(target, scene.solid, scene.z)  # the slice z (docs/spec.md §12)

@@ -13,8 +13,9 @@ DESCRIPTIONS = {
     "shadertoy": "a Shadertoy Image tab, the parameters as #defines",
     "hlsl": "HLSL shader model 5.0 (vulkan → SPIR-V → spirv-cross)",
     "msl": "Metal Shading Language 2.0 (vulkan → SPIR-V → spirv-cross)",
-    "wgsl": "a WebGPU WGSL module (shaders/lib/gabor.wgsl; the parameters as override "
-            "constants); the l09 2-D noise, unfiltered, and Blender's node",
+    "wgsl": "a WebGPU WGSL module (shaders/lib/gabor.wgsl, gabor3.wgsl; the parameters and "
+            "--zoom as override constants); the l09 2-D noise (--filter too) and solid 3-D "
+            "noise, and Blender's node",
     "osl": "an Open Shading Language shader (shaders/lib/gabor.osl) for Cycles and other OSL "
            "renderers; the l09 2-D noise, unfiltered",
     "materialx": "a folder: a MaterialX node library (nodedefs ND_gabor_noise2d_float, "
@@ -27,5 +28,5 @@ DESCRIPTIONS = {
               "inputs; --out FOLDER",
 }
 PORTS = {target: ("l09-2d",) for target in ("osl", "materialx", "godot", "unity", "unreal")}
-PORTS["wgsl"] = ("l09-2d", "blender-2d", "blender-3d")
+PORTS["wgsl"] = ("l09-2d", "l09-3d", "blender-2d", "blender-3d")
 FOLDERS = ("materialx", "godot", "unity", "unreal")  # they write a folder (--out FOLDER)  # a target with its own port: the noise models it covers

@@ -1,12 +1,13 @@
-"""``gabor snippet --target wgsl``: shaders/lib/gabor.wgsl (the WGSL port of the l09 2-D noise)
-as a complete WebGPU module (docs/spec.md §5, docs/snippet.md).
+"""``gabor snippet --target wgsl``: shaders/lib/gabor.wgsl (the WGSL port of the l09 2-D noise;
+with ``--dim 3`` followed by gabor3.wgsl, solid noise) as a complete WebGPU module
+(docs/spec.md §5, docs/snippet.md).
 
 The module: the banner, the library verbatim, then an example entry point: the parameters as
 ``override`` constants (WGSL has no preprocessor; a pipeline may set them by name, as Vulkan's
 specialization constants), a uniform GaborView (resolution, centre fraction, centre cell, as
 the vulkan target's block), a full-screen-triangle vertex stage ``vs_main`` and the fragment
-stage ``fs_main`` drawing the noise view of ``gabor render`` at zoom 1 in grey (or the
-``--signal`` of docs/spec.md §10). Pure functions: text, or ParamError for what the port does
+stage ``fs_main`` drawing the noise view of ``gabor render`` (or its slice z) at the scene's
+zoom (``override GABOR_ZOOM``) in grey (or the ``--signal`` of docs/spec.md §10). Pure functions: text, or ParamError for what the port does
 not cover.
 """
 
@@ -47,12 +48,27 @@ struct GaborView {{
 @group(0) @binding(0) var<uniform> view: GaborView;
 
 """ + STAGES + """\
-    var g = gaborParams(GABOR_K, GABOR_A, GABOR_F0, GABOR_OMEGA0, GABOR_IMPULSES,
-                        GABOR_NOISE_MODE, GABOR_SEED);
-{options}{evaluate}
+{params}{options}{evaluate}
     return vec4<f32>(v, v, v, 1.0);
 }}
 """
+PARAMS = """\
+    var g = gaborParams(GABOR_K, GABOR_A, GABOR_F0, GABOR_OMEGA0, GABOR_IMPULSES,
+                        GABOR_NOISE_MODE, GABOR_SEED);
+"""
+# solid noise (--dim 3): the slice z = GABOR_SLICE_Z px, the view centre's cell in layer 0
+PARAMS3 = """\
+    var g = gabor3Params(GABOR_K, GABOR_A, GABOR_F0,
+                         vec3<f32>(GABOR_DIRECTION_X, GABOR_DIRECTION_Y, GABOR_DIRECTION_Z),
+                         GABOR_IMPULSES, GABOR_NOISE_MODE, GABOR_SEED);
+"""
+EVALUATE3 = """\
+    let N = gaborNoise3(vec3<f32>(view.centerFrac + pixel / (GABOR_ZOOM * g.radius),
+                                  GABOR_SLICE_Z / g.radius), vec3<i32>(view.centerCell, 0), g);
+    let v = clamp(0.5 + 0.5 * N / (3.0 * sqrt(gabor3Variance(g))), 0.0, 1.0);"""
+BAND_LIMITS3 = ("    g = gabor3BandLimits(g, GABOR_F0_MIN, GABOR_F0_MAX, GABOR_OMEGA_MIN, "
+                "GABOR_OMEGA_MAX,\n                         GABOR_ELEVATION_MIN, "
+                "GABOR_ELEVATION_MAX);\n")
 EVALUATE = """\
     let N = gaborNoise(view.centerFrac + pixel / (GABOR_ZOOM * g.cell), view.centerCell, g);
     let v = clamp(0.5 + 0.5 * N / (3.0 * sqrt(gaborVariance(g))), 0.0, 1.0);"""
@@ -79,32 +95,71 @@ PERIODIC = ("    g = gaborPeriodic(g, vec2<i32>(GABOR_PERIOD_X, GABOR_PERIOD_Y),
             "vec2<f32>(GABOR_CELL_X, GABOR_CELL_Y));\n")
 
 
-def library() -> str:
-    """shaders/lib/gabor.wgsl as shipped with this program."""
-    with open(shaders.shader_file("gabor.wgsl")) as file:
+def library(name: str = "gabor.wgsl") -> str:
+    """shaders/lib/gabor.wgsl (or `name`) as shipped with this program."""
+    with open(shaders.shader_file(name)) as file:
         return file.read()
 
 
-def generate(params: GaborParams = GaborParams(), grid: CellGrid | None = None,
-             signal: tuple = ("value", "sine", 0.5), filter_width: float | None = None) -> str:
-    """The WGSL module drawing `params` (band-limited, tileable over `grid`, `signal` =
-    (signal, profile, duty) as viewer.engines.glsl.generate); `filter_width`: the noise
-    averaged over a Gaussian pixel of that many output px (``--filter``), None unfiltered."""
+WINDOW = "const GABOR_KERNEL_WINDOW: i32 = 0;"  # shaders/lib/gabor.wgsl's default: truncated
+
+
+def windowed(source: str, params: GaborParams) -> str:
+    """The library `source` with the kernels' window of `params`: the smooth one sets
+    GABOR_KERNEL_WINDOW to 1 (as the GLSL targets' #define)."""
+    if not params.smooth:
+        return source
+    if source.count(WINDOW) != 1:
+        raise AssertionError(f"shaders/lib/gabor.wgsl declares {WINDOW!r} once")
+    return source.replace(WINDOW, "const GABOR_KERNEL_WINDOW: i32 = 1;  // --kernel-window "
+                                  "smooth (docs/spec.md §2)")
+
+
+def check_mode(params: GaborParams):
     if params.mode not in MODES:
         raise ParamError("mode", f"the wgsl target draws {', '.join(MODES)} noise, "
                                  f"got {params.mode!r}")
-    if params.kernel_window != "truncated":
-        raise ParamError("kernel-window", "the wgsl port truncates the kernels at the radius: "
-                                          "truncated only (docs/snippet.md)")
+
+
+def generate(params: GaborParams = GaborParams(), grid: CellGrid | None = None,
+             signal: tuple = ("value", "sine", 0.5), filter_width: float | None = None,
+             zoom: float = 1.0) -> str:
+    """The WGSL module drawing `params` (band-limited, tileable over `grid`, `signal` =
+    (signal, profile, duty) as viewer.engines.glsl.generate) at `zoom` output px per noise px;
+    `filter_width`: the noise averaged over a Gaussian pixel of that many output px
+    (``--filter``), None unfiltered."""
+    check_mode(params)
     complex_sum = signal[0] != "value"
     options = (BAND_LIMITS if params.band_limited else "") + (PERIODIC if grid else "")
     evaluate = ((EVALUATE_SIGNAL_FILTERED if complex_sum else EVALUATE_FILTERED)
                 if filter_width is not None else EVALUATE_SIGNAL if complex_sum else EVALUATE)
-    entry = ENTRY.format(options=options, evaluate=evaluate)
-    return "".join([banner(), "\n", library().rstrip("\n"), "\n\n",
-                    "// ---- example entry point: the noise view of `gabor render` at zoom 1 "
-                    "----\n", overrides(params, grid, filter_width),
+    entry = ENTRY.format(params=PARAMS, options=options, evaluate=evaluate)
+    return "".join([banner(), "\n", windowed(library(), params).rstrip("\n"), "\n\n",
+                    f"// ---- example entry point: the noise view of `gabor render` at zoom "
+                    f"{zoom:g} ----\n", overrides(params, grid, filter_width, zoom),
                     signal_block(*signal) if complex_sum else "", "\n", entry])
+
+
+def generate3(solid, z: float = 0.0, zoom: float = 1.0) -> str:
+    """The WGSL module drawing the slice z (px) of solid noise `solid`
+    (viewer.core.solid.params.Solid) at `zoom`: shaders/lib/gabor.wgsl, gabor3.wgsl and the
+    entry point of viewer.engines.solid's GLSL targets."""
+    from .solid import ELEVATION_PARAMETERS, SOLID_PARAMETERS
+
+    check_mode(solid.params)
+    band = solid.params.band_limited
+    rows = list(SOLID_PARAMETERS) + (list(ELEVATION_PARAMETERS) if band else [])
+    lines = [overrides(solid.params, None, None, zoom).rstrip("\n"),
+             f"// solid noise: direction (normalised), the slice z = {z:g} px; derived "
+             f"(viewer/core/solid/params.py): sigma {solid.sigma:.6g}"]
+    lines += [f"override {name}: {TYPES[kind]} = {literal(kind, value(solid, z))};"
+              for name, kind, value in rows]
+    entry = ENTRY.format(params=PARAMS3, options=BAND_LIMITS3 if band else "",
+                         evaluate=EVALUATE3)
+    return "".join([banner(), "\n", library().rstrip("\n"), "\n\n",
+                    library("gabor3.wgsl").rstrip("\n"), "\n\n",
+                    f"// ---- example entry point: the slice z = GABOR_SLICE_Z of `gabor render "
+                    f"--dim 3` at zoom {zoom:g} ----\n", "\n".join(lines), "\n\n", entry])
 
 
 def banner() -> str:
@@ -118,7 +173,7 @@ def banner() -> str:
 
 
 def overrides(params: GaborParams, grid: CellGrid | None,
-              filter_width: float | None = None) -> str:
+              filter_width: float | None = None, zoom: float = 1.0) -> str:
     """The parameters as WGSL `override` constants, by the GLSL targets' names and units."""
     p = params
     lines = [f"// K {p.K:g} (envelope magnitude), a {p.a:g} /px (envelope width), "
@@ -136,7 +191,8 @@ def overrides(params: GaborParams, grid: CellGrid | None,
                  for name, kind, (field, axis) in PERIODIC_PARAMETERS]
     for name, kind, value in rows:
         lines.append(f"override {name}: {TYPES[kind]} = {value_literal(kind, value)};")
-    lines.append("override GABOR_ZOOM: f32 = 1.0;  // output px per noise px (--zoom)")
+    lines.append(f"override GABOR_ZOOM: f32 = {literal('float', zoom)};  "
+                 "// output px per noise px (--zoom)")
     if filter_width is not None:
         lines.append(f"override GABOR_FILTER_S: f32 = {literal('float', filter_width)};  "
                      "// --filter: the pixel filter's standard deviation, output px")
