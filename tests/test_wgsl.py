@@ -259,13 +259,17 @@ def test_cli_writes_the_module_and_refuses_what_it_lacks(tmp_path):
     assert text == wgsl.generate(BAND.__class__(**{**GaborParams().to_dict(),
                                                    "mode": "band-limited"}))
     assert "override GABOR_F0_MIN: f32" in text and "@fragment" in text
-    solid = gabor_here("snippet", "--target", "wgsl", "--dim", "3", "--z", "12.5", "--mode",
-                       "isotropic", "--out", out)
+    solid = gabor_here("snippet", "--target", "wgsl", "--dim", "3", "--z", "12.5", "--zoom",
+                       "4", "--mode", "isotropic", "--out", out)
     assert solid.returncode == 0, solid.stderr
-    scene = Scene(params=GaborParams(mode="isotropic"), dim=3, z=12.5)
-    assert out.read_text() == wgsl.generate3(scene.solid, 12.5)
+    scene = Scene(params=GaborParams(mode="isotropic"), dim=3, z=12.5, zoom=4.0)
+    assert out.read_text() == wgsl.generate3(scene.solid, 12.5, 4.0)
     assert "override GABOR_SLICE_Z: f32 = 12.5;" in out.read_text()
-    for flags, said in ((["--target", "wgsl", "--dim", "3", "--signal", "phase"], "--dim"),):
+    assert "override GABOR_ZOOM: f32 = 4.0;" in out.read_text()
+    for flags, said in ((["--target", "glsl330", "--zoom", "2"], "glsl330 snippet draws zoom 1"),
+                        (["--target", "wgsl", "--generator", "blender", "--zoom", "2"],
+                         "BlenderView"),
+                        (["--target", "wgsl", "--dim", "3", "--signal", "phase"], "--dim")):
         refused = gabor_here("snippet", *flags, "--out", tmp_path / "x")
         assert refused.returncode == 2 and refused.stderr.count("\n") == 1, refused.stderr
         assert said in refused.stderr, refused.stderr

@@ -235,7 +235,8 @@ def build_parser() -> Parser:
                               "shadertoy (an Image tab), hlsl (SM 5.0), msl (Metal 2.0)")
     snippet.add_argument("--out", metavar="PATH", help="write here (atomically), not to stdout")
     add_source_flags(snippet)
-    add_settings(snippet, "snippet", "noise", "band", "filter", "signal", "generator", "solid")
+    add_settings(snippet, "snippet", "noise", "band", "frame", "filter", "signal", "generator",
+                 "solid")
     snippet.add_argument("--tileable", action="store_true", default=None,
                          help="the entry point draws tileable noise through gaborPeriodic, "
                               "periodic over --size pixels")

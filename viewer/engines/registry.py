@@ -69,6 +69,19 @@ def check_covered(target: str, scene) -> str:
     return model
 
 
+def check_zoom(target: str, scene) -> None:
+    """ParamError for an explicit --zoom that `target`'s entry point cannot draw: the wgsl
+    module of the l09 noise bakes it (GABOR_ZOOM); the others draw zoom 1 or take it from
+    the host's view block."""
+    model = model_of(scene).name
+    if target == "wgsl" and model.startswith("l09"):
+        return
+    where = "the host's BlenderView block holds it" if model.startswith("blender") \
+        else f"the {target} snippet draws zoom 1: scale its pixel in the entry point"
+    raise ParamError("zoom", f"{where}; --target wgsl of the l09 noise bakes --zoom "
+                             "(docs/snippet.md)")
+
+
 def generate(target: str, scene) -> str:
     """The complete program of `target` drawing `scene`'s noise, by its model."""
     if target in FOLDERS:
