@@ -171,6 +171,13 @@ FILTERED_CASES["imag-zoom1/4"] = dict(params=coarse(BAND), width=64, height=64, 
                                       signal="imag")
 FILTERED_CASES["smooth-isotropic-zoom1/4"] = dict(params=smooth(coarse(ISO)), width=64,
                                                   height=48, zoom=0.25)
+FILTERED_CASES.update({  # the slice of solid noise under an in-plane footprint
+    "solid-isotropic-zoom1/4": dict(params=coarse(CASES["solid-isotropic-zoom3"].params),
+                                    width=64, height=48, center=(1e9, 3e8), dim=3, z=7.0,
+                                    zoom=0.25),
+    "solid-anisotropic-zoom1/4": dict(params=coarse(CASES["solid-anisotropic-far"].params),
+                                      width=64, height=48, center=(-2.5e8, 4.5e7), dim=3,
+                                      z=-321.25, direction=(0.3, -1.0, 0.6), zoom=0.25)})
 
 
 @pytest.mark.parametrize("case", FILTERED_CASES)
@@ -277,8 +284,8 @@ def test_cli_writes_the_module_and_refuses_what_it_lacks(tmp_path):
 
 
 def test_cli_filter_is_honoured_or_refused(tmp_path):
-    """snippet --filter: wgsl draws the filtered noise (GABOR_FILTER_S the --filter-width),
-    osl filters by default; the other targets, --filter-width alone and Blender's node refuse
+    """snippet --filter: wgsl draws the filtered noise (GABOR_FILTER_S the --filter-width; the
+    slice of --dim 3 too), osl filters by default; the other targets, --filter-width alone and Blender's node refuse
     in one line, exit 2, writing nothing."""
     out = tmp_path / "gabor.wgsl"
     done = gabor_here("snippet", "--target", "wgsl", "--filter", "--filter-width", "0.7",
@@ -286,11 +293,14 @@ def test_cli_filter_is_honoured_or_refused(tmp_path):
     assert done.returncode == 0, done.stderr
     text = out.read_text()
     assert "override GABOR_FILTER_S: f32 = 0.7;" in text and "gaborNoiseFiltered(view" in text
+    solid = gabor_here("snippet", "--target", "wgsl", "--dim", "3", "--filter", "--out", out)
+    assert solid.returncode == 0 and "gaborNoise3Footprint(vec3" in out.read_text(), solid.stderr
     osl = gabor_here("snippet", "--target", "osl", "--filter", "--filter-width", "0.7")
     assert osl.returncode == 0 and "int filtered = 1," in osl.stdout, osl.stderr
     assert "float filterWidth = 0.7," in osl.stdout
     for flags, named in ((["--target", "glsl330", "--filter"], "--filter"),
                          (["--target", "godot", "--filter"], "--filter"),
+                         (["--target", "osl", "--dim", "3", "--filter"], "--filter"),
                          (["--target", "wgsl", "--filter-width", "0.7"], "--filter-width"),
                          (["--target", "wgsl", "--filter", "--generator", "blender"],
                           "--filter")):

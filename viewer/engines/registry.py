@@ -29,7 +29,8 @@ def _l09_3d(target: str, scene) -> str:
     if target == "wgsl":
         from .wgsl import generate3
 
-        return generate3(scene.solid, scene.z, scene.zoom)
+        return generate3(scene.solid, scene.z, scene.zoom,
+                         scene.filter_width if scene.filter else None)
     from .solid import generate3
 
     return generate3(target, scene.solid, scene.z)  # the slice z (docs/spec.md §12)
@@ -50,18 +51,20 @@ def _blender(target: str, scene) -> str:
 SNIPPETS = {"l09-2d": _l09_2d, "l09-3d": _l09_3d, "blender-2d": _blender, "blender-3d": _blender}
 
 
-# the targets whose snippet draws the filtered noise of --filter (docs/snippet.md)
-FILTERED = ("wgsl", "osl")
+# the targets whose snippet draws the filtered noise of --filter, and of which noise models
+# (docs/snippet.md)
+FILTERED = {"wgsl": ("l09-2d", "l09-3d"), "osl": ("l09-2d",)}
 
 
 def check_covered(target: str, scene) -> str:
     """The scene's noise model, or ParamError where `target` is a port that lacks it or the
     filter the scene asks for."""
     model = model_of(scene).name
-    if scene.filter and (target not in FILTERED or model != "l09-2d"):
+    if scene.filter and model not in FILTERED.get(target, ()):
+        offers = "; ".join(f"--target {name} of the {', '.join(models)} noise"
+                           for name, models in FILTERED.items())
         raise ParamError("filter", f"the {target} snippet of the {model} noise draws it "
-                                   f"unfiltered; filtered: --target {' or '.join(FILTERED)} "
-                                   "of the l09-2d noise (docs/snippet.md)")
+                                   f"unfiltered; filtered: {offers} (docs/snippet.md)")
     covered = PORTS.get(target)
     if covered is not None and model not in covered:
         raise ParamError("target", f"{target} covers the {', '.join(covered)} noise, the "

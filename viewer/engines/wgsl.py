@@ -89,6 +89,12 @@ EVALUATE_SIGNAL_FILTERED = FOOTPRINT + """\
     let S = gaborComplexFiltered(view.centerFrac + pixel / (GABOR_ZOOM * g.cell),
                                  view.centerCell, J, GABOR_FILTER_S, g);  // (Re, Im)
     let v = gaborSignalDisplay(S, GABOR_SIGNAL, GABOR_PROFILE, GABOR_DUTY, g);"""
+EVALUATE3_FILTERED = FOOTPRINT + """\
+    let S = gaborFootprint(J, GABOR_FILTER_S);  // px^2
+    let N = gaborNoise3Footprint(vec3<f32>(view.centerFrac + pixel / (GABOR_ZOOM * g.radius),
+                                           GABOR_SLICE_Z / g.radius),
+                                 vec3<i32>(view.centerCell, 0), S, g);
+    let v = clamp(0.5 + 0.5 * N / (3.0 * sqrt(gabor3Variance(g))), 0.0, 1.0);"""
 BAND_LIMITS = ("    g = gaborBandLimits(g, GABOR_F0_MIN, GABOR_F0_MAX, GABOR_OMEGA_MIN, "
                "GABOR_OMEGA_MAX);\n")
 PERIODIC = ("    g = gaborPeriodic(g, vec2<i32>(GABOR_PERIOD_X, GABOR_PERIOD_Y), "
@@ -140,22 +146,24 @@ def generate(params: GaborParams = GaborParams(), grid: CellGrid | None = None,
                     signal_block(*signal) if complex_sum else "", "\n", entry])
 
 
-def generate3(solid, z: float = 0.0, zoom: float = 1.0) -> str:
+def generate3(solid, z: float = 0.0, zoom: float = 1.0,
+              filter_width: float | None = None) -> str:
     """The WGSL module drawing the slice z (px) of solid noise `solid`
     (viewer.core.solid.params.Solid) at `zoom`: shaders/lib/gabor.wgsl, gabor3.wgsl and the
-    entry point of viewer.engines.solid's GLSL targets."""
+    entry point of viewer.engines.solid's GLSL targets; `filter_width` as generate's (the
+    slice averaged over an in-plane Gaussian pixel: gaborNoise3Footprint)."""
     from .solid import ELEVATION_PARAMETERS, SOLID_PARAMETERS
 
     check_mode(solid.params)
     band = solid.params.band_limited
     rows = list(SOLID_PARAMETERS) + (list(ELEVATION_PARAMETERS) if band else [])
-    lines = [overrides(solid.params, None, None, zoom).rstrip("\n"),
+    lines = [overrides(solid.params, None, filter_width, zoom).rstrip("\n"),
              f"// solid noise: direction (normalised), the slice z = {z:g} px; derived "
              f"(viewer/core/solid/params.py): sigma {solid.sigma:.6g}"]
     lines += [f"override {name}: {TYPES[kind]} = {literal(kind, value(solid, z))};"
               for name, kind, value in rows]
     entry = ENTRY.format(params=PARAMS3, options=BAND_LIMITS3 if band else "",
-                         evaluate=EVALUATE3)
+                         evaluate=EVALUATE3 if filter_width is None else EVALUATE3_FILTERED)
     return "".join([banner(), "\n", library().rstrip("\n"), "\n\n",
                     library("gabor3.wgsl").rstrip("\n"), "\n\n",
                     f"// ---- example entry point: the slice z = GABOR_SLICE_Z of `gabor render "
