@@ -320,6 +320,11 @@ PAGE_CASES = {  # shader flags, scene; 10⁹ px from the origin
     "isotropic": (["--preset", "report-iso-2"],
                   Scene(params=PRESETS["report-iso-2"], width=64, height=48,
                         center=(1e9, -1e9))),
+    "solid-anisotropic": (["--dim", "3", "--z", "-321.25", "--direction", "0.3,-1,0.6",
+                           "--K", "4", "--F0", "0.2", "--seed", "9", "--zoom", "2"],
+                          Scene(params=GaborParams(K=4.0, F0=0.2, seed=9), width=64,
+                                height=48, center=(1e9, -1e9), dim=3, z=-321.25,
+                                direction=(0.3, -1.0, 0.6), zoom=2.0)),
 }
 
 
