@@ -276,7 +276,10 @@ def test_cli_writes_the_module_and_refuses_what_it_lacks(tmp_path):
     for flags, said in ((["--target", "glsl330", "--zoom", "2"], "glsl330 snippet draws zoom 1"),
                         (["--target", "wgsl", "--generator", "blender", "--zoom", "2"],
                          "BlenderView"),
-                        (["--target", "wgsl", "--dim", "3", "--signal", "phase"], "--dim")):
+                        (["--target", "wgsl", "--dim", "3", "--signal", "phase"], "--dim"),
+                        (["--target", "wgsl", "--params",
+                          REPO / "tests" / "fixtures" / "legacy" / "spectrum-table.toml"],
+                         "--mode: the wgsl target draws")):
         refused = gabor_here("snippet", *flags, "--out", tmp_path / "x")
         assert refused.returncode == 2 and refused.stderr.count("\n") == 1, refused.stderr
         assert said in refused.stderr, refused.stderr
