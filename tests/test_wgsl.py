@@ -55,6 +55,9 @@ CASES = {  # widths multiples of 16: read_texture's rows are 256-byte aligned in
     "imag": Scene(params=BAND, width=64, height=48, signal="imag"),
     "intensity": Scene(params=ISO, width=64, height=48, signal="intensity"),
     "phase": Scene(params=ANISO, width=64, height=48, signal="phase", center=(-4e6, 7e5)),
+    "anisotropic-omega0-1e308": Scene(params=GaborParams(**{**ANISO.to_dict(),
+                                                            "omega0": 1e308}),
+                                      width=64, height=48),  # reduced as gabor render does
     "smooth-isotropic": Scene(params=smooth(ISO), width=64, height=48, center=(10.0, 5.0)),
     "smooth-phasor-far": Scene(params=smooth(ANISO), width=64, height=48, center=(-4e6, 7e5),
                                signal="phasor"),

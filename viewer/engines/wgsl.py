@@ -18,7 +18,7 @@ from ..core.model.checks import ParamError
 from ..core.model.grid import CellGrid
 from ..core.model.params import GaborParams
 from ..gl import codes, shaders
-from .glsl import BAND_PARAMETERS, PARAMETERS, PERIODIC_PARAMETERS, comment, literal
+from .glsl import BAND_PARAMETERS, PARAMETERS, PERIODIC_PARAMETERS, as_rendered, comment, literal
 
 TYPES = {"float": "f32", "int": "i32", "uint": "u32"}  # GLSL's scalar types in WGSL
 MODES = ("anisotropic", "isotropic", "band-limited")  # the modes shaders/lib/gabor.wgsl has
@@ -188,11 +188,11 @@ def overrides(params: GaborParams, grid: CellGrid | None,
              f"F0 {p.F0:g} cycles/px, omega0 {p.omega0:g} rad,",
              f"// {p.impulses:g} impulses per cell, {p.mode}, seed offset {p.seed}; derived "
              f"(viewer/core/model/params.py): radius {p.radius:.6g} px, sigma {p.sigma:.6g}"]
-    rows = [(name, kind, getattr(p, key)) for name, kind, key in PARAMETERS]
+    rows = [(name, kind, as_rendered(p, key)) for name, kind, key in PARAMETERS]
     if p.band_limited:
         lines.append("// band-limited: F0 in [F0_MIN, F0_MAX] cycles/px, orientation in "
                      "[OMEGA_MIN, OMEGA_MAX] rad")
-        rows += [(name, kind, getattr(p, key)) for name, kind, key in BAND_PARAMETERS]
+        rows += [(name, kind, as_rendered(p, key)) for name, kind, key in BAND_PARAMETERS]
     if grid:
         lines.append(f"// tileable: {grid.period[0]}×{grid.period[1]} cells of CELL px")
         rows += [(name, kind, getattr(grid, field)[axis])
