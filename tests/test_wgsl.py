@@ -185,8 +185,9 @@ FILTERED_CASES.update({  # the slice of solid noise under an in-plane footprint
 
 @pytest.mark.parametrize("case", FILTERED_CASES)
 def test_filtered_module_draws_gabor_render_filter(device, case):
-    """--filter: the module's analytically filtered noise (at the --zoom it bakes) is `gabor render --filter`'s within 1/255 on ≥ 99.9 % of pixels, and the filter
-    shows: the unfiltered picture is off by more than that on most of them."""
+    """--filter: the module's analytically filtered noise (at the --zoom it bakes) is `gabor
+    render --filter`'s within 1/255 on ≥ 99.9 % of pixels, and the filter shows: the
+    unfiltered picture is off by more than that on most of them."""
     plain = Scene(**FILTERED_CASES[case])
     scene = Scene(**FILTERED_CASES[case], filter=True,
                   filter_width=0.8 if plain.signal == "imag" else 0.5)
@@ -291,8 +292,8 @@ def test_cli_writes_the_module_and_refuses_what_it_lacks(tmp_path):
 
 def test_cli_filter_is_honoured_or_refused(tmp_path):
     """snippet --filter: wgsl draws the filtered noise (GABOR_FILTER_S the --filter-width; the
-    slice of --dim 3 too), osl filters by default; the other targets, --filter-width alone and Blender's node refuse
-    in one line, exit 2, writing nothing."""
+    slice of --dim 3 too), osl filters by default; the other targets, --filter-width alone and
+    Blender's node refuse in one line, exit 2, writing nothing."""
     out = tmp_path / "gabor.wgsl"
     done = gabor_here("snippet", "--target", "wgsl", "--filter", "--filter-width", "0.7",
                       "--out", out)

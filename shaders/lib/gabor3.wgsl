@@ -30,7 +30,8 @@ use:
           each kernel themselves
 options:
     - GABOR_ANISOTROPIC, GABOR_ISOTROPIC, GABOR_BAND_LIMITED (gabor.wgsl): values of the mode
-          argument; the 2x2 quad sum gaborNoise3Quad and the slice spectrum are GLSL only
+          argument; the 2x2 quad sum gaborNoise3Quad, the kernel slice gabor3KernelSlice and
+          the slice spectrum gaborNoiseSpectrum3 are GLSL only
 examples:
     - let n = gaborNoise3At(vec3<f32>(pos.xy, z), gabor3Params(1.0, 0.05, 0.0625,
           vec3<f32>(0.0, 0.0, 1.0), 64.0, GABOR_ISOTROPIC, 0u));

@@ -7,8 +7,8 @@ The module: the banner, the library verbatim, then an example entry point: the p
 specialization constants), a uniform GaborView (resolution, centre fraction, centre cell, as
 the vulkan target's block), a full-screen-triangle vertex stage ``vs_main`` and the fragment
 stage ``fs_main`` drawing the noise view of ``gabor render`` (or its slice z) at the scene's
-zoom (``override GABOR_ZOOM``) in grey (or the ``--signal`` of docs/spec.md §10). Pure functions: text, or ParamError for what the port does
-not cover.
+zoom (``override GABOR_ZOOM``) in grey (or the ``--signal`` of docs/spec.md §10). Pure
+functions: text, or ParamError for what the port does not cover.
 """
 
 from __future__ import annotations
