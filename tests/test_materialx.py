@@ -29,8 +29,8 @@ BAND = GaborParams(**{**PRESETS["report-iso-1"].to_dict(), "mode": "band-limited
                       "F0_min": 0.08, "F0_max": 0.25, "omega_min": -0.4, "omega_max": 1.1,
                       "seed": 3_000_000_000})
 CASES = {  # name → scene; both nodes of the example are drawn for each
-    "anisotropic": Scene(params=PRESETS["report-aniso-2"], width=64, height=48,
-                         center=(37.0, -12.0)),
+    "anisotropic-zoom2.5": Scene(params=PRESETS["report-aniso-2"], width=64, height=48,
+                                 center=(37.0, -12.0), zoom=2.5),  # pixelsize, offset
     "band-limited-square": Scene(params=BAND, width=64, height=48, center=(-20.0, 30.0),
                                  signal="phasor", profile="square", duty=0.3),
 }
@@ -91,7 +91,7 @@ def library(tmp_path_factory):
 
 
 def test_the_library_validates_and_defines_the_nodes(library):
-    doc, _ = library["anisotropic"]
+    doc, _ = library["anisotropic-zoom2.5"]
     assert doc.validate() == (True, "")
     nodedefs = {d.getName(): d for d in doc.getNodeDefs()}
     for node in ("ND_gabor_noise2d_float", "ND_phasor_noise2d_float"):
@@ -123,7 +123,7 @@ def test_every_generator_makes_both_nodes(library, kind):
 def test_generated_glsl_compiles(library, tmp_path):
     if shutil.which("glslangValidator") is None:
         pytest.skip("glslangValidator missing (apt-get install glslang-tools)")
-    doc, search = library["anisotropic"]
+    doc, search = library["anisotropic-zoom2.5"]
     for name, shader in shaders(doc, search, "glsl").items():
         for stage, suffix in ((genshader.PIXEL_STAGE, "frag"), (genshader.VERTEX_STAGE, "vert")):
             path = tmp_path / f"{name}.{suffix}"
@@ -165,7 +165,7 @@ def test_generated_glsl_draws_gabor_render(library, gl, case):
     scene = CASES[case]
     doc, search = library[case]
     values = materialx.defaults(scene.params, scene.size, scene.center,
-                                (scene.signal, scene.profile, scene.duty))
+                                (scene.signal, scene.profile, scene.duty), scene.zoom)
     made = shaders(doc, search, "glsl")
     for name, want_scene in (("gabor_noise2d_out", Scene(**{**vars_of(scene), "signal": "value"})),
                              ("phasor_noise2d_out", Scene(**{**vars_of(scene), "signal": "phasor"}))):
@@ -177,7 +177,7 @@ def test_generated_glsl_draws_gabor_render(library, gl, case):
 
 
 def vars_of(scene: Scene) -> dict:
-    return {key: getattr(scene, key) for key in ("params", "width", "height", "center",
+    return {key: getattr(scene, key) for key in ("params", "width", "height", "center", "zoom",
                                                  "profile", "duty")}
 
 

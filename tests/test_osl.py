@@ -37,12 +37,14 @@ CASES = {  # near the origin: Cycles' coordinates are float32
     "phasor": Scene(params=BAND, width=64, height=48, signal="phasor", profile="square",
                     duty=0.3),
     "intensity": Scene(params=ISO, width=64, height=48, signal="intensity"),
+    "anisotropic-zoom2.5": Scene(params=PRESETS["report-aniso-2"], width=64, height=48,
+                                 center=(-9.0, 14.0), zoom=2.5),  # the shader's zoom
 }
 
 
 def shader_of(scene: Scene) -> str:
     return osl.generate(scene.params, scene.grid() if scene.tileable else None,
-                        (scene.signal, scene.profile, scene.duty))
+                        (scene.signal, scene.profile, scene.duty), zoom=scene.zoom)
 
 
 def region(scene: Scene) -> list[float]:
@@ -72,8 +74,9 @@ def cycles(tmp_path_factory):
                 if kind == "filtered" else shader_of(scene)
             source = folder / f"{kind}-{name}.osl"
             source.write_text(code)
+            scale = 1.0 if kind == "filtered" else scene.zoom  # Coordinate: zoom · noise px
             jobs.append({"osl": str(source), "out": str(folder / f"{kind}-{name}.exr"),
-                         "region": region(scene), "key": (kind, name)})
+                         "region": [scale * x for x in region(scene)], "key": (kind, name)})
     (folder / "jobs.json").write_text(json.dumps(jobs))
     done = subprocess.run([str(compare.blender_python()), str(compare.HARNESS), "--osl-jobs",
                            str(folder / "jobs.json"), "--size", "64x48", "--threads", "1"],
@@ -133,9 +136,11 @@ def test_shader_parameters_are_the_flags_values():
 
 def test_cli_writes_the_shader_and_refuses_what_it_lacks(tmp_path):
     out = tmp_path / "gabor.osl"
-    done = gabor_here("snippet", "--target", "osl", "--signal", "phase", "--out", out)
+    done = gabor_here("snippet", "--target", "osl", "--signal", "phase", "--zoom", "2",
+                      "--out", out)
     assert done.returncode == 0, done.stderr
     assert "int signal = GABOR_SIGNAL_PHASE," in out.read_text()
+    assert "float zoom = 2.0," in out.read_text()
     refused = gabor_here("snippet", "--target", "osl", "--generator", "blender",
                          "--out", tmp_path / "x")
     assert refused.returncode == 2 and refused.stderr.count("\n") == 1, refused.stderr

@@ -23,7 +23,8 @@ BAND = GaborParams(**{**PRESETS["report-iso-1"].to_dict(), "mode": "band-limited
                       "seed": 12345})
 SCENE = Scene(params=BAND, width=64, height=48, center=(-20.0, 30.0), profile="square",
               duty=0.3)
-ANISO = Scene(params=PRESETS["report-aniso-2"], width=64, height=48, center=(37.0, -12.0))
+ANISO = Scene(params=PRESETS["report-aniso-2"], width=64, height=48, center=(37.0, -12.0),
+              zoom=2.5)  # --zoom: the view span SizePx, OffsetPx
 
 
 def arguments(scene: Scene, literal=lambda text: text) -> str:
@@ -61,7 +62,7 @@ def glsl_entry(scene: Scene) -> str:
 def assert_pictures(gl, got_value: np.ndarray, got_phasor: np.ndarray, scene: Scene):
     for got, signal in ((got_value, "value"), (got_phasor, "phasor")):
         want_scene = Scene(**{**{k: getattr(scene, k) for k in (
-            "params", "width", "height", "center", "profile", "duty")}, "signal": signal})
+            "params", "width", "height", "center", "zoom", "profile", "duty")}, "signal": signal})
         want = picture(render_scene(want_scene, "gl", "egl"), want_scene)
         assert want.std() > 0.05
         error = np.abs(got.astype(np.float64) - want)

@@ -119,6 +119,10 @@ def test_snippet_takes_the_parameter_flags_and_files(tmp_path):
     design.write_text('K = 2.0\na = 0.03\nF0 = 0.1\nomega0 = 1.0\nimpulses = 16\n'
                       'mode = "isotropic"\nseed = 9\nsize = 64\n')
     assert run_gabor("snippet", "--target", "glsl330", "--params", design).stdout == flags.stdout
+    design.write_text(design.read_text() + "zoom = 3.0\n")  # a params file's zoom is baked
+    zoomed = gabor_here("snippet", "--target", "glsl330", "--params", design)
+    assert zoomed.stdout == generate("glsl330", params, zoom=3.0), zoomed.stderr
+    assert "#define GABOR_ZOOM 3.0" in zoomed.stdout
 
 
 def test_snippet_flags_draw_band_limited_and_tileable_noise():

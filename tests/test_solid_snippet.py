@@ -17,7 +17,7 @@ SCENES = {
     "band": Scene(params=GaborParams(mode="band-limited", F0_min=0.08, F0_max=0.2,
                                      omega_min=-0.4, omega_max=1.1, seed=77),
                   width=80, height=72, center=(1234.5, -777.0), dim=3, z=55.5,
-                  elevation_min=-0.2, elevation_max=0.8),
+                  elevation_min=-0.2, elevation_max=0.8, zoom=0.5),
 }
 
 
@@ -30,7 +30,7 @@ def gl_uniforms(scene: Scene) -> dict:
 @pytest.mark.parametrize("name", sorted(SCENES))
 def test_glsl330_program_draws_the_slice(gl, name):
     scene = SCENES[name]
-    text = generate3("glsl330", scene.solid, scene.z)
+    text = generate3("glsl330", scene.solid, scene.z, scene.zoom)
     assert text.count("#version") == 1 and 'include "gabor.glsl"' not in text
     assert_agrees(sigma_errors(draw(gl, text, scene, gl_uniforms(scene)), scene, gl))
 
@@ -39,8 +39,8 @@ def test_shadertoy_tab_draws_the_slice_near_the_origin(gl):
     from viewer.engines import glsl as snippet
 
     scene = Scene(params=GaborParams(mode="isotropic", F0=0.15, seed=5), width=64, height=48,
-                  dim=3, z=7.0)
-    text = snippet.shadertoy_harness(generate3("shadertoy", scene.solid, scene.z))
+                  dim=3, z=7.0, zoom=3.0)
+    text = snippet.shadertoy_harness(generate3("shadertoy", scene.solid, scene.z, scene.zoom))
     got = draw(gl, text, scene, {"iResolution": (*scene.size, 1.0)})
     assert_agrees(sigma_errors(got, scene, gl))
 
@@ -50,7 +50,8 @@ def test_shadertoy_tab_draws_the_slice_near_the_origin(gl):
 def test_vulkan_spirv_draws_the_slice(gl, tmp_path, name):
     """vulkan → SPIR-V (validated) → GLSL 330 by spirv-cross, drawn in GL."""
     scene = SCENES[name]
-    binary = to_spirv(tmp_path, generate3("vulkan", scene.solid, scene.z), "solid.frag", "-V")
+    binary = to_spirv(tmp_path, generate3("vulkan", scene.solid, scene.z, scene.zoom),
+                       "solid.frag", "-V")
     glsl = tool("spirv-cross", str(binary), "--version", "330")
     assert glsl.returncode == 0, glsl.stderr
     got = draw(gl, glsl.stdout, scene, {}, block=view_block(scene), flip=False)

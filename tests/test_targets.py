@@ -31,10 +31,14 @@ ISO = GaborParams(**{**PRESETS["report-iso-1"].to_dict(), "seed": 2024})
 FAR = Scene(params=PRESETS["report-aniso-2"], width=96, height=64, center=(1e9, -1e9))
 BAND = GaborParams(**{**ISO.to_dict(), "mode": "band-limited", "F0_min": 0.08, "F0_max": 0.25,
                       "omega_min": -0.4, "omega_max": 1.1})
-DESIGNS = {  # band-limited, tileable, both: far from the origin, periodic across the edges
+DESIGNS = {  # band-limited, tileable, both: far from the origin, periodic across the edges;
+    # --zoom (GABOR_ZOOM) 4 and 1/2
     "band-limited": Scene(params=BAND, width=96, height=64, center=(-3.5e9, 2.25e8)),
     "tileable": Scene(params=ISO, width=96, height=64, center=(1234.5, -777.0), tileable=True),
-    "both": Scene(params=BAND, width=80, height=72, center=(5e8, 3e8), tileable=True),
+    "both-zoom1/2": Scene(params=BAND, width=80, height=72, center=(5e8, 3e8), tileable=True,
+                          zoom=0.5),
+    "zoom4-anisotropic": Scene(params=PRESETS["report-aniso-2"], width=64, height=48,
+                               center=(1e9, -1e9), zoom=4.0),
     "smooth": Scene(params=GaborParams(**{**ISO.to_dict(), "impulses": 2.0,
                                          "kernel_window": "smooth"}), width=96, height=64),
 }
@@ -254,8 +258,9 @@ def assert_spirv_draws_far_view(gl, binary, scene: Scene = FAR):
 
 
 def generate(target: str, scene: Scene) -> str:
-    """`gabor snippet`'s program for `scene`'s noise (tileable over its grid)."""
-    return snippet.generate(target, scene.params, scene.grid() if scene.tileable else None)
+    """`gabor snippet`'s program for `scene`'s noise (tileable over its grid, at its zoom)."""
+    return snippet.generate(target, scene.params, scene.grid() if scene.tileable else None,
+                            zoom=scene.zoom)
 
 
 def assert_tiles(got: np.ndarray, scene: Scene, gl):
@@ -307,7 +312,7 @@ def test_spirv_targets_draw_band_limited_and_tileable_noise(gl, tmp_path, target
 
 @TOOLS
 def test_msl_keeps_band_limited_and_tileable_functions():
-    text = generate("msl", DESIGNS["both"])
+    text = generate("msl", DESIGNS["both-zoom1/2"])
     assert "gaborBandLimits(" in text and "gaborPeriodic(" in text
     assert "[[function_constant(7)]]" in text and "[[function_constant(14)]]" in text
 

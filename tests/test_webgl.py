@@ -36,6 +36,7 @@ FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--no-first-run",
          "--virtual-time-budget=30000", "--dump-dom"]
 BROWSER_TIMEOUT = 90
 FAR_ISO = GaborParams(**{**PRESETS["report-iso-2"].to_dict(), "seed": 99991})
+FAR_ZOOM = 2.5  # the far case's --zoom, baked as GABOR_ZOOM
 
 
 class QuietHandler(http.server.SimpleHTTPRequestHandler):
@@ -51,7 +52,7 @@ def site(tmp_path_factory):
         shutil.copy(REPO / "examples" / "webgl" / name, folder / name)
     made = gabor_here("snippet", "--target", "gles300", "--out", folder / "gabor.frag")
     assert made.returncode == 0, made.stderr
-    (folder / "far-iso.frag").write_text(snippet.generate("gles300", FAR_ISO))
+    (folder / "far-iso.frag").write_text(snippet.generate("gles300", FAR_ISO, zoom=FAR_ZOOM))
     handler = functools.partial(QuietHandler, directory=str(folder))
     server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), handler)
     thread = threading.Thread(target=server.serve_forever, daemon=True)
@@ -91,7 +92,8 @@ def png_levels(path) -> np.ndarray:
 CASES = {
     "default": (256, 192, "gabor.frag", "0,0", [], 1e-3),
     "far-isotropic": (160, 120, "far-iso.frag", "1e9,-1e9",
-                      ["--preset", "report-iso-2", "--seed", FAR_ISO.seed], 1e-2),
+                      ["--preset", "report-iso-2", "--seed", FAR_ISO.seed, "--zoom",
+                       str(FAR_ZOOM)], 1e-2),
 }
 
 
@@ -121,7 +123,8 @@ def test_browser_canvas_matches_gabor_render(gl, site, tmp_path, case):
 
     # by value: the float read-back against the GL renderer, |ΔN| in units of σ
     params = FAR_ISO if case == "far-isotropic" else GaborParams()
-    scene = Scene(params=params, width=width, height=height, center=parse_center(center))
+    scene = Scene(params=params, width=width, height=height, center=parse_center(center),
+                  zoom=FAR_ZOOM if case == "far-isotropic" else 1.0)
     values = published(dom, "values", np.float32, width, height).astype(np.float64)
     errors = 6.0 * np.abs(values - display_value(gl.render(scene), scene))
     print(f"{case}: by value |ΔN|/σ median {np.median(errors):.2e}, 99.9 % "

@@ -277,7 +277,9 @@ def test_cli_writes_the_module_and_refuses_what_it_lacks(tmp_path):
     assert out.read_text() == wgsl.generate3(scene.solid, 12.5, 4.0)
     assert "override GABOR_SLICE_Z: f32 = 12.5;" in out.read_text()
     assert "override GABOR_ZOOM: f32 = 4.0;" in out.read_text()
-    for flags, said in ((["--target", "glsl330", "--zoom", "2"], "glsl330 snippet draws zoom 1"),
+    node = tmp_path / "node.toml"
+    node.write_text('generator = "blender"\nzoom = 64.0\n')
+    for flags, said in ((["--target", "glsl330", "--params", node], "set 64 there"),
                         (["--target", "wgsl", "--generator", "blender", "--zoom", "2"],
                          "BlenderView"),
                         (["--target", "wgsl", "--dim", "3", "--signal", "phase"], "--dim"),
@@ -288,6 +290,8 @@ def test_cli_writes_the_module_and_refuses_what_it_lacks(tmp_path):
         assert refused.returncode == 2 and refused.stderr.count("\n") == 1, refused.stderr
         assert said in refused.stderr, refused.stderr
         assert not (tmp_path / "x").exists()
+    assert gabor_here("snippet", "--target", "glsl330", "--params", node, "--zoom", "512",
+                      "--out", out).returncode == 0  # the node's default frame: the unit square
 
 
 def test_cli_filter_is_honoured_or_refused(tmp_path):

@@ -369,10 +369,9 @@ def command_snippet(args) -> int:
         raise ParamError("size", "applies to --tileable only (the period); a snippet has no "
                                  "image size")
     check_snippet_scene(scene)
-    if args.zoom is not None:
-        from ..engines.registry import check_zoom
+    from ..engines.registry import check_zoom
 
-        check_zoom(args.target, scene)
+    check_zoom(scene)  # --zoom or a params file's: baked, or refused for Blender's node
     if args.target in FOLDERS:  # a folder of files, all or nothing
         from ..engines.registry import generate_folder
         from ..io.atomic import write_folder

@@ -186,27 +186,31 @@ def check_target(target: str) -> str:
 
 
 def generate(target: str, params: GaborParams = GaborParams(),
-             grid: CellGrid | None = None, signal: tuple = ("value", "sine", 0.5)) -> str:
+             grid: CellGrid | None = None, signal: tuple = ("value", "sine", 0.5),
+             zoom: float = 1.0) -> str:
     """The complete program of `target` with an example entry point evaluating `params`:
     band-limited through gaborBandLimits when `params` are, tileable through gaborPeriodic
     over `grid` (Scene.grid() of a tileable scene: period in cells, cell size in px) if given;
     `signal` = (signal, profile, duty) of docs/spec.md §10: other than value, the entry point
-    draws that signal of gaborComplex (shaders/lib/gabor_signal.glsl appended)."""
+    draws that signal of gaborComplex (shaders/lib/gabor_signal.glsl appended); at `zoom`
+    output px per noise px (GABOR_ZOOM, written where it is not 1)."""
     check_target(target)
     if params.mode == "spectrum-table":  # its atoms are a uniform array the host declares
         raise ParamError("mode", "the example entry points draw anisotropic, isotropic or "
                                  "band-limited noise; for a spectrum table declare "
                                  "GABOR_TABLE (docs/snippet.md)")
     if target in ("hlsl", "msl"):
-        return translate(generate("vulkan", params, grid, signal), target)
+        return translate(generate("vulkan", params, grid, signal, zoom), target)
     entry, q, cell = ENTRIES[target]
+    q = zoomed(q, zoom)
     options = (BAND_LIMITS if params.band_limited else "") + (PERIODIC if grid else "")
     complex_sum = signal[0] != "value"
     evaluate = EVALUATE_SIGNAL if complex_sum else EVALUATE
     block = parameter_block(params, grid, specialization=target == "vulkan")
     return program(target, banner(target) + window_define(params), snippet_source(complex_sum),
-                   "the noise view of `gabor render` at zoom 1",
-                   block + (signal_block(*signal) if complex_sum else ""),
+                   f"the noise view of `gabor render` at zoom {zoom:g}",
+                   block + zoom_block(zoom, target == "vulkan")
+                   + (signal_block(*signal) if complex_sum else ""),
                    entry.format(evaluate=evaluate.format(q=q, cell=cell, options=options)))
 
 
@@ -215,6 +219,28 @@ def program(target: str, header: str, source: str, title: str, block: str, entry
     then the example entry point: its `title` line, its parameter `block`, the `entry` code."""
     return "".join([VERSION_LINES[target], header, "\n", source.rstrip("\n"), "\n\n",
                     f"// ---- example entry point: {title} ----\n", block, "\n", entry])
+
+
+ZOOM_ID = 21  # the vulkan target's specialization id of GABOR_ZOOM (after the solid rows)
+
+
+def zoomed(q: str, zoom: float) -> str:
+    """An entry point's point `q` (viewer.engines.glsl.ENTRIES) at `zoom`: the pixel offset
+    over GABOR_ZOOM · the cell where the zoom is not 1 (at zoom 1 the text names no zoom)."""
+    return q if zoom == 1.0 else q.replace("pixel / g.cell", "pixel / (GABOR_ZOOM * g.cell)")
+
+
+def zoom_block(zoom: float, specialization: bool = False) -> str:
+    """--zoom as the entry point's GABOR_ZOOM (a #define in the LYGIA style, or the vulkan
+    specialization constant ZOOM_ID); nothing at zoom 1."""
+    if zoom == 1.0:
+        return ""
+    value = literal("float", zoom)
+    if specialization:
+        return (f"layout(constant_id = {ZOOM_ID}) const float GABOR_ZOOM = {value};  "
+                "// output px per noise px (--zoom)\n")
+    return ("#ifndef GABOR_ZOOM  // output px per noise px (--zoom)\n"
+            f"#define GABOR_ZOOM {value}\n#endif\n")
 
 
 def window_define(params: GaborParams) -> str:

@@ -47,16 +47,17 @@ BODY = """\
     GaborParams g;
     gaborParams(K, a, F0, omega0, impulses, mode, seed, g);
 {options}    // the point in cell units, split into its integer cell and the rest
-    float cx = Coordinate[0] / g.cell[0], cy = Coordinate[1] / g.cell[1];
+    point noisePx = Coordinate / zoom;  // px of the noise
+    float cx = noisePx[0] / g.cell[0], cy = noisePx[1] / g.cell[1];
     int ci = (int)floor(cx), cj = (int)floor(cy);
     vector q = vector(cx - floor(cx), cy - floor(cy), 0.0);
 {evaluate}
 }}
 """
 SUM = """\
-    // filtered: the pixel's footprint from the derivatives of Coordinate (noise px per pixel)
-    vector S = filtered ? gaborFootprintSum(q, ci, cj, gaborFootprint(Dx(Coordinate),
-                                            Dy(Coordinate), filterWidth), g, {imag})
+    // filtered: the pixel's footprint from the derivatives of the point (noise px per pixel)
+    vector S = filtered ? gaborFootprintSum(q, ci, cj, gaborFootprint(Dx(noisePx),
+                                            Dy(noisePx), filterWidth), g, {imag})
                         : gaborNoiseSum(q, ci, cj, g, {imag});  // (Re, Im, 0): §10
 """
 EVALUATE = SUM.format(imag=0) + """\
@@ -77,11 +78,12 @@ def library() -> str:
 
 def generate(params: GaborParams = GaborParams(), grid: CellGrid | None = None,
              signal: tuple = ("value", "sine", 0.5), filtered: bool = False,
-             width: float = 0.5) -> str:
+             width: float = 0.5, zoom: float = 1.0) -> str:
     """The OSL shader drawing `params` at its Coordinate (band-limited, tileable over `grid`,
     `signal` = (signal, profile, duty) as viewer.engines.glsl.generate); `filtered`: the
     parameter `filtered`'s default, the noise averaged over a Gaussian pixel of `width` px
-    (docs/spec.md "Anti-aliasing") from the derivatives of Coordinate."""
+    (docs/spec.md "Anti-aliasing") from the derivatives of Coordinate; `zoom`: the parameter
+    `zoom`'s default, Coordinate units per noise px (--zoom)."""
     if params.mode not in MODES:
         raise ParamError("mode", f"the osl target draws {', '.join(MODES)} noise, "
                                  f"got {params.mode!r}")
@@ -101,7 +103,9 @@ def generate(params: GaborParams = GaborParams(), grid: CellGrid | None = None,
     rows += [("filtered", "int", int(filtered), "1: averaged over the pixel's footprint, "
                                                  "Dx/Dy of Coordinate"),
              ("filterWidth", "float", width, "the pixel filter's standard deviation, px")]
-    declarations = ["    point Coordinate = P,  // x, y: px of the noise (default P)"]
+    declarations = ["    point Coordinate = P,  // x, y: px of the noise · zoom (default P)",
+                    f"    float zoom = {literal('float', zoom)},  // Coordinate units per noise "
+                    "px (--zoom)"]
     declarations += [f"    {kind} {name} = {value_literal(kind, value)},  // {text}"
                      for name, kind, value, text in rows]
     declarations += ["    output float Value = 0.0,  // the display value in [0, 1]",

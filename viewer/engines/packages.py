@@ -152,9 +152,13 @@ def hlsl_library(header: str) -> str:
 
 
 def values(scene) -> dict:
-    """Each input's value for the scene, as GLSL float literals, UV 0 … 1 spanning its view."""
-    p, (w, h), (cx, cy) = scene.params, scene.size, scene.center
-    out = {"SizePx": (w, h), "OffsetPx": (cx - w / 2, cy - h / 2),
+    """Each input's value for the scene, as GLSL float literals, UV 0 … 1 spanning its view
+    (at its zoom: viewer.engines.materialx.view_span)."""
+    from .materialx import view_span
+
+    p = scene.params
+    span, corner = view_span(scene.size, scene.center, scene.zoom)
+    out = {"SizePx": span, "OffsetPx": corner,
            "Profile": ("sine", "sawtooth", "square").index(scene.profile), "Duty": scene.duty}
     for name, key, _ in INPUTS:
         value = getattr(p, key)

@@ -16,13 +16,14 @@ def _l09_2d(target: str, scene) -> str:
         grid, signal = scene.grid() if scene.tileable else None, (scene.signal, scene.profile,
                                                                    scene.duty)
         if target == "osl":  # filtered from Coordinate's derivatives: the default of `filtered`
-            return port.generate(scene.params, grid, signal, scene.filter, scene.filter_width)
+            return port.generate(scene.params, grid, signal, scene.filter, scene.filter_width,
+                                 scene.zoom)
         return port.generate(scene.params, grid, signal,
                              scene.filter_width if scene.filter else None, scene.zoom)
     from .glsl import generate
 
     return generate(target, scene.params, scene.grid() if scene.tileable else None,
-                    (scene.signal, scene.profile, scene.duty))
+                    (scene.signal, scene.profile, scene.duty), scene.zoom)
 
 
 def _l09_3d(target: str, scene) -> str:
@@ -33,7 +34,7 @@ def _l09_3d(target: str, scene) -> str:
                          scene.filter_width if scene.filter else None)
     from .solid import generate3
 
-    return generate3(target, scene.solid, scene.z)  # the slice z (docs/spec.md §12)
+    return generate3(target, scene.solid, scene.z, scene.zoom)  # the slice z (docs/spec.md §12)
 
 
 def _blender(target: str, scene) -> str:
@@ -72,17 +73,18 @@ def check_covered(target: str, scene) -> str:
     return model
 
 
-def check_zoom(target: str, scene) -> None:
-    """ParamError for an explicit --zoom that `target`'s entry point cannot draw: the wgsl
-    module of the l09 noise bakes it (GABOR_ZOOM); the others draw zoom 1 or take it from
-    the host's view block."""
-    model = model_of(scene).name
-    if target == "wgsl" and model.startswith("l09"):
-        return
-    where = "the host's BlenderView block holds it" if model.startswith("blender") \
-        else f"the {target} snippet draws zoom 1: scale its pixel in the entry point"
-    raise ParamError("zoom", f"{where}; --target wgsl of the l09 noise bakes --zoom "
-                             "(docs/snippet.md)")
+def check_zoom(scene) -> None:
+    """ParamError where the noise is Blender's node and the scene's zoom (--zoom or a params
+    file's) is not the node's default frame, the unit square over the height (zoom = H px):
+    its entry points take the zoom from the host's view block (viewZoom, BlenderView.zoom),
+    as their centre. The l09 targets bake any zoom (GABOR_ZOOM, the osl shader's zoom, the
+    folders' view span)."""
+    unit = float(scene.height)
+    if model_of(scene).name.startswith("blender") and scene.zoom != unit:
+        raise ParamError("zoom", f"Blender's node takes its zoom from the host's view block "
+                                 f"(viewZoom, BlenderView.zoom): set {scene.zoom:g} there; "
+                                 f"--zoom {unit:g} (the unit square over the height) writes "
+                                 "the snippet (docs/snippet.md)")
 
 
 def generate(target: str, scene) -> str:

@@ -1,7 +1,7 @@
 """``gabor snippet --dim 3``: solid noise for other engines (docs/spec.md §12, §5).
 
 The program holds shaders/lib/gabor.glsl and shaders/lib/gabor3.glsl (its ``#include`` inlined) and an
-example entry point drawing the slice z = GABOR_SLICE_Z px of solid noise at zoom 1; the view
+example entry point drawing the slice z = GABOR_SLICE_Z px of solid noise at --zoom; the view
 centre comes in as in the 2-D targets (integer cell + fraction), the slice's height as a
 parameter (absolute px: exact for |z| up to ~1e5). hlsl and msl are the vulkan target
 translated by viewer.engines.glsl. Imports viewer.engines.glsl, never the other way round.
@@ -44,18 +44,21 @@ def solid_source() -> str:
     return snippet.snippet_source(seen=seen) + "\n\n" + shaders.inline("gabor3.glsl", seen)
 
 
-def generate3(target: str, solid: Solid, z: float = 0.0) -> str:
-    """The complete program of `target` drawing the slice z (px) of `solid` at zoom 1."""
+def generate3(target: str, solid: Solid, z: float = 0.0, zoom: float = 1.0) -> str:
+    """The complete program of `target` drawing the slice z (px) of `solid` at `zoom` (output
+    px per noise px: GABOR_ZOOM, as viewer.engines.glsl.zoom_block)."""
     snippet.check_target(target)
     if target in ("hlsl", "msl"):
-        return snippet.translate(generate3("vulkan", solid, z), target)
+        return snippet.translate(generate3("vulkan", solid, z, zoom), target)
     entry, q, cell = snippet.ENTRIES[target]
     options = BAND_LIMITS3 if solid.params.band_limited else ""
-    evaluate = EVALUATE3.format(q=q.replace("g.cell", "g.radius"), cell=cell, options=options)
+    q = snippet.zoomed(q, zoom).replace("g.cell", "g.radius")
+    evaluate = EVALUATE3.format(q=q, cell=cell, options=options)
+    vulkan = target == "vulkan"
     return snippet.program(target, snippet.banner(target), solid_source(),
-                           "the slice z = GABOR_SLICE_Z of `gabor render --dim 3` at zoom 1",
-                           parameter_block3(solid, z, specialization=target == "vulkan"),
-                           entry.format(evaluate=evaluate))
+                           f"the slice z = GABOR_SLICE_Z of `gabor render --dim 3` at zoom "
+                           f"{zoom:g}", parameter_block3(solid, z, specialization=vulkan)
+                           + snippet.zoom_block(zoom, vulkan), entry.format(evaluate=evaluate))
 
 
 def parameter_block3(solid: Solid, z: float, specialization: bool = False) -> str:

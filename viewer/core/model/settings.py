@@ -330,7 +330,8 @@ SETTINGS: tuple[Setting, ...] = (
             commands=SCENE_COMMANDS),
     Setting("center", "frame", "text", "0,0", "view centre", "px, y up", metavar="X,Y",
             valid="two finite numbers", commands=SCENE_COMMANDS, stored=_always),
-    Setting("zoom", "frame", "number", 1.0, "output pixels per noise px", low=0.0, high=1e6,
+    Setting("zoom", "frame", "number", 1.0, "output pixels per noise px (a snippet bakes it; "
+            "Blender's node: the host's view block)", low=0.0, high=1e6,
             open_low=True, commands=EVERY_COMMAND, stored=_always, unused=_zoom_in_plane),
     Setting("view", "frame", "choice", "noise", "what to draw (docs/spec.md §4); panels writes "
             "2W×2H: the four views, each --size", choices=VIEWS, commands=SCENE_COMMANDS,
