@@ -70,7 +70,7 @@ def test_a_library_file_has_the_header_and_the_guard_of_its_name(name):
 
 @pytest.mark.parametrize("name", [name for name in LIBRARY if name.endswith(".wgsl")])
 def test_the_wgsl_port_has_the_header_and_no_preprocessor(name):
-    """gabor.wgsl, gabor3.wgsl, blender_gabor.wgsl: LYGIA's header, and no # directive (WGSL
+    """gabor.wgsl, gabor3.wgsl, gabor_table.wgsl, blender_gabor.wgsl: LYGIA's header, and no # directive (WGSL
     has none)."""
     text = read(LIB, name)
     header = HEADER.search(text)

@@ -35,6 +35,10 @@ BAND = GaborParams(**{**ISO.to_dict(), "mode": "band-limited", "F0_min": 0.08, "
                       "omega_min": -0.4, "omega_max": 1.1})
 
 
+TABLE = GaborParams(mode="spectrum-table", a=0.04, impulses=32, seed=5, atoms=(
+    (0.1, 0.0, 1.0), (0.0, 0.08, 2.0), (-0.06, 0.05, 0.5), (0.03, -0.12, 1.5), (0.2, 0.1, 0.25)))
+
+
 def smooth(params: GaborParams) -> GaborParams:
     """`params` with the smooth kernel window (--kernel-window smooth): the noise differs from
     the truncated one by more than 1/255 on most pixels, so a module ignoring it fails."""
@@ -65,6 +69,11 @@ CASES = {  # widths multiples of 16: read_texture's rows are 256-byte aligned in
                                    zoom=4.0),
     "zoom1/4-tileable": Scene(params=ISO, width=64, height=48, center=(33.0, -7.0), zoom=0.25,
                               tileable=True),
+    # the spectrum table (shaders/lib/gabor_table.wgsl, the rows in a private array)
+    "spectrum-table-far": Scene(params=TABLE, width=64, height=48, center=(1e9, -1e9)),
+    "spectrum-table-phasor-tileable-zoom1/2": Scene(params=TABLE, width=64, height=48,
+                                                    center=(77.0, 3.0), tileable=True,
+                                                    zoom=0.5, signal="phasor"),
     # solid noise (--dim 3): the slice z, the direction, the elevations
     "solid-anisotropic-far": Scene(params=GaborParams(K=4.0, F0=0.2, seed=9), width=64,
                                    height=48, center=(-2.5e8, 4.5e7), dim=3, z=-321.25,
@@ -109,9 +118,10 @@ def view_block(scene: Scene) -> bytes:
     return struct.pack("<2f2f2i8x", *scene.size, *anchor.frac, *anchor.cell)
 
 
-def draw(device, code: str, scene: Scene, constants: dict | None = None) -> np.ndarray:
+def draw(device, code: str, scene: Scene, constants: dict | None = None,
+         table: bytes | None = None) -> np.ndarray:
     """The red channel of the module's fs_main over scene.size in RGBA32F, row 0 = top (WebGPU's
-    framebuffer origin)."""
+    framebuffer origin); `table`: the uniform buffer of binding 1."""
     width, height = scene.size
     module = device.create_shader_module(code=code)
     texture = device.create_texture(
@@ -124,8 +134,11 @@ def draw(device, code: str, scene: Scene, constants: dict | None = None) -> np.n
         fragment={"module": module, "entry_point": "fs_main", "constants": constants or {},
                   "targets": [{"format": wgpu.TextureFormat.rgba32float}]},
         primitive={"topology": wgpu.PrimitiveTopology.triangle_list})
-    group = device.create_bind_group(layout=pipeline.get_bind_group_layout(0),
-                                     entries=[{"binding": 0, "resource": {"buffer": view}}])
+    entries = [{"binding": 0, "resource": {"buffer": view}}]
+    if table is not None:
+        entries.append({"binding": 1, "resource": {"buffer": device.create_buffer_with_data(
+            data=table, usage=wgpu.BufferUsage.UNIFORM)}})
+    group = device.create_bind_group(layout=pipeline.get_bind_group_layout(0), entries=entries)
     encoder = device.create_command_encoder()
     rendering = encoder.begin_render_pass(color_attachments=[{
         "view": texture.create_view(), "load_op": wgpu.LoadOp.clear,
@@ -152,6 +165,24 @@ def assert_matches(got: np.ndarray, scene: Scene):
 def test_wgsl_module_draws_gabor_render(device, case):
     scene = CASES[case]
     assert_matches(draw(device, module_of(scene), scene), scene)
+
+
+def test_table_from_a_host_binding_draws_gabor_render(device):
+    """gabor_table.wgsl's gaborTable declared by the host as a uniform binding (1) and filled
+    with viewer.core.l09.table's rows draws the same picture; other tables draw another."""
+    from viewer.core.l09.table import table_rows
+    from viewer.core.model.params import TABLE_MAX
+
+    scene = CASES["spectrum-table-far"]
+    code = module_of(scene)
+    assert f"const GABOR_TABLE_SIZE: i32 = {TABLE_MAX};" in code
+    start = code.index("var<private> gaborTable")
+    code = code[:start] + ("@group(0) @binding(1) var<uniform> gaborTable: array<vec4<f32>, "
+                           "GABOR_TABLE_SIZE>;") + code[code.index(");\n", start) + 2:]
+    assert_matches(draw(device, code, scene, table=table_rows(TABLE.atoms).tobytes()), scene)
+    other = table_rows(TABLE.atoms[::-1]).tobytes()
+    want = picture(render_scene(scene, "gl", "egl"), scene)
+    assert np.mean(np.abs(draw(device, code, scene, table=other) - want) > 1 / 255) > 0.5
 
 
 def coarse(params: GaborParams) -> GaborParams:
@@ -277,15 +308,19 @@ def test_cli_writes_the_module_and_refuses_what_it_lacks(tmp_path):
     assert out.read_text() == wgsl.generate3(scene.solid, 12.5, 4.0)
     assert "override GABOR_SLICE_Z: f32 = 12.5;" in out.read_text()
     assert "override GABOR_ZOOM: f32 = 4.0;" in out.read_text()
+    table = gabor_here("snippet", "--target", "wgsl", "--params",
+                       REPO / "tests" / "fixtures" / "legacy" / "spectrum-table.toml",
+                       "--out", out)
+    assert table.returncode == 0 and "var<private> gaborTable" in out.read_text(), table.stderr
     node = tmp_path / "node.toml"
     node.write_text('generator = "blender"\nzoom = 64.0\n')
     for flags, said in ((["--target", "glsl330", "--params", node], "set 64 there"),
                         (["--target", "wgsl", "--generator", "blender", "--zoom", "2"],
                          "BlenderView"),
                         (["--target", "wgsl", "--dim", "3", "--signal", "phase"], "--dim"),
-                        (["--target", "wgsl", "--params",
+                        (["--target", "wgsl", "--filter", "--params",
                           REPO / "tests" / "fixtures" / "legacy" / "spectrum-table.toml"],
-                         "--mode: the wgsl target draws")):
+                         "--filter: the wgsl module draws the spectrum table unfiltered")):
         refused = gabor_here("snippet", *flags, "--out", tmp_path / "x")
         assert refused.returncode == 2 and refused.stderr.count("\n") == 1, refused.stderr
         assert said in refused.stderr, refused.stderr

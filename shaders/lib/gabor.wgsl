@@ -42,7 +42,10 @@ options:
     - GABOR_FILTER_CELLS, GABOR_FILTER_WIDTH, GABOR_FILTER_FLOOR, GABOR_FILTER_QUADRATURE:
           `const` declarations (2, 0.5, 1e-3, 16), gabor_filtered.glsl's options
     - GABOR_ANISOTROPIC, GABOR_ISOTROPIC, GABOR_BAND_LIMITED: values of the mode argument (0, 1,
-          2); the spectrum-table mode and the quad sums are GLSL only
+          2); the quad sums are GLSL only
+    - GABOR_SPECTRUM_TABLE: the mode value 3, on where the block "spectrum table: none" below is
+          replaced by gabor_table.wgsl (`gabor snippet --mode spectrum-table` does), whose
+          includer declares the table gaborTable (unfiltered sums only)
 examples:
     - let n = gaborNoiseAt(pos.xy, gaborParams(1.0, 0.05, 0.0625, 0.785398, 64.0,
           GABOR_ANISOTROPIC, 0u));
@@ -59,6 +62,7 @@ const GABOR_POISSON_CHUNK: f32 = 64.0;
 const GABOR_ANISOTROPIC: i32 = 0;
 const GABOR_ISOTROPIC: i32 = 1;
 const GABOR_BAND_LIMITED: i32 = 2;
+const GABOR_SPECTRUM_TABLE: i32 = 3;
 const GABOR_PI: f32 = 3.14159265358979;
 const GABOR_TAU: f32 = 6.28318530717959;
 
@@ -128,6 +132,22 @@ fn gaborIsBandLimited(g: GaborParams) -> bool {
     return g.mode == GABOR_BAND_LIMITED;
 }
 
+fn gaborIsTable(g: GaborParams) -> bool {
+    return GABOR_TABLE_SIZE > 0 && g.mode == GABOR_SPECTRUM_TABLE;
+}
+
+// ---- spectrum table: none (gabor_table.wgsl replaces this block) ----
+const GABOR_TABLE_SIZE: i32 = 0;
+
+fn gaborAtom(x: ptr<function, u32>, g: GaborParams) -> vec2<f32> {
+    return vec2<f32>(0.0);
+}
+
+fn gaborTableCarrier(g: GaborParams) -> f32 {
+    return 0.0;
+}
+// ---- end of the spectrum table ----
+
 // erfc(x) for x >= 0, Abramowitz & Stegun 7.1.26 (absolute error < 1.5e-7)
 fn gaborErfc(x: f32) -> f32 {
     let t = 1.0 / (1.0 + 0.3275911 * x);
@@ -158,6 +178,7 @@ fn gaborBaseVariance(g: GaborParams) -> f32 {
 fn gaborVariance(g: GaborParams) -> f32 {
     var carrier = exp(-2.0 * GABOR_PI * g.F0 * g.F0 / (g.a * g.a));
     if (gaborIsBandLimited(g)) { carrier = gaborBandCarrier(g); }
+    if (gaborIsTable(g)) { carrier = gaborTableCarrier(g); }  // spectrum-table: over the atoms
     return gaborBaseVariance(g) * (1.0 + carrier);
 }
 
@@ -266,13 +287,15 @@ fn gaborFrequency(x: ptr<function, u32>, g: GaborParams) -> f32 {
 }
 
 // one impulse's draws, in the stream's order (docs/spec.md §2 step 5): position in the cell,
-// weight, isotropic angle omega = 2 pi u, and the 5th draw of band-limited mode
+// weight, isotropic angle omega = 2 pi u, and the 5th draw of band-limited mode (frequency F,
+// carrier phase per radius unit 2 pi F r; else F0 and g.phase) or spectrum-table mode (atom)
 struct GaborImpulse {
     xi: vec2<f32>,
     w: f32,
     omega: f32,
     F: f32,
     phase: f32,
+    atom: vec2<f32>,
 }
 
 fn gaborDraw(x: ptr<function, u32>, g: GaborParams) -> GaborImpulse {
@@ -283,6 +306,7 @@ fn gaborDraw(x: ptr<function, u32>, g: GaborParams) -> GaborImpulse {
     i.omega = GABOR_TAU * gaborUniform(x);
     i.F = gaborFrequency(x, g);                      // band-limited: the 5th draw
     i.phase = select(g.phase, GABOR_TAU * g.radius * i.F, gaborIsBandLimited(g));
+    i.atom = gaborAtom(x, g);                        // spectrum-table: the 5th draw
     return i;
 }
 
@@ -403,6 +427,10 @@ fn gaborCellSum(d0: vec2<f32>, seed: u32, h: GaborFilter, filtered: bool, g: Gab
         if (d2 < 1.0) {
             var direction = gaborDirection(i.omega, g);
             var phase = i.phase;
+            if (gaborIsTable(g)) {  // the atom's frequency vector, phase 2 pi r
+                direction = i.atom;
+                phase = GABOR_TAU * g.radius;
+            }
             var weight = 1.0;
             if (filtered) { weight = gaborFilteredCarrier(i, h, g, &direction, &phase); }
             let t = phase * dot(d, direction);

@@ -13,9 +13,9 @@ DESCRIPTIONS = {
     "shadertoy": "a Shadertoy Image tab, the parameters as #defines",
     "hlsl": "HLSL shader model 5.0 (vulkan → SPIR-V → spirv-cross)",
     "msl": "Metal Shading Language 2.0 (vulkan → SPIR-V → spirv-cross)",
-    "wgsl": "a WebGPU WGSL module (shaders/lib/gabor.wgsl, gabor3.wgsl; the parameters and "
-            "--zoom as override constants); the l09 2-D noise (--filter too) and solid 3-D "
-            "noise, and Blender's node",
+    "wgsl": "a WebGPU WGSL module (shaders/lib/gabor.wgsl, gabor3.wgsl, gabor_table.wgsl; "
+            "the parameters and --zoom as override constants); the l09 2-D noise (--filter "
+            "too, the spectrum table unfiltered) and solid 3-D noise, and Blender's node",
     "osl": "an Open Shading Language shader (shaders/lib/gabor.osl) for Cycles and other OSL "
            "renderers; the l09 2-D noise, unfiltered",
     "materialx": "a folder: a MaterialX node library (nodedefs ND_gabor_noise2d_float, "

@@ -21,7 +21,8 @@ from ..gl import codes, shaders
 from .glsl import BAND_PARAMETERS, PARAMETERS, PERIODIC_PARAMETERS, as_rendered, comment, literal
 
 TYPES = {"float": "f32", "int": "i32", "uint": "u32"}  # GLSL's scalar types in WGSL
-MODES = ("anisotropic", "isotropic", "band-limited")  # the modes shaders/lib/gabor.wgsl has
+MODES = ("anisotropic", "isotropic", "band-limited")  # the modes every port draws
+TABLE_MODE = "spectrum-table"  # the wgsl module's 4th mode (shaders/lib/gabor_table.wgsl)
 
 # the entry points' common part: the vertex stage, and the fragment stage's pixel (y up)
 STAGES = """\
@@ -121,10 +122,48 @@ def windowed(source: str, params: GaborParams) -> str:
                                   "smooth (docs/spec.md §2)")
 
 
-def check_mode(params: GaborParams):
-    if params.mode not in MODES:
-        raise ParamError("mode", f"the wgsl target draws {', '.join(MODES)} noise, "
+def check_mode(params: GaborParams, table: bool = False):
+    """ParamError for a mode the module cannot draw: `table`, the spectrum table too."""
+    if params.mode not in MODES + ((TABLE_MODE,) if table else ()):
+        modes = ", ".join(MODES) + (f" or {TABLE_MODE}" if table else "")
+        raise ParamError("mode", f"the wgsl target draws {modes} noise here, "
                                  f"got {params.mode!r}")
+
+
+TABLE_BLOCK = ("// ---- spectrum table: none (gabor_table.wgsl replaces this block) ----\n",
+               "// ---- end of the spectrum table ----\n")
+
+
+def tabled(source: str, params: GaborParams) -> str:
+    """The library `source` with the spectrum table of shaders/lib/gabor_table.wgsl in place
+    of its block "spectrum table: none" where `params` are spectrum-table noise (WGSL has no
+    preprocessor)."""
+    if not params.spectrum_table:
+        return source
+    start, end = TABLE_BLOCK
+    if source.count(start) != 1 or source.count(end) != 1:
+        raise AssertionError("shaders/lib/gabor.wgsl has one block 'spectrum table: none'")
+    table = library("gabor_table.wgsl")
+    table = table[table.index("// ---- spectrum table: gabor_table.wgsl ----"):]
+    head, rest = source.split(start)
+    return head + table + rest.split(end, 1)[1]
+
+
+def table_declaration(params: GaborParams) -> str:
+    """The entry point's gaborTable: the rows `gabor render` draws (viewer.core.l09.table) as
+    a private array; nothing for another mode."""
+    if not params.spectrum_table:
+        return ""
+    from ..core.l09.table import table_rows
+
+    lines = [f"    vec4<f32>({', '.join(literal('float', float(v)) for v in row)}),"
+             for row in table_rows(params.atoms)]
+    return (f"// the spectrum table: {len(params.atoms)} atoms as rows (Fx, Fy cycles/px, "
+            "cumulative probability c;\n// the last atom's c and the padding's 2), as "
+            "`gabor render` draws them; a host may declare\n// gaborTable as a uniform or "
+            "storage binding instead (shaders/lib/gabor_table.wgsl)\n"
+            "var<private> gaborTable: array<vec4<f32>, GABOR_TABLE_SIZE> = "
+            "array<vec4<f32>, GABOR_TABLE_SIZE>(\n" + "\n".join(lines) + "\n);\n")
 
 
 def generate(params: GaborParams = GaborParams(), grid: CellGrid | None = None,
@@ -133,17 +172,23 @@ def generate(params: GaborParams = GaborParams(), grid: CellGrid | None = None,
     """The WGSL module drawing `params` (band-limited, tileable over `grid`, `signal` =
     (signal, profile, duty) as viewer.engines.glsl.generate) at `zoom` output px per noise px;
     `filter_width`: the noise averaged over a Gaussian pixel of that many output px
-    (``--filter``), None unfiltered."""
-    check_mode(params)
+    (``--filter``), None unfiltered. Spectrum-table noise: its table in the module
+    (tabled), unfiltered only."""
+    if params.spectrum_table and filter_width is not None:
+        raise ParamError("filter", "the wgsl module draws the spectrum table unfiltered; "
+                                   "filtered: the other modes (docs/snippet.md)")
+    check_mode(params, table=True)
     complex_sum = signal[0] != "value"
     options = (BAND_LIMITS if params.band_limited else "") + (PERIODIC if grid else "")
     evaluate = ((EVALUATE_SIGNAL_FILTERED if complex_sum else EVALUATE_FILTERED)
                 if filter_width is not None else EVALUATE_SIGNAL if complex_sum else EVALUATE)
     entry = ENTRY.format(params=PARAMS, options=options, evaluate=evaluate)
-    return "".join([banner(), "\n", windowed(library(), params).rstrip("\n"), "\n\n",
+    return "".join([banner(), "\n", tabled(windowed(library(), params), params).rstrip("\n"),
+                    "\n\n",
                     f"// ---- example entry point: the noise view of `gabor render` at zoom "
                     f"{zoom:g} ----\n", overrides(params, grid, filter_width, zoom),
-                    signal_block(*signal) if complex_sum else "", "\n", entry])
+                    signal_block(*signal) if complex_sum else "", table_declaration(params),
+                    "\n", entry])
 
 
 def generate3(solid, z: float = 0.0, zoom: float = 1.0,
@@ -210,7 +255,7 @@ def overrides(params: GaborParams, grid: CellGrid | None,
 def value_literal(kind: str, value) -> str:
     """`value` as a WGSL literal of GLSL type `kind` (a mode's name as its number)."""
     if kind == "int" and isinstance(value, str):
-        return str(MODES.index(value))
+        return str((*MODES, TABLE_MODE).index(value))
     return literal(kind, value)
 
 
