@@ -1,7 +1,8 @@
 """`gabor snippet --target wgsl`: the module is valid WGSL (naga, through wgpu's
 create_shader_module) and, run by wgpu offscreen (lavapipe where there is no GPU), draws
-`gabor render`'s picture within 1/255 on ≥ 99.9 % of pixels, for every mode, tileable noise
-and every signal; its override constants act; bad scenes are refused in one line."""
+`gabor render`'s picture within 1/255 on ≥ 99.9 % of pixels, for every mode, tileable noise,
+every signal, the smooth kernel window, --zoom and solid noise's slices (--dim 3); its
+override constants act; bad scenes are refused in one line."""
 
 from __future__ import annotations
 
@@ -32,6 +33,18 @@ ISO = GaborParams(**{**PRESETS["report-iso-1"].to_dict(), "seed": 2024})
 ANISO = PRESETS["report-aniso-2"]
 BAND = GaborParams(**{**ISO.to_dict(), "mode": "band-limited", "F0_min": 0.08, "F0_max": 0.25,
                       "omega_min": -0.4, "omega_max": 1.1})
+
+
+TABLE = GaborParams(mode="spectrum-table", a=0.04, impulses=32, seed=5, atoms=(
+    (0.1, 0.0, 1.0), (0.0, 0.08, 2.0), (-0.06, 0.05, 0.5), (0.03, -0.12, 1.5), (0.2, 0.1, 0.25)))
+
+
+def smooth(params: GaborParams) -> GaborParams:
+    """`params` with the smooth kernel window (--kernel-window smooth): the noise differs from
+    the truncated one by more than 1/255 on most pixels, so a module ignoring it fails."""
+    return GaborParams(**{**params.to_dict(), "kernel_window": "smooth"})
+
+
 CASES = {  # widths multiples of 16: read_texture's rows are 256-byte aligned in RGBA32F
     "anisotropic-far": Scene(params=ANISO, width=96, height=64, center=(1e9, -1e9)),
     "isotropic": Scene(params=ISO, width=64, height=48, center=(10.0, 5.0)),
@@ -46,6 +59,33 @@ CASES = {  # widths multiples of 16: read_texture's rows are 256-byte aligned in
     "imag": Scene(params=BAND, width=64, height=48, signal="imag"),
     "intensity": Scene(params=ISO, width=64, height=48, signal="intensity"),
     "phase": Scene(params=ANISO, width=64, height=48, signal="phase", center=(-4e6, 7e5)),
+    "anisotropic-omega0-1e308": Scene(params=GaborParams(**{**ANISO.to_dict(),
+                                                            "omega0": 1e308}),
+                                      width=64, height=48),  # reduced as gabor render does
+    "smooth-isotropic": Scene(params=smooth(ISO), width=64, height=48, center=(10.0, 5.0)),
+    "smooth-phasor-far": Scene(params=smooth(ANISO), width=64, height=48, center=(-4e6, 7e5),
+                               signal="phasor"),
+    "zoom4-anisotropic-far": Scene(params=ANISO, width=64, height=48, center=(1e9, -1e9),
+                                   zoom=4.0),
+    "zoom1/4-tileable": Scene(params=ISO, width=64, height=48, center=(33.0, -7.0), zoom=0.25,
+                              tileable=True),
+    # the spectrum table (shaders/lib/gabor_table.wgsl, the rows in a private array)
+    "spectrum-table-far": Scene(params=TABLE, width=64, height=48, center=(1e9, -1e9)),
+    "spectrum-table-phasor-tileable-zoom1/2": Scene(params=TABLE, width=64, height=48,
+                                                    center=(77.0, 3.0), tileable=True,
+                                                    zoom=0.5, signal="phasor"),
+    # solid noise (--dim 3): the slice z, the direction, the elevations
+    "solid-anisotropic-far": Scene(params=GaborParams(K=4.0, F0=0.2, seed=9), width=64,
+                                   height=48, center=(-2.5e8, 4.5e7), dim=3, z=-321.25,
+                                   direction=(0.3, -1.0, 0.6)),
+    "solid-isotropic-zoom3": Scene(params=GaborParams(mode="isotropic", F0=0.15, seed=5),
+                                   width=64, height=48, center=(1e9, 3e8), dim=3, z=7.0,
+                                   zoom=3.0),
+    "solid-band-limited": Scene(params=GaborParams(mode="band-limited", F0_min=0.08,
+                                                   F0_max=0.2, omega_min=-0.4, omega_max=1.1,
+                                                   seed=77),
+                                width=64, height=48, center=(1234.5, -777.0), dim=3, z=55.5,
+                                elevation_min=-0.2, elevation_max=0.8),
 }
 
 
@@ -66,8 +106,7 @@ def device():
 
 
 def module_of(scene: Scene) -> str:
-    return wgsl.generate(scene.params, scene.grid() if scene.tileable else None,
-                         (scene.signal, scene.profile, scene.duty))
+    return registry.generate("wgsl", scene)
 
 
 def view_block(scene: Scene) -> bytes:
@@ -79,9 +118,10 @@ def view_block(scene: Scene) -> bytes:
     return struct.pack("<2f2f2i8x", *scene.size, *anchor.frac, *anchor.cell)
 
 
-def draw(device, code: str, scene: Scene, constants: dict | None = None) -> np.ndarray:
+def draw(device, code: str, scene: Scene, constants: dict | None = None,
+         table: bytes | None = None) -> np.ndarray:
     """The red channel of the module's fs_main over scene.size in RGBA32F, row 0 = top (WebGPU's
-    framebuffer origin)."""
+    framebuffer origin); `table`: the uniform buffer of binding 1."""
     width, height = scene.size
     module = device.create_shader_module(code=code)
     texture = device.create_texture(
@@ -94,8 +134,11 @@ def draw(device, code: str, scene: Scene, constants: dict | None = None) -> np.n
         fragment={"module": module, "entry_point": "fs_main", "constants": constants or {},
                   "targets": [{"format": wgpu.TextureFormat.rgba32float}]},
         primitive={"topology": wgpu.PrimitiveTopology.triangle_list})
-    group = device.create_bind_group(layout=pipeline.get_bind_group_layout(0),
-                                     entries=[{"binding": 0, "resource": {"buffer": view}}])
+    entries = [{"binding": 0, "resource": {"buffer": view}}]
+    if table is not None:
+        entries.append({"binding": 1, "resource": {"buffer": device.create_buffer_with_data(
+            data=table, usage=wgpu.BufferUsage.UNIFORM)}})
+    group = device.create_bind_group(layout=pipeline.get_bind_group_layout(0), entries=entries)
     encoder = device.create_command_encoder()
     rendering = encoder.begin_render_pass(color_attachments=[{
         "view": texture.create_view(), "load_op": wgpu.LoadOp.clear,
@@ -124,6 +167,24 @@ def test_wgsl_module_draws_gabor_render(device, case):
     assert_matches(draw(device, module_of(scene), scene), scene)
 
 
+def test_table_from_a_host_binding_draws_gabor_render(device):
+    """gabor_table.wgsl's gaborTable declared by the host as a uniform binding (1) and filled
+    with viewer.core.l09.table's rows draws the same picture; other tables draw another."""
+    from viewer.core.l09.table import table_rows
+    from viewer.core.model.params import TABLE_MAX
+
+    scene = CASES["spectrum-table-far"]
+    code = module_of(scene)
+    assert f"const GABOR_TABLE_SIZE: i32 = {TABLE_MAX};" in code
+    start = code.index("var<private> gaborTable")
+    code = code[:start] + ("@group(0) @binding(1) var<uniform> gaborTable: array<vec4<f32>, "
+                           "GABOR_TABLE_SIZE>;") + code[code.index(");\n", start) + 2:]
+    assert_matches(draw(device, code, scene, table=table_rows(TABLE.atoms).tobytes()), scene)
+    other = table_rows(TABLE.atoms[::-1]).tobytes()
+    want = picture(render_scene(scene, "gl", "egl"), scene)
+    assert np.mean(np.abs(draw(device, code, scene, table=other) - want) > 1 / 255) > 0.5
+
+
 def coarse(params: GaborParams) -> GaborParams:
     """`params` 4x larger in noise px (a, F0 and the band / 4): at zoom 1/4 the same
     frequencies per output px, where the pixel filter damps them by a visible share."""
@@ -142,17 +203,26 @@ FILTERED_CASES = {  # `gabor render --filter` (the analytic pixel filter) withou
     for zoom, label in ((1.0, "1"), (0.25, "1/4"))}
 FILTERED_CASES["imag-zoom1/4"] = dict(params=coarse(BAND), width=64, height=64, zoom=0.25,
                                       signal="imag")
+FILTERED_CASES["smooth-isotropic-zoom1/4"] = dict(params=smooth(coarse(ISO)), width=64,
+                                                  height=48, zoom=0.25)
+FILTERED_CASES.update({  # the slice of solid noise under an in-plane footprint
+    "solid-isotropic-zoom1/4": dict(params=coarse(CASES["solid-isotropic-zoom3"].params),
+                                    width=64, height=48, center=(1e9, 3e8), dim=3, z=7.0,
+                                    zoom=0.25),
+    "solid-anisotropic-zoom1/4": dict(params=coarse(CASES["solid-anisotropic-far"].params),
+                                      width=64, height=48, center=(-2.5e8, 4.5e7), dim=3,
+                                      z=-321.25, direction=(0.3, -1.0, 0.6), zoom=0.25)})
 
 
 @pytest.mark.parametrize("case", FILTERED_CASES)
 def test_filtered_module_draws_gabor_render_filter(device, case):
-    """--filter: the module's analytically filtered noise (the override GABOR_ZOOM set by the
-    pipeline) is `gabor render --filter`'s within 1/255 on ≥ 99.9 % of pixels, and the filter
-    shows: the unfiltered picture is off by more than that on most of them."""
+    """--filter: the module's analytically filtered noise (at the --zoom it bakes) is `gabor
+    render --filter`'s within 1/255 on ≥ 99.9 % of pixels, and the filter shows: the
+    unfiltered picture is off by more than that on most of them."""
     plain = Scene(**FILTERED_CASES[case])
     scene = Scene(**FILTERED_CASES[case], filter=True,
                   filter_width=0.8 if plain.signal == "imag" else 0.5)
-    got = draw(device, registry.generate("wgsl", scene), scene, {"GABOR_ZOOM": scene.zoom})
+    got = draw(device, registry.generate("wgsl", scene), scene)
     assert_matches(got, scene)
     unfiltered = picture(render_scene(plain, "gl", "egl"), plain)
     assert np.mean(np.abs(got - unfiltered) > 1.0 / 255.0) > 0.5
@@ -231,31 +301,55 @@ def test_cli_writes_the_module_and_refuses_what_it_lacks(tmp_path):
     assert text == wgsl.generate(BAND.__class__(**{**GaborParams().to_dict(),
                                                    "mode": "band-limited"}))
     assert "override GABOR_F0_MIN: f32" in text and "@fragment" in text
-    refused = gabor_here("snippet", "--target", "wgsl", "--dim", "3", "--out", tmp_path / "x")
-    assert refused.returncode == 2 and refused.stderr.count("\n") == 1, refused.stderr
-    assert "--target" in refused.stderr and "l09-3d" in refused.stderr
-    assert not (tmp_path / "x").exists()
+    solid = gabor_here("snippet", "--target", "wgsl", "--dim", "3", "--z", "12.5", "--zoom",
+                       "4", "--mode", "isotropic", "--out", out)
+    assert solid.returncode == 0, solid.stderr
+    scene = Scene(params=GaborParams(mode="isotropic"), dim=3, z=12.5, zoom=4.0)
+    assert out.read_text() == wgsl.generate3(scene.solid, 12.5, 4.0)
+    assert "override GABOR_SLICE_Z: f32 = 12.5;" in out.read_text()
+    assert "override GABOR_ZOOM: f32 = 4.0;" in out.read_text()
+    table = gabor_here("snippet", "--target", "wgsl", "--params",
+                       REPO / "tests" / "fixtures" / "legacy" / "spectrum-table.toml",
+                       "--out", out)
+    assert table.returncode == 0 and "var<private> gaborTable" in out.read_text(), table.stderr
+    node = tmp_path / "node.toml"
+    node.write_text('generator = "blender"\nzoom = 64.0\n')
+    for flags, said in ((["--target", "glsl330", "--params", node], "set 64 there"),
+                        (["--target", "wgsl", "--generator", "blender", "--zoom", "2"],
+                         "BlenderView"),
+                        (["--target", "wgsl", "--dim", "3", "--signal", "phase"], "--dim"),
+                        (["--target", "wgsl", "--filter", "--params",
+                          REPO / "tests" / "fixtures" / "legacy" / "spectrum-table.toml"],
+                         "--filter: the wgsl module draws the spectrum table unfiltered")):
+        refused = gabor_here("snippet", *flags, "--out", tmp_path / "x")
+        assert refused.returncode == 2 and refused.stderr.count("\n") == 1, refused.stderr
+        assert said in refused.stderr, refused.stderr
+        assert not (tmp_path / "x").exists()
+    assert gabor_here("snippet", "--target", "glsl330", "--params", node, "--zoom", "512",
+                      "--out", out).returncode == 0  # the node's default frame: the unit square
 
 
 def test_cli_filter_is_honoured_or_refused(tmp_path):
-    """snippet --filter: wgsl draws the filtered noise (GABOR_FILTER_S the --filter-width),
-    osl filters by default; the other targets, --filter-width alone, Blender's node and (wgsl
-    truncates its kernels) the smooth kernel window refuse in one line, exit 2, writing nothing."""
+    """snippet --filter: wgsl draws the filtered noise (GABOR_FILTER_S the --filter-width; the
+    slice of --dim 3 too), osl filters by default; the other targets, --filter-width alone and
+    Blender's node refuse in one line, exit 2, writing nothing."""
     out = tmp_path / "gabor.wgsl"
     done = gabor_here("snippet", "--target", "wgsl", "--filter", "--filter-width", "0.7",
                       "--out", out)
     assert done.returncode == 0, done.stderr
     text = out.read_text()
     assert "override GABOR_FILTER_S: f32 = 0.7;" in text and "gaborNoiseFiltered(view" in text
+    solid = gabor_here("snippet", "--target", "wgsl", "--dim", "3", "--filter", "--out", out)
+    assert solid.returncode == 0 and "gaborNoise3Footprint(vec3" in out.read_text(), solid.stderr
     osl = gabor_here("snippet", "--target", "osl", "--filter", "--filter-width", "0.7")
     assert osl.returncode == 0 and "int filtered = 1," in osl.stdout, osl.stderr
     assert "float filterWidth = 0.7," in osl.stdout
     for flags, named in ((["--target", "glsl330", "--filter"], "--filter"),
                          (["--target", "godot", "--filter"], "--filter"),
+                         (["--target", "osl", "--dim", "3", "--filter"], "--filter"),
                          (["--target", "wgsl", "--filter-width", "0.7"], "--filter-width"),
                          (["--target", "wgsl", "--filter", "--generator", "blender"],
-                          "--filter"),
-                         (["--target", "wgsl", "--kernel-window", "smooth"], "--kernel-window")):
+                          "--filter")):
         refused = gabor_here("snippet", *flags, "--out", tmp_path / "x")
         assert refused.returncode == 2 and refused.stderr.count("\n") == 1, refused.stderr
         assert refused.stderr.startswith(f"gabor: error: {named}:"), refused.stderr
@@ -272,6 +366,11 @@ PAGE_CASES = {  # shader flags, scene; 10⁹ px from the origin
     "isotropic": (["--preset", "report-iso-2"],
                   Scene(params=PRESETS["report-iso-2"], width=64, height=48,
                         center=(1e9, -1e9))),
+    "solid-anisotropic": (["--dim", "3", "--z", "-321.25", "--direction", "0.3,-1,0.6",
+                           "--K", "4", "--F0", "0.2", "--seed", "9", "--zoom", "2"],
+                          Scene(params=GaborParams(K=4.0, F0=0.2, seed=9), width=64,
+                                height=48, center=(1e9, -1e9), dim=3, z=-321.25,
+                                direction=(0.3, -1.0, 0.6), zoom=2.0)),
 }
 
 

@@ -16,19 +16,25 @@ def _l09_2d(target: str, scene) -> str:
         grid, signal = scene.grid() if scene.tileable else None, (scene.signal, scene.profile,
                                                                    scene.duty)
         if target == "osl":  # filtered from Coordinate's derivatives: the default of `filtered`
-            return port.generate(scene.params, grid, signal, scene.filter, scene.filter_width)
+            return port.generate(scene.params, grid, signal, scene.filter, scene.filter_width,
+                                 scene.zoom)
         return port.generate(scene.params, grid, signal,
-                             scene.filter_width if scene.filter else None)
+                             scene.filter_width if scene.filter else None, scene.zoom)
     from .glsl import generate
 
     return generate(target, scene.params, scene.grid() if scene.tileable else None,
-                    (scene.signal, scene.profile, scene.duty))
+                    (scene.signal, scene.profile, scene.duty), scene.zoom)
 
 
 def _l09_3d(target: str, scene) -> str:
+    if target == "wgsl":
+        from .wgsl import generate3
+
+        return generate3(scene.solid, scene.z, scene.zoom,
+                         scene.filter_width if scene.filter else None)
     from .solid import generate3
 
-    return generate3(target, scene.solid, scene.z)  # the slice z (docs/spec.md §12)
+    return generate3(target, scene.solid, scene.z, scene.zoom)  # the slice z (docs/spec.md §12)
 
 
 def _blender(target: str, scene) -> str:
@@ -46,23 +52,39 @@ def _blender(target: str, scene) -> str:
 SNIPPETS = {"l09-2d": _l09_2d, "l09-3d": _l09_3d, "blender-2d": _blender, "blender-3d": _blender}
 
 
-# the targets whose snippet draws the filtered noise of --filter (docs/snippet.md)
-FILTERED = ("wgsl", "osl")
+# the targets whose snippet draws the filtered noise of --filter, and of which noise models
+# (docs/snippet.md)
+FILTERED = {"wgsl": ("l09-2d", "l09-3d"), "osl": ("l09-2d",)}
 
 
 def check_covered(target: str, scene) -> str:
     """The scene's noise model, or ParamError where `target` is a port that lacks it or the
     filter the scene asks for."""
     model = model_of(scene).name
-    if scene.filter and (target not in FILTERED or model != "l09-2d"):
+    if scene.filter and model not in FILTERED.get(target, ()):
+        offers = "; ".join(f"--target {name} of the {', '.join(models)} noise"
+                           for name, models in FILTERED.items())
         raise ParamError("filter", f"the {target} snippet of the {model} noise draws it "
-                                   f"unfiltered; filtered: --target {' or '.join(FILTERED)} "
-                                   "of the l09-2d noise (docs/snippet.md)")
+                                   f"unfiltered; filtered: {offers} (docs/snippet.md)")
     covered = PORTS.get(target)
     if covered is not None and model not in covered:
         raise ParamError("target", f"{target} covers the {', '.join(covered)} noise, the "
                                    f"scene's is {model} (docs/snippet.md)")
     return model
+
+
+def check_zoom(scene) -> None:
+    """ParamError where the noise is Blender's node and the scene's zoom (--zoom or a params
+    file's) is not the node's default frame, the unit square over the height (zoom = H px):
+    its entry points take the zoom from the host's view block (viewZoom, BlenderView.zoom),
+    as their centre. The l09 targets bake any zoom (GABOR_ZOOM, the osl shader's zoom, the
+    folders' view span)."""
+    unit = float(scene.height)
+    if model_of(scene).name.startswith("blender") and scene.zoom != unit:
+        raise ParamError("zoom", f"Blender's node takes its zoom from the host's view block "
+                                 f"(viewZoom, BlenderView.zoom): set {scene.zoom:g} there; "
+                                 f"--zoom {unit:g} (the unit square over the height) writes "
+                                 "the snippet (docs/snippet.md)")
 
 
 def generate(target: str, scene) -> str:
