@@ -61,7 +61,10 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     p.add_argument("--osl-jobs", help="a JSON list of {\"osl\": FILE, \"out\": EXR, "
                                       "\"region\": [X0, Y0, X1, Y1], \"output\": NAME "
                                       "(optional)}: each rendered as --osl FILE --out EXR "
-                                      "--region … --osl-output NAME in one process")
+                                      "--region … --osl-output NAME in one process; a job "
+                                      "with \"node\": {\"dim\": …, \"scale\": …} in place "
+                                      "of \"osl\" renders the node itself with those inputs "
+                                      "(the flags' names) under Cycles' OSL shading system")
     args = p.parse_args(argv)
     if not args.out and not args.osl_jobs:
         p.error("--out is required")
@@ -213,8 +216,10 @@ def main(argv: list[str]) -> int:
         with open(args.osl_jobs) as file:
             jobs = json.load(file)
         for job in jobs:
-            args.osl, args.out, args.region = job["osl"], job["out"], tuple(job["region"])
+            args.osl, args.out, args.region = job.get("osl"), job["out"], tuple(job["region"])
             args.osl_output = job.get("output", args.osl_output)
+            for key, value in job.get("node", {}).items():  # the node itself, these inputs
+                setattr(args, key, tuple(value) if key == "direction" else value)
             if not square_pixels(args.region, args.width, args.height):
                 sys.exit(f"blender_node.py: {args.osl_jobs}: the region {args.region}'s aspect "
                          "must equal the image's W/H")

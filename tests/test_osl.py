@@ -136,7 +136,7 @@ def test_cli_writes_the_shader_and_refuses_what_it_lacks(tmp_path):
     done = gabor_here("snippet", "--target", "osl", "--signal", "phase", "--out", out)
     assert done.returncode == 0, done.stderr
     assert "int signal = GABOR_SIGNAL_PHASE," in out.read_text()
-    refused = gabor_here("snippet", "--target", "osl", "--generator", "blender",
+    refused = gabor_here("snippet", "--target", "osl", "--kernel-window", "smooth",
                          "--out", tmp_path / "x")
     assert refused.returncode == 2 and refused.stderr.count("\n") == 1, refused.stderr
-    assert "--target" in refused.stderr and not (tmp_path / "x").exists()
+    assert "--kernel-window" in refused.stderr and not (tmp_path / "x").exists()

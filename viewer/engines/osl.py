@@ -1,22 +1,26 @@
-"""``gabor snippet --target osl``: shaders/lib/gabor.osl (the OSL port of the l09 2-D noise) as a
-complete shader for Cycles, Arnold, RenderMan and other OSL renderers (docs/spec.md §5,
-docs/snippet.md).
+"""``gabor snippet --target osl``: shaders/lib/gabor.osl (the OSL port of the l09 2-D noise),
+gabor3.osl (its solid noise, ``--dim 3``) and blender_gabor.osl (Blender's node,
+``--generator blender``) as a complete shader for Cycles, Arnold, RenderMan and other OSL
+renderers (docs/spec.md §5, docs/snippet.md).
 
-The shader ``gabor_noise``: its input ``Coordinate`` (a point whose x, y are px of the noise,
-default P), the parameters as shader parameters with the flags' values as defaults (the mode,
-signal and profile as their numbers), and the outputs ``Value`` (the display value v of
-docs/spec.md §2, or of the ``--signal``: §10) and ``Noise`` (the raw N, or the raw signal).
-Pure functions: text, or ParamError for what the port does not cover.
+The shader ``gabor_noise``: its input ``Coordinate`` (a point in px of the noise, default P;
+the node's Vector for Blender's node; 3-D: plus ``Offset`` (0, 0, z)), the parameters as
+shader parameters with the flags' values as defaults (the mode, signal and profile as their
+numbers), and the outputs ``Value`` (the display value v of docs/spec.md §2, or of the
+``--signal``: §10) and ``Noise`` (the raw N, or the raw signal); the node's: ``Value``,
+``Phase``, ``Intensity``. Pure functions: text, or ParamError for what the port does not cover.
 """
 
 from __future__ import annotations
 
 from .. import __version__
+from ..core.blender.node import BlenderParams
 from ..core.model.checks import ParamError
 from ..core.model.grid import CellGrid
 from ..core.model.params import GaborParams
+from ..core.solid.params import Solid
 from ..gl import codes, shaders
-from .glsl import comment, literal
+from .glsl import as_rendered, comment, literal
 from .wgsl import MODES
 
 # name in the shader, OSL type, GaborParams attribute (or CellGrid field and axis), help
@@ -101,16 +105,123 @@ def generate(params: GaborParams = GaborParams(), grid: CellGrid | None = None,
     rows += [("filtered", "int", int(filtered), "1: averaged over the pixel's footprint, "
                                                  "Dx/Dy of Coordinate"),
              ("filterWidth", "float", width, "the pixel filter's standard deviation, px")]
-    declarations = ["    point Coordinate = P,  // x, y: px of the noise (default P)"]
-    declarations += [f"    {kind} {name} = {value_literal(kind, value)},  // {text}"
-                     for name, kind, value, text in rows]
-    declarations += ["    output float Value = 0.0,  // the display value in [0, 1]",
-                     "    output float Noise = 0.0)  // the raw noise N (or signal)"]
     options = (BAND_LIMITS if params.band_limited else "") + (PERIODIC if grid else "")
     body = BODY.format(options=options, evaluate=EVALUATE_SIGNAL if complex_sum else EVALUATE)
-    return "".join([banner(), "\n", library().rstrip("\n"), "\n\n",
+    return shader(library(), banner(), rows, body)
+
+
+def shader(source: str, head: str, rows: list, body: str, offset=None,
+           outputs=(("Value", "the display value in [0, 1]"),
+                    ("Noise", "the raw noise N (or signal)"))) -> str:
+    """The file: `head`, the library `source` and the shader gabor_noise whose parameters are
+    `rows` ((name, OSL type, value, help)) after Coordinate (and Offset where `offset`, a
+    3-D point px added to it), its float `outputs` and its `body`."""
+    declarations = ["    point Coordinate = P,  // the noise's coordinate, px (default P)"]
+    if offset is not None:
+        declarations.append(f"    vector Offset = {vector_literal(offset)},  // added to "
+                            "Coordinate, px (the slice z = Offset[2] on a z = 0 plane)")
+    declarations += [f"    {kind} {name} = {value_literal(kind, value)},  // {text}"
+                     for name, kind, value, text in rows]
+    declarations += [f"    output float {name} = 0.0{',' if i < len(outputs) - 1 else ')'}"
+                     f"  // {text}" for i, (name, text) in enumerate(outputs)]
+    return "".join([head, "\n", source.rstrip("\n"), "\n\n",
                     "// ---- the shader: the noise of `gabor render` at its Coordinate ----\n",
                     "shader gabor_noise(\n", "\n".join(declarations), "\n", body])
+
+
+SOLID_PARAMETERS = (
+    ("direction", "vector", "unit", "anisotropic: the kernels' direction (normalised here)"),
+)
+SOLID_BAND_PARAMETERS = BAND_PARAMETERS[:2] + (
+    ("azimuthMin", "float", "omega_min", "band-limited: lowest azimuth, rad"),
+    ("azimuthMax", "float", "omega_max", "band-limited: highest azimuth, rad"),
+    ("elevationMin", "float", "elevation_min", "band-limited: lowest elevation, rad"),
+    ("elevationMax", "float", "elevation_max", "band-limited: highest elevation, rad"),
+)
+BODY3 = """\
+{{
+    Gabor3Params g;
+    gabor3Params(K, a, F0, normalize(direction), impulses, mode, seed, g);
+{options}    // the point in cell units, split into its integer cell and the rest
+    point p = Coordinate + Offset;
+    vector q = vector(p[0], p[1], p[2]) / g.radius;
+    vector cell = floor(q);
+    Noise = gaborNoise3(q - cell, (int)cell[0], (int)cell[1], (int)cell[2], g);
+    Value = clamp(0.5 + 0.5 * Noise / (3.0 * sqrt(gabor3Variance(g))), 0.0, 1.0);
+}}
+"""
+BAND_LIMITS3 = ("    gabor3BandLimits(g, F0min, F0max, azimuthMin, azimuthMax, elevationMin, "
+                "elevationMax);\n")
+
+
+def generate3(solid: Solid, z: float = 0.0) -> str:
+    """The OSL shader drawing the solid noise of `solid` at Coordinate + Offset (px), Offset
+    (0, 0, `z`): on a plane z = 0 whose coordinates are px, `gabor render --dim 3 --z z`."""
+    params = solid.params
+    if params.mode not in MODES:
+        raise ParamError("mode", f"the osl target draws {', '.join(MODES)} noise, "
+                                 f"got {params.mode!r}")
+    rows = [(name, kind, getattr(params, key), text) for name, kind, key, text in PARAMETERS
+            if name != "omega0"]
+    rows += [(name, kind, getattr(solid, key), text) for name, kind, key, text in SOLID_PARAMETERS]
+    if params.band_limited:
+        rows += [(name, kind, getattr(solid, key) if key.startswith("elevation")
+                  else as_rendered(params, key), text)
+                 for name, kind, key, text in SOLID_BAND_PARAMETERS]
+    body = BODY3.format(options=BAND_LIMITS3 if params.band_limited else "")
+    head = comment([
+        "Solid Gabor noise for the Open Shading Language: the shader gabor_noise.",
+        f"Generated by `gabor snippet --target osl --dim 3` (gabor-viewer {__version__}) from "
+        "shaders/lib/gabor3.osl;",
+        "Value = clamp(0.5 + 0.5 N / (3 sigma), 0, 1) at Coordinate + Offset (px), "
+        "docs/spec.md §12.",
+        "Usage, parameters and precision notes: docs/snippet.md."])
+    return shader(shaders.inline("gabor3.osl"), head, rows, body, offset=(0.0, 0.0, z),
+                  outputs=(("Value", "the display value in [0, 1]"),
+                           ("Noise", "the raw noise N")))
+
+
+NODE_OUTPUTS = (("Value", "0.5 + 0.5 Im S / (6 sigma)"), ("Phase", "(arg S + pi) / 2 pi"),
+                ("Intensity", "|S| / (6 sigma)"))
+NODE_BODY = """\
+{{
+    vector node = {call};
+    Value = node[0];
+    Phase = node[1];
+    Intensity = node[2];
+}}
+"""
+
+
+def generate_blender(node: BlenderParams = BlenderParams()) -> str:
+    """The OSL shader of Blender's Gabor Texture node (`node`'s inputs as its parameters' defaults)
+    at Coordinate, the node's Vector (3-D: plus Offset (0, 0, node.z)): the outputs Value,
+    Phase and Intensity of `gabor render --generator blender`."""
+    rows = [("Scale", "float", node.scale, "the node's Scale"),
+            ("Frequency", "float", node.frequency, "the node's Frequency"),
+            ("Anisotropy", "float", node.anisotropy, "the node's Anisotropy, 0 ... 1")]
+    if node.dim == 3:
+        rows.append(("Direction", "vector", node.direction, "the node's Orientation 3D "
+                                                            "(normalised here)"))
+        call = "blenderGabor3(Coordinate + Offset, Scale, Frequency, Anisotropy, Direction)"
+    else:
+        rows.append(("Orientation", "float", node.orientation, "the node's Orientation 2D, rad"))
+        call = "blenderGabor2(Coordinate, Scale, Frequency, Anisotropy, Orientation)"
+    head = comment([
+        f"Blender's Gabor Texture node ({node.dim}-D) for the Open Shading Language: the shader "
+        "gabor_noise.",
+        f"Generated by `gabor snippet --target osl --generator blender` (gabor-viewer "
+        f"{__version__}) from shaders/lib/blender_gabor.osl;",
+        "Coordinate is the node's Vector; the outputs are the node's. docs/spec.md §11, "
+        "docs/snippet.md."])
+    with open(shaders.shader_file("blender_gabor.osl")) as file:
+        source = file.read()
+    return shader(source, head, rows, NODE_BODY.format(call=call),
+                  offset=(0.0, 0.0, node.z) if node.dim == 3 else None, outputs=NODE_OUTPUTS)
+
+
+def vector_literal(value) -> str:
+    return "vector(" + ", ".join(literal("float", c) for c in value) + ")"
 
 
 def banner() -> str:
@@ -131,6 +242,8 @@ def value_literal(kind: str, value) -> str:
             return str(MODES.index(value))
         prefix = "GABOR_PROFILE_" if value in ("sine", "sawtooth", "square") else "GABOR_SIGNAL_"
         return codes.macro(prefix, value)
+    if kind == "vector":
+        return vector_literal(value)
     if kind == "int":
         word = int(value) % 2**32
         return str(word - 2**32 if word >= 2**31 else word)

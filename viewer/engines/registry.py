@@ -26,6 +26,10 @@ def _l09_2d(target: str, scene) -> str:
 
 
 def _l09_3d(target: str, scene) -> str:
+    if target == "osl":
+        from .osl import generate3 as osl3
+
+        return osl3(scene.solid, scene.z)
     from .solid import generate3
 
     return generate3(target, scene.solid, scene.z)  # the slice z (docs/spec.md §12)
@@ -36,6 +40,10 @@ def _blender(target: str, scene) -> str:
         from .wgsl import generate_blender
 
         return generate_blender(scene.blender, scene.signal)
+    if target == "osl":
+        from .osl import generate_blender as osl_node
+
+        return osl_node(scene.blender)
     from .blender import generate
 
     return generate(target, scene.blender, scene.signal)
@@ -48,6 +56,8 @@ SNIPPETS = {"l09-2d": _l09_2d, "l09-3d": _l09_3d, "blender-2d": _blender, "blend
 
 # the targets whose snippet draws the filtered noise of --filter (docs/snippet.md)
 FILTERED = ("wgsl", "osl")
+# the ports whose kernels are truncated at the radius (wgsl refuses the window itself)
+TRUNCATED = ("osl", "materialx", "godot", "unity", "unreal")
 
 
 def check_covered(target: str, scene) -> str:
@@ -59,6 +69,9 @@ def check_covered(target: str, scene) -> str:
                                    f"unfiltered; filtered: --target {' or '.join(FILTERED)} "
                                    "of the l09-2d noise (docs/snippet.md)")
     covered = PORTS.get(target)
+    if target in TRUNCATED and scene.params.kernel_window != "truncated":
+        raise ParamError("kernel-window", f"the {target} snippet truncates the kernels at the "
+                                          "radius: truncated only (docs/snippet.md)")
     if covered is not None and model not in covered:
         raise ParamError("target", f"{target} covers the {', '.join(covered)} noise, the "
                                    f"scene's is {model} (docs/snippet.md)")

@@ -15,8 +15,9 @@ DESCRIPTIONS = {
     "msl": "Metal Shading Language 2.0 (vulkan → SPIR-V → spirv-cross)",
     "wgsl": "a WebGPU WGSL module (shaders/lib/gabor.wgsl; the parameters as override "
             "constants); the l09 2-D noise, unfiltered, and Blender's node",
-    "osl": "an Open Shading Language shader (shaders/lib/gabor.osl) for Cycles and other OSL "
-           "renderers; the l09 2-D noise, unfiltered",
+    "osl": "an Open Shading Language shader (shaders/lib/gabor.osl, gabor3.osl, "
+           "blender_gabor.osl) for Cycles and other OSL renderers; the l09 2-D noise (filtered "
+           "from Dx/Dy), its solid 3-D noise and Blender's node",
     "materialx": "a folder: a MaterialX node library (nodedefs ND_gabor_noise2d_float, "
                  "ND_phasor_noise2d_float; genglsl, genosl, genmsl implementations); --out FOLDER",
     "godot": "a folder for res://addons/gabor: .gdshaderinc, an example .gdshader and a "
@@ -27,5 +28,6 @@ DESCRIPTIONS = {
               "inputs; --out FOLDER",
 }
 PORTS = {target: ("l09-2d",) for target in ("osl", "materialx", "godot", "unity", "unreal")}
+PORTS["osl"] = ("l09-2d", "l09-3d", "blender-2d", "blender-3d")
 PORTS["wgsl"] = ("l09-2d", "blender-2d", "blender-3d")
 FOLDERS = ("materialx", "godot", "unity", "unreal")  # they write a folder (--out FOLDER)  # a target with its own port: the noise models it covers
