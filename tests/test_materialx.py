@@ -28,12 +28,22 @@ from MaterialX import PyMaterialXGenShader as genshader  # noqa: E402
 BAND = GaborParams(**{**PRESETS["report-iso-1"].to_dict(), "mode": "band-limited",
                       "F0_min": 0.08, "F0_max": 0.25, "omega_min": -0.4, "omega_max": 1.1,
                       "seed": 3_000_000_000})
-CASES = {  # name → scene; both nodes of the example are drawn for each
+UGLY = GaborParams(K=1.7320508075688772, a=0.04432178321, F0=0.1234567891,
+                   omega0=0.7853981633974483, impulses=40.123456789, mode="isotropic",
+                   seed=123456789)  # values that 6 decimals do not hold
+CASES = {  # name → scene; every node of the example is drawn for each (3-D: the slice z)
     "anisotropic": Scene(params=PRESETS["report-aniso-2"], width=64, height=48,
                          center=(37.0, -12.0)),
     "band-limited-square": Scene(params=BAND, width=64, height=48, center=(-20.0, 30.0),
                                  signal="phasor", profile="square", duty=0.3),
+    "tileable": Scene(params=PRESETS["report-iso-1"], width=64, height=48, center=(10.0, -5.0),
+                      tileable=True),
+    "solid": Scene(params=BAND, width=48, height=48, center=(3.0, 40.0), dim=3, z=7.25,
+                   elevation_min=-0.3, elevation_max=0.9),
+    "digits": Scene(params=UGLY, width=48, height=48, center=(123.456789012, -98.7654321),
+                    dim=3, z=-3.14159265358979, direction=(0.3, -0.2, 0.9)),
 }
+NODES = ("gabor_noise2d", "phasor_noise2d", "gabor_noise3d")
 GENERATORS = ("glsl", "osl", "msl")
 
 
@@ -94,11 +104,15 @@ def test_the_library_validates_and_defines_the_nodes(library):
     doc, _ = library["anisotropic"]
     assert doc.validate() == (True, "")
     nodedefs = {d.getName(): d for d in doc.getNodeDefs()}
-    for node in ("ND_gabor_noise2d_float", "ND_phasor_noise2d_float"):
+    for node in (f"ND_{node}_float" for node in NODES):
         inputs = {i.getName(): i for i in nodedefs[node].getInputs()}
-        assert inputs["omega0"].getValueString() == str(PRESETS["report-aniso-2"].omega0)
+        assert inputs["a"].getValueString() == str(PRESETS["report-aniso-2"].a)
         assert inputs["a"].getAttribute("uimin") == "0.001"
-        assert inputs["texcoord"].getDefaultGeomPropString() == "UV0"
+        coordinate, stream = ("position", "Pobject") if "3d" in node else ("texcoord", "UV0")
+        assert inputs[coordinate].getDefaultGeomPropString() == stream
+        if "3d" not in node:
+            assert inputs["omega0"].getValueString() == str(PRESETS["report-aniso-2"].omega0)
+            assert inputs["periodx"].getValueString() == "0"  # not tileable: the Morton grid
         targets = {i.getTarget() for i in doc.getImplementations() if i.getNodeDefString() == node}
         assert targets == {"genglsl", "genosl", "genmsl"}
     broken = mx.createDocument()
@@ -110,10 +124,10 @@ def test_the_library_validates_and_defines_the_nodes(library):
 
 
 @pytest.mark.parametrize("kind", GENERATORS)
-def test_every_generator_makes_both_nodes(library, kind):
+def test_every_generator_makes_every_node(library, kind):
     doc, search = library["band-limited-square"]
     made = shaders(doc, search, kind)
-    assert set(made) == {"gabor_noise2d_out", "phasor_noise2d_out"}
+    assert set(made) == {f"{node}_out" for node in NODES}
     for name, shader in made.items():
         code = shader.getSourceCode(genshader.PIXEL_STAGE)
         function = "mx_" + name.replace("_out", "_float")
@@ -133,22 +147,27 @@ def test_generated_glsl_compiles(library, tmp_path):
             assert done.returncode == 0, done.stdout[-2000:]
 
 
-def draw(gl, shader, scene: Scene, values: dict) -> np.ndarray:
-    """MaterialX's generated GLSL, both stages, over scene.size: a quad with texcoord
-    (0, 0) … (1, 1), the node's inputs set to their exact values (MaterialX prints the
-    uniforms' defaults with 6 decimals); red channel, row 0 = top."""
+def draw(gl, shader, scene: Scene, values: dict | None = None) -> np.ndarray:
+    """MaterialX's generated GLSL, both stages, over scene.size: a quad with position and
+    texcoord (0, 0) … (1, 1) (u_viewProjectionMatrix mapping it onto the viewport), the
+    node's inputs at their defaults in the shader or set to `values` (exact) where given;
+    red channel, row 0 = top."""
     ctx = gl.ctx
     program = ctx.program(vertex_shader=shader.getSourceCode(genshader.VERTEX_STAGE),
                           fragment_shader=shader.getSourceCode(genshader.PIXEL_STAGE))
+    onto = np.array([[2, 0, 0, -1], [0, 2, 0, -1], [0, 0, 1, 0], [0, 0, 0, 1]], "f4")
+    program["u_viewProjectionMatrix"].write(onto.T.tobytes())  # column-major
     for name in program:
         key = name.split("1_", 1)[-1]
-        if name.startswith(("gabor_noise2d1_", "phasor_noise2d1_")) and key in values:
-            kind = int if key in ("mode", "seed", "profile") else float
+        if values and name.startswith(tuple(f"{node}1_" for node in NODES)) and key in values:
+            kind = int if key in ("mode", "seed", "profile", "periodx", "periody") else float
             value = [kind(v) for v in values[key].split(",")]
             program[name] = value[0] if len(value) == 1 else tuple(value)
-    quad = np.array([-1, -1, 0, 0, 0, 1, -1, 0, 1, 0, -1, 1, 0, 0, 1, 1, 1, 0, 1, 1], "f4")
+    quad = np.array([0, 0, 0, 0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1, 1, 1, 0, 1, 1], "f4")
     buffer = ctx.buffer(quad.tobytes())
-    vao = ctx.vertex_array(program, [(buffer, "3f 2f", "i_position", "i_texcoord_0")])
+    attributes = (buffer, "3f 2f", "i_position", "i_texcoord_0") if "i_texcoord_0" in program \
+        else (buffer, "3f 8x", "i_position")  # the 3-D node reads the position only
+    vao = ctx.vertex_array(program, [attributes])
     target = Target(ctx, scene.size)
     try:
         target.framebuffer.use()
@@ -160,25 +179,50 @@ def draw(gl, shader, scene: Scene, values: dict) -> np.ndarray:
     return rgba.reshape(scene.height, scene.width, 4)[::-1, :, 0]
 
 
+def truths(scene: Scene) -> dict:
+    """What each node draws, by `gabor render`: the 2-D value and phasor noise of the scene's
+    parameters (tileable as it is), the 3-D node the slice z of its solid noise."""
+    flat = {key: getattr(scene, key) for key in ("params", "width", "height", "center",
+                                                 "profile", "duty", "tileable")}
+    solid = {key: getattr(scene, key) for key in ("params", "width", "height", "center", "z",
+                                                  "direction", "elevation_min",
+                                                  "elevation_max")}
+    return {"gabor_noise2d": Scene(**flat, signal="value"),
+            "phasor_noise2d": Scene(**flat, signal="phasor"),
+            "gabor_noise3d": Scene(**solid, dim=3)}
+
+
+def node_values(scene: Scene, node: str) -> dict:
+    if node == "gabor_noise3d":
+        solid = truths(scene)[node].solid
+        return materialx.defaults3(solid, scene.size, scene.center, scene.z)
+    return materialx.defaults(scene.params, scene.size, scene.center,
+                              (scene.signal, scene.profile, scene.duty),
+                              scene.grid() if scene.tileable else None)
+
+
 @pytest.mark.parametrize("case", CASES)
 def test_generated_glsl_draws_gabor_render(library, gl, case):
+    """Each node's generated GLSL, its inputs set to the document's values, is `gabor render`'s
+    picture within 1/255 on ≥ 99.9 % of pixels. Its uniforms' defaults, as MaterialX's
+    generator prints them (6 decimals), draw the same picture within 1e-4 where the flags'
+    values have 6 decimals or fewer; where not ("digits") within 1/255 on ≥ 99 %: the shifted
+    parameters move a few kernels' truncation edges across pixel centres."""
     scene = CASES[case]
     doc, search = library[case]
-    values = materialx.defaults(scene.params, scene.size, scene.center,
-                                (scene.signal, scene.profile, scene.duty))
     made = shaders(doc, search, "glsl")
-    for name, want_scene in (("gabor_noise2d_out", Scene(**{**vars_of(scene), "signal": "value"})),
-                             ("phasor_noise2d_out", Scene(**{**vars_of(scene), "signal": "phasor"}))):
-        got = draw(gl, made[name], scene, values)
+    for node, want_scene in truths(scene).items():
         want = picture(render_scene(want_scene, "gl", "egl"), want_scene)
         assert want.std() > 0.05
+        got = draw(gl, made[f"{node}_out"], scene, node_values(scene, node))
         error = np.abs(got.astype(np.float64) - want)
-        assert np.mean(error <= 1.0 / 255.0) >= 0.999, (name, error.max())
-
-
-def vars_of(scene: Scene) -> dict:
-    return {key: getattr(scene, key) for key in ("params", "width", "height", "center",
-                                                 "profile", "duty")}
+        assert np.mean(error <= 1.0 / 255.0) >= 0.999, (node, error.max())
+        as_printed = draw(gl, made[f"{node}_out"], scene)
+        if case == "digits":
+            error = np.abs(as_printed.astype(np.float64) - want)
+            assert np.mean(error <= 1.0 / 255.0) >= 0.99, (node, error.max())
+        else:  # derived values (the direction (cos, sin, 0) of omega0) lose a few digits
+            assert np.mean(np.abs(as_printed - got) <= 1e-4) >= 0.999, node
 
 
 def test_cli_writes_the_folder_all_or_nothing(tmp_path):
@@ -192,7 +236,7 @@ def test_cli_writes_the_folder_all_or_nothing(tmp_path):
     assert not (out / "stale.txt").exists()  # replaced whole
     assert 'name="F0" type="float" value="0.1"' in (out / "gabor_defs.mtlx").read_text()
     assert sorted(p.name for p in tmp_path.iterdir()) == ["gabor-mtlx"]  # no debris
-    for args, flag in ((["--tileable"], "--tileable"), (["--dim", "3"], "--target"), ([], "--out")):
+    for args, flag in ((["--generator", "blender"], "--target"), ([], "--out")):
         where = [] if flag == "--out" else ["--out", tmp_path / "other"]
         refused = gabor_here("snippet", "--target", "materialx", *args, *where)
         assert refused.returncode == 2 and refused.stderr.startswith(f"gabor: error: {flag}:")
@@ -212,9 +256,10 @@ def test_a_failed_folder_write_leaves_the_old_folder_and_no_debris(tmp_path):
 
 @pytest.mark.slow
 def test_generated_osl_compiles_in_cycles(library, tmp_path):
-    """MaterialX's OSL of both nodes, with its include files beside it, compiles in Blender's
-    Cycles and renders (its texcoord is OSL's u, v: Cycles' per-triangle parameters, so the
-    picture is not compared)."""
+    """MaterialX's OSL of every node, with its include files beside it, compiles in Blender's
+    Cycles and renders: the 3-D node (position = Pobject, the plane's 0 … 1) is `gabor render
+    --dim 3`'s picture within 1e-3 on ≥ 99 % of pixels; the 2-D nodes' texcoord is OSL's u, v
+    (Cycles' per-triangle parameters), so their pictures are not compared."""
     import importlib.util
     import sys
 
@@ -231,7 +276,7 @@ def test_generated_osl_compiles_in_cycles(library, tmp_path):
                             "include")
     for name in os.listdir(includes):
         shutil.copy(os.path.join(includes, name), tmp_path / name)
-    doc, search = library["band-limited-square"]
+    doc, search = library["solid"]  # square: the plane 0 … 1 is its view
     jobs = []
     for name, shader in shaders(doc, search, "osl").items():  # its output: NAME1
         source = tmp_path / f"{name}.osl"
@@ -240,8 +285,13 @@ def test_generated_osl_compiles_in_cycles(library, tmp_path):
                      "region": [0, 0, 1, 1], "output": f"{name}1"})
     (tmp_path / "jobs.json").write_text(json.dumps(jobs))
     done = subprocess.run([str(compare.blender_python()), str(compare.HARNESS), "--osl-jobs",
-                           str(tmp_path / "jobs.json"), "--size", "16"],
+                           str(tmp_path / "jobs.json"), "--size", "48"],
                           capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, (done.stdout + done.stderr)[-1500:]
     for name in ("gabor_noise2d_out", "phasor_noise2d_out"):
         assert compare.read_exr(tmp_path / f"{name}.exr").std() > 0.01
+    got = compare.read_exr(tmp_path / "gabor_noise3d_out.exr")[..., 0].astype(np.float64)
+    want_scene = truths(CASES["solid"])["gabor_noise3d"]
+    want = picture(render_scene(want_scene, "gl", "egl"), want_scene)
+    error = np.abs(got - want)
+    assert want.std() > 0.05 and np.mean(error <= 1e-3) >= 0.99, (error.max(), np.mean(error <= 1e-3))

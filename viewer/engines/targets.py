@@ -19,7 +19,8 @@ DESCRIPTIONS = {
            "blender_gabor.osl) for Cycles and other OSL renderers; the l09 2-D noise (filtered "
            "from Dx/Dy), its solid 3-D noise and Blender's node",
     "materialx": "a folder: a MaterialX node library (nodedefs ND_gabor_noise2d_float, "
-                 "ND_phasor_noise2d_float; genglsl, genosl, genmsl implementations); --out FOLDER",
+                 "ND_phasor_noise2d_float, ND_gabor_noise3d_float; genglsl, genosl, genmsl "
+                 "implementations); --out FOLDER",
     "godot": "a folder for res://addons/gabor: .gdshaderinc, an example .gdshader and a "
              "visual shader node script; --out FOLDER",
     "unity": "a folder: a UPM package with the Shader Graph Custom Function file (HLSL, "
@@ -29,5 +30,6 @@ DESCRIPTIONS = {
 }
 PORTS = {target: ("l09-2d",) for target in ("osl", "materialx", "godot", "unity", "unreal")}
 PORTS["osl"] = ("l09-2d", "l09-3d", "blender-2d", "blender-3d")
+PORTS["materialx"] = ("l09-2d", "l09-3d")
 PORTS["wgsl"] = ("l09-2d", "blender-2d", "blender-3d")
 FOLDERS = ("materialx", "godot", "unity", "unreal")  # they write a folder (--out FOLDER)  # a target with its own port: the noise models it covers
