@@ -23,7 +23,8 @@ BAND = GaborParams(**{**PRESETS["report-iso-1"].to_dict(), "mode": "band-limited
                       "seed": 12345})
 SCENE = Scene(params=BAND, width=64, height=48, center=(-20.0, 30.0), profile="square",
               duty=0.3)
-ANISO = Scene(params=PRESETS["report-aniso-2"], width=64, height=48, center=(37.0, -12.0))
+ANISO = Scene(params=PRESETS["report-aniso-2"], width=64, height=48, center=(37.0, -12.0),
+              tileable=True)  # the periodic grid through PeriodX, PeriodY, CellX, CellY
 
 
 def arguments(scene: Scene, literal=lambda text: text) -> str:
@@ -61,7 +62,8 @@ def glsl_entry(scene: Scene) -> str:
 def assert_pictures(gl, got_value: np.ndarray, got_phasor: np.ndarray, scene: Scene):
     for got, signal in ((got_value, "value"), (got_phasor, "phasor")):
         want_scene = Scene(**{**{k: getattr(scene, k) for k in (
-            "params", "width", "height", "center", "profile", "duty")}, "signal": signal})
+            "params", "width", "height", "center", "profile", "duty", "tileable")},
+            "signal": signal})
         want = picture(render_scene(want_scene, "gl", "egl"), want_scene)
         assert want.std() > 0.05
         error = np.abs(got.astype(np.float64) - want)
@@ -93,11 +95,12 @@ def test_hlsl_package_draws_gabor_render(gl, tmp_path, target, half):
     assert_pictures(gl, red, green, scene)
 
 
-def test_godot_include_draws_gabor_render(gl):
-    files = packages.generate_package("godot", SCENE)
-    fragment = "#version 330 core\n" + files["gabor.gdshaderinc"] + glsl_entry(SCENE)
-    red, green = draw_channels(gl, fragment, SCENE, flip=True)
-    assert_pictures(gl, red, green, SCENE)
+@pytest.mark.parametrize("scene", (SCENE, ANISO), ids=("band-limited", "tileable"))
+def test_godot_include_draws_gabor_render(gl, scene):
+    files = packages.generate_package("godot", scene)
+    fragment = "#version 330 core\n" + files["gabor.gdshaderinc"] + glsl_entry(scene)
+    red, green = draw_channels(gl, fragment, scene, flip=True)
+    assert_pictures(gl, red, green, scene)
 
 
 def test_the_packages_hold_what_their_engines_expect():
@@ -123,26 +126,32 @@ def test_the_packages_hold_what_their_engines_expect():
     assert "GaborNoise_float(UV, SizePx, OffsetPx, K, A, F0" in unreal["README.md"]
 
 
-def test_cli_writes_each_package_and_refuses_tileable(tmp_path):
+def test_cli_writes_each_package_and_refuses_the_blender_node(tmp_path):
     for target in ("godot", "unity", "unreal"):
         out = tmp_path / target
         done = gabor_here("snippet", "--target", target, "--out", out)
         assert done.returncode == 0, done.stderr
         assert sorted(str(p.relative_to(out)) for p in out.rglob("*") if p.is_file()) == \
             sorted(packages.generate_package(target, Scene()))
-    refused = gabor_here("snippet", "--target", "unity", "--tileable", "--out", tmp_path / "t")
-    assert refused.returncode == 2 and refused.stderr.startswith("gabor: error: --tileable:")
+    tiled = gabor_here("snippet", "--target", "godot", "--tileable", "--size", "64x48",
+                       "--out", tmp_path / "godot")
+    assert tiled.returncode == 0, tiled.stderr
+    assert "uniform int period_x = 3;" in (tmp_path / "godot" / "gabor_noise.gdshader").read_text()
+    refused = gabor_here("snippet", "--target", "unity", "--generator", "blender",
+                         "--out", tmp_path / "t")
+    assert refused.returncode == 2 and refused.stderr.startswith("gabor: error: --target:")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["godot", "unity", "unreal"]
 
 
-def test_godot_compiles_the_package_shader(tmp_path):
+@pytest.mark.parametrize("scene", (SCENE, ANISO), ids=("band-limited", "tileable"))
+def test_godot_compiles_the_package_shader(tmp_path, scene):
     """The package's gabor_noise.gdshader, its include inlined (the web build cannot read
     res://), through Godot's own shader compiler (tests/test_webgl.py's Godot web harness)."""
     import test_webgl
 
     if not test_webgl.GODOT_WEB or test_webgl.CHROMIUM is None:
         pytest.skip("no Godot web build (set GABOR_GODOT_WEB, see tests/test_webgl.py)")
-    files = packages.generate_package("godot", SCENE)
+    files = packages.generate_package("godot", scene)
     include = '#include "res://addons/gabor/gabor.gdshaderinc"'
     shader = files["gabor_noise.gdshader"].replace(include, files["gabor.gdshaderinc"])
     said = "\n".join(test_webgl.godot_compile(shader, tmp_path / "profile"))

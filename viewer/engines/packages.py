@@ -5,7 +5,8 @@ Each package calls the same two entry functions, written once in GLSL below and 
 shaders/lib/gabor.glsl (its parts and gabor_signal.glsl inlined):
 
     GaborNoise_float(uv, sizePx, offsetPx, k, a, f0, omega0, impulses, mode, seed, f0Min,
-                     f0Max, omegaMin, omegaMax, out n, out value)
+                     f0Max, omegaMin, omegaMax, periodX, periodY, cellX, cellY, out n,
+                     out value)
     PhasorNoise_float(uv, sizePx, offsetPx, …, omegaMax, profile, duty, out value)
 
 the noise at offsetPx + uv · sizePx px, Shader Graph's Custom Function convention (float
@@ -39,6 +40,10 @@ INPUTS = (
     ("F0Max", "F0_max", "band-limited: highest frequency, cycles/px"),
     ("OmegaMin", "omega_min", "band-limited: lowest orientation, rad"),
     ("OmegaMax", "omega_max", "band-limited: highest orientation, rad"),
+    ("PeriodX", ("period", 0), "tileable: cells per period in x, a whole number (0: not tiled)"),
+    ("PeriodY", ("period", 1), "tileable: cells per period in y, a whole number (0: not tiled)"),
+    ("CellX", ("size", 0), "tileable: cell width, px (>= the kernel radius)"),
+    ("CellY", ("size", 1), "tileable: cell height, px (>= the kernel radius)"),
 )
 PHASOR_INPUTS = (("Profile", "0 sine, 1 sawtooth, 2 square"),
                  ("Duty", "the square profile's duty, (0, 1)"))
@@ -57,7 +62,8 @@ ENTRY_GLSL = f"""
 // ---- the packages' entry functions: the noise at offsetPx + uv * sizePx px ----
 GaborParams gaborPackageParams({SCALARS}) {{
     GaborParams g = gaborParams(k, a, f0, omega0, impulses, int(mode), uint(seed));
-    return gaborBandLimits(g, f0Min, f0Max, omegaMin, omegaMax);
+    g = gaborBandLimits(g, f0Min, f0Max, omegaMin, omegaMax);
+    return gaborPeriodic(g, ivec2(int(periodX), int(periodY)), vec2(cellX, cellY));  // 0: Morton
 }}
 
 // n: the raw noise; value = clamp(0.5 + 0.5 n / (3 sigma), 0, 1)
@@ -85,16 +91,17 @@ void PhasorNoise_float(vec2 uv, vec2 sizePx, vec2 offsetPx, {SCALARS},
 # a Vulkan program whose main calls both entry functions with run-time values, so that
 # SPIR-V keeps them (and everything they call) for spirv-cross to translate
 KEEPER = """
-layout(std140, set = 0, binding = 0) uniform GaborInputs { vec4 i[5]; } inputs;
+layout(std140, set = 0, binding = 0) uniform GaborInputs { vec4 i[6]; } inputs;
 layout(location = 0) out vec4 fragColor;
 
 void main() {
     vec4 a = inputs.i[0], b = inputs.i[1], c = inputs.i[2], d = inputs.i[3], e = inputs.i[4];
+    vec4 f = inputs.i[5];
     float n, v, w;
     GaborNoise_float(a.xy, a.zw, b.xy, b.z, b.w, c.x, c.y, c.z, c.w, d.x, d.y, d.z, d.w, e.x,
-                     n, v);
+                     e.y, e.z, e.w, f.x, n, v);
     PhasorNoise_float(a.xy, a.zw, b.xy, b.z, b.w, c.x, c.y, c.z, c.w, d.x, d.y, d.z, d.w, e.x,
-                      e.y, e.z, w);
+                      e.y, e.z, e.w, f.x, f.y, f.z, w);
     fragColor = vec4(n, v, w, 1.0);
 }
 """
@@ -130,9 +137,6 @@ def check(scene):
     if scene.params.mode not in MODES:
         raise ParamError("mode", f"the packages draw {', '.join(MODES)} noise, "
                                  f"got {scene.params.mode!r}")
-    if scene.tileable:
-        raise ParamError("tileable", "the packages' entry functions draw the Morton grid "
-                                     "only; gaborPeriodic is in the library (docs/snippet.md)")
 
 
 def glsl_library() -> str:
@@ -152,11 +156,16 @@ def hlsl_library(header: str) -> str:
 
 
 def values(scene) -> dict:
-    """Each input's value for the scene, as GLSL float literals, UV 0 … 1 spanning its view."""
+    """Each input's value for the scene, as GLSL float literals, UV 0 … 1 spanning its view;
+    tileable: the scene's grid (else periods 0)."""
     p, (w, h), (cx, cy) = scene.params, scene.size, scene.center
+    grid = scene.grid() if scene.tileable else None
     out = {"SizePx": (w, h), "OffsetPx": (cx - w / 2, cy - h / 2),
            "Profile": ("sine", "sawtooth", "square").index(scene.profile), "Duty": scene.duty}
     for name, key, _ in INPUTS:
+        if isinstance(key, tuple):
+            out[name] = getattr(grid, key[0])[key[1]] if grid else 0
+            continue
         value = getattr(p, key)
         out[name] = MODES.index(value) if isinstance(value, str) else value
     return {k: tuple(literal("float", x) for x in v) if isinstance(v, tuple)
@@ -187,13 +196,18 @@ uniform float F0_min : hint_range(0.0, 0.5) = {F0Min};
 uniform float F0_max : hint_range(0.0, 0.5) = {F0Max};
 uniform float omega_min : hint_range(-3.1416, 3.1416) = {OmegaMin};
 uniform float omega_max : hint_range(-3.1416, 3.1416) = {OmegaMax};
+uniform int period_x = {period_x};  // tileable: cells per period (0: not tiled)
+uniform int period_y = {period_y};
+uniform float cell_x = {CellX};  // tileable: cell size, px
+uniform float cell_y = {CellY};
 uniform vec2 size_px = vec2({SizePx[0]}, {SizePx[1]});
 uniform vec2 offset_px = vec2({OffsetPx[0]}, {OffsetPx[1]});
 
 void fragment() {{
     float n, v;
     GaborNoise_float(vec2(UV.x, 1.0 - UV.y), size_px, offset_px, K, a, F0, omega0, impulses,
-                     float(mode), float(seed), F0_min, F0_max, omega_min, omega_max, n, v);
+                     float(mode), float(seed), F0_min, F0_max, omega_min, omega_max,
+                     float(period_x), float(period_y), cell_x, cell_y, n, v);
     COLOR = vec4(vec3(v), 1.0);
 }}
 """
@@ -282,7 +296,8 @@ def godot(scene) -> dict:
     check(scene)
     v = values(scene)
     banner = comment_banner("Godot")
-    fields = {**v, "mode": MODES.index(scene.params.mode), "seed": int(scene.params.seed)}
+    fields = {**v, "mode": MODES.index(scene.params.mode), "seed": int(scene.params.seed),
+              "period_x": int(float(v["PeriodX"])), "period_y": int(float(v["PeriodY"]))}
     defaults = (["Vector2(0, 0)", f"Vector2({v['SizePx'][0]}, {v['SizePx'][1]})",
                  f"Vector2({v['OffsetPx'][0]}, {v['OffsetPx'][1]})"]
                 + [v[name] for name, _, _ in INPUTS])
