@@ -2,11 +2,11 @@
 code run: Unity's and Unreal's HLSL through glslang's HLSL front end (an entry point calling
 GaborNoise_float, GaborNoise_half and PhasorNoise_float), SPIR-V → GLSL (spirv-cross), drawn by
 moderngl; Godot's include as GLSL drawn the same way; each is `gabor render`'s picture within
-1/255. Godot's own compiler, Unity and Unreal did not run here (docs/snippet.md)."""
+1/255. Godot itself runs the package in tests/test_godot.py; Unity and Unreal did not run
+here (docs/snippet.md)."""
 
 from __future__ import annotations
 
-import itertools
 import json
 
 import numpy as np
@@ -142,80 +142,3 @@ def test_cli_writes_each_package_and_refuses_the_blender_node(tmp_path):
                          "--out", tmp_path / "t")
     assert refused.returncode == 2 and refused.stderr.startswith("gabor: error: --target:")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["godot", "unity", "unreal"]
-
-
-@pytest.mark.parametrize("scene", (SCENE, ANISO), ids=("band-limited", "tileable"))
-def test_godot_compiles_the_package_shader(tmp_path, scene):
-    """The package's gabor_noise.gdshader, its include inlined (the web build cannot read
-    res://), through Godot's own shader compiler (tests/test_webgl.py's Godot web harness)."""
-    import test_webgl
-
-    if not test_webgl.GODOT_WEB or test_webgl.CHROMIUM is None:
-        pytest.skip("no Godot web build (set GABOR_GODOT_WEB, see tests/test_webgl.py)")
-    files = packages.generate_package("godot", scene)
-    include = '#include "res://addons/gabor/gabor.gdshaderinc"'
-    shader = files["gabor_noise.gdshader"].replace(include, files["gabor.gdshaderinc"])
-    said = "\n".join(test_webgl.godot_compile(shader, tmp_path / "profile"))
-    assert "SHADER ERROR" not in said and "compilation failed" not in said, said
-
-
-SMOOTH = Scene(params=GaborParams(K=1.0, a=0.02, F0=0.03, omega0=0.6, impulses=32.0),
-               width=48, height=48, center=(37.0, -12.0))  # slow enough for a camera's view
-
-
-def godot_picture(shader: str, tmp_path) -> np.ndarray:
-    """Godot's canvas (H×W×3 float) with `shader` on the web viewer's plane."""
-    import base64
-
-    import OpenImageIO as oiio
-    import test_webgl
-
-    if not test_webgl.GODOT_WEB or test_webgl.CHROMIUM is None:
-        pytest.skip("no Godot web build (set GABOR_GODOT_WEB, see tests/test_webgl.py)")
-    said, url = test_webgl.godot_run(shader, tmp_path / "profile", mesh="Plane", size=256)
-    assert not any("SHADER ERROR" in line for line in said), said
-    (tmp_path / "godot.png").write_bytes(base64.b64decode(url.split(",", 1)[1]))
-    return oiio.ImageInput.open(str(tmp_path / "godot.png")).read_image(format="float")[..., :3]
-
-
-def display_fit(got: np.ndarray, want: np.ndarray) -> np.ndarray:
-    """|got − f(want)| on half the pixels (a checkerboard) where got is not clipped, f the
-    monotone curve (64 medians) fitted on the other half: Godot's tone mapping."""
-    train = np.add.outer(np.arange(got.shape[0]), np.arange(got.shape[1])) % 2 == 0
-    points = [(np.median(want[m]), np.median(got[m])) for lo in np.linspace(0, 1, 64, False)
-              if (m := train & (want >= lo) & (want < lo + 1 / 64)).sum() > 10]
-    x, y = np.array(points).T
-    live = ~train & (got > 0) & (got < 1)
-    return np.abs(got - np.interp(want, x, np.maximum.accumulate(y)))[live]
-
-
-@pytest.mark.slow
-def test_godot_runs_the_package_noise(tmp_path):
-    """The include's GaborNoise_float in a spatial shader on the Godot web viewer's plane (its
-    camera faces it): the square it fills, matched to `gabor render` of the same UV 0 … 1
-    view (its edges to within a pixel, searched), is that picture up to the viewer's tone
-    mapping, a monotone curve: within 2/255 on ≥ 99 % of the unclipped pixels."""
-    v = packages.values(SMOOTH)
-    calls = ", ".join([*(f"vec2({', '.join(v[k])})" for k in ("SizePx", "OffsetPx")),
-                       *(v[name] for name, _, _ in packages.INPUTS)])
-    shader = ("shader_type spatial;\nrender_mode unshaded;\n"
-              + packages.generate_package("godot", SMOOTH)["gabor.gdshaderinc"]
-              + "\nvoid fragment() {\n    float n, v;\n"
-              f"    GaborNoise_float(vec2(UV.x, 1.0 - UV.y), {calls}, n, v);\n"
-              "    ALBEDO = vec3(v);\n}\n")
-    image = godot_picture(shader, tmp_path)
-    grey = (image[..., 0] == image[..., 1]) & (image[..., 1] == image[..., 2])
-    rows, cols = (np.flatnonzero(grey.sum(axis) > 0.5 * grey.sum(axis).max()) for axis in (1, 0))
-    assert len(rows) > 100 and abs(len(rows) - len(cols)) <= 2, (len(rows), len(cols))
-    top, left = rows[0] + 2, cols[0] + 2  # the inner pixels (the edges are blended)
-    got = image[top:rows[-1] - 1, left:cols[-1] - 1, 0].astype(np.float64)
-    height, width = got.shape
-    best = 0.0
-    for dx, dy, dn in itertools.product((-1, -0.5, 0, 0.5, 1), (-1, -0.5, 0, 0.5, 1), (-1, 0, 1)):
-        zoom = (len(cols) + dn) / SMOOTH.width  # output px per noise px
-        centre = (SMOOTH.center[0] - 24 + (left - cols[0] - dx + width / 2) / zoom,
-                  SMOOTH.center[1] + 24 - (top - rows[0] - dy + height / 2) / zoom)
-        view = Scene(params=SMOOTH.params, width=width, height=height, center=centre, zoom=zoom)
-        error = display_fit(got, picture(render_scene(view, "gl", "egl"), view))
-        best = max(best, float(np.mean(error <= 2 / 255)))
-    assert best >= 0.99, best
