@@ -39,7 +39,7 @@ CASES = {  # name → scene; every node of the example is drawn for each (3-D: t
     "tileable": Scene(params=PRESETS["report-iso-1"], width=64, height=48, center=(10.0, -5.0),
                       tileable=True),
     "solid": Scene(params=BAND, width=48, height=48, center=(3.0, 40.0), dim=3, z=7.25,
-                   elevation_min=-0.3, elevation_max=0.9, zoom=0.75),
+                   elevation_min=-0.3, elevation_max=0.9, zoom=1.25),
     "digits": Scene(params=UGLY, width=48, height=48, center=(123.456789012, -98.7654321),
                     dim=3, z=-3.14159265358979, direction=(0.3, -0.2, 0.9)),
 }

@@ -26,7 +26,8 @@ SIZE = dict(width=64, height=48)
 SOLID = {  # near the origin: Cycles' coordinates are float32
     "anisotropic": Scene(params=PRESETS["report-aniso-2"], **SIZE, center=(37.0, -12.0), dim=3,
                          z=5.5, direction=(1.0, 0.5, 0.25)),
-    "isotropic": Scene(params=ISO, **SIZE, center=(-20.0, 8.0), dim=3, z=-13.0),
+    "isotropic": Scene(params=ISO, **SIZE, center=(-20.0, 8.0), dim=3, z=-13.0,
+                       zoom=1.5),  # the shader's zoom: Coordinate / zoom is px of the noise
     "band-limited": Scene(params=BAND, **SIZE, center=(3.0, 40.0), dim=3, z=2.0,
                           elevation_min=-0.3, elevation_max=0.9),
 }
@@ -82,7 +83,8 @@ def cycles(tmp_path_factory):
     for name, scene in SOLID.items():
         source = folder / f"solid-{name}.osl"
         source.write_text(registry.generate("osl", scene))
-        add(("solid", name, "Value"), source, region=region(scene))
+        add(("solid", name, "Value"), source,
+            region=[scene.zoom * x for x in region(scene)])  # output px
     for name, scene in NODES.items():
         source = folder / f"osl-{name}.osl"
         source.write_text(registry.generate("osl", scene))

@@ -25,7 +25,7 @@ BAND = GaborParams(**{**PRESETS["report-iso-1"].to_dict(), "mode": "band-limited
 SCENE = Scene(params=BAND, width=64, height=48, center=(-20.0, 30.0), profile="square",
               duty=0.3)
 ANISO = Scene(params=PRESETS["report-aniso-2"], width=64, height=48, center=(37.0, -12.0),
-              zoom=2.5, tileable=True)  # --zoom: the view span SizePx, OffsetPx; tileable: the
+              zoom=1.25, tileable=True)  # --zoom: the view span SizePx, OffsetPx; tileable: the
 #                                            periodic grid through PeriodX, PeriodY, CellX, CellY
 
 
