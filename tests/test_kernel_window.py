@@ -1,7 +1,8 @@
 """The smooth kernel window (--kernel-window smooth, docs/spec.md §2): the window's value and
 slope continuous at 0.8 r and r, its energy against the kernel integrated on a grid, GLSL =
-numpy, no disc edges in sparse noise, σ and the filtered σ as measured, the default's files
-unchanged, the flag's errors."""
+numpy, no disc edges in sparse noise, σ and the filtered σ as measured, the window's spectrum
+table against the FFT of the sampled envelope, the spectral views GLSL = numpy and against the
+periodogram, the default's files unchanged, the flag's errors."""
 
 from __future__ import annotations
 
@@ -13,7 +14,9 @@ import pytest
 
 from conftest import gabor_here
 from viewer.core import GaborParams, Scene
-from viewer.core.l09 import filtering, reference
+from viewer.api import render_scene
+from viewer.core.l09 import filtering, reference, spectrum
+from viewer.core.l09 import window as window_spectrum
 from viewer.core.model.params import smooth_window, window_energy
 
 SMOOTH = GaborParams(kernel_window="smooth")
@@ -63,6 +66,63 @@ def test_smooth_glsl_matches_numpy(gl, name):
     truncated = reference.render(dataclasses.replace(
         scene, params=dataclasses.replace(params, kernel_window="truncated")))
     assert np.abs(truncated - want).max() > 0.05 * params.sigma  # the window changes the noise
+
+
+def test_window_spectrum_table_is_the_fft_of_the_sampled_envelope():
+    """The table's T(|f|/a) against h² · DFT of the windowed envelope sampled every h = 1/(100 a)
+    on 512² points (aliasing from beyond 50 a below 1e-7): within 1.5e-6 of the Gaussian's
+    peak out to 45 a; the Gaussian's closed form is 0.09 off."""
+    a, n = 1.0, 512
+    h = 1.0 / (100.0 * a)
+    r = GaborParams(a=a).radius
+    x = (np.arange(n) - n // 2) * h
+    d2 = (x[None] ** 2 + x[:, None] ** 2) / r**2
+    envelope = np.where(d2 < 1.0, np.exp(-math.pi * a * a * r * r * d2) * reference.window(d2), 0.0)
+    fft = h * h * np.fft.fftshift(np.fft.fft2(np.fft.ifftshift(envelope))).real * a * a
+    f = (np.arange(n) - n // 2) / (n * h)
+    x2 = (f[None] ** 2 + f[:, None] ** 2) / a**2
+    near = x2 < 45.0**2
+    assert np.abs(window_spectrum.envelope_spectrum(x2) - fft)[near].max() < 1.5e-6
+    assert np.abs(np.exp(-math.pi * x2) - fft)[near].max() > 0.08
+
+
+SPECTRAL = {"anisotropic-kernel": ({}, "kernel-spectrum", False),
+            "isotropic-noise-filtered": ({"mode": "isotropic"}, "noise-spectrum", True),
+            "band-limited-noise": ({"mode": "band-limited"}, "noise-spectrum", False)}
+
+
+@pytest.mark.parametrize("name", SPECTRAL)
+def test_smooth_spectral_views_glsl_match_numpy(gl, name):
+    """The spectrum views through the window's table: GLSL = numpy within 2e-6 of the peak
+    (measured ≤ 5.3e-7); the Gaussian's closed form differs by > 5 %."""
+    extra, view, filtered = SPECTRAL[name]
+    params = GaborParams(kernel_window="smooth", impulses=8, seed=3, **extra)
+    scene = Scene(params=params, width=32, height=32, view=view, filter=filtered, fmax=0.25)
+    got, want = gl.render(scene), reference.render(scene)
+    assert np.abs(got - want).max() < 2e-6 * want.max()
+    truncated = reference.render(dataclasses.replace(
+        scene, params=dataclasses.replace(params, kernel_window="truncated")))
+    assert np.abs(truncated - want).max() > 0.05 * want.max()
+
+
+def test_smooth_noise_spectrum_is_the_periodograms():
+    """Tileable smooth noise (no window effect), 16 seeds of 128² periodograms pooled: the share
+    of the power in the noise spectrum's region above 10 % of its peak is the noise-spectrum
+    view's within 0.005 (measured 0.9196 vs 0.9213, seeds' σ 0.0016); the Gaussian's is
+    0.9326."""
+    params = GaborParams(kernel_window="smooth", F0=0.2, omega0=0.8, a=0.1, impulses=64)
+    scene = Scene(params=params, width=128, height=128, view="periodogram", tileable=True)
+    pooled = np.mean([render_scene(dataclasses.replace(
+        scene, params=dataclasses.replace(params, seed=7919 * k + 3)), "gl", "egl")
+        for k in range(16)], axis=0)
+    sums = render_scene(dataclasses.replace(scene, view="noise-spectrum"), "gl", "egl")
+    region = sums > 0.1 * sums.max()
+    gaussian = spectrum.expected_on_grid(dataclasses.replace(
+        scene, params=dataclasses.replace(params, kernel_window="truncated")))
+    share = {name: values[region].sum() / values.sum()
+             for name, values in (("periodogram", pooled), ("sums", sums), ("gaussian", gaussian))}
+    assert abs(share["periodogram"] - share["sums"]) < 0.005
+    assert abs(share["gaussian"] - share["sums"]) > 0.01
 
 
 def second_difference(values: np.ndarray) -> float:

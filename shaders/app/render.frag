@@ -5,6 +5,7 @@
 // so that the snippet reads the spectrum table u_table (GABOR_TABLE_SIZE: set by the renderer)
 #include "previewer_uniforms.glsl"
 #define GABOR_TABLE u_table
+#define GABOR_WINDOW_SPECTRUM u_windowSpectrum  // GABOR_WINDOW_SPECTRUM_SIZE: the renderer
 #include "gabor.glsl"
 
 // RENDER_VIEW (set by the renderer, which reads these codes: viewer/gl/codes.py) compiles one

@@ -22,7 +22,7 @@ from typing import Iterator
 
 import numpy as np
 
-from ..core.model.params import TABLE_MAX
+from ..core.model.params import TABLE_MAX, WINDOW_SPECTRUM_SIZE
 from ..core.model.scene import Scene, is_complex, work_per_pixel
 from . import codes, fastpath, shaders
 from .context import create_context, describe
@@ -127,7 +127,8 @@ class GLRenderer:
                        **({"RENDER_FILTER": 1} if filtered else {}),
                        **({"RENDER_COMPLEX": 1} if layout.complex else {}),
                        **({"RENDER_DIM": 3} if dim == 3 else {}),
-                       **({"GABOR_KERNEL_WINDOW": 1} if smooth else {}), **self.defines}
+                       **({"GABOR_KERNEL_WINDOW": 1, "GABOR_WINDOW_SPECTRUM_SIZE":
+                           WINDOW_SPECTRUM_SIZE} if smooth else {}), **self.defines}
             self.programs[key] = fastpath.TablePass(self.ctx, defines) \
                 if layout.view_code == TABLE_VIEW else FullscreenPass(self.ctx, self.fragment, defines)
         return self.programs[key]

@@ -13,11 +13,12 @@ records to define at start-up (docs/spec.md §14).
 
 from __future__ import annotations
 
+import functools
 from collections import namedtuple
 from typing import Callable
 
 from ..core.surface.plane import camera
-from ..core.model.params import TABLE_MAX
+from ..core.model.params import TABLE_MAX, WINDOW_SPECTRUM_SIZE
 from ..core.model.scene import Scene
 from ..core.l09.table import table_rows
 from .codes import mode_codes
@@ -126,6 +127,10 @@ UNIFORMS = (
             "cycles/px, c the cumulative probability (the last atom's and the padding's 2)",
             lambda d: [tuple(row) for row in table_rows(d.scene.params.atoms).tolist()],
             count=TABLE_MAX),
+    Uniform("u_windowSpectrum", "vec4", "scene", "--kernel-window smooth: the envelope's "
+            "spectrum table, cubic pieces (c0, c1, c2, c3) (viewer/core/l09/window.py; "
+            "zeros where truncated)", lambda d: _window_spectrum(d.scene.params.smooth),
+            count=WINDOW_SPECTRUM_SIZE),
     # the frame (docs/spec.md §1, Precision)
     Uniform("u_cell", "ivec2", "scene", "the view centre's integer cell (mod 2^16, tileable: "
             "mod the period)", lambda d: d.anchor.cell, True),
@@ -182,6 +187,16 @@ UNIFORMS = (
     Uniform("u_freqOrigin", "vec2", "tile", "the tile's corner minus the DC pixel, whole "
             "pixels, y up"),
 )
+
+
+@functools.cache
+def _window_spectrum(smooth: bool) -> list:
+    """u_windowSpectrum's rows: the table where smooth (built on first use), else zeros."""
+    if not smooth:
+        return [(0.0,) * 4] * WINDOW_SPECTRUM_SIZE
+    from ..core.l09.window import table
+
+    return [tuple(row) for row in table().tolist()]
 
 
 def _solid(derived: Derived, value: Callable, otherwise):

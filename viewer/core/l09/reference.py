@@ -13,9 +13,10 @@ import numpy as np
 from . import filtering
 from ..surface import plane
 from ..model.grid import CELL_PERIOD, CellGrid
-from ..model.params import TAPER_START, GaborParams
+from ..model.params import GaborParams
 from ..model.scene import Scene, is_complex
 from .table import pick, table_rows
+from .window import envelope_spectrum, window
 
 LCG_MULTIPLIER = np.uint64(3039177861)
 UINT32_MASK = np.uint64(0xFFFFFFFF)
@@ -230,13 +231,6 @@ def _sum_cells(params, qx, qy, cells, impulses, rows, reach, imag=False) -> np.n
     return summed(point, w[impulse] * windowed(params, g, x * x + y * y), len(qx))
 
 
-def window(d2: np.ndarray) -> np.ndarray:
-    """The smooth window at d2 = |d|² (radius units), 1 − smoothstep(TAPER_START, 1, d2)
-    (params.smooth_window, gaborKernelWindow)."""
-    t = np.clip((d2 - TAPER_START) / (1.0 - TAPER_START), 0.0, 1.0)
-    return 1.0 - t * t * (3.0 - 2.0 * t)
-
-
 def windowed(params: GaborParams, g: np.ndarray, d2: np.ndarray) -> np.ndarray:
     """Kernel values g at d2 = |d|² (radius units) through the kernels' window: as they are
     where truncated (the cut is the sums' test d2 < 1), times window(d2) where smooth."""
@@ -332,13 +326,19 @@ def _sum_filtered(params, qx, qy, cells, impulses, rows, visit, h, members, reac
 
 def kernel_spectrum(params: GaborParams, fx: np.ndarray, fy: np.ndarray, omega,
                     frequency=None) -> np.ndarray:
-    """Kernel spectrum, report eq. 2: G(f) = K/(2a²) [exp(−π|f − F|²/a²) + exp(−π|f + F|²/a²)].
+    """Kernel spectrum, report eq. 2: G(f) = K/(2a²) [exp(−π|f − F|²/a²) + exp(−π|f + F|²/a²)];
+    the smooth window's: K/(2a²) [T(|f − F|/a) + T(|f + F|/a)], T from its table
+    (viewer.core.l09.window, gaborKernelSpectrum).
 
     fx, fy in cycles/px (broadcastable); F = F0 (cos ω, sin ω), `frequency` replacing F0.
     Returns float64 (G is real).
     """
     F0 = params.F0 if frequency is None else frequency
     Fx, Fy = F0 * np.cos(omega), F0 * np.sin(omega)
+    if params.smooth:
+        b = 1.0 / params.a**2
+        return params.K * 0.5 * b * (envelope_spectrum(((fx - Fx) ** 2 + (fy - Fy) ** 2) * b)
+                                     + envelope_spectrum(((fx + Fx) ** 2 + (fy + Fy) ** 2) * b))
     s = np.pi / params.a**2
     minus = np.exp(-s * ((fx - Fx) ** 2 + (fy - Fy) ** 2))
     plus = np.exp(-s * ((fx + Fx) ** 2 + (fy + Fy) ** 2))

@@ -17,6 +17,7 @@ from .settings import BY_KEY, MODES
 
 ENVELOPE_CUTOFF = 0.05  # the kernel is truncated where its envelope has fallen to 5 %
 TAPER_START = 0.64  # the smooth window tapers over (0.8 r)² … r² (in |d|², radius units)
+WINDOW_SPECTRUM_SIZE = 192  # cubic pieces of the smooth window's spectrum table (l09/window.py)
 SEED_MAX = 2**32 - 1
 WEIGHT_MAX = 1e6
 K_RANGE = (BY_KEY["K"].low, BY_KEY["K"].high)  # K² of the spectra stays inside float32
