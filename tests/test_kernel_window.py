@@ -41,7 +41,7 @@ def test_window_energy_is_the_kernels_on_a_grid():
     the window's leakage to 2 F0 that σ² leaves out, as it does the truncation's."""
     p = GaborParams(F0=0.0625, a=0.05)
     r = p.radius
-    x = np.linspace(-1.6 * r, 1.6 * r, 1601)
+    x = np.linspace(-1.6 * r, 1.6 * r, 601)
     X, Y = np.meshgrid(x, x)
     d2 = (X * X + Y * Y) / r**2
     window = np.where(d2 < 1.0, reference.window(d2), 0.0)
