@@ -127,3 +127,22 @@ def test_mesh_panel_orbits_with_the_drag_and_export_stores_the_camera(display, t
     assert again.returncode == 0, again.stderr
     assert np.array_equal(panel_pixels(tmp_path / "again.png"), panel)
     assert json.loads(json.dumps(record["scene"]))["mesh"] == "knot"
+
+
+def test_mesh_previews_leave_out_the_edge_pass_until_the_view_is_still(gl):
+    """While the camera moves the panel is the one-sample picture (no edge pass, ~1 s at
+    512²); once still, refinement draws it with the edge pass: gabor render's pixels."""
+    backend = GLBackend(gl)
+    programs = type("Programs", (), {"backend": backend, "generations": {"previewer": 0}})()
+    source = MeshSource(programs, load_mesh)
+    source.enabled = True
+    scheduler = Live([source], preview_budget=10.0, refine_budget=10.0)  # previews whole
+    turned = dataclasses.replace(MESH, yaw=30.0)
+    assert scheduler.step(turned, interacting=True) == "preview"
+    panel = scheduler.panels["mesh"]
+    plain = mesh_pixels(backend, turned, load_mesh, edges=False)
+    final = mesh_pixels(backend, turned, load_mesh)
+    assert panel.factor == 1 and not panel.complete
+    assert np.array_equal(panel.image, plain) and not np.array_equal(plain, final)
+    assert scheduler.step(turned) == "refine" and panel.complete
+    assert np.array_equal(panel.image, final)

@@ -24,15 +24,17 @@ def needs_backend(scene: Scene) -> bool:
     return not colormap.is_grey(scene.colormap) or scene.view == "mesh"
 
 
-def picture(raw: np.ndarray, scene: Scene, backend: Backend | None, top: int = 0) -> np.ndarray:
+def picture(raw: np.ndarray, scene: Scene, backend: Backend | None, top: int = 0,
+            edges: bool = True) -> np.ndarray:
     """Display values of raw values (float32, H×W; rows `top` … of the image), or with a
     colour map other than grey their colours (H×W×3), coloured and shaded by `backend` (None
-    where not needs_backend)."""
+    where not needs_backend); `edges` false leaves out the mesh view's edge pass (the
+    window's picture while its camera moves; files always have it)."""
     shown = display_value(raw, scene)
     if not colormap.is_grey(scene.colormap):
         shown = backend.colourize(shown, scene.colormap, blurs(scene, backend, top, len(raw)))
     if scene.view == "mesh":
-        shown = shaded(shown, scene, backend)
+        shown = shaded(shown, scene, backend, edges)
     return shown
 
 
@@ -48,16 +50,18 @@ def blurs(scene: Scene, backend: Backend, top: int = 0, rows: int | None = None)
     return blur_of_share(backend.surface_share(scene))
 
 
-def shaded(shown: np.ndarray, scene: Scene, backend: Backend) -> np.ndarray:
+def shaded(shown: np.ndarray, scene: Scene, backend: Backend, edges: bool = True) -> np.ndarray:
     """The mesh view's picture: the noise's display value (or colour) as albedo, times the
     Lambert shade where ``shading`` is on, in linear light; black (0) where no mesh is. Edge
     pixels (silhouettes, occlusion edges, creases: viewer.core.surface.edges) are the mean of
-    their points' light, each point's noise evaluated."""
+    their points' light, each point's noise evaluated (unless `edges` is false: one sample)."""
     check_draws(scene.view, backend.name)
     from ..core.surface.orbit import lit  # the mesh view's light, loaded with the first mesh view
 
     shade, coverage = backend.shading(scene)
     out = lit(shown, shade, coverage, scene.shading)
+    if not edges:
+        return out
     samples = backend.edge_samples(scene)
     if len(samples["pixels"]):
         flat = out.reshape(len(shade) * shade.shape[1], *out.shape[2:])

@@ -11,6 +11,8 @@ until the control is let go (docs/spec.md §14). Spectral panels are only drawn 
 resolution, whole or by refinement (faithful_factors): a coarse grid would miss a one-bin peak.
 Otherwise — unless a control is still held and moved within SETTLE seconds — the next rows
 of the full-resolution images are drawn within REFINE_BUDGET, over the preview scaled up.
+A finishing source (the mesh: its edge pass) draws its previews without its final pass and
+is refined even where its preview was at full resolution, so the pass waits for a still view.
 A cost model (kernel evaluations per pixel, as the renderer counts them, times each panel's
 measured seconds per evaluation) sizes both. No UI and no GL context here: panels draw
 through their sources (viewer.preview.sources: what each panel draws and what its image
@@ -237,13 +239,17 @@ class Live:
         pixels = scene.width * (scene.height if rows is None else rows)
         return pixels * panel.source.work(scene) * panel.rate()
 
-    def _draw(self, panel: Panel, scene: Scene, first: int, stop: int) -> np.ndarray:
+    def _draw(self, panel: Panel, scene: Scene, first: int, stop: int,
+              final: bool = True) -> np.ndarray:
         """Draw rows and learn the panel's seconds per unit of work from draws long enough
-        to tell (shorter ones are mostly DRAW_OVERHEAD)."""
+        to tell (shorter ones are mostly DRAW_OVERHEAD). A finishing source's previews
+        (`final` false) leave out its final pass, and only they are measured."""
+        finishing = getattr(panel.source, "finishing", False)
         start = self.clock()
-        values = panel.source.draw(scene, first, stop)
+        values = panel.source.draw(scene, first, stop, final=False) if finishing and not final \
+            else panel.source.draw(scene, first, stop)
         seconds = self.clock() - start
-        if seconds >= MEASURABLE:
+        if seconds >= MEASURABLE and not (finishing and final):
             work = scene.width * (stop - first) * panel.source.work(scene)
             panel.rates.append((seconds - DRAW_OVERHEAD) / work)
         return values
@@ -269,10 +275,12 @@ class Live:
                 panel.version += 1
                 continue
             small = preview_scene(frame, factor)
-            panel.preview = self._draw(panel, small, 0, small.height)
+            panel.preview = self._draw(panel, small, 0, small.height, final=False)
             panel.key, panel.scene, panel.preview_scene, panel.factor = (
                 panel.source.key(scene), frame, small, factor)
-            panel.image, panel.rows = (panel.preview, frame.height) if factor == 1 else (None, 0)
+            panel.image, panel.rows = (None, 0) if factor != 1 else \
+                (panel.preview.copy(), 0) if getattr(panel.source, "finishing", False) else \
+                (panel.preview, frame.height)
             panel.version += 1
 
     def _refine(self, start: float) -> bool:

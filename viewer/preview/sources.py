@@ -97,6 +97,8 @@ class ViewSource:
     `enabled` false takes it off the schedule (the window hides the noise behind a shader).
     """
 
+    finishing = False  # True: its previews leave out a final pass that refinement adds (draw's final)
+
     def __init__(self, view: str, programs):
         self.name, self.view, self.programs = view, view, programs
         self.enabled = True
@@ -169,6 +171,8 @@ class MeshSource(ViewSource):
     and cut into the rows the scheduler asks for. `meshes` reads what --mesh names
     (viewer.io.mesh.load_mesh). The window enables it while its mesh box is ticked."""
 
+    finishing = True  # previews leave out the edge pass; refinement draws it once still
+
     def __init__(self, programs, meshes):
         super().__init__("mesh", programs)
         self.enabled, self.meshes, self._drawn = False, meshes, (None, None)
@@ -176,18 +180,20 @@ class MeshSource(ViewSource):
     def work(self, scene: Scene) -> float:
         return scene_work(self.frame(scene))
 
-    def draw(self, scene: Scene, first: int, stop: int) -> np.ndarray:
-        key = self.key(scene)
+    def draw(self, scene: Scene, first: int, stop: int, final: bool = True) -> np.ndarray:
+        """Rows of the picture; `final` false (a preview): without the edge pass."""
+        key = (self.key(scene), final)
         if self._drawn[0] != key:
-            self._drawn = (key, mesh_pixels(self.programs.backend, scene, self.meshes))
+            self._drawn = (key, mesh_pixels(self.programs.backend, scene, self.meshes, final))
         return self._drawn[1][first:stop]
 
 
-def mesh_pixels(backend, scene: Scene, meshes) -> np.ndarray:
+def mesh_pixels(backend, scene: Scene, meshes, edges: bool = True) -> np.ndarray:
     """The mesh view of `scene` as 8-bit pixels (H×W grey or H×W×3), by `backend` (GL): its
-    file's picture (viewer.pipeline.picture), quantised as the PNG writer does."""
+    file's picture (viewer.pipeline.picture), quantised as the PNG writer does; `edges`
+    false: without the edge pass."""
     backend.meshes = meshes
-    shown = picture(backend.render_scene(scene), scene, backend)
+    shown = picture(backend.render_scene(scene), scene, backend, edges=edges)
     return np.rint(np.clip(shown, 0.0, 1.0) * 255.0).astype(np.uint8)
 
 
