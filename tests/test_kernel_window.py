@@ -86,6 +86,27 @@ def test_window_spectrum_table_is_the_fft_of_the_sampled_envelope():
     assert np.abs(np.exp(-math.pi * x2) - fft)[near].max() > 0.08
 
 
+@pytest.mark.parametrize("mode", ["anisotropic", "isotropic"])
+def test_smooth_closed_forms_integrate_to_the_windowed_variance(mode):
+    """∫ S df over a 256² grid (bin area 1/256²) is σ² with the window's η (Simpson's rule
+    in params) within 2e-4 (measured 3e-5, 6e-5); the peak 0.83 (isotropic 0.92) of the
+    Gaussian's; the isotropic form is the mean of |G|² over 4096 orientations within 1e-6
+    of its peak."""
+    params = GaborParams(mode=mode, kernel_window="smooth", F0=0.1, a=0.04)
+    scene = Scene(params=params, width=256, height=256)
+    expected = spectrum.expected_on_grid(scene)
+    assert expected.sum() / 256**2 == pytest.approx(params.variance, rel=2e-4)
+    gaussian = spectrum.expected_on_grid(dataclasses.replace(
+        scene, params=dataclasses.replace(params, kernel_window="truncated")))
+    assert 0.8 < expected.max() / gaussian.max() < 0.95
+    fx, fy = np.array([0.0, 0.05, 0.1, 0.13, 0.2]), np.zeros(5)
+    turns = (np.arange(4096) + 0.5) * 2.0 * np.pi / 4096
+    direct = np.mean([reference.kernel_spectrum(params, fx, fy, w) ** 2 for w in turns], axis=0)
+    if mode == "isotropic":
+        got = spectrum.expected_spectrum(params, fx, fy)
+        assert np.abs(got - params.density / 3.0 * direct).max() < 1e-6 * got.max()
+
+
 SPECTRAL = {"anisotropic-kernel": ({}, "kernel-spectrum", False),
             "isotropic-noise-filtered": ({"mode": "isotropic"}, "noise-spectrum", True),
             "band-limited-noise": ({"mode": "band-limited"}, "noise-spectrum", False)}

@@ -336,13 +336,19 @@ def kernel_spectrum(params: GaborParams, fx: np.ndarray, fy: np.ndarray, omega,
     F0 = params.F0 if frequency is None else frequency
     Fx, Fy = F0 * np.cos(omega), F0 * np.sin(omega)
     if params.smooth:
-        b = 1.0 / params.a**2
-        return params.K * 0.5 * b * (envelope_spectrum(((fx - Fx) ** 2 + (fy - Fy) ** 2) * b)
-                                     + envelope_spectrum(((fx + Fx) ** 2 + (fy + Fy) ** 2) * b))
+        return kernel_spectrum_radial(params, (fx - Fx) ** 2 + (fy - Fy) ** 2,
+                                      (fx + Fx) ** 2 + (fy + Fy) ** 2)
     s = np.pi / params.a**2
     minus = np.exp(-s * ((fx - Fx) ** 2 + (fy - Fy) ** 2))
     plus = np.exp(-s * ((fx + Fx) ** 2 + (fy + Fy) ** 2))
     return params.K / (2.0 * params.a**2) * (minus + plus)
+
+
+def kernel_spectrum_radial(params: GaborParams, minus2, plus2) -> np.ndarray:
+    """The smooth window's G from |f − F|² and |f + F|²: K/(2a²) [T(|f − F|/a) + T(|f + F|/a)]
+    (gaborKernelSpectrum's GABOR_WINDOWED_SPECTRA branch)."""
+    b = 1.0 / params.a**2
+    return params.K * 0.5 * b * (envelope_spectrum(minus2 * b) + envelope_spectrum(plus2 * b))
 
 
 def noise_spectrum(params: GaborParams, fx: np.ndarray, fy: np.ndarray, cell=(0, 0),

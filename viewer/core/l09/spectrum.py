@@ -14,7 +14,7 @@ import numpy as np
 from .filtering import transfer
 from ..model.params import GaborParams, mean_carrier_energy
 from ..model.scene import Scene
-from .reference import kernel, kernel_spectrum, windowed
+from .reference import kernel, kernel_spectrum, kernel_spectrum_radial, windowed
 from .table import probabilities
 
 WEIGHT_ENERGY = 1.0 / 3.0  # E[w²] for weights uniform on [−1, 1]
@@ -22,6 +22,7 @@ BAND_SPACING = 1.0 / 8.0  # band-limited averages: carrier samples a/8 cycles/px
 BAND_SAMPLES_MAX = 512  # … and at most this many per range
 BAND_SAMPLES_TOTAL = 16384  # expected_spectrum: at most this many samples (ranges of many a)
 PERIODOGRAM_KERNELS_MAX = 1024  # expected_periodogram: one FFT per sample, at most this many
+ISOTROPIC_CHUNK = 2048  # isotropic_power: distinct radii per pass
 
 
 PERIODOGRAM_BYTES = 24  # peak bytes per pixel of periodogram(): input, half spectrum, power
@@ -84,10 +85,32 @@ def expected_spectrum(params: GaborParams, fx: np.ndarray, fy: np.ndarray) -> np
     if not params.isotropic:
         return scale * kernel_spectrum(params, fx, fy, params.omega0) ** 2
     rho2 = np.asarray(fx, np.float64) ** 2 + np.asarray(fy, np.float64) ** 2
+    if params.smooth:
+        return scale * isotropic_power(params, rho2)
     a2 = params.a**2
     log_s = (np.log(scale * params.K**2 / (2.0 * a2 * a2)) - 2.0 * np.pi * (rho2 + params.F0**2) / a2
              + np.logaddexp(0.0, log_i0(4.0 * np.pi * params.F0 * np.sqrt(rho2) / a2)))
     return np.exp(log_s)
+
+
+def isotropic_power(params: GaborParams, rho2: np.ndarray) -> np.ndarray:
+    """E_ω |G(f; F0, ω)|² of the smooth window's kernel at |f|² = rho2, px⁴ (isotropic noise):
+    the midpoint rule over ω in [0, π) (the integrand is even and periodic: exact to rounding
+    with 16 points per a/(|f| + F0) of the side lobes' swing, 64 … 2048), once per distinct
+    |f|, ISOTROPIC_CHUNK radii at a time."""
+    rho2 = np.asarray(rho2, np.float64)
+    radii, inverse = np.unique(rho2, return_inverse=True)
+    rho = np.sqrt(radii)
+    count = int(np.clip(16 * np.ceil((rho[-1] + params.F0) / params.a), 64, 2048))
+    cosines = np.cos(np.pi * (np.arange(count) + 0.5) / count)
+    power = np.empty(len(radii))
+    for start in range(0, len(radii), ISOTROPIC_CHUNK):
+        part = slice(start, start + ISOTROPIC_CHUNK)
+        cross = 2.0 * params.F0 * rho[part, None] * cosines[None]
+        base = (radii[part] + params.F0**2)[:, None]
+        power[part] = np.mean(kernel_spectrum_radial(params, base - cross, base + cross) ** 2,
+                              axis=1)
+    return power[inverse].reshape(rho2.shape)
 
 
 def table_power(params: GaborParams, fx: np.ndarray, fy: np.ndarray) -> np.ndarray:
