@@ -75,13 +75,14 @@ def test_fit_writes_a_design_that_renders_like_the_exemplar(exemplar, fitted, tm
     assert shown.shape == (320, 384, 3)
 
 
-def test_colour_exemplar_gets_a_quantile_colour_map(exemplar, tmp_path):
+def test_colour_luminance_gets_a_quantile_colour_map(exemplar, tmp_path):
     pixels, _ = read(exemplar)
     grey = pixels[:, :, 0]
     rgb = np.stack([grey, grey ** 2, 1 - grey], axis=2)  # blue in the dark, red in the light
     path, design = tmp_path / "colour.png", tmp_path / "colour.toml"
     write_image(path, (rgb * 255 + 0.5).astype(np.uint8))
-    assert gabor_here("fit", path, "--out", design, "--quiet").returncode == 0
+    assert gabor_here("fit", path, "--out", design, "--colour", "luminance",
+                      "--quiet").returncode == 0
     stops = load_params_file(str(design))["colormap"]
     assert len(stops) == 32
     values = [s["value"] for s in stops]
@@ -94,7 +95,7 @@ def test_colour_exemplar_gets_a_quantile_colour_map(exemplar, tmp_path):
     assert made.mean(axis=(0, 1)) == pytest.approx(rgb.mean(axis=(0, 1)), abs=0.04)
     panels = tmp_path / "panels.png"
     proc = gabor_here("fit", path, "--out", tmp_path / "again.toml", "--view", "panels",
-                      "--panels-out", panels, "--backend", "numpy")
+                      "--panels-out", panels, "--backend", "numpy", "--colour", "luminance")
     assert "D " in proc.stdout and "per band" in proc.stdout  # issue 27: D beside the bands
     shown, _ = read(panels)
     h, w = rgb.shape[:2]

@@ -137,14 +137,16 @@ def save(path, array: np.ndarray, scene: Scene, raw: bool = False, bit_depth: in
     Raises ParamError (``--array``) for an array that is not raw values of the scene's shape,
     TypeError for anything but a Scene (bare parameters cannot say the frame the array shows).
     """
-    if np.ndim(array) != 2:
-        raise ParamError("array", f"expected raw values of shape (H, W), got shape {np.shape(array)}")
+    coloured = isinstance(scene, Scene) and scene.coloured  # a colour design: H×W×3
+    if np.ndim(array) != 2 + coloured:
+        raise ParamError("array", f"expected raw values of shape (H, W{', 3' * coloured}), "
+                                  f"got shape {np.shape(array)}")
     if not isinstance(scene, Scene):
         raise TypeError("save needs the Scene the array was rendered from, got "
                         f"{type(scene).__name__}: scene = viewer.Scene(params=p, width=W, "
                         "height=H, center=…, zoom=…); N = viewer.render_scene(scene); "
                         "viewer.save(path, N, scene)")
-    shape = np.shape(array)
+    shape = np.shape(array)[:2]
     if shape != expected_shape(scene):
         raise ParamError("array", f"the array's shape {shape} is not the scene's "
                                   f"{expected_shape(scene)} ({scene.view}, {scene.width}×"
@@ -397,11 +399,14 @@ def blas_threads(limit: int | None = None):
 
 
 def synthesis(scene: Scene, seed: int | None = None, backend="gl", gl: str = "auto") -> np.ndarray:
-    """The grey levels of a design's noise view (its display key applied), float32 H×W; with
-    `seed`, every layer re-seeded as ``--seed`` does (docs/spec.md §5)."""
+    """The grey levels of a design's noise view (its display key applied), float32 H×W, or
+    a colour design's colours (H×W×3); with `seed`, every layer re-seeded as ``--seed`` does
+    (docs/spec.md §5)."""
     if seed is not None:
         from .io.paramsfile import reseeded
 
         scene = reseeded(scene, seed)
     noise = dataclasses.replace(scene, view="noise", colormap="grey")
+    if noise.coloured:
+        return pictures.picture(render_scene(noise, backend, gl), noise, None)
     return display_value(render_scene(noise, backend, gl), noise)

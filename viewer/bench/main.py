@@ -372,13 +372,14 @@ def run_window_bench(json_output: bool = False) -> int:
 
 def fit_exemplars(size: int) -> list:
     """(name, pixels) of the fit bench: scikit-image's brick and gravel where installed
-    (cropped to size²), and this project's anisotropic noise (a 0.05, F0 0.0625, ω0 π/4)."""
+    (cropped to size²) and its immunohistochemistry (a colour exemplar: three channels'
+    designs), and this project's anisotropic noise (a 0.05, F0 0.0625, ω0 π/4)."""
     out = []
     try:
         from skimage import data
 
         out += [(f"skimage {name}", getattr(data, name)()[:size, :size] / 255.0)
-                for name in ("brick", "gravel")]
+                for name in ("brick", "gravel", "immunohistochemistry")]
     except ImportError:
         pass
     p = GaborParams(a=0.05, F0=0.0625, omega0=math.pi / 4, seed=3)
@@ -398,11 +399,14 @@ def fit_case(name: str, pixels, runs: int = 3) -> dict:
         single = median_ms(lambda: fit(pixels), runs) / 1e3
     result = fit_exemplar(pixels)
     layers = result.scene.layers
+    design = layers[0].params.mode if result.single else f"{len(layers)} spectrum-table layers"
+    if result.channels:
+        design = "colour design: " + ", ".join(
+            part.scene.layers[0].params.mode if part.single else f"{len(part.scene.layers)} layers"
+            for part in result.channels)
     return {"exemplar": name, "size": pixels.shape[0], "threads": threads,
             "fit_s_median": round(seconds, 2), "one_thread_s_median": round(single, 2),
-            "runs": runs, "load": round(os.getloadavg()[0], 2),
-            "design": layers[0].params.mode if result.single else
-            f"{len(layers)} spectrum-table layers"}
+            "runs": runs, "load": round(os.getloadavg()[0], 2), "design": design}
 
 
 def run_fit_bench(json_output: bool = False) -> int:

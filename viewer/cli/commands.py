@@ -403,6 +403,8 @@ def parse_fit_options(args):
             raise ParamError("bandwidths", f"expected 1 … 16 values a, 0.001 … 1, got "
                                            f"{quoted(args.bandwidths)}")
         values["bandwidths"] = tuple(sorted(in_range("bandwidths", p, 0.001, 1.0) for p in parts))
+    if args.colour is not None:
+        values["colour"] = args.colour
     return FitOptions(**values)
 
 
@@ -443,7 +445,7 @@ def command_fit(args) -> int:
 
     from ..api import fit_exemplar, synthesis
     from ..core.fit import exemplar as texture
-    from ..io.designfile import layers_phrase, write_design
+    from ..io.designfile import write_design
     from ..io.images import read_exemplar, write_picture
     from ..io.labels import labelled_panels
     from ..io.paramsfile import parse_seed
@@ -461,7 +463,7 @@ def command_fit(args) -> int:
     if "panels-out" in targets:
         made = synthesis(result.scene, seed, args.backend or "gl", args.gl or "auto")
         pictures["panels-out"] = labelled_panels(pixels, made, result.scene.colormap)
-        report = texture.fit_report(grey, made, seed)
+        report = texture.fit_report(grey, texture.luminance(made), seed)
     if "baseline-out" in targets:
         rpn = texture.random_phase_noise(grey, seed)
         pictures["baseline-out"] = np.repeat(np.clip(rpn, 0, 1)[:, :, None], 3, 2)
@@ -469,18 +471,27 @@ def command_fit(args) -> int:
     for flag, picture in pictures.items():
         write_picture(targets[flag], (np.clip(picture, 0, 1) * 255 + 0.5).astype(np.uint8), flag)
     if not args.quiet:
-        layers = result.scene.layers
-        if result.single is not None:
-            what = (f"{layers_phrase(1)}: one {layers[0].params.mode} noise, "
-                    f"goodness q {result.single.q:.2f}")
-        else:
-            atoms = sum(len(layer.params.atoms) for layer in layers)
-            what = (f"{layers_phrase(len(layers))}, {atoms} atom{'s' * (atoms != 1)}, "
-                    f"relative gap {result.gap:.1e}")
+        what = "; ".join(f"channel {k}: {fit_phrase(part)}"
+                         for k, part in enumerate(result.channels)) or fit_phrase(result)
+        if result.channels:
+            what = f"colour design, {what}"
         print(f"gabor: wrote {args.out} ({what}, fit {elapsed:.2f} s)")
         for line in report:
             print(f"gabor: {line}")
     return 0
+
+
+def fit_phrase(result) -> str:
+    """"1 layer: one MODE noise, goodness q Q" or "L layers, N atoms, relative gap G"."""
+    from ..io.designfile import layers_phrase
+
+    layers = result.scene.layers
+    if result.single is not None:
+        return (f"{layers_phrase(1)}: one {layers[0].params.mode} noise, "
+                f"goodness q {result.single.q:.2f}")
+    atoms = sum(len(layer.params.atoms) for layer in layers)
+    return (f"{layers_phrase(len(layers))}, {atoms} atom{'s' * (atoms != 1)}, "
+            f"relative gap {result.gap:.1e}")
 
 
 COMMANDS = {"fit": command_fit, "render": command_render, "info": command_info, "bench": command_bench,

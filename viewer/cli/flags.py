@@ -261,6 +261,9 @@ def add_fit_command(commands):
     fit.add_argument("--max-atoms", metavar="N", help="atoms per layer, 1 … 128 (default 128)")
     fit.add_argument("--bandwidths", metavar="A,A,…",
                      help="the layers' bandwidths a, 1/px, each 0.001 … 1 (default: octaves)")
+    fit.add_argument("--colour", choices=("pca", "luminance"), default=None,
+                     help="a colour exemplar: pca (default), each decorrelated channel its own "
+                          "design; luminance, one design through a quantile colour map")
     fit.add_argument("--view", choices=("panels",), help="panels: exemplar | synthesis over "
                                                           "their log spectra, to --panels-out")
     fit.add_argument("--panels-out", metavar="P.png", help="where --view panels goes (PNG)")

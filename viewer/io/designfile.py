@@ -20,8 +20,11 @@ MODE_KEYS = {"anisotropic": ("F0", "omega0"), "isotropic": ("F0",),
 def design_text(scene: Scene, source: str = "") -> str:
     """The params file of a layered design: spectrum-table layers, or the one noise that
     explains the exemplar (layers without seeds: ``--seed`` re-seeds them all, docs/spec.md §5)."""
-    modes = sorted({layer.params.mode for layer in scene.layers})
-    lines = [f"# gabor fit{' of ' + source if source else ''}: {layers_phrase(len(scene.layers))} "
+    parts = [scene.layers, *(scene.colour.layers if scene.colour else ())]
+    modes = sorted({layer.params.mode for part in parts for layer in part})
+    what = " + ".join(layers_phrase(len(part)) for part in parts)
+    what = f"a colour design of 3 channels, {what}," if scene.colour else what
+    lines = [f"# gabor fit{' of ' + source if source else ''}: {what} "
              f"of {' and '.join(modes)} noise (docs/spec.md §7); zoom 1 = exemplar pixels",
              f'size = "{scene.width}x{scene.height}"']
     if scene.display:
@@ -32,9 +35,18 @@ def design_text(scene: Scene, source: str = "") -> str:
         lines += [f"  {{ value = {_number(v)}, color = [{', '.join(map(_number, c))}] }},"
                   for v, c in scene.colormap]
         lines.append("]")
-    for layer in scene.layers:
+    channels = [(0, layer) for layer in scene.layers]
+    if scene.colour is not None:  # channel k's layers say their channel (docs/spec.md §7)
+        colour = scene.colour.to_dict(layers=False)
+        lines += ["", "[colour]  # RGB = mean + Σ_k Q_k(N_k/σ_k) · basis[k] (decorrelated channels)",
+                  f"mean = {_numbers(colour['mean'])}",
+                  "basis = [" + ", ".join(map(_numbers, colour["basis"])) + "]",
+                  "quantiles = ["] + [f"  {_numbers(row)}," for row in colour["quantiles"]] + ["]"]
+        channels += [(k + 1, layer) for k, part in enumerate(scene.colour.layers)
+                     for layer in part]
+    for channel, layer in channels:
         values = {**layer.params.to_dict(), "weight": layer.weight}
-        lines += ["", "[[layer]]"]
+        lines += ["", "[[layer]]"] + ([f"channel = {channel}"] if scene.colour else [])
         keys = LAYER_KEYS + MODE_KEYS.get(layer.params.mode, ())
         lines += [f"{key} = {_value(values[key])}" for key in keys]
         if layer.params.spectrum_table:
@@ -54,6 +66,10 @@ def write_design(path, scene: Scene, source: str = ""):
     if Path(path).suffix.lower() != ".toml":
         raise ParamError("out", f"expected a .toml file, got {quoted(str(path))}")
     write_text(path, design_text(scene, source))
+
+
+def _numbers(values) -> str:
+    return "[" + ", ".join(map(_number, values)) + "]"
 
 
 def _value(value) -> str:

@@ -21,8 +21,10 @@ import re
 import stat
 
 from ..core.blender.node import NOT_APPLICABLE, BlenderParams
-from ..core.model.checks import ParamError, digits, parse_json, quoted
-from ..core.model.params import SEED_MAX, GaborParams, Layer
+from ..core.model.checks import ParamError, digits, integer, parse_json, quoted
+from ..core.model.params import (LAYER_SEED_STEP, SEED_MAX, GaborParams, Layer,  # noqa: F401
+                                 layer_seed, seeded)
+from ..core.model.records import CHANNELS, Colour
 from ..core.model.presets import preset as named_preset
 from ..core.model.scene import LAYERS_MAX, Scene
 from ..core.model.settings import BY_KEY, keys
@@ -34,9 +36,9 @@ SCENE_KEYS = keys("frame", "filter", "camera", "spectrum", "signal", "mesh", "so
 BLENDER_KEYS = keys("generator")
 NUMBER_KEYS = frozenset(key for key in keys() if BY_KEY[key].kind == "number")
 FLOAT_PARAMS = tuple(key for key in PARAM_FLAGS if key in NUMBER_KEYS)
-DESIGN_KEYS = ("display",)  # params-file scene keys that have no flag (a fitted design's)
+DESIGN_KEYS = ("display", "colour")  # params-file scene keys that have no flag (a fitted design's)
+CHANNEL_KEY = "channel"  # a colour design's layer: its channel, 0 … 2 (default 0)
 LAYER_KEY = "layer"  # a params file's [[layer]] tables: the noises of a layered design
-LAYER_SEED_STEP = 0x9E3779B9  # default layer seeds: seed + index · step (mod 2**32), far apart
 PARAMS_FILE_MAX = 1 << 20  # bytes of a params file read at most (/dev/zero must not fill memory)
 
 
@@ -94,7 +96,8 @@ def load_params_file(path) -> dict:
                         LAYER_KEY),
                f"in {name}")
     if LAYER_KEY in values:
-        values[LAYER_KEY] = check_layer_tables(values[LAYER_KEY], path)
+        values[LAYER_KEY] = check_layer_tables(values[LAYER_KEY], path,
+                                               CHANNELS if "colour" in values else 1)
     return values
 
 
@@ -170,11 +173,12 @@ def check_keys(table: dict, known, where: str):
     raise ParamError("params", f"unknown key {quoted(key)} {where}{hint}")
 
 
-def check_layer_tables(tables, path: str) -> list[dict]:
+def check_layer_tables(tables, path: str, channels: int = 1) -> list[dict]:
     """The layer tables with normalised keys, or ParamError unless `tables` is a list of
-    1 … LAYERS_MAX tables of parameter keys."""
-    if not isinstance(tables, list) or not 1 <= len(tables) <= LAYERS_MAX:
-        raise ParamError("params", f"{quoted(LAYER_KEY)} in {quoted(path)} must be 1 … {LAYERS_MAX} "
+    1 … LAYERS_MAX tables of parameter keys (a colour design: LAYERS_MAX per channel)."""
+    most = LAYERS_MAX * channels
+    if not isinstance(tables, list) or not 1 <= len(tables) <= most:
+        raise ParamError("params", f"{quoted(LAYER_KEY)} in {quoted(path)} must be 1 … {most} "
                                    f"[[{LAYER_KEY}]] tables")
     out = []
     for index, table in enumerate(tables, start=1):
@@ -182,7 +186,7 @@ def check_layer_tables(tables, path: str) -> list[dict]:
             raise ParamError("params", f"layer {index} in {quoted(path)} must be a table")
         where = f"in layer {index} of {quoted(path)}"
         table = normalised_keys(table, where)
-        check_keys(table, (*NOISE_KEYS, "weight"), where)
+        check_keys(table, (*NOISE_KEYS, "weight", CHANNEL_KEY), where)
         out.append(table)
     return out
 
@@ -193,6 +197,10 @@ def scene_layer(scene: Scene) -> dict:
               **{key: getattr(scene, key) for key in (*SCENE_KEYS, *DESIGN_KEYS) if key != "size"}}
     if scene.layers:
         values[LAYER_KEY] = [layer.to_dict() for layer in scene.layers]
+    if scene.colour is not None:  # every channel's layers, each table saying its channel
+        values["colour"] = scene.colour.to_dict(layers=False)
+        values[LAYER_KEY] += [{**layer.to_dict(), CHANNEL_KEY: k + 1}
+                              for k, part in enumerate(scene.colour.layers) for layer in part]
     values["period"] = scene.period  # pinned by the preview window; not a flag
     values["generator"] = scene.generator
     values.update({f"blender_{key}": getattr(scene.blender, key)
@@ -246,6 +254,7 @@ def _merge(layers: list[dict], stored: dict) -> tuple[Scene, dict]:
     for key in FLOAT_PARAMS:
         params[key] = _float(params[key])
     noise_layers = _noise_layers(tables, base, layers[-1], params["seed"]) if tables else ()
+    noise_layers, frame["colour"] = _colour_design(frame["colour"], noise_layers, tables or [])
     node = _blender_node(frame, params, layers[-1])
     size = size_of(frame["size"])
     if frame["generator"] == "blender":  # the node's default frame: Blender's unit square
@@ -285,6 +294,7 @@ def _noise_layers(tables: list[dict], base: dict, flags: dict, seed: int) -> tup
     out = []
     for index, table in enumerate(tables):
         values = {**base, **table, **{k: v for k, v in flags.items() if k in PARAM_FLAGS}}
+        values.pop(CHANNEL_KEY, None)
         if "seed" in flags or "seed" not in table:
             values["seed"] = layer_seed(seed, index)
         weight = values.pop("weight", 1.0)
@@ -296,18 +306,36 @@ def _noise_layers(tables: list[dict], base: dict, flags: dict, seed: int) -> tup
     return tuple(out)
 
 
-def layer_seed(seed: int, index: int) -> int:
-    """The seed of layer `index` of a design seeded `seed`: far apart, mod 2**32."""
-    return (seed + index * LAYER_SEED_STEP) % (SEED_MAX + 1)
+def _colour_design(colour, layers: tuple, tables: list) -> tuple:
+    """(channel 0's layers, the Colour) of a [colour] table and the layers, each table's
+    ``channel`` picking its channel; (layers, None) without a colour table."""
+    channels = [integer(CHANNEL_KEY, table.get(CHANNEL_KEY, 0), 0, CHANNELS - 1)
+                for table in tables]
+    if colour is None:
+        if any(channels):
+            raise ParamError(CHANNEL_KEY, "a layer's channel needs the design's [colour] table")
+        return layers, None
+    parts = [tuple(layer for layer, c in zip(layers, channels) if c == k)
+             for k in range(CHANNELS)]
+    if not all(1 <= len(part) <= LAYERS_MAX for part in parts):
+        raise ParamError(CHANNEL_KEY, f"a colour design needs 1 … {LAYERS_MAX} layers in each "
+                                      f"of its channels 0, 1, 2, got {[len(p) for p in parts]}")
+    return parts[0], Colour.from_dict({**colour, "layers": parts[1:]})
 
 
 def reseeded(scene: Scene, seed: int) -> Scene:
-    """`scene` with every layer seeded ``seed + index · LAYER_SEED_STEP``, as ``--seed`` does."""
+    """`scene` with every layer seeded ``seed + index · LAYER_SEED_STEP``, as ``--seed`` does
+    (a colour design's channels 1 and 2 counting on after channel 0's layers)."""
     if not scene.layers:
         return dataclasses.replace(scene, params=dataclasses.replace(scene.params, seed=seed))
-    layers = tuple(Layer(dataclasses.replace(layer.params, seed=layer_seed(seed, i)),
-                         layer.weight) for i, layer in enumerate(scene.layers))
-    return dataclasses.replace(scene, layers=layers)
+    colour = scene.colour
+    if colour is not None:
+        first, parts = len(scene.layers), []
+        for part in colour.layers:
+            parts.append(seeded(part, seed, first))
+            first += len(part)
+        colour = dataclasses.replace(colour, layers=tuple(parts))
+    return dataclasses.replace(scene, layers=seeded(scene.layers, seed), colour=colour)
 
 
 def _float(value) -> float:

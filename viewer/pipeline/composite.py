@@ -29,6 +29,9 @@ def whole(backend, scene: Scene, tile: int | None = None, progress=None) -> np.n
         return periodogram(backend, scene, tile, progress)
     if scene.view == "panels":
         return panels(backend, scene, tile, progress)
+    if scene.coloured:  # a colour design: its channels' noises, H×W×3 (§7)
+        return np.stack([whole(backend, part, tile, report) for part, report
+                         in zip(scene.channels, _thirds(progress))], axis=-1)
     if scene.layers:
         raw = layers.combine(scene, functools.partial(backend.draw, tile=tile), progress)
     else:
@@ -65,6 +68,11 @@ def bands(backend, scene: Scene, tile: int | None = None, progress=None, rows=No
         raise ValueError(f"view {scene.view!r} needs the whole image; use render_scene")
     if scene.model.node:
         return backend.blender_bands(scene, progress, rows=rows)
+    if scene.coloured:
+        streams = [bands(backend, part, tile, report, rows)
+                   for part, report in zip(scene.channels, _thirds(progress))]
+        return ((step[0][0], np.stack([band for _, band in step], axis=-1))
+                for step in zip(*streams))
     if scene.layers:
         drawn = layers.combine_bands(scene, functools.partial(backend.draw_bands, tile=tile,
                                                               rows=rows),
@@ -72,3 +80,10 @@ def bands(backend, scene: Scene, tile: int | None = None, progress=None, rows=No
     else:
         drawn = backend.draw_bands(scene, progress, tile=tile, rows=rows)
     return ((top, signals.apply(rows, scene, top)) for top, rows in drawn)
+
+
+def _thirds(progress):
+    """Three progress callbacks, one per channel, that report a third of the whole each."""
+    if progress is None:
+        return [None] * 3
+    return [lambda done, k=k: progress((k + done) / 3.0) for k in range(3)]

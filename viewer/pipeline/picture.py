@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..core.image import colormap
+from ..core.image import channels, colormap
 from ..core.image.display import (blur_of_share, blurs_colour, colour_blur, display_value,
                                   is_pointwise, plane_blur)
 from ..core.model.checks import ParamError
@@ -27,7 +27,9 @@ def needs_backend(scene: Scene) -> bool:
 def picture(raw: np.ndarray, scene: Scene, backend: Backend | None, top: int = 0) -> np.ndarray:
     """Display values of raw values (float32, H×W; rows `top` … of the image), or with a
     colour map other than grey their colours (H×W×3), coloured and shaded by `backend` (None
-    where not needs_backend)."""
+    where not needs_backend); a colour design's channel noises (H×W×3) mixed to RGB."""
+    if scene.coloured:
+        return channels.mix(raw, scene)
     shown = display_value(raw, scene)
     if not colormap.is_grey(scene.colormap):
         shown = backend.colourize(shown, scene.colormap, blurs(scene, backend, top, len(raw)))
@@ -61,6 +63,8 @@ def shaded(shown: np.ndarray, scene: Scene, backend: Backend) -> np.ndarray:
 
 def check_colours(scene: Scene, raw: bool):
     """ParamError (--colormap) for raw values asked for in colour."""
+    if raw and scene.coloured:
+        raise ParamError("raw", "a colour design's picture is its colours: drop --raw")
     if raw and not colormap.is_grey(scene.colormap):
         raise ParamError("colormap", "raw values have no colours: drop --raw, or use grey")
 
@@ -74,7 +78,7 @@ def streams(scene: Scene, raw: bool) -> bool:
 def shape(scene: Scene, raw: bool) -> tuple[int, ...]:
     """The shape of a streamed view's raw values (`raw`) or picture: (H, W), or (H, W, 3)
     in colour."""
-    colours = () if raw or colormap.is_grey(scene.colormap) else (3,)
+    colours = () if raw or (colormap.is_grey(scene.colormap) and not scene.coloured) else (3,)
     return (scene.height, scene.width) + colours
 
 

@@ -17,7 +17,7 @@ import os
 import numpy as np
 from imgui_bundle import imgui
 
-from ..core.image import colormap
+from ..core.image import channels, colormap
 from ..core.image.display import colour_blur, display_value
 from ..core.model.scene import PANEL_LAYOUT, Scene
 from ..pipeline.picture import blurs
@@ -46,6 +46,8 @@ def pixels_of(values: np.ndarray, scene: Scene, colourize=None, blur=None) -> np
     """
     if values.dtype == np.uint8:
         return values
+    if scene.coloured:  # a colour design's channel noises, mixed as its file's (§7)
+        return np.rint(channels.mix(values, scene) * 255.0).astype(np.uint8)
     shown = display_value(values, scene)
     if colourize is not None and not colormap.is_grey(scene.colormap):
         shown = colourize(shown, scene.colormap, colour_blur(scene) if blur is None else blur)

@@ -56,9 +56,12 @@ def update(app):
         return
     app.readout_version = panel.version
     values, scene = panel.current()
+    image = panel.image
+    if values.ndim == 3:  # a colour design: the readouts are channel 0's, the scene's σ (§7)
+        values, image = values[..., 0], image[..., 0] if image is not None else None
     app.stats = (float(values.std()), f"{scene.width}×{scene.height}",
                  histogram(values, scene))
-    app.profile = spectrum_profile(panel.image, panel.scene) if panel.complete else None
+    app.profile = spectrum_profile(image, panel.scene) if panel.complete else None
 
 
 def _sigma_line(app):

@@ -75,7 +75,7 @@ def _view_key(scene: Scene, view: str) -> tuple:
     if view == "mesh":  # its pixels are the shaded colours (MeshSource)
         return (view, scene.size, noises, tuple(getattr(scene, k) for k in MESH_KEYS),
                 scene.yaw, scene.pitch, scene.fov, scene.direction, scene.colormap)
-    return (view, scene.size, noises, grid, scene.center, scene.zoom)
+    return (view, scene.size, noises, grid, scene.center, scene.zoom, scene.colour)
 
 
 def camera_of(scene: Scene) -> tuple:
@@ -124,6 +124,9 @@ class ViewSource:
         if scene.model.node:
             return self.programs.backend.blender_rows(scene, first, stop)
         renderer = self.programs.renderer
+        if scene.coloured:  # a colour design: its channels' noises, rows × W × 3 (§7)
+            return np.stack([layers.combine(part, lambda one, _: renderer.render_rows(
+                one, first, stop)) for part in scene.channels], axis=-1)
         raw = layers.combine(scene, lambda part, _: renderer.render_rows(part, first, stop))
         return signals.apply(raw, scene, first)  # the scene's signal (docs/spec.md §10)
 

@@ -35,16 +35,18 @@ standard deviation.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from .exemplar import check_exemplar, luminance, quantile_colormap, spectrum_estimate
+from ..image.channels import bin_means
 from .select import single_noise
 from ..model.checks import ParamError
-from ..model.params import TABLE_MAX, GaborParams, Layer
-from ..model.records import CONTRAST_MAX
+from ..model.params import TABLE_MAX, GaborParams, Layer, seeded
+from ..model.records import CONTRAST_MAX, Colour
 from ..model.scene import LAYERS_MAX, Scene
 
 GRID_MAX = 256  # the fit's frequency grid: at most this many bins per axis
@@ -57,6 +59,7 @@ WHITENING = 0.5  # the residual is weighted by P(ρ)^−½ (radial_weight) …
 WEIGHT_FLOOR = 1e-3  # … P floored at 1e-3 of its maximum
 NYQUIST = 0.5  # no atom, and no weight, beyond |f| = ½ cycles/px (the corners of the grid)
 SMOOTHING = 0.5  # the periodogram is smoothed by a Gaussian of SMOOTHING fit bins (std)
+COLOUR_STOPS = 64  # a colour design's quantile maps: 64 values (32 lose 1.5 % of the std)
 
 
 @dataclass(frozen=True)
@@ -71,6 +74,7 @@ class FitOptions:
     iterations: int = 600
     impulses: float = IMPULSES
     select: bool = True  # try one closed-form noise first (select.py); off with bandwidths
+    colour: str = "pca"  # a colour exemplar: "pca" channels, or "luminance" and a colour map
 
 
 @dataclass(frozen=True)
@@ -87,6 +91,7 @@ class Fit:
     gap: float
     iterations: int
     single: object = None  # select.Candidate when the exemplar is one Gabor noise
+    channels: tuple = ()  # a colour design: the Fit of each decorrelated channel
 
 
 class Dictionary:
@@ -267,18 +272,29 @@ def fit(pixels: np.ndarray, options: FitOptions = FitOptions()) -> Fit:
     if float(grey.std()) * scale > CONTRAST_MAX:
         raise ParamError("exemplar", f"its contrast (std {float(grey.std()) * scale:.3g}) is "
                                      f"beyond a design's (0, {CONTRAST_MAX:g}]: scale its values")
+    coloured = pixels.ndim == 3 and pixels.shape[2] >= 3 and \
+        np.ptp(pixels[:, :, :3], axis=2).max() > 1e-6
+    if coloured and options.colour == "pca":
+        return fit_colour(pixels[:, :, :3] * scale, options)
     mean, contrast = float(grey.mean()), float(grey.std())
-    colormap = "grey"
-    if pixels.ndim == 3 and pixels.shape[2] >= 3 and np.ptp(pixels[:, :, :3], axis=2).max() > 1e-6:
-        colormap = quantile_colormap(pixels, mean, contrast)
+    colormap = quantile_colormap(pixels, mean, contrast) if coloured else "grey"
+    found = fit_grey(grey, options)
+    mean, contrast = mean * scale, contrast * scale  # the display carries the scale back
+    scene = Scene(layers=found.scene.layers, width=grey.shape[1], height=grey.shape[0],
+                  display=(mean, contrast), colormap=colormap)
+    return dataclasses.replace(found, scene=scene, mean=mean, contrast=contrast)
+
+
+def fit_grey(grey: np.ndarray, options: FitOptions) -> Fit:
+    """The design of a grey image (any mean): its layers, σ = its standard deviation."""
+    contrast = float(grey.std())
+    size = {"width": grey.shape[1], "height": grey.shape[0]}
     if options.select and options.bandwidths is None:
         found = single_noise(grey, options.impulses)
-        if found is not None:  # the display's mean and contrast carry the scale back
+        if found is not None:
             layer = Layer(found.params, weight=contrast / found.params.sigma)
-            scene = Scene(layers=(layer,), width=grey.shape[1], height=grey.shape[0],
-                          display=(mean * scale, contrast * scale), colormap=colormap)
-            return Fit(scene, mean * scale, contrast * scale, found.estimate, found.model, 0.0,
-                       0, found)
+            return Fit(Scene(layers=(layer,), **size), float(grey.mean()), contrast,
+                       found.estimate, found.model, 0.0, 0, found)
     b = grid_step(grey.shape)
     h, w = (grey.shape[0] // b) * b, (grey.shape[1] // b) * b
     target = spectrum_estimate(grey[:h, :w], smoothing=SMOOTHING * b)[::b, ::b]
@@ -294,8 +310,43 @@ def fit(pixels: np.ndarray, options: FitOptions = FitOptions()) -> Fit:
     x, _, _ = solve(dictionaries, target, 0.0, options.gap, options.iterations // 4,
                     _cap(x, cap), weight)
     layers = layers_of(dictionaries, x, options.impulses, contrast**2, cap)[:LAYERS_MAX]
-    mean, contrast = mean * scale, contrast * scale
-    scene = Scene(layers=layers, width=grey.shape[1], height=grey.shape[0],
-                  display=(mean, contrast), colormap=colormap)
     model = sum(d.apply(U) for d, U in zip(dictionaries, x))
-    return Fit(scene, mean, contrast, target, model, relative, count)
+    return Fit(Scene(layers=layers, **size), float(grey.mean()), contrast, target, model,
+               relative, count)
+
+
+def principal_axes(rgb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The mean colour and the principal axes of the pixels' colours (N×3): rows, the
+    largest variance first, each with its largest component positive."""
+    mean = rgb.mean(axis=0)
+    centred = rgb - mean
+    values, vectors = np.linalg.eigh(centred.T @ centred / len(rgb))
+    basis = vectors[:, np.argsort(values)[::-1]].T
+    return mean, basis * np.sign(basis[np.arange(3), np.argmax(np.abs(basis), axis=1)])[:, None]
+
+
+def fit_colour(rgb: np.ndarray, options: FitOptions) -> Fit:
+    """A colour design (records.Colour): the pixels' principal axes, each decorrelated
+    channel fitted as a grey image with its own design and kept as its quantile map."""
+    height, width = rgb.shape[:2]
+    mean, basis = principal_axes(rgb.reshape(-1, 3))
+    planes = (rgb - mean) @ basis.T
+    fits, quantiles = [], []
+    for k in range(3):
+        plane = planes[:, :, k]
+        if np.ptp(plane) <= 1e-9 * max(1.0, float(np.abs(rgb).max())):  # a flat channel:
+            fits.append(fits[0])  # its noise is drawn, its quantile map holds it at 0
+            quantiles.append((0.0,) * COLOUR_STOPS)
+            continue
+        fits.append(fit_grey(plane, options))
+        quantiles.append(tuple(float(q) for q in bin_means(plane, COLOUR_STOPS)))
+    parts = [fit.scene.layers for fit in fits]
+    parts = [seeded(part, 0, sum(map(len, parts[:k]))) for k, part in enumerate(parts)]
+    colour = Colour(tuple(map(float, mean)), tuple(tuple(map(float, row)) for row in basis),
+                    tuple(quantiles), tuple(parts[1:]))
+    scene = Scene(layers=parts[0], width=width, height=height, colour=colour)
+    grey = luminance(rgb)
+    first = fits[0]
+    return Fit(scene, float(grey.mean()), float(grey.std()), first.target, first.model,
+               max(fit.gap for fit in fits), sum(fit.iterations for fit in fits), first.single,
+               tuple(fits))

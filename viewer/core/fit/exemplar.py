@@ -13,6 +13,7 @@ import math
 
 import numpy as np
 
+from ..image.channels import normal_quantile
 from ..image.colormap import apply as colormap_apply
 from ..model.checks import ParamError
 
@@ -223,22 +224,11 @@ def quantile_colormap(pixels: np.ndarray, mean: float, contrast: float,
     order = np.argsort(luminance(pixels).ravel(), kind="stable")
     out = []
     for k, part in enumerate(np.array_split(order, stops)):
-        z = math.sqrt(2.0) * _erfinv(2.0 * (k + 0.5) / stops - 1.0)
+        z = normal_quantile((k + 0.5) / stops)
         value = min(1.0, max(0.0, mean + contrast * z))
         colour = np.clip(rgb[part].mean(axis=0), 0.0, 1.0)
         out.append({"value": round(value, 6), "color": [round(float(c), 6) for c in colour]})
     return tuple(out)
-
-
-def _erfinv(y: float) -> float:
-    """erf⁻¹(y), |y| < 1, by Newton's method on math.erf (exact to float64)."""
-    x = 0.0
-    for _ in range(60):
-        step = (math.erf(x) - y) / (2.0 / math.sqrt(math.pi) * math.exp(-x * x))
-        x -= step
-        if abs(step) < 1e-15:
-            break
-    return x
 
 
 def comparison_panels(exemplar: np.ndarray, synthesis: np.ndarray, colormap="grey") -> np.ndarray:
@@ -251,13 +241,14 @@ def comparison_panels(exemplar: np.ndarray, synthesis: np.ndarray, colormap="gre
     compare).
     """
     grey = luminance(exemplar)
-    spectra = [np.fft.fftshift(_distance_spectrum(np.asarray(image, np.float64)))[::-1]
+    spectra = [np.fft.fftshift(_distance_spectrum(luminance(np.asarray(image, np.float64))))[::-1]
                for image in (grey, synthesis)]
     peak = spectra[0].max()
     logs = [np.clip(1.0 + np.log10(s / peak) / 3.0, 0.0, 1.0) for s in spectra]
     shown = exemplar[:, :, :3] if exemplar.ndim == 3 and exemplar.shape[2] >= 3 else \
         np.repeat(grey[:, :, None], 3, 2)
-    made = colormap_apply(np.clip(synthesis, 0.0, 1.0), colormap)
+    made = np.clip(synthesis, 0.0, 1.0)  # a colour design's RGB, or grey levels to colour
+    made = made if made.ndim == 3 else colormap_apply(made, colormap)
     top = np.hstack([np.clip(shown, 0.0, 1.0), made])
     bottom = np.repeat(np.hstack(logs)[:, :, None], 3, 2)
     return np.vstack([top, bottom])

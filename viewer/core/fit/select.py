@@ -40,6 +40,7 @@ FLOOR = 1e-4  # the likelihood's model: c·shape + 1e-4 of the estimate's maximu
 Q_MAX = 3.5  # the goodness a single noise must reach to be chosen
 Q_SIMPLER = 2.0  # a simpler candidate wins when its q is within 2× of the best q
 A_RANGE = (0.004, 0.6)
+SEARCH_SAMPLES = 1024  # the search's band-limited spectra: at most this many carrier samples
 
 
 @dataclass(frozen=True)
@@ -123,7 +124,7 @@ class Spectrum:
         """log c of the shape's mean matching the estimate's on the misfit's bins."""
         if shape is None:
             return 0.0
-        g = expected_spectrum(self._widened(shape), self.bx, self.by)
+        g = expected_spectrum(self._widened(shape), self.bx, self.by, SEARCH_SAMPLES)
         return math.log(max(float(np.mean(self.target)), 1e-300)
                         / max(float(np.mean(g)) * self.scale, 1e-300))
 
@@ -139,7 +140,7 @@ class Spectrum:
         bins, S = c·shape + the floor (inf for no shape)."""
         if shape is None:
             return math.inf
-        g = expected_spectrum(self._widened(shape), self.bx, self.by)
+        g = expected_spectrum(self._widened(shape), self.bx, self.by, SEARCH_SAMPLES)
         model = math.exp(log_c) * g * self.scale + self.floor
         if not np.all(np.isfinite(model)):
             return math.inf

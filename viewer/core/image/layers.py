@@ -19,10 +19,12 @@ POWER_VIEWS = ("noise-spectrum",)
 
 
 def components(scene: Scene) -> list[tuple[float, Scene]]:
-    """(factor, single-noise scene) per layer: weight, or weight² for power views."""
+    """(factor, single-noise scene) per layer: weight, or weight² for power views (a colour
+    design's noise view: every channel's layers; its other views show channel 0)."""
     power = scene.view in POWER_VIEWS
-    return [(w * w if power else w, dataclasses.replace(scene, params=p, layers=()))
-            for w, p in scene.noises]
+    parts = scene.channels if scene.coloured else [scene]
+    return [(w * w if power else w, dataclasses.replace(part, params=p, layers=(), colour=None))
+            for part in parts for w, p in part.noises]
 
 
 class _Progress:

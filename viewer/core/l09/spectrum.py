@@ -68,19 +68,21 @@ def periodogram(image: np.ndarray, taper: str = "none") -> np.ndarray:
     return np.fft.fftshift(power)[::-1]  # back to row 0 = top = highest fy
 
 
-def expected_spectrum(params: GaborParams, fx: np.ndarray, fy: np.ndarray) -> np.ndarray:
+def expected_spectrum(params: GaborParams, fx: np.ndarray, fy: np.ndarray,
+                      limit: int = BAND_SAMPLES_TOTAL) -> np.ndarray:
     """Closed-form power spectral density of the noise, px² (paper eqs. 10–13).
 
     anisotropic: S(f) = λ E[w²] |G(f)|²;
     isotropic:   S(ρ) = λ E[w²] K²/(2a⁴) exp(−2π(ρ² + F0²)/a²) [1 + I0(4π F0 ρ / a²)],
     evaluated in log space (the Bessel factor overflows float64 for large F0 ρ / a²);
     spectrum-table: S(f) = λ E[w²] Σ_j p_j |G(f; F⃗_j)|², p_j = w_j / Σ w (table_power).
+    band-limited: band_kernel_power with at most `limit` carrier samples.
     """
     scale = params.density * WEIGHT_ENERGY
     if params.spectrum_table:
         return scale * table_power(params, fx, fy)
     if params.band_limited:
-        return scale * band_kernel_power(params, fx, fy)
+        return scale * band_kernel_power(params, fx, fy, limit)
     if not params.isotropic:
         return scale * kernel_spectrum(params, fx, fy, params.omega0) ** 2
     rho2 = np.asarray(fx, np.float64) ** 2 + np.asarray(fy, np.float64) ** 2
@@ -121,7 +123,8 @@ def band_samples(params: GaborParams, spacing: float = BAND_SPACING,
     return F.ravel(), omega.ravel()
 
 
-def band_kernel_power(params: GaborParams, fx: np.ndarray, fy: np.ndarray) -> np.ndarray:
+def band_kernel_power(params: GaborParams, fx: np.ndarray, fy: np.ndarray,
+                      limit: int = BAND_SAMPLES_TOTAL) -> np.ndarray:
     """E |G(f; F, ω)|² over the band-limited carrier, px⁴, shape of the broadcast fx, fy.
 
     |G|² = K²/(4a⁴) [e(f − F) + e(f + F) + 2 exp(−2π(|f|² + F²)/a²)], e(v) = exp(−2π|v|²/a²):
@@ -134,7 +137,7 @@ def band_kernel_power(params: GaborParams, fx: np.ndarray, fy: np.ndarray) -> np
     fx, fy = np.broadcast_arrays(np.asarray(fx, np.float64), np.asarray(fy, np.float64))
     ux, ix = np.unique(fx, return_inverse=True)
     uy, iy = np.unique(fy, return_inverse=True)
-    F, omega = band_samples(params, limit=BAND_SAMPLES_TOTAL)
+    F, omega = band_samples(params, limit=limit)
     c = 2.0 * np.pi / params.a**2
     table = np.zeros((len(uy), len(ux)))
     for sign in (1.0, -1.0):

@@ -18,6 +18,7 @@ from .settings import BY_KEY, MODES
 ENVELOPE_CUTOFF = 0.05  # the kernel is truncated where its envelope has fallen to 5 %
 TAPER_START = 0.64  # the smooth window tapers over (0.8 r)² … r² (in |d|², radius units)
 SEED_MAX = 2**32 - 1
+LAYER_SEED_STEP = 0x9E3779B9  # default layer seeds: seed + index · step (mod 2**32), far apart
 WEIGHT_MAX = 1e6
 K_RANGE = (BY_KEY["K"].low, BY_KEY["K"].high)  # K² of the spectra stays inside float32
 CHECKED_BY_TABLE = ("K", "a", "F0", "omega0", "impulses", "mode", "F0_min", "F0_max",
@@ -313,3 +314,14 @@ class Layer(Frozen):
         values = dict(values)
         weight = values.pop("weight", 1.0)
         return cls(params=GaborParams.from_dict(values, base), weight=weight)
+
+
+def layer_seed(seed: int, index: int) -> int:
+    """The seed of layer `index` of a design seeded `seed`: far apart, mod 2**32."""
+    return (seed + index * LAYER_SEED_STEP) % (SEED_MAX + 1)
+
+
+def seeded(layers, seed: int, first: int = 0) -> tuple:
+    """`layers` seeded ``layer_seed(seed, first + index)``, as ``--seed`` does."""
+    return tuple(Layer(dataclasses.replace(layer.params, seed=layer_seed(seed, first + i)),
+                       layer.weight) for i, layer in enumerate(layers))

@@ -18,6 +18,7 @@ from .checks import ParamError, finite, in_range, integer, quoted
 from .frozen import Frozen, frozen
 from .settings import BY_KEY
 from ..image.colormap import parse_colormap
+from .params import Layer
 from ..solid.settings import check_elevations, parse_direction
 
 SIZE_MAX = 65536
@@ -184,6 +185,73 @@ class Dimension(Frozen):
 
 
 CONTRAST_MAX = 1e6  # a design's display contrast: (0, CONTRAST_MAX]
+CHANNELS = 3  # a colour design's decorrelated channels
+QUANTILES = (2, 256)  # … each with this many values of its quantile map
+COLOUR_KEYS = ("mean", "basis", "quantiles")  # a params file's [colour] table
+
+
+@frozen
+class Colour(Frozen):
+    """A colour design (docs/spec.md §7): three decorrelated channels drawn as independent
+    noises N_k and mapped back to RGB = `mean` + Σ_k Q_k(N_k/σ_k) · `basis`[k], Q_k the
+    channel's quantile map (its `quantiles` at the standard normal quantiles of
+    (j + ½)/n, linear between, constant beyond the ends). Channel 0 is the scene's own
+    layers; `layers` holds channel 1's and channel 2's. Flag ``colour`` in its errors."""
+
+    mean: tuple
+    basis: tuple
+    quantiles: tuple
+    layers: tuple = ((), ())
+
+    def __post_init__(self):
+        object.__setattr__(self, "mean", _vector(self.mean, "mean"))
+        basis = _rows(self.basis, "basis", CHANNELS)
+        object.__setattr__(self, "basis", tuple(_vector(row, "basis") for row in basis))
+        quantiles = tuple(_vector(row, "quantiles", None) for row in
+                          _rows(self.quantiles, "quantiles", CHANNELS))
+        low, high = QUANTILES
+        if len({len(q) for q in quantiles}) != 1 or not low <= len(quantiles[0]) <= high or \
+                any(b < a for q in quantiles for a, b in zip(q, q[1:])):
+            raise ParamError("colour", f"quantiles: expected {CHANNELS} rising lists of "
+                                       f"{low} … {high} values, all as long")
+        object.__setattr__(self, "quantiles", quantiles)
+        layers = _rows(self.layers, "layers", CHANNELS - 1)
+        for part in layers:
+            if not 1 <= len(part) <= 16 or not all(isinstance(x, Layer) for x in part):
+                raise ParamError("colour", "channels 1 and 2 need 1 … 16 layers each")
+        object.__setattr__(self, "layers", tuple(tuple(part) for part in layers))
+
+    def to_dict(self, layers: bool = True) -> dict:
+        values = {"mean": list(self.mean), "basis": [list(row) for row in self.basis],
+                  "quantiles": [list(row) for row in self.quantiles]}
+        if layers:
+            values["layers"] = [[layer.to_dict() for layer in part] for part in self.layers]
+        return values
+
+    @classmethod
+    def from_dict(cls, values) -> Colour:
+        """A [colour] table (mean, basis, quantiles; the metadata's also layers)."""
+        if not isinstance(values, dict) or not set(COLOUR_KEYS) <= set(values) <= \
+                {*COLOUR_KEYS, "layers"}:
+            raise ParamError("colour", f"expected a table {{{', '.join(COLOUR_KEYS)}}}, got "
+                                       f"{quoted(values)}")
+        layers = _rows(values.get("layers", [[], []]), "layers", CHANNELS - 1)
+        return cls(values["mean"], values["basis"], values["quantiles"],
+                   tuple(tuple(Layer.from_dict(x) if isinstance(x, dict) else x for x in part)
+                         for part in layers))
+
+
+def _rows(value, name: str, count: int) -> tuple:
+    if not isinstance(value, (tuple, list)) or len(value) != count:
+        raise ParamError("colour", f"{name}: expected {count} lists, got {quoted(value)}")
+    return tuple(value)
+
+
+def _vector(value, name: str, size: int | None = CHANNELS) -> tuple:
+    if not isinstance(value, (tuple, list)) or (size is not None and len(value) != size):
+        raise ParamError("colour", f"{name}: expected {size or 'a list of'} finite numbers, "
+                                   f"got {quoted(value)}")
+    return tuple(finite("colour", v) for v in value)
 
 
 def parse_display(value) -> tuple | None:

@@ -14,13 +14,13 @@ from operator import attrgetter
 
 from .checks import ParamError, in_range, quoted
 from .frozen import Frozen, frozen
-from ..image.colormap import colormap_to_json
+from ..image.colormap import colormap_to_json, is_grey
 from .grid import CELL_PERIOD, CellAnchor, CellGrid
 from ..blender.node import DEFAULT_DIRECTION, BlenderParams, check_blender_scene
 from .noisemodels import NoiseModel, model_of
 from .params import GaborParams, Layer
 from .records import (DISPLAY_KEYS, FLAT, RECORDS, SIZE_MAX, Antialias, Camera,  # noqa: F401
-                      Dimension, Frame, Look, Spectra, Surface, parse_display, routed)
+                      Colour, Dimension, Frame, Look, Spectra, Surface, parse_display, routed)
 from .settings import BY_KEY, GENERATORS, PROFILES, SETTINGS, SIGNALS, keys  # noqa: F401
 from ..solid.settings import check_solid
 from .views import (
@@ -58,6 +58,7 @@ class Scene(Frozen):
     look: Look = Look()
     surface: Surface = Surface()
     dimension: Dimension = Dimension()
+    colour: Colour | None = None
 
     def __post_init__(self):
         layers = tuple(self.layers)
@@ -78,6 +79,7 @@ class Scene(Frozen):
         self._check_camera()
         self._check_mesh()
         self._check_signal()
+        self._check_colour()
         if not isinstance(self.blender, BlenderParams):
             raise TypeError("Scene.blender must be a BlenderParams")
         check_solid(self)
@@ -218,6 +220,8 @@ class Scene(Frozen):
             values["display"] = dict(zip(DISPLAY_KEYS, self.display))
         if self.model.node:
             values["blender"] = self.blender.to_dict()
+        if self.colour is not None:
+            values["colour"] = self.colour.to_dict()
         return values
 
     def _sync_blender(self):
@@ -240,6 +244,37 @@ class Scene(Frozen):
             raise ParamError("signal", "--filter blurs phasor noise's profile at the one local "
                                        "frequency F0·ω0 of anisotropic noise: drop --filter, or "
                                        "use one anisotropic noise (docs/spec.md §10)")
+
+    @property
+    def coloured(self) -> bool:
+        """Whether the image is a colour design's RGB (docs/spec.md §7): its noise view."""
+        return self.colour is not None and self.view == "noise"
+
+    @property
+    def channels(self) -> list:
+        """A colour design's three channels as grey scenes (channel 0: the scene's layers),
+        each drawn as a layered design is; [] without a colour design."""
+        if self.colour is None:
+            return []
+        grey = dataclasses.replace(self, colour=None)
+        return [grey] + [dataclasses.replace(grey, layers=part) for part in self.colour.layers]
+
+    def _check_colour(self):
+        """A colour design (records.Colour): a layered design of the paper's 2-D noise, its
+        value not colour-mapped (the channels' quantile maps colour it)."""
+        if self.colour is None:
+            return
+        if not isinstance(self.colour, Colour):
+            raise TypeError("Scene.colour must be a Colour")
+        if not self.layers:
+            raise ParamError("colour", "a colour design needs its channel 0 layers")
+        refused = (("colormap", not is_grey(self.colormap)),
+                   ("signal", self.signal != "value"),
+                   ("generator", self.generator != "l09"), ("dim", self.dim != 2))
+        for flag, wrong in refused:
+            if wrong:
+                raise ParamError(flag, "a colour design draws the 2-D noise's value, "
+                                       "coloured by its channels (drop the flag)")
 
     def _check_camera(self):
         """The pitch: the plane's tilt (0, 90], else the orbit's elevation [−90, 90] (the
@@ -298,6 +333,8 @@ class Scene(Frozen):
             values["layers"] = tuple(Layer.from_dict(layer) for layer in values["layers"])
         if "blender" in values:
             values["blender"] = BlenderParams.from_dict(values["blender"])
+        if values.get("colour") is not None:
+            values["colour"] = Colour.from_dict(values["colour"])
         return cls(params=params, **values)
 
 

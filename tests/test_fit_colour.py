@@ -1,0 +1,190 @@
+"""Colour exemplars (docs/spec.md §7, issue 27): the pixels' principal axes, each decorrelated
+channel fitted with its own design and kept as its quantile map, drawn as three independent
+noises and mixed back; the colour design's params file, its render on both backends, and
+its bad input (exit 2, one line)."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from conftest import gabor_here
+from test_cli import assert_one_error_line
+from test_fit_cli import write_image
+from viewer.api import fit_exemplar, render_scene, synthesis
+from viewer.core import GaborParams, Scene
+from viewer.core.fit.decompose import principal_axes
+from viewer.core.fit.exemplar import multitaper
+from viewer.core.fit.select import grid
+from viewer.core.l09.spectrum import expected_spectrum
+from viewer.core.model.params import Layer
+from viewer.core.model.records import Colour
+from viewer.io.images import read
+from viewer.io.paramsfile import load_params_file, resolve
+from viewer.pipeline.picture import picture
+
+TRUTH = (GaborParams(a=0.06, F0=0.08, omega0=0.4, impulses=32, seed=1),  # 128², ground truth
+         GaborParams(mode="isotropic", a=0.05, F0=0.15, impulses=32, seed=2),
+         GaborParams(a=0.08, F0=0.25, omega0=2.0, impulses=32, seed=3))
+STDS = (0.12, 0.05, 0.025)  # the channels' contrasts, largest first (PCA's order)
+MEAN = np.array([0.5, 0.45, 0.4])
+
+
+def mixing() -> np.ndarray:
+    """An orthonormal mixing matrix (rows: each channel's RGB direction), not the axes."""
+    rows = np.array([[1, 1, 1], [1, 0, -1], [1, -2, 1]], float)
+    rows /= np.linalg.norm(rows, axis=1)[:, None]
+    c, s = math.cos(0.35), math.sin(0.35)
+    return np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]]) @ rows
+
+
+@pytest.fixture(scope="module")
+def mixed(tmp_path_factory):
+    """Three known independent noises mixed by a known matrix, an 8-bit PNG, and `gabor fit`
+    of it: (its pixels, the design's params file, the folder)."""
+    folder = tmp_path_factory.mktemp("colour")
+    planes = [render_scene(Scene(params=p, width=128, height=128), "gl", "egl") / p.sigma * s
+              for p, s in zip(TRUTH, STDS)]
+    rgb = MEAN + np.einsum("hwk,kc->hwc", np.stack(planes, -1), mixing())
+    write_image(folder / "mixed.png", (np.clip(rgb, 0, 1) * 255 + 0.5).astype(np.uint8))
+    proc = gabor_here("fit", folder / "mixed.png", "--out", folder / "design.toml")
+    assert proc.returncode == 0, proc.stderr
+    assert "colour design, channel 0: 1 layer: one anisotropic noise" in proc.stdout
+    return read(folder / "mixed.png")[0], load_params_file(str(folder / "design.toml")), folder
+
+
+def test_mixed_noises_come_back_channel_by_channel(mixed):
+    _, values, _ = mixed
+    basis = np.array(values["colour"]["basis"])
+    for got, truth in zip(basis, mixing()):  # the mixing basis within a few degrees
+        assert math.degrees(math.acos(min(1.0, abs(float(got @ truth))))) <= 3.0
+    layers = values["layer"]
+    assert [layer.get("channel", 0) for layer in layers] == [0, 1, 2]
+    for layer, truth in zip(layers, TRUTH):  # each its own noise: F within 3 %, ω within 2°
+        assert layer["mode"] == truth.mode
+        assert layer["F0"] == pytest.approx(truth.F0, rel=0.03)
+        if truth.mode == "anisotropic":
+            error = (layer["omega0"] - truth.omega0 + math.pi / 2) % math.pi - math.pi / 2
+            assert abs(error) <= math.radians(2)
+    assert all(len(q) == 64 for q in values["colour"]["quantiles"])
+
+
+def test_the_synthesis_keeps_each_channels_mean_and_std(mixed):
+    pixels, _, folder = mixed
+    scene, _ = resolve({"size": "512"}, params_file=str(folder / "design.toml"))
+    made = synthesis(scene, 1, "gl", "egl").reshape(-1, 3)  # 512²: its own sampling small
+    exemplar = pixels.reshape(-1, 3)
+    assert np.abs(made.mean(axis=0) - exemplar.mean(axis=0)).max() <= 0.005
+    assert np.abs(made.std(axis=0) - exemplar.std(axis=0)).max() <= 0.005
+    channels = (made - made.mean(axis=0)) @ np.array(scene.colour.basis).T
+    correlation = np.corrcoef(channels.T)  # three independent noises: decorrelated
+    assert np.abs(correlation - np.eye(3)).max() < 0.03
+
+
+def test_the_design_renders_and_reads_back_byte_for_byte(mixed, tmp_path):
+    _, _, folder = mixed
+    png, again = tmp_path / "made.png", tmp_path / "again.png"
+    assert gabor_here("render", "--params", folder / "design.toml", "--out", png,
+                      "--quiet").returncode == 0
+    assert gabor_here("render", "--params-from", png, "--out", again, "--quiet").returncode == 0
+    first, second = read(png)[0], read(again)[0]
+    assert first.shape == (128, 128, 3) and np.array_equal(first, second)
+    proc = gabor_here("render", "--params-from", png, "--out", tmp_path / "r.exr", "--raw")
+    assert_one_error_line(proc, 2, [r"--raw", r"colours"])
+
+
+def test_channels_of_one_design_are_independent_noises(tmp_path):
+    """Three channels with the same unseeded layer: each its own seed, so uncorrelated."""
+    head = ('[colour]\nmean = [0.5, 0.5, 0.5]\nbasis = [[1, 0, 0], [0, 1, 0], [0, 0, 1]]\n'
+            'quantiles = [[-0.3, 0.3], [-0.3, 0.3], [-0.3, 0.3]]\n')
+    layer = "[[layer]]\nF0 = 0.2\na = 0.2\nomega0 = 0.5\nchannel = {}\n"
+    path = tmp_path / "same.toml"
+    path.write_text(head + "\n".join(layer.format(k) for k in range(3)))
+    out = tmp_path / "same.png"
+    assert gabor_here("render", "--params", path, "--size", "96", "--out", out,
+                      "--quiet").returncode == 0
+    scene, _ = resolve({"size": "96"}, params_file=str(path))
+    for rgb in (read(out)[0], synthesis(scene, 7, "gl", "egl")):  # the file's seeds, --seed's
+        correlation = np.corrcoef(rgb.reshape(-1, 3).T)
+        assert np.abs(correlation - np.eye(3)).max() < 0.1
+
+
+def centroid(power: np.ndarray, fx: np.ndarray, fy: np.ndarray) -> float:
+    """The power-weighted mean radial frequency, cycles/px."""
+    return float(np.sum(power * np.hypot(fx, fy)) / np.sum(power))
+
+
+def test_a_real_colour_textures_chroma_has_its_own_spectrum():
+    """scikit-image's immunohistochemistry (a stationary colour texture), 128² crop: each
+    channel's design is nearer its own channel's spectrum than the others', and the
+    chroma's differs from the principal (luminance-like) channel's."""
+    skimage = pytest.importorskip("skimage.data")
+    rgb = skimage.immunohistochemistry()[:128, :128] / 255.0
+    fit = fit_exemplar(rgb)
+    mean, basis = principal_axes(rgb.reshape(-1, 3))
+    fx, fy = grid((128, 128))
+    made, own = [], []
+    for k, part in enumerate(fit.channels):
+        design = sum(layer.weight**2 * expected_spectrum(layer.params, fx, fy)
+                     for layer in part.scene.layers)
+        made.append(centroid(design, fx, fy))
+        own.append(centroid(multitaper((rgb - mean) @ basis[k]), fx, fy))
+    for k in range(3):
+        assert int(np.argmin([abs(made[k] - o) for o in own])) == k, (made, own)
+    assert min(abs(m - made[0]) / made[0] for m in made[1:]) > 0.25, made
+
+
+def small_colour_scene(**flags) -> Scene:
+    """A hand-made colour design: anisotropic, spectrum-table and isotropic channels."""
+    table = GaborParams(mode="spectrum-table", a=0.07, atoms=((0.1, 0.05, 0.6), (0.0, 0.2, 0.4)),
+                        seed=5, impulses=16)
+    quantiles = tuple(tuple(np.linspace(-s, s, 8) ** 3 / s**2) for s in (0.2, 0.1, 0.05))
+    colour = Colour(tuple(MEAN), tuple(map(tuple, mixing())), quantiles,
+                    ((Layer(table, 0.7),),
+                     (Layer(GaborParams(mode="isotropic", a=0.05, F0=0.2, seed=6, impulses=16)),)))
+    first = Layer(GaborParams(a=0.05, F0=0.07, omega0=1.0, seed=4, impulses=16), 1.3)
+    return Scene(layers=(first,), width=48, height=40, colour=colour, **flags)
+
+
+def test_colour_design_glsl_equals_numpy():
+    scene = small_colour_scene(center=(17.0, -5.0), zoom=1.5)
+    raw = {name: render_scene(scene, name, "egl") for name in ("gl", "numpy")}
+    assert raw["gl"].shape == (40, 48, 3)
+    sigmas = np.array([part.sigma for part in scene.channels])
+    assert np.abs(raw["gl"] - raw["numpy"]).max() <= 1e-4 * sigmas.min()
+    shown = [picture(values, scene, None) for values in raw.values()]
+    assert shown[0].shape == (40, 48, 3) and np.abs(shown[0] - shown[1]).max() <= 1e-5
+    assert np.ptp(shown[0], axis=(0, 1)).min() > 0.05  # every colour channel moves
+    grey = dataclasses.replace(scene, view="kernel")  # the other views: channel 0, grey
+    assert render_scene(grey, "numpy").ndim == 2
+
+
+BAD = {
+    "no basis": ('[colour]\nmean = [0.5, 0.5, 0.5]\nquantiles = [[0, 1], [0, 1], [0, 1]]\n',
+                 [r"--colour"]),
+    "falling quantiles": ('[colour]\nmean = [0.5, 0.5, 0.5]\nbasis = [[1, 0, 0], [0, 1, 0], '
+                          '[0, 0, 1]]\nquantiles = [[1, 0], [0, 1], [0, 1]]\n', [r"--colour", r"rising"]),
+    "a channel without colour": ("", [r"--channel", r"\[colour\]"]),
+    "channel 3": ('[colour]\nmean = [0.5, 0.5, 0.5]\nbasis = [[1, 0, 0], [0, 1, 0], [0, 0, 1]]\n'
+                  'quantiles = [[0, 1], [0, 1], [0, 1]]\n', [r"--channel", r"0 … 2"]),
+}
+
+
+@pytest.mark.parametrize("case", BAD)
+def test_bad_colour_designs_exit_2(case, tmp_path):
+    head, patterns = BAD[case]
+    channel = 3 if case == "channel 3" else 1
+    layers = f'[[layer]]\nF0 = 0.1\n\n[[layer]]\nchannel = {channel}\n\n[[layer]]\nchannel = 2\n'
+    path = tmp_path / "design.toml"
+    path.write_text(head + "\n" + layers)
+    proc = gabor_here("render", "--params", path, "--size", "32", "--out", tmp_path / "x.png")
+    assert_one_error_line(proc, 2, patterns)
+    assert not (tmp_path / "x.png").exists()
+
+
+def test_a_colour_design_refuses_a_colour_map():
+    with pytest.raises(Exception, match="colour design"):
+        small_colour_scene(colormap="viridis")
