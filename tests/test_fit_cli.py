@@ -108,6 +108,33 @@ def test_colour_luminance_gets_a_quantile_colour_map(exemplar, tmp_path):
         assert np.median(shown[row + 2: row + 14, col + 2: col + 60]) < 0.4  # its dark band
 
 
+def test_the_texton_has_the_designs_spectrum_and_the_exemplars_grey_levels(exemplar, tmp_path):
+    """--texton-out: the periodogram of the texton is contrast² · S/mean(S), S the design's
+    closed-form spectrum (two spectrum-table layers here), computed on the DFT grid (y up)."""
+    from viewer.core.l09.spectrum import expected_spectrum
+    from viewer.io.paramsfile import resolve
+
+    design, texton = tmp_path / "design.toml", tmp_path / "texton.exr"
+    proc = gabor_here("fit", exemplar, "--out", design, "--bandwidths", "0.03,0.12",
+                      "--texton-out", texton, "--seed", "4", "--quiet")
+    assert proc.returncode == 0, proc.stderr
+    values, stored = read(texton)
+    assert stored is None and values.shape == (160, 192, 1)
+    t = values[:, :, 0].astype(np.float64)
+    pixels, _ = read(exemplar)
+    assert t.mean() == pytest.approx(pixels.mean(), abs=1e-6)
+    assert t.std() == pytest.approx(pixels.std(), rel=1e-5)
+    scene, _ = resolve({}, params_file=str(design))
+    fy, fx = -np.fft.fftfreq(160)[:, None], np.fft.fftfreq(192)[None, :]
+    S = sum(w * w * expected_spectrum(p, fx, fy) for w, p in scene.noises)
+    S[0, 0] = 0.0
+    made = np.abs(np.fft.fft2(t - t.mean())) ** 2 / t.size
+    shown = S > 1e-6 * S.max()
+    assert np.allclose(made[shown], pixels.var() * S[shown] / S.mean(), rtol=2e-3)
+    spec = oiio.ImageInput.open(str(texton)).spec()
+    assert "random-phase texton" in spec.get_string_attribute("gabor:texton")
+
+
 @pytest.mark.parametrize("case", ["text", "small", "constant", "nan", "missing"])
 def test_bad_exemplars_exit_2_and_write_nothing(case, tmp_path):
     path = tmp_path / ("in.exr" if case == "nan" else "in.png")
@@ -137,8 +164,9 @@ def test_bad_exemplars_exit_2_and_write_nothing(case, tmp_path):
     (["--bandwidths", "x"], "--bandwidths"), (["--view", "panels"], "--panels-out"),
     (["--panels-out", "p.jpg", "--view", "panels"], "--panels-out: expected a .png"),
     (["--panels-out", "p.png"], "--panels-out: applies with --view panels only"),
+    (["--texton-out", "t.png"], "--texton-out: expected a .exr"),
     (["--baseline-out", "b.png"], "--baseline-out: applies with --baseline rpn only"),
-    (["--seed", "3"], "--seed: applies with --view panels or --baseline rpn only"),
+    (["--seed", "3"], "--seed: applies with --view panels, --baseline rpn or --texton-out only"),
     (["--backend", "numpy", "--baseline", "rpn"], "--backend: applies with --view panels only"),
     (["--gl", "egl"], "--gl: applies with --view panels only"),
 ])

@@ -50,7 +50,8 @@ def mixed(tmp_path_factory):
               for p, s in zip(TRUTH, STDS)]
     rgb = MEAN + np.einsum("hwk,kc->hwc", np.stack(planes, -1), mixing())
     write_image(folder / "mixed.png", (np.clip(rgb, 0, 1) * 255 + 0.5).astype(np.uint8))
-    proc = gabor_here("fit", folder / "mixed.png", "--out", folder / "design.toml")
+    proc = gabor_here("fit", folder / "mixed.png", "--out", folder / "design.toml",
+                      "--texton-out", folder / "texton.exr")
     assert proc.returncode == 0, proc.stderr
     assert "colour design, channel 0: 1 layer: one anisotropic noise" in proc.stdout
     return read(folder / "mixed.png")[0], load_params_file(str(folder / "design.toml")), folder
@@ -82,6 +83,19 @@ def test_the_synthesis_keeps_each_channels_mean_and_std(mixed):
     channels = (made - made.mean(axis=0)) @ np.array(scene.colour.basis).T
     correlation = np.corrcoef(channels.T)  # three independent noises: decorrelated
     assert np.abs(correlation - np.eye(3)).max() < 0.03
+
+
+def test_a_colour_designs_texton_keeps_the_channels(mixed):
+    """--texton-out of a colour design: RGB, the exemplar's per-channel mean and std (its
+    random phases at the exemplar's size: within 0.01), channels as the basis says."""
+    pixels, values, folder = mixed
+    texton = read(folder / "texton.exr")[0].reshape(-1, 3).astype(np.float64)
+    exemplar = pixels.reshape(-1, 3)
+    assert np.abs(texton.mean(axis=0) - exemplar.mean(axis=0)).max() <= 0.01
+    assert np.abs(texton.std(axis=0) - exemplar.std(axis=0)).max() <= 0.01
+    basis = np.array(values["colour"]["basis"])
+    made, own = ((x - x.mean(axis=0)) @ basis.T for x in (texton, exemplar))
+    assert np.allclose(made.std(axis=0), own.std(axis=0), rtol=0.1)
 
 
 def test_the_design_renders_and_reads_back_byte_for_byte(mixed, tmp_path):
@@ -117,6 +131,7 @@ def centroid(power: np.ndarray, fx: np.ndarray, fy: np.ndarray) -> float:
     return float(np.sum(power * np.hypot(fx, fy)) / np.sum(power))
 
 
+@pytest.mark.slow
 def test_a_real_colour_textures_chroma_has_its_own_spectrum():
     """scikit-image's immunohistochemistry (a stationary colour texture), 128² crop: each
     channel's design is nearer its own channel's spectrum than the others', and the

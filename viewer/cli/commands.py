@@ -410,7 +410,8 @@ def parse_fit_options(args):
 
 FIT_NEEDS = (("panels_out", "--view panels", ("view",)), ("backend", "--view panels", ("view",)),
              ("gl", "--view panels", ("view",)), ("baseline_out", "--baseline rpn", ("baseline",)),
-             ("seed", "--view panels or --baseline rpn", ("view", "baseline")))
+             ("seed", "--view panels, --baseline rpn or --texton-out",
+              ("view", "baseline", "texton_out")))
 
 
 def fit_applicable(args) -> None:
@@ -432,8 +433,10 @@ def fit_targets(args) -> dict:
         targets["panels-out"] = args.panels_out
     if args.baseline:
         targets["baseline-out"] = args.baseline_out or os.path.splitext(args.out)[0] + "-rpn.png"
+    if args.texton_out:
+        targets["texton-out"] = args.texton_out
     for flag, path in targets.items():
-        suffix = ".toml" if flag == "out" else ".png"
+        suffix = {"out": ".toml", "texton-out": ".exr"}.get(flag, ".png")
         if extension(path).lower() != suffix:
             raise ParamError(flag, f"expected a {suffix} file, got {quoted(path)}")
         check_target(path, flag)
@@ -467,7 +470,16 @@ def command_fit(args) -> int:
     if "baseline-out" in targets:
         rpn = texture.random_phase_noise(grey, seed)
         pictures["baseline-out"] = np.repeat(np.clip(rpn, 0, 1)[:, :, None], 3, 2)
+    texton = None
+    if "texton-out" in targets:
+        from ..core.fit.texton import texton as random_phase_texton
+
+        texton = random_phase_texton(result.scene, seed)
     write_design(targets["out"], result.scene, os.path.basename(args.exemplar))
+    if texton is not None:
+        from ..io.images import write_texton
+
+        write_texton(targets["texton-out"], *texton)
     for flag, picture in pictures.items():
         write_picture(targets[flag], (np.clip(picture, 0, 1) * 255 + 0.5).astype(np.uint8), flag)
     if not args.quiet:

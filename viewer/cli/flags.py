@@ -270,8 +270,10 @@ def add_fit_command(commands):
     fit.add_argument("--baseline", choices=("rpn",), help="rpn: also write the random-phase "
                                                           "noise of the exemplar")
     fit.add_argument("--baseline-out", metavar="B.png", help="where (default OUT-rpn.png)")
-    fit.add_argument("--seed", help="the seed of the panels' synthesis and of the baseline "
-                                    "(default 0)")
+    fit.add_argument("--texton-out", metavar="T.exr",
+                     help="also write the design's random-phase texton: one period, float EXR")
+    fit.add_argument("--seed", help="the seed of the panels' synthesis, the baseline and the "
+                                    "texton (default 0)")
     fit.add_argument("--backend", choices=("gl", "numpy"), default=None,
                      help="what draws the panels' synthesis: gl (default) or numpy")
     add_gl_flag(fit, "the headless GL library of the panels' synthesis: auto (EGL, then "

@@ -141,6 +141,25 @@ def write_picture(path, pixels: np.ndarray, flag: str = "screenshot"):
     _write_atomic(path, spec, [(0, pixels)])
 
 
+def write_texton(path, pixels: np.ndarray, notes: dict, flag: str = "texton-out"):
+    """Write a design's texton (H×W or H×W×3 floats, row 0 = top) atomically as a float EXR,
+    `notes` (what it is, its normalisation) as JSON in ``gabor:texton``."""
+    path = os.fspath(path)
+    if extension(path).lower() != ".exr":
+        raise ParamError(flag, f"expected a .exr file, got {quoted(path)}")
+    Output(path).check_writable(flag)
+    pixels = np.asarray(pixels, np.float32)
+    channels = 1 if pixels.ndim == 2 else pixels.shape[2]
+    spec = openimageio().ImageSpec(pixels.shape[1], pixels.shape[0], channels, "float")
+    spec.attribute("gabor:texton", json.dumps(notes, sort_keys=True))
+    spec.attribute("compression", "none")
+    spec.attribute("oiio:ColorSpace", "srgb_rec709_scene")  # display values, as a render's
+    spec.attribute("chromaticities", openimageio().TypeDesc("float[8]"), REC709)
+    spec.attribute("Software", SOFTWARE)
+    spec.attribute("DateTime", "")
+    _write_atomic(path, spec, [(0, pixels)])
+
+
 def _write_atomic(path: str, spec, bands):
     """Write bands of pixels through a temporary file in the target folder, then rename."""
     write_atomically(path, lambda temporary: _write_oiio(temporary, spec, bands))
