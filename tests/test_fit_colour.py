@@ -173,8 +173,10 @@ def test_colour_design_glsl_equals_numpy():
     shown = [picture(values, scene, None) for values in raw.values()]
     assert shown[0].shape == (40, 48, 3) and np.abs(shown[0] - shown[1]).max() <= 1e-5
     assert np.ptp(shown[0], axis=(0, 1)).min() > 0.05  # every colour channel moves
-    grey = dataclasses.replace(scene, view="kernel")  # the other views: channel 0, grey
-    assert render_scene(grey, "numpy").ndim == 2
+    alone = dataclasses.replace(scene, colour=None)  # the other views: channel 0, grey
+    for view in ("kernel", "periodogram", "panels"):
+        drawn = render_scene(dataclasses.replace(scene, view=view), "gl", "egl")
+        assert np.array_equal(drawn, render_scene(dataclasses.replace(alone, view=view), "gl", "egl"))
 
 
 BAD = {

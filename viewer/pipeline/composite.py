@@ -43,7 +43,7 @@ def periodogram(backend, scene: Scene, tile: int | None = None, progress=None) -
     """|DFT(N − mean)|²/(W·H) of the noise rendered at zoom 2·fmax."""
     from ..core.l09.spectrum import periodogram as of_noise
 
-    spatial = dataclasses.replace(scene, view="noise", zoom=2.0 * scene.fmax)
+    spatial = dataclasses.replace(scene, view="noise", zoom=2.0 * scene.fmax, colour=None)
     return of_noise(backend.render_scene(spatial, tile, progress), scene.taper).astype(np.float32)
 
 
@@ -54,7 +54,8 @@ def panels(backend, scene: Scene, tile: int | None = None, progress=None) -> np.
 
     def draw(index, view):
         report = (lambda done: progress((index + done) / len(views))) if progress else None
-        return backend.render_scene(dataclasses.replace(scene, view=view), tile, report)
+        return backend.render_scene(dataclasses.replace(scene, view=view, colour=None), tile,
+                                    report)  # a colour design's panels: channel 0, grey
 
     drawn = [draw(index, view) for index, view in enumerate(views)]
     width = len(PANEL_LAYOUT[0])
