@@ -205,3 +205,21 @@ def test_bad_colour_designs_exit_2(case, tmp_path):
 def test_a_colour_design_refuses_a_colour_map():
     with pytest.raises(Exception, match="colour design"):
         small_colour_scene(colormap="viridis")
+
+
+def test_the_windows_noise_panel_draws_a_colour_design_as_render_does(gl, tmp_path):
+    from viewer.api import save
+    from viewer.pipeline.glbackend import GLBackend
+    from viewer.preview.panels import pixels_of
+    from viewer.preview.sources import ViewSource, view_key
+
+    scene = small_colour_scene()
+    programs = type("Programs", (), {"renderer": gl, "generations": {"previewer": 0}})()
+    source = ViewSource("noise", programs)
+    whole = render_scene(scene, GLBackend(gl))
+    assert np.array_equal(source.draw(source.frame(scene), 8, 24), whole[8:24])
+    save(tmp_path / "made.png", whole, scene)
+    written = np.rint(read(tmp_path / "made.png")[0] * 255).astype(np.uint8)
+    assert np.array_equal(pixels_of(whole, scene), written)  # the panel = the PNG
+    other = dataclasses.replace(scene.colour, mean=(0.4, 0.4, 0.4))
+    assert view_key(scene, "noise") != view_key(dataclasses.replace(scene, colour=other), "noise")
