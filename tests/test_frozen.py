@@ -87,7 +87,7 @@ def test_init_binds_and_refuses_arguments_as_the_compiled_one(a, b):
     first = dataclasses.fields(cls)[0].name
     required = any(f.default is dataclasses.MISSING for f in dataclasses.fields(cls))
     for args, kwargs in [(given + [0], {}), (given[:1], {first: given[0]}),
-                         ((), {**values(b), "colour": 1}), *[((), {})] * required]:
+                         ((), {**values(b), "no_such_field": 1}), *[((), {})] * required]:
         raised = []
         for maker in (cls, other):
             with pytest.raises(TypeError) as error:
