@@ -98,6 +98,19 @@ def test_a_colour_designs_texton_keeps_the_channels(mixed):
     assert np.allclose(made.std(axis=0), own.std(axis=0), rtol=0.1)
 
 
+def test_the_colour_random_phase_copy_keeps_every_cross_spectrum(mixed):
+    from viewer.core.fit.exemplar import periodic_component, random_phase_noise
+
+    pixels, _, _ = mixed
+    copy = random_phase_noise(pixels, 3)
+    spectra = [np.fft.fft2(periodic_component(x)) for x in (pixels[:, :, c] for c in range(3))]
+    made = [np.fft.fft2(copy[:, :, c]) for c in range(3)]
+    for i, j in ((0, 0), (0, 1), (1, 2)):  # every channel's modulus, every pair's cross term
+        a, b = (x[i] * np.conj(x[j]) for x in (made, spectra))
+        assert np.allclose(a.ravel()[1:], b.ravel()[1:], atol=1e-9 * abs(b).max())
+    assert not np.allclose(copy, pixels, atol=0.05)
+
+
 def test_the_design_renders_and_reads_back_byte_for_byte(mixed, tmp_path):
     _, _, folder = mixed
     png, again = tmp_path / "made.png", tmp_path / "again.png"

@@ -468,8 +468,10 @@ def command_fit(args) -> int:
         pictures["panels-out"] = labelled_panels(pixels, made, result.scene.colormap)
         report = texture.fit_report(grey, texture.luminance(made), seed)
     if "baseline-out" in targets:
-        rpn = texture.random_phase_noise(grey, seed)
-        pictures["baseline-out"] = np.repeat(np.clip(rpn, 0, 1)[:, :, None], 3, 2)
+        coloured = pixels.ndim == 3 and pixels.shape[2] >= 3  # in its colours (§7)
+        rpn = texture.random_phase_noise(pixels[:, :, :3] if coloured else grey, seed)
+        pictures["baseline-out"] = np.clip(rpn if coloured else
+                                           np.repeat(rpn[:, :, None], 3, 2), 0, 1)
     texton = None
     if "texton-out" in targets:
         from ..core.fit.texton import texton as random_phase_texton

@@ -144,13 +144,18 @@ def window_variance(n: int, tapers: int = TAPERS) -> float:
 
 
 def random_phase_noise(image: np.ndarray, seed: int = 0) -> np.ndarray:
-    """The random-phase-noise copy (Galerne et al. 2011) of a grey texture: the DFT modulus
-    of its periodic component with the phase of white noise (so the result is real), plus
-    the mean. Same size, float64."""
-    p = periodic_component(image)
-    white = np.random.default_rng(seed).standard_normal(p.shape)
+    """The random-phase-noise copy (Galerne et al. 2011) of a texture: the DFT modulus of its
+    periodic component with the phase of white noise (so the result is real), plus the
+    mean; a colour image (H×W×3): each channel's DFT times the same white noise's phase
+    factor, so the channels' cross-spectra are kept. Same size, float64."""
+    white = np.random.default_rng(seed).standard_normal(image.shape[:2])
     phase = np.fft.fft2(white)
     phase /= np.maximum(np.abs(phase), 1e-300)
+    if image.ndim == 3:
+        planes = [periodic_component(image[:, :, c]) for c in range(image.shape[2])]
+        return np.stack([np.fft.ifft2(np.fft.fft2(p - p.mean()) * phase).real + p.mean()
+                         for p in planes], axis=-1)
+    p = periodic_component(image)
     spectrum = np.fft.fft2(p - p.mean())
     return np.fft.ifft2(np.abs(spectrum) * phase).real + p.mean()
 
