@@ -22,6 +22,8 @@ from viewer.core.fit.select import grid
 from viewer.core.l09.spectrum import expected_spectrum
 from viewer.core.model.params import Layer
 from viewer.core.model.records import Colour
+from viewer.core.image import channels as channels_module
+from viewer.core.model.checks import ParamError
 from viewer.io.images import read
 from viewer.io.paramsfile import load_params_file, resolve
 from viewer.pipeline.picture import picture
@@ -165,10 +167,12 @@ def test_a_real_colour_textures_chroma_has_its_own_spectrum():
     assert min(abs(m - made[0]) / made[0] for m in made[1:]) > 0.25, made
 
 
-def small_colour_scene(**flags) -> Scene:
-    """A hand-made colour design: anisotropic, spectrum-table and isotropic channels."""
-    table = GaborParams(mode="spectrum-table", a=0.07, atoms=((0.1, 0.05, 0.6), (0.0, 0.2, 0.4)),
-                        seed=5, impulses=16)
+def small_colour_scene(table: bool = True, **flags) -> Scene:
+    """A hand-made colour design: anisotropic, spectrum-table (without `table`, for the mesh
+    views: anisotropic) and isotropic channels."""
+    table = (GaborParams(mode="spectrum-table", a=0.07, atoms=((0.1, 0.05, 0.6), (0.0, 0.2, 0.4)),
+                         seed=5, impulses=16) if table else
+             GaborParams(a=0.07, F0=0.12, omega0=-0.5, seed=5, impulses=16))
     quantiles = tuple(tuple(np.linspace(-s, s, 8) ** 3 / s**2) for s in (0.2, 0.1, 0.05))
     colour = Colour(tuple(MEAN), tuple(map(tuple, mixing())), quantiles,
                     ((Layer(table, 0.7),),
@@ -190,6 +194,79 @@ def test_colour_design_glsl_equals_numpy():
     for view in ("kernel", "periodogram", "panels"):
         drawn = render_scene(dataclasses.replace(scene, view=view), "gl", "egl")
         assert np.array_equal(drawn, render_scene(dataclasses.replace(alone, view=view), "gl", "egl"))
+
+
+PLANE = {"view": "plane", "filter": True, "pitch": 15.0, "camera_height": 60.0, "yaw": 30.0}
+MESHES = {"mesh": {"view": "mesh", "mesh": "sphere", "mesh_scale": 30.0, "filter": True},
+          "mesh-uv": {"view": "mesh-uv", "mesh": "sphere", "mesh_scale": 30.0}}
+
+
+def test_a_colour_designs_plane_view_glsl_equals_numpy_and_its_sky_is_q0():
+    """The filtered plane of a colour design: each channel GL = numpy (1e-3 σ on ≥ 99.9 %,
+    as the grey plane), the pictures alike, the sky (raw 0) the colour of Q_k(0) (§7)."""
+    scene = small_colour_scene(**PLANE)
+    raw = {name: render_scene(scene, name, "egl") for name in ("gl", "numpy")}
+    for k, part in enumerate(scene.channels):
+        close = np.abs(raw["gl"][..., k] - raw["numpy"][..., k]) <= 1e-3 * part.sigma
+        assert np.mean(close) >= 0.999
+    shown = [picture(values, scene, None) for values in raw.values()]
+    assert shown[0].shape == (40, 48, 3) and np.abs(shown[0] - shown[1]).max() <= 1e-4
+    z = channels_module.stops(8)
+    sky = np.clip(MEAN + sum(np.interp(0.0, z, q) * np.array(b) for q, b
+                             in zip(scene.colour.quantiles, scene.colour.basis)), 0, 1)
+    assert not raw["numpy"][:8].any() and np.allclose(shown[1][:8], sky, atol=1e-6)
+    assert np.ptp(shown[1][20:], axis=(0, 1)).min() > 0.02  # the ground's colours move
+
+
+@pytest.mark.parametrize("view", ["plane", *MESHES])
+def test_a_views_colour_design_is_the_mix_of_its_channels_alone(view):
+    """Each channel drawn through the view's own geometry, alone, then mixed (and for the
+    mesh view lit by its shade, black off the mesh) is the colour design's picture."""
+    from viewer.core.surface.orbit import lit
+    from viewer.pipeline.choose import headless
+
+    backend = headless("egl")
+    scene = small_colour_scene(view == "plane", **(PLANE if view == "plane" else MESHES[view]))
+    raw = render_scene(scene, backend)
+    alone = np.stack([render_scene(part, backend) for part in scene.channels], axis=-1)
+    assert np.array_equal(raw, alone)
+    want = channels_module.mix(alone, scene)
+    if view == "mesh":
+        shade, coverage, share = backend.shading(scene)
+        want = lit(want, shade, coverage, scene.shading, share)
+        assert not want[0, 0].any()  # the corner misses the sphere: black
+    got = picture(raw, scene, backend)
+    assert got.shape == (40, 48, 3) and np.array_equal(got, want)
+    assert np.ptp(got - got.mean(axis=-1, keepdims=True)) > 0.05  # in colour, not grey
+
+
+def test_a_colour_design_refuses_the_mesh_views_for_a_spectrum_table_channel():
+    with pytest.raises(ParamError, match=r"--mode: .* 'spectrum-table' in colour channel 1"):
+        small_colour_scene(**MESHES["mesh"])
+
+
+def test_the_windows_plane_and_mesh_panels_draw_a_colour_design_as_render_does(gl, tmp_path):
+    from viewer.api import export
+    from viewer.io.images import Output
+    from viewer.io.mesh import load_mesh
+    from viewer.pipeline.glbackend import GLBackend
+    from viewer.preview.panels import pixels_of
+    from viewer.preview.sources import MeshSource, PlaneSource, view_key
+
+    backend = GLBackend(gl)
+    programs = type("Programs", (), {"renderer": gl, "backend": backend,
+                                     "generations": {"previewer": 0}})()
+    plane, mesh = small_colour_scene(**PLANE), small_colour_scene(False, **MESHES["mesh"])
+    source = PlaneSource(programs)
+    rows = np.vstack([source.draw(source.frame(plane), a, a + 20) for a in (0, 20)])
+    drawn = MeshSource(programs, load_mesh).draw(mesh, 0, 40)
+    for scene, pixels in ((plane, pixels_of(rows, plane)), (mesh, drawn)):
+        export(scene, Output(str(tmp_path / f"{scene.view}.png")), "gl")
+        written = np.rint(read(tmp_path / f"{scene.view}.png")[0] * 255).astype(np.uint8)
+        assert pixels.shape == (40, 48, 3) and np.array_equal(pixels, written), scene.view
+        other = dataclasses.replace(scene.colour, mean=(0.4, 0.4, 0.4))
+        assert view_key(scene, scene.view) != view_key(dataclasses.replace(scene, colour=other),
+                                                       scene.view)
 
 
 BAD = {

@@ -28,8 +28,9 @@ def picture(raw: np.ndarray, scene: Scene, backend: Backend | None, top: int = 0
     """Display values of raw values (float32, H×W; rows `top` … of the image), or with a
     colour map other than grey their colours (H×W×3), coloured and shaded by `backend` (None
     where not needs_backend); a colour design's channel noises (H×W×3) mixed to RGB."""
-    if scene.coloured:
-        return channels.mix(raw, scene)
+    if scene.coloured:  # the mesh view's albedo: its mixed colours (§7)
+        shown = channels.mix(raw, scene)
+        return shaded(shown, scene, backend) if scene.view == "mesh" else shown
     shown = display_value(raw, scene)
     if not colormap.is_grey(scene.colormap):
         shown = backend.colourize(shown, scene.colormap, blurs(scene, backend, top, len(raw)))

@@ -57,16 +57,20 @@ def update(app):
     app.readout_version = panel.version
     values, scene = panel.current()
     image = panel.image
-    if values.ndim == 3:  # a colour design: the readouts are channel 0's, the scene's σ (§7)
+    stds = float(values.std())
+    if values.ndim == 3:  # a colour design: σ per channel, histogram and profile channel 0's
+        stds = tuple(float(values[..., k].std()) for k in range(values.shape[-1]))
         values, image = values[..., 0], image[..., 0] if image is not None else None
-    app.stats = (float(values.std()), f"{scene.width}×{scene.height}",
-                 histogram(values, scene))
+    app.stats = (stds, f"{scene.width}×{scene.height}", histogram(values, scene))
     app.profile = spectrum_profile(image, panel.scene) if panel.complete else None
 
 
 def _sigma_line(app):
     if app.scene.signal != "value":
         _signal_line(app)
+        return
+    if app.scene.colour is not None:
+        _channel_lines(app)
         return
     sigma = app.scene.sigma  # layered designs: of the sum
     measured = "—" if app.plane_source.enabled or app.mesh_source.enabled else \
@@ -85,6 +89,18 @@ def _sigma_line(app):
         imgui.text_colored(imgui.ImVec4(*DIM_COLOUR),
                            "the noise is hidden behind the shader: tick 'show the noise'\n"
                            "for its measured readouts")
+
+
+def _channel_lines(app):
+    """A colour design's σ per decorrelated channel, closed form and measured (docs/spec.md
+    §7); the histogram and the profile are channel 0's."""
+    stats = app.stats[0] if app.stats is not None and isinstance(app.stats[0], tuple) else None
+    for k, part in enumerate(app.scene.channels):
+        measured = "—" if app.plane_source.enabled or app.mesh_source.enabled else \
+            "…" if stats is None else f"{stats[k]:.5g}"
+        imgui.text(f"channel {k}: σ closed form {part.sigma:.5g}   measured std {measured}")
+    imgui.text_colored(imgui.ImVec4(*DIM_COLOUR), "a colour design: the histogram and the "
+                       "profile are channel 0's")
 
 
 def _signal_line(app):

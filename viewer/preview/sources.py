@@ -71,10 +71,10 @@ def _view_key(scene: Scene, view: str) -> tuple:
         cells = tuple(part.anchor().cell for _, part in layers.components(scene))
         return (view, scene.size, noises, grid, cells, scene.spectrum_window, scene.fmax)
     if view == "plane":
-        return (view, scene.size, noises, scene.center, camera_of(scene))
+        return (view, scene.size, noises, scene.center, camera_of(scene), scene.colour)
     if view == "mesh":  # its pixels are the shaded colours (MeshSource)
         return (view, scene.size, noises, tuple(getattr(scene, k) for k in MESH_KEYS),
-                scene.yaw, scene.pitch, scene.fov, scene.direction, scene.colormap)
+                scene.yaw, scene.pitch, scene.fov, scene.direction, scene.colormap, scene.colour)
     return (view, scene.size, noises, grid, scene.center, scene.zoom, scene.colour)
 
 

@@ -24,8 +24,8 @@ from .records import (DISPLAY_KEYS, FLAT, RECORDS, SIZE_MAX, Antialias, Camera, 
 from .settings import BY_KEY, GENERATORS, PROFILES, SETTINGS, SIGNALS, keys  # noqa: F401
 from ..solid.settings import check_solid
 from .views import (
-    MESH_VIEWS, PANEL_LAYOUT, SIGNAL_VIEWS, SPECTRAL_VIEWS, SURFACE_NOISES, VIEWS, is_complex,
-    work_per_pixel)  # (re-exported: the views' own module)
+    COLOUR_VIEWS, MESH_VIEWS, PANEL_LAYOUT, SIGNAL_VIEWS, SPECTRAL_VIEWS, SURFACE_NOISES, VIEWS,
+    is_complex, work_per_pixel)  # (re-exported: the views' own module)
 
 MESH_KEYS = keys("mesh")  # the mesh views' settings
 LAYERS_MAX = 16  # a layered design sums at most this many noises
@@ -247,8 +247,9 @@ class Scene(Frozen):
 
     @property
     def coloured(self) -> bool:
-        """Whether the image is a colour design's RGB (docs/spec.md §7): its noise view."""
-        return self.colour is not None and self.view == "noise"
+        """Whether the image is a colour design's RGB (docs/spec.md §7): its noise, plane and
+        mesh views."""
+        return self.colour is not None and self.view in COLOUR_VIEWS
 
     @property
     def channels(self) -> list:
@@ -275,6 +276,11 @@ class Scene(Frozen):
             if wrong:
                 raise ParamError(flag, "a colour design draws the 2-D noise's value, "
                                        "coloured by its channels (drop the flag)")
+        for k, part in enumerate(self.colour.layers, 1):  # the mesh views' modes (§13)
+            modes = {layer.params.mode for layer in part} - {"anisotropic", "isotropic"}
+            if self.view in MESH_VIEWS and modes:
+                raise ParamError("mode", f"the mesh views draw anisotropic or isotropic noise, "
+                                         f"got {quoted(min(modes))} in colour channel {k}")
 
     def _check_camera(self):
         """The pitch: the plane's tilt (0, 90], else the orbit's elevation [−90, 90] (the
