@@ -125,6 +125,19 @@ def test_the_design_renders_and_reads_back_byte_for_byte(mixed, tmp_path):
     assert_one_error_line(proc, 2, [r"--raw", r"colours"])
 
 
+@pytest.mark.parametrize("view", [["--view", "panels"], ["--view", "mesh", "--mesh", "sphere"]])
+def test_the_fitted_design_renders_its_panels_and_mesh_in_colour(mixed, tmp_path, view):
+    """`gabor render` of the fitted design (one anisotropic or isotropic noise a channel: a
+    surface form) in the views that need the whole image."""
+    _, _, folder = mixed
+    png = tmp_path / "view.png"
+    proc = gabor_here("render", "--params", folder / "design.toml", *view, "--size", "32",
+                      "--out", png)
+    assert proc.returncode == 0, proc.stderr
+    pixels = read(png)[0]
+    assert pixels.shape[2] == 3 and np.ptp(pixels - pixels.mean(axis=-1, keepdims=True)) > 0.05
+
+
 def test_channels_of_one_design_are_independent_noises(tmp_path):
     """Three channels with the same unseeded layer: each its own seed, so uncorrelated."""
     head = ('[colour]\nmean = [0.5, 0.5, 0.5]\nbasis = [[1, 0, 0], [0, 1, 0], [0, 0, 1]]\n'
@@ -178,7 +191,7 @@ def small_colour_scene(table: bool = True, **flags) -> Scene:
                     ((Layer(table, 0.7),),
                      (Layer(GaborParams(mode="isotropic", a=0.05, F0=0.2, seed=6, impulses=16)),)))
     first = Layer(GaborParams(a=0.05, F0=0.07, omega0=1.0, seed=4, impulses=16), 1.3)
-    return Scene(layers=(first,), width=48, height=40, colour=colour, **flags)
+    return Scene(layers=(first,), colour=colour, **{"width": 48, "height": 40, **flags})
 
 
 def test_colour_design_glsl_equals_numpy():
@@ -191,9 +204,25 @@ def test_colour_design_glsl_equals_numpy():
     assert shown[0].shape == (40, 48, 3) and np.abs(shown[0] - shown[1]).max() <= 1e-5
     assert np.ptp(shown[0], axis=(0, 1)).min() > 0.05  # every colour channel moves
     alone = dataclasses.replace(scene, colour=None)  # the other views: channel 0, grey
-    for view in ("kernel", "periodogram", "panels"):
+    for view in ("kernel", "periodogram"):
         drawn = render_scene(dataclasses.replace(scene, view=view), "gl", "egl")
         assert np.array_equal(drawn, render_scene(dataclasses.replace(alone, view=view), "gl", "egl"))
+
+
+def test_a_colour_designs_panels_show_the_noise_in_colour_and_channel_0s_spectra():
+    """The panels view: each channel's panels stacked; the noise panel the noise view's
+    colours, the kernel and spectra channel 0's grey panels."""
+    scene = small_colour_scene(view="panels", width=24, height=20)
+    raw = render_scene(scene, "numpy")
+    assert raw.shape == (40, 48, 3)
+    for k, part in enumerate(scene.channels):
+        assert np.array_equal(raw[..., k], render_scene(part, "numpy"))
+    shown = picture(raw, scene, None)
+    grey = picture(raw[..., 0], scene.channels[0], None)
+    noise = dataclasses.replace(scene, view="noise")
+    assert np.array_equal(shown[:20, 24:], picture(render_scene(noise, "numpy"), noise, None))
+    for rows, cols in ((slice(0, 20), slice(0, 24)), (slice(20, 40), slice(None))):
+        assert np.array_equal(shown[rows, cols], np.repeat(grey[rows, cols, None], 3, -1))
 
 
 PLANE = {"view": "plane", "filter": True, "pitch": 15.0, "camera_height": 60.0, "yaw": 30.0}

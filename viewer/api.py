@@ -209,7 +209,7 @@ def export(scene: Scene, output: Output, backend="gl", gl: str = "auto",
         values = chosen.render_scene(scene, tile, progress)
         shown = values if output.raw else pictures.picture(values, scene, chosen)
         write_bands(output, scene, shown.shape, [(0, shown)], reservation)
-    return values.shape
+    return values.shape[:2]
 
 
 def _check_strips(scene: Scene, output: Output, flag: str):

@@ -50,12 +50,14 @@ def periodogram(backend, scene: Scene, tile: int | None = None, progress=None) -
 def panels(backend, scene: Scene, tile: int | None = None, progress=None) -> np.ndarray:
     """The report's figure: the views of PANEL_LAYOUT, each W×H, in a 2×2 grid; `progress`
     hears each panel's fraction as a quarter of the whole."""
+    if scene.coloured:  # a colour design: each channel's panels, 2H×2W×3 (§7)
+        return np.stack([panels(backend, part, tile, report) for part, report
+                         in zip(scene.channels, _thirds(progress))], axis=-1)
     views = [view for row in PANEL_LAYOUT for view in row]
 
     def draw(index, view):
         report = (lambda done: progress((index + done) / len(views))) if progress else None
-        return backend.render_scene(dataclasses.replace(scene, view=view, colour=None), tile,
-                                    report)  # a colour design's panels: channel 0, grey
+        return backend.render_scene(dataclasses.replace(scene, view=view), tile, report)
 
     drawn = [draw(index, view) for index, view in enumerate(views)]
     width = len(PANEL_LAYOUT[0])

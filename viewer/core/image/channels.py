@@ -9,11 +9,13 @@ the standard normal quantiles z_j of (j + ½)/n and constant beyond z_0 and z_{n
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
 
-from ..model.scene import Scene
+from ..model.scene import PANEL_LAYOUT, Scene
+from .display import display_value
 
 
 def normal_quantile(p: float) -> float:
@@ -39,7 +41,11 @@ def bin_means(values: np.ndarray, count: int) -> np.ndarray:
 
 
 def mix(raw: np.ndarray, scene: Scene) -> np.ndarray:
-    """RGB (float32, H×W×3, in [0, 1]) of a colour design's channel noises `raw` (H×W×3)."""
+    """RGB (float32, H×W×3, in [0, 1]) of a colour design's channel noises `raw` (H×W×3);
+    of the panels view (2H×2W×3, each channel's panels): the noise panel mixed, the others
+    channel 0's, grey."""
+    if scene.view == "panels":
+        return _panels(raw, scene)
     colour = scene.colour
     z = stops(len(colour.quantiles[0]))
     out = np.empty(raw.shape[:2] + (3,), np.float64)
@@ -48,3 +54,13 @@ def mix(raw: np.ndarray, scene: Scene) -> np.ndarray:
         value = np.interp(raw[..., k].astype(np.float64) / part.sigma, z, colour.quantiles[k])
         out += value[..., None] * np.asarray(colour.basis[k])
     return np.clip(out, 0.0, 1.0).astype(np.float32)
+
+
+def _panels(raw: np.ndarray, scene: Scene) -> np.ndarray:
+    """The panels view's picture: channel 0's panels in grey, the noise panel in colour."""
+    out = np.repeat(display_value(raw[..., 0], scene.channels[0])[..., None], 3, axis=-1)
+    h, w = scene.height, scene.width
+    r, c = next((r, row.index("noise")) for r, row in enumerate(PANEL_LAYOUT) if "noise" in row)
+    panel = (slice(r * h, (r + 1) * h), slice(c * w, (c + 1) * w))
+    out[panel] = mix(raw[panel], dataclasses.replace(scene, view="noise"))
+    return out

@@ -247,8 +247,8 @@ class Scene(Frozen):
 
     @property
     def coloured(self) -> bool:
-        """Whether the image is a colour design's RGB (docs/spec.md §7): its noise, plane and
-        mesh views."""
+        """Whether the image is a colour design's RGB (docs/spec.md §7): its noise, plane,
+        mesh views and panels."""
         return self.colour is not None and self.view in COLOUR_VIEWS
 
     @property

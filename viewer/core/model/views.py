@@ -11,7 +11,7 @@ MESH_VIEWS = ("mesh", "mesh-uv")  # the noise on a mesh, through the orbit camer
 SPECTRAL_VIEWS = ("kernel-spectrum", "noise-spectrum", "periodogram")
 PANEL_LAYOUT = (("kernel", "noise"), ("kernel-spectrum", "noise-spectrum"))  # the report's figure
 SIGNAL_VIEWS = ("noise", "plane")  # the views that show the signal; the others ignore it
-COLOUR_VIEWS = ("noise", "plane", *MESH_VIEWS)  # a colour design's colours (docs/spec.md §7)
+COLOUR_VIEWS = ("noise", "plane", *MESH_VIEWS, "panels")  # a colour design's colours (§7)
 
 
 def is_complex(scene) -> bool:
