@@ -53,9 +53,15 @@ def mixed(tmp_path_factory):
     rgb = MEAN + np.einsum("hwk,kc->hwc", np.stack(planes, -1), mixing())
     write_image(folder / "mixed.png", (np.clip(rgb, 0, 1) * 255 + 0.5).astype(np.uint8))
     proc = gabor_here("fit", folder / "mixed.png", "--out", folder / "design.toml",
-                      "--texton-out", folder / "texton.exr")
+                      "--texton-out", folder / "texton.exr", "--view", "panels",
+                      "--panels-out", folder / "panels.png")
     assert proc.returncode == 0, proc.stderr
     assert "colour design, channel 0: 1 layer: one anisotropic noise" in proc.stdout
+    lines = [line for line in proc.stdout.splitlines() if line.startswith("gabor: channel ")]
+    assert [line.split()[2] for line in lines] == ["0", "1", "2"], proc.stdout
+    for line, std in zip(lines, STDS):  # each channel's own std, D and band table
+        assert float(line.split("; std ")[1].split(",")[0]) == pytest.approx(std, rel=0.15)
+        assert "random-phase copy's" in line and "bands: 0." in line
     return read(folder / "mixed.png")[0], load_params_file(str(folder / "design.toml")), folder
 
 
@@ -111,6 +117,24 @@ def test_the_colour_random_phase_copy_keeps_every_cross_spectrum(mixed):
         a, b = (x[i] * np.conj(x[j]) for x in (made, spectra))
         assert np.allclose(a.ravel()[1:], b.ravel()[1:], atol=1e-9 * abs(b).max())
     assert not np.allclose(copy, pixels, atol=0.05)
+
+
+def test_the_per_channel_report_measures_each_decorrelated_channel(mixed):
+    """channel_report: the exemplar against itself D 0 and every band 1.00; channel 1 of the
+    synthesis replaced by a white noise of its std: channel 1's D alone moves."""
+    from viewer.core.fit.exemplar import channel_report
+
+    pixels, values, _ = mixed
+    mean, basis = np.array(values["colour"]["mean"]), np.array(values["colour"]["basis"])
+    same = channel_report(pixels, pixels, mean, basis)
+    assert all(" D 0.000," in line for line in same), same
+    assert {r.split()[-1] for line in same for r in line.split("bands: ")[1].split(",")} == {"1.00"}
+    own = (pixels - mean) @ basis[1]
+    white = np.random.default_rng(0).normal(0.0, own.std(), own.shape)
+    other = pixels + (white - own)[..., None] * basis[1]
+    D = [float(line.split(" D ")[1].split(",")[0]) for line in
+         channel_report(pixels, other, mean, basis)]
+    assert D[0] < 1e-3 and D[2] < 1e-3 and D[1] > 0.3, D
 
 
 def test_the_design_renders_and_reads_back_byte_for_byte(mixed, tmp_path):

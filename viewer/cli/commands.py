@@ -467,6 +467,9 @@ def command_fit(args) -> int:
         made = synthesis(result.scene, seed, args.backend or "gl", args.gl or "auto")
         pictures["panels-out"] = labelled_panels(pixels, made, result.scene.colormap)
         report = texture.fit_report(grey, texture.luminance(made), seed)
+        if pixels.ndim == 3 and pixels.shape[2] >= 3:  # and per decorrelated channel (§7)
+            report += texture.channel_report(pixels, texture.synthesis_colours(
+                made, result.scene.colormap), *colour_axes(result.scene, pixels), seed)
     if "baseline-out" in targets:
         coloured = pixels.ndim == 3 and pixels.shape[2] >= 3  # in its colours (§7)
         rpn = texture.random_phase_noise(pixels[:, :, :3] if coloured else grey, seed)
@@ -493,6 +496,16 @@ def command_fit(args) -> int:
         for line in report:
             print(f"gabor: {line}")
     return 0
+
+
+def colour_axes(scene, pixels) -> tuple:
+    """(mean, basis) a colour exemplar's report projects on: a colour design's own, else
+    the exemplar's principal axes (a luminance-map design, compared on the same axes)."""
+    if scene.colour is not None:
+        return scene.colour.mean, scene.colour.basis
+    from ..core.fit.decompose import principal_axes
+
+    return principal_axes(pixels[..., :3].reshape(-1, 3))
 
 
 def fit_phrase(result) -> str:

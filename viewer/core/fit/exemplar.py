@@ -252,21 +252,47 @@ def comparison_panels(exemplar: np.ndarray, synthesis: np.ndarray, colormap="gre
     logs = [np.clip(1.0 + np.log10(s / peak) / 3.0, 0.0, 1.0) for s in spectra]
     shown = exemplar[:, :, :3] if exemplar.ndim == 3 and exemplar.shape[2] >= 3 else \
         np.repeat(grey[:, :, None], 3, 2)
-    made = np.clip(synthesis, 0.0, 1.0)  # a colour design's RGB, or grey levels to colour
-    made = made if made.ndim == 3 else colormap_apply(made, colormap)
-    top = np.hstack([np.clip(shown, 0.0, 1.0), made])
+    top = np.hstack([np.clip(shown, 0.0, 1.0), synthesis_colours(synthesis, colormap)])
     bottom = np.repeat(np.hstack(logs)[:, :, None], 3, 2)
     return np.vstack([top, bottom])
+
+
+def synthesis_colours(synthesis: np.ndarray, colormap="grey") -> np.ndarray:
+    """A synthesis' colours (H×W×3 in [0, 1]): a colour design's RGB, or grey levels through
+    the design's colour map."""
+    made = np.clip(synthesis, 0.0, 1.0)
+    return made if made.ndim == 3 else colormap_apply(made, colormap)
 
 
 def fit_report(exemplar: np.ndarray, synthesis: np.ndarray, seed: int = 0) -> list[str]:
     """The lines `gabor fit --view panels` prints: D of the synthesis and of the exemplar's
     random-phase copy (the floor), and the synthesis/exemplar power per radial band."""
-    D = spectral_distance(synthesis, exemplar)
-    floor = spectral_distance(random_phase_noise(exemplar, seed + 1), exemplar)
-    bands = band_ratios(multitaper(synthesis), multitaper(exemplar))
-    table = ", ".join(f"{start:.2f} {ratio:.2f}" for start, _, ratio in bands)
+    D, floor, table = _measures(exemplar, synthesis, seed)
     return [f"D {D:.3f} over the bins above the estimate's noise floor; the random-phase "
             f"copy's {floor:.3f} ({D / max(floor, 1e-300):.2f}×)",
             f"power synthesis/exemplar per band of {BAND_WIDTH} cycles/px holding ≥ "
             f"{100 * BAND_SHARE:g} % (band start, ratio): {table}"]
+
+
+def channel_report(exemplar: np.ndarray, synthesis: np.ndarray, mean, basis,
+                   seed: int = 0) -> list[str]:
+    """The lines `gabor fit --view panels` adds for a colour exemplar: per decorrelated
+    channel k (the rows of `basis`, about `mean`), the exemplar's and the synthesis' colours
+    (H×W×3) projected on its axis, (X − μ)·bₖ, measured as fit_report measures the luminance."""
+    mean, lines = np.asarray(mean, np.float64), []
+    for k, axis in enumerate(np.asarray(basis, np.float64)):
+        own, made = ((np.asarray(x, np.float64)[..., :3] - mean) @ axis
+                     for x in (exemplar, synthesis))
+        D, floor, table = _measures(own, made, seed)
+        lines.append(f"channel {k} (axis {', '.join(f'{c:.2f}' for c in axis)}; std "
+                     f"{own.std():.3g}, synthesis {made.std():.3g}): D {D:.3f}, the random-phase "
+                     f"copy's {floor:.3f} ({D / max(floor, 1e-300):.2f}×); bands: {table}")
+    return lines
+
+
+def _measures(exemplar: np.ndarray, synthesis: np.ndarray, seed: int) -> tuple:
+    """(D, D of the exemplar's random-phase copy, the band table as text) of a grey image."""
+    D = spectral_distance(synthesis, exemplar)
+    floor = spectral_distance(random_phase_noise(exemplar, seed + 1), exemplar)
+    bands = band_ratios(multitaper(synthesis), multitaper(exemplar))
+    return D, floor, ", ".join(f"{start:.2f} {ratio:.2f}" for start, _, ratio in bands)
