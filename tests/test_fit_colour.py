@@ -296,6 +296,10 @@ def test_a_views_colour_design_is_the_mix_of_its_channels_alone(view):
 def test_a_colour_design_refuses_the_mesh_views_for_a_spectrum_table_channel():
     with pytest.raises(ParamError, match=r"--mode: .* 'spectrum-table' in colour channel 1"):
         small_colour_scene(**MESHES["mesh"])
+    from viewer.preview.app import mesh_refusal  # the window: a message, the box unticked
+
+    assert "in colour channel 1" in mesh_refusal(small_colour_scene())
+    assert mesh_refusal(small_colour_scene(False)) is None
 
 
 def test_the_windows_plane_and_mesh_panels_draw_a_colour_design_as_render_does(gl, tmp_path):

@@ -268,6 +268,9 @@ class App:
         """Which of noise, its repeat view, the plane view and the user shader is drawn;
         the user shader's clock."""
         shown = self.show_noise or not self.options.shader
+        if self.mesh and (refused := mesh_refusal(self.scene)):  # e.g. a spectrum-table noise
+            self.mesh = False
+            self.say(refused, error=True)
         self.mesh_source.enabled = shown and self.mesh and not self.scene.tileable
         self.plane_source.enabled = (shown and self.plane and not self.scene.tileable
                                      and self.scene.dim == 2 and not self.mesh_source.enabled)
@@ -437,3 +440,15 @@ def gl_options():
     options = hello_imgui.OpenGlOptions()
     options.anti_aliasing_samples = 0
     return options
+
+
+def mesh_refusal(scene: Scene) -> str | None:
+    """Why the mesh view of `scene` cannot be drawn (its ParamError's line), or None: the
+    window's mesh box unticks with it as a message (docs/spec.md §8), never an exit."""
+    if scene.tileable:
+        return None  # the box says so itself, and the flat noise stays
+    try:
+        replace(scene, view="mesh", mesh=scene.mesh or "sphere")
+    except ParamError as error:
+        return str(error)
+    return None

@@ -242,6 +242,8 @@ def _label(app, name: str, panel) -> str:
         text = f"Blender node: {shown.capitalize()}{' (output)' if name == 'noise' else ''}"
     elif name == "kernel":
         text += kernel_note(app.scene)
+    if app.scene.colour is not None and name in ("kernel", "kernel-spectrum", "noise-spectrum"):
+        text += ": channel 0's, grey"  # a colour design's (docs/spec.md §7)
     if panel is None or panel.scene is None:
         return text
     if panel.complete:
