@@ -420,12 +420,15 @@ def parse_fit_options(args):
             raise ParamError("bandwidths", f"expected 1 … 16 values a, 0.001 … 1, got "
                                            f"{quoted(args.bandwidths)}")
         values["bandwidths"] = tuple(sorted(in_range("bandwidths", p, 0.001, 1.0) for p in parts))
+    if args.colour is not None:
+        values["colour"] = args.colour
     return FitOptions(**values)
 
 
 FIT_NEEDS = (("panels_out", "--view panels", ("view",)), ("backend", "--view panels", ("view",)),
              ("gl", "--view panels", ("view",)), ("baseline_out", "--baseline rpn", ("baseline",)),
-             ("seed", "--view panels or --baseline rpn", ("view", "baseline")))
+             ("seed", "--view panels, --baseline rpn or --texton-out",
+              ("view", "baseline", "texton_out")))
 
 
 def fit_applicable(args) -> None:
@@ -447,8 +450,10 @@ def fit_targets(args) -> dict:
         targets["panels-out"] = args.panels_out
     if args.baseline:
         targets["baseline-out"] = args.baseline_out or os.path.splitext(args.out)[0] + "-rpn.png"
+    if args.texton_out:
+        targets["texton-out"] = args.texton_out
     for flag, path in targets.items():
-        suffix = ".toml" if flag == "out" else ".png"
+        suffix = {"out": ".toml", "texton-out": ".exr"}.get(flag, ".png")
         if extension(path).lower() != suffix:
             raise ParamError(flag, f"expected a {suffix} file, got {quoted(path)}")
         check_target(path, flag)
@@ -460,7 +465,7 @@ def command_fit(args) -> int:
 
     from ..api import fit_exemplar, synthesis
     from ..core.fit import exemplar as texture
-    from ..io.designfile import layers_phrase, write_design
+    from ..io.designfile import write_design
     from ..io.images import read_exemplar, write_picture
     from ..io.labels import labelled_panels
     from ..io.paramsfile import parse_seed
@@ -478,26 +483,59 @@ def command_fit(args) -> int:
     if "panels-out" in targets:
         made = synthesis(result.scene, seed, args.backend or "gl", args.gl or "auto")
         pictures["panels-out"] = labelled_panels(pixels, made, result.scene.colormap)
-        report = texture.fit_report(grey, made, seed)
+        report = texture.fit_report(grey, texture.luminance(made), seed)
+        if pixels.ndim == 3 and pixels.shape[2] >= 3:  # and per decorrelated channel (§7)
+            report += texture.channel_report(pixels, texture.synthesis_colours(
+                made, result.scene.colormap), *colour_axes(result.scene, pixels), seed)
     if "baseline-out" in targets:
-        rpn = texture.random_phase_noise(grey, seed)
-        pictures["baseline-out"] = np.repeat(np.clip(rpn, 0, 1)[:, :, None], 3, 2)
+        coloured = pixels.ndim == 3 and pixels.shape[2] >= 3  # in its colours (§7)
+        rpn = texture.random_phase_noise(pixels[:, :, :3] if coloured else grey, seed)
+        pictures["baseline-out"] = np.clip(rpn if coloured else
+                                           np.repeat(rpn[:, :, None], 3, 2), 0, 1)
+    texton = None
+    if "texton-out" in targets:
+        from ..core.fit.texton import texton as random_phase_texton
+
+        texton = random_phase_texton(result.scene, seed)
     write_design(targets["out"], result.scene, os.path.basename(args.exemplar))
+    if texton is not None:
+        from ..io.images import write_texton
+
+        write_texton(targets["texton-out"], *texton)
     for flag, picture in pictures.items():
         write_picture(targets[flag], (np.clip(picture, 0, 1) * 255 + 0.5).astype(np.uint8), flag)
     if not args.quiet:
-        layers = result.scene.layers
-        if result.single is not None:
-            what = (f"{layers_phrase(1)}: one {layers[0].params.mode} noise, "
-                    f"goodness q {result.single.q:.2f}")
-        else:
-            atoms = sum(len(layer.params.atoms) for layer in layers)
-            what = (f"{layers_phrase(len(layers))}, {atoms} atom{'s' * (atoms != 1)}, "
-                    f"relative gap {result.gap:.1e}")
+        what = "; ".join(f"channel {k}: {fit_phrase(part)}"
+                         for k, part in enumerate(result.channels)) or fit_phrase(result)
+        if result.channels:
+            what = f"colour design, {what}"
         print(f"gabor: wrote {args.out} ({what}, fit {elapsed:.2f} s)")
         for line in report:
             print(f"gabor: {line}")
     return 0
+
+
+def colour_axes(scene, pixels) -> tuple:
+    """(mean, basis) a colour exemplar's report projects on: a colour design's own, else
+    the exemplar's principal axes (a luminance-map design, compared on the same axes)."""
+    if scene.colour is not None:
+        return scene.colour.mean, scene.colour.basis
+    from ..core.fit.decompose import principal_axes
+
+    return principal_axes(pixels[..., :3].reshape(-1, 3))
+
+
+def fit_phrase(result) -> str:
+    """"1 layer: one MODE noise, goodness q Q" or "L layers, N atoms, relative gap G"."""
+    from ..io.designfile import layers_phrase
+
+    layers = result.scene.layers
+    if result.single is not None:
+        return (f"{layers_phrase(1)}: one {layers[0].params.mode} noise, "
+                f"goodness q {result.single.q:.2f}")
+    atoms = sum(len(layer.params.atoms) for layer in layers)
+    return (f"{layers_phrase(len(layers))}, {atoms} atom{'s' * (atoms != 1)}, "
+            f"relative gap {result.gap:.1e}")
 
 
 COMMANDS = {"fit": command_fit, "render": command_render, "info": command_info, "bench": command_bench,

@@ -263,14 +263,19 @@ def add_fit_command(commands):
     fit.add_argument("--max-atoms", metavar="N", help="atoms per layer, 1 … 128 (default 128)")
     fit.add_argument("--bandwidths", metavar="A,A,…",
                      help="the layers' bandwidths a, 1/px, each 0.001 … 1 (default: octaves)")
+    fit.add_argument("--colour", choices=("pca", "luminance"), default=None,
+                     help="a colour exemplar: pca (default), each decorrelated channel its own "
+                          "design; luminance, one design through a quantile colour map")
     fit.add_argument("--view", choices=("panels",), help="panels: exemplar | synthesis over "
                                                           "their log spectra, to --panels-out")
     fit.add_argument("--panels-out", metavar="P.png", help="where --view panels goes (PNG)")
     fit.add_argument("--baseline", choices=("rpn",), help="rpn: also write the random-phase "
                                                           "noise of the exemplar")
     fit.add_argument("--baseline-out", metavar="B.png", help="where (default OUT-rpn.png)")
-    fit.add_argument("--seed", help="the seed of the panels' synthesis and of the baseline "
-                                    "(default 0)")
+    fit.add_argument("--texton-out", metavar="T.exr",
+                     help="also write the design's random-phase texton: one period, float EXR")
+    fit.add_argument("--seed", help="the seed of the panels' synthesis, the baseline and the "
+                                    "texton (default 0)")
     fit.add_argument("--backend", choices=("gl", "numpy"), default=None,
                      help="what draws the panels' synthesis: gl (default) or numpy")
     add_gl_flag(fit, "the headless GL library of the panels' synthesis: auto (EGL, then "

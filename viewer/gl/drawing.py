@@ -91,7 +91,11 @@ class GLDrawing:
         def noise(part, progress=None):
             return self.mesh_pass().noise(part, points)
 
-        samples["raw"] = layers.combine(scene, noise) if scene.layers else noise(scene)
+        def summed(part):
+            return layers.combine(part, noise) if part.layers else noise(part)
+
+        samples["raw"] = np.stack([summed(part) for part in scene.channels], axis=-1) \
+            if scene.coloured else summed(scene)
         samples["share"] = None
         if scene.filter:
             covered = samples["covered"] > 0.5

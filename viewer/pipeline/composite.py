@@ -29,6 +29,9 @@ def whole(backend, scene: Scene, tile: int | None = None, progress=None) -> np.n
         return periodogram(backend, scene, tile, progress)
     if scene.view == "panels":
         return panels(backend, scene, tile, progress)
+    if scene.coloured:  # a colour design: its channels' noises, H×W×3 (§7)
+        return np.stack([whole(backend, part, tile, report) for part, report
+                         in zip(scene.channels, _thirds(progress))], axis=-1)
     if scene.layers:
         raw = layers.combine(scene, functools.partial(backend.draw, tile=tile), progress)
     else:
@@ -40,13 +43,16 @@ def periodogram(backend, scene: Scene, tile: int | None = None, progress=None) -
     """|DFT(N − mean)|²/(W·H) of the noise rendered at zoom 2·fmax."""
     from ..core.l09.spectrum import periodogram as of_noise
 
-    spatial = dataclasses.replace(scene, view="noise", zoom=2.0 * scene.fmax)
+    spatial = dataclasses.replace(scene, view="noise", zoom=2.0 * scene.fmax, colour=None)
     return of_noise(backend.render_scene(spatial, tile, progress), scene.taper).astype(np.float32)
 
 
 def panels(backend, scene: Scene, tile: int | None = None, progress=None) -> np.ndarray:
     """The report's figure: the views of PANEL_LAYOUT, each W×H, in a 2×2 grid; `progress`
     hears each panel's fraction as a quarter of the whole."""
+    if scene.coloured:  # a colour design: each channel's panels, 2H×2W×3 (§7)
+        return np.stack([panels(backend, part, tile, report) for part, report
+                         in zip(scene.channels, _thirds(progress))], axis=-1)
     views = [view for row in PANEL_LAYOUT for view in row]
 
     def draw(index, view):
@@ -66,6 +72,11 @@ def bands(backend, scene: Scene, tile: int | None = None, progress=None, rows=No
         raise ValueError(f"view {scene.view!r} needs the whole image; use render_scene")
     if scene.model.node:
         return backend.blender_bands(scene, progress, rows=rows, cols=cols)
+    if scene.coloured:
+        streams = [bands(backend, part, tile, report, rows, cols)
+                   for part, report in zip(scene.channels, _thirds(progress))]
+        return ((step[0][0], np.stack([band for _, band in step], axis=-1))
+                for step in zip(*streams))
     if scene.layers:
         drawn = layers.combine_bands(scene, functools.partial(backend.draw_bands, tile=tile,
                                                               rows=rows, cols=cols),
@@ -74,3 +85,10 @@ def bands(backend, scene: Scene, tile: int | None = None, progress=None, rows=No
         drawn = backend.draw_bands(scene, progress, tile=tile, rows=rows, cols=cols)
     left = cols[0] if cols else 0
     return ((top, signals.apply(band, scene, top, left)) for top, band in drawn)
+
+
+def _thirds(progress):
+    """Three progress callbacks, one per channel, that report a third of the whole each."""
+    if progress is None:
+        return [None] * 3
+    return [lambda done, k=k: progress((k + done) / 3.0) for k in range(3)]

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..core.image import colormap
+from ..core.image import channels, colormap
 from ..core.image.display import (blur_of_share, blurs_colour, colour_blur, display_value,
                                   is_pointwise, plane_blur)
 from ..core.model.checks import ParamError
@@ -30,6 +30,9 @@ def picture(raw: np.ndarray, scene: Scene, backend: Backend | None, top: int = 0
     image), or with a colour map other than grey their colours (H×W×3), coloured and shaded
     by `backend` (None where not needs_backend); `edges` false leaves out the mesh view's edge
     pass (the window's picture while its camera moves; files always have it)."""
+    if scene.coloured:  # the mesh view's albedo: its mixed colours (§7)
+        shown = channels.mix(raw, scene)
+        return shaded(shown, scene, backend, edges) if scene.view == "mesh" else shown
     shown = display_value(raw, scene)
     if not colormap.is_grey(scene.colormap):
         shown = backend.colourize(shown, scene.colormap,
@@ -77,8 +80,11 @@ def edge_picture(samples: dict, scene: Scene, backend: Backend) -> np.ndarray:
     blurred by its own lost variance), decoded, times its shade, averaged, encoded."""
     from ..core.surface.edges import edge_light
 
-    points = display_value(samples["raw"], scene)
-    if not colormap.is_grey(scene.colormap):
+    if scene.coloured:  # each point's channel noises (N, n·n, 3) mixed
+        points = channels.mix(samples["raw"], scene)
+    else:
+        points = display_value(samples["raw"], scene)
+    if not scene.coloured and not colormap.is_grey(scene.colormap):
         blur = colour_blur(scene) if samples["share"] is None else \
             blur_of_share(samples["share"])
         points = backend.colourize(points, scene.colormap, blur)
@@ -89,6 +95,8 @@ def edge_picture(samples: dict, scene: Scene, backend: Backend) -> np.ndarray:
 
 def check_colours(scene: Scene, raw: bool):
     """ParamError (--colormap) for raw values asked for in colour."""
+    if raw and scene.coloured:
+        raise ParamError("raw", "a colour design's picture is its colours: drop --raw")
     if raw and not colormap.is_grey(scene.colormap):
         raise ParamError("colormap", "raw values have no colours: drop --raw, or use grey")
 
@@ -102,7 +110,7 @@ def streams(scene: Scene, raw: bool) -> bool:
 def shape(scene: Scene, raw: bool) -> tuple[int, ...]:
     """The shape of a streamed view's raw values (`raw`) or picture: (H, W), or (H, W, 3)
     in colour."""
-    colours = () if raw or colormap.is_grey(scene.colormap) else (3,)
+    colours = () if raw or (colormap.is_grey(scene.colormap) and not scene.coloured) else (3,)
     return (scene.height, scene.width) + colours
 
 

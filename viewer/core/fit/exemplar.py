@@ -13,6 +13,7 @@ import math
 
 import numpy as np
 
+from ..image.channels import normal_quantile
 from ..image.colormap import apply as colormap_apply
 from ..model.checks import ParamError
 
@@ -143,13 +144,18 @@ def window_variance(n: int, tapers: int = TAPERS) -> float:
 
 
 def random_phase_noise(image: np.ndarray, seed: int = 0) -> np.ndarray:
-    """The random-phase-noise copy (Galerne et al. 2011) of a grey texture: the DFT modulus
-    of its periodic component with the phase of white noise (so the result is real), plus
-    the mean. Same size, float64."""
-    p = periodic_component(image)
-    white = np.random.default_rng(seed).standard_normal(p.shape)
+    """The random-phase-noise copy (Galerne et al. 2011) of a texture: the DFT modulus of its
+    periodic component with the phase of white noise (so the result is real), plus the
+    mean; a colour image (H×W×3): each channel's DFT times the same white noise's phase
+    factor, so the channels' cross-spectra are kept. Same size, float64."""
+    white = np.random.default_rng(seed).standard_normal(image.shape[:2])
     phase = np.fft.fft2(white)
     phase /= np.maximum(np.abs(phase), 1e-300)
+    if image.ndim == 3:
+        planes = [periodic_component(image[:, :, c]) for c in range(image.shape[2])]
+        return np.stack([np.fft.ifft2(np.fft.fft2(p - p.mean()) * phase).real + p.mean()
+                         for p in planes], axis=-1)
+    p = periodic_component(image)
     spectrum = np.fft.fft2(p - p.mean())
     return np.fft.ifft2(np.abs(spectrum) * phase).real + p.mean()
 
@@ -223,22 +229,11 @@ def quantile_colormap(pixels: np.ndarray, mean: float, contrast: float,
     order = np.argsort(luminance(pixels).ravel(), kind="stable")
     out = []
     for k, part in enumerate(np.array_split(order, stops)):
-        z = math.sqrt(2.0) * _erfinv(2.0 * (k + 0.5) / stops - 1.0)
+        z = normal_quantile((k + 0.5) / stops)
         value = min(1.0, max(0.0, mean + contrast * z))
         colour = np.clip(rgb[part].mean(axis=0), 0.0, 1.0)
         out.append({"value": round(value, 6), "color": [round(float(c), 6) for c in colour]})
     return tuple(out)
-
-
-def _erfinv(y: float) -> float:
-    """erf⁻¹(y), |y| < 1, by Newton's method on math.erf (exact to float64)."""
-    x = 0.0
-    for _ in range(60):
-        step = (math.erf(x) - y) / (2.0 / math.sqrt(math.pi) * math.exp(-x * x))
-        x -= step
-        if abs(step) < 1e-15:
-            break
-    return x
 
 
 def comparison_panels(exemplar: np.ndarray, synthesis: np.ndarray, colormap="grey") -> np.ndarray:
@@ -251,26 +246,53 @@ def comparison_panels(exemplar: np.ndarray, synthesis: np.ndarray, colormap="gre
     compare).
     """
     grey = luminance(exemplar)
-    spectra = [np.fft.fftshift(_distance_spectrum(np.asarray(image, np.float64)))[::-1]
+    spectra = [np.fft.fftshift(_distance_spectrum(luminance(np.asarray(image, np.float64))))[::-1]
                for image in (grey, synthesis)]
     peak = spectra[0].max()
     logs = [np.clip(1.0 + np.log10(s / peak) / 3.0, 0.0, 1.0) for s in spectra]
     shown = exemplar[:, :, :3] if exemplar.ndim == 3 and exemplar.shape[2] >= 3 else \
         np.repeat(grey[:, :, None], 3, 2)
-    made = colormap_apply(np.clip(synthesis, 0.0, 1.0), colormap)
-    top = np.hstack([np.clip(shown, 0.0, 1.0), made])
+    top = np.hstack([np.clip(shown, 0.0, 1.0), synthesis_colours(synthesis, colormap)])
     bottom = np.repeat(np.hstack(logs)[:, :, None], 3, 2)
     return np.vstack([top, bottom])
+
+
+def synthesis_colours(synthesis: np.ndarray, colormap="grey") -> np.ndarray:
+    """A synthesis' colours (H×W×3 in [0, 1]): a colour design's RGB, or grey levels through
+    the design's colour map."""
+    made = np.clip(synthesis, 0.0, 1.0)
+    return made if made.ndim == 3 else colormap_apply(made, colormap)
 
 
 def fit_report(exemplar: np.ndarray, synthesis: np.ndarray, seed: int = 0) -> list[str]:
     """The lines `gabor fit --view panels` prints: D of the synthesis and of the exemplar's
     random-phase copy (the floor), and the synthesis/exemplar power per radial band."""
-    D = spectral_distance(synthesis, exemplar)
-    floor = spectral_distance(random_phase_noise(exemplar, seed + 1), exemplar)
-    bands = band_ratios(multitaper(synthesis), multitaper(exemplar))
-    table = ", ".join(f"{start:.2f} {ratio:.2f}" for start, _, ratio in bands)
+    D, floor, table = _measures(exemplar, synthesis, seed)
     return [f"D {D:.3f} over the bins above the estimate's noise floor; the random-phase "
             f"copy's {floor:.3f} ({D / max(floor, 1e-300):.2f}×)",
             f"power synthesis/exemplar per band of {BAND_WIDTH} cycles/px holding ≥ "
             f"{100 * BAND_SHARE:g} % (band start, ratio): {table}"]
+
+
+def channel_report(exemplar: np.ndarray, synthesis: np.ndarray, mean, basis,
+                   seed: int = 0) -> list[str]:
+    """The lines `gabor fit --view panels` adds for a colour exemplar: per decorrelated
+    channel k (the rows of `basis`, about `mean`), the exemplar's and the synthesis' colours
+    (H×W×3) projected on its axis, (X − μ)·bₖ, measured as fit_report measures the luminance."""
+    mean, lines = np.asarray(mean, np.float64), []
+    for k, axis in enumerate(np.asarray(basis, np.float64)):
+        own, made = ((np.asarray(x, np.float64)[..., :3] - mean) @ axis
+                     for x in (exemplar, synthesis))
+        D, floor, table = _measures(own, made, seed)
+        lines.append(f"channel {k} (axis {', '.join(f'{c:.2f}' for c in axis)}; std "
+                     f"{own.std():.3g}, synthesis {made.std():.3g}): D {D:.3f}, the random-phase "
+                     f"copy's {floor:.3f} ({D / max(floor, 1e-300):.2f}×); bands: {table}")
+    return lines
+
+
+def _measures(exemplar: np.ndarray, synthesis: np.ndarray, seed: int) -> tuple:
+    """(D, D of the exemplar's random-phase copy, the band table as text) of a grey image."""
+    D = spectral_distance(synthesis, exemplar)
+    floor = spectral_distance(random_phase_noise(exemplar, seed + 1), exemplar)
+    bands = band_ratios(multitaper(synthesis), multitaper(exemplar))
+    return D, floor, ", ".join(f"{start:.2f} {ratio:.2f}" for start, _, ratio in bands)
