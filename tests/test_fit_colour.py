@@ -285,12 +285,20 @@ def test_a_views_colour_design_is_the_mix_of_its_channels_alone(view):
     assert np.array_equal(raw, alone)
     want = channels_module.mix(alone, scene)
     if view == "mesh":
-        shade, coverage, share = backend.shading(scene)
-        want = lit(want, shade, coverage, scene.shading, share)
+        shade, coverage = backend.shading(scene)
+        want = lit(want, shade, coverage, scene.shading)
         assert not want[0, 0].any()  # the corner misses the sphere: black
-    got = picture(raw, scene, backend)
+    got = picture(raw, scene, backend, edges=False)
     assert got.shape == (40, 48, 3) and np.array_equal(got, want)
     assert np.ptp(got - got.mean(axis=-1, keepdims=True)) > 0.05  # in colour, not grey
+    if view == "mesh":  # the edge pass changes edge pixels only, to their points' mixed colours
+        edged = picture(raw, scene, backend).reshape(-1, 3)
+        pixels = backend.edge_samples(scene)["pixels"]
+        changed = np.flatnonzero((edged != got.reshape(-1, 3)).any(axis=-1))
+        assert len(pixels) and set(changed) <= set(pixels.tolist())
+        chroma = np.ptp(edged[pixels], axis=-1)
+        assert chroma.mean() > 0.3 * np.ptp(got.reshape(-1, 3)[got.reshape(-1, 3).any(axis=-1)],
+                                            axis=-1).mean()
 
 
 def test_a_colour_design_refuses_the_mesh_views_for_a_spectrum_table_channel():
