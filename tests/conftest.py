@@ -167,12 +167,14 @@ def no_gl_errors(request):
     """Every test leaves the process's GL context without an error pending, and starts so.
 
     Covers the tests that draw through the `gl` fixture or through viewer.api's headless
-    backend (one context per process, viewer.pipeline.choose.headless).
+    backend (one context per process, viewer.pipeline.choose.headless); made current to be
+    read (a test's own context may be current), it stays current for the next test.
     """
     def errors() -> list[str]:  # reading ctx.error clears it: read each context once
+        from viewer.gl.context import current
         from viewer.pipeline import choose
 
-        found = [(name, b.renderer.ctx.error) for name, b in choose._headless.items()]
+        found = [(name, current(b.renderer.ctx).error) for name, b in choose._headless.items()]
         return [f"{name}: {error}" for name, error in found if error != "GL_NO_ERROR"]
 
     if "gl" in request.fixturenames:

@@ -13,6 +13,7 @@ import numpy as np
 
 from ..core.blender.node import IMPULSES, OUTPUTS, BlenderParams
 from . import shaders
+from .context import current
 from .quad import FullscreenPass, Target
 
 TILE = 1024  # output px per side of a draw target
@@ -42,6 +43,7 @@ class BlenderPass:
         first, stop = rows or (0, height)
         start, end = cols or (0, width)
         channel = OUTPUTS.index(output)
+        current(self.ctx)
         program = self.program(node.dim)
         program.set(node_uniforms(node, center, zoom))
         tile_w, tile_h = min(TILE, end - start), min(TILE, stop - first)
@@ -51,6 +53,7 @@ class BlenderPass:
             for top in range(first, stop, tile_h):
                 h = min(tile_h, stop - top)
                 band = np.empty((h, end - start), dtype=np.float32)
+                current(self.ctx)  # between bands, the caller may have drawn in another context
                 for left in range(start, end, tile_w):
                     w = min(tile_w, end - left)
                     program.set({"u_pixelOrigin": (left + 0.5 - width / 2,
@@ -63,9 +66,11 @@ class BlenderPass:
                         data.reshape(h, w, 4)[::-1, :, channel]
                 yield top, band
         finally:
+            current(self.ctx)
             target.release()
 
     def release(self):
+        current(self.ctx)
         for program in self.programs.values():
             program.release()
         self.programs.clear()

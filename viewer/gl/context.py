@@ -178,6 +178,19 @@ def _first_line(error: Exception) -> str:
     return str(error).strip().splitlines()[0] if str(error).strip() else type(error).__name__
 
 
+def current(ctx):
+    """Make `ctx` the current context of this thread, and leave it current (a few µs).
+
+    Every standalone context is current from its creation, so one made later (an API call's
+    headless context, a second renderer's) takes the calls of the first: its programs,
+    buffers and framebuffers drawn in the wrong context give wrong values or a crash. Each
+    pass therefore makes its own context current before its GL calls. moderngl's
+    ``with ctx:`` is not used: its exit leaves no context current.
+    """
+    ctx.__enter__()
+    return ctx
+
+
 def describe(ctx) -> dict:
     """Renderer, vendor and version strings of a context."""
     info = ctx.info

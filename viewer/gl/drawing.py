@@ -3,7 +3,8 @@ the single-noise views by the renderer, the mesh views by the mesh pass, the ble
 generator by its pass, colour maps by the colour pass.
 
 Each pass is made in the renderer's context with the first scene that needs it, and the mesh
-primitives and the UV bake load with the first mesh view (docs/spec.md §14).
+primitives and the UV bake load with the first mesh view (docs/spec.md §14); the context is
+made current before each pass is used (another one may have been made current since).
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ from ..core.model.checks import ParamError
 from ..core.model.scene import Scene
 from ..core.model.views import MESH_VIEWS
 from ..core.surface.params import variance
+from .context import current
 
 
 class GLDrawing:
@@ -41,7 +43,9 @@ class GLDrawing:
         return primitive(spec)
 
     def mesh_pass(self):
-        """The mesh views' passes in this backend's context (viewer.gl.meshpass)."""
+        """The mesh views' passes in this backend's context (viewer.gl.meshpass), the
+        context current."""
+        current(self.renderer.ctx)
         if self._mesh_pass is None:
             from .meshpass import MeshPass
 
@@ -132,6 +136,7 @@ class GLDrawing:
 
     def colourize(self, shown, stops, blur=0.0):
         """RGB of display values `shown` through a colour map, by the colour pass."""
+        current(self.renderer.ctx)
         if self._colour_pass is None:
             from .colorpass import GLColormap
 
@@ -140,6 +145,7 @@ class GLDrawing:
 
     def release(self):
         """Release the passes made so far (the renderer is its owner's)."""
+        current(self.renderer.ctx)
         for name in ("_blender_pass", "_mesh_pass", "_colour_pass"):
             if getattr(self, name) is not None:
                 getattr(self, name).release()

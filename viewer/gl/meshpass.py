@@ -22,7 +22,7 @@ from ..core.surface.mesh import Mesh
 from ..core.model.scene import Scene
 from ..core.surface.noise import solid_of
 from . import codes, shaders
-from .quad import FullscreenPass, Target
+from .quad import FullscreenPass, Target, resting
 from .uniforms import scene_uniforms
 
 DRAW_BUDGET = 40e6  # impulses tested per draw call of the noise pass: short enough that a stop
@@ -216,8 +216,7 @@ class MeshPass:
         return self.evaluators[filtered]
 
     def _release(self, fbo, textures, depth):
-        if hasattr(self.ctx, "gabor_resting"):  # as Target: bind the resting framebuffer first
-            self.ctx.gabor_resting.use()
+        resting(self.ctx).use()  # as Target: else the next framebuffer made rebinds this one
         fbo.release()
         depth.release()
         for texture in textures:

@@ -57,8 +57,8 @@ class Target:
 
     moderngl restores the framebuffer that was bound before it makes a new one; if that one
     was released meanwhile, the bind fails (GL_INVALID_OPERATION). A Target therefore binds
-    the context's resting framebuffer (what was bound when the first Target was made: the
-    window's screen, or framebuffer 0 of a headless context) before it is released.
+    the context's resting framebuffer (framebuffer 0: the window's screen, or a headless
+    context's) before it is released.
 
     Parameters
     ----------
@@ -80,8 +80,6 @@ class Target:
                          for _ in range(attachments)]
         self.texture = self.textures[0]
         self.framebuffer = ctx.framebuffer(color_attachments=self.textures)
-        if not hasattr(ctx, "gabor_resting"):
-            ctx.gabor_resting = ctx.detect_framebuffer(0)
 
     def read(self, viewport, components: int = 4, dtype: str = "f4", alignment: int = 1,
              attachment: int = 0):
@@ -89,7 +87,15 @@ class Target:
                                      alignment=alignment, attachment=attachment)
 
     def release(self):
-        self.ctx.gabor_resting.use()
+        resting(self.ctx).use()
         self.framebuffer.release()
         for texture in self.textures:
             texture.release()
+
+
+def resting(ctx):
+    """The context's resting framebuffer (framebuffer 0), bound before a pass releases the
+    framebuffer it drew into (Target)."""
+    if not hasattr(ctx, "gabor_resting"):
+        ctx.gabor_resting = ctx.detect_framebuffer(0)
+    return ctx.gabor_resting

@@ -25,7 +25,7 @@ import numpy as np
 from ..core.model.params import TABLE_MAX, WINDOW_SPECTRUM_SIZE
 from ..core.model.scene import Scene, is_complex, work_per_pixel
 from . import codes, fastpath, shaders
-from .context import create_context, describe
+from .context import create_context, current, describe
 from .quad import FullscreenPass, Target
 from .uniforms import scene_uniforms
 
@@ -66,9 +66,9 @@ class GLRenderer:
     off) chooses the noise view's path (viewer/gl/fastpath.py); `eager` compiles both paths'
     programs at once, so that a broken shader shows at construction (the window's hot reload).
 
-    The context must be current when the renderer is used: a standalone context is from its
-    creation; Mesa's EGL and OSMesa share one GL dispatch per process, so use one of them per
-    process (moderngl's nested ``with ctx:`` leaves no context current, so it is not used).
+    The renderer makes its context current before its GL calls (context.current), so that
+    renderers of several contexts take turns in one thread; Mesa's EGL and OSMesa share one
+    GL dispatch per process, so use one of them per process.
     """
 
     def __init__(self, gl: str = "auto", ctx=None, fragment: str | os.PathLike | None = None,
@@ -76,6 +76,7 @@ class GLRenderer:
                  eager: bool = False):
         self.ctx, self.backend = (ctx, "window") if ctx is not None else create_context(gl)
         self.owns_context = ctx is None
+        current(self.ctx)
         self.fragment = fragment or shaders.shader_file("render.frag")
         self.defines = dict(defines or {})
         self.quads = quads
@@ -178,6 +179,7 @@ class GLRenderer:
         start, end = cols or (0, width)
         if first % 2 or start % 2:
             raise ValueError(f"the first row and column must be even, got {first}, {start}")
+        current(self.ctx)
         layout = Layout(block=2, view_code=TABLE_VIEW) if self.uses_table(scene) \
             else self.layout(scene.view, scene.filter, is_complex(scene), scene.dim)
         compiled = self._compiled(scene.params.mode, layout, scene.tileable, scene.filter,
@@ -202,6 +204,7 @@ class GLRenderer:
                         _pixels(block, layout, channel)[:h, :w]
                 yield top, band
         finally:
+            current(self.ctx)
             target.release()
 
     def _draw_tile(self, compiled, layout, scene, target, rect, strip, drawn) -> np.ndarray:
@@ -211,6 +214,7 @@ class GLRenderer:
         """
         left, top, w, h = rect
         cols, rows = -(-w // layout.block), -(-h // layout.block)  # fragments, rounded up
+        current(self.ctx)  # between bands, the caller may have drawn in another context
         compiled.set(scene_uniforms(scene))
         compiled.set(tile_uniforms(scene, left, top, rows * layout.block, layout.block))
         for y in range(0, rows, strip):
@@ -224,6 +228,7 @@ class GLRenderer:
         return (parts[0] if len(parts) == 1 else np.concatenate(parts, axis=2))[::-1]
 
     def release(self):
+        current(self.ctx)
         for compiled in self.programs.values():
             compiled.release()
         if self.owns_context:
