@@ -31,6 +31,8 @@ ISO = GaborParams(**{**PRESETS["report-iso-1"].to_dict(), "seed": 2024})
 FAR = Scene(params=PRESETS["report-aniso-2"], width=96, height=64, center=(1e9, -1e9))
 BAND = GaborParams(**{**ISO.to_dict(), "mode": "band-limited", "F0_min": 0.08, "F0_max": 0.25,
                       "omega_min": -0.4, "omega_max": 1.1})
+TABLE = GaborParams(mode="spectrum-table", a=0.04, impulses=32, seed=5, atoms=(
+    (0.1, 0.0, 1.0), (0.0, 0.08, 2.0), (-0.06, 0.05, 0.5), (0.03, -0.12, 1.5), (0.2, 0.1, 0.25)))
 DESIGNS = {  # band-limited, tileable, both: far from the origin, periodic across the edges;
     # --zoom (GABOR_ZOOM) 4 and 1/2
     "band-limited": Scene(params=BAND, width=96, height=64, center=(-3.5e9, 2.25e8)),
@@ -41,6 +43,10 @@ DESIGNS = {  # band-limited, tileable, both: far from the origin, periodic acros
                                center=(1e9, -1e9), zoom=4.0),
     "smooth": Scene(params=GaborParams(**{**ISO.to_dict(), "impulses": 2.0,
                                          "kernel_window": "smooth"}), width=96, height=64),
+    # the spectrum table (its rows a const array before the library), far; tileable at zoom 1/2
+    "spectrum-table-far": Scene(params=TABLE, width=64, height=48, center=(1e9, -1e9)),
+    "spectrum-table-tileable-zoom1/2": Scene(params=TABLE, width=64, height=48,
+                                             center=(77.0, 3.0), tileable=True, zoom=0.5),
 }
 TIMEOUT = 60
 
@@ -132,10 +138,12 @@ def test_parameters_follow_the_given_values():
     assert "layout(constant_id = 6) const uint GABOR_SEED = 2024u;" in vulkan
 
 
-def test_spectrum_table_is_a_param_error():
-    table = GaborParams(mode="spectrum-table", atoms=((0.1, 0.0, 1.0),))
-    with pytest.raises(snippet.ParamError, match="--mode: .*spectrum table"):
-        snippet.generate("glsl330", table)
+def test_spectrum_table_is_an_option_before_the_library():
+    text = snippet.generate("glsl330", TABLE)
+    head, library = text.split(snippet.snippet_source().rstrip("\n"))
+    assert "#ifndef GABOR_TABLE_SIZE\n#define GABOR_TABLE_SIZE 128\n" in head
+    assert "vec4(0.03, -0.12, 0.95238096, 0.0),\n    vec4(0.2, 0.1, 2.0, 0.0)," in head
+    assert "const vec4 gaborTable" not in snippet.generate("glsl330", ISO)
 
 
 def test_unknown_target_is_a_param_error():
@@ -308,6 +316,25 @@ def test_spirv_targets_draw_band_limited_and_tileable_noise(gl, tmp_path, target
         flags = ("-V",)
     binary = to_spirv(tmp_path, text, f"gabor.{'hlsl' if target == 'hlsl' else 'frag'}", *flags)
     assert_tiles(assert_spirv_draws_far_view(gl, binary, scene), scene, gl)
+
+
+def test_host_uniform_table_replaces_the_const_array(gl):
+    """A host defining GABOR_TABLE_SIZE and declaring gaborTable a uniform, filled with
+    viewer.core.l09.table's rows, draws `gabor render`'s picture; other rows draw another."""
+    from viewer.core.l09.table import table_rows
+
+    scene = DESIGNS["spectrum-table-far"]
+    anchor = scene.anchor()
+    version, rest = generate("glsl330", scene).split("\n", 1)
+    host = f"{version}\n#define GABOR_TABLE_SIZE 128\nuniform vec4 gaborTable[128];\n{rest}"
+    uniforms = {"viewResolution": scene.size, "viewCenterCell": anchor.cell,
+                "viewCenterFrac": anchor.frac}
+    rows = table_rows(TABLE.atoms).tolist()
+    assert_agrees(sigma_errors(draw(gl, host, scene, {**uniforms, "gaborTable": rows}),
+                               scene, gl))
+    other = draw(gl, host, scene, {**uniforms,
+                                   "gaborTable": table_rows(TABLE.atoms[::-1]).tolist()})
+    assert np.mean(sigma_errors(other, scene, gl) > 1e-3) > 0.5
 
 
 @TOOLS

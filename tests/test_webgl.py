@@ -36,6 +36,13 @@ FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--no-first-run",
 BROWSER_TIMEOUT = 90
 FAR_ISO = GaborParams(**{**PRESETS["report-iso-2"].to_dict(), "seed": 99991})
 FAR_ZOOM = 2.5  # the far case's --zoom, baked as GABOR_ZOOM
+# a spectrum-table design (its rows a const array of the snippet), as a params file gives it
+TABLE_TOML = ('mode = "spectrum-table"\na = 0.04\nimpulses = 32\nseed = 5\n'
+              'atoms = [[0.1, 0.0, 1.0], [0.0, 0.08, 2.0], [-0.06, 0.05, 0.5], '
+              '[0.2, 0.1, 0.25]]\n')
+TABLE = GaborParams(mode="spectrum-table", a=0.04, impulses=32, seed=5, atoms=(
+    (0.1, 0.0, 1.0), (0.0, 0.08, 2.0), (-0.06, 0.05, 0.5), (0.2, 0.1, 0.25)))
+TABLE_ZOOM = 2.0
 
 
 class QuietHandler(http.server.SimpleHTTPRequestHandler):
@@ -52,6 +59,10 @@ def site(tmp_path_factory):
     made = gabor_here("snippet", "--target", "gles300", "--out", folder / "gabor.frag")
     assert made.returncode == 0, made.stderr
     (folder / "far-iso.frag").write_text(snippet.generate("gles300", FAR_ISO, zoom=FAR_ZOOM))
+    (folder / "table.toml").write_text(TABLE_TOML)
+    made = gabor_here("snippet", "--target", "gles300", "--params", folder / "table.toml",
+                      "--zoom", str(TABLE_ZOOM), "--out", folder / "table.frag")
+    assert made.returncode == 0, made.stderr
     handler = functools.partial(QuietHandler, directory=str(folder))
     server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), handler)
     thread = threading.Thread(target=server.serve_forever, daemon=True)
@@ -93,14 +104,19 @@ CASES = {
     "far-isotropic": (160, 120, "far-iso.frag", "1e9,-1e9",
                       ["--preset", "report-iso-2", "--seed", FAR_ISO.seed, "--zoom",
                        str(FAR_ZOOM)], 1e-2),
+    "spectrum-table-zoom2": (96, 64, "table.frag", "-4e8,2e8",
+                             ["--params", "{site}/table.toml", "--zoom", str(TABLE_ZOOM)],
+                             1e-3),
 }
+BY_VALUE = {"far-isotropic": (FAR_ISO, FAR_ZOOM), "spectrum-table-zoom2": (TABLE, TABLE_ZOOM)}
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("case", CASES)
 def test_browser_canvas_matches_gabor_render(gl, site, tmp_path, case):
-    url, _ = site
+    url, folder = site
     width, height, shader, center, flags, tolerance = CASES[case]
+    flags = [str(flag).format(site=folder) for flag in flags]
     page, dom = browse(f"{url}?size={width}x{height}&center={center}&shader={shader}"
                        "&readback=1", tmp_path / "profile")
     assert page["ok"], page.get("error")
@@ -121,9 +137,9 @@ def test_browser_canvas_matches_gabor_render(gl, site, tmp_path, case):
     assert within >= 0.999
 
     # by value: the float read-back against the GL renderer, |ΔN| in units of σ
-    params = FAR_ISO if case == "far-isotropic" else GaborParams()
+    params, zoom = BY_VALUE.get(case, (GaborParams(), 1.0))
     scene = Scene(params=params, width=width, height=height, center=parse_center(center),
-                  zoom=FAR_ZOOM if case == "far-isotropic" else 1.0)
+                  zoom=zoom)
     values = published(dom, "values", np.float32, width, height).astype(np.float64)
     errors = 6.0 * np.abs(values - display_value(gl.render(scene), scene))
     print(f"{case}: by value |ΔN|/σ median {np.median(errors):.2e}, 99.9 % "

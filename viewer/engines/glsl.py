@@ -195,10 +195,6 @@ def generate(target: str, params: GaborParams = GaborParams(),
     draws that signal of gaborComplex (shaders/lib/gabor_signal.glsl appended); at `zoom`
     output px per noise px (GABOR_ZOOM, written where it is not 1)."""
     check_target(target)
-    if params.mode == "spectrum-table":  # its atoms are a uniform array the host declares
-        raise ParamError("mode", "the example entry points draw anisotropic, isotropic or "
-                                 "band-limited noise; for a spectrum table declare "
-                                 "GABOR_TABLE (docs/snippet.md)")
     if target in ("hlsl", "msl"):
         return translate(generate("vulkan", params, grid, signal, zoom), target)
     entry, q, cell = ENTRIES[target]
@@ -207,7 +203,8 @@ def generate(target: str, params: GaborParams = GaborParams(),
     complex_sum = signal[0] != "value"
     evaluate = EVALUATE_SIGNAL if complex_sum else EVALUATE
     block = parameter_block(params, grid, specialization=target == "vulkan")
-    return program(target, banner(target) + window_define(params), snippet_source(complex_sum),
+    return program(target, banner(target) + window_define(params) + table_define(params),
+                   snippet_source(complex_sum),
                    f"the noise view of `gabor render` at zoom {zoom:g}",
                    block + zoom_block(zoom, target == "vulkan")
                    + (signal_block(*signal) if complex_sum else ""),
@@ -249,6 +246,27 @@ def window_define(params: GaborParams) -> str:
     default truncation."""
     return "#define GABOR_KERNEL_WINDOW 1  // --kernel-window smooth (docs/spec.md §2)\n" \
         if params.smooth else ""
+
+
+def table_define(params: GaborParams) -> str:
+    """The spectrum table of spectrum-table `params`, defined before the library: the rows
+    `gabor render` draws (viewer.core.l09.table's float32 rows) as a const array in an
+    ``#ifndef GABOR_TABLE_SIZE`` option, which a host replaces by defining GABOR_TABLE_SIZE and
+    declaring its own gaborTable (a uniform array, say); nothing for another mode."""
+    if not params.spectrum_table:
+        return ""
+    from ..core.l09.table import table_rows
+
+    rows = table_rows(params.atoms)
+    lines = [f"    vec4({', '.join(literal('float', str(v)) for v in row)})" for row in rows]
+    return (f"// the spectrum table: {len(params.atoms)} atoms as rows (Fx, Fy cycles/px, "
+            "cumulative probability c;\n// the last atom's c and the padding's 2), as "
+            "`gabor render` draws them; a host may define\n// GABOR_TABLE_SIZE and declare "
+            "`uniform vec4 gaborTable[GABOR_TABLE_SIZE];`\n// (or a block member) instead "
+            "(docs/snippet.md)\n"
+            f"#ifndef GABOR_TABLE_SIZE\n#define GABOR_TABLE_SIZE {len(rows)}\n"
+            "const vec4 gaborTable[GABOR_TABLE_SIZE] = vec4[GABOR_TABLE_SIZE](\n"
+            + ",\n".join(lines) + ");\n#endif\n")
 
 
 def signal_block(signal: str, profile: str, duty: float) -> str:
