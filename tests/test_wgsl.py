@@ -186,12 +186,14 @@ def test_table_from_a_host_binding_draws_gabor_render(device):
 
 
 def coarse(params: GaborParams) -> GaborParams:
-    """`params` 4x larger in noise px (a, F0 and the band / 4): at zoom 1/4 the same
+    """`params` 4x larger in noise px (a, F0, the band and the atoms / 4): at zoom 1/4 the same
     frequencies per output px, where the pixel filter damps them by a visible share."""
     values = params.to_dict()
     for key in ("a", "F0", "F0_min", "F0_max"):
         if key in values:
             values[key] /= 4.0
+    if params.spectrum_table:
+        values["atoms"] = [(fx / 4.0, fy / 4.0, w) for fx, fy, w in params.atoms]
     return GaborParams(**values)
 
 
@@ -199,8 +201,14 @@ FILTERED_CASES = {  # `gabor render --filter` (the analytic pixel filter) withou
     f"{name}-zoom{label}": dict(params=coarse(params) if zoom < 1 else params, width=64,
                                 height=64, center=center, zoom=zoom)
     for name, params, center in (("anisotropic", ANISO, (1e9, -1e9)), ("isotropic", ISO,
-                                 (10.0, 5.0)), ("band-limited", BAND, (-3.5e9, 2.25e8)))
+                                 (10.0, 5.0)), ("band-limited", BAND, (-3.5e9, 2.25e8)),
+                                 ("spectrum-table", TABLE, (4e8, -2e8)))
     for zoom, label in ((1.0, "1"), (0.25, "1/4"))}
+# a table of low atoms beside a high F0 (unused by the table): the early exit's bound takes F = 0
+FILTERED_CASES["spectrum-table-low-zoom1/16"] = dict(
+    params=GaborParams(**{**TABLE.to_dict(), "F0": 0.5, "atoms": ((0.0, 0.004, 1.0),
+                                                                 (0.003, -0.002, 2.0))}),
+    width=48, height=32, center=(2e5, 1e5), zoom=1 / 16)
 FILTERED_CASES["imag-zoom1/4"] = dict(params=coarse(BAND), width=64, height=64, zoom=0.25,
                                       signal="imag")
 FILTERED_CASES["smooth-isotropic-zoom1/4"] = dict(params=smooth(coarse(ISO)), width=64,
@@ -312,15 +320,17 @@ def test_cli_writes_the_module_and_refuses_what_it_lacks(tmp_path):
                        REPO / "tests" / "fixtures" / "legacy" / "spectrum-table.toml",
                        "--out", out)
     assert table.returncode == 0 and "var<private> gaborTable" in out.read_text(), table.stderr
+    filtered = gabor_here("snippet", "--target", "wgsl", "--filter", "--params",
+                          REPO / "tests" / "fixtures" / "legacy" / "spectrum-table.toml",
+                          "--out", out)
+    assert filtered.returncode == 0, filtered.stderr
+    assert "gaborNoiseFiltered(" in out.read_text() and "gaborTable" in out.read_text()
     node = tmp_path / "node.toml"
     node.write_text('generator = "blender"\nzoom = 64.0\n')
     for flags, said in ((["--target", "glsl330", "--params", node], "set 64 there"),
                         (["--target", "wgsl", "--generator", "blender", "--zoom", "2"],
                          "BlenderView"),
-                        (["--target", "wgsl", "--dim", "3", "--signal", "phase"], "--dim"),
-                        (["--target", "wgsl", "--filter", "--params",
-                          REPO / "tests" / "fixtures" / "legacy" / "spectrum-table.toml"],
-                         "--filter: the wgsl module draws the spectrum table unfiltered")):
+                        (["--target", "wgsl", "--dim", "3", "--signal", "phase"], "--dim")):
         refused = gabor_here("snippet", *flags, "--out", tmp_path / "x")
         assert refused.returncode == 2 and refused.stderr.count("\n") == 1, refused.stderr
         assert said in refused.stderr, refused.stderr

@@ -45,7 +45,7 @@ options:
           2); the quad sums are GLSL only
     - GABOR_SPECTRUM_TABLE: the mode value 3, on where the block "spectrum table: none" below is
           replaced by gabor_table.wgsl (`gabor snippet --mode spectrum-table` does), whose
-          includer declares the table gaborTable (unfiltered sums only)
+          includer declares the table gaborTable (the filtered sums take it too)
 examples:
     - let n = gaborNoiseAt(pos.xy, gaborParams(1.0, 0.05, 0.0625, 0.785398, 64.0,
           GABOR_ANISOTROPIC, 0u));
@@ -372,7 +372,12 @@ fn gaborFilteredCarrier(i: GaborImpulse, h: GaborFilter, g: GaborParams,
         return h.weight0;
     }
     *direction = gaborDirection(i.omega, g);
-    let F = *phase / (GABOR_TAU * g.radius);
+    var F = *phase / (GABOR_TAU * g.radius);
+    if (gaborIsTable(g)) {                           // the atom's frequency vector f = F u
+        F = length(i.atom);
+        *direction = select(vec2<f32>(1.0, 0.0), i.atom / F, F > 0.0);
+        *phase = GABOR_TAU * g.radius * F;
+    }
     let weight = h.scale * gaborFilteredWeight(F, *direction, h.M);
     *direction = h.Binv * *direction;
     return weight;
@@ -561,7 +566,8 @@ fn gaborVarianceFiltered(J: mat2x2<f32>, s: f32, g: GaborParams) -> f32 {
 // an upper bound of the filtered variance over sigma^2, one exp: every kernel's lobes are at
 // least as damped as along M's smallest eigenvalue at the lowest frequency
 fn gaborFilteredShare(h: GaborFilter, g: GaborParams) -> f32 {
-    let F = select(g.F0, g.F0min, gaborIsBandLimited(g));
+    // table: F = 0 bounds every atom
+    let F = select(select(g.F0, 0.0, gaborIsTable(g)), g.F0min, gaborIsBandLimited(g));
     let m2 = h.M[0][0] + h.M[1][1] - gaborMaxEigen(h.M);
     let cross = select(exp(-2.0 * GABOR_PI * g.F0 * g.F0 / (g.a * g.a)), gaborBandCarrier(g),
                        gaborIsBandLimited(g));

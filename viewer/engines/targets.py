@@ -14,8 +14,8 @@ DESCRIPTIONS = {
     "hlsl": "HLSL shader model 5.0 (vulkan → SPIR-V → spirv-cross)",
     "msl": "Metal Shading Language 2.0 (vulkan → SPIR-V → spirv-cross)",
     "wgsl": "a WebGPU WGSL module (shaders/lib/gabor.wgsl, gabor3.wgsl, gabor_table.wgsl; "
-            "the parameters and --zoom as override constants); the l09 2-D noise (--filter "
-            "too, the spectrum table unfiltered) and solid 3-D noise, and Blender's node",
+            "the parameters and --zoom as override constants); the l09 2-D noise (every mode, "
+            "--filter too) and solid 3-D noise, and Blender's node",
     "osl": "an Open Shading Language shader (shaders/lib/gabor.osl, gabor3.osl, "
            "blender_gabor.osl) for Cycles and other OSL renderers; the l09 2-D noise (filtered "
            "from Dx/Dy), its solid 3-D noise and Blender's node",

@@ -173,10 +173,7 @@ def generate(params: GaborParams = GaborParams(), grid: CellGrid | None = None,
     (signal, profile, duty) as viewer.engines.glsl.generate) at `zoom` output px per noise px;
     `filter_width`: the noise averaged over a Gaussian pixel of that many output px
     (``--filter``), None unfiltered. Spectrum-table noise: its table in the module
-    (tabled), unfiltered only."""
-    if params.spectrum_table and filter_width is not None:
-        raise ParamError("filter", "the wgsl module draws the spectrum table unfiltered; "
-                                   "filtered: the other modes (docs/snippet.md)")
+    (tabled)."""
     check_mode(params, table=True)
     complex_sum = signal[0] != "value"
     options = (BAND_LIMITS if params.band_limited else "") + (PERIODIC if grid else "")
