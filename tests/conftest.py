@@ -141,6 +141,19 @@ def pairwise(rows, columns, cycled) -> list[tuple]:
             for i, row in enumerate(rows) for j, column in enumerate(columns)]
 
 
+def coarse(params):
+    """`params` (GaborParams) 4× larger in noise px (a, F0, the band and the atoms / 4): at
+    zoom 1/4 the same frequencies per output px, where the pixel filter damps them by a
+    visible share."""
+    values = params.to_dict()
+    for key in ("a", "F0", "F0_min", "F0_max"):
+        if key in values:
+            values[key] /= 4.0
+    if params.spectrum_table:
+        values["atoms"] = [(fx / 4.0, fy / 4.0, w) for fx, fy, w in params.atoms]
+    return type(params)(**values)
+
+
 def level_ratios(measured, levels, closed=None) -> tuple[float, list[float]]:
     """Spectrum checks: Σ measured / Σ levels over the region above 10 % of the peak of
     `closed` (default `levels`), and in four groups of that region of equal bin count,

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import REPO, gabor_here, run_gabor
+from conftest import REPO, coarse, gabor_here, run_gabor
 from viewer.engines import glsl as snippet
 from viewer.core.image.display import display_value
 from viewer.core.model.presets import PRESETS
@@ -335,6 +335,59 @@ def test_host_uniform_table_replaces_the_const_array(gl):
     other = draw(gl, host, scene, {**uniforms,
                                    "gaborTable": table_rows(TABLE.atoms[::-1]).tolist()})
     assert np.mean(sigma_errors(other, scene, gl) > 1e-3) > 0.5
+
+
+FILTERED = {  # --filter (the analytic pixel filter, docs/spec.md §2), pairwise over the targets
+    "glsl330-anisotropic-zoom1/4": ("glsl330", dict(params=coarse(PRESETS["report-aniso-2"]),
+                                                    center=(1e9, -1e9), zoom=0.25)),
+    "shadertoy-spectrum-table": ("shadertoy", dict(params=TABLE)),
+    "vulkan-spectrum-table-zoom1/4": ("vulkan", dict(params=coarse(TABLE), center=(4e8, -2e8),
+                                                     zoom=0.25)),
+    "hlsl-band-limited-tileable-zoom1/4": ("hlsl", dict(params=coarse(BAND), tileable=True,
+                                                        center=(5e8, 3e8), zoom=0.25)),
+    "glsl330-isotropic-imag-width0.8": ("glsl330", dict(params=ISO, signal="imag",
+                                                        filter_width=0.8)),
+}
+
+
+@pytest.mark.parametrize("case", sorted(FILTERED))
+def test_filtered_targets_draw_gabor_render_filter(gl, tmp_path, case):
+    """snippet --filter: the entry point's gaborNoiseFiltered (or gaborComplexFiltered) under
+    J = I / GABOR_ZOOM is `gabor render --filter`'s noise by value, and the filter shows: the
+    unfiltered noise is off by more than the tolerance on most pixels."""
+    from viewer.engines import registry
+
+    target, values = FILTERED[case]
+    scene = Scene(**{"width": 64, "height": 48, "filter": True, "filter_width": 0.5, **values})
+    text = registry.generate(target, scene)
+    assert f"#define GABOR_FILTER_S {scene.filter_width!r}" in text or target in ("vulkan",
+                                                                                   "hlsl")
+    if target in ("vulkan", "hlsl"):
+        if shutil.which("glslangValidator") is None or shutil.which("spirv-cross") is None:
+            pytest.skip("shader tools missing (apt-get install glslang-tools spirv-cross)")
+        flags = ("-D", "-V", "-S", "frag", "-e", "main") if target == "hlsl" else ("-V",)
+        binary = to_spirv(tmp_path, text, f"gabor.{'hlsl' if target == 'hlsl' else 'frag'}",
+                          *flags)
+        glsl = tool("spirv-cross", str(binary), "--version", "330")
+        assert glsl.returncode == 0, glsl.stderr
+        got = draw(gl, glsl.stdout, scene, {}, block=view_block(scene), flip=False)
+    elif target == "shadertoy":
+        got = draw(gl, snippet.shadertoy_harness(text), scene,
+                   {"iResolution": (*map(float, scene.size), 1.0)})
+    else:
+        anchor = scene.anchor()
+        got = draw(gl, text, scene, {"viewResolution": scene.size,
+                                     "viewCenterCell": anchor.cell,
+                                     "viewCenterFrac": anchor.frac})
+    from viewer.api import picture, render_scene
+
+    def errors(scene):  # |ΔN| / σ (imag: / σ_im) against `gabor render`'s display values
+        want = picture(render_scene(scene, "gl", "egl"), scene)
+        assert np.std(want) > 0.05  # a real noise image
+        return 6.0 * np.abs(got.astype(np.float64) - want)
+
+    assert_agrees(errors(scene))
+    assert np.mean(errors(dataclasses.replace(scene, filter=False)) > 1e-3) > 0.5
 
 
 @TOOLS

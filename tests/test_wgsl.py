@@ -20,7 +20,7 @@ import threading
 import numpy as np
 import pytest
 
-from conftest import REPO, gabor_here
+from conftest import REPO, coarse, gabor_here
 from viewer.api import picture, render_scene
 from viewer.core import GaborParams, Scene
 from viewer.core.model.presets import PRESETS
@@ -185,18 +185,6 @@ def test_table_from_a_host_binding_draws_gabor_render(device):
     assert np.mean(np.abs(draw(device, code, scene, table=other) - want) > 1 / 255) > 0.5
 
 
-def coarse(params: GaborParams) -> GaborParams:
-    """`params` 4x larger in noise px (a, F0, the band and the atoms / 4): at zoom 1/4 the same
-    frequencies per output px, where the pixel filter damps them by a visible share."""
-    values = params.to_dict()
-    for key in ("a", "F0", "F0_min", "F0_max"):
-        if key in values:
-            values[key] /= 4.0
-    if params.spectrum_table:
-        values["atoms"] = [(fx / 4.0, fy / 4.0, w) for fx, fy, w in params.atoms]
-    return GaborParams(**values)
-
-
 FILTERED_CASES = {  # `gabor render --filter` (the analytic pixel filter) without the filter
     f"{name}-zoom{label}": dict(params=coarse(params) if zoom < 1 else params, width=64,
                                 height=64, center=center, zoom=zoom)
@@ -341,8 +329,8 @@ def test_cli_writes_the_module_and_refuses_what_it_lacks(tmp_path):
 
 def test_cli_filter_is_honoured_or_refused(tmp_path):
     """snippet --filter: wgsl draws the filtered noise (GABOR_FILTER_S the --filter-width; the
-    slice of --dim 3 too), osl filters by default; the other targets, --filter-width alone and
-    Blender's node refuse in one line, exit 2, writing nothing."""
+    slice of --dim 3 too), osl filters by default; the other targets (the GLSL ones at --dim
+    3), --filter-width alone and Blender's node refuse in one line, exit 2, writing nothing."""
     out = tmp_path / "gabor.wgsl"
     done = gabor_here("snippet", "--target", "wgsl", "--filter", "--filter-width", "0.7",
                       "--out", out)
@@ -354,7 +342,7 @@ def test_cli_filter_is_honoured_or_refused(tmp_path):
     osl = gabor_here("snippet", "--target", "osl", "--filter", "--filter-width", "0.7")
     assert osl.returncode == 0 and "int filtered = 1," in osl.stdout, osl.stderr
     assert "float filterWidth = 0.7," in osl.stdout
-    for flags, named in ((["--target", "glsl330", "--filter"], "--filter"),
+    for flags, named in ((["--target", "glsl330", "--dim", "3", "--filter"], "--filter"),
                          (["--target", "godot", "--filter"], "--filter"),
                          (["--target", "osl", "--dim", "3", "--filter"], "--filter"),
                          (["--target", "wgsl", "--filter-width", "0.7"], "--filter-width"),

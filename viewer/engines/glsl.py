@@ -71,6 +71,22 @@ EVALUATE_SIGNAL = """\
                                 GABOR_NOISE_MODE, GABOR_SEED);
 {options}    vec2 S = gaborComplex({q}, {cell}, g);  // (Re, Im): docs/spec.md §10
     float v = gaborSignalDisplay(S, GABOR_SIGNAL, GABOR_PROFILE, GABOR_DUTY, g);"""
+# filtered (--filter): the pixel's average over a Gaussian of GABOR_FILTER_S output px, the
+# footprint J = I / zoom ({footprint}); shown over the unfiltered sigma, as `gabor render --filter`
+EVALUATE_FILTERED = """\
+    GaborParams g = gaborParams(GABOR_K, GABOR_A, GABOR_F0, GABOR_OMEGA0, GABOR_IMPULSES,
+                                GABOR_NOISE_MODE, GABOR_SEED);
+{options}    mat2 J = {footprint};  // noise px per output px
+    float N = gaborNoiseFiltered({q}, {cell},
+                                 J, GABOR_FILTER_S, g);
+    float v = clamp(0.5 + 0.5 * N / (3.0 * sqrt(gaborVariance(g))), 0.0, 1.0);"""
+EVALUATE_SIGNAL_FILTERED = """\
+    GaborParams g = gaborParams(GABOR_K, GABOR_A, GABOR_F0, GABOR_OMEGA0, GABOR_IMPULSES,
+                                GABOR_NOISE_MODE, GABOR_SEED);
+{options}    mat2 J = {footprint};  // noise px per output px
+    vec2 S = gaborComplexFiltered({q}, {cell},
+                                  J, GABOR_FILTER_S, g);  // (Re, Im)
+    float v = gaborSignalDisplay(S, GABOR_SIGNAL, GABOR_PROFILE, GABOR_DUTY, g);"""
 
 # The entry points' common parts: the y-up pixel offset under Vulkan, Direct3D and Metal (their
 # fragment origin is the top left), and the end that draws v as grey; {evaluate} sets v.
@@ -187,28 +203,36 @@ def check_target(target: str) -> str:
 
 def generate(target: str, params: GaborParams = GaborParams(),
              grid: CellGrid | None = None, signal: tuple = ("value", "sine", 0.5),
-             zoom: float = 1.0) -> str:
+             zoom: float = 1.0, filter_width: float | None = None) -> str:
     """The complete program of `target` with an example entry point evaluating `params`:
     band-limited through gaborBandLimits when `params` are, tileable through gaborPeriodic
     over `grid` (Scene.grid() of a tileable scene: period in cells, cell size in px) if given;
     `signal` = (signal, profile, duty) of docs/spec.md §10: other than value, the entry point
     draws that signal of gaborComplex (shaders/lib/gabor_signal.glsl appended); at `zoom`
-    output px per noise px (GABOR_ZOOM, written where it is not 1)."""
+    output px per noise px (GABOR_ZOOM, written where it is not 1); `filter_width`: the noise
+    averaged over a Gaussian pixel of that many output px (``--filter``: gaborNoiseFiltered,
+    GABOR_FILTER_S), None unfiltered."""
     check_target(target)
     if target in ("hlsl", "msl"):
-        return translate(generate("vulkan", params, grid, signal, zoom), target)
+        return translate(generate("vulkan", params, grid, signal, zoom, filter_width), target)
     entry, q, cell = ENTRIES[target]
     q = zoomed(q, zoom)
     options = (BAND_LIMITS if params.band_limited else "") + (PERIODIC if grid else "")
     complex_sum = signal[0] != "value"
-    evaluate = EVALUATE_SIGNAL if complex_sum else EVALUATE
+    if filter_width is None:
+        evaluate = EVALUATE_SIGNAL if complex_sum else EVALUATE
+    else:
+        evaluate = EVALUATE_SIGNAL_FILTERED if complex_sum else EVALUATE_FILTERED
     block = parameter_block(params, grid, specialization=target == "vulkan")
     return program(target, banner(target) + window_define(params) + table_define(params),
                    snippet_source(complex_sum),
                    f"the noise view of `gabor render` at zoom {zoom:g}",
                    block + zoom_block(zoom, target == "vulkan")
+                   + filter_block(filter_width, target == "vulkan")
                    + (signal_block(*signal) if complex_sum else ""),
-                   entry.format(evaluate=evaluate.format(q=q, cell=cell, options=options)))
+                   entry.format(evaluate=evaluate.format(
+                       q=q, cell=cell, options=options,
+                       footprint="mat2(1.0)" if zoom == 1.0 else "mat2(1.0 / GABOR_ZOOM)")))
 
 
 def program(target: str, header: str, source: str, title: str, block: str, entry: str) -> str:
@@ -219,6 +243,7 @@ def program(target: str, header: str, source: str, title: str, block: str, entry
 
 
 ZOOM_ID = 21  # the vulkan target's specialization id of GABOR_ZOOM (after the solid rows)
+FILTER_ID = 22  # and of GABOR_FILTER_S (--filter-width)
 
 
 def zoomed(q: str, zoom: float) -> str:
@@ -238,6 +263,19 @@ def zoom_block(zoom: float, specialization: bool = False) -> str:
                 "// output px per noise px (--zoom)\n")
     return ("#ifndef GABOR_ZOOM  // output px per noise px (--zoom)\n"
             f"#define GABOR_ZOOM {value}\n#endif\n")
+
+
+def filter_block(width: float | None, specialization: bool = False) -> str:
+    """--filter's width as the entry point's GABOR_FILTER_S (an #ifndef-guarded #define, or
+    the vulkan specialization constant FILTER_ID); nothing unfiltered."""
+    if width is None:
+        return ""
+    value = literal("float", width)
+    if specialization:
+        return (f"layout(constant_id = {FILTER_ID}) const float GABOR_FILTER_S = {value};  "
+                "// --filter: the pixel filter's standard deviation, output px\n")
+    return ("#ifndef GABOR_FILTER_S  // --filter: the pixel filter's standard deviation, "
+            f"output px\n#define GABOR_FILTER_S {value}\n#endif\n")
 
 
 def window_define(params: GaborParams) -> str:

@@ -23,7 +23,8 @@ def _l09_2d(target: str, scene) -> str:
     from .glsl import generate
 
     return generate(target, scene.params, scene.grid() if scene.tileable else None,
-                    (scene.signal, scene.profile, scene.duty), scene.zoom)
+                    (scene.signal, scene.profile, scene.duty), scene.zoom,
+                    scene.filter_width if scene.filter else None)
 
 
 def _l09_3d(target: str, scene) -> str:
@@ -60,9 +61,11 @@ def _blender(target: str, scene) -> str:
 SNIPPETS = {"l09-2d": _l09_2d, "l09-3d": _l09_3d, "blender-2d": _blender, "blender-3d": _blender}
 
 
+GLSL_TARGETS = ("glsl330", "gles300", "vulkan", "shadertoy", "hlsl", "msl")  # from gabor.glsl
 # the targets whose snippet draws the filtered noise of --filter, and of which noise models
 # (docs/snippet.md)
-FILTERED = {"wgsl": ("l09-2d", "l09-3d"), "osl": ("l09-2d",)}
+FILTERED = {"wgsl": ("l09-2d", "l09-3d"), "osl": ("l09-2d",),
+            **{name: ("l09-2d",) for name in GLSL_TARGETS}}
 # the ports whose kernels are truncated at the radius (wgsl draws the window itself)
 TRUNCATED = ("osl", "materialx", "godot", "unity", "unreal")
 
@@ -73,7 +76,8 @@ def check_covered(target: str, scene) -> str:
     model = model_of(scene).name
     if scene.filter and model not in FILTERED.get(target, ()):
         offers = "; ".join(f"--target {name} of the {', '.join(models)} noise"
-                           for name, models in FILTERED.items())
+                           for name, models in FILTERED.items() if name not in GLSL_TARGETS)
+        offers += f"; the GLSL targets ({', '.join(GLSL_TARGETS)}) of the l09-2d noise"
         raise ParamError("filter", f"the {target} snippet of the {model} noise draws it "
                                    f"unfiltered; filtered: {offers} (docs/snippet.md)")
     covered = PORTS.get(target)
