@@ -203,3 +203,32 @@ def test_bad_window_names_the_flag(args, message):
     result = gabor_here("render", "--quiet", "--size", "16", *args, "--out", "/nonexistent/x.png")
     assert result.returncode == 2
     assert result.stderr.startswith("gabor: error: --kernel-window:") and message in result.stderr
+
+
+def test_smooth_kernel_view_is_the_kernel_the_noise_sums(gl):
+    """A lone impulse (cell (−15, −21) at 0.1 impulses per cell: its 5 × 5 cells hold no other)
+    rendered as noise centred on it is w times the kernel view, GLSL and numpy (within 2e-6 K,
+    0 from r on); the kernel views GLSL = numpy; the truncated view stays the untruncated
+    kernel (0.05 K at r), so the lone impulse's noise differs from it there."""
+    params = GaborParams(impulses=0.1, kernel_window="smooth")
+    impulse = reference.cell_impulses(params, np.array([-15]), np.array([-21]))
+    r, w = params.radius, impulse["w"][0, 0]
+    centre = ((-15 + impulse["x"][0, 0]) * r, (-21 + impulse["y"][0, 0]) * r)
+    scene = Scene(params=params, width=56, height=56, center=centre)
+    kernel_view = dataclasses.replace(scene, view="kernel")
+    for renderer in (gl.render, reference.render):
+        lone, view = renderer(scene), renderer(kernel_view)
+        assert np.abs(lone - w * view).max() < 2e-6 * params.K
+        assert np.abs(renderer(kernel_view)).max() == pytest.approx(params.K, rel=1e-2)
+    px, py = scene.pixel_offsets()
+    outside = np.hypot(*np.meshgrid(px, py)) >= r
+    assert outside.any() and not gl.render(kernel_view)[outside].any()
+    assert np.abs(gl.render(kernel_view) - reference.render(kernel_view)).max() < 1e-6
+    plain = dataclasses.replace(params, kernel_window="truncated")
+    truncated = dataclasses.replace(kernel_view, params=plain)
+    x, y = np.meshgrid(px, py)
+    assert np.array_equal(reference.render(truncated),
+                          reference.kernel(plain, x, y, plain.omega0).astype(np.float32))
+    assert np.abs(gl.render(truncated) - reference.render(truncated)).max() < 1e-6
+    assert np.abs(gl.render(dataclasses.replace(scene, params=plain))
+                  - w * gl.render(truncated)).max() > 0.01 * params.K

@@ -105,6 +105,10 @@ void main() {
     float value = solidView(pixel, f);
 #elif RENDER_VIEW == VIEW_KERNEL
     float value = gaborKernel(pixel * u_pxPerPixel, u_K, u_a, u_F0, u_omega0);
+#if GABOR_KERNEL_WINDOW == 1  // the kernel the sums add: through the window, 0 from r on
+    vec2 x = pixel * u_pxPerPixel / u_radius;
+    value *= gaborKernelWindow(dot(x, x));
+#endif
 #elif RENDER_VIEW == VIEW_KERNEL_SPECTRUM
     float value = gaborKernelSpectrum(f, u_K, u_a, u_F0, u_omega0);
 #elif RENDER_VIEW == VIEW_NOISE_SPECTRUM

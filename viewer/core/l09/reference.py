@@ -403,7 +403,9 @@ def render(scene: Scene, rows: tuple[int, int] | None = None,
     if scene.view == "kernel":
         x, y = np.meshgrid(px / scene.zoom, py / scene.zoom)
         F0, omega0 = scene.params.carrier
-        return kernel(scene.params, x, y, omega0, F0).astype(np.float32)
+        g = kernel(scene.params, x, y, omega0, F0)
+        return windowed(scene.params, g, (x * x + y * y) / scene.params.radius**2) \
+            .astype(np.float32)
     if scene.view == "plane":
         return _plane(scene, *np.meshgrid(px, py))
     if scene.view != "noise":
