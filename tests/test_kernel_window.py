@@ -232,3 +232,29 @@ def test_smooth_kernel_view_is_the_kernel_the_noise_sums(gl):
     assert np.abs(gl.render(truncated) - reference.render(truncated)).max() < 1e-6
     assert np.abs(gl.render(dataclasses.replace(scene, params=plain))
                   - w * gl.render(truncated)).max() > 0.01 * params.K
+
+
+def test_smooth_band_limited_closed_form_is_the_periodograms():
+    """The band-limited closed form through the window's table (a = 0.1, F0 0.15 … 0.25, ω
+    0.3 … 1.2, tileable: no window effect) against the expected periodogram (|DFT of the
+    sampled windowed kernel|², averaged over its own ≤ 1024 carriers): within 1e-3 of the peak
+    (measured 3.6e-4; the Gaussian's 0.046 off); 16 seeds of 128² periodograms pooled: the
+    power share above 10 % of the closed form's peak 0.9422 against its 0.9437 (seeds' σ of the
+    mean 0.0011; the Gaussian's 0.9516)."""
+    params = GaborParams(mode="band-limited", kernel_window="smooth", a=0.1, F0_min=0.15,
+                         F0_max=0.25, omega_min=0.3, omega_max=1.2, impulses=64)
+    scene = Scene(params=params, width=128, height=128, view="periodogram", tileable=True)
+    closed = spectrum.expected_on_grid(scene)
+    gaussian = spectrum.expected_on_grid(dataclasses.replace(
+        scene, params=dataclasses.replace(params, kernel_window="truncated")))
+    sampled = spectrum.expected_periodogram(scene)
+    assert np.abs(sampled - closed).max() < 1e-3 * closed.max()
+    assert np.abs(sampled - gaussian).max() > 0.02 * closed.max()
+    pooled = np.mean([render_scene(dataclasses.replace(
+        scene, params=dataclasses.replace(params, seed=7919 * k + 3)), "gl", "egl")
+        for k in range(16)], axis=0)
+    region = closed > 0.1 * closed.max()
+    share = {name: values[region].sum() / values.sum()
+             for name, values in (("pooled", pooled), ("closed", closed), ("gaussian", gaussian))}
+    assert abs(share["pooled"] - share["closed"]) < 0.004
+    assert abs(share["gaussian"] - share["closed"]) > 0.006

@@ -23,6 +23,7 @@ BAND_SAMPLES_MAX = 512  # … and at most this many per range
 BAND_SAMPLES_TOTAL = 16384  # expected_spectrum: at most this many samples (ranges of many a)
 PERIODOGRAM_KERNELS_MAX = 1024  # expected_periodogram: one FFT per sample, at most this many
 ISOTROPIC_CHUNK = 2048  # isotropic_power: distinct radii per pass
+BAND_CHUNK = 16  # band_window_power: carrier samples per pass
 
 
 PERIODOGRAM_BYTES = 24  # peak bytes per pixel of periodogram(): input, half spectrum, power
@@ -155,6 +156,8 @@ def band_kernel_power(params: GaborParams, fx: np.ndarray, fy: np.ndarray) -> np
     frequencies is two (n × X), (n × Y) tables and one matrix product.
     """
     fx, fy = np.broadcast_arrays(np.asarray(fx, np.float64), np.asarray(fy, np.float64))
+    if params.smooth:
+        return band_window_power(params, fx, fy)
     ux, ix = np.unique(fx, return_inverse=True)
     uy, iy = np.unique(fy, return_inverse=True)
     F, omega = band_samples(params, limit=BAND_SAMPLES_TOTAL)
@@ -168,6 +171,25 @@ def band_kernel_power(params: GaborParams, fx: np.ndarray, fy: np.ndarray) -> np
     cross = 2.0 * np.exp(-c * (fx * fx + fy * fy)) \
         * mean_carrier_energy(params.F0_min, params.F0_max, params.a)
     return params.K**2 / (4.0 * params.a**4) * (shifted + cross)
+
+
+def band_window_power(params: GaborParams, fx: np.ndarray, fy: np.ndarray) -> np.ndarray:
+    """E |G(f; F, ω)|² of the smooth window's kernel over the band-limited carrier, px⁴: the
+    mean over ``band_samples`` of |G|² through the window's table (kernel_spectrum_radial; the
+    cross term 2 T(|f − F⃗|/a) T(|f + F⃗|/a) included, since it is not closed), BAND_CHUNK
+    samples at a time (not separable in fx and fy)."""
+    F, omega = band_samples(params, limit=BAND_SAMPLES_TOTAL)
+    Fx, Fy = F * np.cos(omega), F * np.sin(omega)
+    flat_x, flat_y = fx.ravel()[:, None], fy.ravel()[:, None]
+    base = flat_x * flat_x + flat_y * flat_y
+    total = np.zeros(fx.size)
+    for start in range(0, len(F), BAND_CHUNK):
+        part = slice(start, start + BAND_CHUNK)
+        cross = 2.0 * (flat_x * Fx[None, part] + flat_y * Fy[None, part])
+        square = base + F[None, part] ** 2
+        total += np.sum(kernel_spectrum_radial(params, square - cross, square + cross) ** 2,
+                        axis=1)
+    return (total / len(F)).reshape(fx.shape)
 
 
 def log_i0(z: np.ndarray) -> np.ndarray:
