@@ -248,6 +248,39 @@ def test_gl_target_far_from_the_origin_matches_by_value(gl):
     assert_agrees(sigma_errors(got, scene, gl))
 
 
+SPECTRUM_ENTRY = """
+uniform vec2 origin;  // the spectrum grid's corner minus DC, whole pixels
+uniform vec2 step;    // cycles/px per pixel
+uniform vec4 carrier; // K, a, F0, omega
+out vec4 fragColor;
+void main() {
+    vec2 f = (floor(gl_FragCoord.xy) + origin) * step;
+    fragColor = vec4(gaborKernelSpectrum(f, carrier.x, carrier.y, carrier.z, carrier.w));
+}
+"""
+
+
+@pytest.mark.parametrize("window", ["smooth", "truncated"])
+def test_gl_target_library_draws_the_kernel_spectrum(gl, window):
+    """The glsl330 target's library (the example entry point replaced by one drawing
+    gaborKernelSpectrum on the spectrum grid) = `gabor render --view kernel-spectrum`'s raw
+    values within 2e-6 of the peak: smooth through the table it embeds as a const array
+    (measured 0: the same float32 pieces), truncated the Gaussian; the Gaussian is 9 % off
+    the smooth one (the library without the table: 0.092)."""
+    params = GaborParams(kernel_window=window, F0=0.1, omega0=0.6, a=0.08)
+    scene = Scene(params=params, width=48, height=40, view="kernel-spectrum", fmax=0.25)
+    library = snippet.generate("glsl330", params).split("// ---- example entry point")[0]
+    origin = (-(scene.width // 2), -(scene.height // 2))
+    uniforms = {"origin": origin, "step": (2 * scene.fmax / scene.width,
+                                           2 * scene.fmax / scene.height),
+                "carrier": (params.K, params.a, params.F0, params.omega0)}
+    got, want = draw(gl, library + SPECTRUM_ENTRY, scene, uniforms), gl.render(scene)
+    assert np.abs(got - want).max() < 2e-6 * want.max()
+    gaussian = gl.render(dataclasses.replace(scene, params=dataclasses.replace(
+        params, kernel_window="truncated")))
+    assert (np.abs(gaussian - want).max() > 0.05 * want.max()) == (window == "smooth")
+
+
 def assert_spirv_draws_far_view(gl, binary, scene: Scene = FAR):
     """SPIR-V translated back to GLSL 330 by spirv-cross draws `scene`'s noise in GL."""
     glsl = tool("spirv-cross", str(binary), "--version", "330")

@@ -245,10 +245,32 @@ def zoom_block(zoom: float, specialization: bool = False) -> str:
 
 def window_define(params: GaborParams) -> str:
     """The kernels' window for the library, defined before it: the smooth one as
-    ``#define GABOR_KERNEL_WINDOW 1`` (shaders/lib/gabor_params.glsl); nothing for the
-    default truncation."""
+    ``#define GABOR_KERNEL_WINDOW 1`` (shaders/lib/gabor_params.glsl) with its spectrum table
+    (window_table); nothing for the default truncation."""
+    if not params.smooth:
+        return ""
     return "#define GABOR_KERNEL_WINDOW 1  // --kernel-window smooth (docs/spec.md §2)\n" \
-        if params.smooth else ""
+        + window_table()
+
+
+def window_table() -> str:
+    """The smooth window's spectrum table (viewer/core/l09/window.py) as the const array the
+    library's spectra read (gaborEnvelopeSpectrum: GABOR_WINDOW_SPECTRUM_SIZE pieces of
+    gaborWindowSpectrum), each float32 in its shortest exact literal."""
+    from ..core.l09.window import table
+
+    rows = table()
+    pieces = ",\n".join("    vec4(" + ", ".join(float_literal(c) for c in row) + ")"
+                        for row in rows)
+    return (f"#define GABOR_WINDOW_SPECTRUM_SIZE {len(rows)}  // the window's spectrum table "
+            "(docs/spec.md §3)\n"
+            f"const vec4 gaborWindowSpectrum[{len(rows)}] = vec4[{len(rows)}](\n{pieces});\n")
+
+
+def float_literal(value) -> str:
+    """A float32 as the shortest GLSL literal that reads back to it."""
+    text = str(value)
+    return text if any(c in text for c in ".e") else text + ".0"
 
 
 def signal_block(signal: str, profile: str, duty: float) -> str:
