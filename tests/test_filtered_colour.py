@@ -7,6 +7,7 @@ numpy."""
 from __future__ import annotations
 
 import dataclasses
+import math
 
 import numpy as np
 import pytest
@@ -143,6 +144,33 @@ def test_surface_share_is_the_measured_variance_ratio(kind, mode):
     got = filtered_share(solid, n[None], dx[:1], dy[:1], kind)[0]
     assert 0.05 < want < 0.9
     assert abs(got - want) < 0.06 * want, (got, want)  # measured within 1.3 %
+
+
+def test_faded_share_is_the_measured_variance_ratio():
+    """--surface-fade 0.3 where F's projection is 0.15 of |F| (b = 1/2) under a footprint 8:1
+    along F's projection: filtered_share's mean over the impulses' own directions against
+    var(filtered) / var(unfiltered) of the faded noise's numpy twin on 1500 points within 15 %
+    (0.2936 against 0.3233; 8 draws of the points: 0.284 … 0.323); the blend taken as a
+    mixture of directions gave 0.1666, the mean colour there up to 3.8 8-bit levels off."""
+    from viewer.core.surface.noise import filtered_share, noise, solid_of
+
+    params = GaborParams(F0=0.08, a=0.05, impulses=24, mode="anisotropic", seed=3)
+    solid = solid_of(Scene(params=params, view="mesh", mesh="sphere"))
+    u = np.asarray(solid.unit, np.float64)
+    v = np.cross(u, [0.0, 0.0, 1.0])
+    v /= np.linalg.norm(v)
+    n = math.sqrt(1.0 - 0.15**2) * u + 0.15 * v
+    e1 = np.cross(n, [0.0, 0.0, 1.0])
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(n, e1)
+    s, t = np.random.default_rng(1).uniform(0.0, 3000.0, (2, 1500))
+    x = s[:, None] * e1 + t[:, None] * e2
+    normals = np.broadcast_to(n, x.shape)
+    dx, dy = np.broadcast_to(8.0 * e1, x.shape), np.broadcast_to(e2, x.shape)
+    want = noise(solid, x, normals, dx, dy, fade=0.3).var() \
+        / noise(solid, x, normals, fade=0.3).var()
+    got = filtered_share(solid, n[None], dx[:1], dy[:1], fade=0.3)[0]
+    assert abs(got - want) < 0.15 * want, (got, want)
 
 
 def test_per_pixel_blur_glsl_matches_numpy(gl):

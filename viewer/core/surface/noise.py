@@ -42,6 +42,8 @@ from .params import KINDS, slab, variance  # noqa: F401  (the closed forms, re-e
 PARALLEL = 1e-3  # a projection of F at most this share of |F| falls back to e1
 LOG2_CUTOFF = math.log2(ENVELOPE_CUTOFF)  # exp(−π a² r² d²) = 2^(LOG2_CUTOFF d²)
 CHUNK = 4096  # points evaluated at a time (bounds the temporaries)
+FADE_NODES = (8, 32)  # filtered_share's faded lobes: midpoints in α (R·n = sin α) and R's azimuth
+FADE_CHUNK = 512  # … faded points at a time
 
 
 def solid_of(scene, params: GaborParams | None = None) -> Solid:
@@ -195,6 +197,29 @@ def _cell(params, f, n, e1, e2, h, imp, cells, visit, kind) -> np.ndarray:
     return np.bincount(row, weights=w * weight * g, minlength=len(f))
 
 
+def faded_lobes(F0: float, p1, p2, keep, M) -> np.ndarray:
+    """E_R |H|² of faded ``surface`` kernels: the filter's lobe exp(−4π² F0² uᵀ M u) along
+    u, the direction of b (p1, p2) + (1 − b) R_t (the projection (p1, p2) of F/|F|, b =
+    `keep`; R_t the tangent part of R uniform on the sphere: |R_t| = cos α, R·n = sin α uniform,
+    i.e. density cos α on [0, π/2], its azimuth uniform), by FADE_NODES midpoints in α (weights
+    cos α, normalised) and the azimuth; float64 (P,), P = len(keep)."""
+    nz, nphi = FADE_NODES
+    alpha = 0.5 * math.pi * (np.arange(nz) + 0.5) / nz
+    weights = np.repeat(np.cos(alpha) / np.cos(alpha).sum() / nphi, nphi)
+    phi = 2.0 * math.pi * (np.arange(nphi) + 0.5) / nphi
+    rx = (np.cos(alpha)[:, None] * np.cos(phi)[None]).ravel()
+    ry = (np.cos(alpha)[:, None] * np.sin(phi)[None]).ravel()
+    out = np.empty(len(keep))
+    for start in range(0, len(keep), FADE_CHUNK):
+        part = slice(start, start + FADE_CHUNK)
+        b = keep[part, None]
+        vx, vy = b * p1[part, None] + (1.0 - b) * rx, b * p2[part, None] + (1.0 - b) * ry
+        length = np.maximum(np.hypot(vx, vy), 1e-300)
+        lobe = filtering.filtered_weight(F0, vx / length, vy / length, M[part, None]) ** 2
+        out[part] = lobe @ weights
+    return out
+
+
 def filtered_share(solid: Solid, n, dx, dy, kind: str = "surface",
                    width: float = filtering.FILTER_WIDTH, fade: float = 0.0) -> np.ndarray:
     """σ_f² / σ² of the surface noise at points with unit normals n (P, 3) and position
@@ -208,8 +233,8 @@ def filtered_share(solid: Solid, n, dx, dy, kind: str = "surface",
     of F itself (isotropic: its mean over F uniform on the sphere, QUADRATURE midpoints of
     cos θ between F and n). Exact for ``surface`` noise with the impulses' directions
     uniform about the normal; the DC term C scaled alike. With a `fade` the anisotropic
-    ``surface`` lobe is b × its own + (1 − b) × the isotropic one, b the fade's weight of the
-    direction's projection (the blend of directions taken as a mixture).
+    ``surface`` lobe, where b < 1, is its mean over the impulses' own directions R of the
+    blended direction's (faded_lobes).
     """
     params = solid.params
     n = np.asarray(n, np.float64).reshape(-1, 3)
@@ -235,7 +260,9 @@ def filtered_share(solid: Solid, n, dx, dy, kind: str = "surface",
         F = F0 * np.asarray(solid.unit, np.float64)
         p1, p2 = e1 @ F, e2 @ F
         keep = fade_weight(np.hypot(p1, p2) / F0, fade) if kind == "surface" and fade > 0 \
-            else 1.0
+            else np.ones(len(p1))
+        faded = np.flatnonzero(keep < 1.0)
+        blended = faded_lobes(F0, p1[faded] / F0, p2[faded] / F0, keep[faded], h.M[faded])
         if kind == "surface":
             length = np.hypot(p1, p2)
             flat = length <= PARALLEL * F0
@@ -244,7 +271,6 @@ def filtered_share(solid: Solid, n, dx, dy, kind: str = "surface",
         size = np.hypot(p1, p2)
         safe = np.where(size > 0, size, 1.0)
         lobes = filtering.filtered_weight(size, p1 / safe, p2 / safe, h.M) ** 2
-        if np.ndim(keep):
-            lobes = keep * lobes + (1.0 - keep) * isotropic(F0)
+        lobes[faded] = blended
     C = params.carrier_term
     return h.scale * (lobes + C) / (1.0 + C)
