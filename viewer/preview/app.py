@@ -118,6 +118,8 @@ class App:
         self.message, self.message_is_error = "", False
         self.export_path, self.export_view, self.export_raw = (
             str(options.export), options.export_view, False)
+        self.export_mipmap, self.export_udim = False, ""  # gabor render's --mipmap, --udim
+        self.background = None  # the big-texture export running (viewer.preview.background)
         self.layer = 0  # the layer the controls edit (0 without layers)
         self.repeat = False  # tileable: show one period 2×2 in the noise panel's place
         self.plane = self.scene.view == "plane"  # the perspective view in the noise's place
@@ -165,6 +167,8 @@ class App:
     def before_exit(self):
         if self.options.panel_screenshot:
             write_picture(self.options.panel_screenshot, self.textures.read(noise_slot(self)))
+        if self.background is not None:  # its temporary file goes, the old target stays
+            self.background.cancel()
         self.trace("exit", frames=self.frame, fps=self.fps(), complete=self.live.complete())
         self.trace.close()
         self.textures.release()
@@ -233,7 +237,8 @@ class App:
                                                      self.live.panels, self.stats))
             self.completed_versions = versions
         animated = self._animated()
-        runner.fps_idling.enable_idling = self.options.idling and complete and not animated
+        runner.fps_idling.enable_idling = (self.options.idling and complete and not animated
+                                           and self.background is None)
         if self.stop_requested or self._frames_done(complete):
             runner.app_shall_exit = True
 

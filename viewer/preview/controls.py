@@ -327,6 +327,7 @@ def export_views(app) -> tuple[str, ...]:
 def _export_row(app):
     imgui.set_next_item_width(170)
     _, app.export_path = imgui.input_text("##export", app.export_path)
+    app.remember("export_path")
     imgui.same_line()
     offered = export_views(app)
     if app.export_view not in offered:  # e.g. panels, which a blender scene cannot draw
@@ -335,9 +336,21 @@ def _export_row(app):
     imgui.same_line()
     _, app.export_raw = imgui.checkbox("raw", app.export_raw)
     imgui.same_line()
-    if imgui.button("Export"):
+    if app.background is not None:
+        if imgui.button("Cancel"):
+            app.background.cancel()
+        app.remember("cancel")
+    elif imgui.button("Export"):
         export(app)
     app.remember("export")
+    _, app.export_mipmap = imgui.checkbox("mipmap", app.export_mipmap)
+    app.remember("mipmap")
+    imgui.same_line()
+    imgui.set_next_item_width(90)
+    _, app.export_udim = imgui.input_text_with_hint("UDIM set##udim", "COLSxROWS",
+                                                    app.export_udim)
+    app.remember("udim")
+    _poll_background(app)
 
 
 def export(app):
@@ -347,6 +360,9 @@ def export(app):
         return
     start = time.perf_counter()
     try:  # every refusal (a view the scene cannot draw, a bad path) is a message, never an exit
+        if app.export_mipmap or app.export_udim.strip():
+            _start_background(app)
+            return
         if app.export_view == SHADER_EXPORT:
             height, width, what = _export_shader(app)
             path = str(Path(app.export_path).expanduser())
@@ -357,11 +373,67 @@ def export(app):
             path, what = output.path, scene.view
     except (ParamError, OSError, ValueError) as error:
         app.say(f"export: {error}", error=True)
+        app.trace("export-refused", message=str(error))
         return
     finally:
         app.screen.use()
     app.say(f"wrote {path} ({width}×{height} {what}, {time.perf_counter() - start:.2f} s)")
     app.trace("export", path=str(Path(path).resolve()), view=app.export_view)
+
+
+def _start_background(app):
+    """A MIP-mapped file or a UDIM set (``gabor render --mipmap``, ``--udim``): its checks
+    here, at once; the render in a child process (viewer.preview.background)."""
+    from ..io.texture import check_mipmap, parse_udim
+    from .background import BackgroundExport
+
+    if app.export_view == SHADER_EXPORT:
+        raise ParamError("mipmap" if app.export_mipmap else "udim",
+                         "a shader's pixels are one 8-bit picture: export a noise view")
+    scene = dataclasses.replace(app.scene, view=app.export_view)
+    output = Output(Path(app.export_path).expanduser(), raw=app.export_raw)
+    udim = parse_udim(app.export_udim.strip()) if app.export_udim.strip() else None
+    if app.export_mipmap:
+        check_mipmap(output)
+    output.check_writable()
+    app.background = BackgroundExport(app.options.exporter, scene, output, app.export_mipmap,
+                                      udim, app.options.fast_path)
+    app.say(f"exporting {_written(output.path, udim)} in the background")
+
+
+def _written(path, udim) -> str:
+    from ..io.texture import udim_pattern
+
+    return udim_pattern(path) if udim else str(path)
+
+
+def _poll_background(app):
+    """The running big-texture export's tiles in the message line; its end: the file
+    written, or why not."""
+    running = app.background
+    if running is None:
+        return
+    outcome = running.poll()
+    what = _written(running.output.path, running.udim)
+    if outcome is None:
+        done = f": {running.tiles[0]}/{running.tiles[1]} tiles" if running.tiles else ""
+        app.say(f"exporting {what}{done} ({running.seconds:.0f} s; Cancel stops it)")
+        return
+    app.background = None
+    if "done" in outcome:
+        height, width = outcome["done"]
+        kind = " MIP-mapped" if running.mipmap else ""
+        app.say(f"wrote {what} ({width}×{height}{kind} {app.export_view}, "
+                f"{running.seconds:.2f} s)")
+        app.trace("export", path=str(Path(running.output.path).resolve()),
+                  view=app.export_view, mipmap=running.mipmap,
+                  udim=list(running.udim) if running.udim else None)
+    elif "cancelled" in outcome:
+        app.say(f"export cancelled: {what} not written (the old file stays)")
+        app.trace("export-cancelled", path=str(Path(running.output.path).resolve()))
+    else:
+        app.say(f"export: {outcome['error']}", error=True)
+        app.trace("export-refused", message=outcome["error"])
 
 
 def _export_shader(app) -> tuple[int, int, str]:
