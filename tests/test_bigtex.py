@@ -423,6 +423,52 @@ def test_four_workers_write_the_same_bytes(tmp_path, gl):
     assert told.counts[-1] == (27, 27)  # 14 + 4 (196×36) + 2 (98×18) + 7 (49×9 … 1×1)
 
 
+@pytest.mark.slow
+def test_a_client_without_gl_renders_on_gl_workers(tmp_path, gl, cluster, monkeypatch):
+    """The command's process makes no GL context for a cluster's render: its duration comes
+    from the cluster's first tiles, not from a draw of its own."""
+    from viewer import api
+    from viewer.gl.context import GLUnavailable
+    from viewer.pipeline import choose
+
+    argv = ("render", "--size", "72x64", "--filter", "--mipmap", "--raw")
+    assert gabor_here(*argv, "--out", tmp_path / "here.exr").returncode == 0
+
+    def no_gl(*_):
+        raise GLUnavailable("no usable OpenGL here (the test's client)")
+    monkeypatch.setattr(api, "ESTIMATE_WORK", 0)  # every render would announce its duration
+    monkeypatch.setattr(choose, "headless", no_gl)
+    proc = gabor_here(*argv, "--scheduler", cluster.scheduler_address,
+                      "--out", tmp_path / "there.exr")
+    assert proc.returncode == 0 and ", gl, " in proc.stdout, proc.stderr
+    assert (tmp_path / "here.exr").read_bytes() == (tmp_path / "there.exr").read_bytes()
+
+
+def test_a_cluster_render_is_timed_from_its_first_tiles():
+    """After the first tile (the workers' start-up), the rate over MEASURE_SECONDS says how
+    long the rest takes: once, and only when it is long."""
+    from viewer.cli.estimate import FirstTiles, pixel_factor
+
+    def run(times, threshold=2.0):
+        clock, said = iter([0.0, *times]), []
+        bar = Counted()
+        bar.drawn = None
+        first = FirstTiles(bar, lambda seconds, how: said.append((seconds, how)), threshold,
+                           clock=lambda: next(clock))
+        for done, _ in enumerate(times, 1):
+            first.tiles(done, 20)
+            first(done / 20)
+        assert bar.counts == [(k, 20) for k in range(1, len(times) + 1)]
+        return said
+    # the first tile at 2 s; 4 more by 3 s: 4 tiles/s, 15 left: 3 + 3.75 s
+    assert run([2.0, 2.2, 2.5, 2.8, 3.0, 3.1]) == [(6.75, "timed from its first 5 of 20 tiles")]
+    assert run([2.0, 2.2, 2.5, 2.8, 3.0], threshold=10.0) == []
+    assert run([2.0, 2.5, 2.9]) == []  # under MEASURE_SECONDS since the first: not yet
+    scene = dataclasses.replace(BASE, width=64, height=64)
+    assert pixel_factor(scene, True, None) == sum(4 ** k for k in range(7)) / 4096
+    assert pixel_factor(scene, False, (3, 2)) == 6 and pixel_factor(scene, False, None) == 1
+
+
 NO_GL = {"GLCONTEXT_LINUX_LIBEGL": "/nonexistent/libEGL.so.1",  # the library paths a worker
          "GABOR_LIBOSMESA": "/nonexistent/libOSMesa.so"}  # is told: it cannot make a context
 

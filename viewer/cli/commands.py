@@ -139,9 +139,14 @@ def command_render(args) -> int:
     if stored.get("random_seed"):
         print(f"gabor: seed {scene.params.seed}")
     if not args.quiet:
-        announce_duration(scene, output, backend, args.gl)
+        announce_duration(scene, output, backend, args.gl, big)
     start = time.perf_counter()
     bar = ProgressBar() if sys.stderr.isatty() and not args.quiet else None
+    progress = bar
+    if (big["workers"] or big["scheduler"]) and not args.quiet:  # timed on the cluster
+        from .estimate import FirstTiles, say_duration
+
+        progress = FirstTiles(bar, say_duration, ANNOUNCE_SECONDS)
     used = [backend]
     if (big["workers"] or big["scheduler"]) and not (args.backend or stored.get("backend")):
         backend = "auto"  # a cluster's workers without GL render the numpy twin, all of them
@@ -150,7 +155,7 @@ def command_render(args) -> int:
         print(f"gabor: {line}", file=sys.stderr)
         used[0] = "numpy"
     try:
-        height, width = export(scene, output, backend, args.gl, tile, progress=bar,
+        height, width = export(scene, output, backend, args.gl, tile, progress=progress,
                                fast_path=args.fast_path or "auto", tell=say, **big)
     finally:
         if bar:
@@ -184,20 +189,22 @@ def big_texture_options(args) -> dict:
 ANNOUNCE_SECONDS = 2.0  # renders estimated to take longer say so before they start
 
 
-def announce_duration(scene: Scene, output, backend: str, gl: str):
+def announce_duration(scene: Scene, output, backend: str, gl: str, big: dict | None = None):
     """Print the estimated time of a long render (terminal or not), after the checks that
-    fail at once (memory, target) and before the work."""
+    fail at once (memory, target) and before the work; a cluster's render announces it from
+    its first tiles instead (viewer.cli.estimate)."""
     from ..api import check_memory, estimated_seconds, worth_estimating
+    from .estimate import pixel_factor, say_duration
 
-    if not worth_estimating(scene):
+    big = big or {}
+    if not worth_estimating(scene) or big.get("workers") or big.get("scheduler"):
         return
     output.check_writable()
     check_memory(scene, output)
-    seconds = estimated_seconds(scene, backend, gl)
+    seconds = estimated_seconds(scene, backend, gl) * pixel_factor(scene, big.get("mipmap"),
+                                                                   big.get("udim"))
     if seconds > ANNOUNCE_SECONDS:
-        minutes = f"{seconds / 60:.1f} min, " if seconds >= 60 else ""
-        print(f"gabor: this render should take about {seconds:.0f} s "
-              f"({minutes}timed from a small draw)", flush=True)
+        say_duration(seconds, "timed from a small draw")
 
 
 def command_preview(args) -> int:
