@@ -8,6 +8,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -442,6 +443,23 @@ def test_a_client_without_gl_renders_on_gl_workers(tmp_path, gl, cluster, monkey
                       "--out", tmp_path / "there.exr")
     assert proc.returncode == 0 and ", gl, " in proc.stdout, proc.stderr
     assert (tmp_path / "here.exr").read_bytes() == (tmp_path / "there.exr").read_bytes()
+
+
+@pytest.mark.slow
+def test_a_failed_task_is_one_line_naming_its_worker(tmp_path):
+    """A tile task that raises on its worker (injected by tests/fixtures/failing_worker):
+    exit 1, one line with the worker and the cause, none of Dask's log, the old file kept."""
+    target = tmp_path / "t.exr"
+    target.write_bytes(b"old")
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(
+        [str(REPO / "tests" / "fixtures" / "failing_worker"), str(REPO)])}
+    proc = subprocess.run([sys.executable, "-m", "viewer.cli", "render", "--size", "128",
+                           "--workers", "1", "--out", str(target)], capture_output=True,
+                          text=True, env=env, timeout=120)
+    assert proc.returncode == 1, proc.stderr
+    assert re.fullmatch(r"gabor: error: worker tcp://[\d.]+:\d+: MemoryError: injected: no "
+                        r"memory for the tile\n", proc.stderr), proc.stderr
+    assert target.read_bytes() == b"old" and os.listdir(tmp_path) == ["t.exr"]
 
 
 def test_a_cluster_render_is_timed_from_its_first_tiles():

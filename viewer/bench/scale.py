@@ -47,7 +47,7 @@ def scale_case(size: int = SCALE_SIZE, workers: int = SCALE_WORKERS, gl: str = "
         in_process = time.perf_counter() - start
         start = time.perf_counter()
         with distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                      dashboard_address=":0", silence_logs=logging.ERROR,
+                                      dashboard_address=":0", silence_logs=logging.CRITICAL,
                                       env=cluster.worker_env(workers)) as local:
             with distributed.Client(local) as connected:  # each worker's GL context, made in
                 addresses = connected.scheduler_info(n_workers=-1)["workers"]  # its task thread
@@ -87,7 +87,7 @@ def memory_case(size: tuple[int, int] = WIDE, workers: int = SCALE_WORKERS,
     scene = Scene(params=GaborParams(), width=size[0], height=size[1])
     with tempfile.TemporaryDirectory() as folder, \
             distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                     dashboard_address=":0", silence_logs=logging.ERROR,
+                                     dashboard_address=":0", silence_logs=logging.CRITICAL,
                                      env=cluster.worker_env(workers)) as local, \
             distributed.Client(local) as connected:
         small = dataclasses.replace(scene, width=64, height=64)

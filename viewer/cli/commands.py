@@ -18,7 +18,7 @@ from .flags import UsageError, clip_text, build_parser, join_negative_values
 from ..core import critical
 from ..core.critical import Terminated
 from ..core.model.applicable import check_applicable
-from ..core.model.checks import ParamError, choice, digits, quoted
+from ..core.model.checks import ParamError, TaskFailed, choice, digits, quoted
 from ..core.model.presets import table as presets_table
 from ..core.model.scene import Scene
 from ..io.paramsfile import BLENDER_KEYS, PARAM_FLAGS, SCENE_KEYS, resolve
@@ -582,8 +582,8 @@ def _main(argv: list[str] | None) -> int:
     except Terminated as stop:
         print(f"gabor: stopped by {stop}", file=sys.stderr)
         return 128 + stop.signum
-    except WriteError as error:
-        print(f"gabor: error: {error}", file=sys.stderr)
+    except (WriteError, TaskFailed) as error:
+        print(f"gabor: error: {clip_text(str(error), 400)}", file=sys.stderr)
         return EXIT_OTHER
     except Exception as error:  # the face turns anything else into one line
         if os.environ.get("GABOR_DEBUG"):

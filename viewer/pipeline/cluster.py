@@ -16,7 +16,7 @@ import os
 
 import numpy as np
 
-from ..core.model.checks import ParamError, quoted
+from ..core.model.checks import ParamError, TaskFailed, quoted
 from ..gl.context import GLUnavailable
 from .choose import choose
 from . import picture as pictures
@@ -32,25 +32,39 @@ def render_tile(scene, backend: str, gl: str, fast_path: str, raw: bool, tile: i
     top, stop, left, end = rect
     with naming_worker():
         chosen = choose(backend, gl, fast_path)
-    return np.concatenate([rows for _, rows in
-                           pictures.bands(scene, chosen, raw, tile, progress, rows=(top, stop),
-                                          cols=(left, end))])
+        return np.concatenate([rows for _, rows in
+                               pictures.bands(scene, chosen, raw, tile, progress,
+                                              rows=(top, stop), cols=(left, end))])
 
 
 @contextlib.contextmanager
 def naming_worker():
-    """On a worker, a GL backend it cannot make is a GLUnavailable naming the worker (a task
-    that lands on a worker without GL fails with that line, it does not hang)."""
+    """On a worker, a task's failure names the worker: a GL backend it cannot make is a
+    GLUnavailable (a task that lands on a worker without GL fails with that line, it does not
+    hang), a refusal a ParamError of the same flag, anything else a TaskFailed with the
+    cause's type and message — the one line the command prints. Off a worker, errors pass
+    as they are."""
     try:
         yield
-    except GLUnavailable as error:
-        try:
-            from distributed import get_worker
+    except Exception as error:
+        address = _worker_address()
+        if address is None:
+            raise
+        if isinstance(error, GLUnavailable):
+            raise GLUnavailable(f"worker {address}: {error}") from None
+        if isinstance(error, ParamError):
+            raise ParamError(error.flag, f"worker {address}: {error.detail}") from None
+        raise TaskFailed(f"worker {address}: {type(error).__name__}: {error}") from None
 
-            address = get_worker().address
-        except (ImportError, ValueError):  # not on a worker
-            raise error from None
-        raise GLUnavailable(f"worker {address}: {error}") from None
+
+def _worker_address() -> str | None:
+    """The address of the Dask worker running this task, None off a worker."""
+    try:
+        from distributed import get_worker
+
+        return get_worker().address
+    except (ImportError, ValueError):
+        return None
 
 
 def gl_here(gl: str) -> str | None:

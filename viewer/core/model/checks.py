@@ -44,6 +44,11 @@ class ParamError(ValueError):
         self.detail = message
 
 
+class TaskFailed(RuntimeError):
+    """A cluster's task failed on its worker: the message names the worker and the cause
+    (viewer.pipeline.cluster.naming_worker)."""
+
+
 def finite(flag: str, value, valid: str = "") -> float:
     """`value` as a finite float, or ParamError naming `flag` and the `valid` range."""
     expected = f"a finite number{' ' + valid if valid else ''}"
