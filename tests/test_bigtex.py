@@ -266,7 +266,7 @@ def test_task_tiles_are_whole_tiles_of_the_file():
     assert bigtex.tiles(300, 130, 100) == [(0, 128, 0, 128), (0, 128, 128, 256),
                                            (0, 128, 256, 300), (128, 130, 0, 128),
                                            (128, 130, 128, 256), (128, 130, 256, 300)]
-    assert bigtex.task_side(None) == 256 and bigtex.task_side(16) == 64
+    assert bigtex.task_side(None) == 512 and bigtex.task_side(16) == 64
     pixels = iter([np.full((stop - top, end - left), i, np.float32)
                    for i, (top, stop, left, end) in enumerate(bigtex.tiles(300, 130, 100))])
     bands = list(bigtex.rows_of_tiles(300, 130, 100, (130, 300), pixels))

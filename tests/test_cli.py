@@ -784,6 +784,8 @@ def test_taper_is_stored_and_reproduced(tmp_path):
     (("--mesh", "--quick"), "--quick: does not apply to gabor bench --mesh"),
     (("--fit", "--mesh"), "--mesh: does not apply to gabor bench --fit"),
     (("--window", "--fit"), "--fit: does not apply to gabor bench --window"),
+    (("--scale", "100"), "--scale: expected an integer 512 … 65536, got '100'"),
+    (("--scale", "4096", "--quick"), "--quick: does not apply to gabor bench --scale"),
     (("--quick", "--out", "NOWHERE"), "--out: folder")])
 def test_bench_refuses_at_once_what_it_cannot_do(args, words, tmp_path):
     """--window, --fit and --mesh each run alone (--quick, --out or another of them is exit

@@ -175,7 +175,7 @@ def export(scene: Scene, output: Output, backend="gl", gl: str = "auto",
     writes the UDIM set NAME.1001.EXT … of `output`'s NAME.EXT, each tile `scene`'s size;
     `workers` renders on an embedded Dask cluster of that many processes, `scheduler` on
     the Dask cluster at that address (viewer.pipeline.cluster), in square tiles of `tile`
-    px (default 256; whole 64-px tiles of the file); ``backend="auto"`` renders there with GL
+    px (default 512; whole 64-px tiles of the file); ``backend="auto"`` renders there with GL
     where every worker has it, else with the numpy twin (`tell` hears one line saying so).
     The files are bit-identical whatever the workers and the tile size. `progress` hears the
     fraction done and, for tiled renders, its ``tiles(done, total)`` where it has one.

@@ -26,12 +26,16 @@ from ..pipeline.choose import headless
 
 SCALE_SIZE = 8192
 SCALE_WORKERS = 2
+SCALE_TILES = (512, 256)  # the default task side first, then the one weighed against it
 WIDE = (16384, 512)  # the memory case: wider than tall, so a strip of rows would be 16384 wide
 
 
-def scale_case(size: int = SCALE_SIZE, workers: int = SCALE_WORKERS, gl: str = "auto") -> dict:
-    """Seconds of the in-process and the distributed export, their ratio, the writer's MB/s
-    into a tiled EXR, and the bytes per task, for an N² raw noise export."""
+def scale_case(size: int = SCALE_SIZE, workers: int = SCALE_WORKERS, gl: str = "auto",
+               tiles: tuple[int, ...] = SCALE_TILES) -> dict:
+    """Seconds of the in-process and the distributed export (in square tasks of each side of
+    `tiles`, the first the default), their ratio, how busy the workers were (their tasks'
+    compute time over workers × wall time), the writer's MB/s into a tiled EXR, and the
+    bytes per task, for an N² raw noise export."""
     import logging
 
     import distributed
@@ -53,11 +57,20 @@ def scale_case(size: int = SCALE_SIZE, workers: int = SCALE_WORKERS, gl: str = "
                 addresses = connected.scheduler_info(n_workers=-1)["workers"]  # its task thread
                 connected.gather([connected.submit(_warm, gl, workers=[address], pure=False)
                                   for address in addresses])
-            started = time.perf_counter() - start
-            begin = time.perf_counter()
-            export(scene, Output(there, raw=True), "gl", gl, scheduler=local.scheduler_address)
-            spread = time.perf_counter() - begin
-        identical = _same_bytes(here, there)
+                started = time.perf_counter() - start
+                by_tile = {}
+                for tile in tiles:
+                    with distributed.get_task_stream(client=connected) as stream:
+                        begin = time.perf_counter()
+                        export(scene, Output(there, raw=True), "gl", gl, tile,
+                               scheduler=local.scheduler_address)
+                        seconds = time.perf_counter() - begin
+                    computing = sum(part["stop"] - part["start"] for task in stream.data
+                                    for part in task["startstops"] if part["action"] == "compute")
+                    by_tile[tile] = {"seconds": round(seconds, 2),
+                                     "busy": round(computing / (workers * seconds), 2),
+                                     "identical": _same_bytes(here, there)}
+        spread, identical = by_tile[tiles[0]]["seconds"], by_tile[tiles[0]]["identical"]
         writer = _writer_rate(size, os.path.join(folder, "tiled.exr"))
     rect = bigtex.tiles(size, size)[0]
     call = (scene, "gl", gl, "auto", True, None, rect)
@@ -65,6 +78,8 @@ def scale_case(size: int = SCALE_SIZE, workers: int = SCALE_WORKERS, gl: str = "
             "in_process_s": round(in_process, 2), "cluster_start_s": round(started, 2),
             "distributed_s": round(spread, 2),
             "speedup": round(in_process / spread, 2), "identical": identical,
+            "tiles": {str(tile): {**case, "speedup": round(in_process / case["seconds"], 2)}
+                      for tile, case in by_tile.items()},
             "writer_mb_per_s": round(writer, 1), "task_side": rect[1] - rect[0],
             "bytes_to_worker": len(pickle.dumps(call)),
             "bytes_from_worker": (rect[1] - rect[0]) * (rect[3] - rect[2]) * 4,
@@ -174,6 +189,9 @@ def run_scale_bench(json_output: bool = False, gl: str = "auto", size: int = SCA
     print(f"{case['workers']} Dask workers    {case['distributed_s']:>8} s  (cluster start "
           f"{case['cluster_start_s']} s apart)  speed-up {case['speedup']}×, "
           f"bytes identical: {case['identical']}")
+    for tile, timed in case["tiles"].items():
+        print(f"  --tile {tile:<4}      {timed['seconds']:>8} s  speed-up {timed['speedup']}×, "
+              f"workers busy {timed['busy']:.0%}, bytes identical: {timed['identical']}")
     print(f"writer, tiled EXR {case['writer_mb_per_s']:>8} MB/s")
     print(f"per task          a {case['task_side']}² tile: {case['bytes_to_worker']} B there, "
           f"{case['bytes_from_worker']} B back (load average {case['load']})")

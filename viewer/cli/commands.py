@@ -341,7 +341,8 @@ def optional_parts(version) -> str:
 def command_bench(args) -> int:
     from ..bench import main as bench
 
-    alone = [flag for flag in ("window", "fit", "mesh", "scale") if getattr(args, flag)]
+    alone = [flag for flag in ("window", "fit", "mesh", "scale") if getattr(args, flag)
+             is not None and getattr(args, flag) is not False]
     given = [f"--{flag}" for flag in ("quick", "out") if getattr(args, flag)] + \
         [f"--{flag}" for flag in alone[1:]]
     if alone and given:  # each of these runs alone and prints its own table or JSON
@@ -355,7 +356,10 @@ def command_bench(args) -> int:
     if args.scale:
         from ..bench.scale import run_scale_bench
 
-        return run_scale_bench(json_output=args.json, gl=args.gl)
+        size = digits("scale", args.scale, "an integer 512 … 65536")
+        if not 512 <= size <= 65536:
+            raise ParamError("scale", f"expected an integer 512 … 65536, got {quoted(args.scale)}")
+        return run_scale_bench(json_output=args.json, gl=args.gl, size=size)
     if args.out:  # checked before the minutes of timing, as gabor render checks --out
         from ..io.atomic import check_target
 

@@ -171,7 +171,7 @@ def build_parser() -> Parser:
     render.add_argument("--bit-depth", help="PNG: 8 (default) or 16 bits per channel; EXR and "
                                             "TIFF are float32")
     render.add_argument("--tile", help="tile size in pixels, even, 16 … 16384 (default 1024; "
-                        "--workers, --mipmap: the tasks' square tiles, default 256)")
+                        "--workers, --mipmap: the tasks' square tiles, default 512)")
     render.add_argument("--out", metavar="PATH",
                         help="the file to write: .png, .exr, .tif or .tiff (written atomically)")
     render.add_argument("--quiet", action="store_true", help="no progress bar, no summary line")
@@ -212,9 +212,10 @@ def build_parser() -> Parser:
     bench.add_argument("--window", action="store_true",
                        help="UI frame rate of the preview window (needs an X display)")
     bench.add_argument("--fit", action="store_true", help="time gabor fit of a 512² exemplar")
-    bench.add_argument("--scale", action="store_true",
-                       help="big textures: an 8192² EXR export in process and on 2 Dask "
-                            "workers, the tiled EXR writer's MB/s (minutes)")
+    bench.add_argument("--scale", nargs="?", const="8192", metavar="SIZE",
+                       help="big textures: an 8192² (or SIZE²) EXR export in process and on 2 "
+                            "Dask workers in 512² and 256² tasks, the tiled EXR writer's MB/s "
+                            "(minutes)")
     bench.add_argument("--mesh", action="store_true",
                        help="time the mesh view: a 512² sphere, 8 and 64 impulses, surface and "
                             "solid noise, filtered and not")

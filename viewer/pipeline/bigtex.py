@@ -20,7 +20,7 @@ from ..core.model.scene import Scene
 from ..io.texture import TEXTURE_TILE, mip_sizes, udim_number
 from .composite import STREAMED_VIEWS
 
-TASK_TILE = 256  # pixels a side of a distributed render's tasks, unless --tile says otherwise
+TASK_TILE = 512  # pixels a side of a distributed render's tasks, unless --tile says otherwise
 
 
 def check_streamed(scene: Scene, flag: str):
