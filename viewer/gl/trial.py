@@ -44,7 +44,7 @@ class Trial:
         self.process = subprocess.Popen(
             [sys.executable, "-m", "viewer.gl.trial", str(path)], stdin=subprocess.DEVNULL,
             stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, preexec_fn=self._limit,
-            env=_importable_env(), start_new_session=True)
+            env=importable_env(), start_new_session=True)
         self.outcome: str | None = None
 
     def _limit(self):  # in the child, before exec (the alarm and the death signal survive it)
@@ -99,7 +99,7 @@ class Trial:
             self.process.stdout.close()
 
 
-def _importable_env() -> dict:
+def importable_env() -> dict:
     """The environment with this copy of the package first on the child's import path."""
     root = str(Path(__file__).resolve().parents[2])
     paths = [root, *filter(None, os.environ.get("PYTHONPATH", "").split(os.pathsep))]

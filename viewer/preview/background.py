@@ -16,6 +16,7 @@ goes, the old target stays.
 
 from __future__ import annotations
 
+import ctypes
 import json
 import os
 import pickle
@@ -24,7 +25,8 @@ import subprocess
 import sys
 import threading
 import time
-from pathlib import Path
+
+from ..gl.trial import PR_SET_PDEATHSIG, importable_env
 
 
 class BackgroundExport:
@@ -38,7 +40,8 @@ class BackgroundExport:
         self.tiles, self.outcome, self.started = None, None, time.perf_counter()
         self.process = subprocess.Popen(
             [sys.executable, "-m", "viewer.preview.background"], stdin=subprocess.PIPE,
-            stdout=subprocess.PIPE, env=_importable_env(), start_new_session=True)
+            stdout=subprocess.PIPE, env=importable_env(), start_new_session=True,
+            preexec_fn=_ends_with_the_window)
         job = (exporter, scene, output, {"mipmap": mipmap, "udim": udim, "fast_path": fast_path})
         self.process.stdin.write(pickle.dumps(job))
         self.process.stdin.close()
@@ -79,11 +82,13 @@ class BackgroundExport:
         self.reader.join(timeout=10)
 
 
-def _importable_env() -> dict:
-    """The environment with this copy of the package first on the child's import path."""
-    root = str(Path(__file__).resolve().parents[2])
-    paths = [root, *filter(None, os.environ.get("PYTHONPATH", "").split(os.pathsep))]
-    return {**os.environ, "PYTHONPATH": os.pathsep.join(paths)}
+def _ends_with_the_window():
+    """In the child, before exec: the window's death (SIGKILL included) sends it SIGTERM,
+    which unwinds it as Cancel does (the death signal survives exec)."""
+    try:
+        ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGTERM, 0, 0, 0)
+    except (OSError, AttributeError):  # not Linux: closing the window still cancels it
+        pass
 
 
 class _Progress:
