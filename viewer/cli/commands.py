@@ -18,7 +18,7 @@ from .flags import UsageError, clip_text, build_parser, join_negative_values
 from ..core import critical
 from ..core.critical import Terminated
 from ..core.model.applicable import check_applicable
-from ..core.model.checks import ParamError, choice, digits, quoted
+from ..core.model.checks import ParamError, TaskFailed, choice, digits, quoted
 from ..core.model.presets import table as presets_table
 from ..core.model.scene import Scene
 from ..io.paramsfile import BLENDER_KEYS, PARAM_FLAGS, SCENE_KEYS, resolve
@@ -139,9 +139,14 @@ def command_render(args) -> int:
     if stored.get("random_seed"):
         print(f"gabor: seed {scene.params.seed}")
     if not args.quiet:
-        announce_duration(scene, output, backend, args.gl)
+        announce_duration(scene, output, backend, args.gl, big)
     start = time.perf_counter()
     bar = ProgressBar() if sys.stderr.isatty() and not args.quiet else None
+    progress = bar
+    if (big["workers"] or big["scheduler"]) and not args.quiet:  # timed on the cluster
+        from .estimate import FirstTiles, say_duration
+
+        progress = FirstTiles(bar, say_duration, ANNOUNCE_SECONDS)
     used = [backend]
     if (big["workers"] or big["scheduler"]) and not (args.backend or stored.get("backend")):
         backend = "auto"  # a cluster's workers without GL render the numpy twin, all of them
@@ -150,7 +155,7 @@ def command_render(args) -> int:
         print(f"gabor: {line}", file=sys.stderr)
         used[0] = "numpy"
     try:
-        height, width = export(scene, output, backend, args.gl, tile, progress=bar,
+        height, width = export(scene, output, backend, args.gl, tile, progress=progress,
                                fast_path=args.fast_path or "auto", tell=say, **big)
     finally:
         if bar:
@@ -184,20 +189,22 @@ def big_texture_options(args) -> dict:
 ANNOUNCE_SECONDS = 2.0  # renders estimated to take longer say so before they start
 
 
-def announce_duration(scene: Scene, output, backend: str, gl: str):
+def announce_duration(scene: Scene, output, backend: str, gl: str, big: dict | None = None):
     """Print the estimated time of a long render (terminal or not), after the checks that
-    fail at once (memory, target) and before the work."""
+    fail at once (memory, target) and before the work; a cluster's render announces it from
+    its first tiles instead (viewer.cli.estimate)."""
     from ..api import check_memory, estimated_seconds, worth_estimating
+    from .estimate import pixel_factor, say_duration
 
-    if not worth_estimating(scene):
+    big = big or {}
+    if not worth_estimating(scene) or big.get("workers") or big.get("scheduler"):
         return
     output.check_writable()
     check_memory(scene, output)
-    seconds = estimated_seconds(scene, backend, gl)
+    seconds = estimated_seconds(scene, backend, gl) * pixel_factor(scene, big.get("mipmap"),
+                                                                   big.get("udim"))
     if seconds > ANNOUNCE_SECONDS:
-        minutes = f"{seconds / 60:.1f} min, " if seconds >= 60 else ""
-        print(f"gabor: this render should take about {seconds:.0f} s "
-              f"({minutes}timed from a small draw)", flush=True)
+        say_duration(seconds, "timed from a small draw")
 
 
 def command_preview(args) -> int:
@@ -334,7 +341,8 @@ def optional_parts(version) -> str:
 def command_bench(args) -> int:
     from ..bench import main as bench
 
-    alone = [flag for flag in ("window", "fit", "mesh", "scale") if getattr(args, flag)]
+    alone = [flag for flag in ("window", "fit", "mesh", "scale") if getattr(args, flag)
+             is not None and getattr(args, flag) is not False]
     given = [f"--{flag}" for flag in ("quick", "out") if getattr(args, flag)] + \
         [f"--{flag}" for flag in alone[1:]]
     if alone and given:  # each of these runs alone and prints its own table or JSON
@@ -348,7 +356,10 @@ def command_bench(args) -> int:
     if args.scale:
         from ..bench.scale import run_scale_bench
 
-        return run_scale_bench(json_output=args.json, gl=args.gl)
+        size = digits("scale", args.scale, "an integer 512 … 65536")
+        if not 512 <= size <= 65536:
+            raise ParamError("scale", f"expected an integer 512 … 65536, got {quoted(args.scale)}")
+        return run_scale_bench(json_output=args.json, gl=args.gl, size=size)
     if args.out:  # checked before the minutes of timing, as gabor render checks --out
         from ..io.atomic import check_target
 
@@ -613,8 +624,8 @@ def _main(argv: list[str] | None) -> int:
     except Terminated as stop:
         print(f"gabor: stopped by {stop}", file=sys.stderr)
         return 128 + stop.signum
-    except WriteError as error:
-        print(f"gabor: error: {error}", file=sys.stderr)
+    except (WriteError, TaskFailed) as error:
+        print(f"gabor: error: {clip_text(str(error), 400)}", file=sys.stderr)
         return EXIT_OTHER
     except Exception as error:  # the face turns anything else into one line
         if os.environ.get("GABOR_DEBUG"):
