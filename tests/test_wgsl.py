@@ -317,7 +317,11 @@ def test_cli_writes_the_module_and_refuses_what_it_lacks(tmp_path):
     node.write_text('generator = "blender"\nzoom = 64.0\n')
     for flags, said in ((["--target", "glsl330", "--params", node], "set 64 there"),
                         (["--target", "wgsl", "--generator", "blender", "--zoom", "2"],
-                         "BlenderView"),
+                         "BlenderView.zoom: set 2 there"),
+                        (["--target", "shadertoy", "--generator", "blender", "--zoom", "2"],
+                         "iResolution.y"),
+                        (["--target", "osl", "--generator", "blender", "--zoom", "2"],
+                         "scale the Coordinate"),
                         (["--target", "wgsl", "--dim", "3", "--signal", "phase"], "--dim")):
         refused = gabor_here("snippet", *flags, "--out", tmp_path / "x")
         assert refused.returncode == 2 and refused.stderr.count("\n") == 1, refused.stderr

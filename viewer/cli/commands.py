@@ -396,7 +396,7 @@ def command_snippet(args) -> int:
     check_snippet_scene(scene)
     from ..engines.registry import check_zoom
 
-    check_zoom(scene)  # --zoom or a params file's: baked, or refused for Blender's node
+    check_zoom(scene, args.target)  # --zoom or a params file's: baked, or refused for the node
     if args.target in FOLDERS:  # a folder of files, all or nothing
         from ..engines.registry import generate_folder
         from ..io.atomic import write_folder

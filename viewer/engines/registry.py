@@ -90,16 +90,22 @@ def check_covered(target: str, scene) -> str:
     return model
 
 
-def check_zoom(scene) -> None:
+# where each target's entry point for Blender's node takes its zoom from
+NODE_ZOOM = {"shadertoy": "the canvas: iResolution.y output px per unit of Vector",
+             "osl": "the host: scale the Coordinate (the node's Vector) there",
+             "wgsl": "the host's view block, BlenderView.zoom: set {zoom:g} there"}
+NODE_ZOOM_DEFAULT = "the host's view block, viewZoom: set {zoom:g} there"
+
+
+def check_zoom(scene, target: str) -> None:
     """ParamError where the noise is Blender's node and the scene's zoom (--zoom or a params
     file's) is not the node's default frame, the unit square over the height (zoom = H px):
-    its entry points take the zoom from the host's view block (viewZoom, BlenderView.zoom),
-    as their centre. The l09 targets bake any zoom (GABOR_ZOOM, the osl shader's zoom, the
-    folders' view span)."""
+    the `target`'s entry point takes the zoom from its host (NODE_ZOOM), as its centre. The
+    l09 targets bake any zoom (GABOR_ZOOM, the osl shader's zoom, the folders' view span)."""
     unit = float(scene.height)
     if model_of(scene).name.startswith("blender") and scene.zoom != unit:
-        raise ParamError("zoom", f"Blender's node takes its zoom from the host's view block "
-                                 f"(viewZoom, BlenderView.zoom): set {scene.zoom:g} there; "
+        source = NODE_ZOOM.get(target, NODE_ZOOM_DEFAULT).format(zoom=scene.zoom)
+        raise ParamError("zoom", f"Blender's node in {target} takes its zoom from {source}; "
                                  f"--zoom {unit:g} (the unit square over the height) writes "
                                  "the snippet (docs/snippet.md)")
 
