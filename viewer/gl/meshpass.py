@@ -95,13 +95,16 @@ class MeshPass:
         self.ctx.finish()
         return fbo, textures, depth
 
-    def gbuffer(self, scene: Scene, mesh: Mesh, uv_space: bool = False) -> dict:
+    def gbuffer(self, scene: Scene, mesh: Mesh, uv_space: bool = False,
+                names: tuple[str, ...] = GBUFFER) -> dict:
         """The G-buffer as arrays, row 0 = top: ``position``, ``normal``, ``dx``, ``dy``
-        (H, W, 4) float32 (their meaning: shaders/app/mesh_raster.frag)."""
+        (H, W, 4) float32 (their meaning: shaders/app/mesh_raster.frag); only `names` read
+        back."""
         fbo, textures, depth = self._gbuffer(scene, mesh, uv_space)
         try:
             return {name: np.frombuffer(t.read(), np.float32).reshape(
-                scene.height, scene.width, 4)[::-1].copy() for name, t in zip(GBUFFER, textures)}
+                scene.height, scene.width, 4)[::-1].copy()
+                for name, t in zip(GBUFFER, textures) if name in names}
         finally:
             self._release(fbo, textures, depth)
 
@@ -198,7 +201,7 @@ class MeshPass:
     def shade(self, scene: Scene, mesh: Mesh) -> tuple[np.ndarray, np.ndarray]:
         """(shade, coverage) (H, W) float32, row 0 = top: the Lambert factor of the camera's
         view (orbit.shade) and 1 where the mesh is, 0 elsewhere."""
-        buffers = self.gbuffer(scene, mesh)
+        buffers = self.gbuffer(scene, mesh, names=("position", "normal"))
         return buffers["normal"][..., 3], buffers["position"][..., 3]
 
     def check(self):
