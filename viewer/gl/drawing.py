@@ -78,9 +78,8 @@ class GLDrawing:
         uv_space = scene.view == "mesh-uv"
         g = self.mesh_pass().gbuffer(scene, self.meshes(scene.mesh), uv_space)
         covered = g["position"][..., 3] > 0.5
-        share = np.zeros(covered.shape, np.float32)
-        share[covered] = kept_share(scene, g["normal"][covered, :3], g["dx"][covered, :3],
-                                    g["dy"][covered, :3])
+        share = covered_share(scene, covered, g["normal"][..., :3], g["dx"][..., :3],
+                              g["dy"][..., :3])
         return bake.dilate(share, covered) if uv_space else share
 
     def edge_samples(self, scene) -> dict:
@@ -89,24 +88,20 @@ class GLDrawing:
         variance each keeps ``share`` (N, n·n; else None)."""
         from ..core.image import layers
 
-        samples = self.mesh_pass().edge_samples(scene, self.meshes(scene.mesh))
+        mesh_pass = self.mesh_pass()
+        samples = mesh_pass.edge_samples(scene, self.meshes(scene.mesh))
         points = samples["gbuffer"]
 
         def noise(part, progress=None):
-            return self.mesh_pass().noise(part, points)
+            return mesh_pass.noise(part, points)
 
         def summed(part):
             return layers.combine(part, noise) if part.layers else noise(part)
 
         samples["raw"] = np.stack([summed(part) for part in scene.channels], axis=-1) \
             if scene.coloured else summed(scene)
-        samples["share"] = None
-        if scene.filter:
-            covered = samples["covered"] > 0.5
-            share = np.zeros(covered.shape, np.float32)
-            share[covered] = kept_share(scene, samples["normal"][covered],
-                                        samples["dx"][covered], samples["dy"][covered])
-            samples["share"] = share
+        samples["share"] = covered_share(scene, samples["covered"] > 0.5, samples["normal"],
+                                         samples["dx"], samples["dy"]) if scene.filter else None
         return samples
 
     def draw_bands(self, scene, progress=None, tile=None, rows=None, cols=None):
@@ -150,6 +145,15 @@ class GLDrawing:
             if getattr(self, name) is not None:
                 getattr(self, name).release()
                 setattr(self, name, None)
+
+
+def covered_share(scene, covered, normals, dx, dy) -> np.ndarray:
+    """kept_share of the `covered` points of (..., 3) normals and derivatives: float32 of
+    covered's shape, 0 where not covered."""
+    share = np.zeros(covered.shape, np.float32)
+    share[covered] = kept_share(scene, normals[covered], dx[covered], dy[covered])
+    return share
+
 
 def kept_share(scene, normals, dx, dy) -> np.ndarray:
     """σ_f²/σ² of surface points (normals, derivatives per output pixel: (N, 3) each): the
