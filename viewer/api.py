@@ -252,16 +252,9 @@ def _export_tiles(scene, output, backend, gl, tile, progress, fast_path, mipmap,
     if connected is None:
         chosen = choose(backend, gl, fast_path)
         name = chosen.name
-
-        def rendered():
-            for done, (level, rect) in enumerate(parts):
-                told = (lambda f, d=done: cluster.count(progress, d, len(parts),
-                                                        (d + f) / len(parts))) \
-                    if progress else None
-                pixels = cluster.render_tile(level, chosen, gl, fast_path, raw, tile, rect, told)
-                cluster.count(progress, done + 1, len(parts))
-                yield pixels
-        stream = rendered()
+        stream = cluster.here(cluster.render_tile,
+                              [(level, chosen, gl, fast_path, raw, tile, rect)
+                               for level, rect in parts], progress)
     else:
         name = cluster.resolve(connected, backend, gl, tell)
         stream = cluster.ordered(connected, cluster.render_tile,
@@ -294,18 +287,15 @@ def _export_udim(scene, output, backend, gl, tile, progress, fast_path, mipmap, 
         parts.append((part, tile_output))
     with cluster_client(workers, scheduler) as connected:
         if connected is None:
-            for index, (part, tile_output) in enumerate(parts):
-                told = (lambda f, i=index: cluster.count(progress, i, len(parts),
-                                                         (i + f) / len(parts))) \
-                    if progress else None
-                export_tile(part, tile_output, backend, gl, tile, fast_path, mipmap, told)
-                cluster.count(progress, index + 1, len(parts))
+            done = cluster.here(export_tile, [(part, tile_output, backend, gl, tile, fast_path,
+                                               mipmap) for part, tile_output in parts], progress)
         else:
             name = cluster.resolve(connected, backend, gl, tell)
             jobs = [(part, tile_output, name, gl, tile, fast_path, mipmap)
                     for part, tile_output in parts]
-            for _ in cluster.ordered(connected, export_tile, jobs, progress):
-                pass
+            done = cluster.ordered(connected, export_tile, jobs, progress)
+        for _ in done:
+            pass
     return scene.height, scene.width
 
 

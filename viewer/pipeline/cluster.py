@@ -182,6 +182,18 @@ def ordered(connected, function, calls: list[tuple], progress=None):
             connected.cancel(pending)
 
 
+def here(function, calls: list[tuple], progress=None):
+    """``function(*call, told)`` for every call, in this process, yielded in order: as
+    ordered's, `progress` hears tiles done / tiles (and its ``tiles(done, total)``), and
+    within a call ``told`` passes on that call's own fraction as its share of the whole."""
+    for done, call in enumerate(calls):
+        told = (lambda f, d=done: count(progress, d, len(calls), (d + f) / len(calls))) \
+            if progress else None
+        result = function(*call, told)
+        count(progress, done + 1, len(calls))
+        yield result
+
+
 def count(progress, done: int, total: int, fraction: float | None = None):
     """Tell `progress` the fraction done (`fraction`, else done / total) and, where it
     counts them (a ``tiles`` method, as the command's bar), the tiles done of total."""
