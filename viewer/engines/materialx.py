@@ -14,6 +14,7 @@ from .. import __version__
 from ..core.model.checks import ParamError
 from ..core.model.grid import CellGrid
 from ..core.model.params import GaborParams
+from ..core.model.settings import PROFILES
 from ..core.solid.params import Solid
 from ..gl import shaders
 from .glsl import literal, snippet_source
@@ -220,7 +221,7 @@ def defaults(params: GaborParams, size=(512, 512), center=(0.0, 0.0),
     span, corner = view_span(size, center, zoom)
     values = {"pixelsize": vector_text(span),
               "offset": vector_text(corner),
-              "profile": str(("sine", "sawtooth", "square").index(signal[1])),
+              "profile": str(PROFILES.index(signal[1])),
               "duty": literal("float", signal[2])}
     for name, kind, key, _, _ in INPUTS + PERIODIC_INPUTS:
         if isinstance(key, tuple):  # the grid's period and cell size

@@ -19,6 +19,7 @@ from ..core.blender.node import BlenderParams
 from ..core.model.checks import ParamError
 from ..core.model.grid import CellGrid
 from ..core.model.params import GaborParams
+from ..core.model.settings import PROFILES
 from ..core.solid.params import Solid
 from ..gl import codes, shaders
 from .glsl import as_rendered, comment, literal
@@ -250,7 +251,7 @@ def value_literal(kind: str, value) -> str:
     if kind == "int" and isinstance(value, str):
         if value in MODES:
             return str(MODES.index(value))
-        prefix = "GABOR_PROFILE_" if value in ("sine", "sawtooth", "square") else "GABOR_SIGNAL_"
+        prefix = "GABOR_PROFILE_" if value in PROFILES else "GABOR_SIGNAL_"
         return codes.macro(prefix, value)
     if kind == "vector":
         return vector_literal(value)

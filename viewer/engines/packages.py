@@ -23,6 +23,7 @@ import re
 
 from .. import __version__
 from ..core.model.checks import ParamError
+from ..core.model.settings import PROFILES
 from .glsl import literal, snippet_source, translate
 from .wgsl import MODES
 
@@ -165,7 +166,7 @@ def values(scene) -> dict:
     span, corner = view_span(scene.size, scene.center, scene.zoom)
     grid = scene.grid() if scene.tileable else None
     out = {"SizePx": span, "OffsetPx": corner,
-           "Profile": ("sine", "sawtooth", "square").index(scene.profile), "Duty": scene.duty}
+           "Profile": PROFILES.index(scene.profile), "Duty": scene.duty}
     for name, key, _ in INPUTS:
         if isinstance(key, tuple):
             out[name] = getattr(grid, key[0])[key[1]] if grid else 0
