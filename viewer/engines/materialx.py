@@ -19,7 +19,7 @@ from ..core.solid.params import Solid
 from ..gl import shaders
 from .glsl import literal, snippet_source
 from .solid import solid_source
-from .osl import library as osl_library
+from .osl import library as osl_library, signed_word
 from .wgsl import MODES
 
 # MaterialX name, type, default's GaborParams attribute (None: its own), ui range, help
@@ -253,8 +253,7 @@ def value_text(kind: str, value) -> str:
     """A MaterialX value: an integer input's mode by its number or 32-bit word as a signed
     int; a float in full (repr)."""
     if kind == "integer":
-        word = MODES.index(value) if isinstance(value, str) else int(value) % 2**32
-        return str(word - 2**32 if word >= 2**31 else word)
+        return str(MODES.index(value)) if isinstance(value, str) else signed_word(value)
     return literal("float", value)
 
 

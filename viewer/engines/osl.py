@@ -256,6 +256,11 @@ def value_literal(kind: str, value) -> str:
     if kind == "vector":
         return vector_literal(value)
     if kind == "int":
-        word = int(value) % 2**32
-        return str(word - 2**32 if word >= 2**31 else word)
+        return signed_word(value)
     return literal(kind, value)
+
+
+def signed_word(value) -> str:
+    """An integer's 32-bit word as the signed int literal that holds it (a seed)."""
+    word = int(value) % 2**32
+    return str(word - 2**32 if word >= 2**31 else word)
