@@ -9,22 +9,20 @@ from .targets import FOLDERS, PORTS
 
 
 def _l09_2d(target: str, scene) -> str:
+    grid = scene.grid() if scene.tileable else None
+    signal = (scene.signal, scene.profile, scene.duty)
+    width = scene.filter_width if scene.filter else None
     if target in PORTS:  # a port of its own: viewer.engines.wgsl, viewer.engines.osl
         import importlib
 
         port = importlib.import_module(f"{__package__}.{target}")
-        grid, signal = scene.grid() if scene.tileable else None, (scene.signal, scene.profile,
-                                                                   scene.duty)
         if target == "osl":  # filtered from Coordinate's derivatives: the default of `filtered`
             return port.generate(scene.params, grid, signal, scene.filter, scene.filter_width,
                                  scene.zoom)
-        return port.generate(scene.params, grid, signal,
-                             scene.filter_width if scene.filter else None, scene.zoom)
+        return port.generate(scene.params, grid, signal, width, scene.zoom)
     from .glsl import generate
 
-    return generate(target, scene.params, scene.grid() if scene.tileable else None,
-                    (scene.signal, scene.profile, scene.duty), scene.zoom,
-                    scene.filter_width if scene.filter else None)
+    return generate(target, scene.params, grid, signal, scene.zoom, width)
 
 
 def _l09_3d(target: str, scene) -> str:
