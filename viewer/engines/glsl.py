@@ -356,6 +356,24 @@ def comment(lines) -> str:
 def parameter_block(params: GaborParams, grid: CellGrid | None = None,
                     specialization: bool = False) -> str:
     """The parameters as #defines, or as Vulkan specialization constants, with their units."""
+    lines, rows = parameter_rows(params, grid)
+    if grid:
+        lines.append(f"// tileable: {grid.period[0]}×{grid.period[1]} cells of CELL px, "
+                     f"period {grid.period[0] * grid.size[0]:.6g}×"
+                     f"{grid.period[1] * grid.size[1]:.6g} px")
+    for index, name, kind, value in rows:
+        value = literal(kind, value)
+        if specialization:
+            lines.append(f"layout(constant_id = {index}) const {kind} {name} = {value};")
+        else:
+            lines.append(f"#define {name} {value}")
+    return "\n".join(lines) + "\n"
+
+
+def parameter_rows(params: GaborParams, grid: CellGrid | None = None) -> tuple:
+    """The parameters' comment lines (their values and units, the band-limited range's) and
+    their rows (specialization id, name, GLSL type, value as rendered): PARAMETERS, then
+    BAND_PARAMETERS where band-limited, PERIODIC_PARAMETERS where tileable over `grid`."""
     p = params
     lines = [f"// K {p.K:g} (envelope magnitude), a {p.a:g} /px (envelope width), "
              f"F0 {p.F0:g} cycles/px, omega0 {p.omega0:g} rad,",
@@ -368,18 +386,9 @@ def parameter_block(params: GaborParams, grid: CellGrid | None = None,
         rows += [(7 + i, name, kind, as_rendered(p, key))
                  for i, (name, kind, key) in enumerate(BAND_PARAMETERS)]
     if grid:
-        lines.append(f"// tileable: {grid.period[0]}×{grid.period[1]} cells of CELL px, "
-                     f"period {grid.period[0] * grid.size[0]:.6g}×"
-                     f"{grid.period[1] * grid.size[1]:.6g} px")
         rows += [(11 + i, name, kind, getattr(grid, field)[axis])
                  for i, (name, kind, (field, axis)) in enumerate(PERIODIC_PARAMETERS)]
-    for index, name, kind, value in rows:
-        value = literal(kind, value)
-        if specialization:
-            lines.append(f"layout(constant_id = {index}) const {kind} {name} = {value};")
-        else:
-            lines.append(f"#define {name} {value}")
-    return "\n".join(lines) + "\n"
+    return lines, rows
 
 
 ANGLES = ("omega0", "omega_min", "omega_max")  # GaborParams.angles' order

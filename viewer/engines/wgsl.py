@@ -18,7 +18,7 @@ from ..core.model.checks import ParamError
 from ..core.model.grid import CellGrid
 from ..core.model.params import GaborParams
 from ..gl import codes, shaders
-from .glsl import BAND_PARAMETERS, PARAMETERS, PERIODIC_PARAMETERS, as_rendered, comment, literal
+from .glsl import comment, literal, parameter_rows
 
 TYPES = {"float": "f32", "int": "i32", "uint": "u32"}  # GLSL's scalar types in WGSL
 MODES = ("anisotropic", "isotropic", "band-limited")  # the modes every port draws
@@ -225,21 +225,10 @@ def banner() -> str:
 def overrides(params: GaborParams, grid: CellGrid | None,
               filter_width: float | None = None, zoom: float = 1.0) -> str:
     """The parameters as WGSL `override` constants, by the GLSL targets' names and units."""
-    p = params
-    lines = [f"// K {p.K:g} (envelope magnitude), a {p.a:g} /px (envelope width), "
-             f"F0 {p.F0:g} cycles/px, omega0 {p.omega0:g} rad,",
-             f"// {p.impulses:g} impulses per cell, {p.mode}, seed offset {p.seed}; derived "
-             f"(viewer/core/model/params.py): radius {p.radius:.6g} px, sigma {p.sigma:.6g}"]
-    rows = [(name, kind, as_rendered(p, key)) for name, kind, key in PARAMETERS]
-    if p.band_limited:
-        lines.append("// band-limited: F0 in [F0_MIN, F0_MAX] cycles/px, orientation in "
-                     "[OMEGA_MIN, OMEGA_MAX] rad")
-        rows += [(name, kind, as_rendered(p, key)) for name, kind, key in BAND_PARAMETERS]
+    lines, rows = parameter_rows(params, grid)
     if grid:
         lines.append(f"// tileable: {grid.period[0]}×{grid.period[1]} cells of CELL px")
-        rows += [(name, kind, getattr(grid, field)[axis])
-                 for name, kind, (field, axis) in PERIODIC_PARAMETERS]
-    for name, kind, value in rows:
+    for _, name, kind, value in rows:
         lines.append(f"override {name}: {TYPES[kind]} = {value_literal(kind, value)};")
     lines.append(f"override GABOR_ZOOM: f32 = {literal('float', zoom)};  "
                  "// output px per noise px (--zoom)")
