@@ -3,8 +3,8 @@ target is. Imports nothing, so the CLI's parser names them without loading the g
 (viewer.engines.glsl) on every command's start (docs/spec.md §14).
 """
 
-TARGETS = ("glsl330", "gles300", "vulkan", "shadertoy", "hlsl", "msl", "wgsl", "osl", "materialx", "godot", "unity",
-           "unreal")
+TARGETS = ("glsl330", "gles300", "vulkan", "shadertoy", "hlsl", "msl", "wgsl", "osl", "materialx",
+           "godot", "unity", "unreal")
 DESCRIPTIONS = {
     "glsl330": "a desktop OpenGL 3.3 fragment shader",
     "gles300": "an OpenGL ES 3.0 / WebGL2 fragment shader",
@@ -29,8 +29,9 @@ DESCRIPTIONS = {
     "unreal": "a folder: Gabor.ush for the Custom material expression and a README of its "
               "inputs; --out FOLDER",
 }
-PORTS = {target: ("l09-2d",) for target in ("osl", "materialx", "godot", "unity", "unreal")}
-PORTS["osl"] = ("l09-2d", "l09-3d", "blender-2d", "blender-3d")
-PORTS["materialx"] = ("l09-2d", "l09-3d")
-PORTS["wgsl"] = ("l09-2d", "l09-3d", "blender-2d", "blender-3d")
-FOLDERS = ("materialx", "godot", "unity", "unreal")  # they write a folder (--out FOLDER)  # a target with its own port: the noise models it covers
+# a target with its own port: the noise models it covers
+PORTS = {"osl": ("l09-2d", "l09-3d", "blender-2d", "blender-3d"),
+         "materialx": ("l09-2d", "l09-3d"),
+         "godot": ("l09-2d",), "unity": ("l09-2d",), "unreal": ("l09-2d",),
+         "wgsl": ("l09-2d", "l09-3d", "blender-2d", "blender-3d")}
+FOLDERS = ("materialx", "godot", "unity", "unreal")  # they write a folder (--out FOLDER)
