@@ -295,17 +295,11 @@ def window_table() -> str:
     from ..core.l09.window import table
 
     rows = table()
-    pieces = ",\n".join("    vec4(" + ", ".join(float_literal(c) for c in row) + ")"
+    pieces = ",\n".join("    vec4(" + ", ".join(literal("float", str(c)) for c in row) + ")"
                         for row in rows)
     return (f"#define GABOR_WINDOW_SPECTRUM_SIZE {len(rows)}  // the window's spectrum table "
             "(docs/spec.md §3)\n"
             f"const vec4 gaborWindowSpectrum[{len(rows)}] = vec4[{len(rows)}](\n{pieces});\n")
-
-
-def float_literal(value) -> str:
-    """A float32 as the shortest GLSL literal that reads back to it."""
-    text = str(value)
-    return text if any(c in text for c in ".e") else text + ".0"
 
 
 def table_define(params: GaborParams) -> str:
