@@ -257,12 +257,8 @@ def zoom_block(zoom: float, specialization: bool = False) -> str:
     specialization constant ZOOM_ID); nothing at zoom 1."""
     if zoom == 1.0:
         return ""
-    value = literal("float", zoom)
-    if specialization:
-        return (f"layout(constant_id = {ZOOM_ID}) const float GABOR_ZOOM = {value};  "
-                "// output px per noise px (--zoom)\n")
-    return ("#ifndef GABOR_ZOOM  // output px per noise px (--zoom)\n"
-            f"#define GABOR_ZOOM {value}\n#endif\n")
+    return float_option("GABOR_ZOOM", ZOOM_ID, zoom, "output px per noise px (--zoom)",
+                        specialization)
 
 
 def filter_block(width: float | None, specialization: bool = False) -> str:
@@ -270,12 +266,19 @@ def filter_block(width: float | None, specialization: bool = False) -> str:
     the vulkan specialization constant FILTER_ID); nothing unfiltered."""
     if width is None:
         return ""
-    value = literal("float", width)
+    return float_option("GABOR_FILTER_S", FILTER_ID, width,
+                        "--filter: the pixel filter's standard deviation, output px",
+                        specialization)
+
+
+def float_option(name: str, constant_id: int, value: float, text: str,
+                 specialization: bool) -> str:
+    """A float option of the entry point: an #ifndef-guarded #define in the LYGIA style, or
+    the vulkan specialization constant `constant_id`; `text` its comment."""
+    value = literal("float", value)
     if specialization:
-        return (f"layout(constant_id = {FILTER_ID}) const float GABOR_FILTER_S = {value};  "
-                "// --filter: the pixel filter's standard deviation, output px\n")
-    return ("#ifndef GABOR_FILTER_S  // --filter: the pixel filter's standard deviation, "
-            f"output px\n#define GABOR_FILTER_S {value}\n#endif\n")
+        return f"layout(constant_id = {constant_id}) const float {name} = {value};  // {text}\n"
+    return f"#ifndef {name}  // {text}\n#define {name} {value}\n#endif\n"
 
 
 def window_define(params: GaborParams) -> str:
