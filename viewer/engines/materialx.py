@@ -11,7 +11,6 @@ name: text}.
 from __future__ import annotations
 
 from .. import __version__
-from ..core.model.checks import ParamError
 from ..core.model.grid import CellGrid
 from ..core.model.params import GaborParams
 from ..core.model.settings import PROFILES
@@ -19,7 +18,7 @@ from ..core.solid.params import Solid
 from ..gl import shaders
 from .glsl import literal, snippet_source
 from .solid import solid_source
-from .osl import library as osl_library, signed_word
+from .osl import check_mode, library as osl_library, signed_word
 from .wgsl import MODES
 
 # MaterialX name, type, default's GaborParams attribute (None: its own), ui range, help
@@ -335,9 +334,7 @@ def generate(scene) -> dict:
     nodedefs' defaults and the example's values (texcoord (0, 0) … (1, 1) spanning the
     scene's view; the 3-D node's position likewise at the slice z)."""
     params = scene.params
-    if params.mode not in MODES:
-        raise ParamError("mode", f"the materialx target draws {', '.join(MODES)} noise, "
-                                 f"got {params.mode!r}")
+    check_mode(params, "materialx")
     flat = defaults(params, scene.size, scene.center, (scene.signal, scene.profile,
                                                         scene.duty), scene.zoom,
                     scene.grid() if scene.tileable else None)

@@ -82,6 +82,14 @@ def library() -> str:
         return file.read()
 
 
+def check_mode(params: GaborParams, target: str = "osl") -> None:
+    """ParamError for a mode the `target`'s port cannot draw (every one but the spectrum
+    table's)."""
+    if params.mode not in MODES:
+        raise ParamError("mode", f"the {target} target draws {', '.join(MODES)} noise, "
+                                 f"got {params.mode!r}")
+
+
 def generate(params: GaborParams = GaborParams(), grid: CellGrid | None = None,
              signal: tuple = ("value", "sine", 0.5), filtered: bool = False,
              width: float = 0.5, zoom: float = 1.0) -> str:
@@ -90,9 +98,7 @@ def generate(params: GaborParams = GaborParams(), grid: CellGrid | None = None,
     parameter `filtered`'s default, the noise averaged over a Gaussian pixel of `width` px
     (docs/spec.md "Anti-aliasing") from the derivatives of Coordinate; `zoom`: the parameter
     `zoom`'s default, Coordinate units per noise px (--zoom)."""
-    if params.mode not in MODES:
-        raise ParamError("mode", f"the osl target draws {', '.join(MODES)} noise, "
-                                 f"got {params.mode!r}")
+    check_mode(params)
     complex_sum = signal[0] != "value"
     rows = [(name, kind, getattr(params, key), text) for name, kind, key, text in PARAMETERS]
     if params.band_limited:
@@ -169,9 +175,7 @@ def generate3(solid: Solid, z: float = 0.0, zoom: float = 1.0) -> str:
     Offset (0, 0, `z`): on a plane z = 0 whose coordinates are output px,
     `gabor render --dim 3 --z z --zoom zoom`."""
     params = solid.params
-    if params.mode not in MODES:
-        raise ParamError("mode", f"the osl target draws {', '.join(MODES)} noise, "
-                                 f"got {params.mode!r}")
+    check_mode(params)
     rows = [(name, kind, getattr(params, key), text) for name, kind, key, text in PARAMETERS
             if name != "omega0"]
     rows += [(name, kind, getattr(solid, key), text) for name, kind, key, text in SOLID_PARAMETERS]
