@@ -257,12 +257,8 @@ def zoom_block(zoom: float, specialization: bool = False) -> str:
     specialization constant ZOOM_ID); nothing at zoom 1."""
     if zoom == 1.0:
         return ""
-    value = literal("float", zoom)
-    if specialization:
-        return (f"layout(constant_id = {ZOOM_ID}) const float GABOR_ZOOM = {value};  "
-                "// output px per noise px (--zoom)\n")
-    return ("#ifndef GABOR_ZOOM  // output px per noise px (--zoom)\n"
-            f"#define GABOR_ZOOM {value}\n#endif\n")
+    return float_option("GABOR_ZOOM", ZOOM_ID, zoom, "output px per noise px (--zoom)",
+                        specialization)
 
 
 def filter_block(width: float | None, specialization: bool = False) -> str:
@@ -270,12 +266,19 @@ def filter_block(width: float | None, specialization: bool = False) -> str:
     the vulkan specialization constant FILTER_ID); nothing unfiltered."""
     if width is None:
         return ""
-    value = literal("float", width)
+    return float_option("GABOR_FILTER_S", FILTER_ID, width,
+                        "--filter: the pixel filter's standard deviation, output px",
+                        specialization)
+
+
+def float_option(name: str, constant_id: int, value: float, text: str,
+                 specialization: bool) -> str:
+    """A float option of the entry point: an #ifndef-guarded #define in the LYGIA style, or
+    the vulkan specialization constant `constant_id`; `text` its comment."""
+    value = literal("float", value)
     if specialization:
-        return (f"layout(constant_id = {FILTER_ID}) const float GABOR_FILTER_S = {value};  "
-                "// --filter: the pixel filter's standard deviation, output px\n")
-    return ("#ifndef GABOR_FILTER_S  // --filter: the pixel filter's standard deviation, "
-            f"output px\n#define GABOR_FILTER_S {value}\n#endif\n")
+        return f"layout(constant_id = {constant_id}) const float {name} = {value};  // {text}\n"
+    return f"#ifndef {name}  // {text}\n#define {name} {value}\n#endif\n"
 
 
 def window_define(params: GaborParams) -> str:
@@ -295,17 +298,11 @@ def window_table() -> str:
     from ..core.l09.window import table
 
     rows = table()
-    pieces = ",\n".join("    vec4(" + ", ".join(float_literal(c) for c in row) + ")"
+    pieces = ",\n".join("    vec4(" + ", ".join(literal("float", str(c)) for c in row) + ")"
                         for row in rows)
     return (f"#define GABOR_WINDOW_SPECTRUM_SIZE {len(rows)}  // the window's spectrum table "
             "(docs/spec.md §3)\n"
             f"const vec4 gaborWindowSpectrum[{len(rows)}] = vec4[{len(rows)}](\n{pieces});\n")
-
-
-def float_literal(value) -> str:
-    """A float32 as the shortest GLSL literal that reads back to it."""
-    text = str(value)
-    return text if any(c in text for c in ".e") else text + ".0"
 
 
 def table_define(params: GaborParams) -> str:
@@ -356,6 +353,24 @@ def comment(lines) -> str:
 def parameter_block(params: GaborParams, grid: CellGrid | None = None,
                     specialization: bool = False) -> str:
     """The parameters as #defines, or as Vulkan specialization constants, with their units."""
+    lines, rows = parameter_rows(params, grid)
+    if grid:
+        lines.append(f"// tileable: {grid.period[0]}×{grid.period[1]} cells of CELL px, "
+                     f"period {grid.period[0] * grid.size[0]:.6g}×"
+                     f"{grid.period[1] * grid.size[1]:.6g} px")
+    for index, name, kind, value in rows:
+        value = literal(kind, value)
+        if specialization:
+            lines.append(f"layout(constant_id = {index}) const {kind} {name} = {value};")
+        else:
+            lines.append(f"#define {name} {value}")
+    return "\n".join(lines) + "\n"
+
+
+def parameter_rows(params: GaborParams, grid: CellGrid | None = None) -> tuple:
+    """The parameters' comment lines (their values and units, the band-limited range's) and
+    their rows (specialization id, name, GLSL type, value as rendered): PARAMETERS, then
+    BAND_PARAMETERS where band-limited, PERIODIC_PARAMETERS where tileable over `grid`."""
     p = params
     lines = [f"// K {p.K:g} (envelope magnitude), a {p.a:g} /px (envelope width), "
              f"F0 {p.F0:g} cycles/px, omega0 {p.omega0:g} rad,",
@@ -368,18 +383,9 @@ def parameter_block(params: GaborParams, grid: CellGrid | None = None,
         rows += [(7 + i, name, kind, as_rendered(p, key))
                  for i, (name, kind, key) in enumerate(BAND_PARAMETERS)]
     if grid:
-        lines.append(f"// tileable: {grid.period[0]}×{grid.period[1]} cells of CELL px, "
-                     f"period {grid.period[0] * grid.size[0]:.6g}×"
-                     f"{grid.period[1] * grid.size[1]:.6g} px")
         rows += [(11 + i, name, kind, getattr(grid, field)[axis])
                  for i, (name, kind, (field, axis)) in enumerate(PERIODIC_PARAMETERS)]
-    for index, name, kind, value in rows:
-        value = literal(kind, value)
-        if specialization:
-            lines.append(f"layout(constant_id = {index}) const {kind} {name} = {value};")
-        else:
-            lines.append(f"#define {name} {value}")
-    return "\n".join(lines) + "\n"
+    return lines, rows
 
 
 ANGLES = ("omega0", "omega_min", "omega_max")  # GaborParams.angles' order

@@ -11,14 +11,14 @@ name: text}.
 from __future__ import annotations
 
 from .. import __version__
-from ..core.model.checks import ParamError
 from ..core.model.grid import CellGrid
 from ..core.model.params import GaborParams
+from ..core.model.settings import PROFILES
 from ..core.solid.params import Solid
 from ..gl import shaders
 from .glsl import literal, snippet_source
 from .solid import solid_source
-from .osl import library as osl_library
+from .osl import check_mode, library as osl_library, signed_word
 from .wgsl import MODES
 
 # MaterialX name, type, default's GaborParams attribute (None: its own), ui range, help
@@ -220,7 +220,7 @@ def defaults(params: GaborParams, size=(512, 512), center=(0.0, 0.0),
     span, corner = view_span(size, center, zoom)
     values = {"pixelsize": vector_text(span),
               "offset": vector_text(corner),
-              "profile": str(("sine", "sawtooth", "square").index(signal[1])),
+              "profile": str(PROFILES.index(signal[1])),
               "duty": literal("float", signal[2])}
     for name, kind, key, _, _ in INPUTS + PERIODIC_INPUTS:
         if isinstance(key, tuple):  # the grid's period and cell size
@@ -252,8 +252,7 @@ def value_text(kind: str, value) -> str:
     """A MaterialX value: an integer input's mode by its number or 32-bit word as a signed
     int; a float in full (repr)."""
     if kind == "integer":
-        word = MODES.index(value) if isinstance(value, str) else int(value) % 2**32
-        return str(word - 2**32 if word >= 2**31 else word)
+        return str(MODES.index(value)) if isinstance(value, str) else signed_word(value)
     return literal("float", value)
 
 
@@ -335,9 +334,7 @@ def generate(scene) -> dict:
     nodedefs' defaults and the example's values (texcoord (0, 0) … (1, 1) spanning the
     scene's view; the 3-D node's position likewise at the slice z)."""
     params = scene.params
-    if params.mode not in MODES:
-        raise ParamError("mode", f"the materialx target draws {', '.join(MODES)} noise, "
-                                 f"got {params.mode!r}")
+    check_mode(params, "materialx")
     flat = defaults(params, scene.size, scene.center, (scene.signal, scene.profile,
                                                         scene.duty), scene.zoom,
                     scene.grid() if scene.tileable else None)

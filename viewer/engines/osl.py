@@ -19,6 +19,7 @@ from ..core.blender.node import BlenderParams
 from ..core.model.checks import ParamError
 from ..core.model.grid import CellGrid
 from ..core.model.params import GaborParams
+from ..core.model.settings import PROFILES
 from ..core.solid.params import Solid
 from ..gl import codes, shaders
 from .glsl import as_rendered, comment, literal
@@ -81,6 +82,14 @@ def library() -> str:
         return file.read()
 
 
+def check_mode(params: GaborParams, target: str = "osl") -> None:
+    """ParamError for a mode the `target`'s port cannot draw (every one but the spectrum
+    table's)."""
+    if params.mode not in MODES:
+        raise ParamError("mode", f"the {target} target draws {', '.join(MODES)} noise, "
+                                 f"got {params.mode!r}")
+
+
 def generate(params: GaborParams = GaborParams(), grid: CellGrid | None = None,
              signal: tuple = ("value", "sine", 0.5), filtered: bool = False,
              width: float = 0.5, zoom: float = 1.0) -> str:
@@ -89,9 +98,7 @@ def generate(params: GaborParams = GaborParams(), grid: CellGrid | None = None,
     parameter `filtered`'s default, the noise averaged over a Gaussian pixel of `width` px
     (docs/spec.md "Anti-aliasing") from the derivatives of Coordinate; `zoom`: the parameter
     `zoom`'s default, Coordinate units per noise px (--zoom)."""
-    if params.mode not in MODES:
-        raise ParamError("mode", f"the osl target draws {', '.join(MODES)} noise, "
-                                 f"got {params.mode!r}")
+    check_mode(params)
     complex_sum = signal[0] != "value"
     rows = [(name, kind, getattr(params, key), text) for name, kind, key, text in PARAMETERS]
     if params.band_limited:
@@ -168,9 +175,7 @@ def generate3(solid: Solid, z: float = 0.0, zoom: float = 1.0) -> str:
     Offset (0, 0, `z`): on a plane z = 0 whose coordinates are output px,
     `gabor render --dim 3 --z z --zoom zoom`."""
     params = solid.params
-    if params.mode not in MODES:
-        raise ParamError("mode", f"the osl target draws {', '.join(MODES)} noise, "
-                                 f"got {params.mode!r}")
+    check_mode(params)
     rows = [(name, kind, getattr(params, key), text) for name, kind, key, text in PARAMETERS
             if name != "omega0"]
     rows += [(name, kind, getattr(solid, key), text) for name, kind, key, text in SOLID_PARAMETERS]
@@ -250,11 +255,16 @@ def value_literal(kind: str, value) -> str:
     if kind == "int" and isinstance(value, str):
         if value in MODES:
             return str(MODES.index(value))
-        prefix = "GABOR_PROFILE_" if value in ("sine", "sawtooth", "square") else "GABOR_SIGNAL_"
+        prefix = "GABOR_PROFILE_" if value in PROFILES else "GABOR_SIGNAL_"
         return codes.macro(prefix, value)
     if kind == "vector":
         return vector_literal(value)
     if kind == "int":
-        word = int(value) % 2**32
-        return str(word - 2**32 if word >= 2**31 else word)
+        return signed_word(value)
     return literal(kind, value)
+
+
+def signed_word(value) -> str:
+    """An integer's 32-bit word as the signed int literal that holds it (a seed)."""
+    word = int(value) % 2**32
+    return str(word - 2**32 if word >= 2**31 else word)
