@@ -170,12 +170,17 @@ def _distance_spectrum(image: np.ndarray) -> np.ndarray:
     return power / power.sum()
 
 
+def _radius(shape) -> np.ndarray:
+    """|f| in cycles/px of each bin of the unshifted FFT grid of `shape`."""
+    return np.hypot(*np.meshgrid(np.fft.fftfreq(shape[0]), np.fft.fftfreq(shape[1]),
+                                 indexing="ij"))
+
+
 def noise_floor(power: np.ndarray) -> float:
     """The level below which a D spectrum is the estimate's floor, not the texture: twice
     its median beyond FLOOR_BAND cycles/px (white noise such as 8-bit rounding), at least
     DISTANCE_FLOOR of its maximum (the Hann window's leakage, float precision)."""
-    radius = np.hypot(*np.meshgrid(np.fft.fftfreq(power.shape[0]),
-                                   np.fft.fftfreq(power.shape[1]), indexing="ij"))
+    radius = _radius(power.shape)
     outer = power[radius >= FLOOR_BAND]
     return max(DISTANCE_FLOOR * float(power.max()), 2.0 * float(np.median(outer)))
 
@@ -194,8 +199,7 @@ def spectral_distance(synthesis: np.ndarray, exemplar: np.ndarray) -> float:
 def band_powers(power: np.ndarray) -> np.ndarray:
     """Shares of a spectrum's power (unshifted grid) per radial band [k, k + 1)·BAND_WIDTH
     cycles/px below Nyquist, relative to the whole (the corners beyond ½ count in the whole)."""
-    radius = np.hypot(*np.meshgrid(np.fft.fftfreq(power.shape[0]),
-                                   np.fft.fftfreq(power.shape[1]), indexing="ij"))
+    radius = _radius(power.shape)
     bands = round(0.5 / BAND_WIDTH)
     index = np.minimum((radius / BAND_WIDTH).astype(int), bands)
     return np.bincount(index.ravel(), weights=power.ravel(), minlength=bands + 1)[:bands] \
