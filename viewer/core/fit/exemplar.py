@@ -188,12 +188,19 @@ def noise_floor(power: np.ndarray) -> float:
 def spectral_distance(synthesis: np.ndarray, exemplar: np.ndarray) -> float:
     """D = mean |log10(S_synth / S_exemplar)| over the bins where the exemplar's smoothed,
     normalised spectrum is above its noise floor (docs/spec.md §7; images of one size)."""
-    if np.shape(synthesis) != np.shape(exemplar):
-        raise ValueError(f"sizes differ: {np.shape(synthesis)} and {np.shape(exemplar)}")
-    s = _distance_spectrum(np.asarray(synthesis, np.float64))
+    return _distances([synthesis], exemplar)[0]
+
+
+def _distances(syntheses, exemplar: np.ndarray) -> list[float]:
+    """spectral_distance of each of `syntheses` to one exemplar, its spectrum taken once."""
+    for synthesis in syntheses:
+        if np.shape(synthesis) != np.shape(exemplar):
+            raise ValueError(f"sizes differ: {np.shape(synthesis)} and {np.shape(exemplar)}")
     e = _distance_spectrum(np.asarray(exemplar, np.float64))
     region = e > noise_floor(e)
-    return float(np.mean(np.abs(np.log10(s[region] / e[region]))))
+    return [float(np.mean(np.abs(np.log10(
+        _distance_spectrum(np.asarray(synthesis, np.float64))[region] / e[region]))))
+        for synthesis in syntheses]
 
 
 def band_powers(power: np.ndarray) -> np.ndarray:
@@ -296,7 +303,6 @@ def channel_report(exemplar: np.ndarray, synthesis: np.ndarray, mean, basis,
 
 def _measures(exemplar: np.ndarray, synthesis: np.ndarray, seed: int) -> tuple:
     """(D, D of the exemplar's random-phase copy, the band table as text) of a grey image."""
-    D = spectral_distance(synthesis, exemplar)
-    floor = spectral_distance(random_phase_noise(exemplar, seed + 1), exemplar)
+    D, floor = _distances([synthesis, random_phase_noise(exemplar, seed + 1)], exemplar)
     bands = band_ratios(multitaper(synthesis), multitaper(exemplar))
     return D, floor, ", ".join(f"{start:.2f} {ratio:.2f}" for start, _, ratio in bands)
