@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 
-from ..image.channels import normal_quantile
+from ..image.channels import stops as normal_stops
 from ..image.colormap import apply as colormap_apply
 from ..model.checks import ParamError
 
@@ -239,8 +239,7 @@ def quantile_colormap(pixels: np.ndarray, mean: float, contrast: float,
     rgb = pixels[:, :, :3].reshape(-1, 3)
     order = np.argsort(luminance(pixels).ravel(), kind="stable")
     out = []
-    for k, part in enumerate(np.array_split(order, stops)):
-        z = normal_quantile((k + 0.5) / stops)
+    for z, part in zip(normal_stops(stops).tolist(), np.array_split(order, stops)):
         value = min(1.0, max(0.0, mean + contrast * z))
         colour = np.clip(rgb[part].mean(axis=0), 0.0, 1.0)
         out.append({"value": round(value, 6), "color": [round(float(c), 6) for c in colour]})
