@@ -23,6 +23,7 @@ detail is what a single noise misses first). Each search is restarted once from 
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -35,8 +36,8 @@ from ..model.params import GaborParams
 
 REGION = 0.01  # q counts the bins where either spectrum holds ≥ 1 % of the estimate's maximum
 FIT_REGION = 0.01  # the likelihood: bins where the estimate (smoothed by 2 bins) ≥ 1 % of its maximum
-FIT_BINS = 12000
-FLOOR = 1e-4  # the likelihood's model: c·shape + 1e-4 of the estimate's maximum  # at most this many bins in the misfit (a regular subsample)
+FIT_BINS = 12000  # at most this many bins in the misfit (a regular subsample)
+FLOOR = 1e-4  # the likelihood's model: c·shape + 1e-4 of the estimate's maximum
 Q_MAX = 3.5  # the goodness a single noise must reach to be chosen
 Q_SIMPLER = 2.0  # a simpler candidate wins when its q is within 2× of the best q
 A_RANGE = (0.004, 0.6)
@@ -125,8 +126,7 @@ class Spectrum:
         if shape is None:
             return 0.0
         g = expected_spectrum(self._widened(shape), self.bx, self.by, SEARCH_SAMPLES)
-        return math.log(max(float(np.mean(self.target)), 1e-300)
-                        / max(float(np.mean(g)) * self.scale, 1e-300))
+        return math.log(max(self.scale, 1e-300) / max(float(np.mean(g)) * self.scale, 1e-300))
 
     def params(self, mode: str, a_fit: float, **values) -> GaborParams | None:
         """Noise parameters with the window's widening given back (None: narrower than it)."""
@@ -155,8 +155,6 @@ class Spectrum:
         return g * float(np.sum(self.estimate)) / max(float(np.sum(g)), 1e-300)
 
     def _widened(self, params: GaborParams) -> GaborParams:
-        import dataclasses
-
         return dataclasses.replace(params, a=math.sqrt(params.a**2 + self.widening))
 
 
