@@ -179,25 +179,40 @@ class MeshSource(ViewSource):
     def __init__(self, programs, meshes):
         super().__init__("mesh", programs)
         self.enabled, self.meshes, self._drawn = False, meshes, (None, None)
+        self._raw = (None, None)  # (key, raw values) of the latest render: the edge pass's too
 
     def work(self, scene: Scene) -> float:
         return scene_work(self.frame(scene))
 
     def draw(self, scene: Scene, first: int, stop: int, final: bool = True) -> np.ndarray:
-        """Rows of the picture; `final` false (a preview): without the edge pass."""
-        key = (self.key(scene), final)
-        if self._drawn[0] != key:
-            self._drawn = (key, mesh_pixels(self.programs.backend, scene, self.meshes, final))
+        """Rows of the picture; `final` false (a preview): without the edge pass. A full-size
+        preview's raw values are kept for the final picture, which adds the edge pass alone."""
+        key = self.key(scene)
+        if self._drawn[0] != (key, final):
+            backend = self.programs.backend
+            if self._raw[0] != key:
+                self._raw = (key, mesh_raw(backend, scene, self.meshes))
+            self._drawn = ((key, final), quantised(picture(self._raw[1], scene, backend,
+                                                           edges=final)))
         return self._drawn[1][first:stop]
+
+
+def mesh_raw(backend, scene: Scene, meshes) -> np.ndarray:
+    """The mesh view's raw values of `scene`, by `backend` (GL) with the window's meshes."""
+    backend.meshes = meshes
+    return backend.render_scene(scene)
+
+
+def quantised(shown: np.ndarray) -> np.ndarray:
+    """A picture as 8-bit pixels, quantised as the PNG writer does."""
+    return np.rint(np.clip(shown, 0.0, 1.0) * 255.0).astype(np.uint8)
 
 
 def mesh_pixels(backend, scene: Scene, meshes, edges: bool = True) -> np.ndarray:
     """The mesh view of `scene` as 8-bit pixels (H×W grey or H×W×3), by `backend` (GL): its
     file's picture (viewer.pipeline.picture), quantised as the PNG writer does; `edges`
     false: without the edge pass."""
-    backend.meshes = meshes
-    shown = picture(backend.render_scene(scene), scene, backend, edges=edges)
-    return np.rint(np.clip(shown, 0.0, 1.0) * 255.0).astype(np.uint8)
+    return quantised(picture(mesh_raw(backend, scene, meshes), scene, backend, edges=edges))
 
 
 class ShaderSource:
