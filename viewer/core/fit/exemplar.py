@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 
-from ..image.channels import normal_quantile
+from ..image.channels import stops as normal_stops
 from ..image.colormap import apply as colormap_apply
 from ..model.checks import ParamError
 
@@ -170,12 +170,17 @@ def _distance_spectrum(image: np.ndarray) -> np.ndarray:
     return power / power.sum()
 
 
+def _radius(shape) -> np.ndarray:
+    """|f| in cycles/px of each bin of the unshifted FFT grid of `shape`."""
+    return np.hypot(*np.meshgrid(np.fft.fftfreq(shape[0]), np.fft.fftfreq(shape[1]),
+                                 indexing="ij"))
+
+
 def noise_floor(power: np.ndarray) -> float:
     """The level below which a D spectrum is the estimate's floor, not the texture: twice
     its median beyond FLOOR_BAND cycles/px (white noise such as 8-bit rounding), at least
     DISTANCE_FLOOR of its maximum (the Hann window's leakage, float precision)."""
-    radius = np.hypot(*np.meshgrid(np.fft.fftfreq(power.shape[0]),
-                                   np.fft.fftfreq(power.shape[1]), indexing="ij"))
+    radius = _radius(power.shape)
     outer = power[radius >= FLOOR_BAND]
     return max(DISTANCE_FLOOR * float(power.max()), 2.0 * float(np.median(outer)))
 
@@ -183,19 +188,25 @@ def noise_floor(power: np.ndarray) -> float:
 def spectral_distance(synthesis: np.ndarray, exemplar: np.ndarray) -> float:
     """D = mean |log10(S_synth / S_exemplar)| over the bins where the exemplar's smoothed,
     normalised spectrum is above its noise floor (docs/spec.md §7; images of one size)."""
-    if np.shape(synthesis) != np.shape(exemplar):
-        raise ValueError(f"sizes differ: {np.shape(synthesis)} and {np.shape(exemplar)}")
-    s = _distance_spectrum(np.asarray(synthesis, np.float64))
+    return _distances([synthesis], exemplar)[0]
+
+
+def _distances(syntheses, exemplar: np.ndarray) -> list[float]:
+    """spectral_distance of each of `syntheses` to one exemplar, its spectrum taken once."""
+    for synthesis in syntheses:
+        if np.shape(synthesis) != np.shape(exemplar):
+            raise ValueError(f"sizes differ: {np.shape(synthesis)} and {np.shape(exemplar)}")
     e = _distance_spectrum(np.asarray(exemplar, np.float64))
     region = e > noise_floor(e)
-    return float(np.mean(np.abs(np.log10(s[region] / e[region]))))
+    return [float(np.mean(np.abs(np.log10(
+        _distance_spectrum(np.asarray(synthesis, np.float64))[region] / e[region]))))
+        for synthesis in syntheses]
 
 
 def band_powers(power: np.ndarray) -> np.ndarray:
     """Shares of a spectrum's power (unshifted grid) per radial band [k, k + 1)·BAND_WIDTH
     cycles/px below Nyquist, relative to the whole (the corners beyond ½ count in the whole)."""
-    radius = np.hypot(*np.meshgrid(np.fft.fftfreq(power.shape[0]),
-                                   np.fft.fftfreq(power.shape[1]), indexing="ij"))
+    radius = _radius(power.shape)
     bands = round(0.5 / BAND_WIDTH)
     index = np.minimum((radius / BAND_WIDTH).astype(int), bands)
     return np.bincount(index.ravel(), weights=power.ravel(), minlength=bands + 1)[:bands] \
@@ -228,8 +239,7 @@ def quantile_colormap(pixels: np.ndarray, mean: float, contrast: float,
     rgb = pixels[:, :, :3].reshape(-1, 3)
     order = np.argsort(luminance(pixels).ravel(), kind="stable")
     out = []
-    for k, part in enumerate(np.array_split(order, stops)):
-        z = normal_quantile((k + 0.5) / stops)
+    for z, part in zip(normal_stops(stops).tolist(), np.array_split(order, stops)):
         value = min(1.0, max(0.0, mean + contrast * z))
         colour = np.clip(rgb[part].mean(axis=0), 0.0, 1.0)
         out.append({"value": round(value, 6), "color": [round(float(c), 6) for c in colour]})
@@ -292,7 +302,6 @@ def channel_report(exemplar: np.ndarray, synthesis: np.ndarray, mean, basis,
 
 def _measures(exemplar: np.ndarray, synthesis: np.ndarray, seed: int) -> tuple:
     """(D, D of the exemplar's random-phase copy, the band table as text) of a grey image."""
-    D = spectral_distance(synthesis, exemplar)
-    floor = spectral_distance(random_phase_noise(exemplar, seed + 1), exemplar)
+    D, floor = _distances([synthesis, random_phase_noise(exemplar, seed + 1)], exemplar)
     bands = band_ratios(multitaper(synthesis), multitaper(exemplar))
     return D, floor, ", ".join(f"{start:.2f} {ratio:.2f}" for start, _, ratio in bands)
