@@ -276,3 +276,15 @@ def test_the_fit_caps_blas_threads_to_the_free_cores(monkeypatch):
     with blas_threads(1):
         pools = [pool["num_threads"] for pool in threadpool_info() if pool["user_api"] == "blas"]
         assert pools and set(pools) == {1}
+
+
+def test_white_noise_is_fitted_though_a_search_steps_past_the_frequency_range():
+    """A search may step past F0's range (white noise: power up to Nyquist and beyond the
+    band-limited search's edge); such a step is no candidate, never a ParamError naming a flag
+    the user did not give (seed 2 raised --F0-max before)."""
+    from viewer.core.fit.decompose import FitOptions, fit_grey
+
+    pixels = np.random.default_rng(2).random((64, 64))
+    fit = fit_grey(pixels, FitOptions())
+    assert abs(fit.contrast - pixels.std()) < 1e-9 and np.isfinite(fit.model).all()
+    assert fit.scene.layers or fit.scene.params.mode != "spectrum-table"

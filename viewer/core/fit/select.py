@@ -32,6 +32,7 @@ import numpy as np
 from ..l09.spectrum import expected_spectrum
 from .exemplar import (TAPERS, bands_kept, gaussian_smooth, multitaper, spectral_window,
                        window_variance)
+from ..model.checks import ParamError
 from ..model.params import GaborParams
 
 REGION = 0.01  # q counts the bins where either spectrum holds ≥ 1 % of the estimate's maximum
@@ -129,11 +130,16 @@ class Spectrum:
         return math.log(max(self.scale, 1e-300) / max(float(np.mean(g)) * self.scale, 1e-300))
 
     def params(self, mode: str, a_fit: float, **values) -> GaborParams | None:
-        """Noise parameters with the window's widening given back (None: narrower than it)."""
+        """Noise parameters with the window's widening given back (None: narrower than it, or
+        outside the parameters' ranges, as a search may step there)."""
         a2 = a_fit * a_fit - self.widening
         if not A_RANGE[0] ** 2 <= a2 <= A_RANGE[1] ** 2:
             return None
-        return GaborParams(mode=mode, a=math.sqrt(a2), K=1.0, impulses=self.impulses, **values)
+        try:
+            return GaborParams(mode=mode, a=math.sqrt(a2), K=1.0, impulses=self.impulses,
+                               **values)
+        except ParamError:
+            return None
 
     def misfit(self, shape: GaborParams | None, log_c: float) -> float:
         """The Whittle negative log-likelihood per bin, mean of log S + Ŝ/S over the misfit's
